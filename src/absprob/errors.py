@@ -1,0 +1,100 @@
+"""One exception family for everything a user can get wrong.
+
+Every error names what is at fault (file, line, column, option, field, value) so that the
+message alone is enough to fix the input; nothing should surface as a traceback from deep
+inside a kernel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+class AbsprobError(Exception):
+    """Base of every error raised for bad input or a broken invariant."""
+
+
+class ParameterError(AbsprobError, ValueError):
+    """A parameter (option, config field, argument) is out of its range."""
+
+
+@dataclass(frozen=True)
+class Location:
+    """Where in a text file a problem sits (1-based line and column; 0 = unknown)."""
+
+    path: str
+    line: int = 0
+    column: int = 0
+
+    def __str__(self) -> str:
+        text = self.path
+        if self.line:
+            text += f":{self.line}"
+            if self.column:
+                text += f":{self.column}"
+        return text
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One problem found in a file."""
+
+    where: Location
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.where}: {self.message}"
+
+
+class FileFormatError(AbsprobError, ValueError):
+    """A file (map, policy, config, results) is malformed; carries every problem found."""
+
+    def __init__(self, problems: list[Problem] | Problem | str, path: str = "<input>"):
+        if isinstance(problems, str):
+            problems = [Problem(Location(path), problems)]
+        elif isinstance(problems, Problem):
+            problems = [problems]
+        self.problems: list[Problem] = list(problems)
+        super().__init__("\n".join(str(p) for p in self.problems))
+
+
+class MapError(FileFormatError):
+    """A map file is malformed or describes an unusable domain."""
+
+
+class PolicyFileError(FileFormatError):
+    """A policy or library JSON file is malformed."""
+
+
+class ConfigError(FileFormatError):
+    """An experiment configuration is malformed."""
+
+
+class ResultsError(FileFormatError):
+    """A results file on disk is corrupt or belongs to another configuration."""
+
+
+class BackgroundKnowledgeError(AbsprobError):
+    """A ground state violates the domain class's background knowledge (a bug in a domain)."""
+
+
+def check_range(
+    name: str,
+    value: float,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> None:
+    """Raise ParameterError naming `name` unless low <= value <= high (bounds optional/open)."""
+    bad = False
+    if low is not None:
+        bad |= value <= low if low_open else value < low
+    if high is not None:
+        bad |= value >= high if high_open else value > high
+    if bad or value != value:  # NaN is never in range
+        lo = "" if low is None else ("(" if low_open else "[") + f"{low}"
+        hi = "" if high is None else f"{high}" + (")" if high_open else "]")
+        interval = f"{lo or '(-inf'}, {hi or 'inf)'}"
+        raise ParameterError(f"{name} = {value!r} is out of range: it must lie in {interval}")

@@ -1,0 +1,80 @@
+"""A domain class ⟨P_S, P_A, B⟩ (paper §III): the vocabulary every task of the class shares.
+
+Tasks of one class share the abstract state and action spaces, which is what lets one
+abstract policy be applied to any of them (and to maps never seen during planning).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable
+
+from ..errors import BackgroundKnowledgeError
+from .abstraction import AbstractState, abstract_state, parse_abstract_state
+from .atoms import Atom
+from .background import Rule
+
+
+@dataclass(frozen=True)
+class DomainClass:
+    """State predicates (in the order abstract states are printed), abstract actions (action
+    predicates, in a fixed order that also breaks ties deterministically), primitive moves
+    and background knowledge."""
+
+    name: str
+    state_predicates: tuple[str, ...]
+    action_predicates: tuple[str, ...]
+    moves: tuple[str, ...]
+    background: tuple[Rule, ...] = ()
+    _rank: dict[str, int] = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        self._rank.update({p: i for i, p in enumerate(self.state_predicates)})
+
+    def rank(self, predicate: str) -> int:
+        return self._rank.get(predicate, len(self._rank))
+
+    @property
+    def abstract_actions(self) -> tuple[str, ...]:
+        """In these classes every action is one atom, so α is named by its predicate."""
+        return self.action_predicates
+
+    def alpha_index(self, alpha: str) -> int:
+        try:
+            return self.action_predicates.index(alpha)
+        except ValueError:
+            raise KeyError(
+                f"{alpha!r} is not an abstract action of domain class {self.name!r} "
+                f"(its abstract actions are {', '.join(self.action_predicates)})"
+            ) from None
+
+    def abstract(self, state: Iterable[Atom], existential: bool = False) -> AbstractState:
+        """ξ(s) with this class's predicate order for the readable form."""
+        return abstract_state(state, existential=existential, rank=self.rank)
+
+    def parse_abstract(self, text: str, existential: bool = False) -> AbstractState:
+        return parse_abstract_state(text, existential=existential, rank=self.rank)
+
+    def check(self, state: frozenset[Atom], actions: Iterable[Atom], where: str) -> None:
+        """Raise BackgroundKnowledgeError naming the state and every rule it breaks."""
+        actions = list(actions)
+        problems = [v for rule in self.background for v in rule.violations(state, actions)]
+        if problems:
+            shown = " & ".join(sorted(str(a) for a in state))
+            raise BackgroundKnowledgeError(
+                f"ground state {where} of domain class {self.name!r} violates the background "
+                f"knowledge:\n  state: {shown}\n  actions: {', '.join(map(str, actions)) or 'none'}\n  "
+                + "\n  ".join(problems)
+            )
+
+
+def available_abstract_actions(domain_class: DomainClass, actions: Iterable[Atom]) -> dict[str, list[Atom]]:
+    """A_α(s) for every α with A_α(s) non-empty, keyed by α in the class's order."""
+    out: dict[str, list[Atom]] = {}
+    by_pred: dict[str, list[Atom]] = {}
+    for a in actions:
+        by_pred.setdefault(a.predicate, []).append(a)
+    for alpha in domain_class.action_predicates:
+        if alpha in by_pred:
+            out[alpha] = by_pred[alpha]
+    return out
