@@ -78,3 +78,27 @@ def available_abstract_actions(domain_class: DomainClass, actions: Iterable[Atom
         if alpha in by_pred:
             out[alpha] = by_pred[alpha]
     return out
+
+
+def abstract_actions_of(domain_class: DomainClass, state: Iterable[Atom]) -> tuple[str, ...]:
+    """A_ab(σ) read off the atoms through the class's preconditions: α is available when some
+    binding of its variables to terms of σ makes every condition hold. Lets a policy file be
+    checked without any task at hand."""
+    from .background import Precondition
+
+    atoms = frozenset(state)
+    out = []
+    for rule in domain_class.background:
+        if not isinstance(rule, Precondition) or rule.action.predicate in out:
+            continue
+        variables = sorted({v for c in rule.conditions for v in c.args})
+        objects = sorted({t for a in atoms for t in a.args})
+
+        def holds(i: int, theta: dict[str, str]) -> bool:
+            if i == len(variables):
+                return all(c.substitute(theta) in atoms for c in rule.conditions)
+            return any(holds(i + 1, {**theta, variables[i]: o}) for o in objects)
+
+        if holds(0, {}):
+            out.append(rule.action.predicate)
+    return tuple(a for a in domain_class.action_predicates if a in out)

@@ -1,0 +1,416 @@
+"""The navigation text map format (docs/map-format.md): parser, validator and NavMap.
+
+A map is a block of grid lines plus goal lines. The parser collects every problem of a file
+before raising one MapError, so that a user fixes a broken map in one pass, and a NavMap that
+exists is known to be usable: closed, with proper doors, every goal reachable from every cell.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections import deque
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from ...errors import Location, MapError, ParameterError, Problem
+
+Cell = tuple[int, int]
+
+MOVES = ("N", "E", "S", "W")
+DELTAS: tuple[Cell, ...] = ((-1, 0), (0, 1), (1, 0), (0, -1))
+WALL, ROOM, CORRIDOR, DOOR = "#", ".", ":", "d"
+GRID_CHARS = "#-.:d"  # '-' is a wall drawn differently; kind() reports it as '#'
+GOAL_ROLES = ("source", "target", "goal")
+DIRECTIVES = GOAL_ROLES + ("name",)
+_IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+_INTEGER = re.compile(r"[+-]?[0-9]+")
+_WORD = {WALL: "wall", ROOM: "room", CORRIDOR: "corridor", DOOR: "door"}
+_SIDE = {k: f"a {w}" for k, w in _WORD.items()} | {"outside": "outside the grid"}
+_CHARACTERS = "(walls are # or -, rooms ., corridors :, doors d)"
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A named goal cell; the role says which task set it serves (sources build the library)."""
+
+    name: str
+    row: int
+    col: int
+    role: str = "goal"  # "source" | "target" | "goal"
+    line: int = 0  # 1-based line of its directive, so later errors can point at it; 0 if built in code
+
+    @property
+    def cell(self) -> Cell:
+        return (self.row, self.col)
+
+
+@dataclass(frozen=True)
+class Door:
+    """A passage, not a state: a move into it from one approach cell lands on the other."""
+
+    name: str  # "d1", "d2", ... in row-major order of door cells: the relational constants
+    cell: Cell
+    approach: tuple[Cell, Cell]  # the two free neighbours, in (N, S) or (W, E) order
+
+    def other(self, cell: Cell) -> Cell:
+        """The approach cell across the door from ``cell`` (one of the two approach cells)."""
+        return self.approach[1] if cell == self.approach[0] else self.approach[0]
+
+
+@dataclass(frozen=True)
+class Place:
+    """A maximal 4-connected set of room cells (a room) or of corridor cells (a corridor)."""
+
+    kind: str  # "room" | "corridor"
+    index: int  # rooms numbered 0.. in row-major order of their first cell; corridors separately
+    cells: tuple[Cell, ...]  # row-major
+
+
+@dataclass(frozen=True)
+class NavMap:
+    """A validated map: the ground states (``cells``), their places, the doors and the goals."""
+
+    name: str
+    path: str  # file path, or "<string>"
+    grid: tuple[str, ...]  # the rows, exactly as validated
+    height: int
+    width: int
+    cells: tuple[Cell, ...]  # free (room and corridor) cells, row-major: the ground states
+    places: tuple[Place, ...]  # rooms first, then corridors
+    doors: tuple[Door, ...]
+    goals: tuple[Goal, ...]
+    _place_at: dict = field(init=False, repr=False, compare=False)
+    _door_at: dict = field(init=False, repr=False, compare=False)
+    _moves: dict = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # lookups built once: the domain class asks them for every cell of every task
+        place_at = {c: p for p in self.places for c in p.cells}
+        door_at = {d.cell: d for d in self.doors}
+        object.__setattr__(self, "_place_at", place_at)
+        object.__setattr__(self, "_door_at", door_at)
+        object.__setattr__(self, "_moves", {c: _moves(self.grid, door_at, c) for c in self.cells})
+
+    def kind(self, cell: Cell) -> str:
+        """The cell's character: '#' (wall, also for '-'), '.', ':' or 'd'."""
+        r, c = cell
+        if not (0 <= r < self.height and 0 <= c < self.width):
+            size = f"{self.height} rows x {self.width} columns"
+            raise ParameterError(f"cell {cell} is outside map {self.name} ({size})")
+        return _kind(self.grid, cell)
+
+    def is_free(self, cell: Cell) -> bool:
+        """True for room and corridor cells (the ground states), False elsewhere, even off the grid."""
+        return cell in self._place_at
+
+    def is_room(self, cell: Cell) -> bool:
+        return self.is_free(cell) and self._place_at[cell].kind == "room"
+
+    def place_of(self, cell: Cell) -> Place:
+        if cell not in self._place_at:
+            raise ParameterError(f"cell {cell} of map {self.name} is not a room or corridor cell")
+        return self._place_at[cell]
+
+    def door_at(self, cell: Cell) -> Door | None:
+        return self._door_at.get(cell)
+
+    def doors_approached_from(self, cell: Cell) -> tuple[Door, ...]:
+        """The doors of which ``cell`` is an approach cell (seeAdjRoom / seeDoor need them)."""
+        return tuple(d for d in self.doors if cell in d.approach)
+
+    def neighbours(self, cell: Cell) -> list[tuple[int, Cell]]:
+        """The moves out of a free cell: (direction index into MOVES, landing cell); a move
+        into a door lands on the door's far approach cell; walls give no move."""
+        if cell not in self._moves:
+            raise ParameterError(f"cell {cell} of map {self.name} is not a room or corridor cell")
+        return list(self._moves[cell])
+
+    @property
+    def rooms(self) -> tuple[Place, ...]:
+        return tuple(p for p in self.places if p.kind == "room")
+
+    @property
+    def corridors(self) -> tuple[Place, ...]:
+        return tuple(p for p in self.places if p.kind == "corridor")
+
+    def goal(self, name: str) -> Goal:
+        for g in self.goals:
+            if g.name == name:
+                return g
+        known = ", ".join(g.name for g in self.goals) or "none"
+        raise ParameterError(f"unknown goal {name!r} on map {self.name}; its goals are {known}")
+
+    def goals_by_role(self, role: str) -> tuple[Goal, ...]:
+        if role not in GOAL_ROLES:
+            raise ParameterError(f"unknown goal role {role!r}; the roles are {', '.join(GOAL_ROLES)}")
+        return tuple(g for g in self.goals if g.role == role)
+
+
+def _kind(grid: tuple[str, ...] | list[str], cell: Cell) -> str:
+    r, c = cell
+    if not (0 <= r < len(grid) and 0 <= c < len(grid[r])):
+        return "outside"
+    ch = grid[r][c]
+    return WALL if ch == "-" else ch
+
+
+def _moves(grid, door_at: dict[Cell, Door], cell: Cell) -> tuple[tuple[int, Cell], ...]:
+    moves = []
+    for move, n in enumerate(_around(cell)):
+        k = _kind(grid, n)
+        if k in (ROOM, CORRIDOR):
+            moves.append((move, n))
+        elif k == DOOR and n in door_at and cell in door_at[n].approach:
+            moves.append((move, door_at[n].other(cell)))
+    return tuple(moves)
+
+
+def _is_directive(line: str) -> bool:
+    """Directive or grid line: a known directive word, else a line of grid characters is grid,
+    else an identifier-like first word makes an (unknown) directive, else a broken grid row."""
+    first = re.split(r"[\s;]", line.strip(), maxsplit=1)[0]
+    if first in DIRECTIVES:
+        return True
+    if all(ch in GRID_CHARS for ch in line.rstrip()):
+        return False
+    return _IDENTIFIER.fullmatch(first) is not None
+
+
+def parse_map(text: str, path: str = "<string>", name: str | None = None) -> NavMap:
+    """Parse and validate a map; raise one MapError listing every problem found.
+
+    ``name`` is the display name used when the text has no ``name`` directive ("map" if None).
+    """
+    problems: list[Problem] = []
+
+    def report(line: int, column: int, message: str) -> None:
+        problems.append(Problem(Location(path, line, column), message))
+
+    blocks: list[tuple[int, list[str]]] = []  # (first line, rows) of each block of grid lines
+    directives: list[tuple[int, str]] = []
+    previous_was_grid = False
+    for number, raw in enumerate(text.splitlines(), 1):
+        stripped = raw.strip()
+        is_grid = bool(stripped) and not stripped.startswith(";") and not _is_directive(raw)
+        if is_grid and previous_was_grid:
+            blocks[-1][1].append(raw.rstrip())
+        elif is_grid:
+            blocks.append((number, [raw.rstrip()]))
+        elif stripped and not stripped.startswith(";"):
+            directives.append((number, raw))
+        previous_was_grid = is_grid
+    for start, _ in blocks[1:]:
+        report(start, 1, "a second grid block starts here (the grid must be one block of lines)")
+    first_line, rows = blocks[0] if blocks else (0, [])
+
+    display_name, name_line = name, 0
+    goals: list[Goal] = []
+    columns: dict[int, int] = {}  # line of a goal directive -> column of its ROW field
+    first_of_name: dict[str, Goal] = {}
+    for number, raw in directives:
+        words = [(m.group(), m.start() + 1) for m in re.finditer(r"\S+", raw.split(";", 1)[0])]
+        word, col = words[0]
+        if word == "name":
+            if len(words) != 2:
+                report(number, col, f"expected 'name NAME', got {len(words) - 1} words after 'name'")
+            elif name_line:
+                report(number, col, f"the map name is set twice (first at line {name_line})")
+            else:
+                display_name, name_line = words[1][0], number
+        elif word in GOAL_ROLES:
+            goal = _parse_goal(number, words, report)
+            if goal is None:
+                continue
+            if goal.name in first_of_name:
+                first = first_of_name[goal.name].line
+                report(number, words[1][1], f"goal {goal.name} is defined twice (first at line {first})")
+            first_of_name.setdefault(goal.name, goal)
+            goals.append(goal)
+            columns[number] = words[2][1]
+        else:
+            report(number, col, f"unknown directive {word!r} (the directives are {', '.join(DIRECTIVES)})")
+
+    places, doors = (), ()
+    if not rows:
+        problems.append(Problem(Location(path), "the file has no grid"))
+    elif _check_characters(rows, first_line, report) and len(blocks) == 1:
+        places, doors = _check_geometry(rows, first_line, goals, columns, report)
+
+    if problems:
+        problems.sort(key=lambda p: (p.where.line, p.where.column))
+        raise MapError(problems, path)
+    return NavMap(
+        name=display_name or "map",
+        path=path,
+        grid=tuple(rows),
+        height=len(rows),
+        width=len(rows[0]),
+        cells=tuple(sorted(c for p in places for c in p.cells)),
+        places=places,
+        doors=doors,
+        goals=tuple(goals),
+    )
+
+
+def _parse_goal(number: int, words: list[tuple[str, int]], report) -> Goal | None:
+    role, col = words[0]
+    if len(words) != 4:
+        report(number, col, f"expected '{role} NAME ROW COL', got {len(words) - 1} words after '{role}'")
+        return None
+    (goal_name, name_col), *coordinates = words[1:]
+    ok = True
+    if not _IDENTIFIER.fullmatch(goal_name):
+        report(number, name_col, f"goal name {goal_name!r} must be a letter followed by letters, digits or '_'")
+        ok = False
+    for (value, value_col), what in zip(coordinates, ("ROW", "COL")):
+        if not _INTEGER.fullmatch(value):
+            report(number, value_col, f"{what} of goal {goal_name} must be a whole number, got {value!r}")
+            ok = False
+    if not ok:
+        return None
+    return Goal(goal_name, int(coordinates[0][0]), int(coordinates[1][0]), role, number)
+
+
+def _check_characters(rows: list[str], first_line: int, report) -> bool:
+    """Ragged rows and unknown characters; the geometry checks only make sense without them."""
+    ok, width = True, len(rows[0])
+    for r, row in enumerate(rows):
+        if len(row) != width:
+            ok = False
+            message = f"row has {len(row)} columns, the first row has {width}"
+            report(first_line + r, min(len(row), width) + 1, message)
+        for c, ch in enumerate(row):
+            if ch not in GRID_CHARS:
+                ok = False
+                report(first_line + r, c + 1, f"unknown character {ch!r} {_CHARACTERS}")
+    return ok
+
+
+def _check_geometry(rows, first_line, goals, columns, report) -> tuple[tuple[Place, ...], tuple[Door, ...]]:
+    """Border, doors, room/corridor contacts, goal cells, and the reachability of every goal."""
+    height, width = len(rows), len(rows[0])
+    every = [(r, c) for r in range(height) for c in range(width)]
+
+    def at(cell: Cell, message: str) -> None:
+        report(first_line + cell[0], cell[1] + 1, message)
+
+    for r, c in every:
+        if (r in (0, height - 1) or c in (0, width - 1)) and _kind(rows, (r, c)) != WALL:
+            at((r, c), f"the map is not closed by walls: border cell is {rows[r][c]!r}")
+    doors: list[Door] = []
+    bad_doors = False
+    for cell in (c for c in every if _kind(rows, c) == DOOR):
+        sides = [_kind(rows, n) for n in _around(cell)]
+        for a, b, c, d in ((0, 2, 1, 3), (3, 1, 0, 2)):  # free N-S with walls E, W; or free W-E
+            if sides[a] in (ROOM, CORRIDOR) and sides[b] in (ROOM, CORRIDOR) and sides[c] == sides[d] == WALL:
+                doors.append(Door(f"d{len(doors) + 1}", cell, (_around(cell)[a], _around(cell)[b])))
+                break
+        else:
+            bad_doors = True
+            found = ", ".join(f"{m} is {_SIDE[k]}" for m, k in zip(MOVES, sides))
+            at(cell, f"door at {_fmt(cell)} must join two room or corridor cells on opposite sides "
+                     f"(N and S, or W and E) with walls on the other two sides; here {found}")
+    for cell in (c for c in every if _kind(rows, c) == ROOM):
+        for n in _around(cell):
+            if _kind(rows, n) == CORRIDOR:
+                at(cell, f"room cell {_fmt(cell)} touches corridor cell {_fmt(n)} with no door between them")
+
+    places = _places(rows, every, "room", ROOM) + _places(rows, every, "corridor", CORRIDOR)
+    if not places:
+        report(first_line, 1, "the map has no room or corridor cell: there is nowhere for the agent to be")
+    placed = _check_goal_cells(rows, goals, columns, report)
+    if not bad_doors:  # with a broken door the reachability verdict would only repeat it
+        _check_reachable(rows, places, {d.cell: d for d in doors}, placed, columns, report)
+    return places, tuple(doors)
+
+
+def _check_goal_cells(rows, goals: list[Goal], columns, report) -> list[Goal]:
+    """Each goal on its own room cell; returns the goals that are."""
+    height, width = len(rows), len(rows[0])
+    first_on_cell: dict[Cell, Goal] = {}
+    for g in goals:
+        where = (g.line, columns[g.line])
+        if not (0 <= g.row < height and 0 <= g.col < width):
+            report(*where, f"goal {g.name} at {_fmt(g.cell)} is outside the grid ({height} rows x {width} "
+                           f"columns: rows 0-{height - 1}, columns 0-{width - 1})")
+        elif (k := _kind(rows, g.cell)) != ROOM:
+            report(*where, f"goal {g.name} at {_fmt(g.cell)} is on a {_WORD[k]} cell "
+                           f"{rows[g.row][g.col]!r}; goals must be room cells '.'")
+        elif g.cell in first_on_cell:
+            other = first_on_cell[g.cell]
+            report(*where, f"goal {g.name} is on the same cell as goal {other.name} (line {other.line})")
+        else:
+            first_on_cell[g.cell] = g
+    return list(first_on_cell.values())
+
+
+def _check_reachable(rows, places, door_at: dict[Cell, Door], goals: list[Goal], columns, report) -> None:
+    """Every free cell must reach every goal, or some task has states with no way to the goal."""
+    free = sorted(c for p in places for c in p.cells)
+    into: dict[Cell, list[Cell]] = {c: [] for c in free}
+    for c in free:
+        for _, landing in _moves(rows, door_at, c):
+            into[landing].append(c)
+    for g in goals:
+        seen, queue = {g.cell}, deque([g.cell])
+        while queue:  # backwards from the goal: the cells that can get here
+            for c in into[queue.popleft()]:
+                if c not in seen:
+                    seen.add(c)
+                    queue.append(c)
+        lost = [c for c in free if c not in seen]
+        if lost:
+            cells = f"{len(lost)} cell{'s' if len(lost) > 1 else ''}, e.g. {', '.join(_fmt(c) for c in lost[:3])}"
+            report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} cannot be reached from {cells}")
+
+
+def _places(rows, every: list[Cell], kind: str, ch: str) -> tuple[Place, ...]:
+    """Flood-fill the maximal 4-connected sets of ``ch`` cells, numbered in row-major order."""
+    seen: set[Cell] = set()
+    places = []
+    for start in (c for c in every if c not in seen and _kind(rows, c) == ch):
+        seen.add(start)
+        stack, members = [start], []
+        while stack:
+            members.append(cell := stack.pop())
+            for n in _around(cell):
+                if n not in seen and _kind(rows, n) == ch:
+                    seen.add(n)
+                    stack.append(n)
+        places.append(Place(kind, len(places), tuple(sorted(members))))
+    return tuple(places)
+
+
+def _around(cell: Cell) -> list[Cell]:
+    return [(cell[0] + dr, cell[1] + dc) for dr, dc in DELTAS]
+
+
+def _fmt(cell: Cell) -> str:
+    return f"({cell[0]}, {cell[1]})"
+
+
+def shipped_maps() -> dict[str, Path]:
+    """The maps shipped in the package's maps/ folder, by name (the file stem)."""
+    folder = resources.files(__package__) / "maps"
+    return {Path(e.name).stem: Path(str(e)) for e in sorted(folder.iterdir(), key=lambda e: e.name)
+            if e.name.endswith(".map")}
+
+
+def load_map(name_or_path: str | os.PathLike) -> NavMap:
+    """Load a shipped map by name ("fv2006", "newdomain") or any map file by path; a shipped
+    name wins over a file of the same name in the working directory."""
+    shipped = shipped_maps()
+    if isinstance(name_or_path, str) and name_or_path in shipped:
+        path = shipped[name_or_path]
+    else:
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise MapError(f"no such map file or shipped map name: {name_or_path} "
+                           f"(shipped maps: {', '.join(shipped)})", str(name_or_path))
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MapError(f"cannot read the map file: {exc}", str(path)) from exc
+    return parse_map(text, str(path), name=path.stem)

@@ -1,0 +1,118 @@
+"""The navigation domain class (paper §VI-A, SPEC §2): atoms, actions and dynamics of a map.
+
+Every room or corridor cell carries its own marker ``m_<row>_<col>``; doors are constants
+``d1, d2, ...``. A door is a passage, not a state: moving into it from one approach cell lands
+on the other. Positions are compared with the Manhattan distance to the goal cell.
+"""
+
+from __future__ import annotations
+
+from ...errors import check_range
+from ...relational import ActionsDeclared, Atom, DomainClass, EachObjectHasOne, ExactlyOne, Precondition
+from ..base import GroundModel
+from .mapfile import DELTAS, MOVES, Goal, NavMap
+
+Cell = tuple[int, int]
+
+LOCATION = ("inRoom", "inCorridor")
+OBSERVATION = ("seeEmptySpace", "seeAdjRoom", "seeAdjCorridor", "seeDoor")
+POSITION = ("closeGoal", "farGoal")
+NEAR_GOAL_DISTANCE = 5  # nearGoal holds when dist(c, g) < 5
+
+# (action stem, observation predicate it needs); the paper lists doors, rooms, corridors, empty space
+_ACTIONS = (
+    ("goToDoor", "seeDoor"),
+    ("goToRoom", "seeAdjRoom"),
+    ("goToCorridor", "seeAdjCorridor"),
+    ("goToEmpty", "seeEmptySpace"),
+)
+ACTION_PREDICATES = tuple(f"{stem}{s}Goal" for stem, _ in _ACTIONS for s in ("App", "Away"))
+
+NAVIGATION = DomainClass(
+    name="navigation",
+    state_predicates=LOCATION + OBSERVATION + POSITION + ("nearGoal",),
+    action_predicates=ACTION_PREDICATES,
+    moves=MOVES,
+    background=(
+        ExactlyOne(LOCATION, name="one location"),
+        EachObjectHasOne(OBSERVATION, POSITION),
+        ActionsDeclared(ACTION_PREDICATES),
+        *(
+            Precondition.parse(f"{stem}{s}Goal(X) <- {obs}(X) & {pos}(X)")
+            for stem, obs in _ACTIONS
+            for s, pos in (("App", "closeGoal"), ("Away", "farGoal"))
+        ),
+    ),
+)
+
+
+def marker(cell: Cell) -> str:
+    return f"m_{cell[0]}_{cell[1]}"
+
+
+def _dist(a: Cell, b: Cell) -> int:
+    return abs(a[0] - b[0]) + abs(a[1] - b[1])
+
+
+def cell_atoms(navmap: NavMap, cell: Cell, goal: Cell) -> tuple[frozenset[Atom], tuple[tuple[Atom, int], ...]]:
+    """The ground state of the agent in ``cell`` for goal cell ``goal``, and its action atoms
+    with the primitive move (index into MOVES) each one means."""
+    here = _dist(cell, goal)
+    place = navmap.place_of(cell)
+    atoms: set[Atom] = {Atom("inRoom" if place.kind == "room" else "inCorridor", (marker(cell),))}
+    actions: list[tuple[Atom, int]] = []
+
+    def observe(predicate: str, obj: str, position: Cell, stem: str, move: int) -> None:
+        close = _dist(position, goal) < here  # ties count as far
+        atoms.add(Atom(predicate, (obj,)))
+        atoms.add(Atom("closeGoal" if close else "farGoal", (obj,)))
+        actions.append((Atom(f"{stem}{'App' if close else 'Away'}Goal", (obj,)), move))
+
+    for move, (dr, dc) in enumerate(DELTAS):
+        n = (cell[0] + dr, cell[1] + dc)
+        door = navmap.door_at(n)
+        if door is not None:
+            if cell not in door.approach:
+                continue
+            x = door.approach[1] if door.approach[0] == cell else door.approach[0]
+            kind = navmap.place_of(x).kind
+            stem, predicate = ("goToRoom", "seeAdjRoom") if kind == "room" else ("goToCorridor", "seeAdjCorridor")
+            observe(predicate, marker(x), x, stem, move)
+        elif navmap.is_free(n) and navmap.place_of(n) is place:
+            observe("seeEmptySpace", marker(n), n, "goToEmpty", move)
+            for far_door in navmap.doors_approached_from(n):
+                if cell not in far_door.approach:
+                    observe("seeDoor", far_door.name, far_door.cell, "goToDoor", move)
+    if here < NEAR_GOAL_DISTANCE:
+        atoms.add(Atom("nearGoal"))
+    return frozenset(atoms), tuple(actions)
+
+
+def ground_model(navmap: NavMap, goal: str | Goal, success: float = 0.95) -> GroundModel:
+    """The ground RMDP of the task (map, goal): each move succeeds with ``success``, else the
+    agent stays; R = 1 at the goal, which is absorbing; b0 uniform over the other cells."""
+    check_range("success probability", success, 0.0, 1.0, low_open=True)
+    g = navmap.goal(goal) if isinstance(goal, str) else goal
+    goal_cell = (g.row, g.col)
+    index = {c: i for i, c in enumerate(navmap.cells)}
+    states, actions, outcomes = [], [], []
+    for cell in navmap.cells:
+        atoms, acts = cell_atoms(navmap, cell, goal_cell)
+        states.append(atoms)
+        actions.append(acts)
+        per_move: list[tuple[tuple[int, float], ...]] = [() for _ in MOVES]
+        if cell != goal_cell:
+            s = index[cell]
+            for move, landing in navmap.neighbours(cell):
+                t = index[landing]
+                per_move[move] = ((t, success), (s, 1.0 - success)) if success < 1.0 else ((t, 1.0),)
+        outcomes.append(tuple(per_move))
+    return GroundModel(
+        domain_class=NAVIGATION,
+        name=f"{navmap.name}:{g.name}",
+        labels=tuple(navmap.cells),
+        state_atoms=tuple(states),
+        actions=tuple(actions),
+        outcomes=tuple(outcomes),
+        goals=(index[goal_cell],),
+    )

@@ -1,0 +1,270 @@
+"""Stochastic abstract policies π_ab(σ, α) and libraries of them (paper §II-C).
+
+A policy is keyed by canonical abstract states, so it applies to any task of its domain
+class; on a task it becomes arrays through the task's registry ids. An abstract state the
+policy has never seen gets the uniform distribution over A_ab(σ) (SPEC §1).
+
+File format (JSON, documented in docs/policy-format.md)::
+
+    {"format": "absprob-policy", "version": 1, "domain_class": "navigation",
+     "existential": false, "abstract_actions": [...],
+     "policy": {"<abstract state>": {"<abstract action>": p, ...}, ...},
+     "metadata": {...}}
+
+A library is ``{"format": "absprob-library", "version": 1, "policies": [<policy>, ...],
+"metadata": {...}}``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+from .errors import AbsprobError, Location, PolicyFileError, Problem
+from .relational import AbstractState, DomainClass
+from .relational.domain_class import abstract_actions_of
+from .tasks import AbstractRegistry, CompiledTask
+
+POLICY_FORMAT = "absprob-policy"
+LIBRARY_FORMAT = "absprob-library"
+VERSION = 1
+TOLERANCE = 1e-6  # how far from 1 the probabilities of one abstract state may sum
+
+
+def domain_class_named(name: str) -> DomainClass:
+    """The domain class of that name (navigation, terrain)."""
+    from .domains import domain_class
+
+    return domain_class(name)
+
+
+@dataclass(eq=False)
+class AbstractPolicy:
+    """π_ab as a table {σ key: probabilities over the class's abstract actions}."""
+
+    domain_class: DomainClass
+    table: dict[tuple, np.ndarray] = field(default_factory=dict)
+    existential: bool = False
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.domain_class.abstract_actions)
+
+    def __len__(self) -> int:
+        return len(self.table)
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, AbstractPolicy)
+            and self.domain_class.name == other.domain_class.name
+            and self.existential == other.existential
+            and self.table.keys() == other.table.keys()
+            and all(np.array_equal(p, other.table[k]) for k, p in self.table.items())
+            and self.metadata == other.metadata
+        )
+
+    def probabilities(self, sigma: AbstractState) -> np.ndarray:
+        """π_ab(σ, ·); uniform over A_ab(σ) when σ was never seen."""
+        p = self.table.get(sigma.key)
+        if p is not None:
+            return p
+        names = self.domain_class.abstract_actions
+        avail = abstract_actions_of(self.domain_class, sigma.key)
+        out = np.zeros(self.n_actions)
+        if avail:
+            out[[names.index(a) for a in avail]] = 1.0 / len(avail)
+        return out
+
+    # -- arrays over a registry ------------------------------------------------------------
+
+    def to_matrix(self, registry: AbstractRegistry) -> np.ndarray:
+        """[n_abstract_states, n_abstract_actions]; unseen σ uniform over A_ab(σ)."""
+        self._check_registry(registry)
+        mask = registry.action_mask()
+        counts = mask.sum(axis=1, keepdims=True)
+        matrix = np.divide(mask, counts, out=np.zeros(mask.shape), where=counts > 0)
+        for key, p in self.table.items():
+            sid = registry.get(AbstractState(key))
+            if sid is not None:
+                matrix[sid] = p
+        return matrix
+
+    @classmethod
+    def from_matrix(
+        cls, registry: AbstractRegistry, matrix: np.ndarray, rows: Iterable[int] | None = None, **metadata: Any
+    ) -> "AbstractPolicy":
+        """Keep the given rows (default: all) of a matrix over registry ids."""
+        rows = range(len(registry)) if rows is None else rows
+        table = {registry.state(int(i)).key: np.array(matrix[int(i)], dtype=np.float64) for i in rows}
+        return cls(registry.domain_class, table, registry.existential, dict(metadata))
+
+    def entry_probabilities(self, task: CompiledTask) -> np.ndarray:
+        """π_ab(ξ(s), α) for every (s, α) entry of the task, aligned with ``task.alpha_id``."""
+        matrix = self.to_matrix(task.registry)
+        states = np.repeat(task.sigma, np.diff(task.alpha_ptr))
+        return matrix[states, task.alpha_id]
+
+    def _check_registry(self, registry: AbstractRegistry) -> None:
+        if registry.domain_class.name != self.domain_class.name or registry.existential != self.existential:
+            raise AbsprobError(
+                f"policy of domain class {self.domain_class.name!r} (existential={self.existential}) "
+                f"cannot be applied to tasks of {registry.domain_class.name!r} "
+                f"(existential={registry.existential})"
+            )
+
+    # -- JSON ---------------------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        names = self.domain_class.abstract_actions
+        return {
+            "format": POLICY_FORMAT,
+            "version": VERSION,
+            "domain_class": self.domain_class.name,
+            "existential": self.existential,
+            "abstract_actions": list(names),
+            "policy": {
+                str(AbstractState(key)): {names[a]: float(p[a]) for a in np.flatnonzero(p)}
+                for key, p in sorted(self.table.items(), key=lambda kv: str(AbstractState(kv[0])))
+            },
+            "metadata": self.metadata,
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any, path: str = "<policy>", where: str = "") -> "AbstractPolicy":
+        return _PolicyReader(path, where).policy(data)
+
+    def save(self, path: str | os.PathLike) -> None:
+        _write_json(path, self.to_dict())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "AbstractPolicy":
+        data = _read_json(path)
+        if isinstance(data, dict) and data.get("format") == LIBRARY_FORMAT:
+            raise PolicyFileError(f"{path} holds a policy library, not a single policy (use load_library)", str(path))
+        return cls.from_dict(data, str(path))
+
+
+def save_library(policies: list[AbstractPolicy], path: str | os.PathLike, **metadata: Any) -> None:
+    _write_json(path, library_to_dict(policies, **metadata))
+
+
+def library_to_dict(policies: list[AbstractPolicy], **metadata: Any) -> dict[str, Any]:
+    return {"format": LIBRARY_FORMAT, "version": VERSION, "policies": [p.to_dict() for p in policies], "metadata": metadata}
+
+
+def load_library(path: str | os.PathLike) -> list[AbstractPolicy]:
+    """A library file, or a single policy file read as a library of one."""
+    data = _read_json(path)
+    reader = _PolicyReader(str(path))
+    if isinstance(data, dict) and data.get("format") == POLICY_FORMAT:
+        return [reader.policy(data)]
+    reader.expect(data, dict, "the file")
+    reader.header(data, LIBRARY_FORMAT)
+    items = reader.field(data, "policies", list, "the file")
+    if not items:
+        reader.fail("field 'policies' is empty: a library holds at least one policy")
+    return [_PolicyReader(str(path), f"policies[{i}]").policy(item) for i, item in enumerate(items)]
+
+
+def load_policies(path: str | os.PathLike) -> list[AbstractPolicy]:
+    """A policy set for PRQ-learning from a policy or a library file."""
+    return load_library(path)
+
+
+def _write_json(path: str | os.PathLike, data: Mapping[str, Any]) -> None:
+    tmp = f"{path}.tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        json.dump(data, f, indent=1)
+        f.write("\n")
+    os.replace(tmp, path)
+
+
+def _read_json(path: str | os.PathLike) -> Any:
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as e:
+        raise PolicyFileError(f"cannot read policy file: {e.strerror}", str(path)) from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise PolicyFileError([Problem(Location(str(path), e.lineno, e.colno), f"not valid JSON: {e.msg}")]) from None
+
+
+class _PolicyReader:
+    """Validates a policy object, naming the file, the field and the value at fault."""
+
+    def __init__(self, path: str, where: str = ""):
+        self.path, self.where = path, where
+
+    def fail(self, message: str) -> None:
+        prefix = f"{self.where}: " if self.where else ""
+        raise PolicyFileError(prefix + message, self.path)
+
+    def expect(self, value: Any, kind: type | tuple, what: str) -> None:
+        if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+            names = kind.__name__ if isinstance(kind, type) else " or ".join(k.__name__ for k in kind)
+            self.fail(f"{what} must be a JSON {_json_name(names)}, got {json.dumps(value)[:60]}")
+
+    def field(self, data: dict, name: str, kind: type | tuple, what: str) -> Any:
+        if name not in data:
+            self.fail(f"missing field {name!r} in {what}")
+        self.expect(data[name], kind, f"field {name!r}")
+        return data[name]
+
+    def header(self, data: dict, fmt: str) -> None:
+        got = self.field(data, "format", str, "the policy" if fmt == POLICY_FORMAT else "the file")
+        if got != fmt:
+            self.fail(f"field 'format' is {got!r}, expected {fmt!r}")
+        version = self.field(data, "version", int, "the file")
+        if version != VERSION:
+            self.fail(f"field 'version' is {version}, this absprob reads version {VERSION}")
+
+    def policy(self, data: Any) -> AbstractPolicy:
+        self.expect(data, dict, "the policy")
+        self.header(data, POLICY_FORMAT)
+        try:
+            dc = domain_class_named(self.field(data, "domain_class", str, "the policy"))
+        except AbsprobError as e:
+            self.fail(f"field 'domain_class': {e}")
+        existential = self.field(data, "existential", bool, "the policy")
+        table_in = self.field(data, "policy", dict, "the policy")
+        metadata = data.get("metadata", {})
+        self.expect(metadata, dict, "field 'metadata'")
+        names = dc.abstract_actions
+        table = {}
+        for text, probs in table_in.items():
+            try:
+                sigma = dc.parse_abstract(text, existential)
+            except AbsprobError as e:
+                self.fail(f"abstract state {text!r}: {e}")
+            self.expect(probs, dict, f"the probabilities of abstract state {text!r}")
+            p = np.zeros(len(names))
+            avail = abstract_actions_of(dc, sigma.key)
+            for alpha, value in probs.items():
+                if alpha not in names:
+                    self.fail(f"abstract state {text!r}: {alpha!r} is not an abstract action of domain class {dc.name!r} (known: {', '.join(names)})")
+                self.expect(value, (int, float), f"probability of {alpha!r} in abstract state {text!r}")
+                if not math.isfinite(value) or value < 0:
+                    self.fail(f"abstract state {text!r}: probability of {alpha!r} is {value}, it must be >= 0")
+                if value > 0 and alpha not in avail:
+                    self.fail(f"abstract state {text!r}: {alpha!r} is not available there (A_ab = {', '.join(avail) or 'none'})")
+                p[names.index(alpha)] = float(value)
+            total = p.sum()
+            if avail and abs(total - 1.0) > TOLERANCE:
+                self.fail(f"abstract state {text!r}: probabilities sum to {total:.9g}, not 1")
+            if sigma.key in table:
+                self.fail(f"abstract state {text!r} appears twice (as another spelling of {sigma})")
+            table[sigma.key] = p
+        return AbstractPolicy(dc, table, existential, metadata)
+
+
+def _json_name(python_name: str) -> str:
+    return {"dict": "object", "list": "array", "str": "string", "int": "integer", "float": "number",
+            "bool": "boolean"}.get(python_name, python_name).replace("int or float", "number")

@@ -1,0 +1,281 @@
+"""Compiled tasks: a task ⟨D, R, G, b0⟩ as the flat arrays that planning and learning use.
+
+A :class:`Task` is plain data (which map, which goal, γ); :func:`compile_task` turns it into a
+:class:`CompiledTask` once: sparse transitions, R, b0, the abstract-state id of every ground
+state and A_α(s) as CSR-style flat arrays. Abstract-state ids come from an
+:class:`AbstractRegistry` keyed by the canonical form, so one abstract policy (an array over
+registry ids) applies to every task of the domain class, on any map.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Hashable
+
+import numpy as np
+import scipy.sparse as sp
+
+from .domains.base import GroundModel
+from .errors import AbsprobError, ParameterError, check_range
+from .relational import AbstractState, DomainClass, available_abstract_actions
+
+
+class AbstractRegistry:
+    """Abstract states of one domain class (under one reading of the variables), numbered in
+    the order they are first met. Also records A_ab(σ), which must be the same for every
+    ground state of σ (checked)."""
+
+    def __init__(self, domain_class: DomainClass, existential: bool = False):
+        self.domain_class = domain_class
+        self.existential = existential
+        self._ids: dict[tuple, int] = {}
+        self._states: list[AbstractState] = []
+        self._actions: list[tuple[int, ...]] = []
+
+    def __len__(self) -> int:
+        return len(self._states)
+
+    def __contains__(self, state: AbstractState | str) -> bool:
+        return self._key(state) in self._ids
+
+    def _key(self, state: AbstractState | str) -> tuple:
+        if isinstance(state, str):
+            state = self.domain_class.parse_abstract(state, self.existential)
+        return state.key
+
+    def add(self, state: AbstractState, alphas: tuple[int, ...], where: str = "") -> int:
+        """The id of σ, registering it (with its abstract actions) on first sight."""
+        sid = self._ids.get(state.key)
+        if sid is None:
+            sid = len(self._states)
+            self._ids[state.key] = sid
+            self._states.append(state)
+            self._actions.append(alphas)
+        elif self._actions[sid] != alphas:
+            names = self.domain_class.abstract_actions
+            raise AbsprobError(
+                f"abstract state {state} has abstract actions "
+                f"{[names[a] for a in alphas]} in {where or 'a ground state'} but "
+                f"{[names[a] for a in self._actions[sid]]} elsewhere: A_ab(σ) must not depend on the ground state"
+            )
+        return sid
+
+    def id_of(self, state: AbstractState | str) -> int:
+        try:
+            return self._ids[self._key(state)]
+        except KeyError:
+            raise KeyError(f"abstract state {state} is not in the registry of {self.domain_class.name!r}") from None
+
+    def get(self, state: AbstractState | str) -> int | None:
+        return self._ids.get(self._key(state))
+
+    def state(self, sid: int) -> AbstractState:
+        return self._states[sid]
+
+    def actions(self, sid: int) -> tuple[int, ...]:
+        """A_ab(σ) as abstract-action indices of the domain class."""
+        return self._actions[sid]
+
+    def action_mask(self) -> np.ndarray:
+        """bool [n_abstract_states, n_abstract_actions]: which α belong to A_ab(σ)."""
+        mask = np.zeros((len(self), len(self.domain_class.abstract_actions)), dtype=bool)
+        for sid, alphas in enumerate(self._actions):
+            mask[sid, list(alphas)] = True
+        return mask
+
+
+@lru_cache(maxsize=None)
+def default_registry(domain_class: DomainClass, existential: bool = False) -> AbstractRegistry:
+    """The process-wide registry of a domain class; results never depend on its numbering,
+    only on the canonical keys."""
+    return AbstractRegistry(domain_class, existential)
+
+
+@dataclass(frozen=True)
+class Task:
+    """A task as data: a map (shipped name or file path), a goal name on it, and γ."""
+
+    map: str
+    goal: str
+    gamma: float = 0.95
+    domain_class: str = "navigation"
+
+    def __post_init__(self) -> None:
+        check_range("gamma", self.gamma, 0.0, 1.0, low_open=True, high_open=True)
+
+    @property
+    def name(self) -> str:
+        stem = os.path.splitext(os.path.basename(str(self.map)))[0]
+        return f"{stem}:{self.goal}"
+
+
+@dataclass(frozen=True, eq=False)
+class CompiledTask:
+    """The arrays of one task. S ground states, M primitive moves, E (state, α) pairs with
+    A_α(s) non-empty, G ground actions in all.
+
+    Entries of state s are ``alpha_ptr[s]:alpha_ptr[s+1]``; entry e has abstract action
+    ``alpha_id[e]`` and covers the ground actions ``ground_ptr[e]:ground_ptr[e+1]``, whose
+    primitive moves are ``ground_move[...]`` (a move may repeat when two ground actions of one
+    α mean the same move). Row ``s*M + m`` of ``T`` is the distribution after move m in s;
+    rows of goal states and of unavailable moves are empty.
+    """
+
+    name: str
+    domain_class: DomainClass
+    gamma: float
+    model: GroundModel = field(repr=False)
+    registry: AbstractRegistry = field(repr=False)
+    labels: tuple[Hashable, ...] = field(repr=False)
+    R: np.ndarray = field(repr=False)
+    b0: np.ndarray = field(repr=False)
+    terminal: np.ndarray = field(repr=False)
+    avail: np.ndarray = field(repr=False)
+    T: sp.csr_matrix = field(repr=False)
+    sigma: np.ndarray = field(repr=False)
+    alpha_ptr: np.ndarray = field(repr=False)
+    alpha_id: np.ndarray = field(repr=False)
+    ground_ptr: np.ndarray = field(repr=False)
+    ground_move: np.ndarray = field(repr=False)
+
+    @property
+    def n_states(self) -> int:
+        return len(self.labels)
+
+    @property
+    def n_moves(self) -> int:
+        return len(self.domain_class.moves)
+
+    @property
+    def goals(self) -> tuple[int, ...]:
+        return self.model.goals
+
+    def state_of(self, label: Hashable) -> int:
+        try:
+            return self.labels.index(label)
+        except ValueError:
+            raise KeyError(f"{label!r} is not a ground state of task {self.name}") from None
+
+    def abstract_state(self, s: int) -> AbstractState:
+        """ξ(s)."""
+        return self.registry.state(int(self.sigma[s]))
+
+    def atoms(self, s: int) -> frozenset:
+        return self.model.state_atoms[s]
+
+    def entry_alpha_counts(self) -> np.ndarray:
+        """|A_α(s)| of every entry (handy for T_π)."""
+        return np.diff(self.ground_ptr)
+
+
+def compile_model(
+    model: GroundModel, gamma: float = 0.95, *, existential: bool = False, registry: AbstractRegistry | None = None
+) -> CompiledTask:
+    """Check every ground state against B, abstract it, and lay the task out as arrays."""
+    check_range("gamma", gamma, 0.0, 1.0, low_open=True, high_open=True)
+    dc = model.domain_class
+    if registry is None:
+        registry = default_registry(dc, existential)
+    elif registry.domain_class != dc or registry.existential != existential:
+        raise ParameterError(
+            f"registry is for domain class {registry.domain_class.name!r} (existential={registry.existential}), "
+            f"task {model.name} needs {dc.name!r} (existential={existential})"
+        )
+    S, M = model.n_states, len(dc.moves)
+    sigma = np.empty(S, dtype=np.int32)
+    alpha_ptr, alpha_id, ground_ptr, ground_move = [0], [], [0], []
+    avail = np.zeros((S, M), dtype=bool)
+    for s, (atoms, acts) in enumerate(zip(model.state_atoms, model.actions)):
+        where = f"{model.name} #{s} {model.labels[s]}"
+        dc.check(atoms, [a for a, _ in acts], where)
+        move_of = {a: m for a, m in acts}
+        covered = available_abstract_actions(dc, move_of)
+        alphas = tuple(dc.alpha_index(alpha) for alpha in covered)
+        sigma[s] = registry.add(dc.abstract(atoms, existential), alphas, where)
+        for alpha, ground in zip(alphas, covered.values()):
+            alpha_id.append(alpha)
+            ground_move.extend(move_of[a] for a in sorted(ground))
+            ground_ptr.append(len(ground_move))
+        alpha_ptr.append(len(alpha_id))
+        for _, m in acts:
+            avail[s, m] = True
+    rows, cols, vals = [], [], []
+    goals = set(model.goals)
+    for s in range(S):
+        for m in range(M):
+            outs = model.outcomes[s][m]
+            if s in goals or not outs:
+                continue
+            if not avail[s, m]:
+                raise AbsprobError(f"{model.name}: move {dc.moves[m]} has outcomes in state {model.labels[s]} but no action means it")
+            total = sum(p for _, p in outs)
+            if abs(total - 1.0) > 1e-12:
+                raise AbsprobError(f"{model.name}: outcomes of move {dc.moves[m]} in {model.labels[s]} sum to {total}, not 1")
+            for t, p in outs:
+                rows.append(s * M + m)
+                cols.append(t)
+                vals.append(p)
+    T = sp.csr_matrix((vals, (rows, cols)), shape=(S * M, S))
+    T.sum_duplicates()
+    terminal = np.zeros(S, dtype=bool)
+    terminal[list(goals)] = True
+    R = terminal.astype(np.float64)
+    if model.b0 is None:
+        b0 = (~terminal).astype(np.float64)
+        b0 /= b0.sum()
+    else:
+        b0 = np.asarray(model.b0, dtype=np.float64)
+    return CompiledTask(
+        name=model.name,
+        domain_class=dc,
+        gamma=float(gamma),
+        model=model,
+        registry=registry,
+        labels=model.labels,
+        R=R,
+        b0=b0,
+        terminal=terminal,
+        avail=avail,
+        T=T,
+        sigma=sigma,
+        alpha_ptr=np.asarray(alpha_ptr, dtype=np.int32),
+        alpha_id=np.asarray(alpha_id, dtype=np.int32),
+        ground_ptr=np.asarray(ground_ptr, dtype=np.int32),
+        ground_move=np.asarray(ground_move, dtype=np.int32),
+    )
+
+
+@lru_cache(maxsize=64)
+def _navigation_map(name: str, stamp: tuple[int, int] | None):
+    from .domains.navigation import load_map
+
+    return load_map(name)
+
+
+def _file_stamp(name: str) -> tuple[int, int] | None:
+    """(mtime, size) of a map file, so an edited file is parsed again; None for shipped names."""
+    try:
+        st = os.stat(name)
+    except OSError:
+        return None
+    return (st.st_mtime_ns, st.st_size)
+
+
+def ground_model(task: Task) -> GroundModel:
+    """The ground model of a task, through its domain class (maps parsed once per process)."""
+    if task.domain_class == "navigation":
+        from .domains.navigation import ground_model as nav_model
+
+        return nav_model(_navigation_map(str(task.map), _file_stamp(str(task.map))), task.goal)
+    if task.domain_class == "terrain":
+        from .domains import terrain
+
+        return terrain.ground_model(task.map, task.goal)
+    raise ParameterError(f"unknown domain class {task.domain_class!r} of task {task.name} (known: navigation, terrain)")
+
+
+def compile_task(task: Task, *, existential: bool = False, registry: AbstractRegistry | None = None) -> CompiledTask:
+    """Compile a task (map + goal + γ) into arrays."""
+    return compile_model(ground_model(task), task.gamma, existential=existential, registry=registry)
