@@ -1,0 +1,1 @@
+"""Sub-commands of the absprob command line, one module each (found by absprob.cli)."""
