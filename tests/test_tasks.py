@@ -1,0 +1,105 @@
+"""Compiled tasks: counts, stochastic rows, background knowledge, reachability, registry."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.sparse.csgraph import breadth_first_order
+
+from absprob.domains.navigation import NAVIGATION, load_map
+from absprob.errors import AbsprobError, ParameterError
+from absprob.tasks import AbstractRegistry, Task, compile_task
+
+SHIPPED = [("fv2006", g.name) for g in load_map("fv2006").goals] + [("newdomain", g.name) for g in load_map("newdomain").goals]
+
+
+@pytest.fixture(scope="module")
+def tasks():
+    registry = AbstractRegistry(NAVIGATION)
+    return [compile_task(Task(m, g), registry=registry) for m, g in SHIPPED]
+
+
+def test_fv2006_counts() -> None:
+    fv = load_map("fv2006")
+    assert len(fv.cells) == 286 and len(fv.rooms) == 15 and len(fv.corridors) == 1 and len(fv.doors) == 15
+    assert compile_task(Task("fv2006", "S1")).n_states == 286
+
+
+def test_every_row_is_a_distribution(tasks) -> None:
+    for task in tasks:
+        sums = np.asarray(task.T.sum(axis=1)).ravel().reshape(task.n_states, task.n_moves)
+        live = task.avail & ~task.terminal[:, None]
+        assert np.allclose(sums[live], 1.0), task.name
+        assert np.all(sums[~live] == 0.0), task.name
+
+
+def test_every_state_reaches_its_goal(tasks) -> None:
+    for task in tasks:
+        S, M = task.n_states, task.n_moves
+        # reverse reachability from the goal on the graph s -> s' of any move
+        coo = task.T.tocoo()
+        graph = sp.csr_matrix((np.ones(coo.nnz), (coo.col, coo.row // M)), shape=(S, S))
+        reached = breadth_first_order(graph, task.goals[0], return_predecessors=False)
+        assert len(reached) == S, task.name
+
+
+def test_abstract_actions_match_entries(tasks) -> None:
+    for task in tasks:
+        for s in range(0, task.n_states, 7):
+            alphas = task.alpha_id[task.alpha_ptr[s]:task.alpha_ptr[s + 1]]
+            assert tuple(alphas) == task.registry.actions(int(task.sigma[s]))
+            moves = task.ground_move[task.ground_ptr[task.alpha_ptr[s]]:task.ground_ptr[task.alpha_ptr[s + 1]]]
+            assert set(moves) == set(np.flatnonzero(task.avail[s]))
+
+
+def test_registry_is_shared_and_keyed_by_canonical_form(tasks) -> None:
+    registry = tasks[0].registry
+    assert all(t.registry is registry for t in tasks)
+    for t in tasks[:3]:
+        for s in range(0, t.n_states, 11):
+            sigma = t.abstract_state(s)
+            assert registry.id_of(str(sigma)) == t.sigma[s]
+            assert sigma == NAVIGATION.abstract(t.atoms(s))
+
+
+def test_existential_reading_has_fewer_abstract_states() -> None:
+    identity, existential = AbstractRegistry(NAVIGATION), AbstractRegistry(NAVIGATION, existential=True)
+    for g in load_map("fv2006").goals:
+        compile_task(Task("fv2006", g.name), registry=identity)
+        compile_task(Task("fv2006", g.name), existential=True, registry=existential)
+    assert 0 < len(existential) < len(identity)
+
+
+def test_registry_refuses_another_reading() -> None:
+    with pytest.raises(ParameterError, match="existential"):
+        compile_task(Task("fv2006", "S1"), existential=True, registry=AbstractRegistry(NAVIGATION))
+
+
+def test_bad_task_parameters() -> None:
+    with pytest.raises(ParameterError, match=r"gamma = 1\.0 is out of range"):
+        Task("fv2006", "S1", gamma=1.0)
+    with pytest.raises(ParameterError, match="unknown goal 'Z9' on map fv2006"):
+        compile_task(Task("fv2006", "Z9"))
+    with pytest.raises(ParameterError, match="unknown domain class 'chess'"):
+        compile_task(Task("fv2006", "S1", domain_class="chess"))
+    with pytest.raises(AbsprobError, match="no such map file"):
+        compile_task(Task("no/such/file.map", "S1"))
+
+
+def test_a_state_breaking_the_background_knowledge_is_refused() -> None:
+    from dataclasses import replace
+
+    from absprob.domains.navigation import ground_model
+    from absprob.errors import BackgroundKnowledgeError
+    from absprob.relational import Atom
+    from absprob.tasks import compile_model
+
+    model = ground_model(load_map("fv2006"), "S1")
+    s = model.labels.index((5, 5))
+    broken = list(model.state_atoms)
+    broken[s] = broken[s] - {Atom("closeGoal", ("m_3_5",))}
+    with pytest.raises(BackgroundKnowledgeError, match=r"fv2006:S1 #\d+ \(5, 5\)") as info:
+        compile_model(replace(model, state_atoms=tuple(broken)), registry=AbstractRegistry(NAVIGATION))
+    assert "object m_3_5 is observed but has 0 position atoms" in str(info.value)
+    assert "closeGoal(m_3_5) does not hold" in str(info.value)
