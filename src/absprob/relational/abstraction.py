@@ -209,8 +209,36 @@ def abstract_state(
     atoms = frozenset(atoms)
     if existential:
         atoms = core(atoms)
-    structure = _Structure(sorted(atoms), rank or _alphabetical)
-    return AbstractState(_render(structure.canonical_leaf()))
+    rank = rank or _alphabetical
+    shape = _unary_shape(atoms)
+    if shape is not None:
+        cached = _UNARY_CACHE.get((shape, rank))
+        if cached is not None:
+            return cached
+    structure = _Structure(sorted(atoms), rank)
+    result = AbstractState(_render(structure.canonical_leaf()))
+    if shape is not None and len(_UNARY_CACHE) < 100_000:
+        _UNARY_CACHE[(shape, rank)] = result
+    return result
+
+
+# Isomorphism classes of states with unary and 0-ary atoms only are fixed by the multiset of
+# the constants' predicate sets, a renaming-invariant key; caching on it spares the search for
+# the thousands of such states a navigation map has.
+_UNARY_CACHE: dict[tuple, AbstractState] = {}
+
+
+def _unary_shape(atoms: frozenset[Atom]) -> tuple | None:
+    by_term: dict[str, list[str]] = {}
+    nullary = []
+    for a in atoms:
+        if not a.args:
+            nullary.append(a.predicate)
+        elif len(a.args) == 1:
+            by_term.setdefault(a.args[0], []).append(a.predicate)
+        else:
+            return None
+    return tuple(sorted(tuple(sorted(ps)) for ps in by_term.values())), tuple(sorted(nullary))
 
 
 def parse_abstract_state(

@@ -1,0 +1,66 @@
+"""Compile time of tasks and the abstract-state counts of the shipped maps.
+
+Run: python benchmarks/bench_compile.py [--repeats 5]
+
+Prints the median wall time to compile every task of fv2006 (20 sources + 15 targets) and of
+newdomain (10 targets), and the number of ground and abstract states under both readings of
+the variables (object identity and existential), over the sources, over all tasks of a map,
+and of the sources and targets together across both maps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from absprob.domains.navigation import NAVIGATION, load_map
+from absprob.tasks import AbstractRegistry, Task, compile_task
+
+
+def compile_all(map_name: str, goals: list[str], registry: AbstractRegistry, existential: bool) -> float:
+    start = time.perf_counter()
+    for g in goals:
+        compile_task(Task(map_name, g), existential=existential, registry=registry)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    fv, nd = load_map("fv2006"), load_map("newdomain")
+    sources = [g.name for g in fv.goals_by_role("source")]
+    fv_all = [g.name for g in fv.goals]
+    nd_all = [g.name for g in nd.goals]
+    print(f"fv2006: {len(fv.cells)} ground states; newdomain: {len(nd.cells)} ground states")
+    for map_name, goals in (("fv2006", fv_all), ("newdomain", nd_all)):
+        times = [compile_all(map_name, goals, AbstractRegistry(NAVIGATION), False) for _ in range(args.repeats)]
+        med = statistics.median(times)
+        print(f"compile {len(goals)} tasks of {map_name}: median {med:.3f} s ({1000 * med / len(goals):.1f} ms a task)")
+    print("\nabstract states     object identity   existential")
+    for label, groups in (
+        ("fv2006 20 sources", [("fv2006", sources)]),
+        ("fv2006 all 35", [("fv2006", fv_all)]),
+        ("newdomain all 10", [("newdomain", nd_all)]),
+        ("both maps, 45 tasks", [("fv2006", fv_all), ("newdomain", nd_all)]),
+    ):
+        counts = []
+        for existential in (False, True):
+            registry = AbstractRegistry(NAVIGATION, existential)
+            for map_name, goals in groups:
+                compile_all(map_name, goals, registry, existential)
+            counts.append(len(registry))
+        print(f"{label:20s} {counts[0]:>15d} {counts[1]:>13d}")
+    # how many abstract states of newdomain's targets were never seen in fv2006's sources
+    for existential in (False, True):
+        registry = AbstractRegistry(NAVIGATION, existential)
+        compile_all("fv2006", sources, registry, existential)
+        seen = len(registry)
+        compile_all("newdomain", nd_all, registry, existential)
+        print(f"newdomain abstract states unseen in the 20 sources ({'existential' if existential else 'identity'}): "
+              f"{len(registry) - seen}")
+
+
+if __name__ == "__main__":
+    main()
