@@ -38,6 +38,9 @@ def main(argv: list[str] | None = None) -> int:
     except AbsprobError as e:
         print(f"absprob {args.command}: error: {e}", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # output piped into head and the like
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print(f"absprob {args.command}: interrupted", file=sys.stderr)
         return 130

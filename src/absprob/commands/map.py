@@ -1,0 +1,124 @@
+"""``absprob map show`` and ``absprob map check``: look at a navigation map, validate map files.
+
+``show`` also counts the distinct abstract states over all tasks of the map (one per goal)
+under both readings of the variables, with registries of its own, so the counts describe
+this map alone and show how much the abstraction compresses it.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import Counter
+
+from ..domains.navigation import NAVIGATION, NavMap, ground_model, load_map
+from ..errors import MapError, ParameterError
+from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png
+from ..tasks import AbstractRegistry, compile_model
+
+ORDER = 10
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser("map", help="show a navigation map or check map files",
+                                   description="Show a navigation map or check map files (docs/map-format.md).")
+    sub = parser.add_subparsers(dest="map_command", required=True, metavar="ACTION")
+    show = sub.add_parser("show", help="print a map with its goals and counts",
+                          description="Print a map with its goals marked (S source, T target, G goal), a "
+                                      "legend of the goals, and counts of cells, places, doors, goals and "
+                                      "abstract states over all its tasks.")
+    show.add_argument("map", metavar="NAME|FILE", help="a shipped map name (fv2006, newdomain) or a map file")
+    show.add_argument("--png", metavar="FILE", help="also write the map as a PNG picture to FILE")
+    show.add_argument("--cell-pixels", type=int, default=12, metavar="N",
+                      help="pixels per cell side in the PNG picture (default 12)")
+    show.set_defaults(run=run_show)
+    check = sub.add_parser("check", help="validate map files",
+                           description="Validate map files; print 'FILE: ok (...)' or every problem as "
+                                       "FILE:LINE:COLUMN: message. Exit status 1 if any file has a problem.")
+    check.add_argument("files", nargs="+", metavar="FILE", help="map files to check")
+    check.set_defaults(run=run_check)
+
+
+def run_show(args: argparse.Namespace) -> int:
+    if args.cell_pixels < 3:
+        raise ParameterError(f"--cell-pixels = {args.cell_pixels} is too small: it must be at least 3")
+    navmap = load_map(args.map)
+    picture = None
+    if args.png:  # drawn before the slow counts
+        markers = {g.cell: (GOAL_COLOURS[g.role], "square") for g in navmap.goals}
+        picture = map_rgb(navmap, markers=markers, cell_pixels=args.cell_pixels)
+    print(f"map {navmap.name} ({navmap.path}): {navmap.height} rows x {navmap.width} columns")
+    print()
+    print(map_text(navmap, {g.cell: GOAL_CHARS[g.role] for g in navmap.goals}))
+    print()
+    print(_legend(navmap))
+    print()
+    print(_counts(navmap))
+    if picture is not None:
+        save_png(picture, args.png)
+        print(f"picture written to {args.png}")
+    return 0
+
+
+def run_check(args: argparse.Namespace) -> int:
+    bad = 0
+    for path in args.files:
+        try:
+            navmap = load_map(path)
+        except MapError as error:
+            bad += 1
+            n = len(error.problems)
+            print(f"{path}: {n} problem{'s' if n != 1 else ''}")
+            print(error)
+            continue
+        print(f"{path}: ok ({_summary(navmap)})")
+    if len(args.files) > 1:
+        print(f"{len(args.files) - bad} of {len(args.files)} maps ok")
+    return 1 if bad else 0
+
+
+def _summary(navmap: NavMap) -> str:
+    return (f"{len(navmap.cells)} states, {len(navmap.rooms)} rooms, {len(navmap.corridors)} corridors, "
+            f"{len(navmap.doors)} doors, {len(navmap.goals)} goals")
+
+
+def _legend(navmap: NavMap) -> str:
+    if not navmap.goals:
+        return "goals: none"
+    lines = ["goals (mark, name, role, cell, room):"]
+    for g in navmap.goals:
+        room = navmap.place_of(g.cell).index
+        cell = f"({g.row}, {g.col})"
+        lines.append(f"  {GOAL_CHARS[g.role]}  {g.name:<8} {g.role:<7} {cell:<9} room {room}")
+    return "\n".join(lines)
+
+
+def _counts(navmap: NavMap) -> str:
+    roles = Counter(g.role for g in navmap.goals)
+    by_role = ", ".join(f"{roles[r]} {r}" for r in GOAL_CHARS if roles[r])
+    lines = [
+        f"ground states:   {len(navmap.cells)}",
+        f"rooms:           {len(navmap.rooms)}",
+        f"corridors:       {len(navmap.corridors)}",
+        f"doors:           {len(navmap.doors)}",
+        f"goals:           {len(navmap.goals)}" + (f" ({by_role})" if by_role else ""),
+    ]
+    if not navmap.goals:
+        lines.append("abstract states: not counted (the map has no goals, hence no tasks)")
+        return "\n".join(lines)
+    lines.append(f"abstract states over its {len(navmap.goals)} tasks (one per goal):")
+    for existential, reading in ((False, "object identity"), (True, "existential")):
+        total, per_role = abstract_state_count(navmap, existential)
+        detail = ", ".join(f"{per_role[r]} in {r} tasks" for r in GOAL_CHARS if r in per_role)
+        lines.append(f"  {reading + ':':<17}{total}" + (f" ({detail})" if len(per_role) > 1 else ""))
+    return "\n".join(lines)
+
+
+def abstract_state_count(navmap: NavMap, existential: bool) -> tuple[int, dict[str, int]]:
+    """Distinct abstract states over the tasks of every goal of the map (a fresh registry),
+    and how many of them occur in the tasks of each goal role."""
+    registry = AbstractRegistry(NAVIGATION, existential)
+    seen: dict[str, set[int]] = {}
+    for goal in navmap.goals:
+        task = compile_model(ground_model(navmap, goal), existential=existential, registry=registry)
+        seen.setdefault(goal.role, set()).update(task.sigma.tolist())
+    return len(registry), {role: len(ids) for role, ids in seen.items()}

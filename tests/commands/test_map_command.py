@@ -1,0 +1,181 @@
+"""``absprob map show`` and ``absprob map check`` through absprob.cli.main."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+
+import pytest
+
+from absprob.cli import main
+from absprob.domains.navigation import NAVIGATION, cell_atoms, load_map
+
+HOUSE = """\
+; house.map: two rooms and a corridor
+name house
+
+###########
+#....#....#
+#....d....#
+#....#....#
+###d####d##
+#:::::::::#
+###########
+
+source S1 1 1   ; west room, corner
+target T1 3 8   ; east room
+"""
+
+# docs/map-format.md, "What a report looks like": eight problems
+BROKEN = """\
+name house
+###########
+#....#....#
+#....d:...#
+#....#....#
+###d#######
+#:::::::::.
+###########
+source S1 1 1
+target T1 3 5
+target T2 1 1
+target T3 9 1
+"""
+
+
+def _problems(path: str) -> list[str]:
+    return [
+        f"{path}:3:7: room cell (1, 6) touches corridor cell (2, 6) with no door between them",
+        f"{path}:4:8: room cell (2, 7) touches corridor cell (2, 6) with no door between them",
+        f"{path}:5:7: room cell (3, 6) touches corridor cell (2, 6) with no door between them",
+        f"{path}:7:11: the map is not closed by walls: border cell is '.'",
+        f"{path}:7:11: room cell (5, 10) touches corridor cell (5, 9) with no door between them",
+        f"{path}:10:11: goal T1 at (3, 5) is on a wall cell '#'; goals must be room cells '.'",
+        f"{path}:11:11: goal T2 is on the same cell as goal S1 (line 9)",
+        f"{path}:12:11: goal T3 at (9, 1) is outside the grid (7 rows x 11 columns: rows 0-6, columns 0-10)",
+    ]
+
+
+@pytest.fixture()
+def house(tmp_path):
+    path = tmp_path / "house.map"
+    path.write_text(HOUSE)
+    return str(path)
+
+
+@pytest.fixture()
+def broken(tmp_path):
+    path = tmp_path / "broken.map"
+    path.write_text(BROKEN)
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def fv_show(tmp_path_factory) -> tuple[int, str, str]:
+    """One run of the slow show for several tests (a module fixture cannot use capsys)."""
+    png = tmp_path_factory.mktemp("png") / "fv.png"
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        status = main(["map", "show", "fv2006", "--png", str(png), "--cell-pixels", "5"])
+    return status, out.getvalue(), str(png)
+
+
+def _distinct_abstract_states(navmap, existential: bool) -> int:
+    """Independent of the registry and the compiler: abstract every cell's atoms directly."""
+    keys = set()
+    for goal in navmap.goals:
+        for cell in navmap.cells:
+            atoms, _ = cell_atoms(navmap, cell, goal.cell)
+            keys.add(NAVIGATION.abstract(atoms, existential).key)
+    return len(keys)
+
+
+def test_show_fv2006_counts(fv_show):
+    status, out, _ = fv_show
+    assert status == 0
+    for label, value in [("ground states", "286"), ("rooms", "15"), ("corridors", "1"), ("doors", "15"),
+                         ("goals", "35 (20 source, 15 target)")]:
+        assert re.search(rf"^{label}:\s+{re.escape(value)}$", out, re.M), label
+    identity = int(re.search(r"object identity:\s+(\d+)", out).group(1))
+    existential = int(re.search(r"existential:\s+(\d+)", out).group(1))
+    assert identity == _distinct_abstract_states(load_map("fv2006"), False)
+    assert existential < identity  # collapsing repeated patterns can only merge states
+
+
+def test_show_marks_every_goal_and_lists_it(fv_show):
+    _, out, _ = fv_show
+    navmap = load_map("fv2006")
+    lines = out.splitlines()
+    start = lines.index(navmap.grid[0])
+    grid = lines[start:start + navmap.height]
+    for g in navmap.goals:
+        assert grid[g.row][g.col] == {"source": "S", "target": "T"}[g.role], g.name
+        room = navmap.place_of(g.cell).index
+        assert re.search(rf"^\s+[ST]\s+{g.name}\s+{g.role}\s+\({g.row}, {g.col}\)\s+room {room}$", out, re.M)
+    unmarked = [row for row in grid if "S" not in row and "T" not in row]
+    assert all(row in navmap.grid for row in unmarked)
+
+
+def test_show_writes_the_png(fv_show):
+    from matplotlib import image as mpimg
+
+    _, out, png = fv_show
+    assert f"picture written to {png}" in out
+    assert mpimg.imread(png).shape[:2] == (21 * 5, 24 * 5)
+
+
+def test_show_user_map_counts_by_hand(house, capsys):
+    assert main(["map", "show", house]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"^ground states:\s+33$", out, re.M) and re.search(r"^doors:\s+3$", out, re.M)
+    assert re.search(r"^goals:\s+2 \(1 source, 1 target\)$", out, re.M)
+    navmap = load_map(house)
+    for existential, reading in ((False, "object identity"), (True, "existential")):
+        count = int(re.search(rf"{reading}:\s+(\d+)", out).group(1))
+        assert count == _distinct_abstract_states(navmap, existential)
+
+
+def test_show_map_without_goals(tmp_path, capsys):
+    path = tmp_path / "bare.map"
+    path.write_text("#####\n#...#\n#####\n")
+    assert main(["map", "show", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "goals: none" in out and "abstract states: not counted" in out
+
+
+def test_show_missing_file(capsys):
+    assert main(["map", "show", "no_such_dir/nothing.map"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("absprob map: error: no_such_dir/nothing.map: no such map file or shipped map name")
+
+
+def test_show_bad_cell_pixels(capsys):
+    assert main(["map", "show", "fv2006", "--png", "x.png", "--cell-pixels", "2"]) == 1
+    assert "--cell-pixels = 2 is too small" in capsys.readouterr().err
+
+
+def test_check_good_file(house, capsys):
+    assert main(["map", "check", house]) == 0
+    assert capsys.readouterr().out == f"{house}: ok (33 states, 2 rooms, 1 corridors, 3 doors, 2 goals)\n"
+
+
+def test_check_bad_file_lists_every_problem(broken, capsys):
+    assert main(["map", "check", broken]) == 1
+    lines = capsys.readouterr().out.splitlines()
+    assert lines == [f"{broken}: 8 problems"] + _problems(broken)
+
+
+def test_check_several_files(house, broken, capsys):
+    assert main(["map", "check", house, broken, "nothing.map"]) == 1
+    out = capsys.readouterr().out
+    assert f"{house}: ok (" in out
+    assert all(p in out for p in _problems(broken))
+    assert "nothing.map: 1 problem\nnothing.map: no such map file or shipped map name: nothing.map" in out
+    assert out.endswith("1 of 3 maps ok\n")
+
+
+def test_map_needs_an_action(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["map"])
+    assert exit_.value.code == 2
