@@ -1,0 +1,160 @@
+"""``absprob plan``, ``absprob library`` and ``absprob policy show``: the planning layer's faces.
+
+plan     AbsProb-PI-multiple on source tasks -> one generalized policy (paper Fig. 1)
+library  the policy-library builder over source tasks in some order (paper Fig. 2)
+policy   show a policy on a task: the most likely move per cell (text, optionally PNG)
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
+from ..planning.evaluation import evaluate, move_probabilities, optimal_values
+from ..planning.library import build_library, plan_own_policies
+from ..policies import AbstractPolicy, save_library
+from ..tasks import CompiledTask, Task, compile_task
+
+ORDER = 30
+
+
+def register(subparsers) -> None:
+    plan = subparsers.add_parser("plan", help="AbsProb-PI-multiple: one generalized abstract policy for source tasks",
+                                 description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    _task_options(plan)
+    _planner_options(plan)
+    plan.add_argument("--out", metavar="FILE", help="write the policy JSON here")
+    plan.set_defaults(run=run_plan)
+
+    library = subparsers.add_parser("library", help="build a policy library (PRPL) over source tasks")
+    _task_options(library)
+    _planner_options(library)
+    library.add_argument("--order", metavar="SEED|G1,G2,..", help="an integer seed shuffling the goals, or the goals in order")
+    library.add_argument("--delta", type=float, required=True, help="similarity threshold δ in [0, 1]")
+    library.add_argument("--out", metavar="FILE", help="write the library JSON here")
+    library.set_defaults(run=run_library)
+
+    policy = subparsers.add_parser("policy", help="look at abstract policies")
+    actions = policy.add_subparsers(dest="policy_command", required=True, metavar="ACTION")
+    show = actions.add_parser("show", help="draw a policy's most likely move in every cell of a task")
+    show.add_argument("policy", metavar="POLICY.json")
+    show.add_argument("--map", default="fv2006", help="shipped map name or map file (default fv2006)")
+    show.add_argument("--goal", required=True, help="goal name on the map")
+    show.add_argument("--gamma", type=float, default=0.95)
+    show.add_argument("--png", metavar="FILE", help="also write a PNG picture")
+    show.set_defaults(run=run_policy_show)
+
+
+def _task_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--map", default="fv2006", help="shipped map name or map file (default fv2006)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--goals", metavar="G1,G2,..", help="comma-separated goal names")
+    group.add_argument("--all-sources", action="store_true", help="every source goal of the map (the default)")
+    p.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) (default 0.95)")
+
+
+def _planner_options(p: argparse.ArgumentParser) -> None:
+    defaults = AbsProbPIConfig()
+    p.add_argument("--epsilon", type=float, default=defaults.epsilon, help="ε of the ε-soft policies, in [0, 1)")
+    p.add_argument("--max-iterations", type=int, default=defaults.max_iterations)
+
+
+def _config(args) -> AbsProbPIConfig:
+    return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations)
+
+
+def _goal_names(args) -> list[str]:
+    from ..domains.navigation import load_map
+
+    navmap = load_map(args.map)
+    if args.goals is None:
+        names = [g.name for g in navmap.goals_by_role("source")]
+        if not names:
+            raise ParameterError(f"map {navmap.name} has no source goals; name the goals with --goals")
+        return names
+    names = [n.strip() for n in args.goals.split(",") if n.strip()]
+    if not names:
+        raise ParameterError(f"--goals {args.goals!r} names no goal")
+    for n in names:
+        navmap.goal(n)  # unknown goal -> ParameterError naming the map's goals
+    if len(set(names)) != len(names):
+        raise ParameterError(f"--goals {args.goals!r} names a goal twice")
+    return names
+
+
+def _compile(args, names: list[str]) -> list[CompiledTask]:
+    return [compile_task(Task(args.map, n, gamma=args.gamma)) for n in names]
+
+
+def run_plan(args) -> int:
+    config = _config(args)
+    tasks = _compile(args, _goal_names(args))
+    start = time.perf_counter()
+    result = absprob_pi_multiple(tasks, config)
+    seconds = time.perf_counter() - start
+    state = "converged" if result.converged else "stopped at --max-iterations"
+    print(f"AbsProb-PI-multiple on {len(tasks)} source tasks: {result.iterations} iterations ({state}), "
+          f"{seconds:.2f} s, sum of W = {result.objective:.6f}")
+    print(f"{'task':<16} {'W generalized':>14} {'W own':>10} {'W*':>10}")
+    for task, W in zip(tasks, result.W):
+        own = absprob_pi(task, config).W[0]
+        print(f"{task.name:<16} {W:>14.6f} {own:>10.6f} {optimal_values(task)[1]:>10.6f}")
+    if args.out:
+        result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
+        result.policy.save(args.out)
+        print(f"policy written to {args.out}")
+    return 0
+
+
+def _ordered(args, names: list[str]) -> list[str]:
+    if args.order is None:
+        return names
+    text = args.order.strip()
+    try:
+        seed = int(text)
+    except ValueError:
+        ordered = [n.strip() for n in text.split(",") if n.strip()]
+        if sorted(ordered) != sorted(names):
+            raise ParameterError(f"--order {args.order!r} must list exactly the goals {', '.join(names)}") from None
+        return ordered
+    return [names[i] for i in np.random.default_rng(seed).permutation(len(names))]
+
+
+def run_library(args) -> int:
+    config = _config(args)
+    if not 0.0 <= args.delta <= 1.0:
+        raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
+    names = _ordered(args, _goal_names(args))
+    tasks = _compile(args, names)
+    own = plan_own_policies(tasks, absprob_pi, config)
+    result = build_library(tasks, args.delta, own_policies=own)
+    print(f"library for delta = {args.delta:g}: {len(result)} of {len(tasks)} policies")
+    print(f"{'task':<16} {'W_i(pi_i)':>10} {'W_max':>10}  entered")
+    for e in result.entries:
+        w_max = "-" if e.W_max is None else f"{e.W_max:.6f}"
+        print(f"{e.name:<16} {e.W_own:>10.6f} {w_max:>10}  {'yes' if e.entered else 'no'}")
+    if args.out:
+        save_library(list(result.policies), args.out, delta=args.delta, map=str(args.map), order=names,
+                     entered=[e.name for e in result.entries if e.entered])
+        print(f"library written to {args.out}")
+    return 0
+
+
+def run_policy_show(args) -> int:
+    from ..domains.navigation import load_map
+    from ..pictures import policy_ascii, policy_png
+
+    policy = AbstractPolicy.load(args.policy)
+    navmap = load_map(args.map)
+    task = compile_task(Task(args.map, args.goal, gamma=args.gamma))  # a navigation task
+    P = move_probabilities(task, policy.entry_probabilities(task))
+    print(policy_ascii(task, navmap, P))
+    print(f"{task.name}: W = {evaluate(task, policy).W:.6f}, W* = {optimal_values(task)[1]:.6f}")
+    if args.png:
+        policy_png(task, navmap, P, args.png, title=f"{args.policy} on {task.name}")
+        print(f"picture written to {args.png}")
+    return 0

@@ -1,0 +1,92 @@
+"""Pictures of a policy on a navigation task: the most likely move in every cell.
+
+A stochastic abstract policy is hard to read as a table of abstract states; drawn on a map
+(text or PNG) it shows at a glance where it leads. The navigation specifics (cells, doors,
+goals) stay in this module; the map drawing itself is :mod:`absprob.render`'s.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .domains.navigation.mapfile import NavMap
+from .errors import AbsprobError, ParameterError
+from .planning.evaluation import check_move_probabilities
+from .render import map_rgb, map_text
+from .tasks import CompiledTask
+
+ARROWS = {"N": "^", "E": ">", "S": "v", "W": "<"}
+GOAL_MARK = "G"
+VECTORS = {"N": (0.0, -1.0), "E": (1.0, 0.0), "S": (0.0, 1.0), "W": (-1.0, 0.0)}  # (dx, dy), y down
+
+
+def most_likely_moves(task: CompiledTask, move_probs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(best move index, its probability) per state; -1 where the agent does not act (goal)."""
+    P = check_move_probabilities(task, move_probs)
+    best = np.argmax(P, axis=1)
+    prob = P[np.arange(task.n_states), best]
+    best[prob <= 0] = -1
+    return best, prob
+
+
+def _check_map(task: CompiledTask, navmap: NavMap) -> None:
+    if tuple(task.labels) != tuple(navmap.cells):
+        raise ParameterError(f"task {task.name} is not a task on map {navmap.name}: its ground states differ")
+
+
+def policy_ascii(task: CompiledTask, navmap: NavMap, move_probs: np.ndarray) -> str:
+    """The map with the most likely move (^ > v <) in every free cell and the goal as G."""
+    _check_map(task, navmap)
+    best, _ = most_likely_moves(task, move_probs)
+    moves = task.domain_class.moves
+    marks = {}
+    for s, cell in enumerate(task.labels):
+        if task.terminal[s]:
+            marks[cell] = GOAL_MARK
+        elif best[s] >= 0:
+            marks[cell] = ARROWS[moves[best[s]]]
+    return map_text(navmap, marks)
+
+
+def policy_png(
+    task: CompiledTask, navmap: NavMap, move_probs: np.ndarray, path: str | os.PathLike, title: str | None = None
+) -> None:
+    """A PNG: cells shaded by kind, one arrow per cell for the most likely move (darker = more
+    likely), goals marked with their names, the task's goal in red."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    _check_map(task, navmap)
+    best, prob = most_likely_moves(task, move_probs)
+    moves = task.domain_class.moves
+    background = map_rgb(navmap, cell_pixels=8)
+    fig, ax = plt.subplots(figsize=(max(4.0, navmap.width * 0.32), max(3.5, navmap.height * 0.32 + 0.6)))
+    ax.imshow(background, extent=(0, navmap.width, navmap.height, 0), interpolation="nearest")
+    acting = np.flatnonzero(best >= 0)
+    xs = np.array([task.labels[s][1] + 0.5 for s in acting])
+    ys = np.array([task.labels[s][0] + 0.5 for s in acting])
+    vec = np.array([VECTORS[moves[best[s]]] for s in acting]).reshape(-1, 2)
+    colours = [(0.0, 0.0, 0.0, 0.25 + 0.75 * float(prob[s])) for s in acting]
+    ax.quiver(xs - 0.3 * vec[:, 0], ys - 0.3 * vec[:, 1], vec[:, 0], vec[:, 1], color=colours,
+              angles="xy", scale_units="xy", scale=1 / 0.6, width=0.004, headwidth=4)
+    goal_cell = task.labels[int(np.flatnonzero(task.terminal)[0])] if task.terminal.any() else None
+    for g in navmap.goals:  # other goals' names small in the cell corner, the task's goal in red
+        if g.cell == goal_cell:
+            ax.text(g.col + 0.5, g.row + 0.5, g.name, ha="center", va="center", fontsize=6, color="red",
+                    fontweight="bold")
+        else:
+            ax.text(g.col + 0.05, g.row + 0.05, g.name, ha="left", va="top", fontsize=3.5, color="navy")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(title or f"{task.name}: most likely move (shade = probability)", fontsize=8)
+    fig.tight_layout()
+    try:
+        fig.savefig(path, dpi=150)
+    except OSError as e:
+        raise AbsprobError(f"cannot write picture {path}: {e.strerror}") from None
+    finally:
+        plt.close(fig)

@@ -1,0 +1,186 @@
+"""AbsProb-PI and AbsProb-PI-multiple (paper Fig. 1, SPEC §4): gradient-style policy
+iteration in the space of stochastic abstract policies, over one or several source tasks.
+
+The gradient. Write q_e = (1/|A_α(s)|) Σ_{a ∈ A_α(s)} Σ_s' T(s, a, s') V(s') for the entry
+e = (s, α), so that (T_π V)(s) = Σ_α π(σ, α) q_{s,α} with σ = ξ(s). Replacing π(σ) by the
+ε-greedy π_{α,ε}(σ) in the states of σ changes T_π V there by
+
+    Δ^α(s) = γ Σ_α' (π_{α,ε}(σ, α') - π(σ, α')) q_{s,α'}
+           = γ [(1 - ε) q_{s,α} + (ε/k) Σ_α' q_{s,α'} - Σ_α' π(σ, α') q_{s,α'}],  k = |A_ab(σ)|,
+
+and, since ∂V/∂T_π = (I - γT_π)^-1 (·) V, the derivative of W = b0ᵀ V along the direction
+π_{α,ε}(σ) - π(σ) is G(σ, α) = Σ_{s ∈ S_σ} C(s) Δ^α(s) with C = b0ᵀ (I - γT_π)^-1. Summing
+over tasks gives the gradient of Σ_j W_j. Everything is a few bincounts over the entries.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import ParameterError, check_range
+from ..policies import AbstractPolicy
+from ..tasks import CompiledTask
+from .evaluation import Evaluation, _evaluate, _move_probabilities, layout
+
+
+@dataclass(frozen=True)
+class AbsProbPIConfig:
+    """Settings of AbsProb-PI(-multiple)."""
+
+    epsilon: float = 0.05
+    """ε of the ε-greedy targets π_{α,ε}: every policy built is ε-soft (paper: 0.05)."""
+    max_iterations: int = 200
+    """Stop after this many policy updates at the latest."""
+    tolerance: float = 1e-9
+    """An iteration counts as an improvement only if Σ_j W_j beats the best so far by more."""
+    patience: int = 10
+    """Stop (converged) after this many iterations without an improvement."""
+
+    def __post_init__(self) -> None:
+        check_range("epsilon", self.epsilon, 0.0, 1.0, high_open=True)
+        for name in ("max_iterations", "patience"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
+                raise ParameterError(f"{name} = {value!r} must be an integer")
+            check_range(name, value, 1)
+        check_range("tolerance", self.tolerance, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class PlanningResult:
+    """What AbsProb-PI(-multiple) returns: the final policy (as an AbstractPolicy over the
+    abstract states met in the tasks, and as a matrix over the registry), the trace of
+    Σ_j W_j (trace[0] = the uniform start, trace[i] = after update i) and W per task."""
+
+    policy: AbstractPolicy
+    matrix: np.ndarray = field(repr=False)
+    trace: np.ndarray = field(repr=False)
+    iterations: int
+    converged: bool
+    W: tuple[float, ...]
+
+    @property
+    def objective(self) -> float:
+        """Σ_j W_j of the returned policy."""
+        return float(self.trace[-1])
+
+
+def epsilon_greedy(mask: np.ndarray, best: np.ndarray, epsilon: float) -> np.ndarray:
+    """π_{α*,ε}(σ) for every row: 1 - ε + ε/k on α*, ε/k on the other α of A_ab(σ)."""
+    k = mask.sum(axis=1, keepdims=True)
+    target = np.divide(epsilon * mask, k, out=np.zeros(mask.shape), where=k > 0)
+    rows = np.flatnonzero(k[:, 0] > 0)
+    target[rows, best[rows]] += 1.0 - epsilon
+    return target
+
+
+def gradient(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
+    """G_j(σ, α) [n_sigma, n_alpha] of one task (see the module docstring) and the occupancy
+    Σ_{s ∈ S_σ, s not terminal} C_j(s) per σ."""
+    lay = layout(task)
+    n_sigma, n_alpha = matrix.shape
+    S, E = task.n_states, len(task.alpha_id)
+    move_value = task.T @ evaluation.V  # Σ_s' T(s, m, s') V(s') at row s*M + m
+    q = np.bincount(lay.ground_entry, move_value[lay.ground_flat], minlength=E) / lay.entry_size
+    entry_sigma = task.sigma[lay.entry_state]
+    pi = matrix[entry_sigma, task.alpha_id]
+    k = np.diff(task.alpha_ptr)
+    sum_q = np.bincount(lay.entry_state, q, minlength=S)
+    expected_q = np.bincount(lay.entry_state, pi * q, minlength=S)
+    s = lay.entry_state
+    delta = task.gamma * ((1.0 - epsilon) * q + epsilon * sum_q[s] / k[s] - expected_q[s])
+    acting = ~task.terminal
+    weight = np.where(acting[s], evaluation.C[s], 0.0) * delta
+    G = np.bincount(entry_sigma * n_alpha + task.alpha_id, weight, minlength=n_sigma * n_alpha)
+    occupancy = np.bincount(task.sigma, np.where(acting, evaluation.C, 0.0), minlength=n_sigma)
+    return G.reshape(n_sigma, n_alpha), occupancy
+
+
+def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:
+    """AbsProb-PI-multiple (paper Fig. 1): one abstract policy for n source tasks at once,
+    following SPEC §4's box line by line. Ties in argmax go to the lowest abstract-action
+    index (the domain class order); the run is deterministic."""
+    tasks = _check_tasks(tasks)
+    registry = tasks[0].registry
+    mask = registry.action_mask()
+    n_alpha = mask.shape[1]
+    epsilon = config.epsilon
+
+    # π ← uniform over A_ab(σ) for every σ
+    pi = epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
+
+    def evaluate_all(pi: np.ndarray) -> list[Evaluation]:  # V_j, C_j for each task
+        return [_evaluate(t, _move_probabilities(t, pi[t.sigma[layout(t).entry_state], t.alpha_id])) for t in tasks]
+
+    evaluations = evaluate_all(pi)
+    trace = [sum(e.W for e in evaluations)]
+    best, since_best, converged, i = trace[0], 0, False, 0
+    while i < config.max_iterations:
+        # G ← Σ_j G_j, each G_j(σ, α) = Σ_{s ∈ S_σ} C_j(s) Δ_j^α(s)
+        G = np.zeros(mask.shape)
+        occupancy = np.zeros(len(mask))
+        for task, evaluation in zip(tasks, evaluations):
+            G_j, occupancy_j = gradient(task, pi, evaluation, epsilon)
+            G += G_j
+            occupancy += occupancy_j
+        # for each σ with any occupancy: α*(σ) = argmax_α G(σ, α) (first in class order on ties)
+        visited = occupancy > 0
+        alpha_star = np.argmax(np.where(mask, G, -np.inf), axis=1)
+        # π(σ) ← (1 - ρ(i)) π(σ) + ρ(i) π_{α*(σ),ε}(σ),  ρ(i) = 1/(1+i)
+        rho = 1.0 / (1.0 + i)
+        target = epsilon_greedy(mask, alpha_star, epsilon)
+        pi[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
+        i += 1
+        evaluations = evaluate_all(pi)
+        trace.append(sum(e.W for e in evaluations))
+        # stopping rule: no improvement above the tolerance over `patience` iterations
+        if trace[-1] > best + config.tolerance:
+            best, since_best = trace[-1], 0
+        else:
+            since_best += 1
+            if since_best >= config.patience:
+                converged = True
+                break
+
+    seen = np.unique(np.concatenate([t.sigma for t in tasks]))
+    policy = AbstractPolicy.from_matrix(
+        registry,
+        pi,
+        rows=seen,
+        planner="AbsProb-PI-multiple" if len(tasks) > 1 else "AbsProb-PI",
+        source_tasks=[t.name for t in tasks],
+        epsilon=epsilon,
+        iterations=i,
+        objective=trace[-1],
+    )
+    return PlanningResult(
+        policy=policy,
+        matrix=pi,
+        trace=np.asarray(trace),
+        iterations=i,
+        converged=converged,
+        W=tuple(e.W for e in evaluations),
+    )
+
+
+def absprob_pi(task: CompiledTask, config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:
+    """AbsProb-PI: the n = 1 case of AbsProb-PI-multiple."""
+    return absprob_pi_multiple([task], config)
+
+
+def _check_tasks(tasks: Sequence[CompiledTask]) -> list[CompiledTask]:
+    tasks = list(tasks)
+    if not tasks:
+        raise ParameterError("AbsProb-PI-multiple needs at least one source task, got an empty task list")
+    first = tasks[0]
+    for t in tasks[1:]:
+        if t.registry is not first.registry:
+            raise ParameterError(
+                f"tasks {first.name} ({first.domain_class.name}, existential={first.registry.existential}) and "
+                f"{t.name} ({t.domain_class.name}, existential={t.registry.existential}) do not share one "
+                "abstract-state registry: all source tasks must be of one domain class under one reading"
+            )
+    return tasks

@@ -1,0 +1,322 @@
+"""Exact evaluation of a policy on a compiled task (paper eqs. 1-3, SPEC §3).
+
+A stochastic abstract policy acts on a task through its grounding: draw α ~ π(ξ(s), ·), then
+a ground action uniformly from A_α(s). Folding the grounding into one probability per
+primitive move gives T_π, and then
+
+    V_π = (I - γ T_π)^-1 R,    C_π = b0ᵀ (I - γ T_π)^-1,    W = b0ᵀ V_π.
+
+Both come from one LU factorisation (V by a solve, C by the transposed solve). The sparsity
+pattern of I - γ T_π never changes for a task, so it is laid out once (:func:`layout`) and
+only its values are refilled for each policy: this is what keeps AbsProb-PI-multiple fast.
+Ordered by reverse Cuthill-McKee the matrix of a grid map is banded (half-bandwidth ~20 on
+fv2006), and LAPACK's banded LU (partial pivoting) is three times faster than SuperLU's
+sparse LU at this size; a matrix with a wide band falls back to ``splu``.
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.linalg import lapack
+from scipy.sparse.csgraph import reverse_cuthill_mckee
+from scipy.sparse.linalg import splu
+
+from ..errors import ParameterError
+from ..tasks import CompiledTask
+
+ROW_TOLERANCE = 1e-6  # how far from 1 the move or α probabilities of one state may sum
+MAX_BANDWIDTH = 64  # a wider half-bandwidth after reordering: use the sparse LU instead
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """V_π per ground state, C_π (expected discounted visits from b0) and W = b0ᵀ V_π."""
+
+    V: np.ndarray
+    C: np.ndarray
+    W: float
+
+
+@dataclass(frozen=True, eq=False)
+class TaskLayout:
+    """Index arrays of one task that every evaluation reuses.
+
+    ``entry_state[e]`` is the state of entry e, ``ground_entry[g]`` the entry of ground action
+    g, ``ground_flat[g]`` its row ``s*M + m`` in T, ``entry_size[e]`` = |A_α(s)|. The matrix
+    I - γ T_π is held in CSC form with a fixed pattern: ``pattern_of_T[k]`` is the pattern slot
+    of the k-th stored value of T (in COO order) and ``diagonal`` the slots of the diagonal.
+    """
+
+    entry_state: np.ndarray
+    ground_entry: np.ndarray
+    ground_flat: np.ndarray
+    entry_size: np.ndarray
+    t_row: np.ndarray
+    t_value: np.ndarray
+    pattern_of_T: np.ndarray
+    diagonal: np.ndarray
+    indices: np.ndarray
+    indptr: np.ndarray
+    order: np.ndarray
+    band_row: np.ndarray
+    band_col: np.ndarray
+    kl: int
+    ku: int
+    banded: bool
+
+    @property
+    def n_pattern(self) -> int:
+        return len(self.indices)
+
+
+_LAYOUTS: "weakref.WeakKeyDictionary[CompiledTask, TaskLayout]" = weakref.WeakKeyDictionary()
+
+
+def layout(task: CompiledTask) -> TaskLayout:
+    """The (cached) index arrays of a task."""
+    cached = _LAYOUTS.get(task)
+    if cached is None:
+        cached = _LAYOUTS[task] = _build_layout(task)
+    return cached
+
+
+def _build_layout(task: CompiledTask) -> TaskLayout:
+    S, M = task.n_states, task.n_moves
+    entry_state = np.repeat(np.arange(S), np.diff(task.alpha_ptr))
+    entry_size = np.diff(task.ground_ptr)
+    ground_entry = np.repeat(np.arange(len(entry_size)), entry_size)
+    ground_flat = entry_state[ground_entry] * M + task.ground_move
+    coo = task.T.tocoo()
+    t_row, t_col = coo.row.astype(np.int64), coo.col.astype(np.int64)
+    state = t_row // M
+    # column-major keys sort into CSC order; the diagonal is always in the pattern
+    keys = np.concatenate([t_col * S + state, np.arange(S) * S + np.arange(S)])
+    unique, slot = np.unique(keys, return_inverse=True)
+    indices = (unique % S).astype(np.int32)
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(unique // S, minlength=S))]).astype(np.int32)
+    rows, cols = unique % S, unique // S
+    pattern = sp.csr_matrix((np.ones(len(unique)), (rows, cols)), shape=(S, S))
+    order = reverse_cuthill_mckee((pattern + pattern.T).tocsr(), symmetric_mode=True).astype(np.int64)
+    rank = np.empty(S, dtype=np.int64)
+    rank[order] = np.arange(S)
+    i, j = rank[rows], rank[cols]
+    kl, ku = (int(max(0, (i - j).max(initial=0))), int(max(0, (j - i).max(initial=0))))
+    return TaskLayout(
+        entry_state=entry_state,
+        ground_entry=ground_entry,
+        ground_flat=ground_flat,
+        entry_size=entry_size,
+        t_row=t_row,
+        t_value=coo.data.astype(np.float64),
+        pattern_of_T=slot[: len(t_row)],
+        diagonal=slot[len(t_row):],
+        indices=indices,
+        indptr=indptr,
+        order=order,
+        band_row=kl + ku + i - j,
+        band_col=j,
+        kl=kl,
+        ku=ku,
+        banded=max(kl, ku) <= MAX_BANDWIDTH,
+    )
+
+
+# -- from a policy to move probabilities ---------------------------------------------------------
+
+
+def move_probabilities(task: CompiledTask, entry_probs: np.ndarray) -> np.ndarray:
+    """P[s, m]: probability of primitive move m in s under the grounding,
+    Σ_α π(σ, α) · count(m in A_α(s)) / |A_α(s)|; rows of terminal states are zero.
+
+    ``entry_probs`` is π(ξ(s), alpha_id[e]) per entry (see AbstractPolicy.entry_probabilities)."""
+    lay = layout(task)
+    p = np.asarray(entry_probs, dtype=np.float64)
+    if p.shape != (len(task.alpha_id),):
+        raise ParameterError(
+            f"entry probabilities for task {task.name} must have shape ({len(task.alpha_id)},) "
+            f"(one per (state, abstract action) entry), got {p.shape}"
+        )
+    if not np.all(np.isfinite(p)) or np.any(p < 0):
+        e = int(np.flatnonzero(~np.isfinite(p) | (p < 0))[0])
+        raise ParameterError(f"entry probability {p[e]} of entry {e} in task {task.name} must be finite and >= 0")
+    sums = np.bincount(lay.entry_state, p, minlength=task.n_states)
+    acting = ~task.terminal & (np.diff(task.alpha_ptr) > 0)
+    bad = np.flatnonzero(acting & (np.abs(sums - 1.0) > ROW_TOLERANCE))
+    if len(bad):
+        s = int(bad[0])
+        raise ParameterError(
+            f"the abstract-action probabilities of state {task.labels[s]} of task {task.name} "
+            f"(abstract state {task.abstract_state(s)}) sum to {sums[s]:.9g}, not 1: the policy puts "
+            "mass on abstract actions that are not available there"
+        )
+    return _move_probabilities(task, p)
+
+
+def _move_probabilities(task: CompiledTask, entry_probs: np.ndarray) -> np.ndarray:
+    lay = layout(task)
+    weight = (entry_probs / lay.entry_size)[lay.ground_entry]
+    P = np.bincount(lay.ground_flat, weight, minlength=task.n_states * task.n_moves)
+    P = P.reshape(task.n_states, task.n_moves)
+    P[task.terminal] = 0.0
+    return P
+
+
+def check_move_probabilities(task: CompiledTask, move_probs: np.ndarray) -> np.ndarray:
+    """The matrix as float64, or ParameterError: shape [S, M], finite, >= 0, zero on
+    unavailable moves, rows of non-terminal states with any move summing to 1."""
+    P = np.asarray(move_probs, dtype=np.float64)
+    S, M = task.n_states, task.n_moves
+    if P.shape != (S, M):
+        raise ParameterError(f"move probabilities for task {task.name} must have shape ({S}, {M}), got {P.shape}")
+    if not np.all(np.isfinite(P)) or np.any(P < 0):
+        s, m = (int(i[0]) for i in np.nonzero(~np.isfinite(P) | (P < 0)))
+        raise ParameterError(f"move probability P[{s}, {m}] = {P[s, m]} in task {task.name} must be finite and >= 0")
+    off = ~task.avail & (P > 0) & ~task.terminal[:, None]
+    if off.any():
+        s, m = (int(i[0]) for i in np.nonzero(off))
+        raise ParameterError(
+            f"move probability of {task.domain_class.moves[m]} in state {task.labels[s]} of task {task.name} "
+            f"is {P[s, m]}, but that move is not available there"
+        )
+    sums = P.sum(axis=1)
+    acting = ~task.terminal & task.avail.any(axis=1)
+    bad = np.flatnonzero(acting & (np.abs(sums - 1.0) > ROW_TOLERANCE))
+    if len(bad):
+        s = int(bad[0])
+        raise ParameterError(f"move probabilities of state {task.labels[s]} of task {task.name} sum to {sums[s]:.9g}, not 1")
+    P = P.copy()
+    P[task.terminal] = 0.0
+    return P
+
+
+# -- T_π and the linear solves -------------------------------------------------------------------
+
+
+def policy_transition(task: CompiledTask, move_probs: np.ndarray) -> sp.csr_matrix:
+    """T_π (S x S): T_π(s, s') = Σ_m P[s, m] T(s, m, s'); goal rows are zero."""
+    P = check_move_probabilities(task, move_probs)
+    S, M = task.n_states, task.n_moves
+    mix = sp.csr_matrix((P.ravel(), np.arange(S * M), np.arange(0, S * M + 1, M)), shape=(S, S * M))
+    return (mix @ task.T).tocsr()
+
+
+def _system_values(task: CompiledTask, P: np.ndarray) -> np.ndarray:
+    """The values of I - γ T_π in the task's fixed pattern (see TaskLayout)."""
+    lay = layout(task)
+    data = np.bincount(lay.pattern_of_T, P.ravel()[lay.t_row] * lay.t_value, minlength=lay.n_pattern)
+    data *= -task.gamma
+    data[lay.diagonal] += 1.0
+    return data
+
+
+def _evaluate(task: CompiledTask, P: np.ndarray, banded: bool | None = None) -> Evaluation:
+    """V = (I - γT_π)^-1 R and C = b0ᵀ (I - γT_π)^-1 from one factorisation."""
+    lay = layout(task)
+    data = _system_values(task, P)
+    if lay.banded if banded is None else banded:
+        V, C = _solve_banded(lay, data, task.R, task.b0)
+    else:
+        S = task.n_states
+        lu = splu(sp.csc_matrix((data, lay.indices, lay.indptr), shape=(S, S)))
+        V, C = lu.solve(task.R), lu.solve(task.b0, trans="T")
+    return Evaluation(V=V, C=C, W=float(task.b0 @ V))
+
+
+def _solve_banded(lay: TaskLayout, data: np.ndarray, R: np.ndarray, b0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    kl, ku, order = lay.kl, lay.ku, lay.order
+    band = np.zeros((2 * kl + ku + 1, len(order)))
+    band[lay.band_row, lay.band_col] = data
+    lu, piv, info = lapack.dgbtrf(band, kl, ku)
+    if info != 0:  # cannot happen for γ < 1 (the matrix is diagonally dominant)
+        raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {info})")
+    V, _ = lapack.dgbtrs(lu, kl, ku, R[order], piv)
+    C, _ = lapack.dgbtrs(lu, kl, ku, b0[order], piv, trans=1)
+    out_V, out_C = np.empty_like(V), np.empty_like(C)
+    out_V[order], out_C[order] = V, C
+    return out_V, out_C
+
+
+def evaluate_ground_policy(task: CompiledTask, move_probs: np.ndarray) -> Evaluation:
+    """V, C and W of the ground policy given as move probabilities [S, M] (eqs. 1-3)."""
+    return _evaluate(task, check_move_probabilities(task, move_probs))
+
+
+def entry_probabilities(task: CompiledTask, policy) -> np.ndarray:
+    """π(ξ(s), alpha_id[e]) per entry, from an AbstractPolicy or a matrix over registry ids."""
+    from ..policies import AbstractPolicy
+
+    if isinstance(policy, AbstractPolicy):
+        return policy.entry_probabilities(task)
+    matrix = np.asarray(policy, dtype=np.float64)
+    n_alpha = len(task.domain_class.abstract_actions)
+    needed = int(task.sigma.max()) + 1 if task.n_states else 0
+    if matrix.ndim != 2 or matrix.shape[1] != n_alpha or matrix.shape[0] < needed:
+        raise ParameterError(
+            f"a policy matrix for task {task.name} must have shape (>= {needed}, {n_alpha}) "
+            f"(abstract states x abstract actions of {task.domain_class.name!r}), got {matrix.shape}"
+        )
+    return matrix[task.sigma[layout(task).entry_state], task.alpha_id]
+
+
+def evaluate(task: CompiledTask, policy) -> Evaluation:
+    """Exact V, C, W of an abstract policy (AbstractPolicy or matrix over registry ids)."""
+    return _evaluate(task, move_probabilities(task, entry_probabilities(task, policy)))
+
+
+def evaluate_many(tasks: Sequence[CompiledTask], policy) -> list[Evaluation]:
+    """:func:`evaluate` on every task (the AbstractPolicy is turned into a matrix once)."""
+    from ..policies import AbstractPolicy
+
+    if isinstance(policy, AbstractPolicy) and tasks:
+        registries = {id(t.registry): t.registry for t in tasks}
+        matrices = {key: policy.to_matrix(reg) for key, reg in registries.items()}
+        return [evaluate(t, matrices[id(t.registry)]) for t in tasks]
+    return [evaluate(t, policy) for t in tasks]
+
+
+# -- the optimum W* (upper bound of every abstract policy) ---------------------------------------
+
+
+def move_values(task: CompiledTask, V: np.ndarray) -> np.ndarray:
+    """Q[s, m] = Σ_s' T(s, m, s') V(s') (undiscounted one-step look-ahead); -inf where m is
+    unavailable or s is terminal."""
+    Q = (task.T @ np.asarray(V, dtype=np.float64)).reshape(task.n_states, task.n_moves)
+    return np.where(task.avail & ~task.terminal[:, None], Q, -np.inf)
+
+
+def greedy_moves(task: CompiledTask, V: np.ndarray) -> np.ndarray:
+    """The greedy move per state (ties: lowest move index); -1 for terminal states and states
+    without moves."""
+    V = np.asarray(V, dtype=np.float64)
+    if V.shape != (task.n_states,):
+        raise ParameterError(f"V for task {task.name} must have shape ({task.n_states},), got {V.shape}")
+    Q = move_values(task, V)
+    best = np.argmax(Q, axis=1)
+    best[~np.isfinite(Q.max(axis=1))] = -1
+    return best
+
+
+def optimal_values(task: CompiledTask, tol: float = 1e-12, max_iterations: int = 1000) -> tuple[np.ndarray, float]:
+    """(V*, W*) by ground policy iteration over the available moves; every abstract policy
+    has W <= W*. A move replaces the current one only if it is better by more than ``tol``,
+    so the iteration cannot cycle on ties."""
+    S, M = task.n_states, task.n_moves
+    current = np.argmax(task.avail, axis=1)
+    acting = ~task.terminal & task.avail.any(axis=1)
+    rows = np.flatnonzero(acting)
+    for _ in range(max_iterations):
+        P = np.zeros((S, M))
+        P[rows, current[rows]] = 1.0
+        V = _evaluate(task, P).V
+        Q = move_values(task, V)
+        best = np.argmax(Q, axis=1)
+        improve = acting & (Q[np.arange(S), best] > Q[np.arange(S), current] + tol)
+        if not improve.any():
+            return V, float(task.b0 @ V)
+        current = np.where(improve, best, current)
+    raise ParameterError(f"policy iteration on task {task.name} did not settle in {max_iterations} iterations")

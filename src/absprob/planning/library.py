@@ -1,0 +1,93 @@
+"""The policy-library builder (paper Fig. 2, "PRPL"; SPEC §5), after Fernández & Veloso's PLPR.
+
+A source task's own policy enters the library only when no policy already in it does well
+enough on that task: W_max < δ · W_i(π_i). So δ = 0 keeps only the first policy and δ = 1
+keeps every policy that beats the library on its own task. (The paper's sentence reads the
+inequality the other way round; this form matches its statements about δ = 0 and δ = 1.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+from ..errors import ParameterError, check_range
+from ..policies import AbstractPolicy
+from ..tasks import CompiledTask
+from .absprob_pi import AbsProbPIConfig, absprob_pi
+from .evaluation import evaluate
+
+Planner = Callable[[CompiledTask, AbsProbPIConfig], object]
+
+
+@dataclass(frozen=True)
+class LibraryEntry:
+    """What happened to one source task: W_i(π_i) of its own policy, W_max of the library
+    on it before the decision (None for the first task) and whether π_i entered."""
+
+    name: str
+    W_own: float
+    W_max: float | None
+    entered: bool
+
+
+@dataclass(frozen=True, eq=False)
+class LibraryResult:
+    """The library L (in the order the policies entered) and one entry per source task."""
+
+    policies: tuple[AbstractPolicy, ...]
+    entries: tuple[LibraryEntry, ...]
+    delta: float
+
+    def __len__(self) -> int:
+        return len(self.policies)
+
+
+def plan_own_policies(
+    tasks: Sequence[CompiledTask], planner: Planner = absprob_pi, config: AbsProbPIConfig = AbsProbPIConfig()
+) -> list[AbstractPolicy]:
+    """π_i = planner(task i) for every source task; plan once, then build several libraries."""
+    return [_policy_of(planner(task, config)) for task in tasks]
+
+
+def build_library(
+    tasks: Sequence[CompiledTask],
+    delta: float,
+    planner: Planner = absprob_pi,
+    config: AbsProbPIConfig = AbsProbPIConfig(),
+    own_policies: Sequence[AbstractPolicy] | None = None,
+) -> LibraryResult:
+    """Build a policy library over the source tasks in the given order (paper Fig. 2).
+
+    ``own_policies`` (π_i of every task, e.g. from :func:`plan_own_policies`) skips the
+    planning, so the libraries for several δ share one planning per task."""
+    check_range("delta", delta, 0.0, 1.0)
+    tasks = list(tasks)
+    if not tasks:
+        raise ParameterError("build_library needs at least one source task, got an empty task list")
+    if own_policies is not None and len(own_policies) != len(tasks):
+        raise ParameterError(f"own_policies has {len(own_policies)} policies for {len(tasks)} source tasks")
+    library: list[AbstractPolicy] = []  # L ← []
+    entries: list[LibraryEntry] = []
+    for i, task in enumerate(tasks):  # for each source task i in the given order
+        # π_i ← AbsProb-PI(task i)   (any abstract planner may be plugged in)
+        own = own_policies[i] if own_policies is not None else _policy_of(planner(task, config))
+        W_own = evaluate(task, own).W
+        if not library:  # if L is empty: append π_i
+            library.append(own)
+            entries.append(LibraryEntry(task.name, W_own, None, True))
+            continue
+        W_max = max(evaluate(task, policy).W for policy in library)  # max_{π ∈ L} W_i(π), eq. 3
+        entered = W_max < delta * W_own  # if W_max < δ · W_i(π_i): append π_i
+        if entered:
+            library.append(own)
+        entries.append(LibraryEntry(task.name, W_own, W_max, entered))
+    return LibraryResult(tuple(library), tuple(entries), float(delta))
+
+
+def _policy_of(result: object) -> AbstractPolicy:
+    """A planner may return a PlanningResult or an AbstractPolicy."""
+    policy = getattr(result, "policy", result)
+    if not isinstance(policy, AbstractPolicy):
+        raise ParameterError(f"the planner returned {type(result).__name__}, not an AbstractPolicy or PlanningResult")
+    return policy

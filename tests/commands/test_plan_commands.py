@@ -1,0 +1,77 @@
+"""absprob plan / library / policy show end to end, and their bad-input errors."""
+
+import json
+
+import pytest
+
+from absprob.cli import main
+from absprob.policies import AbstractPolicy, load_library
+
+
+def run(capsys, *argv):
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_plan_writes_a_policy_and_prints_the_table(tmp_path, capsys):
+    out_file = tmp_path / "g.json"
+    status, out, err = run(capsys, "plan", "--goals", "S1,S5", "--max-iterations", "15", "--out", str(out_file))
+    assert status == 0, err
+    assert "AbsProb-PI-multiple on 2 source tasks: 15 iterations" in out
+    rows = [line.split() for line in out.splitlines() if line.startswith("fv2006:")]
+    assert [r[0] for r in rows] == ["fv2006:S1", "fv2006:S5"]
+    for _, generalized, own, star in rows:
+        assert 0 < float(generalized) <= float(star) and 0 < float(own) <= float(star)
+    policy = AbstractPolicy.load(out_file)
+    assert policy.metadata["source_tasks"] == ["fv2006:S1", "fv2006:S5"]
+    assert policy.metadata["epsilon"] == 0.05 and policy.metadata["iterations"] == 15
+
+
+def test_library_prints_entries_and_writes_the_library(tmp_path, capsys):
+    out_file = tmp_path / "lib.json"
+    status, out, err = run(capsys, "library", "--goals", "S1,S5,S9", "--order", "S9,S1,S5", "--delta", "0",
+                           "--max-iterations", "10", "--out", str(out_file))
+    assert status == 0, err
+    assert "library for delta = 0: 1 of 3 policies" in out
+    names = [line.split()[0] for line in out.splitlines() if line.startswith("fv2006:")]
+    assert names == ["fv2006:S9", "fv2006:S1", "fv2006:S5"]
+    assert len(load_library(out_file)) == 1
+    status, out, _ = run(capsys, "library", "--goals", "S1,S5,S9", "--order", "4", "--delta", "1", "--max-iterations", "10")
+    assert status == 0 and "of 3 policies" in out
+
+
+def test_policy_show(tmp_path, capsys):
+    policy_file, png = tmp_path / "p.json", tmp_path / "p.png"
+    assert run(capsys, "plan", "--goals", "S2", "--max-iterations", "10", "--out", str(policy_file))[0] == 0
+    status, out, err = run(capsys, "policy", "show", str(policy_file), "--goal", "S2", "--png", str(png))
+    assert status == 0, err
+    grid = out.splitlines()[:21]
+    assert grid[0] == "#" * 24 and sum(line.count("G") for line in grid) == 1
+    assert sum(line.count(a) for line in grid for a in "^>v<") == 285  # every non-goal state acts
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["plan", "--goals", "S1,X9"], "unknown goal 'X9' on map fv2006"),
+    (["plan", "--goals", ","], "names no goal"),
+    (["plan", "--goals", "S1", "--epsilon", "1.0"], "epsilon = 1.0 is out of range"),
+    (["plan", "--goals", "S1", "--gamma", "1.5"], "gamma = 1.5 is out of range"),
+    (["library", "--goals", "S1", "--delta", "2"], "--delta = 2.0 is out of range"),
+    (["library", "--goals", "S1,S2", "--order", "S1,S3", "--delta", "0.5"], "must list exactly the goals"),
+    (["plan", "--map", "nowhere.map", "--goals", "S1"], "nowhere.map"),
+])
+def test_bad_input(capsys, argv, message):
+    status, out, err = run(capsys, *argv)
+    assert status == 1
+    assert message in err and err.startswith(f"absprob {argv[0]}: error:")
+
+
+def test_malformed_policy_file(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    status, _, err = run(capsys, "policy", "show", str(bad), "--goal", "S1")
+    assert status == 1 and "bad.json:1:2: not valid JSON" in err
+    bad.write_text(json.dumps({"format": "absprob-policy", "version": 1}))
+    status, _, err = run(capsys, "policy", "show", str(bad), "--goal", "S1")
+    assert status == 1 and "missing field 'domain_class'" in err

@@ -1,0 +1,125 @@
+"""AbsProb-PI(-multiple): the gradient against finite differences, ε-softness, the trace,
+the gap to W*, determinism and the errors."""
+
+import numpy as np
+import pytest
+
+from absprob.errors import ParameterError
+from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple, epsilon_greedy, gradient
+from absprob.planning.evaluation import evaluate, optimal_values
+from absprob.tasks import Task, compile_task
+
+
+@pytest.fixture(scope="module")
+def tasks():
+    return [compile_task(Task("fv2006", g)) for g in ("S1", "S7")]
+
+
+@pytest.fixture(scope="module")
+def result(tasks):
+    return absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=40))
+
+
+def total_W(tasks, matrix):
+    return sum(evaluate(t, matrix).W for t in tasks)
+
+
+def test_gradient_matches_central_finite_differences(tasks):
+    registry = tasks[0].registry
+    mask = registry.action_mask()
+    rng = np.random.default_rng(3)
+    pi = np.where(mask, rng.random(mask.shape) + 0.1, 0.0)
+    pi /= np.maximum(pi.sum(axis=1, keepdims=True), 1e-300)
+    eps = 0.05
+    G = np.zeros(mask.shape)
+    for t in tasks:
+        G += gradient(t, pi, evaluate(t, pi), eps)[0]
+    visited = np.unique(np.concatenate([t.sigma[~t.terminal] for t in tasks]))
+    checked = 0
+    for sigma in visited[:: max(1, len(visited) // 8)]:
+        for alpha in np.flatnonzero(mask[sigma]):
+            target = epsilon_greedy(mask[[sigma]], np.array([alpha]), eps)[0]
+            direction = np.zeros(mask.shape)
+            direction[sigma] = target - pi[sigma]
+            h = 1e-5
+            fd = (total_W(tasks, pi + h * direction) - total_W(tasks, pi - h * direction)) / (2 * h)
+            assert G[sigma, alpha] == pytest.approx(fd, rel=1e-5, abs=1e-9)
+            checked += 1
+    assert checked >= 8
+
+
+def test_policies_are_epsilon_soft_and_rows_sum_to_one(tasks, result):
+    mask = tasks[0].registry.action_mask()
+    k = mask.sum(axis=1)
+    rows = np.flatnonzero(k)
+    assert np.allclose(result.matrix[rows].sum(axis=1), 1.0)
+    floor = np.where(mask, 0.05 / np.maximum(k, 1)[:, None], 0.0)
+    assert np.all(result.matrix >= floor - 1e-12)
+    assert np.all(result.matrix[~mask] == 0.0)
+    for key, p in result.policy.table.items():
+        assert p.sum() == pytest.approx(1.0)
+
+
+def test_trace_never_falls_below_the_start_and_ends_above_it(result):
+    assert len(result.trace) == result.iterations + 1
+    assert np.all(result.trace >= result.trace[0])
+    assert result.trace[-1] > 2 * result.trace[0]
+    assert result.objective == pytest.approx(sum(result.W))
+
+
+def test_returned_W_is_the_exact_W_of_the_policy(tasks, result):
+    for t, W in zip(tasks, result.W):
+        assert evaluate(t, result.policy).W == pytest.approx(W, abs=1e-14)
+
+
+def test_single_task_against_the_optimum(tasks):
+    task = tasks[0]
+    res = absprob_pi(task)
+    W_star = optimal_values(task)[1]
+    # abstract + ε-soft: below W*, but far above the uniform start (measured gap: 0.246 vs 0.358)
+    assert res.W[0] <= W_star
+    assert res.W[0] > 0.6 * W_star
+    assert res.W[0] > 5 * res.trace[0]
+
+
+def test_deterministic(tasks):
+    config = AbsProbPIConfig(max_iterations=15)
+    a, b = absprob_pi_multiple(tasks, config), absprob_pi_multiple(tasks, config)
+    assert np.array_equal(a.matrix, b.matrix) and np.array_equal(a.trace, b.trace)
+    assert a.policy == b.policy
+
+
+def test_patience_stops_and_reports_convergence(tasks):
+    res = absprob_pi_multiple(tasks, AbsProbPIConfig(tolerance=10.0, patience=3))
+    assert res.converged and res.iterations == 3
+    res = absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=4))
+    assert not res.converged and res.iterations == 4
+
+
+def test_epsilon_greedy_and_ties_go_to_the_first_action():
+    mask = np.array([[True, False, True, True], [False, False, False, False]])
+    out = epsilon_greedy(mask, np.array([2, 0]), 0.3)
+    assert out[0] == pytest.approx([0.1, 0.0, 0.8, 0.1])
+    assert np.all(out[1] == 0)
+    G = np.array([[1.0, 5.0, 1.0, 1.0]])
+    assert int(np.argmax(np.where(mask[:1], G, -np.inf), axis=1)[0]) == 0  # α = 1 is unavailable
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"epsilon": 1.0}, r"epsilon = 1.0 is out of range"),
+    ({"epsilon": -0.1}, r"epsilon = -0.1"),
+    ({"max_iterations": 0}, r"max_iterations = 0"),
+    ({"patience": 2.5}, r"patience = 2.5 must be an integer"),
+    ({"tolerance": -1.0}, r"tolerance = -1.0"),
+])
+def test_config_validation(kwargs, message):
+    with pytest.raises(ParameterError, match=message):
+        AbsProbPIConfig(**kwargs)
+
+
+def test_task_list_errors(tasks):
+    with pytest.raises(ParameterError, match="empty task list"):
+        absprob_pi_multiple([])
+    other = compile_task(Task("fv2006", "S2"), existential=True)
+    with pytest.raises(ParameterError, match="do not share one abstract-state registry"):
+        absprob_pi_multiple([tasks[0], other])
