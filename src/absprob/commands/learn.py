@@ -1,0 +1,161 @@
+"""``absprob learn``: learn a target task with PRQ-learning (paper Fig. 7) reusing a policy
+or a library through π-guidance (Fig. 6), or with plain Q-learning (no transfer).
+
+Prints the paper's score, the cumulative average c_k = (1/k) Σ_{i<=k} gain_i (mean over
+executions with its 95% Student-t interval) at a few episodes, and the exact W of the
+final greedy policy (greedy w.r.t. Q, ties split uniformly) beside the optimum W*.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import time
+from dataclasses import fields
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..experiments.statistics import cumulative_average, mean_ci
+from ..learning import LearningConfig, LearningResult, run_learning
+from ..planning.evaluation import evaluate_ground_policy, optimal_values
+from ..policies import AbstractPolicy, load_library, load_policies
+from ..tasks import Task, compile_task
+
+ORDER = 40
+CHECKPOINTS = (1, 10, 100, 1000)
+OPTION_HELP = {
+    "episodes": "K, episodes per execution",
+    "horizon": "H, the most steps of an episode",
+    "mu": "μ, Q-learning step size in [0, 1]",
+    "gamma": "γ, discount in (0, 1)",
+    "epsilon": "ε of ε-greedy, in [0, 1]",
+    "psi0": "ψ0, first-step probability of following the reused policy, in [0, 1]",
+    "v": "v, per-step decay of ψ, in [0, 1]",
+    "tau0": "τ0, initial softmax temperature of the policy choice",
+    "delta_tau": "Δτ >= 0, increase of τ per episode",
+}
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("learn", help="learn a target task: PRQ-learning with a policy or library, or no transfer",
+                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--map", default="fv2006", help="shipped map name or map file (default fv2006)")
+    p.add_argument("--goal", required=True, help="goal name on the map (the target task)")
+    source = p.add_mutually_exclusive_group()
+    source.add_argument("--policy", metavar="FILE", help="reuse one abstract policy (e.g. the generalized policy)")
+    source.add_argument("--library", metavar="FILE", help="reuse a policy library (PRQ-learning chooses among them)")
+    p.add_argument("--executions", type=int, default=10, help="independent learning runs (default 10)")
+    p.add_argument("--seed", type=int, default=0, help="seed of all executions (default 0)")
+    p.add_argument("--threads", type=int, help="worker threads (default: all); results do not depend on it")
+    defaults = LearningConfig()
+    for f in fields(LearningConfig):
+        kind = int if f.name in ("episodes", "horizon") else float
+        p.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name, type=kind, default=getattr(defaults, f.name),
+                       help=f"{OPTION_HELP[f.name]} (default {getattr(defaults, f.name)})")
+    p.add_argument("--save", metavar="FILE.npz", help="write the per-episode arrays (numpy .npz)")
+    p.add_argument("--png", metavar="FILE.png", help="write the learning curve with its 95%% confidence band")
+    p.add_argument("--json", action="store_true", help="print only one JSON object with the summary")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    config = LearningConfig(**{f.name: getattr(args, f.name) for f in fields(LearningConfig)})
+    for name in ("save", "png"):
+        path = getattr(args, name)
+        folder = os.path.dirname(os.path.abspath(path)) if path else ""
+        if path and not os.path.isdir(folder):
+            raise ParameterError(f"--{name} {path}: folder {folder} does not exist")
+    policies, source = _policies(args)
+    existential = policies[0].existential if policies else False
+    task = compile_task(Task(args.map, args.goal, config.gamma), existential=existential)
+    start = time.perf_counter()
+    result = run_learning(task, policies, config, args.executions, args.seed, args.threads)
+    seconds = time.perf_counter() - start
+    c = cumulative_average(result.gains)
+    W = np.array([evaluate_ground_policy(task, P).W for P in result.greedy_move_probabilities()])
+    _, W_star = optimal_values(task)
+    if args.save:
+        _save(args.save, result, c, W, W_star, source)
+    if args.png:
+        _plot(args.png, c, W_star, f"{task.name}: {source}", args.executions)
+    K = config.episodes
+    if args.json:
+        summary = {
+            "c10": _ci(c, 10) if K >= 10 else None,
+            "c100": _ci(c, 100) if K >= 100 else None,
+            "c_last": _ci(c, K),
+            "W": float(W.mean()),
+            "W_star": W_star,
+        }
+        print(json.dumps(summary))
+        return 0
+    steps = int(result.steps.sum())
+    print(f"task {task.name}: {source}; {args.executions} executions x {K} episodes, seed {args.seed}")
+    print(f"{steps} steps in {seconds:.2f} s ({steps / max(seconds, 1e-9) / 1e6:.1f} M steps/s)")
+    print("cumulative average c_k of the episode gains (mean over executions, 95% CI):")
+    for k in sorted({k for k in CHECKPOINTS if k <= K} | {K}):
+        ci = _ci(c, k)
+        print(f"  k = {k:>6}: {ci['mean']:.4f}  [{_fmt(ci['lo'])}, {_fmt(ci['hi'])}]")
+    _, lo, hi = mean_ci(W)
+    print(f"final greedy policy: W = {W.mean():.4f}  [{_fmt(lo)}, {_fmt(hi)}]   "
+          f"W* = {W_star:.4f} ({100 * W.mean() / W_star:.1f}% of W*)")
+    for name in ("save", "png"):
+        if getattr(args, name):
+            print(f"{'arrays' if name == 'save' else 'learning curve'} written to {getattr(args, name)}")
+    return 0
+
+
+def _policies(args) -> tuple[list[AbstractPolicy], str]:
+    if args.policy:
+        return load_policies(args.policy), f"PRQ-learning with policy {args.policy}"
+    if args.library:
+        library = load_library(args.library)
+        return library, f"PRQ-learning with library {args.library} ({len(library)} policies)"
+    return [], "no transfer (Q-learning)"
+
+
+def _ci(c: np.ndarray, k: int) -> dict[str, float | None]:
+    mean, lo, hi = mean_ci(c[:, k - 1])
+    return {"mean": float(mean), "lo": _finite(lo), "hi": _finite(hi)}
+
+
+def _finite(x) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None  # one execution: no interval (JSON has no NaN)
+
+
+def _fmt(x) -> str:
+    return "n/a" if x is None or not math.isfinite(float(x)) else f"{float(x):.4f}"
+
+
+def _save(path: str, result: LearningResult, c: np.ndarray, W: np.ndarray, W_star: float, source: str) -> None:
+    np.savez_compressed(
+        path, **result.arrays(), cumulative_average=c, W_greedy=W, W_star=np.float64(W_star),
+        task=np.str_(result.task_name), source=np.str_(source), seed=np.int64(result.seed),
+        config=np.str_(json.dumps(result.config.to_dict())),
+    )
+
+
+def _plot(path: str, c: np.ndarray, W_star: float, title: str, executions: int) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    mean, lo, hi = mean_ci(c)
+    k = np.arange(1, c.shape[1] + 1)
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    ax.plot(k, mean, label=f"mean c_k over {executions} executions")
+    if executions > 1:
+        ax.fill_between(k, lo, hi, alpha=0.3, label="95% confidence band")
+    ax.axhline(W_star, color="grey", linestyle="--", linewidth=1, label="W* (optimal expected gain)")
+    ax.set_xlabel("episode k")
+    ax.set_ylabel("cumulative average of gains c_k")
+    ax.set_title(title, fontsize=9)
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,1 @@
+"""Experiments of the paper (§VI): configurations, runs, statistics and figures."""

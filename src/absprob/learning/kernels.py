@@ -1,0 +1,174 @@
+"""numba kernels of Q-learning, π-guidance and PRQ-learning, many executions at once.
+
+Each function mirrors the one of the same name in :mod:`absprob.learning.reference` line
+for line, with the same draws in the same order, so the two agree exactly. The driver
+:func:`run_executions` runs independent executions in a ``prange``; execution i reads and
+advances only ``rng_states[i]``, which makes results independent of the thread count.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .rng import categorical, next_double, uniform_index
+
+
+@njit(cache=True, inline="always")
+def start_state(b0_cum, rng):
+    return categorical(rng, b0_cum, 0, b0_cum.shape[0])
+
+
+@njit(cache=True, inline="always")
+def step(T_ptr, T_next, T_cum, n_moves, s, a, rng):
+    row = s * n_moves + a
+    return T_next[categorical(rng, T_cum, T_ptr[row], T_ptr[row + 1])]
+
+
+@njit(cache=True, inline="always")
+def greedy(moves_ptr, moves, Q, s, rng, ties):
+    """``ties`` is scratch space of n_moves entries (one pass, no second scan)."""
+    best = -np.inf
+    count = 0
+    for i in range(moves_ptr[s], moves_ptr[s + 1]):
+        a = moves[i]
+        q = Q[s, a]
+        if q > best:
+            best = q
+            count = 0
+        if q == best:
+            ties[count] = a
+            count += 1
+    return ties[uniform_index(rng, count)]
+
+
+@njit(cache=True, inline="always")
+def epsilon_greedy(moves_ptr, moves, Q, s, epsilon, rng, ties):
+    if next_double(rng) < epsilon:
+        lo, hi = moves_ptr[s], moves_ptr[s + 1]
+        return moves[lo + uniform_index(rng, hi - lo)]
+    return greedy(moves_ptr, moves, Q, s, rng, ties)
+
+
+@njit(cache=True, inline="always")
+def grounding(pi_cum, alpha_ptr, ground_ptr, ground_move, k, s, rng):
+    e = categorical(rng, pi_cum[k], alpha_ptr[s], alpha_ptr[s + 1])
+    lo, hi = ground_ptr[e], ground_ptr[e + 1]
+    return ground_move[lo + uniform_index(rng, hi - lo)]
+
+
+@njit(cache=True, inline="always")
+def q_update(R, terminal, moves_ptr, moves, Q, s, a, s2, mu, gamma):
+    r = R[s2]
+    target = r
+    if not terminal[s2]:
+        best = -np.inf
+        for i in range(moves_ptr[s2], moves_ptr[s2 + 1]):
+            q = Q[s2, moves[i]]
+            if q > best:
+                best = q
+        target = r + gamma * best
+    Q[s, a] += mu * (target - Q[s, a])
+    return r
+
+
+@njit(cache=True, inline="always")
+def episode(
+    R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
+    pi_cum, alpha_ptr, ground_ptr, ground_move, k, Q,
+    horizon, mu, gamma, epsilon, psi0, v, rng, ties,
+):
+    """One episode: π-guidance with π_k when k >= 0 (Fig. 6), ε-greedy Q-learning when k < 0.
+    Returns (gain, steps, reached goal)."""
+    guided = k >= 0
+    psi = psi0
+    s = start_state(b0_cum, rng)
+    gain, discount, h = 0.0, 1.0, 0
+    while h < horizon and not terminal[s]:
+        if guided and next_double(rng) < psi:
+            a = grounding(pi_cum, alpha_ptr, ground_ptr, ground_move, k, s, rng)
+        else:
+            a = epsilon_greedy(moves_ptr, moves, Q, s, epsilon, rng, ties)
+        s2 = step(T_ptr, T_next, T_cum, n_moves, s, a, rng)
+        r = q_update(R, terminal, moves_ptr, moves, Q, s, a, s2, mu, gamma)
+        gain += discount * r
+        discount *= gamma
+        psi *= v
+        s = s2
+        h += 1
+    return gain, h, terminal[s]
+
+
+@njit(cache=True)
+def softmax_cumulative(tau, W, probabilities, cumulative):
+    """Fill P(k) = exp(τW_k)/Σ exp(τW_p) (stable) and its cumulative sums ending at 1.0."""
+    n = W.shape[0]
+    top = -np.inf
+    for i in range(n):
+        if tau * W[i] > top:
+            top = tau * W[i]
+    total = 0.0
+    for i in range(n):
+        probabilities[i] = math.exp(tau * W[i] - top)
+        total += probabilities[i]
+    running = 0.0
+    last = 0
+    for i in range(n):
+        if probabilities[i] > 0:
+            last = i
+        running += probabilities[i]
+        probabilities[i] = probabilities[i] / total
+        cumulative[i] = running / total
+    for i in range(last, n):
+        cumulative[i] = 1.0
+
+
+@njit(cache=True)
+def prq_learning(
+    R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
+    pi_cum, alpha_ptr, ground_ptr, ground_move,
+    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, rng,
+    Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
+):
+    """PRQ-learning (Fig. 7), one execution; policies 0..m-1 of ``pi_cum`` plus π_l = m."""
+    m = pi_cum.shape[0]
+    probabilities = np.empty(m + 1)
+    cumulative = np.empty(m + 1)
+    ties = np.empty(n_moves, dtype=moves.dtype)
+    tau = tau0
+    for j in range(episodes):
+        softmax_cumulative(tau, W, probabilities, cumulative)
+        k = categorical(rng, cumulative, 0, m + 1)
+        g, h, done = episode(
+            R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
+            pi_cum, alpha_ptr, ground_ptr, ground_move, k if k < m else -1, Q,
+            horizon, mu, gamma, epsilon, psi0, v, rng, ties,
+        )
+        W[k] = (W[k] * U[k] + g) / (U[k] + 1)
+        U[k] += 1
+        tau += delta_tau
+        gains[j], steps[j], reached[j], chosen[j] = g, h, done, k
+        if record_W:
+            W_trace[j, :] = W
+        if record_P:
+            P_trace[j, :] = probabilities
+
+
+@njit(cache=True, parallel=True)
+def run_executions(
+    R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
+    pi_cum, alpha_ptr, ground_ptr, ground_move,
+    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, rng_states,
+    Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
+):
+    """PRQ-learning for every execution i (row i of every output), in parallel."""
+    for i in prange(rng_states.shape[0]):
+        prq_learning(
+            R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
+            pi_cum, alpha_ptr, ground_ptr, ground_move,
+            episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, rng_states[i],
+            Q[i], gains[i], steps[i], reached[i], chosen[i], W[i], U[i],
+            W_trace[i], P_trace[i], record_W, record_P,
+        )

@@ -1,0 +1,93 @@
+"""``absprob learn`` end to end through absprob.cli.main."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from absprob.cli import main
+from absprob.domains import domain_class
+from absprob.policies import AbstractPolicy, save_library
+from absprob.tasks import Task, compile_task
+
+SMALL = ["--map", "fv2006", "--goal", "S1", "--episodes", "120", "--executions", "3", "--seed", "4"]
+
+
+@pytest.fixture(scope="module")
+def policy_file(tmp_path_factory):
+    from absprob.planning.absprob_pi import absprob_pi
+
+    path = tmp_path_factory.mktemp("pol") / "s1.json"
+    absprob_pi(compile_task(Task("fv2006", "S1"))).policy.save(path)
+    return path
+
+
+def test_text_report_png_and_npz(tmp_path, capsys):
+    png, npz = tmp_path / "curve.png", tmp_path / "run.npz"
+    assert main(["learn", *SMALL, "--png", str(png), "--save", str(npz)]) == 0
+    out = capsys.readouterr().out
+    assert "no transfer (Q-learning); 3 executions x 120 episodes, seed 4" in out
+    for k in (1, 10, 100, 120):
+        assert f"k = {k:>6}:" in out
+    assert "W* = 0.3581" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    data = np.load(npz)
+    assert data["gains"].shape == (3, 120) and data["chosen"].shape == (3, 120)
+    np.testing.assert_allclose(data["cumulative_average"][:, -1], data["gains"].mean(axis=1))
+    assert json.loads(str(data["config"]))["episodes"] == 120
+
+
+def test_json_only_and_reproducible(policy_file, capsys):
+    assert main(["learn", *SMALL, "--policy", str(policy_file), "--json", "--threads", "1"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert set(first) == {"c10", "c100", "c_last", "W", "W_star"}
+    for key in ("c10", "c100", "c_last"):
+        assert set(first[key]) == {"mean", "lo", "hi"}
+        assert first[key]["lo"] <= first[key]["mean"] <= first[key]["hi"]
+    assert 0 < first["W"] <= first["W_star"] + 1e-9
+    assert first["W_star"] == pytest.approx(0.35807005583180423)
+    assert main(["learn", *SMALL, "--policy", str(policy_file), "--json", "--threads", "2"]) == 0
+    assert json.loads(capsys.readouterr().out) == first
+
+
+def test_library_and_single_execution_json(policy_file, tmp_path, capsys):
+    library = tmp_path / "lib.json"
+    pol = AbstractPolicy.load(policy_file)
+    save_library([pol, pol], library)
+    args = ["learn", "--goal", "T1", "--episodes", "5", "--executions", "1", "--library", str(library), "--json"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["c10"] is None and out["c100"] is None
+    assert out["c_last"]["lo"] is None  # one execution: no interval
+    assert main(args[:-1]) == 0
+    assert "PRQ-learning with library" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--mu", "2"], "mu = 2.0 is out of range"),
+        (["--gamma", "1"], "gamma = 1.0 is out of range"),
+        (["--executions", "0"], "executions = 0"),
+        (["--episodes", "0"], "episodes = 0"),
+        (["--goal", "T99"], "unknown goal 'T99' on map fv2006"),
+        (["--save", "/no/such/folder/x.npz"], "--save /no/such/folder/x.npz: folder /no/such/folder does not exist"),
+        (["--policy", "/no/such/policy.json"], "cannot read policy file"),
+    ],
+)
+def test_bad_input_is_a_clear_error(extra, message, capsys):
+    assert main(["learn", *SMALL, *extra]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("absprob learn: error: ")
+    assert message in err
+    assert "Traceback" not in err
+
+
+def test_policy_of_another_domain_class_is_refused(tmp_path, capsys):
+    path = tmp_path / "terrain.json"
+    AbstractPolicy(domain_class("terrain"), {}).save(path)
+    assert main(["learn", *SMALL, "--policy", str(path)]) == 1
+    err = capsys.readouterr().err
+    assert "policy 0 is of domain class 'terrain', but task fv2006:S1 is of domain class 'navigation'" in err

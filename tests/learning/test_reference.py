@@ -1,0 +1,164 @@
+"""Single steps of the reference (and the matching kernels) against hand-computed values."""
+
+import math
+
+import numpy as np
+import pytest
+
+from absprob.learning import LearningConfig, kernels
+from absprob.learning import reference as ref
+from absprob.learning.compiled_policies import CompiledPolicies, TaskArrays
+from absprob.learning.rng import Xoshiro, seed_states
+
+GAMMA, MU = 0.95, 0.05
+
+
+def chain(n: int = 4) -> TaskArrays:
+    """States 0..n-1 in a row, goal n-1. Move 0 'forward' (s -> s+1), move 1 'stay' (s -> s),
+    both deterministic; start in state 0."""
+    S, M = n, 2
+    ptr, nxt = [0], []
+    for s in range(S):
+        for m in range(M):
+            if s < S - 1:
+                nxt.append(s + 1 if m == 0 else s)
+            ptr.append(len(nxt))
+    moves_ptr = np.array([2 * s if s < S - 1 else 2 * (S - 1) for s in range(S + 1)])
+    terminal = np.zeros(S, dtype=bool)
+    terminal[-1] = True
+    return TaskArrays(
+        n_states=S, n_moves=M, R=terminal.astype(float), terminal=terminal,
+        b0_cum=np.ones(S), moves_ptr=moves_ptr, moves=np.array([0, 1] * (S - 1)),
+        T_ptr=np.array(ptr), T_next=np.array(nxt), T_cum=np.ones(len(nxt)),
+    )
+
+
+def always_forward(n: int = 4) -> CompiledPolicies:
+    """One policy with one abstract action per non-goal state covering the move 'forward'."""
+    alpha_ptr = np.array([min(s, n - 1) for s in range(n + 1)])
+    return CompiledPolicies(
+        probabilities=np.ones((1, n - 1)), cumulative=np.ones((1, n - 1)), alpha_ptr=alpha_ptr,
+        ground_ptr=np.arange(n), ground_move=np.zeros(n - 1, dtype=int),
+    )
+
+
+class ConstantRng(Xoshiro):
+    """Every double drawn is the same number: scripts the ψ and ε coins."""
+
+    def __init__(self, u: float):
+        self.u = u
+
+    def random(self) -> float:
+        return self.u
+
+
+def kernel_q_update(env, Q, s, a, s2, mu, gamma):
+    return kernels.q_update(env.R, env.terminal, env.moves_ptr, env.moves, Q, s, a, s2, mu, gamma)
+
+
+@pytest.mark.parametrize("update", [ref.q_update, kernel_q_update])
+def test_q_update_bootstraps_on_the_best_available_move(update):
+    env = chain()
+    Q = np.zeros((4, 2))
+    Q[1] = [0.5, 0.2]
+    Q[0, 0] = 0.1
+    r = update(env, Q, 0, 0, 1, MU, GAMMA)
+    assert r == 0.0
+    assert Q[0, 0] == pytest.approx(0.1 + 0.05 * (0.95 * 0.5 - 0.1))  # 0.11875
+
+
+@pytest.mark.parametrize("update", [ref.q_update, kernel_q_update])
+def test_q_update_does_not_bootstrap_at_the_goal(update):
+    env = chain()
+    Q = np.zeros((4, 2))
+    Q[3] = [7.0, 7.0]  # values at the goal must be ignored
+    Q[2, 0] = 0.2
+    r = update(env, Q, 2, 0, 3, MU, GAMMA)
+    assert r == 1.0
+    assert Q[2, 0] == pytest.approx(0.2 + 0.05 * (1.0 - 0.2))  # 0.24
+
+
+def test_psi_decays_within_a_guided_episode():
+    # ψ0 = 1, v = 0.5: ψ = 1, 0.5, 0.25, 0.125 at steps 0..3. Q prefers 'stay', the policy goes
+    # forward. With every coin at 0.3 the policy is followed at steps 0 and 1 only, so the agent
+    # reaches state 2 and stays; with coins at 0.2 it is also followed at step 2: goal at step 3.
+    env, pol = chain(), always_forward()
+    config = LearningConfig(horizon=5, psi0=1.0, v=0.5, epsilon=0.0)
+    Q = np.zeros((4, 2))
+    Q[:3, 1] = 1.0
+    ep = ref.pi_guidance(env, pol, 0, Q, config, ConstantRng(0.3))
+    assert (ep.gain, ep.steps, ep.reached) == (0.0, 5, False)
+    assert Q[0, 0] == pytest.approx(MU * GAMMA * 1.0)  # bootstrapped on Q(1, stay) = 1
+    Q = np.zeros((4, 2))
+    Q[:3, 1] = 1.0
+    ep = ref.pi_guidance(env, pol, 0, Q, config, ConstantRng(0.2))
+    assert ep.steps == 3 and ep.reached
+    assert ep.gain == pytest.approx(GAMMA**2)  # goal reached on step 3: γ^2
+    assert Q[2, 0] == pytest.approx(MU * 1.0)
+
+
+def test_q_learning_episode_gain_and_horizon():
+    env = chain()
+    config = LearningConfig(horizon=2, epsilon=0.0)
+    Q = np.zeros((4, 2))
+    Q[:3, 0] = 1.0  # greedy goes forward: goal after 3 steps, but H = 2 stops it first
+    ep = ref.q_learning_episode(env, Q, config, ConstantRng(0.9))
+    assert (ep.gain, ep.steps, ep.reached) == (0.0, 2, False)
+    ep = ref.q_learning_episode(env, Q, config.replace(horizon=3), ConstantRng(0.9))
+    assert (ep.steps, ep.reached) == (3, True) and ep.gain == pytest.approx(GAMMA**2)
+
+
+def test_greedy_breaks_ties_uniformly():
+    env = chain()
+    Q = np.zeros((4, 2))
+    assert ref.greedy(env, Q, 0, ConstantRng(0.2)) == 0
+    assert ref.greedy(env, Q, 0, ConstantRng(0.7)) == 1
+    Q[0, 1] = 1e-12
+    assert ref.greedy(env, Q, 0, ConstantRng(0.2)) == 1
+
+
+def kernel_softmax(tau, W):
+    p, c = np.empty(len(W)), np.empty(len(W))
+    kernels.softmax_cumulative(tau, np.asarray(W, dtype=float), p, c)
+    return list(p), list(c)
+
+
+@pytest.mark.parametrize("softmax", [ref.softmax_cumulative, kernel_softmax])
+def test_softmax_with_large_tau_w_is_finite_and_correct(softmax):
+    # τW = 1000, 999, 500: exp(1000) overflows, the stable form gives p ∝ 1, e^-1, e^-500
+    p, c = softmax(1000.0, [1.0, 0.999, 0.5])
+    z = 1 + math.exp(-1) + math.exp(-500)
+    assert np.all(np.isfinite(p))
+    assert p == pytest.approx([1 / z, math.exp(-1) / z, math.exp(-500) / z], rel=1e-12)
+    assert c[-1] == 1.0
+    assert softmax(0.0, [0.3, 0.9, 0.1])[0] == pytest.approx([1 / 3] * 3)
+
+
+@pytest.mark.parametrize("softmax", [ref.softmax_cumulative, kernel_softmax])
+def test_softmax_never_draws_an_underflowed_policy(softmax):
+    p, c = softmax(1e5, [0.0, 1.0, 0.0])  # e^-100000 = 0 exactly
+    assert p == [0.0, 1.0, 0.0]
+    assert c == [0.0, 1.0, 1.0]
+    rng = Xoshiro(seed_states(0, 1)[0])
+    assert {rng.categorical(c, 0, 3) for _ in range(500)} == {1}
+
+
+def test_w_is_the_running_mean_of_each_policys_gains():
+    from tests.learning.test_kernels import fv_task, random_policies
+
+    task, pols = fv_task(), random_policies(2)
+    from absprob.learning import compile_policies, task_arrays
+
+    config = LearningConfig(episodes=40, tau0=2.0, delta_tau=0.5)
+    trace = ref.prq_learning(task_arrays(task), compile_policies(pols, task), config, Xoshiro(seed_states(4, 1)[0]))
+    gains = np.array([e.gain for e in trace.episodes])
+    chosen = np.array(trace.chosen)
+    assert len(set(trace.chosen)) == 3
+    for j in range(config.episodes):
+        for k in range(3):
+            mine = gains[: j + 1][chosen[: j + 1] == k]
+            assert trace.W[j][k] == pytest.approx(mine.mean() if len(mine) else 0.0, abs=1e-15)
+        W_before = np.array(trace.W[j - 1]) if j else np.zeros(3)
+        tau = config.tau0 + j * config.delta_tau
+        expected = np.exp(tau * W_before) / np.exp(tau * W_before).sum()
+        np.testing.assert_allclose(trace.probabilities[j], expected, rtol=1e-12)
