@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     if args.save:
         _save(args.save, result, c, W, W_star, source)
     if args.png:
-        _plot(args.png, c, W_star, f"{task.name}: {source}", args.executions)
+        _plot(args.png, c, W_star / task.gamma, f"{task.name}: {source}", args.executions)
     K = config.episodes
     if args.json:
         summary = {
@@ -139,7 +139,8 @@ def _save(path: str, result: LearningResult, c: np.ndarray, W: np.ndarray, W_sta
     )
 
 
-def _plot(path: str, c: np.ndarray, W_star: float, title: str, executions: int) -> None:
+def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: int) -> None:
+    """``best_gain`` = W*/γ: the gain of an episode is γ^(t-1) where W = E[γ^t] (docs/decisions.md)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -151,7 +152,8 @@ def _plot(path: str, c: np.ndarray, W_star: float, title: str, executions: int) 
     ax.plot(k, mean, label=f"mean c_k over {executions} executions")
     if executions > 1:
         ax.fill_between(k, lo, hi, alpha=0.3, label="95% confidence band")
-    ax.axhline(W_star, color="grey", linestyle="--", linewidth=1, label="W* (optimal expected gain)")
+    ax.axhline(best_gain, color="grey", linestyle="--", linewidth=1,
+               label="W*/γ: optimal expected gain (no horizon limit)")
     ax.set_xlabel("episode k")
     ax.set_ylabel("cumulative average of gains c_k")
     ax.set_title(title, fontsize=9)

@@ -97,6 +97,9 @@ def run_plan(args) -> int:
     result = absprob_pi_multiple(tasks, config)
     seconds = time.perf_counter() - start
     state = "converged" if result.converged else "stopped at --max-iterations"
+    if args.out:  # written first: what is computed is kept even if printing fails
+        result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
+        result.policy.save(args.out)
     print(f"AbsProb-PI-multiple on {len(tasks)} source tasks: {result.iterations} iterations ({state}), "
           f"{seconds:.2f} s, sum of W = {result.objective:.6f}")
     print(f"{'task':<16} {'W generalized':>14} {'W own':>10} {'W*':>10}")
@@ -104,8 +107,6 @@ def run_plan(args) -> int:
         own = absprob_pi(task, config).W[0]
         print(f"{task.name:<16} {W:>14.6f} {own:>10.6f} {optimal_values(task)[1]:>10.6f}")
     if args.out:
-        result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
-        result.policy.save(args.out)
         print(f"policy written to {args.out}")
     return 0
 
@@ -132,14 +133,15 @@ def run_library(args) -> int:
     tasks = _compile(args, names)
     own = plan_own_policies(tasks, absprob_pi, config)
     result = build_library(tasks, args.delta, own_policies=own)
+    if args.out:  # written first: what is computed is kept even if printing fails
+        save_library(list(result.policies), args.out, delta=args.delta, map=str(args.map), order=names,
+                     entered=[e.name for e in result.entries if e.entered])
     print(f"library for delta = {args.delta:g}: {len(result)} of {len(tasks)} policies")
     print(f"{'task':<16} {'W_i(pi_i)':>10} {'W_max':>10}  entered")
     for e in result.entries:
         w_max = "-" if e.W_max is None else f"{e.W_max:.6f}"
         print(f"{e.name:<16} {e.W_own:>10.6f} {w_max:>10}  {'yes' if e.entered else 'no'}")
     if args.out:
-        save_library(list(result.policies), args.out, delta=args.delta, map=str(args.map), order=names,
-                     entered=[e.name for e in result.entries if e.entered])
         print(f"library written to {args.out}")
     return 0
 
