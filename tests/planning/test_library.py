@@ -3,7 +3,6 @@ real tasks for δ = 0 and δ = 1."""
 
 from types import SimpleNamespace
 
-import numpy as np
 import pytest
 
 import absprob.planning.library as library_module

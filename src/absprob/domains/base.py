@@ -7,9 +7,13 @@ every primitive move. :mod:`absprob.tasks` compiles it into arrays.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
 from typing import Hashable
 
+from ..errors import MapError
 from ..relational import Atom, DomainClass
 
 Outcomes = tuple[tuple[int, float], ...]
@@ -35,3 +39,26 @@ class GroundModel:
     @property
     def n_states(self) -> int:
         return len(self.labels)
+
+
+def shipped_files(package: str, folder: str = "maps", suffix: str = ".map") -> dict[str, Path]:
+    """The data files shipped in a package's folder, by name (the file stem)."""
+    root = resources.files(package) / folder
+    return {Path(e.name).stem: Path(str(e)) for e in sorted(root.iterdir(), key=lambda e: e.name)
+            if e.name.endswith(suffix)}
+
+
+def read_map_text(name_or_path: str | os.PathLike, shipped: dict[str, Path], kind: str = "map") -> tuple[str, Path]:
+    """The text of a shipped map (by name) or of a map file (by path); a shipped name wins over
+    a file of the same name in the working directory. Errors name the file."""
+    if isinstance(name_or_path, str) and name_or_path in shipped:
+        path = shipped[name_or_path]
+    else:
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise MapError(f"no such {kind} file or shipped {kind} name: {name_or_path} "
+                           f"(shipped {kind}s: {', '.join(shipped)})", str(name_or_path))
+    try:
+        return path.read_text(encoding="utf-8-sig"), path
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MapError(f"cannot read the {kind} file: {exc}", str(path)) from exc

@@ -14,7 +14,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .. import render as drawing
-from ..domains.navigation import NAVIGATION, ground_model, load_map
+from ..domains.navigation import ground_model, load_map
 from ..domains.navigation.mapfile import MOVES
 from ..errors import ParameterError
 from ..tasks import CompiledTask, compile_model

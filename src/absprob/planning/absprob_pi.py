@@ -106,7 +106,6 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     tasks = _check_tasks(tasks)
     registry = tasks[0].registry
     mask = registry.action_mask()
-    n_alpha = mask.shape[1]
     epsilon = config.epsilon
 
     # π ← uniform over A_ab(σ) for every σ

@@ -11,9 +11,9 @@ import os
 import re
 from collections import deque
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
+from ..base import read_map_text, shipped_files
 from ...errors import Location, MapError, ParameterError, Problem
 
 Cell = tuple[int, int]
@@ -393,24 +393,11 @@ def _fmt(cell: Cell) -> str:
 
 def shipped_maps() -> dict[str, Path]:
     """The maps shipped in the package's maps/ folder, by name (the file stem)."""
-    folder = resources.files(__package__) / "maps"
-    return {Path(e.name).stem: Path(str(e)) for e in sorted(folder.iterdir(), key=lambda e: e.name)
-            if e.name.endswith(".map")}
+    return shipped_files(__package__)
 
 
 def load_map(name_or_path: str | os.PathLike) -> NavMap:
     """Load a shipped map by name ("fv2006", "newdomain") or any map file by path; a shipped
     name wins over a file of the same name in the working directory."""
-    shipped = shipped_maps()
-    if isinstance(name_or_path, str) and name_or_path in shipped:
-        path = shipped[name_or_path]
-    else:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise MapError(f"no such map file or shipped map name: {name_or_path} "
-                           f"(shipped maps: {', '.join(shipped)})", str(name_or_path))
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MapError(f"cannot read the map file: {exc}", str(path)) from exc
+    text, path = read_map_text(name_or_path, shipped_maps(), "map")
     return parse_map(text, str(path), name=path.stem)

@@ -25,9 +25,9 @@ from __future__ import annotations
 import os
 from collections import deque
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
+from ..base import read_map_text, shipped_files
 from ...errors import Location, MapError, Problem
 
 Cell = tuple[int, int]
@@ -173,24 +173,11 @@ def _reachable(tmap: TerrainMap) -> set[Cell]:
 
 def shipped_terrain_maps() -> dict[str, Path]:
     """The maps shipped in the package's maps/ folder, by name (the file stem)."""
-    folder = resources.files(__package__) / "maps"
-    return {Path(e.name).stem: Path(str(e)) for e in sorted(folder.iterdir(), key=lambda e: e.name)
-            if e.name.endswith(".map")}
+    return shipped_files(__package__)
 
 
 def load_terrain(name_or_path: str | os.PathLike) -> TerrainMap:
     """Load a shipped map by name ("task1" .. "task4") or any terrain map file by path; a
     shipped name wins over a file of the same name in the working directory."""
-    shipped = shipped_terrain_maps()
-    if isinstance(name_or_path, str) and name_or_path in shipped:
-        path = shipped[name_or_path]
-    else:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise MapError(f"no such terrain map file or shipped terrain map name: {name_or_path} "
-                           f"(shipped terrain maps: {', '.join(shipped)})", str(name_or_path))
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MapError(f"cannot read the terrain map file: {exc}", str(path)) from exc
+    text, path = read_map_text(name_or_path, shipped_terrain_maps(), "terrain map")
     return parse_terrain(text, str(path), name=path.stem)
