@@ -12,8 +12,8 @@ def test_mean_ci_by_hand():
     mean, lo, hi = mean_ci(np.array([1.0, 2.0, 3.0]))
     half = np.sqrt(0.9025 * 2 / 0.0975) / np.sqrt(3)
     assert mean == pytest.approx(2.0)
-    assert lo == pytest.approx(2.0 - half, rel=1e-12)
-    assert hi == pytest.approx(2.0 + half, rel=1e-12)
+    assert lo == pytest.approx(2.0 - half, rel=1e-9)  # scipy < 1.14 gives t quantiles to ~1e-10
+    assert hi == pytest.approx(2.0 + half, rel=1e-9)
 
 
 def test_mean_ci_matches_scipy_interval_along_an_axis():

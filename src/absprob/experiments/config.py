@@ -1,0 +1,346 @@
+"""The paper's experiments (§VI-B, VI-C; SPEC §7) as declared, frozen configurations.
+
+One :class:`ReproductionConfig` holds everything a run depends on: the knowledge building
+(source tasks, orderings, planner, δ values), the learning parameters and one record per
+experiment (Fig. 10, 11, 12, library sizes). Defaults are the paper's; :func:`scale_config`
+gives the two scales, ``quick`` (fewer executions, a subset of targets and n, same structure)
+and ``paper`` (the full size). Configurations round-trip through TOML; a file with an unknown
+key or a value of the wrong type is refused with a message naming the key and its line.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, get_args, get_origin, get_type_hints
+
+import tomli_w
+
+from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem, check_range
+from ..learning import LearningConfig
+
+EXPERIMENTS = ("10", "11", "12", "sizes")
+GENERALIZED = "generalized"
+NO_TRANSFER = "no_transfer"
+SCALES = ("quick", "paper")
+PAPER_DELTAS = (0.0, 0.25, 0.5, 1.0)
+PAPER_LIBRARY_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
+"""|L0|, |L25|, |L50|, |L100| after 20 source tasks averaged over 4 orderings (paper §VI-C)."""
+
+
+def library_name(delta: float) -> str:
+    """L0, L25, L50, L100: the paper's label of the library built with δ."""
+    return f"L{round(100 * delta)}"
+
+
+def _goals(prefix: str, count: int) -> tuple[str, ...]:
+    return tuple(f"{prefix}{i}" for i in range(1, count + 1))
+
+
+@dataclass(frozen=True)
+class KnowledgeConfig:
+    """Knowledge building on the source tasks (paper §VI-B)."""
+
+    map: str = "fv2006"
+    """Map of the source tasks (a shipped name or a map file)."""
+    sources: tuple[str, ...] = _goals("S", 20)
+    """Goal names of the source tasks, S1..S20 of Fig. 8."""
+    orderings: int = 4
+    """How many random orderings of the sources; the first n of each give the knowledge for n."""
+    deltas: tuple[float, ...] = PAPER_DELTAS
+    """δ of the libraries (L0, L25, L50, L100)."""
+    existential: bool = False
+    """The existential reading of abstract states (SPEC §1 option); default object identity."""
+    epsilon: float = 0.05
+    """ε of AbsProb-PI(-multiple)'s ε-greedy targets."""
+    max_iterations: int = 200
+    """AbsProb-PI stopping rule: at most this many policy updates."""
+    tolerance: float = 1e-9
+    """AbsProb-PI stopping rule: smallest improvement of Σ_j W_j that counts."""
+    patience: int = 10
+    """AbsProb-PI stopping rule: iterations without improvement before stopping."""
+
+    def check(self) -> None:
+        _check_int("knowledge.orderings", self.orderings, 1)
+        if not self.sources:
+            raise ParameterError("knowledge.sources is empty: at least one source task is needed")
+        if len(set(self.sources)) != len(self.sources):
+            raise ParameterError(f"knowledge.sources = {list(self.sources)} repeats a goal")
+        if not self.deltas:
+            raise ParameterError("knowledge.deltas is empty: at least one library is needed")
+        for d in self.deltas:
+            check_range("knowledge.deltas", d, 0.0, 1.0)
+        if len({library_name(d) for d in self.deltas}) != len(self.deltas):
+            raise ParameterError(f"knowledge.deltas = {list(self.deltas)} gives two libraries the same name")
+        check_range("knowledge.epsilon", self.epsilon, 0.0, 1.0, high_open=True)
+        _check_int("knowledge.max_iterations", self.max_iterations, 1)
+        _check_int("knowledge.patience", self.patience, 1)
+        check_range("knowledge.tolerance", self.tolerance, 0.0)
+
+
+@dataclass(frozen=True)
+class TransferConfig:
+    """Fig. 10 / Fig. 12: PRQ-learning on target tasks with the knowledge of n sources."""
+
+    map: str = "fv2006"
+    """Map of the target tasks."""
+    targets: tuple[str, ...] = _goals("T", 15)
+    """Goal names of the target tasks."""
+    n: int = 20
+    """How many source tasks give the knowledge."""
+    executions: int = 100
+    """Learning runs per method and target, spread evenly over the orderings."""
+    methods: tuple[str, ...] = (GENERALIZED, "L0", "L25", "L50", "L100", NO_TRANSFER)
+    """Policy sets compared: generalized, a library name (L<100δ>), or no_transfer."""
+
+
+@dataclass(frozen=True)
+class SourceCountConfig:
+    """Fig. 11: c_K on one target as the number n of source tasks grows."""
+
+    map: str = "fv2006"
+    target: str = "T1"
+    """The target task (the paper does not say which; decision: T1)."""
+    n_values: tuple[int, ...] = tuple(range(1, 21))
+    executions: int = 100
+    episodes: int = 1000
+    """K of this experiment: the score is c_1000."""
+    methods: tuple[str, ...] = (GENERALIZED, "L25", "L50", "L100")
+
+
+@dataclass(frozen=True)
+class SizesConfig:
+    """Library sizes after n source tasks, per δ, averaged over the orderings."""
+
+    n: int = 20
+
+
+@dataclass(frozen=True)
+class ReproductionConfig:
+    """The whole reproduction: what to run and every parameter the results depend on."""
+
+    scale: str = "paper"
+    """Label of the scale the configuration started from (quick, paper, or custom)."""
+    seed: int = 2014
+    """Root of every seed: orderings and each cell's executions derive from it."""
+    experiments: tuple[str, ...] = EXPERIMENTS
+    """Which experiments to run: 10, 11, 12, sizes."""
+    block: int = 25
+    """Executions per cell at most (a cell is the unit of work, storage and resumption)."""
+    knowledge: KnowledgeConfig = field(default_factory=KnowledgeConfig)
+    learning: LearningConfig = field(default_factory=LearningConfig)
+    fig10: TransferConfig = field(default_factory=TransferConfig)
+    fig11: SourceCountConfig = field(default_factory=SourceCountConfig)
+    fig12: TransferConfig = field(default_factory=lambda: TransferConfig(map="newdomain", targets=_goals("T", 10)))
+    sizes: SizesConfig = field(default_factory=SizesConfig)
+
+    def __post_init__(self) -> None:
+        _check_int("seed", self.seed, 0)
+        _check_int("block", self.block, 1)
+        for name in self.experiments:
+            if name not in EXPERIMENTS:
+                raise ParameterError(f"experiments: unknown experiment {name!r} (choose from {', '.join(EXPERIMENTS)})")
+        if len(set(self.experiments)) != len(self.experiments):
+            raise ParameterError(f"experiments = {list(self.experiments)} repeats an experiment")
+        self.knowledge.check()
+        n_sources = len(self.knowledge.sources)
+        libraries = {library_name(d) for d in self.knowledge.deltas}
+        known = (GENERALIZED, *sorted(libraries), NO_TRANSFER)
+        for key in ("fig10", "fig11", "fig12"):
+            exp = getattr(self, key)
+            _check_int(f"{key}.executions", exp.executions, 1)
+            ns = exp.n_values if key == "fig11" else (exp.n,)
+            if not ns:
+                raise ParameterError(f"{key}.n_values is empty")
+            for n in ns:
+                _check_int(f"{key}.n", n, 1)
+                if n > n_sources:
+                    raise ParameterError(f"{key}: n = {n} exceeds the {n_sources} source tasks")
+            if key == "fig11":
+                _check_int("fig11.episodes", exp.episodes, 1)
+            elif not exp.targets:
+                raise ParameterError(f"{key}.targets is empty")
+            if not exp.methods:
+                raise ParameterError(f"{key}.methods is empty")
+            for method in exp.methods:
+                if method not in known:
+                    raise ParameterError(f"{key}.methods: unknown method {method!r} (choose from {', '.join(known)})")
+        _check_int("sizes.n", self.sizes.n, 1)
+        if self.sizes.n > n_sources:
+            raise ParameterError(f"sizes: n = {self.sizes.n} exceeds the {n_sources} source tasks")
+
+    def replace(self, **changes: Any) -> "ReproductionConfig":
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        return _to_plain(self)
+
+    def fingerprint(self) -> dict[str, Any]:
+        """What the results depend on: everything except the choice of experiments."""
+        data = self.to_dict()
+        del data["experiments"], data["scale"]
+        return data
+
+
+# -- scales ------------------------------------------------------------------------------------
+
+
+def scale_config(scale: str) -> ReproductionConfig:
+    """The ``paper`` scale (SPEC §7 in full) or the ``quick`` one (same structure, smaller)."""
+    if scale == "paper":
+        return ReproductionConfig(scale="paper")
+    if scale == "quick":
+        return ReproductionConfig(
+            scale="quick",
+            block=10,
+            fig10=TransferConfig(targets=("T1", "T4", "T8", "T12"), executions=20),
+            fig11=SourceCountConfig(n_values=(1, 5, 20), executions=20),
+            fig12=TransferConfig(map="newdomain", targets=("T1", "T5", "T9"), executions=20),
+        )
+    raise ParameterError(f"unknown scale {scale!r} (choose from {', '.join(SCALES)})")
+
+
+# -- TOML --------------------------------------------------------------------------------------
+
+
+def save_config(config: ReproductionConfig, path: str | Path) -> None:
+    """Write the configuration as TOML (atomic)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(config_toml(config), encoding="utf-8")
+    tmp.replace(path)
+
+
+def config_toml(config: ReproductionConfig) -> str:
+    return tomli_w.dumps(config.to_dict())
+
+
+def load_config(path: str | Path, base: ReproductionConfig | None = None) -> ReproductionConfig:
+    """Read a TOML configuration; missing keys keep the values of ``base`` (default: the paper
+    scale, or the scale the file names)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise ConfigError(f"cannot read the configuration file: {e.strerror}", str(path)) from None
+    return parse_config(text, str(path), base)
+
+
+def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | None = None) -> ReproductionConfig:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        line = int(m.group(1)) if (m := re.search(r"line (\d+)", str(e))) else 0
+        raise ConfigError([Problem(Location(path, line), f"not valid TOML: {e}")]) from None
+    if base is None:
+        scale = data.get("scale", "paper")
+        base = scale_config(scale) if scale in SCALES else ReproductionConfig(scale=str(scale))
+    reader = _Reader(text, path)
+    values = reader.merge(base, data, "")
+    try:
+        return _build(ReproductionConfig, values)
+    except AbsprobError as e:  # a range check: point at the key when it can be found
+        raise ConfigError([Problem(reader.where(_key_of(str(e))), str(e))]) from None
+
+
+class _Reader:
+    """Merges TOML data over a base configuration, checking keys and types."""
+
+    def __init__(self, text: str, path: str):
+        self.lines = text.splitlines()
+        self.path = path
+
+    def where(self, dotted: str) -> Location:
+        """Line of ``key =`` inside its ``[table]`` (0 if not found)."""
+        *tables, key = dotted.split(".") if dotted else [""]
+        table = ".".join(tables)
+        current = ""
+        for number, line in enumerate(self.lines, 1):
+            stripped = line.strip()
+            if m := re.match(r"\[\s*([\w.]+)\s*\]", stripped):
+                current = m.group(1)
+            elif current == table and re.match(rf"{re.escape(key)}\s*=", stripped):
+                return Location(self.path, number)
+            elif not table and key and current == "" and stripped.startswith(f"[{key}]"):
+                return Location(self.path, number)
+        for number, line in enumerate(self.lines, 1):  # a table header of that name
+            if re.match(rf"\[\s*{re.escape(dotted)}\s*\]", line.strip()):
+                return Location(self.path, number)
+        return Location(self.path)
+
+    def fail(self, dotted: str, message: str) -> None:
+        raise ConfigError([Problem(self.where(dotted), message)])
+
+    def merge(self, base: Any, data: dict, prefix: str) -> dict[str, Any]:
+        hints = get_type_hints(type(base))
+        names = [f.name for f in fields(base)]
+        out: dict[str, Any] = {name: getattr(base, name) for name in names}
+        for key, value in data.items():
+            dotted = f"{prefix}{key}"
+            if key not in names:
+                self.fail(dotted, f"unknown key {dotted!r} (known keys here: {', '.join(names)})")
+            kind = hints[key]
+            if dataclasses.is_dataclass(kind):
+                if not isinstance(value, dict):
+                    self.fail(dotted, f"{dotted} must be a table [{dotted}], got {_type_name(value)}")
+                merged = self.merge(getattr(base, key), value, dotted + ".")
+                try:
+                    out[key] = _build(kind, merged)
+                except AbsprobError as e:  # a range check of the nested record
+                    name = _key_of(str(e))
+                    name = name if name.startswith(dotted + ".") else f"{dotted}.{name}"
+                    self.fail(name, f"{dotted}: {e}" if not str(e).startswith(dotted) else str(e))
+            else:
+                out[key] = self.value(dotted, value, kind)
+        return out
+
+    def value(self, dotted: str, value: Any, kind: Any) -> Any:
+        if get_origin(kind) is tuple:
+            item = get_args(kind)[0]
+            if not isinstance(value, list):
+                self.fail(dotted, f"{dotted} must be a list of {_kind_name(item)}, got {_type_name(value)} {value!r}")
+            return tuple(self.value(f"{dotted}", v, item) for v in value)
+        ok = {
+            int: isinstance(value, int) and not isinstance(value, bool),
+            float: isinstance(value, (int, float)) and not isinstance(value, bool),
+            bool: isinstance(value, bool),
+            str: isinstance(value, str),
+        }[kind]
+        if not ok:
+            self.fail(dotted, f"{dotted} must be {_kind_name(kind)}, got {_type_name(value)} {value!r}")
+        return float(value) if kind is float else value
+
+
+def _key_of(message: str) -> str:
+    """The dotted key a range-check message starts with ("fig10.n = 30 ...")."""
+    m = re.match(r"([\w.]+)", message)
+    return m.group(1) if m else ""
+
+
+def _build(kind: type, values: dict[str, Any]) -> Any:
+    return kind(**values)
+
+
+def _to_plain(obj: Any) -> Any:
+    if dataclasses.is_dataclass(obj):
+        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)}
+    if isinstance(obj, (tuple, list)):
+        return [_to_plain(v) for v in obj]
+    return obj
+
+
+def _kind_name(kind: Any) -> str:
+    return {int: "an integer", float: "a number", bool: "true or false", str: "a string"}.get(kind, str(kind))
+
+
+def _type_name(value: Any) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "a list",
+            dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _check_int(name: str, value: Any, low: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ParameterError(f"{name} = {value!r} must be an integer >= {low}")

@@ -1,0 +1,251 @@
+"""``REPORT.md``: the configuration, run time, figures and a table of the paper's claims
+(SPEC §7) with the measured numbers and a verdict (holds / does not hold / unclear).
+
+Verdict rules, so a reader can check them: "holds" needs the claimed ordering of the means
+and, where the claim is about a difference, significance after Benjamini-Hochberg (α = 0.05
+unless the claim names a level); "does not hold" means the opposite ordering or, for "cannot
+be told apart", significant differences; "unclear" is everything in between.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .config import GENERALIZED, NO_TRANSFER, PAPER_LIBRARY_SIZES, config_toml, library_name
+from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
+from .runner import RunSummary
+from .store import policy_hash
+from .significance import Summary, benjamini_hochberg, combine, mean_band, significant_from, stratified_bootstrap_ci, welch
+
+ALPHA = 0.05
+EARLY = 10  # "early": c_k at episode 10
+
+
+@dataclass
+class Group:
+    """All executions of one (method, n, target): the combined summary and the final c_K."""
+
+    summary: Summary
+    final: np.ndarray
+
+
+def aggregate(run: RunSummary) -> dict[str, dict[tuple[str, int, str], Group]]:
+    parts = defaultdict(list)
+    for cell, result in sorted(run.results.items()):
+        parts[(cell.experiment, cell.method, cell.n, cell.target)].append(result)
+    out: dict[str, dict] = defaultdict(dict)
+    for (exp, method, n, target), results in parts.items():
+        summary = combine([Summary(r.count, r.mean, r.m2) for r in results])
+        out[exp][(method, n, target)] = Group(summary, np.concatenate([r.final for r in results]))
+    return out
+
+
+def _strata(groups, method: str, n: int, targets) -> list[Summary]:
+    return [groups[(method, n, t)].summary for t in targets]
+
+
+def _final(strata: list[Summary]) -> list[Summary]:
+    return [Summary(s.count, s.mean[-1:], s.m2[-1:]) for s in strata]
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.4f}"
+
+
+def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
+    """Claims of Fig. 10 / 12 and the table of final c_K per method."""
+    methods, targets = exp.methods, exp.targets
+    strata = {m: _strata(groups, m, exp.n, targets) for m in methods}
+    bands = {m: mean_band(strata[m]) for m in methods}
+    table = {m: stratified_bootstrap_ci([groups[(m, exp.n, t)].final for t in targets]) for m in methods}
+    rows = []
+    K = len(bands[methods[0]][0])
+    transfer = [m for m in methods if m != NO_TRANSFER]
+    libraries = [m for m in transfer if m != GENERALIZED]
+    if NO_TRANSFER in methods and transfer and K >= EARLY:
+        k = EARLY - 1
+        pieces, verdicts = [], []
+        p_all = benjamini_hochberg(np.array([welch(strata[m], strata[NO_TRANSFER])[1][k] for m in transfer]))
+        for m, p in zip(transfer, p_all):
+            diff = bands[m][0][k] - bands[NO_TRANSFER][0][k]
+            pieces.append(f"{m}: {diff:+.4f} (p={p:.2g})")
+            verdicts.append("holds" if diff > 0 and p < ALPHA else "does not hold" if diff < 0 and p < ALPHA else "unclear")
+        rows.append((f"{name}: every transfer method beats no transfer early (c_{EARLY})",
+                     "; ".join(pieces), _combine_verdicts(verdicts)))
+    if GENERALIZED in methods and len(methods) > 1:
+        others = [m for m in methods if m != GENERALIZED]
+        finals = {m: table[m][0] for m in methods}
+        p = benjamini_hochberg(np.array([welch(_final(strata[GENERALIZED]), _final(strata[m]))[1][0] for m in others]))
+        best = max(finals, key=finals.get)
+        text = ", ".join(f"{m} {_fmt(finals[m])}" for m in methods) + "; BH p vs generalized: " + \
+            ", ".join(f"{m} {q:.2g}" for m, q in zip(others, p))
+        if best == GENERALIZED:
+            verdict = "holds" if (p < ALPHA).all() else "unclear"
+        else:
+            verdict = "does not hold" if p[others.index(best)] < ALPHA else "unclear"
+        rows.append((f"{name}: the generalized policy is best on average (c_{K})", text, verdict))
+    if GENERALIZED in methods and libraries and name == "Fig. 10":
+        froms, verdicts = [], []
+        for m in libraries:
+            t, p = welch(strata[GENERALIZED], strata[m])
+            start = significant_from(benjamini_hochberg(p), 0.001)
+            better = bands[GENERALIZED][0][-1] > bands[m][0][-1]
+            froms.append(f"{m}: from episode {start}" if start else f"{m}: never for good")
+            verdicts.append("holds" if start is not None and start <= EARLY + 1 and better else "does not hold")
+        rows.append(("Fig. 10: generalized differs from every library after episode 10 at >99.9% (BH)",
+                     "; ".join(froms), _combine_verdicts(verdicts)))
+    similar = [m for m in ("L25", "L50", "L100") if m in methods]
+    if name == "Fig. 10" and len(similar) >= 2 and K > EARLY:
+        pairs = [(a, b) for i, a in enumerate(similar) for b in similar[i + 1:]]
+        p = benjamini_hochberg(np.array([welch(strata[a], strata[b])[1][EARLY:] for a, b in pairs]))
+        share = (p < ALPHA).mean(axis=1)
+        text = "; ".join(f"{a}-{b}: {100 * s:.0f}% of episodes > 10 significant" for (a, b), s in zip(pairs, share))
+        verdict = "holds" if share.max() == 0 else "does not hold" if share.max() > 0.5 else "unclear"
+        rows.append(("Fig. 10: L25, L50, L100 cannot be told apart after episode 10", text, verdict))
+    if "L0" in methods and len(transfer) > 1 and name == "Fig. 10":
+        others = [m for m in transfer if m != "L0"]
+        p = benjamini_hochberg(np.array([welch(_final(strata["L0"]), _final(strata[m]))[1][0] for m in others]))
+        lowest = all(table["L0"][0] < table[m][0] for m in others)
+        text = ", ".join(f"{m} {_fmt(table[m][0])}" for m in transfer)
+        rows.append(("Fig. 10: L0 is the weakest transfer method", text,
+                     "holds" if lowest and (p < ALPHA).all() else "unclear" if lowest else "does not hold"))
+    if name == "Fig. 12" and all(m in methods for m in ("L25", "L50", "L100")):
+        f = {m: table[m][0] for m in ("L25", "L50", "L100")}
+        text = ", ".join(f"{m} {_fmt(v)}" for m, v in f.items())
+        rows.append(("Fig. 12: L25 slightly better than L50 and L100", text,
+                     "holds" if f["L25"] > f["L50"] and f["L25"] > f["L100"] else "does not hold"))
+    return rows, {"bands": bands, "table": table}
+
+
+def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], dict]:
+    ns = list(exp.n_values)
+    points = {}
+    for m in exp.methods:
+        bands = [mean_band(_final([groups[(m, n, exp.target)].summary])) for n in ns]
+        points[m] = tuple(np.array([b[i][0] for b in bands]) for i in range(3))
+    rows = []
+    if GENERALIZED in exp.methods and len(exp.methods) > 1:
+        # where every method reuses the very same policies (n = 1: the generalized policy of one
+        # task is that task's own policy, the only one in every library) they cannot differ
+        same = [n for n in ns if all(
+            len({tuple(policy_hash(p) for p in knowledge.policies(m, o, n, deltas)) for m in exp.methods}) == 1
+            for o in range(len(knowledge.orderings)))]
+        compared = [n for n in ns if n not in same]
+        wins = [n for i, n in enumerate(ns) if n in compared
+                and all(points[GENERALIZED][0][i] >= points[m][0][i] for m in exp.methods)]
+        text = f"best at n = {wins} of {compared}"
+        if same:
+            text += f" (at n = {same} all methods reuse the same policies and are not compared)"
+        rows.append(("Fig. 11: generalized best for every n", text,
+                     "holds" if wins and len(wins) == len(compared) else "unclear" if len(wins) >= len(compared) / 2
+                     else "does not hold"))
+    if len(ns) > 1:
+        rises = {m: points[m][0][int(np.argmax(points[m][0]))] > points[m][0][0] for m in exp.methods}
+        text = "; ".join(f"{m}: n={ns[0]} {_fmt(points[m][0][0])}, max {_fmt(points[m][0].max())} at n={ns[int(np.argmax(points[m][0]))]}"
+                         for m in exp.methods)
+        rows.append(("Fig. 11: every method rises with n to a maximum", text,
+                     "holds" if all(rises.values()) else "does not hold"))
+    flat = []
+    for m in ("L25", "L50"):
+        if m in exp.methods:
+            for a, b in zip(ns, ns[1:]):
+                if all(knowledge.library(o, deltas[m], a) == knowledge.library(o, deltas[m], b) for o in range(len(knowledge.orderings))):
+                    p = welch([groups[(m, a, exp.target)].summary], [groups[(m, b, exp.target)].summary])[1][-1]
+                    flat.append((m, a, b, p))
+    if any(m in exp.methods for m in ("L25", "L50")):
+        if flat:
+            p = benjamini_hochberg(np.array([f[3] for f in flat]))
+            text = "; ".join(f"{m} n={a}->{b}: p={q:.2g}" for (m, a, b, _), q in zip(flat, p))
+            rows.append(("Fig. 11: L25 and L50 flat where they stop adding policies", text,
+                         "holds" if (p >= ALPHA).all() else "does not hold"))
+        else:
+            rows.append(("Fig. 11: L25 and L50 flat where they stop adding policies",
+                         "no consecutive n values with unchanged libraries in every ordering", "unclear"))
+    if "L100" in exp.methods and len(ns) > 2:
+        mean = points["L100"][0]
+        top = int(np.argmax(mean))
+        p = welch([groups[("L100", ns[top], exp.target)].summary], [groups[("L100", ns[-1], exp.target)].summary])[1][-1]
+        text = f"max {_fmt(mean[top])} at n={ns[top]}, {_fmt(mean[-1])} at n={ns[-1]} (p={p:.2g})"
+        verdict = "does not hold" if top == len(ns) - 1 else "holds" if p < ALPHA else "unclear"
+        rows.append(("Fig. 11: L100 declines for large n", text, verdict))
+    return rows, {"points": points}
+
+
+def library_sizes(run: RunSummary) -> dict[str, float]:
+    k, n = run.config.knowledge, run.config.sizes.n
+    return {library_name(d): float(np.mean([len(run.knowledge.library(o, d, n)) for o in range(k.orderings)]))
+            for d in k.deltas}
+
+
+def _combine_verdicts(verdicts: list[str]) -> str:
+    if all(v == "holds" for v in verdicts):
+        return "holds"
+    return "does not hold" if "does not hold" in verdicts else "unclear"
+
+
+def write_report(run: RunSummary, out: str | Path) -> Path:
+    """Figures and REPORT.md under ``out``; also ``summary.json`` with every number shown."""
+    out = Path(out)
+    figures = out / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
+    config = run.config
+    groups = aggregate(run)
+    claims, sections, numbers = [], [], {}
+    deltas = {library_name(d): d for d in config.knowledge.deltas}
+    for exp_id, title in (("10", "Fig. 10"), ("12", "Fig. 12")):
+        if exp_id not in config.experiments:
+            continue
+        exp = getattr(config, f"fig{exp_id}")
+        rows, data = transfer_claims(exp, groups[exp_id], title)
+        claims += rows
+        png = curves_figure(figures / f"fig{exp_id}.png", data["bands"],
+                            f"{title} analogue: {exp.map}, n = {exp.n}, mean over {len(exp.targets)} targets")
+        numbers[f"fig{exp_id}"] = {m: dict(zip(("mean", "lo", "hi"), v)) for m, v in data["table"].items()}
+        table = "\n".join(f"| {m} | {v[0]:.4f} | [{v[1]:.4f}, {v[2]:.4f}] |" for m, v in data["table"].items())
+        sections.append(f"## {title} analogue\n\n![{title}](figures/{png.name})\n\n"
+                        f"c_{config.learning.episodes} (mean over targets, stratified bootstrap 95% CI):\n\n"
+                        f"| method | c_K | 95% CI |\n| --- | --- | --- |\n{table}\n")
+    if "11" in config.experiments:
+        exp = config.fig11
+        rows, data = source_count_claims(exp, groups["11"], run.knowledge, deltas)
+        claims += rows
+        png = source_count_figure(figures / "fig11.png", exp.n_values, data["points"], exp.episodes, exp.target)
+        numbers["fig11"] = {m: {"n": list(exp.n_values), "mean": v[0].tolist()} for m, v in data["points"].items()}
+        sections.append(f"## Fig. 11 analogue\n\n![Fig. 11](figures/{png.name})\n")
+    if "sizes" in config.experiments:
+        sizes = library_sizes(run)
+        paper = {library_name(d): s for d, s in PAPER_LIBRARY_SIZES.items()}
+        numbers["sizes"] = sizes
+        png = sizes_figure(figures / "sizes.png", sizes, paper, config.sizes.n)
+        ok = all(abs(sizes[m] - paper[m]) <= max(1.0, 0.2 * paper[m]) for m in sizes if m in paper)
+        comparable = config.sizes.n == 20 and any(m in paper for m in sizes)
+        claims.append((f"library sizes after {config.sizes.n} tasks are 1, 5, 11, 20",
+                       ", ".join(f"|{m}| = {v:g}" for m, v in sizes.items()),
+                       ("holds" if ok else "does not hold") if comparable else "unclear"))
+        sections.append(f"## Library sizes\n\n![sizes](figures/{png.name})\n")
+    k = config.knowledge
+    maps = [map_figure(figures / "fig8_map.png", k.map, list(k.sources) + list(config.fig10.targets))]
+    if "12" in config.experiments:
+        maps.append(map_figure(figures / "fig9_map.png", config.fig12.map, list(config.fig12.targets)))
+    numbers["claims"] = [list(c) for c in claims]
+    (out / "summary.json").write_text(json.dumps(numbers, indent=1, default=float) + "\n", encoding="utf-8")
+    claim_rows = "\n".join(f"| {c} | {m} | **{v}** |" for c, m, v in claims)
+    text = (
+        "# Reproduction of Koga, Freire & Costa (2014), §VI\n\n"
+        f"Scale: `{config.scale}`; experiments: {', '.join(config.experiments)}.\n"
+        f"Run time: {run.seconds:.1f} s ({run.computed} cells computed, {run.reused} reused from earlier runs; "
+        f"{run.steps:,} environment steps in all stored cells).\n\n"
+        "## Claims of the paper (SPEC §7)\n\n| claim | measured | verdict |\n| --- | --- | --- |\n"
+        f"{claim_rows}\n\n" + "\n".join(sections) +
+        "\n## Maps\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in maps) +
+        "\n\nBlue squares: source goals; green squares: target goals.\n\n"
+        f"## Configuration\n\n```toml\n{config_toml(config)}```\n"
+    )
+    path = out / "REPORT.md"
+    path.write_text(text, encoding="utf-8")
+    return path

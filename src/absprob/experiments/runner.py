@@ -1,0 +1,231 @@
+"""Run the reproduction: plan once, dispatch the missing cells, write each as it finishes.
+
+Planning (each source's own policy, the generalized policy of every (ordering, n) a cell
+needs) runs as jobs on the chosen back-end; the libraries are then built in this process from
+the own policies, once per (ordering, δ) over all sources, and the library after n tasks is
+the prefix state of that sequential build. Everything is cached in the store. Learning cells
+run as independent jobs; a Ctrl-C or a killed process loses only the cells still running.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Callable
+
+import joblib
+from tqdm import tqdm
+
+from ..domains.navigation import load_map
+from ..learning import LearningConfig, run_learning
+from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
+from ..planning.library import build_library
+from ..policies import AbstractPolicy
+from ..tasks import CompiledTask, Task, compile_task
+from .backends import open_backend
+from .cells import Cell, all_cells, cell_seed, needed_knowledge, orderings
+from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, library_name
+from .statistics import cumulative_average
+from .store import CellResult, Store, policy_hash, sha256
+
+
+# -- work done in the workers -------------------------------------------------------------------
+
+
+@lru_cache(maxsize=None)
+def compiled(map_name: str, goal: str, gamma: float, existential: bool) -> CompiledTask:
+    """One compiled task per process (workers are reused, so each compiles a task once)."""
+    return compile_task(Task(map_name, goal, gamma), existential=existential)
+
+
+def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
+             planner: dict[str, Any]) -> tuple[tuple, dict[str, Any]]:
+    """AbsProb-PI(-multiple) on the given source tasks; the policy as JSON data."""
+    tasks = [compiled(map_name, g, gamma, existential) for g in goals]
+    config = AbsProbPIConfig(**planner)
+    result = absprob_pi(tasks[0], config) if len(tasks) == 1 else absprob_pi_multiple(tasks, config)
+    return label, result.policy.to_dict()
+
+
+def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
+              policies: list[dict[str, Any]], seed: int) -> tuple[Cell, CellResult]:
+    """One cell: its executions of PRQ-learning (or of Q-learning without transfer)."""
+    task = compiled(map_name, cell.target, gamma, existential)
+    config = LearningConfig(**{**learning, "episodes": cell.episodes})
+    policy_set = [AbstractPolicy.from_dict(p) for p in policies]
+    result = run_learning(task, policy_set or None, config, executions=cell.executions, seed=seed, threads=1)
+    c = cumulative_average(result.gains, axis=1)
+    mean = c.mean(axis=0)
+    return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()))
+
+
+# -- knowledge ---------------------------------------------------------------------------------
+
+
+@dataclass
+class Knowledge:
+    """The planning results: own policies per source, generalized policies per (ordering, n),
+    and per (ordering, δ) which sources entered the library, in ordering order."""
+
+    orderings: list[tuple[str, ...]]
+    own: dict[str, dict[str, Any]] = field(default_factory=dict)
+    generalized: dict[tuple[int, int], dict[str, Any]] = field(default_factory=dict)
+    entered: dict[tuple[int, float], list[bool]] = field(default_factory=dict)
+
+    def library(self, ordering: int, delta: float, n: int) -> list[str]:
+        """Sources in the library after the first n tasks of the ordering (the prefix state)."""
+        order = self.orderings[ordering]
+        return [s for s, inside in zip(order[:n], self.entered[(ordering, delta)][:n]) if inside]
+
+    def policies(self, method: str, ordering: int, n: int, deltas: dict[str, float]) -> list[dict[str, Any]]:
+        if method == NO_TRANSFER:
+            return []
+        if method == GENERALIZED:
+            return [self.generalized[(ordering, n)]]
+        return [self.own[s] for s in self.library(ordering, deltas[method], n)]
+
+
+def _map_hash(name: str) -> str:
+    return sha256(Path(load_map(name).path).read_text(encoding="utf-8"))
+
+
+def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, progress: bool) -> Knowledge:
+    k = config.knowledge
+    gamma, planner = config.learning.gamma, {f: getattr(k, f) for f in ("epsilon", "max_iterations", "tolerance", "patience")}
+    base = {"map": k.map, "map_sha256": _map_hash(k.map), "gamma": gamma, "existential": k.existential, "planner": planner}
+    knowledge = Knowledge(orderings(config))
+    jobs, keys = [], {}
+    for s in k.sources:
+        keys[("own", s)] = key = {**base, "kind": "own", "sources": [s]}
+        payload = store.load_json("own", s, key)
+        if payload is None:
+            jobs.append((("own", s), (s,)))
+        else:
+            knowledge.own[s] = payload
+    for o, order in enumerate(knowledge.orderings):
+        for n in sorted(needed_knowledge(config)):
+            keys[("gen", o, n)] = key = {**base, "kind": "generalized", "sources": list(order[:n])}
+            payload = store.load_json("generalized", f"o{o}-n{n}", key)
+            if payload is None:
+                jobs.append((("gen", o, n), order[:n]))
+            else:
+                knowledge.generalized[(o, n)] = payload
+    jobs.sort(key=lambda j: -len(j[1]))  # longest first: better load balance
+    results = run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner) for label, goals in jobs],
+                  desc="planning", total=len(jobs), progress=progress)
+    for label, policy in results:
+        if label[0] == "own":
+            knowledge.own[label[1]] = policy
+            store.save_json("own", label[1], keys[label], policy)
+        else:
+            knowledge.generalized[label[1:]] = policy
+            store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], policy)
+    tasks = {s: compiled(k.map, s, gamma, k.existential) for s in k.sources}
+    for o, order in enumerate(knowledge.orderings):
+        for delta in k.deltas:
+            key = {**base, "kind": "library", "delta": delta, "sources": list(order),
+                   "own": [policy_hash(knowledge.own[s]) for s in order]}
+            name = f"o{o}-{library_name(delta)}"
+            payload = store.load_json("libraries", name, key)
+            if payload is None:
+                own = [AbstractPolicy.from_dict(knowledge.own[s]) for s in order]
+                built = build_library([tasks[s] for s in order], delta, own_policies=own)
+                payload = {"entries": [asdict(e) for e in built.entries]}
+                store.save_json("libraries", name, key, payload)
+            knowledge.entered[(o, delta)] = [e["entered"] for e in payload["entries"]]
+    return knowledge
+
+
+# -- cells -------------------------------------------------------------------------------------
+
+
+def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) -> tuple[dict[str, Any], tuple]:
+    """(the cell's storage key, the arguments of :func:`learn_job`)."""
+    exp = getattr(config, f"fig{cell.experiment}")
+    deltas = {library_name(d): d for d in config.knowledge.deltas}
+    policies = knowledge.policies(cell.method, cell.ordering, cell.n, deltas)
+    learning = config.learning.to_dict()
+    seed = cell_seed(config, cell)
+    key = {
+        "cell": asdict(cell), "seed": seed, "learning": {**learning, "episodes": cell.episodes},
+        "task": {"map": exp.map, "map_sha256": _map_hash(exp.map), "goal": cell.target,
+                 "existential": config.knowledge.existential},
+        "policies": [policy_hash(p) for p in policies],
+    }
+    return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed)
+
+
+@dataclass
+class RunSummary:
+    config: ReproductionConfig
+    knowledge: Knowledge
+    results: dict[Cell, CellResult]
+    computed: int
+    reused: int
+    seconds: float
+    steps: int
+
+
+def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky", jobs: int = 1,
+              address: str | None = None, progress: bool = True) -> RunSummary:
+    """Run (or resume) every cell of ``config`` under ``out``; figures and report are separate
+    (:func:`absprob.experiments.report.write_report`)."""
+    start = time.perf_counter()
+    with open_backend(backend, jobs, address) as n_jobs:
+        store = Store(out, config.fingerprint())
+        run = _dispatcher(n_jobs)
+        knowledge = plan_knowledge(config, store, run, progress)
+        cells = all_cells(config)
+        results: dict[Cell, CellResult] = {}
+        pending, keys = [], {}
+        for cell in cells:
+            key, args = cell_job_args(config, knowledge, cell)
+            keys[cell] = key
+            stored = store.load_cell(cell, key)
+            if stored is None:
+                pending.append(args)
+            else:
+                results[cell] = stored
+        reused = len(results)
+        steps = 0
+        bar = tqdm(total=len(pending), desc="cells", unit="cell", disable=not progress, dynamic_ncols=True)
+        try:
+            for cell, result in run([joblib.delayed(learn_job)(*a) for a in pending], desc=None, total=None, progress=False):
+                store.save_cell(cell, keys[cell], result)
+                results[cell] = result
+                steps += result.steps
+                bar.set_postfix_str(f"{steps / 1e6:.1f}M env steps", refresh=False)
+                bar.update()
+        finally:
+            bar.close()
+    ordered = {c: results[c] for c in cells}
+    return RunSummary(config, knowledge, ordered, len(pending), reused, time.perf_counter() - start,
+                      sum(r.steps for r in ordered.values()))
+
+
+def _dispatcher(n_jobs: int) -> Callable:
+    """``run(calls)`` yields results as they finish. Back-ends without joblib's generators
+    (Ray's) get the calls in chunks of a few per worker, so results still reach the store
+    chunk by chunk rather than at the very end."""
+    backend = joblib.parallel.get_active_backend()[0]
+    streams = getattr(backend, "supports_return_generator", False)
+
+    def results(calls: list):
+        if streams:
+            parallel = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered", batch_size=1,
+                                       pre_dispatch="2*n_jobs")
+            yield from parallel(calls)
+            return
+        chunk = 2 * n_jobs
+        with joblib.Parallel(n_jobs=n_jobs, batch_size=1) as parallel:
+            for start in range(0, len(calls), chunk):
+                yield from parallel(calls[start:start + chunk])
+
+    def run(calls: list, desc: str | None, total: int | None, progress: bool):
+        if not calls:
+            return iter(())
+        out = results(calls)
+        return tqdm(out, desc=desc, total=total, disable=not progress, dynamic_ncols=True) if progress else out
+    return run

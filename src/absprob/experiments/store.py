@@ -1,0 +1,179 @@
+"""Results on disk: every finished cell and every planning result, written at once.
+
+Each record is keyed by the SHA-256 of its own full configuration (the cell, its seed, the
+learning parameters, the task and a content hash of the policies it uses), so records of
+different configurations never mix. Writes are atomic (a temporary file, then ``os.replace``)
+and each file carries its key and a checksum of its content, so a partial or corrupt file is
+detected on reading and simply recomputed. The folder's ``run.json`` records the fingerprint
+of the configuration; a folder holding another configuration is refused.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ResultsError
+from .cells import Cell
+
+FORMAT = "absprob-results"
+VERSION = 1
+
+
+def canonical(data: Any) -> str:
+    """JSON with sorted keys and no spaces: the text that is hashed."""
+    return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def sha256(data: Any) -> str:
+    text = data if isinstance(data, (str, bytes)) else canonical(data)
+    return hashlib.sha256(text.encode("utf-8") if isinstance(text, str) else text).hexdigest()
+
+
+def policy_hash(policy_dict: dict[str, Any]) -> str:
+    """Content hash of a policy (its JSON form)."""
+    return sha256(policy_dict)
+
+
+@dataclass(frozen=True, eq=False)
+class CellResult:
+    """What a cell keeps: per episode k the mean and the sum of squared deviations (M2) of the
+    cumulative average c_k over the block's executions, each execution's final c_K, and the
+    environment steps taken (for the progress bar and the report)."""
+
+    mean: np.ndarray
+    m2: np.ndarray
+    final: np.ndarray
+    steps: int
+
+    @property
+    def count(self) -> int:
+        return len(self.final)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64)}
+
+
+class Store:
+    """The output folder of one configuration."""
+
+    def __init__(self, root: str | Path, fingerprint: dict[str, Any]):
+        self.root = Path(root)
+        self.fingerprint = fingerprint
+        self.digest = sha256(fingerprint)
+        self.root.mkdir(parents=True, exist_ok=True)
+        self._claim()
+        self.reads = 0
+        self.writes = 0
+
+    def _claim(self) -> None:
+        """Refuse a folder that holds another configuration's results; mark it as ours."""
+        marker = self.root / "run.json"
+        if marker.exists():
+            try:
+                data = json.loads(marker.read_text(encoding="utf-8"))
+                theirs = data["fingerprint"]
+            except (OSError, ValueError, KeyError, TypeError):
+                raise ResultsError(f"{marker} is not a readable absprob run marker: delete it, or choose another --out",
+                                   str(marker)) from None
+            if sha256(theirs) != self.digest:
+                field = _first_difference(self.fingerprint, theirs)
+                raise ResultsError(
+                    f"the output folder {self.root} holds results of another configuration ({field}); "
+                    "choose another --out, or delete the folder to start again", str(marker))
+            return
+        _atomic_write(marker, (canonical({"format": FORMAT, "version": VERSION, "fingerprint": self.fingerprint}) + "\n").encode())
+
+    # -- planning records (JSON) ---------------------------------------------------------------
+
+    def json_path(self, kind: str, name: str, key: dict[str, Any]) -> Path:
+        return self.root / "planning" / kind / f"{name}-{sha256(key)[:16]}.json"
+
+    def load_json(self, kind: str, name: str, key: dict[str, Any]) -> Any | None:
+        """The payload stored under this key, or None when missing, partial or corrupt."""
+        path = self.json_path(kind, name, key)
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            payload = data["payload"]
+            if data["format"] != FORMAT or data["key_sha256"] != sha256(key) or data["sha256"] != sha256(payload):
+                return None
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+        self.reads += 1
+        return payload
+
+    def save_json(self, kind: str, name: str, key: dict[str, Any], payload: Any) -> None:
+        record = {"format": FORMAT, "version": VERSION, "kind": kind, "key": key, "key_sha256": sha256(key),
+                  "payload": payload, "sha256": sha256(payload)}
+        path = self.json_path(kind, name, key)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _atomic_write(path, json.dumps(record, indent=1).encode("utf-8"))
+        self.writes += 1
+
+    # -- cell records (npz) --------------------------------------------------------------------
+
+    def cell_path(self, cell: Cell, key: dict[str, Any]) -> Path:
+        name = cell.identity.replace("/", "_")
+        return self.root / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz"
+
+    def load_cell(self, cell: Cell, key: dict[str, Any]) -> CellResult | None:
+        """The stored result of the cell under this key, or None when missing or corrupt."""
+        path = self.cell_path(cell, key)
+        if not path.exists():
+            return None
+        try:
+            with np.load(path, allow_pickle=False) as npz:
+                header = json.loads(str(npz["header"][()]))
+                arrays = {name: npz[name] for name in ("mean", "m2", "final", "steps")}
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError):
+            return None
+        if header.get("format") != FORMAT or header.get("key_sha256") != sha256(key):
+            return None
+        if any(header["checksums"].get(n) != _array_hash(a) for n, a in arrays.items()):
+            return None
+        if arrays["final"].shape != (cell.executions,) or arrays["mean"].shape != (cell.episodes,):
+            return None
+        self.reads += 1
+        return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]))
+
+    def save_cell(self, cell: Cell, key: dict[str, Any], result: CellResult) -> Path:
+        arrays = result.arrays()
+        header = {"format": FORMAT, "version": VERSION, "kind": "cell", "cell": cell.identity, "key": key,
+                  "key_sha256": sha256(key), "checksums": {n: _array_hash(a) for n, a in arrays.items()}}
+        buffer = io.BytesIO()
+        np.savez(buffer, header=np.array(json.dumps(header)), **arrays)
+        path = self.cell_path(cell, key)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _atomic_write(path, buffer.getvalue())
+        self.writes += 1
+        return path
+
+
+def _array_hash(array: np.ndarray) -> str:
+    a = np.ascontiguousarray(array)
+    return hashlib.sha256(a.dtype.str.encode() + str(a.shape).encode() + a.tobytes()).hexdigest()
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _first_difference(ours: Any, theirs: Any, prefix: str = "") -> str:
+    if isinstance(ours, dict) and isinstance(theirs, dict):
+        for key in sorted(set(ours) | set(theirs)):
+            if ours.get(key) != theirs.get(key):
+                return _first_difference(ours.get(key), theirs.get(key), f"{prefix}{key}.")
+    return f"{prefix.rstrip('.')}: {ours!r} here, {theirs!r} there"

@@ -1,0 +1,71 @@
+"""``absprob reproduce``: a tiny run through the command line, and its bad-input errors."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import pytest
+
+from absprob.cli import main
+from absprob.experiments.config import save_config
+
+from ..experiments.conftest import tiny_config
+
+
+def _error(capsys, argv) -> str:
+    assert main(argv) == 1
+    return capsys.readouterr().err
+
+
+def test_tiny_run_through_the_command(tmp_path, capsys):
+    save_config(tiny_config(experiments=("10", "sizes")), tmp_path / "c.toml")
+    out = tmp_path / "out"
+    assert main(["reproduce", "--config", str(tmp_path / "c.toml"), "--out", str(out), "--jobs", "1", "--no-progress"]) == 0
+    assert "report:" in capsys.readouterr().out
+    assert (out / "REPORT.md").exists() and (out / "config.toml").exists()
+    assert "Fig. 10: the generalized policy is best on average" in (out / "REPORT.md").read_text()
+    # the same folder with another configuration is refused, naming what differs
+    save_config(tiny_config(experiments=("10",), seed=8), tmp_path / "d.toml")
+    err = _error(capsys, ["reproduce", "--config", str(tmp_path / "d.toml"), "--out", str(out), "--no-progress"])
+    assert "holds results of another configuration (seed: 8 here, 7 there)" in err
+
+
+def test_bad_config_key(tmp_path, capsys):
+    (tmp_path / "c.toml").write_text("[fig10]\nexecutionz = 3\n")
+    err = _error(capsys, ["reproduce", "--config", str(tmp_path / "c.toml"), "--out", str(tmp_path / "o")])
+    assert f"absprob reproduce: error: {tmp_path / 'c.toml'}:2: unknown key 'fig10.executionz'" in err
+
+
+def test_unknown_experiment(tmp_path, capsys):
+    err = _error(capsys, ["reproduce", "--experiments", "10,13", "--out", str(tmp_path / "o")])
+    assert "--experiments: unknown experiment '13' (choose from 10, 11, 12, sizes)" in err
+
+
+def test_unknown_method_in_config(tmp_path, capsys):
+    (tmp_path / "c.toml").write_text('[fig12]\nmethods = ["generalized", "L33"]\n')
+    err = _error(capsys, ["reproduce", "--config", str(tmp_path / "c.toml"), "--out", str(tmp_path / "o")])
+    assert "fig12.methods: unknown method 'L33'" in err
+
+
+@pytest.mark.parametrize(("backend", "module", "extra"), [("ray", "ray", "absprob[ray]"), ("dask", "distributed", "absprob[dask]")])
+def test_missing_backend_names_the_extra(tmp_path, capsys, monkeypatch, backend, module, extra):
+    monkeypatch.setitem(sys.modules, module, None)  # makes `import module` fail as if not installed
+    save_config(tiny_config(experiments=("sizes",)), tmp_path / "c.toml")
+    err = _error(capsys, ["reproduce", "--config", str(tmp_path / "c.toml"), "--backend", backend, "--out", str(tmp_path / "o")])
+    assert f"install {extra}" in err
+
+
+def test_address_that_does_not_answer(tmp_path, capsys):
+    pytest.importorskip("distributed", reason="the dask back-end is not installed (pip install 'absprob[dask]')")
+    save_config(tiny_config(experiments=("sizes",)), tmp_path / "c.toml")
+    start = time.perf_counter()
+    err = _error(capsys, ["reproduce", "--config", str(tmp_path / "c.toml"), "--backend", "dask",
+                          "--address", "tcp://127.0.0.1:9", "--out", str(tmp_path / "o")])
+    assert "--address tcp://127.0.0.1:9: nothing answers at 127.0.0.1:9" in err
+    assert time.perf_counter() - start < 15
+
+
+def test_address_needs_a_cluster_backend(tmp_path, capsys):
+    err = _error(capsys, ["reproduce", "--address", "127.0.0.1:6379", "--out", str(tmp_path / "o")])
+    assert "needs --backend ray or dask" in err

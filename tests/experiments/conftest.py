@@ -1,0 +1,29 @@
+"""A tiny reproduction configuration shared by the experiment tests (seconds to run)."""
+
+from __future__ import annotations
+
+import pytest
+
+from absprob.experiments.config import (
+    KnowledgeConfig, ReproductionConfig, SizesConfig, SourceCountConfig, TransferConfig,
+)
+from absprob.learning import LearningConfig
+
+
+def tiny_config(**changes) -> ReproductionConfig:
+    config = ReproductionConfig(
+        scale="tiny", block=3, seed=7,
+        learning=LearningConfig(episodes=40),
+        knowledge=KnowledgeConfig(sources=("S1", "S2", "S3"), orderings=2, max_iterations=10),
+        fig10=TransferConfig(targets=("T1", "T2"), n=3, executions=6),
+        fig11=SourceCountConfig(n_values=(1, 2, 3), executions=6, episodes=30),
+        fig12=TransferConfig(map="newdomain", targets=("T1",), n=3, executions=6,
+                             methods=("generalized", "L25", "no_transfer")),
+        sizes=SizesConfig(n=3),
+    )
+    return config.replace(**changes) if changes else config
+
+
+@pytest.fixture
+def tiny() -> ReproductionConfig:
+    return tiny_config()

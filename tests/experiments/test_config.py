@@ -1,0 +1,69 @@
+"""Experiment configurations: defaults, scales, TOML round trip, errors naming the key."""
+
+from __future__ import annotations
+
+import pytest
+
+from absprob.errors import ConfigError, ParameterError
+from absprob.experiments.config import (
+    PAPER_DELTAS, ReproductionConfig, config_toml, load_config, parse_config, save_config, scale_config,
+)
+
+
+def test_paper_defaults():
+    c = scale_config("paper")
+    assert c.knowledge.sources == tuple(f"S{i}" for i in range(1, 21)) and c.knowledge.orderings == 4
+    assert c.knowledge.deltas == PAPER_DELTAS
+    assert c.fig10.targets == tuple(f"T{i}" for i in range(1, 16)) and c.fig10.executions == 100
+    assert c.fig11.n_values == tuple(range(1, 21)) and c.fig11.episodes == 1000
+    assert c.fig12.map == "newdomain" and len(c.fig12.targets) == 10
+    assert c.learning.episodes == 2000 and c.learning.delta_tau == 0.005
+
+
+def test_quick_keeps_the_structure():
+    q, p = scale_config("quick"), scale_config("paper")
+    assert q.knowledge == p.knowledge and q.learning == p.learning
+    assert set(q.fig10.targets) < set(p.fig10.targets) and q.fig10.methods == p.fig10.methods
+
+
+@pytest.mark.parametrize("scale", ["quick", "paper"])
+def test_toml_round_trip(tmp_path, scale):
+    c = scale_config(scale)
+    save_config(c, tmp_path / "c.toml")
+    assert load_config(tmp_path / "c.toml") == c
+
+
+def test_missing_keys_keep_the_base():
+    c = parse_config('scale = "quick"\n[fig10]\nexecutions = 8\n')
+    assert c.fig10.executions == 8 and c.fig10.targets == scale_config("quick").fig10.targets
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("[fig10]\nexecutionz = 3\n", "a.toml:2: unknown key 'fig10.executionz'"),
+    ("seed = 1\nbolck = 3\n", "a.toml:2: unknown key 'bolck'"),
+    ('[fig10]\nexecutions = "many"\n', "a.toml:2: fig10.executions must be an integer, got a string 'many'"),
+    ("[knowledge]\ndeltas = 0.5\n", "a.toml:2: knowledge.deltas must be a list of a number"),
+    ("[fig11]\nn_values = [1, 2.5]\n", "a.toml:2: fig11.n_values must be an integer"),
+    ('[fig10]\nmethods = ["generalized", "L7"]\n', "a.toml:2: fig10.methods: unknown method 'L7'"),
+    ('experiments = ["10", "13"]\n', "a.toml:1: experiments: unknown experiment '13'"),
+    ("[learning]\nmu = 3\n", "a.toml:2: learning: mu = 3.0 is out of range"),
+    ("fig10 = 3\n", "fig10 must be a table"),
+    ("[fig10\n", "a.toml:1: not valid TOML"),
+])
+def test_bad_config_names_the_key(text, message):
+    with pytest.raises(ConfigError) as info:
+        parse_config(text, "a.toml")
+    assert message in str(info.value)
+
+
+def test_unreadable_file(tmp_path):
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_config(tmp_path / "missing.toml")
+
+
+def test_direct_construction_is_checked():
+    with pytest.raises(ParameterError, match="unknown scale"):
+        scale_config("huge")
+    with pytest.raises(ParameterError, match="block = 0"):
+        ReproductionConfig(block=0)
+    assert "[fig12]" in config_toml(ReproductionConfig())

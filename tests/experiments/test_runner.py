@@ -1,0 +1,117 @@
+"""The runner end to end on a tiny configuration: files, report numbers, workers, resume."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from absprob.experiments.config import save_config
+from absprob.experiments.report import aggregate, write_report
+from absprob.experiments.runner import reproduce
+from absprob.experiments.significance import stratified_bootstrap_ci
+
+from .conftest import tiny_config
+
+SRC = str(Path(__file__).resolve().parents[2] / "src")
+
+
+def _same(a, b) -> None:
+    assert list(a.results) == list(b.results)
+    for cell in a.results:
+        np.testing.assert_array_equal(a.results[cell].mean, b.results[cell].mean, err_msg=cell.identity)
+        np.testing.assert_array_equal(a.results[cell].final, b.results[cell].final, err_msg=cell.identity)
+
+
+@pytest.fixture(scope="module")
+def first_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run1")
+    return out, reproduce(tiny_config(), out, jobs=1, progress=False)
+
+
+def test_end_to_end_files_and_report_numbers(first_run):
+    out, run = first_run
+    report = write_report(run, out)
+    assert run.computed == len(run.results) and run.reused == 0
+    for name in ("fig10", "fig11", "fig12", "sizes", "fig8_map", "fig9_map"):
+        assert (out / "figures" / f"{name}.png").stat().st_size > 1000, name
+    assert len(list((out / "cells").rglob("*.npz"))) == len(run.results)
+    assert len(list((out / "planning" / "own").glob("*.json"))) == 3
+    text = report.read_text()
+    summary = json.loads((out / "summary.json").read_text())
+    # the report's c_K of every Fig. 10 method is the stratified mean of the stored finals
+    groups = aggregate(run)["10"]
+    for method in run.config.fig10.methods:
+        mean, lo, hi = stratified_bootstrap_ci([groups[(method, 3, t)].final for t in ("T1", "T2")])
+        assert summary["fig10"][method]["mean"] == pytest.approx(mean)
+        assert f"| {method} | {mean:.4f} | [{lo:.4f}, {hi:.4f}] |" in text
+    # check the same mean from the raw stored cells, target by target
+    by_target = {}
+    for cell, r in run.results.items():
+        if cell.experiment == "10" and cell.method == "generalized":
+            by_target.setdefault(cell.target, []).append(r.final)
+    direct = np.mean([np.concatenate(v).mean() for v in by_target.values()])
+    assert summary["fig10"]["generalized"]["mean"] == pytest.approx(direct)
+    assert "| library sizes after 3 tasks" in text and "## Claims of the paper" in text
+
+
+def test_second_run_recomputes_nothing(first_run):
+    out, run = first_run
+    before = {p: p.stat().st_mtime_ns for p in (out / "cells").rglob("*.npz")}
+    again = reproduce(tiny_config(), out, jobs=1, progress=False)
+    assert again.computed == 0 and again.reused == len(run.results)
+    assert {p: p.stat().st_mtime_ns for p in (out / "cells").rglob("*.npz")} == before
+    _same(run, again)
+
+
+def test_two_workers_give_the_same_results(first_run, tmp_path):
+    _same(first_run[1], reproduce(tiny_config(), tmp_path, jobs=2, progress=False))
+
+
+def test_corrupt_cell_is_recomputed(first_run, tmp_path):
+    out, run = first_run
+    import shutil
+    shutil.copytree(out, tmp_path / "copy")
+    victim = sorted((tmp_path / "copy" / "cells").rglob("*.npz"))[3]
+    victim.write_bytes(victim.read_bytes()[:100])
+    again = reproduce(tiny_config(), tmp_path / "copy", jobs=1, progress=False)
+    assert again.computed == 1
+    _same(run, again)
+
+
+def test_resume_after_kill(first_run, tmp_path):
+    config = tiny_config(experiments=("10", "11"), block=1)
+    save_config(config, tmp_path / "c.toml")
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": SRC}
+    proc = subprocess.Popen([sys.executable, "-m", "absprob.cli", "reproduce", "--config", str(tmp_path / "c.toml"),
+                             "--out", str(out), "--jobs", "1", "--no-progress"], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list(out.rglob("*.npz"))) < 5 and proc.poll() is None:
+        time.sleep(0.005)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run finished before it could be killed"
+    kept = {p: p.stat().st_mtime_ns for p in out.rglob("*.npz")}
+    assert kept
+    resumed = reproduce(config, out, jobs=1, progress=False)
+    assert resumed.reused == len(kept) and resumed.computed == len(resumed.results) - len(kept) > 0
+    assert {p: p.stat().st_mtime_ns for p in kept} == kept
+    _same(resumed, reproduce(config, tmp_path / "fresh", jobs=1, progress=False))
+
+
+@pytest.mark.parametrize("backend", ["dask", "ray"])
+def test_cluster_backends_give_the_same_results(first_run, tmp_path, backend):
+    pytest.importorskip({"dask": "distributed", "ray": "ray"}[backend],
+                        reason=f"the {backend} back-end is not installed (pip install 'absprob[{backend}]')")
+    config = tiny_config(experiments=("10",))
+    _same(reproduce(config, tmp_path / "loky", jobs=1, progress=False),
+          reproduce(config, tmp_path / backend, backend=backend, jobs=2, progress=False))

@@ -1,0 +1,68 @@
+"""The results store: atomic, keyed, checksummed; another configuration is refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from absprob.errors import ResultsError
+from absprob.experiments.cells import Cell
+from absprob.experiments.store import CellResult, Store
+
+CELL = Cell("10", "L25", 3, 1, "T2", 0, 3, 4)
+KEY = {"cell": "x", "seed": 5}
+
+
+def result() -> CellResult:
+    return CellResult(np.array([0.1, 0.2, 0.3, 0.4]), np.array([0.0, 0.01, 0.02, 0.03]), np.array([0.3, 0.4, 0.5]), 99)
+
+
+def test_cell_round_trip(tmp_path):
+    store = Store(tmp_path, {"a": 1})
+    path = store.save_cell(CELL, KEY, result())
+    back = store.load_cell(CELL, KEY)
+    np.testing.assert_array_equal(back.mean, result().mean)
+    np.testing.assert_array_equal(back.final, result().final)
+    assert back.steps == 99 and path.exists()
+    assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_another_key_is_not_read(tmp_path):
+    store = Store(tmp_path, {"a": 1})
+    store.save_cell(CELL, KEY, result())
+    assert store.load_cell(CELL, {**KEY, "seed": 6}) is None
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip", "empty"])
+def test_corrupt_cell_is_detected(tmp_path, damage):
+    store = Store(tmp_path, {"a": 1})
+    path = store.save_cell(CELL, KEY, result())
+    data = bytearray(path.read_bytes())
+    if damage == "truncate":
+        data = data[: len(data) // 2]
+    elif damage == "flip":  # inside the stored 'mean' array: zip CRC or our checksum catches it
+        i = data.find(np.array([0.1, 0.2]).tobytes())
+        data[i] ^= 0xFF
+    else:
+        data = bytearray()
+    path.write_bytes(bytes(data))
+    assert store.load_cell(CELL, KEY) is None
+
+
+def test_json_records(tmp_path):
+    store = Store(tmp_path, {"a": 1})
+    store.save_json("own", "S1", {"k": 1}, {"policy": [1, 2]})
+    assert store.load_json("own", "S1", {"k": 1}) == {"policy": [1, 2]}
+    assert store.load_json("own", "S1", {"k": 2}) is None
+    path = store.json_path("own", "S1", {"k": 1})
+    path.write_text(path.read_text().replace("[", "[3, ", 1).replace("1,\n", "7,\n"))
+    assert store.load_json("own", "S1", {"k": 1}) is None
+
+
+def test_folder_of_another_configuration_is_refused(tmp_path):
+    Store(tmp_path, {"fig10": {"executions": 100}, "seed": 1})
+    Store(tmp_path, {"fig10": {"executions": 100}, "seed": 1})  # the same: fine
+    with pytest.raises(ResultsError) as info:
+        Store(tmp_path, {"fig10": {"executions": 20}, "seed": 1})
+    assert "fig10.executions: 20 here, 100 there" in str(info.value)
+    assert str(tmp_path) in str(info.value)
