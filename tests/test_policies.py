@@ -119,3 +119,20 @@ def test_unseen_abstract_state_is_uniform(task):
     k = mask.sum(axis=1)
     rows = np.flatnonzero(k)
     assert np.allclose(matrix[rows][mask[rows]], np.repeat(1.0 / k[rows], k[rows]))
+
+
+def test_non_utf8_file_is_not_json(tmp_path):
+    path = tmp_path / "binary.json"
+    path.write_bytes(b"\xff\xfe{}")
+    for load in (AbstractPolicy.load, load_library):
+        with pytest.raises(PolicyFileError, match=r"binary\.json.*not valid JSON"):
+            load(path)
+
+
+def test_probability_too_large_for_a_float(tmp_path, policy):
+    data = policy.to_dict()
+    key, probs = first_entry(data)
+    alpha = next(iter(probs))
+    path = write(tmp_path, json.dumps(data).replace(json.dumps({alpha: probs[alpha]})[1:-1], f'"{alpha}": 1{"0" * 400}', 1))
+    with pytest.raises(PolicyFileError, match=rf"probability of '{alpha}' is inf, it must be >= 0"):
+        AbstractPolicy.load(path)

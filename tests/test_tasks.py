@@ -103,3 +103,17 @@ def test_a_state_breaking_the_background_knowledge_is_refused() -> None:
         compile_model(replace(model, state_atoms=tuple(broken)), registry=AbstractRegistry(NAVIGATION))
     assert "object m_3_5 is observed but has 0 position atoms" in str(info.value)
     assert "closeGoal(m_3_5) does not hold" in str(info.value)
+
+
+def test_a_map_whose_only_cell_is_the_goal_has_no_start() -> None:
+    """b0 is uniform over the non-goal states (SPEC §2): with none there is no task to start."""
+    import warnings
+
+    from absprob.domains.navigation import ground_model, parse_map
+    from absprob.tasks import compile_model
+
+    navmap = parse_map("###\n#.#\n###\ngoal G 1 1\n", path="one.map")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # not a NaN b0 with a RuntimeWarning
+        with pytest.raises(AbsprobError, match=r"map:G has no non-goal state"):
+            compile_model(ground_model(navmap, "G"), registry=AbstractRegistry(NAVIGATION))

@@ -191,6 +191,8 @@ def _read_json(path: str | os.PathLike) -> Any:
             text = f.read()
     except OSError as e:
         raise PolicyFileError(f"cannot read policy file: {e.strerror}", str(path)) from None
+    except UnicodeDecodeError as e:
+        raise PolicyFileError(f"not valid JSON: the file is not UTF-8 text ({e.reason} at byte {e.start})", str(path)) from None
     try:
         return json.loads(text)
     except json.JSONDecodeError as e:
@@ -251,6 +253,8 @@ class _PolicyReader:
                 if alpha not in names:
                     self.fail(f"abstract state {text!r}: {alpha!r} is not an abstract action of domain class {dc.name!r} (known: {', '.join(names)})")
                 self.expect(value, (int, float), f"probability of {alpha!r} in abstract state {text!r}")
+                if isinstance(value, int) and abs(value) > 1e300:
+                    value = math.inf if value > 0 else -math.inf  # a JSON integer too large for a float
                 if not math.isfinite(value) or value < 0:
                     self.fail(f"abstract state {text!r}: probability of {alpha!r} is {value}, it must be >= 0")
                 if value > 0 and alpha not in avail:

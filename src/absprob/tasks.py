@@ -224,6 +224,9 @@ def compile_model(
     R = terminal.astype(np.float64)
     if model.b0 is None:
         b0 = (~terminal).astype(np.float64)
+        if not b0.any():
+            raise AbsprobError(f"task {model.name} has no non-goal state: b0 is uniform over the "
+                               f"non-goal states, so there is nowhere to start (the map needs a cell besides the goal)")
         b0 /= b0.sum()
     else:
         b0 = np.asarray(model.b0, dtype=np.float64)

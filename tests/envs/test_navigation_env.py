@@ -298,3 +298,10 @@ def test_save_png_round_trip_and_unwritable_path(tmp_path):
     np.testing.assert_array_equal((back[..., :3] * 255).round().astype(np.uint8), picture)
     with pytest.raises(AbsprobError, match="cannot write the picture"):
         render.save_png(picture, tmp_path / "no" / "dir" / "m.png")
+
+
+@pytest.mark.parametrize("options", [{"cell": "ab"}, {"cell": 5}, {"cell": (1, 2, 3)}, {"state": True}, {"state": 2.0}])
+def test_reset_options_of_the_wrong_type_give_clear_errors(env_s1, options):
+    (name, value), = options.items()
+    with pytest.raises(ParameterError, match=f"reset option {name} = "):
+        env_s1.reset(options=options)

@@ -143,14 +143,17 @@ class NavigationEnv(gym.Env):
             raise ParameterError(f"reset options {sorted(options)} are not understood: give at most one of "
                                  "'cell' (row, col) or 'state' (index)")
         if "cell" in options:
-            cell = tuple(int(x) for x in options["cell"])
+            try:
+                cell = tuple(int(x) for x in options["cell"])
+            except (TypeError, ValueError):
+                cell = None
             if cell not in self.task.labels:
                 raise ParameterError(f"reset option cell = {options['cell']!r} is not a room or corridor cell "
                                      f"of map {self.navmap.name}")
             s = self.task.labels.index(cell)
         elif "state" in options:
             s = options["state"]
-            if not isinstance(s, (int, np.integer)) or not 0 <= s < self.task.n_states:
+            if not isinstance(s, (int, np.integer)) or isinstance(s, bool) or not 0 <= s < self.task.n_states:
                 raise ParameterError(f"reset option state = {s!r} must be an index 0-{self.task.n_states - 1}")
             s = int(s)
         else:
