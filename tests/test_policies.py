@@ -136,3 +136,37 @@ def test_probability_too_large_for_a_float(tmp_path, policy):
     path = write(tmp_path, json.dumps(data).replace(json.dumps({alpha: probs[alpha]})[1:-1], f'"{alpha}": 1{"0" * 400}', 1))
     with pytest.raises(PolicyFileError, match=rf"probability of '{alpha}' is inf, it must be >= 0"):
         AbstractPolicy.load(path)
+
+
+def test_policy_file_naming_constants_unknown_predicates_or_a_key_twice(tmp_path) -> None:
+    import json as _json
+
+    from absprob.domains import domain_class
+    from absprob.errors import PolicyFileError
+    from absprob.policies import AbstractPolicy
+
+    base = {"format": "absprob-policy", "version": 1, "domain_class": "navigation", "existential": False,
+            "abstract_actions": list(domain_class("navigation").abstract_actions), "metadata": {}}
+    cases = {
+        "inRom(X0) & seeEmptySpace(X1) & farGoal(X1)": "inRom is not a state predicate",
+        "inRoom(r1) & seeEmptySpace(X1) & farGoal(X1)": "r1 is a constant",
+    }
+    for state, message in cases.items():
+        path = tmp_path / "p.json"
+        path.write_text(_json.dumps({**base, "policy": {state: {"goToEmptyAwayGoal": 1.0}}}))
+        with pytest.raises(PolicyFileError, match=message):
+            AbstractPolicy.load(path)
+    path.write_text('{"format": "absprob-policy", "format": "absprob-policy"}')
+    with pytest.raises(PolicyFileError, match="key 'format' appears twice"):
+        AbstractPolicy.load(path)
+
+
+def test_unserialisable_metadata_leaves_no_file(tmp_path) -> None:
+    from absprob.domains import domain_class
+    from absprob.errors import AbsprobError
+    from absprob.policies import AbstractPolicy
+
+    policy = AbstractPolicy(domain_class("navigation"), metadata={"tasks": {1, 2}})
+    with pytest.raises(AbsprobError, match="metadata is not JSON data"):
+        policy.save(tmp_path / "p.json")
+    assert list(tmp_path.iterdir()) == []

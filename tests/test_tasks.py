@@ -112,8 +112,55 @@ def test_a_map_whose_only_cell_is_the_goal_has_no_start() -> None:
     from absprob.domains.navigation import ground_model, parse_map
     from absprob.tasks import compile_model
 
-    navmap = parse_map("###\n#.#\n###\ngoal G 1 1\n", path="one.map")
+    from absprob.errors import MapError
+
+    # the map check refuses it, naming the goal line ...
+    with pytest.raises(MapError, match=r"one.map:4:8: goal G at \(1, 1\) is the only free cell"):
+        parse_map("###\n#.#\n###\ngoal G 1 1\n", path="one.map")
+    # ... and the compiler refuses such a ground model from any domain class
+    navmap = parse_map("####\n#..#\n####\ngoal G 1 1\n", path="two.map")
+    model = ground_model(navmap, "G")
+    from dataclasses import replace
+
+    only_goal = replace(model, labels=model.labels[:1], state_atoms=model.state_atoms[:1], actions=((),),
+                        outcomes=(((),) * 4,), goals=(0,))
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # not a NaN b0 with a RuntimeWarning
         with pytest.raises(AbsprobError, match=r"map:G has no non-goal state"):
-            compile_model(ground_model(navmap, "G"), registry=AbstractRegistry(NAVIGATION))
+            compile_model(only_goal, registry=AbstractRegistry(NAVIGATION))
+
+
+def test_gamma_of_the_wrong_type() -> None:
+    with pytest.raises(ParameterError, match="gamma = '0.9' must be a number"):
+        Task("fv2006", "S1", gamma="0.9")
+
+
+def test_an_available_move_without_outcome_and_a_bad_b0_are_refused() -> None:
+    from dataclasses import replace
+
+    from absprob.domains.navigation import ground_model
+    from absprob.tasks import compile_model
+
+    model = ground_model(load_map("fv2006"), "S1")
+    s = model.labels.index((5, 5))
+    outcomes = list(model.outcomes)
+    outcomes[s] = ((),) + outcomes[s][1:]  # N is available at (5, 5), through door d2
+    with pytest.raises(AbsprobError, match=r"move N is available in state \(5, 5\) but has no outcome"):
+        compile_model(replace(model, outcomes=tuple(outcomes)), registry=AbstractRegistry(NAVIGATION))
+    with pytest.raises(AbsprobError, match="b0 must be 286 non-negative probabilities summing to 1"):
+        compile_model(replace(model, b0=(1.0,) * 286), registry=AbstractRegistry(NAVIGATION))
+    on_goal = [0.0] * 286
+    on_goal[model.goals[0]] = 1.0
+    with pytest.raises(AbsprobError, match="b0 puts probability on a goal state"):
+        compile_model(replace(model, b0=tuple(on_goal)), registry=AbstractRegistry(NAVIGATION))
+
+
+def test_a_relative_map_path_is_cached_by_its_absolute_path(tmp_path, monkeypatch) -> None:
+    text = "#####\n#...#\n#####\ngoal G 1 1\n"
+    for folder, width in (("a", 3), ("b", 2)):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "m.map").write_text(text.replace("...", "." * width + "#" * (3 - width)))
+    monkeypatch.chdir(tmp_path / "a")
+    assert compile_task(Task("m.map", "G")).n_states == 3
+    monkeypatch.chdir(tmp_path / "b")
+    assert compile_task(Task("m.map", "G")).n_states == 2

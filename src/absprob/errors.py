@@ -7,6 +7,7 @@ inside a kernel.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 
@@ -88,6 +89,8 @@ def check_range(
     high_open: bool = False,
 ) -> None:
     """Raise ParameterError naming `name` unless low <= value <= high (bounds optional/open)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} = {value!r} must be a number")
     bad = False
     if low is not None:
         bad |= value <= low if low_open else value < low

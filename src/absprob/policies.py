@@ -26,7 +26,7 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from .errors import AbsprobError, Location, PolicyFileError, Problem
-from .relational import AbstractState, DomainClass
+from .relational import AbstractState, DomainClass, conjunction, is_variable
 from .relational.domain_class import abstract_actions_of
 from .tasks import AbstractRegistry, CompiledTask
 
@@ -178,10 +178,13 @@ def load_policies(path: str | os.PathLike) -> list[AbstractPolicy]:
 
 
 def _write_json(path: str | os.PathLike, data: Mapping[str, Any]) -> None:
+    try:
+        text = json.dumps(data, indent=1) + "\n"
+    except (TypeError, ValueError) as e:  # before touching the disk: nothing half-written
+        raise AbsprobError(f"cannot write {path}: the policy's metadata is not JSON data ({e})") from None
     tmp = f"{path}.tmp"
     with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(data, f, indent=1)
-        f.write("\n")
+        f.write(text)
     os.replace(tmp, path)
 
 
@@ -194,9 +197,23 @@ def _read_json(path: str | os.PathLike) -> Any:
     except UnicodeDecodeError as e:
         raise PolicyFileError(f"not valid JSON: the file is not UTF-8 text ({e.reason} at byte {e.start})", str(path)) from None
     try:
-        return json.loads(text)
+        return json.loads(text, object_pairs_hook=_unique_keys(str(path)))
     except json.JSONDecodeError as e:
         raise PolicyFileError([Problem(Location(str(path), e.lineno, e.colno), f"not valid JSON: {e.msg}")]) from None
+
+
+def _unique_keys(path: str):
+    """A json hook refusing an object that names one key twice (json would keep the last)."""
+
+    def hook(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key, value in pairs:
+            if key in out:
+                raise PolicyFileError(f"key {key!r} appears twice in one JSON object", path)
+            out[key] = value
+        return out
+
+    return hook
 
 
 class _PolicyReader:
@@ -246,6 +263,14 @@ class _PolicyReader:
                 sigma = dc.parse_abstract(text, existential)
             except AbsprobError as e:
                 self.fail(f"abstract state {text!r}: {e}")
+            unknown = sorted({a.predicate for a in sigma.key} - set(dc.state_predicates))
+            if unknown:
+                self.fail(f"abstract state {text!r}: {', '.join(unknown)} is not a state predicate of domain class "
+                          f"{dc.name!r} (known: {', '.join(dc.state_predicates)})")
+            ground = sorted({t for a in conjunction(text) for t in a.args if not is_variable(t)})
+            if ground:
+                self.fail(f"abstract state {text!r}: {', '.join(ground)} is a constant; abstract states are "
+                          "written with variables (upper-case, e.g. X0)")
             self.expect(probs, dict, f"the probabilities of abstract state {text!r}")
             p = np.zeros(len(names))
             avail = abstract_actions_of(dc, sigma.key)

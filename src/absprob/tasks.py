@@ -206,7 +206,12 @@ def compile_model(
     for s in range(S):
         for m in range(M):
             outs = model.outcomes[s][m]
-            if s in goals or not outs:
+            if s in goals:
+                continue
+            if not outs:
+                if avail[s, m]:
+                    raise AbsprobError(f"{model.name}: move {dc.moves[m]} is available in state {model.labels[s]} "
+                                       "but has no outcome (its transition row would be empty)")
                 continue
             if not avail[s, m]:
                 raise AbsprobError(f"{model.name}: move {dc.moves[m]} has outcomes in state {model.labels[s]} but no action means it")
@@ -230,6 +235,11 @@ def compile_model(
         b0 /= b0.sum()
     else:
         b0 = np.asarray(model.b0, dtype=np.float64)
+        if b0.shape != (S,) or not np.all(np.isfinite(b0)) or (b0 < 0).any() or abs(b0.sum() - 1.0) > 1e-9:
+            raise AbsprobError(f"{model.name}: b0 must be {S} non-negative probabilities summing to 1, "
+                               f"got shape {b0.shape} summing to {b0.sum() if b0.size else 0}")
+        if (b0[terminal] > 0).any():
+            raise AbsprobError(f"{model.name}: b0 puts probability on a goal state, where an episode is empty")
     return CompiledTask(
         name=model.name,
         domain_class=dc,
@@ -266,12 +276,20 @@ def _file_stamp(name: str) -> tuple[int, int] | None:
     return (st.st_mtime_ns, st.st_size)
 
 
+def _is_shipped(name: str) -> bool:
+    from .domains.navigation import shipped_maps
+
+    return name in shipped_maps()
+
+
 def ground_model(task: Task) -> GroundModel:
     """The ground model of a task, through its domain class (maps parsed once per process)."""
     if task.domain_class == "navigation":
         from .domains.navigation import ground_model as nav_model
 
-        return nav_model(_navigation_map(str(task.map), _file_stamp(str(task.map))), task.goal)
+        stamp = _file_stamp(str(task.map))
+        name = os.path.abspath(task.map) if stamp is not None and not _is_shipped(str(task.map)) else str(task.map)
+        return nav_model(_navigation_map(name, stamp), task.goal)
     if task.domain_class == "terrain":
         from .domains import terrain
 

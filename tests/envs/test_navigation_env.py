@@ -305,3 +305,11 @@ def test_reset_options_of_the_wrong_type_give_clear_errors(env_s1, options):
     (name, value), = options.items()
     with pytest.raises(ParameterError, match=f"reset option {name} = "):
         env_s1.reset(options=options)
+
+
+def test_cell_pixels_is_checked_when_the_env_is_built() -> None:
+    from absprob.envs.navigation import NavigationEnv
+    from absprob.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="cell_pixels = 0 must be a whole number of at least 1"):
+        NavigationEnv(cell_pixels=0)

@@ -83,6 +83,8 @@ class NavigationEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             modes = ", ".join(self.metadata["render_modes"])
             raise ParameterError(f"render_mode = {render_mode!r} is not supported (the modes are {modes}, or None)")
+        if not isinstance(cell_pixels, (int, np.integer)) or isinstance(cell_pixels, bool) or cell_pixels < 1:
+            raise ParameterError(f"cell_pixels = {cell_pixels!r} must be a whole number of at least 1")
         if not isinstance(map, (str, os.PathLike)):
             raise ParameterError(f"map = {map!r} must be a shipped map name or a map file path")
         if not isinstance(goal, str):

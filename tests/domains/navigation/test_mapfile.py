@@ -6,7 +6,7 @@ import dataclasses
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from absprob.domains.navigation import load_map, parse_map, shipped_maps
@@ -402,6 +402,7 @@ def test_any_text_either_parses_or_raises_map_error(text):
 
 @given(st.integers(3, 12), st.integers(3, 12), st.data())
 def test_any_closed_room_parses(height, width, data):
+    assume((height - 2) * (width - 2) > 1)  # a goal needs another cell to start from
     grid = ["#" * width] + ["#" + "." * (width - 2) + "#"] * (height - 2) + ["#" * width]
     r, c = data.draw(st.integers(1, height - 2)), data.draw(st.integers(1, width - 2))
     m = parse_map("\n".join(grid) + f"\ngoal G {r} {c}\n")

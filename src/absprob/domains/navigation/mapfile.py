@@ -354,6 +354,10 @@ def _check_reachable(rows, places, door_at: dict[Cell, Door], goals: list[Goal],
         for _, landing in _moves(rows, door_at, c):
             into[landing].append(c)
     for g in goals:
+        if len(free) == 1:
+            report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} is the only free cell: "
+                   "an episode starts on another cell, so there is nowhere to start")
+            continue
         seen, queue = {g.cell}, deque([g.cell])
         while queue:  # backwards from the goal: the cells that can get here
             for c in into[queue.popleft()]:
