@@ -75,3 +75,28 @@ def test_malformed_policy_file(tmp_path, capsys):
     bad.write_text(json.dumps({"format": "absprob-policy", "version": 1}))
     status, _, err = run(capsys, "policy", "show", str(bad), "--goal", "S1")
     assert status == 1 and "missing field 'domain_class'" in err
+
+
+def test_negative_order_seed_is_a_clear_error(capsys):
+    status, _, err = run(capsys, "library", "--goals", "S1,S2", "--order", "-1", "--delta", "0.5")
+    assert status == 1 and err.startswith("absprob library: error:") and "--order" in err and "-1" in err
+
+
+@pytest.mark.parametrize("command", [["plan"], ["library", "--delta", "0.5"]])
+def test_unwritable_out_is_refused_before_planning(tmp_path, capsys, command):
+    for bad in (tmp_path / "no" / "such" / "p.json", tmp_path):  # a missing folder; a folder itself
+        status, out, err = run(capsys, *command, "--goals", "S1", "--max-iterations", "2", "--out", str(bad))
+        assert status == 1 and err.startswith(f"absprob {command[0]}: error: --out {bad}"), err
+        assert out == ""  # refused before any work or printing
+
+
+def test_policy_show_of_an_existential_policy(tmp_path, capsys):
+    from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi
+    from absprob.tasks import Task, compile_task
+
+    path = tmp_path / "ex.json"
+    task = compile_task(Task("fv2006", "S2"), existential=True)
+    absprob_pi(task, AbsProbPIConfig(max_iterations=3)).policy.save(path)
+    status, out, err = run(capsys, "policy", "show", str(path), "--goal", "S2")
+    assert status == 0, err
+    assert "fv2006:S2: W = " in out

@@ -48,6 +48,8 @@ def test_missing_keys_keep_the_base():
     ('experiments = ["10", "13"]\n', "a.toml:1: experiments: unknown experiment '13'"),
     ("[learning]\nmu = 3\n", "a.toml:2: learning: mu = 3.0 is out of range"),
     ("fig10 = 3\n", "fig10 must be a table"),
+    ("[fig10]\nexecutions = 1\n", "fig10.executions = 1 must be an integer >= 2"),
+    ("[fig11]\nexecutions = 1\n", "fig11.executions = 1 must be an integer >= 2"),
     ("[fig10\n", "a.toml:1: not valid TOML"),
 ])
 def test_bad_config_names_the_key(text, message):

@@ -66,3 +66,10 @@ def test_folder_of_another_configuration_is_refused(tmp_path):
         Store(tmp_path, {"fig10": {"executions": 20}, "seed": 1})
     assert "fig10.executions: 20 here, 100 there" in str(info.value)
     assert str(tmp_path) in str(info.value)
+
+
+def test_output_path_that_is_a_file_is_a_clear_error(tmp_path):
+    target = tmp_path / "a-file"
+    target.write_text("not a folder")
+    with pytest.raises(ResultsError, match=f"{target}"):
+        Store(target, {"a": 1})

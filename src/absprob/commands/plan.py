@@ -8,6 +8,7 @@ policy   show a policy on a task: the most likely move per cell (text, optionall
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -67,6 +68,17 @@ def _config(args) -> AbsProbPIConfig:
     return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations)
 
 
+def _check_out(path: str | None) -> None:
+    """Refuse an --out the file cannot be written to before any planning is done."""
+    if path is None:
+        return
+    folder = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        raise ParameterError(f"--out {path} is a folder: give a file name")
+    if not os.path.isdir(folder):
+        raise ParameterError(f"--out {path}: folder {folder} does not exist")
+
+
 def _goal_names(args) -> list[str]:
     from ..domains.navigation import load_map
 
@@ -92,6 +104,7 @@ def _compile(args, names: list[str]) -> list[CompiledTask]:
 
 def run_plan(args) -> int:
     config = _config(args)
+    _check_out(args.out)
     tasks = _compile(args, _goal_names(args))
     start = time.perf_counter()
     result = absprob_pi_multiple(tasks, config)
@@ -122,6 +135,8 @@ def _ordered(args, names: list[str]) -> list[str]:
         if sorted(ordered) != sorted(names):
             raise ParameterError(f"--order {args.order!r} must list exactly the goals {', '.join(names)}") from None
         return ordered
+    if seed < 0:
+        raise ParameterError(f"--order {args.order!r}: a seed must be an integer >= 0")
     return [names[i] for i in np.random.default_rng(seed).permutation(len(names))]
 
 
@@ -129,6 +144,7 @@ def run_library(args) -> int:
     config = _config(args)
     if not 0.0 <= args.delta <= 1.0:
         raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
+    _check_out(args.out)
     names = _ordered(args, _goal_names(args))
     tasks = _compile(args, names)
     own = plan_own_policies(tasks, absprob_pi, config)
@@ -152,7 +168,7 @@ def run_policy_show(args) -> int:
 
     policy = AbstractPolicy.load(args.policy)
     navmap = load_map(args.map)
-    task = compile_task(Task(args.map, args.goal, gamma=args.gamma))  # a navigation task
+    task = compile_task(Task(args.map, args.goal, gamma=args.gamma), existential=policy.existential)  # a navigation task
     P = move_probabilities(task, policy.entry_probabilities(task))
     print(policy_ascii(task, navmap, P))
     print(f"{task.name}: W = {evaluate(task, policy).W:.6f}, W* = {optimal_values(task)[1]:.6f}")

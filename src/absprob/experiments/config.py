@@ -151,7 +151,7 @@ class ReproductionConfig:
         known = (GENERALIZED, *sorted(libraries), NO_TRANSFER)
         for key in ("fig10", "fig11", "fig12"):
             exp = getattr(self, key)
-            _check_int(f"{key}.executions", exp.executions, 1)
+            _check_int(f"{key}.executions", exp.executions, 2)  # the report's t intervals need a spread
             ns = exp.n_values if key == "fig11" else (exp.n,)
             if not ns:
                 raise ParameterError(f"{key}.n_values is empty")

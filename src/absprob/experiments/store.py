@@ -69,7 +69,10 @@ class Store:
         self.root = Path(root)
         self.fingerprint = fingerprint
         self.digest = sha256(fingerprint)
-        self.root.mkdir(parents=True, exist_ok=True)
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise ResultsError(f"cannot use {self.root} as the output folder: {e.strerror}", str(self.root)) from None
         self._claim()
         self.reads = 0
         self.writes = 0
