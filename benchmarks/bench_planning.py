@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from absprob.domains.navigation import load_map
-from absprob.planning.absprob_pi import absprob_pi_multiple
+from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple
 from absprob.planning.evaluation import optimal_values
 from absprob.planning.library import build_library, plan_own_policies
 from absprob.planning.evaluation import evaluate
@@ -29,7 +29,7 @@ def main() -> None:
     args = parser.parse_args()
     goals = [g.name for g in load_map("fv2006").goals_by_role("source")]
     tasks = [compile_task(Task("fv2006", g)) for g in goals]
-    absprob_pi_multiple(tasks[:1])  # warm caches (task layouts) outside the timing
+    absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=1))  # warm every task layout outside the timing
     times = []
     for _ in range(args.repeats):
         start = time.perf_counter()

@@ -91,3 +91,15 @@ def test_policy_of_another_domain_class_is_refused(tmp_path, capsys):
     assert main(["learn", *SMALL, "--policy", str(path)]) == 1
     err = capsys.readouterr().err
     assert "policy 0 is of domain class 'terrain', but task fv2006:S1 is of domain class 'navigation'" in err
+
+
+def test_save_and_png_names_get_the_suffix_that_is_written(tmp_path, capsys) -> None:
+    from absprob.cli import main
+
+    assert main(["learn", "--goal", "T1", "--episodes", "5", "--executions", "2",
+                 "--save", str(tmp_path / "run"), "--png", str(tmp_path / "curve")]) == 0
+    out = capsys.readouterr().out
+    assert f"arrays written to {tmp_path / 'run.npz'}" in out and (tmp_path / "run.npz").is_file()
+    assert f"learning curve written to {tmp_path / 'curve.png'}" in out and (tmp_path / "curve.png").is_file()
+    assert main(["learn", "--goal", "T1", "--episodes", "5", "--save", str(tmp_path)]) == 1
+    assert "is a folder" in capsys.readouterr().err

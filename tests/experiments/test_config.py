@@ -69,3 +69,21 @@ def test_direct_construction_is_checked():
     with pytest.raises(ParameterError, match="block = 0"):
         ReproductionConfig(block=0)
     assert "[fig12]" in config_toml(ReproductionConfig())
+
+
+def test_repeated_entries_and_unknown_goals_are_refused() -> None:
+    import dataclasses
+
+    from absprob.errors import ParameterError
+    from absprob.experiments.config import scale_config
+
+    quick = scale_config("quick")
+    with pytest.raises(ParameterError, match=r"fig10.targets = \['T1', 'T1'\] repeats a goal"):
+        dataclasses.replace(quick, fig10=dataclasses.replace(quick.fig10, targets=("T1", "T1")))
+    with pytest.raises(ParameterError, match="fig11.n_values = .* repeats a value"):
+        dataclasses.replace(quick, fig11=dataclasses.replace(quick.fig11, n_values=(1, 5, 5)))
+    with pytest.raises(ParameterError, match="fig12.methods = .* repeats a method"):
+        dataclasses.replace(quick, fig12=dataclasses.replace(quick.fig12, methods=("generalized", "generalized")))
+    wrong = dataclasses.replace(quick, fig12=dataclasses.replace(quick.fig12, targets=("T1", "T99")))
+    with pytest.raises(ParameterError, match="fig12.targets: unknown goal 'T99' on map newdomain"):
+        wrong.check_goals()

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from absprob.experiments.config import save_config
+from absprob.experiments.config import load_config, save_config
 from absprob.experiments.report import aggregate, write_report
 from absprob.experiments.runner import reproduce
 from absprob.experiments.significance import stratified_bootstrap_ci
@@ -102,6 +102,8 @@ def test_resume_after_kill(first_run, tmp_path):
     assert proc.returncode == -signal.SIGKILL, "the run finished before it could be killed"
     kept = {p: p.stat().st_mtime_ns for p in out.rglob("*.npz")}
     assert kept
+    # the configuration to resume with is there even though the run never finished
+    assert load_config(out / "config.toml").fingerprint() == config.fingerprint()
     resumed = reproduce(config, out, jobs=1, progress=False)
     assert resumed.reused == len(kept) and resumed.computed == len(resumed.results) - len(kept) > 0
     assert {p: p.stat().st_mtime_ns for p in kept} == kept

@@ -116,3 +116,14 @@ def test_bootstrap_is_stratified_and_seeded():
     assert 3 < a[1] and a[2] < 7
     with pytest.raises(ParameterError, match="non-empty"):
         stratified_bootstrap_ci([np.array([])])
+
+
+def test_verdict_of_a_claimed_positive_difference() -> None:
+    from absprob.experiments.report import _combine_verdicts, _order_verdict
+
+    assert _order_verdict(0.1, 0.01) == "holds"
+    assert _order_verdict(-0.1, 0.01) == "does not hold"
+    assert _order_verdict(0.1, 0.2) == "unclear" and _order_verdict(-0.1, 0.2) == "unclear"
+    assert _combine_verdicts(["holds", "holds"]) == "holds"
+    assert _combine_verdicts(["holds", "unclear"]) == "unclear"
+    assert _combine_verdicts(["unclear", "does not hold"]) == "does not hold"

@@ -64,6 +64,14 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     config = LearningConfig(**{f.name: getattr(args, f.name) for f in fields(LearningConfig)})
     for name in ("save", "png"):
+        if getattr(args, name) and os.path.isdir(getattr(args, name)):
+            raise ParameterError(f"--{name} {getattr(args, name)} is a folder; give a file name")
+    # numpy and matplotlib add these suffixes when missing: name the files they will write
+    if args.save and not args.save.endswith(".npz"):
+        args.save += ".npz"
+    if args.png and not os.path.splitext(args.png)[1]:
+        args.png += ".png"
+    for name in ("save", "png"):
         path = getattr(args, name)
         folder = os.path.dirname(os.path.abspath(path)) if path else ""
         if path and not os.path.isdir(folder):

@@ -37,7 +37,7 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     import os
 
-    from ..experiments.config import EXPERIMENTS, load_config, save_config, scale_config
+    from ..experiments.config import EXPERIMENTS, load_config, scale_config
     from ..experiments.report import write_report
     from ..experiments.runner import reproduce
 
@@ -54,7 +54,6 @@ def run(args: argparse.Namespace) -> int:
     jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     summary = reproduce(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
                         progress=not args.no_progress)
-    save_config(config, os.path.join(args.out, "config.toml"))
     report = write_report(summary, args.out)
     print(f"{summary.computed} cells computed, {summary.reused} reused, {summary.seconds:.1f} s; report: {report}")
     return 0

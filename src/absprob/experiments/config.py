@@ -159,18 +159,42 @@ class ReproductionConfig:
                 _check_int(f"{key}.n", n, 1)
                 if n > n_sources:
                     raise ParameterError(f"{key}: n = {n} exceeds the {n_sources} source tasks")
+            if len(set(ns)) != len(ns):
+                raise ParameterError(f"{key}.n_values = {list(ns)} repeats a value")
             if key == "fig11":
                 _check_int("fig11.episodes", exp.episodes, 1)
             elif not exp.targets:
                 raise ParameterError(f"{key}.targets is empty")
+            elif len(set(exp.targets)) != len(exp.targets):
+                raise ParameterError(f"{key}.targets = {list(exp.targets)} repeats a goal")
             if not exp.methods:
                 raise ParameterError(f"{key}.methods is empty")
+            if len(set(exp.methods)) != len(exp.methods):
+                raise ParameterError(f"{key}.methods = {list(exp.methods)} repeats a method")
             for method in exp.methods:
                 if method not in known:
                     raise ParameterError(f"{key}.methods: unknown method {method!r} (choose from {', '.join(known)})")
         _check_int("sizes.n", self.sizes.n, 1)
         if self.sizes.n > n_sources:
             raise ParameterError(f"sizes: n = {self.sizes.n} exceeds the {n_sources} source tasks")
+
+    def check_goals(self) -> None:
+        """Every goal named exists on its map (reads the maps, so not done on construction)."""
+        from ..domains.navigation import load_map
+
+        named = [("knowledge.sources", self.knowledge.map, self.knowledge.sources)]
+        for key in ("fig10", "fig12"):
+            if key[3:] in self.experiments:
+                named.append((f"{key}.targets", getattr(self, key).map, getattr(self, key).targets))
+        if "11" in self.experiments:
+            named.append(("fig11.target", self.fig11.map, (self.fig11.target,)))
+        for key, map_name, goals in named:
+            navmap = load_map(map_name)
+            for goal in goals:
+                try:
+                    navmap.goal(goal)
+                except ParameterError as e:
+                    raise ParameterError(f"{key}: {e}") from None
 
     def replace(self, **changes: Any) -> "ReproductionConfig":
         return dataclasses.replace(self, **changes)

@@ -96,7 +96,9 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
             start = significant_from(benjamini_hochberg(p), 0.001)
             better = bands[GENERALIZED][0][-1] > bands[m][0][-1]
             froms.append(f"{m}: from episode {start}" if start else f"{m}: never for good")
-            verdicts.append("holds" if start is not None and start <= EARLY + 1 and better else "does not hold")
+            worse_at_end = not better and benjamini_hochberg(p)[-1] < 0.001
+            verdicts.append("holds" if start is not None and start <= EARLY + 1 and better
+                            else "does not hold" if worse_at_end else "unclear")
         rows.append(("Fig. 10: generalized differs from every library after episode 10 at >99.9% (BH)",
                      "; ".join(froms), _combine_verdicts(verdicts)))
     similar = [m for m in ("L25", "L50", "L100") if m in methods]
@@ -110,15 +112,16 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
     if "L0" in methods and len(transfer) > 1 and name == "Fig. 10":
         others = [m for m in transfer if m != "L0"]
         p = benjamini_hochberg(np.array([welch(_final(strata["L0"]), _final(strata[m]))[1][0] for m in others]))
-        lowest = all(table["L0"][0] < table[m][0] for m in others)
-        text = ", ".join(f"{m} {_fmt(table[m][0])}" for m in transfer)
-        rows.append(("Fig. 10: L0 is the weakest transfer method", text,
-                     "holds" if lowest and (p < ALPHA).all() else "unclear" if lowest else "does not hold"))
+        text = ", ".join(f"{m} {_fmt(table[m][0])}" for m in transfer) + "; BH p vs L0: " + \
+            ", ".join(f"{m} {q:.2g}" for m, q in zip(others, p))
+        verdicts = [_order_verdict(table[m][0] - table["L0"][0], q) for m, q in zip(others, p)]
+        rows.append(("Fig. 10: L0 is the weakest transfer method", text, _combine_verdicts(verdicts)))
     if name == "Fig. 12" and all(m in methods for m in ("L25", "L50", "L100")):
         f = {m: table[m][0] for m in ("L25", "L50", "L100")}
-        text = ", ".join(f"{m} {_fmt(v)}" for m, v in f.items())
-        rows.append(("Fig. 12: L25 slightly better than L50 and L100", text,
-                     "holds" if f["L25"] > f["L50"] and f["L25"] > f["L100"] else "does not hold"))
+        p = benjamini_hochberg(np.array([welch(_final(strata["L25"]), _final(strata[m]))[1][0] for m in ("L50", "L100")]))
+        text = ", ".join(f"{m} {_fmt(v)}" for m, v in f.items()) + f"; BH p vs L25: L50 {p[0]:.2g}, L100 {p[1]:.2g}"
+        verdicts = [_order_verdict(f["L25"] - f[m], q) for m, q in zip(("L50", "L100"), p)]
+        rows.append(("Fig. 12: L25 slightly better than L50 and L100", text, _combine_verdicts(verdicts)))
     return rows, {"bands": bands, "table": table}
 
 
@@ -138,18 +141,26 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
         compared = [n for n in ns if n not in same]
         wins = [n for i, n in enumerate(ns) if n in compared
                 and all(points[GENERALIZED][0][i] >= points[m][0][i] for m in exp.methods)]
-        text = f"best at n = {wins} of {compared}"
+        others = [m for m in exp.methods if m != GENERALIZED]
+        pairs = [(i, m) for i, n in enumerate(ns) if n in compared for m in others]
+        p = benjamini_hochberg(np.array([welch([groups[(GENERALIZED, ns[i], exp.target)].summary],
+                                               [groups[(m, ns[i], exp.target)].summary])[1][-1] for i, m in pairs]))
+        verdicts = [_order_verdict(points[GENERALIZED][0][i] - points[m][0][i], q) for (i, m), q in zip(pairs, p)]
+        clear_wins = [ns[j] for j in sorted({i for i, _ in pairs})
+                      if all(v == "holds" for (i, _), v in zip(pairs, verdicts) if i == j)]
+        text = f"best at n = {wins} of {compared}; significantly above every other method (BH) at n = {clear_wins}"
         if same:
             text += f" (at n = {same} all methods reuse the same policies and are not compared)"
-        rows.append(("Fig. 11: generalized best for every n", text,
-                     "holds" if wins and len(wins) == len(compared) else "unclear" if len(wins) >= len(compared) / 2
-                     else "does not hold"))
+        rows.append(("Fig. 11: generalized best for every n", text, _combine_verdicts(verdicts) if pairs else "unclear"))
     if len(ns) > 1:
-        rises = {m: points[m][0][int(np.argmax(points[m][0]))] > points[m][0][0] for m in exp.methods}
-        text = "; ".join(f"{m}: n={ns[0]} {_fmt(points[m][0][0])}, max {_fmt(points[m][0].max())} at n={ns[int(np.argmax(points[m][0]))]}"
-                         for m in exp.methods)
-        rows.append(("Fig. 11: every method rises with n to a maximum", text,
-                     "holds" if all(rises.values()) else "does not hold"))
+        tops = {m: int(np.argmax(points[m][0])) for m in exp.methods}
+        p = benjamini_hochberg(np.array([welch([groups[(m, ns[tops[m]], exp.target)].summary],
+                                               [groups[(m, ns[0], exp.target)].summary])[1][-1] for m in exp.methods]))
+        text = "; ".join(f"{m}: n={ns[0]} {_fmt(points[m][0][0])}, max {_fmt(points[m][0][tops[m]])} at n={ns[tops[m]]} "
+                         f"(BH p={q:.2g})" for m, q in zip(exp.methods, p))
+        verdicts = [_order_verdict(points[m][0][tops[m]] - points[m][0][0], q) if tops[m] else "does not hold"
+                    for m, q in zip(exp.methods, p)]
+        rows.append(("Fig. 11: every method rises with n to a maximum", text, _combine_verdicts(verdicts)))
     flat = []
     for m in ("L25", "L50"):
         if m in exp.methods:
@@ -171,7 +182,13 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
         top = int(np.argmax(mean))
         p = welch([groups[("L100", ns[top], exp.target)].summary], [groups[("L100", ns[-1], exp.target)].summary])[1][-1]
         text = f"max {_fmt(mean[top])} at n={ns[top]}, {_fmt(mean[-1])} at n={ns[-1]} (p={p:.2g})"
-        verdict = "does not hold" if top == len(ns) - 1 else "holds" if p < ALPHA else "unclear"
+        if top == len(ns) - 1:  # highest at the largest n: a decline only if that lead is not significant
+            runner_up = int(np.argmax(mean[:-1]))
+            p = welch([groups[("L100", ns[-1], exp.target)].summary], [groups[("L100", ns[runner_up], exp.target)].summary])[1][-1]
+            text += f"; the largest n is the maximum (p={p:.2g} vs n={ns[runner_up]})"
+            verdict = "does not hold" if p < ALPHA else "unclear"
+        else:
+            verdict = "holds" if p < ALPHA else "unclear"
         rows.append(("Fig. 11: L100 declines for large n", text, verdict))
     return rows, {"points": points}
 
@@ -180,6 +197,14 @@ def library_sizes(run: RunSummary) -> dict[str, float]:
     k, n = run.config.knowledge, run.config.sizes.n
     return {library_name(d): float(np.mean([len(run.knowledge.library(o, d, n)) for o in range(k.orderings)]))
             for d in k.deltas}
+
+
+def _order_verdict(diff: float, p: float) -> str:
+    """A claimed positive difference: holds if positive and significant, does not hold if
+    negative and significant, unclear otherwise."""
+    if p < ALPHA:
+        return "holds" if diff > 0 else "does not hold" if diff < 0 else "unclear"
+    return "unclear"
 
 
 def _combine_verdicts(verdicts: list[str]) -> str:
@@ -229,7 +254,8 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
                        ("holds" if ok else "does not hold") if comparable else "unclear"))
         sections.append(f"## Library sizes\n\n![sizes](figures/{png.name})\n")
     k = config.knowledge
-    maps = [map_figure(figures / "fig8_map.png", k.map, list(k.sources) + list(config.fig10.targets))]
+    fig10_targets = list(config.fig10.targets) if "10" in config.experiments and config.fig10.map == k.map else []
+    maps = [map_figure(figures / "fig8_map.png", k.map, list(k.sources) + fig10_targets)]
     if "12" in config.experiments:
         maps.append(map_figure(figures / "fig9_map.png", config.fig12.map, list(config.fig12.targets)))
     numbers["claims"] = [list(c) for c in claims]

@@ -26,7 +26,7 @@ from ..policies import AbstractPolicy
 from ..tasks import CompiledTask, Task, compile_task
 from .backends import open_backend
 from .cells import Cell, all_cells, cell_seed, needed_knowledge, orderings
-from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, library_name
+from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, library_name, save_config
 from .statistics import cumulative_average
 from .store import CellResult, Store, policy_hash, sha256
 
@@ -173,8 +173,11 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
     """Run (or resume) every cell of ``config`` under ``out``; figures and report are separate
     (:func:`absprob.experiments.report.write_report`)."""
     start = time.perf_counter()
+    config.check_goals()  # before any work: a wrong goal name would surface only inside a job
     with open_backend(backend, jobs, address) as n_jobs:
         store = Store(out, config.fingerprint())
+        # once the folder is known to be ours: an interrupted run can be resumed with --config
+        save_config(config, store.root / "config.toml")
         run = _dispatcher(n_jobs)
         knowledge = plan_knowledge(config, store, run, progress)
         cells = all_cells(config)
