@@ -100,3 +100,20 @@ def test_policy_show_of_an_existential_policy(tmp_path, capsys):
     status, out, err = run(capsys, "policy", "show", str(path), "--goal", "S2")
     assert status == 0, err
     assert "fv2006:S2: W = " in out
+
+
+def test_plan_with_the_existential_reading(tmp_path, capsys):
+    from absprob.policies import AbstractPolicy
+
+    out = tmp_path / "p.json"
+    assert main(["plan", "--goals", "S1,S2", "--existential", "--max-iterations", "5", "--out", str(out)]) == 0
+    policy = AbstractPolicy.load(out)
+    assert policy.existential
+    # the keys are cores: no two variables of an abstract state carry the same predicates
+    for key in policy.table:
+        patterns = {}
+        for a in key:
+            for v in a.args:
+                patterns.setdefault(v, set()).add(a.predicate)
+        shapes = [frozenset(ps) for ps in patterns.values()]
+        assert len(shapes) == len(set(shapes)), key

@@ -56,12 +56,15 @@ def _task_options(p: argparse.ArgumentParser) -> None:
     group.add_argument("--goals", metavar="G1,G2,..", help="comma-separated goal names")
     group.add_argument("--all-sources", action="store_true", help="every source goal of the map (the default)")
     p.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) (default 0.95)")
+    p.add_argument("--existential", action="store_true",
+                   help="read abstract states existentially (repeated patterns collapse; docs/decisions.md)")
 
 
 def _planner_options(p: argparse.ArgumentParser) -> None:
     defaults = AbsProbPIConfig()
     p.add_argument("--epsilon", type=float, default=defaults.epsilon, help="ε of the ε-soft policies, in [0, 1)")
-    p.add_argument("--max-iterations", type=int, default=defaults.max_iterations)
+    p.add_argument("--max-iterations", type=int, default=defaults.max_iterations,
+                   help=f"at most this many policy updates (default {defaults.max_iterations})")
 
 
 def _config(args) -> AbsProbPIConfig:
@@ -99,7 +102,7 @@ def _goal_names(args) -> list[str]:
 
 
 def _compile(args, names: list[str]) -> list[CompiledTask]:
-    return [compile_task(Task(args.map, n, gamma=args.gamma)) for n in names]
+    return [compile_task(Task(args.map, n, gamma=args.gamma), existential=args.existential) for n in names]
 
 
 def run_plan(args) -> int:
