@@ -55,7 +55,7 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
     except ImportError:
         raise BackendError("the ray back-end needs the ray package: install absprob[ray] "
                            "(pip install 'absprob[ray]')") from None
-    if address:
+    if address and address != "auto":  # "auto": Ray finds the cluster of this machine itself
         check_address(address, timeout, default_port=6379)
     started = not ray.is_initialized()
     if started:
