@@ -107,8 +107,7 @@ class AbstractPolicy:
     def entry_probabilities(self, task: CompiledTask) -> np.ndarray:
         """π_ab(ξ(s), α) for every (s, α) entry of the task, aligned with ``task.alpha_id``."""
         matrix = self.to_matrix(task.registry)
-        states = np.repeat(task.sigma, np.diff(task.alpha_ptr))
-        return matrix[states, task.alpha_id]
+        return matrix[task.sigma[task.entry_state], task.alpha_id]
 
     def _check_registry(self, registry: AbstractRegistry) -> None:
         if registry.domain_class.name != self.domain_class.name or registry.existential != self.existential:

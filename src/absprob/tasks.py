@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Hashable
 
 import numpy as np
@@ -165,9 +165,10 @@ class CompiledTask:
     def atoms(self, s: int) -> frozenset:
         return self.model.state_atoms[s]
 
-    def entry_alpha_counts(self) -> np.ndarray:
-        """|A_α(s)| of every entry (handy for T_π)."""
-        return np.diff(self.ground_ptr)
+    @cached_property
+    def entry_state(self) -> np.ndarray:
+        """The ground state s of every (s, α) entry, aligned with ``alpha_id``."""
+        return np.repeat(np.arange(self.n_states), np.diff(self.alpha_ptr))
 
 
 def compile_model(

@@ -87,7 +87,7 @@ def layout(task: CompiledTask) -> TaskLayout:
 
 def _build_layout(task: CompiledTask) -> TaskLayout:
     S, M = task.n_states, task.n_moves
-    entry_state = np.repeat(np.arange(S), np.diff(task.alpha_ptr))
+    entry_state = task.entry_state
     entry_size = np.diff(task.ground_ptr)
     ground_entry = np.repeat(np.arange(len(entry_size)), entry_size)
     ground_flat = entry_state[ground_entry] * M + task.ground_move
