@@ -19,6 +19,7 @@ from .tasks import CompiledTask
 
 ARROWS = {"N": "^", "E": ">", "S": "v", "W": "<"}
 GOAL_MARK = "G"
+UNSEEN_MARK = "?"
 VECTORS = {"N": (0.0, -1.0), "E": (1.0, 0.0), "S": (0.0, 1.0), "W": (-1.0, 0.0)}  # (dx, dy), y down
 
 
@@ -36,8 +37,9 @@ def _check_map(task: CompiledTask, navmap: NavMap) -> None:
         raise ParameterError(f"task {task.name} is not a task on map {navmap.name}: its ground states differ")
 
 
-def policy_ascii(task: CompiledTask, navmap: NavMap, move_probs: np.ndarray) -> str:
-    """The map with the most likely move (^ > v <) in every free cell and the goal as G."""
+def policy_ascii(task: CompiledTask, navmap: NavMap, move_probs: np.ndarray, unseen: np.ndarray | None = None) -> str:
+    """The map with the most likely move (^ > v <) in every free cell and the goal as G;
+    cells flagged in ``unseen`` (abstract state never seen by the policy) as ?."""
     _check_map(task, navmap)
     best, _ = most_likely_moves(task, move_probs)
     moves = task.domain_class.moves
@@ -45,16 +47,20 @@ def policy_ascii(task: CompiledTask, navmap: NavMap, move_probs: np.ndarray) -> 
     for s, cell in enumerate(task.labels):
         if task.terminal[s]:
             marks[cell] = GOAL_MARK
+        elif unseen is not None and unseen[s]:
+            marks[cell] = UNSEEN_MARK
         elif best[s] >= 0:
             marks[cell] = ARROWS[moves[best[s]]]
     return map_text(navmap, marks)
 
 
 def policy_png(
-    task: CompiledTask, navmap: NavMap, move_probs: np.ndarray, path: str | os.PathLike, title: str | None = None
+    task: CompiledTask, navmap: NavMap, move_probs: np.ndarray, path: str | os.PathLike, title: str | None = None,
+    unseen: np.ndarray | None = None,
 ) -> None:
     """A PNG: cells shaded by kind, one arrow per cell for the most likely move (darker = more
-    likely), goals marked with their names, the task's goal in red."""
+    likely), goals marked with their names, the task's goal in red; cells flagged in
+    ``unseen`` framed in orange."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -73,6 +79,9 @@ def policy_png(
     colours = [(0.0, 0.0, 0.0, 0.25 + 0.75 * float(prob[s])) for s in acting]
     ax.quiver(xs - 0.3 * vec[:, 0], ys - 0.3 * vec[:, 1], vec[:, 0], vec[:, 1], color=colours,
               angles="xy", scale_units="xy", scale=1 / 0.6, width=0.004, headwidth=4)
+    for s in np.flatnonzero(unseen) if unseen is not None else ():
+        row, col = task.labels[s]
+        ax.add_patch(plt.Rectangle((col + 0.05, row + 0.05), 0.9, 0.9, fill=False, edgecolor="tab:orange", lw=1.2))
     goal_cell = task.labels[int(np.flatnonzero(task.terminal)[0])] if task.terminal.any() else None
     for g in navmap.goals:  # other goals' names small in the cell corner, the task's goal in red
         if g.cell == goal_cell:

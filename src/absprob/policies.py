@@ -11,6 +11,9 @@ File format (JSON, documented in docs/policy-format.md)::
      "policy": {"<abstract state>": {"<abstract action>": p, ...}, ...},
      "metadata": {...}}
 
+with two optional fields of the back-off: ``"fallback"`` (absent: ``"uniform"``) and
+``"existential_policy"`` (same shape as ``"policy"``, keyed by existential readings).
+
 A library is ``{"format": "absprob-library", "version": 1, "policies": [<policy>, ...],
 "metadata": {...}}``.
 """
@@ -26,6 +29,7 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from .errors import AbsprobError, Location, PolicyFileError, Problem
+from .fallback import FALLBACKS, Backoff
 from .relational import AbstractState, DomainClass, conjunction, is_variable
 from .relational.domain_class import abstract_actions_of
 from .tasks import AbstractRegistry, CompiledTask
@@ -51,6 +55,28 @@ class AbstractPolicy:
     table: dict[tuple, np.ndarray] = field(default_factory=dict)
     existential: bool = False
     metadata: dict[str, Any] = field(default_factory=dict)
+    fallback: str = "uniform"
+    """What an unseen abstract state gets: "uniform" (the paper's), "existential" or "nearest"."""
+    existential_table: dict[tuple, np.ndarray] = field(default_factory=dict)
+    """π per existential reading of the seen abstract states (what "existential" looks up)."""
+
+    def __post_init__(self) -> None:
+        if self.fallback not in FALLBACKS:
+            raise AbsprobError(f"fallback = {self.fallback!r} is not a fallback (choose from {', '.join(FALLBACKS)})")
+
+    def backoff(self) -> Backoff:
+        """The lookup of unseen abstract states (built once per table and fallback)."""
+        stamp = (self.fallback, len(self.table), len(self.existential_table))
+        cached = getattr(self, "_backoff", None)
+        if cached is None or cached[0] != stamp:
+            cached = (stamp, Backoff(self.domain_class, self.table, self.existential_table, self.fallback, self.existential))
+            self._backoff = cached
+        return cached[1]
+
+    def with_fallback(self, fallback: str) -> "AbstractPolicy":
+        """The same policy with another back-off for unseen abstract states."""
+        return AbstractPolicy(self.domain_class, self.table, self.existential, dict(self.metadata), fallback,
+                              self.existential_table)
 
     @property
     def n_actions(self) -> int:
@@ -67,24 +93,20 @@ class AbstractPolicy:
             and self.table.keys() == other.table.keys()
             and all(np.array_equal(p, other.table[k]) for k, p in self.table.items())
             and self.metadata == other.metadata
+            and self.fallback == other.fallback
+            and self.existential_table.keys() == other.existential_table.keys()
+            and all(np.array_equal(p, other.existential_table[k]) for k, p in self.existential_table.items())
         )
 
     def probabilities(self, sigma: AbstractState) -> np.ndarray:
-        """π_ab(σ, ·); uniform over A_ab(σ) when σ was never seen."""
-        p = self.table.get(sigma.key)
-        if p is not None:
-            return p
-        names = self.domain_class.abstract_actions
-        avail = abstract_actions_of(self.domain_class, sigma.key)
-        out = np.zeros(self.n_actions)
-        if avail:
-            out[[names.index(a) for a in avail]] = 1.0 / len(avail)
-        return out
+        """π_ab(σ, ·); for a σ never seen, the policy's fallback (default uniform over A_ab(σ))."""
+        return self.backoff().resolve(sigma.key)[0]
 
     # -- arrays over a registry ------------------------------------------------------------
 
-    def to_matrix(self, registry: AbstractRegistry) -> np.ndarray:
-        """[n_abstract_states, n_abstract_actions]; unseen σ uniform over A_ab(σ)."""
+    def to_matrix(self, registry: AbstractRegistry, needed: Iterable[int] | None = None) -> np.ndarray:
+        """[n_abstract_states, n_abstract_actions]; unseen σ uniform over A_ab(σ), or backed off
+        by the policy's fallback (only in the rows ``needed``, default all: a back-off costs)."""
         self._check_registry(registry)
         mask = registry.action_mask()
         counts = mask.sum(axis=1, keepdims=True)
@@ -93,6 +115,12 @@ class AbstractPolicy:
             sid = registry.get(AbstractState(key))
             if sid is not None:
                 matrix[sid] = p
+        if self.fallback != "uniform":
+            backoff = self.backoff()
+            for sid in range(len(registry)) if needed is None else needed:
+                key = registry.state(int(sid)).key
+                if key not in self.table:
+                    matrix[int(sid)] = backoff.resolve(key)[0]
         return matrix
 
     @classmethod
@@ -106,7 +134,7 @@ class AbstractPolicy:
 
     def entry_probabilities(self, task: CompiledTask) -> np.ndarray:
         """π_ab(ξ(s), α) for every (s, α) entry of the task, aligned with ``task.alpha_id``."""
-        matrix = self.to_matrix(task.registry)
+        matrix = self.to_matrix(task.registry, np.unique(task.sigma))
         return matrix[task.sigma[task.entry_state], task.alpha_id]
 
     def _check_registry(self, registry: AbstractRegistry) -> None:
@@ -121,7 +149,7 @@ class AbstractPolicy:
 
     def to_dict(self) -> dict[str, Any]:
         names = self.domain_class.abstract_actions
-        return {
+        out = {
             "format": POLICY_FORMAT,
             "version": VERSION,
             "domain_class": self.domain_class.name,
@@ -133,6 +161,12 @@ class AbstractPolicy:
             },
             "metadata": self.metadata,
         }
+        # written only when set, so a policy at the paper's defaults keeps its exact bytes (and hash)
+        if self.fallback != "uniform":
+            out["fallback"] = self.fallback
+        if self.existential_table:
+            out["existential_policy"] = _table_dict(self.existential_table, names)
+        return out
 
     @classmethod
     def from_dict(cls, data: Any, path: str = "<policy>", where: str = "") -> "AbstractPolicy":
@@ -147,6 +181,13 @@ class AbstractPolicy:
         if isinstance(data, dict) and data.get("format") == LIBRARY_FORMAT:
             raise PolicyFileError(f"{path} holds a policy library, not a single policy (use load_library)", str(path))
         return cls.from_dict(data, str(path))
+
+
+def _table_dict(table: dict[tuple, np.ndarray], names: tuple[str, ...]) -> dict[str, dict[str, float]]:
+    return {
+        str(AbstractState(key)): {names[a]: float(p[a]) for a in np.flatnonzero(p)}
+        for key, p in sorted(table.items(), key=lambda kv: str(AbstractState(kv[0])))
+    }
 
 
 def save_library(policies: list[AbstractPolicy], path: str | os.PathLike, **metadata: Any) -> None:
@@ -255,6 +296,17 @@ class _PolicyReader:
         table_in = self.field(data, "policy", dict, "the policy")
         metadata = data.get("metadata", {})
         self.expect(metadata, dict, "field 'metadata'")
+        table = self.table(dc, table_in, existential)
+        fallback = data.get("fallback", "uniform")
+        if fallback not in FALLBACKS:
+            self.fail(f"field 'fallback' is {json.dumps(fallback)[:60]}, expected one of {', '.join(FALLBACKS)}")
+        extra = data.get("existential_policy", {})
+        self.expect(extra, dict, "field 'existential_policy'")
+        existential_table = self.table(dc, extra, True)
+        return AbstractPolicy(dc, table, existential, metadata, fallback, existential_table)
+
+    def table(self, dc: DomainClass, table_in: dict, existential: bool) -> dict[tuple, np.ndarray]:
+        """The probabilities per abstract state of one table of the file, checked."""
         names = dc.abstract_actions
         table = {}
         for text, probs in table_in.items():
@@ -290,7 +342,7 @@ class _PolicyReader:
             if sigma.key in table:
                 self.fail(f"abstract state {text!r} appears twice (as another spelling of {sigma})")
             table[sigma.key] = p
-        return AbstractPolicy(dc, table, existential, metadata)
+        return table
 
 
 def _json_name(python_name: str) -> str:

@@ -13,13 +13,15 @@ import json
 import math
 import os
 import time
-from dataclasses import fields
+from dataclasses import asdict, fields
 
 import numpy as np
 
 from ..errors import ParameterError
 from ..experiments.statistics import cumulative_average, mean_ci
 from ..learning import LearningConfig, LearningResult, run_learning
+from ..fallback import FALLBACKS
+from ..planning.backoff import coverage
 from ..planning.evaluation import evaluate_ground_policy, optimal_values
 from ..policies import AbstractPolicy, load_library, load_policies
 from ..tasks import Task, compile_task
@@ -47,6 +49,8 @@ def register(subparsers) -> None:
     source = p.add_mutually_exclusive_group()
     source.add_argument("--policy", metavar="FILE", help="reuse one abstract policy (e.g. the generalized policy)")
     source.add_argument("--library", metavar="FILE", help="reuse a policy library (PRQ-learning chooses among them)")
+    p.add_argument("--fallback", choices=FALLBACKS,
+                   help="back-off of the reused policies in abstract states they never saw (default: each file's)")
     p.add_argument("--executions", type=int, default=10, help="independent learning runs (default 10)")
     p.add_argument("--seed", type=int, default=0, help="seed of all executions (default 0)")
     p.add_argument("--threads", type=int, help="worker threads (default: all); results do not depend on it")
@@ -77,8 +81,11 @@ def run(args: argparse.Namespace) -> int:
         if path and not os.path.isdir(folder):
             raise ParameterError(f"--{name} {path}: folder {folder} does not exist")
     policies, source = _policies(args)
+    if args.fallback:
+        policies = [p.with_fallback(args.fallback) for p in policies]
     existential = policies[0].existential if policies else False
     task = compile_task(Task(args.map, args.goal, config.gamma), existential=existential)
+    covered = [coverage(p, task) for p in policies]
     start = time.perf_counter()
     result = run_learning(task, policies, config, args.executions, args.seed, args.threads)
     seconds = time.perf_counter() - start
@@ -97,11 +104,14 @@ def run(args: argparse.Namespace) -> int:
             "c_last": _ci(c, K),
             "W": float(W.mean()),
             "W_star": W_star,
+            "coverage": [asdict(c) for c in covered],
         }
         print(json.dumps(summary))
         return 0
     steps = int(result.steps.sum())
     print(f"task {task.name}: {source}; {args.executions} executions x {K} episodes, seed {args.seed}")
+    for k, line in enumerate(covered):
+        print(f"{f'policy {k + 1}: ' if len(covered) > 1 else ''}{line}")
     print(f"{steps} steps in {seconds:.2f} s ({steps / max(seconds, 1e-9) / 1e6:.1f} M steps/s)")
     print("cumulative average c_k of the episode gains (mean over executions, 95% CI):")
     for k in sorted({k for k in CHECKPOINTS if k <= K} | {K}):

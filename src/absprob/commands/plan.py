@@ -1,7 +1,8 @@
 """``absprob plan``, ``absprob library`` and ``absprob policy show``: the planning layer's faces.
 
 plan     AbsProb-PI-multiple on source tasks -> one generalized policy (paper Fig. 1)
-library  the policy-library builder over source tasks in some order (paper Fig. 2)
+library  the policy-library builder over source tasks in some order (paper Fig. 2), or with
+         --generalized a library of generalized policies, one per group of similar sources
 policy   show a policy on a task: the most likely move per cell (text, optionally PNG)
 """
 
@@ -16,11 +17,15 @@ import numpy as np
 from ..errors import ParameterError
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.evaluation import evaluate, move_probabilities, optimal_values
+from ..planning.backoff import coverage, unseen_states, with_backoff
+from ..planning.grouping import group_sources
 from ..planning.library import build_library, plan_own_policies
+from ..fallback import FALLBACKS
 from ..policies import AbstractPolicy, save_library
 from ..tasks import CompiledTask, Task, compile_task
 
 ORDER = 30
+DEFAULT_FALLBACK = "nearest"  # chosen by measurement, docs/transfer.md (the reproduction keeps "uniform")
 
 
 def register(subparsers) -> None:
@@ -35,7 +40,13 @@ def register(subparsers) -> None:
     _task_options(library)
     _planner_options(library)
     library.add_argument("--order", metavar="SEED|G1,G2,..", help="an integer seed shuffling the goals, or the goals in order")
-    library.add_argument("--delta", type=float, required=True, help="similarity threshold δ in [0, 1]")
+    kind = library.add_mutually_exclusive_group(required=True)
+    kind.add_argument("--delta", type=float, help="similarity threshold δ in [0, 1]")
+    kind.add_argument("--generalized", action="store_true",
+                      help="a library of generalized policies: group the sources, one AbsProb-PI-multiple policy per group")
+    library.add_argument("--groups", default="auto", metavar="K|auto",
+                         help="with --generalized: K groups, or 'auto' (merge while the merged policy keeps 80%% "
+                              "of each member's own value; default)")
     library.add_argument("--out", metavar="FILE", help="write the library JSON here")
     library.set_defaults(run=run_library)
 
@@ -47,6 +58,8 @@ def register(subparsers) -> None:
     show.add_argument("--goal", required=True, help="goal name on the map")
     show.add_argument("--gamma", type=float, default=0.95)
     show.add_argument("--png", metavar="FILE", help="also write a PNG picture")
+    show.add_argument("--fallback", choices=FALLBACKS, help="back-off for unseen abstract states (default: the file's)")
+    show.add_argument("--mark-unseen", action="store_true", help="draw cells whose abstract state the policy never saw as '?'")
     show.set_defaults(run=run_policy_show)
 
 
@@ -65,6 +78,9 @@ def _planner_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--epsilon", type=float, default=defaults.epsilon, help="ε of the ε-soft policies, in [0, 1)")
     p.add_argument("--max-iterations", type=int, default=defaults.max_iterations,
                    help=f"at most this many policy updates (default {defaults.max_iterations})")
+    p.add_argument("--fallback", choices=FALLBACKS, default=DEFAULT_FALLBACK,
+                   help=f"what the policy does in an abstract state it never saw (default {DEFAULT_FALLBACK}; "
+                        "'uniform' is the paper's; docs/transfer.md)")
 
 
 def _config(args) -> AbsProbPIConfig:
@@ -115,7 +131,7 @@ def run_plan(args) -> int:
     state = "converged" if result.converged else "stopped at --max-iterations"
     if args.out:  # written first: what is computed is kept even if printing fails
         result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
-        result.policy.save(args.out)
+        with_backoff(result.policy, tasks, args.fallback).save(args.out)
     print(f"AbsProb-PI-multiple on {len(tasks)} source tasks: {result.iterations} iterations ({state}), "
           f"{seconds:.2f} s, sum of W = {result.objective:.6f}")
     print(f"{'task':<16} {'W generalized':>14} {'W own':>10} {'W*':>10}")
@@ -144,6 +160,8 @@ def _ordered(args, names: list[str]) -> list[str]:
 
 
 def run_library(args) -> int:
+    if args.generalized:
+        return run_generalized_library(args)
     config = _config(args)
     if not 0.0 <= args.delta <= 1.0:
         raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
@@ -153,7 +171,10 @@ def run_library(args) -> int:
     own = plan_own_policies(tasks, absprob_pi, config)
     result = build_library(tasks, args.delta, own_policies=own)
     if args.out:  # written first: what is computed is kept even if printing fails
-        save_library(list(result.policies), args.out, delta=args.delta, map=str(args.map), order=names,
+        by_name = {t.name: t for t in tasks}
+        kept = [with_backoff(p, [by_name[e.name]], args.fallback)
+                for p, e in zip(result.policies, [e for e in result.entries if e.entered])]
+        save_library(kept, args.out, delta=args.delta, map=str(args.map), order=names,
                      entered=[e.name for e in result.entries if e.entered])
     print(f"library for delta = {args.delta:g}: {len(result)} of {len(tasks)} policies")
     print(f"{'task':<16} {'W_i(pi_i)':>10} {'W_max':>10}  entered")
@@ -165,17 +186,57 @@ def run_library(args) -> int:
     return 0
 
 
+def _groups(text: str) -> int | str:
+    if text == "auto":
+        return "auto"
+    try:
+        k = int(text)
+    except ValueError:
+        k = 0
+    if k < 1:
+        raise ParameterError(f"--groups {text!r} must be an integer >= 1 or 'auto'")
+    return k
+
+
+def run_generalized_library(args) -> int:
+    config = _config(args)
+    groups = _groups(args.groups)
+    _check_out(args.out)
+    names = _ordered(args, _goal_names(args))
+    tasks = _compile(args, names)
+    own = plan_own_policies(tasks, absprob_pi, config)
+    result = group_sources(tasks, groups, config, own_policies=own)
+    by_name = {t.name: t for t in tasks}
+    policies = [with_backoff(p, [by_name[n] for n in group], args.fallback) for p, group in zip(result.policies, result.groups)]
+    if args.out:  # written first: what is computed is kept even if printing fails
+        save_library(policies, args.out, kind="generalized", rule=result.rule, map=str(args.map), order=names,
+                     groups=[list(g) for g in result.groups])
+    print(f"library of generalized policies ({result.rule}): {len(result)} groups of {len(tasks)} source tasks")
+    own_of = {t.name: p for t, p in zip(tasks, own)}
+    for k, (policy, group) in enumerate(zip(policies, result.groups)):
+        kept = min(evaluate(by_name[n], policy).W / evaluate(by_name[n], own_of[n]).W for n in group)
+        print(f"  group {k + 1}: {', '.join(group)}  "
+              f"(keeps >= {kept:.3f} of each member's own W)")
+    if args.out:
+        print(f"library written to {args.out}")
+    return 0
+
+
 def run_policy_show(args) -> int:
     from ..domains.navigation import load_map
     from ..pictures import policy_ascii, policy_png
 
     policy = AbstractPolicy.load(args.policy)
+    if args.fallback:
+        policy = policy.with_fallback(args.fallback)
     navmap = load_map(args.map)
     task = compile_task(Task(args.map, args.goal, gamma=args.gamma), existential=policy.existential)  # a navigation task
     P = move_probabilities(task, policy.entry_probabilities(task))
-    print(policy_ascii(task, navmap, P))
+    unseen = unseen_states(policy, task) if args.mark_unseen else None
+    print(policy_ascii(task, navmap, P, unseen))
     print(f"{task.name}: W = {evaluate(task, policy).W:.6f}, W* = {optimal_values(task)[1]:.6f}")
+    print(coverage(policy, task))
     if args.png:
-        policy_png(task, navmap, P, args.png, title=f"{args.policy} on {task.name}")
+        policy_png(task, navmap, P, args.png, title=f"{args.policy} on {task.name}", unseen=unseen)
         print(f"picture written to {args.png}")
     return 0

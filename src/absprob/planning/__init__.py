@@ -23,3 +23,7 @@ __all__ += [
     "AbsProbPIConfig", "PlanningResult", "absprob_pi", "absprob_pi_multiple",
     "LibraryEntry", "LibraryResult", "build_library", "plan_own_policies",
 ]
+from .backoff import Coverage, coverage, with_backoff
+from .grouping import GroupedLibrary, group_sources
+
+__all__ += ["Coverage", "coverage", "with_backoff", "GroupedLibrary", "group_sources"]

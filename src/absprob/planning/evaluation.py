@@ -274,7 +274,8 @@ def evaluate_many(tasks: Sequence[CompiledTask], policy) -> list[Evaluation]:
 
     if isinstance(policy, AbstractPolicy) and tasks:
         registries = {id(t.registry): t.registry for t in tasks}
-        matrices = {key: policy.to_matrix(reg) for key, reg in registries.items()}
+        needed = {key: np.unique(np.concatenate([t.sigma for t in tasks if id(t.registry) == key])) for key in registries}
+        matrices = {key: policy.to_matrix(reg, needed[key]) for key, reg in registries.items()}
         return [evaluate(t, matrices[id(t.registry)]) for t in tasks]
     return [evaluate(t, policy) for t in tasks]
 

@@ -1,0 +1,132 @@
+"""A library of generalized policies (the paper's proposed future work, §VII; issue 9).
+
+"Instead of ignoring some policies or generalizing all of them in one single policy, one could
+use a measure to decide which solutions should be combined and which should not." Here:
+
+* the measure is the cross-evaluation matrix ``M[i, j] = W_i(π_j) / W_i(π_i)`` of the sources'
+  own policies (eq. 3, the quantity the library builder of Fig. 2 already weighs), made
+  symmetric, ``(M[i, j] + M[j, i]) / 2``: how well each of two tasks is served by the other's
+  policy. Two groups are as close as the mean of this over their pairs (average linkage);
+* groups are merged agglomeratively, closest first (ties: the pair with the smallest task
+  indices), and each final group gets one AbsProb-PI-multiple policy of its tasks;
+* how many groups: a fixed k (``groups=k``; k larger than the number of tasks gives one group
+  per task), or ``"auto"``: a merge is made only if the policy planned for the merged group
+  keeps at least ``share`` (default 0.8) of every member's own value W_i(π_i); candidate
+  pairs are tried closest first and the grouping stops when no pair can merge.
+
+Everything is deterministic (the planner is, and every tie is broken by index).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import ParameterError, check_range
+from ..policies import AbstractPolicy
+from ..tasks import CompiledTask
+from .absprob_pi import AbsProbPIConfig, PlanningResult, absprob_pi_multiple
+from .evaluation import evaluate
+from .library import plan_own_policies
+
+AUTO = "auto"
+SHARE = 0.8
+"""The auto rule: a merged group's policy keeps at least this share of each member's own value."""
+
+
+@dataclass(frozen=True, eq=False)
+class GroupedLibrary:
+    """One generalized policy per group of source tasks (groups in order of their first task)."""
+
+    policies: tuple[AbstractPolicy, ...]
+    groups: tuple[tuple[str, ...], ...]
+    cross: np.ndarray
+    """M[i, j] = W_i(π_j) / W_i(π_i) over the source tasks in the given order."""
+    rule: str
+
+    def __len__(self) -> int:
+        return len(self.policies)
+
+
+def cross_evaluation(tasks: Sequence[CompiledTask], own: Sequence[AbstractPolicy]) -> np.ndarray:
+    """M[i, j] = W_i(π_j) / W_i(π_i): task i's value under task j's own policy, relative."""
+    W = np.array([[evaluate(t, p).W for p in own] for t in tasks])
+    return W / np.diag(W)[:, None]
+
+
+def check_groups(groups: object) -> int | str:
+    """An integer >= 1 or "auto"; anything else is refused."""
+    if groups == AUTO:
+        return AUTO
+    if isinstance(groups, bool) or not isinstance(groups, (int, np.integer)) or groups < 1:
+        raise ParameterError(f"groups = {groups!r} must be an integer >= 1 or 'auto'")
+    return int(groups)
+
+
+def group_sources(
+    tasks: Sequence[CompiledTask],
+    groups: int | str = AUTO,
+    config: AbsProbPIConfig = AbsProbPIConfig(),
+    own_policies: Sequence[AbstractPolicy] | None = None,
+    share: float = SHARE,
+) -> GroupedLibrary:
+    """Group the source tasks and plan one generalized policy per group (see the module)."""
+    groups = check_groups(groups)
+    check_range("share", share, 0.0, 1.0)
+    tasks = list(tasks)
+    if not tasks:
+        raise ParameterError("group_sources needs at least one source task, got an empty task list")
+    own = list(own_policies) if own_policies is not None else plan_own_policies(tasks, config=config)
+    if len(own) != len(tasks):
+        raise ParameterError(f"own_policies has {len(own)} policies for {len(tasks)} source tasks")
+    cross = cross_evaluation(tasks, own)
+    closeness = (cross + cross.T) / 2.0
+    W_own = np.array([evaluate(t, p).W for t, p in zip(tasks, own)])
+    members: list[tuple[int, ...]] = [(i,) for i in range(len(tasks))]
+    planned: dict[tuple[int, ...], PlanningResult] = {}
+
+    def plan(group: tuple[int, ...]) -> PlanningResult:
+        if group not in planned:
+            planned[group] = absprob_pi_multiple([tasks[i] for i in group], config)
+        return planned[group]
+
+    def keeps(group: tuple[int, ...]) -> bool:
+        W = plan(group).W
+        return all(W[k] >= share * W_own[i] for k, i in enumerate(group))
+
+    refused: set[tuple[int, ...]] = set()
+    while len(members) > 1 and (groups == AUTO or len(members) > groups):
+        pairs = sorted(
+            ((a, b) for a in range(len(members)) for b in range(a + 1, len(members))),
+            key=lambda ab: (-_linkage(closeness, members[ab[0]], members[ab[1]]), members[ab[0]], members[ab[1]]),
+        )
+        merged = None
+        for a, b in pairs:
+            union = tuple(sorted(members[a] + members[b]))
+            if groups != AUTO:
+                merged = (a, b, union)
+                break
+            if union in refused:
+                continue
+            if keeps(union):
+                merged = (a, b, union)
+                break
+            refused.add(union)
+        if merged is None:
+            break
+        a, b, union = merged
+        members = [m for k, m in enumerate(members) if k not in (a, b)] + [union]
+    members.sort()
+    policies = []
+    for group in members:
+        policy = own[group[0]] if len(group) == 1 else plan(group).policy
+        policies.append(policy)
+    names = tuple(tuple(tasks[i].name for i in group) for group in members)
+    rule = f"auto (share {share:g})" if groups == AUTO else f"{groups} groups"
+    return GroupedLibrary(tuple(policies), names, cross, rule)
+
+
+def _linkage(closeness: np.ndarray, a: tuple[int, ...], b: tuple[int, ...]) -> float:
+    return float(closeness[np.ix_(a, b)].mean())
