@@ -10,8 +10,9 @@ options of a policy, ``fallback``:
   abstract states that share it (built by :func:`absprob.planning.backoff.with_backoff`).
 * ``"nearest"``: the distribution of the most similar seen abstract state whose abstract
   actions are exactly A_ab(σ), so it carries over one to one, action by action (abstract
-  actions are named by their predicate). The similarity is the Jaccard index of the two
-  atom sets after the best renaming of variables, see :func:`similarity`.
+  actions are named by their predicate), and in which every object of σ has a counterpart
+  of its kind (:func:`counterparts`). The similarity is the Jaccard index of the two atom
+  sets after the best renaming of variables, see :func:`similarity`.
 
 Either falls back to the uniform distribution over A_ab(σ) when nothing fits, and
 ``"uniform"`` (the paper's) always uses it. This module is pure lookup: it knows nothing of
@@ -75,6 +76,15 @@ def best_renaming(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> dict[str, str]:
     weight = np.array([[len(pa[x] & pb[y]) for x in va] for y in vb], dtype=float)
     rows, cols = linear_sum_assignment(weight, maximize=True)
     return {vb[r]: va[c] for r, c in zip(rows, cols)}
+
+
+def counterparts(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> bool:
+    """Every variable of a is renamed onto a variable of b that shares a pattern with it (so a
+    corridor cell is never stood in for by a room cell: inCorridor(X0) and inRoom(X0) share none)."""
+    pa, _ = _profiles(a)
+    pb, _ = _profiles(b)
+    rho = {x: y for y, x in best_renaming(a, b).items()}
+    return all(x in rho and pa[x] & pb[rho[x]] for x in pa)
 
 
 def similarity(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> float:
@@ -152,22 +162,17 @@ class Backoff:
         if self._by_actions is None:
             groups: dict[tuple[str, ...], list[tuple]] = defaultdict(list)
             for seen in self.table:
-                groups[_signature(self.domain_class, seen)].append(seen)
+                groups[abstract_actions_of(self.domain_class, seen)].append(seen)
             self._by_actions = {k: sorted(v, key=_text) for k, v in groups.items()}
-        candidates = self._by_actions.get(_signature(self.domain_class, key), [])
+        candidates = self._by_actions.get(abstract_actions_of(self.domain_class, key), [])
         best, best_score = None, -1.0
         for seen in candidates:
+            if not counterparts(key, seen):
+                continue
             score = similarity(key, seen)
             if score > best_score:
                 best, best_score = seen, score
         return best
-
-
-def _signature(domain_class: DomainClass, key: tuple[Atom, ...]) -> tuple:
-    """What a seen state must share with σ to stand in for it: A_ab (so its distribution
-    carries over action by action) and the set of predicates (so it describes the same kinds
-    of things: a corridor cell is never matched with a room cell, nor a door with a wall)."""
-    return abstract_actions_of(domain_class, key), tuple(sorted({a.predicate for a in key}))
 
 
 def _text(key: tuple[Atom, ...]) -> str:

@@ -42,7 +42,7 @@ def test_text_report_png_and_npz(tmp_path, capsys):
 def test_json_only_and_reproducible(policy_file, capsys):
     assert main(["learn", *SMALL, "--policy", str(policy_file), "--json", "--threads", "1"]) == 0
     first = json.loads(capsys.readouterr().out)
-    assert set(first) == {"c10", "c100", "c_last", "W", "W_star"}
+    assert set(first) == {"c10", "c100", "c_last", "W", "W_star", "coverage"}
     for key in ("c10", "c100", "c_last"):
         assert set(first[key]) == {"mean", "lo", "hi"}
         assert first[key]["lo"] <= first[key]["mean"] <= first[key]["hi"]

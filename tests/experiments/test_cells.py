@@ -18,8 +18,8 @@ def test_split_executions_by_hand():
 
 def test_cells_cover_the_sweep(tiny):
     cells = experiment_cells(tiny, "10")
-    # 6 methods x 2 targets x 2 orderings x 1 block of 3
-    assert len(cells) == 24 and {c.executions for c in cells} == {3}
+    # 7 methods (the paper's 6 and LG) x 2 targets x 2 orderings x 1 block of 3
+    assert len(cells) == 28 and {c.executions for c in cells} == {3}
     eleven = experiment_cells(tiny, "11")
     assert {c.n for c in eleven} == {1, 2, 3} and {c.episodes for c in eleven} == {30}
     assert len(all_cells(tiny.replace(experiments=("11",)))) == len(eleven)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import NO_TRANSFER, ReproductionConfig
+from .config import NO_TRANSFER, ReproductionConfig, is_grouped
 
 LEARNING_EXPERIMENTS = ("10", "11", "12")
 
@@ -109,3 +109,8 @@ def needed_knowledge(config: ReproductionConfig) -> set[int]:
         if cell.method != NO_TRANSFER and not cell.method.startswith("L"):
             ns.add(cell.n)
     return ns
+
+
+def needed_groupings(config: ReproductionConfig) -> set[tuple[str, int]]:
+    """The (LG method, n) whose libraries of generalized policies some cell uses."""
+    return {(cell.method, cell.n) for cell in all_cells(config) if is_grouped(cell.method)}

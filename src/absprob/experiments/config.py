@@ -20,11 +20,14 @@ from typing import Any, get_args, get_origin, get_type_hints
 import tomli_w
 
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem, check_range
+from ..fallback import FALLBACKS
 from ..learning import LearningConfig
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
 GENERALIZED = "generalized"
 NO_TRANSFER = "no_transfer"
+GROUPED = "LG"
+"""A library of generalized policies (issue 9): "LG" groups the sources by the auto rule, "LG<k>" into k groups."""
 SCALES = ("quick", "paper")
 PAPER_DELTAS = (0.0, 0.25, 0.5, 1.0)
 PAPER_LIBRARY_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
@@ -34,6 +37,16 @@ PAPER_LIBRARY_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
 def library_name(delta: float) -> str:
     """L0, L25, L50, L100: the paper's label of the library built with δ."""
     return f"L{round(100 * delta)}"
+
+
+def is_grouped(method: str) -> bool:
+    """LG or LG<k> (k >= 1): a library of generalized policies, an extra method beside the paper's."""
+    return re.fullmatch(r"LG([1-9][0-9]*)?", method) is not None
+
+
+def group_count(method: str) -> int | str:
+    """"auto" for LG, k for LG<k>."""
+    return "auto" if method == GROUPED else int(method[2:])
 
 
 def _goals(prefix: str, count: int) -> tuple[str, ...]:
@@ -62,6 +75,11 @@ class KnowledgeConfig:
     """AbsProb-PI stopping rule: smallest improvement of Σ_j W_j that counts."""
     patience: int = 10
     """AbsProb-PI stopping rule: iterations without improvement before stopping."""
+    fallback: str = "uniform"
+    """What a reused policy does in an abstract state it never saw: "uniform" (the paper's),
+    "existential" or "nearest" (issue 9, docs/transfer.md)."""
+    group_share: float = 0.8
+    """LG's auto rule: merge while the merged policy keeps this share of each member's own W."""
 
     def check(self) -> None:
         _check_int("knowledge.orderings", self.orderings, 1)
@@ -79,6 +97,9 @@ class KnowledgeConfig:
         _check_int("knowledge.max_iterations", self.max_iterations, 1)
         _check_int("knowledge.patience", self.patience, 1)
         check_range("knowledge.tolerance", self.tolerance, 0.0)
+        if self.fallback not in FALLBACKS:
+            raise ParameterError(f"knowledge.fallback = {self.fallback!r} is not a fallback (choose from {', '.join(FALLBACKS)})")
+        check_range("knowledge.group_share", self.group_share, 0.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -93,8 +114,9 @@ class TransferConfig:
     """How many source tasks give the knowledge."""
     executions: int = 100
     """Learning runs per method and target, spread evenly over the orderings."""
-    methods: tuple[str, ...] = (GENERALIZED, "L0", "L25", "L50", "L100", NO_TRANSFER)
-    """Policy sets compared: generalized, a library name (L<100δ>), or no_transfer."""
+    methods: tuple[str, ...] = (GENERALIZED, "L0", "L25", "L50", "L100", GROUPED, NO_TRANSFER)
+    """Policy sets compared: generalized, a library name (L<100δ>), LG or LG<k> (a library of
+    generalized policies, an extra method beside the paper's), or no_transfer."""
 
 
 @dataclass(frozen=True)
@@ -108,7 +130,7 @@ class SourceCountConfig:
     executions: int = 100
     episodes: int = 1000
     """K of this experiment: the score is c_1000."""
-    methods: tuple[str, ...] = (GENERALIZED, "L25", "L50", "L100")
+    methods: tuple[str, ...] = (GENERALIZED, "L25", "L50", "L100", GROUPED)
 
 
 @dataclass(frozen=True)
@@ -172,8 +194,9 @@ class ReproductionConfig:
             if len(set(exp.methods)) != len(exp.methods):
                 raise ParameterError(f"{key}.methods = {list(exp.methods)} repeats a method")
             for method in exp.methods:
-                if method not in known:
-                    raise ParameterError(f"{key}.methods: unknown method {method!r} (choose from {', '.join(known)})")
+                if method not in known and not is_grouped(method):
+                    raise ParameterError(f"{key}.methods: unknown method {method!r} "
+                                         f"(choose from {', '.join(known)}, LG or LG<k>)")
         _check_int("sizes.n", self.sizes.n, 1)
         if self.sizes.n > n_sources:
             raise ParameterError(f"sizes: n = {self.sizes.n} exceeds the {n_sources} source tasks")

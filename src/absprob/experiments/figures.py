@@ -19,7 +19,9 @@ from .config import GENERALIZED, NO_TRANSFER  # noqa: E402
 
 LABELS = {GENERALIZED: "Generalized policy", NO_TRANSFER: "No transfer"}
 STYLES = {GENERALIZED: ("tab:red", "-"), NO_TRANSFER: ("black", ":"), "L0": ("tab:gray", "--"),
-          "L25": ("tab:blue", "-."), "L50": ("tab:green", "--"), "L100": ("tab:purple", "-.")}
+          "L25": ("tab:blue", "-."), "L50": ("tab:green", "--"), "L100": ("tab:purple", "-."),
+          "LG": ("tab:orange", "-")}
+LABELS["LG"] = "Library of generalized policies (LG)"
 
 
 def label(method: str) -> str:

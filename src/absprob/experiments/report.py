@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import GENERALIZED, NO_TRANSFER, PAPER_LIBRARY_SIZES, config_toml, library_name
+from . import extra_methods
 from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
 from .runner import RunSummary
 from .store import policy_hash
@@ -226,8 +227,11 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         if exp_id not in config.experiments:
             continue
         exp = getattr(config, f"fig{exp_id}")
-        rows, data = transfer_claims(exp, groups[exp_id], title)
-        claims += rows
+        rows, data = transfer_claims(extra_methods.paper_only(exp), groups[exp_id], title)
+        more, bands, table = extra_methods.transfer_rows(exp, groups[exp_id], title, data["table"])
+        data["bands"].update(bands)
+        data["table"].update(table)
+        claims += rows + more
         png = curves_figure(figures / f"fig{exp_id}.png", data["bands"],
                             f"{title} analogue: {exp.map}, n = {exp.n}, mean over {len(exp.targets)} targets")
         numbers[f"fig{exp_id}"] = {m: dict(zip(("mean", "lo", "hi"), v)) for m, v in data["table"].items()}
@@ -237,8 +241,10 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
                         f"| method | c_K | 95% CI |\n| --- | --- | --- |\n{table}\n")
     if "11" in config.experiments:
         exp = config.fig11
-        rows, data = source_count_claims(exp, groups["11"], run.knowledge, deltas)
-        claims += rows
+        rows, data = source_count_claims(extra_methods.paper_only(exp), groups["11"], run.knowledge, deltas)
+        more, points = extra_methods.source_count_rows(exp, groups["11"], data["points"])
+        data["points"].update(points)
+        claims += rows + more
         png = source_count_figure(figures / "fig11.png", exp.n_values, data["points"], exp.episodes, exp.target)
         numbers["fig11"] = {m: {"n": list(exp.n_values), "mean": v[0].tolist()} for m, v in data["points"].items()}
         sections.append(f"## Fig. 11 analogue\n\n![Fig. 11](figures/{png.name})\n")

@@ -21,12 +21,14 @@ from tqdm import tqdm
 from ..domains.navigation import load_map
 from ..learning import LearningConfig, run_learning
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
+from ..planning.backoff import with_backoff
+from ..planning.grouping import group_sources
 from ..planning.library import build_library
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask, Task, compile_task
 from .backends import open_backend
-from .cells import Cell, all_cells, cell_seed, needed_knowledge, orderings
-from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, library_name, save_config
+from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
+from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, group_count, is_grouped, library_name, save_config
 from .statistics import cumulative_average
 from .store import CellResult, Store, policy_hash, sha256
 
@@ -41,12 +43,26 @@ def compiled(map_name: str, goal: str, gamma: float, existential: bool) -> Compi
 
 
 def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
-             planner: dict[str, Any]) -> tuple[tuple, dict[str, Any]]:
+             planner: dict[str, Any], fallback: str = "uniform") -> tuple[tuple, dict[str, Any]]:
     """AbsProb-PI(-multiple) on the given source tasks; the policy as JSON data."""
     tasks = [compiled(map_name, g, gamma, existential) for g in goals]
     config = AbsProbPIConfig(**planner)
     result = absprob_pi(tasks[0], config) if len(tasks) == 1 else absprob_pi_multiple(tasks, config)
-    return label, result.policy.to_dict()
+    policy = result.policy if fallback == "uniform" else with_backoff(result.policy, tasks, fallback)
+    return label, policy.to_dict()
+
+
+def group_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
+              planner: dict[str, Any], groups: int | str, share: float, own: list[dict[str, Any]],
+              fallback: str = "uniform") -> tuple[tuple, dict[str, Any]]:
+    """A library of generalized policies over the given sources (their own policies given)."""
+    tasks = [compiled(map_name, g, gamma, existential) for g in goals]
+    own_policies = [AbstractPolicy.from_dict(p) for p in own]
+    result = group_sources(tasks, groups, AbsProbPIConfig(**planner), own_policies=own_policies, share=share)
+    by_name = {t.name: t for t in tasks}
+    policies = [p if fallback == "uniform" else with_backoff(p, [by_name[n] for n in group], fallback)
+                for p, group in zip(result.policies, result.groups)]
+    return label, {"groups": [list(g) for g in result.groups], "policies": [p.to_dict() for p in policies]}
 
 
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
@@ -73,6 +89,8 @@ class Knowledge:
     own: dict[str, dict[str, Any]] = field(default_factory=dict)
     generalized: dict[tuple[int, int], dict[str, Any]] = field(default_factory=dict)
     entered: dict[tuple[int, float], list[bool]] = field(default_factory=dict)
+    grouped: dict[tuple[str, int, int], dict[str, Any]] = field(default_factory=dict)
+    """Per (LG method, ordering, n): {"groups": [[task names]], "policies": [policy JSON]}."""
 
     def library(self, ordering: int, delta: float, n: int) -> list[str]:
         """Sources in the library after the first n tasks of the ordering (the prefix state)."""
@@ -84,6 +102,8 @@ class Knowledge:
             return []
         if method == GENERALIZED:
             return [self.generalized[(ordering, n)]]
+        if is_grouped(method):
+            return list(self.grouped[(method, ordering, n)]["policies"])
         return [self.own[s] for s in self.library(ordering, deltas[method], n)]
 
 
@@ -95,6 +115,8 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     k = config.knowledge
     gamma, planner = config.learning.gamma, {f: getattr(k, f) for f in ("epsilon", "max_iterations", "tolerance", "patience")}
     base = {"map": k.map, "map_sha256": _map_hash(k.map), "gamma": gamma, "existential": k.existential, "planner": planner}
+    if k.fallback != "uniform":  # only then: stores of runs at the paper's defaults stay valid
+        base["fallback"] = k.fallback
     knowledge = Knowledge(orderings(config))
     jobs, keys = [], {}
     for s in k.sources:
@@ -113,7 +135,8 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
             else:
                 knowledge.generalized[(o, n)] = payload
     jobs.sort(key=lambda j: -len(j[1]))  # longest first: better load balance
-    results = run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner) for label, goals in jobs],
+    results = run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner, k.fallback)
+                   for label, goals in jobs],
                   desc="planning", total=len(jobs), progress=progress)
     for label, policy in results:
         if label[0] == "own":
@@ -122,6 +145,7 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
         else:
             knowledge.generalized[label[1:]] = policy
             store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], policy)
+    _plan_groupings(config, store, run, progress, knowledge, base)
     tasks = {s: compiled(k.map, s, gamma, k.existential) for s in k.sources}
     for o, order in enumerate(knowledge.orderings):
         for delta in k.deltas:
@@ -136,6 +160,32 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
                 store.save_json("libraries", name, key, payload)
             knowledge.entered[(o, delta)] = [e["entered"] for e in payload["entries"]]
     return knowledge
+
+
+def _plan_groupings(config: ReproductionConfig, store: Store, run: Callable, progress: bool, knowledge: Knowledge,
+                    base: dict[str, Any]) -> None:
+    """The libraries of generalized policies (LG, LG<k>) of every (ordering, n) a cell needs."""
+    k = config.knowledge
+    planner = base["planner"]
+    jobs, keys = [], {}
+    for method, n in sorted(needed_groupings(config)):
+        for o, order in enumerate(knowledge.orderings):
+            goals = order[:n]
+            key = {**base, "kind": "grouped", "groups": group_count(method), "share": k.group_share,
+                   "sources": list(goals), "own": [policy_hash(knowledge.own[s]) for s in goals]}
+            keys[(method, o, n)] = key
+            payload = store.load_json("grouped", f"o{o}-n{n}-{method}", key)
+            if payload is None:
+                jobs.append(((method, o, n), goals))
+            else:
+                knowledge.grouped[(method, o, n)] = payload
+    jobs.sort(key=lambda j: -len(j[1]))
+    calls = [joblib.delayed(group_job)(label, k.map, goals, base["gamma"], k.existential, planner,
+                                       group_count(label[0]), k.group_share, [knowledge.own[s] for s in goals], k.fallback)
+             for label, goals in jobs]
+    for label, payload in run(calls, desc="grouping", total=len(jobs), progress=progress):
+        knowledge.grouped[label] = payload
+        store.save_json("grouped", f"o{label[1]}-n{label[2]}-{label[0]}", keys[label], payload)
 
 
 # -- cells -------------------------------------------------------------------------------------

@@ -1,0 +1,77 @@
+"""Methods beyond the paper in the report: the libraries of generalized policies (LG, LG<k>).
+
+The paper's claims are judged on the paper's methods only (so adding LG changes none of
+them); LG gets its own rows, marked as extra, comparing its final score with the generalized
+policy's and with the best of the paper's libraries, and its curves and points join the figures.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .config import GENERALIZED, NO_TRANSFER, is_grouped
+from .significance import Summary, benjamini_hochberg, mean_band, stratified_bootstrap_ci, welch
+
+
+def paper_only(exp):
+    """The experiment record with the extra methods left out (what the paper's claims judge)."""
+    return dataclasses.replace(exp, methods=tuple(m for m in exp.methods if not is_grouped(m)))
+
+
+def extra(exp) -> list[str]:
+    return [m for m in exp.methods if is_grouped(m)]
+
+
+def _final(strata: list[Summary]) -> list[Summary]:
+    return [Summary(s.count, s.mean[-1:], s.m2[-1:]) for s in strata]
+
+
+def transfer_rows(exp, groups, name: str, table: dict) -> tuple[list[tuple], dict, dict]:
+    """Rows, bands and c_K table of the extra methods of Fig. 10 / 12 (``table``: the paper
+    methods' c_K table, to find the best library)."""
+    rows, bands, out_table = [], {}, {}
+    libraries = [m for m in table if m not in (GENERALIZED, NO_TRANSFER)]
+    for m in extra(exp):
+        strata = [groups[(m, exp.n, t)].summary for t in exp.targets]
+        bands[m] = mean_band(strata)
+        out_table[m] = stratified_bootstrap_ci([groups[(m, exp.n, t)].final for t in exp.targets])
+        others = ([GENERALIZED] if GENERALIZED in table else []) + \
+            ([max(libraries, key=lambda x: table[x][0])] if libraries else [])
+        if not others:
+            continue
+        p = benjamini_hochberg(np.array([
+            welch(_final(strata), _final([groups[(o, exp.n, t)].summary for t in exp.targets]))[1][0] for o in others]))
+        text = f"{m} {out_table[m][0]:.4f}; " + ", ".join(
+            f"{o} {table[o][0]:.4f} (BH p={q:.2g})" for o, q in zip(others, p))
+        rows.append((f"{name} (extra, not a paper claim): {m} against the generalized policy and the best library (c_K)",
+                     text, _versus(out_table[m][0], [table[o][0] for o in others], p)))
+    return rows, bands, out_table
+
+
+def source_count_rows(exp, groups, points: dict) -> tuple[list[tuple], dict]:
+    """Rows and points of the extra methods of Fig. 11."""
+    rows, out = [], {}
+    ns = list(exp.n_values)
+    for m in extra(exp):
+        bands = [mean_band(_final([groups[(m, n, exp.target)].summary])) for n in ns]
+        out[m] = tuple(np.array([b[i][0] for b in bands]) for i in range(3))
+        if GENERALIZED in points:
+            p = benjamini_hochberg(np.array([welch([groups[(m, n, exp.target)].summary],
+                                                   [groups[(GENERALIZED, n, exp.target)].summary])[1][-1] for n in ns]))
+            diff = out[m][0] - points[GENERALIZED][0]
+            text = "; ".join(f"n={n}: {d:+.4f} (BH p={q:.2g})" for n, d, q in zip(ns, diff, p))
+            rows.append((f"Fig. 11 (extra, not a paper claim): {m} minus generalized at each n", text,
+                         "above" if (diff > 0).all() and (p < 0.05).all() else
+                         "below" if (diff < 0).all() and (p < 0.05).all() else "mixed"))
+    return rows, out
+
+
+def _versus(mine: float, theirs: list[float], p: np.ndarray) -> str:
+    """above / below every compared method (significantly), or mixed."""
+    if all(mine > t for t in theirs) and (p < 0.05).all():
+        return "above"
+    if all(mine < t for t in theirs) and (p < 0.05).all():
+        return "below"
+    return "mixed"
