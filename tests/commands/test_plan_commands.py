@@ -117,3 +117,36 @@ def test_plan_with_the_existential_reading(tmp_path, capsys):
                 patterns.setdefault(v, set()).add(a.predicate)
         shapes = [frozenset(ps) for ps in patterns.values()]
         assert len(shapes) == len(set(shapes)), key
+
+
+def test_generalized_library_and_coverage_in_policy_show(tmp_path, capsys):
+    out_file = tmp_path / "LG.json"
+    status, out, err = run(capsys, "library", "--generalized", "--groups", "2", "--goals", "S1,S5,S9",
+                           "--max-iterations", "10", "--out", str(out_file))
+    assert status == 0, err
+    assert "library of generalized policies (2 groups): 2 groups of 3 source tasks" in out
+    library = load_library(out_file)
+    data = json.loads(out_file.read_text())
+    assert len(library) == 2 and data["metadata"]["kind"] == "generalized"
+    assert sorted(n for g in data["metadata"]["groups"] for n in g) == ["fv2006:S1", "fv2006:S5", "fv2006:S9"]
+    assert all(p.fallback == "nearest" and p.existential_table for p in library)  # the measured default
+    policy = tmp_path / "p.json"
+    AbstractPolicy.save(library[0], policy)
+    status, out, err = run(capsys, "policy", "show", str(policy), "--map", "newdomain", "--goal", "T1", "--mark-unseen")
+    assert status == 0, err
+    line = out.splitlines()[-1]
+    assert "abstract states of newdomain:T1 unseen by the policy (" in line and "fallback: nearest" in line
+    assert "?" in out  # unseen cells marked
+    status, out, err = run(capsys, "library", "--generalized", "--groups", "0", "--goals", "S1,S5")
+    assert status == 1 and "--groups '0' must be an integer >= 1 or 'auto'" in err
+
+
+def test_plan_with_the_papers_fallback_writes_what_the_code_before_issue_9_wrote(tmp_path, capsys):
+    from pathlib import Path
+
+    out_file = tmp_path / "g.json"
+    status, _, err = run(capsys, "plan", "--goals", "S1,S2", "--max-iterations", "5", "--fallback", "uniform",
+                         "--out", str(out_file))
+    assert status == 0, err
+    before = Path(__file__).parents[1] / "data" / "policy_before_issue9.json"  # see tests/test_fallback.py
+    assert out_file.read_text() == before.read_text()

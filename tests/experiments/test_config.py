@@ -20,6 +20,17 @@ def test_paper_defaults():
     assert c.learning.episodes == 2000 and c.learning.delta_tau == 0.005
 
 
+def test_lg_is_an_extra_method_and_the_fallback_stays_the_papers():
+    from absprob.experiments.config import group_count, is_grouped
+
+    c = scale_config("paper")
+    assert c.knowledge.fallback == "uniform"
+    assert "LG" in c.fig10.methods and "LG" in c.fig11.methods and "LG" in c.fig12.methods
+    assert parse_config('[fig10]\nmethods = ["LG3", "generalized"]\n').fig10.methods == ("LG3", "generalized")
+    assert [is_grouped(m) for m in ("LG", "LG12", "LG0", "L25", "generalized")] == [True, True, False, False, False]
+    assert (group_count("LG"), group_count("LG12")) == ("auto", 12)
+
+
 def test_quick_keeps_the_structure():
     q, p = scale_config("quick"), scale_config("paper")
     assert q.knowledge == p.knowledge and q.learning == p.learning
@@ -51,6 +62,10 @@ def test_missing_keys_keep_the_base():
     ("[fig10]\nexecutions = 1\n", "fig10.executions = 1 must be an integer >= 2"),
     ("[fig11]\nexecutions = 1\n", "fig11.executions = 1 must be an integer >= 2"),
     ("[fig10\n", "a.toml:1: not valid TOML"),
+    ('[fig10]\nmethods = ["LG0"]\n', "a.toml:2: fig10.methods: unknown method 'LG0'"),
+    ('[fig11]\nmethods = ["LGx"]\n', "a.toml:2: fig11.methods: unknown method 'LGx'"),
+    ('[knowledge]\nfallback = "closest"\n', "knowledge.fallback = 'closest' is not a fallback"),
+    ("[knowledge]\ngroup_share = 2\n", "knowledge.group_share"),
 ])
 def test_bad_config_names_the_key(text, message):
     with pytest.raises(ConfigError) as info:

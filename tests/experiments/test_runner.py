@@ -117,3 +117,44 @@ def test_cluster_backends_give_the_same_results(first_run, tmp_path, backend):
     config = tiny_config(experiments=("10",))
     _same(reproduce(config, tmp_path / "loky", jobs=1, progress=False),
           reproduce(config, tmp_path / backend, backend=backend, jobs=2, progress=False))
+
+
+# Per (experiment, method), the sum of the final c_K of every execution, in cell order, printed
+# by the code before issue 9 (/work/main at commit 95f32e7) for tiny_config() with one job.
+BEFORE_ISSUE_9 = {
+    ("10", "L0"): 0.6120852484302433, ("10", "L100"): 0.9351525551647402, ("10", "L25"): 0.6948217100598454,
+    ("10", "L50"): 0.8635837296860971, ("10", "generalized"): 0.7185889321958525,
+    ("10", "no_transfer"): 0.298247064715628, ("11", "L100"): 1.864116556608022, ("11", "L25"): 1.4545338965030066,
+    ("11", "L50"): 1.5704279480619459, ("11", "generalized"): 1.480872917793448, ("12", "L25"): 0.18414982832890514,
+    ("12", "generalized"): 0.132976507551681, ("12", "no_transfer"): 0.15880474521747057,
+}
+
+
+def test_lg_runs_beside_the_paper_methods_which_stay_bit_for_bit(first_run, tmp_path):
+    out, run = first_run
+    sums = {}
+    for cell, r in run.results.items():
+        key = (cell.experiment, cell.method)
+        sums[key] = sums.get(key, 0.0) + float(np.sum(r.final))
+    assert {k: v for k, v in sums.items() if k[1] != "LG"} == BEFORE_ISSUE_9
+    assert ("10", "LG") in sums and ("11", "LG") in sums
+    for (method, o, n), payload in run.knowledge.grouped.items():
+        assert method == "LG" and sorted(s for g in payload["groups"] for s in g) == \
+            sorted(f"fv2006:{s}" for s in run.knowledge.orderings[o][:n])
+    text = write_report(run, tmp_path).read_text()
+    assert "Fig. 10 (extra, not a paper claim): LG against the generalized policy" in text
+    assert "| LG |" in text
+
+
+def test_lg_with_fixed_groups_and_a_fallback_in_a_tiny_config(tmp_path):
+    from absprob.experiments.config import KnowledgeConfig, SourceCountConfig, TransferConfig
+
+    config = tiny_config(experiments=("10",), fig10=TransferConfig(targets=("T1",), n=3, executions=2,
+                                                                   methods=("LG2", "L25")),
+                         knowledge=KnowledgeConfig(sources=("S1", "S2", "S3"), orderings=2, max_iterations=10,
+                                                   fallback="nearest"),
+                         fig11=SourceCountConfig(n_values=(1,), executions=2, episodes=5))
+    run = reproduce(config, tmp_path, jobs=1, progress=False)
+    assert all(len(p["groups"]) == 2 for p in run.knowledge.grouped.values())
+    assert all(p["fallback"] == "nearest" for payload in run.knowledge.grouped.values() for p in payload["policies"])
+    assert {c.method for c in run.results} == {"LG2", "L25"}

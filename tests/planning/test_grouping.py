@@ -1,0 +1,62 @@
+"""The library of generalized policies: grouping the sources (issue 9)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from absprob.errors import ParameterError
+from absprob.planning import AbsProbPIConfig, evaluate, plan_own_policies
+from absprob.planning.grouping import _linkage, check_groups, cross_evaluation, group_sources
+from absprob.tasks import Task, compile_task
+
+CONFIG = AbsProbPIConfig(max_iterations=15)
+
+
+@pytest.fixture(scope="module")
+def sources():
+    tasks = [compile_task(Task("fv2006", f"S{i}")) for i in range(1, 6)]
+    return tasks, plan_own_policies(tasks, config=CONFIG)
+
+
+def test_cross_evaluation_is_relative_to_each_own_policy(sources):
+    tasks, own = sources
+    M = cross_evaluation(tasks, own)
+    np.testing.assert_array_equal(np.diag(M), np.ones(len(tasks)))
+    assert M[1, 3] == evaluate(tasks[1], own[3]).W / evaluate(tasks[1], own[1]).W
+
+
+def test_average_linkage_by_hand():
+    closeness = np.array([[1.0, 0.2, 0.4], [0.2, 1.0, 0.6], [0.4, 0.6, 1.0]])
+    assert _linkage(closeness, (0,), (1, 2)) == pytest.approx((0.2 + 0.4) / 2)
+
+
+def test_fixed_groups_partition_the_sources_and_are_deterministic(sources):
+    tasks, own = sources
+    first = group_sources(tasks, 2, CONFIG, own_policies=own)
+    again = group_sources(tasks, 2, CONFIG, own_policies=own)
+    assert len(first) == 2 and first.groups == again.groups
+    assert sorted(n for g in first.groups for n in g) == sorted(t.name for t in tasks)
+    assert all(a == b for a, b in zip(first.policies, again.policies))
+    assert len(group_sources(tasks, 9, CONFIG, own_policies=own)) == len(tasks)  # k > n: one group per task
+    assert group_sources(tasks, 1, CONFIG, own_policies=own).groups == (tuple(t.name for t in tasks),)
+
+
+def test_auto_groups_keep_the_share_of_every_members_value(sources):
+    tasks, own = sources
+    result = group_sources(tasks, "auto", CONFIG, own_policies=own, share=0.8)
+    assert result.groups == group_sources(tasks, "auto", CONFIG, own_policies=own, share=0.8).groups
+    by_name = {t.name: (t, p) for t, p in zip(tasks, own)}
+    for policy, group in zip(result.policies, result.groups):
+        for name in group:
+            task, mine = by_name[name]
+            assert evaluate(task, policy).W >= 0.8 * evaluate(task, mine).W
+    # share 0 merges everything, share 1 keeps every task alone (a merge never keeps all of it)
+    assert len(group_sources(tasks, "auto", CONFIG, own_policies=own, share=0.0)) == 1
+    assert len(group_sources(tasks, "auto", CONFIG, own_policies=own, share=1.0)) == len(tasks)
+
+
+def test_bad_group_counts_are_refused():
+    for bad in (0, -1, "two", 1.5, True):
+        with pytest.raises(ParameterError, match="groups"):
+            check_groups(bad)

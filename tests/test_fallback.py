@@ -1,0 +1,143 @@
+"""The back-off for abstract states a policy never saw (issue 9)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from absprob.domains import domain_class
+from absprob.errors import AbsprobError, PolicyFileError
+from absprob.fallback import counterparts, existential_key, similarity
+from absprob.learning import LearningConfig, run_learning
+from absprob.planning import evaluate
+from absprob.planning.backoff import coverage, with_backoff
+from absprob.policies import AbstractPolicy, load_library
+from absprob.tasks import Task, compile_task
+
+DATA = Path(__file__).parent / "data"
+NAV = domain_class("navigation")
+ACTIONS = NAV.abstract_actions
+
+
+def sigma(text: str) -> tuple:
+    return NAV.parse_abstract(text).key
+
+
+def dist(**probs: float) -> np.ndarray:
+    p = np.zeros(len(ACTIONS))
+    for name, v in probs.items():
+        p[ACTIONS.index(name)] = v
+    return p
+
+
+# a corridor cell seeing one empty cell towards the goal, one away, and a door towards the goal
+UNSEEN = sigma("inCorridor(X0) & seeEmptySpace(X1) & closeGoal(X1) & seeEmptySpace(X2) & farGoal(X2) "
+               "& seeDoor(X3) & closeGoal(X3) & nearGoal")
+NEAR = sigma("inCorridor(X0) & seeEmptySpace(X1) & closeGoal(X1) & seeEmptySpace(X2) & farGoal(X2) "
+             "& seeDoor(X3) & closeGoal(X3)")  # all of UNSEEN but nearGoal: 7 of 8 atoms shared
+FAR = sigma("inCorridor(X0) & seeEmptySpace(X1) & closeGoal(X1) & seeEmptySpace(X2) & farGoal(X2) "
+            "& seeEmptySpace(X3) & farGoal(X3) & seeDoor(X4) & closeGoal(X4)")  # 7 shared of 10 in the union
+ROOM = sigma("inRoom(X0) & seeEmptySpace(X1) & closeGoal(X1) & seeEmptySpace(X2) & farGoal(X2) "
+             "& seeDoor(X3) & closeGoal(X3) & nearGoal")  # the same but in a room: no counterpart of X0
+THREE_ACTIONS = ("goToDoorAppGoal", "goToEmptyAppGoal", "goToEmptyAwayGoal")
+
+
+def test_similarity_by_hand():
+    assert similarity(UNSEEN, UNSEEN) == 1.0
+    assert similarity(UNSEEN, NEAR) == pytest.approx(7 / 8)
+    # FAR has 9 atoms, 7 of them in UNSEEN after the best renaming: |∪| = 8 + 9 - 7 = 10
+    assert similarity(UNSEEN, FAR) == pytest.approx(7 / 10)
+    # ROOM differs only by inRoom for inCorridor: |∩| = 7, |∪| = 9
+    assert similarity(UNSEEN, ROOM) == pytest.approx(7 / 9)
+    assert counterparts(UNSEEN, NEAR) and counterparts(UNSEEN, FAR)
+    assert not counterparts(UNSEEN, ROOM)  # inCorridor(X0) has no counterpart in a room state
+
+
+def test_nearest_picks_the_known_match_and_carries_its_distribution():
+    near = dist(goToDoorAppGoal=0.9, goToEmptyAppGoal=0.05, goToEmptyAwayGoal=0.05)
+    far = dist(goToEmptyAwayGoal=0.9, goToEmptyAppGoal=0.05, goToDoorAppGoal=0.05)
+    room = dist(goToEmptyAppGoal=0.9, goToDoorAppGoal=0.05, goToEmptyAwayGoal=0.05)
+    table = {NEAR: near, FAR: far, ROOM: room}
+    policy = AbstractPolicy(NAV, table, fallback="nearest")
+    from absprob.relational import AbstractState
+
+    assert policy.backoff().nearest(UNSEEN) == NEAR
+    np.testing.assert_array_equal(policy.probabilities(AbstractState(UNSEEN)), near)
+    # without NEAR, FAR (0.7) is the nearest: ROOM scores higher (7/9) but has no counterpart of X0
+    policy = AbstractPolicy(NAV, {FAR: far, ROOM: room}, fallback="nearest")
+    assert policy.backoff().nearest(UNSEEN) == FAR
+    # the uniform fallback (the paper's) ignores them all
+    uniform = AbstractPolicy(NAV, table).probabilities(AbstractState(UNSEEN))
+    np.testing.assert_array_equal(uniform, dist(**{a: 1 / 3 for a in THREE_ACTIONS}))
+
+
+def test_nearest_needs_the_same_abstract_actions():
+    only_empty = sigma("inCorridor(X0) & seeEmptySpace(X1) & closeGoal(X1) & seeEmptySpace(X2) & farGoal(X2)")
+    policy = AbstractPolicy(NAV, {only_empty: dist(goToEmptyAppGoal=1.0)}, fallback="nearest")
+    p, how = policy.backoff().resolve(UNSEEN)
+    assert how == "uniform"
+    np.testing.assert_array_equal(p, dist(**{a: 1 / 3 for a in THREE_ACTIONS}))
+
+
+def test_existential_reading_of_an_unseen_state():
+    seen = sigma("inRoom(X0) & seeEmptySpace(X1) & closeGoal(X1) & seeEmptySpace(X2) & closeGoal(X2)")
+    unseen = sigma("inRoom(X0) & seeEmptySpace(X1) & closeGoal(X1) & seeEmptySpace(X2) & closeGoal(X2) "
+                   "& seeEmptySpace(X3) & closeGoal(X3)")
+    e = existential_key(NAV, seen)
+    assert e == existential_key(NAV, unseen) and len(e) == 3  # inRoom, seeEmptySpace, closeGoal
+    p = dist(goToEmptyAppGoal=1.0)
+    policy = AbstractPolicy(NAV, {seen: p}, fallback="existential", existential_table={e: p})
+    assert policy.backoff().resolve(unseen) == (pytest.approx(p), "existential")
+
+
+def test_policy_file_round_trip_and_defaults_write_no_new_field(tmp_path):
+    old = AbstractPolicy.load(DATA / "policy_before_issue9.json")
+    assert "fallback" not in old.to_dict() and "existential_policy" not in old.to_dict()
+    sources = [compile_task(Task("fv2006", g)) for g in ("S1", "S2")]
+    backed = with_backoff(old, sources, "existential")
+    assert backed.existential_table and backed.fallback == "existential"
+    backed.save(tmp_path / "p.json")
+    again = AbstractPolicy.load(tmp_path / "p.json")
+    assert again == backed and again.fallback == "existential"
+    data = json.loads((tmp_path / "p.json").read_text())
+    data["fallback"] = "closest"
+    (tmp_path / "bad.json").write_text(json.dumps(data))
+    with pytest.raises(PolicyFileError, match="field 'fallback' is \"closest\""):
+        AbstractPolicy.load(tmp_path / "bad.json")
+    with pytest.raises(AbsprobError, match="not a fallback"):
+        old.with_fallback("closest")
+
+
+def test_a_file_written_before_this_change_behaves_as_before():
+    # Both files were written by the code before issue 9 (/work/main at commit 95f32e7):
+    #   absprob plan --goals S1,S2 --max-iterations 5 --out policy_before_issue9.json
+    #   absprob library --goals S1,S2,S3 --delta 1 --max-iterations 5 --out library_before_issue9.json
+    # and the numbers below printed by that code on newdomain:T1 (W, exact; the sum of the gains
+    # of 3 executions x 30 episodes of PRQ-learning with the library, seed 5).
+    policy = AbstractPolicy.load(DATA / "policy_before_issue9.json")
+    library = load_library(DATA / "library_before_issue9.json")
+    assert policy.fallback == "uniform" and not policy.existential_table
+    task = compile_task(Task("newdomain", "T1"))
+    assert evaluate(task, policy).W == 0.035003555400793016
+    assert [evaluate(task, p).W for p in library] == [0.027749004201145632, 0.033813907455128564, 0.032529359392671084]
+    result = run_learning(task, library, LearningConfig(episodes=30), executions=3, seed=5, threads=1)
+    assert float(result.gains.sum()) == 2.6130752408667597
+
+
+def test_coverage_counts_and_shares():
+    policy = AbstractPolicy.load(DATA / "policy_before_issue9.json")
+    task = compile_task(Task("newdomain", "T1"))
+    cov = coverage(policy, task)
+    sigmas = {int(s) for s in task.sigma[~task.terminal]}
+    unseen = {s for s in sigmas if task.registry.state(s).key not in policy.table}
+    assert (cov.abstract_states, cov.unseen) == (len(sigmas), len(unseen)) and cov.unseen > 0
+    C = evaluate(task, policy).C
+    in_unseen = np.isin(task.sigma, list(unseen)) & ~task.terminal
+    assert cov.unseen_visits == pytest.approx(C[in_unseen].sum() / C[~task.terminal].sum())
+    assert str(cov).startswith(f"{len(unseen)} of {len(sigmas)} abstract states of newdomain:T1 unseen by the policy (")
+    assert str(cov).endswith("of its discounted visits); fallback: uniform")
+    full = coverage(policy, compile_task(Task("fv2006", "S1")))
+    assert full.unseen == 0 and full.unseen_visits == 0.0
