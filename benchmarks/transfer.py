@@ -24,10 +24,17 @@ from pathlib import Path
 import numpy as np
 
 from absprob.domains.navigation import load_map
+from absprob.experiments.significance import stratified_bootstrap_ci
 from absprob.experiments.statistics import cumulative_average
 from absprob.fallback import FALLBACKS
 from absprob.learning import LearningConfig, run_learning
-from absprob.planning import absprob_pi_multiple, build_library, evaluate, optimal_values, plan_own_policies
+from absprob.planning import (
+    absprob_pi_multiple,
+    build_library,
+    evaluate,
+    optimal_values,
+    plan_own_policies,
+)
 from absprob.planning.backoff import coverage, with_backoff
 from absprob.planning.grouping import group_sources
 from absprob.tasks import Task, compile_task
@@ -106,17 +113,21 @@ def main() -> None:
         print(f"\nTable 2: PRQ-learning, fallback {fb}: c_k (mean over {args.executions} executions)")
         print("| target | " + " | ".join(f"{m} c_{k}" for m in sets for k in checkpoints) + " |")
         print("| --- " * (1 + len(sets) * len(checkpoints)) + "|")
-        means: dict[str, list[list[float]]] = {}
+        runs: dict[str, list[list[np.ndarray]]] = {}  # map -> per target, per column: c_k of every execution
         for task in tasks:
-            out = []
+            columns = []
             for method, make in sets.items():
                 result = run_learning(task, make(fb), config, executions=args.executions, seed=args.seed, threads=1)
-                c = cumulative_average(result.gains, axis=1).mean(axis=0)
-                out += [float(c[k - 1]) for k in checkpoints]
-            means.setdefault(task.name.split(":")[0], []).append(out)
-            print(f"| {task.name} | " + " | ".join(f"{v:.4f}" for v in out) + " |", flush=True)
-        for name, values in means.items():
-            print(f"| mean {name} | " + " | ".join(f"{v:.4f}" for v in np.mean(values, axis=0)) + " |")
+                c = cumulative_average(result.gains, axis=1)
+                columns += [c[:, k - 1] for k in checkpoints]
+            runs.setdefault(task.name.split(":")[0], []).append(columns)
+            print(f"| {task.name} | " + " | ".join(f"{v.mean():.4f}" for v in columns) + " |", flush=True)
+        print("\nmean over the targets of each map [stratified bootstrap 95% CI]")
+        print("| map | " + " | ".join(f"{m} c_{k}" for m in sets for k in checkpoints) + " |")
+        print("| --- " * (1 + len(sets) * len(checkpoints)) + "|")
+        for name, per_target in runs.items():
+            cells = [stratified_bootstrap_ci([t[j] for t in per_target]) for j in range(len(per_target[0]))]
+            print(f"| {name} | " + " | ".join(f"{m:.4f} [{lo:.4f}, {hi:.4f}]" for m, lo, hi in cells) + " |")
     print(f"\n{time.perf_counter() - start:.0f} s")
 
 

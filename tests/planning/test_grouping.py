@@ -7,7 +7,12 @@ import pytest
 
 from absprob.errors import ParameterError
 from absprob.planning import AbsProbPIConfig, evaluate, plan_own_policies
-from absprob.planning.grouping import _linkage, check_groups, cross_evaluation, group_sources
+from absprob.planning.grouping import (
+    _linkage,
+    check_groups,
+    cross_evaluation,
+    group_sources,
+)
 from absprob.tasks import Task, compile_task
 
 CONFIG = AbsProbPIConfig(max_iterations=15)

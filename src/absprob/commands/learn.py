@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..experiments.statistics import cumulative_average, mean_ci
 from ..learning import LearningConfig, LearningResult, run_learning
+from ..learning.compiled_policies import check_policy
 from ..fallback import FALLBACKS
 from ..planning.backoff import coverage
 from ..planning.evaluation import evaluate_ground_policy, optimal_values
@@ -85,6 +86,8 @@ def run(args: argparse.Namespace) -> int:
         policies = [p.with_fallback(args.fallback) for p in policies]
     existential = policies[0].existential if policies else False
     task = compile_task(Task(args.map, args.goal, config.gamma), existential=existential)
+    for k, policy in enumerate(policies):
+        check_policy(policy, task, k)  # before the coverage: its message names the policy
     covered = [coverage(p, task) for p in policies]
     start = time.perf_counter()
     result = run_learning(task, policies, config, args.executions, args.seed, args.threads)

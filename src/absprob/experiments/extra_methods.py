@@ -12,7 +12,13 @@ import dataclasses
 import numpy as np
 
 from .config import GENERALIZED, NO_TRANSFER, is_grouped
-from .significance import Summary, benjamini_hochberg, mean_band, stratified_bootstrap_ci, welch
+from .significance import (
+    Summary,
+    benjamini_hochberg,
+    mean_band,
+    stratified_bootstrap_ci,
+    welch,
+)
 
 
 def paper_only(exp):

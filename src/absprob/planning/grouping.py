@@ -97,7 +97,8 @@ def group_sources(
         return all(W[k] >= share * W_own[i] for k, i in enumerate(group))
 
     refused: set[tuple[int, ...]] = set()
-    while len(members) > 1 and (groups == AUTO or len(members) > groups):
+    limit = 1 if groups == AUTO else int(groups)
+    while len(members) > limit:
         pairs = sorted(
             ((a, b) for a in range(len(members)) for b in range(a + 1, len(members))),
             key=lambda ab: (-_linkage(closeness, members[ab[0]], members[ab[1]]), members[ab[0]], members[ab[1]]),
