@@ -141,3 +141,23 @@ def test_coverage_counts_and_shares():
     assert str(cov).endswith("of its discounted visits); fallback: uniform")
     full = coverage(policy, compile_task(Task("fv2006", "S1")))
     assert full.unseen == 0 and full.unseen_visits == 0.0
+
+
+def test_existential_table_is_the_occupancy_weighted_mean():
+    from absprob.planning.backoff import existential_table, occupancy
+
+    policy = AbstractPolicy.load(DATA / "policy_before_issue9.json")
+    sources = [compile_task(Task("fv2006", g)) for g in ("S1", "S2")]
+    table = existential_table(policy, sources)
+    weight = occupancy(policy, sources)
+    members: dict = {}
+    for key in policy.table:
+        members.setdefault(existential_key(NAV, key), []).append(key)
+    assert set(table) == set(members)
+    merged = [e for e, keys in members.items() if len(keys) > 1 and sum(weight.get(k, 0) for k in keys) > 0]
+    assert merged  # some readings do gather several abstract states
+    for e in merged:
+        keys = members[e]
+        expected = sum(weight.get(k, 0.0) * policy.table[k] for k in keys) / sum(weight.get(k, 0.0) for k in keys)
+        np.testing.assert_allclose(table[e], expected, rtol=1e-12)
+        assert table[e].sum() == pytest.approx(1.0)
