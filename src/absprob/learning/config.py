@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from ..errors import ParameterError, check_range
+
+TIES = ("random", "first")
+"""How an argmax over moves breaks ties: uniformly at random, or the lowest move index."""
+REUSE_SCORES = ("discounted", "average", "undiscounted")
+"""What PRQ-learning's W_k averages: Σ γ^h r_h, Σ r_h / steps, or Σ r_h of the episode."""
 
 
 @dataclass(frozen=True)
@@ -13,7 +19,8 @@ class LearningConfig:
     """Parameters of Q-learning, π-guidance (Fig. 6) and PRQ-learning (Fig. 7).
 
     Defaults are the paper's: K = 2000, H = 100, μ = 0.05, γ = 0.95, ε = 0.05, ψ0 = 1,
-    v = 0.95, τ0 = 0, Δτ = 0.005.
+    v = 0.95, τ0 = 0, Δτ = 0.005. The last three fields are switches of choices the paper
+    leaves open (docs/decisions.md); their defaults are this implementation's first reading.
     """
 
     episodes: int = 2000
@@ -34,6 +41,16 @@ class LearningConfig:
     """τ0: initial softmax temperature of the policy choice (0 = uniform choice)."""
     delta_tau: float = 0.005
     """Δτ: increase of τ after every episode, so the choice grows greedier in W."""
+    ties: str = "random"
+    """Tie rule of every argmax over moves (the greedy move, ε-greedy's exploit branch):
+    ``"random"`` uniform among the tied moves, ``"first"`` the lowest move index (no draw).
+    The max of the Q-learning target is a value, so no rule applies to it."""
+    reuse_score: str = "discounted"
+    """What W_k averages per episode: ``"discounted"`` Σ γ^h r_h (the gain), ``"average"``
+    Σ r_h / steps taken (0 for an episode of no step), ``"undiscounted"`` Σ r_h. The reported
+    gains stay the discounted ones whatever this is."""
+    q_init: float = 0.0
+    """Initial value of every Q entry (finite); entries of the goal are never read."""
 
     def __post_init__(self) -> None:
         for name in ("episodes", "horizon"):
@@ -50,6 +67,10 @@ class LearningConfig:
             raise ParameterError(f"tau0 = {self.tau0!r} must be finite")
         if self.delta_tau == float("inf"):
             raise ParameterError(f"delta_tau = {self.delta_tau!r} must be finite")
+        if not math.isfinite(_number("q_init", self.q_init)):
+            raise ParameterError(f"q_init = {self.q_init!r} must be a finite number")
+        _choice("ties", self.ties, TIES)
+        _choice("reuse_score", self.reuse_score, REUSE_SCORES)
 
     def replace(self, **changes: Any) -> "LearningConfig":
         """A copy with some fields changed (validated again)."""
@@ -66,3 +87,8 @@ def _number(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"{name} = {value!r} must be a number")
     return float(value)
+
+
+def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> None:
+    if not isinstance(value, str) or value not in allowed:
+        raise ParameterError(f"{name} = {value!r} is not one of {', '.join(repr(a) for a in allowed)}")

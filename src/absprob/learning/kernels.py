@@ -4,6 +4,10 @@ Each function mirrors the one of the same name in :mod:`absprob.learning.referen
 for line, with the same draws in the same order, so the two agree exactly. The driver
 :func:`run_executions` runs independent executions in a ``prange``; execution i reads and
 advances only ``rng_states[i]``, which makes results independent of the thread count.
+
+The string switches of :class:`~absprob.learning.config.LearningConfig` reach the kernels as
+int codes, their index in ``config.TIES`` / ``config.REUSE_SCORES`` (named by the constants
+below); each is tested once per greedy move or once per episode, never inside a loop over moves.
 """
 
 from __future__ import annotations
@@ -14,6 +18,11 @@ import numpy as np
 from numba import njit, prange
 
 from .rng import categorical, next_double, uniform_index
+
+RANDOM_TIES, FIRST_TIE = 0, 1
+"""``tie_rule`` codes: LearningConfig.ties "random", "first"."""
+DISCOUNTED, AVERAGE, UNDISCOUNTED = 0, 1, 2
+"""``reuse_score`` codes: LearningConfig.reuse_score "discounted", "average", "undiscounted"."""
 
 
 @njit(cache=True, inline="always")
@@ -28,8 +37,17 @@ def step(T_ptr, T_next, T_cum, n_moves, s, a, rng):
 
 
 @njit(cache=True, inline="always")
-def greedy(moves_ptr, moves, Q, s, rng, ties):
+def greedy(moves_ptr, moves, Q, s, rng, ties, tie_rule):
     """``ties`` is scratch space of n_moves entries (one pass, no second scan)."""
+    if tie_rule == FIRST_TIE:  # the lowest move index among the best: no draw
+        first = -1
+        best = -np.inf
+        for i in range(moves_ptr[s], moves_ptr[s + 1]):
+            q = Q[s, moves[i]]
+            if q > best:
+                best = q
+                first = moves[i]
+        return first
     best = -np.inf
     count = 0
     for i in range(moves_ptr[s], moves_ptr[s + 1]):
@@ -45,11 +63,11 @@ def greedy(moves_ptr, moves, Q, s, rng, ties):
 
 
 @njit(cache=True, inline="always")
-def epsilon_greedy(moves_ptr, moves, Q, s, epsilon, rng, ties):
+def epsilon_greedy(moves_ptr, moves, Q, s, epsilon, rng, ties, tie_rule):
     if next_double(rng) < epsilon:
         lo, hi = moves_ptr[s], moves_ptr[s + 1]
         return moves[lo + uniform_index(rng, hi - lo)]
-    return greedy(moves_ptr, moves, Q, s, rng, ties)
+    return greedy(moves_ptr, moves, Q, s, rng, ties, tie_rule)
 
 
 @njit(cache=True, inline="always")
@@ -78,27 +96,38 @@ def q_update(R, terminal, moves_ptr, moves, Q, s, a, s2, mu, gamma):
 def episode(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move, k, Q,
-    horizon, mu, gamma, epsilon, psi0, v, rng, ties,
+    horizon, mu, gamma, epsilon, psi0, v, rng, ties, tie_rule,
 ):
     """One episode: π-guidance with π_k when k >= 0 (Fig. 6), ε-greedy Q-learning when k < 0.
-    Returns (gain, steps, reached goal)."""
+    Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal)."""
     guided = k >= 0
     psi = psi0
     s = start_state(b0_cum, rng)
-    gain, discount, h = 0.0, 1.0, 0
+    gain, total, discount, h = 0.0, 0.0, 1.0, 0
     while h < horizon and not terminal[s]:
         if guided and next_double(rng) < psi:
             a = grounding(pi_cum, alpha_ptr, ground_ptr, ground_move, k, s, rng)
         else:
-            a = epsilon_greedy(moves_ptr, moves, Q, s, epsilon, rng, ties)
+            a = epsilon_greedy(moves_ptr, moves, Q, s, epsilon, rng, ties, tie_rule)
         s2 = step(T_ptr, T_next, T_cum, n_moves, s, a, rng)
         r = q_update(R, terminal, moves_ptr, moves, Q, s, a, s2, mu, gamma)
         gain += discount * r
+        total += r
         discount *= gamma
         psi *= v
         s = s2
         h += 1
-    return gain, h, terminal[s]
+    return gain, total, h, terminal[s]
+
+
+@njit(cache=True, inline="always")
+def reuse_score(rule, gain, total, steps):
+    """What W_k averages for one episode (LearningConfig.reuse_score)."""
+    if rule == AVERAGE:
+        return total / steps if steps > 0 else 0.0
+    if rule == UNDISCOUNTED:
+        return total
+    return gain
 
 
 @njit(cache=True)
@@ -129,7 +158,7 @@ def softmax_cumulative(tau, W, probabilities, cumulative):
 def prq_learning(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move,
-    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, rng,
+    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, rng,
     Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
 ):
     """PRQ-learning (Fig. 7), one execution; policies 0..m-1 of ``pi_cum`` plus π_l = m."""
@@ -141,12 +170,12 @@ def prq_learning(
     for j in range(episodes):
         softmax_cumulative(tau, W, probabilities, cumulative)
         k = categorical(rng, cumulative, 0, m + 1)
-        g, h, done = episode(
+        g, total, h, done = episode(
             R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
             pi_cum, alpha_ptr, ground_ptr, ground_move, k if k < m else -1, Q,
-            horizon, mu, gamma, epsilon, psi0, v, rng, ties,
+            horizon, mu, gamma, epsilon, psi0, v, rng, ties, tie_rule,
         )
-        W[k] = (W[k] * U[k] + g) / (U[k] + 1)
+        W[k] = (W[k] * U[k] + reuse_score(score_rule, g, total, h)) / (U[k] + 1)
         U[k] += 1
         tau += delta_tau
         gains[j], steps[j], reached[j], chosen[j] = g, h, done, k
@@ -160,7 +189,7 @@ def prq_learning(
 def run_executions(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move,
-    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, rng_states,
+    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, rng_states,
     Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
 ):
     """PRQ-learning for every execution i (row i of every output), in parallel."""
@@ -168,7 +197,7 @@ def run_executions(
         prq_learning(
             R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
             pi_cum, alpha_ptr, ground_ptr, ground_move,
-            episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, rng_states[i],
+            episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, rng_states[i],
             Q[i], gains[i], steps[i], reached[i], chosen[i], W[i], U[i],
             W_trace[i], P_trace[i], record_W, record_P,
         )

@@ -7,8 +7,8 @@ match this module's bit for bit. Draw order per episode: the policy choice (only
 is more than one policy to choose from), the start state s0 ~ b0, then per step: in
 π-guidance the ψ coin, then either grounding (the abstract action, then the ground action
 when A_α(s) has more than one) or ε-greedy (the ε coin, then a uniform move or a random
-tie-break among greedy moves, each only when there is more than one), then the next state
-(only when the move has more than one outcome).
+tie-break among greedy moves, each only when there is more than one; no tie-break draw with
+``ties="first"``), then the next state (only when the move has more than one outcome).
 """
 
 from __future__ import annotations
@@ -25,11 +25,13 @@ from .rng import Xoshiro
 
 @dataclass
 class Episode:
-    """What one episode returns: gain Σ γ^h r_h, steps taken, whether it ended at the goal."""
+    """What one episode returns: gain Σ γ^h r_h, steps taken, whether it ended at the goal,
+    and the undiscounted Σ r_h (for the reuse score)."""
 
     gain: float
     steps: int
     reached: bool
+    total: float = 0.0
 
 
 @dataclass
@@ -54,19 +56,24 @@ def step(env: TaskArrays, s: int, a: int, rng: Xoshiro) -> int:
     return int(env.T_next[rng.categorical(env.T_cum, env.T_ptr[row], env.T_ptr[row + 1])])
 
 
-def greedy(env: TaskArrays, Q: np.ndarray, s: int, rng: Xoshiro) -> int:
-    """argmax_a Q(s, a) over the available moves, ties broken uniformly at random."""
+def greedy(env: TaskArrays, Q: np.ndarray, s: int, rng: Xoshiro, ties: str = "random") -> int:
+    """argmax_a Q(s, a) over the available moves, ties broken uniformly at random
+    (``ties="random"``) or by the lowest move index (``ties="first"``, no draw)."""
     moves = env.moves[env.moves_ptr[s] : env.moves_ptr[s + 1]]
     best = max(Q[s, a] for a in moves)
-    ties = [int(a) for a in moves if Q[s, a] == best]
-    return ties[rng.uniform_index(len(ties))]
+    tied = [int(a) for a in moves if Q[s, a] == best]  # in move order
+    if ties == "first":
+        return tied[0]
+    return tied[rng.uniform_index(len(tied))]
 
 
-def epsilon_greedy(env: TaskArrays, Q: np.ndarray, s: int, epsilon: float, rng: Xoshiro) -> int:
+def epsilon_greedy(
+    env: TaskArrays, Q: np.ndarray, s: int, epsilon: float, rng: Xoshiro, ties: str = "random"
+) -> int:
     if rng.random() < epsilon:
         lo, hi = env.moves_ptr[s], env.moves_ptr[s + 1]
         return int(env.moves[lo + rng.uniform_index(hi - lo)])
-    return greedy(env, Q, s, rng)
+    return greedy(env, Q, s, rng, ties)
 
 
 def grounding(policies: CompiledPolicies, k: int, s: int, rng: Xoshiro) -> int:
@@ -77,7 +84,8 @@ def grounding(policies: CompiledPolicies, k: int, s: int, rng: Xoshiro) -> int:
 
 
 def q_update(env: TaskArrays, Q: np.ndarray, s: int, a: int, s2: int, mu: float, gamma: float) -> float:
-    """Q(s,a) += μ(r + γ max_a' Q(s',a') − Q(s,a)), without bootstrap at the goal; returns r."""
+    """Q(s,a) += μ(r + γ max_a' Q(s',a') − Q(s,a)), without bootstrap at the goal; returns r.
+    The max is a value: the tie rule of the greedy move does not apply to it."""
     r = env.R[s2]
     target = r
     if not env.terminal[s2]:
@@ -89,15 +97,16 @@ def q_update(env: TaskArrays, Q: np.ndarray, s: int, a: int, s2: int, mu: float,
 def q_learning_episode(env: TaskArrays, Q: np.ndarray, config: LearningConfig, rng: Xoshiro) -> Episode:
     """One ε-greedy Q-learning episode (the π_l branch of PRQ-learning; "no transfer")."""
     s = start_state(env, rng)
-    gain, discount, h = 0.0, 1.0, 0
+    gain, total, discount, h = 0.0, 0.0, 1.0, 0
     while h < config.horizon and not env.terminal[s]:
-        a = epsilon_greedy(env, Q, s, config.epsilon, rng)
+        a = epsilon_greedy(env, Q, s, config.epsilon, rng, config.ties)
         s2 = step(env, s, a, rng)
         r = q_update(env, Q, s, a, s2, config.mu, config.gamma)
         gain += discount * r
+        total += r
         discount *= config.gamma
         s, h = s2, h + 1
-    return Episode(gain, h, bool(env.terminal[s]))
+    return Episode(gain, h, bool(env.terminal[s]), total)
 
 
 def pi_guidance(
@@ -107,19 +116,31 @@ def pi_guidance(
     probability ψ, else ε-greedy on Q; update Q on every step; ψ ← ψ·v after each step."""
     psi = config.psi0
     s = start_state(env, rng)
-    gain, discount, h = 0.0, 1.0, 0
+    gain, total, discount, h = 0.0, 0.0, 1.0, 0
     while h < config.horizon and not env.terminal[s]:
         if rng.random() < psi:
             a = grounding(policies, k, s, rng)
         else:
-            a = epsilon_greedy(env, Q, s, config.epsilon, rng)
+            a = epsilon_greedy(env, Q, s, config.epsilon, rng, config.ties)
         s2 = step(env, s, a, rng)
         r = q_update(env, Q, s, a, s2, config.mu, config.gamma)
         gain += discount * r
+        total += r
         discount *= config.gamma
         psi *= config.v
         s, h = s2, h + 1
-    return Episode(gain, h, bool(env.terminal[s]))
+    return Episode(gain, h, bool(env.terminal[s]), total)
+
+
+def reuse_score(episode: Episode, rule: str) -> float:
+    """What W_k averages for one episode (``LearningConfig.reuse_score``): the gain Σ γ^h r_h
+    ("discounted"), the mean reward per step taken ("average", 0 without a step) or Σ r_h
+    ("undiscounted")."""
+    if rule == "average":
+        return episode.total / episode.steps if episode.steps > 0 else 0.0
+    if rule == "undiscounted":
+        return episode.total
+    return episode.gain
 
 
 def softmax_cumulative(tau: float, W: list[float]) -> tuple[list[float], list[float]]:
@@ -144,9 +165,10 @@ def softmax_cumulative(tau: float, W: list[float]) -> tuple[list[float], list[fl
 
 def prq_learning(env: TaskArrays, policies: CompiledPolicies, config: LearningConfig, rng: Xoshiro) -> PRQTrace:
     """PRQ-learning (paper Fig. 7) with P = {π_1..π_m} plus π_l (index m). With m = 0 it is
-    Q-learning without transfer (and the choice draws nothing)."""
+    Q-learning without transfer (and the choice draws nothing). Every Q entry starts at
+    ``config.q_init``; W_k is the running mean of the episodes' reuse scores."""
     m = policies.m
-    Q = np.zeros((env.n_states, env.n_moves))
+    Q = np.full((env.n_states, env.n_moves), config.q_init)
     W = [0.0] * (m + 1)
     U = [0] * (m + 1)
     tau = config.tau0
@@ -158,7 +180,7 @@ def prq_learning(env: TaskArrays, policies: CompiledPolicies, config: LearningCo
             episode = q_learning_episode(env, Q, config, rng)
         else:
             episode = pi_guidance(env, policies, k, Q, config, rng)
-        W[k] = (W[k] * U[k] + episode.gain) / (U[k] + 1)
+        W[k] = (W[k] * U[k] + reuse_score(episode, config.reuse_score)) / (U[k] + 1)
         U[k] += 1
         tau += config.delta_tau
         trace.chosen.append(k)

@@ -13,7 +13,7 @@ from ..errors import ParameterError
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 from .compiled_policies import compile_policies, task_arrays
-from .config import LearningConfig
+from .config import REUSE_SCORES, TIES, LearningConfig
 from .kernels import run_executions
 from .rng import seed_states
 
@@ -55,10 +55,13 @@ class LearningResult:
 
     def greedy_move_probabilities(self) -> np.ndarray:
         """[N, S, M]: each execution's greedy policy w.r.t. its final Q over the available moves,
-        ties split uniformly (as the paper's argmax breaks them at random); goal rows are zero."""
+        ties split uniformly (as the paper's argmax breaks them at random) or, with
+        ``config.ties == "first"``, all on the lowest tied move index; goal rows are zero."""
         Q = np.where(self.avail[None], self.Q, -np.inf)
         best = Q.max(axis=2, keepdims=True)
         ties = (Q == best) & self.avail[None]
+        if self.config.ties == "first":
+            ties = ties & (np.cumsum(ties, axis=2) == 1)
         counts = ties.sum(axis=2, keepdims=True)
         return np.divide(ties, counts, out=np.zeros(ties.shape), where=counts > 0)
 
@@ -101,7 +104,7 @@ def run_learning(
     env = task_arrays(task)
     pols = compile_policies(list(policies or []), task)
     N, K, S, M, m = executions, config.episodes, env.n_states, env.n_moves, pols.m
-    Q = np.zeros((N, S, M))
+    Q = np.full((N, S, M), config.q_init)
     gains = np.zeros((N, K))
     steps = np.zeros((N, K), dtype=np.int64)
     reached = np.zeros((N, K), dtype=np.bool_)
@@ -119,7 +122,8 @@ def run_learning(
             env.R, env.terminal, env.b0_cum, env.moves_ptr, env.moves, env.T_ptr, env.T_next, env.T_cum, M,
             pols.cumulative, pols.alpha_ptr, pols.ground_ptr, pols.ground_move,
             K, config.horizon, config.mu, config.gamma, config.epsilon, config.psi0, config.v,
-            config.tau0, config.delta_tau, seed_states(seed, N),
+            config.tau0, config.delta_tau, TIES.index(config.ties), REUSE_SCORES.index(config.reuse_score),
+            seed_states(seed, N),
             Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
         )  # fmt: skip
     finally:
