@@ -1,3 +1,5 @@
+import re
+
 import pytest
 
 from absprob.errors import ParameterError
@@ -37,3 +39,64 @@ def test_replace_validates_and_rejects_unknown_fields():
 def test_frozen():
     with pytest.raises(AttributeError):
         LearningConfig().mu = 0.2  # type: ignore[misc]
+
+
+def test_switch_defaults_are_todays_behaviour():
+    c = LearningConfig()
+    assert (c.ties, c.reuse_score, c.q_init) == ("random", "discounted", 0.0)
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [("ties", "last", "ties = 'last' is not one of 'random', 'first'"),
+     ("ties", 1, "ties = 1 is not one of 'random', 'first'"),
+     ("reuse_score", "mean", "reuse_score = 'mean' is not one of 'discounted', 'average', 'undiscounted'"),
+     ("reuse_score", None, "reuse_score = None is not one of"),
+     ("q_init", float("inf"), "q_init = inf must be a finite number"),
+     ("q_init", float("nan"), "q_init = nan must be a finite number"),
+     ("q_init", "0", "q_init = '0' must be a number"),
+     ("tau0", float("-inf"), "tau0 = -inf"), ("delta_tau", float("inf"), "delta_tau = inf"),
+     ("tau0", "1", "tau0 = '1' must be a number"), ("psi0", 1.5, "psi0 = 1.5 is out of range"),
+     ("v", -0.1, "v = -0.1 is out of range"), ("epsilon", None, "epsilon = None must be a number")],
+)
+def test_every_field_is_checked_by_name(field, value, message):
+    with pytest.raises(ParameterError, match=re.escape(message)):
+        LearningConfig(**{field: value})
+
+
+def test_to_dict_carries_the_switches():
+    c = LearningConfig(ties="first", reuse_score="average", q_init=-0.5)
+    d = c.to_dict()
+    assert (d["ties"], d["reuse_score"], d["q_init"]) == ("first", "average", -0.5)
+    assert LearningConfig(**d) == c
+
+
+def test_experiments_toml_carries_the_switches():
+    from absprob.experiments.config import config_toml, parse_config, scale_config
+
+    config = scale_config("quick")
+    config = config.replace(learning=config.learning.replace(ties="first", reuse_score="undiscounted", q_init=0.25))
+    again = parse_config(config_toml(config))
+    assert again == config
+    assert (again.learning.ties, again.learning.reuse_score, again.learning.q_init) == ("first", "undiscounted", 0.25)
+    loaded = parse_config('scale = "quick"\n[learning]\nties = "first"\nq_init = 1\n')
+    assert (loaded.learning.ties, loaded.learning.reuse_score, loaded.learning.q_init) == ("first", "discounted", 1.0)
+    assert parse_config('scale = "quick"\n').learning.ties == "random"
+
+
+@pytest.mark.parametrize(
+    "toml, message",
+    [('[learning]\nmu = 0.1\nties = "last"\n',
+      "a.toml:3: learning: ties = 'last' is not one of 'random', 'first'"),
+     ('[learning]\nreuse_score = "mean"\n',
+      "a.toml:2: learning: reuse_score = 'mean' is not one of 'discounted', 'average', 'undiscounted'"),
+     ("[learning]\nties = 0\n", "a.toml:2: learning.ties must be a string, got an integer 0"),
+     ('[learning]\nq_init = inf\n', "a.toml:2: learning: q_init = inf must be a finite number")],
+)
+def test_experiments_toml_refuses_a_bad_switch_naming_the_key(toml, message):
+    from absprob.errors import ConfigError
+    from absprob.experiments.config import parse_config
+
+    with pytest.raises(ConfigError) as info:
+        parse_config(toml, "a.toml")
+    assert str(info.value) == message

@@ -35,7 +35,12 @@ def random_policies(m: int, seed: int = 0) -> list[AbstractPolicy]:
 
 @pytest.mark.parametrize(
     "m, changes",
-    [(0, {}), (1, {}), (3, {"tau0": 5.0, "delta_tau": 0.5}), (2, {"psi0": 0.5, "v": 0.8, "epsilon": 0.3})],
+    [(0, {}), (1, {}), (3, {"tau0": 5.0, "delta_tau": 0.5}), (2, {"psi0": 0.5, "v": 0.8, "epsilon": 0.3}),
+     # every value of every switch (docs/decisions.md, Learning), alone and together
+     (0, {"ties": "first"}), (3, {"ties": "first", "tau0": 5.0, "delta_tau": 0.5}),
+     (3, {"reuse_score": "average", "tau0": 20.0, "delta_tau": 0.5}),
+     (3, {"reuse_score": "undiscounted", "tau0": 5.0, "delta_tau": 0.5}),
+     (0, {"q_init": 0.5}), (2, {"q_init": -0.25, "ties": "first", "reuse_score": "average", "tau0": 5.0})],
 )
 def test_kernel_trajectories_equal_the_reference_exactly(m, changes):
     task = fv_task()

@@ -162,3 +162,98 @@ def test_w_is_the_running_mean_of_each_policys_gains():
         tau = config.tau0 + j * config.delta_tau
         expected = np.exp(tau * W_before) / np.exp(tau * W_before).sum()
         np.testing.assert_allclose(trace.probabilities[j], expected, rtol=1e-12)
+
+
+# -- the switches of LearningConfig: ties, reuse_score, q_init --------------------------------------
+
+
+def three_moves() -> TaskArrays:
+    """State 0 has moves 0, 1, 2 (each to the goal, state 1); the goal has none."""
+    terminal = np.array([False, True])
+    return TaskArrays(
+        n_states=2, n_moves=3, R=terminal.astype(float), terminal=terminal, b0_cum=np.array([1.0, 1.0]),
+        moves_ptr=np.array([0, 3, 3]), moves=np.array([0, 1, 2]),
+        T_ptr=np.array([0, 1, 2, 3, 3, 3, 3]), T_next=np.array([1, 1, 1]), T_cum=np.ones(3),
+    )
+
+
+def kernel_greedy(env, Q, s, state, tie_rule):
+    return kernels.greedy(env.moves_ptr, env.moves, Q, s, state, np.empty(env.n_moves, dtype=np.int64), tie_rule)
+
+
+@pytest.mark.parametrize("Q0, first", [([0.2, 0.5, 0.5], 1), ([0.5, 0.5, 0.5], 0), ([0.1, 0.3, 0.7], 2),
+                                       ([-1.0, -1.0, -3.0], 0)])
+def test_first_tie_rule_picks_the_lowest_tied_move_without_a_draw(Q0, first):
+    env = three_moves()
+    Q = np.zeros((2, 3))
+    Q[0] = Q0
+    rng = Xoshiro(seed_states(0, 1)[0])
+    before = list(rng.s)
+    assert ref.greedy(env, Q, 0, rng, ties="first") == first
+    assert rng.s == before  # the tie costs no draw
+    state = seed_states(0, 1)[0]
+    assert kernel_greedy(env, Q, 0, state, kernels.FIRST_TIE) == first
+    np.testing.assert_array_equal(state, seed_states(0, 1)[0])
+
+
+def test_random_tie_rule_draws_among_the_tied_moves_only():
+    env = three_moves()
+    Q = np.zeros((2, 3))
+    Q[0] = [0.2, 0.5, 0.5]
+    picks = {ref.greedy(env, Q, 0, ConstantRng(u)) for u in (0.1, 0.4, 0.6, 0.9)}
+    assert picks == {1, 2}
+    state = seed_states(3, 1)[0]
+    draws = [kernel_greedy(env, Q, 0, state, kernels.RANDOM_TIES) for _ in range(200)]
+    assert set(draws) == {1, 2}
+    assert not np.array_equal(state, seed_states(3, 1)[0])  # it drew
+
+
+def test_first_tie_rule_reaches_epsilon_greedy_and_leaves_the_q_max_alone():
+    # ε coin 0.7 > ε: the exploit branch; 'stay' and 'forward' tie at 0, 'first' takes forward (0)
+    env = chain()
+    config = LearningConfig(horizon=3, epsilon=0.5, ties="first")
+    ep = ref.q_learning_episode(env, np.zeros((4, 2)), config, ConstantRng(0.7))
+    assert (ep.steps, ep.reached) == (3, True)
+    ep = ref.q_learning_episode(env, np.zeros((4, 2)), config.replace(ties="random"), ConstantRng(0.7))
+    assert (ep.steps, ep.reached) == (3, False)  # the tie draw 0.7 picks 'stay' every time
+    Q = np.zeros((4, 2))
+    Q[1] = [0.4, 0.4]
+    ref.q_update(env, Q, 0, 0, 1, MU, GAMMA)
+    assert Q[0, 0] == MU * GAMMA * 0.4  # the max of a tie is the tied value, whatever the rule
+
+
+def test_q_init_starts_every_entry_and_the_goal_is_never_read():
+    env = chain()
+    config = LearningConfig(episodes=1, horizon=10, epsilon=0.0, q_init=0.5)
+    trace = ref.prq_learning(env, always_forward(), config, ConstantRng(0.2))  # π_0 chosen, followed to the goal
+    assert trace.chosen == [0] and trace.episodes[0].steps == 3
+    # forward from 0, 1, 2: Q(s, forward) += μ(γ·max Q(s+1) − Q); the goal step has no bootstrap
+    expected = 0.5 + MU * (GAMMA * 0.5 - 0.5)
+    assert trace.Q[0, 0] == expected and trace.Q[1, 0] == expected
+    assert trace.Q[2, 0] == 0.5 + MU * (1.0 - 0.5)
+    assert (trace.Q[:3, 1] == 0.5).all() and (trace.Q[3] == 0.5).all()  # 'stay' untouched, goal untouched
+    Q = np.full((4, 2), 0.5)
+    Q[3] = [1e6, 1e6]
+    r = ref.q_update(env, Q, 2, 0, 3, MU, GAMMA)
+    assert r == 1.0 and Q[2, 0] == 0.5 + MU * (1.0 - 0.5)  # the goal's Q is never used
+
+
+@pytest.mark.parametrize("rule, expected", [("discounted", GAMMA**2), ("average", 1 / 3), ("undiscounted", 1.0)])
+def test_reuse_score_on_a_hand_computed_episode(rule, expected):
+    # π_0 goes forward 0 -> 1 -> 2 -> goal: rewards 0, 0, 1 in 3 steps, gain γ², Σ r = 1, mean 1/3
+    env = chain()
+    config = LearningConfig(episodes=1, horizon=10, reuse_score=rule)
+    trace = ref.prq_learning(env, always_forward(), config, ConstantRng(0.2))
+    (ep,) = trace.episodes
+    assert trace.chosen == [0] and (ep.steps, ep.reached, ep.total) == (3, True, 1.0)
+    assert ep.gain == pytest.approx(GAMMA**2)  # the reported gain is discounted whatever the rule
+    assert ref.reuse_score(ep, rule) == pytest.approx(expected, rel=1e-15)
+    assert trace.W[0] == [pytest.approx(expected, rel=1e-15), 0.0]
+    assert ref.reuse_score(ref.Episode(0.0, 0, False, 0.0), "average") == 0.0  # no step: no division
+
+
+@pytest.mark.parametrize("rule", [kernels.DISCOUNTED, kernels.AVERAGE, kernels.UNDISCOUNTED])
+def test_kernel_reuse_score_matches_the_reference(rule):
+    name = ("discounted", "average", "undiscounted")[rule]
+    for ep in (ref.Episode(0.9025, 3, True, 1.0), ref.Episode(0.0, 7, False, 0.0), ref.Episode(0.0, 0, False, 0.0)):
+        assert kernels.reuse_score(rule, ep.gain, ep.total, ep.steps) == ref.reuse_score(ep, name)

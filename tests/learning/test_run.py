@@ -89,3 +89,52 @@ def test_policy_probabilities_must_sum_to_one():
     policy = AbstractPolicy.from_matrix(registry, matrix)
     with pytest.raises(ParameterError, match="policy 0: probabilities over A_ab of .* sum to"):
         run_learning(fv_task(), [policy], LearningConfig(episodes=1))
+
+
+def test_q_init_shows_in_every_entry_no_step_touched():
+    task = fv_task()
+    r = run_learning(task, None, LearningConfig(episodes=1, q_init=0.25), executions=2, seed=0)
+    for i in range(2):
+        moved = r.Q[i] != 0.25
+        assert 0 < moved.sum() <= r.steps[i, 0]  # at most one entry changes per step
+        assert not moved[task.terminal].any() and not moved[~task.avail].any()
+    r = run_learning(task, None, LearningConfig(episodes=1, q_init=1), executions=1, seed=0)  # an int is a number
+    assert r.Q.dtype == np.float64 and (r.Q[0][task.terminal] == 1.0).all()
+
+
+def test_reuse_scores_of_a_first_episode_follow_their_definitions():
+    # the first episode is the same whatever the score (all W_k start at 0); navigation rewards
+    # 1 on arrival only, so Σ r = [reached], the mean is [reached]/steps, the gain γ^(steps-1)
+    task, pols = fv_task(), random_policies(2)
+    runs = {rule: run_learning(task, pols, LearningConfig(episodes=20, reuse_score=rule, tau0=5.0, delta_tau=1.0),
+                               executions=6, seed=8, record=("W",))
+            for rule in ("discounted", "average", "undiscounted")}
+    base = runs["discounted"]
+    steps, reached = base.steps[:, 0], base.reached[:, 0]
+    assert reached.any() and (steps > 1).all()
+    gain = np.where(reached, 0.95 ** (steps - 1.0), 0.0)
+    expected = {"discounted": gain, "average": reached / steps, "undiscounted": reached * 1.0}
+    for rule, r in runs.items():
+        np.testing.assert_array_equal(r.gains[:, 0], base.gains[:, 0])
+        np.testing.assert_allclose(r.gains[:, 0], gain, rtol=1e-12)  # gains stay discounted
+        first_W = r.W_trace[np.arange(6), 0, r.chosen[:, 0]]
+        np.testing.assert_allclose(first_W, expected[rule], rtol=1e-12)
+        on_goal = r.reached & (r.steps > 1)
+        np.testing.assert_allclose(r.gains[on_goal], 0.95 ** (r.steps[on_goal] - 1.0), rtol=1e-12)
+    assert not np.array_equal(runs["undiscounted"].W_trace, base.W_trace)  # γ < 1: they differ
+    assert not np.array_equal(runs["undiscounted"].chosen, base.chosen)  # and so do the choices
+
+
+def test_first_tie_rule_changes_learning_and_the_final_greedy_policy():
+    task = fv_task()
+    config = LearningConfig(episodes=30)  # Q moves off 0 only once the goal has been reached
+    first = run_learning(task, None, config.replace(ties="first"), executions=2, seed=0)
+    random = run_learning(task, None, config, executions=2, seed=0)
+    assert not np.array_equal(first.Q, random.Q) and not np.array_equal(first.steps, random.steps)
+    P = first.greedy_move_probabilities()[0]
+    acting = ~task.terminal
+    np.testing.assert_array_equal(P[acting].sum(axis=1), 1.0)
+    untouched = (first.Q[0] == 0).all(axis=1) & acting
+    s = int(np.flatnonzero(untouched)[0])
+    lowest = int(np.flatnonzero(task.avail[s])[0])
+    assert P[s, lowest] == 1.0 and P[s].sum() == 1.0

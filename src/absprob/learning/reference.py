@@ -168,7 +168,7 @@ def prq_learning(env: TaskArrays, policies: CompiledPolicies, config: LearningCo
     Q-learning without transfer (and the choice draws nothing). Every Q entry starts at
     ``config.q_init``; W_k is the running mean of the episodes' reuse scores."""
     m = policies.m
-    Q = np.full((env.n_states, env.n_moves), config.q_init)
+    Q = np.full((env.n_states, env.n_moves), config.q_init, dtype=np.float64)
     W = [0.0] * (m + 1)
     U = [0] * (m + 1)
     tau = config.tau0

@@ -104,7 +104,7 @@ def run_learning(
     env = task_arrays(task)
     pols = compile_policies(list(policies or []), task)
     N, K, S, M, m = executions, config.episodes, env.n_states, env.n_moves, pols.m
-    Q = np.full((N, S, M), config.q_init)
+    Q = np.full((N, S, M), config.q_init, dtype=np.float64)
     gains = np.zeros((N, K))
     steps = np.zeros((N, K), dtype=np.int64)
     reached = np.zeros((N, K), dtype=np.bool_)
