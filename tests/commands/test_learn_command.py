@@ -103,3 +103,18 @@ def test_save_and_png_names_get_the_suffix_that_is_written(tmp_path, capsys) -> 
     assert f"learning curve written to {tmp_path / 'curve.png'}" in out and (tmp_path / "curve.png").is_file()
     assert main(["learn", "--goal", "T1", "--episodes", "5", "--save", str(tmp_path)]) == 1
     assert "is a folder" in capsys.readouterr().err
+
+
+def test_learning_switches_on_the_command_line(tmp_path, capsys):
+    npz = tmp_path / "run.npz"
+    assert main(["learn", *SMALL, "--json"]) == 0
+    default = json.loads(capsys.readouterr().out)
+    assert main(["learn", *SMALL, "--ties", "first", "--reuse-score", "average", "--q-init", "0.1",
+                 "--save", str(npz), "--json"]) == 0
+    switched = json.loads(capsys.readouterr().out)
+    assert switched != default
+    config = json.loads(str(np.load(npz)["config"]))
+    assert (config["ties"], config["reuse_score"], config["q_init"]) == ("first", "average", 0.1)
+    with pytest.raises(SystemExit):
+        main(["learn", *SMALL, "--ties", "last"])
+    assert "argument --ties: invalid choice: 'last'" in capsys.readouterr().err

@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..experiments.statistics import cumulative_average, mean_ci
 from ..learning import LearningConfig, LearningResult, run_learning
+from ..learning.config import REUSE_SCORES, TIES
 from ..planning.evaluation import evaluate_ground_policy, optimal_values
 from ..policies import AbstractPolicy, load_library, load_policies
 from ..tasks import Task, compile_task
@@ -36,7 +37,11 @@ OPTION_HELP = {
     "v": "v, per-step decay of ψ, in [0, 1]",
     "tau0": "τ0, initial softmax temperature of the policy choice",
     "delta_tau": "Δτ >= 0, increase of τ per episode",
+    "ties": "tie rule of the greedy move: random or first (lowest move index)",
+    "reuse_score": "what W_k averages: discounted (the gain), average (reward per step) or undiscounted",
+    "q_init": "initial value of every Q entry",
 }
+CHOICES = {"ties": TIES, "reuse_score": REUSE_SCORES}
 
 
 def register(subparsers) -> None:
@@ -52,9 +57,9 @@ def register(subparsers) -> None:
     p.add_argument("--threads", type=int, help="worker threads (default: all); results do not depend on it")
     defaults = LearningConfig()
     for f in fields(LearningConfig):
-        kind = int if f.name in ("episodes", "horizon") else float
+        kind = int if f.name in ("episodes", "horizon") else str if f.name in CHOICES else float
         p.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name, type=kind, default=getattr(defaults, f.name),
-                       help=f"{OPTION_HELP[f.name]} (default {getattr(defaults, f.name)})")
+                       choices=CHOICES.get(f.name), help=f"{OPTION_HELP[f.name]} (default {getattr(defaults, f.name)})")
     p.add_argument("--save", metavar="FILE.npz", help="write the per-episode arrays (numpy .npz)")
     p.add_argument("--png", metavar="FILE.png", help="write the learning curve with its 95%% confidence band")
     p.add_argument("--json", action="store_true", help="print only one JSON object with the summary")
