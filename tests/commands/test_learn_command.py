@@ -118,3 +118,17 @@ def test_learning_switches_on_the_command_line(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["learn", *SMALL, "--ties", "last"])
     assert "argument --ties: invalid choice: 'last'" in capsys.readouterr().err
+
+
+def test_coverage_line_and_fallback_override(policy_file, capsys):
+    # a policy planned on fv2006:S1 alone meets unseen abstract states on newdomain
+    argv = ["learn", "--map", "newdomain", "--goal", "T1", "--episodes", "20", "--executions", "2",
+            "--policy", str(policy_file)]
+    assert main(argv) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if "unseen by the policy" in x)
+    assert "abstract states of newdomain:T1 unseen by the policy (" in line
+    assert line.endswith("fallback: uniform")
+    assert main([*argv, "--fallback", "nearest", "--json"]) == 0
+    (cov,) = json.loads(capsys.readouterr().out)["coverage"]
+    assert cov["fallback"] == "nearest" and cov["task"] == "newdomain:T1" and 0 < cov["unseen"] <= cov["abstract_states"]
+    assert 0 < cov["backed_off"] <= cov["unseen"] and 0 < cov["unseen_visits"] < 1
