@@ -52,13 +52,26 @@ def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, 
     return label, policy.to_dict()
 
 
+_GROUP_PLANS: dict[tuple, Any] = {}
+
+
+def _planned_group(tasks: list[CompiledTask], config: AbsProbPIConfig):
+    """AbsProb-PI-multiple on a group, remembered per worker process (it is deterministic, so
+    the groupings of the n values of Fig. 11, which try many of the same merges, share them)."""
+    key = (tuple(tasks), config)
+    if key not in _GROUP_PLANS:
+        _GROUP_PLANS[key] = absprob_pi_multiple(tasks, config)
+    return _GROUP_PLANS[key]
+
+
 def group_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
               planner: dict[str, Any], groups: int | str, share: float, own: list[dict[str, Any]],
               fallback: str = "uniform") -> tuple[tuple, dict[str, Any]]:
     """A library of generalized policies over the given sources (their own policies given)."""
     tasks = [compiled(map_name, g, gamma, existential) for g in goals]
     own_policies = [AbstractPolicy.from_dict(p) for p in own]
-    result = group_sources(tasks, groups, AbsProbPIConfig(**planner), own_policies=own_policies, share=share)
+    result = group_sources(tasks, groups, AbsProbPIConfig(**planner), own_policies=own_policies, share=share,
+                           planner=_planned_group)
     by_name = {t.name: t for t in tasks}
     policies = [p if fallback == "uniform" else with_backoff(p, [by_name[n] for n in group], fallback)
                 for p, group in zip(result.policies, result.groups)]

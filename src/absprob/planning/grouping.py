@@ -20,7 +20,7 @@ Everything is deterministic (the planner is, and every tie is broken by index).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -71,8 +71,12 @@ def group_sources(
     config: AbsProbPIConfig = AbsProbPIConfig(),
     own_policies: Sequence[AbstractPolicy] | None = None,
     share: float = SHARE,
+    planner: Callable[[list[CompiledTask], AbsProbPIConfig], PlanningResult] = absprob_pi_multiple,
 ) -> GroupedLibrary:
-    """Group the source tasks and plan one generalized policy per group (see the module)."""
+    """Group the source tasks and plan one generalized policy per group (see the module).
+
+    ``planner`` is AbsProb-PI-multiple unless a caller passes a cached version of it (the
+    reproduction does: groupings of n and n + 1 sources try many of the same merges)."""
     groups = check_groups(groups)
     check_range("share", share, 0.0, 1.0)
     tasks = list(tasks)
@@ -89,7 +93,7 @@ def group_sources(
 
     def plan(group: tuple[int, ...]) -> PlanningResult:
         if group not in planned:
-            planned[group] = absprob_pi_multiple([tasks[i] for i in group], config)
+            planned[group] = planner([tasks[i] for i in group], config)
         return planned[group]
 
     def keeps(group: tuple[int, ...]) -> bool:
