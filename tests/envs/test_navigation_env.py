@@ -238,7 +238,7 @@ def test_render_without_mode_warns_and_returns_none(env_s1):
     "kwargs, error, message",
     [
         ({"max_steps": 0}, ParameterError, "max_steps = 0 must be a whole number of at least 1"),
-        ({"render_mode": "human"}, ParameterError, "render_mode = 'human' is not supported"),
+        ({"render_mode": "window"}, ParameterError, "render_mode = 'window' is not supported"),
         ({"goal": "X9"}, ParameterError, "unknown goal 'X9' on map fv2006"),
         ({"map": "no/such.map"}, MapError, "no such map file or shipped map name: no/such.map"),
         ({"map": 3}, ParameterError, "map = 3 must be a shipped map name or a map file path"),

@@ -1,25 +1,30 @@
-"""Gymnasium environments of the navigation domain class, registered on import.
+"""Gymnasium environments of absprob's tasks, an abstract-state observation wrapper and an
+agent for a plain ``env.step`` loop.
 
-Gymnasium 1.x loads no plugins by itself: ``import absprob.envs`` (or the id form
-``gymnasium.make("absprob.envs:absprob/Navigation-v0")``) registers the ids below.
+``import absprob`` already registers the ids (:mod:`absprob.registration`); importing this
+package registers them too, for code written against earlier versions. The agent (which
+needs the learning layer, hence numba) is imported only when first used.
 """
 
 from __future__ import annotations
 
-from gymnasium.envs.registration import register, registry
+from typing import Any
 
+from ..registration import ENV_IDS, register_envs
 from .navigation import NavigationEnv
+from .tabular import TabularTaskEnv
+from .terrain import TerrainEnv
+from .wrappers import AbstractStateObservation
 
-ENTRY_POINT = "absprob.envs.navigation:NavigationEnv"
-# id -> default kwargs; the presets differ only in the map (and a goal that exists on it)
-ENV_IDS: dict[str, dict[str, object]] = {
-    "absprob/Navigation-v0": {"map": "fv2006", "goal": "T1"},
-    "absprob/FV2006-v0": {"map": "fv2006", "goal": "T1"},
-    "absprob/NewDomain-v0": {"map": "newdomain", "goal": "T1"},
-}
+register_envs()
 
-for _id, _kwargs in ENV_IDS.items():
-    if _id not in registry:  # a reload must not warn about overriding
-        register(id=_id, entry_point=ENTRY_POINT, kwargs=dict(_kwargs))
+__all__ = ["ENV_IDS", "AbstractStateObservation", "NavigationEnv", "PolicyGuidedQAgent", "TabularTaskEnv",
+           "TerrainEnv", "run_episode"]
 
-__all__ = ["ENV_IDS", "NavigationEnv"]
+
+def __getattr__(name: str) -> Any:
+    if name in ("PolicyGuidedQAgent", "run_episode"):
+        from . import agents
+
+        return getattr(agents, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,160 @@
+"""A compiled task as a Gymnasium environment: what every absprob environment shares.
+
+The dynamics are the rows of ``task.T``, so what an agent experiences here is exactly the
+model that planning evaluates. ``P[s][a]`` is FrozenLake's tabular model. Its rewards are
+R(s') on arrival and the goal is terminal, so value iteration on ``P`` gives the expected
+*gain* Σ γ^h r_h, which is W / γ on the scale of the paper's eq. 3 (docs/environments.md).
+Subclasses load their map, compile the task and draw it (``_text``, ``_rgb``).
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any, Hashable
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..errors import ParameterError
+from ..tasks import CompiledTask
+
+Transition = tuple[float, int, float, bool]
+RENDER_MODES = ["human", "ansi", "rgb_array"]
+
+
+class TabularTaskEnv(gym.Env):
+    """Reset, step, the tabular model ``P`` and ``info`` of a compiled task (see the
+    subclasses for the documentation of each domain class)."""
+
+    metadata = {"render_modes": RENDER_MODES, "render_fps": 4}
+
+    def _setup(self, task: CompiledTask, max_steps: int, render_mode: str | None) -> None:
+        _check_whole("max_steps", max_steps, 1)
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            modes = ", ".join(RENDER_MODES)
+            raise ParameterError(f"render_mode = {render_mode!r} is not supported (the modes are {modes}, or None)")
+        self.task = task
+        self.max_steps = int(max_steps)
+        self.render_mode = render_mode
+        self.observation_space = spaces.Discrete(task.n_states)
+        self.action_space = spaces.Discrete(task.n_moves)
+        self.P: dict[int, dict[int, list[Transition]]] = transition_lists(task)
+        self._cumulative = {s: {a: np.cumsum([t[0] for t in row]) for a, row in rows.items()}
+                            for s, rows in self.P.items()}
+        self._atoms = [sorted(str(a) for a in task.atoms(s)) for s in range(task.n_states)]
+        self._abstract = [str(task.abstract_state(s)) for s in range(task.n_states)]
+        self._mask = task.avail.astype(np.int8)
+        self.s = int(np.flatnonzero(task.b0)[0])
+        self.steps = 0
+        self.last_action: int | None = None
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.s = self._start(options or {})
+        self.steps = 0
+        self.last_action = None
+        if self.render_mode == "human":
+            self._show()
+        return self.s, self._info()
+
+    def step(self, action):
+        if not self.action_space.contains(action):
+            names = ", ".join(self.task.domain_class.moves)
+            raise ParameterError(f"action = {action!r} is not a move 0-{self.task.n_moves - 1} ({names})")
+        a = int(action)
+        row = self.P[self.s][a]
+        pick = int(np.searchsorted(self._cumulative[self.s][a], self.np_random.random(), side="right"))
+        _, self.s, reward, terminated = row[min(pick, len(row) - 1)]
+        self.steps += 1
+        self.last_action = a
+        truncated = self.steps >= self.max_steps and not terminated
+        if self.render_mode == "human":
+            self._show()
+        return self.s, reward, terminated, truncated, self._info()
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn('calling render without a render mode; make the env with render_mode="human", '
+                            '"ansi" or "rgb_array"')
+            return None
+        if self.render_mode == "human":
+            self._show()
+            return None
+        if self.render_mode == "ansi":
+            return self._text()
+        return self._rgb()
+
+    def _show(self) -> None:
+        """"human": the text picture on standard output (no window, so no pygame needed)."""
+        sys.stdout.write(self._text() + "\n")
+        sys.stdout.flush()
+
+    def _text(self) -> str:
+        raise NotImplementedError
+
+    def _rgb(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _cells_are(self) -> str:
+        """What the ground states are, for error messages ("a room or corridor cell of map X")."""
+        return f"a ground state of task {self.task.name}"
+
+    def _goal_text(self) -> str:
+        """The goal as an error message names it ("S1 at (3, 4)")."""
+        return f"{self.task.labels[self.task.goals[0]]}"
+
+    def _start(self, options: dict[str, Any]) -> int:
+        unknown = set(options) - {"cell", "state"}
+        if unknown or len(options) > 1:
+            raise ParameterError(f"reset options {sorted(options)} are not understood: give at most one of "
+                                 "'cell' (row, col) or 'state' (index)")
+        if "cell" in options:
+            try:
+                cell: Hashable = tuple(int(x) for x in options["cell"])
+            except (TypeError, ValueError):
+                cell = None
+            if cell not in self.task.labels:
+                raise ParameterError(f"reset option cell = {options['cell']!r} is not {self._cells_are()}")
+            s = self.task.labels.index(cell)
+        elif "state" in options:
+            s = options["state"]
+            if not isinstance(s, (int, np.integer)) or isinstance(s, bool) or not 0 <= s < self.task.n_states:
+                raise ParameterError(f"reset option state = {s!r} must be an index 0-{self.task.n_states - 1}")
+            s = int(s)
+        else:
+            return int(self.np_random.choice(self.task.n_states, p=self.task.b0))
+        if self.task.terminal[s]:
+            raise ParameterError(f"cannot start on the goal {self._goal_text()}: it is absorbing")
+        return s
+
+    def _info(self) -> dict[str, Any]:
+        s = self.s
+        return {
+            "atoms": list(self._atoms[s]),
+            "abstract_state": self._abstract[s],
+            "cell": tuple(int(x) for x in self.task.labels[s]),
+            "action_mask": self._mask[s].copy(),
+        }
+
+
+def transition_lists(task: CompiledTask) -> dict[int, dict[int, list[Transition]]]:
+    """P[s][a] from the rows of task.T; at the goal and for unavailable moves the agent stays
+    (the goal keeps reporting terminated, as FrozenLake's holes and goal do)."""
+    M, T = task.n_moves, task.T
+    P: dict[int, dict[int, list[Transition]]] = {}
+    for s in range(task.n_states):
+        P[s] = {}
+        for a in range(M):
+            lo, hi = T.indptr[s * M + a], T.indptr[s * M + a + 1]
+            if lo == hi:
+                P[s][a] = [(1.0, s, 0.0, bool(task.terminal[s]))]
+            else:
+                P[s][a] = [(float(p), int(t), float(task.R[t]), bool(task.terminal[t]))
+                           for t, p in zip(T.indices[lo:hi], T.data[lo:hi])]
+    return P
+
+
+def _check_whole(name: str, value: object, low: int) -> None:
+    if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < low:
+        raise ParameterError(f"{name} = {value!r} must be a whole number of at least {low}")
