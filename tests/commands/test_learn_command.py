@@ -103,3 +103,21 @@ def test_save_and_png_names_get_the_suffix_that_is_written(tmp_path, capsys) -> 
     assert f"learning curve written to {tmp_path / 'curve.png'}" in out and (tmp_path / "curve.png").is_file()
     assert main(["learn", "--goal", "T1", "--episodes", "5", "--save", str(tmp_path)]) == 1
     assert "is a folder" in capsys.readouterr().err
+
+
+def test_learn_names_the_default_map_both_scales_and_singular_counts(capsys):
+    assert main(["learn", "--goal", "S1", "--episodes", "10", "--executions", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "map fv2006 (the default map; choose another with --map), goal S1" in out
+    assert "1 execution x 10 episodes" in out
+    assert "best expected gain W*/γ = 0.3769" in out and "W* = 0.3581" in out  # W* / 0.95
+    assert main(["learn", *SMALL]) == 0
+    assert "the default map" not in capsys.readouterr().out
+
+
+def test_learn_intervals_stay_inside_the_range_of_a_gain(capsys):
+    # no transfer, few executions: early c_k are near 0, where a t interval would go below 0
+    assert main(["learn", "--goal", "S1", "--episodes", "10", "--executions", "3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("c10", "c_last"):
+        assert 0.0 <= out[key]["lo"] <= out[key]["mean"] <= out[key]["hi"] <= 1.0

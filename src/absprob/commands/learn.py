@@ -2,8 +2,10 @@
 or a library through π-guidance (Fig. 6), or with plain Q-learning (no transfer).
 
 Prints the paper's score, the cumulative average c_k = (1/k) Σ_{i<=k} gain_i (mean over
-executions with its 95% Student-t interval) at a few episodes, and the exact W of the
-final greedy policy (greedy w.r.t. Q, ties split uniformly) beside the optimum W*.
+executions with its 95% Student-t interval, cut to [0, 1], the range of a gain) at a few
+episodes, and the exact W of the final greedy policy (greedy w.r.t. Q, ties split
+uniformly) beside the optimum W*. Two scales: W (paper eq. 3) = E[γ^t]; a gain Σ γ^h r_h
+is γ^(t-1) = W/γ, so c_k is compared with W*/γ, the best expected gain.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from ..policies import AbstractPolicy, load_library, load_policies
 from ..tasks import Task, compile_task
 
 ORDER = 40
+DEFAULT_MAP = "fv2006"
+GAIN_RANGE = (0.0, 1.0)  # a gain Σ γ^h r_h with rewards in {0, 1} reaching the goal once
 CHECKPOINTS = (1, 10, 100, 1000)
 OPTION_HELP = {
     "episodes": "K, episodes per execution",
@@ -42,7 +46,7 @@ OPTION_HELP = {
 def register(subparsers) -> None:
     p = subparsers.add_parser("learn", help="learn a target task: PRQ-learning with a policy or library, or no transfer",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--map", default="fv2006", help="shipped map name or map file (default fv2006)")
+    p.add_argument("--map", default=None, help="shipped map name or map file (default fv2006)")
     p.add_argument("--goal", required=True, help="goal name on the map (the target task)")
     source = p.add_mutually_exclusive_group()
     source.add_argument("--policy", metavar="FILE", help="reuse one abstract policy (e.g. the generalized policy)")
@@ -76,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
         folder = os.path.dirname(os.path.abspath(path)) if path else ""
         if path and not os.path.isdir(folder):
             raise ParameterError(f"--{name} {path}: folder {folder} does not exist")
+    map_note = "" if args.map is not None else " (the default map; choose another with --map)"
+    args.map = DEFAULT_MAP if args.map is None else args.map
     policies, source = _policies(args)
     existential = policies[0].existential if policies else False
     task = compile_task(Task(args.map, args.goal, config.gamma), existential=existential)
@@ -88,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     if args.save:
         _save(args.save, result, c, W, W_star, source)
     if args.png:
-        _plot(args.png, c, W_star / task.gamma, f"{task.name}: {source}", args.executions)
+        _plot(args.png, c, W_star / task.gamma, f"{task.name}: {source}", args.executions, task.gamma)
     K = config.episodes
     if args.json:
         summary = {
@@ -101,15 +107,19 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(summary))
         return 0
     steps = int(result.steps.sum())
-    print(f"task {task.name}: {source}; {args.executions} executions x {K} episodes, seed {args.seed}")
+    print(f"task {task.name}: map {args.map}{map_note}, goal {args.goal}")
+    print(f"{source}; {_plural(args.executions, 'execution')} x {_plural(K, 'episode')}, seed {args.seed}")
     print(f"{steps} steps in {seconds:.2f} s ({steps / max(seconds, 1e-9) / 1e6:.1f} M steps/s)")
-    print("cumulative average c_k of the episode gains (mean over executions, 95% CI):")
+    print("cumulative average c_k of the episode gains Σ γ^h r_h (gain scale; mean over executions, "
+          "95% CI cut to [0, 1]):")
     for k in sorted({k for k in CHECKPOINTS if k <= K} | {K}):
         ci = _ci(c, k)
         print(f"  k = {k:>6}: {ci['mean']:.4f}  [{_fmt(ci['lo'])}, {_fmt(ci['hi'])}]")
     _, lo, hi = mean_ci(W)
-    print(f"final greedy policy: W = {W.mean():.4f}  [{_fmt(lo)}, {_fmt(hi)}]   "
-          f"W* = {W_star:.4f} ({100 * W.mean() / W_star:.1f}% of W*)")
+    lo, hi = _clip(lo), _clip(hi)
+    print(f"best expected gain W*/γ = {W_star / task.gamma:.4f} (the scale of c_k; no horizon limit)")
+    print(f"final greedy policy (W scale, eq. 3: W = γ · expected gain): W = {W.mean():.4f}  "
+          f"[{_fmt(lo)}, {_fmt(hi)}]   W* = {W_star:.4f} ({100 * W.mean() / W_star:.1f}% of W*)")
     for name in ("save", "png"):
         if getattr(args, name):
             print(f"{'arrays' if name == 'save' else 'learning curve'} written to {getattr(args, name)}")
@@ -127,7 +137,17 @@ def _policies(args) -> tuple[list[AbstractPolicy], str]:
 
 def _ci(c: np.ndarray, k: int) -> dict[str, float | None]:
     mean, lo, hi = mean_ci(c[:, k - 1])
-    return {"mean": float(mean), "lo": _finite(lo), "hi": _finite(hi)}
+    return {"mean": float(mean), "lo": _finite(_clip(lo)), "hi": _finite(_clip(hi))}
+
+
+def _clip(x):
+    """A t interval of a mean of gains cut to the gains' range [0, 1]: the true mean lies in
+    it, so cutting never loses coverage (docs/decisions.md)."""
+    return np.clip(x, *GAIN_RANGE)
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
 
 
 def _finite(x) -> float | None:
@@ -147,7 +167,7 @@ def _save(path: str, result: LearningResult, c: np.ndarray, W: np.ndarray, W_sta
     )
 
 
-def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: int) -> None:
+def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: int, gamma: float) -> None:
     """``best_gain`` = W*/γ: the gain of an episode is γ^(t-1) where W = E[γ^t] (docs/decisions.md)."""
     import matplotlib
 
@@ -155,15 +175,16 @@ def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: in
     import matplotlib.pyplot as plt
 
     mean, lo, hi = mean_ci(c)
+    lo, hi = _clip(lo), _clip(hi)
     k = np.arange(1, c.shape[1] + 1)
     fig, ax = plt.subplots(figsize=(7, 4.2))
-    ax.plot(k, mean, label=f"mean c_k over {executions} executions")
+    ax.plot(k, mean, label=f"mean c_k over {_plural(executions, 'execution')}")
     if executions > 1:
-        ax.fill_between(k, lo, hi, alpha=0.3, label="95% confidence band")
+        ax.fill_between(k, lo, hi, alpha=0.3, label=f"95% confidence band (Student t over {executions} executions)")
     ax.axhline(best_gain, color="grey", linestyle="--", linewidth=1,
-               label="W*/γ: optimal expected gain (no horizon limit)")
+               label=f"W*/γ = {best_gain:.3f}: best expected gain (W* = {best_gain * gamma:.3f} on the W scale)")
     ax.set_xlabel("episode k")
-    ax.set_ylabel("cumulative average of gains c_k")
+    ax.set_ylabel("c_k: cumulative average of discounted gains Σ γ^h r_h")
     ax.set_title(title, fontsize=9)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
