@@ -127,3 +127,53 @@ def test_verdict_of_a_claimed_positive_difference() -> None:
     assert _combine_verdicts(["holds", "holds"]) == "holds"
     assert _combine_verdicts(["holds", "unclear"]) == "unclear"
     assert _combine_verdicts(["unclear", "does not hold"]) == "does not hold"
+
+
+def test_welch_of_stratified_means_equals_the_satterthwaite_formula():
+    # SciPy's ttest_ind_from_stats (through _as_sample) against the formula written out
+    rng = np.random.default_rng(5)
+    a = [Summary.of(rng.normal(0.0, 1.0 + t, size=(6 + 3 * t, 5))) for t in range(3)]
+    b = [Summary.of(rng.normal(0.3, 0.5, size=(8, 5))) for _ in range(3)]
+    t, p = welch(a, b)
+    v = [[s.var / (s.count * 9) for s in side] for side in (a, b)]
+    var = sum(v[0]) + sum(v[1])
+    df = var**2 / sum(vt**2 / (s.count - 1) for side, vs in zip((a, b), v) for s, vt in zip(side, vs))
+    t_ref = (sum(s.mean for s in a) - sum(s.mean for s in b)) / 3 / np.sqrt(var)
+    np.testing.assert_allclose(t, t_ref, rtol=1e-13)
+    np.testing.assert_allclose(p, 2 * stats.t.sf(np.abs(t_ref), df), rtol=1e-12)
+
+
+def test_welch_with_one_constant_side_uses_the_other_sides_spread():
+    rng = np.random.default_rng(6)
+    x, y = np.zeros((5, 2)), rng.normal(0.2, 1.0, size=(7, 2))
+    t, p = welch([Summary.of(x)], [Summary.of(y)])
+    ref = stats.ttest_1samp(y, 0.0, axis=0)  # Welch with a constant side is the one-sample test of the other
+    np.testing.assert_allclose(-t, ref.statistic)
+    np.testing.assert_allclose(p, ref.pvalue)
+
+
+def test_benjamini_hochberg_equals_the_step_up_formula():
+    p = np.random.default_rng(7).random(50) ** 3
+    order = np.argsort(p)
+    adjusted = np.minimum.accumulate((p[order] * 50 / np.arange(1, 51))[::-1])[::-1]
+    expected = np.empty(50)
+    expected[order] = np.minimum(adjusted, 1.0)
+    np.testing.assert_allclose(benjamini_hochberg(p), expected, rtol=1e-15)
+
+
+def test_bootstrap_interval_of_non_negative_data_never_goes_below_zero():
+    groups = [np.r_[np.zeros(24), 0.12], np.r_[np.zeros(23), 0.05, 0.0]]  # a t interval would reach below 0
+    mean, lo, hi = stratified_bootstrap_ci(groups)
+    assert 0.0 <= lo <= mean <= hi
+    # the same percentile interval by hand: resample each group with replacement, mean of the means
+    rng = np.random.default_rng(11)
+    boot = np.mean([[rng.choice(g, len(g)).mean() for g in groups] for _ in range(4000)], axis=1)
+    assert lo == pytest.approx(np.quantile(boot, 0.025), abs=0.002)
+    assert hi == pytest.approx(np.quantile(boot, 0.975), abs=0.002)
+
+
+def test_underflowed_p_values_print_as_below_1e_300():
+    from absprob.experiments.report import _p, _p_is
+
+    assert _p(0.0) == "< 1e-300" and _p(1e-301) == "< 1e-300" and _p(0.01234) == "0.012" and _p(1e-300) == "1e-300"
+    assert f"p{_p_is(0.0)}" == "p < 1e-300" and f"p{_p_is(0.5)}" == "p=0.5"

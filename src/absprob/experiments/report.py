@@ -57,6 +57,20 @@ def _fmt(x: float) -> str:
     return f"{x:.4f}"
 
 
+P_FLOOR = 1e-300  # below this a double p-value has underflowed (it prints as 0)
+
+
+def _p(p: float) -> str:
+    """A p-value in two significant digits; one that underflowed is "< 1e-300", not 0."""
+    return f"< {P_FLOOR:.0e}" if p < P_FLOOR else f"{p:.2g}"
+
+
+def _p_is(p: float) -> str:
+    """" < 1e-300" or "=0.012", to follow a "p"."""
+    text = _p(p)
+    return f" {text}" if text.startswith("<") else f"={text}"
+
+
 def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
     """Claims of Fig. 10 / 12 and the table of final c_K per method."""
     methods, targets = exp.methods, exp.targets
@@ -73,7 +87,7 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         p_all = benjamini_hochberg(np.array([welch(strata[m], strata[NO_TRANSFER])[1][k] for m in transfer]))
         for m, p in zip(transfer, p_all):
             diff = bands[m][0][k] - bands[NO_TRANSFER][0][k]
-            pieces.append(f"{m}: {diff:+.4f} (p={p:.2g})")
+            pieces.append(f"{m}: {diff:+.4f} (p{_p_is(p)})")
             verdicts.append("holds" if diff > 0 and p < ALPHA else "does not hold" if diff < 0 and p < ALPHA else "unclear")
         rows.append((f"{name}: every transfer method beats no transfer early (c_{EARLY})",
                      "; ".join(pieces), _combine_verdicts(verdicts)))
@@ -83,7 +97,7 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         p = benjamini_hochberg(np.array([welch(_final(strata[GENERALIZED]), _final(strata[m]))[1][0] for m in others]))
         best = max(finals, key=finals.get)
         text = ", ".join(f"{m} {_fmt(finals[m])}" for m in methods) + "; BH p vs generalized: " + \
-            ", ".join(f"{m} {q:.2g}" for m, q in zip(others, p))
+            ", ".join(f"{m} {_p(q)}" for m, q in zip(others, p))
         if best == GENERALIZED:
             verdict = "holds" if (p < ALPHA).all() else "unclear"
         else:
@@ -113,13 +127,13 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         others = [m for m in transfer if m != "L0"]
         p = benjamini_hochberg(np.array([welch(_final(strata["L0"]), _final(strata[m]))[1][0] for m in others]))
         text = ", ".join(f"{m} {_fmt(table[m][0])}" for m in transfer) + "; BH p vs L0: " + \
-            ", ".join(f"{m} {q:.2g}" for m, q in zip(others, p))
+            ", ".join(f"{m} {_p(q)}" for m, q in zip(others, p))
         verdicts = [_order_verdict(table[m][0] - table["L0"][0], q) for m, q in zip(others, p)]
         rows.append(("Fig. 10: L0 is the weakest transfer method", text, _combine_verdicts(verdicts)))
     if name == "Fig. 12" and all(m in methods for m in ("L25", "L50", "L100")):
         f = {m: table[m][0] for m in ("L25", "L50", "L100")}
         p = benjamini_hochberg(np.array([welch(_final(strata["L25"]), _final(strata[m]))[1][0] for m in ("L50", "L100")]))
-        text = ", ".join(f"{m} {_fmt(v)}" for m, v in f.items()) + f"; BH p vs L25: L50 {p[0]:.2g}, L100 {p[1]:.2g}"
+        text = ", ".join(f"{m} {_fmt(v)}" for m, v in f.items()) + f"; BH p vs L25: L50 {_p(p[0])}, L100 {_p(p[1])}"
         verdicts = [_order_verdict(f["L25"] - f[m], q) for m, q in zip(("L50", "L100"), p)]
         rows.append(("Fig. 12: L25 slightly better than L50 and L100", text, _combine_verdicts(verdicts)))
     return rows, {"bands": bands, "table": table}
@@ -157,7 +171,7 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
         p = benjamini_hochberg(np.array([welch([groups[(m, ns[tops[m]], exp.target)].summary],
                                                [groups[(m, ns[0], exp.target)].summary])[1][-1] for m in exp.methods]))
         text = "; ".join(f"{m}: n={ns[0]} {_fmt(points[m][0][0])}, max {_fmt(points[m][0][tops[m]])} at n={ns[tops[m]]} "
-                         f"(BH p={q:.2g})" for m, q in zip(exp.methods, p))
+                         f"(BH p{_p_is(q)})" for m, q in zip(exp.methods, p))
         verdicts = [_order_verdict(points[m][0][tops[m]] - points[m][0][0], q) if tops[m] else "does not hold"
                     for m, q in zip(exp.methods, p)]
         rows.append(("Fig. 11: every method rises with n to a maximum", text, _combine_verdicts(verdicts)))
@@ -171,7 +185,7 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
     if any(m in exp.methods for m in ("L25", "L50")):
         if flat:
             p = benjamini_hochberg(np.array([f[3] for f in flat]))
-            text = "; ".join(f"{m} n={a}->{b}: p={q:.2g}" for (m, a, b, _), q in zip(flat, p))
+            text = "; ".join(f"{m} n={a}->{b}: p{_p_is(q)}" for (m, a, b, _), q in zip(flat, p))
             rows.append(("Fig. 11: L25 and L50 flat where they stop adding policies", text,
                          "holds" if (p >= ALPHA).all() else "does not hold"))
         else:
@@ -181,11 +195,11 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
         mean = points["L100"][0]
         top = int(np.argmax(mean))
         p = welch([groups[("L100", ns[top], exp.target)].summary], [groups[("L100", ns[-1], exp.target)].summary])[1][-1]
-        text = f"max {_fmt(mean[top])} at n={ns[top]}, {_fmt(mean[-1])} at n={ns[-1]} (p={p:.2g})"
+        text = f"max {_fmt(mean[top])} at n={ns[top]}, {_fmt(mean[-1])} at n={ns[-1]} (p{_p_is(p)})"
         if top == len(ns) - 1:  # highest at the largest n: a decline only if that lead is not significant
             runner_up = int(np.argmax(mean[:-1]))
             p = welch([groups[("L100", ns[-1], exp.target)].summary], [groups[("L100", ns[runner_up], exp.target)].summary])[1][-1]
-            text += f"; the largest n is the maximum (p={p:.2g} vs n={ns[runner_up]})"
+            text += f"; the largest n is the maximum (p{_p_is(p)} vs n={ns[runner_up]})"
             verdict = "does not hold" if p < ALPHA else "unclear"
         else:
             verdict = "holds" if p < ALPHA else "unclear"

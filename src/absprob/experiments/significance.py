@@ -7,6 +7,12 @@ summaries and equal ``scipy.stats.ttest_ind(equal_var=False)`` on the raw arrays
 several targets is a stratified mean (each target weighs 1/T); its variance is
 Σ_t s_t² / (n_t T²) with Welch-Satterthwaite degrees of freedom, which for one target is
 exactly Welch's test.
+
+SciPy does the tests (``ttest_ind_from_stats``), the correction (``false_discovery_control``)
+and the bootstrap (``bootstrap``). Own code remains only where SciPy has no function: combining
+cell summaries (Chan's formula) and the stratified mean's variance and degrees of freedom.
+The SciPy calls agree with the formulas they replaced to within 1e-15 (relative), not bit
+for bit; tests/experiments/test_significance.py keeps both sides of each comparison.
 """
 
 from __future__ import annotations
@@ -103,13 +109,22 @@ def welch(a: Sequence[Summary], b: Sequence[Summary]) -> tuple[np.ndarray, np.nd
     var = sa.var + sb.var
     diff = sa.mean - sb.mean
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = diff / np.sqrt(var)
-        df = var**2 / (sa.ws_denominator + sb.ws_denominator)
-        p = 2 * stats.t.sf(np.abs(t), df)
+        result = stats.ttest_ind_from_stats(*_as_sample(sa), *_as_sample(sb), equal_var=False)
+    t, p = np.asarray(result.statistic), np.asarray(result.pvalue)
     flat = var == 0
     t = np.where(flat, np.where(diff == 0, 0.0, np.copysign(np.inf, diff)), t)
     p = np.where(flat, np.where(diff == 0, 1.0, 0.0), p)
     return t, p
+
+
+def _as_sample(s: Stratified) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(mean, std, nobs) of a sample that Welch's test cannot tell from the stratified mean:
+    the variance of its mean is s.var and its Satterthwaite degrees of freedom s.df, i.e.
+    nobs = df + 1 and std = √(var · nobs). (A side without spread gets nobs = 2: its terms
+    vanish.) This is how a stratified mean goes through ``ttest_ind_from_stats``."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        nobs = np.where(s.ws_denominator > 0, s.df + 1.0, 2.0)
+    return s.mean, np.sqrt(s.var * nobs), nobs
 
 
 def welch_samples(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -121,17 +136,9 @@ def welch_samples(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 def benjamini_hochberg(p: np.ndarray) -> np.ndarray:
     """Benjamini-Hochberg adjusted p-values (step-up, monotone, capped at 1); NaN counts as 1."""
     p = np.where(np.isnan(np.asarray(p, dtype=np.float64)), 1.0, np.asarray(p, dtype=np.float64))
-    shape = p.shape
-    p = p.ravel()
-    m = len(p)
-    if m == 0:
-        return p.reshape(shape)
-    order = np.argsort(p, kind="stable")
-    scaled = p[order] * m / np.arange(1, m + 1)
-    adjusted = np.minimum.accumulate(scaled[::-1])[::-1]
-    out = np.empty(m)
-    out[order] = np.minimum(adjusted, 1.0)
-    return out.reshape(shape)
+    if p.size == 0:
+        return p
+    return np.asarray(stats.false_discovery_control(p.ravel(), method="bh")).reshape(p.shape)
 
 
 def significant_from(p_adjusted: np.ndarray, alpha: float) -> int | None:
@@ -148,17 +155,20 @@ def stratified_bootstrap_ci(
     groups: Sequence[np.ndarray], confidence: float = 0.95, resamples: int = 2000, seed: int = 0
 ) -> tuple[float, float, float]:
     """(mean, lo, hi) of the mean over groups (targets) of the group means; the percentile
-    interval of resampling the executions within each group with replacement."""
+    interval of resampling the executions within each group with replacement (SciPy's
+    ``bootstrap`` with one sample per group). A percentile interval stays inside the range of
+    the data, so an interval of c_K, which cannot be negative, never goes below 0."""
     check_range("confidence", confidence, 0.0, 1.0, low_open=True, high_open=True)
     if not groups or any(len(g) == 0 for g in groups):
         raise ParameterError("stratified_bootstrap_ci needs at least one group, each non-empty")
-    rng = np.random.default_rng(seed)
-    total = np.zeros(resamples)
-    for g in groups:
-        g = np.asarray(g, dtype=np.float64)
-        picks = rng.integers(0, len(g), size=(resamples, len(g)))
-        total += g[picks].mean(axis=1)
-    boot = total / len(groups)
-    lo, hi = np.quantile(boot, [(1 - confidence) / 2, (1 + confidence) / 2])
-    mean = float(np.mean([np.mean(g) for g in groups]))
-    return mean, float(lo), float(hi)
+    samples = [np.asarray(g, dtype=np.float64) for g in groups]
+    mean = float(np.mean([np.mean(g) for g in samples]))
+    if all(np.all(g == g[0]) for g in samples):  # nothing to resample (SciPy would warn)
+        return mean, mean, mean
+
+    def mean_of_means(*resampled: np.ndarray, axis: int = -1) -> np.ndarray:
+        return sum(g.mean(axis=axis) for g in resampled) / len(resampled)
+
+    result = stats.bootstrap(samples, mean_of_means, n_resamples=resamples, confidence_level=confidence,
+                             method="percentile", vectorized=True, rng=np.random.default_rng(seed))
+    return mean, float(result.confidence_interval.low), float(result.confidence_interval.high)

@@ -11,7 +11,8 @@ from ..errors import ParameterError, check_range
 
 def mean_ci(x: np.ndarray, axis: int = 0, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(mean, lo, hi) along ``axis``: mean ± t_{(1+c)/2, n-1} · s/√n with s the sample standard
-    deviation. With fewer than two samples the bounds are NaN (no spread to estimate)."""
+    deviation (SciPy's ``ttest_1samp(...).confidence_interval``). With fewer than two samples
+    the bounds are NaN (no spread to estimate)."""
     check_range("confidence", confidence, 0.0, 1.0, low_open=True, high_open=True)
     x = np.asarray(x, dtype=np.float64)
     if x.ndim == 0:
@@ -23,8 +24,12 @@ def mean_ci(x: np.ndarray, axis: int = 0, confidence: float = 0.95) -> tuple[np.
     if n < 2:
         nan = np.full_like(mean, np.nan)
         return mean, nan, nan.copy()
-    half = stats.t.ppf(0.5 + confidence / 2, n - 1) * x.std(axis=axis, ddof=1) / np.sqrt(n)
-    return mean, mean - half, mean + half
+    with np.errstate(divide="ignore", invalid="ignore"):  # constant samples: a zero-width interval
+        interval = stats.ttest_1samp(x, 0.0, axis=axis).confidence_interval(confidence)
+    spread = x.std(axis=axis, ddof=1) > 0
+    lo = np.where(spread, interval.low, mean)
+    hi = np.where(spread, interval.high, mean)
+    return mean, lo, hi
 
 
 def cumulative_average(gains: np.ndarray, axis: int = -1) -> np.ndarray:
