@@ -60,6 +60,7 @@ def main(figures: Path | None = None) -> None:
 
 
 COLOURS = {"dirt": "#ffffff", "sand": "#f2dc9b", "grass": "#b5d99c", "rocks": "#8c8c8c"}
+GREEK = {"pi1": "π1", "pi2": "π2", "pig": "πg"}  # file names stay ASCII, pictures say π
 DELTA = {"north": (0, 0.3), "east": (0.3, 0), "south": (0, -0.3), "west": (-0.3, 0)}
 
 
@@ -70,6 +71,8 @@ def draw(names: list[str], policies: dict, folder: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     folder.mkdir(parents=True, exist_ok=True)
     for label, policy in policies.items():
@@ -94,7 +97,13 @@ def draw(names: list[str], policies: dict, folder: Path) -> None:
             ax.set_aspect("equal")
             ax.axis("off")
             ax.set_title(name)
-        fig.suptitle(f"most likely action of {label}")
+        handles = [Patch(facecolor=COLOURS[t], edgecolor="#888888", label=t) for t in TERRAINS]
+        handles += [Line2D([], [], color="black", lw=3, label="wall"),
+                    Line2D([], [], marker="o", color="black", fillstyle="none", lw=0, ms=9, label="goal"),
+                    Line2D([], [], marker=r"$\rightarrow$", color="black", lw=0, ms=10, label="most likely action")]
+        fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False,
+                   bbox_to_anchor=(0.5, -0.12))
+        fig.suptitle(f"most likely action of {GREEK.get(label, label)} in each cell", y=1.06)
         fig.savefig(folder / f"{label}.png", dpi=90, bbox_inches="tight")
         plt.close(fig)
         print(f"wrote {folder / f'{label}.png'}")

@@ -53,8 +53,8 @@ def policy_ascii(task: CompiledTask, navmap: NavMap, move_probs: np.ndarray) -> 
 def policy_png(
     task: CompiledTask, navmap: NavMap, move_probs: np.ndarray, path: str | os.PathLike, title: str | None = None
 ) -> None:
-    """A PNG: cells shaded by kind, one arrow per cell for the most likely move (darker = more
-    likely), goals marked with their names, the task's goal in red."""
+    """A PNG: cells shaded by kind, one arrow per cell for the most likely move coloured by its
+    probability (with a colour bar), goals labelled with their names, the task's goal in red."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -70,19 +70,23 @@ def policy_png(
     xs = np.array([task.labels[s][1] + 0.5 for s in acting])
     ys = np.array([task.labels[s][0] + 0.5 for s in acting])
     vec = np.array([VECTORS[moves[best[s]]] for s in acting]).reshape(-1, 2)
-    colours = [(0.0, 0.0, 0.0, 0.25 + 0.75 * float(prob[s])) for s in acting]
-    ax.quiver(xs - 0.3 * vec[:, 0], ys - 0.3 * vec[:, 1], vec[:, 0], vec[:, 1], color=colours,
-              angles="xy", scale_units="xy", scale=1 / 0.6, width=0.004, headwidth=4)
+    arrows = ax.quiver(xs - 0.3 * vec[:, 0], ys - 0.3 * vec[:, 1], vec[:, 0], vec[:, 1], prob[acting],
+                       cmap="viridis_r", clim=(0.0, 1.0), angles="xy", scale_units="xy", scale=1 / 0.6,
+                       width=0.004, headwidth=4)
+    bar = fig.colorbar(arrows, ax=ax, fraction=0.03, pad=0.01)
+    bar.set_label("probability of the most likely move", fontsize=7)
+    bar.ax.tick_params(labelsize=6)
     goal_cell = task.labels[int(np.flatnonzero(task.terminal)[0])] if task.terminal.any() else None
     for g in navmap.goals:  # other goals' names small in the cell corner, the task's goal in red
         if g.cell == goal_cell:
-            ax.text(g.col + 0.5, g.row + 0.5, g.name, ha="center", va="center", fontsize=6, color="red",
-                    fontweight="bold")
+            ax.text(g.col + 0.5, g.row + 0.5, g.name, ha="center", va="center", fontsize=7, color="red",
+                    fontweight="bold", bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "red", "lw": 0.5})
         else:
-            ax.text(g.col + 0.05, g.row + 0.05, g.name, ha="left", va="top", fontsize=3.5, color="navy")
+            ax.text(g.col + 0.5, g.row + 0.02, g.name, ha="center", va="top", fontsize=5, color="navy",
+                    bbox={"boxstyle": "round,pad=0.05", "fc": "white", "ec": "none", "alpha": 0.7})
     ax.set_xticks([])
     ax.set_yticks([])
-    ax.set_title(title or f"{task.name}: most likely move (shade = probability)", fontsize=8)
+    ax.set_title(title or f"{task.name}: most likely move in every cell", fontsize=8)
     fig.tight_layout()
     try:
         fig.savefig(path, dpi=150)

@@ -1,9 +1,11 @@
 """The figures of the reproduction as PNG files (matplotlib, Agg): the Fig. 10, 11 and 12
-analogues with 95% confidence bands labelled as in the paper, the two maps with their source
-and target goals (Figs. 8 and 9) and the library sizes per δ beside the paper's."""
+analogues with their 95% confidence bands, the two maps with their source and target goals
+(Figs. 8 and 9) and the library sizes per δ beside the paper's. Every figure says in itself
+what its bands or bars are and over how many executions and targets."""
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -12,68 +14,110 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
 
 from ..domains.navigation import load_map  # noqa: E402
-from ..render import GOAL_COLOURS, map_rgb, save_png  # noqa: E402
+from ..domains.navigation.mapfile import CORRIDOR, DOOR, ROOM, WALL  # noqa: E402
+from ..render import GOAL_COLOURS, KIND_COLOURS, map_rgb  # noqa: E402
 from .config import GENERALIZED, NO_TRANSFER  # noqa: E402
 
 LABELS = {GENERALIZED: "Generalized policy", NO_TRANSFER: "No transfer"}
-STYLES = {GENERALIZED: ("tab:red", "-"), NO_TRANSFER: ("black", ":"), "L0": ("tab:gray", "--"),
-          "L25": ("tab:blue", "-."), "L50": ("tab:green", "--"), "L100": ("tab:purple", "-.")}
+# one colour and one line style per method, none shared
+STYLES = {GENERALIZED: ("tab:red", "-"), NO_TRANSFER: ("black", ":"), "L0": ("tab:orange", (0, (5, 2))),
+          "L25": ("tab:blue", "-."), "L50": ("tab:green", "--"), "L100": ("tab:purple", (0, (3, 1, 1, 1, 1, 1)))}
+# methods without a style of their own (e.g. another δ) take the next unused pair
+SPARE_STYLES = [("tab:brown", (0, (1, 1))), ("tab:cyan", (0, (6, 1, 1, 1))), ("tab:olive", (0, (2, 2))),
+                ("tab:pink", (0, (4, 1, 4, 4)))]
+Y_LABEL = "c_k: cumulative average of discounted gains Σ γ^h r_h"
+GAIN_RANGE = (0.0, 1.0)  # bands are cut to the range of a gain (docs/decisions.md)
 
 
 def label(method: str) -> str:
     return LABELS.get(method, method)
 
 
-def curves_figure(path: Path, bands: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]], title: str) -> Path:
+def styles(methods: Sequence[str]) -> dict[str, tuple[str, object]]:
+    """(colour, line style) per method: the fixed ones, then unused spare pairs in turn."""
+    spare = itertools.cycle(SPARE_STYLES)
+    return {m: STYLES[m] if m in STYLES else next(spare) for m in methods}
+
+
+def _caption(fig, text: str) -> None:
+    fig.text(0.01, 0.01, text, ha="left", va="bottom", fontsize=7, wrap=True)
+
+
+def curves_figure(path: Path, bands: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]], title: str,
+                  executions: int | None = None, targets: int | None = None) -> Path:
     """Fig. 10 / 12: c_k against k per method, with its 95% confidence band."""
-    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
-    for method, (mean, lo, hi) in bands.items():
-        colour, line = STYLES.get(method, (None, "-"))
+    fig, ax = plt.subplots(figsize=(7.5, 5.0), dpi=110)
+    for method, (colour, line) in styles(list(bands)).items():
+        mean, lo, hi = bands[method]
         k = np.arange(1, len(mean) + 1)
-        ax.plot(k, mean, line, color=colour, label=label(method), lw=1.4)
-        ax.fill_between(k, lo, hi, color=colour, alpha=0.2, lw=0)
+        ax.plot(k, mean, linestyle=line, color=colour, label=label(method), lw=1.5)
+        ax.fill_between(k, np.clip(lo, *GAIN_RANGE), np.clip(hi, *GAIN_RANGE), color=colour, alpha=0.18, lw=0)
     ax.set_xscale("log")
-    ax.set_xlabel("Episodes")
-    ax.set_ylabel("Cumulative average of rewards")
+    ax.set_xlabel("episode k (log scale)")
+    ax.set_ylabel(Y_LABEL)
     ax.set_title(title)
     ax.legend(loc="lower right", fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    over = ""
+    if executions is not None and targets is not None:
+        over = (f" over {executions} executions per target x {targets} target{'s' if targets != 1 else ''} "
+                f"(mean over targets, each weighing 1/{targets})")
+    _caption(fig, f"Lines: mean c_k{over}. Shaded bands: 95% confidence intervals of that mean (Student t, "
+                  "stratified over targets, Welch-Satterthwaite degrees of freedom), cut to [0, 1].")
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     fig.savefig(path)
     plt.close(fig)
     return path
 
 
 def source_count_figure(path: Path, ns: Sequence[int], points: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
-                        episodes: int, target: str) -> Path:
+                        episodes: int, target: str, executions: int | None = None) -> Path:
     """Fig. 11: c_K after K episodes against the number of source tasks n, with 95% CIs."""
-    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
-    for method, (mean, lo, hi) in points.items():
-        colour, line = STYLES.get(method, (None, "-"))
-        ax.errorbar(ns, mean, yerr=[mean - lo, hi - mean], fmt="o" + line, color=colour, label=label(method),
-                    capsize=3, ms=4, lw=1.2)
-    ax.set_xlabel("Number of source tasks (n)")
-    ax.set_ylabel(f"Cumulative average of rewards after {episodes} episodes")
+    fig, ax = plt.subplots(figsize=(7.5, 5.0), dpi=110)
+    for method, (colour, line) in styles(list(points)).items():
+        mean, lo, hi = points[method]
+        lo, hi = np.clip(lo, *GAIN_RANGE), np.clip(hi, *GAIN_RANGE)
+        ax.errorbar(ns, mean, yerr=[mean - lo, hi - mean], fmt="o", linestyle=line, color=colour,
+                    label=label(method), capsize=3, ms=4, lw=1.2)
+    ax.set_xlabel("number of source tasks n")
+    ax.set_ylabel(f"c_{episodes}: cumulative average of discounted gains\nafter {episodes} episodes")
     ax.set_title(f"Fig. 11 analogue: target {target}")
     ax.set_xticks(list(ns))
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    over = f" over {executions} executions" if executions is not None else ""
+    _caption(fig, f"Points: mean c_{episodes}{over} on target {target}. Error bars: 95% confidence intervals of "
+                  "the mean (Student t), cut to [0, 1].")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     fig.savefig(path)
     plt.close(fig)
     return path
 
 
-def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, int], n: int) -> Path:
-    """Library sizes after n sources per δ (mean over orderings) beside the paper's."""
+def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, int], n: int,
+                 per_ordering: Mapping[str, Sequence[float]] | None = None) -> Path:
+    """Library sizes after n sources per δ (mean over orderings, with each ordering's size
+    and the range over them) beside the paper's."""
     names = list(measured)
     x = np.arange(len(names))
-    fig, ax = plt.subplots(figsize=(5.5, 3.8), dpi=110)
-    ax.bar(x - 0.2, [measured[m] for m in names], 0.4, label="measured (mean over orderings)", color="tab:blue")
+    fig, ax = plt.subplots(figsize=(6.5, 4.4), dpi=110)
+    spread = None
+    if per_ordering:
+        sizes = [np.asarray(per_ordering[m], dtype=float) for m in names]
+        spread = [[measured[m] - s.min() for m, s in zip(names, sizes)], [s.max() - measured[m] for m, s in zip(names, sizes)]]
+    count = len(next(iter(per_ordering.values()))) if per_ordering else None
+    measured_label = f"measured: mean over {count} orderings (error bar: their range)" if count else "measured: mean over orderings"
+    ax.bar(x - 0.2, [measured[m] for m in names], 0.4, yerr=spread, capsize=4, label=measured_label, color="tab:blue")
+    if per_ordering:
+        for i, m in enumerate(names):
+            ax.plot(np.full(len(per_ordering[m]), x[i] - 0.2), per_ordering[m], "k.", ms=5,
+                    label="one ordering" if i == 0 else None)
     ax.bar(x + 0.2, [paper.get(m, np.nan) for m in names], 0.4, label="paper", color="tab:orange")
     ax.set_xticks(x, names)
+    ax.set_xlabel("library L<100·δ>: the similarity threshold δ of the library builder")
     ax.set_ylabel(f"library size after {n} source tasks")
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -82,12 +126,34 @@ def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, 
     return path
 
 
+KIND_NAMES = {WALL: "wall", ROOM: "room", CORRIDOR: "corridor", DOOR: "door"}
+
+
 def map_figure(path: Path, map_name: str, goals: Sequence[str]) -> Path:
-    """Fig. 8 / 9 analogue: the map with the goals used (blue sources, green targets)."""
+    """Fig. 8 / 9 analogue: the map with the goals used, each labelled by its name, and a
+    legend of the cell kinds and goal roles."""
     navmap = load_map(map_name)
     markers = {}
-    for name in goals:
-        g = navmap.goal(name)
+    used = [navmap.goal(name) for name in goals]
+    for g in used:
         markers[g.cell] = (GOAL_COLOURS[g.role], "square")
-    save_png(map_rgb(navmap, markers=markers, cell_pixels=14), path)
+    image = map_rgb(navmap, markers=markers, cell_pixels=16)
+    fig, ax = plt.subplots(figsize=(max(6.0, navmap.width * 0.42), max(4.5, navmap.height * 0.42 + 1.2)), dpi=110)
+    ax.imshow(image, extent=(0, navmap.width, navmap.height, 0), interpolation="nearest")
+    for g in used:
+        ax.text(g.col + 0.5, g.row - 0.1, g.name, ha="center", va="bottom", fontsize=7, fontweight="bold",
+                color=np.array(GOAL_COLOURS[g.role]) / 255 * 0.7)
+    handles = [Patch(facecolor=np.array(KIND_COLOURS[k]) / 255, edgecolor="grey", label=name)
+               for k, name in KIND_NAMES.items()]
+    for role in sorted({g.role for g in used}):
+        handles.append(Patch(facecolor=np.array(GOAL_COLOURS[role]) / 255, label=f"{role} goal"))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.01), ncol=len(handles), fontsize=8,
+              frameon=False)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    roles = ", ".join(f"{sum(g.role == r for g in used)} {r}" for r in sorted({g.role for g in used}))
+    ax.set_title(f"map {navmap.name}: {navmap.height} x {navmap.width} cells, goals used ({roles})", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
     return path

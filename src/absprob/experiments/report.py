@@ -213,6 +213,11 @@ def library_sizes(run: RunSummary) -> dict[str, float]:
             for d in k.deltas}
 
 
+def library_sizes_per_ordering(run: RunSummary) -> dict[str, list[int]]:
+    k, n = run.config.knowledge, run.config.sizes.n
+    return {library_name(d): [len(run.knowledge.library(o, d, n)) for o in range(k.orderings)] for d in k.deltas}
+
+
 def _order_verdict(diff: float, p: float) -> str:
     """A claimed positive difference: holds if positive and significant, does not hold if
     negative and significant, unclear otherwise."""
@@ -243,7 +248,8 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         rows, data = transfer_claims(exp, groups[exp_id], title)
         claims += rows
         png = curves_figure(figures / f"fig{exp_id}.png", data["bands"],
-                            f"{title} analogue: {exp.map}, n = {exp.n}, mean over {len(exp.targets)} targets")
+                            f"{title} analogue: {exp.map}, n = {exp.n}, mean over {len(exp.targets)} targets",
+                            executions=exp.executions, targets=len(exp.targets))
         numbers[f"fig{exp_id}"] = {m: dict(zip(("mean", "lo", "hi"), v)) for m, v in data["table"].items()}
         table = "\n".join(f"| {m} | {v[0]:.4f} | [{v[1]:.4f}, {v[2]:.4f}] |" for m, v in data["table"].items())
         sections.append(f"## {title} analogue\n\n![{title}](figures/{png.name})\n\n"
@@ -253,14 +259,15 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         exp = config.fig11
         rows, data = source_count_claims(exp, groups["11"], run.knowledge, deltas)
         claims += rows
-        png = source_count_figure(figures / "fig11.png", exp.n_values, data["points"], exp.episodes, exp.target)
+        png = source_count_figure(figures / "fig11.png", exp.n_values, data["points"], exp.episodes, exp.target,
+                                  executions=exp.executions)
         numbers["fig11"] = {m: {"n": list(exp.n_values), "mean": v[0].tolist()} for m, v in data["points"].items()}
         sections.append(f"## Fig. 11 analogue\n\n![Fig. 11](figures/{png.name})\n")
     if "sizes" in config.experiments:
         sizes = library_sizes(run)
         paper = {library_name(d): s for d, s in PAPER_LIBRARY_SIZES.items()}
         numbers["sizes"] = sizes
-        png = sizes_figure(figures / "sizes.png", sizes, paper, config.sizes.n)
+        png = sizes_figure(figures / "sizes.png", sizes, paper, config.sizes.n, per_ordering=library_sizes_per_ordering(run))
         ok = all(abs(sizes[m] - paper[m]) <= max(1.0, 0.2 * paper[m]) for m in sizes if m in paper)
         comparable = config.sizes.n == 20 and any(m in paper for m in sizes)
         claims.append((f"library sizes after {config.sizes.n} tasks are 1, 5, 11, 20",
@@ -283,7 +290,7 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         "## Claims of the paper (SPEC §7)\n\n| claim | measured | verdict |\n| --- | --- | --- |\n"
         f"{claim_rows}\n\n" + "\n".join(sections) +
         "\n## Maps\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in maps) +
-        "\n\nBlue squares: source goals; green squares: target goals.\n\n"
+        "\n\nBlue squares: source goals; green squares: target goals (each labelled with its name).\n\n"
         f"## Configuration\n\n```toml\n{config_toml(config)}```\n"
     )
     path = out / "REPORT.md"
