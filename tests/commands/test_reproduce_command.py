@@ -62,8 +62,28 @@ def test_address_that_does_not_answer(tmp_path, capsys):
     start = time.perf_counter()
     err = _error(capsys, ["reproduce", "--config", str(tmp_path / "c.toml"), "--backend", "dask",
                           "--address", "tcp://127.0.0.1:9", "--out", str(tmp_path / "o")])
-    assert "--address tcp://127.0.0.1:9: nothing answers at 127.0.0.1:9" in err
+    assert "--address tcp://127.0.0.1:9: 127.0.0.1 refuses connections on port 9 (nothing listens there)" in err
     assert time.perf_counter() - start < 15
+
+
+def test_address_whose_name_does_not_resolve_says_so():
+    from absprob.experiments.backends import BackendError, check_address
+
+    with pytest.raises(BackendError, match="the host name 'no-such-host.invalid' does not resolve"):
+        check_address("tcp://no-such-host.invalid:8786", 1.0, default_port=8786)
+
+
+def test_rays_context_warning_is_dropped_and_other_records_kept(caplog):
+    import logging
+
+    from absprob.experiments.backends import RAY_POOL_LOGGER, _quiet_ray_pool
+
+    _quiet_ray_pool()
+    logger = logging.getLogger(RAY_POOL_LOGGER)
+    with caplog.at_level(logging.WARNING, logger=RAY_POOL_LOGGER):
+        logger.warning("The 'context' argument is not supported using ray. Please refer to the documentation")
+        logger.warning("another warning")
+    assert [r.getMessage() for r in caplog.records] == ["another warning"]
 
 
 def test_address_needs_a_cluster_backend(tmp_path, capsys):

@@ -10,6 +10,7 @@ answer fails within a timeout with the address in the message.
 from __future__ import annotations
 
 import contextlib
+import logging
 import socket
 from typing import Iterator
 from urllib.parse import urlparse
@@ -65,6 +66,7 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
                      runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}}, **kwargs)
         except Exception as e:  # ray raises ConnectionError, RuntimeError, ... on a bad cluster
             raise BackendError(f"cannot start or reach Ray{f' at {address}' if address else ''}: {e}") from None
+    _quiet_ray_pool()
     register_ray()
     try:
         n = jobs if not address else max(1, int(ray.cluster_resources().get("CPU", jobs)))
@@ -73,6 +75,22 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
     finally:
         if started:
             ray.shutdown()
+
+
+RAY_POOL_LOGGER = "ray.util.multiprocessing.pool"
+RAY_CONTEXT_WARNING = "The 'context' argument is not supported"
+
+
+def _drop_context_warning(record: logging.LogRecord) -> bool:
+    return not str(record.msg).startswith(RAY_CONTEXT_WARNING)
+
+
+def _quiet_ray_pool() -> None:
+    """joblib hands Ray's Pool a multiprocessing context, which Ray ignores but warns about on
+    every run; the warning says nothing to an absprob user, so it is dropped (only it)."""
+    logger = logging.getLogger(RAY_POOL_LOGGER)
+    if _drop_context_warning not in logger.filters:
+        logger.addFilter(_drop_context_warning)
 
 
 @contextlib.contextmanager
@@ -113,7 +131,16 @@ def check_address(address: str, timeout: float, default_port: int) -> None:
     if not host:
         raise ParameterError(f"--address = {address!r} is not host:port")
     try:
+        socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except socket.gaierror as e:
+        raise BackendError(f"--address {address}: the host name {host!r} does not resolve ({e.strerror or e})") from None
+    try:
         with socket.create_connection((host, port), timeout=timeout):
             pass
+    except ConnectionRefusedError:
+        raise BackendError(f"--address {address}: {host} refuses connections on port {port} "
+                           "(nothing listens there)") from None
+    except TimeoutError:
+        raise BackendError(f"--address {address}: nothing answers at {host}:{port} within {timeout:g} s") from None
     except OSError as e:
-        raise BackendError(f"--address {address}: nothing answers at {host}:{port} within {timeout:g} s ({e})") from None
+        raise BackendError(f"--address {address}: cannot connect to {host}:{port} ({e.strerror or e})") from None
