@@ -157,7 +157,7 @@ def test_show_bad_cell_pixels(capsys):
 
 def test_check_good_file(house, capsys):
     assert main(["map", "check", house]) == 0
-    assert capsys.readouterr().out == f"{house}: ok (33 states, 2 rooms, 1 corridors, 3 doors, 2 goals)\n"
+    assert capsys.readouterr().out == f"{house}: ok (33 states, 2 rooms, 1 corridor, 3 doors, 2 goals)\n"
 
 
 def test_check_bad_file_lists_every_problem(broken, capsys):

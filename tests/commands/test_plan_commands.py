@@ -117,3 +117,40 @@ def test_plan_with_the_existential_reading(tmp_path, capsys):
                 patterns.setdefault(v, set()).add(a.predicate)
         shapes = [frozenset(ps) for ps in patterns.values()]
         assert len(shapes) == len(set(shapes)), key
+
+
+@pytest.fixture(scope="module")
+def library_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("lib") / "lib.json"
+    assert main(["library", "--goals", "S1,S5,S9", "--delta", "1", "--max-iterations", "10", "--out", str(path)]) == 0
+    return path
+
+
+def test_library_show_lists_members_with_sources_and_W(library_file, capsys):
+    capsys.readouterr()
+    status, out, _ = run(capsys, "library", "show", str(library_file))
+    members = load_library(library_file)
+    assert status == 0 and f"{len(members)} member" in out and "delta 1.0, map fv2006, order S1,S5,S9" in out
+    for k, p in enumerate(members):
+        assert f"{k:>6}  {p.metadata['source_tasks'][0]:<24} {p.metadata['objective']:>24.6f}" in out
+
+
+def test_policy_show_takes_a_library_member(library_file, capsys):
+    status, _, err = run(capsys, "policy", "show", str(library_file), "--goal", "T1")
+    assert status == 1 and "is a library of" in err and "choose one with --member K" in err
+    status, out, _ = run(capsys, "policy", "show", str(library_file), "--goal", "T1", "--member", "1")
+    assert status == 0 and "fv2006:T1: W = " in out
+    status, _, err = run(capsys, "policy", "show", str(library_file), "--goal", "T1", "--member", "9")
+    assert status == 1 and "--member 9 is out of range" in err
+
+
+def test_library_needs_delta_or_show(capsys):
+    status, _, err = run(capsys, "library", "--goals", "S1")
+    assert status == 1 and "--delta is needed to build a library" in err
+    status, _, err = run(capsys, "library", "list", "x.json")
+    assert status == 1 and "give 'show FILE'" in err
+
+
+def test_plan_counts_in_the_singular(capsys):
+    status, out, _ = run(capsys, "plan", "--goals", "S1", "--max-iterations", "1")
+    assert status == 0 and "on 1 source task: 1 iteration (" in out

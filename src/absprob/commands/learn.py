@@ -45,7 +45,7 @@ OPTION_HELP = {
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("learn", help="learn a target task: PRQ-learning with a policy or library, or no transfer",
-                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=__doc__.replace("``", ""), formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--map", default=None, help="shipped map name or map file (default fv2006)")
     p.add_argument("--goal", required=True, help="goal name on the map (the target task)")
     source = p.add_mutually_exclusive_group()

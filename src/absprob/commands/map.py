@@ -14,6 +14,7 @@ from ..domains.navigation import NAVIGATION, NavMap, ground_model, load_map
 from ..errors import MapError, ParameterError
 from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png
 from ..tasks import AbstractRegistry, compile_model
+from . import plural
 
 ORDER = 10
 
@@ -77,8 +78,9 @@ def run_check(args: argparse.Namespace) -> int:
 
 
 def _summary(navmap: NavMap) -> str:
-    return (f"{len(navmap.cells)} states, {len(navmap.rooms)} rooms, {len(navmap.corridors)} corridors, "
-            f"{len(navmap.doors)} doors, {len(navmap.goals)} goals")
+    return (f"{plural(len(navmap.cells), 'state')}, {plural(len(navmap.rooms), 'room')}, "
+            f"{plural(len(navmap.corridors), 'corridor')}, {plural(len(navmap.doors), 'door')}, "
+            f"{plural(len(navmap.goals), 'goal')}")
 
 
 def _legend(navmap: NavMap) -> str:
@@ -105,7 +107,7 @@ def _counts(navmap: NavMap) -> str:
     if not navmap.goals:
         lines.append("abstract states: not counted (the map has no goals, hence no tasks)")
         return "\n".join(lines)
-    lines.append(f"abstract states over its {len(navmap.goals)} tasks (one per goal):")
+    lines.append(f"abstract states over its {plural(len(navmap.goals), 'task')} (one per goal):")
     for existential, reading in ((False, "object identity"), (True, "existential")):
         total, per_role = abstract_state_count(navmap, existential)
         detail = ", ".join(f"{per_role[r]} in {r} tasks" for r in GOAL_CHARS if r in per_role)

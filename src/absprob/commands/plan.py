@@ -1,8 +1,9 @@
 """``absprob plan``, ``absprob library`` and ``absprob policy show``: the planning layer's faces.
 
-plan     AbsProb-PI-multiple on source tasks -> one generalized policy (paper Fig. 1)
-library  the policy-library builder over source tasks in some order (paper Fig. 2)
-policy   show a policy on a task: the most likely move per cell (text, optionally PNG)
+plan          AbsProb-PI-multiple on source tasks -> one generalized policy (paper Fig. 1)
+library       the policy-library builder over source tasks in some order (paper Fig. 2)
+library show  the members of a library file: their source tasks and W
+policy show   a policy (or one member of a library) on a task: the most likely move per cell
 """
 
 from __future__ import annotations
@@ -17,35 +18,53 @@ from ..errors import ParameterError
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.evaluation import evaluate, move_probabilities, optimal_values
 from ..planning.library import build_library, plan_own_policies
-from ..policies import AbstractPolicy, save_library
+from ..policies import LIBRARY_FORMAT, AbstractPolicy, load_library, save_library
 from ..tasks import CompiledTask, Task, compile_task
+from . import plural
 
 ORDER = 30
+PLAN_DESCRIPTION = """AbsProb-PI-multiple (paper Fig. 1): plan one generalized stochastic abstract policy that
+maximises the sum of W over the source tasks, print W of that policy, of each task's own policy
+(AbsProb-PI) and the optimum W* per task (W = b0·V, the paper's eq. 3), and write the policy as JSON."""
+LIBRARY_DESCRIPTION = """The policy-library builder (paper Fig. 2): plan each source task's own policy, visit the
+tasks in the given order and keep a policy when no policy already kept reaches delta times its W
+on its task. Print each task's W and whether its policy entered, and write the library as JSON.
+
+"absprob library show FILE" lists the members of a library file instead."""
+POLICY_DESCRIPTION = """Draw a policy's most likely move in every cell of a navigation task, as text (and as a
+PNG with --png), and print its W beside the optimum W* on that task."""
 
 
 def register(subparsers) -> None:
     plan = subparsers.add_parser("plan", help="AbsProb-PI-multiple: one generalized abstract policy for source tasks",
-                                 description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                                 description=PLAN_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     _task_options(plan)
     _planner_options(plan)
     plan.add_argument("--out", metavar="FILE", help="write the policy JSON here")
     plan.set_defaults(run=run_plan)
 
-    library = subparsers.add_parser("library", help="build a policy library (PRPL) over source tasks")
+    library = subparsers.add_parser("library", help="build a policy library (PRPL) over source tasks, or show one",
+                                    description=LIBRARY_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    library.add_argument("show", nargs="*", metavar="show FILE",
+                         help="list the members of the library FILE (their source tasks and W) instead of building one")
     _task_options(library)
     _planner_options(library)
     library.add_argument("--order", metavar="SEED|G1,G2,..", help="an integer seed shuffling the goals, or the goals in order")
-    library.add_argument("--delta", type=float, required=True, help="similarity threshold δ in [0, 1]")
+    library.add_argument("--delta", type=float, help="similarity threshold δ in [0, 1] (needed to build a library)")
     library.add_argument("--out", metavar="FILE", help="write the library JSON here")
     library.set_defaults(run=run_library)
 
-    policy = subparsers.add_parser("policy", help="look at abstract policies")
+    policy = subparsers.add_parser("policy", help="look at abstract policies",
+                                   description="Look at abstract policies (docs/policy-format.md).")
     actions = policy.add_subparsers(dest="policy_command", required=True, metavar="ACTION")
-    show = actions.add_parser("show", help="draw a policy's most likely move in every cell of a task")
-    show.add_argument("policy", metavar="POLICY.json")
+    show = actions.add_parser("show", help="draw a policy's most likely move in every cell of a task",
+                              description=POLICY_DESCRIPTION)
+    show.add_argument("policy", metavar="POLICY.json", help="a policy file, or a library file with --member")
+    show.add_argument("--member", type=int, metavar="K",
+                      help="the member K (0, 1, ...) of a library file (absprob library show FILE lists them)")
     show.add_argument("--map", default="fv2006", help="shipped map name or map file (default fv2006)")
     show.add_argument("--goal", required=True, help="goal name on the map")
-    show.add_argument("--gamma", type=float, default=0.95)
+    show.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) of the task (default 0.95)")
     show.add_argument("--png", metavar="FILE", help="also write a PNG picture")
     show.set_defaults(run=run_policy_show)
 
@@ -116,7 +135,7 @@ def run_plan(args) -> int:
     if args.out:  # written first: what is computed is kept even if printing fails
         result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
         result.policy.save(args.out)
-    print(f"AbsProb-PI-multiple on {len(tasks)} source tasks: {result.iterations} iterations ({state}), "
+    print(f"AbsProb-PI-multiple on {plural(len(tasks), 'source task')}: {plural(result.iterations, 'iteration')} ({state}), "
           f"{seconds:.2f} s, sum of W = {result.objective:.6f}")
     print(f"{'task':<16} {'W generalized':>14} {'W own':>10} {'W*':>10}")
     for task, W in zip(tasks, result.W):
@@ -144,6 +163,13 @@ def _ordered(args, names: list[str]) -> list[str]:
 
 
 def run_library(args) -> int:
+    if args.show:
+        if len(args.show) != 2 or args.show[0] != "show":
+            raise ParameterError(f"unexpected arguments {' '.join(args.show)!r}: give 'show FILE' to list a "
+                                 "library, or only options to build one")
+        return run_library_show(args.show[1])
+    if args.delta is None:
+        raise ParameterError("--delta is needed to build a library (or give 'show FILE' to list one)")
     config = _config(args)
     if not 0.0 <= args.delta <= 1.0:
         raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
@@ -155,7 +181,7 @@ def run_library(args) -> int:
     if args.out:  # written first: what is computed is kept even if printing fails
         save_library(list(result.policies), args.out, delta=args.delta, map=str(args.map), order=names,
                      entered=[e.name for e in result.entries if e.entered])
-    print(f"library for delta = {args.delta:g}: {len(result)} of {len(tasks)} policies")
+    print(f"library for delta = {args.delta:g}: {len(result)} of {plural(len(tasks), 'policy', 'policies')}")
     print(f"{'task':<16} {'W_i(pi_i)':>10} {'W_max':>10}  entered")
     for e in result.entries:
         w_max = "-" if e.W_max is None else f"{e.W_max:.6f}"
@@ -165,17 +191,65 @@ def run_library(args) -> int:
     return 0
 
 
+def run_library_show(path: str) -> int:
+    policies = load_library(path)
+    meta = _library_metadata(path)
+    about = ", ".join(f"{k} {v if not isinstance(v, list) else ','.join(map(str, v))}"
+                      for k, v in meta.items() if k in ("delta", "map", "order"))
+    print(f"library {path}: {plural(len(policies), 'member')}" + (f" ({about})" if about else ""))
+    print(f"{'member':>6}  {'source tasks':<24} {'W on its source (eq. 3)':>24}  planner")
+    for k, p in enumerate(policies):
+        sources = ", ".join(p.metadata.get("source_tasks", [])) or "-"
+        W = p.metadata.get("objective")
+        shown = f"{W:.6f}" if isinstance(W, (int, float)) and len(p.metadata.get("source_tasks", [])) == 1 else "-"
+        print(f"{k:>6}  {sources:<24} {shown:>24}  {p.metadata.get('planner', '-')}")
+    print(f"show one on a task: absprob policy show {path} --member K --goal GOAL")
+    return 0
+
+
+def _library_metadata(path: str) -> dict:
+    import json
+
+    with open(path, encoding="utf-8") as f:  # already validated by load_library
+        data = json.load(f)
+    meta = data.get("metadata", {}) if isinstance(data, dict) else {}
+    return meta if isinstance(meta, dict) else {}
+
+
+def _chosen_policy(args) -> AbstractPolicy:
+    """The policy of POLICY.json, or member --member of a library file."""
+    import json
+
+    try:
+        with open(args.policy, encoding="utf-8") as f:
+            is_library = json.load(f).get("format") == LIBRARY_FORMAT
+    except (OSError, ValueError, AttributeError):
+        is_library = False  # AbstractPolicy.load reports what is wrong with the file
+    if not is_library:
+        if args.member is not None:
+            raise ParameterError(f"--member {args.member}: {args.policy} is a single policy, not a library")
+        return AbstractPolicy.load(args.policy)
+    members = load_library(args.policy)
+    if args.member is None:
+        raise ParameterError(f"{args.policy} is a library of {plural(len(members), 'policy', 'policies')}: choose one "
+                             f"with --member K (0..{len(members) - 1}; absprob library show {args.policy} lists them)")
+    if not 0 <= args.member < len(members):
+        raise ParameterError(f"--member {args.member} is out of range: {args.policy} has members 0..{len(members) - 1}")
+    return members[args.member]
+
+
 def run_policy_show(args) -> int:
     from ..domains.navigation import load_map
     from ..pictures import policy_ascii, policy_png
 
-    policy = AbstractPolicy.load(args.policy)
+    policy = _chosen_policy(args)
     navmap = load_map(args.map)
     task = compile_task(Task(args.map, args.goal, gamma=args.gamma), existential=policy.existential)  # a navigation task
     P = move_probabilities(task, policy.entry_probabilities(task))
     print(policy_ascii(task, navmap, P))
     print(f"{task.name}: W = {evaluate(task, policy).W:.6f}, W* = {optimal_values(task)[1]:.6f}")
     if args.png:
-        policy_png(task, navmap, P, args.png, title=f"{args.policy} on {task.name}")
+        name = args.policy if args.member is None else f"{args.policy} member {args.member}"
+        policy_png(task, navmap, P, args.png, title=f"{name} on {task.name}: most likely move in every cell")
         print(f"picture written to {args.png}")
     return 0

@@ -10,6 +10,7 @@ import argparse
 import dataclasses
 
 from ..errors import ParameterError
+from . import plural
 
 ORDER = 50
 
@@ -21,13 +22,15 @@ def register(subparsers) -> None:
                     "PRQ-learning on the targets, and write figures and REPORT.md under --out. An interrupted "
                     "run resumes when started again with the same options.")
     parser.add_argument("--scale", choices=("quick", "paper"), default=None,
-                        help="quick (about a minute) or paper (the full size); default quick, or the file's scale")
+                        help="quick (the paper's structure with fewer targets and executions) or paper (the full size); "
+                             "default quick, or the file's scale (run times: docs/experiments.md)")
     parser.add_argument("--experiments", default=None, metavar="LIST",
                         help="comma-separated subset of 10,11,12,sizes (default: all)")
     parser.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel workers (default: all CPUs)")
     parser.add_argument("--backend", choices=("loky", "ray", "dask"), default="loky",
                         help="loky: local processes (default); ray or dask: a cluster at --address or a local one")
-    parser.add_argument("--address", default=None, help="address of a running Ray cluster or Dask scheduler")
+    parser.add_argument("--address", default=None,
+                        help="address of a running Ray cluster (host:6379 or auto) or Dask scheduler (tcp://host:8786)")
     parser.add_argument("--out", default="reproduction", metavar="DIR", help="output folder (default ./reproduction)")
     parser.add_argument("--config", default=None, metavar="FILE", help="a TOML configuration (see docs/experiments.md)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -55,5 +58,5 @@ def run(args: argparse.Namespace) -> int:
     summary = reproduce(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
                         progress=not args.no_progress)
     report = write_report(summary, args.out)
-    print(f"{summary.computed} cells computed, {summary.reused} reused, {summary.seconds:.1f} s; report: {report}")
+    print(f"{plural(summary.computed, 'cell')} computed, {summary.reused} reused, {summary.seconds:.1f} s; report: {report}")
     return 0
