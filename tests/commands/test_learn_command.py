@@ -121,3 +121,18 @@ def test_learn_intervals_stay_inside_the_range_of_a_gain(capsys):
     out = json.loads(capsys.readouterr().out)
     for key in ("c10", "c_last"):
         assert 0.0 <= out[key]["lo"] <= out[key]["mean"] <= out[key]["hi"] <= 1.0
+
+
+def test_learning_switches_on_the_command_line(tmp_path, capsys):
+    npz = tmp_path / "run.npz"
+    assert main(["learn", *SMALL, "--json"]) == 0
+    default = json.loads(capsys.readouterr().out)
+    assert main(["learn", *SMALL, "--ties", "first", "--reuse-score", "average", "--q-init", "0.1",
+                 "--save", str(npz), "--json"]) == 0
+    switched = json.loads(capsys.readouterr().out)
+    assert switched != default
+    config = json.loads(str(np.load(npz)["config"]))
+    assert (config["ties"], config["reuse_score"], config["q_init"]) == ("first", "average", 0.1)
+    with pytest.raises(SystemExit):
+        main(["learn", *SMALL, "--ties", "last"])
+    assert "argument --ties: invalid choice: 'last'" in capsys.readouterr().err
