@@ -7,7 +7,8 @@ the tutorial, per-execution cumulative averages c_1, c_5 and c_20 of 150 agent e
 against 600 kernel executions, Welch's test at each k, none below 0.001 (Bonferroni over
 the three at family level 0.003). The bound is meaningful: at the same sizes the kernels'
 c_20 with the library and without transfer differ with p < 1e-6, so a wrong π-guidance or
-PRQ choice in the agent would be caught.
+PRQ choice in the agent would be caught. The same check runs with the learning switches
+(ties="first", reuse_score="average", q_init=0.1).
 """
 
 from __future__ import annotations
@@ -35,24 +36,26 @@ def library():
     return [absprob_pi(t).policy for t in sources]
 
 
-def _agent_curves(env, policies, executions: int) -> np.ndarray:
-    gains = np.zeros((executions, CONFIG.episodes))
+def _agent_curves(env, policies, executions: int, config: LearningConfig) -> np.ndarray:
+    gains = np.zeros((executions, config.episodes))
     for i in range(executions):
-        agent = PolicyGuidedQAgent(env.unwrapped.task, policies, CONFIG, seed=1000 + i)
+        agent = PolicyGuidedQAgent(env.unwrapped.task, policies, config, seed=1000 + i)
         env.reset(seed=i)
-        gains[i] = [run_episode(env, agent) for _ in range(CONFIG.episodes)]
+        gains[i] = [run_episode(env, agent) for _ in range(config.episodes)]
     return cumulative_average(gains)
 
 
-def test_agent_learning_curve_matches_the_kernels_in_distribution(library):
-    env = gym.make("absprob/Terrain-v0", map="task4", success=0.9, max_steps=CONFIG.horizon)
+@pytest.mark.parametrize("config", [CONFIG, CONFIG.replace(ties="first", reuse_score="average", q_init=0.1)],
+                         ids=["defaults", "switches"])
+def test_agent_learning_curve_matches_the_kernels_in_distribution(library, config):
+    env = gym.make("absprob/Terrain-v0", map="task4", success=0.9, max_steps=config.horizon)
     task = env.unwrapped.task
-    agent = _agent_curves(env, library, 150)
-    kernel = cumulative_average(run_learning(task, library, CONFIG, executions=600, seed=7).gains)
+    agent = _agent_curves(env, library, 150, config)
+    kernel = cumulative_average(run_learning(task, library, config, executions=600, seed=7).gains)
     for k in CHECKPOINTS:
         p = stats.ttest_ind(agent[:, k - 1], kernel[:, k - 1], equal_var=False).pvalue
         assert p > 1e-3, f"c_{k}: agent {agent[:, k - 1].mean():.4f} vs kernels {kernel[:, k - 1].mean():.4f}, p = {p:.2g}"
-    alone = cumulative_average(run_learning(task, None, CONFIG, executions=150, seed=8).gains)
+    alone = cumulative_average(run_learning(task, None, config, executions=150, seed=8).gains)
     assert stats.ttest_ind(alone[:, -1], kernel[:, -1], equal_var=False).pvalue < 1e-6
 
 

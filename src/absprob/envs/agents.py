@@ -18,6 +18,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..learning.compiled_policies import compile_policies, task_arrays
 from ..learning.config import LearningConfig
+from ..learning.reference import Episode, reuse_score
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 
@@ -57,12 +58,13 @@ class PolicyGuidedQAgent:
         self._policies = compile_policies(list(policies), task)
         self.m = self._policies.m
         self.rng = np.random.default_rng(seed)
-        self.Q = np.zeros((task.n_states, task.n_moves))
+        self.Q = np.full((task.n_states, task.n_moves), float(self.config.q_init))
         self.W = np.zeros(self.m + 1)
         self.U = np.zeros(self.m + 1, dtype=np.int64)
         self.tau = self.config.tau0
         self.chosen: int | None = None  # None between episodes: the next act() starts one
         self.gain = 0.0
+        self._total, self._steps = 0.0, 0
         self._discount = 1.0
         self._psi = self.config.psi0
 
@@ -78,6 +80,7 @@ class PolicyGuidedQAgent:
         if self.chosen is None:
             self.chosen = int(self.rng.choice(self.m + 1, p=self.choice_probabilities())) if self.m else 0
             self.gain, self._discount, self._psi = 0.0, 1.0, self.config.psi0
+            self._total, self._steps = 0.0, 0
         if self.chosen < self.m and self.rng.random() < self._psi:
             return self._grounding(self.chosen, s)
         return self._epsilon_greedy(s)
@@ -90,15 +93,19 @@ class PolicyGuidedQAgent:
             target += self.config.gamma * max(self.Q[s2, b] for b in self._moves(s2))
         self.Q[s, a] += self.config.mu * (target - self.Q[s, a])
         self.gain += self._discount * float(reward)
+        self._total += float(reward)
+        self._steps += 1
         self._discount *= self.config.gamma
         self._psi *= self.config.v
 
     def end_episode(self) -> float:
-        """W_k ← (W_k U_k + gain)/(U_k + 1), U_k += 1, τ += Δτ; returns the episode's gain."""
+        """W_k ← (W_k U_k + score)/(U_k + 1), U_k += 1, τ += Δτ, the score being the gain
+        (or what ``config.reuse_score`` says); returns the episode's gain."""
         if self.chosen is None:
             raise ParameterError("end_episode called outside an episode (call act first)")
         k, gain = self.chosen, self.gain
-        self.W[k] = (self.W[k] * self.U[k] + gain) / (self.U[k] + 1)
+        score = reuse_score(Episode(gain, self._steps, False, self._total), self.config.reuse_score)
+        self.W[k] = (self.W[k] * self.U[k] + score) / (self.U[k] + 1)
         self.U[k] += 1
         self.tau += self.config.delta_tau
         self.chosen = None
@@ -115,7 +122,9 @@ class PolicyGuidedQAgent:
         if self.rng.random() < self.config.epsilon:
             return int(moves[self.rng.integers(len(moves))])
         q = self.Q[s, moves]
-        ties = moves[q == q.max()]
+        ties = moves[q == q.max()]  # in move order
+        if self.config.ties == "first":
+            return int(ties[0])
         return int(ties[self.rng.integers(len(ties))])
 
     def _grounding(self, k: int, s: int) -> int:
