@@ -151,7 +151,7 @@ def main() -> None:
     for name, rate, _ in measured:
         rates[name] = rate
     bare_rate, ref_rate = rates[rows[0][0]], rates[rows[-1][0]]
-    for name, rate, steps in measured:
+    for name, rate, _steps in measured:
         print(f"{name:46}{rate / 1e6:>11.2f}{rate / bare_rate:>10.2f}{rate / ref_rate:>14.0f}")
 
 

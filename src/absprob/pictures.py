@@ -8,13 +8,14 @@ goals) stay in this module; the map drawing itself is :mod:`absprob.render`'s.
 from __future__ import annotations
 
 import os
+from typing import cast
 
 import numpy as np
 
 from .domains.navigation.mapfile import NavMap
 from .errors import AbsprobError, ParameterError
 from .planning.evaluation import check_move_probabilities
-from .render import map_rgb, map_text
+from .render import Cell, map_rgb, map_text
 from .tasks import CompiledTask
 
 ARROWS = {"N": "^", "E": ">", "S": "v", "W": "<"}
@@ -31,6 +32,11 @@ def most_likely_moves(task: CompiledTask, move_probs: np.ndarray) -> tuple[np.nd
     return best, prob
 
 
+def _cells(task: CompiledTask) -> list[Cell]:
+    """The (row, col) of every state of a navigation task (its labels)."""
+    return [cast(Cell, label) for label in task.labels]
+
+
 def _check_map(task: CompiledTask, navmap: NavMap) -> None:
     if tuple(task.labels) != tuple(navmap.cells):
         raise ParameterError(f"task {task.name} is not a task on map {navmap.name}: its ground states differ")
@@ -41,8 +47,8 @@ def policy_ascii(task: CompiledTask, navmap: NavMap, move_probs: np.ndarray) -> 
     _check_map(task, navmap)
     best, _ = most_likely_moves(task, move_probs)
     moves = task.domain_class.moves
-    marks = {}
-    for s, cell in enumerate(task.labels):
+    marks: dict[Cell, str] = {}
+    for s, cell in enumerate(_cells(task)):
         if task.terminal[s]:
             marks[cell] = GOAL_MARK
         elif best[s] >= 0:
@@ -67,8 +73,9 @@ def policy_png(
     fig, ax = plt.subplots(figsize=(max(4.0, navmap.width * 0.32), max(3.5, navmap.height * 0.32 + 0.6)))
     ax.imshow(background, extent=(0, navmap.width, navmap.height, 0), interpolation="nearest")
     acting = np.flatnonzero(best >= 0)
-    xs = np.array([task.labels[s][1] + 0.5 for s in acting])
-    ys = np.array([task.labels[s][0] + 0.5 for s in acting])
+    cells = _cells(task)
+    xs = np.array([cells[s][1] + 0.5 for s in acting])
+    ys = np.array([cells[s][0] + 0.5 for s in acting])
     vec = np.array([VECTORS[moves[best[s]]] for s in acting]).reshape(-1, 2)
     arrows = ax.quiver(xs - 0.3 * vec[:, 0], ys - 0.3 * vec[:, 1], vec[:, 0], vec[:, 1], prob[acting],
                        cmap="viridis_r", clim=(0.0, 1.0), angles="xy", scale_units="xy", scale=1 / 0.6,

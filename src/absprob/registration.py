@@ -28,11 +28,12 @@ ENV_IDS: dict[str, tuple[str, dict[str, Any]]] = {
 
 def register_envs(registration: ModuleType | None = None) -> None:
     """Register every id of ENV_IDS that is not registered yet (a reload does not warn)."""
-    if registration is None:
-        import gymnasium.envs.registration as registration
+    module: Any = registration
+    if module is None:
+        import gymnasium.envs.registration as module
     for env_id, (entry_point, kwargs) in ENV_IDS.items():
-        if env_id not in registration.registry:
-            registration.register(id=env_id, entry_point=entry_point, kwargs=dict(kwargs))
+        if env_id not in module.registry:
+            module.register(id=env_id, entry_point=entry_point, kwargs=dict(kwargs))
 
 
 class _RegisterAfterImport(importlib.abc.MetaPathFinder, importlib.abc.Loader):

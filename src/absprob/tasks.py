@@ -186,7 +186,10 @@ def compile_model(
         )
     S, M = model.n_states, len(dc.moves)
     sigma = np.empty(S, dtype=np.int32)
-    alpha_ptr, alpha_id, ground_ptr, ground_move = [0], [], [0], []
+    alpha_ptr: list[int] = [0]
+    alpha_id: list[int] = []
+    ground_ptr: list[int] = [0]
+    ground_move: list[int] = []
     avail = np.zeros((S, M), dtype=bool)
     for s, (atoms, acts) in enumerate(zip(model.state_atoms, model.actions)):
         where = f"{model.name} #{s} {model.labels[s]}"

@@ -56,7 +56,7 @@ def test_policies_are_epsilon_soft_and_rows_sum_to_one(tasks, result):
     floor = np.where(mask, 0.05 / np.maximum(k, 1)[:, None], 0.0)
     assert np.all(result.matrix >= floor - 1e-12)
     assert np.all(result.matrix[~mask] == 0.0)
-    for key, p in result.policy.table.items():
+    for p in result.policy.table.values():
         assert p.sum() == pytest.approx(1.0)
 
 

@@ -166,7 +166,8 @@ def _fmt(x) -> str:
 
 def _save(path: str, result: LearningResult, c: np.ndarray, W: np.ndarray, W_star: float, source: str) -> None:
     np.savez_compressed(
-        path, **result.arrays(), cumulative_average=c, W_greedy=W, W_star=np.float64(W_star),
+        path, **result.arrays(), cumulative_average=c,  # type: ignore[arg-type]  # numpy's stub takes **arrays for allow_pickle
+        W_greedy=W, W_star=np.float64(W_star),
         task=np.str_(result.task_name), source=np.str_(source), seed=np.int64(result.seed),
         config=np.str_(json.dumps(result.config.to_dict())),
     )

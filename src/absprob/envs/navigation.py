@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from typing import cast
 
 import numpy as np
 
@@ -94,12 +95,13 @@ class NavigationEnv(TabularTaskEnv):
         return f"{self.goal.name} at {self.goal.cell}"
 
     def _text(self) -> str:
-        agent, goal = self.task.labels[self.s], self.goal.cell
+        agent, goal = cast(drawing.Cell, self.task.labels[self.s]), self.goal.cell
         grid = drawing.map_text(self.navmap, {goal: "G", agent: "A"})
         moved = "" if self.last_action is None else f", last move {MOVES[self.last_action]}"
         return f"{grid}\nagent A at {agent}, goal G ({self.goal.name}) at {goal}{moved}\n"
 
     def _rgb(self) -> np.ndarray:
-        agent, goal = self.task.labels[self.s], self.goal.cell
-        markers = {goal: (drawing.GOAL_COLOURS[self.goal.role], "square"), agent: drawing.AGENT_COLOUR}
+        agent, goal = cast(drawing.Cell, self.task.labels[self.s]), self.goal.cell
+        markers: dict[drawing.Cell, drawing.Marker] = {goal: (drawing.GOAL_COLOURS[self.goal.role], "square"),
+                                                       agent: drawing.AGENT_COLOUR}
         return drawing.map_rgb(self.navmap, markers=markers, cell_pixels=self.cell_pixels)

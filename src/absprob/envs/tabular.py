@@ -10,7 +10,7 @@ Subclasses load their map, compile the task and draw it (``_text``, ``_rgb``).
 from __future__ import annotations
 
 import sys
-from typing import Any, Hashable
+from typing import Any, Hashable, cast
 
 import gymnasium as gym
 import numpy as np
@@ -133,7 +133,7 @@ class TabularTaskEnv(gym.Env):
         return {
             "atoms": list(self._atoms[s]),
             "abstract_state": self._abstract[s],
-            "cell": tuple(int(x) for x in self.task.labels[s]),
+            "cell": tuple(int(x) for x in cast(tuple, self.task.labels[s])),
             "action_mask": self._mask[s].copy(),
         }
 

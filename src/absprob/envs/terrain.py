@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from typing import cast
 
 import numpy as np
 
@@ -91,7 +92,7 @@ class TerrainEnv(TabularTaskEnv):
         return f"at {self.terrain_map.goal}"
 
     def _text(self) -> str:
-        r, c = self.task.labels[self.s]
+        r, c = cast(tuple[int, int], self.task.labels[self.s])
         lines = [list(line) for line in self.terrain_map.grid]
         lines[2 * r + 1][2 * c + 1] = "A"
         moved = "" if self.last_action is None else f", last move {MOVES[self.last_action]}"

@@ -15,7 +15,7 @@ import re
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, get_args, get_origin, get_type_hints
+from typing import Any, cast, get_args, get_origin, get_type_hints
 
 import tomli_w
 
@@ -312,7 +312,7 @@ class _Reader:
                     self.fail(dotted, f"{dotted} must be a table [{dotted}], got {_type_name(value)}")
                 merged = self.merge(getattr(base, key), value, dotted + ".")
                 try:
-                    out[key] = _build(kind, merged)
+                    out[key] = _build(cast(type, kind), merged)
                 except AbsprobError as e:  # a range check of the nested record
                     name = _key_of(str(e))
                     name = name if name.startswith(dotted + ".") else f"{dotted}.{name}"

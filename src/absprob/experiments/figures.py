@@ -126,6 +126,10 @@ def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, 
     return path
 
 
+def _unit(rgb: tuple[int, int, int]) -> tuple[float, float, float]:
+    return (rgb[0] / 255, rgb[1] / 255, rgb[2] / 255)
+
+
 KIND_NAMES = {WALL: "wall", ROOM: "room", CORRIDOR: "corridor", DOOR: "door"}
 
 
@@ -143,10 +147,9 @@ def map_figure(path: Path, map_name: str, goals: Sequence[str]) -> Path:
     for g in used:
         ax.text(g.col + 0.5, g.row - 0.1, g.name, ha="center", va="bottom", fontsize=7, fontweight="bold",
                 color=np.array(GOAL_COLOURS[g.role]) / 255 * 0.7)
-    handles = [Patch(facecolor=np.array(KIND_COLOURS[k]) / 255, edgecolor="grey", label=name)
-               for k, name in KIND_NAMES.items()]
+    handles = [Patch(facecolor=_unit(KIND_COLOURS[k]), edgecolor="grey", label=name) for k, name in KIND_NAMES.items()]
     for role in sorted({g.role for g in used}):
-        handles.append(Patch(facecolor=np.array(GOAL_COLOURS[role]) / 255, label=f"{role} goal"))
+        handles.append(Patch(facecolor=_unit(GOAL_COLOURS[role]), label=f"{role} goal"))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.01), ncol=len(handles), fontsize=8,
               frameon=False)
     ax.set_xticks([])

@@ -13,6 +13,7 @@ import json
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -95,7 +96,7 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         others = [m for m in methods if m != GENERALIZED]
         finals = {m: table[m][0] for m in methods}
         p = benjamini_hochberg(np.array([welch(_final(strata[GENERALIZED]), _final(strata[m]))[1][0] for m in others]))
-        best = max(finals, key=finals.get)
+        best = max(finals, key=lambda m: finals[m])
         text = ", ".join(f"{m} {_fmt(finals[m])}" for m in methods) + "; BH p vs generalized: " + \
             ", ".join(f"{m} {_p(q)}" for m, q in zip(others, p))
         if best == GENERALIZED:
@@ -239,7 +240,9 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
     figures.mkdir(parents=True, exist_ok=True)
     config = run.config
     groups = aggregate(run)
-    claims, sections, numbers = [], [], {}
+    claims: list[tuple] = []
+    sections: list[str] = []
+    numbers: dict[str, Any] = {}
     deltas = {library_name(d): d for d in config.knowledge.deltas}
     for exp_id, title in (("10", "Fig. 10"), ("12", "Fig. 12")):
         if exp_id not in config.experiments:

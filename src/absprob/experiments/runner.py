@@ -96,7 +96,8 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     gamma, planner = config.learning.gamma, {f: getattr(k, f) for f in ("epsilon", "max_iterations", "tolerance", "patience")}
     base = {"map": k.map, "map_sha256": _map_hash(k.map), "gamma": gamma, "existential": k.existential, "planner": planner}
     knowledge = Knowledge(orderings(config))
-    jobs, keys = [], {}
+    jobs: list[tuple[tuple, tuple[str, ...]]] = []
+    keys: dict[tuple, dict[str, object]] = {}
     for s in k.sources:
         keys[("own", s)] = key = {**base, "kind": "own", "sources": [s]}
         payload = store.load_json("own", s, key)

@@ -85,9 +85,9 @@ def stratified(strata: Sequence[Summary]) -> Stratified:
             raise ParameterError(f"every stratum needs at least 2 executions to estimate its spread, got {s.count}")
     v = [s.var / (s.count * T * T) for s in strata]
     return Stratified(
-        mean=sum(s.mean for s in strata) / T,
-        var=sum(v),
-        ws_denominator=sum(vt**2 / (s.count - 1) for vt, s in zip(v, strata)),
+        mean=np.asarray(sum(s.mean for s in strata) / T),
+        var=np.asarray(sum(v)),
+        ws_denominator=np.asarray(sum(vt**2 / (s.count - 1) for vt, s in zip(v, strata))),
     )
 
 

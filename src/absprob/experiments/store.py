@@ -152,7 +152,7 @@ class Store:
         header = {"format": FORMAT, "version": VERSION, "kind": "cell", "cell": cell.identity, "key": key,
                   "key_sha256": sha256(key), "checksums": {n: _array_hash(a) for n, a in arrays.items()}}
         buffer = io.BytesIO()
-        np.savez(buffer, header=np.array(json.dumps(header)), **arrays)
+        np.savez(buffer, header=np.array(json.dumps(header)), **arrays)  # type: ignore[arg-type]  # numpy's stub: **arrays vs allow_pickle
         path = self.cell_path(cell, key)
         path.parent.mkdir(parents=True, exist_ok=True)
         _atomic_write(path, buffer.getvalue())

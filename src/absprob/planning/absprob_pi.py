@@ -45,7 +45,7 @@ class AbsProbPIConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
                 raise ParameterError(f"{name} = {value!r} must be an integer")
-            check_range(name, value, 1)
+            check_range(name, int(value), 1)
         check_range("tolerance", self.tolerance, 0.0)
 
 

@@ -208,8 +208,7 @@ def policy_transition(task: CompiledTask, move_probs: np.ndarray) -> sp.csr_matr
 def _system_values(task: CompiledTask, P: np.ndarray) -> np.ndarray:
     """The values of I - γ T_π in the task's fixed pattern (see TaskLayout)."""
     lay = layout(task)
-    data = np.bincount(lay.pattern_of_T, P.ravel()[lay.t_row] * lay.t_value, minlength=lay.n_pattern)
-    data *= -task.gamma
+    data = np.bincount(lay.pattern_of_T, P.ravel()[lay.t_row] * lay.t_value, minlength=lay.n_pattern) * -task.gamma
     data[lay.diagonal] += 1.0
     return data
 

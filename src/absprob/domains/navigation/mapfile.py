@@ -232,7 +232,8 @@ def parse_map(text: str, path: str = "<string>", name: str | None = None) -> Nav
         else:
             report(number, col, f"unknown directive {word!r} (the directives are {', '.join(DIRECTIVES)})")
 
-    places, doors = (), ()
+    places: tuple[Place, ...] = ()
+    doors: tuple[Door, ...] = ()
     if not rows:
         problems.append(Problem(Location(path), "the file has no grid"))
     elif _check_characters(rows, first_line, report) and len(blocks) == 1:
@@ -373,7 +374,7 @@ def _check_reachable(rows, places, door_at: dict[Cell, Door], goals: list[Goal],
 def _places(rows, every: list[Cell], kind: str, ch: str) -> tuple[Place, ...]:
     """Flood-fill the maximal 4-connected sets of ``ch`` cells, numbered in row-major order."""
     seen: set[Cell] = set()
-    places = []
+    places: list[Place] = []
     for start in (c for c in every if c not in seen and _kind(rows, c) == ch):
         seen.add(start)
         stack, members = [start], []

@@ -87,7 +87,7 @@ def parse_terrain(text: str, path: str = "<string>", name: str | None = None) ->
     def report(line: int, column: int, message: str) -> None:
         problems.append(Problem(Location(path, line, column), message))
 
-    numbered = []  # (1-based line number, text without comment and trailing blanks)
+    numbered: list[tuple[int, str]] = []  # (1-based line number, text without comment and trailing blanks)
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.split(";", 1)[0].rstrip()
         if line.strip():
@@ -116,8 +116,8 @@ def parse_terrain(text: str, path: str = "<string>", name: str | None = None) ->
     if not goals:
         report(first, 1, f"the grid has no goal: mark one rocks cell as {GOAL!r}")
     elif len(goals) > 1:
-        for line, column in goals[1:]:
-            report(line, column, f"a second goal {GOAL!r}: a terrain map has exactly one goal")
+        for goal_line, column in goals[1:]:
+            report(goal_line, column, f"a second goal {GOAL!r}: a terrain map has exactly one goal")
     if problems:
         raise MapError(problems, path)
     (gl, gc) = goals[0]
