@@ -313,3 +313,18 @@ def test_cell_pixels_is_checked_when_the_env_is_built() -> None:
 
     with pytest.raises(ParameterError, match="cell_pixels = 0 must be a whole number of at least 1"):
         NavigationEnv(cell_pixels=0)
+
+
+def test_trajectory_is_unchanged_by_the_shared_tabular_env():
+    # numbers produced by NavigationEnv of main at 17d209b (before TabularTaskEnv): same seed,
+    # same actions, same observations
+    env = gym.make("absprob/Navigation-v0", map="fv2006", goal="S1")
+    obs, _ = env.reset(seed=123)
+    seq = [obs]
+    for a in np.random.default_rng(5).integers(0, 4, size=300):
+        obs, _, terminated, truncated, _ = env.step(int(a))
+        seq.append(obs)
+        if terminated or truncated:
+            obs, _ = env.reset()
+            seq.append(-obs)
+    assert seq[:12] == [195, 217, 216, 194, 193, 194, 216, 216, 217, 216, 194, 195] and sum(seq) == 42356
