@@ -9,10 +9,11 @@ been executed, whoever imports it. Nothing here imports numpy, numba or matplotl
 
 from __future__ import annotations
 
-import importlib.abc
 import sys
-from types import ModuleType
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from types import ModuleType
 
 REGISTRATION_MODULE = "gymnasium.envs.registration"
 NAVIGATION = "absprob.envs.navigation:NavigationEnv"
@@ -36,8 +37,9 @@ def register_envs(registration: ModuleType | None = None) -> None:
             module.register(id=env_id, entry_point=entry_point, kwargs=dict(kwargs))
 
 
-class _RegisterAfterImport(importlib.abc.MetaPathFinder, importlib.abc.Loader):
-    """Finds Gymnasium's registration module with the other finders, runs it, then registers."""
+class _RegisterAfterImport:
+    """Finds Gymnasium's registration module with the other finders, runs it, then registers.
+    (A meta path finder and a loader by their methods; importlib.abc is not imported, it is slow.)"""
 
     def find_spec(self, fullname, path, target=None):
         if fullname != REGISTRATION_MODULE:
