@@ -116,7 +116,7 @@ def main() -> None:
         runs: dict[str, list[list[np.ndarray]]] = {}  # map -> per target, per column: c_k of every execution
         for task in tasks:
             columns = []
-            for method, make in sets.items():
+            for make in sets.values():
                 result = run_learning(task, make(fb), config, executions=args.executions, seed=args.seed, threads=1)
                 c = cumulative_average(result.gains, axis=1)
                 columns += [c[:, k - 1] for k in checkpoints]

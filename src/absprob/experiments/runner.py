@@ -131,7 +131,8 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     if k.fallback != "uniform":  # only then: stores of runs at the paper's defaults stay valid
         base["fallback"] = k.fallback
     knowledge = Knowledge(orderings(config))
-    jobs, keys = [], {}
+    jobs: list[tuple[tuple, tuple[str, ...]]] = []
+    keys: dict[tuple, dict[str, object]] = {}
     for s in k.sources:
         keys[("own", s)] = key = {**base, "kind": "own", "sources": [s]}
         payload = store.load_json("own", s, key)
