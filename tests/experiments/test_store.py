@@ -14,7 +14,8 @@ KEY = {"cell": "x", "seed": 5}
 
 
 def result() -> CellResult:
-    return CellResult(np.array([0.1, 0.2, 0.3, 0.4]), np.array([0.0, 0.01, 0.02, 0.03]), np.array([0.3, 0.4, 0.5]), 99)
+    return CellResult(np.array([0.1, 0.2, 0.3, 0.4]), np.array([0.0, 0.01, 0.02, 0.03]), np.array([0.3, 0.4, 0.5]), 99,
+                      np.array([1.0, 0.75, 0.5]))
 
 
 def test_cell_round_trip(tmp_path):

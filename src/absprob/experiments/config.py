@@ -13,14 +13,16 @@ from __future__ import annotations
 import dataclasses
 import re
 import tomllib
+import types
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, get_args, get_origin, get_type_hints
+from typing import Any, Union, get_args, get_origin, get_type_hints
 
 import tomli_w
 
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem, check_range
 from ..learning import LearningConfig
+from ..planning.absprob_pi import TIES
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
 GENERALIZED = "generalized"
@@ -62,6 +64,11 @@ class KnowledgeConfig:
     """AbsProb-PI stopping rule: smallest improvement of Σ_j W_j that counts."""
     patience: int = 10
     """AbsProb-PI stopping rule: iterations without improvement before stopping."""
+    ties: str = "class-order"
+    """AbsProb-PI's argmax tie rule: "class-order" (lowest abstract-action index) or "reverse"."""
+    own_iterations: int | None = None
+    """Iteration cap of each source's own AbsProb-PI policy (the libraries' members); unset:
+    ``max_iterations``, as the generalized policy."""
 
     def check(self) -> None:
         _check_int("knowledge.orderings", self.orderings, 1)
@@ -79,6 +86,20 @@ class KnowledgeConfig:
         _check_int("knowledge.max_iterations", self.max_iterations, 1)
         _check_int("knowledge.patience", self.patience, 1)
         check_range("knowledge.tolerance", self.tolerance, 0.0)
+        if self.ties not in TIES:
+            raise ParameterError(f"knowledge.ties = {self.ties!r} is not a tie rule (choose from {', '.join(TIES)})")
+        if self.own_iterations is not None:
+            _check_int("knowledge.own_iterations", self.own_iterations, 1)
+
+    def planner(self, own: bool = False) -> dict[str, Any]:
+        """The AbsProb-PI settings (of the sources' own policies when ``own``); a setting at its
+        default is left out, so records planned before it existed keep their keys."""
+        planner = {f: getattr(self, f) for f in ("epsilon", "max_iterations", "tolerance", "patience")}
+        if own and self.own_iterations is not None:
+            planner["max_iterations"] = self.own_iterations
+        if self.ties != TIES[0]:
+            planner["ties"] = self.ties
+        return planner
 
 
 @dataclass(frozen=True)
@@ -112,6 +133,15 @@ class SourceCountConfig:
 
 
 @dataclass(frozen=True)
+class PlacementConfig:
+    """Where the goals are: the shipped goal cells, or a random placement drawn from a seed
+    (see :mod:`absprob.experiments.placement` for the rule)."""
+
+    seed: int | None = None
+    """Unset: the goals of the map files; k: every map's goals drawn anew from seed k."""
+
+
+@dataclass(frozen=True)
 class SizesConfig:
     """Library sizes after n source tasks, per δ, averaged over the orderings."""
 
@@ -136,9 +166,12 @@ class ReproductionConfig:
     fig11: SourceCountConfig = field(default_factory=SourceCountConfig)
     fig12: TransferConfig = field(default_factory=lambda: TransferConfig(map="newdomain", targets=_goals("T", 10)))
     sizes: SizesConfig = field(default_factory=SizesConfig)
+    placement: PlacementConfig = field(default_factory=PlacementConfig)
 
     def __post_init__(self) -> None:
         _check_int("seed", self.seed, 0)
+        if self.placement.seed is not None:
+            _check_int("placement.seed", self.placement.seed, 0)
         _check_int("block", self.block, 1)
         for name in self.experiments:
             if name not in EXPERIMENTS:
@@ -322,6 +355,8 @@ class _Reader:
         return out
 
     def value(self, dotted: str, value: Any, kind: Any) -> Any:
+        if get_origin(kind) in (Union, types.UnionType):  # "X | None": TOML has no None, so X
+            kind = next(k for k in get_args(kind) if k is not type(None))
         if get_origin(kind) is tuple:
             item = get_args(kind)[0]
             if not isinstance(value, list):
@@ -349,8 +384,8 @@ def _build(kind: type, values: dict[str, Any]) -> Any:
 
 
 def _to_plain(obj: Any) -> Any:
-    if dataclasses.is_dataclass(obj):
-        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)}
+    if dataclasses.is_dataclass(obj):  # an unset (None) field is left out: TOML has no None
+        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj) if getattr(obj, f.name) is not None}
     if isinstance(obj, (tuple, list)):
         return [_to_plain(v) for v in obj]
     return obj

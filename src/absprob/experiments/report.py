@@ -5,6 +5,10 @@ Verdict rules, so a reader can check them: "holds" needs the claimed ordering of
 and, where the claim is about a difference, significance after Benjamini-Hochberg (α = 0.05
 unless the claim names a level); "does not hold" means the opposite ordering or, for "cannot
 be told apart", significant differences; "unclear" is everything in between.
+
+Every claim row is (claim, measured, verdict, decider, value): ``value`` is the one number the
+verdict turns on (``decider`` names it), e.g. the smallest margin of the transfer methods over
+no transfer, so a sensitivity study can say by how much a switch moved a verdict.
 """
 
 from __future__ import annotations
@@ -32,6 +36,8 @@ class Group:
 
     summary: Summary
     final: np.ndarray
+    success: np.ndarray
+    """Per execution, the share of its episodes that reached the goal."""
 
 
 def aggregate(run: RunSummary) -> dict[str, dict[tuple[str, int, str], Group]]:
@@ -41,7 +47,8 @@ def aggregate(run: RunSummary) -> dict[str, dict[tuple[str, int, str], Group]]:
     out: dict[str, dict] = defaultdict(dict)
     for (exp, method, n, target), results in parts.items():
         summary = combine([Summary(r.count, r.mean, r.m2) for r in results])
-        out[exp][(method, n, target)] = Group(summary, np.concatenate([r.final for r in results]))
+        out[exp][(method, n, target)] = Group(summary, np.concatenate([r.final for r in results]),
+                                              np.concatenate([r.success for r in results]))
     return out
 
 
@@ -63,6 +70,7 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
     strata = {m: _strata(groups, m, exp.n, targets) for m in methods}
     bands = {m: mean_band(strata[m]) for m in methods}
     table = {m: stratified_bootstrap_ci([groups[(m, exp.n, t)].final for t in targets]) for m in methods}
+    success = {m: stratified_bootstrap_ci([groups[(m, exp.n, t)].success for t in targets]) for m in methods}
     rows = []
     K = len(bands[methods[0]][0])
     transfer = [m for m in methods if m != NO_TRANSFER]
@@ -76,7 +84,15 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
             pieces.append(f"{m}: {diff:+.4f} (p={p:.2g})")
             verdicts.append("holds" if diff > 0 and p < ALPHA else "does not hold" if diff < 0 and p < ALPHA else "unclear")
         rows.append((f"{name}: every transfer method beats no transfer early (c_{EARLY})",
-                     "; ".join(pieces), _combine_verdicts(verdicts)))
+                     "; ".join(pieces), _combine_verdicts(verdicts), "smallest c_10 margin over no transfer",
+                     min(bands[m][0][k] - bands[NO_TRANSFER][0][k] for m in transfer)))
+    if NO_TRANSFER in methods and transfer:
+        p_all = benjamini_hochberg(np.array([welch(_final(strata[m]), _final(strata[NO_TRANSFER]))[1][0] for m in transfer]))
+        diffs = [table[m][0] - table[NO_TRANSFER][0] for m in transfer]
+        pieces = [f"{m}: {d:+.4f} (p={p:.2g})" for m, d, p in zip(transfer, diffs, p_all)]
+        rows.append((f"{name}: every transfer method beats no transfer on average (c_{K})", "; ".join(pieces),
+                     _combine_verdicts([_order_verdict(d, p) for d, p in zip(diffs, p_all)]),
+                     f"smallest c_{K} margin over no transfer", min(diffs)))
     if GENERALIZED in methods and len(methods) > 1:
         others = [m for m in methods if m != GENERALIZED]
         finals = {m: table[m][0] for m in methods}
@@ -88,19 +104,22 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
             verdict = "holds" if (p < ALPHA).all() else "unclear"
         else:
             verdict = "does not hold" if p[others.index(best)] < ALPHA else "unclear"
-        rows.append((f"{name}: the generalized policy is best on average (c_{K})", text, verdict))
+        rows.append((f"{name}: the generalized policy is best on average (c_{K})", text, verdict,
+                     "generalized minus the best other c_K", finals[GENERALIZED] - max(finals[m] for m in others)))
     if GENERALIZED in methods and libraries and name == "Fig. 10":
-        froms, verdicts = [], []
+        froms, verdicts, starts = [], [], []
         for m in libraries:
             t, p = welch(strata[GENERALIZED], strata[m])
             start = significant_from(benjamini_hochberg(p), 0.001)
             better = bands[GENERALIZED][0][-1] > bands[m][0][-1]
             froms.append(f"{m}: from episode {start}" if start else f"{m}: never for good")
+            starts.append(start if start is not None else K + 1)
             worse_at_end = not better and benjamini_hochberg(p)[-1] < 0.001
             verdicts.append("holds" if start is not None and start <= EARLY + 1 and better
                             else "does not hold" if worse_at_end else "unclear")
         rows.append(("Fig. 10: generalized differs from every library after episode 10 at >99.9% (BH)",
-                     "; ".join(froms), _combine_verdicts(verdicts)))
+                     "; ".join(froms), _combine_verdicts(verdicts),
+                     "latest episode from which a library differs (K+1: never)", float(max(starts))))
     similar = [m for m in ("L25", "L50", "L100") if m in methods]
     if name == "Fig. 10" and len(similar) >= 2 and K > EARLY:
         pairs = [(a, b) for i, a in enumerate(similar) for b in similar[i + 1:]]
@@ -108,21 +127,25 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         share = (p < ALPHA).mean(axis=1)
         text = "; ".join(f"{a}-{b}: {100 * s:.0f}% of episodes > 10 significant" for (a, b), s in zip(pairs, share))
         verdict = "holds" if share.max() == 0 else "does not hold" if share.max() > 0.5 else "unclear"
-        rows.append(("Fig. 10: L25, L50, L100 cannot be told apart after episode 10", text, verdict))
+        rows.append(("Fig. 10: L25, L50, L100 cannot be told apart after episode 10", text, verdict,
+                     "largest share of significant episodes over the pairs", float(share.max())))
     if "L0" in methods and len(transfer) > 1 and name == "Fig. 10":
         others = [m for m in transfer if m != "L0"]
         p = benjamini_hochberg(np.array([welch(_final(strata["L0"]), _final(strata[m]))[1][0] for m in others]))
         text = ", ".join(f"{m} {_fmt(table[m][0])}" for m in transfer) + "; BH p vs L0: " + \
             ", ".join(f"{m} {q:.2g}" for m, q in zip(others, p))
         verdicts = [_order_verdict(table[m][0] - table["L0"][0], q) for m, q in zip(others, p)]
-        rows.append(("Fig. 10: L0 is the weakest transfer method", text, _combine_verdicts(verdicts)))
+        rows.append(("Fig. 10: L0 is the weakest transfer method", text, _combine_verdicts(verdicts),
+                     "smallest c_K margin of another transfer method over L0",
+                     min(table[m][0] - table["L0"][0] for m in others)))
     if name == "Fig. 12" and all(m in methods for m in ("L25", "L50", "L100")):
         f = {m: table[m][0] for m in ("L25", "L50", "L100")}
         p = benjamini_hochberg(np.array([welch(_final(strata["L25"]), _final(strata[m]))[1][0] for m in ("L50", "L100")]))
         text = ", ".join(f"{m} {_fmt(v)}" for m, v in f.items()) + f"; BH p vs L25: L50 {p[0]:.2g}, L100 {p[1]:.2g}"
         verdicts = [_order_verdict(f["L25"] - f[m], q) for m, q in zip(("L50", "L100"), p)]
-        rows.append(("Fig. 12: L25 slightly better than L50 and L100", text, _combine_verdicts(verdicts)))
-    return rows, {"bands": bands, "table": table}
+        rows.append(("Fig. 12: L25 slightly better than L50 and L100", text, _combine_verdicts(verdicts),
+                     "smallest c_K margin of L25 over L50 and L100", min(f["L25"] - f["L50"], f["L25"] - f["L100"])))
+    return rows, {"bands": bands, "table": table, "success": success}
 
 
 def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], dict]:
@@ -151,7 +174,9 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
         text = f"best at n = {wins} of {compared}; significantly above every other method (BH) at n = {clear_wins}"
         if same:
             text += f" (at n = {same} all methods reuse the same policies and are not compared)"
-        rows.append(("Fig. 11: generalized best for every n", text, _combine_verdicts(verdicts) if pairs else "unclear"))
+        margins = [points[GENERALIZED][0][i] - points[m][0][i] for i, m in pairs]
+        rows.append(("Fig. 11: generalized best for every n", text, _combine_verdicts(verdicts) if pairs else "unclear",
+                     "smallest margin of generalized over another method", min(margins) if margins else float("nan")))
     if len(ns) > 1:
         tops = {m: int(np.argmax(points[m][0])) for m in exp.methods}
         p = benjamini_hochberg(np.array([welch([groups[(m, ns[tops[m]], exp.target)].summary],
@@ -160,7 +185,9 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
                          f"(BH p={q:.2g})" for m, q in zip(exp.methods, p))
         verdicts = [_order_verdict(points[m][0][tops[m]] - points[m][0][0], q) if tops[m] else "does not hold"
                     for m, q in zip(exp.methods, p)]
-        rows.append(("Fig. 11: every method rises with n to a maximum", text, _combine_verdicts(verdicts)))
+        rows.append(("Fig. 11: every method rises with n to a maximum", text, _combine_verdicts(verdicts),
+                     "smallest rise of a method from the first n to its maximum",
+                     min(points[m][0][tops[m]] - points[m][0][0] for m in exp.methods)))
     flat = []
     for m in ("L25", "L50"):
         if m in exp.methods:
@@ -173,10 +200,12 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
             p = benjamini_hochberg(np.array([f[3] for f in flat]))
             text = "; ".join(f"{m} n={a}->{b}: p={q:.2g}" for (m, a, b, _), q in zip(flat, p))
             rows.append(("Fig. 11: L25 and L50 flat where they stop adding policies", text,
-                         "holds" if (p >= ALPHA).all() else "does not hold"))
+                         "holds" if (p >= ALPHA).all() else "does not hold",
+                         "smallest BH p over the unchanged-library steps", float(p.min())))
         else:
             rows.append(("Fig. 11: L25 and L50 flat where they stop adding policies",
-                         "no consecutive n values with unchanged libraries in every ordering", "unclear"))
+                         "no consecutive n values with unchanged libraries in every ordering", "unclear",
+                         "smallest BH p over the unchanged-library steps", float("nan")))
     if "L100" in exp.methods and len(ns) > 2:
         mean = points["L100"][0]
         top = int(np.argmax(mean))
@@ -189,7 +218,8 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
             verdict = "does not hold" if p < ALPHA else "unclear"
         else:
             verdict = "holds" if p < ALPHA else "unclear"
-        rows.append(("Fig. 11: L100 declines for large n", text, verdict))
+        rows.append(("Fig. 11: L100 declines for large n", text, verdict,
+                     "L100's maximum minus its value at the largest n", float(mean[top] - mean[-1])))
     return rows, {"points": points}
 
 
@@ -230,11 +260,16 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         claims += rows
         png = curves_figure(figures / f"fig{exp_id}.png", data["bands"],
                             f"{title} analogue: {exp.map}, n = {exp.n}, mean over {len(exp.targets)} targets")
-        numbers[f"fig{exp_id}"] = {m: dict(zip(("mean", "lo", "hi"), v)) for m, v in data["table"].items()}
-        table = "\n".join(f"| {m} | {v[0]:.4f} | [{v[1]:.4f}, {v[2]:.4f}] |" for m, v in data["table"].items())
+        numbers[f"fig{exp_id}"] = {
+            m: {**dict(zip(("mean", "lo", "hi"), v)), f"c{EARLY}": float(data["bands"][m][0][min(EARLY, len(data["bands"][m][0])) - 1]),
+                **dict(zip(("success", "success_lo", "success_hi"), data["success"][m]))}
+            for m, v in data["table"].items()}
+        table = "\n".join(f"| {m} | {v[0]:.4f} | [{v[1]:.4f}, {v[2]:.4f}] | {100 * r[0]:.1f}% | [{100 * r[1]:.1f}, {100 * r[2]:.1f}] |"
+                          for (m, v), r in zip(data["table"].items(), data["success"].values()))
         sections.append(f"## {title} analogue\n\n![{title}](figures/{png.name})\n\n"
-                        f"c_{config.learning.episodes} (mean over targets, stratified bootstrap 95% CI):\n\n"
-                        f"| method | c_K | 95% CI |\n| --- | --- | --- |\n{table}\n")
+                        f"c_{config.learning.episodes}, the discounted gain, and the success rate (the share of the "
+                        "episodes that reached the goal), each the mean over targets with a stratified bootstrap 95% CI:\n\n"
+                        f"| method | c_K | 95% CI | success | 95% CI |\n| --- | --- | --- | --- | --- |\n{table}\n")
     if "11" in config.experiments:
         exp = config.fig11
         rows, data = source_count_claims(exp, groups["11"], run.knowledge, deltas)
@@ -251,16 +286,18 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         comparable = config.sizes.n == 20 and any(m in paper for m in sizes)
         claims.append((f"library sizes after {config.sizes.n} tasks are 1, 5, 11, 20",
                        ", ".join(f"|{m}| = {v:g}" for m, v in sizes.items()),
-                       ("holds" if ok else "does not hold") if comparable else "unclear"))
+                       ("holds" if ok else "does not hold") if comparable else "unclear",
+                       "largest |size - paper's size|",
+                       max((abs(sizes[m] - paper[m]) for m in sizes if m in paper), default=float("nan"))))
         sections.append(f"## Library sizes\n\n![sizes](figures/{png.name})\n")
     k = config.knowledge
     fig10_targets = list(config.fig10.targets) if "10" in config.experiments and config.fig10.map == k.map else []
     maps = [map_figure(figures / "fig8_map.png", k.map, list(k.sources) + fig10_targets)]
     if "12" in config.experiments:
         maps.append(map_figure(figures / "fig9_map.png", config.fig12.map, list(config.fig12.targets)))
-    numbers["claims"] = [list(c) for c in claims]
+    numbers["claims"] = [[*c[:4], float(c[4]) if np.isfinite(c[4]) else None] for c in claims]
     (out / "summary.json").write_text(json.dumps(numbers, indent=1, default=float) + "\n", encoding="utf-8")
-    claim_rows = "\n".join(f"| {c} | {m} | **{v}** |" for c, m, v in claims)
+    claim_rows = "\n".join(f"| {c} | {m} | **{v}** |" for c, m, v, *_ in claims)
     text = (
         "# Reproduction of Koga, Freire & Costa (2014), §VI\n\n"
         f"Scale: `{config.scale}`; experiments: {', '.join(config.experiments)}.\n"

@@ -27,6 +27,7 @@ from ..tasks import CompiledTask, Task, compile_task
 from .backends import open_backend
 from .cells import Cell, all_cells, cell_seed, needed_knowledge, orderings
 from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, library_name, save_config
+from .placement import apply_placement
 from .statistics import cumulative_average
 from .store import CellResult, Store, policy_hash, sha256
 
@@ -58,7 +59,8 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
     result = run_learning(task, policy_set or None, config, executions=cell.executions, seed=seed, threads=1)
     c = cumulative_average(result.gains, axis=1)
     mean = c.mean(axis=0)
-    return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()))
+    return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()),
+                            result.reached.mean(axis=1))
 
 
 # -- knowledge ---------------------------------------------------------------------------------
@@ -93,12 +95,12 @@ def _map_hash(name: str) -> str:
 
 def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, progress: bool) -> Knowledge:
     k = config.knowledge
-    gamma, planner = config.learning.gamma, {f: getattr(k, f) for f in ("epsilon", "max_iterations", "tolerance", "patience")}
+    gamma, planner, own_planner = config.learning.gamma, k.planner(), k.planner(own=True)
     base = {"map": k.map, "map_sha256": _map_hash(k.map), "gamma": gamma, "existential": k.existential, "planner": planner}
     knowledge = Knowledge(orderings(config))
     jobs, keys = [], {}
     for s in k.sources:
-        keys[("own", s)] = key = {**base, "kind": "own", "sources": [s]}
+        keys[("own", s)] = key = {**base, "planner": own_planner, "kind": "own", "sources": [s]}
         payload = store.load_json("own", s, key)
         if payload is None:
             jobs.append((("own", s), (s,)))
@@ -113,7 +115,8 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
             else:
                 knowledge.generalized[(o, n)] = payload
     jobs.sort(key=lambda j: -len(j[1]))  # longest first: better load balance
-    results = run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner) for label, goals in jobs],
+    results = run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential,
+                                            own_planner if label[0] == "own" else planner) for label, goals in jobs],
                   desc="planning", total=len(jobs), progress=progress)
     for label, policy in results:
         if label[0] == "own":
@@ -125,7 +128,7 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     tasks = {s: compiled(k.map, s, gamma, k.existential) for s in k.sources}
     for o, order in enumerate(knowledge.orderings):
         for delta in k.deltas:
-            key = {**base, "kind": "library", "delta": delta, "sources": list(order),
+            key = {**base, "planner": own_planner, "kind": "library", "delta": delta, "sources": list(order),
                    "own": [policy_hash(knowledge.own[s]) for s in order]}
             name = f"o{o}-{library_name(delta)}"
             payload = store.load_json("libraries", name, key)
@@ -169,15 +172,18 @@ class RunSummary:
 
 
 def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky", jobs: int = 1,
-              address: str | None = None, progress: bool = True) -> RunSummary:
+              address: str | None = None, progress: bool = True, records: str | Path | None = None) -> RunSummary:
     """Run (or resume) every cell of ``config`` under ``out``; figures and report are separate
-    (:func:`absprob.experiments.report.write_report`)."""
+    (:func:`absprob.experiments.report.write_report`). ``records`` is a folder of planning and
+    cell records shared with other runs (default: ``out`` itself); records are keyed by their
+    full inputs, so runs of different configurations can share one."""
     start = time.perf_counter()
     config.check_goals()  # before any work: a wrong goal name would surface only inside a job
     with open_backend(backend, jobs, address) as n_jobs:
-        store = Store(out, config.fingerprint())
+        store = Store(out, config.fingerprint(), records)
         # once the folder is known to be ours: an interrupted run can be resumed with --config
         save_config(config, store.root / "config.toml")
+        config = apply_placement(config, store.root)  # [placement] seed: placed map files (same goal names)
         run = _dispatcher(n_jobs)
         knowledge = plan_knowledge(config, store, run, progress)
         cells = all_cells(config)

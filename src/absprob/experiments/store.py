@@ -46,27 +46,33 @@ def policy_hash(policy_dict: dict[str, Any]) -> str:
 @dataclass(frozen=True, eq=False)
 class CellResult:
     """What a cell keeps: per episode k the mean and the sum of squared deviations (M2) of the
-    cumulative average c_k over the block's executions, each execution's final c_K, and the
-    environment steps taken (for the progress bar and the report)."""
+    cumulative average c_k over the block's executions, each execution's final c_K, the
+    environment steps taken (for the progress bar and the report) and each execution's success
+    rate (the share of its episodes that reached the goal)."""
 
     mean: np.ndarray
     m2: np.ndarray
     final: np.ndarray
     steps: int
+    success: np.ndarray
 
     @property
     def count(self) -> int:
         return len(self.final)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64)}
+        return {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64),
+                "success": self.success}
 
 
 class Store:
-    """The output folder of one configuration."""
+    """The output folder of one configuration. Its planning and cell records live under
+    ``records`` (default: the folder itself): they are keyed by their full inputs, so one
+    records folder can serve several configurations, each reusing what another computed."""
 
-    def __init__(self, root: str | Path, fingerprint: dict[str, Any]):
+    def __init__(self, root: str | Path, fingerprint: dict[str, Any], records: str | Path | None = None):
         self.root = Path(root)
+        self.records = Path(records) if records is not None else self.root
         self.fingerprint = fingerprint
         self.digest = sha256(fingerprint)
         try:
@@ -98,7 +104,7 @@ class Store:
     # -- planning records (JSON) ---------------------------------------------------------------
 
     def json_path(self, kind: str, name: str, key: dict[str, Any]) -> Path:
-        return self.root / "planning" / kind / f"{name}-{sha256(key)[:16]}.json"
+        return self.records / "planning" / kind / f"{name}-{sha256(key)[:16]}.json"
 
     def load_json(self, kind: str, name: str, key: dict[str, Any]) -> Any | None:
         """The payload stored under this key, or None when missing, partial or corrupt."""
@@ -125,27 +131,29 @@ class Store:
 
     def cell_path(self, cell: Cell, key: dict[str, Any]) -> Path:
         name = cell.identity.replace("/", "_")
-        return self.root / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz"
+        return self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz"
 
     def load_cell(self, cell: Cell, key: dict[str, Any]) -> CellResult | None:
-        """The stored result of the cell under this key, or None when missing or corrupt."""
+        """The stored result of the cell under this key, or None when missing, corrupt or of an
+        older format (without the success rates): such a cell is computed again."""
         path = self.cell_path(cell, key)
         if not path.exists():
             return None
         try:
             with np.load(path, allow_pickle=False) as npz:
                 header = json.loads(str(npz["header"][()]))
-                arrays = {name: npz[name] for name in ("mean", "m2", "final", "steps")}
+                arrays = {name: npz[name] for name in ("mean", "m2", "final", "steps", "success")}
         except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError):
             return None
         if header.get("format") != FORMAT or header.get("key_sha256") != sha256(key):
             return None
         if any(header["checksums"].get(n) != _array_hash(a) for n, a in arrays.items()):
             return None
-        if arrays["final"].shape != (cell.executions,) or arrays["mean"].shape != (cell.episodes,):
+        if arrays["final"].shape != (cell.executions,) or arrays["success"].shape != (cell.executions,) \
+                or arrays["mean"].shape != (cell.episodes,):
             return None
         self.reads += 1
-        return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]))
+        return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]), arrays["success"])
 
     def save_cell(self, cell: Cell, key: dict[str, Any], result: CellResult) -> Path:
         arrays = result.arrays()

@@ -25,6 +25,8 @@ from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 from .evaluation import Evaluation, _evaluate, _move_probabilities, layout
 
+TIES = ("class-order", "reverse")
+
 
 @dataclass(frozen=True)
 class AbsProbPIConfig:
@@ -38,9 +40,14 @@ class AbsProbPIConfig:
     """An iteration counts as an improvement only if Σ_j W_j beats the best so far by more."""
     patience: int = 10
     """Stop (converged) after this many iterations without an improvement."""
+    ties: str = "class-order"
+    """Which α* wins a tie in argmax_α G(σ, α): the lowest abstract-action index in the domain
+    class's order ("class-order", the default) or the highest ("reverse")."""
 
     def __post_init__(self) -> None:
         check_range("epsilon", self.epsilon, 0.0, 1.0, high_open=True)
+        if self.ties not in TIES:
+            raise ParameterError(f"ties = {self.ties!r} is not a tie rule (choose from {', '.join(TIES)})")
         for name in ("max_iterations", "patience"):
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
@@ -102,7 +109,8 @@ def gradient(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, eps
 def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:
     """AbsProb-PI-multiple (paper Fig. 1): one abstract policy for n source tasks at once,
     following SPEC §4's box line by line. Ties in argmax go to the lowest abstract-action
-    index (the domain class order); the run is deterministic."""
+    index (the domain class order), or the highest with ``config.ties = "reverse"``; the run
+    is deterministic."""
     tasks = _check_tasks(tasks)
     registry = tasks[0].registry
     mask = registry.action_mask()
@@ -125,9 +133,14 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
             G_j, occupancy_j = gradient(task, pi, evaluation, epsilon)
             G += G_j
             occupancy += occupancy_j
-        # for each σ with any occupancy: α*(σ) = argmax_α G(σ, α) (first in class order on ties)
+        # for each σ with any occupancy: α*(σ) = argmax_α G(σ, α) (first in class order on ties,
+        # or last with ties="reverse")
         visited = occupancy > 0
-        alpha_star = np.argmax(np.where(mask, G, -np.inf), axis=1)
+        scores = np.where(mask, G, -np.inf)
+        if config.ties == "reverse":
+            alpha_star = scores.shape[1] - 1 - np.argmax(scores[:, ::-1], axis=1)
+        else:
+            alpha_star = np.argmax(scores, axis=1)
         # π(σ) ← (1 - ρ(i)) π(σ) + ρ(i) π_{α*(σ),ε}(σ),  ρ(i) = 1/(1+i)
         rho = 1.0 / (1.0 + i)
         target = epsilon_greedy(mask, alpha_star, epsilon)

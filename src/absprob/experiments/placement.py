@@ -1,0 +1,81 @@
+"""Random goal placements (``[placement] seed``): our goal cells are one hand-placed sample, so
+the verdicts are also measured on placements drawn at random.
+
+The rule keeps the shipped set's spread over the rooms: every room receives as many goals as
+it holds in the shipped map, and the goals of one room (in the file's order, so S1 stays in
+S1's room) take distinct cells drawn uniformly among that room's cells. Goals of different
+rooms cannot meet, so every goal keeps its own cell. The draw depends only on the placement
+seed and the map's name (a digest, never Python's ``hash``), so it is the same in every
+process. A placed map is the same layout with new goal directives of the same names and roles,
+written as a map file; the map hash in every store key then covers the placement.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from ..domains.navigation import Goal, NavMap, load_map
+from ..errors import ParameterError
+from .cells import derived_seed
+from .config import ReproductionConfig
+
+MAP_FIELDS = ("knowledge", "fig10", "fig11", "fig12")
+
+
+def place_goals(navmap: NavMap, seed: int) -> tuple[Goal, ...]:
+    """The goals of ``navmap`` (same names, roles and order) moved to random cells of their rooms."""
+    rng = np.random.default_rng(derived_seed(seed, f"placement/{navmap.name}"))
+    by_room: dict[int, list[Goal]] = {}
+    for goal in navmap.goals:
+        place = navmap.place_of(goal.cell)
+        if place.kind != "room":
+            raise ParameterError(f"goal {goal.name} of map {navmap.name} is not in a room: it cannot be placed")
+        by_room.setdefault(place.index, []).append(goal)
+    moved: dict[str, Goal] = {}
+    for room in navmap.rooms:  # rooms in index order, so the draws come in a fixed order
+        goals = by_room.get(room.index, [])
+        if not goals:
+            continue
+        picks = rng.choice(len(room.cells), size=len(goals), replace=False)
+        for goal, i in zip(goals, picks):
+            row, col = room.cells[int(i)]
+            moved[goal.name] = Goal(goal.name, row, col, goal.role)
+    return tuple(moved[g.name] for g in navmap.goals)
+
+
+def placed_map_text(navmap: NavMap, seed: int) -> str:
+    """The map file of ``navmap`` with its goals placed by ``seed``."""
+    goals = place_goals(navmap, seed)
+    lines = [f"; {navmap.name} with its goals placed at random by [placement] seed = {seed}",
+             "; (absprob.experiments.placement: each room keeps its number of goals, drawn uniformly",
+             "; among its cells, all distinct)", "", f"name {navmap.name}-placement{seed}", "", *navmap.grid, ""]
+    lines += [f"{g.role} {g.name} {g.row} {g.col}" for g in goals]
+    return "\n".join(lines) + "\n"
+
+
+def apply_placement(config: ReproductionConfig, folder: str | Path) -> ReproductionConfig:
+    """``config`` itself without a placement seed; otherwise a copy whose maps are placed map
+    files written under ``folder/maps`` (absolute paths)."""
+    seed = config.placement.seed
+    if seed is None:
+        return config
+    folder = Path(folder) / "maps"
+    folder.mkdir(parents=True, exist_ok=True)
+    paths: dict[str, str] = {}
+    changes = {}
+    for key in MAP_FIELDS:
+        section = getattr(config, key)
+        if section.map not in paths:
+            navmap = load_map(section.map)
+            path = (folder / f"{navmap.name}-placement{seed}.map").resolve()
+            text = placed_map_text(navmap, seed)
+            if not path.exists() or path.read_text(encoding="utf-8") != text:
+                tmp = path.with_name(path.name + ".tmp")
+                tmp.write_text(text, encoding="utf-8")
+                tmp.replace(path)
+            paths[section.map] = str(path)
+        changes[key] = dataclasses.replace(section, map=paths[section.map])
+    return config.replace(**changes)
