@@ -91,3 +91,29 @@ def map_figure(path: Path, map_name: str, goals: Sequence[str]) -> Path:
         markers[g.cell] = (GOAL_COLOURS[g.role], "square")
     save_png(map_rgb(navmap, markers=markers, cell_pixels=14), path)
     return path
+
+
+def sensitivity_figure(path: Path, panels: Mapping[str, Mapping[str, Mapping[str, tuple[float, float, float]]]],
+                       runs: Sequence[str], episodes: int) -> Path:
+    """The sensitivity study: c_K of each method per run with its 95% CI, one panel per
+    experiment (``panels[title][method][run] = (mean, lo, hi)``)."""
+    fig, axes = plt.subplots(len(panels), 1, figsize=(max(7, 0.45 * len(runs) + 3), 3.4 * len(panels)), dpi=110,
+                             squeeze=False)
+    x = np.arange(len(runs))
+    for ax, (title, methods) in zip(axes[:, 0], panels.items()):
+        width = 0.8 / max(1, len(methods))
+        for j, (method, values) in enumerate(methods.items()):
+            colour, _ = STYLES.get(method, (None, "-"))
+            points = np.array([values.get(r, (np.nan, np.nan, np.nan)) for r in runs], dtype=float)
+            offset = x - 0.4 + width * (j + 0.5)
+            ax.errorbar(offset, points[:, 0], yerr=[points[:, 0] - points[:, 1], points[:, 2] - points[:, 0]],
+                        fmt="o", ms=3, color=colour, label=label(method), capsize=2, lw=1)
+        ax.set_xticks(x, runs, rotation=60, ha="right", fontsize=7)
+        ax.set_ylabel(f"c_{episodes}")
+        ax.set_title(title)
+        ax.grid(alpha=0.3, axis="y")
+        ax.legend(fontsize=7, ncol=len(methods), loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path

@@ -1,0 +1,68 @@
+"""``absprob sensitivity``: the reproduction again with each unforced choice switched, and on
+random goal placements; SENSITIVITY.md says which choice moves which verdict.
+
+Every run and every configuration is checked before any work; starting the same command again
+resumes (each run has its own folder, all runs share one records folder).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+ORDER = 55
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "sensitivity", help="the verdicts under each switch of an unforced choice and on random goal placements",
+        description="Run the baseline reproduction, each --vary variant changed one at a time and N random goal "
+                    "placements, and write SENSITIVITY.md under --out: every claim's verdict in every run, c_10 and "
+                    "c_K per method, a figure, what moves which verdict, and the verdicts over the placements. "
+                    "Resumable: start it again with the same options.")
+    parser.add_argument("--scale", choices=("quick", "paper"), default=None,
+                        help="the baseline's scale: quick (default) or paper; or the scale of --config")
+    parser.add_argument("--config", default=None, metavar="FILE", help="a TOML baseline configuration (docs/experiments.md)")
+    parser.add_argument("--vary", nargs="+", action="extend", default=None, metavar="KEY=V1,V2",
+                        help="a field of any section and the values to try, e.g. learning.ties=first "
+                             "knowledge.epsilon=0.01,0.1 (default: the default variant set, docs/experiments.md)")
+    parser.add_argument("--placements", type=int, default=10, metavar="N",
+                        help="random goal placements, seeds 1..N (default 10; 0: none)")
+    parser.add_argument("--placement-fig11", default=None, metavar="LIST",
+                        help="Fig. 11's n values in the placement runs: comma-separated, or 'all' for the baseline's "
+                             "(default 1,2,3,5,8,12,16,20: the study's budget knob, docs/experiments.md)")
+    parser.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel workers (default: all CPUs)")
+    parser.add_argument("--backend", choices=("loky", "ray", "dask"), default="loky",
+                        help="loky: local processes (default); ray or dask: a cluster at --address or a local one")
+    parser.add_argument("--address", default=None, help="address of a running Ray cluster or Dask scheduler")
+    parser.add_argument("--out", default="sensitivity", metavar="DIR", help="output folder (default ./sensitivity)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import os
+    import shlex
+    import sys
+
+    from ..experiments.config import load_config, scale_config
+    from ..errors import ParameterError
+    from ..experiments.sensitivity import PLACEMENT_FIG11_N, run_study, study_runs
+
+    if args.config:
+        base = load_config(args.config, scale_config(args.scale) if args.scale else None)
+    else:
+        base = scale_config(args.scale or "quick")
+    fig11_n: tuple[int, ...] | None = PLACEMENT_FIG11_N
+    if args.placement_fig11 is not None:
+        text = args.placement_fig11.strip()
+        try:
+            fig11_n = None if text == "all" else tuple(int(n) for n in text.split(","))
+        except ValueError:
+            raise ParameterError(f"--placement-fig11 {text!r}: expected 'all' or comma-separated integers") from None
+    runs, skipped = study_runs(base, args.vary, args.placements, fig11_n)
+    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    command = "absprob " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["sensitivity"] else ""
+    path = run_study(runs, args.out, backend=args.backend, jobs=jobs, address=args.address,
+                     progress=not args.no_progress, skipped=skipped, command=command)
+    print(f"{len(runs)} runs; report: {path}")
+    return 0
