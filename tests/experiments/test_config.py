@@ -51,6 +51,10 @@ def test_missing_keys_keep_the_base():
     ("[fig10]\nexecutions = 1\n", "fig10.executions = 1 must be an integer >= 2"),
     ("[fig11]\nexecutions = 1\n", "fig11.executions = 1 must be an integer >= 2"),
     ("[fig10\n", "a.toml:1: not valid TOML"),
+    ('[knowledge]\nties = "sideways"\n', "a.toml:2: knowledge.ties = 'sideways' is not a tie rule"),
+    ("[knowledge]\nown_iterations = 0\n", "a.toml:2: knowledge.own_iterations = 0 must be an integer >= 1"),
+    ("[knowledge]\nown_iterations = 2.5\n", "a.toml:2: knowledge.own_iterations must be an integer"),
+    ("[placement]\nseed = -3\n", "placement.seed = -3 must be an integer >= 0"),
 ])
 def test_bad_config_names_the_key(text, message):
     with pytest.raises(ConfigError) as info:
@@ -87,3 +91,20 @@ def test_repeated_entries_and_unknown_goals_are_refused() -> None:
     wrong = dataclasses.replace(quick, fig12=dataclasses.replace(quick.fig12, targets=("T1", "T99")))
     with pytest.raises(ParameterError, match="fig12.targets: unknown goal 'T99' on map newdomain"):
         wrong.check_goals()
+
+
+def test_knowledge_switches_and_placement_round_trip(tmp_path):
+    c = parse_config('scale = "quick"\n[knowledge]\nties = "reverse"\nown_iterations = 1000\n[placement]\nseed = 4\n')
+    assert (c.knowledge.ties, c.knowledge.own_iterations, c.placement.seed) == ("reverse", 1000, 4)
+    save_config(c, tmp_path / "c.toml")
+    assert load_config(tmp_path / "c.toml") == c
+    assert c.knowledge.planner(own=True) == {"epsilon": 0.05, "max_iterations": 1000, "tolerance": 1e-9,
+                                             "patience": 10, "ties": "reverse"}
+    assert c.knowledge.planner()["max_iterations"] == 200
+
+
+def test_switches_at_their_defaults_leave_the_planning_keys_as_before():
+    # the planning records' keys held exactly these four settings before the switches existed
+    k = scale_config("paper").knowledge
+    assert k.planner() == k.planner(own=True) == {"epsilon": 0.05, "max_iterations": 200, "tolerance": 1e-9, "patience": 10}
+    assert "own_iterations" not in config_toml(scale_config("paper")) and "[placement]" in config_toml(scale_config("paper"))

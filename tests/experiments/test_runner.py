@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -117,3 +118,61 @@ def test_cluster_backends_give_the_same_results(first_run, tmp_path, backend):
     config = tiny_config(experiments=("10",))
     _same(reproduce(config, tmp_path / "loky", jobs=1, progress=False),
           reproduce(config, tmp_path / backend, backend=backend, jobs=2, progress=False))
+
+
+def test_defaults_unchanged_bit_for_bit(first_run):
+    # digest of every Fig. 10 cell's mean, M2 and finals, in cell order, from the code before the
+    # knowledge switches, placements and success rates existed (commit 95f32e7, the same tiny config)
+    import hashlib
+
+    digest = hashlib.sha256()
+    cells = sorted(c for c in first_run[1].results if c.experiment == "10")
+    for cell in cells:
+        r = first_run[1].results[cell]
+        digest.update(r.mean.tobytes() + r.m2.tobytes() + r.final.tobytes())
+    assert len(cells) == 24 and digest.hexdigest()[:16] == "8f44181d6e0a1c62"
+    assert float(first_run[1].results[cells[0]].final[0]) == 0.09876720704215725  # fig10/L0/n3/o0/T1/b0
+
+
+def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
+    from absprob.experiments.runner import cell_job_args, compiled, learn_job
+    from absprob.learning import LearningConfig, run_learning
+    from absprob.policies import AbstractPolicy
+
+    out, run = first_run
+    cell = next(c for c in sorted(run.results) if c.method == "L25")
+    key, args = cell_job_args(run.config, run.knowledge, cell)
+    _, result = learn_job(*args)
+    *_, learning, policies, seed = args
+    direct = run_learning(compiled(args[1], cell.target, args[2], args[3]), [AbstractPolicy.from_dict(p) for p in policies],
+                          LearningConfig(**{**learning, "episodes": cell.episodes}), executions=cell.executions, seed=seed)
+    np.testing.assert_array_equal(result.success, direct.reached.sum(axis=1) / cell.episodes)
+    np.testing.assert_array_equal(run.results[cell].success, result.success)
+    assert 0 < result.success.mean() < 1
+    summary = json.loads((out / "summary.json").read_text())
+    report = (out / "REPORT.md").read_text()
+    assert "| method | c_K | 95% CI | success | 95% CI |" in report
+    assert 0 <= summary["fig10"]["L25"]["success_lo"] <= summary["fig10"]["L25"]["success"] <= summary["fig10"]["L25"]["success_hi"] <= 1
+    claims = {c[0]: c for c in summary["claims"]}
+    row = claims["Fig. 10: every transfer method beats no transfer on average (c_40)"]
+    assert row[2] in ("holds", "does not hold", "unclear")
+    t = summary["fig10"]
+    assert row[4] == pytest.approx(min(t[m]["mean"] for m in t if m != "no_transfer") - t["no_transfer"]["mean"])
+    assert "Fig. 12: every transfer method beats no transfer on average (c_40)" in claims
+
+
+def test_own_iterations_replans_only_the_own_policies(first_run, tmp_path):
+    import shutil
+
+    out, run = first_run
+    for part in ("planning", "cells"):  # a records folder holding the first run's records
+        shutil.copytree(out / part, tmp_path / "records" / part)
+    config = tiny_config(knowledge=dataclasses.replace(tiny_config().knowledge, own_iterations=3))
+    again = reproduce(config, tmp_path / "run", jobs=1, progress=False, records=tmp_path / "records")
+    assert not (tmp_path / "run" / "cells").exists()
+    k = again.knowledge
+    assert k.generalized == run.knowledge.generalized  # read back from the shared records
+    assert all(k.own[s]["metadata"]["iterations"] <= 3 < run.knowledge.own[s]["metadata"]["iterations"] for s in k.own)
+    # cells that use no own policy are shared with the first run: no transfer and generalized
+    shared = {c for c in again.results if c.method in ("no_transfer", "generalized")}
+    assert again.reused == len(shared) and again.computed == len(again.results) - len(shared)

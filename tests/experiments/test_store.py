@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from absprob.errors import ResultsError
 from absprob.experiments.cells import Cell
-from absprob.experiments.store import CellResult, Store
+from absprob.experiments.store import CellResult, Store, _array_hash, sha256
 
 CELL = Cell("10", "L25", 3, 1, "T2", 0, 3, 4)
 KEY = {"cell": "x", "seed": 5}
@@ -74,3 +76,26 @@ def test_output_path_that_is_a_file_is_a_clear_error(tmp_path):
     target.write_text("not a folder")
     with pytest.raises(ResultsError, match=f"{target}"):
         Store(target, {"a": 1})
+
+
+def test_cell_of_the_format_without_success_rates_is_recomputed(tmp_path):
+    # what save_cell wrote before cells kept their success rates: the same header, no "success"
+    store = Store(tmp_path, {"a": 1})
+    arrays = {n: a for n, a in result().arrays().items() if n != "success"}
+    header = {"format": "absprob-results", "version": 1, "kind": "cell", "cell": CELL.identity, "key": KEY,
+              "key_sha256": sha256(KEY), "checksums": {n: _array_hash(a) for n, a in arrays.items()}}
+    path = store.cell_path(CELL, KEY)
+    path.parent.mkdir(parents=True)
+    np.savez(path, header=np.array(json.dumps(header)), **arrays)
+    assert store.load_cell(CELL, KEY) is None
+    store.save_cell(CELL, KEY, result())
+    np.testing.assert_array_equal(store.load_cell(CELL, KEY).success, [1.0, 0.75, 0.5])
+
+
+def test_records_folder_shared_by_two_configurations(tmp_path):
+    first = Store(tmp_path / "a", {"a": 1}, records=tmp_path / "records")
+    first.save_cell(CELL, KEY, result())
+    first.save_json("own", "S1", {"k": 1}, {"p": 2})
+    second = Store(tmp_path / "b", {"a": 2}, records=tmp_path / "records")
+    assert second.load_cell(CELL, KEY).steps == 99 and second.load_json("own", "S1", {"k": 1}) == {"p": 2}
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["run.json"]

@@ -123,3 +123,43 @@ def test_task_list_errors(tasks):
     other = compile_task(Task("fv2006", "S2"), existential=True)
     with pytest.raises(ParameterError, match="do not share one abstract-state registry"):
         absprob_pi_multiple([tasks[0], other])
+
+
+def test_defaults_unchanged_bit_for_bit():
+    # numbers of the code before the `ties` option existed (commit 95f32e7, this same call)
+    import hashlib
+
+    tasks = [compile_task(Task("fv2006", g, 0.95)) for g in ("S1", "S7", "S12")]
+    multi = absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=15))
+    assert multi.objective == 0.7163663337169686
+    assert hashlib.sha256(multi.matrix.tobytes()).hexdigest()[:16] == "cf5787d95c2dce7f"
+    own = absprob_pi(tasks[0], AbsProbPIConfig(max_iterations=15))
+    assert own.objective == 0.24377881056850606
+    assert hashlib.sha256(own.matrix.tobytes()).hexdigest()[:16] == "7d6311a6d9edec37"
+
+
+def test_ties_reverse_takes_the_last_of_a_hand_built_tie(tmp_path):
+    # 2 x 2 dirt cells, goal bottom-right, start top-left: the map is symmetric about its
+    # diagonal, so from the uniform start east and south are exactly as good (an exact tie)
+    from absprob.planning.evaluation import _evaluate, _move_probabilities, layout
+
+    path = tmp_path / "tie.map"
+    path.write_text("+-+-+\n|d d|\n+ + +\n|d R|\n+-+-+\n")
+    task = compile_task(Task(str(path), "goal", 0.9, "terrain"))
+    mask = task.registry.action_mask()
+    dirt = int(task.sigma[0])
+    uniform = epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
+    start = _evaluate(task, _move_probabilities(task, uniform[task.sigma[layout(task).entry_state], task.alpha_id]))
+    G, _ = gradient(task, uniform, start, 0.05)
+    north, east, south, west = G[dirt]
+    assert east == south > max(north, west)  # the tie is exact
+    first = absprob_pi(task, AbsProbPIConfig(max_iterations=1)).matrix[dirt]
+    last = absprob_pi(task, AbsProbPIConfig(max_iterations=1, ties="reverse")).matrix[dirt]
+    # ρ(0) = 1: one update jumps to the ε-greedy policy of α*: 1 - ε + ε/4 on it, ε/4 elsewhere
+    assert first == pytest.approx([0.0125, 0.9625, 0.0125, 0.0125])  # class order: east (index 1)
+    assert last == pytest.approx([0.0125, 0.0125, 0.9625, 0.0125])  # reverse: south (index 2)
+
+
+def test_unknown_tie_rule():
+    with pytest.raises(ParameterError, match="ties = 'sideways' is not a tie rule"):
+        AbsProbPIConfig(ties="sideways")
