@@ -41,8 +41,6 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import os
-    import shlex
-    import sys
 
     from ..experiments.config import load_config, scale_config
     from ..errors import ParameterError
@@ -61,8 +59,22 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError(f"--placement-fig11 {text!r}: expected 'all' or comma-separated integers") from None
     runs, skipped = study_runs(base, args.vary, args.placements, fig11_n)
     jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
-    command = "absprob " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["sensitivity"] else ""
+    command = _command_line(args)
     path = run_study(runs, args.out, backend=args.backend, jobs=jobs, address=args.address,
                      progress=not args.no_progress, skipped=skipped, command=command)
     print(f"{len(runs)} runs; report: {path}")
     return 0
+
+
+def _command_line(args: argparse.Namespace) -> str:
+    """The command as typed, rebuilt from the parsed options (for SENSITIVITY.md)."""
+    import shlex
+
+    words = ["absprob", "sensitivity"]
+    for option in ("scale", "config", "placements", "placement_fig11", "jobs", "backend", "address", "out"):
+        value = getattr(args, option)
+        if value is not None and not (option == "backend" and value == "loky"):
+            words += [f"--{option.replace('_', '-')}", str(value)]
+    if args.vary:
+        words += ["--vary", *args.vary]
+    return " ".join(shlex.quote(w) for w in words)

@@ -1,0 +1,130 @@
+"""The sensitivity study: --vary parsing and refusals, the verdict aggregation over placements
+on hand-made tables, and a tiny study end to end through the command line, resumed."""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+
+import pytest
+
+from absprob.cli import main
+from absprob.errors import ParameterError
+from absprob.experiments.config import save_config
+from absprob.experiments.sensitivity import (
+    count_verdicts, default_variants, has_field, split_values, study_runs, vary, verdict_moves,
+)
+
+from .conftest import tiny_config
+
+
+def test_values_split_on_commas_outside_lists_and_quotes():
+    assert split_values("first") == ["first"]
+    assert split_values("0.01, 0.1") == ["0.01", "0.1"]
+    assert split_values('["T1", "T2"],["T3"]') == ['["T1", "T2"]', '["T3"]']
+    assert split_values('"a,b",c') == ['"a,b"', "c"]
+
+
+def test_vary_builds_checked_configurations():
+    base = tiny_config()
+    runs = vary(base, "knowledge.epsilon=0.01,0.1")
+    assert [r.name for r in runs] == ["knowledge.epsilon=0.01", "knowledge.epsilon=0.1"]
+    assert [r.config.knowledge.epsilon for r in runs] == [0.01, 0.1]
+    assert runs[0].config.replace(knowledge=base.knowledge) == base  # nothing else changed
+    assert vary(base, "knowledge.ties=reverse")[0].config.knowledge.ties == "reverse"  # a bare string
+    assert vary(base, "seed=8")[0].config.seed == 8  # a top-level field
+    assert vary(base, 'fig10.targets=["T2"]')[0].config.fig10.targets == ("T2",)
+
+
+@pytest.mark.parametrize(("item", "message"), [
+    ("learning.tiez=first", "--vary learning.tiez=first: unknown key 'learning.tiez' (known keys here: episodes,"),
+    ("knowledge.ties=sideways", "--vary knowledge.ties=sideways: knowledge.ties = 'sideways' is not a tie rule"),
+    ("knowledge.epsilon=1.5", "--vary knowledge.epsilon=1.5: knowledge.epsilon = 1.5 is out of range"),
+    ("fig10.executions=many", "--vary fig10.executions=many: fig10.executions must be an integer, got a string"),
+    ("knowledge.own_iterations=0", "--vary knowledge.own_iterations=0: knowledge.own_iterations = 0 must be an integer >= 1"),
+    ("nosuch=1", "--vary nosuch=1: unknown key 'nosuch'"),
+    ("knowledge", "--vary 'knowledge': expected KEY=V1,V2"),
+    ("learning.mu=", "--vary 'learning.mu=': expected KEY=V1,V2"),
+    ("scale=paper", "--vary scale: scale is a label, not an input of the results"),
+])
+def test_bad_vary_is_one_line_naming_the_key(item, message):
+    with pytest.raises(ParameterError) as info:
+        vary(tiny_config(), item)
+    assert str(info.value).startswith(message) and "\n" not in str(info.value)
+
+
+def test_default_variants_cover_the_switches_this_version_has():
+    base = tiny_config()
+    runs, skipped = default_variants(base)
+    names = {r.name for r in runs}
+    assert {"knowledge.ties=reverse", "knowledge.own_iterations=1000", "knowledge.epsilon=0.01",
+            "learning.delta_tau=0.05"} <= names
+    for item in skipped:  # left out only when the field does not exist (yet)
+        assert not has_field(base, item.partition("=")[0])
+    assert len(runs) + sum(len(s.partition("=")[2].split(",")) for s in skipped) >= 8
+
+
+def test_study_runs_baseline_variants_placements():
+    runs, _ = study_runs(tiny_config(), ["learning.delta_tau=0.05"], 2)
+    assert [(r.name, r.kind) for r in runs] == [("baseline", "baseline"), ("learning.delta_tau=0.05", "variant"),
+                                                ("placement-1", "placement"), ("placement-2", "placement")]
+    assert [r.config.placement.seed for r in runs] == [None, None, 1, 2]
+    with pytest.raises(ParameterError, match="--vary learning.delta_tau=0.05 is given twice"):
+        study_runs(tiny_config(), ["learning.delta_tau=0.05", "learning.delta_tau=0.05"], 0)
+
+
+def test_verdicts_counted_over_placements():
+    tables = [{"A": "holds", "B": "unclear"}, {"A": "holds", "B": "does not hold"},
+              {"A": "unclear", "B": "does not hold"}, {"A": "holds"}]
+    counts = count_verdicts(tables)
+    assert counts == {"A": Counter({"holds": 3, "unclear": 1}), "B": Counter({"does not hold": 2, "unclear": 1})}
+    assert counts["B"]["holds"] == 0
+    with pytest.raises(ParameterError, match="unknown verdict 'maybe'"):
+        count_verdicts([{"A": "maybe"}])
+
+
+def test_verdict_moves_name_the_flipping_switch():
+    def run(name, verdict, value):
+        return {"name": name, "numbers": {"claims": [["C", "text", verdict, "margin", value]]}}
+
+    moves = verdict_moves(run("baseline", "holds", 0.2), [run("x=1", "holds", 0.1), run("y=2", "unclear", -0.05)])
+    assert moves["C"] == [{"run": "x=1", "verdict": "holds", "value": 0.1, "flips": False},
+                          {"run": "y=2", "verdict": "unclear", "value": -0.05, "flips": True}]
+
+
+def test_tiny_study_end_to_end_and_resumed(tmp_path, capsys):
+    save_config(tiny_config(experiments=("10", "sizes")), tmp_path / "c.toml")
+    out = tmp_path / "study"
+    argv = ["sensitivity", "--config", str(tmp_path / "c.toml"), "--vary", "learning.delta_tau=0.05",
+            "knowledge.own_iterations=3", "--placements", "2", "--jobs", "1", "--out", str(out), "--no-progress"]
+    assert main(argv) == 0
+    assert "5 runs; report:" in capsys.readouterr().out
+    text = (out / "SENSITIVITY.md").read_text()
+    data = json.loads((out / "sensitivity.json").read_text())
+    runs = {r["name"]: r for r in data["runs"]}
+    assert list(runs) == ["baseline", "learning.delta_tau=0.05", "knowledge.own_iterations=3", "placement-1", "placement-2"]
+    # a [learning] variant re-plans nothing; an own-policy variant reuses the no-transfer and
+    # generalized cells; every cell of the baseline was computed once
+    cells = runs["baseline"]["computed"]
+    assert runs["baseline"]["reused"] == 0 and runs["learning.delta_tau=0.05"]["computed"] == cells
+    assert runs["knowledge.own_iterations=3"]["reused"] == 8  # 2 methods x 2 targets x 2 orderings
+    assert len(list((out / "records" / "planning" / "own").glob("*.json"))) == 3 * 4  # base, own=3, 2 placements
+    assert (out / "figures" / "sensitivity.png").stat().st_size > 1000
+    for heading in ("## Verdicts", "## Fig. 10: c_10 / c_40 per method", "## What moves which verdict",
+                    "## Over 2 random goal placements", "Total run time"):
+        assert heading in text
+    assert "| Fig. 10: every transfer method beats no transfer on average (c_40) |" in text
+    assert (out / "runs" / "placement-1" / "maps" / "fv2006-placement1.map").exists()
+    # started again: every cell of every run is reused
+    assert main(argv) == 0
+    again = json.loads((out / "sensitivity.json").read_text())["runs"]
+    assert all(r["computed"] == 0 for r in again)
+    assert [r["numbers"]["claims"] for r in again] == [r["numbers"]["claims"] for r in data["runs"]]
+
+
+def test_bad_vary_is_refused_before_any_work(tmp_path, capsys):
+    out = tmp_path / "study"
+    assert main(["sensitivity", "--vary", "learning.tiez=first", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("absprob sensitivity: error: --vary learning.tiez=first: unknown key 'learning.tiez'")
+    assert err.count("\n") == 1 and not out.exists()
