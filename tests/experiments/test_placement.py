@@ -42,7 +42,9 @@ def test_placed_map_is_a_valid_map_of_the_same_layout():
     shipped = load_map("fv2006")
     placed = parse_map(placed_map_text(shipped, 5))
     assert placed.grid == shipped.grid and placed.name == "fv2006-placement5"
-    key = lambda g: (g.name, g.role, g.cell)  # noqa: E731
+    def key(g):
+        return (g.name, g.role, g.cell)
+
     assert [key(g) for g in placed.goals] == [key(g) for g in place_goals(shipped, 5)]
 
 
