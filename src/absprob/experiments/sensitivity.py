@@ -261,8 +261,9 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
     if command:
         lines += [f"Command: `{command}`", ""]
     computed, reused = sum(r["computed"] for r in done), sum(r["reused"] for r in done)
-    lines += [f"Total run time (this invocation): {seconds:.1f} s for {len(done)} runs ({computed} cells computed, "
-              f"{reused} reused from earlier runs or shared with another run of the study).", ""]
+    total = (f"Total run time (this invocation): {seconds:.1f} s for {len(done)} runs ({computed} cells computed, "
+             f"{reused} reused from earlier runs or shared with another run of the study).")
+    lines += [total, ""]
     if skipped:
         lines += ["Default variants left out because this version has no such field: "
                   + ", ".join(f"`{s}`" for s in skipped) + ".", ""]
