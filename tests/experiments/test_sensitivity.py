@@ -128,3 +128,16 @@ def test_bad_vary_is_refused_before_any_work(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("absprob sensitivity: error: --vary learning.tiez=first: unknown key 'learning.tiez'")
     assert err.count("\n") == 1 and not out.exists()
+
+
+def test_a_run_folder_of_another_configuration_stops_the_study_before_any_work(tmp_path, capsys):
+    from absprob.experiments.store import Store
+
+    save_config(tiny_config(experiments=("sizes",)), tmp_path / "c.toml")
+    out = tmp_path / "study"
+    Store(out / "runs" / "placement-1", {"something": "else"})
+    argv = ["sensitivity", "--config", str(tmp_path / "c.toml"), "--vary", "learning.mu=0.1", "--placements", "1",
+            "--jobs", "1", "--out", str(out), "--no-progress"]
+    assert main(argv) == 1
+    assert "placement-1 holds results of another configuration" in capsys.readouterr().err
+    assert not (out / "records").exists()

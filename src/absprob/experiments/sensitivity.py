@@ -27,6 +27,7 @@ from .config import PlacementConfig, ReproductionConfig, _build, _Reader, config
 from .figures import sensitivity_figure
 from .report import write_report
 from .runner import reproduce
+from .store import Store
 
 VERDICTS = ("holds", "does not hold", "unclear")
 MARK = {"holds": "✓", "does not hold": "✗", "unclear": "?"}
@@ -192,6 +193,11 @@ def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs:
     """Run (or resume) every run under ``out/runs`` with shared ``out/records``; write SENSITIVITY.md."""
     out = Path(out)
     start = time.perf_counter()
+    for run in runs:  # claim every run's folder first: one holding another configuration stops the study now
+        Store(out / "runs" / folder_name(run.name), run.config.fingerprint())
+    (out / "records").mkdir(parents=True, exist_ok=True)
+    (out / "records" / ".gitignore").write_text("# the study's raw records: large, and rebuilt by the study itself\n*\n",
+                                                encoding="utf-8")
     done = []
     for i, run in enumerate(runs, 1):
         folder = out / "runs" / folder_name(run.name)
