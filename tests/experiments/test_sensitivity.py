@@ -33,6 +33,9 @@ def test_vary_builds_checked_configurations():
     assert runs[0].config.replace(knowledge=base.knowledge) == base  # nothing else changed
     assert vary(base, "knowledge.ties=reverse")[0].config.knowledge.ties == "reverse"  # a bare string
     assert vary(base, "seed=8")[0].config.seed == 8  # a top-level field
+    assert vary(base, "learning.ties=first")[0].config.learning.ties == "first"  # a learning switch
+    assert [r.config.learning.reuse_score for r in vary(base, "learning.reuse_score=average,undiscounted")] == \
+        ["average", "undiscounted"]
     assert vary(base, 'fig10.targets=["T2"]')[0].config.fig10.targets == ("T2",)
 
 
@@ -46,6 +49,8 @@ def test_vary_builds_checked_configurations():
     ("knowledge", "--vary 'knowledge': expected KEY=V1,V2"),
     ("learning.mu=", "--vary 'learning.mu=': expected KEY=V1,V2"),
     ("scale=paper", "--vary scale: scale is a label, not an input of the results"),
+    ("learning.ties=sideways", "--vary learning.ties=sideways: learning: ties = 'sideways' is not one of"),
+    ("learning.reuse_score=mean", "--vary learning.reuse_score=mean: learning: reuse_score = 'mean' is not one of"),
 ])
 def test_bad_vary_is_one_line_naming_the_key(item, message):
     with pytest.raises(ParameterError) as info:
@@ -61,7 +66,9 @@ def test_default_variants_cover_the_switches_this_version_has():
             "learning.delta_tau=0.05"} <= names
     for item in skipped:  # left out only when the field does not exist (yet)
         assert not has_field(base, item.partition("=")[0])
-    assert len(runs) + sum(len(s.partition("=")[2].split(",")) for s in skipped) >= 8
+    assert {"learning.ties=first", "learning.reuse_score=average", "learning.reuse_score=undiscounted",
+            "learning.q_init=1.0"} <= names  # the learning switches exist
+    assert len(runs) >= 8
 
 
 def test_study_runs_baseline_variants_placements():
@@ -95,18 +102,18 @@ def test_verdict_moves_name_the_flipping_switch():
 def test_tiny_study_end_to_end_and_resumed(tmp_path, capsys):
     save_config(tiny_config(experiments=("10", "sizes")), tmp_path / "c.toml")
     out = tmp_path / "study"
-    argv = ["sensitivity", "--config", str(tmp_path / "c.toml"), "--vary", "learning.delta_tau=0.05",
+    argv = ["sensitivity", "--config", str(tmp_path / "c.toml"), "--vary", "learning.ties=first",
             "knowledge.own_iterations=3", "--placements", "2", "--jobs", "1", "--out", str(out), "--no-progress"]
     assert main(argv) == 0
     assert "5 runs; report:" in capsys.readouterr().out
     text = (out / "SENSITIVITY.md").read_text()
     data = json.loads((out / "sensitivity.json").read_text())
     runs = {r["name"]: r for r in data["runs"]}
-    assert list(runs) == ["baseline", "learning.delta_tau=0.05", "knowledge.own_iterations=3", "placement-1", "placement-2"]
+    assert list(runs) == ["baseline", "learning.ties=first", "knowledge.own_iterations=3", "placement-1", "placement-2"]
     # a [learning] variant re-plans nothing; an own-policy variant reuses the no-transfer and
     # generalized cells; every cell of the baseline was computed once
     cells = runs["baseline"]["computed"]
-    assert runs["baseline"]["reused"] == 0 and runs["learning.delta_tau=0.05"]["computed"] == cells
+    assert runs["baseline"]["reused"] == 0 and runs["learning.ties=first"]["computed"] == cells
     assert runs["knowledge.own_iterations=3"]["reused"] == 8  # 2 methods x 2 targets x 2 orderings
     assert len(list((out / "records" / "planning" / "own").glob("*.json"))) == 3 * 4  # base, own=3, 2 placements
     assert (out / "figures" / "sensitivity.png").stat().st_size > 1000
