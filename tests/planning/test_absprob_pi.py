@@ -126,16 +126,20 @@ def test_task_list_errors(tasks):
 
 
 def test_defaults_unchanged_bit_for_bit():
-    # numbers of the code before the `ties` option existed (commit 95f32e7, this same call)
+    # numbers of the code before the `ties` option existed (commit 95f32e7, this same call); the
+    # digest is of the policy's probabilities by readable abstract state (JSON floats are exact),
+    # not of the matrix, whose rows depend on what the process registered before
     import hashlib
+    import json
+
+    def digest(policy):
+        return hashlib.sha256(json.dumps(policy.to_dict()["policy"], sort_keys=True).encode()).hexdigest()[:16]
 
     tasks = [compile_task(Task("fv2006", g, 0.95)) for g in ("S1", "S7", "S12")]
     multi = absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=15))
-    assert multi.objective == 0.7163663337169686
-    assert hashlib.sha256(multi.matrix.tobytes()).hexdigest()[:16] == "cf5787d95c2dce7f"
+    assert multi.objective == 0.7163663337169686 and digest(multi.policy) == "508283457484b0d7"
     own = absprob_pi(tasks[0], AbsProbPIConfig(max_iterations=15))
-    assert own.objective == 0.24377881056850606
-    assert hashlib.sha256(own.matrix.tobytes()).hexdigest()[:16] == "7d6311a6d9edec37"
+    assert own.objective == 0.24377881056850606 and digest(own.policy) == "8dc2ec1d7ab5338e"
 
 
 def test_ties_reverse_takes_the_last_of_a_hand_built_tie(tmp_path):
