@@ -65,7 +65,7 @@ def test_default_variants_cover_the_switches_this_version_has():
     assert {"knowledge.ties=reverse", "knowledge.own_iterations=1000", "knowledge.epsilon=0.01",
             "learning.delta_tau=0.05"} <= names
     for item in skipped:  # left out only when the field does not exist (yet)
-        assert not has_field(base, item.partition("=")[0])
+        assert item.endswith("(no such field in this version)") and not has_field(base, item.partition("=")[0])
     assert {"learning.ties=first", "learning.reuse_score=average", "learning.reuse_score=undiscounted",
             "learning.q_init=1.0"} <= names  # the learning switches exist
     assert len(runs) >= 8
@@ -148,3 +148,13 @@ def test_a_run_folder_of_another_configuration_stops_the_study_before_any_work(t
     assert main(argv) == 1
     assert "placement-1 holds results of another configuration" in capsys.readouterr().err
     assert not (out / "records").exists()
+
+
+def test_a_default_variant_whose_value_is_refused_is_left_out_not_fatal(monkeypatch):
+    import absprob.experiments.sensitivity as sensitivity
+
+    monkeypatch.setattr(sensitivity, "DEFAULT_VARIANTS", ("knowledge.ties=sideways", "learning.mu=0.1"))
+    runs, skipped = default_variants(tiny_config())
+    assert [r.name for r in runs] == ["learning.mu=0.1"]
+    assert skipped == ["knowledge.ties=sideways (refused: --vary knowledge.ties=sideways: knowledge.ties = 'sideways' "
+                       "is not a tie rule (choose from class-order, reverse))"]

@@ -58,6 +58,8 @@ def run(args: argparse.Namespace) -> int:
         except ValueError:
             raise ParameterError(f"--placement-fig11 {text!r}: expected 'all' or comma-separated integers") from None
     runs, skipped = study_runs(base, args.vary, args.placements, fig11_n)
+    for item in skipped:
+        print(f"left out of the default variants: {item}")
     jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     command = _command_line(args)
     path = run_study(runs, args.out, backend=args.backend, jobs=jobs, address=args.address,

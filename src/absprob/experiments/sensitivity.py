@@ -137,13 +137,17 @@ def has_field(config: ReproductionConfig, key: str) -> bool:
 
 
 def default_variants(base: ReproductionConfig) -> tuple[list[Run], list[str]]:
-    """The runs of :data:`DEFAULT_VARIANTS` whose field exists here, and the items left out."""
+    """The runs of :data:`DEFAULT_VARIANTS` whose field exists here, and the items left out (a
+    field this version lacks, or a value its validator refuses: each said in SENSITIVITY.md)."""
     runs, skipped = [], []
     for item in DEFAULT_VARIANTS:
-        if has_field(base, item.partition("=")[0]):
+        if not has_field(base, item.partition("=")[0]):
+            skipped.append(f"{item} (no such field in this version)")
+            continue
+        try:
             runs += vary(base, item)
-        else:
-            skipped.append(item)
+        except ParameterError as e:
+            skipped.append(f"{item} (refused: {e})")
     return runs, skipped
 
 
@@ -271,8 +275,7 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
              f"{reused} reused from earlier runs or shared with another run of the study).")
     lines += [total, ""]
     if skipped:
-        lines += ["Default variants left out because this version has no such field: "
-                  + ", ".join(f"`{s}`" for s in skipped) + ".", ""]
+        lines += ["Default variants left out: " + "; ".join(skipped) + ".", ""]
     lines += ["## Runs", "", "| column | run | changed | folder | time (s) | cells computed | reused |",
               "| --- | --- | --- | --- | --- | --- | --- |"]
     for r in done:
