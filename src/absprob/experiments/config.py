@@ -16,7 +16,7 @@ import tomllib
 import types
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Union, get_args, get_origin, get_type_hints
+from typing import Any, Union, cast, get_args, get_origin, get_type_hints
 
 import tomli_w
 
@@ -345,7 +345,7 @@ class _Reader:
                     self.fail(dotted, f"{dotted} must be a table [{dotted}], got {_type_name(value)}")
                 merged = self.merge(getattr(base, key), value, dotted + ".")
                 try:
-                    out[key] = _build(kind, merged)
+                    out[key] = _build(cast(type, kind), merged)
                 except AbsprobError as e:  # a range check of the nested record
                     name = _key_of(str(e))
                     name = name if name.startswith(dotted + ".") else f"{dotted}.{name}"
