@@ -1,8 +1,11 @@
 """Methods beyond the paper in the report: the libraries of generalized policies (LG, LG<k>).
 
 The paper's claims are judged on the paper's methods only (so adding LG changes none of
-them); LG gets its own rows, marked as extra, comparing its final score with the generalized
-policy's and with the best of the paper's libraries, and its curves and points join the figures.
+them); LG gets its own rows, marked as extra, stating that it beats the generalized policy and
+the best of the paper's libraries (Figs. 10, 12) or the generalized policy at every n (Fig. 11),
+with the report's verdict rule for an ordering: holds when every pair is in that order with
+significance (BH), does not hold when some pair is significantly in the opposite order, unclear
+otherwise. Its curves and points join the figures.
 """
 
 from __future__ import annotations
@@ -21,6 +24,9 @@ from .significance import (
 )
 
 
+ALPHA = 0.05
+
+
 def paper_only(exp):
     """The experiment record with the extra methods left out (what the paper's claims judge)."""
     return dataclasses.replace(exp, methods=tuple(m for m in exp.methods if not is_grouped(m)))
@@ -34,15 +40,17 @@ def _final(strata: list[Summary]) -> list[Summary]:
     return [Summary(s.count, s.mean[-1:], s.m2[-1:]) for s in strata]
 
 
-def transfer_rows(exp, groups, name: str, table: dict) -> tuple[list[tuple], dict, dict]:
-    """Rows, bands and c_K table of the extra methods of Fig. 10 / 12 (``table``: the paper
-    methods' c_K table, to find the best library)."""
-    rows, bands, out_table = [], {}, {}
+def transfer_rows(exp, groups, name: str, table: dict) -> tuple[list[tuple], dict, dict, dict]:
+    """Rows, bands, c_K table and success-rate table of the extra methods of Fig. 10 / 12
+    (``table``: the paper methods' c_K table, to find the best library)."""
+    rows: list[tuple] = []
+    bands, out_table, success = {}, {}, {}
     libraries = [m for m in table if m not in (GENERALIZED, NO_TRANSFER)]
     for m in extra(exp):
         strata = [groups[(m, exp.n, t)].summary for t in exp.targets]
         bands[m] = mean_band(strata)
         out_table[m] = stratified_bootstrap_ci([groups[(m, exp.n, t)].final for t in exp.targets])
+        success[m] = stratified_bootstrap_ci([groups[(m, exp.n, t)].success for t in exp.targets])
         others = ([GENERALIZED] if GENERALIZED in table else []) + \
             ([max(libraries, key=lambda x: table[x][0])] if libraries else [])
         if not others:
@@ -51,9 +59,10 @@ def transfer_rows(exp, groups, name: str, table: dict) -> tuple[list[tuple], dic
             welch(_final(strata), _final([groups[(o, exp.n, t)].summary for t in exp.targets]))[1][0] for o in others]))
         text = f"{m} {out_table[m][0]:.4f}; " + ", ".join(
             f"{o} {table[o][0]:.4f} (BH p={q:.2g})" for o, q in zip(others, p))
-        rows.append((f"{name} (extra, not a paper claim): {m} against the generalized policy and the best library (c_K)",
-                     text, _versus(out_table[m][0], [table[o][0] for o in others], p)))
-    return rows, bands, out_table
+        rows.append((f"{name} (extra, not a paper claim): {m} beats the generalized policy and the best library (c_K)",
+                     text, _ordering([out_table[m][0] - table[o][0] for o in others], p),
+                     f"c_K of {m} minus the higher of the compared", out_table[m][0] - max(table[o][0] for o in others)))
+    return rows, bands, out_table, success
 
 
 def source_count_rows(exp, groups, points: dict) -> tuple[list[tuple], dict]:
@@ -68,16 +77,16 @@ def source_count_rows(exp, groups, points: dict) -> tuple[list[tuple], dict]:
                                                    [groups[(GENERALIZED, n, exp.target)].summary])[1][-1] for n in ns]))
             diff = out[m][0] - points[GENERALIZED][0]
             text = "; ".join(f"n={n}: {d:+.4f} (BH p={q:.2g})" for n, d, q in zip(ns, diff, p))
-            rows.append((f"Fig. 11 (extra, not a paper claim): {m} minus generalized at each n", text,
-                         "above" if (diff > 0).all() and (p < 0.05).all() else
-                         "below" if (diff < 0).all() and (p < 0.05).all() else "mixed"))
+            rows.append((f"Fig. 11 (extra, not a paper claim): {m} beats the generalized policy at every n "
+                         f"({m} minus generalized)", text, _ordering(list(diff), p),
+                         f"smallest {m} - generalized difference over n", float(diff.min())))
     return rows, out
 
 
-def _versus(mine: float, theirs: list[float], p: np.ndarray) -> str:
-    """above / below every compared method (significantly), or mixed."""
-    if all(mine > t for t in theirs) and (p < 0.05).all():
-        return "above"
-    if all(mine < t for t in theirs) and (p < 0.05).all():
-        return "below"
-    return "mixed"
+def _ordering(margins: list[float], p: np.ndarray) -> str:
+    """The report's rule for "A better than each B": holds / does not hold / unclear."""
+    each = ["holds" if d > 0 and q < ALPHA else "does not hold" if d < 0 and q < ALPHA else "unclear"
+            for d, q in zip(margins, p)]
+    if each and all(v == "holds" for v in each):
+        return "holds"
+    return "does not hold" if "does not hold" in each else "unclear"
