@@ -5,16 +5,24 @@ Run: python benchmarks/bench_compile.py [--repeats 5]
 Prints the median wall time to compile every task of fv2006 (20 sources + 15 targets) and of
 newdomain (10 targets), and the number of ground and abstract states under both readings of
 the variables (object identity and existential), over the sources, over all tasks of a map,
-and of the sources and targets together across both maps.
+and of the sources and targets together across both maps. Then compiles the 20 source tasks of
+generated buildings (absprob.domains.navigation.generate) of 300 to 10,000 cells and fits the
+growth exponent of compile time in the number of cells (targets: 20 tasks on the 10,000-cell
+building in <= 10 s, exponent <= 1.05).
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import tempfile
 import time
+from pathlib import Path
 
-from absprob.domains.navigation import NAVIGATION, load_map
+import numpy as np
+
+from absprob.domains.navigation import NAVIGATION, load_map, parse_map
+from absprob.domains.navigation.generate import building
 from absprob.tasks import AbstractRegistry, Task, compile_task
 
 
@@ -25,6 +33,25 @@ def compile_all(map_name: str, goals: list[str], registry: AbstractRegistry, exi
     return time.perf_counter() - start
 
 
+def buildings(repeats: int, sizes: tuple[int, ...] = (300, 1000, 3000, 10000)) -> None:
+    """Median time to compile the 20 source tasks of generated buildings, and its growth."""
+    print(f"{'cells':>7} {'doors':>6} {'20 tasks (s)':>13} {'ms a task':>10}")
+    cells, medians = [], []
+    with tempfile.TemporaryDirectory() as folder:
+        for size in sizes:
+            path = Path(folder) / f"building{size}.map"
+            path.write_text(building(size, seed=0, sources=20, targets=0))
+            navmap = parse_map(path.read_text())
+            goals = [g.name for g in navmap.goals_by_role("source")]
+            times = [compile_all(str(path), goals, AbstractRegistry(NAVIGATION), False) for _ in range(max(1, repeats // 2))]
+            cells.append(len(navmap.cells))
+            medians.append(statistics.median(times))
+            print(f"{cells[-1]:>7d} {len(navmap.doors):>6d} {medians[-1]:>13.3f} {1000 * medians[-1] / len(goals):>10.1f}")
+    slope = np.polyfit(np.log(cells), np.log(medians), 1)[0]
+    print(f"compile time grows as S^{slope:.3f} (target <= 1.05); 20 tasks on {cells[-1]} cells: "
+          f"{medians[-1]:.2f} s (target <= 10 s)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -33,7 +60,8 @@ def main() -> None:
     sources = [g.name for g in fv.goals_by_role("source")]
     fv_all = [g.name for g in fv.goals]
     nd_all = [g.name for g in nd.goals]
-    print(f"fv2006: {len(fv.cells)} ground states; newdomain: {len(nd.cells)} ground states")
+    buildings(args.repeats)
+    print(f"\nfv2006: {len(fv.cells)} ground states; newdomain: {len(nd.cells)} ground states")
     for map_name, goals in (("fv2006", fv_all), ("newdomain", nd_all)):
         times = [compile_all(map_name, goals, AbstractRegistry(NAVIGATION), False) for _ in range(args.repeats)]
         med = statistics.median(times)

@@ -9,7 +9,9 @@ registry ids) applies to every task of the domain class, on any map.
 
 from __future__ import annotations
 
+import gc
 import os
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from typing import Hashable
@@ -171,10 +173,29 @@ class CompiledTask:
         return np.repeat(np.arange(self.n_states), np.diff(self.alpha_ptr))
 
 
+@contextmanager
+def _collector_paused():
+    """Compiling allocates a few small objects per ground state and frees none, so the cyclic
+    garbage collector would only rescan every task already held (20 % of a large compile,
+    and growing with the tasks held); it is paused meanwhile and restored after."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def compile_model(
     model: GroundModel, gamma: float = 0.95, *, existential: bool = False, registry: AbstractRegistry | None = None
 ) -> CompiledTask:
     """Check every ground state against B, abstract it, and lay the task out as arrays."""
+    with _collector_paused():
+        return _compile_model(model, gamma, existential, registry)
+
+
+def _compile_model(model: GroundModel, gamma: float, existential: bool, registry: AbstractRegistry | None) -> CompiledTask:
     check_range("gamma", gamma, 0.0, 1.0, low_open=True, high_open=True)
     dc = model.domain_class
     if registry is None:
@@ -205,10 +226,11 @@ def compile_model(
     rows, cols, vals = [], [], []
     goals = set(model.goals)
     for s in range(S):
+        if s in goals:
+            continue
+        per_move = model.outcomes[s]
         for m in range(M):
-            outs = model.outcomes[s][m]
-            if s in goals:
-                continue
+            outs = per_move[m]
             if not outs:
                 if avail[s, m]:
                     raise AbsprobError(f"{model.name}: move {dc.moves[m]} is available in state {model.labels[s]} "
@@ -219,8 +241,8 @@ def compile_model(
             total = sum(p for _, p in outs)
             if abs(total - 1.0) > 1e-12:
                 raise AbsprobError(f"{model.name}: outcomes of move {dc.moves[m]} in {model.labels[s]} sum to {total}, not 1")
+            rows.extend([s * M + m] * len(outs))
             for t, p in outs:
-                rows.append(s * M + m)
                 cols.append(t)
                 vals.append(p)
     T = sp.csr_matrix((vals, (rows, cols)), shape=(S * M, S))
@@ -300,4 +322,5 @@ def ground_model(task: Task) -> GroundModel:
 
 def compile_task(task: Task, *, existential: bool = False, registry: AbstractRegistry | None = None) -> CompiledTask:
     """Compile a task (map + goal + γ) into arrays."""
-    return compile_model(ground_model(task), task.gamma, existential=existential, registry=registry)
+    with _collector_paused():
+        return compile_model(ground_model(task), task.gamma, existential=existential, registry=registry)

@@ -87,7 +87,8 @@ class Precondition:
             if a.predicate != self.action.predicate or len(a.args) != len(self.action.args):
                 continue
             theta = {v: t for v, t in zip(self.action.args, a.args) if is_variable(v)}
-            missing = [str(c.substitute(theta)) for c in self.conditions if c.substitute(theta) not in state]
+            needed = [c.substitute(theta) for c in self.conditions]
+            missing = [str(c) for c in needed if c not in state]
             if missing:
                 out.append(f"precondition {self}: action {a} is available but {', '.join(missing)} does not hold")
         return out

@@ -12,7 +12,7 @@ from typing import Iterable
 from ..errors import BackgroundKnowledgeError
 from .abstraction import AbstractState, abstract_state, parse_abstract_state
 from .atoms import Atom
-from .background import Rule
+from .background import Precondition, Rule
 
 
 @dataclass(frozen=True)
@@ -27,9 +27,13 @@ class DomainClass:
     moves: tuple[str, ...]
     background: tuple[Rule, ...] = ()
     _rank: dict[str, int] = field(default_factory=dict, init=False, repr=False, compare=False)
+    _preconditions: dict[str, list[Rule]] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self._rank.update({p: i for i, p in enumerate(self.state_predicates)})
+        for rule in self.background:
+            if isinstance(rule, Precondition):
+                self._preconditions.setdefault(rule.action.predicate, []).append(rule)
 
     def rank(self, predicate: str) -> int:
         return self._rank.get(predicate, len(self._rank))
@@ -58,6 +62,8 @@ class DomainClass:
     def check(self, state: frozenset[Atom], actions: Iterable[Atom], where: str) -> None:
         """Raise BackgroundKnowledgeError naming the state and every rule it breaks."""
         actions = list(actions)
+        if self._holds(state, actions):
+            return
         problems = [v for rule in self.background for v in rule.violations(state, actions)]
         if problems:
             shown = " & ".join(sorted(str(a) for a in state))
@@ -66,6 +72,15 @@ class DomainClass:
                 f"knowledge:\n  state: {shown}\n  actions: {', '.join(map(str, actions)) or 'none'}\n  "
                 + "\n  ".join(problems)
             )
+
+
+    def _holds(self, state: frozenset[Atom], actions: list[Atom]) -> bool:
+        """True when no rule is broken: each action meets only the preconditions of its own
+        predicate (a fast path; a broken rule is reported by the full scan in :meth:`check`)."""
+        for rule in self.background:
+            if not isinstance(rule, Precondition) and rule.violations(state, actions):
+                return False
+        return not any(rule.violations(state, (a,)) for a in actions for rule in self._preconditions.get(a.predicate, ()))
 
 
 def available_abstract_actions(domain_class: DomainClass, actions: Iterable[Atom]) -> dict[str, list[Atom]]:

@@ -84,6 +84,7 @@ class NavMap:
     _place_at: dict = field(init=False, repr=False, compare=False)
     _door_at: dict = field(init=False, repr=False, compare=False)
     _moves: dict = field(init=False, repr=False, compare=False)
+    _doors_from: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # lookups built once: the domain class asks them for every cell of every task
@@ -92,6 +93,11 @@ class NavMap:
         object.__setattr__(self, "_place_at", place_at)
         object.__setattr__(self, "_door_at", door_at)
         object.__setattr__(self, "_moves", {c: _moves(self.grid, door_at, c) for c in self.cells})
+        doors_from: dict[Cell, list[Door]] = {}
+        for d in self.doors:  # indexed by approach cell, so compile stays linear in the map size
+            for c in dict.fromkeys(d.approach):
+                doors_from.setdefault(c, []).append(d)
+        object.__setattr__(self, "_doors_from", {c: tuple(ds) for c, ds in doors_from.items()})
 
     def kind(self, cell: Cell) -> str:
         """The cell's character: '#' (wall, also for '-'), '.', ':' or 'd'."""
@@ -118,7 +124,7 @@ class NavMap:
 
     def doors_approached_from(self, cell: Cell) -> tuple[Door, ...]:
         """The doors of which ``cell`` is an approach cell (seeAdjRoom / seeDoor need them)."""
-        return tuple(d for d in self.doors if cell in d.approach)
+        return self._doors_from.get(cell, ())
 
     def neighbours(self, cell: Cell) -> list[tuple[int, Cell]]:
         """The moves out of a free cell: (direction index into MOVES, landing cell); a move
