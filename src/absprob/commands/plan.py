@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from ..errors import ParameterError
-from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
+from ..planning.absprob_pi import STEPS, AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.evaluation import evaluate, move_probabilities, optimal_values
 from ..planning.library import build_library, plan_own_policies
 from ..policies import AbstractPolicy, save_library
@@ -65,10 +65,12 @@ def _planner_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--epsilon", type=float, default=defaults.epsilon, help="ε of the ε-soft policies, in [0, 1)")
     p.add_argument("--max-iterations", type=int, default=defaults.max_iterations,
                    help=f"at most this many policy updates (default {defaults.max_iterations})")
+    p.add_argument("--step", choices=STEPS, default=defaults.step,
+                   help="step rule: paper (rho = 1/(1+i), the default) or line-search (docs/planning.md)")
 
 
 def _config(args) -> AbsProbPIConfig:
-    return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations)
+    return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations, step=args.step)
 
 
 def _check_out(path: str | None) -> None:
@@ -113,11 +115,12 @@ def run_plan(args) -> int:
     result = absprob_pi_multiple(tasks, config)
     seconds = time.perf_counter() - start
     state = "converged" if result.converged else "stopped at --max-iterations"
+    gap = f", Frank-Wolfe gap {result.gap:.3g} ({result.gap / abs(result.objective):.2g} of it)" if result.objective else ""
     if args.out:  # written first: what is computed is kept even if printing fails
         result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
         result.policy.save(args.out)
     print(f"AbsProb-PI-multiple on {len(tasks)} source tasks: {result.iterations} iterations ({state}), "
-          f"{seconds:.2f} s, sum of W = {result.objective:.6f}")
+          f"{seconds:.2f} s, sum of W = {result.objective:.6f}{gap}")
     print(f"{'task':<16} {'W generalized':>14} {'W own':>10} {'W*':>10}")
     for task, W in zip(tasks, result.W):
         own = absprob_pi(task, config).W[0]

@@ -21,6 +21,7 @@ import tomli_w
 
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem, check_range
 from ..learning import LearningConfig
+from ..planning.absprob_pi import STEPS
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
 GENERALIZED = "generalized"
@@ -62,6 +63,8 @@ class KnowledgeConfig:
     """AbsProb-PI stopping rule: smallest improvement of Σ_j W_j that counts."""
     patience: int = 10
     """AbsProb-PI stopping rule: iterations without improvement before stopping."""
+    step: str = "paper"
+    """AbsProb-PI step rule: "paper" (ρ(i) = 1/(1+i)) or "line-search" (docs/planning.md)."""
 
     def check(self) -> None:
         _check_int("knowledge.orderings", self.orderings, 1)
@@ -79,6 +82,8 @@ class KnowledgeConfig:
         _check_int("knowledge.max_iterations", self.max_iterations, 1)
         _check_int("knowledge.patience", self.patience, 1)
         check_range("knowledge.tolerance", self.tolerance, 0.0)
+        if self.step not in STEPS:
+            raise ParameterError(f"knowledge.step = {self.step!r} is not a planner step rule (known: {', '.join(STEPS)})")
 
 
 @dataclass(frozen=True)

@@ -93,7 +93,7 @@ def _map_hash(name: str) -> str:
 
 def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, progress: bool) -> Knowledge:
     k = config.knowledge
-    gamma, planner = config.learning.gamma, {f: getattr(k, f) for f in ("epsilon", "max_iterations", "tolerance", "patience")}
+    gamma, planner = config.learning.gamma, {f: getattr(k, f) for f in ("epsilon", "max_iterations", "tolerance", "patience", "step")}
     base = {"map": k.map, "map_sha256": _map_hash(k.map), "gamma": gamma, "existential": k.existential, "planner": planner}
     knowledge = Knowledge(orderings(config))
     jobs, keys = [], {}

@@ -11,6 +11,13 @@ e = (s, α), so that (T_π V)(s) = Σ_α π(σ, α) q_{s,α} with σ = ξ(s). Re
 and, since ∂V/∂T_π = (I - γT_π)^-1 (·) V, the derivative of W = b0ᵀ V along the direction
 π_{α,ε}(σ) - π(σ) is G(σ, α) = Σ_{s ∈ S_σ} C(s) Δ^α(s) with C = b0ᵀ (I - γT_π)^-1. Summing
 over tasks gives the gradient of Σ_j W_j. Everything is a few bincounts over the entries.
+
+The step. The paper moves π a fraction ρ(i) = 1/(1+i) of the way towards the ε-greedy
+targets (``step = "paper"``, the default). ``step = "line-search"`` picks ρ ∈ (0, 1] by
+evaluating Σ_j W_j exactly along the segment from π to the targets (golden section), and
+takes no step that lowers it. Either way, the Frank-Wolfe gap Σ_σ max_α G(σ, α) is the
+derivative of Σ_j W_j towards the targets: it is >= 0 and zero only at a stationary ε-soft
+policy, so ``gap / Σ_j W_j`` below ``gap_tolerance`` is a real optimality stop.
 """
 
 from __future__ import annotations
@@ -26,6 +33,11 @@ from ..tasks import CompiledTask
 from .evaluation import Evaluation, _evaluate, _move_probabilities, layout
 
 
+STEPS = ("paper", "line-search")
+LINE_SEARCH_GAP_TOLERANCE = 1e-6  # the gap stop of "line-search" when gap_tolerance is None
+LINE_SEARCH_EVALUATIONS = 12  # golden-section points per line search: ρ to within 0.618^11 ≈ 0.005
+
+
 @dataclass(frozen=True)
 class AbsProbPIConfig:
     """Settings of AbsProb-PI(-multiple)."""
@@ -38,8 +50,18 @@ class AbsProbPIConfig:
     """An iteration counts as an improvement only if Σ_j W_j beats the best so far by more."""
     patience: int = 10
     """Stop (converged) after this many iterations without an improvement."""
+    step: str = "paper"
+    """How far to move towards the ε-greedy targets: "paper" (ρ(i) = 1/(1+i), Fig. 1) or
+    "line-search" (ρ ∈ (0, 1] maximising Σ_j W_j on the segment; Σ_j W_j never decreases)."""
+    gap_tolerance: float | None = None
+    """Stop (converged) when the Frank-Wolfe gap / Σ_j W_j falls below this; 0 turns the stop
+    off. None: 1e-6 under "line-search", off under "paper" (so the paper's run is unchanged)."""
 
     def __post_init__(self) -> None:
+        if self.step not in STEPS:
+            raise ParameterError(f"step = {self.step!r} is not a planner step rule (known: {', '.join(STEPS)})")
+        if self.gap_tolerance is not None:
+            check_range("gap_tolerance", self.gap_tolerance, 0.0)
         check_range("epsilon", self.epsilon, 0.0, 1.0, high_open=True)
         for name in ("max_iterations", "patience"):
             value = getattr(self, name)
@@ -53,7 +75,8 @@ class AbsProbPIConfig:
 class PlanningResult:
     """What AbsProb-PI(-multiple) returns: the final policy (as an AbstractPolicy over the
     abstract states met in the tasks, and as a matrix over the registry), the trace of
-    Σ_j W_j (trace[0] = the uniform start, trace[i] = after update i) and W per task."""
+    Σ_j W_j (trace[0] = the uniform start, trace[i] = after update i), W per task, and the
+    Frank-Wolfe gap of the returned policy (see the module docstring)."""
 
     policy: AbstractPolicy
     matrix: np.ndarray = field(repr=False)
@@ -61,6 +84,7 @@ class PlanningResult:
     iterations: int
     converged: bool
     W: tuple[float, ...]
+    gap: float = float("nan")
 
     @property
     def objective(self) -> float:
@@ -107,6 +131,9 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     registry = tasks[0].registry
     mask = registry.action_mask()
     epsilon = config.epsilon
+    gap_tolerance = config.gap_tolerance
+    if gap_tolerance is None:
+        gap_tolerance = LINE_SEARCH_GAP_TOLERANCE if config.step == "line-search" else 0.0
 
     # π ← uniform over A_ab(σ) for every σ
     pi = epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
@@ -114,10 +141,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     def evaluate_all(pi: np.ndarray) -> list[Evaluation]:  # V_j, C_j for each task
         return [_evaluate(t, _move_probabilities(t, pi[t.sigma[layout(t).entry_state], t.alpha_id])) for t in tasks]
 
-    evaluations = evaluate_all(pi)
-    trace = [sum(e.W for e in evaluations)]
-    best, since_best, converged, i = trace[0], 0, False, 0
-    while i < config.max_iterations:
+    def ascent(evaluations: list[Evaluation]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         # G ← Σ_j G_j, each G_j(σ, α) = Σ_{s ∈ S_σ} C_j(s) Δ_j^α(s)
         G = np.zeros(mask.shape)
         occupancy = np.zeros(len(mask))
@@ -128,13 +152,32 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         # for each σ with any occupancy: α*(σ) = argmax_α G(σ, α) (first in class order on ties)
         visited = occupancy > 0
         alpha_star = np.argmax(np.where(mask, G, -np.inf), axis=1)
-        # π(σ) ← (1 - ρ(i)) π(σ) + ρ(i) π_{α*(σ),ε}(σ),  ρ(i) = 1/(1+i)
-        rho = 1.0 / (1.0 + i)
         target = epsilon_greedy(mask, alpha_star, epsilon)
-        pi[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
+        gap = float(G[visited, alpha_star[visited]].sum())  # the derivative towards the targets
+        return visited, target, alpha_star, gap
+
+    evaluations = evaluate_all(pi)
+    trace = [sum(e.W for e in evaluations)]
+    best, since_best, converged, i = trace[0], 0, False, 0
+    visited, target, _, gap = ascent(evaluations)
+    while i < config.max_iterations:
+        if gap_tolerance > 0 and gap <= gap_tolerance * abs(trace[-1]):  # Frank-Wolfe gap stop (off by default under "paper")
+            converged = True
+            break
+        if config.step == "paper":
+            # π(σ) ← (1 - ρ(i)) π(σ) + ρ(i) π_{α*(σ),ε}(σ),  ρ(i) = 1/(1+i)
+            rho = 1.0 / (1.0 + i)
+            pi[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
+            evaluations = evaluate_all(pi)
+        else:
+            rho, moved, evaluations = _line_search(pi, visited, target, trace[-1], evaluate_all)
+            if not moved:  # no ρ > 0 found that raises Σ_j W_j: π is as good as this direction allows
+                converged = True
+                break
+            pi[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
         i += 1
-        evaluations = evaluate_all(pi)
         trace.append(sum(e.W for e in evaluations))
+        visited, target, _, gap = ascent(evaluations)
         # stopping rule: no improvement above the tolerance over `patience` iterations
         if trace[-1] > best + config.tolerance:
             best, since_best = trace[-1], 0
@@ -154,6 +197,8 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         epsilon=epsilon,
         iterations=i,
         objective=trace[-1],
+        step=config.step,
+        gap=gap,
     )
     return PlanningResult(
         policy=policy,
@@ -162,7 +207,41 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         iterations=i,
         converged=converged,
         W=tuple(e.W for e in evaluations),
+        gap=gap,
     )
+
+
+def _line_search(pi: np.ndarray, visited: np.ndarray, target: np.ndarray, start: float, evaluate_all):
+    """Golden-section search of ρ ∈ (0, 1] for the largest Σ_j W_j on the segment
+    (1 - ρ) π + ρ π_target, every point evaluated exactly. Returns (ρ, moved, evaluations at
+    ρ): the best point seen, and moved = False when none beats the start."""
+    cache: dict[float, tuple[float, list[Evaluation]]] = {}
+
+    def f(rho: float) -> float:
+        if rho not in cache:
+            trial = pi.copy()
+            trial[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
+            evaluations = evaluate_all(trial)
+            cache[rho] = (sum(e.W for e in evaluations), evaluations)
+        return cache[rho][0]
+
+    ratio = (np.sqrt(5.0) - 1.0) / 2.0
+    low, high = 0.0, 1.0
+    a, b = high - ratio * (high - low), low + ratio * (high - low)
+    f(1.0)
+    fa, fb = f(a), f(b)
+    for _ in range(LINE_SEARCH_EVALUATIONS - 3):
+        if fa >= fb:  # the maximum lies in [low, b]
+            high, b, fb = b, a, fa
+            a = high - ratio * (high - low)
+            fa = f(a)
+        else:
+            low, a, fa = a, b, fb
+            b = low + ratio * (high - low)
+            fb = f(b)
+    rho = max(cache, key=lambda r: (cache[r][0], r))
+    value, evaluations = cache[rho]
+    return rho, value > start, evaluations
 
 
 def absprob_pi(task: CompiledTask, config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:
