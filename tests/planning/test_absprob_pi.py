@@ -123,3 +123,53 @@ def test_task_list_errors(tasks):
     other = compile_task(Task("fv2006", "S2"), existential=True)
     with pytest.raises(ParameterError, match="do not share one abstract-state registry"):
         absprob_pi_multiple([tasks[0], other])
+
+
+# -- step rules and the Frank-Wolfe gap ------------------------------------------------------------
+
+
+def test_paper_rule_at_the_defaults_is_unchanged():
+    # numbers printed by the code before the step option existed (/work/main at 95f32e7, run with
+    # PYTHONPATH=/work/main/src): absprob_pi_multiple on fv2006 S1..S5 with the default config
+    tasks = [compile_task(Task("fv2006", g)) for g in ("S1", "S2", "S3", "S4", "S5")]
+    r = absprob_pi_multiple(tasks)
+    assert r.iterations == 200 and not r.converged
+    assert r.objective == 1.2435380590846128
+    assert r.trace[1] == 1.216621994245287 and r.trace[57] == 1.2433329774981556
+    assert r.policy.metadata["step"] == "paper" and r.policy.metadata["gap"] == r.gap
+
+
+def test_line_search_never_lowers_the_objective_and_stops(tasks):
+    r = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search"))
+    assert np.all(np.diff(r.trace) >= 0)
+    assert r.converged and r.iterations < 200
+    assert r.gap >= 0
+    assert r.policy.metadata["step"] == "line-search"
+
+
+def test_gap_is_the_derivative_towards_the_greedy_targets(tasks, result):
+    pi, eps = result.matrix, 0.05
+    mask = tasks[0].registry.action_mask()[: len(pi)]
+    G = sum(gradient(t, pi, evaluate(t, pi), eps)[0] for t in tasks)
+    occupancy = sum(gradient(t, pi, evaluate(t, pi), eps)[1] for t in tasks)
+    visited = occupancy > 0
+    best = np.argmax(np.where(mask, G, -np.inf), axis=1)
+    direction = np.where(visited[:, None], epsilon_greedy(mask, best, eps) - pi, 0.0)
+    h = 1e-5
+    derivative = (total_W(tasks, pi + h * direction) - total_W(tasks, pi - h * direction)) / (2 * h)
+    assert result.gap == pytest.approx(derivative, rel=1e-5)
+    assert result.gap == pytest.approx(G[visited, best[visited]].sum(), rel=1e-12)
+    assert np.all(G[visited, best[visited]] >= -1e-12)  # each abstract state's best direction is an ascent
+
+
+def test_gap_stop(tasks):
+    r = absprob_pi_multiple(tasks, AbsProbPIConfig(gap_tolerance=0.01))
+    assert r.converged and r.gap <= 0.01 * r.objective
+    assert r.iterations < 200
+
+
+def test_bad_step_rule_is_refused():
+    with pytest.raises(ParameterError, match="step = 'newton'"):
+        AbsProbPIConfig(step="newton")
+    with pytest.raises(ParameterError, match="gap_tolerance"):
+        AbsProbPIConfig(gap_tolerance=-1.0)
