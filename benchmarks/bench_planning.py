@@ -1,19 +1,25 @@
 """Planning benchmark: AbsProb-PI-multiple on the 20 fv2006 source tasks (target: <= 1 s on
 one core), W per task beside the task's own AbsProb-PI policy and W*, and library sizes per δ
-over 4 seeded orderings beside the paper's 1, 5, 11, 20.
+over 4 seeded orderings beside the paper's 1, 5, 11, 20. Then the two step rules ("paper" and
+"line-search") side by side on fv2006 with 1, 5 and 20 sources and on generated buildings:
+objective, Frank-Wolfe gap, iterations, time, mean W on the 15 fv2006 targets, and the first
+iteration at which line search reaches the paper rule's final objective (goal: <= 30).
 
-    PYTHONPATH=src python benchmarks/bench_planning.py [--repeats 3]
+    PYTHONPATH=src python benchmarks/bench_planning.py [--repeats 3] [--steps-only]
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 from absprob.domains.navigation import load_map
+from absprob.domains.navigation.generate import building
 from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple
 from absprob.planning.evaluation import optimal_values
 from absprob.planning.library import build_library, plan_own_policies
@@ -26,7 +32,11 @@ PAPER_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--steps-only", action="store_true", help="only the comparison of the step rules")
     args = parser.parse_args()
+    if args.steps_only:
+        step_rules()
+        return
     goals = [g.name for g in load_map("fv2006").goals_by_role("source")]
     tasks = [compile_task(Task("fv2006", g)) for g in goals]
     absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=1))  # warm every task layout outside the timing
@@ -52,6 +62,38 @@ def main() -> None:
             res = build_library([tasks[i] for i in order], delta, own_policies=[own[i] for i in order])
             sizes.append(len(res))
         print(f"{delta:>6.2f} {str(sizes):>16} {np.mean(sizes):>6.2f} {paper:>6}")
+    step_rules()
+
+
+def step_rules(building_sizes: tuple[int, ...] = (300, 1000, 3000)) -> None:
+    """Both step rules on the same tasks, one after the other."""
+    fv = load_map("fv2006")
+    sources = [compile_task(Task("fv2006", g.name)) for g in fv.goals_by_role("source")]
+    targets = [compile_task(Task("fv2006", g.name)) for g in fv.goals_by_role("target")]
+    cases = [(f"fv2006 n={n}", sources[:n], True) for n in (1, 5, 20)]
+    with tempfile.TemporaryDirectory() as folder:
+        for size in building_sizes:
+            path = Path(folder) / f"building{size}.map"
+            path.write_text(building(size, seed=0, sources=5, targets=0))
+            cases.append((f"building {size} n=5", [compile_task(Task(str(path), f"S{i}")) for i in range(1, 6)], False))
+        print(f"\n{'case':<20} {'step':<12} {'objective':>11} {'gap':>9} {'gap/obj':>8} {'iter':>5} {'stop':>9} "
+              f"{'time s':>7} {'W targets':>10} {'reaches':>8}")
+        for label, tasks, transfer in cases:
+            absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=1))  # layouts outside the timing
+            paper_objective = None
+            for step in ("paper", "line-search"):
+                start = time.perf_counter()
+                r = absprob_pi_multiple(tasks, AbsProbPIConfig(step=step))
+                seconds = time.perf_counter() - start
+                w_targets = np.mean([evaluate(t, r.policy).W for t in targets]) if transfer else float("nan")
+                if step == "paper":
+                    paper_objective, reaches = r.objective, "-"
+                else:
+                    hit = np.flatnonzero(r.trace >= paper_objective)
+                    reaches = str(int(hit[0])) if len(hit) else "never"
+                stop = "converged" if r.converged else "cap"
+                print(f"{label:<20} {step:<12} {r.objective:>11.6f} {r.gap:>9.2e} {r.gap / r.objective:>8.1e} "
+                      f"{r.iterations:>5d} {stop:>9} {seconds:>7.2f} {w_targets:>10.4f} {reaches:>8}")
 
 
 if __name__ == "__main__":

@@ -15,7 +15,10 @@ over tasks gives the gradient of Σ_j W_j. Everything is a few bincounts over th
 The step. The paper moves π a fraction ρ(i) = 1/(1+i) of the way towards the ε-greedy
 targets (``step = "paper"``, the default). ``step = "line-search"`` picks ρ ∈ (0, 1] by
 evaluating Σ_j W_j exactly along the segment from π to the targets (golden section), and
-takes no step that lowers it. Either way, the Frank-Wolfe gap Σ_σ max_α G(σ, α) is the
+takes no step that lowers it. Along that segment alone the iterates zigzag (the classic
+Frank-Wolfe behaviour: the objective reached after 100 steps was below the paper rule's), so
+each iteration also searches a multiplicative step, μ(σ, α) ∝ μ(σ, α) exp(η A(σ, α)) on the
+mass above the ε floor with A = G / occupancy, and keeps the better of the two points. Either way, the Frank-Wolfe gap Σ_σ max_α G(σ, α) is the
 derivative of Σ_j W_j towards the targets: it is >= 0 and zero only at a stationary ε-soft
 policy, so ``gap / Σ_j W_j`` below ``gap_tolerance`` is a real optimality stop.
 """
@@ -23,6 +26,7 @@ policy, so ``gap / Σ_j W_j`` below ``gap_tolerance`` is a real optimality stop.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Sequence
 
 import numpy as np
@@ -36,6 +40,7 @@ from .evaluation import Evaluation, _evaluate, _move_probabilities, layout
 STEPS = ("paper", "line-search")
 LINE_SEARCH_GAP_TOLERANCE = 1e-6  # the gap stop of "line-search" when gap_tolerance is None
 LINE_SEARCH_EVALUATIONS = 12  # golden-section points per line search: ρ to within 0.618^11 ≈ 0.005
+LOG_ETA_RANGE = (-3.0, 4.0)  # log10 of the multiplicative step's η searched by "line-search"
 
 
 @dataclass(frozen=True)
@@ -52,7 +57,7 @@ class AbsProbPIConfig:
     """Stop (converged) after this many iterations without an improvement."""
     step: str = "paper"
     """How far to move towards the ε-greedy targets: "paper" (ρ(i) = 1/(1+i), Fig. 1) or
-    "line-search" (ρ ∈ (0, 1] maximising Σ_j W_j on the segment; Σ_j W_j never decreases)."""
+    "line-search" (exactly searched steps, see the module docstring; Σ_j W_j never decreases)."""
     gap_tolerance: float | None = None
     """Stop (converged) when the Frank-Wolfe gap / Σ_j W_j falls below this; 0 turns the stop
     off. None: 1e-6 under "line-search", off under "paper" (so the paper's run is unchanged)."""
@@ -154,12 +159,12 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         alpha_star = np.argmax(np.where(mask, G, -np.inf), axis=1)
         target = epsilon_greedy(mask, alpha_star, epsilon)
         gap = float(G[visited, alpha_star[visited]].sum())  # the derivative towards the targets
-        return visited, target, alpha_star, gap
+        return visited, target, G, gap, occupancy
 
     evaluations = evaluate_all(pi)
     trace = [sum(e.W for e in evaluations)]
     best, since_best, converged, i = trace[0], 0, False, 0
-    visited, target, _, gap = ascent(evaluations)
+    visited, target, G, gap, occupancy = ascent(evaluations)
     while i < config.max_iterations:
         if gap_tolerance > 0 and gap <= gap_tolerance * abs(trace[-1]):  # Frank-Wolfe gap stop (off by default under "paper")
             converged = True
@@ -170,14 +175,24 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
             pi[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
             evaluations = evaluate_all(pi)
         else:
-            rho, moved, evaluations = _line_search(pi, visited, target, trace[-1], evaluate_all)
-            if not moved:  # no ρ > 0 found that raises Σ_j W_j: π is as good as this direction allows
+            # the better of two exactly searched moves: along the segment to the ε-greedy
+            # targets, and the multiplicative step on the mass above the ε floor
+            advantage = G / np.maximum(occupancy, 1e-300)[:, None]
+            segment = partial(_towards, pi.copy(), target, visited)
+            multiplicative = partial(_multiplicative, pi.copy(), advantage, mask, epsilon, visited)
+            rho, moved_a, along = _line_search(segment, 0.0, 1.0, trace[-1], evaluate_all)
+            log_eta, moved_b, scaled = _line_search(multiplicative, *LOG_ETA_RANGE, trace[-1], evaluate_all)
+            moved = moved_a or moved_b
+            if sum(e.W for e in along) >= sum(e.W for e in scaled):
+                evaluations, pi = along, segment(rho)
+            else:
+                evaluations, pi = scaled, multiplicative(log_eta)
+            if not moved:  # neither move raises Σ_j W_j: π is as good as these directions allow
                 converged = True
                 break
-            pi[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
         i += 1
         trace.append(sum(e.W for e in evaluations))
-        visited, target, _, gap = ascent(evaluations)
+        visited, target, G, gap, occupancy = ascent(evaluations)
         # stopping rule: no improvement above the tolerance over `patience` iterations
         if trace[-1] > best + config.tolerance:
             best, since_best = trace[-1], 0
@@ -211,24 +226,45 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     )
 
 
-def _line_search(pi: np.ndarray, visited: np.ndarray, target: np.ndarray, start: float, evaluate_all):
-    """Golden-section search of ρ ∈ (0, 1] for the largest Σ_j W_j on the segment
-    (1 - ρ) π + ρ π_target, every point evaluated exactly. Returns (ρ, moved, evaluations at
-    ρ): the best point seen, and moved = False when none beats the start."""
+def _towards(pi: np.ndarray, target: np.ndarray, visited: np.ndarray, rho: float) -> np.ndarray:
+    """(1 - ρ) π + ρ π_target on the visited abstract states."""
+    out = pi.copy()
+    out[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
+    return out
+
+
+def _multiplicative(pi: np.ndarray, advantage: np.ndarray, mask: np.ndarray, epsilon: float, visited: np.ndarray,
+                    log_eta: float) -> np.ndarray:
+    """Write π(σ) = ε/k + (1 - ε) μ(σ); the step μ(σ, α) ∝ μ(σ, α) exp(η A(σ, α)) with
+    A = G / occupancy (the derivative per unit of visits), η = 10^log_eta. Stays ε-soft."""
+    k = mask.sum(axis=1, keepdims=True)
+    floor = np.divide(epsilon * mask, k, out=np.zeros(mask.shape), where=k > 0)
+    mu = np.where(mask, (pi - floor) / (1.0 - epsilon), 0.0)
+    available = np.where(mask, advantage, -np.inf)
+    top = np.where(k > 0, available.max(axis=1, keepdims=True), 0.0)
+    weight = np.exp(10.0 ** log_eta * (available - top)) * mu  # 0 on unavailable α
+    total = weight.sum(axis=1, keepdims=True)
+    mu = np.divide(weight, total, out=mu, where=total > 0)
+    out = pi.copy()
+    out[visited] = (floor + (1.0 - epsilon) * mu)[visited]
+    return out
+
+
+def _line_search(point, low: float, high: float, start: float, evaluate_all):
+    """Golden-section search of x ∈ (low, high] for the largest Σ_j W_j at ``point(x)``, every
+    point evaluated exactly. Returns (x, moved, evaluations at x): the best point seen, and
+    moved = False when none beats the start."""
     cache: dict[float, tuple[float, list[Evaluation]]] = {}
 
-    def f(rho: float) -> float:
-        if rho not in cache:
-            trial = pi.copy()
-            trial[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
-            evaluations = evaluate_all(trial)
-            cache[rho] = (sum(e.W for e in evaluations), evaluations)
-        return cache[rho][0]
+    def f(x: float) -> float:
+        if x not in cache:
+            evaluations = evaluate_all(point(x))
+            cache[x] = (sum(e.W for e in evaluations), evaluations)
+        return cache[x][0]
 
     ratio = (np.sqrt(5.0) - 1.0) / 2.0
-    low, high = 0.0, 1.0
     a, b = high - ratio * (high - low), low + ratio * (high - low)
-    f(1.0)
+    f(high)
     fa, fb = f(a), f(b)
     for _ in range(LINE_SEARCH_EVALUATIONS - 3):
         if fa >= fb:  # the maximum lies in [low, b]
@@ -239,9 +275,9 @@ def _line_search(pi: np.ndarray, visited: np.ndarray, target: np.ndarray, start:
             low, a, fa = a, b, fb
             b = low + ratio * (high - low)
             fb = f(b)
-    rho = max(cache, key=lambda r: (cache[r][0], r))
-    value, evaluations = cache[rho]
-    return rho, value > start, evaluations
+    x = max(cache, key=lambda r: (cache[r][0], r))
+    value, evaluations = cache[x]
+    return x, value > start, evaluations
 
 
 def absprob_pi(task: CompiledTask, config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:

@@ -11,7 +11,11 @@ pattern of I - γ T_π never changes for a task, so it is laid out once (:func:`
 only its values are refilled for each policy: this is what keeps AbsProb-PI-multiple fast.
 Ordered by reverse Cuthill-McKee the matrix of a grid map is banded (half-bandwidth ~20 on
 fv2006), and LAPACK's banded LU (partial pivoting) is three times faster than SuperLU's
-sparse LU at this size; a matrix with a wide band falls back to ``splu``.
+sparse LU at this size. The solver is chosen per task by cost, once, from the structure
+alone (so the choice, and every number computed, is the same on every run and machine):
+banded LU does about S·kl·(kl+ku) multiply-adds, sparse LU about as many as its factors hold
+non-zeros, times a per-entry cost that measured about BANDED_PER_SPARSE times a banded
+multiply-add's on generated buildings of 300-10,000 cells (benchmarks/bench_evaluation.py).
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from ..errors import ParameterError
 from ..tasks import CompiledTask
 
 ROW_TOLERANCE = 1e-6  # how far from 1 the move or α probabilities of one state may sum
-MAX_BANDWIDTH = 64  # a wider half-bandwidth after reordering: use the sparse LU instead
+BANDED_PER_SPARSE = 600.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
 
 
 @dataclass(frozen=True)
@@ -106,6 +110,7 @@ def _build_layout(task: CompiledTask) -> TaskLayout:
     rank[order] = np.arange(S)
     i, j = rank[rows], rank[cols]
     kl, ku = (int(max(0, (i - j).max(initial=0))), int(max(0, (j - i).max(initial=0))))
+    banded = S * kl * (kl + ku) <= BANDED_PER_SPARSE * _sparse_factor_size(pattern)
     return TaskLayout(
         entry_state=entry_state,
         ground_entry=ground_entry,
@@ -122,8 +127,19 @@ def _build_layout(task: CompiledTask) -> TaskLayout:
         band_col=j,
         kl=kl,
         ku=ku,
-        banded=max(kl, ku) <= MAX_BANDWIDTH,
+        banded=banded,
     )
+
+
+def _sparse_factor_size(pattern: sp.csr_matrix) -> int:
+    """Non-zeros of splu's L and U for this pattern, from one factorisation of a strictly
+    diagonally dominant matrix with that pattern (pivots then stay on the diagonal, as they
+    do for I - γ T_π; the fill depends only on the structure)."""
+    values = pattern.tocsc().astype(np.float64)
+    values.data[:] = -1.0
+    dominant = values + sp.diags(np.asarray(abs(values).sum(axis=0)).ravel() + 1.0)
+    lu = splu(dominant.tocsc())
+    return int(lu.L.nnz + lu.U.nnz)
 
 
 # -- from a policy to move probabilities ---------------------------------------------------------
