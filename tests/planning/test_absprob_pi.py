@@ -139,12 +139,13 @@ def test_paper_rule_at_the_defaults_is_unchanged():
     assert r.policy.metadata["step"] == "paper" and r.policy.metadata["gap"] == r.gap
 
 
-def test_line_search_never_lowers_the_objective_and_stops(tasks):
-    r = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search"))
+def test_line_search_never_lowers_the_objective_and_beats_the_paper_rule_early(tasks):
+    r = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search", max_iterations=30))
     assert np.all(np.diff(r.trace) >= 0)
-    assert r.converged and r.iterations < 200
-    assert r.gap >= 0
-    assert r.policy.metadata["step"] == "line-search"
+    assert r.gap >= 0 and r.policy.metadata["step"] == "line-search"
+    assert r.objective > absprob_pi_multiple(tasks).objective  # the paper rule's 200 iterations
+    stopped = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search", gap_tolerance=2e-3))
+    assert stopped.converged and stopped.iterations < 200 and stopped.gap <= 2e-3 * stopped.objective
 
 
 def test_gap_is_the_derivative_towards_the_greedy_targets(tasks, result):
