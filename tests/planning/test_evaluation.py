@@ -144,3 +144,23 @@ def test_bad_move_probabilities_are_refused(s1):
         evaluate(s1, np.ones((2, 2)))
     with pytest.raises(ParameterError, match="sum to"):
         evaluate(s1, np.ones((len(s1.registry), len(s1.domain_class.abstract_actions))))
+
+
+def test_solver_is_chosen_by_cost(tmp_path):
+    # the shipped maps keep the banded LU (so the reproduction's numbers are those of before the
+    # choice by cost); a 5,000-cell building, where banded LU measured 5-60x slower, takes splu
+    from absprob.domains.navigation.generate import building
+    from absprob.planning.evaluation import layout
+
+    for name, goal in (("fv2006", "S1"), ("newdomain", "T1")):
+        assert layout(compile_task(Task(name, goal))).banded
+    path = tmp_path / "big.map"
+    path.write_text(building(5000, seed=0, sources=1, targets=0))
+    task = compile_task(Task(str(path), "S1"))
+    assert not layout(task).banded
+    P = np.zeros((task.n_states, task.n_moves))
+    P[np.arange(task.n_states), np.argmax(task.avail, axis=1)] = 1.0
+    from absprob.planning.evaluation import _evaluate
+
+    a, b = _evaluate(task, P, banded=True), _evaluate(task, P, banded=False)
+    assert np.allclose(a.V, b.V, atol=1e-10) and np.allclose(a.C, b.C, atol=1e-10)
