@@ -14,14 +14,16 @@ import os
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
-from typing import Hashable
+from typing import TYPE_CHECKING, Hashable
 
 import numpy as np
-import scipy.sparse as sp
 
 from .domains.base import GroundModel
 from .errors import AbsprobError, ParameterError, check_range
 from .relational import AbstractState, DomainClass, available_abstract_actions
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 
 class AbstractRegistry:
@@ -135,7 +137,7 @@ class CompiledTask:
     b0: np.ndarray = field(repr=False)
     terminal: np.ndarray = field(repr=False)
     avail: np.ndarray = field(repr=False)
-    T: sp.csr_matrix = field(repr=False)
+    T: "sp.csr_matrix" = field(repr=False)
     sigma: np.ndarray = field(repr=False)
     alpha_ptr: np.ndarray = field(repr=False)
     alpha_id: np.ndarray = field(repr=False)
@@ -245,6 +247,8 @@ def _compile_model(model: GroundModel, gamma: float, existential: bool, registry
             for t, p in outs:
                 cols.append(t)
                 vals.append(p)
+    import scipy.sparse as sp  # here, not at the top: `absprob map show` prints before it needs SciPy
+
     T = sp.csr_matrix((vals, (rows, cols)), shape=(S * M, S))
     T.sum_duplicates()
     terminal = np.zeros(S, dtype=bool)

@@ -117,3 +117,27 @@ def test_plan_with_the_existential_reading(tmp_path, capsys):
                 patterns.setdefault(v, set()).add(a.predicate)
         shapes = [frozenset(ps) for ps in patterns.values()]
         assert len(shapes) == len(set(shapes)), key
+
+
+def test_parser_defaults_agree_with_the_planner_config():
+    # plan.py writes them out so that the parser imports no SciPy
+    from absprob.commands import plan
+    from absprob.planning.absprob_pi import STEPS, AbsProbPIConfig
+
+    assert plan.STEPS == STEPS
+    assert plan.PLANNER_DEFAULTS == {k: getattr(AbsProbPIConfig(), k) for k in plan.PLANNER_DEFAULTS}
+
+
+def test_help_and_map_check_import_no_numpy_scipy_or_numba():
+    import subprocess
+    import sys
+
+    code = ("import sys; from absprob.cli import main\n"
+            "try: main(['--help'])\nexcept SystemExit: pass\n"
+            "main(['map', 'check', sys.argv[1]])\n"
+            "print(sorted(m for m in ('numpy', 'scipy', 'numba') if m in sys.modules))")
+    from absprob.domains.navigation import shipped_maps
+
+    out = subprocess.run([sys.executable, "-c", code, str(shipped_maps()["fv2006"])], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip().endswith("[]")

@@ -15,14 +15,16 @@ import os
 import time
 from dataclasses import fields
 
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..errors import ParameterError
-from ..experiments.statistics import cumulative_average, mean_ci
-from ..learning import LearningConfig, LearningResult, run_learning
-from ..planning.evaluation import evaluate_ground_policy, optimal_values
-from ..policies import AbstractPolicy, load_library, load_policies
-from ..tasks import Task, compile_task
+from ..learning.config import LearningConfig
+
+if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
+    import numpy as np
+
+    from ..learning import LearningResult
+    from ..policies import AbstractPolicy
 
 ORDER = 40
 CHECKPOINTS = (1, 10, 100, 1000)
@@ -62,6 +64,16 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    import numpy as np
+
+    from ..experiments.statistics import cumulative_average, mean_ci
+    from ..learning import run_learning
+    from ..learning.warmup import prepare_kernels
+    from ..planning.evaluation import evaluate_ground_policy, optimal_values
+    from ..tasks import Task, compile_task
+
     config = LearningConfig(**{f.name: getattr(args, f.name) for f in fields(LearningConfig)})
     for name in ("save", "png"):
         if getattr(args, name) and os.path.isdir(getattr(args, name)):
@@ -79,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
     policies, source = _policies(args)
     existential = policies[0].existential if policies else False
     task = compile_task(Task(args.map, args.goal, config.gamma), existential=existential)
+    # compile (or load) the kernels first, with the real argument types: not part of the rate
+    prepare_kernels(lambda: run_learning(task, policies, dataclasses.replace(config, episodes=1), 1, 0, 1))
     start = time.perf_counter()
     result = run_learning(task, policies, config, args.executions, args.seed, args.threads)
     seconds = time.perf_counter() - start
@@ -117,6 +131,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _policies(args) -> tuple[list[AbstractPolicy], str]:
+    from ..policies import load_library, load_policies
+
     if args.policy:
         return load_policies(args.policy), f"PRQ-learning with policy {args.policy}"
     if args.library:
@@ -126,6 +142,8 @@ def _policies(args) -> tuple[list[AbstractPolicy], str]:
 
 
 def _ci(c: np.ndarray, k: int) -> dict[str, float | None]:
+    from ..experiments.statistics import mean_ci
+
     mean, lo, hi = mean_ci(c[:, k - 1])
     return {"mean": float(mean), "lo": _finite(lo), "hi": _finite(hi)}
 
@@ -140,6 +158,8 @@ def _fmt(x) -> str:
 
 
 def _save(path: str, result: LearningResult, c: np.ndarray, W: np.ndarray, W_star: float, source: str) -> None:
+    import numpy as np
+
     np.savez_compressed(
         path, **result.arrays(), cumulative_average=c, W_greedy=W, W_star=np.float64(W_star),
         task=np.str_(result.task_name), source=np.str_(source), seed=np.int64(result.seed),
@@ -150,6 +170,9 @@ def _save(path: str, result: LearningResult, c: np.ndarray, W: np.ndarray, W_sta
 def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: int) -> None:
     """``best_gain`` = W*/γ: the gain of an episode is γ^(t-1) where W = E[γ^t] (docs/decisions.md)."""
     import matplotlib
+    import numpy as np
+
+    from ..experiments.statistics import mean_ci
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -12,8 +12,6 @@ from collections import Counter
 
 from ..domains.navigation import NAVIGATION, NavMap, ground_model, load_map
 from ..errors import MapError, ParameterError
-from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png
-from ..tasks import AbstractRegistry, compile_model
 
 ORDER = 10
 
@@ -39,6 +37,8 @@ def register(subparsers) -> None:
 
 
 def run_show(args: argparse.Namespace) -> int:
+    from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png  # numpy: not for `map check`
+
     if args.cell_pixels < 3:
         raise ParameterError(f"--cell-pixels = {args.cell_pixels} is too small: it must be at least 3")
     navmap = load_map(args.map)
@@ -82,6 +82,8 @@ def _summary(navmap: NavMap) -> str:
 
 
 def _legend(navmap: NavMap) -> str:
+    from ..render import GOAL_CHARS
+
     if not navmap.goals:
         return "goals: none"
     lines = ["goals (mark, name, role, cell, room):"]
@@ -93,6 +95,8 @@ def _legend(navmap: NavMap) -> str:
 
 
 def _counts(navmap: NavMap) -> str:
+    from ..render import GOAL_CHARS
+
     roles = Counter(g.role for g in navmap.goals)
     by_role = ", ".join(f"{roles[r]} {r}" for r in GOAL_CHARS if roles[r])
     lines = [
@@ -116,6 +120,8 @@ def _counts(navmap: NavMap) -> str:
 def abstract_state_count(navmap: NavMap, existential: bool) -> tuple[int, dict[str, int]]:
     """Distinct abstract states over the tasks of every goal of the map (a fresh registry),
     and how many of them occur in the tasks of each goal role."""
+    from ..tasks import AbstractRegistry, compile_model
+
     registry = AbstractRegistry(NAVIGATION, existential)
     seen: dict[str, set[int]] = {}
     for goal in navmap.goals:

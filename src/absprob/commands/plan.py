@@ -11,14 +11,18 @@ import argparse
 import os
 import time
 
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..errors import ParameterError
-from ..planning.absprob_pi import STEPS, AbsProbPIConfig, absprob_pi, absprob_pi_multiple
-from ..planning.evaluation import evaluate, move_probabilities, optimal_values
-from ..planning.library import build_library, plan_own_policies
-from ..policies import AbstractPolicy, save_library
-from ..tasks import CompiledTask, Task, compile_task
+
+if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
+    from ..planning.absprob_pi import AbsProbPIConfig
+    from ..tasks import CompiledTask
+
+# AbsProbPIConfig's defaults and step rules, written out so that building the parser imports
+# no SciPy (tests/commands/test_plan_commands.py checks that they agree)
+PLANNER_DEFAULTS = {"epsilon": 0.05, "max_iterations": 200, "step": "paper"}
+STEPS = ("paper", "line-search")
 
 ORDER = 30
 
@@ -61,15 +65,17 @@ def _task_options(p: argparse.ArgumentParser) -> None:
 
 
 def _planner_options(p: argparse.ArgumentParser) -> None:
-    defaults = AbsProbPIConfig()
-    p.add_argument("--epsilon", type=float, default=defaults.epsilon, help="ε of the ε-soft policies, in [0, 1)")
-    p.add_argument("--max-iterations", type=int, default=defaults.max_iterations,
-                   help=f"at most this many policy updates (default {defaults.max_iterations})")
-    p.add_argument("--step", choices=STEPS, default=defaults.step,
+    defaults = PLANNER_DEFAULTS
+    p.add_argument("--epsilon", type=float, default=defaults["epsilon"], help="ε of the ε-soft policies, in [0, 1)")
+    p.add_argument("--max-iterations", type=int, default=defaults["max_iterations"],
+                   help=f"at most this many policy updates (default {defaults['max_iterations']})")
+    p.add_argument("--step", choices=STEPS, default=defaults["step"],
                    help="step rule: paper (rho = 1/(1+i), the default) or line-search (docs/planning.md)")
 
 
 def _config(args) -> AbsProbPIConfig:
+    from ..planning.absprob_pi import AbsProbPIConfig
+
     return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations, step=args.step)
 
 
@@ -104,10 +110,15 @@ def _goal_names(args) -> list[str]:
 
 
 def _compile(args, names: list[str]) -> list[CompiledTask]:
+    from ..tasks import Task, compile_task
+
     return [compile_task(Task(args.map, n, gamma=args.gamma), existential=args.existential) for n in names]
 
 
 def run_plan(args) -> int:
+    from ..planning.absprob_pi import absprob_pi, absprob_pi_multiple
+    from ..planning.evaluation import optimal_values
+
     config = _config(args)
     _check_out(args.out)
     tasks = _compile(args, _goal_names(args))
@@ -131,6 +142,8 @@ def run_plan(args) -> int:
 
 
 def _ordered(args, names: list[str]) -> list[str]:
+    import numpy as np
+
     if args.order is None:
         return names
     text = args.order.strip()
@@ -147,6 +160,10 @@ def _ordered(args, names: list[str]) -> list[str]:
 
 
 def run_library(args) -> int:
+    from ..planning.absprob_pi import absprob_pi
+    from ..planning.library import build_library, plan_own_policies
+    from ..policies import save_library
+
     config = _config(args)
     if not 0.0 <= args.delta <= 1.0:
         raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
@@ -171,6 +188,9 @@ def run_library(args) -> int:
 def run_policy_show(args) -> int:
     from ..domains.navigation import load_map
     from ..pictures import policy_ascii, policy_png
+    from ..planning.evaluation import evaluate, move_probabilities, optimal_values
+    from ..policies import AbstractPolicy
+    from ..tasks import Task, compile_task
 
     policy = AbstractPolicy.load(args.policy)
     navmap = load_map(args.map)

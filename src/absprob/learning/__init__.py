@@ -1,19 +1,29 @@
 """Learning in a target task (paper §V, Figs. 6 and 7): Q-learning, π-guidance, PRQ-learning.
 
 :func:`run_learning` is the entry point; :mod:`.reference` is the readable plain-Python
-version of every algorithm box and the oracle of the numba :mod:`.kernels`.
+version of every algorithm box and the oracle of the numba :mod:`.kernels`. The names are
+imported on first use, so that reading a configuration does not load numba.
 """
 
-from .compiled_policies import CompiledPolicies, TaskArrays, compile_policies, task_arrays
-from .config import LearningConfig
-from .run import LearningResult, run_learning
+from importlib import import_module
+from typing import Any
 
-__all__ = [
-    "CompiledPolicies",
-    "LearningConfig",
-    "LearningResult",
-    "TaskArrays",
-    "compile_policies",
-    "run_learning",
-    "task_arrays",
-]
+_WHERE = {
+    "CompiledPolicies": ".compiled_policies",
+    "TaskArrays": ".compiled_policies",
+    "compile_policies": ".compiled_policies",
+    "task_arrays": ".compiled_policies",
+    "LearningConfig": ".config",
+    "LearningResult": ".run",
+    "run_learning": ".run",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _WHERE:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(import_module(_WHERE[name], __name__), name)
+    globals()[name] = value
+    return value
