@@ -294,7 +294,7 @@ def _navigation_map(name: str, stamp: tuple[int, int] | None):
     return load_map(name)
 
 
-def _file_stamp(name: str) -> tuple[int, int] | None:
+def file_stamp(name: str) -> tuple[int, int] | None:
     """(mtime, size) of a map file, so an edited file is parsed again; None for shipped names."""
     try:
         st = os.stat(name)
@@ -314,7 +314,7 @@ def ground_model(task: Task) -> GroundModel:
     if task.domain_class == "navigation":
         from .domains.navigation import ground_model as nav_model
 
-        stamp = _file_stamp(str(task.map))
+        stamp = file_stamp(str(task.map))
         name = os.path.abspath(task.map) if stamp is not None and not _is_shipped(str(task.map)) else str(task.map)
         return nav_model(_navigation_map(name, stamp), task.goal)
     if task.domain_class == "terrain":

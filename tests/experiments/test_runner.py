@@ -36,6 +36,22 @@ def first_run(tmp_path_factory):
     return out, reproduce(tiny_config(), out, jobs=1, progress=False)
 
 
+def test_results_at_the_defaults_are_those_of_before_the_pipeline_changes(first_run):
+    # the digest of every cell's arrays (mean, m2, final, steps, in cell order) of the tiny
+    # configuration, printed by the code before issue 10's changes: /work/main at 95f32e7 run
+    # with PYTHONPATH=/work/main/src (script: reproduce(tiny_config(), out, jobs=1), then sha256
+    # over each array's bytes)
+    import hashlib
+
+    _, run = first_run
+    digest = hashlib.sha256()
+    for result in run.results.values():
+        for a in (result.mean, result.m2, result.final, np.asarray(result.steps)):
+            digest.update(np.ascontiguousarray(a).tobytes())
+    assert (len(run.results), run.steps) == (54, 502009)
+    assert digest.hexdigest() == "82bb2e6ee47fed0402adac717407d1d9d27ed2067f23f083a9ab773545a8ab9b"
+
+
 def test_end_to_end_files_and_report_numbers(first_run):
     out, run = first_run
     report = write_report(run, out)
@@ -117,3 +133,14 @@ def test_cluster_backends_give_the_same_results(first_run, tmp_path, backend):
     config = tiny_config(experiments=("10",))
     _same(reproduce(config, tmp_path / "loky", jobs=1, progress=False),
           reproduce(config, tmp_path / backend, backend=backend, jobs=2, progress=False))
+
+
+def test_each_policy_is_parsed_once_per_process(first_run):
+    from absprob.experiments.runner import parsed_policy
+    from absprob.policies import AbstractPolicy
+
+    _, run = first_run
+    data = next(iter(run.knowledge.own.values()))
+    first = parsed_policy(data)
+    assert parsed_policy(json.loads(json.dumps(data))) is first  # same content, same object
+    assert first.to_dict() == AbstractPolicy.from_dict(data).to_dict()

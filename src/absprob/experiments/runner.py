@@ -23,7 +23,7 @@ from ..learning import LearningConfig, run_learning
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.library import build_library
 from ..policies import AbstractPolicy
-from ..tasks import CompiledTask, Task, compile_task
+from ..tasks import CompiledTask, Task, compile_task, file_stamp
 from .backends import open_backend
 from .cells import Cell, all_cells, cell_seed, needed_knowledge, orderings
 from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, library_name, save_config
@@ -49,12 +49,25 @@ def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, 
     return label, result.policy.to_dict()
 
 
+_PARSED: dict[str, AbstractPolicy] = {}  # per worker process: each policy read once, by content hash
+
+
+def parsed_policy(policy: dict[str, Any], digest: str | None = None) -> AbstractPolicy:
+    """The AbstractPolicy of a policy's JSON data, parsed once per process (``digest``: its
+    policy_hash when the caller has it)."""
+    digest = policy_hash(policy) if digest is None else digest
+    if digest not in _PARSED:
+        _PARSED[digest] = AbstractPolicy.from_dict(policy)
+    return _PARSED[digest]
+
+
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
-              policies: list[dict[str, Any]], seed: int) -> tuple[Cell, CellResult]:
-    """One cell: its executions of PRQ-learning (or of Q-learning without transfer)."""
+              policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None) -> tuple[Cell, CellResult]:
+    """One cell: its executions of PRQ-learning (or of Q-learning without transfer).
+    ``digests`` are the policies' content hashes (the cell's key has them already)."""
     task = compiled(map_name, cell.target, gamma, existential)
     config = LearningConfig(**{**learning, "episodes": cell.episodes})
-    policy_set = [AbstractPolicy.from_dict(p) for p in policies]
+    policy_set = [parsed_policy(p, d) for p, d in zip(policies, digests or [None] * len(policies))]
     result = run_learning(task, policy_set or None, config, executions=cell.executions, seed=seed, threads=1)
     c = cumulative_average(result.gains, axis=1)
     mean = c.mean(axis=0)
@@ -88,7 +101,24 @@ class Knowledge:
 
 
 def _map_hash(name: str) -> str:
+    """Content hash of a map, read once per run unless the file changes (see tasks.file_stamp)."""
+    return _map_hash_of(name, file_stamp(name))
+
+
+@lru_cache(maxsize=64)
+def _map_hash_of(name: str, stamp: tuple[int, int] | None) -> str:
     return sha256(Path(load_map(name).path).read_text(encoding="utf-8"))
+
+
+_HASHED: dict[int, tuple[dict[str, Any], str]] = {}  # id -> (the policy, kept alive; its hash)
+
+
+def _policy_hash_once(policy: dict[str, Any]) -> str:
+    """policy_hash of a policy dict of this run's knowledge, computed once per dict."""
+    held = _HASHED.get(id(policy))
+    if held is None or held[0] is not policy:
+        held = _HASHED[id(policy)] = (policy, policy_hash(policy))
+    return held[1]
 
 
 def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, progress: bool) -> Knowledge:
@@ -152,9 +182,10 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
         "cell": asdict(cell), "seed": seed, "learning": {**learning, "episodes": cell.episodes},
         "task": {"map": exp.map, "map_sha256": _map_hash(exp.map), "goal": cell.target,
                  "existential": config.knowledge.existential},
-        "policies": [policy_hash(p) for p in policies],
+        "policies": [_policy_hash_once(p) for p in policies],
     }
-    return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed)
+    return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed,
+                 tuple(key["policies"]))
 
 
 @dataclass
@@ -173,6 +204,7 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
     """Run (or resume) every cell of ``config`` under ``out``; figures and report are separate
     (:func:`absprob.experiments.report.write_report`)."""
     start = time.perf_counter()
+    _HASHED.clear()
     config.check_goals()  # before any work: a wrong goal name would surface only inside a job
     with open_backend(backend, jobs, address) as n_jobs:
         store = Store(out, config.fingerprint())

@@ -1,0 +1,84 @@
+"""End-to-end reproduction speed beside the machine's limit, measured in one run.
+
+    PYTHONPATH=src python benchmarks/bench_reproduce.py [--jobs 2] [--paper]
+
+1. The bare numba ε-greedy Q-learning loop (benchmarks/bench_learning.py) on fv2006 T1, one
+   core: the limit of this design is jobs × its rate.
+2. The quick scale, warm (a first quick run into another folder compiles or loads the kernels
+   in the workers first): target <= 15 s.
+3. A full resume of that folder (every cell reused): target <= 2 s.
+4. With --paper, the paper scale from scratch: its steps/s against jobs × the bare loop
+   (target >= 70 %; about 40 s on 2 idle cores).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_learning import bare_q_learning  # noqa: E402
+
+from absprob.experiments.config import scale_config  # noqa: E402
+from absprob.experiments.runner import reproduce  # noqa: E402
+from absprob.learning import LearningConfig, task_arrays  # noqa: E402
+from absprob.learning.rng import seed_states  # noqa: E402
+from absprob.tasks import Task, compile_task  # noqa: E402
+
+
+def bare_rate(repeats: int = 5, episodes: int = 2000) -> float:
+    """Steps per second of the bare loop on one core (median over repeats)."""
+    task = compile_task(Task("fv2006", "T1"))
+    env, c = task_arrays(task), LearningConfig()
+
+    def once() -> tuple[int, float]:
+        Q = np.zeros((env.n_states, env.n_moves))
+        start = time.perf_counter()
+        steps = bare_q_learning(env.R, env.terminal, env.b0_cum, env.moves_ptr, env.moves, env.T_ptr, env.T_next,
+                                env.T_cum, env.n_moves, episodes, c.horizon, c.mu, c.gamma, c.epsilon,
+                                seed_states(0, 1)[0], Q)
+        return steps, time.perf_counter() - start
+
+    once()  # compile or load
+    return statistics.median(s / t for s, t in (once() for _ in range(repeats)))
+
+
+def timed(scale: str, out: Path, jobs: int):
+    start = time.perf_counter()
+    summary = reproduce(scale_config(scale), out, jobs=jobs, progress=False)
+    return time.perf_counter() - start, summary
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--paper", action="store_true", help="also run the paper scale from scratch (minutes)")
+    args = parser.parse_args()
+    bare = bare_rate()
+    limit = args.jobs * bare
+    print(f"bare numba loop: {bare / 1e6:.1f} M steps/s on one core; limit with {args.jobs} jobs: {limit / 1e6:.1f} M steps/s")
+    with tempfile.TemporaryDirectory() as folder:
+        timed("quick", Path(folder) / "warm-up", args.jobs)
+        seconds, summary = timed("quick", Path(folder) / "quick", args.jobs)
+        print(f"quick scale, warm: {seconds:.1f} s (target <= 15 s); {summary.computed} cells, {summary.steps / 1e6:.0f} M "
+              f"steps, {summary.steps / seconds / 1e6:.1f} M steps/s = {summary.steps / seconds / limit:.0%} of the limit")
+        seconds, summary = timed("quick", Path(folder) / "quick", args.jobs)
+        print(f"quick scale, full resume: {seconds:.2f} s (target <= 2 s); {summary.reused} cells reused, "
+              f"{summary.computed} computed")
+        if args.paper:
+            seconds, summary = timed("paper", Path(folder) / "paper", args.jobs)
+            rate = summary.steps / seconds
+            print(f"paper scale: {seconds:.1f} s, {summary.steps / 1e9:.2f} G steps, {rate / 1e6:.1f} M steps/s = "
+                  f"{rate / limit:.0%} of {args.jobs} x the bare loop (target >= 70 %)")
+            seconds, summary = timed("paper", Path(folder) / "paper", args.jobs)
+            print(f"paper scale, full resume: {seconds:.2f} s (target <= 2 s); {summary.reused} cells reused")
+
+
+if __name__ == "__main__":
+    main()
