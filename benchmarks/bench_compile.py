@@ -8,7 +8,8 @@ the variables (object identity and existential), over the sources, over all task
 and of the sources and targets together across both maps. Then compiles the 20 source tasks of
 generated buildings (absprob.domains.navigation.generate) of 300 to 10,000 cells and fits the
 growth exponent of compile time in the number of cells (targets: 20 tasks on the 10,000-cell
-building in <= 10 s, exponent <= 1.05).
+building in <= 10 s, exponent <= 1.05). These are CPU seconds of the process (on an idle
+machine the same as wall time; on a shared one, wall time is CPU time stretched by the load).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ def compile_all(map_name: str, goals: list[str], registry: AbstractRegistry, exi
 
 def buildings(repeats: int, sizes: tuple[int, ...] = (300, 1000, 3000, 10000)) -> None:
     """Median time to compile the 20 source tasks of generated buildings, and its growth."""
-    print(f"{'cells':>7} {'doors':>6} {'20 tasks (s)':>13} {'ms a task':>10}")
+    print(f"{'cells':>7} {'doors':>6} {'20 tasks (CPU s)':>17} {'ms a task':>10}")
     cells, medians = [], []
     with tempfile.TemporaryDirectory() as folder:
         for size in sizes:
@@ -43,13 +44,17 @@ def buildings(repeats: int, sizes: tuple[int, ...] = (300, 1000, 3000, 10000)) -
             path.write_text(building(size, seed=0, sources=20, targets=0))
             navmap = parse_map(path.read_text())
             goals = [g.name for g in navmap.goals_by_role("source")]
-            times = [compile_all(str(path), goals, AbstractRegistry(NAVIGATION), False) for _ in range(max(1, repeats // 2))]
+            times = []
+            for _ in range(max(1, repeats // 2)):  # CPU time of this process: what a shared machine's load leaves alone
+                start = time.process_time()
+                compile_all(str(path), goals, AbstractRegistry(NAVIGATION), False)
+                times.append(time.process_time() - start)
             cells.append(len(navmap.cells))
             medians.append(statistics.median(times))
-            print(f"{cells[-1]:>7d} {len(navmap.doors):>6d} {medians[-1]:>13.3f} {1000 * medians[-1] / len(goals):>10.1f}")
+            print(f"{cells[-1]:>7d} {len(navmap.doors):>6d} {medians[-1]:>17.3f} {1000 * medians[-1] / len(goals):>10.1f}")
     slope = np.polyfit(np.log(cells), np.log(medians), 1)[0]
     print(f"compile time grows as S^{slope:.3f} (target <= 1.05); 20 tasks on {cells[-1]} cells: "
-          f"{medians[-1]:.2f} s (target <= 10 s)")
+          f"{medians[-1]:.2f} s of CPU (target <= 10 s)")
 
 
 def main() -> None:

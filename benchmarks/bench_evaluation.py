@@ -1,6 +1,6 @@
 """Exact evaluation: banded LU against SuperLU's sparse LU on the shipped maps and on generated
 buildings of 300 to 10,000 cells, and the solver the layout picks by cost (target: never more
-than 10 % slower than the better of the two).
+than 10 % slower than the better of the two). Times are CPU milliseconds of the process.
 
     PYTHONPATH=src python benchmarks/bench_evaluation.py [--repeats 15]
 """
@@ -21,11 +21,13 @@ from absprob.tasks import Task, compile_task
 
 
 def median_time(task, P, banded: bool, repeats: int) -> float:
+    """Median CPU seconds of the process (all its threads) per evaluation: on a shared machine
+    the load stretches wall time but leaves this alone."""
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         _evaluate(task, P, banded=banded)
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return statistics.median(times)
 
 
@@ -46,7 +48,7 @@ def main() -> None:
             lay = layout(task)
             k = np.diff(task.alpha_ptr)[lay.entry_state]
             P = _move_probabilities(task, 1.0 / k)  # the uniform abstract policy
-            banded, sparse = (median_time(task, P, b, args.repeats) for b in (True, False))
+            banded, sparse = (median_time(task, P, b, args.repeats * (1 + 10 * (task.n_states < 1500))) for b in (True, False))
             picked = banded if lay.banded else sparse
             worst = max(worst, picked / min(banded, sparse))
             print(f"{label:>12} {task.n_states:>6d} {lay.kl:>4d} {1000 * banded:>10.2f} {1000 * sparse:>8.2f} "
