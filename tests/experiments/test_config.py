@@ -87,3 +87,13 @@ def test_repeated_entries_and_unknown_goals_are_refused() -> None:
     wrong = dataclasses.replace(quick, fig12=dataclasses.replace(quick.fig12, targets=("T1", "T99")))
     with pytest.raises(ParameterError, match="fig12.targets: unknown goal 'T99' on map newdomain"):
         wrong.check_goals()
+
+
+def test_knowledge_step_reaches_the_planner():
+    from absprob.experiments.config import parse_config
+
+    config = parse_config('[knowledge]\nstep = "line-search"\n')
+    assert config.knowledge.step == "line-search"
+    assert parse_config("").knowledge.step == "paper"
+    with pytest.raises(ConfigError, match="knowledge.step = 'newton'"):
+        parse_config('[knowledge]\nstep = "newton"\n')
