@@ -34,7 +34,7 @@ from ..errors import ParameterError
 from ..tasks import CompiledTask
 
 ROW_TOLERANCE = 1e-6  # how far from 1 the move or α probabilities of one state may sum
-BANDED_PER_SPARSE = 600.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
+BANDED_PER_SPARSE = 400.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
 
 
 @dataclass(frozen=True)
