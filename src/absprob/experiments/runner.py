@@ -126,7 +126,8 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     gamma, planner = config.learning.gamma, {f: getattr(k, f) for f in ("epsilon", "max_iterations", "tolerance", "patience", "step")}
     base = {"map": k.map, "map_sha256": _map_hash(k.map), "gamma": gamma, "existential": k.existential, "planner": planner}
     knowledge = Knowledge(orderings(config))
-    jobs, keys = [], {}
+    jobs: list[tuple[tuple, tuple[str, ...]]] = []
+    keys: dict[tuple, dict[str, object]] = {}
     for s in k.sources:
         keys[("own", s)] = key = {**base, "kind": "own", "sources": [s]}
         payload = store.load_json("own", s, key)
@@ -178,14 +179,14 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
     policies = knowledge.policies(cell.method, cell.ordering, cell.n, deltas)
     learning = config.learning.to_dict()
     seed = cell_seed(config, cell)
+    digests = tuple(_policy_hash_once(p) for p in policies)
     key = {
         "cell": asdict(cell), "seed": seed, "learning": {**learning, "episodes": cell.episodes},
         "task": {"map": exp.map, "map_sha256": _map_hash(exp.map), "goal": cell.target,
                  "existential": config.knowledge.existential},
-        "policies": [_policy_hash_once(p) for p in policies],
+        "policies": list(digests),
     }
-    return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed,
-                 tuple(key["policies"]))
+    return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
 
 
 @dataclass

@@ -72,7 +72,7 @@ class AbsProbPIConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
                 raise ParameterError(f"{name} = {value!r} must be an integer")
-            check_range(name, value, 1)
+            check_range(name, int(value), 1)
         check_range("tolerance", self.tolerance, 0.0)
 
 
@@ -146,7 +146,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     def evaluate_all(pi: np.ndarray) -> list[Evaluation]:  # V_j, C_j for each task
         return [_evaluate(t, _move_probabilities(t, pi[t.sigma[layout(t).entry_state], t.alpha_id])) for t in tasks]
 
-    def ascent(evaluations: list[Evaluation]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    def ascent(evaluations: list[Evaluation]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
         # G ← Σ_j G_j, each G_j(σ, α) = Σ_{s ∈ S_σ} C_j(s) Δ_j^α(s)
         G = np.zeros(mask.shape)
         occupancy = np.zeros(len(mask))

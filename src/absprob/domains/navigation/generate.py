@@ -25,7 +25,7 @@ def building(cells: int, seed: int = 0, sources: int = 20, targets: int = 15, na
             raise ParameterError(f"building {label} = {value!r} must be an integer >= {low}")
     rng = np.random.default_rng(seed)
     width = max(14, int(round(1.3 * np.sqrt(cells))))
-    inner = width - 4  # room columns 3 .. width-2; column 1 is the west corridor, column 2 its wall
+    # room columns are 3 .. width-2; column 1 is the west corridor, column 2 its wall
     rows: list[list[str]] = [["#"] * width]
     free = 0
 
@@ -47,7 +47,7 @@ def building(cells: int, seed: int = 0, sources: int = 20, targets: int = 15, na
                 row[c:end + 1] = ["."] * (end - c + 1)
             spans.append((c, end))
             c = end + 2
-        for (a0, a1), (b0, _) in zip(spans, spans[1:]):  # some neighbours share a door
+        for (_, a1), _next in zip(spans, spans[1:]):  # some neighbours share a door
             if rng.random() < 0.3:
                 block[int(rng.integers(height))][a1 + 1] = "d"
         return block, spans
