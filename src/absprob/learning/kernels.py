@@ -161,11 +161,7 @@ def prq_learning(
     episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, rng,
     Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
 ):
-    """PRQ-learning (Fig. 7), one execution; policies 0..m-1 of ``pi_cum`` plus π_l = m.
-    The generator works on a copy of its state in this execution's own memory (``rng`` is a
-    row of the drivers' state array, which shares a cache line with its neighbours' rows),
-    written back at the end."""
-    state = rng.copy()
+    """PRQ-learning (Fig. 7), one execution; policies 0..m-1 of ``pi_cum`` plus π_l = m."""
     m = pi_cum.shape[0]
     probabilities = np.empty(m + 1)
     cumulative = np.empty(m + 1)
@@ -173,11 +169,11 @@ def prq_learning(
     tau = tau0
     for j in range(episodes):
         softmax_cumulative(tau, W, probabilities, cumulative)
-        k = categorical(state, cumulative, 0, m + 1)
+        k = categorical(rng, cumulative, 0, m + 1)
         g, total, h, done = episode(
             R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
             pi_cum, alpha_ptr, ground_ptr, ground_move, k if k < m else -1, Q,
-            horizon, mu, gamma, epsilon, psi0, v, state, ties, tie_rule,
+            horizon, mu, gamma, epsilon, psi0, v, rng, ties, tie_rule,
         )
         W[k] = (W[k] * U[k] + reuse_score(score_rule, g, total, h)) / (U[k] + 1)
         U[k] += 1
@@ -187,7 +183,6 @@ def prq_learning(
             W_trace[j, :] = W
         if record_P:
             P_trace[j, :] = probabilities
-    rng[:] = state
 
 
 @njit(cache=True, parallel=True)
