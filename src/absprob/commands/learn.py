@@ -165,6 +165,8 @@ def _ci(c: np.ndarray, k: int) -> dict[str, float | None]:
 def _clip(x):
     """A t interval of a mean of gains cut to the gains' range [0, 1]: the true mean lies in
     it, so cutting never loses coverage (docs/decisions.md)."""
+    import numpy as np
+
     return np.clip(x, *GAIN_RANGE)
 
 
