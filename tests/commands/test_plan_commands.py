@@ -148,8 +148,40 @@ def test_plan_with_the_papers_fallback_writes_what_the_code_before_issue_9_wrote
     status, _, err = run(capsys, "plan", "--goals", "S1,S2", "--max-iterations", "5", "--fallback", "uniform",
                          "--out", str(out_file))
     assert status == 0, err
-    before = Path(__file__).parents[1] / "data" / "policy_before_issue9.json"  # see tests/test_fallback.py
-    assert out_file.read_text() == before.read_text()
+    before = json.loads((Path(__file__).parents[1] / "data" / "policy_before_issue9.json").read_text())
+    now = json.loads(out_file.read_text())  # see tests/test_fallback.py for how the old file was made
+    # the same fields and probabilities, no fallback field; the metadata may only have grown
+    # (the planner's step rule and gap were added beside issue 9)
+    assert {k: v for k, v in now.items() if k != "metadata"} == {k: v for k, v in before.items() if k != "metadata"}
+    assert {k: now["metadata"][k] for k in before["metadata"]} == before["metadata"]
+
+
+def test_parser_defaults_agree_with_the_planner_config():
+    # plan.py writes them out so that the parser imports no SciPy
+    from absprob.commands import plan
+    from absprob.planning.absprob_pi import STEPS, AbsProbPIConfig
+
+    assert plan.STEPS == STEPS
+    from absprob import fallback
+    from absprob.commands import learn
+
+    assert plan.FALLBACKS == learn.FALLBACKS == fallback.FALLBACKS  # written out for a fast --help (issue 9)
+    assert plan.PLANNER_DEFAULTS == {k: getattr(AbsProbPIConfig(), k) for k in plan.PLANNER_DEFAULTS}
+
+
+def test_help_and_map_check_import_no_numpy_scipy_or_numba():
+    import subprocess
+    import sys
+
+    code = ("import sys; from absprob.cli import main\n"
+            "try: main(['--help'])\nexcept SystemExit: pass\n"
+            "main(['map', 'check', sys.argv[1]])\n"
+            "print(sorted(m for m in ('numpy', 'scipy', 'numba') if m in sys.modules))")
+    from absprob.domains.navigation import shipped_maps
+
+    out = subprocess.run([sys.executable, "-c", code, str(shipped_maps()["fv2006"])], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip().endswith("[]")
 
 
 @pytest.fixture(scope="module")
