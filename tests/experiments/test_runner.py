@@ -46,10 +46,11 @@ def test_results_at_the_defaults_are_those_of_before_the_pipeline_changes(first_
 
     _, run = first_run
     digest = hashlib.sha256()
-    for result in run.results.values():
+    paper = {c: r for c, r in run.results.items() if c.method != "LG"}  # LG's cells: issue 9, their own seeds
+    for result in paper.values():
         for a in (result.mean, result.m2, result.final, np.asarray(result.steps)):
             digest.update(np.ascontiguousarray(a).tobytes())
-    assert (len(run.results), run.steps) == (54, 502009)
+    assert (len(paper), sum(int(r.steps) for r in paper.values())) == (54, 502009)
     assert digest.hexdigest() == "82bb2e6ee47fed0402adac717407d1d9d27ed2067f23f083a9ab773545a8ab9b"
 
 
