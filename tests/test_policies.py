@@ -125,7 +125,7 @@ def test_non_utf8_file_is_not_json(tmp_path):
     path = tmp_path / "binary.json"
     path.write_bytes(b"\xff\xfe{}")
     for load in (AbstractPolicy.load, load_library):
-        with pytest.raises(PolicyFileError, match=r"binary\.json.*not valid JSON"):
+        with pytest.raises(PolicyFileError, match=r"binary\.json:1:1: policy file is not UTF-8 text"):
             load(path)
 
 
@@ -134,7 +134,8 @@ def test_probability_too_large_for_a_float(tmp_path, policy):
     key, probs = first_entry(data)
     alpha = next(iter(probs))
     path = write(tmp_path, json.dumps(data).replace(json.dumps({alpha: probs[alpha]})[1:-1], f'"{alpha}": 1{"0" * 400}', 1))
-    with pytest.raises(PolicyFileError, match=rf"probability of '{alpha}' is inf, it must be >= 0"):
+    # refused when read (issue 12: integer literals are bounded), before it could become inf
+    with pytest.raises(PolicyFileError, match=r"bad\.json:1:\d+: an integer literal of 401 digits"):
         AbstractPolicy.load(path)
 
 

@@ -12,7 +12,8 @@ import os
 import numpy as np
 
 from .domains.navigation.mapfile import NavMap
-from .errors import AbsprobError, ParameterError
+from . import files
+from .errors import ParameterError
 from .planning.evaluation import check_move_probabilities
 from .render import map_rgb, map_text
 from .tasks import CompiledTask
@@ -85,8 +86,6 @@ def policy_png(
     ax.set_title(title or f"{task.name}: most likely move (shade = probability)", fontsize=8)
     fig.tight_layout()
     try:
-        fig.savefig(path, dpi=150)
-    except OSError as e:
-        raise AbsprobError(f"cannot write picture {path}: {e.strerror}") from None
+        files.save_figure(fig, path, dpi=150)
     finally:
         plt.close(fig)

@@ -25,7 +25,8 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from .errors import AbsprobError, Location, PolicyFileError, Problem
+from . import files
+from .errors import AbsprobError, PolicyFileError
 from .relational import AbstractState, DomainClass, conjunction, is_variable
 from .relational.domain_class import abstract_actions_of
 from .tasks import AbstractRegistry, CompiledTask
@@ -34,6 +35,7 @@ POLICY_FORMAT = "absprob-policy"
 LIBRARY_FORMAT = "absprob-library"
 VERSION = 1
 TOLERANCE = 1e-6  # how far from 1 the probabilities of one abstract state may sum
+MAX_STATE_ATOMS = 256  # a navigation state has a dozen; bounds the canonicalisation of a file's key
 
 
 def domain_class_named(name: str) -> DomainClass:
@@ -91,7 +93,7 @@ class AbstractPolicy:
         matrix = np.divide(mask, counts, out=np.zeros(mask.shape), where=counts > 0)
         for key, p in self.table.items():
             sid = registry.get(AbstractState(key))
-            if sid is not None:
+            if sid is not None and sid < len(matrix):  # a state another thread added since the mask
                 matrix[sid] = p
         return matrix
 
@@ -181,38 +183,11 @@ def _write_json(path: str | os.PathLike, data: Mapping[str, Any]) -> None:
         text = json.dumps(data, indent=1) + "\n"
     except (TypeError, ValueError) as e:  # before touching the disk: nothing half-written
         raise AbsprobError(f"cannot write {path}: the policy's metadata is not JSON data ({e})") from None
-    tmp = f"{path}.tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    files.atomic_write(path, text)
 
 
 def _read_json(path: str | os.PathLike) -> Any:
-    try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except OSError as e:
-        raise PolicyFileError(f"cannot read policy file: {e.strerror}", str(path)) from None
-    except UnicodeDecodeError as e:
-        raise PolicyFileError(f"not valid JSON: the file is not UTF-8 text ({e.reason} at byte {e.start})", str(path)) from None
-    try:
-        return json.loads(text, object_pairs_hook=_unique_keys(str(path)))
-    except json.JSONDecodeError as e:
-        raise PolicyFileError([Problem(Location(str(path), e.lineno, e.colno), f"not valid JSON: {e.msg}")]) from None
-
-
-def _unique_keys(path: str):
-    """A json hook refusing an object that names one key twice (json would keep the last)."""
-
-    def hook(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        for key, value in pairs:
-            if key in out:
-                raise PolicyFileError(f"key {key!r} appears twice in one JSON object", path)
-            out[key] = value
-        return out
-
-    return hook
+    return files.load_json(path, PolicyFileError, "policy file")
 
 
 class _PolicyReader:
@@ -244,6 +219,30 @@ class _PolicyReader:
         if version != VERSION:
             self.fail(f"field 'version' is {version}, this absprob reads version {VERSION}")
 
+    def abstract_state(self, dc: DomainClass, text: str, existential: bool) -> AbstractState:
+        """Vocabulary, arities and background knowledge first: only a sensible conjunction of
+        bounded size reaches the canonicalisation."""
+        shown = text if len(text) <= 80 else text[:77] + "..."
+        try:
+            atoms = conjunction(text)
+        except AbsprobError as e:
+            self.fail(f"abstract state {shown!r}: {e}")
+        if len(atoms) > MAX_STATE_ATOMS:
+            self.fail(f"abstract state {shown!r} has {len(atoms)} atoms, more than the {MAX_STATE_ATOMS} "
+                      "a policy file may give one abstract state")
+        ground = sorted({t for a in atoms for t in a.args if not is_variable(t)})
+        if ground:
+            self.fail(f"abstract state {shown!r}: {', '.join(ground)} is a constant; abstract states are "
+                      "written with variables (upper-case, e.g. X0)")
+        problems = dc.vocabulary_problems(atoms) or dc.state_problems(atoms)
+        if problems:
+            self.fail(f"abstract state {shown!r}: {problems[0]}")
+        try:
+            return dc.parse_abstract(text, existential)
+        except AbsprobError as e:
+            self.fail(f"abstract state {shown!r}: {e}")
+        raise AssertionError("unreachable")
+
     def policy(self, data: Any) -> AbstractPolicy:
         self.expect(data, dict, "the policy")
         self.header(data, POLICY_FORMAT)
@@ -257,19 +256,12 @@ class _PolicyReader:
         self.expect(metadata, dict, "field 'metadata'")
         names = dc.abstract_actions
         table = {}
+        actions_in = self.field(data, "abstract_actions", list, "the policy")
+        if actions_in != list(names):
+            self.fail(f"field 'abstract_actions' is {json.dumps(actions_in)[:120]}, but domain class {dc.name!r} has "
+                      f"the abstract actions {json.dumps(list(names))}")
         for text, probs in table_in.items():
-            try:
-                sigma = dc.parse_abstract(text, existential)
-            except AbsprobError as e:
-                self.fail(f"abstract state {text!r}: {e}")
-            unknown = sorted({a.predicate for a in sigma.key} - set(dc.state_predicates))
-            if unknown:
-                self.fail(f"abstract state {text!r}: {', '.join(unknown)} is not a state predicate of domain class "
-                          f"{dc.name!r} (known: {', '.join(dc.state_predicates)})")
-            ground = sorted({t for a in conjunction(text) for t in a.args if not is_variable(t)})
-            if ground:
-                self.fail(f"abstract state {text!r}: {', '.join(ground)} is a constant; abstract states are "
-                          "written with variables (upper-case, e.g. X0)")
+            sigma = self.abstract_state(dc, text, existential)
             self.expect(probs, dict, f"the probabilities of abstract state {text!r}")
             p = np.zeros(len(names))
             avail = abstract_actions_of(dc, sigma.key)

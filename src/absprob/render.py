@@ -14,7 +14,8 @@ from typing import Union
 import numpy as np
 
 from .domains.navigation.mapfile import CORRIDOR, DOOR, ROOM, WALL, NavMap
-from .errors import AbsprobError, ParameterError
+from . import files
+from .errors import ParameterError
 
 Cell = tuple[int, int]
 RGB = tuple[int, int, int]
@@ -111,7 +112,4 @@ def save_png(image: np.ndarray, path: str | os.PathLike) -> None:
     """Write an RGB image as PNG (always PNG, whatever the extension)."""
     from matplotlib import image as mpimg  # needs no backend
 
-    try:
-        mpimg.imsave(os.fspath(path), image, format="png")
-    except OSError as exc:
-        raise AbsprobError(f"cannot write the picture {os.fspath(path)}: {exc.strerror or exc}") from exc
+    files.atomic_write(path, lambda f: mpimg.imsave(f, image, format="png"))

@@ -10,8 +10,9 @@ registry ids) applies to every task of the domain class, on any map.
 from __future__ import annotations
 
 import os
+import threading
 from dataclasses import dataclass, field
-from functools import cached_property, lru_cache
+from functools import cached_property
 from typing import Hashable
 
 import numpy as np
@@ -19,13 +20,15 @@ import scipy.sparse as sp
 
 from .domains.base import GroundModel
 from .errors import AbsprobError, ParameterError, check_range
+from .memo import memoize
 from .relational import AbstractState, DomainClass, available_abstract_actions
 
 
 class AbstractRegistry:
     """Abstract states of one domain class (under one reading of the variables), numbered in
     the order they are first met. Also records A_ab(σ), which must be the same for every
-    ground state of σ (checked)."""
+    ground state of σ (checked). Safe under threads: cells compiled at once in one process
+    grow it together."""
 
     def __init__(self, domain_class: DomainClass, existential: bool = False):
         self.domain_class = domain_class
@@ -33,6 +36,7 @@ class AbstractRegistry:
         self._ids: dict[tuple, int] = {}
         self._states: list[AbstractState] = []
         self._actions: list[tuple[int, ...]] = []
+        self._lock = threading.Lock()
 
     def __len__(self) -> int:
         return len(self._states)
@@ -49,11 +53,14 @@ class AbstractRegistry:
         """The id of σ, registering it (with its abstract actions) on first sight."""
         sid = self._ids.get(state.key)
         if sid is None:
-            sid = len(self._states)
-            self._ids[state.key] = sid
-            self._states.append(state)
-            self._actions.append(alphas)
-        elif self._actions[sid] != alphas:
+            with self._lock:
+                sid = self._ids.get(state.key)
+                if sid is None:
+                    sid = len(self._states)
+                    self._states.append(state)
+                    self._actions.append(alphas)
+                    self._ids[state.key] = sid  # last: a reader that finds the id finds the state
+        if self._actions[sid] != alphas:
             names = self.domain_class.abstract_actions
             raise AbsprobError(
                 f"abstract state {state} has abstract actions "
@@ -80,13 +87,15 @@ class AbstractRegistry:
 
     def action_mask(self) -> np.ndarray:
         """bool [n_abstract_states, n_abstract_actions]: which α belong to A_ab(σ)."""
-        mask = np.zeros((len(self), len(self.domain_class.abstract_actions)), dtype=bool)
-        for sid, alphas in enumerate(self._actions):
+        with self._lock:  # a snapshot: another thread may be adding states
+            actions = list(self._actions)
+        mask = np.zeros((len(actions), len(self.domain_class.abstract_actions)), dtype=bool)
+        for sid, alphas in enumerate(actions):
             mask[sid, list(alphas)] = True
         return mask
 
 
-@lru_cache(maxsize=None)
+@memoize()
 def default_registry(domain_class: DomainClass, existential: bool = False) -> AbstractRegistry:
     """The process-wide registry of a domain class; results never depend on its numbering,
     only on the canonical keys."""
@@ -261,7 +270,7 @@ def compile_model(
     )
 
 
-@lru_cache(maxsize=64)
+@memoize(maxsize=64)
 def _navigation_map(name: str, stamp: tuple[int, int] | None):
     from .domains.navigation import load_map
 

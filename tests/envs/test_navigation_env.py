@@ -296,7 +296,7 @@ def test_save_png_round_trip_and_unwritable_path(tmp_path):
     back = mpimg.imread(tmp_path / "m.png")
     assert back.shape[:2] == (84, 96)
     np.testing.assert_array_equal((back[..., :3] * 255).round().astype(np.uint8), picture)
-    with pytest.raises(AbsprobError, match="cannot write the picture"):
+    with pytest.raises(AbsprobError, match=r"cannot write .*m\.png: No such file"):
         render.save_png(picture, tmp_path / "no" / "dir" / "m.png")
 
 

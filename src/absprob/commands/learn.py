@@ -17,7 +17,8 @@ from dataclasses import fields
 
 import numpy as np
 
-from ..errors import ParameterError
+from .. import files
+from ..arguments import INT32, UINT64, check_memory, check_options
 from ..experiments.statistics import cumulative_average, mean_ci
 from ..learning import LearningConfig, LearningResult, run_learning
 from ..planning.evaluation import evaluate_ground_policy, optimal_values
@@ -26,6 +27,9 @@ from ..tasks import Task, compile_task
 
 ORDER = 40
 CHECKPOINTS = (1, 10, 100, 1000)
+LIMITS = {"executions": (1, 10**6), "episodes": (1, 10**9), "horizon": (1, INT32), "seed": (0, UINT64),
+          "threads": (1, 4096)}
+BYTES_PER_EPISODE = 8 * 6  # per execution and episode: gains, steps, reached, chosen, c_k and a copy
 OPTION_HELP = {
     "episodes": "K, episodes per execution",
     "horizon": "H, the most steps of an episode",
@@ -62,23 +66,24 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_options(args, LIMITS)
+    check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
     config = LearningConfig(**{f.name: getattr(args, f.name) for f in fields(LearningConfig)})
-    for name in ("save", "png"):
-        if getattr(args, name) and os.path.isdir(getattr(args, name)):
-            raise ParameterError(f"--{name} {getattr(args, name)} is a folder; give a file name")
     # numpy and matplotlib add these suffixes when missing: name the files they will write
-    if args.save and not args.save.endswith(".npz"):
+    if args.save and not args.save.endswith(".npz") and not os.path.isdir(args.save):
         args.save += ".npz"
-    if args.png and not os.path.splitext(args.png)[1]:
+    if args.png and not os.path.splitext(args.png)[1] and not os.path.isdir(args.png):
         args.png += ".png"
     for name in ("save", "png"):
-        path = getattr(args, name)
-        folder = os.path.dirname(os.path.abspath(path)) if path else ""
-        if path and not os.path.isdir(folder):
-            raise ParameterError(f"--{name} {path}: folder {folder} does not exist")
+        if getattr(args, name):
+            files.check_writable(getattr(args, name), f"--{name}")
+    if args.png:
+        files.check_picture_format(args.png, "--png")
     policies, source = _policies(args)
     existential = policies[0].existential if policies else False
     task = compile_task(Task(args.map, args.goal, config.gamma), existential=existential)
+    check_memory(args.executions * (args.episodes * BYTES_PER_EPISODE + task.n_states * task.n_moves * 8),
+                 f"--executions {args.executions} x --episodes {args.episodes} on {task.name}")
     start = time.perf_counter()
     result = run_learning(task, policies, config, args.executions, args.seed, args.threads)
     seconds = time.perf_counter() - start
@@ -140,11 +145,11 @@ def _fmt(x) -> str:
 
 
 def _save(path: str, result: LearningResult, c: np.ndarray, W: np.ndarray, W_star: float, source: str) -> None:
-    np.savez_compressed(
-        path, **result.arrays(), cumulative_average=c, W_greedy=W, W_star=np.float64(W_star),
+    files.atomic_write(path, lambda f: np.savez_compressed(
+        f, **result.arrays(), cumulative_average=c, W_greedy=W, W_star=np.float64(W_star),
         task=np.str_(result.task_name), source=np.str_(source), seed=np.int64(result.seed),
         config=np.str_(json.dumps(result.config.to_dict())),
-    )
+    ))
 
 
 def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: int) -> None:
@@ -167,5 +172,7 @@ def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: in
     ax.set_title(title, fontsize=9)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        files.save_figure(fig, path, dpi=110)
+    finally:
+        plt.close(fig)

@@ -13,6 +13,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Hashable
 
+from .. import files
 from ..errors import MapError
 from ..relational import Atom, DomainClass
 
@@ -58,7 +59,4 @@ def read_map_text(name_or_path: str | os.PathLike, shipped: dict[str, Path], kin
         if not path.is_file():
             raise MapError(f"no such {kind} file or shipped {kind} name: {name_or_path} "
                            f"(shipped {kind}s: {', '.join(shipped)})", str(name_or_path))
-    try:
-        return path.read_text(encoding="utf-8-sig"), path
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MapError(f"cannot read the {kind} file: {exc}", str(path)) from exc
+    return files.read_text(path, MapError, f"the {kind} file", bom=True), path

@@ -19,6 +19,7 @@ from typing import Any, get_args, get_origin, get_type_hints
 
 import tomli_w
 
+from .. import files
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem, check_range
 from ..learning import LearningConfig
 
@@ -140,6 +141,8 @@ class ReproductionConfig:
     def __post_init__(self) -> None:
         _check_int("seed", self.seed, 0)
         _check_int("block", self.block, 1)
+        if not self.experiments:
+            raise ParameterError(f"experiments is empty: choose at least one of {', '.join(EXPERIMENTS)}")
         for name in self.experiments:
             if name not in EXPERIMENTS:
                 raise ParameterError(f"experiments: unknown experiment {name!r} (choose from {', '.join(EXPERIMENTS)})")
@@ -232,10 +235,7 @@ def scale_config(scale: str) -> ReproductionConfig:
 
 def save_config(config: ReproductionConfig, path: str | Path) -> None:
     """Write the configuration as TOML (atomic)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(config_toml(config), encoding="utf-8")
-    tmp.replace(path)
+    files.atomic_write(path, config_toml(config))
 
 
 def config_toml(config: ReproductionConfig) -> str:
@@ -246,10 +246,7 @@ def load_config(path: str | Path, base: ReproductionConfig | None = None) -> Rep
     """Read a TOML configuration; missing keys keep the values of ``base`` (default: the paper
     scale, or the scale the file names)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise ConfigError(f"cannot read the configuration file: {e.strerror}", str(path)) from None
+    text = files.read_text(path, ConfigError, "the configuration file", files.MAX_CONFIG_BYTES)
     return parse_config(text, str(path), base)
 
 
@@ -259,6 +256,10 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
     except tomllib.TOMLDecodeError as e:
         line = int(m.group(1)) if (m := re.search(r"line (\d+)", str(e))) else 0
         raise ConfigError([Problem(Location(path, line), f"not valid TOML: {e}")]) from None
+    except RecursionError:
+        raise ConfigError("not valid TOML here: arrays or tables nested too deeply", path) from None
+    except ValueError as e:  # e.g. an integer literal beyond Python's digit limit
+        raise ConfigError(f"not valid TOML here: {e}", path) from None
     if base is None:
         scale = data.get("scale", "paper")
         base = scale_config(scale) if scale in SCALES else ReproductionConfig(scale=str(scale))
@@ -274,7 +275,7 @@ class _Reader:
     """Merges TOML data over a base configuration, checking keys and types."""
 
     def __init__(self, text: str, path: str):
-        self.lines = text.splitlines()
+        self.lines = files.split_lines(text)
         self.path = path
 
     def where(self, dotted: str) -> Location:
@@ -284,14 +285,14 @@ class _Reader:
         current = ""
         for number, line in enumerate(self.lines, 1):
             stripped = line.strip()
-            if m := re.match(r"\[\s*([\w.]+)\s*\]", stripped):
+            if m := re.match(r"\[\[?\s*([\w.]+)\s*\]", stripped):
                 current = m.group(1)
             elif current == table and re.match(rf"{re.escape(key)}\s*=", stripped):
                 return Location(self.path, number)
             elif not table and key and current == "" and stripped.startswith(f"[{key}]"):
                 return Location(self.path, number)
         for number, line in enumerate(self.lines, 1):  # a table header of that name
-            if re.match(rf"\[\s*{re.escape(dotted)}\s*\]", line.strip()):
+            if re.match(rf"\[\[?\s*{re.escape(dotted)}\s*\]", line.strip()):
                 return Location(self.path, number)
         return Location(self.path)
 

@@ -13,6 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .. import files  # noqa: E402
 from ..domains.navigation import load_map  # noqa: E402
 from ..render import GOAL_COLOURS, map_rgb, save_png  # noqa: E402
 from .config import GENERALIZED, NO_TRANSFER  # noqa: E402
@@ -41,7 +42,7 @@ def curves_figure(path: Path, bands: Mapping[str, tuple[np.ndarray, np.ndarray, 
     ax.legend(loc="lower right", fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path)
+    files.save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -61,7 +62,7 @@ def source_count_figure(path: Path, ns: Sequence[int], points: Mapping[str, tupl
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path)
+    files.save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -77,7 +78,7 @@ def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, 
     ax.set_ylabel(f"library size after {n} source tasks")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path)
+    files.save_figure(fig, path)
     plt.close(fig)
     return path
 

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import files
+
 from .config import GENERALIZED, NO_TRANSFER, PAPER_LIBRARY_SIZES, config_toml, library_name
 from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
 from .runner import RunSummary
@@ -259,7 +261,7 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
     if "12" in config.experiments:
         maps.append(map_figure(figures / "fig9_map.png", config.fig12.map, list(config.fig12.targets)))
     numbers["claims"] = [list(c) for c in claims]
-    (out / "summary.json").write_text(json.dumps(numbers, indent=1, default=float) + "\n", encoding="utf-8")
+    files.atomic_write(out / "summary.json", json.dumps(numbers, indent=1, default=float) + "\n")
     claim_rows = "\n".join(f"| {c} | {m} | **{v}** |" for c, m, v in claims)
     text = (
         "# Reproduction of Koga, Freire & Costa (2014), §VI\n\n"
@@ -273,5 +275,5 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         f"## Configuration\n\n```toml\n{config_toml(config)}```\n"
     )
     path = out / "REPORT.md"
-    path.write_text(text, encoding="utf-8")
+    files.atomic_write(path, text)
     return path

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable
 
@@ -20,6 +19,7 @@ from tqdm import tqdm
 
 from ..domains.navigation import load_map
 from ..learning import LearningConfig, run_learning
+from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.library import build_library
 from ..policies import AbstractPolicy
@@ -34,7 +34,7 @@ from .store import CellResult, Store, policy_hash, sha256
 # -- work done in the workers -------------------------------------------------------------------
 
 
-@lru_cache(maxsize=None)
+@memoize()
 def compiled(map_name: str, goal: str, gamma: float, existential: bool) -> CompiledTask:
     """One compiled task per process (workers are reused, so each compiles a task once)."""
     return compile_task(Task(map_name, goal, gamma), existential=existential)

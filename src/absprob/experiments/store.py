@@ -14,6 +14,7 @@ import hashlib
 import io
 import json
 import os
+import sys
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,8 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ResultsError
+from .. import files
+from ..errors import AbsprobError, ResultsError
 from .cells import Cell
+from .lock import FolderLock
 
 FORMAT = "absprob-results"
 VERSION = 1
@@ -73,18 +76,35 @@ class Store:
             self.root.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise ResultsError(f"cannot use {self.root} as the output folder: {e.strerror}", str(self.root)) from None
+        self._lock = FolderLock(self.root)  # one run per folder; released when the process dies
         self._claim()
+        files.remove_temporaries(self.root)  # left by a killed run; ours is the only writer now
         self.reads = 0
         self.writes = 0
+        self.warnings: list[str] = []
+
+    def close(self) -> None:
+        self._lock.release()
+
+    def __enter__(self) -> "Store":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def _warn(self, path: Path, why: str) -> None:
+        message = f"{path}: {why}; the cell is computed again"
+        self.warnings.append(message)
+        print(f"absprob: warning: {message}", file=sys.stderr)
 
     def _claim(self) -> None:
         """Refuse a folder that holds another configuration's results; mark it as ours."""
         marker = self.root / "run.json"
         if marker.exists():
             try:
-                data = json.loads(marker.read_text(encoding="utf-8"))
+                data = files.load_json(marker, ResultsError, "the run marker", files.MAX_CONFIG_BYTES)
                 theirs = data["fingerprint"]
-            except (OSError, ValueError, KeyError, TypeError):
+            except (AbsprobError, KeyError, TypeError):
                 raise ResultsError(f"{marker} is not a readable absprob run marker: delete it, or choose another --out",
                                    str(marker)) from None
             if sha256(theirs) != self.digest:
@@ -103,12 +123,14 @@ class Store:
     def load_json(self, kind: str, name: str, key: dict[str, Any]) -> Any | None:
         """The payload stored under this key, or None when missing, partial or corrupt."""
         path = self.json_path(kind, name, key)
+        if not path.exists():
+            return None
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
+            data = files.load_json(path, ResultsError, "the planning record")
             payload = data["payload"]
             if data["format"] != FORMAT or data["key_sha256"] != sha256(key) or data["sha256"] != sha256(payload):
                 return None
-        except (OSError, ValueError, KeyError, TypeError):
+        except (AbsprobError, KeyError, TypeError):
             return None
         self.reads += 1
         return payload
@@ -130,19 +152,31 @@ class Store:
     def load_cell(self, cell: Cell, key: dict[str, Any]) -> CellResult | None:
         """The stored result of the cell under this key, or None when missing or corrupt."""
         path = self.cell_path(cell, key)
-        if not path.exists():
+        if not os.path.lexists(path):
             return None
+        if not path.is_file() or path.is_symlink():
+            raise ResultsError(f"the stored cell {path} is not a regular file: remove it, and it will be computed again",
+                               str(path))
         try:
-            with np.load(path, allow_pickle=False) as npz:
-                header = json.loads(str(npz["header"][()]))
+            data = files.read_bytes(path, ResultsError, "the stored cell", files.MAX_CELL_BYTES)
+            with np.load(io.BytesIO(data), allow_pickle=False) as npz:
+                header = files.parse_json(str(npz["header"][()]), str(path), ResultsError)
                 arrays = {name: npz[name] for name in ("mean", "m2", "final", "steps")}
-        except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError):
+        except (AbsprobError, OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as e:
+            self._warn(path, f"unreadable ({str(e).splitlines()[0][:120]})")
+            return None
+        if not isinstance(header, dict) or not isinstance(header.get("checksums"), dict):
+            self._warn(path, "its header is broken (not an object with checksums)")
             return None
         if header.get("format") != FORMAT or header.get("key_sha256") != sha256(key):
+            self._warn(path, "its header belongs to another cell or format")
             return None
         if any(header["checksums"].get(n) != _array_hash(a) for n, a in arrays.items()):
+            self._warn(path, "its content does not match its checksums")
             return None
-        if arrays["final"].shape != (cell.executions,) or arrays["mean"].shape != (cell.episodes,):
+        if arrays["final"].shape != (cell.executions,) or arrays["mean"].shape != (cell.episodes,) \
+                or arrays["steps"].shape != (1,):
+            self._warn(path, "its arrays have the wrong shapes")
             return None
         self.reads += 1
         return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]))
@@ -166,12 +200,7 @@ def _array_hash(array: np.ndarray) -> str:
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    files.atomic_write(path, data)
 
 
 def _first_difference(ours: Any, theirs: Any, prefix: str = "") -> str:

@@ -19,7 +19,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
+from ..errors import AbsprobError
 from .atoms import Atom, conjunction, is_variable, terms
+
+MAX_SEARCH_NODES = 20_000
+"""Bound of the individualisation search: the states of the shipped domain classes need a few
+nodes; a pathological conjunction (e.g. a complete binary relation) would need factorially many."""
 
 Rank = Callable[[str], int]
 
@@ -112,8 +117,14 @@ class _Structure:
 
     def canonical_leaf(self) -> tuple[tuple, ...]:
         best: list[tuple] = []
+        budget = [MAX_SEARCH_NODES]
 
         def search(colour: dict[str, int]) -> None:
+            budget[0] -= 1
+            if budget[0] < 0:
+                raise AbsprobError(
+                    f"the abstract state of {len(self.atoms)} atoms over {len(self.consts)} objects is too "
+                    f"symmetric to bring to its canonical form within {MAX_SEARCH_NODES} search steps")
             colour = self.refine(colour)
             by_colour: dict[int, list[str]] = {}
             for c, k in colour.items():
@@ -130,7 +141,11 @@ class _Structure:
                 split = {c: (2 * k + (0 if c != chosen else -1)) for c, k in colour.items()}
                 search(_relabel({c: (v,) for c, v in split.items()}))
 
-        search(self.initial_colours())
+        try:
+            search(self.initial_colours())
+        except RecursionError:
+            raise AbsprobError(f"the abstract state of {len(self.atoms)} atoms over {len(self.consts)} objects "
+                               "is too large to bring to its canonical form") from None
         return best[0] if best else ()
 
 

@@ -26,6 +26,8 @@ class DomainClass:
     action_predicates: tuple[str, ...]
     moves: tuple[str, ...]
     background: tuple[Rule, ...] = ()
+    arities: tuple[int, ...] = ()
+    """Arity of each state predicate, aligned with ``state_predicates`` (empty: not checked)."""
     _rank: dict[str, int] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -54,6 +56,25 @@ class DomainClass:
 
     def parse_abstract(self, text: str, existential: bool = False) -> AbstractState:
         return parse_abstract_state(text, existential=existential, rank=self.rank)
+
+    def vocabulary_problems(self, atoms: Iterable[Atom]) -> list[str]:
+        """What in a conjunction is outside the class's vocabulary: unknown state predicates and
+        atoms with the wrong number of arguments."""
+        out = []
+        known = dict(zip(self.state_predicates, self.arities)) if self.arities else {}
+        for a in sorted(atoms):
+            if a.predicate not in self._rank:
+                out.append(f"{a.predicate} is not a state predicate of domain class {self.name!r} "
+                           f"(known: {', '.join(self.state_predicates)})")
+            elif a.predicate in known and len(a.args) != known[a.predicate]:
+                n = known[a.predicate]
+                out.append(f"{a} has {len(a.args)} argument{'s' if len(a.args) != 1 else ''}, but {a.predicate} "
+                           f"takes {n} in domain class {self.name!r}")
+        return out
+
+    def state_problems(self, state: frozenset[Atom]) -> list[str]:
+        """The background-knowledge rules a conjunction breaks (actions aside)."""
+        return [v for rule in self.background for v in rule.violations(state, [])]
 
     def check(self, state: frozenset[Atom], actions: Iterable[Atom], where: str) -> None:
         """Raise BackgroundKnowledgeError naming the state and every rule it breaks."""

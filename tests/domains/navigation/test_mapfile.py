@@ -382,7 +382,7 @@ def test_map_error_is_a_file_format_value_error():
 def test_non_utf8_file(tmp_path):
     path = tmp_path / "latin.map"
     path.write_bytes(b"#\xe9#\n")
-    with pytest.raises(MapError, match="cannot read the map file"):
+    with pytest.raises(MapError, match=r"latin\.map:1:2: the map file is not UTF-8 text: byte 0xe9"):
         load_map(Path(path))
 
 

@@ -165,7 +165,7 @@ def test_load_errors_name_the_file(tmp_path):
         load_terrain("nowhere.map")
     bad = tmp_path / "bad.map"
     bad.write_bytes(b"\xff\xfe\x00")
-    with pytest.raises(MapError, match=r"bad\.map: cannot read the terrain map file"):
+    with pytest.raises(MapError, match=r"bad\.map:1:1: the terrain map file is not UTF-8 text: byte 0xff"):
         load_terrain(bad)
 
 

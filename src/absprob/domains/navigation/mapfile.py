@@ -13,6 +13,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ...files import control_characters, is_control, split_lines
 from ..base import read_map_text, shipped_files
 from ...errors import Location, MapError, ParameterError, Problem
 
@@ -191,7 +192,9 @@ def parse_map(text: str, path: str = "<string>", name: str | None = None) -> Nav
     blocks: list[tuple[int, list[str]]] = []  # (first line, rows) of each block of grid lines
     directives: list[tuple[int, str]] = []
     previous_was_grid = False
-    for number, raw in enumerate(text.splitlines(), 1):
+    for number, raw in enumerate(split_lines(text), 1):
+        for column, what in control_characters(raw):
+            report(number, column, f"{what}: lines end with \\n or \\r\\n, and no other control character may appear")
         stripped = raw.strip()
         is_grid = bool(stripped) and not stripped.startswith(";") and not _is_directive(raw)
         if is_grid and previous_was_grid:
@@ -282,7 +285,7 @@ def _check_characters(rows: list[str], first_line: int, report) -> bool:
             message = f"row has {len(row)} columns, the first row has {width}"
             report(first_line + r, min(len(row), width) + 1, message)
         for c, ch in enumerate(row):
-            if ch not in GRID_CHARS:
+            if ch not in GRID_CHARS and not is_control(ch):  # control characters: reported with the line
                 ok = False
                 report(first_line + r, c + 1, f"unknown character {ch!r} {_CHARACTERS}")
     return ok

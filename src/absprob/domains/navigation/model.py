@@ -33,6 +33,7 @@ NAVIGATION = DomainClass(
     state_predicates=LOCATION + OBSERVATION + POSITION + ("nearGoal",),
     action_predicates=ACTION_PREDICATES,
     moves=MOVES,
+    arities=(1,) * (len(LOCATION + OBSERVATION + POSITION)) + (0,),
     background=(
         ExactlyOne(LOCATION, name="one location"),
         EachObjectHasOne(OBSERVATION, POSITION),

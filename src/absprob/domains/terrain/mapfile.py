@@ -27,6 +27,7 @@ from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
+from ...files import control_characters, split_lines
 from ..base import read_map_text, shipped_files
 from ...errors import Location, MapError, Problem
 
@@ -88,10 +89,14 @@ def parse_terrain(text: str, path: str = "<string>", name: str | None = None) ->
         problems.append(Problem(Location(path, line, column), message))
 
     numbered = []  # (1-based line number, text without comment and trailing blanks)
-    for number, raw in enumerate(text.splitlines(), start=1):
+    for number, raw in enumerate(split_lines(text), start=1):
+        for column, what in control_characters(raw):
+            report(number, column, f"{what}: lines end with \\n or \\r\\n, and no other control character may appear")
         line = raw.split(";", 1)[0].rstrip()
         if line.strip():
             numbered.append((number, line))
+    if problems:  # control characters: the rest would only repeat them
+        raise MapError(problems, path)
     if not numbered:
         raise MapError(Problem(Location(path), "the file has no grid (the start cell is missing)"), path)
     first = numbered[0][0]

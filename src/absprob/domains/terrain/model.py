@@ -29,6 +29,7 @@ TERRAIN = DomainClass(
     state_predicates=TERRAIN_PREDICATES,
     action_predicates=ACTION_PREDICATES,
     moves=MOVES,
+    arities=(1,) * len(TERRAIN_PREDICATES),
     background=(
         ExactlyOne(TERRAIN_PREDICATES, name="one terrain"),
         ActionsDeclared(ACTION_PREDICATES),

@@ -1,0 +1,290 @@
+"""The one way absprob reads and writes files (maps, policies, libraries, configurations,
+stored results).
+
+Reading: regular files only (a FIFO or ``/dev/zero`` is refused before it can block or fill
+the memory), at most a size bound, strict UTF-8 with the line and column of a bad byte, and
+for JSON a bound on nesting and on integer literals. Text lines split on ``\\n`` and ``\\r\\n``
+only; other line-breaking and control characters are reported where they stand.
+
+Writing: the destination is checked before the work (``check_writable``), the data go to a
+temporary file beside it that replaces the destination at once, and the temporary is removed
+on every failure; a full disk is named as such.
+
+Every failure is an :class:`~absprob.errors.AbsprobError` of the caller's kind naming the file.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import re
+import stat
+import threading
+import unicodedata
+from pathlib import Path
+from typing import Any, BinaryIO, Callable, Iterator
+
+from .errors import AbsprobError, FileFormatError, Location, ParameterError, Problem
+
+MiB = 1 << 20
+MAX_TEXT_BYTES = 64 * MiB  # maps, policies, libraries (a 4000 x 4000 map is 16 MB)
+MAX_CONFIG_BYTES = 1 * MiB
+MAX_CELL_BYTES = 1024 * MiB  # a stored cell of the paper's size is a few hundred kB
+MAX_JSON_DEPTH = 64  # the policy format nests 4 deep; metadata may add a few levels
+MAX_INTEGER_DIGITS = 30  # JSON integers beyond this are never meaningful here
+TEMPORARY_SUFFIX = ".tmp"
+
+ErrorKind = type[FileFormatError]
+
+
+class WriteError(AbsprobError, OSError):
+    """A file could not be written (full disk, read-only folder, ...); nothing was left behind."""
+
+
+# -- reading --------------------------------------------------------------------------------------
+
+
+def read_bytes(path: str | os.PathLike, error: ErrorKind = FileFormatError, what: str = "file",
+               limit: int = MAX_TEXT_BYTES) -> bytes:
+    """The content of a regular file of at most ``limit`` bytes."""
+    name = os.fspath(path)
+    try:
+        # O_NONBLOCK: opening a FIFO returns at once, so it can be refused instead of blocking
+        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as e:
+        raise error(f"cannot read {what}: {e.strerror}", name) from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file (a pipe, device or socket)"
+            raise error(f"cannot read {what}: it is {kind}", name)
+        if info.st_size > limit:
+            raise error(f"{what} has {info.st_size} bytes, more than the {limit} bytes absprob reads", name)
+        os.set_blocking(fd, True)
+        chunks, total = [], 0
+        while chunk := os.read(fd, 1 << 20):
+            chunks.append(chunk)
+            total += len(chunk)
+            if total > limit:  # the file grew while being read
+                raise error(f"{what} has more than the {limit} bytes absprob reads", name)
+        return b"".join(chunks)
+    except OSError as e:
+        raise error(f"cannot read {what}: {e.strerror}", name) from None
+    finally:
+        os.close(fd)
+
+
+def decode(data: bytes, path: str, error: ErrorKind = FileFormatError, what: str = "file", bom: bool = False) -> str:
+    """Strict UTF-8 (an optional byte-order mark dropped); a bad byte is located by line and column."""
+    if bom and data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        start = data.rfind(b"\n", 0, e.start) + 1
+        column = len(data[start:e.start].decode("utf-8", errors="replace")) + 1
+        raise error([Problem(Location(path, line, column),
+                             f"{what} is not UTF-8 text: byte 0x{data[e.start]:02x} ({e.reason})")]) from None
+
+
+def read_text(path: str | os.PathLike, error: ErrorKind = FileFormatError, what: str = "file",
+              limit: int = MAX_TEXT_BYTES, bom: bool = False) -> str:
+    return decode(read_bytes(path, error, what, limit), os.fspath(path), error, what, bom)
+
+
+def split_lines(text: str) -> list[str]:
+    """Lines split on ``\\n`` and ``\\r\\n`` only (``str.splitlines`` also splits on U+0085,
+    U+2028, form feed, ... which shifts every later line number)."""
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    return [line[:-1] if line.endswith("\r") else line for line in lines]
+
+
+def is_control(ch: str) -> bool:
+    """A control or line-separator character other than tab."""
+    return ch != "\t" and unicodedata.category(ch) in ("Cc", "Zl", "Zp")
+
+
+def control_characters(line: str) -> Iterator[tuple[int, str]]:
+    """(1-based column, description) of each control or line-separator character but tab."""
+    for column, ch in enumerate(line, 1):
+        if is_control(ch):
+            yield column, f"control character U+{ord(ch):04X} ({unicodedata.name(ch, 'unnamed')})"
+
+
+def load_json(path: str | os.PathLike, error: ErrorKind = FileFormatError, what: str = "file",
+              limit: int = MAX_TEXT_BYTES) -> Any:
+    """A JSON file, refusing duplicate keys, nesting deeper than MAX_JSON_DEPTH and integer
+    literals longer than MAX_INTEGER_DIGITS, each with its place in the file."""
+    name = os.fspath(path)
+    return parse_json(read_text(name, error, what, limit), name, error)
+
+
+def parse_json(text: str, path: str, error: ErrorKind = FileFormatError) -> Any:
+    def big_integer(digits: str) -> int:
+        if len(digits.lstrip("-")) > MAX_INTEGER_DIGITS:
+            offset = text.find(digits)
+            raise error([Problem(_location(text, path, offset), f"an integer literal of {len(digits.lstrip('-'))} "
+                                 f"digits (at most {MAX_INTEGER_DIGITS} are read)")])
+        return int(digits)
+
+    def unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key, value in pairs:
+            if key in out:
+                raise error(f"key {key!r} appears twice in one JSON object", path)
+            out[key] = value
+        return out
+
+    try:
+        data = json.loads(text, object_pairs_hook=unique, parse_int=big_integer)
+    except json.JSONDecodeError as e:
+        raise error([Problem(Location(path, e.lineno, e.colno), f"not valid JSON: {e.msg}")]) from None
+    except RecursionError:
+        data = None
+    if data is None or _depth_exceeds(data, MAX_JSON_DEPTH):
+        offset = _deep_offset(text, MAX_JSON_DEPTH)
+        if offset is not None:
+            raise error([Problem(_location(text, path, offset), f"JSON nested more than {MAX_JSON_DEPTH} deep")])
+    return data
+
+
+def _depth_exceeds(data: Any, limit: int) -> bool:
+    stack = [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, (dict, list)):
+            if depth > limit:
+                return True
+            stack.extend((v, depth + 1) for v in (value.values() if isinstance(value, dict) else value))
+    return False
+
+
+def _deep_offset(text: str, limit: int) -> int | None:
+    """Offset of the first bracket that opens level limit+1 (strings skipped)."""
+    depth, in_string, escaped = 0, False, False
+    for i, ch in enumerate(text):
+        if in_string:
+            if escaped:
+                escaped = False
+            elif ch == "\\":
+                escaped = True
+            elif ch == '"':
+                in_string = False
+        elif ch == '"':
+            in_string = True
+        elif ch in "[{":
+            depth += 1
+            if depth > limit:
+                return i
+        elif ch in "]}":
+            depth -= 1
+    return None
+
+
+def _location(text: str, path: str, offset: int) -> Location:
+    if offset < 0:
+        return Location(path)
+    line = text.count("\n", 0, offset) + 1
+    return Location(path, line, offset - (text.rfind("\n", 0, offset) + 1) + 1)
+
+
+# -- writing --------------------------------------------------------------------------------------
+
+
+def check_writable(path: str | os.PathLike, option: str) -> None:
+    """Before any work: refuse a destination that is a folder, or whose folder is missing or
+    cannot take a new file (read-only, no permission)."""
+    name = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(name))
+    if os.path.isdir(name):
+        raise ParameterError(f"{option} {name} is a folder; give a file name")
+    if not os.path.isdir(folder):
+        raise ParameterError(f"{option} {name}: folder {folder} does not exist")
+    probe = os.path.join(folder, f".absprob-probe.{os.getpid()}.{threading.get_ident()}{TEMPORARY_SUFFIX}")
+    try:
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+    except OSError as e:
+        raise ParameterError(f"{option} {name}: cannot write in folder {folder} ({e.strerror})") from None
+    try:
+        os.remove(probe)
+    except OSError:
+        pass
+
+
+def temporary_path(path: str | os.PathLike) -> Path:
+    path = Path(path)
+    return path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}{TEMPORARY_SUFFIX}")
+
+
+def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[BinaryIO], None], sync: bool = True) -> None:
+    """Write ``data`` (bytes, text, or a function writing into a binary file) to ``path`` at
+    once: readers see the old file or the new one, never part of it."""
+    path = Path(path)
+    tmp = temporary_path(path)
+    try:
+        with open(tmp, "xb") as f:
+            if callable(data):
+                data(f)
+            else:
+                f.write(data.encode("utf-8") if isinstance(data, str) else data)
+            f.flush()
+            if sync:
+                os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException as e:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        if isinstance(e, OSError) and not isinstance(e, AbsprobError):
+            if e.errno in (errno.ENOSPC, getattr(errno, "EDQUOT", errno.ENOSPC)):
+                raise WriteError(f"disk full while writing {path}") from None
+            raise WriteError(f"cannot write {path}: {e.strerror or e}") from None
+        raise
+
+
+def remove_temporaries(root: str | os.PathLike, depth: int = 2) -> int:
+    """Remove the temporaries :func:`atomic_write` left under ``root`` (at most ``depth``
+    folders down) when a writer was killed; call it holding the folder's lock. Returns how many
+    there were. Only names of the form ``.NAME.PID.THREAD.tmp`` are touched."""
+    removed, folders = 0, [(Path(root), 0)]
+    while folders:
+        folder, level = folders.pop()
+        try:
+            entries = list(os.scandir(folder))
+        except OSError:
+            continue
+        for entry in entries:
+            if entry.is_dir(follow_symlinks=False) and level < depth:
+                folders.append((Path(entry.path), level + 1))
+            elif _TEMPORARY.fullmatch(entry.name) and entry.is_file(follow_symlinks=False):
+                try:
+                    os.remove(entry.path)
+                    removed += 1
+                except OSError:
+                    pass
+    return removed
+
+
+_TEMPORARY = re.compile(r"\..+\.[0-9]+\.[0-9]+" + re.escape(TEMPORARY_SUFFIX))
+
+
+def save_figure(figure: Any, path: str | os.PathLike, **options: Any) -> None:
+    """A matplotlib figure written atomically, in the format its suffix names."""
+    fmt = os.path.splitext(os.fspath(path))[1][1:].lower() or "png"
+    atomic_write(path, lambda f: figure.savefig(f, format=fmt, **options))
+
+
+def check_picture_format(path: str | os.PathLike, option: str) -> None:
+    """Before the work: the suffix of ``path`` names a format matplotlib can write."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    fmt = os.path.splitext(os.fspath(path))[1][1:].lower()
+    known = FigureCanvasBase.get_supported_filetypes()
+    if fmt not in known:
+        raise ParameterError(f"{option} {os.fspath(path)}: unknown picture format {fmt!r} "
+                             f"(known: {', '.join(sorted(known))})")
