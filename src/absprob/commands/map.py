@@ -11,9 +11,10 @@ import argparse
 from collections import Counter
 
 from ..domains.navigation import NAVIGATION, NavMap, ground_model, load_map
-from ..errors import MapError, ParameterError
+from .. import files
+from ..arguments import check_memory, check_options
+from ..errors import MapError
 from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png
-from ..tasks import AbstractRegistry, compile_model
 
 ORDER = 10
 
@@ -39,11 +40,14 @@ def register(subparsers) -> None:
 
 
 def run_show(args: argparse.Namespace) -> int:
-    if args.cell_pixels < 3:
-        raise ParameterError(f"--cell-pixels = {args.cell_pixels} is too small: it must be at least 3")
+    check_options(args, {"cell_pixels": (3, 1000)})
+    if args.png:
+        files.check_writable(args.png, "--png")
     navmap = load_map(args.map)
     picture = None
     if args.png:  # drawn before the slow counts
+        pixels = navmap.height * navmap.width * args.cell_pixels**2
+        check_memory(pixels * 3 * 3, f"a {navmap.height} x {navmap.width} map at --cell-pixels {args.cell_pixels}")
         markers = {g.cell: (GOAL_COLOURS[g.role], "square") for g in navmap.goals}
         picture = map_rgb(navmap, markers=markers, cell_pixels=args.cell_pixels)
     print(f"map {navmap.name} ({navmap.path}): {navmap.height} rows x {navmap.width} columns")
@@ -106,19 +110,25 @@ def _counts(navmap: NavMap) -> str:
         lines.append("abstract states: not counted (the map has no goals, hence no tasks)")
         return "\n".join(lines)
     lines.append(f"abstract states over its {len(navmap.goals)} tasks (one per goal):")
+    counts = abstract_state_counts(navmap)
     for existential, reading in ((False, "object identity"), (True, "existential")):
-        total, per_role = abstract_state_count(navmap, existential)
+        total, per_role = counts[existential]
         detail = ", ".join(f"{per_role[r]} in {r} tasks" for r in GOAL_CHARS if r in per_role)
         lines.append(f"  {reading + ':':<17}{total}" + (f" ({detail})" if len(per_role) > 1 else ""))
     return "\n".join(lines)
 
 
-def abstract_state_count(navmap: NavMap, existential: bool) -> tuple[int, dict[str, int]]:
-    """Distinct abstract states over the tasks of every goal of the map (a fresh registry),
-    and how many of them occur in the tasks of each goal role."""
-    registry = AbstractRegistry(NAVIGATION, existential)
-    seen: dict[str, set[int]] = {}
+def abstract_state_counts(navmap: NavMap) -> dict[bool, tuple[int, dict[str, int]]]:
+    """Distinct abstract states over the tasks of every goal of the map, under each reading
+    (existential False, True), and how many of them occur in the tasks of each goal role.
+    Each task's ground model is built and checked against B once, for both readings."""
+    keys: dict[bool, dict[str, set[tuple]]] = {False: {}, True: {}}
     for goal in navmap.goals:
-        task = compile_model(ground_model(navmap, goal), existential=existential, registry=registry)
-        seen.setdefault(goal.role, set()).update(task.sigma.tolist())
-    return len(registry), {role: len(ids) for role, ids in seen.items()}
+        model = ground_model(navmap, goal)
+        for s, (atoms, acts) in enumerate(zip(model.state_atoms, model.actions)):
+            NAVIGATION.check(atoms, [a for a, _ in acts], f"{model.name} #{s} {model.labels[s]}")
+        for existential, by_role in keys.items():
+            seen = by_role.setdefault(goal.role, set())
+            seen.update(NAVIGATION.abstract(atoms, existential).key for atoms in model.state_atoms)
+    return {existential: (len(set().union(*by_role.values())), {role: len(k) for role, k in by_role.items()})
+            for existential, by_role in keys.items()}

@@ -13,6 +13,8 @@ import time
 
 import numpy as np
 
+from .. import files
+from ..arguments import check_options
 from ..errors import ParameterError
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.evaluation import evaluate, move_probabilities, optimal_values
@@ -68,18 +70,17 @@ def _planner_options(p: argparse.ArgumentParser) -> None:
 
 
 def _config(args) -> AbsProbPIConfig:
+    check_options(args, LIMITS)
     return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations)
 
 
 def _check_out(path: str | None) -> None:
     """Refuse an --out the file cannot be written to before any planning is done."""
-    if path is None:
-        return
-    folder = os.path.dirname(os.path.abspath(path))
-    if os.path.isdir(path):
-        raise ParameterError(f"--out {path} is a folder: give a file name")
-    if not os.path.isdir(folder):
-        raise ParameterError(f"--out {path}: folder {folder} does not exist")
+    if path is not None:
+        files.check_writable(path, "--out")
+
+
+LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": (1, 10**7), "delta": (0.0, 1.0)}
 
 
 def _goal_names(args) -> list[str]:
@@ -169,6 +170,10 @@ def run_policy_show(args) -> int:
     from ..domains.navigation import load_map
     from ..pictures import policy_ascii, policy_png
 
+    check_options(args, {"gamma": LIMITS["gamma"]})
+    if args.png:
+        files.check_writable(args.png, "--png")
+        files.check_picture_format(args.png, "--png")
     policy = AbstractPolicy.load(args.policy)
     navmap = load_map(args.map)
     task = compile_task(Task(args.map, args.goal, gamma=args.gamma), existential=policy.existential)  # a navigation task

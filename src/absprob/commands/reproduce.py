@@ -37,7 +37,9 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     import os
 
+    from ..arguments import check_options
     from ..experiments.config import EXPERIMENTS, load_config, scale_config
+    from ..experiments.lock import FolderLock
     from ..experiments.report import write_report
     from ..experiments.runner import reproduce
 
@@ -51,9 +53,11 @@ def run(args: argparse.Namespace) -> int:
             if e not in EXPERIMENTS:
                 raise ParameterError(f"--experiments: unknown experiment {e!r} (choose from {', '.join(EXPERIMENTS)})")
         config = dataclasses.replace(config, experiments=chosen)
+    check_options(args, {"jobs": (1, 4096)})
     jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
-    summary = reproduce(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
-                        progress=not args.no_progress)
-    report = write_report(summary, args.out)
+    with FolderLock(args.out):  # the cells and the report: one run per folder at a time
+        summary = reproduce(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
+                            progress=not args.no_progress)
+        report = write_report(summary, args.out)
     print(f"{summary.computed} cells computed, {summary.reused} reused, {summary.seconds:.1f} s; report: {report}")
     return 0

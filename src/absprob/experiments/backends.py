@@ -10,6 +10,7 @@ answer fails within a timeout with the address in the message.
 from __future__ import annotations
 
 import contextlib
+import os
 import socket
 from typing import Iterator
 from urllib.parse import urlparse
@@ -17,6 +18,7 @@ from urllib.parse import urlparse
 import joblib
 
 from ..errors import AbsprobError, ParameterError
+from .watchdog import watch_parent
 
 BACKENDS = ("loky", "ray", "dask")
 CONNECT_TIMEOUT = 10.0  # seconds to wait for a cluster address to answer
@@ -37,7 +39,9 @@ def open_backend(name: str = "loky", jobs: int = 1, address: str | None = None,
     if name == "loky":
         if address:
             raise ParameterError(f"--address = {address!r} needs --backend ray or dask (loky runs on this machine)")
-        with joblib.parallel_config(backend="loky", n_jobs=jobs, inner_max_num_threads=1):
+        # workers end with this process, even when it is killed (experiments/watchdog.py)
+        with joblib.parallel_config(backend="loky", n_jobs=jobs, inner_max_num_threads=1,
+                                    initializer=watch_parent, initargs=(os.getpid(),)):
             yield jobs
     elif name == "ray":
         with _ray(jobs, address, timeout) as n:

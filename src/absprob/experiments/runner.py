@@ -9,6 +9,7 @@ run as independent jobs; a Ctrl-C or a killed process loses only the cells still
 
 from __future__ import annotations
 
+import contextlib
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -174,8 +175,9 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
     (:func:`absprob.experiments.report.write_report`)."""
     start = time.perf_counter()
     config.check_goals()  # before any work: a wrong goal name would surface only inside a job
-    with open_backend(backend, jobs, address) as n_jobs:
-        store = Store(out, config.fingerprint())
+    with contextlib.ExitStack() as stack:
+        store = stack.enter_context(Store(out, config.fingerprint()))  # locked: one run per folder
+        n_jobs = stack.enter_context(open_backend(backend, jobs, address))
         # once the folder is known to be ours: an interrupted run can be resumed with --config
         save_config(config, store.root / "config.toml")
         run = _dispatcher(n_jobs)
