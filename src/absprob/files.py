@@ -112,7 +112,8 @@ def control_characters(line: str) -> Iterator[tuple[int, str]]:
     """(1-based column, description) of each control or line-separator character but tab."""
     for column, ch in enumerate(line, 1):
         if is_control(ch):
-            yield column, f"control character U+{ord(ch):04X} ({unicodedata.name(ch, 'unnamed')})"
+            name = unicodedata.name(ch, "")
+            yield column, f"control character U+{ord(ch):04X}" + (f" ({name})" if name else "")
 
 
 def load_json(path: str | os.PathLike, error: ErrorKind = FileFormatError, what: str = "file",

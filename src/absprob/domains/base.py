@@ -56,7 +56,7 @@ def read_map_text(name_or_path: str | os.PathLike, shipped: dict[str, Path], kin
         path = shipped[name_or_path]
     else:
         path = Path(name_or_path)
-        if not path.is_file():
+        if not path.exists():  # a folder or a pipe: refused by files.read_text, naming it
             raise MapError(f"no such {kind} file or shipped {kind} name: {name_or_path} "
                            f"(shipped {kind}s: {', '.join(shipped)})", str(name_or_path))
     return files.read_text(path, MapError, f"the {kind} file", bom=True), path

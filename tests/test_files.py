@@ -1,0 +1,211 @@
+"""files.py and the contract every reader keeps (issue 12): generated valid and mutated maps,
+policy files and configurations give a result or one AbsprobError naming the file on every
+line, never another exception, never a hang; odd inputs named in the issue, one by one."""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from absprob import files
+from absprob.domains.navigation import load_map, parse_map
+from absprob.errors import ConfigError, MapError, ParameterError, PolicyFileError
+from absprob.experiments.config import load_config
+from absprob.policies import AbstractPolicy, load_library
+from tests.fuzz.inputs import VALID_POLICY, config_texts, mutated_text, outcome, policy_texts, valid_maps
+
+FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                      HealthCheck.too_slow])
+
+
+def write(tmp_path: Path, name: str, text: str | bytes) -> str:
+    path = tmp_path / name
+    path.write_bytes(text.encode("utf-8", errors="surrogatepass") if isinstance(text, str) else text)
+    return str(path)
+
+
+# -- the contract on generated inputs -----------------------------------------------------------
+
+
+@FAST
+@given(text=valid_maps())
+def test_valid_maps_read_the_same_with_crlf_line_ends(tmp_path, text):
+    navmap = load_map(write(tmp_path, "a.map", text))
+    crlf = load_map(write(tmp_path, "b.map", text.replace("\n", "\r\n")))
+    assert (crlf.grid, crlf.cells, crlf.goals) == (navmap.grid, navmap.cells, navmap.goals)
+
+
+@FAST
+@given(text=mutated_text(valid_maps()))
+def test_mutated_maps_keep_the_contract(tmp_path, text):
+    path = write(tmp_path, "m.map", text)
+    outcome(lambda: load_map(path), path)
+
+
+@FAST
+@given(text=policy_texts())
+def test_mutated_policy_files_keep_the_contract(tmp_path, text):
+    path = write(tmp_path, "p.json", text)
+    outcome(lambda: AbstractPolicy.load(path), path)
+    outcome(lambda: load_library(path), path)
+
+
+@FAST
+@given(text=config_texts())
+def test_mutated_configurations_keep_the_contract(tmp_path, text):
+    path = write(tmp_path, "c.toml", text)
+    outcome(lambda: load_config(path), path)
+
+
+# -- the inputs of the issue, one by one --------------------------------------------------------
+
+
+def test_the_valid_policy_of_the_generators_loads(tmp_path):
+    path = write(tmp_path, "p.json", json.dumps(VALID_POLICY))
+    assert len(AbstractPolicy.load(path)) == 2
+
+
+@pytest.mark.parametrize("state, message", [
+    ("inCorridor(X0,X1)", r"inCorridor\(X0,X1\) has 2 arguments, but inCorridor takes 1"),
+    ("inCorridor", r"inCorridor has 0 arguments, but inCorridor takes 1"),
+    ("inRoom(X0) & inCorridor(X0)", r"one location: expected exactly one atom of inRoom/inCorridor, found 2"),
+    ("seeEmptySpace(X1) & closeGoal(X1)", r"one location: expected exactly one atom .* found 0"),
+    ("inRoom(X0) & seeDoor(X1)", r"object X1 is observed but has 0 position atoms"),
+    (" & ".join(f"seeDoor(X{i},X{j})" for i in range(9) for j in range(9) if i != j), r"takes 1"),
+    ("inRoom(X0) & " + " & ".join(f"seeDoor(X{i}) & farGoal(X{i})" for i in range(1, 1100)), r"has 2199 atoms"),
+])
+def test_abstract_states_background_knowledge_forbids_are_refused(tmp_path, state, message):
+    data = json.loads(json.dumps(VALID_POLICY))
+    data["policy"] = {state: {}}
+    path = write(tmp_path, "p.json", json.dumps(data))
+    with pytest.raises(PolicyFileError, match=rf"p\.json: abstract state .*{message}"):
+        AbstractPolicy.load(path)
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda d: d.pop("abstract_actions"), "missing field 'abstract_actions'"),
+    (lambda d: d.update(abstract_actions="goToDoorAppGoal"), "field 'abstract_actions' must be a JSON array"),
+    (lambda d: d.update(abstract_actions=["north"]), "field 'abstract_actions' is"),
+])
+def test_abstract_actions_are_checked(tmp_path, change, message):
+    data = json.loads(json.dumps(VALID_POLICY))
+    change(data)
+    with pytest.raises(PolicyFileError, match=message):
+        AbstractPolicy.load(write(tmp_path, "p.json", json.dumps(data)))
+
+
+def test_deep_nesting_and_long_integers_are_located(tmp_path):
+    deep = write(tmp_path, "deep.json", '{"a": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    with pytest.raises(PolicyFileError, match=rf"deep\.json:1:{7 + files.MAX_JSON_DEPTH - 1}: JSON nested more than"):
+        AbstractPolicy.load(deep)
+    digits = write(tmp_path, "digits.json", '{\n "a": ' + "7" * 5001 + "}")
+    with pytest.raises(PolicyFileError, match=r"digits\.json:2:7: an integer literal of 5001 digits"):
+        AbstractPolicy.load(digits)
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+def test_fifo_device_folder_and_oversized_files_are_refused_without_reading(tmp_path):
+    fifo = str(tmp_path / "fifo.json")
+    os.mkfifo(fifo)  # nobody writes it: reading would block forever
+    for read, error in ((AbstractPolicy.load, PolicyFileError), (load_config, ConfigError), (load_map, MapError)):
+        with pytest.raises(error, match="not a regular file"):
+            read(fifo)
+    with pytest.raises(PolicyFileError, match="/dev/zero: cannot read policy file: it is not a regular file"):
+        AbstractPolicy.load("/dev/zero")
+    with pytest.raises(PolicyFileError, match="it is a folder"):
+        AbstractPolicy.load(str(tmp_path))
+    big = write(tmp_path, "big.toml", b"#" * (files.MAX_CONFIG_BYTES + 1))
+    with pytest.raises(ConfigError, match="more than the 1048576 bytes"):
+        load_config(big)
+
+
+def test_binary_configuration_is_located(tmp_path):
+    path = write(tmp_path, "c.toml", b'seed = 1\nscale = "\xff"\n')
+    with pytest.raises(ConfigError, match=r"c\.toml:2:10: the configuration file is not UTF-8 text: byte 0xff"):
+        load_config(path)
+
+
+def test_empty_experiments_and_arrays_of_tables_are_refused_with_a_line(tmp_path):
+    with pytest.raises(ConfigError, match=r"c\.toml:2: experiments is empty"):
+        load_config(write(tmp_path, "c.toml", 'seed = 1\nexperiments = []\n'))
+    with pytest.raises(ConfigError, match=r"d\.toml:2: fig10 must be a table"):
+        load_config(write(tmp_path, "d.toml", 'seed = 1\n[[fig10]]\nn = 3\n'))
+
+
+@pytest.mark.parametrize("odd", ["\x85", "\u2028", "\x0c", "\x0b", "\x1c"])
+def test_odd_line_breaks_are_control_characters_at_their_place(odd):
+    text = "#####\n#...#\n#####\n; x" + odd + "here\ngoal G 1 2\nbad\n"
+    with pytest.raises(MapError) as info:
+        parse_map(text, "m.map")
+    found = [(p.where.line, p.where.column, p.message.split(":")[0].split(" (")[0]) for p in info.value.problems]
+    assert found == [(4, 4, f"control character U+{ord(odd):04X}"), (6, 1, "unknown directive 'bad'")]
+
+
+def test_lone_carriage_return_is_not_a_line_break():
+    with pytest.raises(MapError, match=r"m\.map:1:6: control character U\+000D"):
+        parse_map("#####\r#...#\n", "m.map")
+
+
+def test_split_lines():
+    assert files.split_lines("a\r\nb\n\nc\x85d\x0ce\rf") == ["a", "b", "", "c\x85d\x0ce\rf"]
+    assert files.split_lines("") == [] and files.split_lines("x\n") == ["x"]
+
+
+# -- writes ---------------------------------------------------------------------------------------
+
+
+def test_atomic_write_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "out.json"
+    target.write_text("old")
+
+    def fail(f):
+        f.write(b"half")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    with pytest.raises(files.WriteError, match=r"disk full while writing .*out\.json"):
+        files.atomic_write(target, fail)
+    assert target.read_text() == "old" and sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
+
+    def interrupted(f):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        files.atomic_write(target, interrupted)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_read_only_folder_is_refused_before_the_work(tmp_path):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        with pytest.raises(ParameterError, match="cannot write in folder"):
+            files.check_writable(folder / "x.json", "--out")
+    finally:
+        folder.chmod(0o700)
+
+
+def test_check_writable_names_the_problem(tmp_path):
+    with pytest.raises(ParameterError, match="is a folder"):
+        files.check_writable(tmp_path, "--out")
+    with pytest.raises(ParameterError, match="does not exist"):
+        files.check_writable(tmp_path / "no" / "x.json", "--out")
+    files.check_writable(tmp_path / "x.json", "--out")
+    assert list(tmp_path.iterdir()) == []  # the probe is gone
+
+
+def test_remove_temporaries_touches_only_its_own_names(tmp_path):
+    (tmp_path / "cells").mkdir()
+    ours = [tmp_path / ".a.json.12.345.tmp", tmp_path / "cells" / ".c.npz.1.2.tmp"]
+    theirs = [tmp_path / "notes.tmp", tmp_path / ".notes.tmp", tmp_path / "cells" / "c.npz"]
+    for p in ours + theirs:
+        p.write_text("x")
+    assert files.remove_temporaries(tmp_path) == 2
+    assert all(not p.exists() for p in ours) and all(p.exists() for p in theirs)
