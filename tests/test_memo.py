@@ -1,0 +1,73 @@
+"""Process-wide caches under threads (issue 12: two cells grew the registry at once in a
+multi-threaded Dask worker and action_mask raised IndexError)."""
+
+from __future__ import annotations
+
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from absprob.domains.navigation import NAVIGATION, ground_model, load_map
+from absprob.memo import memoize
+from absprob.tasks import AbstractRegistry, compile_model
+
+
+def test_memoize_computes_each_key_once_under_threads():
+    calls = []
+
+    @memoize()
+    def slow(x, y=1):
+        calls.append(x)
+        time.sleep(0.05)
+        return object()
+
+    barrier = threading.Barrier(8)
+
+    def call(i):
+        barrier.wait()
+        return slow(i % 2) if i % 4 else slow(i % 2, y=1)
+
+    with ThreadPoolExecutor(8) as pool:
+        results = list(pool.map(call, range(8)))
+    assert sorted(calls) == [0, 1]
+    assert len({id(r) for r in results}) == 2  # one object per key, the default filled in
+
+
+def test_memoize_drops_the_oldest_beyond_maxsize():
+    @memoize(maxsize=2)
+    def square(x):
+        return x * x
+
+    assert [square(i) for i in (1, 2, 3, 1)] == [1, 4, 9, 1]
+
+
+def test_registry_grown_by_threads_is_consistent():
+    navmap = load_map("fv2006")
+    models = [ground_model(navmap, g) for g in navmap.goals[:8]]
+    shared = AbstractRegistry(NAVIGATION)
+    errors = []
+
+    def compile_and_read(model):
+        try:
+            task = compile_model(model, registry=shared)
+            for _ in range(20):
+                mask = shared.action_mask()
+                assert mask.shape[0] >= task.sigma.max() + 1
+                assert all(mask[sid].sum() == len(shared.actions(sid)) for sid in np.unique(task.sigma))
+            return task
+        except Exception as e:  # noqa: BLE001 - collected and asserted below
+            errors.append(e)
+
+    with ThreadPoolExecutor(4) as pool:
+        tasks = list(pool.map(compile_and_read, models))
+    assert errors == []
+    sequential = AbstractRegistry(NAVIGATION)
+    for model in models:
+        compile_model(model, registry=sequential)
+    assert {shared.state(i).key for i in range(len(shared))} == {sequential.state(i).key for i in range(len(sequential))}
+    assert len(shared) == len(sequential)
+    for task in tasks:  # every ground state keeps the abstract state it has when compiled alone
+        alone = compile_model(task.model, registry=sequential)
+        assert [shared.state(i).key for i in task.sigma] == [sequential.state(i).key for i in alone.sigma]
