@@ -152,7 +152,7 @@ def test_show_missing_file(capsys):
 
 def test_show_bad_cell_pixels(capsys):
     assert main(["map", "show", "fv2006", "--png", "x.png", "--cell-pixels", "2"]) == 1
-    assert "--cell-pixels = 2 is too small" in capsys.readouterr().err
+    assert "--cell-pixels = 2 is out of range: it must lie in [3, 1000]" in capsys.readouterr().err
 
 
 def test_check_good_file(house, capsys):

@@ -11,6 +11,7 @@ import argparse
 from collections import Counter
 
 from ..domains.navigation import NAVIGATION, NavMap, ground_model, load_map
+from ..domains.navigation.mapfile import MapCheck, check_map
 from .. import files
 from ..arguments import check_memory, check_options
 from ..errors import MapError
@@ -67,22 +68,22 @@ def run_check(args: argparse.Namespace) -> int:
     bad = 0
     for path in args.files:
         try:
-            navmap = load_map(path)
+            checked = check_map(path)  # linear in the map's size: no NavMap is built
         except MapError as error:
             bad += 1
             n = len(error.problems)
             print(f"{path}: {n} problem{'s' if n != 1 else ''}")
             print(error)
             continue
-        print(f"{path}: ok ({_summary(navmap)})")
+        print(f"{path}: ok ({_summary(checked)})")
     if len(args.files) > 1:
         print(f"{len(args.files) - bad} of {len(args.files)} maps ok")
     return 1 if bad else 0
 
 
-def _summary(navmap: NavMap) -> str:
-    return (f"{len(navmap.cells)} states, {len(navmap.rooms)} rooms, {len(navmap.corridors)} corridors, "
-            f"{len(navmap.doors)} doors, {len(navmap.goals)} goals")
+def _summary(checked: MapCheck) -> str:
+    return (f"{checked.states} states, {checked.rooms} rooms, {checked.corridors} corridors, "
+            f"{checked.doors} doors, {checked.goals} goals")
 
 
 def _legend(navmap: NavMap) -> str:

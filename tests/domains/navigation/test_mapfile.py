@@ -368,7 +368,7 @@ def test_missing_file(tmp_path):
     )
     with pytest.raises(MapError, match=r"no such map file or shipped map name: fv2007 \(shipped maps: "):
         load_map("fv2007")
-    with pytest.raises(MapError, match="no such map file"):
+    with pytest.raises(MapError, match="cannot read the map file: it is a folder"):
         load_map(tmp_path)  # a folder is not a map file
 
 

@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import os
 import re
-from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
+from scipy import ndimage, sparse
+from scipy.sparse import csgraph
 
 from ...files import control_characters, is_control, split_lines
 from ..base import read_map_text, shipped_files
@@ -23,6 +26,7 @@ MOVES = ("N", "E", "S", "W")
 DELTAS: tuple[Cell, ...] = ((-1, 0), (0, 1), (1, 0), (0, -1))
 WALL, ROOM, CORRIDOR, DOOR = "#", ".", ":", "d"
 GRID_CHARS = "#-.:d"  # '-' is a wall drawn differently; kind() reports it as '#'
+_GRID_SET = frozenset(GRID_CHARS)
 GOAL_ROLES = ("source", "target", "goal")
 DIRECTIVES = GOAL_ROLES + ("name",)
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
@@ -174,7 +178,7 @@ def _is_directive(line: str) -> bool:
     first = re.split(r"[\s;]", line.strip(), maxsplit=1)[0]
     if first in DIRECTIVES:
         return True
-    if all(ch in GRID_CHARS for ch in line.rstrip()):
+    if set(line.rstrip()) <= _GRID_SET:
         return False
     return _IDENTIFIER.fullmatch(first) is not None
 
@@ -184,6 +188,62 @@ def parse_map(text: str, path: str = "<string>", name: str | None = None) -> Nav
 
     ``name`` is the display name used when the text has no ``name`` directive ("map" if None).
     """
+    checked = _validate(text, path, name)
+    places = _places(checked.layout)
+    return NavMap(
+        name=checked.name,
+        path=path,
+        grid=checked.rows,
+        height=len(checked.rows),
+        width=len(checked.rows[0]),
+        cells=tuple(sorted(c for p in places for c in p.cells)),
+        places=places,
+        doors=checked.layout.doors,
+        goals=checked.goals,
+    )
+
+
+@dataclass(frozen=True)
+class MapCheck:
+    """What ``map check`` reports of a valid map, found without building the NavMap."""
+
+    name: str
+    states: int
+    rooms: int
+    corridors: int
+    doors: int
+    goals: int
+
+
+def check_map(name_or_path: str | os.PathLike) -> MapCheck:
+    """Validate a map (shipped name or file) in time linear in its size; MapError if invalid."""
+    text, path = read_map_text(name_or_path, shipped_maps(), "map")
+    checked = _validate(text, str(path), path.stem)
+    layout = checked.layout
+    return MapCheck(checked.name, int((layout.room > 0).sum() + (layout.corridor > 0).sum()), layout.n_rooms,
+                    layout.n_corridors, len(layout.doors), len(checked.goals))
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """The places as label arrays (0 = not a cell of that kind, k = place k-1) and the doors."""
+
+    room: np.ndarray
+    n_rooms: int
+    corridor: np.ndarray
+    n_corridors: int
+    doors: tuple[Door, ...]
+
+
+@dataclass(frozen=True)
+class _Checked:
+    name: str
+    rows: tuple[str, ...]
+    goals: tuple[Goal, ...]
+    layout: _Layout
+
+
+def _validate(text: str, path: str, name: str | None) -> _Checked:
     problems: list[Problem] = []
 
     def report(line: int, column: int, message: str) -> None:
@@ -193,7 +253,7 @@ def parse_map(text: str, path: str = "<string>", name: str | None = None) -> Nav
     directives: list[tuple[int, str]] = []
     previous_was_grid = False
     for number, raw in enumerate(split_lines(text), 1):
-        for column, what in control_characters(raw):
+        for column, what in ([] if raw.isprintable() else control_characters(raw)):
             report(number, column, f"{what}: lines end with \\n or \\r\\n, and no other control character may appear")
         stripped = raw.strip()
         is_grid = bool(stripped) and not stripped.startswith(";") and not _is_directive(raw)
@@ -235,26 +295,17 @@ def parse_map(text: str, path: str = "<string>", name: str | None = None) -> Nav
         else:
             report(number, col, f"unknown directive {word!r} (the directives are {', '.join(DIRECTIVES)})")
 
-    places, doors = (), ()
+    layout = None
     if not rows:
         problems.append(Problem(Location(path), "the file has no grid"))
     elif _check_characters(rows, first_line, report) and len(blocks) == 1:
-        places, doors = _check_geometry(rows, first_line, goals, columns, report)
+        layout = _check_geometry(rows, first_line, goals, columns, report)
 
     if problems:
         problems.sort(key=lambda p: (p.where.line, p.where.column))
         raise MapError(problems, path)
-    return NavMap(
-        name=display_name or "map",
-        path=path,
-        grid=tuple(rows),
-        height=len(rows),
-        width=len(rows[0]),
-        cells=tuple(sorted(c for p in places for c in p.cells)),
-        places=places,
-        doors=doors,
-        goals=tuple(goals),
-    )
+    assert layout is not None
+    return _Checked(display_name or "map", tuple(rows), tuple(goals), layout)
 
 
 def _parse_goal(number: int, words: list[tuple[str, int]], report) -> Goal | None:
@@ -280,6 +331,8 @@ def _check_characters(rows: list[str], first_line: int, report) -> bool:
     """Ragged rows and unknown characters; the geometry checks only make sense without them."""
     ok, width = True, len(rows[0])
     for r, row in enumerate(rows):
+        if len(row) == width and set(row) <= _GRID_SET:
+            continue
         if len(row) != width:
             ok = False
             message = f"row has {len(row)} columns, the first row has {width}"
@@ -291,20 +344,24 @@ def _check_characters(rows: list[str], first_line: int, report) -> bool:
     return ok
 
 
-def _check_geometry(rows, first_line, goals, columns, report) -> tuple[tuple[Place, ...], tuple[Door, ...]]:
-    """Border, doors, room/corridor contacts, goal cells, and the reachability of every goal."""
+def _check_geometry(rows, first_line, goals, columns, report) -> _Layout:
+    """Border, doors, room/corridor contacts, goal cells, and the reachability of every goal;
+    array operations throughout, so the time is linear in the map's size."""
     height, width = len(rows), len(rows[0])
-    every = [(r, c) for r in range(height) for c in range(width)]
+    grid = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(height, width)
+    wall = (grid == ord(WALL)) | (grid == ord("-"))
+    room, corridor, door = grid == ord(ROOM), grid == ord(CORRIDOR), grid == ord(DOOR)
 
     def at(cell: Cell, message: str) -> None:
         report(first_line + cell[0], cell[1] + 1, message)
 
-    for r, c in every:
-        if (r in (0, height - 1) or c in (0, width - 1)) and _kind(rows, (r, c)) != WALL:
-            at((r, c), f"the map is not closed by walls: border cell is {rows[r][c]!r}")
+    border = np.zeros_like(wall)
+    border[[0, -1], :] = border[:, [0, -1]] = True
+    for r, c in np.argwhere(border & ~wall).tolist():
+        at((r, c), f"the map is not closed by walls: border cell is {rows[r][c]!r}")
     doors: list[Door] = []
     bad_doors = False
-    for cell in (c for c in every if _kind(rows, c) == DOOR):
+    for cell in map(tuple, np.argwhere(door).tolist()):
         sides = [_kind(rows, n) for n in _around(cell)]
         for a, b, c, d in ((0, 2, 1, 3), (3, 1, 0, 2)):  # free N-S with walls E, W; or free W-E
             if sides[a] in (ROOM, CORRIDOR) and sides[b] in (ROOM, CORRIDOR) and sides[c] == sides[d] == WALL:
@@ -315,18 +372,31 @@ def _check_geometry(rows, first_line, goals, columns, report) -> tuple[tuple[Pla
             found = ", ".join(f"{m} is {_SIDE[k]}" for m, k in zip(MOVES, sides))
             at(cell, f"door at {_fmt(cell)} must join two room or corridor cells on opposite sides "
                      f"(N and S, or W and E) with walls on the other two sides; here {found}")
-    for cell in (c for c in every if _kind(rows, c) == ROOM):
-        for n in _around(cell):
-            if _kind(rows, n) == CORRIDOR:
-                at(cell, f"room cell {_fmt(cell)} touches corridor cell {_fmt(n)} with no door between them")
+    contacts = []
+    for move, (dr, dc) in enumerate(DELTAS):
+        for r, c in np.argwhere(room & _shifted(corridor, dr, dc)).tolist():
+            contacts.append((r, c, move))
+    for r, c, move in sorted(contacts):
+        n = (r + DELTAS[move][0], c + DELTAS[move][1])
+        at((r, c), f"room cell {_fmt((r, c))} touches corridor cell {_fmt(n)} with no door between them")
 
-    places = _places(rows, every, "room", ROOM) + _places(rows, every, "corridor", CORRIDOR)
-    if not places:
+    four = ndimage.generate_binary_structure(2, 1)
+    room_labels, n_rooms = ndimage.label(room, structure=four)
+    corridor_labels, n_corridors = ndimage.label(corridor, structure=four)
+    if not n_rooms + n_corridors:
         report(first_line, 1, "the map has no room or corridor cell: there is nowhere for the agent to be")
     placed = _check_goal_cells(rows, goals, columns, report)
     if not bad_doors:  # with a broken door the reachability verdict would only repeat it
-        _check_reachable(rows, places, {d.cell: d for d in doors}, placed, columns, report)
-    return places, tuple(doors)
+        _check_reachable(room | corridor, doors, placed, columns, report)
+    return _Layout(room_labels, int(n_rooms), corridor_labels, int(n_corridors), tuple(doors))
+
+
+def _shifted(mask: np.ndarray, dr: int, dc: int) -> np.ndarray:
+    """out[r, c] = mask[r + dr, c + dc] (False off the grid)."""
+    out = np.zeros_like(mask)
+    h, w = mask.shape
+    out[max(0, -dr):h - max(0, dr), max(0, -dc):w - max(0, dc)] = mask[max(0, dr):h - max(0, -dr), max(0, dc):w - max(0, -dc)]
+    return out
 
 
 def _check_goal_cells(rows, goals: list[Goal], columns, report) -> list[Goal]:
@@ -349,45 +419,48 @@ def _check_goal_cells(rows, goals: list[Goal], columns, report) -> list[Goal]:
     return list(first_on_cell.values())
 
 
-def _check_reachable(rows, places, door_at: dict[Cell, Door], goals: list[Goal], columns, report) -> None:
-    """Every free cell must reach every goal, or some task has states with no way to the goal."""
-    free = sorted(c for p in places for c in p.cells)
-    into: dict[Cell, list[Cell]] = {c: [] for c in free}
-    for c in free:
-        for _, landing in _moves(rows, door_at, c):
-            into[landing].append(c)
+def _check_reachable(free: np.ndarray, doors: list[Door], goals: list[Goal], columns, report) -> None:
+    """Every free cell must reach every goal, or some task has states with no way to the goal.
+    Moves between free cells and through doors go both ways, so the cells a goal is reached
+    from are its connected component."""
+    height, width = free.shape
+    index = np.full(free.shape, -1, dtype=np.int64)
+    cells = np.flatnonzero(free)  # row-major
+    index.flat[cells] = np.arange(len(cells))
+    pairs = [np.stack([index[:, :-1][free[:, :-1] & free[:, 1:]], index[:, 1:][free[:, :-1] & free[:, 1:]]]),
+             np.stack([index[:-1, :][free[:-1, :] & free[1:, :]], index[1:, :][free[:-1, :] & free[1:, :]]]),
+             np.array([[index[d.approach[0]] for d in doors], [index[d.approach[1]] for d in doors]], dtype=np.int64)
+             .reshape(2, -1)]
+    edges = np.concatenate(pairs, axis=1)
+    graph = sparse.coo_matrix((np.ones(edges.shape[1]), (edges[0], edges[1])), shape=(len(cells), len(cells)))
+    _, component = csgraph.connected_components(graph, directed=False)
     for g in goals:
-        if len(free) == 1:
+        if len(cells) == 1:
             report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} is the only free cell: "
                    "an episode starts on another cell, so there is nowhere to start")
             continue
-        seen, queue = {g.cell}, deque([g.cell])
-        while queue:  # backwards from the goal: the cells that can get here
-            for c in into[queue.popleft()]:
-                if c not in seen:
-                    seen.add(c)
-                    queue.append(c)
-        lost = [c for c in free if c not in seen]
-        if lost:
-            cells = f"{len(lost)} cell{'s' if len(lost) > 1 else ''}, e.g. {', '.join(_fmt(c) for c in lost[:3])}"
-            report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} cannot be reached from {cells}")
+        lost = cells[component != component[index[g.cell]]]
+        if len(lost):
+            shown = ", ".join(_fmt(divmod(int(i), width)) for i in lost[:3])
+            cells_text = f"{len(lost)} cell{'s' if len(lost) > 1 else ''}, e.g. {shown}"
+            report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} cannot be reached from {cells_text}")
 
 
-def _places(rows, every: list[Cell], kind: str, ch: str) -> tuple[Place, ...]:
-    """Flood-fill the maximal 4-connected sets of ``ch`` cells, numbered in row-major order."""
-    seen: set[Cell] = set()
-    places = []
-    for start in (c for c in every if c not in seen and _kind(rows, c) == ch):
-        seen.add(start)
-        stack, members = [start], []
-        while stack:
-            members.append(cell := stack.pop())
-            for n in _around(cell):
-                if n not in seen and _kind(rows, n) == ch:
-                    seen.add(n)
-                    stack.append(n)
-        places.append(Place(kind, len(places), tuple(sorted(members))))
-    return tuple(places)
+def _places(layout: _Layout) -> tuple[Place, ...]:
+    """The rooms (numbered in row-major order of their first cell), then the corridors."""
+    out: list[Place] = []
+    for kind, labels, count in (("room", layout.room, layout.n_rooms), ("corridor", layout.corridor, layout.n_corridors)):
+        if count == 0:
+            continue
+        flat = np.flatnonzero(labels)
+        order = np.argsort(labels.flat[flat], kind="stable")
+        groups = np.split(flat[order], np.cumsum(np.bincount(labels.flat[flat], minlength=count + 1)[1:])[:-1])
+        # ndimage numbers labels in row-major order of their first cell, as the places are numbered
+        width = labels.shape[1]
+        for i, members in enumerate(groups):
+            rows, cols = np.divmod(members, width)
+            out.append(Place(kind, i, tuple(zip(rows.tolist(), cols.tolist()))))
+    return tuple(out)
 
 
 def _around(cell: Cell) -> list[Cell]:
