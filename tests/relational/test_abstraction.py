@@ -122,3 +122,15 @@ def test_existential_key_is_that_of_the_core(s) -> None:
     assert abstract_state(s, existential=True) == abstract_state(c)
     # the core is a retract: no atom of it can be dropped by identifying two of its terms
     assert core(c) == c
+
+
+def test_pathological_symmetric_state_is_refused_in_bounded_time():
+    """A complete binary relation makes the individualisation search factorial (issue 12:
+    9 objects never ended); the search is bounded and the refusal names the state's size."""
+    import time
+
+    atoms = [Atom("seeDoor", (f"c{i}", f"c{j}")) for i in range(9) for j in range(9) if i != j]
+    start = time.perf_counter()
+    with pytest.raises(AbsprobError, match="72 atoms over 9 objects is too symmetric"):
+        abstract_state(atoms)
+    assert time.perf_counter() - start < 30  # about a second on an idle machine

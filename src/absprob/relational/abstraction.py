@@ -22,7 +22,7 @@ from typing import Callable, Iterable
 from ..errors import AbsprobError
 from .atoms import Atom, conjunction, is_variable, terms
 
-MAX_SEARCH_NODES = 20_000
+MAX_SEARCH_NODES = 2_000
 """Bound of the individualisation search: the states of the shipped domain classes need a few
 nodes; a pathological conjunction (e.g. a complete binary relation) would need factorially many."""
 
