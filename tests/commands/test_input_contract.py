@@ -1,0 +1,56 @@
+"""The command line's contract on generated inputs (issue 12): exit status 0, or 1 with lines
+that each name the file; never a traceback, never a hang."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from hypothesis import HealthCheck, given, settings
+
+from absprob.cli import main
+from tests.fuzz.inputs import mutated_text, policy_texts, time_bound, valid_maps
+
+FAST = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                      HealthCheck.too_slow])
+SMALL_MAP = "#######\n#.....#\n#.....#\n#######\ngoal G0 1 1\n"
+
+
+def run(argv: list[str], capsys) -> tuple[int, str, str]:
+    with time_bound():
+        status = main(argv)
+    out = capsys.readouterr()
+    return status, out.out, out.err
+
+
+@FAST
+@given(text=mutated_text(valid_maps()))
+def test_map_check_names_the_file_on_every_problem(tmp_path, capsys, text):
+    path = tmp_path / "m.map"
+    path.write_bytes(text.encode("utf-8", errors="surrogatepass"))
+    status, out, err = run(["map", "check", str(path)], capsys)
+    lines = out.strip().splitlines()
+    assert err == ""
+    assert (status, len(lines)) == (0, 1) and lines[0].startswith(f"{path}: ok (") or \
+        status == 1 and all(line.startswith(str(path)) for line in lines)
+
+
+@FAST
+@given(text=policy_texts())
+def test_policy_show_gives_a_picture_or_one_line(tmp_path, capsys, text):
+    (tmp_path / "small.map").write_text(SMALL_MAP)
+    path = tmp_path / "p.json"
+    path.write_bytes(text.encode("utf-8", errors="surrogatepass"))
+    status, out, err = run(["policy", "show", str(path), "--map", str(tmp_path / "small.map"), "--goal", "G0"], capsys)
+    assert status == 0 and "W* =" in out or status == 1 and err.count("\n") == 1 and str(path) in err
+
+
+def test_special_files_on_the_command_line_end_in_one_line(tmp_path, capsys):
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for argv in (["policy", "show", str(fifo), "--goal", "T1"], ["learn", "--goal", "T1", "--library", "/dev/zero"],
+                 ["reproduce", "--config", str(fifo), "--out", str(tmp_path / "out")], ["map", "show", str(tmp_path)]):
+        status, out, err = run(argv, capsys)
+        assert status == 1 and err.count("\n") == 1, (argv, err)
+        assert "not a regular file" in err or "it is a folder" in err, (argv, err)
+    assert not Path(tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
