@@ -8,7 +8,6 @@ policy   show a policy on a task: the most likely move per cell (text, optionall
 from __future__ import annotations
 
 import argparse
-import os
 import time
 
 import numpy as np
