@@ -18,7 +18,7 @@ import pytest
 
 import absprob
 from absprob.errors import ResultsError
-from absprob.experiments.config import config_toml
+from absprob.experiments.config import TransferConfig, config_toml
 from absprob.experiments.lock import FolderLock
 from absprob.experiments.store import CellResult, Store
 
@@ -29,8 +29,8 @@ SEED = 20261213  # the kill moments are random, but the same on every run of the
 
 
 def small():
-    """Fig. 10 and the library sizes of the tiny configuration: a few seconds of work."""
-    return tiny_config(experiments=("10", "sizes"))
+    """Fig. 10 on one target and the library sizes of the tiny configuration: seconds of work."""
+    return tiny_config(experiments=("10", "sizes"), fig10=TransferConfig(targets=("T1",), n=3, executions=6))
 
 
 def command(config: Path, out: Path) -> list[str]:
