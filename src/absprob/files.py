@@ -136,7 +136,7 @@ def parse_json(text: str, path: str, error: ErrorKind = FileFormatError) -> Any:
         out: dict[str, Any] = {}
         for key, value in pairs:
             if key in out:
-                raise error(f"key {key!r} appears twice in one JSON object", path)
+                raise error(f"key {key[:80]!r} appears twice in one JSON object", path)
             out[key] = value
         return out
 

@@ -267,7 +267,7 @@ class _PolicyReader:
             avail = abstract_actions_of(dc, sigma.key)
             for alpha, value in probs.items():
                 if alpha not in names:
-                    self.fail(f"abstract state {text!r}: {alpha!r} is not an abstract action of domain class {dc.name!r} (known: {', '.join(names)})")
+                    self.fail(f"abstract state {text!r}: {alpha[:80]!r} is not an abstract action of domain class {dc.name!r} (known: {', '.join(names)})")
                 self.expect(value, (int, float), f"probability of {alpha!r} in abstract state {text!r}")
                 if isinstance(value, int) and abs(value) > 1e300:
                     value = math.inf if value > 0 else -math.inf  # a JSON integer too large for a float

@@ -55,7 +55,8 @@ def atom(text: str) -> Atom:
     """Parse ``p(a,b)`` or ``p``; raises AbsprobError naming the text if it is not an atom."""
     match = _ATOM_RE.match(text)
     if match is None:
-        raise AbsprobError(f"not an atom: {text!r} (expected predicate or predicate(t1,...,tn))")
+        shown = text if len(text) <= 80 else text[:77] + "..."
+        raise AbsprobError(f"not an atom: {shown!r} (expected predicate or predicate(t1,...,tn))")
     args = match.group(2)
     terms = tuple(t.strip() for t in args.split(",")) if args else ()
     return Atom(match.group(1), terms)
@@ -65,7 +66,7 @@ def conjunction(text: str) -> frozenset[Atom]:
     """Parse ``a1 & a2 & ...`` (also accepts ``∧``) into a set of atoms."""
     parts = [p for p in re.split(r"&|∧", text) if p.strip()]
     if not parts:
-        raise AbsprobError(f"not a conjunction of atoms: {text!r}")
+        raise AbsprobError(f"not a conjunction of atoms: {text[:80]!r}")
     return frozenset(atom(p) for p in parts)
 
 
