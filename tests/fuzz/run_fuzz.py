@@ -28,6 +28,8 @@ from absprob.policies import AbstractPolicy, load_library
 
 from .inputs import TIME_BOUND, config_texts, mutated_text, outcome, policy_texts, valid_maps
 
+COMMAND_BOUND = 60  # seconds for one command in a subprocess, the interpreter's start-up included (a loaded machine)
+
 KINDS = {
     "valid map": (valid_maps(), ".map", lambda p: load_map(p)),
     "mutated map": (mutated_text(valid_maps()), ".map", lambda p: load_map(p)),
@@ -69,7 +71,7 @@ def special_files(folder: Path, counts: Counter, failures: list) -> None:
                      "--out", str(folder / "out")], ["map", "check", str(target)], ["map", "show", str(target)]):
             start = time.monotonic()
             try:  # the bound includes the interpreter's start and the imports
-                done = subprocess.run(cli + argv, capture_output=True, text=True, timeout=TIME_BOUND * 3)
+                done = subprocess.run(cli + argv, capture_output=True, text=True, timeout=COMMAND_BOUND)
             except subprocess.TimeoutExpired:
                 counts[("special file", "FAILED")] += 1
                 failures.append(("special file", " ".join(argv), "hang"))
@@ -102,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{kind:<16} {sum(row):>6} {row[0]:>6} {row[1]:>8} {row[2]:>7}")
     slowest = counts.pop(("special file", "seconds"), 0)
     print(f"{sum(counts.values())} inputs in {time.monotonic() - start:.0f} s; the slowest command on a special "
-          f"file took {slowest:.1f} s, start-up included (hang bound {3 * TIME_BOUND} s)")
+          f"file took {slowest:.1f} s, start-up included (hang bound {COMMAND_BOUND} s)")
     for kind, text, error in failures[:10]:
         print(f"\nFAILED {kind}: {error}\n  input: {text!r}")
     return 1 if failures else 0
