@@ -202,8 +202,10 @@ def test_check_writable_names_the_problem(tmp_path):
 
 def test_remove_temporaries_touches_only_its_own_names(tmp_path):
     (tmp_path / "cells").mkdir()
-    ours = [tmp_path / ".a.json.12.345.tmp", tmp_path / "cells" / ".c.npz.1.2.tmp"]
-    theirs = [tmp_path / "notes.tmp", tmp_path / ".notes.tmp", tmp_path / "cells" / "c.npz"]
+    gone = 2**22 + 12345  # above Linux's largest pid: no such process
+    ours = [tmp_path / f".a.json.{gone}.345.tmp", tmp_path / "cells" / f".c.npz.{gone + 1}.2.tmp"]
+    live = [tmp_path / f".b.json.{os.getpid()}.7.tmp", tmp_path / "cells" / ".d.npz.1.2.tmp"]  # 1: init, alive
+    theirs = [tmp_path / "notes.tmp", tmp_path / ".notes.tmp", tmp_path / "cells" / "c.npz", *live]
     for p in ours + theirs:
         p.write_text("x")
     assert files.remove_temporaries(tmp_path) == 2

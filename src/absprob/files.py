@@ -250,8 +250,9 @@ def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[BinaryIO
 
 def remove_temporaries(root: str | os.PathLike, depth: int = 2) -> int:
     """Remove the temporaries :func:`atomic_write` left under ``root`` (at most ``depth``
-    folders down) when a writer was killed; call it holding the folder's lock. Returns how many
-    there were. Only names of the form ``.NAME.PID.THREAD.tmp`` are touched."""
+    folders down) when a writer was killed. Only names of the form ``.NAME.PID.THREAD.tmp``
+    whose process PID is gone are touched, so a folder shared with a running writer is safe.
+    Returns how many there were."""
     removed, folders = 0, [(Path(root), 0)]
     while folders:
         folder, level = folders.pop()
@@ -262,7 +263,8 @@ def remove_temporaries(root: str | os.PathLike, depth: int = 2) -> int:
         for entry in entries:
             if entry.is_dir(follow_symlinks=False) and level < depth:
                 folders.append((Path(entry.path), level + 1))
-            elif _TEMPORARY.fullmatch(entry.name) and entry.is_file(follow_symlinks=False):
+            elif (m := _TEMPORARY.fullmatch(entry.name)) and entry.is_file(follow_symlinks=False) \
+                    and not _process_alive(int(m.group(1))):
                 try:
                     os.remove(entry.path)
                     removed += 1
@@ -271,7 +273,19 @@ def remove_temporaries(root: str | os.PathLike, depth: int = 2) -> int:
     return removed
 
 
-_TEMPORARY = re.compile(r"\..+\.[0-9]+\.[0-9]+" + re.escape(TEMPORARY_SUFFIX))
+def _process_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True  # someone else's live process, or a pid we cannot ask about: leave its file
+    return True
+
+
+_TEMPORARY = re.compile(r"\..+\.([0-9]+)\.[0-9]+" + re.escape(TEMPORARY_SUFFIX))
 
 
 def save_figure(figure: Any, path: str | os.PathLike, **options: Any) -> None:

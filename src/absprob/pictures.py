@@ -8,6 +8,7 @@ goals) stay in this module; the map drawing itself is :mod:`absprob.render`'s.
 from __future__ import annotations
 
 import os
+from typing import cast
 
 import numpy as np
 
@@ -15,7 +16,7 @@ from .domains.navigation.mapfile import NavMap
 from . import files
 from .errors import ParameterError
 from .planning.evaluation import check_move_probabilities
-from .render import map_rgb, map_text
+from .render import Cell, map_rgb, map_text
 from .tasks import CompiledTask
 
 ARROWS = {"N": "^", "E": ">", "S": "v", "W": "<"}
@@ -32,6 +33,11 @@ def most_likely_moves(task: CompiledTask, move_probs: np.ndarray) -> tuple[np.nd
     return best, prob
 
 
+def _cells(task: CompiledTask) -> list[Cell]:
+    """The (row, col) of every state of a navigation task (its labels)."""
+    return [cast(Cell, label) for label in task.labels]
+
+
 def _check_map(task: CompiledTask, navmap: NavMap) -> None:
     if tuple(task.labels) != tuple(navmap.cells):
         raise ParameterError(f"task {task.name} is not a task on map {navmap.name}: its ground states differ")
@@ -42,8 +48,8 @@ def policy_ascii(task: CompiledTask, navmap: NavMap, move_probs: np.ndarray) -> 
     _check_map(task, navmap)
     best, _ = most_likely_moves(task, move_probs)
     moves = task.domain_class.moves
-    marks = {}
-    for s, cell in enumerate(task.labels):
+    marks: dict[Cell, str] = {}
+    for s, cell in enumerate(_cells(task)):
         if task.terminal[s]:
             marks[cell] = GOAL_MARK
         elif best[s] >= 0:
@@ -54,8 +60,8 @@ def policy_ascii(task: CompiledTask, navmap: NavMap, move_probs: np.ndarray) -> 
 def policy_png(
     task: CompiledTask, navmap: NavMap, move_probs: np.ndarray, path: str | os.PathLike, title: str | None = None
 ) -> None:
-    """A PNG: cells shaded by kind, one arrow per cell for the most likely move (darker = more
-    likely), goals marked with their names, the task's goal in red."""
+    """A PNG: cells shaded by kind, one arrow per cell for the most likely move coloured by its
+    probability (with a colour bar), goals labelled with their names, the task's goal in red."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -68,22 +74,27 @@ def policy_png(
     fig, ax = plt.subplots(figsize=(max(4.0, navmap.width * 0.32), max(3.5, navmap.height * 0.32 + 0.6)))
     ax.imshow(background, extent=(0, navmap.width, navmap.height, 0), interpolation="nearest")
     acting = np.flatnonzero(best >= 0)
-    xs = np.array([task.labels[s][1] + 0.5 for s in acting])
-    ys = np.array([task.labels[s][0] + 0.5 for s in acting])
+    cells = _cells(task)
+    xs = np.array([cells[s][1] + 0.5 for s in acting])
+    ys = np.array([cells[s][0] + 0.5 for s in acting])
     vec = np.array([VECTORS[moves[best[s]]] for s in acting]).reshape(-1, 2)
-    colours = [(0.0, 0.0, 0.0, 0.25 + 0.75 * float(prob[s])) for s in acting]
-    ax.quiver(xs - 0.3 * vec[:, 0], ys - 0.3 * vec[:, 1], vec[:, 0], vec[:, 1], color=colours,
-              angles="xy", scale_units="xy", scale=1 / 0.6, width=0.004, headwidth=4)
+    arrows = ax.quiver(xs - 0.3 * vec[:, 0], ys - 0.3 * vec[:, 1], vec[:, 0], vec[:, 1], prob[acting],
+                       cmap="viridis_r", clim=(0.0, 1.0), angles="xy", scale_units="xy", scale=1 / 0.6,
+                       width=0.004, headwidth=4)
+    bar = fig.colorbar(arrows, ax=ax, fraction=0.03, pad=0.01)
+    bar.set_label("probability of the most likely move", fontsize=7)
+    bar.ax.tick_params(labelsize=6)
     goal_cell = task.labels[int(np.flatnonzero(task.terminal)[0])] if task.terminal.any() else None
     for g in navmap.goals:  # other goals' names small in the cell corner, the task's goal in red
         if g.cell == goal_cell:
-            ax.text(g.col + 0.5, g.row + 0.5, g.name, ha="center", va="center", fontsize=6, color="red",
-                    fontweight="bold")
+            ax.text(g.col + 0.5, g.row + 0.5, g.name, ha="center", va="center", fontsize=7, color="red",
+                    fontweight="bold", bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "red", "lw": 0.5})
         else:
-            ax.text(g.col + 0.05, g.row + 0.05, g.name, ha="left", va="top", fontsize=3.5, color="navy")
+            ax.text(g.col + 0.5, g.row + 0.02, g.name, ha="center", va="top", fontsize=5, color="navy",
+                    bbox={"boxstyle": "round,pad=0.05", "fc": "white", "ec": "none", "alpha": 0.7})
     ax.set_xticks([])
     ax.set_yticks([])
-    ax.set_title(title or f"{task.name}: most likely move (shade = probability)", fontsize=8)
+    ax.set_title(title or f"{task.name}: most likely move in every cell", fontsize=8)
     fig.tight_layout()
     try:
         files.save_figure(fig, path, dpi=150)

@@ -238,7 +238,7 @@ def test_render_without_mode_warns_and_returns_none(env_s1):
     "kwargs, error, message",
     [
         ({"max_steps": 0}, ParameterError, "max_steps = 0 must be a whole number of at least 1"),
-        ({"render_mode": "human"}, ParameterError, "render_mode = 'human' is not supported"),
+        ({"render_mode": "window"}, ParameterError, "render_mode = 'window' is not supported"),
         ({"goal": "X9"}, ParameterError, "unknown goal 'X9' on map fv2006"),
         ({"map": "no/such.map"}, MapError, "no such map file or shipped map name: no/such.map"),
         ({"map": 3}, ParameterError, "map = 3 must be a shipped map name or a map file path"),
@@ -313,3 +313,18 @@ def test_cell_pixels_is_checked_when_the_env_is_built() -> None:
 
     with pytest.raises(ParameterError, match="cell_pixels = 0 must be a whole number of at least 1"):
         NavigationEnv(cell_pixels=0)
+
+
+def test_trajectory_is_unchanged_by_the_shared_tabular_env():
+    # numbers produced by NavigationEnv of main at 17d209b (before TabularTaskEnv): same seed,
+    # same actions, same observations
+    env = gym.make("absprob/Navigation-v0", map="fv2006", goal="S1")
+    obs, _ = env.reset(seed=123)
+    seq = [obs]
+    for a in np.random.default_rng(5).integers(0, 4, size=300):
+        obs, _, terminated, truncated, _ = env.step(int(a))
+        seq.append(obs)
+        if terminated or truncated:
+            obs, _ = env.reset()
+            seq.append(-obs)
+    assert seq[:12] == [195, 217, 216, 194, 193, 194, 216, 216, 217, 216, 194, 195] and sum(seq) == 42356

@@ -26,7 +26,7 @@ from absprob.domains.navigation import load_map
 from absprob.experiments.config import load_config
 from absprob.policies import AbstractPolicy, load_library
 
-from .inputs import TIME_BOUND, config_texts, mutated_text, outcome, policy_texts, valid_maps
+from .inputs import config_texts, mutated_text, outcome, policy_texts, valid_maps
 
 COMMAND_BOUND = 60  # seconds for one command in a subprocess, the interpreter's start-up included (a loaded machine)
 

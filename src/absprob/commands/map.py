@@ -16,6 +16,7 @@ from .. import files
 from ..arguments import check_memory, check_options
 from ..errors import MapError
 from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png
+from . import plural
 
 ORDER = 10
 
@@ -82,8 +83,9 @@ def run_check(args: argparse.Namespace) -> int:
 
 
 def _summary(checked: MapCheck) -> str:
-    return (f"{checked.states} states, {checked.rooms} rooms, {checked.corridors} corridors, "
-            f"{checked.doors} doors, {checked.goals} goals")
+    return (f"{plural(checked.states, 'state')}, {plural(checked.rooms, 'room')}, "
+            f"{plural(checked.corridors, 'corridor')}, {plural(checked.doors, 'door')}, "
+            f"{plural(checked.goals, 'goal')}")
 
 
 def _legend(navmap: NavMap) -> str:
@@ -110,7 +112,7 @@ def _counts(navmap: NavMap) -> str:
     if not navmap.goals:
         lines.append("abstract states: not counted (the map has no goals, hence no tasks)")
         return "\n".join(lines)
-    lines.append(f"abstract states over its {len(navmap.goals)} tasks (one per goal):")
+    lines.append(f"abstract states over its {plural(len(navmap.goals), 'task')} (one per goal):")
     counts = abstract_state_counts(navmap)
     for existential, reading in ((False, "object identity"), (True, "existential")):
         total, per_role = counts[existential]

@@ -49,27 +49,33 @@ def policy_hash(policy_dict: dict[str, Any]) -> str:
 @dataclass(frozen=True, eq=False)
 class CellResult:
     """What a cell keeps: per episode k the mean and the sum of squared deviations (M2) of the
-    cumulative average c_k over the block's executions, each execution's final c_K, and the
-    environment steps taken (for the progress bar and the report)."""
+    cumulative average c_k over the block's executions, each execution's final c_K, the
+    environment steps taken (for the progress bar and the report) and each execution's success
+    rate (the share of its episodes that reached the goal)."""
 
     mean: np.ndarray
     m2: np.ndarray
     final: np.ndarray
     steps: int
+    success: np.ndarray
 
     @property
     def count(self) -> int:
         return len(self.final)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64)}
+        return {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64),
+                "success": self.success}
 
 
 class Store:
-    """The output folder of one configuration."""
+    """The output folder of one configuration. Its planning and cell records live under
+    ``records`` (default: the folder itself): they are keyed by their full inputs, so one
+    records folder can serve several configurations, each reusing what another computed."""
 
-    def __init__(self, root: str | Path, fingerprint: dict[str, Any]):
+    def __init__(self, root: str | Path, fingerprint: dict[str, Any], records: str | Path | None = None):
         self.root = Path(root)
+        self.records = Path(records) if records is not None else self.root
         self.fingerprint = fingerprint
         self.digest = sha256(fingerprint)
         try:
@@ -78,7 +84,8 @@ class Store:
             raise ResultsError(f"cannot use {self.root} as the output folder: {e.strerror}", str(self.root)) from None
         self._lock = FolderLock(self.root)  # one run per folder; released when the process dies
         self._claim()
-        files.remove_temporaries(self.root)  # left by a killed run; ours is the only writer now
+        for folder in {self.root, self.records}:  # left by killed runs (only those of dead processes)
+            files.remove_temporaries(folder)
         self.reads = 0
         self.writes = 0
         self.warnings: list[str] = []
@@ -118,7 +125,7 @@ class Store:
     # -- planning records (JSON) ---------------------------------------------------------------
 
     def json_path(self, kind: str, name: str, key: dict[str, Any]) -> Path:
-        return self.root / "planning" / kind / f"{name}-{sha256(key)[:16]}.json"
+        return self.records / "planning" / kind / f"{name}-{sha256(key)[:16]}.json"
 
     def load_json(self, kind: str, name: str, key: dict[str, Any]) -> Any | None:
         """The payload stored under this key, or None when missing, partial or corrupt."""
@@ -147,10 +154,11 @@ class Store:
 
     def cell_path(self, cell: Cell, key: dict[str, Any]) -> Path:
         name = cell.identity.replace("/", "_")
-        return self.root / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz"
+        return self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz"
 
     def load_cell(self, cell: Cell, key: dict[str, Any]) -> CellResult | None:
-        """The stored result of the cell under this key, or None when missing or corrupt."""
+        """The stored result of the cell under this key, or None when missing, corrupt or of an
+        older format (without the success rates): such a cell is computed again."""
         path = self.cell_path(cell, key)
         if not os.path.lexists(path):
             return None
@@ -161,7 +169,7 @@ class Store:
             data = files.read_bytes(path, ResultsError, "the stored cell", files.MAX_CELL_BYTES)
             with np.load(io.BytesIO(data), allow_pickle=False) as npz:
                 header = files.parse_json(str(npz["header"][()]), str(path), ResultsError)
-                arrays = {name: npz[name] for name in ("mean", "m2", "final", "steps")}
+                arrays = {name: npz[name] for name in ("mean", "m2", "final", "steps", "success")}
         except (AbsprobError, OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as e:
             self._warn(path, f"unreadable ({str(e).splitlines()[0][:120]})")
             return None
@@ -174,19 +182,19 @@ class Store:
         if any(header["checksums"].get(n) != _array_hash(a) for n, a in arrays.items()):
             self._warn(path, "its content does not match its checksums")
             return None
-        if arrays["final"].shape != (cell.executions,) or arrays["mean"].shape != (cell.episodes,) \
-                or arrays["steps"].shape != (1,):
+        if arrays["final"].shape != (cell.executions,) or arrays["success"].shape != (cell.executions,) \
+                or arrays["mean"].shape != (cell.episodes,) or arrays["steps"].shape != (1,):
             self._warn(path, "its arrays have the wrong shapes")
             return None
         self.reads += 1
-        return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]))
+        return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]), arrays["success"])
 
     def save_cell(self, cell: Cell, key: dict[str, Any], result: CellResult) -> Path:
         arrays = result.arrays()
         header = {"format": FORMAT, "version": VERSION, "kind": "cell", "cell": cell.identity, "key": key,
                   "key_sha256": sha256(key), "checksums": {n: _array_hash(a) for n, a in arrays.items()}}
         buffer = io.BytesIO()
-        np.savez(buffer, header=np.array(json.dumps(header)), **arrays)
+        np.savez(buffer, header=np.array(json.dumps(header)), **arrays)  # type: ignore[arg-type]  # numpy's stub: **arrays vs allow_pickle
         path = self.cell_path(cell, key)
         path.parent.mkdir(parents=True, exist_ok=True)
         _atomic_write(path, buffer.getvalue())

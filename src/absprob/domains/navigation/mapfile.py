@@ -295,7 +295,7 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
         else:
             report(number, col, f"unknown directive {word!r} (the directives are {', '.join(DIRECTIVES)})")
 
-    layout = None
+    layout: _Layout | None = None
     if not rows:
         problems.append(Problem(Location(path), "the file has no grid"))
     elif _check_characters(rows, first_line, report) and len(blocks) == 1:
@@ -361,7 +361,8 @@ def _check_geometry(rows, first_line, goals, columns, report) -> _Layout:
         at((r, c), f"the map is not closed by walls: border cell is {rows[r][c]!r}")
     doors: list[Door] = []
     bad_doors = False
-    for cell in map(tuple, np.argwhere(door).tolist()):
+    for r0, c0 in np.argwhere(door).tolist():
+        cell = (r0, c0)
         sides = [_kind(rows, n) for n in _around(cell)]
         for a, b, c, d in ((0, 2, 1, 3), (3, 1, 0, 2)):  # free N-S with walls E, W; or free W-E
             if sides[a] in (ROOM, CORRIDOR) and sides[b] in (ROOM, CORRIDOR) and sides[c] == sides[d] == WALL:
