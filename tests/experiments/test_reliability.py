@@ -152,7 +152,8 @@ def test_broken_stored_cells_are_recomputed_naming_the_file(tiny, tmp_path, caps
 
     cell = all_cells(tiny)[0]
     key = {"k": 1}
-    result = CellResult(np.zeros(cell.episodes), np.zeros(cell.episodes), np.zeros(cell.executions), 5)
+    result = CellResult(np.zeros(cell.episodes), np.zeros(cell.episodes), np.zeros(cell.executions), 5,
+                        np.zeros(cell.executions))
     store = Store(tmp_path, tiny.fingerprint())
     path = store.save_cell(cell, key, result)
     assert store.load_cell(cell, key) is not None

@@ -98,4 +98,4 @@ def test_records_folder_shared_by_two_configurations(tmp_path):
     first.save_json("own", "S1", {"k": 1}, {"p": 2})
     second = Store(tmp_path / "b", {"a": 2}, records=tmp_path / "records")
     assert second.load_cell(CELL, KEY).steps == 99 and second.load_json("own", "S1", {"k": 1}) == {"p": 2}
-    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["run.json"]
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == [".lock", "run.json"]  # the run lock (issue 12), no records
