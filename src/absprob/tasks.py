@@ -9,19 +9,23 @@ registry ids) applies to every task of the domain class, on any map.
 
 from __future__ import annotations
 
+import gc
 import os
 import threading
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Hashable
+from typing import TYPE_CHECKING, Hashable
 
 import numpy as np
-import scipy.sparse as sp
 
 from .domains.base import GroundModel
 from .errors import AbsprobError, ParameterError, check_range
 from .memo import memoize
 from .relational import AbstractState, DomainClass, available_abstract_actions
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 
 class AbstractRegistry:
@@ -142,7 +146,7 @@ class CompiledTask:
     b0: np.ndarray = field(repr=False)
     terminal: np.ndarray = field(repr=False)
     avail: np.ndarray = field(repr=False)
-    T: sp.csr_matrix = field(repr=False)
+    T: "sp.csr_matrix" = field(repr=False)
     sigma: np.ndarray = field(repr=False)
     alpha_ptr: np.ndarray = field(repr=False)
     alpha_id: np.ndarray = field(repr=False)
@@ -180,10 +184,29 @@ class CompiledTask:
         return np.repeat(np.arange(self.n_states), np.diff(self.alpha_ptr))
 
 
+@contextmanager
+def _collector_paused():
+    """Compiling allocates a few small objects per ground state and frees none, so the cyclic
+    garbage collector would only rescan every task already held (20 % of a large compile,
+    and growing with the tasks held); it is paused meanwhile and restored after."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def compile_model(
     model: GroundModel, gamma: float = 0.95, *, existential: bool = False, registry: AbstractRegistry | None = None
 ) -> CompiledTask:
     """Check every ground state against B, abstract it, and lay the task out as arrays."""
+    with _collector_paused():
+        return _compile_model(model, gamma, existential, registry)
+
+
+def _compile_model(model: GroundModel, gamma: float, existential: bool, registry: AbstractRegistry | None) -> CompiledTask:
     check_range("gamma", gamma, 0.0, 1.0, low_open=True, high_open=True)
     dc = model.domain_class
     if registry is None:
@@ -217,10 +240,11 @@ def compile_model(
     rows, cols, vals = [], [], []
     goals = set(model.goals)
     for s in range(S):
+        if s in goals:
+            continue
+        per_move = model.outcomes[s]
         for m in range(M):
-            outs = model.outcomes[s][m]
-            if s in goals:
-                continue
+            outs = per_move[m]
             if not outs:
                 if avail[s, m]:
                     raise AbsprobError(f"{model.name}: move {dc.moves[m]} is available in state {model.labels[s]} "
@@ -231,10 +255,12 @@ def compile_model(
             total = sum(p for _, p in outs)
             if abs(total - 1.0) > 1e-12:
                 raise AbsprobError(f"{model.name}: outcomes of move {dc.moves[m]} in {model.labels[s]} sum to {total}, not 1")
+            rows.extend([s * M + m] * len(outs))
             for t, p in outs:
-                rows.append(s * M + m)
                 cols.append(t)
                 vals.append(p)
+    import scipy.sparse as sp  # here, not at the top: `absprob map show` prints before it needs SciPy
+
     T = sp.csr_matrix((vals, (rows, cols)), shape=(S * M, S))
     T.sum_duplicates()
     terminal = np.zeros(S, dtype=bool)
@@ -280,7 +306,7 @@ def _navigation_map(name: str, stamp: tuple[int, int] | None):
     return load_map(name)
 
 
-def _file_stamp(name: str) -> tuple[int, int] | None:
+def file_stamp(name: str) -> tuple[int, int] | None:
     """(mtime, size) of a map file, so an edited file is parsed again; None for shipped names."""
     try:
         st = os.stat(name)
@@ -300,7 +326,7 @@ def ground_model(task: Task) -> GroundModel:
     if task.domain_class == "navigation":
         from .domains.navigation import ground_model as nav_model
 
-        stamp = _file_stamp(str(task.map))
+        stamp = file_stamp(str(task.map))
         name = os.path.abspath(task.map) if stamp is not None and not _is_shipped(str(task.map)) else str(task.map)
         return nav_model(_navigation_map(name, stamp), task.goal)
     if task.domain_class == "terrain":
@@ -312,4 +338,5 @@ def ground_model(task: Task) -> GroundModel:
 
 def compile_task(task: Task, *, existential: bool = False, registry: AbstractRegistry | None = None) -> CompiledTask:
     """Compile a task (map + goal + γ) into arrays."""
-    return compile_model(ground_model(task), task.gamma, existential=existential, registry=registry)
+    with _collector_paused():
+        return compile_model(ground_model(task), task.gamma, existential=existential, registry=registry)

@@ -119,6 +119,33 @@ def test_plan_with_the_existential_reading(tmp_path, capsys):
         assert len(shapes) == len(set(shapes)), key
 
 
+def test_parser_defaults_agree_with_the_planner_config():
+    # plan.py writes them out so that the parser imports no SciPy
+    from absprob.commands import plan
+    from absprob.planning.absprob_pi import STEPS, AbsProbPIConfig
+
+    assert plan.STEPS == STEPS
+    assert plan.PLANNER_DEFAULTS == {k: getattr(AbsProbPIConfig(), k) for k in plan.PLANNER_DEFAULTS}
+
+
+def test_help_imports_no_numpy_scipy_or_numba_and_map_check_no_numba():
+    """``map check`` uses numpy and scipy's labelling to stay linear in the map's size (issue
+    12: seconds for 4 million cells), but never the kernels."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from absprob.cli import main\n"
+            "try: main(['--help'])\nexcept SystemExit: pass\n"
+            "print('after help:', sorted(m for m in ('numpy', 'scipy', 'numba') if m in sys.modules))\n"
+            "main(['map', 'check', sys.argv[1]])\n"
+            "print('after check:', sorted(m for m in ('numba',) if m in sys.modules))")
+    from absprob.domains.navigation import shipped_maps
+
+    out = subprocess.run([sys.executable, "-c", code, str(shipped_maps()["fv2006"])], capture_output=True, text=True,
+                         check=True).stdout.strip().splitlines()
+    assert "after help: []" in out and out[-1] == "after check: []"
+
+
 @pytest.fixture(scope="module")
 def library_file(tmp_path_factory):
     path = tmp_path_factory.mktemp("lib") / "lib.json"

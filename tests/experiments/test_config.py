@@ -108,3 +108,13 @@ def test_switches_at_their_defaults_leave_the_planning_keys_as_before():
     k = scale_config("paper").knowledge
     assert k.planner() == k.planner(own=True) == {"epsilon": 0.05, "max_iterations": 200, "tolerance": 1e-9, "patience": 10}
     assert "own_iterations" not in config_toml(scale_config("paper")) and "[placement]" in config_toml(scale_config("paper"))
+
+
+def test_knowledge_step_reaches_the_planner():
+    from absprob.experiments.config import parse_config
+
+    config = parse_config('[knowledge]\nstep = "line-search"\n')
+    assert config.knowledge.step == "line-search"
+    assert parse_config("").knowledge.step == "paper"
+    with pytest.raises(ConfigError, match="knowledge.step = 'newton'"):
+        parse_config('[knowledge]\nstep = "newton"\n')

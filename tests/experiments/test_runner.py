@@ -37,6 +37,22 @@ def first_run(tmp_path_factory):
     return out, reproduce(tiny_config(), out, jobs=1, progress=False)
 
 
+def test_results_at_the_defaults_are_those_of_before_the_pipeline_changes(first_run):
+    # the digest of every cell's arrays (mean, m2, final, steps, in cell order) of the tiny
+    # configuration, printed by the code before issue 10's changes: /work/main at 95f32e7 run
+    # with PYTHONPATH=/work/main/src (script: reproduce(tiny_config(), out, jobs=1), then sha256
+    # over each array's bytes)
+    import hashlib
+
+    _, run = first_run
+    digest = hashlib.sha256()
+    for result in run.results.values():
+        for a in (result.mean, result.m2, result.final, np.asarray(result.steps)):
+            digest.update(np.ascontiguousarray(a).tobytes())
+    assert (len(run.results), run.steps) == (54, 502009)
+    assert digest.hexdigest() == "82bb2e6ee47fed0402adac717407d1d9d27ed2067f23f083a9ab773545a8ab9b"
+
+
 def test_end_to_end_files_and_report_numbers(first_run):
     out, run = first_run
     report = write_report(run, out)
@@ -143,7 +159,7 @@ def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
     cell = next(c for c in sorted(run.results) if c.method == "L25")
     key, args = cell_job_args(run.config, run.knowledge, cell)
     _, result = learn_job(*args)
-    *_, learning, policies, seed = args
+    *_, learning, policies, seed, _digests = args
     direct = run_learning(compiled(args[1], cell.target, args[2], args[3]), [AbstractPolicy.from_dict(p) for p in policies],
                           LearningConfig(**{**learning, "episodes": cell.episodes}), executions=cell.executions, seed=seed)
     np.testing.assert_array_equal(result.success, direct.reached.sum(axis=1) / cell.episodes)
@@ -176,3 +192,14 @@ def test_own_iterations_replans_only_the_own_policies(first_run, tmp_path):
     # cells that use no own policy are shared with the first run: no transfer and generalized
     shared = {c for c in again.results if c.method in ("no_transfer", "generalized")}
     assert again.reused == len(shared) and again.computed == len(again.results) - len(shared)
+
+
+def test_each_policy_is_parsed_once_per_process(first_run):
+    from absprob.experiments.runner import parsed_policy
+    from absprob.policies import AbstractPolicy
+
+    _, run = first_run
+    data = next(iter(run.knowledge.own.values()))
+    first = parsed_policy(data)
+    assert parsed_policy(json.loads(json.dumps(data))) is first  # same content, same object
+    assert first.to_dict() == AbstractPolicy.from_dict(data).to_dict()

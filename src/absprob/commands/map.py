@@ -11,11 +11,10 @@ import argparse
 from collections import Counter
 
 from ..domains.navigation import NAVIGATION, NavMap, ground_model, load_map
-from ..domains.navigation.mapfile import MapCheck, check_map
 from .. import files
 from ..arguments import check_memory, check_options
+from ..domains.navigation.mapfile import MapCheck, check_map
 from ..errors import MapError
-from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png
 from . import plural
 
 ORDER = 10
@@ -42,6 +41,8 @@ def register(subparsers) -> None:
 
 
 def run_show(args: argparse.Namespace) -> int:
+    from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png  # numpy: not for `map check`
+
     check_options(args, {"cell_pixels": (3, 1000)})
     if args.png:
         files.check_writable(args.png, "--png")
@@ -89,6 +90,8 @@ def _summary(checked: MapCheck) -> str:
 
 
 def _legend(navmap: NavMap) -> str:
+    from ..render import GOAL_CHARS
+
     if not navmap.goals:
         return "goals: none"
     lines = ["goals (mark, name, role, cell, room):"]
@@ -100,6 +103,8 @@ def _legend(navmap: NavMap) -> str:
 
 
 def _counts(navmap: NavMap) -> str:
+    from ..render import GOAL_CHARS
+
     roles = Counter(g.role for g in navmap.goals)
     by_role = ", ".join(f"{roles[r]} {r}" for r in GOAL_CHARS if roles[r])
     lines = [

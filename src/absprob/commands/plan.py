@@ -10,18 +10,22 @@ from __future__ import annotations
 
 import argparse
 import time
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from .. import files
 from ..arguments import check_options
 from ..errors import ParameterError, PolicyFileError
-from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
-from ..planning.evaluation import evaluate, move_probabilities, optimal_values
-from ..planning.library import build_library, plan_own_policies
-from ..policies import LIBRARY_FORMAT, AbstractPolicy, load_library, save_library
-from ..tasks import CompiledTask, Task, compile_task
 from . import plural
+
+if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
+    from ..planning.absprob_pi import AbsProbPIConfig
+    from ..policies import AbstractPolicy
+    from ..tasks import CompiledTask
+
+# AbsProbPIConfig's defaults and step rules, written out so that building the parser imports
+# no SciPy (tests/commands/test_plan_commands.py checks that they agree)
+PLANNER_DEFAULTS = {"epsilon": 0.05, "max_iterations": 200, "step": "paper"}
+STEPS = ("paper", "line-search")
 
 ORDER = 30
 PLAN_DESCRIPTION = """AbsProb-PI-multiple (paper Fig. 1): plan one generalized stochastic abstract policy that
@@ -81,15 +85,19 @@ def _task_options(p: argparse.ArgumentParser) -> None:
 
 
 def _planner_options(p: argparse.ArgumentParser) -> None:
-    defaults = AbsProbPIConfig()
-    p.add_argument("--epsilon", type=float, default=defaults.epsilon, help="ε of the ε-soft policies, in [0, 1)")
-    p.add_argument("--max-iterations", type=int, default=defaults.max_iterations,
-                   help=f"at most this many policy updates (default {defaults.max_iterations})")
+    defaults = PLANNER_DEFAULTS
+    p.add_argument("--epsilon", type=float, default=defaults["epsilon"], help="ε of the ε-soft policies, in [0, 1)")
+    p.add_argument("--max-iterations", type=int, default=defaults["max_iterations"],
+                   help=f"at most this many policy updates (default {defaults['max_iterations']})")
+    p.add_argument("--step", choices=STEPS, default=defaults["step"],
+                   help="step rule: paper (rho = 1/(1+i), the default) or line-search (docs/planning.md)")
 
 
 def _config(args) -> AbsProbPIConfig:
+    from ..planning.absprob_pi import AbsProbPIConfig
+
     check_options(args, LIMITS)
-    return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations)
+    return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations, step=args.step)
 
 
 def _check_out(path: str | None) -> None:
@@ -121,10 +129,15 @@ def _goal_names(args) -> list[str]:
 
 
 def _compile(args, names: list[str]) -> list[CompiledTask]:
+    from ..tasks import Task, compile_task
+
     return [compile_task(Task(args.map, n, gamma=args.gamma), existential=args.existential) for n in names]
 
 
 def run_plan(args) -> int:
+    from ..planning.absprob_pi import absprob_pi, absprob_pi_multiple
+    from ..planning.evaluation import optimal_values
+
     config = _config(args)
     _check_out(args.out)
     tasks = _compile(args, _goal_names(args))
@@ -132,11 +145,12 @@ def run_plan(args) -> int:
     result = absprob_pi_multiple(tasks, config)
     seconds = time.perf_counter() - start
     state = "converged" if result.converged else "stopped at --max-iterations"
+    gap = f", Frank-Wolfe gap {result.gap:.3g} ({result.gap / abs(result.objective):.2g} of it)" if result.objective else ""
     if args.out:  # written first: what is computed is kept even if printing fails
         result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
         result.policy.save(args.out)
     print(f"AbsProb-PI-multiple on {plural(len(tasks), 'source task')}: {plural(result.iterations, 'iteration')} ({state}), "
-          f"{seconds:.2f} s, sum of W = {result.objective:.6f}")
+          f"{seconds:.2f} s, sum of W = {result.objective:.6f}{gap}")
     print(f"{'task':<16} {'W generalized':>14} {'W own':>10} {'W*':>10}")
     for task, W in zip(tasks, result.W):
         own = absprob_pi(task, config).W[0]
@@ -147,6 +161,8 @@ def run_plan(args) -> int:
 
 
 def _ordered(args, names: list[str]) -> list[str]:
+    import numpy as np
+
     if args.order is None:
         return names
     text = args.order.strip()
@@ -170,6 +186,10 @@ def run_library(args) -> int:
         return run_library_show(args.show[1])
     if args.delta is None:
         raise ParameterError("--delta is needed to build a library (or give 'show FILE' to list one)")
+    from ..planning.absprob_pi import absprob_pi
+    from ..planning.library import build_library, plan_own_policies
+    from ..policies import save_library
+
     config = _config(args)
     if not 0.0 <= args.delta <= 1.0:
         raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
@@ -192,6 +212,8 @@ def run_library(args) -> int:
 
 
 def run_library_show(path: str) -> int:
+    from ..policies import load_library
+
     policies = load_library(path)
     meta = _library_metadata(path)
     about = ", ".join(f"{k} {v if not isinstance(v, list) else ','.join(map(str, v))}"
@@ -215,6 +237,8 @@ def _library_metadata(path: str) -> dict:
 
 def _chosen_policy(args) -> AbstractPolicy:
     """The policy of POLICY.json, or member --member of a library file."""
+    from ..policies import LIBRARY_FORMAT, AbstractPolicy, load_library
+
     data = files.load_json(args.policy, PolicyFileError, "policy file")  # a pipe or a device: refused here
     is_library = isinstance(data, dict) and data.get("format") == LIBRARY_FORMAT
     if not is_library:
@@ -233,6 +257,8 @@ def _chosen_policy(args) -> AbstractPolicy:
 def run_policy_show(args) -> int:
     from ..domains.navigation import load_map
     from ..pictures import policy_ascii, policy_png
+    from ..planning.evaluation import evaluate, move_probabilities, optimal_values
+    from ..tasks import Task, compile_task
 
     check_options(args, {"gamma": LIMITS["gamma"]})
     if args.png:

@@ -23,7 +23,7 @@ import tomli_w
 from .. import files
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem, check_range
 from ..learning import LearningConfig
-from ..planning.absprob_pi import TIES
+from ..planning.absprob_pi import STEPS, TIES
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
 GENERALIZED = "generalized"
@@ -70,6 +70,8 @@ class KnowledgeConfig:
     own_iterations: int | None = None
     """Iteration cap of each source's own AbsProb-PI policy (the libraries' members); unset:
     ``max_iterations``, as the generalized policy."""
+    step: str = "paper"
+    """AbsProb-PI step rule: "paper" (ρ(i) = 1/(1+i)) or "line-search" (docs/planning.md)."""
 
     def check(self) -> None:
         _check_int("knowledge.orderings", self.orderings, 1)
@@ -87,6 +89,8 @@ class KnowledgeConfig:
         _check_int("knowledge.max_iterations", self.max_iterations, 1)
         _check_int("knowledge.patience", self.patience, 1)
         check_range("knowledge.tolerance", self.tolerance, 0.0)
+        if self.step not in STEPS:
+            raise ParameterError(f"knowledge.step = {self.step!r} is not a planner step rule (known: {', '.join(STEPS)})")
         if self.ties not in TIES:
             raise ParameterError(f"knowledge.ties = {self.ties!r} is not a tie rule (choose from {', '.join(TIES)})")
         if self.own_iterations is not None:
@@ -100,6 +104,8 @@ class KnowledgeConfig:
             planner["max_iterations"] = self.own_iterations
         if self.ties != TIES[0]:
             planner["ties"] = self.ties
+        if self.step != STEPS[0]:
+            planner["step"] = self.step
         return planner
 
 

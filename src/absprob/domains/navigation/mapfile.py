@@ -11,10 +11,10 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-from scipy import ndimage, sparse
-from scipy.sparse import csgraph
+if TYPE_CHECKING:
+    import numpy as np
 
 from ...files import control_characters, is_control, split_lines
 from ..base import read_map_text, shipped_files
@@ -89,6 +89,7 @@ class NavMap:
     _place_at: dict = field(init=False, repr=False, compare=False)
     _door_at: dict = field(init=False, repr=False, compare=False)
     _moves: dict = field(init=False, repr=False, compare=False)
+    _doors_from: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # lookups built once: the domain class asks them for every cell of every task
@@ -97,6 +98,11 @@ class NavMap:
         object.__setattr__(self, "_place_at", place_at)
         object.__setattr__(self, "_door_at", door_at)
         object.__setattr__(self, "_moves", {c: _moves(self.grid, door_at, c) for c in self.cells})
+        doors_from: dict[Cell, list[Door]] = {}
+        for d in self.doors:  # indexed by approach cell, so compile stays linear in the map size
+            for c in dict.fromkeys(d.approach):
+                doors_from.setdefault(c, []).append(d)
+        object.__setattr__(self, "_doors_from", {c: tuple(ds) for c, ds in doors_from.items()})
 
     def kind(self, cell: Cell) -> str:
         """The cell's character: '#' (wall, also for '-'), '.', ':' or 'd'."""
@@ -123,7 +129,7 @@ class NavMap:
 
     def doors_approached_from(self, cell: Cell) -> tuple[Door, ...]:
         """The doors of which ``cell`` is an approach cell (seeAdjRoom / seeDoor need them)."""
-        return tuple(d for d in self.doors if cell in d.approach)
+        return self._doors_from.get(cell, ())
 
     def neighbours(self, cell: Cell) -> list[tuple[int, Cell]]:
         """The moves out of a free cell: (direction index into MOVES, landing cell); a move
@@ -347,6 +353,9 @@ def _check_characters(rows: list[str], first_line: int, report) -> bool:
 def _check_geometry(rows, first_line, goals, columns, report) -> _Layout:
     """Border, doors, room/corridor contacts, goal cells, and the reachability of every goal;
     array operations throughout, so the time is linear in the map's size."""
+    import numpy as np
+    from scipy import ndimage
+
     height, width = len(rows), len(rows[0])
     grid = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(height, width)
     wall = (grid == ord(WALL)) | (grid == ord("-"))
@@ -394,6 +403,8 @@ def _check_geometry(rows, first_line, goals, columns, report) -> _Layout:
 
 def _shifted(mask: np.ndarray, dr: int, dc: int) -> np.ndarray:
     """out[r, c] = mask[r + dr, c + dc] (False off the grid)."""
+    import numpy as np
+
     out = np.zeros_like(mask)
     h, w = mask.shape
     out[max(0, -dr):h - max(0, dr), max(0, -dc):w - max(0, dc)] = mask[max(0, dr):h - max(0, -dr), max(0, dc):w - max(0, -dc)]
@@ -424,6 +435,10 @@ def _check_reachable(free: np.ndarray, doors: list[Door], goals: list[Goal], col
     """Every free cell must reach every goal, or some task has states with no way to the goal.
     Moves between free cells and through doors go both ways, so the cells a goal is reached
     from are its connected component."""
+    import numpy as np
+    from scipy import sparse
+    from scipy.sparse import csgraph
+
     height, width = free.shape
     index = np.full(free.shape, -1, dtype=np.int64)
     cells = np.flatnonzero(free)  # row-major
@@ -449,6 +464,8 @@ def _check_reachable(free: np.ndarray, doors: list[Door], goals: list[Goal], col
 
 def _places(layout: _Layout) -> tuple[Place, ...]:
     """The rooms (numbered in row-major order of their first cell), then the corridors."""
+    import numpy as np
+
     out: list[Place] = []
     for kind, labels, count in (("room", layout.room, layout.n_rooms), ("corridor", layout.corridor, layout.n_corridors)):
         if count == 0:
