@@ -25,7 +25,7 @@ from absprob.experiments.store import CellResult, Store
 from .conftest import tiny_config
 
 SOURCE = str(Path(absprob.__file__).resolve().parents[1])
-SEED = 20261213  # the kill moments are random, but the same on every run of the suite
+SEED = int(os.environ.get("ABSPROB_CRASH_SEED", "20261213"))  # random kill delays, the same on every run
 
 
 def small():
@@ -99,6 +99,7 @@ def test_killed_runs_resume_to_the_same_summary_without_temporaries_or_orphans(r
     # moments chosen by what the run has done, so they fall in planning, among the cells and
     # near a cell write whatever the machine's speed; a random delay after each event
     moments = [(planned, rng.uniform(0.0, 0.5)), (some_cells, rng.uniform(0.0, 0.3))]
+    interrupted = 0
     for event, delay in moments:
         process = subprocess.Popen(command(config, out), env=environment(), stdout=subprocess.DEVNULL,
                                    stderr=subprocess.DEVNULL)
@@ -109,6 +110,7 @@ def test_killed_runs_resume_to_the_same_summary_without_temporaries_or_orphans(r
             if deadline is None and event(out):
                 deadline = time.monotonic() + delay
             time.sleep(0.02)
+        interrupted += process.poll() is None  # killed while working (a fast machine may finish first)
         process.send_signal(signal.SIGKILL)
         process.wait()
         gone_by = time.monotonic() + 5.0  # no worker outlives its parent by more than a few seconds
@@ -117,7 +119,7 @@ def test_killed_runs_resume_to_the_same_summary_without_temporaries_or_orphans(r
         assert alive(workers) == set(), f"workers alive 5 s after their parent was killed ({event.__name__})"
     done = subprocess.run(command(config, out), env=environment(), capture_output=True, timeout=300, text=True)
     assert done.returncode == 0, done.stderr
-    assert " reused" in done.stdout and not done.stdout.startswith("0 cells computed")
+    assert interrupted >= 1 and " reused" in done.stdout
     assert (out / "summary.json").read_bytes() == expected
     assert [p for p in out.rglob("*") if p.name.endswith(".tmp")] == []
 
