@@ -169,19 +169,22 @@ def test_parser_defaults_agree_with_the_planner_config():
     assert plan.PLANNER_DEFAULTS == {k: getattr(AbsProbPIConfig(), k) for k in plan.PLANNER_DEFAULTS}
 
 
-def test_help_and_map_check_import_no_numpy_scipy_or_numba():
+def test_help_imports_no_numpy_scipy_or_numba_and_map_check_no_numba():
+    """``map check`` uses numpy and scipy's labelling to stay linear in the map's size (issue
+    12: seconds for 4 million cells), but never the kernels."""
     import subprocess
     import sys
 
     code = ("import sys; from absprob.cli import main\n"
             "try: main(['--help'])\nexcept SystemExit: pass\n"
+            "print('after help:', sorted(m for m in ('numpy', 'scipy', 'numba') if m in sys.modules))\n"
             "main(['map', 'check', sys.argv[1]])\n"
-            "print(sorted(m for m in ('numpy', 'scipy', 'numba') if m in sys.modules))")
+            "print('after check:', sorted(m for m in ('numba',) if m in sys.modules))")
     from absprob.domains.navigation import shipped_maps
 
     out = subprocess.run([sys.executable, "-c", code, str(shipped_maps()["fv2006"])], capture_output=True, text=True,
-                         check=True).stdout
-    assert out.strip().endswith("[]")
+                         check=True).stdout.strip().splitlines()
+    assert "after help: []" in out and out[-1] == "after check: []"
 
 
 @pytest.fixture(scope="module")

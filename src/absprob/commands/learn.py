@@ -19,7 +19,8 @@ from dataclasses import asdict, fields
 
 from typing import TYPE_CHECKING
 
-from ..errors import ParameterError
+from .. import files
+from ..arguments import INT32, UINT64, check_memory, check_options
 from ..learning.config import REUSE_SCORES, TIES, LearningConfig
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
@@ -32,6 +33,9 @@ ORDER = 40
 DEFAULT_MAP = "fv2006"
 GAIN_RANGE = (0.0, 1.0)  # a gain Σ γ^h r_h with rewards in {0, 1} reaching the goal once
 CHECKPOINTS = (1, 10, 100, 1000)
+LIMITS = {"executions": (1, 10**6), "episodes": (1, 10**9), "horizon": (1, INT32), "seed": (0, UINT64),
+          "threads": (1, 4096)}
+BYTES_PER_EPISODE = 8 * 6  # per execution and episode: gains, steps, reached, chosen, c_k and a copy
 OPTION_HELP = {
     "episodes": "K, episodes per execution",
     "horizon": "H, the most steps of an episode",
@@ -87,20 +91,19 @@ def run(args: argparse.Namespace) -> int:
     from ..planning.evaluation import evaluate_ground_policy, optimal_values
     from ..tasks import Task, compile_task
 
+    check_options(args, LIMITS)
+    check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
     config = LearningConfig(**{f.name: getattr(args, f.name) for f in fields(LearningConfig)})
-    for name in ("save", "png"):
-        if getattr(args, name) and os.path.isdir(getattr(args, name)):
-            raise ParameterError(f"--{name} {getattr(args, name)} is a folder; give a file name")
     # numpy and matplotlib add these suffixes when missing: name the files they will write
-    if args.save and not args.save.endswith(".npz"):
+    if args.save and not args.save.endswith(".npz") and not os.path.isdir(args.save):
         args.save += ".npz"
-    if args.png and not os.path.splitext(args.png)[1]:
+    if args.png and not os.path.splitext(args.png)[1] and not os.path.isdir(args.png):
         args.png += ".png"
     for name in ("save", "png"):
-        path = getattr(args, name)
-        folder = os.path.dirname(os.path.abspath(path)) if path else ""
-        if path and not os.path.isdir(folder):
-            raise ParameterError(f"--{name} {path}: folder {folder} does not exist")
+        if getattr(args, name):
+            files.check_writable(getattr(args, name), f"--{name}")
+    if args.png:
+        files.check_picture_format(args.png, "--png")
     map_note = "" if args.map is not None else " (the default map; choose another with --map)"
     args.map = DEFAULT_MAP if args.map is None else args.map
     policies, source = _policies(args)
@@ -108,6 +111,8 @@ def run(args: argparse.Namespace) -> int:
         policies = [p.with_fallback(args.fallback) for p in policies]
     existential = policies[0].existential if policies else False
     task = compile_task(Task(args.map, args.goal, config.gamma), existential=existential)
+    check_memory(args.executions * (args.episodes * BYTES_PER_EPISODE + task.n_states * task.n_moves * 8),
+                 f"--executions {args.executions} x --episodes {args.episodes} on {task.name}")
     for k, policy in enumerate(policies):
         check_policy(policy, task, k)  # before the coverage: its message names the policy
     covered = [coverage(p, task) for p in policies]
@@ -199,12 +204,12 @@ def _fmt(x) -> str:
 def _save(path: str, result: LearningResult, c: np.ndarray, W: np.ndarray, W_star: float, source: str) -> None:
     import numpy as np
 
-    np.savez_compressed(
-        path, **result.arrays(), cumulative_average=c,
+    files.atomic_write(path, lambda f: np.savez_compressed(
+        f, **result.arrays(), cumulative_average=c,
         W_greedy=W, W_star=np.float64(W_star),
         task=np.str_(result.task_name), source=np.str_(source), seed=np.int64(result.seed),
         config=np.str_(json.dumps(result.config.to_dict())),
-    )
+    ))
 
 
 def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: int, gamma: float) -> None:
@@ -231,5 +236,7 @@ def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: in
     ax.set_title(title, fontsize=9)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        files.save_figure(fig, path, dpi=110)
+    finally:
+        plt.close(fig)

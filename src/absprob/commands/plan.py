@@ -10,11 +10,12 @@ policy show   a policy (or one member of a library) on a task: the most likely m
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from typing import TYPE_CHECKING
 
-from ..errors import ParameterError
+from .. import files
+from ..arguments import check_options
+from ..errors import ParameterError, PolicyFileError
 from . import plural
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
@@ -115,18 +116,17 @@ def _planner_options(p: argparse.ArgumentParser) -> None:
 def _config(args) -> AbsProbPIConfig:
     from ..planning.absprob_pi import AbsProbPIConfig
 
+    check_options(args, LIMITS)
     return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations, step=args.step)
 
 
 def _check_out(path: str | None) -> None:
     """Refuse an --out the file cannot be written to before any planning is done."""
-    if path is None:
-        return
-    folder = os.path.dirname(os.path.abspath(path))
-    if os.path.isdir(path):
-        raise ParameterError(f"--out {path} is a folder: give a file name")
-    if not os.path.isdir(folder):
-        raise ParameterError(f"--out {path}: folder {folder} does not exist")
+    if path is not None:
+        files.check_writable(path, "--out")
+
+
+LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": (1, 10**7), "delta": (0.0, 1.0)}
 
 
 def _goal_names(args) -> list[str]:
@@ -304,25 +304,17 @@ def run_library_show(path: str) -> int:
 
 
 def _library_metadata(path: str) -> dict:
-    import json
-
-    with open(path, encoding="utf-8") as f:  # already validated by load_library
-        data = json.load(f)
+    data = files.load_json(path, PolicyFileError, "policy file")  # already validated by load_library
     meta = data.get("metadata", {}) if isinstance(data, dict) else {}
     return meta if isinstance(meta, dict) else {}
 
 
 def _chosen_policy(args) -> AbstractPolicy:
     """The policy of POLICY.json, or member --member of a library file."""
-    import json
-
     from ..policies import LIBRARY_FORMAT, AbstractPolicy, load_library
 
-    try:
-        with open(args.policy, encoding="utf-8") as f:
-            is_library = json.load(f).get("format") == LIBRARY_FORMAT
-    except (OSError, ValueError, AttributeError):
-        is_library = False  # AbstractPolicy.load reports what is wrong with the file
+    data = files.load_json(args.policy, PolicyFileError, "policy file")  # a pipe or a device: refused here
+    is_library = isinstance(data, dict) and data.get("format") == LIBRARY_FORMAT
     if not is_library:
         if args.member is not None:
             raise ParameterError(f"--member {args.member}: {args.policy} is a single policy, not a library")
@@ -343,6 +335,10 @@ def run_policy_show(args) -> int:
     from ..planning.evaluation import evaluate, move_probabilities, optimal_values
     from ..tasks import Task, compile_task
 
+    check_options(args, {"gamma": LIMITS["gamma"]})
+    if args.png:
+        files.check_writable(args.png, "--png")
+        files.check_picture_format(args.png, "--png")
     policy = _chosen_policy(args)
     if args.fallback:
         policy = policy.with_fallback(args.fallback)

@@ -42,10 +42,12 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     import os
 
-    from ..experiments.config import load_config, scale_config
+    from ..arguments import check_options
     from ..errors import ParameterError
+    from ..experiments.config import load_config, scale_config
     from ..experiments.sensitivity import PLACEMENT_FIG11_N, run_study, study_runs
 
+    check_options(args, {"placements": (0, 10**4), "jobs": (1, 4096)})
     if args.config:
         base = load_config(args.config, scale_config(args.scale) if args.scale else None)
     else:

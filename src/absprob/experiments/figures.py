@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
+from .. import files  # noqa: E402
 from ..domains.navigation import load_map  # noqa: E402
 from ..domains.navigation.mapfile import CORRIDOR, DOOR, ROOM, WALL  # noqa: E402
 from ..render import GOAL_COLOURS, KIND_COLOURS, map_rgb  # noqa: E402
@@ -70,7 +71,7 @@ def curves_figure(path: Path, bands: Mapping[str, tuple[np.ndarray, np.ndarray, 
     _caption(fig, f"Lines: mean c_k{over}. Shaded bands: 95% confidence intervals of that mean (Student t, "
                   "stratified over targets, Welch-Satterthwaite degrees of freedom), cut to [0, 1].")
     fig.tight_layout(rect=(0, 0.06, 1, 1))
-    fig.savefig(path)
+    files.save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -94,7 +95,7 @@ def source_count_figure(path: Path, ns: Sequence[int], points: Mapping[str, tupl
     _caption(fig, f"Points: mean c_{episodes}{over} on target {target}. Error bars: 95% confidence intervals of "
                   "the mean (Student t), cut to [0, 1].")
     fig.tight_layout(rect=(0, 0.05, 1, 1))
-    fig.savefig(path)
+    files.save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -123,7 +124,7 @@ def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, 
     ax.set_ylabel(f"library size after {n} source tasks")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path)
+    files.save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -159,7 +160,7 @@ def map_figure(path: Path, map_name: str, goals: Sequence[str]) -> Path:
     roles = ", ".join(f"{sum(g.role == r for g in used)} {r}" for r in sorted({g.role for g in used}))
     ax.set_title(f"map {navmap.name}: {navmap.height} x {navmap.width} cells, goals used ({roles})", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path)
+    files.save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -185,6 +186,6 @@ def sensitivity_figure(path: Path, panels: Mapping[str, Mapping[str, Mapping[str
         ax.grid(alpha=0.3, axis="y")
         ax.legend(fontsize=7, ncol=len(methods), loc="lower left")
     fig.tight_layout()
-    fig.savefig(path)
+    files.save_figure(fig, path)
     plt.close(fig)
     return path

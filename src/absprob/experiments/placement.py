@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import files
 from ..domains.navigation import Goal, NavMap, load_map
 from ..errors import ParameterError
 from .cells import derived_seed
@@ -73,9 +74,7 @@ def apply_placement(config: ReproductionConfig, folder: str | Path) -> Reproduct
             path = (folder / f"{navmap.name}-placement{seed}.map").resolve()
             text = placed_map_text(navmap, seed)
             if not path.exists() or path.read_text(encoding="utf-8") != text:
-                tmp = path.with_name(path.name + ".tmp")
-                tmp.write_text(text, encoding="utf-8")
-                tmp.replace(path)
+                files.atomic_write(path, text)
             paths[section.map] = str(path)
         changes[key] = dataclasses.replace(section, map=paths[section.map])
     return config.replace(**changes)

@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from .. import files
+
 from .config import GENERALIZED, NO_TRANSFER, PAPER_LIBRARY_SIZES, config_toml, library_name
 from . import extra_methods
 from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
@@ -328,7 +330,7 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
     if "12" in config.experiments:
         maps.append(map_figure(figures / "fig9_map.png", config.fig12.map, list(config.fig12.targets)))
     numbers["claims"] = [[*c[:4], float(c[4]) if np.isfinite(c[4]) else None] for c in claims]
-    (out / "summary.json").write_text(json.dumps(numbers, indent=1, default=float) + "\n", encoding="utf-8")
+    files.atomic_write(out / "summary.json", json.dumps(numbers, indent=1, default=float) + "\n")
     claim_rows = "\n".join(f"| {c} | {m} | **{v}** |" for c, m, v, *_ in claims)
     text = (
         "# Reproduction of Koga, Freire & Costa (2014), §VI\n\n"
@@ -342,5 +344,5 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         f"## Configuration\n\n```toml\n{config_toml(config)}```\n"
     )
     path = out / "REPORT.md"
-    path.write_text(text, encoding="utf-8")
+    files.atomic_write(path, text)
     return path

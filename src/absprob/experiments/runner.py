@@ -9,9 +9,10 @@ run as independent jobs; a Ctrl-C or a killed process loses only the cells still
 
 from __future__ import annotations
 
+import contextlib
+import threading
 import time
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable
 
@@ -20,6 +21,7 @@ from tqdm import tqdm
 
 from ..domains.navigation import load_map
 from ..learning import LearningConfig, run_learning
+from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.backoff import with_backoff
 from ..planning.grouping import group_sources
@@ -37,7 +39,7 @@ from .store import CellResult, Store, policy_hash, sha256
 # -- work done in the workers -------------------------------------------------------------------
 
 
-@lru_cache(maxsize=None)
+@memoize()
 def compiled(map_name: str, goal: str, gamma: float, existential: bool) -> CompiledTask:
     """One compiled task per process (workers are reused, so each compiles a task once)."""
     return compile_task(Task(map_name, goal, gamma), existential=existential)
@@ -80,15 +82,20 @@ def group_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float,
 
 
 _PARSED: dict[str, AbstractPolicy] = {}  # per worker process: each policy read once, by content hash
+_PARSING = threading.Lock()
 
 
 def parsed_policy(policy: dict[str, Any], digest: str | None = None) -> AbstractPolicy:
     """The AbstractPolicy of a policy's JSON data, parsed once per process (``digest``: its
     policy_hash when the caller has it)."""
     digest = policy_hash(policy) if digest is None else digest
-    if digest not in _PARSED:
-        _PARSED[digest] = AbstractPolicy.from_dict(policy)
-    return _PARSED[digest]
+    found = _PARSED.get(digest)
+    if found is None:
+        with _PARSING:  # cells on threads of one worker: one parse, one object per policy
+            found = _PARSED.get(digest)
+            if found is None:
+                found = _PARSED[digest] = AbstractPolicy.from_dict(policy)
+    return found
 
 
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
@@ -140,7 +147,7 @@ def _map_hash(name: str) -> str:
     return _map_hash_of(name, file_stamp(name))
 
 
-@lru_cache(maxsize=64)
+@memoize(maxsize=64)
 def _map_hash_of(name: str, stamp: tuple[int, int] | None) -> str:
     return sha256(Path(load_map(name).path).read_text(encoding="utf-8"))
 
@@ -275,8 +282,9 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
     start = time.perf_counter()
     _HASHED.clear()
     config.check_goals()  # before any work: a wrong goal name would surface only inside a job
-    with open_backend(backend, jobs, address) as n_jobs:
-        store = Store(out, config.fingerprint(), records)
+    with contextlib.ExitStack() as stack:
+        store = stack.enter_context(Store(out, config.fingerprint(), records))  # locked: one run per folder
+        n_jobs = stack.enter_context(open_backend(backend, jobs, address))
         # once the folder is known to be ours: an interrupted run can be resumed with --config
         save_config(config, store.root / "config.toml")
         config = apply_placement(config, store.root)  # [placement] seed: placed map files (same goal names)

@@ -22,6 +22,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from .. import files
 from ..errors import AbsprobError, FileFormatError, ParameterError
 from .config import PlacementConfig, ReproductionConfig, _build, _Reader, config_toml
 from .figures import sensitivity_figure
@@ -92,7 +93,7 @@ def _toml_value(text: str) -> Any:
     """A value as TOML reads it (``1.0``, ``true``, ``"x"``, ``[1, 2]``), or else the bare string."""
     try:
         return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
+    except (tomllib.TOMLDecodeError, ValueError, RecursionError):  # e.g. 5000 digits, or 10000 brackets
         return text
 
 
@@ -200,8 +201,7 @@ def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs:
     for run in runs:  # claim every run's folder first: one holding another configuration stops the study now
         Store(out / "runs" / folder_name(run.name), run.config.fingerprint())
     (out / "records").mkdir(parents=True, exist_ok=True)
-    (out / "records" / ".gitignore").write_text("# the study's raw records: large, and rebuilt by the study itself\n*\n",
-                                                encoding="utf-8")
+    files.atomic_write(out / "records" / ".gitignore", "# the study's raw records: large, and rebuilt by the study itself\n*\n")
     done = []
     for i, run in enumerate(runs, 1):
         folder = out / "runs" / folder_name(run.name)
@@ -323,10 +323,9 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
             lines.append(f"| {claim} | {tables[BASELINE].get(claim, '—')} | {c['holds']} | {c['does not hold']} | "
                          f"{c['unclear']} | {span} |")
     path = out / "SENSITIVITY.md"
-    path.write_text("\n".join(lines) + "\n\n## Baseline configuration\n\n```toml\n"
-                    + config_toml(_baseline_config(out, baseline)) + "```\n", encoding="utf-8")
-    (out / "sensitivity.json").write_text(json.dumps({"seconds": seconds, "runs": list(done)}, indent=1) + "\n",
-                                          encoding="utf-8")
+    files.atomic_write(path, "\n".join(lines) + "\n\n## Baseline configuration\n\n```toml\n"
+                       + config_toml(_baseline_config(out, baseline)) + "```\n")
+    files.atomic_write(out / "sensitivity.json", json.dumps({"seconds": seconds, "runs": list(done)}, indent=1) + "\n")
     return path
 
 

@@ -368,7 +368,7 @@ def test_missing_file(tmp_path):
     )
     with pytest.raises(MapError, match=r"no such map file or shipped map name: fv2007 \(shipped maps: "):
         load_map("fv2007")
-    with pytest.raises(MapError, match="no such map file"):
+    with pytest.raises(MapError, match="cannot read the map file: it is a folder"):
         load_map(tmp_path)  # a folder is not a map file
 
 
@@ -382,7 +382,7 @@ def test_map_error_is_a_file_format_value_error():
 def test_non_utf8_file(tmp_path):
     path = tmp_path / "latin.map"
     path.write_bytes(b"#\xe9#\n")
-    with pytest.raises(MapError, match="cannot read the map file"):
+    with pytest.raises(MapError, match=r"latin\.map:1:2: the map file is not UTF-8 text: byte 0xe9"):
         load_map(Path(path))
 
 
