@@ -34,7 +34,11 @@ def test_lg_is_an_extra_method_and_the_fallback_stays_the_papers():
 def test_quick_keeps_the_structure():
     q, p = scale_config("quick"), scale_config("paper")
     assert q.knowledge == p.knowledge and q.learning == p.learning
-    assert set(q.fig10.targets) < set(p.fig10.targets) and q.fig10.methods == p.fig10.methods
+    assert set(q.fig10.targets) < set(p.fig10.targets)
+    # the quick scale runs the paper's methods; LG, the extra one, only at the paper scale
+    for exp in ("fig10", "fig11", "fig12"):
+        assert getattr(q, exp).methods == tuple(m for m in getattr(p, exp).methods if m != "LG")
+    assert "LG" in p.fig10.methods and "LG" in p.fig11.methods and "LG" in p.fig12.methods
 
 
 @pytest.mark.parametrize("scale", ["quick", "paper"])

@@ -249,3 +249,20 @@ def test_each_policy_is_parsed_once_per_process(first_run):
     first = parsed_policy(data)
     assert parsed_policy(json.loads(json.dumps(data))) is first  # same content, same object
     assert first.to_dict() == AbstractPolicy.from_dict(data).to_dict()
+
+
+def test_report_keeps_the_hand_written_reading_of_the_verdicts(first_run, tmp_path):
+    _, run = first_run
+    assert "## Why we differ from the paper" not in write_report(run, tmp_path).read_text()
+    (tmp_path / "why.md").write_text("Because of *this*.\n", encoding="utf-8")
+    text = write_report(run, tmp_path).read_text()
+    claims, why, first_figure = (text.index(s) for s in ("## Claims", "## Why we differ from the paper\n\nBecause of *this*.\n", "## Fig. 10"))
+    assert claims < why < first_figure
+
+
+def test_claim_rows_keep_three_cells_when_the_measure_holds_bars(first_run, tmp_path):
+    import re
+
+    text = write_report(first_run[1], tmp_path).read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| library sizes")]
+    assert rows and all(len(re.findall(r"(?<!\\)\|", row)) == 4 for row in rows)  # |L0| = 1 is escaped

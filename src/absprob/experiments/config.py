@@ -282,12 +282,16 @@ def scale_config(scale: str) -> ReproductionConfig:
     if scale == "paper":
         return ReproductionConfig(scale="paper")
     if scale == "quick":
+        # the paper's methods only: LG's grouping plans many unions and would more than double
+        # the quick run (27 s against 64 s measured side by side); add "LG" to methods to have it
+        transfer = tuple(m for m in TransferConfig.methods if m != GROUPED)
         return ReproductionConfig(
             scale="quick",
             block=10,
-            fig10=TransferConfig(targets=("T1", "T4", "T8", "T12"), executions=20),
-            fig11=SourceCountConfig(n_values=(1, 5, 20), executions=20),
-            fig12=TransferConfig(map="newdomain", targets=("T1", "T5", "T9"), executions=20),
+            fig10=TransferConfig(targets=("T1", "T4", "T8", "T12"), executions=20, methods=transfer),
+            fig11=SourceCountConfig(n_values=(1, 5, 20), executions=20,
+                                    methods=tuple(m for m in SourceCountConfig.methods if m != GROUPED)),
+            fig12=TransferConfig(map="newdomain", targets=("T1", "T5", "T9"), executions=20, methods=transfer),
         )
     raise ParameterError(f"unknown scale {scale!r} (choose from {', '.join(SCALES)})")
 

@@ -266,6 +266,24 @@ def _combine_verdicts(verdicts: list[str]) -> str:
     return "does not hold" if "does not hold" in verdicts else "unclear"
 
 
+def _cell(text: str) -> str:
+    """Text for a Markdown table cell: a literal ``|`` (as in |L25| = 4.25) would end the cell."""
+    return text.replace("|", "\\|")
+
+
+WHY = "why.md"
+"""A hand-written reading of the verdicts kept in the output folder: REPORT.md includes it."""
+
+
+def _why(out: Path) -> str:
+    """The section "Why we differ from the paper" from ``out/why.md`` when the folder has one
+    (written by hand from the sensitivity study, so that regenerating the report keeps it)."""
+    path = out / WHY
+    if not path.is_file():
+        return ""
+    return "## Why we differ from the paper\n\n" + path.read_text(encoding="utf-8").strip() + "\n\n"
+
+
 def write_report(run: RunSummary, out: str | Path) -> Path:
     """Figures and REPORT.md under ``out``; also ``summary.json`` with every number shown."""
     out = Path(out)
@@ -331,14 +349,14 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         maps.append(map_figure(figures / "fig9_map.png", config.fig12.map, list(config.fig12.targets)))
     numbers["claims"] = [[*c[:4], float(c[4]) if np.isfinite(c[4]) else None] for c in claims]
     files.atomic_write(out / "summary.json", json.dumps(numbers, indent=1, default=float) + "\n")
-    claim_rows = "\n".join(f"| {c} | {m} | **{v}** |" for c, m, v, *_ in claims)
+    claim_rows = "\n".join(f"| {_cell(c)} | {_cell(m)} | **{v}** |" for c, m, v, *_ in claims)
     text = (
         "# Reproduction of Koga, Freire & Costa (2014), §VI\n\n"
         f"Scale: `{config.scale}`; experiments: {', '.join(config.experiments)}.\n"
         f"Run time: {run.seconds:.1f} s ({run.computed} cells computed, {run.reused} reused from earlier runs; "
         f"{run.steps:,} environment steps in all stored cells).\n\n"
         "## Claims of the paper (SPEC §7)\n\n| claim | measured | verdict |\n| --- | --- | --- |\n"
-        f"{claim_rows}\n\n" + "\n".join(sections) +
+        f"{claim_rows}\n\n" + _why(out) + "\n".join(sections) +
         "\n## Maps\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in maps) +
         "\n\nBlue squares: source goals; green squares: target goals (each labelled with its name).\n\n"
         f"## Configuration\n\n```toml\n{config_toml(config)}```\n"
