@@ -19,6 +19,7 @@ from .significance import (
     Summary,
     benjamini_hochberg,
     mean_band,
+    p_is,
     stratified_bootstrap_ci,
     welch,
 )
@@ -58,7 +59,7 @@ def transfer_rows(exp, groups, name: str, table: dict) -> tuple[list[tuple], dic
         p = benjamini_hochberg(np.array([
             welch(_final(strata), _final([groups[(o, exp.n, t)].summary for t in exp.targets]))[1][0] for o in others]))
         text = f"{m} {out_table[m][0]:.4f}; " + ", ".join(
-            f"{o} {table[o][0]:.4f} (BH p={q:.2g})" for o, q in zip(others, p))
+            f"{o} {table[o][0]:.4f} (BH p{p_is(q)})" for o, q in zip(others, p))
         rows.append((f"{name} (extra, not a paper claim): {m} beats the generalized policy and the best library (c_K)",
                      text, _ordering([out_table[m][0] - table[o][0] for o in others], p),
                      f"c_K of {m} minus the higher of the compared", out_table[m][0] - max(table[o][0] for o in others)))
@@ -76,7 +77,7 @@ def source_count_rows(exp, groups, points: dict) -> tuple[list[tuple], dict]:
             p = benjamini_hochberg(np.array([welch([groups[(m, n, exp.target)].summary],
                                                    [groups[(GENERALIZED, n, exp.target)].summary])[1][-1] for n in ns]))
             diff = out[m][0] - points[GENERALIZED][0]
-            text = "; ".join(f"n={n}: {d:+.4f} (BH p={q:.2g})" for n, d, q in zip(ns, diff, p))
+            text = "; ".join(f"n={n}: {d:+.4f} (BH p{p_is(q)})" for n, d, q in zip(ns, diff, p))
             rows.append((f"Fig. 11 (extra, not a paper claim): {m} beats the generalized policy at every n "
                          f"({m} minus generalized)", text, _ordering(list(diff), p),
                          f"smallest {m} - generalized difference over n", float(diff.min())))

@@ -29,6 +29,8 @@ from .figures import curves_figure, map_figure, sizes_figure, source_count_figur
 from .runner import RunSummary
 from .store import policy_hash
 from .significance import Summary, benjamini_hochberg, combine, mean_band, significant_from, stratified_bootstrap_ci, welch
+from .significance import format_p as _p
+from .significance import p_is as _p_is
 
 ALPHA = 0.05
 EARLY = 10  # "early": c_k at episode 10
@@ -68,18 +70,6 @@ def _fmt(x: float) -> str:
     return f"{x:.4f}"
 
 
-P_FLOOR = 1e-300  # below this a double p-value has underflowed (it prints as 0)
-
-
-def _p(p: float) -> str:
-    """A p-value in two significant digits; one that underflowed is "< 1e-300", not 0."""
-    return f"< {P_FLOOR:.0e}" if p < P_FLOOR else f"{p:.2g}"
-
-
-def _p_is(p: float) -> str:
-    """" < 1e-300" or "=0.012", to follow a "p"."""
-    text = _p(p)
-    return f" {text}" if text.startswith("<") else f"={text}"
 
 
 def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:

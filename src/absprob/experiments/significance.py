@@ -172,3 +172,17 @@ def stratified_bootstrap_ci(
     result = stats.bootstrap(samples, mean_of_means, n_resamples=resamples, confidence_level=confidence,
                              method="percentile", vectorized=True, rng=np.random.default_rng(seed))
     return mean, float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+P_FLOOR = 1e-300  # below this a double p-value has underflowed (it prints as 0)
+
+
+def format_p(p: float) -> str:
+    """A p-value in two significant digits; one that underflowed is "< 1e-300", not 0."""
+    return f"< {P_FLOOR:.0e}" if p < P_FLOOR else f"{p:.2g}"
+
+
+def p_is(p: float) -> str:
+    """" < 1e-300" or "=0.012", to follow a "p"."""
+    text = format_p(p)
+    return f" {text}" if text.startswith("<") else f"={text}"
