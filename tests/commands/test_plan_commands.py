@@ -60,6 +60,7 @@ def test_policy_show(tmp_path, capsys):
     (["library", "--goals", "S1", "--delta", "2"], "--delta = 2.0 is out of range"),
     (["library", "--goals", "S1,S2", "--order", "S1,S3", "--delta", "0.5"], "must list exactly the goals"),
     (["plan", "--map", "nowhere.map", "--goals", "S1"], "nowhere.map"),
+    (["plan", "--goals", "S1", "--gap-tolerance", "-0.5"], "--gap-tolerance = -0.5 is out of range"),
 ])
 def test_bad_input(capsys, argv, message):
     status, out, err = run(capsys, *argv)
@@ -222,3 +223,10 @@ def test_library_needs_delta_or_show(capsys):
 def test_plan_counts_in_the_singular(capsys):
     status, out, _ = run(capsys, "plan", "--goals", "S1", "--max-iterations", "1")
     assert status == 0 and "on 1 source task: 1 iteration (" in out
+
+
+def test_plan_stops_on_the_gap_tolerance_given(tmp_path, capsys):
+    out = tmp_path / "g.json"
+    assert main(["plan", "--goals", "S1,S2", "--step", "line-search", "--gap-tolerance", "0.01", "--out", str(out)]) == 0
+    meta = json.loads(out.read_text())["metadata"]
+    assert meta["step"] == "line-search" and meta["iterations"] < 200 and meta["gap"] <= 0.01 * meta["objective"]

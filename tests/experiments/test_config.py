@@ -137,3 +137,11 @@ def test_knowledge_step_reaches_the_planner():
     assert parse_config("").knowledge.step == "paper"
     with pytest.raises(ConfigError, match="knowledge.step = 'newton'"):
         parse_config('[knowledge]\nstep = "newton"\n')
+
+
+def test_knowledge_gap_tolerance_reaches_the_planner_only_when_set():
+    assert "gap_tolerance" not in parse_config("").knowledge.planner()  # keys of earlier records kept
+    config = parse_config('[knowledge]\nstep = "line-search"\ngap_tolerance = 1e-4\n')
+    assert config.knowledge.planner()["gap_tolerance"] == 1e-4 and config.knowledge.planner(own=True)["gap_tolerance"] == 1e-4
+    with pytest.raises(ConfigError, match="knowledge.gap_tolerance"):
+        parse_config("[knowledge]\ngap_tolerance = -1.0\n")

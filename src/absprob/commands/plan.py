@@ -108,6 +108,9 @@ def _planner_options(p: argparse.ArgumentParser) -> None:
                    help=f"at most this many policy updates (default {defaults['max_iterations']})")
     p.add_argument("--step", choices=STEPS, default=defaults["step"],
                    help="step rule: paper (rho = 1/(1+i), the default) or line-search (docs/planning.md)")
+    p.add_argument("--gap-tolerance", type=float, default=None,
+                   help="stop when the Frank-Wolfe gap / objective falls below this, >= 0 (0: never; "
+                        "default: 1e-6 under line-search, off under the paper rule)")
     p.add_argument("--fallback", choices=FALLBACKS, default=DEFAULT_FALLBACK,
                    help=f"what the written policies do in an abstract state they never saw (default {DEFAULT_FALLBACK}; "
                         "'uniform' is the paper's; docs/transfer.md)")
@@ -117,7 +120,8 @@ def _config(args) -> AbsProbPIConfig:
     from ..planning.absprob_pi import AbsProbPIConfig
 
     check_options(args, LIMITS)
-    return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations, step=args.step)
+    return AbsProbPIConfig(epsilon=args.epsilon, max_iterations=args.max_iterations, step=args.step,
+                           gap_tolerance=args.gap_tolerance)
 
 
 def _check_out(path: str | None) -> None:
@@ -126,7 +130,8 @@ def _check_out(path: str | None) -> None:
         files.check_writable(path, "--out")
 
 
-LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": (1, 10**7), "delta": (0.0, 1.0)}
+LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": (1, 10**7), "delta": (0.0, 1.0),
+          "gap_tolerance": (0.0, 1.0)}
 
 
 def _goal_names(args) -> list[str]:

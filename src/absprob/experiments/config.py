@@ -90,6 +90,9 @@ class KnowledgeConfig:
     ``max_iterations``, as the generalized policy."""
     step: str = "paper"
     """AbsProb-PI step rule: "paper" (ρ(i) = 1/(1+i)) or "line-search" (docs/planning.md)."""
+    gap_tolerance: float | None = None
+    """AbsProb-PI stops when its Frank-Wolfe gap / Σ_j W_j falls below this (0: never); unset: the
+    step rule's own default (1e-6 under "line-search", off under "paper")."""
 
     def check(self) -> None:
         _check_int("knowledge.orderings", self.orderings, 1)
@@ -116,6 +119,8 @@ class KnowledgeConfig:
             raise ParameterError(f"knowledge.ties = {self.ties!r} is not a tie rule (choose from {', '.join(TIES)})")
         if self.own_iterations is not None:
             _check_int("knowledge.own_iterations", self.own_iterations, 1)
+        if self.gap_tolerance is not None:
+            check_range("knowledge.gap_tolerance", self.gap_tolerance, 0.0)
 
     def planner(self, own: bool = False) -> dict[str, Any]:
         """The AbsProb-PI settings (of the sources' own policies when ``own``); a setting at its
@@ -127,6 +132,8 @@ class KnowledgeConfig:
             planner["ties"] = self.ties
         if self.step != STEPS[0]:
             planner["step"] = self.step
+        if self.gap_tolerance is not None:
+            planner["gap_tolerance"] = self.gap_tolerance
         return planner
 
 
