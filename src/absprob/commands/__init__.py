@@ -4,3 +4,33 @@
 def plural(n: int, word: str, many: str | None = None) -> str:
     """"1 corridor", "2 corridors" (``many`` for irregular plurals)."""
     return f"{n} {word if n == 1 else many or word + 's'}"
+
+
+def add_backend_options(parser, out: str, address_help: str) -> None:
+    """--jobs, --backend, --address, --out (default ./``out``) and --no-progress: the options of
+    every command that runs the experiments' runner."""
+    parser.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel workers (default: all CPUs)")
+    parser.add_argument("--backend", choices=("loky", "ray", "dask"), default="loky",
+                        help="loky: local processes (default); ray or dask: a cluster at --address or a local one")
+    parser.add_argument("--address", default=None, help=address_help)
+    parser.add_argument("--out", default=out, metavar="DIR", help=f"output folder (default ./{out})")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def jobs_of(args) -> int:
+    """--jobs, checked, or every CPU of the machine."""
+    import os
+
+    from ..arguments import check_options
+
+    check_options(args, {"jobs": (1, 4096)})
+    return args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+
+
+def base_config(args):
+    """The configuration of --config (missing keys from --scale) or of --scale (default quick)."""
+    from ..experiments.config import load_config, scale_config
+
+    if args.config:
+        return load_config(args.config, scale_config(args.scale) if args.scale else None)
+    return scale_config(args.scale or "quick")

@@ -10,7 +10,7 @@ import argparse
 import dataclasses
 
 from ..errors import ParameterError
-from . import plural
+from . import add_backend_options, base_config, jobs_of, plural
 
 ORDER = 50
 
@@ -26,38 +26,26 @@ def register(subparsers) -> None:
                              "default quick, or the file's scale (run times: docs/experiments.md)")
     parser.add_argument("--experiments", default=None, metavar="LIST",
                         help="comma-separated subset of 10,11,12,sizes (default: all)")
-    parser.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel workers (default: all CPUs)")
-    parser.add_argument("--backend", choices=("loky", "ray", "dask"), default="loky",
-                        help="loky: local processes (default); ray or dask: a cluster at --address or a local one")
-    parser.add_argument("--address", default=None,
-                        help="address of a running Ray cluster (host:6379 or auto) or Dask scheduler (tcp://host:8786)")
-    parser.add_argument("--out", default="reproduction", metavar="DIR", help="output folder (default ./reproduction)")
+    add_backend_options(parser, "reproduction",
+                        "address of a running Ray cluster (host:6379 or auto) or Dask scheduler (tcp://host:8786)")
     parser.add_argument("--config", default=None, metavar="FILE", help="a TOML configuration (see docs/experiments.md)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    import os
-
-    from ..arguments import check_options
-    from ..experiments.config import EXPERIMENTS, load_config, scale_config
+    from ..experiments.config import EXPERIMENTS
     from ..experiments.lock import FolderLock
     from ..experiments.report import write_report
     from ..experiments.runner import reproduce
 
-    if args.config:
-        config = load_config(args.config, scale_config(args.scale) if args.scale else None)
-    else:
-        config = scale_config(args.scale or "quick")
+    config = base_config(args)
     if args.experiments is not None:
         chosen = tuple(e.strip() for e in args.experiments.split(",") if e.strip())
         for e in chosen:
             if e not in EXPERIMENTS:
                 raise ParameterError(f"--experiments: unknown experiment {e!r} (choose from {', '.join(EXPERIMENTS)})")
         config = dataclasses.replace(config, experiments=chosen)
-    check_options(args, {"jobs": (1, 4096)})
-    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    jobs = jobs_of(args)
     with FolderLock(args.out):  # the cells and the report: one run per folder at a time
         summary = reproduce(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
                             progress=not args.no_progress)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 
+from . import add_backend_options, base_config, jobs_of
+
 ORDER = 55
 
 
@@ -30,28 +32,18 @@ def register(subparsers) -> None:
     parser.add_argument("--placement-fig11", default=None, metavar="LIST",
                         help="Fig. 11's n values in the placement runs: comma-separated, or 'all' for the baseline's "
                              "(default 1,2,3,5,8,12,16,20: the study's budget knob, docs/experiments.md)")
-    parser.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel workers (default: all CPUs)")
-    parser.add_argument("--backend", choices=("loky", "ray", "dask"), default="loky",
-                        help="loky: local processes (default); ray or dask: a cluster at --address or a local one")
-    parser.add_argument("--address", default=None, help="address of a running Ray cluster or Dask scheduler")
-    parser.add_argument("--out", default="sensitivity", metavar="DIR", help="output folder (default ./sensitivity)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_backend_options(parser, "sensitivity", "address of a running Ray cluster or Dask scheduler")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    import os
-
     from ..arguments import check_options
     from ..errors import ParameterError
-    from ..experiments.config import load_config, scale_config
     from ..experiments.sensitivity import PLACEMENT_FIG11_N, run_study, study_runs
 
-    check_options(args, {"placements": (0, 10**4), "jobs": (1, 4096)})
-    if args.config:
-        base = load_config(args.config, scale_config(args.scale) if args.scale else None)
-    else:
-        base = scale_config(args.scale or "quick")
+    check_options(args, {"placements": (0, 10**4)})
+    jobs = jobs_of(args)
+    base = base_config(args)
     fig11_n: tuple[int, ...] | None = PLACEMENT_FIG11_N
     if args.placement_fig11 is not None:
         text = args.placement_fig11.strip()
@@ -62,7 +54,6 @@ def run(args: argparse.Namespace) -> int:
     runs, skipped = study_runs(base, args.vary, args.placements, fig11_n)
     for item in skipped:
         print(f"left out of the default variants: {item}")
-    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     command = _command_line(args)
     path = run_study(runs, args.out, backend=args.backend, jobs=jobs, address=args.address,
                      progress=not args.no_progress, skipped=skipped, command=command)
