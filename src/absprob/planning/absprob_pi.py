@@ -34,7 +34,8 @@ import numpy as np
 from ..errors import ParameterError, check_range
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
-from .evaluation import Evaluation, _evaluate, _move_probabilities, layout
+from . import kernels
+from .evaluation import Evaluation, evaluate_matrix, layout
 
 TIES = ("class-order", "reverse")
 
@@ -115,23 +116,15 @@ def epsilon_greedy(mask: np.ndarray, best: np.ndarray, epsilon: float) -> np.nda
 
 def gradient(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
     """G_j(σ, α) [n_sigma, n_alpha] of one task (see the module docstring) and the occupancy
-    Σ_{s ∈ S_σ, s not terminal} C_j(s) per σ."""
+    Σ_{s ∈ S_σ, s not terminal} C_j(s) per σ. With q_e the entry values, per entry e of state s:
+    Δ_e = γ ((1 - ε) q_e + ε Σ_{e' of s} q_e' / |A_ab(s)| - Σ_{e' of s} π_e' q_e'), and G sums
+    C(s) Δ_e over the entries of each (σ, α); the sums are compiled loops (planning.kernels)."""
     lay = layout(task)
     n_sigma, n_alpha = matrix.shape
-    S, E = task.n_states, len(task.alpha_id)
-    move_value = task.T @ evaluation.V  # Σ_s' T(s, m, s') V(s') at row s*M + m
-    q = np.bincount(lay.ground_entry, move_value[lay.ground_flat], minlength=E) / lay.entry_size
-    entry_sigma = task.sigma[lay.entry_state]
-    pi = matrix[entry_sigma, task.alpha_id]
-    k = np.diff(task.alpha_ptr)
-    sum_q = np.bincount(lay.entry_state, q, minlength=S)
-    expected_q = np.bincount(lay.entry_state, pi * q, minlength=S)
-    s = lay.entry_state
-    delta = task.gamma * ((1.0 - epsilon) * q + epsilon * sum_q[s] / k[s] - expected_q[s])
-    acting = ~task.terminal
-    weight = np.where(acting[s], evaluation.C[s], 0.0) * delta
-    G = np.bincount(entry_sigma * n_alpha + task.alpha_id, weight, minlength=n_sigma * n_alpha)
-    occupancy = np.bincount(task.sigma, np.where(acting, evaluation.C, 0.0), minlength=n_sigma)
+    T = task.T
+    G, occupancy = kernels.gradient(evaluation.V, evaluation.C, matrix, T.indptr, T.indices, T.data, lay.ground_entry,
+                                    lay.ground_flat, lay.entry_size, lay.entry_state, lay.entry_sigma, task.alpha_id,
+                                    lay.actions_of, task.terminal, task.sigma, task.gamma, epsilon, n_sigma, n_alpha)
     return G.reshape(n_sigma, n_alpha), occupancy
 
 
@@ -152,7 +145,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     pi = epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
 
     def evaluate_all(pi: np.ndarray) -> list[Evaluation]:  # V_j, C_j for each task
-        return [_evaluate(t, _move_probabilities(t, pi[t.sigma[layout(t).entry_state], t.alpha_id])) for t in tasks]
+        return [evaluate_matrix(t, pi) for t in tasks]
 
     def ascent(evaluations: list[Evaluation]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
         # G ← Σ_j G_j, each G_j(σ, α) = Σ_{s ∈ S_σ} C_j(s) Δ_j^α(s)

@@ -32,6 +32,7 @@ from scipy.sparse.linalg import splu
 
 from ..errors import ParameterError
 from ..tasks import CompiledTask
+from . import kernels
 
 ROW_TOLERANCE = 1e-6  # how far from 1 the move or α probabilities of one state may sum
 BANDED_PER_SPARSE = 400.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
@@ -72,6 +73,13 @@ class TaskLayout:
     kl: int
     ku: int
     banded: bool
+    entry_sigma: np.ndarray
+    """ξ of each entry's state (the policy row an entry reads)."""
+    actions_of: np.ndarray
+    """|A_ab(s)| per state: its number of entries."""
+    R_ordered: np.ndarray
+    b0_ordered: np.ndarray
+    """R and b0 in the solver's (reverse Cuthill-McKee) order."""
 
     @property
     def n_pattern(self) -> int:
@@ -128,6 +136,10 @@ def _build_layout(task: CompiledTask) -> TaskLayout:
         kl=kl,
         ku=ku,
         banded=banded,
+        entry_sigma=np.ascontiguousarray(task.sigma[entry_state]),
+        actions_of=np.diff(task.alpha_ptr),
+        R_ordered=np.ascontiguousarray(task.R[order], dtype=np.float64),
+        b0_ordered=np.ascontiguousarray(task.b0[order], dtype=np.float64),
     )
 
 
@@ -231,10 +243,24 @@ def _system_values(task: CompiledTask, P: np.ndarray) -> np.ndarray:
 
 def _evaluate(task: CompiledTask, P: np.ndarray, banded: bool | None = None) -> Evaluation:
     """V = (I - γT_π)^-1 R and C = b0ᵀ (I - γT_π)^-1 from one factorisation."""
+    return _solve(task, _system_values(task, P), banded)
+
+
+def evaluate_matrix(task: CompiledTask, matrix: np.ndarray) -> Evaluation:
+    """V, C, W of a policy matrix π[σ, α] over registry ids (float64, C order): what
+    ``_evaluate(task, _move_probabilities(task, entry probabilities))`` gives, to the last bit,
+    with the grounding and the system filled in one compiled pass (the planner's inner step)."""
     lay = layout(task)
-    data = _system_values(task, P)
+    data = kernels.system_values(matrix, lay.entry_sigma, task.alpha_id, lay.entry_size, lay.ground_entry,
+                                 lay.ground_flat, task.terminal, task.n_moves, lay.t_row, lay.t_value,
+                                 lay.pattern_of_T, lay.diagonal, task.gamma, lay.n_pattern)
+    return _solve(task, data)
+
+
+def _solve(task: CompiledTask, data: np.ndarray, banded: bool | None = None) -> Evaluation:
+    lay = layout(task)
     if lay.banded if banded is None else banded:
-        V, C = _solve_banded(lay, data, task.R, task.b0)
+        V, C = _solve_banded(lay, data)
     else:
         S = task.n_states
         lu = splu(sp.csc_matrix((data, lay.indices, lay.indptr), shape=(S, S)))
@@ -242,15 +268,15 @@ def _evaluate(task: CompiledTask, P: np.ndarray, banded: bool | None = None) -> 
     return Evaluation(V=V, C=C, W=float(task.b0 @ V))
 
 
-def _solve_banded(lay: TaskLayout, data: np.ndarray, R: np.ndarray, b0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _solve_banded(lay: TaskLayout, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     kl, ku, order = lay.kl, lay.ku, lay.order
-    band = np.zeros((2 * kl + ku + 1, len(order)))
-    band[lay.band_row, lay.band_col] = data
-    lu, piv, info = lapack.dgbtrf(band, kl, ku)
+    band = np.zeros((2 * kl + ku + 1, len(order)), order="F")  # LAPACK's layout: dgbtrf copies nothing
+    kernels.fill_band(data, lay.band_row, lay.band_col, band)
+    lu, piv, info = lapack.dgbtrf(band, kl, ku, overwrite_ab=1)
     if info != 0:  # cannot happen for γ < 1 (the matrix is diagonally dominant)
         raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {info})")
-    V, _ = lapack.dgbtrs(lu, kl, ku, R[order], piv)
-    C, _ = lapack.dgbtrs(lu, kl, ku, b0[order], piv, trans=1)
+    V, _ = lapack.dgbtrs(lu, kl, ku, lay.R_ordered, piv)
+    C, _ = lapack.dgbtrs(lu, kl, ku, lay.b0_ordered, piv, trans=1)
     out_V, out_C = np.empty_like(V), np.empty_like(C)
     out_V[order], out_C[order] = V, C
     return out_V, out_C
