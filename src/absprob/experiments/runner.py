@@ -67,18 +67,24 @@ def _planned_group(tasks: list[CompiledTask], config: AbsProbPIConfig):
     return _GROUP_PLANS[key]
 
 
-def group_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
-              planner: dict[str, Any], groups: int | str, share: float, own: list[dict[str, Any]],
-              fallback: str = "uniform") -> tuple[tuple, dict[str, Any]]:
-    """A library of generalized policies over the given sources (their own policies given)."""
-    tasks = [compiled(map_name, g, gamma, existential) for g in goals]
-    own_policies = [AbstractPolicy.from_dict(p) for p in own]
-    result = group_sources(tasks, groups, AbsProbPIConfig(**planner), own_policies=own_policies, share=share,
-                           planner=_planned_group)
-    by_name = {t.name: t for t in tasks}
-    policies = [p if fallback == "uniform" else with_backoff(p, [by_name[n] for n in group], fallback)
-                for p, group in zip(result.policies, result.groups)]
-    return label, {"groups": [list(g) for g in result.groups], "policies": [p.to_dict() for p in policies]}
+def group_job(label: tuple, map_name: str, order: tuple[str, ...], ns: tuple[int, ...], gamma: float, existential: bool,
+              planner: dict[str, Any], groups: int | str, share: float, own: dict[str, dict[str, Any]],
+              fallback: str = "uniform") -> tuple[tuple, list[tuple[int, dict[str, Any]]]]:
+    """Libraries of generalized policies over the first n sources of one ordering, for each n
+    of ``ns`` in turn (their own policies given): one job per ordering, so that the merges the
+    groupings of n and n + 1 sources share are planned once (see _planned_group)."""
+    out = []
+    for n in sorted(ns):
+        goals = order[:n]
+        tasks = [compiled(map_name, g, gamma, existential) for g in goals]
+        own_policies = [parsed_policy(own[g]) for g in goals]
+        result = group_sources(tasks, groups, AbsProbPIConfig(**planner), own_policies=own_policies, share=share,
+                               planner=_planned_group)
+        by_name = {t.name: t for t in tasks}
+        policies = [p if fallback == "uniform" else with_backoff(p, [by_name[name] for name in group], fallback)
+                    for p, group in zip(result.policies, result.groups)]
+        out.append((n, {"groups": [list(g) for g in result.groups], "policies": [p.to_dict() for p in policies]}))
+    return label, out
 
 
 _PARSED: dict[str, AbstractPolicy] = {}  # per worker process: each policy read once, by content hash
@@ -187,19 +193,25 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
                 jobs.append((("gen", o, n), order[:n]))
             else:
                 knowledge.generalized[(o, n)] = payload
-    jobs.sort(key=lambda j: -len(j[1]))  # longest first: better load balance
-    results = run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential,
-                                            own_planner if label[0] == "own" else planner, k.fallback)
-                   for label, goals in jobs],
-                  desc="planning", total=len(jobs), progress=progress)
-    for label, policy in results:
-        if label[0] == "own":
-            knowledge.own[label[1]] = policy
-            store.save_json("own", label[1], keys[label], policy)
-        else:
-            knowledge.generalized[label[1:]] = policy
-            store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], policy)
-    _plan_groupings(config, store, run, progress, knowledge, base)
+    own_jobs = [(label, goals) for label, goals in jobs if label[0] == "own"]
+    gen_jobs = sorted((j for j in jobs if j[0][0] != "own"), key=lambda j: -len(j[1]))  # longest first: load balance
+    for label, policy in run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, own_planner, k.fallback)
+                              for label, goals in own_jobs], desc="own policies", total=len(own_jobs), progress=progress):
+        knowledge.own[label[1]] = policy
+        store.save_json("own", label[1], keys[label], policy)
+    # the groupings need the own policies; they go first, beside the generalized policies (the longest jobs first)
+    calls, grouped_keys = _grouping_calls(config, store, knowledge, base)
+    calls += [joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner, k.fallback)
+              for label, goals in gen_jobs]
+    for label, payload in run(calls, desc="planning", total=len(calls), progress=progress):
+        if label[0] == "gen":
+            knowledge.generalized[label[1:]] = payload
+            store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], payload)
+            continue
+        method, o = label[1:]
+        for n, grouped in payload:
+            knowledge.grouped[(method, o, n)] = grouped
+            store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], grouped)
     tasks = {s: compiled(k.map, s, gamma, k.existential) for s in k.sources}
     for o, order in enumerate(knowledge.orderings):
         for delta in k.deltas:
@@ -216,12 +228,14 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     return knowledge
 
 
-def _plan_groupings(config: ReproductionConfig, store: Store, run: Callable, progress: bool, knowledge: Knowledge,
-                    base: dict[str, Any]) -> None:
-    """The libraries of generalized policies (LG, LG<k>) of every (ordering, n) a cell needs."""
+def _grouping_calls(config: ReproductionConfig, store: Store, knowledge: Knowledge,
+                    base: dict[str, Any]) -> tuple[list, dict[tuple, dict[str, Any]]]:
+    """The jobs of the libraries of generalized policies (LG, LG<k>) of every (ordering, n) a
+    cell needs and the store has not: one job per (method, ordering), with the n values it
+    misses (the stored ones are loaded into ``knowledge``); and every record's key."""
     k = config.knowledge
-    planner = base["planner"]
-    jobs, keys = [], {}
+    missing: dict[tuple[str, int], list[int]] = {}
+    keys = {}
     for method, n in sorted(needed_groupings(config)):
         for o, order in enumerate(knowledge.orderings):
             goals = order[:n]
@@ -230,16 +244,14 @@ def _plan_groupings(config: ReproductionConfig, store: Store, run: Callable, pro
             keys[(method, o, n)] = key
             payload = store.load_json("grouped", f"o{o}-n{n}-{method}", key)
             if payload is None:
-                jobs.append(((method, o, n), goals))
+                missing.setdefault((method, o), []).append(n)
             else:
                 knowledge.grouped[(method, o, n)] = payload
-    jobs.sort(key=lambda j: -len(j[1]))
-    calls = [joblib.delayed(group_job)(label, k.map, goals, base["gamma"], k.existential, planner,
-                                       group_count(label[0]), k.group_share, [knowledge.own[s] for s in goals], k.fallback)
-             for label, goals in jobs]
-    for label, payload in run(calls, desc="grouping", total=len(jobs), progress=progress):
-        knowledge.grouped[label] = payload
-        store.save_json("grouped", f"o{label[1]}-n{label[2]}-{label[0]}", keys[label], payload)
+    calls = [joblib.delayed(group_job)(("grouped", method, o), k.map, knowledge.orderings[o], tuple(ns), base["gamma"],
+                                       k.existential, base["planner"], group_count(method), k.group_share,
+                                       {s: knowledge.own[s] for s in knowledge.orderings[o][:max(ns)]}, k.fallback)
+             for (method, o), ns in sorted(missing.items(), key=lambda item: -sum(item[1]))]
+    return calls, keys
 
 
 # -- cells -------------------------------------------------------------------------------------
