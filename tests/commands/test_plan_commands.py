@@ -170,9 +170,10 @@ def test_parser_defaults_agree_with_the_planner_config():
     assert plan.PLANNER_DEFAULTS == {k: getattr(AbsProbPIConfig(), k) for k in plan.PLANNER_DEFAULTS}
 
 
-def test_help_imports_no_numpy_scipy_or_numba_and_map_check_no_numba():
-    """``map check`` uses numpy and scipy's labelling to stay linear in the map's size (issue
-    12: seconds for 4 million cells), but never the kernels."""
+def test_help_and_map_check_import_no_numpy_scipy_or_numba():
+    """Start-up (issue 10): ``--help`` and ``map check`` of a small map import none of them
+    (a small grid is checked in pure Python; large ones with numpy and scipy.ndimage, issue 12),
+    and ``map show`` prints its first line before it imports numpy."""
     import subprocess
     import sys
 
@@ -180,12 +181,24 @@ def test_help_imports_no_numpy_scipy_or_numba_and_map_check_no_numba():
             "try: main(['--help'])\nexcept SystemExit: pass\n"
             "print('after help:', sorted(m for m in ('numpy', 'scipy', 'numba') if m in sys.modules))\n"
             "main(['map', 'check', sys.argv[1]])\n"
-            "print('after check:', sorted(m for m in ('numba',) if m in sys.modules))")
+            "print('after check:', sorted(m for m in ('numpy', 'scipy', 'numba') if m in sys.modules))\n"
+            "out, seen = sys.stdout, []\n"
+            "class First:\n"
+            "    def write(self, text):\n"
+            "        seen.append('numpy' in sys.modules)\n"
+            "        return out.write(text)\n"
+            "    def flush(self):\n"
+            "        out.flush()\n"
+            "sys.stdout = First()\n"
+            "main(['map', 'show', 'fv2006'])\n"
+            "sys.stdout = out\n"
+            "print('show: numpy before the first line:', seen[0], 'later:', seen[-1])")
     from absprob.domains.navigation import shipped_maps
 
     out = subprocess.run([sys.executable, "-c", code, str(shipped_maps()["fv2006"])], capture_output=True, text=True,
                          check=True).stdout.strip().splitlines()
-    assert "after help: []" in out and out[-1] == "after check: []"
+    assert "after help: []" in out and "after check: []" in out
+    assert out[-1] == "show: numpy before the first line: False later: True"
 
 
 @pytest.fixture(scope="module")

@@ -41,19 +41,21 @@ def register(subparsers) -> None:
 
 
 def run_show(args: argparse.Namespace) -> int:
-    from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png  # numpy: not for `map check`
-
     check_options(args, {"cell_pixels": (3, 1000)})
     if args.png:
         files.check_writable(args.png, "--png")
     navmap = load_map(args.map)
     picture = None
     if args.png:  # drawn before the slow counts
+        from ..render import GOAL_COLOURS, map_rgb
+
         pixels = navmap.height * navmap.width * args.cell_pixels**2
         check_memory(pixels * 3 * 3, f"a {navmap.height} x {navmap.width} map at --cell-pixels {args.cell_pixels}")
         markers = {g.cell: (GOAL_COLOURS[g.role], "square") for g in navmap.goals}
         picture = map_rgb(navmap, markers=markers, cell_pixels=args.cell_pixels)
-    print(f"map {navmap.name} ({navmap.path}): {navmap.height} rows x {navmap.width} columns")
+    print(f"map {navmap.name} ({navmap.path}): {navmap.height} rows x {navmap.width} columns", flush=True)
+    from ..render import GOAL_CHARS, map_text, save_png  # numpy: imported once the first line is out
+
     print()
     print(map_text(navmap, {g.cell: GOAL_CHARS[g.role] for g in navmap.goals}))
     print()

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import re
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -226,19 +227,24 @@ def check_map(name_or_path: str | os.PathLike) -> MapCheck:
     text, path = read_map_text(name_or_path, shipped_maps(), "map")
     checked = _validate(text, str(path), path.stem)
     layout = checked.layout
-    return MapCheck(checked.name, int((layout.room > 0).sum() + (layout.corridor > 0).sum()), layout.n_rooms,
-                    layout.n_corridors, len(layout.doors), len(checked.goals))
+    return MapCheck(checked.name, layout.states, layout.n_rooms, layout.n_corridors, len(layout.doors),
+                    len(checked.goals))
 
 
 @dataclass(frozen=True)
 class _Layout:
-    """The places as label arrays (0 = not a cell of that kind, k = place k-1) and the doors."""
+    """The places and the doors. Large maps keep the places as label arrays (0 = not a cell of
+    that kind, k = place k-1; ``room_cells`` None); small ones as lists of row-major cells
+    (``room`` None), found without numpy or SciPy, whose import costs more than the check."""
 
-    room: np.ndarray
+    room: np.ndarray | None
     n_rooms: int
-    corridor: np.ndarray
+    corridor: np.ndarray | None
     n_corridors: int
     doors: tuple[Door, ...]
+    states: int  # room and corridor cells
+    room_cells: list[list[Cell]] | None = None
+    corridor_cells: list[list[Cell]] | None = None
 
 
 @dataclass(frozen=True)
@@ -350,7 +356,151 @@ def _check_characters(rows: list[str], first_line: int, report) -> bool:
     return ok
 
 
+# Grids of at most this many cells (rows x columns) are checked in pure Python unless SciPy is
+# already imported, larger ones with numpy and SciPy: both are linear in the map's size and find
+# the same problems and places (tested), but importing scipy.ndimage and scipy.sparse takes longer
+# (0.2-0.5 s) than the pure-Python check of this many cells (about 2 µs a cell, 4-10 times the arrays').
+SMALL_GRID = 100_000
+GEOMETRY = "auto"  # or "python", "arrays": one check whatever the size (the tests compare them)
+
+
 def _check_geometry(rows, first_line, goals, columns, report) -> _Layout:
+    """Border, doors, room/corridor contacts, goal cells, and the reachability of every goal,
+    in time linear in the map's size."""
+    if GEOMETRY == "auto":
+        small = len(rows) * len(rows[0]) <= SMALL_GRID
+        python = small and not ("scipy.ndimage" in sys.modules and "scipy.sparse.csgraph" in sys.modules)
+    else:
+        python = GEOMETRY == "python"
+    if python:
+        return _check_geometry_small(rows, first_line, goals, columns, report)
+    return _check_geometry_arrays(rows, first_line, goals, columns, report)
+
+
+def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
+    """_check_geometry_arrays in pure Python: the same problems in the same order."""
+    height, width = len(rows), len(rows[0])
+
+    def at(cell: Cell, message: str) -> None:
+        report(first_line + cell[0], cell[1] + 1, message)
+
+    walls = (WALL, "-")
+    for r in range(height):  # the border cells, row-major
+        row = rows[r]
+        for c in (range(width) if r in (0, height - 1) else (0, width - 1) if width > 1 else (0,)):
+            if row[c] not in walls:
+                at((r, c), f"the map is not closed by walls: border cell is {row[c]!r}")
+    doors: list[Door] = []
+    bad_doors = False
+    for r, row in enumerate(rows):
+        c = row.find(DOOR)
+        while c >= 0:
+            cell = (r, c)
+            sides = [_kind(rows, n) for n in _around(cell)]
+            for a, b, e, f in ((0, 2, 1, 3), (3, 1, 0, 2)):
+                if sides[a] in (ROOM, CORRIDOR) and sides[b] in (ROOM, CORRIDOR) and sides[e] == sides[f] == WALL:
+                    doors.append(Door(f"d{len(doors) + 1}", cell, (_around(cell)[a], _around(cell)[b])))
+                    break
+            else:
+                bad_doors = True
+                found = ", ".join(f"{m} is {_SIDE[k]}" for m, k in zip(MOVES, sides))
+                at(cell, f"door at {_fmt(cell)} must join two room or corridor cells on opposite sides "
+                         f"(N and S, or W and E) with walls on the other two sides; here {found}")
+            c = row.find(DOOR, c + 1)
+    for r, row in enumerate(rows):
+        if ROOM not in row:
+            continue
+        for c, ch in enumerate(row):
+            if ch != ROOM:
+                continue
+            for move, (dr, dc) in enumerate(DELTAS):
+                nr, nc = r + dr, c + dc
+                if 0 <= nr < height and 0 <= nc < width and rows[nr][nc] == CORRIDOR:
+                    at((r, c), f"room cell {_fmt((r, c))} touches corridor cell {_fmt((nr, nc))} with no door "
+                               "between them")
+
+    # places: 4-connected components of one kind, numbered in row-major order of their first cell
+    flat = "".join(rows)
+    size = len(flat)
+    label = [0] * size  # k + 1 for a cell of place k of its kind
+    groups: dict[str, list[list[Cell]]] = {ROOM: [], CORRIDOR: []}
+    for start, ch in enumerate(flat):
+        if label[start] or ch not in groups:
+            continue
+        members = groups[ch]
+        number = len(members) + 1
+        label[start] = number
+        stack, found = [start], []
+        while stack:
+            i = stack.pop()
+            found.append(i)
+            for j in _grid_neighbours(i, width, size):
+                if not label[j] and flat[j] == ch:
+                    label[j] = number
+                    stack.append(j)
+        found.sort()
+        members.append([divmod(i, width) for i in found])
+    rooms, corridors = groups[ROOM], groups[CORRIDOR]
+    if not rooms and not corridors:
+        report(first_line, 1, "the map has no room or corridor cell: there is nowhere for the agent to be")
+    placed = _check_goal_cells(rows, goals, columns, report)
+    n_free = sum(len(p) for p in rooms) + sum(len(p) for p in corridors)
+    if not bad_doors:  # with a broken door the reachability verdict would only repeat it
+        # components of the free cells, linked by free neighbours (of either kind) and by doors
+        across: dict[int, list[int]] = {}
+        for d in doors:
+            i, j = d.approach[0][0] * width + d.approach[0][1], d.approach[1][0] * width + d.approach[1][1]
+            across.setdefault(i, []).append(j)
+            across.setdefault(j, []).append(i)
+        component = [-1] * size
+        count = 0
+        for start, ch in enumerate(flat):
+            if component[start] >= 0 or ch not in (ROOM, CORRIDOR):
+                continue
+            component[start] = count
+            stack = [start]
+            while stack:
+                i = stack.pop()
+                for j in (*_grid_neighbours(i, width, size), *across.get(i, ())):
+                    if component[j] < 0 and flat[j] in (ROOM, CORRIDOR):
+                        component[j] = count
+                        stack.append(j)
+            count += 1
+        for g in placed:
+            if n_free == 1:
+                report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} is the only free cell: "
+                       "an episode starts on another cell, so there is nowhere to start")
+                continue
+            mine = component[g.row * width + g.col]
+            if count > 1:
+                lost = [i for i, k in enumerate(component) if k >= 0 and k != mine]
+                if lost:
+                    _report_lost(g, lost, width, columns, report)
+    return _Layout(None, len(rooms), None, len(corridors), tuple(doors), n_free, rooms, corridors)
+
+
+def _grid_neighbours(i: int, width: int, size: int) -> list[int]:
+    """The N, E, W, S neighbours of flat index ``i`` that are on the grid."""
+    out = []
+    if i >= width:
+        out.append(i - width)
+    c = i % width
+    if c + 1 < width:
+        out.append(i + 1)
+    if c:
+        out.append(i - 1)
+    if i + width < size:
+        out.append(i + width)
+    return out
+
+
+def _report_lost(g: Goal, lost, width: int, columns, report) -> None:
+    shown = ", ".join(_fmt(divmod(int(i), width)) for i in lost[:3])
+    cells_text = f"{len(lost)} cell{'s' if len(lost) > 1 else ''}, e.g. {shown}"
+    report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} cannot be reached from {cells_text}")
+
+
+def _check_geometry_arrays(rows, first_line, goals, columns, report) -> _Layout:
     """Border, doors, room/corridor contacts, goal cells, and the reachability of every goal;
     array operations throughout, so the time is linear in the map's size."""
     import numpy as np
@@ -398,7 +548,8 @@ def _check_geometry(rows, first_line, goals, columns, report) -> _Layout:
     placed = _check_goal_cells(rows, goals, columns, report)
     if not bad_doors:  # with a broken door the reachability verdict would only repeat it
         _check_reachable(room | corridor, doors, placed, columns, report)
-    return _Layout(room_labels, int(n_rooms), corridor_labels, int(n_corridors), tuple(doors))
+    states = int(np.count_nonzero(room_labels) + np.count_nonzero(corridor_labels))
+    return _Layout(room_labels, int(n_rooms), corridor_labels, int(n_corridors), tuple(doors), states)
 
 
 def _shifted(mask: np.ndarray, dr: int, dc: int) -> np.ndarray:
@@ -457,19 +608,21 @@ def _check_reachable(free: np.ndarray, doors: list[Door], goals: list[Goal], col
             continue
         lost = cells[component != component[index[g.cell]]]
         if len(lost):
-            shown = ", ".join(_fmt(divmod(int(i), width)) for i in lost[:3])
-            cells_text = f"{len(lost)} cell{'s' if len(lost) > 1 else ''}, e.g. {shown}"
-            report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} cannot be reached from {cells_text}")
+            _report_lost(g, lost, width, columns, report)
 
 
 def _places(layout: _Layout) -> tuple[Place, ...]:
     """The rooms (numbered in row-major order of their first cell), then the corridors."""
+    if layout.room_cells is not None and layout.corridor_cells is not None:
+        return tuple(Place(kind, i, tuple(cells)) for kind, groups in (("room", layout.room_cells),
+                     ("corridor", layout.corridor_cells)) for i, cells in enumerate(groups))
     import numpy as np
 
     out: list[Place] = []
     for kind, labels, count in (("room", layout.room, layout.n_rooms), ("corridor", layout.corridor, layout.n_corridors)):
         if count == 0:
             continue
+        assert labels is not None
         flat = np.flatnonzero(labels)
         order = np.argsort(labels.flat[flat], kind="stable")
         groups = np.split(flat[order], np.cumsum(np.bincount(labels.flat[flat], minlength=count + 1)[1:])[:-1])
