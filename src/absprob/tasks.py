@@ -217,20 +217,34 @@ def _compile_model(model: GroundModel, gamma: float, existential: bool, registry
             f"task {model.name} needs {dc.name!r} (existential={existential})"
         )
     S, M = model.n_states, len(dc.moves)
+    predicates = dc.action_predicates
     sigma = np.empty(S, dtype=np.int32)
     alpha_ptr: list[int] = [0]
     alpha_id: list[int] = []
     ground_ptr: list[int] = [0]
     ground_move: list[int] = []
     avail = np.zeros((S, M), dtype=bool)
+    # States alike up to a renaming of constants share B's verdict, ξ(s) and A_ab(σ): checked and
+    # abstracted once per shape (a navigation map of 10,000 cells has a few hundred shapes)
+    seen: dict[tuple, tuple[int, tuple[int, ...]]] = {}
     for s, (atoms, acts) in enumerate(zip(model.state_atoms, model.actions)):
-        where = f"{model.name} #{s} {model.labels[s]}"
-        dc.check(atoms, [a for a, _ in acts], where)
         move_of = {a: m for a, m in acts}
-        covered = available_abstract_actions(dc, move_of)
-        alphas = tuple(dc.alpha_index(alpha) for alpha in covered)
-        sigma[s] = registry.add(dc.abstract(atoms, existential), alphas, where)
-        for alpha, ground in zip(alphas, covered.values()):
+        shape = dc.shape(atoms, [a for a, _ in acts])
+        known = seen.get(shape) if shape is not None else None
+        if known is None:
+            where = f"{model.name} #{s} {model.labels[s]}"
+            dc.check(atoms, [a for a, _ in acts], where)
+            covered = available_abstract_actions(dc, move_of)
+            alphas = tuple(dc.alpha_index(alpha) for alpha in covered)
+            sid = registry.add(dc.abstract(atoms, existential), alphas, where)
+            if shape is not None:
+                seen[shape] = (sid, alphas)
+            groups = list(covered.values())
+        else:
+            sid, alphas = known
+            groups = [[a for a in move_of if a.predicate == predicates[alpha]] for alpha in alphas]
+        sigma[s] = sid
+        for alpha, ground in zip(alphas, groups):
             alpha_id.append(alpha)
             ground_move.extend(move_of[a] for a in sorted(ground))
             ground_ptr.append(len(ground_move))

@@ -11,8 +11,8 @@ from typing import Iterable
 
 from ..errors import BackgroundKnowledgeError
 from .abstraction import AbstractState, abstract_state, parse_abstract_state
-from .atoms import Atom
-from .background import Precondition, Rule
+from .atoms import Atom, is_variable
+from .background import ActionsDeclared, EachObjectHasOne, ExactlyOne, Precondition, Rule
 
 
 @dataclass(frozen=True)
@@ -31,11 +31,55 @@ class DomainClass:
     _rank: dict[str, int] = field(default_factory=dict, init=False, repr=False, compare=False)
     _preconditions: dict[str, list[Rule]] = field(default_factory=dict, init=False, repr=False, compare=False)
 
+    _renaming_invariant: list[bool] = field(default_factory=list, init=False, repr=False, compare=False)
+
     def __post_init__(self) -> None:
         self._rank.update({p: i for i, p in enumerate(self.state_predicates)})
         for rule in self.background:
             if isinstance(rule, Precondition):
                 self._preconditions.setdefault(rule.action.predicate, []).append(rule)
+        self._renaming_invariant.append(all(_invariant(rule) for rule in self.background))
+
+    def shape(self, state: frozenset[Atom], actions: Iterable[Atom]) -> tuple | None:
+        """A key that two (state, actions) pairs share only if a renaming of the constants turns
+        one into the other, so that :meth:`check` and :meth:`abstract` give both the same verdict
+        and abstract state: for each constant the predicates of the state and action atoms about
+        it, as a multiset, and the 0-ary atoms. None when an atom has two or more arguments, or
+        when some rule of B might tell constants apart (a rule type of its own, or a constant in
+        a precondition)."""
+        if not self._renaming_invariant[0]:
+            return None
+        about: dict[str, tuple[list[str], list[str]]] = {}
+        nullary: list[str] = []
+        for a in state:
+            args = a.args
+            if not args:
+                nullary.append(a.predicate)
+            elif len(args) == 1:
+                entry = about.get(args[0])
+                if entry is None:
+                    entry = about[args[0]] = ([], [])
+                entry[0].append(a.predicate)
+            else:
+                return None
+        nullary_actions: list[str] = []
+        for a in actions:
+            args = a.args
+            if not args:
+                nullary_actions.append(a.predicate)
+            elif len(args) == 1:
+                entry = about.get(args[0])
+                if entry is None:
+                    entry = about[args[0]] = ([], [])
+                entry[1].append(a.predicate)
+            else:
+                return None
+        nullary.sort()
+        nullary_actions.sort()
+        for preds, acts in about.values():
+            preds.sort()
+            acts.sort()
+        return tuple(sorted((tuple(p), tuple(q)) for p, q in about.values())), tuple(nullary), tuple(nullary_actions)
 
     def rank(self, predicate: str) -> int:
         return self._rank.get(predicate, len(self._rank))
@@ -102,6 +146,14 @@ class DomainClass:
             if not isinstance(rule, Precondition) and rule.violations(state, actions):
                 return False
         return not any(rule.violations(state, (a,)) for a in actions for rule in self._preconditions.get(a.predicate, ()))
+
+
+def _invariant(rule: Rule) -> bool:
+    """The rule types of this module whose verdict cannot change under a renaming of constants."""
+    if type(rule) in (ExactlyOne, EachObjectHasOne, ActionsDeclared):
+        return True
+    return type(rule) is Precondition and all(
+        is_variable(t) for a in (rule.action, *rule.conditions) for t in a.args)
 
 
 def available_abstract_actions(domain_class: DomainClass, actions: Iterable[Atom]) -> dict[str, list[Atom]]:

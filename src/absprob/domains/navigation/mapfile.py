@@ -91,6 +91,8 @@ class NavMap:
     _door_at: dict = field(init=False, repr=False, compare=False)
     _moves: dict = field(init=False, repr=False, compare=False)
     _doors_from: dict = field(init=False, repr=False, compare=False)
+    derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    """What models build from the map once and reuse for each of its tasks, by a name of their own."""
 
     def __post_init__(self) -> None:
         # lookups built once: the domain class asks them for every cell of every task
@@ -413,7 +415,7 @@ def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
         for c, ch in enumerate(row):
             if ch != ROOM:
                 continue
-            for move, (dr, dc) in enumerate(DELTAS):
+            for dr, dc in DELTAS:
                 nr, nc = r + dr, c + dc
                 if 0 <= nr < height and 0 <= nc < width and rows[nr][nc] == CORRIDOR:
                     at((r, c), f"room cell {_fmt((r, c))} touches corridor cell {_fmt((nr, nc))} with no door "
@@ -430,16 +432,17 @@ def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
         members = groups[ch]
         number = len(members) + 1
         label[start] = number
-        stack, found = [start], []
+        stack = [start]
+        place: list[int] = []
         while stack:
             i = stack.pop()
-            found.append(i)
+            place.append(i)
             for j in _grid_neighbours(i, width, size):
                 if not label[j] and flat[j] == ch:
                     label[j] = number
                     stack.append(j)
-        found.sort()
-        members.append([divmod(i, width) for i in found])
+        place.sort()
+        members.append([divmod(i, width) for i in place])
     rooms, corridors = groups[ROOM], groups[CORRIDOR]
     if not rooms and not corridors:
         report(first_line, 1, "the map has no room or corridor cell: there is nowhere for the agent to be")

@@ -95,25 +95,94 @@ def ground_model(navmap: NavMap, goal: str | Goal, success: float = 0.95) -> Gro
     check_range("success probability", success, 0.0, 1.0, low_open=True)
     g = navmap.goal(goal) if isinstance(goal, str) else goal
     goal_cell = (g.row, g.col)
-    index = {c: i for i, c in enumerate(navmap.cells)}
-    states, actions, outcomes = [], [], []
-    for cell in navmap.cells:
-        atoms, acts = cell_atoms(navmap, cell, goal_cell)
-        states.append(atoms)
-        actions.append(acts)
-        per_move: list[tuple[tuple[int, float], ...]] = [() for _ in MOVES]
-        if cell != goal_cell:
+    layout = _layout(navmap)
+    gr, gc = goal_cell
+    states, actions = [], []
+    near = Atom("nearGoal")
+    for cell, location, seen in layout.cells:  # cell_atoms, from the map's goal-independent part
+        here = abs(cell[0] - gr) + abs(cell[1] - gc)
+        atoms = {location}
+        acts = []
+        for observed, (pr, pc), close_atom, far_atom, app, away, move in seen:
+            atoms.add(observed)
+            if abs(pr - gr) + abs(pc - gc) < here:  # ties count as far
+                atoms.add(close_atom)
+                acts.append((app, move))
+            else:
+                atoms.add(far_atom)
+                acts.append((away, move))
+        if here < NEAR_GOAL_DISTANCE:
+            atoms.add(near)
+        states.append(frozenset(atoms))
+        actions.append(tuple(acts))
+    s = layout.index[goal_cell]
+    outcomes = list(_outcomes(navmap, layout, success))
+    outcomes[s] = tuple(() for _ in MOVES)  # the goal is absorbing
+    return GroundModel(
+        domain_class=NAVIGATION,
+        name=f"{navmap.name}:{g.name}",
+        labels=navmap.cells,
+        state_atoms=tuple(states),
+        actions=tuple(actions),
+        outcomes=tuple(outcomes),
+        goals=(s,),
+    )
+
+
+class _Layout:
+    """The goal-independent part of every cell's atoms, built once per map: the location atom,
+    and for each observation (in the order cell_atoms makes them) the observed atom, the object's
+    position, its closeGoal and farGoal atoms, the approaching and moving-away actions and the move."""
+
+    def __init__(self, navmap: NavMap):
+        self.index = {c: i for i, c in enumerate(navmap.cells)}
+        self.cells = []
+        self.outcomes: dict[float, tuple] = {}
+        for cell in navmap.cells:
+            place = navmap.place_of(cell)
+            seen = []
+
+            def observe(predicate: str, obj: str, position: Cell, stem: str, move: int) -> None:
+                seen.append((Atom(predicate, (obj,)), position, Atom("closeGoal", (obj,)), Atom("farGoal", (obj,)),
+                             Atom(f"{stem}AppGoal", (obj,)), Atom(f"{stem}AwayGoal", (obj,)), move))
+
+            for move, (dr, dc) in enumerate(DELTAS):  # as in cell_atoms
+                n = (cell[0] + dr, cell[1] + dc)
+                door = navmap.door_at(n)
+                if door is not None:
+                    if cell not in door.approach:
+                        continue
+                    x = door.approach[1] if door.approach[0] == cell else door.approach[0]
+                    kind = navmap.place_of(x).kind
+                    stem, predicate = ("goToRoom", "seeAdjRoom") if kind == "room" else ("goToCorridor", "seeAdjCorridor")
+                    observe(predicate, marker(x), x, stem, move)
+                elif navmap.is_free(n) and navmap.place_of(n) is place:
+                    observe("seeEmptySpace", marker(n), n, "goToEmpty", move)
+                    for far_door in navmap.doors_approached_from(n):
+                        if cell not in far_door.approach:
+                            observe("seeDoor", far_door.name, far_door.cell, "goToDoor", move)
+            location = Atom("inRoom" if place.kind == "room" else "inCorridor", (marker(cell),))
+            self.cells.append((cell, location, tuple(seen)))
+
+
+def _layout(navmap: NavMap) -> _Layout:
+    layout = navmap.derived.get("navigation model")
+    if layout is None:
+        layout = navmap.derived.setdefault("navigation model", _Layout(navmap))
+    return layout
+
+
+def _outcomes(navmap: NavMap, layout: _Layout, success: float) -> tuple:
+    """outcomes[s][m] of every cell as if none were the goal (the goal's row is emptied per task)."""
+    out = layout.outcomes.get(success)
+    if out is None:
+        index, rows = layout.index, []
+        for cell in navmap.cells:
+            per_move: list[tuple[tuple[int, float], ...]] = [() for _ in MOVES]
             s = index[cell]
             for move, landing in navmap.neighbours(cell):
                 t = index[landing]
                 per_move[move] = ((t, success), (s, 1.0 - success)) if success < 1.0 else ((t, 1.0),)
-        outcomes.append(tuple(per_move))
-    return GroundModel(
-        domain_class=NAVIGATION,
-        name=f"{navmap.name}:{g.name}",
-        labels=tuple(navmap.cells),
-        state_atoms=tuple(states),
-        actions=tuple(actions),
-        outcomes=tuple(outcomes),
-        goals=(index[goal_cell],),
-    )
+            rows.append(tuple(per_move))
+        out = layout.outcomes.setdefault(success, tuple(rows))
+    return out
