@@ -131,14 +131,25 @@ def _counts(navmap: NavMap) -> str:
 def abstract_state_counts(navmap: NavMap) -> dict[bool, tuple[int, dict[str, int]]]:
     """Distinct abstract states over the tasks of every goal of the map, under each reading
     (existential False, True), and how many of them occur in the tasks of each goal role.
-    Each task's ground model is built and checked against B once, for both readings."""
+    Each task's ground model is built once; each state is checked against B and abstracted
+    under both readings once per shape (states alike up to a renaming of constants, as in
+    ``compile_task``)."""
     keys: dict[bool, dict[str, set[tuple]]] = {False: {}, True: {}}
+    known: dict[object, tuple[tuple, tuple]] = {}
     for goal in navmap.goals:
         model = ground_model(navmap, goal)
+        found: set[tuple[tuple, tuple]] = set()
         for s, (atoms, acts) in enumerate(zip(model.state_atoms, model.actions)):
-            NAVIGATION.check(atoms, [a for a, _ in acts], f"{model.name} #{s} {model.labels[s]}")
+            actions = [a for a, _ in acts]
+            shape = NAVIGATION.shape(atoms, actions)
+            pair = known.get(shape) if shape is not None else None
+            if pair is None:
+                NAVIGATION.check(atoms, actions, f"{model.name} #{s} {model.labels[s]}")
+                pair = (NAVIGATION.abstract(atoms, False).key, NAVIGATION.abstract(atoms, True).key)
+                if shape is not None:
+                    known[shape] = pair
+            found.add(pair)
         for existential, by_role in keys.items():
-            seen = by_role.setdefault(goal.role, set())
-            seen.update(NAVIGATION.abstract(atoms, existential).key for atoms in model.state_atoms)
+            by_role.setdefault(goal.role, set()).update(pair[existential] for pair in found)
     return {existential: (len(set().union(*by_role.values())), {role: len(k) for role, k in by_role.items()})
             for existential, by_role in keys.items()}
