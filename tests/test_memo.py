@@ -71,3 +71,19 @@ def test_registry_grown_by_threads_is_consistent():
     for task in tasks:  # every ground state keeps the abstract state it has when compiled alone
         alone = compile_model(task.model, registry=sequential)
         assert [shared.state(i).key for i in task.sigma] == [sequential.state(i).key for i in alone.sigma]
+
+
+def test_action_mask_grows_with_the_registry_and_is_a_copy():
+    navmap = load_map("fv2006")
+    registry = AbstractRegistry(NAVIGATION)
+    compile_model(ground_model(navmap, navmap.goals[0]), registry=registry)
+    first = registry.action_mask()
+    first[:] = False  # the caller's array: the registry's own rows are untouched
+    again = registry.action_mask()
+    assert again.any() and again is not first
+    compile_model(ground_model(load_map("newdomain"), load_map("newdomain").goals[0]), registry=registry)
+    grown = registry.action_mask()
+    assert len(grown) == len(registry) > len(again)
+    assert np.array_equal(grown[: len(again)], again)
+    for sid in range(len(registry)):  # every row is A_ab(σ), old rows and new ones alike
+        assert np.flatnonzero(grown[sid]).tolist() == sorted(registry.actions(sid))

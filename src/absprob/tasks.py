@@ -41,6 +41,7 @@ class AbstractRegistry:
         self._states: list[AbstractState] = []
         self._actions: list[tuple[int, ...]] = []
         self._lock = threading.Lock()
+        self._mask = np.zeros((0, len(domain_class.abstract_actions)), dtype=bool)  # action_mask() so far
 
     def __len__(self) -> int:
         return len(self._states)
@@ -90,13 +91,17 @@ class AbstractRegistry:
         return self._actions[sid]
 
     def action_mask(self) -> np.ndarray:
-        """bool [n_abstract_states, n_abstract_actions]: which α belong to A_ab(σ)."""
+        """bool [n_abstract_states, n_abstract_actions]: which α belong to A_ab(σ) (a new array;
+        the rows are built once each, as states are only ever appended)."""
         with self._lock:  # a snapshot: another thread may be adding states
-            actions = list(self._actions)
-        mask = np.zeros((len(actions), len(self.domain_class.abstract_actions)), dtype=bool)
-        for sid, alphas in enumerate(actions):
-            mask[sid, list(alphas)] = True
-        return mask
+            known = len(self._mask)
+            if known < len(self._actions):
+                grown = np.zeros((len(self._actions), self._mask.shape[1]), dtype=bool)
+                grown[:known] = self._mask
+                for sid in range(known, len(self._actions)):
+                    grown[sid, list(self._actions[sid])] = True
+                self._mask = grown
+            return self._mask.copy()
 
 
 @memoize()
