@@ -8,7 +8,11 @@
    in the workers first): target <= 15 s.
 3. A full resume of that folder (every cell reused): target <= 2 s.
 4. With --paper, the paper scale from scratch: its steps/s against jobs × the bare loop
-   (target >= 70 %; about 40 s on 2 idle cores).
+   (target >= 70 %; about 40 s on 2 idle cores), split into planning (own and generalized
+   policies, LG's groupings, libraries) and learning (the cells), with the learning phase's
+   own steps/s against the limit; then a full resume of it (target <= 2 s).
+5. With --paper-methods, the paper scale again with the paper's methods only (LG, our
+   extension, left out of Figs. 10-12), the same way.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import statistics
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +30,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_learning import bare_q_learning  # noqa: E402
 
-from absprob.experiments.config import scale_config  # noqa: E402
+from absprob.experiments.config import is_grouped, scale_config  # noqa: E402
 from absprob.experiments.runner import reproduce  # noqa: E402
 from absprob.learning import LearningConfig, task_arrays  # noqa: E402
 from absprob.learning.rng import seed_states  # noqa: E402
@@ -49,16 +54,40 @@ def bare_rate(repeats: int = 5, episodes: int = 2000) -> float:
     return statistics.median(s / t for s, t in (once() for _ in range(repeats)))
 
 
-def timed(scale: str, out: Path, jobs: int):
+def timed(scale: str, out: Path, jobs: int, paper_methods: bool = False):
+    config = scale_config(scale)
+    if paper_methods:
+        config = without_lg(config)
     start = time.perf_counter()
-    summary = reproduce(scale_config(scale), out, jobs=jobs, progress=False)
+    summary = reproduce(config, out, jobs=jobs, progress=False)
     return time.perf_counter() - start, summary
+
+
+def without_lg(config):
+    """The configuration with LG and LG<k> removed from every experiment's methods."""
+    figures = {f: getattr(config, f) for f in ("fig10", "fig11", "fig12")}
+    return replace(config, **{f: replace(e, methods=tuple(m for m in e.methods if not is_grouped(m)))
+                              for f, e in figures.items()})
+
+
+def paper_run(label: str, out: Path, jobs: int, limit: float, paper_methods: bool) -> None:
+    seconds, summary = timed("paper", out, jobs, paper_methods)
+    rate = summary.steps / seconds
+    learning = seconds - summary.planning_seconds
+    print(f"{label}: {seconds:.1f} s, {summary.steps / 1e9:.2f} G steps, {rate / 1e6:.1f} M steps/s = "
+          f"{rate / limit:.0%} of {jobs} x the bare loop (target >= 70 %)")
+    print(f"  planning {summary.planning_seconds:.1f} s; learning {learning:.1f} s at {summary.steps / learning / 1e6:.1f} M "
+          f"steps/s = {summary.steps / learning / limit:.0%} of the limit")
+    seconds, summary = timed("paper", out, jobs, paper_methods)
+    print(f"{label}, full resume: {seconds:.2f} s (target <= 2 s); {summary.reused} cells reused")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--paper", action="store_true", help="also run the paper scale from scratch (minutes)")
+    parser.add_argument("--paper-methods", action="store_true",
+                        help="also run the paper scale with the paper's methods only (no LG), from scratch")
     args = parser.parse_args()
     bare = bare_rate()
     limit = args.jobs * bare
@@ -67,17 +96,16 @@ def main() -> None:
         timed("quick", Path(folder) / "warm-up", args.jobs)
         seconds, summary = timed("quick", Path(folder) / "quick", args.jobs)
         print(f"quick scale, warm: {seconds:.1f} s (target <= 15 s); {summary.computed} cells, {summary.steps / 1e6:.0f} M "
-              f"steps, {summary.steps / seconds / 1e6:.1f} M steps/s = {summary.steps / seconds / limit:.0%} of the limit")
+              f"steps, {summary.steps / seconds / 1e6:.1f} M steps/s = {summary.steps / seconds / limit:.0%} of the limit "
+              f"(planning {summary.planning_seconds:.1f} s)")
         seconds, summary = timed("quick", Path(folder) / "quick", args.jobs)
         print(f"quick scale, full resume: {seconds:.2f} s (target <= 2 s); {summary.reused} cells reused, "
               f"{summary.computed} computed")
         if args.paper:
-            seconds, summary = timed("paper", Path(folder) / "paper", args.jobs)
-            rate = summary.steps / seconds
-            print(f"paper scale: {seconds:.1f} s, {summary.steps / 1e9:.2f} G steps, {rate / 1e6:.1f} M steps/s = "
-                  f"{rate / limit:.0%} of {args.jobs} x the bare loop (target >= 70 %)")
-            seconds, summary = timed("paper", Path(folder) / "paper", args.jobs)
-            print(f"paper scale, full resume: {seconds:.2f} s (target <= 2 s); {summary.reused} cells reused")
+            paper_run("paper scale", Path(folder) / "paper", args.jobs, limit, paper_methods=False)
+        if args.paper_methods:
+            paper_run("paper scale, the paper's methods (no LG)", Path(folder) / "paper-methods", args.jobs, limit,
+                      paper_methods=True)
 
 
 if __name__ == "__main__":

@@ -266,3 +266,30 @@ def test_claim_rows_keep_three_cells_when_the_measure_holds_bars(first_run, tmp_
     text = write_report(first_run[1], tmp_path).read_text()
     rows = [line for line in text.splitlines() if line.startswith("| library sizes")]
     assert rows and all(len(re.findall(r"(?<!\\)\|", row)) == 4 for row in rows)  # |L0| = 1 is escaped
+
+
+def test_lg_of_one_job_per_ordering_is_each_grouping_computed_alone(first_run):
+    """The runner groups every n of an ordering in one job with shared merge plans; each result
+    must be what group_sources gives for that (ordering, n) alone, from scratch."""
+    from absprob.planning.absprob_pi import AbsProbPIConfig
+    from absprob.planning.grouping import group_sources
+    from absprob.policies import AbstractPolicy
+    from absprob.tasks import Task, compile_task
+
+    _, run = first_run
+    k = run.config.knowledge
+    assert len({n for _, _, n in run.knowledge.grouped}) > 1  # several n per ordering shared one job
+    for (method, o, n), payload in run.knowledge.grouped.items():
+        goals = run.knowledge.orderings[o][:n]
+        tasks = [compile_task(Task(k.map, g, run.config.learning.gamma)) for g in goals]
+        alone = group_sources(tasks, "auto", AbsProbPIConfig(**k.planner()), share=k.group_share,
+                              own_policies=[AbstractPolicy.from_dict(run.knowledge.own[g]) for g in goals])
+        assert payload["groups"] == [list(g) for g in alone.groups]
+        assert payload["policies"] == [p.to_dict() for p in alone.policies]
+
+
+def test_planning_time_is_part_of_the_run_time(first_run):
+    out, run = first_run
+    assert 0.0 < run.planning_seconds < run.seconds
+    again = reproduce(tiny_config(), out, jobs=1, progress=False)
+    assert again.computed == 0 and 0.0 < again.planning_seconds <= again.seconds

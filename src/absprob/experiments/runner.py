@@ -283,6 +283,8 @@ class RunSummary:
     reused: int
     seconds: float
     steps: int
+    planning_seconds: float = 0.0
+    """Of ``seconds``, the time until every policy was planned or loaded (the rest is learning)."""
 
 
 def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky", jobs: int = 1,
@@ -302,6 +304,7 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
         config = apply_placement(config, store.root)  # [placement] seed: placed map files (same goal names)
         run = _dispatcher(n_jobs)
         knowledge = plan_knowledge(config, store, run, progress)
+        planned = time.perf_counter()
         cells = all_cells(config)
         results: dict[Cell, CellResult] = {}
         pending, keys = [], {}
@@ -327,7 +330,7 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
             bar.close()
     ordered = {c: results[c] for c in cells}
     return RunSummary(config, knowledge, ordered, len(pending), reused, time.perf_counter() - start,
-                      sum(r.steps for r in ordered.values()))
+                      sum(r.steps for r in ordered.values()), planned - start)
 
 
 def _dispatcher(n_jobs: int) -> Callable:
