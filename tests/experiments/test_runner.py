@@ -280,6 +280,7 @@ def test_lg_of_one_job_per_ordering_is_each_grouping_computed_alone(first_run):
     k = run.config.knowledge
     assert len({n for _, _, n in run.knowledge.grouped}) > 1  # several n per ordering shared one job
     for (method, o, n), payload in run.knowledge.grouped.items():
+        assert method == "LG"
         goals = run.knowledge.orderings[o][:n]
         tasks = [compile_task(Task(k.map, g, run.config.learning.gamma)) for g in goals]
         alone = group_sources(tasks, "auto", AbsProbPIConfig(**k.planner()), share=k.group_share,
