@@ -26,7 +26,6 @@ policy, so ``gap / Σ_j W_j`` below ``gap_tolerance`` is a real optimality stop.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import partial
 from typing import Sequence
 
 import numpy as np
@@ -35,14 +34,13 @@ from ..errors import ParameterError, check_range
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 from .evaluation import Evaluation, _evaluate, _move_probabilities, layout
+from .newton import TrustRegion
 
 TIES = ("class-order", "reverse")
 
 
 STEPS = ("paper", "line-search")
 LINE_SEARCH_GAP_TOLERANCE = 1e-6  # the gap stop of "line-search" when gap_tolerance is None
-LINE_SEARCH_EVALUATIONS = 12  # golden-section points per line search: ρ to within 0.618^11 ≈ 0.005
-LOG_ETA_RANGE = (-3.0, 4.0)  # log10 of the multiplicative step's η searched by "line-search"
 
 
 @dataclass(frozen=True)
@@ -178,6 +176,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     trace = [sum(e.W for e in evaluations)]
     best, since_best, converged, i = trace[0], 0, False, 0
     visited, target, G, gap, occupancy = ascent(evaluations)
+    search = TrustRegion(tasks, mask, epsilon)
     while i < config.max_iterations:
         if gap_tolerance > 0 and gap <= gap_tolerance * abs(trace[-1]):  # Frank-Wolfe gap stop (off by default under "paper")
             converged = True
@@ -188,19 +187,9 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
             pi[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
             evaluations = evaluate_all(pi)
         else:
-            # the better of two exactly searched moves: along the segment to the ε-greedy
-            # targets, and the multiplicative step on the mass above the ε floor
-            advantage = G / np.maximum(occupancy, 1e-300)[:, None]
-            segment = partial(_towards, pi.copy(), target, visited)
-            multiplicative = partial(_multiplicative, pi.copy(), advantage, mask, epsilon, visited)
-            rho, moved_a, along = _line_search(segment, 0.0, 1.0, trace[-1], evaluate_all)
-            log_eta, moved_b, scaled = _line_search(multiplicative, *LOG_ETA_RANGE, trace[-1], evaluate_all)
-            moved = moved_a or moved_b
-            if sum(e.W for e in along) >= sum(e.W for e in scaled):
-                evaluations, pi = along, segment(rho)
-            else:
-                evaluations, pi = scaled, multiplicative(log_eta)
-            if not moved:  # neither move raises Σ_j W_j: π is as good as these directions allow
+            # a Levenberg-Marquardt step on the ε-soft simplices, damped until Σ_j W_j rises
+            pi, evaluations, moved = search.move(pi, evaluations, G, occupancy, visited, evaluate_all)
+            if not moved:  # no damped step raises Σ_j W_j: π is stationary to machine precision
                 converged = True
                 break
         i += 1
@@ -237,60 +226,6 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         W=tuple(e.W for e in evaluations),
         gap=gap,
     )
-
-
-def _towards(pi: np.ndarray, target: np.ndarray, visited: np.ndarray, rho: float) -> np.ndarray:
-    """(1 - ρ) π + ρ π_target on the visited abstract states."""
-    out = pi.copy()
-    out[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
-    return out
-
-
-def _multiplicative(pi: np.ndarray, advantage: np.ndarray, mask: np.ndarray, epsilon: float, visited: np.ndarray,
-                    log_eta: float) -> np.ndarray:
-    """Write π(σ) = ε/k + (1 - ε) μ(σ); the step μ(σ, α) ∝ μ(σ, α) exp(η A(σ, α)) with
-    A = G / occupancy (the derivative per unit of visits), η = 10^log_eta. Stays ε-soft."""
-    k = mask.sum(axis=1, keepdims=True)
-    floor = np.divide(epsilon * mask, k, out=np.zeros(mask.shape), where=k > 0)
-    mu = np.where(mask, (pi - floor) / (1.0 - epsilon), 0.0)
-    available = np.where(mask, advantage, -np.inf)
-    top = np.where(k > 0, available.max(axis=1, keepdims=True), 0.0)
-    weight = np.exp(10.0 ** log_eta * (available - top)) * mu  # 0 on unavailable α
-    total = weight.sum(axis=1, keepdims=True)
-    mu = np.divide(weight, total, out=mu, where=total > 0)
-    out = pi.copy()
-    out[visited] = (floor + (1.0 - epsilon) * mu)[visited]
-    return out
-
-
-def _line_search(point, low: float, high: float, start: float, evaluate_all):
-    """Golden-section search of x ∈ (low, high] for the largest Σ_j W_j at ``point(x)``, every
-    point evaluated exactly. Returns (x, moved, evaluations at x): the best point seen, and
-    moved = False when none beats the start."""
-    cache: dict[float, tuple[float, list[Evaluation]]] = {}
-
-    def f(x: float) -> float:
-        if x not in cache:
-            evaluations = evaluate_all(point(x))
-            cache[x] = (sum(e.W for e in evaluations), evaluations)
-        return cache[x][0]
-
-    ratio = (np.sqrt(5.0) - 1.0) / 2.0
-    a, b = high - ratio * (high - low), low + ratio * (high - low)
-    f(high)
-    fa, fb = f(a), f(b)
-    for _ in range(LINE_SEARCH_EVALUATIONS - 3):
-        if fa >= fb:  # the maximum lies in [low, b]
-            high, b, fb = b, a, fa
-            a = high - ratio * (high - low)
-            fa = f(a)
-        else:
-            low, a, fa = a, b, fb
-            b = low + ratio * (high - low)
-            fb = f(b)
-    x = max(cache, key=lambda r: (cache[r][0], r))
-    value, evaluations = cache[x]
-    return x, value > start, evaluations
 
 
 def absprob_pi(task: CompiledTask, config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:

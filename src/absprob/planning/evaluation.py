@@ -256,6 +256,31 @@ def _solve_banded(lay: TaskLayout, data: np.ndarray, R: np.ndarray, b0: np.ndarr
     return out_V, out_C
 
 
+def _solve_columns(task: CompiledTask, P: np.ndarray, Z: np.ndarray) -> np.ndarray:
+    """(I - γT_π)^-1 Z for a matrix Z [S, n] of right-hand sides, by the task's solver. SuperLU
+    takes them one column at a time: its many-column solve measured 3-20x slower on a
+    3,000-cell building (SciPy 1.17)."""
+    lay = layout(task)
+    data = _system_values(task, P)
+    if lay.banded:
+        kl, ku, order = lay.kl, lay.ku, lay.order
+        band = np.zeros((2 * kl + ku + 1, len(order)))
+        band[lay.band_row, lay.band_col] = data
+        lu, piv, info = lapack.dgbtrf(band, kl, ku)
+        if info != 0:
+            raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {info})")
+        X, _ = lapack.dgbtrs(lu, kl, ku, Z[order], piv)
+        out = np.empty_like(X)
+        out[order] = X
+        return out
+    S = task.n_states
+    factor = splu(sp.csc_matrix((data, lay.indices, lay.indptr), shape=(S, S)))
+    out = np.empty(Z.shape)
+    for j in range(Z.shape[1]):
+        out[:, j] = factor.solve(np.ascontiguousarray(Z[:, j]))
+    return out
+
+
 def evaluate_ground_policy(task: CompiledTask, move_probs: np.ndarray) -> Evaluation:
     """V, C and W of the ground policy given as move probabilities [S, M] (eqs. 1-3)."""
     return _evaluate(task, check_move_probabilities(task, move_probs))

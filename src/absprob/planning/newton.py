@@ -1,0 +1,197 @@
+"""The second-order step of AbsProb-PI-multiple's ``step = "line-search"`` rule: a
+Levenberg-Marquardt (trust-region Newton) move on the ε-soft product of simplices, searched
+along its damping τ with every point evaluated exactly.
+
+Write π(σ) = ε/k + (1 - ε) μ(σ) with μ(σ) a distribution over A_ab(σ). On the directions
+d with Σ_α d(σ, α) = 0 the derivative of Σ_j W_j in μ is G·d (G of absprob_pi's docstring),
+and its second derivative is (1 - ε)² dᵀ H d with the exact Hessian in π,
+
+    H(x, y) = γ² Σ_j [Y_x · M Z_y + Y_y · M Z_x],   M = (I - γT_π)^-1,
+
+x = (σ, α): Z_x(s) = q_{s,α} on the acting states of σ (the column T_x V of the docstring's
+q), Y_x(s') = Σ_{s ∈ S_σ} C(s) T_{s,α}(s'), T_{s,α} the row of the grounded abstract action.
+It costs one solve per variable and task with a factorisation of I - γT_π, done only for the
+abstract states still undecided (two or more α with mass above FREE_MASS or with G > 0).
+
+The step maximises the model G·d + ½ dᵀ((1-ε)²H - τ D)d, D = occupancy of σ, over d on the
+face of μ's simplices (Helmert basis of each σ's sum-zero directions, an eigendecomposition
+that serves every τ), dropping the coordinates the step would push below zero and solving
+again (a primal active-set step). τ = max(0, λ_max) + τ_rel·|λ|_max: large τ is a short
+occupancy-scaled gradient step, small τ is Newton's step, whose local convergence is
+quadratic. The accepted point must raise Σ_j W_j; τ_rel shrinks after a step the model
+predicted well and grows after a poor or refused one (the usual trust-region ratio test).
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..tasks import CompiledTask
+from .evaluation import Evaluation, _move_probabilities, _solve_columns, layout
+
+FREE_MASS = 1e-6  # an α stays in the step's face while μ(σ, α) > this or G(σ, α) > 0
+MAX_TRIALS = 12  # τ_rel grows x10 per refused trial: after 12, the step is ~1e-12 of a gradient step
+TAU_REL_START, TAU_REL_MIN = 1.0, 1e-12
+SHRINK, GROW, REFUSE = 10.0, 4.0, 10.0  # τ_rel after a good (ratio > 0.75), poor (< 0.25), refused step
+
+_ENTRY_ROWS: "weakref.WeakKeyDictionary[CompiledTask, sp.csr_matrix]" = weakref.WeakKeyDictionary()
+
+
+def entry_transitions(task: CompiledTask) -> sp.csr_matrix:
+    """T_{s,α}(s') per entry e = (s, α): the mean over A_α(s) of the ground rows of T (cached)."""
+    cached = _ENTRY_ROWS.get(task)
+    if cached is None:
+        lay = layout(task)
+        n_ground = len(lay.ground_entry)
+        mean = sp.csr_matrix((1.0 / lay.entry_size[lay.ground_entry], (lay.ground_entry, np.arange(n_ground))),
+                             shape=(len(task.alpha_id), n_ground))
+        cached = _ENTRY_ROWS[task] = (mean @ task.T[lay.ground_flat]).tocsr()
+    return cached
+
+
+def hessian(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, variables: np.ndarray) -> np.ndarray:
+    """∂²W/∂π(x)∂π(y) of one task over the variables x = (σ, α) with ``variables[σ, α]`` >= 0
+    (their indices; -1 elsewhere), at the policy ``matrix`` whose evaluation is given."""
+    lay = layout(task)
+    rows = entry_transitions(task)
+    s = lay.entry_state
+    var = variables[task.sigma[s], task.alpha_id]
+    keep = (var >= 0) & ~task.terminal[s]
+    n = int(variables.max()) + 1
+    q = rows @ evaluation.V
+    Z = sp.csr_matrix((q[keep], (s[keep], var[keep])), shape=(task.n_states, n)).toarray()
+    Y = sp.csr_matrix((evaluation.C[s[keep]], (var[keep], np.flatnonzero(keep))), shape=(n, len(s))) @ rows
+    P = _move_probabilities(task, matrix[task.sigma[s], task.alpha_id])
+    YMZ = Y @ _solve_columns(task, P, Z)
+    return task.gamma ** 2 * (YMZ + YMZ.T)
+
+
+def _sum_zero_basis(f: int) -> np.ndarray:
+    """An orthonormal basis (f x f-1) of the vectors of R^f summing to zero."""
+    u = np.linalg.svd(np.eye(f) - 1.0 / f)[0]
+    return u[:, : f - 1]
+
+
+@dataclass(eq=False)
+class _Face:
+    """The step's coordinates on one face: Helmert basis N, √D per column, eigenpairs of
+    D^-1/2 Nᵀ H N D^-1/2."""
+
+    N: np.ndarray
+    root: np.ndarray
+    lam: np.ndarray
+    vectors: np.ndarray
+
+
+def _face(F: np.ndarray, group: np.ndarray, scale: np.ndarray, H: np.ndarray) -> _Face:
+    idx = np.flatnonzero(F)
+    starts = np.flatnonzero(np.r_[True, group[idx][1:] != group[idx][:-1]]) if len(idx) else np.zeros(0, int)
+    sizes = np.diff(np.r_[starts, len(idx)])
+    blocks = [(idx[a:a + f], _sum_zero_basis(f)) for a, f in zip(starts, sizes) if f >= 2]
+    c = sum(f - 1 for f in sizes if f >= 2)
+    N = np.zeros((len(F), c))
+    root = np.zeros(c)
+    col = 0
+    for members, B in blocks:
+        N[members, col:col + B.shape[1]] = B
+        root[col:col + B.shape[1]] = np.sqrt(scale[members[0]])
+        col += B.shape[1]
+    reduced = (N.T @ H @ N) / root[:, None] / root[None, :]
+    lam, vectors = np.linalg.eigh(reduced) if c else (np.zeros(0), np.zeros((0, 0)))
+    return _Face(N, root, lam, vectors)
+
+
+def newton_step(g: np.ndarray, H: np.ndarray, mu: np.ndarray, group: np.ndarray, scale: np.ndarray, tau_rel: float,
+                faces: dict[bytes, _Face]) -> np.ndarray:
+    """The step d maximising g·d + ½ dᵀ(H - τD)d with μ + d >= 0 and Σ d = 0 within each
+    group (variables sorted by group), by dropping the coordinates pushed below zero and
+    solving again on the smaller face. ``faces`` caches each face's eigenpairs across τ."""
+    F = np.ones(len(g), dtype=bool)
+    order = np.lexsort((-g, group))  # within each group, the largest g first
+    while True:
+        key = F.tobytes()
+        if key not in faces:
+            faces[key] = _face(F, group, scale, H)
+        face = faces[key]
+        # a particular step: the dropped coordinates to zero, their mass onto the best one left
+        d0 = np.where(F, 0.0, -mu)
+        kept = order[F[order]]
+        first = kept[np.r_[True, group[kept][1:] != group[kept][:-1]]]
+        d0[first] += np.bincount(group, -d0, minlength=group.max() + 1)[group[first]]
+        d = d0
+        if len(face.lam):
+            tau = max(face.lam[-1], 0.0) + tau_rel * max(np.abs(face.lam).max(), 1e-300)
+            b = face.vectors.T @ ((face.N.T @ (g + H @ d0)) / face.root)
+            d = d0 + face.N @ ((face.vectors @ (b / (tau - face.lam))) / face.root)
+        below = F & (mu + d < 0.0)
+        if not below.any():
+            return d
+        F &= ~below
+
+
+@dataclass(eq=False)
+class TrustRegion:
+    """The ``line-search`` move of AbsProb-PI-multiple (module docstring); τ_rel is carried
+    from one iteration to the next."""
+
+    tasks: Sequence[CompiledTask]
+    mask: np.ndarray
+    epsilon: float
+    tau_rel: float = TAU_REL_START
+    trials: list[int] = field(default_factory=list)
+
+    def move(self, pi: np.ndarray, evaluations: list[Evaluation], G: np.ndarray, occupancy: np.ndarray,
+             visited: np.ndarray, evaluate_all: Callable[[np.ndarray], list[Evaluation]]
+             ) -> tuple[np.ndarray, list[Evaluation], bool]:
+        """(π', its evaluations, moved): the first trial point that raises Σ_j W_j, or π
+        itself (moved = False) when MAX_TRIALS damped steps all fail to."""
+        mask, eps = self.mask, self.epsilon
+        k = mask.sum(axis=1, keepdims=True)
+        floor = np.divide(eps * mask, k, out=np.zeros(mask.shape), where=k > 0)
+        mu = np.where(mask, (pi - floor) / (1.0 - eps), 0.0)
+        candidate = visited[:, None] & mask & ((mu > FREE_MASS) | (G > 0))
+        n_candidates = candidate.sum(axis=1)
+        free = candidate & (n_candidates >= 2)[:, None]
+        single = visited & (n_candidates == 1)  # decided: all of μ(σ) onto its one candidate
+        rows, cols = np.nonzero(free)
+        variables = -np.ones(mask.shape, dtype=np.int64)
+        variables[rows, cols] = np.arange(len(rows))
+        H = np.zeros((len(rows), len(rows)))
+        if len(rows):
+            for task, evaluation in zip(self.tasks, evaluations):
+                H += hessian(task, pi, evaluation, variables)
+            H *= (1.0 - eps) ** 2
+        g, scale = G[rows, cols], np.maximum(occupancy[rows], 1e-12 * occupancy.max())
+        start = sum(e.W for e in evaluations)
+        faces: dict[bytes, _Face] = {}
+        for trial in range(MAX_TRIALS):
+            target = mu.copy()
+            if len(rows):
+                target[rows, cols] += newton_step(g, H, mu[rows, cols], rows, scale, self.tau_rel, faces)
+            target[single] = candidate[single]
+            target = np.where(mask, np.maximum(target, 0.0), 0.0)
+            total = target.sum(axis=1, keepdims=True)
+            target = np.divide(target, total, out=target, where=total > 0)
+            step = np.where(visited[:, None], target - mu, 0.0)
+            dz = step[rows, cols]
+            predicted = float((G * step).sum() + 0.5 * dz @ H @ dz)
+            new = pi.copy()
+            new[visited] = (floor + (1.0 - eps) * target)[visited]
+            trial_evaluations = evaluate_all(new)
+            gain = sum(e.W for e in trial_evaluations) - start
+            if gain > 0:
+                ratio = gain / predicted if predicted > 0 else 0.0
+                if ratio > 0.75:
+                    self.tau_rel = max(self.tau_rel / SHRINK, TAU_REL_MIN)
+                elif ratio < 0.25:
+                    self.tau_rel *= GROW
+                self.trials.append(trial + 1)
+                return new, trial_evaluations, True
+            self.tau_rel *= REFUSE
+        self.trials.append(MAX_TRIALS)
+        return pi, evaluations, False
