@@ -2,8 +2,9 @@
 one core), W per task beside the task's own AbsProb-PI policy and W*, and library sizes per δ
 over 4 seeded orderings beside the paper's 1, 5, 11, 20. Then the two step rules ("paper" and
 "line-search") side by side on fv2006 with 1, 5 and 20 sources and on generated buildings:
-objective, Frank-Wolfe gap, iterations, time, mean W on the 15 fv2006 targets, and the first
-iteration at which line search reaches the paper rule's final objective (goal: <= 30).
+objective, Frank-Wolfe gap, iterations, exact evaluations, stop reason, median time and its
+ratio to the paper rule's, mean W on the 15 fv2006 targets, and the first iteration at which
+line search reaches the paper rule's final objective (goal: <= 30).
 
     PYTHONPATH=src python benchmarks/bench_planning.py [--repeats 3] [--steps-only]
 """
@@ -11,6 +12,7 @@ iteration at which line search reaches the paper rule's final objective (goal: <
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import tempfile
 import time
@@ -20,7 +22,8 @@ import numpy as np
 
 from absprob.domains.navigation import load_map
 from absprob.domains.navigation.generate import building
-from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple
+import absprob.planning.absprob_pi as absprob_pi_module
+from absprob.planning.absprob_pi import LINE_SEARCH_GAP_TOLERANCE, AbsProbPIConfig, absprob_pi_multiple
 from absprob.planning.evaluation import optimal_values
 from absprob.planning.library import build_library, plan_own_policies
 from absprob.planning.evaluation import evaluate
@@ -35,7 +38,7 @@ def main() -> None:
     parser.add_argument("--steps-only", action="store_true", help="only the comparison of the step rules")
     args = parser.parse_args()
     if args.steps_only:
-        step_rules()
+        step_rules(repeats=args.repeats)
         return
     goals = [g.name for g in load_map("fv2006").goals_by_role("source")]
     tasks = [compile_task(Task("fv2006", g)) for g in goals]
@@ -65,35 +68,76 @@ def main() -> None:
     step_rules()
 
 
-def step_rules(building_sizes: tuple[int, ...] = (300, 1000, 3000)) -> None:
-    """Both step rules on the same tasks, one after the other."""
+def step_rules(building_sizes: tuple[int, ...] = (300, 1000, 3000), repeats: int = 3) -> None:
+    """Both step rules on the same tasks, side by side: each run ``repeats`` times, the median
+    time and the ratio of the medians (line search / paper). ``evals``: exact evaluations of
+    Σ_j W_j (one sparse solve per task each). ``stop``: gap (gap / objective <= the gap
+    tolerance), patience, stuck (no damped step raises Σ_j W_j) or cap (max_iterations)."""
     fv = load_map("fv2006")
     sources = [compile_task(Task("fv2006", g.name)) for g in fv.goals_by_role("source")]
     targets = [compile_task(Task("fv2006", g.name)) for g in fv.goals_by_role("target")]
     cases = [(f"fv2006 n={n}", sources[:n], True) for n in (1, 5, 20)]
+    print(f"\nload average at the start: {' '.join(f'{x:.2f}' for x in os.getloadavg())} (2 cores)")
     with tempfile.TemporaryDirectory() as folder:
         for size in building_sizes:
             path = Path(folder) / f"building{size}.map"
             path.write_text(building(size, seed=0, sources=5, targets=0))
             cases.append((f"building {size} n=5", [compile_task(Task(str(path), f"S{i}")) for i in range(1, 6)], False))
-        print(f"\n{'case':<20} {'step':<12} {'objective':>11} {'gap':>9} {'gap/obj':>8} {'iter':>5} {'stop':>9} "
-              f"{'time s':>7} {'W targets':>10} {'reaches':>8}")
+        print(f"\n{'case':<20} {'step':<12} {'objective':>11} {'gap':>9} {'gap/obj':>8} {'iter':>5} {'evals':>6} "
+              f"{'stop':>9} {'time s':>7} {'ratio':>6} {'W targets':>10} {'reaches':>8}")
         for label, tasks, transfer in cases:
             absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=1))  # layouts outside the timing
-            paper_objective = None
+            paper_objective, paper_seconds = float("nan"), float("nan")
             for step in ("paper", "line-search"):
-                start = time.perf_counter()
-                r = absprob_pi_multiple(tasks, AbsProbPIConfig(step=step))
-                seconds = time.perf_counter() - start
+                config = AbsProbPIConfig(step=step)
+                times = []
+                for _ in range(repeats):
+                    start = time.perf_counter()
+                    r = absprob_pi_multiple(tasks, config)
+                    times.append(time.perf_counter() - start)
+                seconds = statistics.median(times)
+                evals = count_evaluations(tasks, config)
                 w_targets = np.mean([evaluate(t, r.policy).W for t in targets]) if transfer else float("nan")
                 if step == "paper":
-                    paper_objective, reaches = r.objective, "-"
+                    paper_objective, paper_seconds, reaches, ratio = r.objective, seconds, "-", "-"
                 else:
                     hit = np.flatnonzero(r.trace >= paper_objective)
                     reaches = str(int(hit[0])) if len(hit) else "never"
-                stop = "converged" if r.converged else "cap"
+                    ratio = f"{seconds / paper_seconds:.2f}"
                 print(f"{label:<20} {step:<12} {r.objective:>11.6f} {r.gap:>9.2e} {r.gap / r.objective:>8.1e} "
-                      f"{r.iterations:>5d} {stop:>9} {seconds:>7.2f} {w_targets:>10.4f} {reaches:>8}")
+                      f"{r.iterations:>5d} {evals:>6d} {stop_reason(r, config):>9} {seconds:>7.2f} {ratio:>6} "
+                      f"{w_targets:>10.4f} {reaches:>8}")
+    print(f"\nload average at the end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+def count_evaluations(tasks, config: AbsProbPIConfig) -> int:
+    """Exact evaluations of Σ_j W_j in one run (the planner's solves, counted through its module)."""
+    calls = [0]
+    original = absprob_pi_module._evaluate
+
+    def counted(*args, **kwargs):
+        calls[0] += 1
+        return original(*args, **kwargs)
+
+    absprob_pi_module._evaluate = counted
+    try:
+        absprob_pi_multiple(tasks, config)
+    finally:
+        absprob_pi_module._evaluate = original
+    return calls[0] // len(tasks)
+
+
+def stop_reason(r, config: AbsProbPIConfig) -> str:
+    tolerance = config.gap_tolerance if config.gap_tolerance is not None else (
+        LINE_SEARCH_GAP_TOLERANCE if config.step == "line-search" else 0.0)
+    if not r.converged:
+        return "cap"
+    if tolerance > 0 and r.gap <= tolerance * abs(r.objective):
+        return "gap"
+    last = config.patience
+    if len(r.trace) > last and max(r.trace[-last:]) <= max(r.trace[:-last]) + config.tolerance:
+        return "patience"
+    return "stuck"
 
 
 if __name__ == "__main__":

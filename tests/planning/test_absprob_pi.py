@@ -218,3 +218,31 @@ def test_bad_step_rule_is_refused():
         AbsProbPIConfig(step="newton")
     with pytest.raises(ParameterError, match="gap_tolerance"):
         AbsProbPIConfig(gap_tolerance=-1.0)
+
+
+def test_line_search_stops_by_the_gap_early_above_the_paper_rule(tasks):
+    paper = absprob_pi_multiple(tasks)  # 200 iterations of ρ(i) = 1/(1+i)
+    r = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search"))
+    assert r.converged and r.iterations <= 30
+    assert r.gap <= 1e-6 * r.objective  # the default gap tolerance of line search, not patience
+    assert np.all(np.diff(r.trace) > 0)  # every step raised Σ_j W_j
+    assert r.objective > paper.objective
+    assert int(np.flatnonzero(r.trace >= paper.objective)[0]) <= 15
+    for t, W in zip(tasks, r.W):  # the returned numbers are the policy's exact values
+        assert evaluate(t, r.policy).W == pytest.approx(W, abs=1e-14)
+    again = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search"))
+    assert np.array_equal(again.matrix, r.matrix) and np.array_equal(again.trace, r.trace)
+
+
+def test_line_search_on_one_task_is_stationary_below_the_optimum(tasks):
+    task = tasks[0]
+    r = absprob_pi(task, AbsProbPIConfig(step="line-search"))
+    assert r.converged and r.gap <= 1e-6 * r.objective
+    assert r.objective <= optimal_values(task)[1]
+    # stationary: no ε-greedy move of any one abstract state raises W by more than the gap allows
+    pi, mask = r.matrix, task.registry.action_mask()[: len(r.matrix)]
+    for sigma in np.unique(task.sigma[~task.terminal]):
+        for alpha in np.flatnonzero(mask[sigma]):
+            moved = pi.copy()
+            moved[sigma] = 0.99 * pi[sigma] + 0.01 * epsilon_greedy(mask[[sigma]], np.array([alpha]), 0.05)[0]
+            assert evaluate(task, moved).W <= r.objective + 0.01 * r.gap + 1e-15
