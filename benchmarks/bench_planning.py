@@ -12,6 +12,7 @@ line search reaches the paper rule's final objective (goal: <= 30).
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import statistics
 import tempfile
@@ -22,13 +23,13 @@ import numpy as np
 
 from absprob.domains.navigation import load_map
 from absprob.domains.navigation.generate import building
-import absprob.planning.absprob_pi as absprob_pi_module
 from absprob.planning.absprob_pi import LINE_SEARCH_GAP_TOLERANCE, AbsProbPIConfig, absprob_pi_multiple
 from absprob.planning.evaluation import optimal_values
 from absprob.planning.library import build_library, plan_own_policies
 from absprob.planning.evaluation import evaluate
 from absprob.tasks import Task, compile_task
 
+absprob_pi_module = importlib.import_module("absprob.planning.absprob_pi")  # the package exports a function of that name
 PAPER_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
 
 
@@ -113,17 +114,17 @@ def step_rules(building_sizes: tuple[int, ...] = (300, 1000, 3000), repeats: int
 def count_evaluations(tasks, config: AbsProbPIConfig) -> int:
     """Exact evaluations of Σ_j W_j in one run (the planner's solves, counted through its module)."""
     calls = [0]
-    original = absprob_pi_module._evaluate
+    original = absprob_pi_module.evaluate_matrix
 
     def counted(*args, **kwargs):
         calls[0] += 1
         return original(*args, **kwargs)
 
-    absprob_pi_module._evaluate = counted
+    absprob_pi_module.evaluate_matrix = counted
     try:
         absprob_pi_multiple(tasks, config)
     finally:
-        absprob_pi_module._evaluate = original
+        absprob_pi_module.evaluate_matrix = original
     return calls[0] // len(tasks)
 
 
