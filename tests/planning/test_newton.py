@@ -86,7 +86,7 @@ def test_newton_step_stays_on_the_simplices_and_its_model_rises():
     mu = rng.random(n) * (rng.random(n) < 0.7)
     mu /= np.bincount(group, mu)[group]
     scale = rng.random(4)[group] + 0.5
-    for tau_rel in (1e-8, 1e-2, 1.0, 1e3):
+    for tau_rel in (1e-8, 1e-2, 1.0, 1e3):  # H is indefinite: small τ_rel needs the shift
         d = newton_step(g, H, mu, group, scale, tau_rel, {})
         assert np.all(mu + d >= 0)
         assert np.allclose(np.bincount(group, d), 0.0, atol=1e-12)

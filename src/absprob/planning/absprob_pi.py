@@ -42,6 +42,7 @@ TIES = ("class-order", "reverse")
 
 STEPS = ("paper", "line-search")
 LINE_SEARCH_GAP_TOLERANCE = 1e-6  # the gap stop of "line-search" when gap_tolerance is None
+PAPER_WARMUP = 10  # "line-search" tries the paper's step first in its first iterations (module docstring)
 
 
 @dataclass(frozen=True)
@@ -180,8 +181,17 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
             pi[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
             evaluations = evaluate_all(pi)
         else:
-            # a Levenberg-Marquardt step on the ε-soft simplices, damped until Σ_j W_j rises
-            pi, evaluations, moved = search.move(pi, evaluations, G, occupancy, visited, evaluate_all)
+            moved = False
+            if i < PAPER_WARMUP:  # the paper's step, taken only if it raises Σ_j W_j
+                rho = 1.0 / (1.0 + i)
+                candidate = pi.copy()
+                candidate[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
+                candidate_evaluations = evaluate_all(candidate)
+                if sum(e.W for e in candidate_evaluations) > trace[-1]:
+                    pi, evaluations, moved = candidate, candidate_evaluations, True
+            if not moved:
+                # a Levenberg-Marquardt step on the ε-soft simplices, damped until Σ_j W_j rises
+                pi, evaluations, moved = search.move(pi, evaluations, G, occupancy, visited, evaluate_all)
             if not moved:  # no damped step raises Σ_j W_j: π is stationary to machine precision
                 converged = True
                 break

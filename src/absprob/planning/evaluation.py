@@ -36,6 +36,7 @@ from . import kernels
 
 ROW_TOLERANCE = 1e-6  # how far from 1 the move or α probabilities of one state may sum
 BANDED_PER_SPARSE = 400.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
+BANDED_COLUMNS_MAX = 40_000  # many-column solves by dgbtrs up to this band size (fv2006: 17,446), else splu
 
 
 @dataclass(frozen=True)
@@ -283,13 +284,14 @@ def _solve_banded(lay: TaskLayout, data: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 def _solve_columns(task: CompiledTask, P: np.ndarray, Z: np.ndarray) -> np.ndarray:
-    """(I - γT_π)^-1 Z for a matrix Z [S, n] of right-hand sides, by the task's solver. SuperLU
-    takes them one column at a time: its many-column solve measured 3-20x slower on a
-    3,000-cell building (SciPy 1.17)."""
+    """(I - γT_π)^-1 Z for a matrix Z [S, n] of right-hand sides (the planner's Hessian). LAPACK's
+    banded solve takes them all at once on small bands; otherwise SuperLU takes them one column
+    at a time, which needs no BLAS threads: on two loaded cores, many-column dgbtrs and SuperLU
+    solves measured 3-25x slower than that loop on 1,000- and 3,000-cell buildings."""
     lay = layout(task)
     data = _system_values(task, P)
-    if lay.banded:
-        kl, ku, order = lay.kl, lay.ku, lay.order
+    kl, ku, order = lay.kl, lay.ku, lay.order
+    if lay.banded and (2 * kl + ku + 1) * len(order) <= BANDED_COLUMNS_MAX:
         band = np.zeros((2 * kl + ku + 1, len(order)))
         band[lay.band_row, lay.band_col] = data
         lu, piv, info = lapack.dgbtrf(band, kl, ku)

@@ -24,12 +24,14 @@ predicted well and grows after a poor or refused one (the usual trust-region rat
 
 from __future__ import annotations
 
+import functools
 import weakref
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 from ..tasks import CompiledTask
 from .evaluation import Evaluation, _move_probabilities, _solve_columns, layout
@@ -54,9 +56,11 @@ def entry_transitions(task: CompiledTask) -> sp.csr_matrix:
     return cached
 
 
-def hessian(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, variables: np.ndarray) -> np.ndarray:
+def hessian(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, variables: np.ndarray,
+            basis: sp.spmatrix | None = None) -> np.ndarray:
     """∂²W/∂π(x)∂π(y) of one task over the variables x = (σ, α) with ``variables[σ, α]`` >= 0
-    (their indices; -1 elsewhere), at the policy ``matrix`` whose evaluation is given."""
+    (their indices; -1 elsewhere), at the policy ``matrix`` whose evaluation is given; with a
+    ``basis`` B [variables x c], Bᵀ H B (one solve per column of B instead of per variable)."""
     lay = layout(task)
     rows = entry_transitions(task)
     s = lay.entry_state
@@ -66,11 +70,48 @@ def hessian(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, vari
     q = rows @ evaluation.V
     Z = sp.csr_matrix((q[keep], (s[keep], var[keep])), shape=(task.n_states, n)).toarray()
     Y = sp.csr_matrix((evaluation.C[s[keep]], (var[keep], np.flatnonzero(keep))), shape=(n, len(s))) @ rows
+    if basis is not None:
+        Z, Y = np.asarray(Z @ basis), (basis.T @ Y).tocsr()
     P = _move_probabilities(task, matrix[task.sigma[s], task.alpha_id])
-    YMZ = Y @ _solve_columns(task, P, Z)
+    YMZ = np.asarray(Y @ _solve_columns(task, P, Z))
     return task.gamma ** 2 * (YMZ + YMZ.T)
 
 
+@njit(cache=True)
+def cholesky_solve(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, bool]:
+    """x with A x = b by Cholesky's A = L Lᵀ, and False (x = 0) when A is not positive definite.
+    Plain loops on one thread: LAPACK's threaded potrf measured 5-50x slower than this at the
+    step's sizes (100-300) on two loaded cores."""
+    n = A.shape[0]
+    L = np.zeros((n, n))
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return np.zeros(n), False
+        L[j, j] = np.sqrt(s)
+        for i in range(j + 1, n):
+            t = A[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / L[j, j]
+    y = np.empty(n)
+    for i in range(n):
+        t = b[i]
+        for k in range(i):
+            t -= L[i, k] * y[k]
+        y[i] = t / L[i, i]
+    x = np.empty(n)
+    for i in range(n - 1, -1, -1):
+        t = y[i]
+        for k in range(i + 1, n):
+            t -= L[k, i] * x[k]
+        x[i] = t / L[i, i]
+    return x, True
+
+
+@functools.cache
 def _sum_zero_basis(f: int) -> np.ndarray:
     """An orthonormal basis (f x f-1) of the vectors of R^f summing to zero."""
     u = np.linalg.svd(np.eye(f) - 1.0 / f)[0]
@@ -79,38 +120,53 @@ def _sum_zero_basis(f: int) -> np.ndarray:
 
 @dataclass(eq=False)
 class _Face:
-    """The step's coordinates on one face: Helmert basis N, √D per column, eigenpairs of
-    D^-1/2 Nᵀ H N D^-1/2."""
+    """The step's coordinates on one face: the block-diagonal basis N of each σ's sum-zero
+    directions (sparse), √D per column, the reduced Hessian D^-1/2 Nᵀ H N D^-1/2 and the
+    largest |entry| of its diagonal (τ's scale)."""
 
-    N: np.ndarray
+    N: sp.csr_matrix
     root: np.ndarray
-    lam: np.ndarray
-    vectors: np.ndarray
+    reduced: np.ndarray
+    norm: float
 
 
-def _face(F: np.ndarray, group: np.ndarray, scale: np.ndarray, H: np.ndarray) -> _Face:
+def _basis(F: np.ndarray, group: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+    """The orthonormal sum-zero basis of every group's coordinates in F (sparse, len(F) x c)
+    and the group of each column."""
     idx = np.flatnonzero(F)
     starts = np.flatnonzero(np.r_[True, group[idx][1:] != group[idx][:-1]]) if len(idx) else np.zeros(0, int)
     sizes = np.diff(np.r_[starts, len(idx)])
-    blocks = [(idx[a:a + f], _sum_zero_basis(f)) for a, f in zip(starts, sizes) if f >= 2]
-    c = sum(f - 1 for f in sizes if f >= 2)
-    N = np.zeros((len(F), c))
-    root = np.zeros(c)
+    r, c, v, of = [np.zeros(0, int)], [np.zeros(0, int)], [np.zeros(0)], [np.zeros(0, int)]
     col = 0
-    for members, B in blocks:
-        N[members, col:col + B.shape[1]] = B
-        root[col:col + B.shape[1]] = np.sqrt(scale[members[0]])
-        col += B.shape[1]
-    reduced = (N.T @ H @ N) / root[:, None] / root[None, :]
-    lam, vectors = np.linalg.eigh(reduced) if c else (np.zeros(0), np.zeros((0, 0)))
-    return _Face(N, root, lam, vectors)
+    for a, f in zip(starts, sizes):
+        if f < 2:
+            continue
+        r.append(np.repeat(idx[a:a + f], f - 1))
+        c.append(np.tile(np.arange(col, col + f - 1), f))
+        v.append(_sum_zero_basis(int(f)).ravel())
+        of.append(np.full(f - 1, group[idx[a]]))
+        col += f - 1
+    N = sp.csr_matrix((np.concatenate(v), (np.concatenate(r), np.concatenate(c))), shape=(len(F), col))
+    return N, np.concatenate(of)
+
+
+def _face(F: np.ndarray, group: np.ndarray, scale: np.ndarray, H: np.ndarray) -> _Face:
+    N, of = _basis(F, group)
+    roots = np.sqrt(scale[np.searchsorted(group, of)]) if len(of) else np.zeros(0)
+    if not len(of):
+        return _Face(N, roots, np.zeros((0, 0)), 0.0)
+    reduced = np.asarray((N.T @ (N.T @ H).T)) / roots[:, None] / roots[None, :]  # Nᵀ H N, H symmetric
+    reduced = 0.5 * (reduced + reduced.T)
+    return _Face(N, roots, reduced, float(np.abs(np.diag(reduced)).max()))
 
 
 def newton_step(g: np.ndarray, H: np.ndarray, mu: np.ndarray, group: np.ndarray, scale: np.ndarray, tau_rel: float,
                 faces: dict[bytes, _Face]) -> np.ndarray:
     """The step d maximising g·d + ½ dᵀ(H - τD)d with μ + d >= 0 and Σ d = 0 within each
     group (variables sorted by group), by dropping the coordinates pushed below zero and
-    solving again on the smaller face. ``faces`` caches each face's eigenpairs across τ."""
+    solving again on the smaller face. τ = shift + τ_rel·max|diag(D^-1/2 Nᵀ H N D^-1/2)|, the
+    shift (found by doubling) making H - τD negative definite on the face. ``faces`` caches
+    each face's reduced Hessian across τ."""
     F = np.ones(len(g), dtype=bool)
     order = np.lexsort((-g, group))  # within each group, the largest g first
     while True:
@@ -124,10 +180,17 @@ def newton_step(g: np.ndarray, H: np.ndarray, mu: np.ndarray, group: np.ndarray,
         first = kept[np.r_[True, group[kept][1:] != group[kept][:-1]]]
         d0[first] += np.bincount(group, -d0, minlength=group.max() + 1)[group[first]]
         d = d0
-        if len(face.lam):
-            tau = max(face.lam[-1], 0.0) + tau_rel * max(np.abs(face.lam).max(), 1e-300)
-            b = face.vectors.T @ ((face.N.T @ (g + H @ d0)) / face.root)
-            d = d0 + face.N @ ((face.vectors @ (b / (tau - face.lam))) / face.root)
+        if len(face.root):
+            b = (face.N.T @ (g + H @ d0)) / face.root
+            norm = max(face.norm, 1e-8 * np.abs(b).max(), 1e-300)
+            # τ = (a shift making H - τD negative definite on the face, within a factor 2 of the
+            # least) + τ_rel·norm; the shift is 0 where the model is concave already
+            shift = 0.0
+            w, definite = cholesky_solve(tau_rel * norm * np.eye(len(b)) - face.reduced, b)
+            while not definite:
+                shift = 2.0 * shift if shift else tau_rel * norm
+                w, definite = cholesky_solve((shift + tau_rel * norm) * np.eye(len(b)) - face.reduced, b)
+            d = d0 + face.N @ (w / face.root)
         below = F & (mu + d < 0.0)
         if not below.any():
             return d
@@ -161,11 +224,15 @@ class TrustRegion:
         rows, cols = np.nonzero(free)
         variables = -np.ones(mask.shape, dtype=np.int64)
         variables[rows, cols] = np.arange(len(rows))
+        # H on the sum-zero directions of the free coordinates, the only ones a step takes:
+        # N Nᵀ H N Nᵀ, one solve per column of N (per free coordinate less one per σ)
+        N, _ = _basis(np.ones(len(rows), dtype=bool), rows)
         H = np.zeros((len(rows), len(rows)))
-        if len(rows):
-            for task, evaluation in zip(self.tasks, evaluations):
-                H += hessian(task, pi, evaluation, variables)
-            H *= (1.0 - eps) ** 2
+        if N.shape[1]:
+            reduced = sum(hessian(task, pi, evaluation, variables, N) for task, evaluation in zip(self.tasks, evaluations))
+            NH = np.asarray(N @ ((1.0 - eps) ** 2 * reduced))
+            H = np.asarray(N @ NH.T)
+            H = 0.5 * (H + H.T)
         g, scale = G[rows, cols], np.maximum(occupancy[rows], 1e-12 * occupancy.max())
         start = sum(e.W for e in evaluations)
         faces: dict[bytes, _Face] = {}
