@@ -9,7 +9,7 @@ import pytest
 
 import absprob.planning.evaluation as evaluation_module
 from absprob.planning.evaluation import _evaluate, _move_probabilities, _solve_columns, evaluate, layout
-from absprob.planning.newton import hessian, newton_step
+from absprob.planning.newton import _basis, hessian, newton_step
 from absprob.tasks import Task, compile_task
 
 
@@ -93,3 +93,29 @@ def test_newton_step_stays_on_the_simplices_and_its_model_rises():
         assert g @ d + 0.5 * d @ H @ d > 0
     small = newton_step(g, H, mu, group, scale, 1e6, {})
     assert np.abs(small).max() < 1e-4  # heavy damping: a short step
+
+
+def test_hessian_on_a_basis_is_the_projected_hessian(tasks):
+    mask = tasks[0].registry.action_mask()
+    pi = random_policy(mask, 8)
+    task = tasks[1]
+    chosen = np.zeros(mask.shape, dtype=bool)
+    sigmas = np.unique(task.sigma[~task.terminal])
+    chosen[sigmas] = mask[sigmas]
+    rows, cols = np.nonzero(chosen)
+    variables = -np.ones(mask.shape, dtype=np.int64)
+    variables[rows, cols] = np.arange(len(rows))
+    N, _ = _basis(np.ones(len(rows), dtype=bool), rows)
+    multi = np.bincount(rows)[rows] >= 2  # abstract states with two or more actions: f - 1 columns each
+    assert N.shape[1] == multi.sum() - len(np.unique(rows[multi]))
+    assert np.allclose(N.T @ N.toarray(), np.eye(N.shape[1])) and np.allclose(np.bincount(rows, N.toarray()[:, 0]), 0)
+    e = evaluate(task, pi)
+    full = hessian(task, pi, e, variables)
+    assert hessian(task, pi, e, variables, N) == pytest.approx(N.T @ (N.T @ full).T, rel=1e-10, abs=1e-12)
+
+
+def test_newton_step_on_a_convex_model_goes_to_the_vertex():
+    # H = +2 I: g·d + ½ dᵀHd = 2 d1 + 2 d1² grows without bound, so the shift makes the model
+    # concave only just, the step overshoots and the dropped coordinate leaves the vertex (1, 0)
+    d = newton_step(np.array([1.0, -1.0]), 2.0 * np.eye(2), np.array([0.5, 0.5]), np.array([0, 0]), np.ones(2), 1e-6, {})
+    assert d == pytest.approx([0.5, -0.5])

@@ -13,14 +13,16 @@ and, since ∂V/∂T_π = (I - γT_π)^-1 (·) V, the derivative of W = b0ᵀ V 
 over tasks gives the gradient of Σ_j W_j. Everything is a few bincounts over the entries.
 
 The step. The paper moves π a fraction ρ(i) = 1/(1+i) of the way towards the ε-greedy
-targets (``step = "paper"``, the default). ``step = "line-search"`` picks ρ ∈ (0, 1] by
-evaluating Σ_j W_j exactly along the segment from π to the targets (golden section), and
-takes no step that lowers it. Along that segment alone the iterates zigzag (the classic
-Frank-Wolfe behaviour: the objective reached after 100 steps was below the paper rule's), so
-each iteration also searches a multiplicative step, μ(σ, α) ∝ μ(σ, α) exp(η A(σ, α)) on the
-mass above the ε floor with A = G / occupancy, and keeps the better of the two points. Either way, the Frank-Wolfe gap Σ_σ max_α G(σ, α) is the
-derivative of Σ_j W_j towards the targets: it is >= 0 and zero only at a stationary ε-soft
-policy, so ``gap / Σ_j W_j`` below ``gap_tolerance`` is a real optimality stop.
+targets (``step = "paper"``, the default). ``step = "line-search"`` takes only exactly
+evaluated steps that raise Σ_j W_j: in its first PAPER_WARMUP = 10 iterations it tries the
+paper's step first, then (or when that step would lower Σ_j W_j) a Levenberg-Marquardt step
+with the exact Hessian, damped until Σ_j W_j rises (planning/newton.py). The objective is
+not concave in π, and from the uniform start alone the Newton steps ended in a lower local
+maximum than the paper rule's on three of 23 tested task sets; the paper's first steps lead
+into the paper rule's basin, Newton's quadratic convergence then finishes it. Either way,
+the Frank-Wolfe gap Σ_σ max_α G(σ, α) is the derivative of Σ_j W_j towards the targets: it
+is >= 0 and zero only at a stationary ε-soft policy, so ``gap / Σ_j W_j`` below
+``gap_tolerance`` is a real optimality stop.
 """
 
 from __future__ import annotations
@@ -62,7 +64,8 @@ class AbsProbPIConfig:
     class's order ("class-order", the default) or the highest ("reverse")."""
     step: str = "paper"
     """How far to move towards the ε-greedy targets: "paper" (ρ(i) = 1/(1+i), Fig. 1) or
-    "line-search" (exactly searched steps, see the module docstring; Σ_j W_j never decreases)."""
+    "line-search" (exactly evaluated, damped Newton steps, see the module docstring; Σ_j W_j
+    never decreases)."""
     gap_tolerance: float | None = None
     """Stop (converged) when the Frank-Wolfe gap / Σ_j W_j falls below this; 0 turns the stop
     off. None: 1e-6 under "line-search", off under "paper" (so the paper's run is unchanged)."""

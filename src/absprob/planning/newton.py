@@ -10,16 +10,21 @@ and its second derivative is (1 - ε)² dᵀ H d with the exact Hessian in π,
 
 x = (σ, α): Z_x(s) = q_{s,α} on the acting states of σ (the column T_x V of the docstring's
 q), Y_x(s') = Σ_{s ∈ S_σ} C(s) T_{s,α}(s'), T_{s,α} the row of the grounded abstract action.
-It costs one solve per variable and task with a factorisation of I - γT_π, done only for the
-abstract states still undecided (two or more α with mass above FREE_MASS or with G > 0).
+Only the abstract states still undecided enter (two or more α with μ above FREE_MASS or
+with G > 0; the others put all of μ(σ) on their one candidate), and only H's sum-zero part
+Nᵀ H N is formed (N: an orthonormal basis of each σ's sum-zero directions), at one solve per
+column of N and task (SuperLU one column at a time, or LAPACK's banded solve on small bands).
 
-The step maximises the model G·d + ½ dᵀ((1-ε)²H - τ D)d, D = occupancy of σ, over d on the
-face of μ's simplices (Helmert basis of each σ's sum-zero directions, an eigendecomposition
-that serves every τ), dropping the coordinates the step would push below zero and solving
-again (a primal active-set step). τ = max(0, λ_max) + τ_rel·|λ|_max: large τ is a short
-occupancy-scaled gradient step, small τ is Newton's step, whose local convergence is
-quadratic. The accepted point must raise Σ_j W_j; τ_rel shrinks after a step the model
-predicted well and grows after a poor or refused one (the usual trust-region ratio test).
+The step maximises the model G·d + ½ dᵀ((1-ε)²H - τD)d, D = occupancy of σ, over d with
+μ + d on the simplices: solved on the face of μ's support by a Cholesky factorisation,
+dropping the coordinates pushed below zero and solving again (a primal active-set step).
+τ = shift + τ_rel · max|diag(D^-1/2 Nᵀ H N D^-1/2)|, the shift (found by doubling until
+the Cholesky factorisation exists) making the model concave where Σ_j W_j is not. Large τ
+is a short occupancy-scaled gradient step, small τ is Newton's step, whose local
+convergence is quadratic. The accepted point must raise Σ_j W_j; τ_rel shrinks x10 after a
+step the model predicted well (gain / predicted gain > 0.75), grows x4 after a poor one
+(< 0.25) and x10 after a refused one, the usual trust-region ratio test, and is carried from
+one iteration to the next.
 """
 
 from __future__ import annotations
