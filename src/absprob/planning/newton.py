@@ -193,6 +193,8 @@ def newton_step(g: np.ndarray, H: np.ndarray, mu: np.ndarray, group: np.ndarray,
             shift = 0.0
             w, definite = cholesky_solve(tau_rel * norm * np.eye(len(b)) - face.reduced, b)
             while not definite:
+                if not np.isfinite(shift):
+                    raise ArithmeticError("the Hessian of Σ_j W_j is not finite: no damped Newton step")
                 shift = 2.0 * shift if shift else tau_rel * norm
                 w, definite = cholesky_solve((shift + tau_rel * norm) * np.eye(len(b)) - face.reduced, b)
             d = d0 + face.N @ (w / face.root)
@@ -212,6 +214,7 @@ class TrustRegion:
     epsilon: float
     tau_rel: float = TAU_REL_START
     trials: list[int] = field(default_factory=list)
+    """Evaluations each move spent (a diagnostic)."""
 
     def move(self, pi: np.ndarray, evaluations: list[Evaluation], G: np.ndarray, occupancy: np.ndarray,
              visited: np.ndarray, evaluate_all: Callable[[np.ndarray], list[Evaluation]]
