@@ -41,19 +41,21 @@ def register(subparsers) -> None:
 
 
 def run_show(args: argparse.Namespace) -> int:
-    from ..render import GOAL_CHARS, GOAL_COLOURS, map_rgb, map_text, save_png  # numpy: not for `map check`
-
     check_options(args, {"cell_pixels": (3, 1000)})
     if args.png:
         files.check_writable(args.png, "--png")
     navmap = load_map(args.map)
     picture = None
     if args.png:  # drawn before the slow counts
+        from ..render import GOAL_COLOURS, map_rgb
+
         pixels = navmap.height * navmap.width * args.cell_pixels**2
         check_memory(pixels * 3 * 3, f"a {navmap.height} x {navmap.width} map at --cell-pixels {args.cell_pixels}")
         markers = {g.cell: (GOAL_COLOURS[g.role], "square") for g in navmap.goals}
         picture = map_rgb(navmap, markers=markers, cell_pixels=args.cell_pixels)
-    print(f"map {navmap.name} ({navmap.path}): {navmap.height} rows x {navmap.width} columns")
+    print(f"map {navmap.name} ({navmap.path}): {navmap.height} rows x {navmap.width} columns", flush=True)
+    from ..render import GOAL_CHARS, map_text, save_png  # numpy: imported once the first line is out
+
     print()
     print(map_text(navmap, {g.cell: GOAL_CHARS[g.role] for g in navmap.goals}))
     print()
@@ -129,14 +131,25 @@ def _counts(navmap: NavMap) -> str:
 def abstract_state_counts(navmap: NavMap) -> dict[bool, tuple[int, dict[str, int]]]:
     """Distinct abstract states over the tasks of every goal of the map, under each reading
     (existential False, True), and how many of them occur in the tasks of each goal role.
-    Each task's ground model is built and checked against B once, for both readings."""
+    Each task's ground model is built once; each state is checked against B and abstracted
+    under both readings once per shape (states alike up to a renaming of constants, as in
+    ``compile_task``)."""
     keys: dict[bool, dict[str, set[tuple]]] = {False: {}, True: {}}
+    known: dict[object, tuple[tuple, tuple]] = {}
     for goal in navmap.goals:
         model = ground_model(navmap, goal)
+        found: set[tuple[tuple, tuple]] = set()
         for s, (atoms, acts) in enumerate(zip(model.state_atoms, model.actions)):
-            NAVIGATION.check(atoms, [a for a, _ in acts], f"{model.name} #{s} {model.labels[s]}")
+            actions = [a for a, _ in acts]
+            shape = NAVIGATION.shape(atoms, actions)
+            pair = known.get(shape) if shape is not None else None
+            if pair is None:
+                NAVIGATION.check(atoms, actions, f"{model.name} #{s} {model.labels[s]}")
+                pair = (NAVIGATION.abstract(atoms, False).key, NAVIGATION.abstract(atoms, True).key)
+                if shape is not None:
+                    known[shape] = pair
+            found.add(pair)
         for existential, by_role in keys.items():
-            seen = by_role.setdefault(goal.role, set())
-            seen.update(NAVIGATION.abstract(atoms, existential).key for atoms in model.state_atoms)
+            by_role.setdefault(goal.role, set()).update(pair[existential] for pair in found)
     return {existential: (len(set().union(*by_role.values())), {role: len(k) for role, k in by_role.items()})
             for existential, by_role in keys.items()}
