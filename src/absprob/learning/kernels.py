@@ -99,18 +99,60 @@ def episode(
     horizon, mu, gamma, epsilon, psi0, v, rng, ties, tie_rule,
 ):
     """One episode: π-guidance with π_k when k >= 0 (Fig. 6), ε-greedy Q-learning when k < 0.
-    Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal)."""
+    Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal).
+
+    The loop spells out the helpers above (start_state, grounding, epsilon_greedy, greedy,
+    step, q_update: the same statements and draws, tested against the reference one by one):
+    calling them, inlined, made the kernel run at about 0.65 of the bare ε-greedy Q-learning
+    loop of benchmarks/bench_learning.py per core, written out at about 0.95 (numba's code for
+    inlined helpers with array arguments, not the arithmetic, was the cost)."""
     guided = k >= 0
     psi = psi0
-    s = start_state(b0_cum, rng)
+    s = categorical(rng, b0_cum, 0, b0_cum.shape[0])  # start_state
     gain, total, discount, h = 0.0, 0.0, 1.0, 0
     while h < horizon and not terminal[s]:
-        if guided and next_double(rng) < psi:
-            a = grounding(pi_cum, alpha_ptr, ground_ptr, ground_move, k, s, rng)
-        else:
-            a = epsilon_greedy(moves_ptr, moves, Q, s, epsilon, rng, ties, tie_rule)
-        s2 = step(T_ptr, T_next, T_cum, n_moves, s, a, rng)
-        r = q_update(R, terminal, moves_ptr, moves, Q, s, a, s2, mu, gamma)
+        lo, hi = moves_ptr[s], moves_ptr[s + 1]
+        if guided and next_double(rng) < psi:  # grounding
+            e = categorical(rng, pi_cum[k], alpha_ptr[s], alpha_ptr[s + 1])
+            glo = ground_ptr[e]
+            j = uniform_index(rng, ground_ptr[e + 1] - glo)
+            a = ground_move[glo + j]
+        else:  # epsilon_greedy
+            if next_double(rng) < epsilon:
+                j = uniform_index(rng, hi - lo)
+                a = moves[lo + j]
+            elif tie_rule == FIRST_TIE:  # greedy, the lowest move index among the best: no draw
+                a = -1
+                best = -np.inf
+                for i in range(lo, hi):
+                    q = Q[s, moves[i]]
+                    if q > best:
+                        best = q
+                        a = moves[i]
+            else:  # greedy, ties broken uniformly at random
+                best = -np.inf
+                count = 0
+                for i in range(lo, hi):
+                    q = Q[s, moves[i]]
+                    if q > best:
+                        best = q
+                        count = 0
+                    if q == best:
+                        ties[count] = moves[i]
+                        count += 1
+                j = uniform_index(rng, count)
+                a = ties[j]
+        row = s * n_moves + a  # step
+        j = categorical(rng, T_cum, T_ptr[row], T_ptr[row + 1])
+        s2 = T_next[j]
+        r = R[s2]  # q_update
+        target = r
+        if not terminal[s2]:
+            best = -np.inf
+            for i in range(moves_ptr[s2], moves_ptr[s2 + 1]):
+                best = max(best, Q[s2, moves[i]])
+            target = r + gamma * best
+        Q[s, a] += mu * (target - Q[s, a])
         gain += discount * r
         total += r
         discount *= gamma
