@@ -96,7 +96,7 @@ def q_update(R, terminal, moves_ptr, moves, Q, s, a, s2, mu, gamma):
 def episode(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move, k, Q,
-    horizon, mu, gamma, epsilon, psi0, v, rng, ties, tie_rule,
+    horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule,
 ):
     """One episode: π-guidance with π_k when k >= 0 (Fig. 6), ε-greedy Q-learning when k < 0.
     Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal).
@@ -105,7 +105,9 @@ def episode(
     step, q_update: the same statements and draws, tested against the reference one by one):
     calling them, inlined, made the kernel run at about 0.65 of the bare ε-greedy Q-learning
     loop of benchmarks/bench_learning.py per core, written out at about 0.95 (numba's code for
-    inlined helpers with array arguments, not the arithmetic, was the cost)."""
+    inlined helpers with array arguments, not the arithmetic, was the cost). The random
+    tie-break counts the tied moves, then draws the j-th of them in a second scan when there
+    is more than one: the move of ``greedy`` without writing a list of ties on every step."""
     guided = k >= 0
     psi = psi0
     s = categorical(rng, b0_cum, 0, b0_cum.shape[0])  # start_state
@@ -129,7 +131,8 @@ def episode(
                     if q > best:
                         best = q
                         a = moves[i]
-            else:  # greedy, ties broken uniformly at random
+            else:  # greedy, ties broken uniformly at random: the j-th of the tied moves
+                a = -1
                 best = -np.inf
                 count = 0
                 for i in range(lo, hi):
@@ -137,11 +140,17 @@ def episode(
                     if q > best:
                         best = q
                         count = 0
+                        a = moves[i]
                     if q == best:
-                        ties[count] = moves[i]
                         count += 1
-                j = uniform_index(rng, count)
-                a = ties[j]
+                if count > 1:
+                    j = uniform_index(rng, count)
+                    for i in range(lo, hi):
+                        if Q[s, moves[i]] == best:
+                            if j == 0:
+                                a = moves[i]
+                                break
+                            j -= 1
         row = s * n_moves + a  # step
         j = categorical(rng, T_cum, T_ptr[row], T_ptr[row + 1])
         s2 = T_next[j]
@@ -207,7 +216,6 @@ def prq_learning(
     m = pi_cum.shape[0]
     probabilities = np.empty(m + 1)
     cumulative = np.empty(m + 1)
-    ties = np.empty(n_moves, dtype=moves.dtype)
     tau = tau0
     for j in range(episodes):
         softmax_cumulative(tau, W, probabilities, cumulative)
@@ -215,7 +223,7 @@ def prq_learning(
         g, total, h, done = episode(
             R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
             pi_cum, alpha_ptr, ground_ptr, ground_move, k if k < m else -1, Q,
-            horizon, mu, gamma, epsilon, psi0, v, rng, ties, tie_rule,
+            horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule,
         )
         W[k] = (W[k] * U[k] + reuse_score(score_rule, g, total, h)) / (U[k] + 1)
         U[k] += 1
