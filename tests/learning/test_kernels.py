@@ -61,6 +61,21 @@ def test_kernel_trajectories_equal_the_reference_exactly(m, changes):
         assert (result.chosen == 0).all()  # without transfer every episode is π_l
 
 
+@pytest.mark.parametrize("ties", ["random", "first"])
+def test_long_kernel_runs_equal_the_reference_exactly(ties):
+    """The kernel's episode loop spells out greedy (a count, then a second scan for the drawn
+    tie): hundreds of episodes from tied Q values, with and without guidance, as the reference."""
+    task = fv_task()
+    pols = random_policies(2, seed=3)
+    config = LearningConfig(episodes=300, ties=ties, q_init=0.25, tau0=1.0, delta_tau=0.05)
+    result = run_learning(task, pols, config, executions=1, seed=5)
+    trace = ref.prq_learning(task_arrays(task), compile_policies(pols, task), config, Xoshiro(seed_states(5, 1)[0]))
+    np.testing.assert_array_equal(result.gains[0], [e.gain for e in trace.episodes])
+    np.testing.assert_array_equal(result.chosen[0], trace.chosen)
+    np.testing.assert_array_equal(result.Q[0], trace.Q)
+    assert set(trace.chosen) == {0, 1, 2}
+
+
 def test_mean_curves_agree_within_confidence_intervals():
     # independent streams: reference with seed 1, kernel with seed 2, 16 executions each
     task = fv_task()
