@@ -96,21 +96,72 @@ def q_update(R, terminal, moves_ptr, moves, Q, s, a, s2, mu, gamma):
 def episode(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move, k, Q,
-    horizon, mu, gamma, epsilon, psi0, v, rng, ties, tie_rule,
+    horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule,
 ):
     """One episode: π-guidance with π_k when k >= 0 (Fig. 6), ε-greedy Q-learning when k < 0.
-    Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal)."""
+    Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal).
+
+    The loop spells out the helpers above (start_state, grounding, epsilon_greedy, greedy,
+    step, q_update: the same statements and draws, tested against the reference one by one):
+    calling them, inlined, made the kernel run at about 0.65 of the bare ε-greedy Q-learning
+    loop of benchmarks/bench_learning.py per core, written out at about 0.95 (numba's code for
+    inlined helpers with array arguments, not the arithmetic, was the cost). The random
+    tie-break counts the tied moves, then draws the j-th of them in a second scan when there
+    is more than one: the move of ``greedy`` without writing a list of ties on every step."""
     guided = k >= 0
     psi = psi0
-    s = start_state(b0_cum, rng)
+    s = categorical(rng, b0_cum, 0, b0_cum.shape[0])  # start_state
     gain, total, discount, h = 0.0, 0.0, 1.0, 0
     while h < horizon and not terminal[s]:
-        if guided and next_double(rng) < psi:
-            a = grounding(pi_cum, alpha_ptr, ground_ptr, ground_move, k, s, rng)
-        else:
-            a = epsilon_greedy(moves_ptr, moves, Q, s, epsilon, rng, ties, tie_rule)
-        s2 = step(T_ptr, T_next, T_cum, n_moves, s, a, rng)
-        r = q_update(R, terminal, moves_ptr, moves, Q, s, a, s2, mu, gamma)
+        lo, hi = moves_ptr[s], moves_ptr[s + 1]
+        if guided and next_double(rng) < psi:  # grounding
+            e = categorical(rng, pi_cum[k], alpha_ptr[s], alpha_ptr[s + 1])
+            glo = ground_ptr[e]
+            j = uniform_index(rng, ground_ptr[e + 1] - glo)
+            a = ground_move[glo + j]
+        else:  # epsilon_greedy
+            if next_double(rng) < epsilon:
+                j = uniform_index(rng, hi - lo)
+                a = moves[lo + j]
+            elif tie_rule == FIRST_TIE:  # greedy, the lowest move index among the best: no draw
+                a = -1
+                best = -np.inf
+                for i in range(lo, hi):
+                    q = Q[s, moves[i]]
+                    if q > best:
+                        best = q
+                        a = moves[i]
+            else:  # greedy, ties broken uniformly at random: the j-th of the tied moves
+                a = -1
+                best = -np.inf
+                count = 0
+                for i in range(lo, hi):
+                    q = Q[s, moves[i]]
+                    if q > best:
+                        best = q
+                        count = 0
+                        a = moves[i]
+                    if q == best:
+                        count += 1
+                if count > 1:
+                    j = uniform_index(rng, count)
+                    for i in range(lo, hi):
+                        if Q[s, moves[i]] == best:
+                            if j == 0:
+                                a = moves[i]
+                                break
+                            j -= 1
+        row = s * n_moves + a  # step
+        j = categorical(rng, T_cum, T_ptr[row], T_ptr[row + 1])
+        s2 = T_next[j]
+        r = R[s2]  # q_update
+        target = r
+        if not terminal[s2]:
+            best = -np.inf
+            for i in range(moves_ptr[s2], moves_ptr[s2 + 1]):
+                best = max(best, Q[s2, moves[i]])
+            target = r + gamma * best
+        Q[s, a] += mu * (target - Q[s, a])
         gain += discount * r
         total += r
         discount *= gamma
@@ -165,7 +216,6 @@ def prq_learning(
     m = pi_cum.shape[0]
     probabilities = np.empty(m + 1)
     cumulative = np.empty(m + 1)
-    ties = np.empty(n_moves, dtype=moves.dtype)
     tau = tau0
     for j in range(episodes):
         softmax_cumulative(tau, W, probabilities, cumulative)
@@ -173,7 +223,7 @@ def prq_learning(
         g, total, h, done = episode(
             R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
             pi_cum, alpha_ptr, ground_ptr, ground_move, k if k < m else -1, Q,
-            horizon, mu, gamma, epsilon, psi0, v, rng, ties, tie_rule,
+            horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule,
         )
         W[k] = (W[k] * U[k] + reuse_score(score_rule, g, total, h)) / (U[k] + 1)
         U[k] += 1
