@@ -44,3 +44,13 @@ def test_existential_mismatch_is_refused():
     task = compile_task(Task("fv2006", "T1"), existential=True)
     with pytest.raises(ParameterError, match="policy 0 uses existential=False abstraction.*existential=True"):
         compile_policies(random_policies(1), task)
+
+
+def test_task_arrays_are_laid_out_once_per_task():
+    from absprob.tasks import Task, compile_task
+
+    task = compile_task(Task("fv2006", "T3"))
+    first = task_arrays(task)
+    assert task_arrays(task) is first  # the kernels only read them: one layout per task
+    other = compile_task(Task("fv2006", "T4"))
+    assert task_arrays(other) is not first and task_arrays(other).n_states == first.n_states

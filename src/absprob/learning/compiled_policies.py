@@ -7,6 +7,8 @@ numbers and make the very same draws.
 
 from __future__ import annotations
 
+import threading
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,8 +53,22 @@ class CompiledPolicies:
         return self.probabilities.shape[0]
 
 
+_ARRAYS: "weakref.WeakKeyDictionary[CompiledTask, TaskArrays]" = weakref.WeakKeyDictionary()
+_ARRAYS_LOCK = threading.Lock()
+
+
 def task_arrays(task: CompiledTask) -> TaskArrays:
-    """Lay a compiled task out for the kernels; every non-goal state must have a move."""
+    """Lay a compiled task out for the kernels (once per task: the kernels only read the
+    arrays); every non-goal state must have a move."""
+    found = _ARRAYS.get(task)
+    if found is None:
+        found = _task_arrays(task)
+        with _ARRAYS_LOCK:
+            found = _ARRAYS.setdefault(task, found)
+    return found
+
+
+def _task_arrays(task: CompiledTask) -> TaskArrays:
     S, M = task.n_states, task.n_moves
     terminal = np.ascontiguousarray(task.terminal, dtype=np.bool_)
     stuck = np.flatnonzero(~terminal & ~task.avail.any(axis=1))
