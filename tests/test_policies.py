@@ -171,3 +171,18 @@ def test_unserialisable_metadata_leaves_no_file(tmp_path) -> None:
     with pytest.raises(AbsprobError, match="metadata is not JSON data"):
         policy.save(tmp_path / "p.json")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_keys_checked_once_still_refuse_what_is_wrong_in_a_later_file(tmp_path, policy):
+    data = policy.to_dict()
+    again = AbstractPolicy.from_dict(json.loads(json.dumps(data)))  # every key now known as checked
+    assert again == AbstractPolicy.from_dict(data)
+    key, probs = first_entry(data)
+    unavailable = next(a for a in policy.domain_class.abstract_actions if a not in probs)
+    probs[unavailable] = 0.5
+    with pytest.raises(PolicyFileError, match=rf"'{unavailable}' is not available there"):
+        AbstractPolicy.from_dict(data)
+    data = policy.to_dict()
+    data["policy"]["isDoor(X0) & isDoor(X0)"] = dict(probs)
+    with pytest.raises(PolicyFileError, match=r"abstract state 'isDoor\(X0\) & isDoor\(X0\)'"):
+        AbstractPolicy.from_dict(data)

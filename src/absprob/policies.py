@@ -40,6 +40,8 @@ LIBRARY_FORMAT = "absprob-library"
 VERSION = 1
 TOLERANCE = 1e-6  # how far from 1 the probabilities of one abstract state may sum
 MAX_STATE_ATOMS = 256  # a navigation state has a dozen; bounds the canonicalisation of a file's key
+MAX_CHECKED_STATES = 100_000  # keys of policy files remembered as checked (see _PolicyReader.checked_state)
+_CHECKED_STATES: dict[tuple[int, str, bool], tuple[DomainClass, AbstractState, tuple[str, ...]]] = {}
 
 
 def domain_class_named(name: str) -> DomainClass:
@@ -284,6 +286,18 @@ class _PolicyReader:
             self.fail(f"abstract state {shown!r}: {e}")
         raise AssertionError("unreachable")
 
+    def checked_state(self, dc: DomainClass, text: str, existential: bool) -> tuple[AbstractState, tuple[str, ...]]:
+        """The abstract state of a key of the file and its A_ab, checked once per process for
+        each (domain class, spelling, reading): the same keys recur in every policy of a run."""
+        known = _CHECKED_STATES.get((id(dc), text, existential))
+        if known is None or known[0] is not dc:
+            sigma = self.abstract_state(dc, text, existential)  # raises, naming the file, if it is not sound
+            known = (dc, sigma, abstract_actions_of(dc, sigma.key))
+            if len(_CHECKED_STATES) >= MAX_CHECKED_STATES:
+                _CHECKED_STATES.clear()
+            _CHECKED_STATES[(id(dc), text, existential)] = known
+        return known[1], known[2]
+
     def policy(self, data: Any) -> AbstractPolicy:
         self.expect(data, dict, "the policy")
         self.header(data, POLICY_FORMAT)
@@ -314,10 +328,9 @@ class _PolicyReader:
         names = dc.abstract_actions
         table = {}
         for text, probs in table_in.items():
-            sigma = self.abstract_state(dc, text, existential)
+            sigma, avail = self.checked_state(dc, text, existential)
             self.expect(probs, dict, f"the probabilities of abstract state {text!r}")
             p = np.zeros(len(names))
-            avail = abstract_actions_of(dc, sigma.key)
             for alpha, value in probs.items():
                 if alpha not in names:
                     self.fail(f"abstract state {text!r}: {alpha[:80]!r} is not an abstract action of domain class {dc.name!r} (known: {', '.join(names)})")

@@ -213,14 +213,15 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
             knowledge.grouped[(method, o, n)] = grouped
             store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], grouped)
     tasks = {s: compiled(k.map, s, gamma, k.existential) for s in k.sources}
+    own_hash = {s: _policy_hash_once(knowledge.own[s]) for s in k.sources}
     for o, order in enumerate(knowledge.orderings):
         for delta in k.deltas:
             key = {**base, "planner": own_planner, "kind": "library", "delta": delta, "sources": list(order),
-                   "own": [policy_hash(knowledge.own[s]) for s in order]}
+                   "own": [own_hash[s] for s in order]}
             name = f"o{o}-{library_name(delta)}"
             payload = store.load_json("libraries", name, key)
-            if payload is None:
-                own = [AbstractPolicy.from_dict(knowledge.own[s]) for s in order]
+            if payload is None:  # each own policy parsed once, not once per (ordering, δ)
+                own = [parsed_policy(knowledge.own[s], own_hash[s]) for s in order]
                 built = build_library([tasks[s] for s in order], delta, own_policies=own)
                 payload = {"entries": [asdict(e) for e in built.entries]}
                 store.save_json("libraries", name, key, payload)
@@ -240,7 +241,7 @@ def _grouping_calls(config: ReproductionConfig, store: Store, knowledge: Knowled
         for o, order in enumerate(knowledge.orderings):
             goals = order[:n]
             key = {**base, "kind": "grouped", "groups": group_count(method), "share": k.group_share,
-                   "sources": list(goals), "own": [policy_hash(knowledge.own[s]) for s in goals]}
+                   "sources": list(goals), "own": [_policy_hash_once(knowledge.own[s]) for s in goals]}
             keys[(method, o, n)] = key
             payload = store.load_json("grouped", f"o{o}-n{n}-{method}", key)
             if payload is None:
