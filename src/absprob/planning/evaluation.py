@@ -35,7 +35,7 @@ from ..tasks import CompiledTask
 from . import kernels
 
 ROW_TOLERANCE = 1e-6  # how far from 1 the move or α probabilities of one state may sum
-BANDED_PER_SPARSE = 400.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
+BANDED_PER_SPARSE = 700.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
 BANDED_COLUMNS_MAX = 40_000  # many-column solves by dgbtrs up to this band size (fv2006: 17,446), else splu
 
 
