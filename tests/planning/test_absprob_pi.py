@@ -246,3 +246,27 @@ def test_line_search_on_one_task_is_stationary_below_the_optimum(tasks):
             moved = pi.copy()
             moved[sigma] = 0.99 * pi[sigma] + 0.01 * epsilon_greedy(mask[[sigma]], np.array([alpha]), 0.05)[0]
             assert evaluate(task, moved).W <= r.objective + 0.01 * r.gap + 1e-15
+
+
+@pytest.mark.parametrize("step", ["paper", "line-search"])
+def test_same_policy_whatever_order_the_registry_met_the_abstract_states_in(step):
+    """Workers compile tasks in different orders, so their registries number the abstract
+    states differently; the planned policy (its metadata, gap included) must not depend on it."""
+    from absprob.domains.navigation import NAVIGATION, ground_model, load_map
+    from absprob.relational import AbstractState
+    from absprob.tasks import AbstractRegistry, compile_model
+
+    fv, new = load_map("fv2006"), load_map("newdomain")
+    sources = [fv.goal(f"S{i}") for i in (2, 9, 14)]
+    plain, shuffled = AbstractRegistry(NAVIGATION), AbstractRegistry(NAVIGATION)
+    for goal in reversed(new.goals):  # other abstract states first: every id shifts
+        compile_model(ground_model(new, goal), registry=shuffled)
+    for goal in reversed(fv.goals):
+        compile_model(ground_model(fv, goal), registry=shuffled)
+    planned = {}
+    for name, registry in (("plain", plain), ("shuffled", shuffled)):
+        tasks = [compile_model(ground_model(fv, g), registry=registry) for g in sources]
+        planned[name] = absprob_pi_multiple(tasks, AbsProbPIConfig(step=step)).policy.to_dict()
+    keys = [plain.state(i).key for i in range(len(plain))]
+    assert [shuffled.id_of(AbstractState(k)) for k in keys] != list(range(len(keys)))  # numbered otherwise
+    assert planned["plain"] == planned["shuffled"]

@@ -27,6 +27,7 @@ is >= 0 and zero only at a stationary ε-soft policy, so ``gap / Σ_j W_j`` belo
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -166,7 +167,9 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         else:
             alpha_star = np.argmax(scores, axis=1)
         target = epsilon_greedy(mask, alpha_star, epsilon)
-        gap = float(G[visited, alpha_star[visited]].sum())  # the derivative towards the targets
+        # the derivative towards the targets; summed exactly, so it does not depend on the order of
+        # the registry's ids (which follows the order tasks were compiled in, process by process)
+        gap = math.fsum(G[visited, alpha_star[visited]])
         return visited, target, G, gap, occupancy
 
     evaluations = evaluate_all(pi)

@@ -30,6 +30,7 @@ one iteration to the next.
 from __future__ import annotations
 
 import functools
+import math
 import weakref
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -215,6 +216,16 @@ class TrustRegion:
     tau_rel: float = TAU_REL_START
     trials: list[int] = field(default_factory=list)
     """Evaluations each move spent (a diagnostic)."""
+    _rank: np.ndarray | None = field(default=None, repr=False)
+
+    def rank(self) -> np.ndarray:
+        """Each abstract state's place among the registry's states sorted by their keys."""
+        if self._rank is None or len(self._rank) != len(self.mask):
+            registry = self.tasks[0].registry
+            keys = [registry.state(i).key for i in range(len(self.mask))]
+            self._rank = np.empty(len(keys), dtype=np.int64)
+            self._rank[sorted(range(len(keys)), key=keys.__getitem__)] = np.arange(len(keys))
+        return self._rank
 
     def move(self, pi: np.ndarray, evaluations: list[Evaluation], G: np.ndarray, occupancy: np.ndarray,
              visited: np.ndarray, evaluate_all: Callable[[np.ndarray], list[Evaluation]]
@@ -230,11 +241,17 @@ class TrustRegion:
         free = candidate & (n_candidates >= 2)[:, None]
         single = visited & (n_candidates == 1)  # decided: all of μ(σ) onto its one candidate
         rows, cols = np.nonzero(free)
+        # the variables in the order of the abstract states' keys, not of the registry's ids
+        # (those follow the order tasks were compiled in): the same step in every process
+        rank = self.rank()
+        order = np.lexsort((cols, rank[rows]))
+        rows, cols = rows[order], cols[order]
+        group = rank[rows]
         variables = -np.ones(mask.shape, dtype=np.int64)
         variables[rows, cols] = np.arange(len(rows))
         # H on the sum-zero directions of the free coordinates, the only ones a step takes:
         # N Nᵀ H N Nᵀ, one solve per column of N (per free coordinate less one per σ)
-        N, _ = _basis(np.ones(len(rows), dtype=bool), rows)
+        N, _ = _basis(np.ones(len(rows), dtype=bool), group)
         H = np.zeros((len(rows), len(rows)))
         if N.shape[1]:
             reduced = sum(hessian(task, pi, evaluation, variables, N) for task, evaluation in zip(self.tasks, evaluations))
@@ -247,14 +264,14 @@ class TrustRegion:
         for trial in range(MAX_TRIALS):
             target = mu.copy()
             if len(rows):
-                target[rows, cols] += newton_step(g, H, mu[rows, cols], rows, scale, self.tau_rel, faces)
+                target[rows, cols] += newton_step(g, H, mu[rows, cols], group, scale, self.tau_rel, faces)
             target[single] = candidate[single]
             target = np.where(mask, np.maximum(target, 0.0), 0.0)
             total = target.sum(axis=1, keepdims=True)
             target = np.divide(target, total, out=target, where=total > 0)
             step = np.where(visited[:, None], target - mu, 0.0)
             dz = step[rows, cols]
-            predicted = float((G * step).sum() + 0.5 * dz @ H @ dz)
+            predicted = math.fsum((G * step).ravel()) + 0.5 * float(dz @ H @ dz)
             new = pi.copy()
             new[visited] = (floor + (1.0 - eps) * target)[visited]
             trial_evaluations = evaluate_all(new)
