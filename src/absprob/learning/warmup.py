@@ -1,4 +1,4 @@
-"""The first call of the learning kernels compiles them (about a minute), later processes load
+"""The first call of the learning kernels compiles them (about 6 s on an idle core), later processes load
 them from numba's on-disk cache (about a second). :func:`prepare_kernels` does either before
 any timing starts and says so when the cache is cold, so a rate reported afterwards is the
 kernels' own."""
@@ -11,7 +11,7 @@ from typing import Callable, TextIO
 
 from .kernels import run_executions
 
-NOTICE = "compiling the learning kernels (first use, about a minute)"
+NOTICE = "compiling the learning kernels (first use, a few seconds)"
 
 
 def kernels_cached() -> bool:
