@@ -269,13 +269,19 @@ def _solve(task: CompiledTask, data: np.ndarray, banded: bool | None = None) -> 
     return Evaluation(V=V, C=C, W=float(task.b0 @ V))
 
 
-def _solve_banded(lay: TaskLayout, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    kl, ku, order = lay.kl, lay.ku, lay.order
-    band = np.zeros((2 * kl + ku + 1, len(order)), order="F")  # LAPACK's layout: dgbtrf copies nothing
+def _band_lu(lay: TaskLayout, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """LAPACK's banded LU (dgbtrf) of the matrix with these pattern values, in RCM order."""
+    band = np.zeros((2 * lay.kl + lay.ku + 1, len(lay.order)), order="F")  # LAPACK's layout: no copy
     kernels.fill_band(data, lay.band_row, lay.band_col, band)
-    lu, piv, info = lapack.dgbtrf(band, kl, ku, overwrite_ab=1)
+    lu, piv, info = lapack.dgbtrf(band, lay.kl, lay.ku, overwrite_ab=1)
     if info != 0:  # cannot happen for γ < 1 (the matrix is diagonally dominant)
         raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {info})")
+    return lu, piv
+
+
+def _solve_banded(lay: TaskLayout, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    kl, ku, order = lay.kl, lay.ku, lay.order
+    lu, piv = _band_lu(lay, data)
     V, _ = lapack.dgbtrs(lu, kl, ku, lay.R_ordered, piv)
     C, _ = lapack.dgbtrs(lu, kl, ku, lay.b0_ordered, piv, trans=1)
     out_V, out_C = np.empty_like(V), np.empty_like(C)
@@ -292,11 +298,7 @@ def _solve_columns(task: CompiledTask, P: np.ndarray, Z: np.ndarray) -> np.ndarr
     data = _system_values(task, P)
     kl, ku, order = lay.kl, lay.ku, lay.order
     if lay.banded and (2 * kl + ku + 1) * len(order) <= BANDED_COLUMNS_MAX:
-        band = np.zeros((2 * kl + ku + 1, len(order)))
-        band[lay.band_row, lay.band_col] = data
-        lu, piv, info = lapack.dgbtrf(band, kl, ku)
-        if info != 0:
-            raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {info})")
+        lu, piv = _band_lu(lay, data)
         X, _ = lapack.dgbtrs(lu, kl, ku, Z[order], piv)
         out = np.empty_like(X)
         out[order] = X

@@ -379,6 +379,20 @@ def _check_geometry(rows, first_line, goals, columns, report) -> _Layout:
     return _check_geometry_arrays(rows, first_line, goals, columns, report)
 
 
+def _add_door(rows, cell: Cell, doors: list[Door], at) -> bool:
+    """Append the door at ``cell`` to ``doors`` (named in the order found) if it joins two room
+    or corridor cells on opposite sides with walls on the other two; else report it, False."""
+    sides = [_kind(rows, n) for n in _around(cell)]
+    for a, b, c, d in ((0, 2, 1, 3), (3, 1, 0, 2)):  # free N-S with walls E, W; or free W-E
+        if sides[a] in (ROOM, CORRIDOR) and sides[b] in (ROOM, CORRIDOR) and sides[c] == sides[d] == WALL:
+            doors.append(Door(f"d{len(doors) + 1}", cell, (_around(cell)[a], _around(cell)[b])))
+            return True
+    found = ", ".join(f"{m} is {_SIDE[k]}" for m, k in zip(MOVES, sides))
+    at(cell, f"door at {_fmt(cell)} must join two room or corridor cells on opposite sides "
+             f"(N and S, or W and E) with walls on the other two sides; here {found}")
+    return False
+
+
 def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
     """_check_geometry_arrays in pure Python: the same problems in the same order."""
     height, width = len(rows), len(rows[0])
@@ -397,17 +411,8 @@ def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
     for r, row in enumerate(rows):
         c = row.find(DOOR)
         while c >= 0:
-            cell = (r, c)
-            sides = [_kind(rows, n) for n in _around(cell)]
-            for a, b, e, f in ((0, 2, 1, 3), (3, 1, 0, 2)):
-                if sides[a] in (ROOM, CORRIDOR) and sides[b] in (ROOM, CORRIDOR) and sides[e] == sides[f] == WALL:
-                    doors.append(Door(f"d{len(doors) + 1}", cell, (_around(cell)[a], _around(cell)[b])))
-                    break
-            else:
+            if not _add_door(rows, (r, c), doors, at):
                 bad_doors = True
-                found = ", ".join(f"{m} is {_SIDE[k]}" for m, k in zip(MOVES, sides))
-                at(cell, f"door at {_fmt(cell)} must join two room or corridor cells on opposite sides "
-                         f"(N and S, or W and E) with walls on the other two sides; here {found}")
             c = row.find(DOOR, c + 1)
     for r, row in enumerate(rows):
         if ROOM not in row:
@@ -524,17 +529,8 @@ def _check_geometry_arrays(rows, first_line, goals, columns, report) -> _Layout:
     doors: list[Door] = []
     bad_doors = False
     for r0, c0 in np.argwhere(door).tolist():
-        cell = (r0, c0)
-        sides = [_kind(rows, n) for n in _around(cell)]
-        for a, b, c, d in ((0, 2, 1, 3), (3, 1, 0, 2)):  # free N-S with walls E, W; or free W-E
-            if sides[a] in (ROOM, CORRIDOR) and sides[b] in (ROOM, CORRIDOR) and sides[c] == sides[d] == WALL:
-                doors.append(Door(f"d{len(doors) + 1}", cell, (_around(cell)[a], _around(cell)[b])))
-                break
-        else:
+        if not _add_door(rows, (r0, c0), doors, at):
             bad_doors = True
-            found = ", ".join(f"{m} is {_SIDE[k]}" for m, k in zip(MOVES, sides))
-            at(cell, f"door at {_fmt(cell)} must join two room or corridor cells on opposite sides "
-                     f"(N and S, or W and E) with walls on the other two sides; here {found}")
     contacts = []
     for move, (dr, dc) in enumerate(DELTAS):
         for r, c in np.argwhere(room & _shifted(corridor, dr, dc)).tolist():

@@ -7,6 +7,8 @@ on the other. Positions are compared with the Manhattan distance to the goal cel
 
 from __future__ import annotations
 
+from typing import Iterator
+
 from ...errors import check_range
 from ...relational import ActionsDeclared, Atom, DomainClass, EachObjectHasOne, ExactlyOne, Precondition
 from ..base import GroundModel
@@ -62,13 +64,20 @@ def cell_atoms(navmap: NavMap, cell: Cell, goal: Cell) -> tuple[frozenset[Atom],
     place = navmap.place_of(cell)
     atoms: set[Atom] = {Atom("inRoom" if place.kind == "room" else "inCorridor", (marker(cell),))}
     actions: list[tuple[Atom, int]] = []
-
-    def observe(predicate: str, obj: str, position: Cell, stem: str, move: int) -> None:
+    for predicate, obj, position, stem, move in _observations(navmap, cell):
         close = _dist(position, goal) < here  # ties count as far
         atoms.add(Atom(predicate, (obj,)))
         atoms.add(Atom("closeGoal" if close else "farGoal", (obj,)))
         actions.append((Atom(f"{stem}{'App' if close else 'Away'}Goal", (obj,)), move))
+    if here < NEAR_GOAL_DISTANCE:
+        atoms.add(Atom("nearGoal"))
+    return frozenset(atoms), tuple(actions)
 
+
+def _observations(navmap: NavMap, cell: Cell) -> Iterator[tuple[str, str, Cell, str, int]]:
+    """What the agent in ``cell`` sees, goal aside, in order: (predicate, object, the object's
+    position, the stem of its action, the move) per observation."""
+    place = navmap.place_of(cell)
     for move, (dr, dc) in enumerate(DELTAS):
         n = (cell[0] + dr, cell[1] + dc)
         door = navmap.door_at(n)
@@ -78,15 +87,12 @@ def cell_atoms(navmap: NavMap, cell: Cell, goal: Cell) -> tuple[frozenset[Atom],
             x = door.approach[1] if door.approach[0] == cell else door.approach[0]
             kind = navmap.place_of(x).kind
             stem, predicate = ("goToRoom", "seeAdjRoom") if kind == "room" else ("goToCorridor", "seeAdjCorridor")
-            observe(predicate, marker(x), x, stem, move)
+            yield predicate, marker(x), x, stem, move
         elif navmap.is_free(n) and navmap.place_of(n) is place:
-            observe("seeEmptySpace", marker(n), n, "goToEmpty", move)
+            yield "seeEmptySpace", marker(n), n, "goToEmpty", move
             for far_door in navmap.doors_approached_from(n):
                 if cell not in far_door.approach:
-                    observe("seeDoor", far_door.name, far_door.cell, "goToDoor", move)
-    if here < NEAR_GOAL_DISTANCE:
-        atoms.add(Atom("nearGoal"))
-    return frozenset(atoms), tuple(actions)
+                    yield "seeDoor", far_door.name, far_door.cell, "goToDoor", move
 
 
 def ground_model(navmap: NavMap, goal: str | Goal, success: float = 0.95) -> GroundModel:
@@ -131,7 +137,7 @@ def ground_model(navmap: NavMap, goal: str | Goal, success: float = 0.95) -> Gro
 
 class _Layout:
     """The goal-independent part of every cell's atoms, built once per map: the location atom,
-    and for each observation (in the order cell_atoms makes them) the observed atom, the object's
+    and for each observation (in _observations' order, as cell_atoms) the observed atom, the object's
     position, its closeGoal and farGoal atoms, the approaching and moving-away actions and the move."""
 
     def __init__(self, navmap: NavMap):
@@ -140,29 +146,11 @@ class _Layout:
         self.outcomes: dict[float, tuple] = {}
         for cell in navmap.cells:
             place = navmap.place_of(cell)
-            seen = []
-
-            def observe(predicate: str, obj: str, position: Cell, stem: str, move: int) -> None:
-                seen.append((Atom(predicate, (obj,)), position, Atom("closeGoal", (obj,)), Atom("farGoal", (obj,)),
-                             Atom(f"{stem}AppGoal", (obj,)), Atom(f"{stem}AwayGoal", (obj,)), move))
-
-            for move, (dr, dc) in enumerate(DELTAS):  # as in cell_atoms
-                n = (cell[0] + dr, cell[1] + dc)
-                door = navmap.door_at(n)
-                if door is not None:
-                    if cell not in door.approach:
-                        continue
-                    x = door.approach[1] if door.approach[0] == cell else door.approach[0]
-                    kind = navmap.place_of(x).kind
-                    stem, predicate = ("goToRoom", "seeAdjRoom") if kind == "room" else ("goToCorridor", "seeAdjCorridor")
-                    observe(predicate, marker(x), x, stem, move)
-                elif navmap.is_free(n) and navmap.place_of(n) is place:
-                    observe("seeEmptySpace", marker(n), n, "goToEmpty", move)
-                    for far_door in navmap.doors_approached_from(n):
-                        if cell not in far_door.approach:
-                            observe("seeDoor", far_door.name, far_door.cell, "goToDoor", move)
+            seen = tuple((Atom(predicate, (obj,)), position, Atom("closeGoal", (obj,)), Atom("farGoal", (obj,)),
+                          Atom(f"{stem}AppGoal", (obj,)), Atom(f"{stem}AwayGoal", (obj,)), move)
+                         for predicate, obj, position, stem, move in _observations(navmap, cell))
             location = Atom("inRoom" if place.kind == "room" else "inCorridor", (marker(cell),))
-            self.cells.append((cell, location, tuple(seen)))
+            self.cells.append((cell, location, seen))
 
 
 def _layout(navmap: NavMap) -> _Layout:
