@@ -49,22 +49,39 @@ class DomainClass:
         a precondition)."""
         if not self._renaming_invariant[0]:
             return None
+        # two loops spelled out, not one over (state, actions): this runs once per ground state
+        # of every compiled task, and the single loop cost 6-9 % of bench_compile's time
         about: dict[str, tuple[list[str], list[str]]] = {}
-        nullary: tuple[list[str], list[str]] = ([], [])  # of the state, of the actions
-        for slot, atoms in enumerate((state, actions)):
-            for a in atoms:
-                args = a.args
-                if not args:
-                    nullary[slot].append(a.predicate)
-                elif len(args) == 1:
-                    entry = about.get(args[0])
-                    if entry is None:
-                        entry = about[args[0]] = ([], [])
-                    entry[slot].append(a.predicate)
-                else:
-                    return None
-        return (tuple(sorted((tuple(sorted(p)), tuple(sorted(q))) for p, q in about.values())),
-                tuple(sorted(nullary[0])), tuple(sorted(nullary[1])))
+        nullary: list[str] = []
+        for a in state:
+            args = a.args
+            if not args:
+                nullary.append(a.predicate)
+            elif len(args) == 1:
+                entry = about.get(args[0])
+                if entry is None:
+                    entry = about[args[0]] = ([], [])
+                entry[0].append(a.predicate)
+            else:
+                return None
+        nullary_actions: list[str] = []
+        for a in actions:
+            args = a.args
+            if not args:
+                nullary_actions.append(a.predicate)
+            elif len(args) == 1:
+                entry = about.get(args[0])
+                if entry is None:
+                    entry = about[args[0]] = ([], [])
+                entry[1].append(a.predicate)
+            else:
+                return None
+        nullary.sort()
+        nullary_actions.sort()
+        for preds, acts in about.values():
+            preds.sort()
+            acts.sort()
+        return tuple(sorted((tuple(p), tuple(q)) for p, q in about.values())), tuple(nullary), tuple(nullary_actions)
 
     def rank(self, predicate: str) -> int:
         return self._rank.get(predicate, len(self._rank))
