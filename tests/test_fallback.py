@@ -16,6 +16,7 @@ from absprob.planning import evaluate
 from absprob.planning.backoff import coverage, with_backoff
 from absprob.policies import AbstractPolicy, load_library
 from absprob.tasks import Task, compile_task
+from tests.recorded import close, exact_when_locked
 
 DATA = Path(__file__).parent / "data"
 NAV = domain_class("navigation")
@@ -121,10 +122,16 @@ def test_a_file_written_before_this_change_behaves_as_before():
     library = load_library(DATA / "library_before_issue9.json")
     assert policy.fallback == "uniform" and not policy.existential_table
     task = compile_task(Task("newdomain", "T1"))
-    assert evaluate(task, policy).W == 0.035003555400793016
-    assert [evaluate(task, p).W for p in library] == [0.027749004201145632, 0.033813907455128564, 0.032529359392671084]
+    # printed on earlier library versions: equal to tests/recorded.REL everywhere, and bit for bit
+    # (the last W of the library differs there in its last bit) in the locked environment
+    close(evaluate(task, policy).W, 0.035003555400793016)
+    members = [evaluate(task, p).W for p in library]
+    for W, recorded in zip(members, [0.027749004201145632, 0.033813907455128564, 0.032529359392671084]):
+        close(W, recorded)
+    exact_when_locked(members, [0.027749004201145632, 0.033813907455128564, 0.0325293593926711])
     result = run_learning(task, library, LearningConfig(episodes=30), executions=3, seed=5, threads=1)
-    assert float(result.gains.sum()) == 2.6130752408667597
+    close(float(result.gains.sum()), 2.6130752408667597)
+    exact_when_locked(float(result.gains.sum()), 2.6130752408667597)
 
 
 def test_coverage_counts_and_shares():

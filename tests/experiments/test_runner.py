@@ -112,8 +112,10 @@ def test_resume_after_kill(first_run, tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "absprob.cli", "reproduce", "--config", str(tmp_path / "c.toml"),
                              "--out", str(out), "--jobs", "1", "--no-progress"], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 60
-    while time.time() < deadline and len(list(out.rglob("*.npz"))) < 5 and proc.poll() is None:
+    # kill as soon as the first cell is stored (an event, not a deadline: a loaded machine only
+    # makes the wait longer); cells are written under a temporary name and renamed, so a file
+    # that matches is complete
+    while not any(out.rglob("*.npz")) and proc.poll() is None:
         time.sleep(0.005)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
