@@ -99,3 +99,13 @@ def test_any_walled_grid(height, width, data):
     text = "\n".join(rows + [f"goal G{k} {r} {c}" for k, (r, c) in enumerate(goals)]) + "\n"
     with pytest.MonkeyPatch.context() as monkeypatch:
         assert_same(text, monkeypatch)
+
+
+@pytest.mark.parametrize("control", ["\x80", "\x1b", "\r"])
+def test_a_control_character_in_the_grid_is_one_problem_in_both_checks(monkeypatch, control):
+    # the control character is reported with its line; the geometry checks (whose array path
+    # reads the grid as ASCII) are not run on a grid holding one
+    text = f"{control}###\n#..#\n#..#\n####\nsource G0 1 1\n"
+    problems = assert_same(text, monkeypatch)
+    assert isinstance(problems, list) and len(problems) == 1
+    assert problems[0].startswith("t.map:1:1: control character U+")

@@ -352,9 +352,10 @@ def _check_characters(rows: list[str], first_line: int, report) -> bool:
             message = f"row has {len(row)} columns, the first row has {width}"
             report(first_line + r, min(len(row), width) + 1, message)
         for c, ch in enumerate(row):
-            if ch not in GRID_CHARS and not is_control(ch):  # control characters: reported with the line
-                ok = False
-                report(first_line + r, c + 1, f"unknown character {ch!r} {_CHARACTERS}")
+            if ch not in GRID_CHARS:
+                ok = False  # a control character too: it is reported with its line, not again here
+                if not is_control(ch):
+                    report(first_line + r, c + 1, f"unknown character {ch!r} {_CHARACTERS}")
     return ok
 
 
