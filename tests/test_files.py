@@ -210,3 +210,38 @@ def test_remove_temporaries_touches_only_its_own_names(tmp_path):
         p.write_text("x")
     assert files.remove_temporaries(tmp_path) == 2
     assert all(not p.exists() for p in ours) and all(p.exists() for p in theirs)
+
+
+def test_atomic_write_into_a_folder_renamed_meanwhile_leaves_the_whole_file_there(tmp_path):
+    folder = tmp_path / "run"
+    folder.mkdir()
+
+    def rename_then_write(f):
+        folder.rename(tmp_path / "moved")  # the folder moves while the temporary is being written
+        f.write(b"all of it")
+
+    files.atomic_write(folder / "x.json", rename_then_write)
+    assert not folder.exists()
+    assert [p.name for p in (tmp_path / "moved").iterdir()] == ["x.json"]
+    assert (tmp_path / "moved" / "x.json").read_bytes() == b"all of it"
+
+
+def test_make_folder_names_the_file_in_the_way(tmp_path):
+    (tmp_path / "cells").write_text("x")
+    with pytest.raises(ConfigError) as caught:
+        files.make_folder(tmp_path / "cells" / "fig10", ConfigError, "the records folder")
+    assert str(caught.value) == (f"{tmp_path / 'cells'}: cannot use the records folder {tmp_path / 'cells' / 'fig10'}: "
+                                 f"{tmp_path / 'cells'} is a file, not a folder (move it away)")
+    assert files.make_folder(tmp_path / "a" / "b").is_dir()
+
+
+def test_folder_identity_changes_when_the_folder_is_replaced(tmp_path):
+    folder = tmp_path / "run"
+    folder.mkdir()
+    before = files.folder_identity(folder)
+    (folder / "x").write_text("x")  # writing inside keeps it
+    assert files.folder_identity(folder) == before is not None
+    folder.rename(tmp_path / "moved")
+    assert files.folder_identity(folder) is None
+    folder.write_text("a file now")
+    assert files.folder_identity(folder) is None

@@ -223,11 +223,33 @@ def temporary_path(path: str | os.PathLike) -> Path:
 
 def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[BinaryIO], None], sync: bool = True) -> None:
     """Write ``data`` (bytes, text, or a function writing into a binary file) to ``path`` at
-    once: readers see the old file or the new one, never part of it."""
+    once: readers see the old file or the new one, never part of it. The temporary is made,
+    renamed and (on failure) removed through one handle on the folder, so a folder renamed
+    meanwhile ends with the whole file or nothing, never a stray temporary."""
     path = Path(path)
     tmp = temporary_path(path)
+    if not _DIR_FD:
+        _write_then_rename(path, tmp, data, sync, None)
+        return
     try:
-        with open(tmp, "xb") as f:
+        folder = os.open(path.parent, os.O_RDONLY | os.O_DIRECTORY | getattr(os, "O_CLOEXEC", 0))
+    except OSError as e:
+        raise _write_error(path, e) from None
+    try:
+        _write_then_rename(path, tmp, data, sync, folder)
+    finally:
+        os.close(folder)
+
+
+_DIR_FD = {os.open, os.rename, os.unlink} <= os.supports_dir_fd  # POSIX: rename replaces the destination
+
+
+def _write_then_rename(path: Path, tmp: Path, data: bytes | str | Callable[[BinaryIO], None], sync: bool,
+                       folder: int | None) -> None:
+    name, target = (tmp.name, path.name) if folder is not None else (str(tmp), str(path))
+    try:
+        fd = os.open(name, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), 0o666, dir_fd=folder)
+        with os.fdopen(fd, "wb") as f:
             if callable(data):
                 data(f)
             else:
@@ -235,17 +257,53 @@ def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[BinaryIO
             f.flush()
             if sync:
                 os.fsync(f.fileno())
-        os.replace(tmp, path)
+        if folder is not None:
+            os.rename(name, target, src_dir_fd=folder, dst_dir_fd=folder)
+        else:
+            os.replace(name, target)
     except BaseException as e:
         try:
-            os.remove(tmp)
+            os.unlink(name, dir_fd=folder)
         except OSError:
             pass
         if isinstance(e, OSError) and not isinstance(e, AbsprobError):
-            if e.errno in (errno.ENOSPC, getattr(errno, "EDQUOT", errno.ENOSPC)):
-                raise WriteError(f"disk full while writing {path}") from None
-            raise WriteError(f"cannot write {path}: {e.strerror or e}") from None
+            raise _write_error(path, e) from None
         raise
+
+
+FULL_DISK = (errno.ENOSPC, getattr(errno, "EDQUOT", errno.ENOSPC))
+
+
+def _write_error(path: Path, e: OSError) -> WriteError:
+    if e.errno in FULL_DISK:
+        return WriteError(f"disk full while writing {path}")
+    return WriteError(f"cannot write {path}: {e.strerror or e}")
+
+
+def make_folder(path: str | os.PathLike, error: ErrorKind = FileFormatError, what: str = "folder") -> Path:
+    """``path`` and its missing parents as folders; a file (or anything but a folder) standing
+    where one of them belongs is named, and so is a full disk."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        blocker = next((p for p in reversed((path, *path.parents)) if os.path.lexists(p) and not p.is_dir()), None)
+        if blocker is not None:
+            raise error(f"cannot use {what} {path}: {blocker} is a file, not a folder (move it away)", str(blocker)) from None
+        raise error(f"cannot create {what} {path}: {e.strerror or e}", str(path)) from None
+    if not path.is_dir():  # created, then replaced at once by someone else
+        raise error(f"cannot use {what} {path}: it is not a folder", str(path))
+    return path
+
+
+def folder_identity(path: str | os.PathLike) -> tuple[int, int] | None:
+    """(device, inode) of the folder at ``path``, or None when there is no folder there: the
+    same folder keeps it when written to, a deleted, renamed or replaced one does not."""
+    try:
+        info = os.stat(path)
+    except OSError:
+        return None
+    return (info.st_dev, info.st_ino) if stat.S_ISDIR(info.st_mode) else None
 
 
 def remove_temporaries(root: str | os.PathLike, depth: int = 2) -> int:

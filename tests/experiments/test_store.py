@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -99,3 +100,78 @@ def test_records_folder_shared_by_two_configurations(tmp_path):
     second = Store(tmp_path / "b", {"a": 2}, records=tmp_path / "records")
     assert second.load_cell(CELL, KEY).steps == 99 and second.load_json("own", "S1", {"k": 1}) == {"p": 2}
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == [".lock", "run.json"]  # the run lock (issue 12), no records
+
+
+def _npz_with_mean_header(root, shape):
+    """A stored cell whose ``mean.npy`` header declares ``shape`` over its real 4 values."""
+    import io
+    import zipfile
+
+    with Store(root, {"a": 1}) as store:
+        path = store.save_cell(CELL, KEY, result())
+    good = path.read_bytes()
+    with zipfile.ZipFile(io.BytesIO(good)) as old, zipfile.ZipFile(path, "w") as new:
+        for info in old.infolist():
+            data = old.read(info)
+            if info.filename == "mean.npy":
+                forged = io.BytesIO()
+                np.lib.format.write_array_header_1_0(forged, {"descr": "<f8", "fortran_order": False, "shape": shape})
+                data = forged.getvalue() + result().mean.tobytes()
+            new.writestr(info, data)
+    return path
+
+
+def test_an_npy_header_declaring_a_huge_shape_is_refused_in_one_line(tmp_path, capsys):
+    path = _npz_with_mean_header(tmp_path, (10**15,))
+    assert Store(tmp_path, {"a": 1}).load_cell(CELL, KEY) is None  # refused before any allocation; recomputed
+    assert capsys.readouterr().err.splitlines() == [
+        f"absprob: warning: {path}: unreadable (mean.npy declares shape (1000000000000000,) of 8-byte items "
+        "(8000000000000000 bytes) but holds 32 bytes); the cell is computed again"]
+
+
+def test_an_npy_header_declaring_its_true_size_reads(tmp_path):
+    _npz_with_mean_header(tmp_path, (4,))
+    np.testing.assert_array_equal(Store(tmp_path, {"a": 1}).load_cell(CELL, KEY).mean, result().mean)
+
+
+@pytest.mark.parametrize("name", ["cells", "planning", "figures"])
+def test_a_file_where_a_folder_belongs_is_refused_when_the_store_opens(tmp_path, name):
+    (tmp_path / name).write_text("not a folder")
+    with pytest.raises(ResultsError) as caught:
+        Store(tmp_path, {"a": 1})
+    assert str(caught.value) == (f"{tmp_path / name}: a file stands where absprob keeps a folder: move it away, "
+                                 "or choose another --out")
+    Store(tmp_path / "other", {"a": 1}).close()  # the lock was released on the way out
+
+
+@pytest.mark.parametrize("change", ["delete", "rename", "replace by a file"])
+def test_a_run_folder_changed_mid_run_stops_the_writes(tmp_path, change):
+    out = tmp_path / "out"
+    store = Store(out, {"a": 1})
+    store.save_json("own", "S1", {"k": 1}, {"p": 1})
+    if change == "delete":
+        shutil.rmtree(out)
+    elif change == "rename":
+        out.rename(tmp_path / "moved")
+    else:
+        shutil.rmtree(out)
+        out.write_text("x")
+    with pytest.raises(ResultsError, match="deleted, renamed or replaced during the run") as caught:
+        store.save_cell(CELL, KEY, result())
+    assert "\n" not in str(caught.value)
+    with pytest.raises(ResultsError, match="deleted, renamed or replaced during the run"):
+        store.save_json("own", "S2", {"k": 2}, {"p": 2})
+    assert change == "replace by a file" or not out.exists()  # no new folder of the same name
+    if change == "rename":  # nothing more went into the moved folder
+        assert sorted(p.name for p in (tmp_path / "moved").rglob("*") if p.is_file()) == [
+            ".lock", store.json_path("own", "S1", {"k": 1}).name, "run.json"]
+    store.close()
+
+
+def test_a_records_folder_deleted_mid_run_stops_the_writes(tmp_path):
+    store = Store(tmp_path / "out", {"a": 1}, records=tmp_path / "records")
+    shutil.rmtree(tmp_path / "records")
+    with pytest.raises(ResultsError, match=f"the records folder {tmp_path / 'records'} was deleted"):
+        store.save_cell(CELL, KEY, result())
+    assert not (tmp_path / "records").exists()
+    store.close()

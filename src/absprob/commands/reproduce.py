@@ -46,9 +46,10 @@ def run(args: argparse.Namespace) -> int:
                 raise ParameterError(f"--experiments: unknown experiment {e!r} (choose from {', '.join(EXPERIMENTS)})")
         config = dataclasses.replace(config, experiments=chosen)
     jobs = jobs_of(args)
-    with FolderLock(args.out):  # the cells and the report: one run per folder at a time
+    with FolderLock(args.out) as lock:  # the cells and the report: one run per folder at a time
         summary = reproduce(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
                             progress=not args.no_progress)
         report = write_report(summary, args.out)
+        lock.check()  # the report went into the folder the run started in
     print(f"{plural(summary.computed, 'cell')} computed, {summary.reused} reused, {summary.seconds:.1f} s; report: {report}")
     return 0

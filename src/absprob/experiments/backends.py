@@ -26,7 +26,22 @@ CONNECT_TIMEOUT = 10.0  # seconds to wait for a cluster address to answer
 
 
 class BackendError(AbsprobError):
-    """A back-end is not installed or its cluster does not answer."""
+    """A back-end is not installed, its cluster does not answer, or a worker died."""
+
+
+# what each back-end raises when a worker process dies under a job (matched by name: the
+# back-end's package need not be importable to recognise its errors)
+LOST_WORKER = {"TerminatedWorkerError", "BrokenProcessPool", "KilledWorker", "WorkerCrashedError", "RayActorError",
+               "ActorDiedError", "NodeDiedError", "LocalRayletDiedError", "ActorUnavailableError"}
+
+
+def lost_worker(error: BaseException) -> str | None:
+    """A short account of a worker's death when ``error`` reports one, else None."""
+    if not any(kind.__name__ in LOST_WORKER for kind in type(error).__mro__):
+        return None
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    detail = next((line for line in lines if "exit code" in line), lines[0] if lines else "")
+    return f"{type(error).__name__}: {detail[:200]}" if detail else type(error).__name__
 
 
 @contextlib.contextmanager

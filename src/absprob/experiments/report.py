@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from .. import files
+from ..errors import ResultsError
 
 from .config import GENERALIZED, NO_TRANSFER, PAPER_LIBRARY_SIZES, config_toml, library_name
 from . import extra_methods
@@ -278,7 +279,7 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
     """Figures and REPORT.md under ``out``; also ``summary.json`` with every number shown."""
     out = Path(out)
     figures = out / "figures"
-    figures.mkdir(parents=True, exist_ok=True)
+    files.make_folder(figures, ResultsError, "the figures folder")
     config = run.config
     groups = aggregate(run)
     claims: list[tuple] = []

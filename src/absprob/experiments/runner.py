@@ -28,7 +28,7 @@ from ..planning.grouping import group_sources
 from ..planning.library import build_library
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask, Task, compile_task, file_stamp
-from .backends import open_backend
+from .backends import BackendError, lost_worker, open_backend
 from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
 from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, group_count, is_grouped, library_name, save_config
 from .placement import apply_placement
@@ -299,36 +299,48 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
     config.check_goals()  # before any work: a wrong goal name would surface only inside a job
     with contextlib.ExitStack() as stack:
         store = stack.enter_context(Store(out, config.fingerprint(), records))  # locked: one run per folder
-        n_jobs = stack.enter_context(open_backend(backend, jobs, address))
-        # once the folder is known to be ours: an interrupted run can be resumed with --config
-        save_config(config, store.root / "config.toml")
-        config = apply_placement(config, store.root)  # [placement] seed: placed map files (same goal names)
-        run = _dispatcher(n_jobs)
-        knowledge = plan_knowledge(config, store, run, progress)
-        planned = time.perf_counter()
-        cells = all_cells(config)
-        results: dict[Cell, CellResult] = {}
-        pending, keys = [], {}
-        for cell in cells:
-            key, args = cell_job_args(config, knowledge, cell)
-            keys[cell] = key
-            stored = store.load_cell(cell, key)
-            if stored is None:
-                pending.append(args)
-            else:
-                results[cell] = stored
-        reused = len(results)
-        steps = 0
-        bar = tqdm(total=len(pending), desc="cells", unit="cell", disable=not progress, dynamic_ncols=True)
         try:
-            for cell, result in run([joblib.delayed(learn_job)(*a) for a in pending], desc=None, total=None, progress=False):
-                store.save_cell(cell, keys[cell], result)
-                results[cell] = result
-                steps += result.steps
-                bar.set_postfix_str(f"{steps / 1e6:.1f}M env steps", refresh=False)
-                bar.update()
-        finally:
-            bar.close()
+            n_jobs = stack.enter_context(open_backend(backend, jobs, address))
+            return _run(config, store, _dispatcher(n_jobs), progress, start)
+        except Exception as e:
+            why = lost_worker(e)
+            if why is None:
+                raise
+            raise BackendError(f"a worker process died during the run ({why}); the {store.writes} results written "
+                               f"so far are kept: start the same command again to resume (absprob reproduce "
+                               f"--config {store.root / 'config.toml'} --out {store.root})") from None
+
+
+def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool, start: float) -> RunSummary:
+    # once the folder is known to be ours: an interrupted run can be resumed with --config
+    save_config(config, store.root / "config.toml")
+    store.check()
+    config = apply_placement(config, store.root)  # [placement] seed: placed map files (same goal names)
+    knowledge = plan_knowledge(config, store, run, progress)
+    planned = time.perf_counter()
+    cells = all_cells(config)
+    results: dict[Cell, CellResult] = {}
+    pending, keys = [], {}
+    for cell in cells:
+        key, args = cell_job_args(config, knowledge, cell)
+        keys[cell] = key
+        stored = store.load_cell(cell, key)
+        if stored is None:
+            pending.append(args)
+        else:
+            results[cell] = stored
+    reused = len(results)
+    steps = 0
+    bar = tqdm(total=len(pending), desc="cells", unit="cell", disable=not progress, dynamic_ncols=True)
+    try:
+        for cell, result in run([joblib.delayed(learn_job)(*a) for a in pending], desc=None, total=None, progress=False):
+            store.save_cell(cell, keys[cell], result)
+            results[cell] = result
+            steps += result.steps
+            bar.set_postfix_str(f"{steps / 1e6:.1f}M env steps", refresh=False)
+            bar.update()
+    finally:
+        bar.close()
     ordered = {c: results[c] for c in cells}
     return RunSummary(config, knowledge, ordered, len(pending), reused, time.perf_counter() - start,
                       sum(r.steps for r in ordered.values()), planned - start)

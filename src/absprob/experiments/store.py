@@ -6,6 +6,10 @@ different configurations never mix. Writes are atomic (a temporary file, then ``
 and each file carries its key and a checksum of its content, so a partial or corrupt file is
 detected on reading and simply recomputed. The folder's ``run.json`` records the fingerprint
 of the configuration; a folder holding another configuration is refused.
+
+A folder that changes under the run (deleted, renamed, replaced) stops it before and after
+each write (see lock.py), and a stored array is read only when its header's shape and item
+size account for exactly the bytes that follow it (a header may declare any shape).
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import math
 import os
 import sys
 import zipfile
@@ -29,6 +34,9 @@ from .lock import FolderLock
 
 FORMAT = "absprob-results"
 VERSION = 1
+RECORD_FOLDERS = ("planning", "cells")  # under the records folder
+RUN_FOLDERS = ("figures",)  # under the output folder (written by the report)
+CELL_ARRAYS = ("header", "mean", "m2", "final", "steps", "success")
 
 
 def canonical(data: Any) -> str:
@@ -78,20 +86,43 @@ class Store:
         self.records = Path(records) if records is not None else self.root
         self.fingerprint = fingerprint
         self.digest = sha256(fingerprint)
-        try:
-            self.root.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise ResultsError(f"cannot use {self.root} as the output folder: {e.strerror}", str(self.root)) from None
         self._lock = FolderLock(self.root)  # one run per folder; released when the process dies
-        self._claim()
-        for folder in {self.root, self.records}:  # left by killed runs (only those of dead processes)
-            files.remove_temporaries(folder)
+        try:
+            files.make_folder(self.records, ResultsError, "the records folder")
+            self._records_identity = files.folder_identity(self.records)
+            for folder, names in ((self.records, RECORD_FOLDERS), (self.root, RUN_FOLDERS)):
+                for name in names:  # before any work, not when the first result is written
+                    if os.path.lexists(folder / name) and not (folder / name).is_dir():
+                        raise ResultsError("a file stands where absprob keeps a folder: move it away, or choose "
+                                           "another --out", str(folder / name))
+            self._claim()
+            for folder in {self.root, self.records}:  # left by killed runs (only those of dead processes)
+                files.remove_temporaries(folder)
+        except BaseException:
+            self._lock.release()
+            raise
         self.reads = 0
         self.writes = 0
         self.warnings: list[str] = []
 
     def close(self) -> None:
         self._lock.release()
+
+    def check(self) -> None:
+        """Raise unless the output and records folders are the ones the run opened."""
+        self._lock.check()
+        if self.records != self.root and files.folder_identity(self.records) != self._records_identity:
+            raise ResultsError(f"the records folder {self.records} was deleted, renamed or replaced during the run: "
+                               f"start the run again with absprob reproduce --out {self.root}", str(self.records))
+
+    def _write(self, path: Path, data: bytes) -> None:
+        """One record written, the folders checked before (nothing lands in a new folder of the
+        same name) and after (a folder moved during the write)."""
+        self.check()
+        files.make_folder(path.parent, ResultsError, "the records folder")
+        _atomic_write(path, data)
+        self.check()
+        self.writes += 1
 
     def __enter__(self) -> "Store":
         return self
@@ -145,10 +176,7 @@ class Store:
     def save_json(self, kind: str, name: str, key: dict[str, Any], payload: Any) -> None:
         record = {"format": FORMAT, "version": VERSION, "kind": kind, "key": key, "key_sha256": sha256(key),
                   "payload": payload, "sha256": sha256(payload)}
-        path = self.json_path(kind, name, key)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        _atomic_write(path, json.dumps(record, indent=1).encode("utf-8"))
-        self.writes += 1
+        self._write(self.json_path(kind, name, key), json.dumps(record, indent=1).encode("utf-8"))
 
     # -- cell records (npz) --------------------------------------------------------------------
 
@@ -167,9 +195,8 @@ class Store:
                                str(path))
         try:
             data = files.read_bytes(path, ResultsError, "the stored cell", files.MAX_CELL_BYTES)
-            with np.load(io.BytesIO(data), allow_pickle=False) as npz:
-                header = files.parse_json(str(npz["header"][()]), str(path), ResultsError)
-                arrays = {name: npz[name] for name in ("mean", "m2", "final", "steps", "success")}
+            arrays = read_arrays(data, CELL_ARRAYS)
+            header = files.parse_json(str(arrays.pop("header")[()]), str(path), ResultsError)
         except (AbsprobError, OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as e:
             self._warn(path, f"unreadable ({str(e).splitlines()[0][:120]})")
             return None
@@ -196,10 +223,33 @@ class Store:
         buffer = io.BytesIO()
         np.savez(buffer, header=np.array(json.dumps(header)), **arrays)  # type: ignore[arg-type]  # numpy's stub: **arrays vs allow_pickle
         path = self.cell_path(cell, key)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        _atomic_write(path, buffer.getvalue())
-        self.writes += 1
+        self._write(path, buffer.getvalue())
         return path
+
+
+def read_arrays(data: bytes, names: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """The named arrays of an ``.npz`` held in ``data``. Each ``.npy`` header is read first and
+    its shape times item size must be exactly the bytes after it (numpy would otherwise
+    allocate whatever a broken header declares); object arrays are refused."""
+    out = {}
+    with zipfile.ZipFile(io.BytesIO(data)) as archive:
+        for name in names:
+            info = archive.getinfo(f"{name}.npy")
+            with archive.open(info) as f:
+                version = np.lib.format.read_magic(f)
+                if version not in ((1, 0), (2, 0)):
+                    raise ValueError(f"{name}.npy has the unknown format version {version}")
+                read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+                shape, _, dtype = read_header(f)
+                if dtype.hasobject:
+                    raise ValueError(f"{name}.npy holds Python objects")
+                declared, actual = math.prod(shape) * dtype.itemsize, info.file_size - f.tell()
+                if declared != actual:
+                    raise ValueError(f"{name}.npy declares shape {shape} of {dtype.itemsize}-byte items "
+                                     f"({declared} bytes) but holds {actual} bytes")
+            with archive.open(info) as f:
+                out[name] = np.lib.format.read_array(f, allow_pickle=False)
+    return out
 
 
 def _array_hash(array: np.ndarray) -> str:
