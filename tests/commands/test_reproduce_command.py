@@ -89,3 +89,76 @@ def test_rays_context_warning_is_dropped_and_other_records_kept(caplog):
 def test_address_needs_a_cluster_backend(tmp_path, capsys):
     err = _error(capsys, ["reproduce", "--address", "127.0.0.1:6379", "--out", str(tmp_path / "o")])
     assert "needs --backend ray or dask" in err
+
+
+def _serve(handler) -> tuple[str, object]:
+    """A server of another kind on 127.0.0.1 (a free port), answering each connection with ``handler``."""
+    import socket
+    import threading
+
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen()
+
+    def accept() -> None:
+        while True:
+            try:
+                connection, _ = listener.accept()
+            except OSError:
+                return
+            threading.Thread(target=handler, args=(connection,), daemon=True).start()
+
+    threading.Thread(target=accept, daemon=True).start()
+    return f"tcp://127.0.0.1:{listener.getsockname()[1]}", listener
+
+
+def _http(connection) -> None:
+    """What an HTTP server does: wait for a request line, answer it."""
+    with connection:
+        data = b""
+        while b"\r\n" not in data:
+            chunk = connection.recv(4096)
+            if not chunk:
+                return
+            data += chunk
+        connection.sendall(b"HTTP/1.0 400 Bad Request\r\n\r\n")
+
+
+def _junk(connection) -> None:
+    with connection:
+        connection.sendall(b"\xff" * 64 + b"junk" * 256)
+        connection.recv(4096)
+
+
+@pytest.mark.parametrize("server", [_http, _junk])
+def test_an_address_answered_by_something_else_is_refused_in_time(server):
+    pytest.importorskip("distributed", reason="the dask back-end is not installed (pip install 'absprob[dask]')")
+    from absprob.experiments.backends import BackendError, open_backend
+
+    address, listener = _serve(server)
+    start = time.perf_counter()
+    try:
+        with pytest.raises(BackendError) as caught:  # a short timeout, for the test's run time (the command's is 10 s)
+            with open_backend("dask", 1, address, timeout=2.0):
+                pass
+    finally:
+        listener.close()
+    assert time.perf_counter() - start < 3.5
+    expected = "no Dask scheduler answered in time" if server is _http else "is not a Dask scheduler"
+    assert str(caught.value).startswith(f"--address {address}: ") and expected in str(caught.value)
+
+
+def test_junk_at_the_address_is_one_line_through_the_command(tmp_path, capsys):
+    pytest.importorskip("distributed", reason="the dask back-end is not installed (pip install 'absprob[dask]')")
+    from absprob.experiments.backends import CONNECT_TIMEOUT
+
+    address, listener = _serve(_junk)
+    save_config(tiny_config(experiments=("sizes",)), tmp_path / "c.toml")
+    try:
+        err = _error(capsys, ["reproduce", "--config", str(tmp_path / "c.toml"), "--backend", "dask",
+                              "--address", address, "--out", str(tmp_path / "o")])
+    finally:
+        listener.close()
+    assert err.splitlines() == [f"absprob reproduce: error: --address {address}: what answers there is not a Dask "
+                                "scheduler (Maximum allowed dimension exceeded)"]
+    assert CONNECT_TIMEOUT == 10.0  # the promise of docs/experiments.md

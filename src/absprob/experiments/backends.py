@@ -13,7 +13,8 @@ import contextlib
 import os
 import logging
 import socket
-from typing import Iterator
+import time
+from typing import Awaitable, Callable, Iterator
 from urllib.parse import urlparse
 
 import joblib
@@ -120,7 +121,9 @@ def _dask(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
         raise BackendError("the dask back-end needs dask.distributed: install absprob[dask] "
                            "(pip install 'absprob[dask]')") from None
     if address:
+        deadline = time.monotonic() + timeout  # both checks together: an answer or a refusal within timeout
         check_address(address, timeout, default_port=8786)
+        check_dask_scheduler(address, deadline)
     cluster = None
     try:
         if address:
@@ -163,3 +166,62 @@ def check_address(address: str, timeout: float, default_port: int) -> None:
         raise BackendError(f"--address {address}: nothing answers at {host}:{port} within {timeout:g} s") from None
     except OSError as e:
         raise BackendError(f"--address {address}: cannot connect to {host}:{port} ({e.strerror or e})") from None
+
+
+def check_dask_scheduler(address: str, deadline: float) -> None:
+    """Fail by ``deadline`` (a ``time.monotonic()``), naming the address, unless a Dask scheduler
+    answers there: a server of another kind may never answer Dask's handshake (an HTTP server
+    waits for its request line) or answer bytes Dask cannot parse."""
+    import asyncio
+
+    from distributed.comm import connect
+
+    timeout = max(0.1, deadline - time.monotonic())
+
+    async def identity() -> object:
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    async def bounded() -> object:
+        return await asyncio.wait_for(identity(), max(0.05, timeout - 0.05))
+
+    answer = _in_own_loop(bounded, timeout)
+    if isinstance(answer, TimeoutError) or answer is _NO_ANSWER:
+        raise BackendError(f"--address {address}: something listens there, but no Dask scheduler answered in "
+                           "time") from None
+    if isinstance(answer, BaseException):
+        why = str(answer).splitlines()[0][:120] if str(answer) else type(answer).__name__
+        raise BackendError(f"--address {address}: what answers there is not a Dask scheduler ({why})") from None
+    if not isinstance(answer, dict) or answer.get("type") != "Scheduler":
+        kind = answer.get("type") if isinstance(answer, dict) else type(answer).__name__
+        raise BackendError(f"--address {address}: what answers there is not a Dask scheduler (a {kind})") from None
+
+
+_NO_ANSWER = object()
+
+
+def _in_own_loop(make: Callable[[], Awaitable[object]], wait: float) -> object:
+    """The result (or the exception) of a coroutine run in its own event loop on a daemon
+    thread, or _NO_ANSWER after ``wait`` seconds: the caller may be in a running loop itself,
+    and a peer that never answers must not hold the process at exit."""
+    import asyncio
+    import queue
+    import threading
+
+    out: queue.Queue = queue.Queue()
+
+    def run() -> None:
+        try:
+            out.put(asyncio.run(make()))
+        except BaseException as e:  # handed to the caller, which names it
+            out.put(e)
+
+    threading.Thread(target=run, name="absprob-address-check", daemon=True).start()
+    try:
+        return out.get(timeout=wait)
+    except queue.Empty:
+        return _NO_ANSWER
