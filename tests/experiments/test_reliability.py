@@ -172,3 +172,64 @@ def test_broken_stored_cells_are_recomputed_naming_the_file(tiny, tmp_path, caps
     with pytest.raises(ResultsError, match=f"{path} is not a regular file"):
         store.load_cell(cell, key)
     store.close()
+
+
+def _command_line(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode("utf-8", "replace")
+    except OSError:
+        return ""
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="finds the run's processes through /proc")
+def test_no_ray_process_outlives_a_killed_run_by_10_s(tmp_path):
+    pytest.importorskip("ray", reason="the ray back-end is not installed (pip install 'absprob[ray]')")
+    config = tmp_path / "tiny.toml"
+    config.write_text(config_toml(small()), encoding="utf-8")
+    process = subprocess.Popen(command(config, tmp_path / "out")[:-3] + ["--jobs", "1", "--backend", "ray", "--no-progress"],
+                               env=environment(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    started: set[int] = set()
+    try:
+        deadline = time.monotonic() + 120
+        agents = set()
+        while process.poll() is None and time.monotonic() < deadline and len(agents) < 2:
+            started |= children_of(process.pid)
+            agents = {p for p in started if "DashboardAgent" in _command_line(p) or "RuntimeEnvAgent" in _command_line(p)}
+            time.sleep(0.1)
+        time.sleep(1.0)  # the reaper looks every 0.5 s: the agents are now on its list
+        started |= children_of(process.pid)
+        assert process.poll() is None and len(agents) == 2, "the run ended before its Ray agents were up"
+        process.send_signal(signal.SIGKILL)
+        process.wait()
+        gone_by = time.monotonic() + 10.0
+        while alive(started) and time.monotonic() < gone_by:
+            time.sleep(0.2)
+        assert {p: _command_line(p)[:60] for p in alive(started)} == {}
+    finally:
+        process.kill()
+        for pid in alive(started):  # the test's own clean-up, whatever the outcome
+            os.kill(pid, signal.SIGKILL)
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="finds the workers through /proc")
+def test_a_killed_worker_ends_the_run_in_one_line_saying_how_to_resume(tmp_path):
+    config = tmp_path / "tiny.toml"
+    config.write_text(config_toml(small()), encoding="utf-8")
+    out = tmp_path / "out"
+    process = subprocess.Popen(command(config, out), env=environment(), stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    workers: set[int] = set()
+    while process.poll() is None and time.monotonic() < deadline and not workers:
+        workers = {p for p in children_of(process.pid) if "popen_loky_posix" in _command_line(p)}
+        time.sleep(0.05)
+    assert workers, "the run ended before its workers were up"
+    os.kill(min(workers), signal.SIGKILL)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 1, stdout
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("absprob reproduce: error: a worker process died during the run "
+                                                   "(TerminatedWorkerError: "), stderr
+    assert "SIGKILL" in lines[0]
+    assert lines[0].endswith(f"start the same command again to resume (absprob reproduce --config {out / 'config.toml'} "
+                             f"--out {out})")

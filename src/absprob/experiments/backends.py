@@ -20,6 +20,7 @@ from urllib.parse import urlparse
 import joblib
 
 from ..errors import AbsprobError, ParameterError
+from .reaper import Reaper
 from .watchdog import watch_parent
 
 BACKENDS = ("loky", "ray", "dask")
@@ -79,22 +80,28 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
     if address and address != "auto":  # "auto": Ray finds the cluster of this machine itself
         check_address(address, timeout, default_port=6379)
     started = not ray.is_initialized()
-    if started:
-        kwargs = {"address": address} if address else {"num_cpus": jobs, "include_dashboard": False}
-        try:
-            ray.init(log_to_driver=False, configure_logging=False,
-                     runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}}, **kwargs)
-        except Exception as e:  # ray raises ConnectionError, RuntimeError, ... on a bad cluster
-            raise BackendError(f"cannot start or reach Ray{f' at {address}' if address else ''}: {e}") from None
-    _quiet_ray_pool()
-    register_ray()
+    # a local cluster is a tree of processes under this one: the reaper ends them if this one is killed
+    reaper = Reaper() if started and not address else None
     try:
-        n = jobs if not address else max(1, int(ray.cluster_resources().get("CPU", jobs)))
-        with joblib.parallel_config(backend="ray", n_jobs=n):
-            yield n
-    finally:
         if started:
-            ray.shutdown()
+            kwargs = {"address": address} if address else {"num_cpus": jobs, "include_dashboard": False}
+            try:
+                ray.init(log_to_driver=False, configure_logging=False,
+                         runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}}, **kwargs)
+            except Exception as e:  # ray raises ConnectionError, RuntimeError, ... on a bad cluster
+                raise BackendError(f"cannot start or reach Ray{f' at {address}' if address else ''}: {e}") from None
+        _quiet_ray_pool()
+        register_ray()
+        try:
+            n = jobs if not address else max(1, int(ray.cluster_resources().get("CPU", jobs)))
+            with joblib.parallel_config(backend="ray", n_jobs=n):
+                yield n
+        finally:
+            if started:
+                ray.shutdown()
+    finally:
+        if reaper is not None:
+            reaper.stop()
 
 
 RAY_POOL_LOGGER = "ray.util.multiprocessing.pool"
