@@ -322,7 +322,7 @@ def remove_temporaries(root: str | os.PathLike, depth: int = 2) -> int:
             if entry.is_dir(follow_symlinks=False) and level < depth:
                 folders.append((Path(entry.path), level + 1))
             elif (m := _TEMPORARY.fullmatch(entry.name)) and entry.is_file(follow_symlinks=False) \
-                    and not _process_alive(int(m.group(1))):
+                    and not process_alive(int(m.group(1))):
                 try:
                     os.remove(entry.path)
                     removed += 1
@@ -331,7 +331,7 @@ def remove_temporaries(root: str | os.PathLike, depth: int = 2) -> int:
     return removed
 
 
-def _process_alive(pid: int) -> bool:
+def process_alive(pid: int) -> bool:
     if pid == os.getpid():
         return True
     try:

@@ -99,7 +99,7 @@ def test_records_folder_shared_by_two_configurations(tmp_path):
     first.save_json("own", "S1", {"k": 1}, {"p": 2})
     second = Store(tmp_path / "b", {"a": 2}, records=tmp_path / "records")
     assert second.load_cell(CELL, KEY).steps == 99 and second.load_json("own", "S1", {"k": 1}) == {"p": 2}
-    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == [".lock", "run.json"]  # the run lock (issue 12), no records
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == [".lock", ".processes", "run.json"]  # the run lock, no records
 
 
 def _npz_with_mean_header(root, shape):
@@ -164,7 +164,7 @@ def test_a_run_folder_changed_mid_run_stops_the_writes(tmp_path, change):
     assert change == "replace by a file" or not out.exists()  # no new folder of the same name
     if change == "rename":  # nothing more went into the moved folder
         assert sorted(p.name for p in (tmp_path / "moved").rglob("*") if p.is_file()) == [
-            ".lock", store.json_path("own", "S1", {"k": 1}).name, "run.json"]
+            ".lock", ".processes", store.json_path("own", "S1", {"k": 1}).name, "run.json"]
     store.close()
 
 

@@ -29,6 +29,7 @@ import numpy as np
 
 from .. import files
 from ..errors import AbsprobError, ResultsError
+from . import leftovers
 from .cells import Cell
 from .lock import FolderLock
 
@@ -98,6 +99,7 @@ class Store:
             self._claim()
             for folder in {self.root, self.records}:  # left by killed runs (only those of dead processes)
                 files.remove_temporaries(folder)
+            leftovers.clean_and_record(self.root)
         except BaseException:
             self._lock.release()
             raise
