@@ -106,7 +106,13 @@ def _serve(handler) -> tuple[str, object]:
                 connection, _ = listener.accept()
             except OSError:
                 return
-            threading.Thread(target=handler, args=(connection,), daemon=True).start()
+            threading.Thread(target=serve, args=(connection,), daemon=True).start()
+
+    def serve(connection) -> None:
+        try:
+            handler(connection)
+        except OSError:  # the client hung up first
+            pass
 
     threading.Thread(target=accept, daemon=True).start()
     return f"tcp://127.0.0.1:{listener.getsockname()[1]}", listener
@@ -162,3 +168,42 @@ def test_junk_at_the_address_is_one_line_through_the_command(tmp_path, capsys):
     assert err.splitlines() == [f"absprob reproduce: error: --address {address}: what answers there is not a Dask "
                                 "scheduler (Maximum allowed dimension exceeded)"]
     assert CONNECT_TIMEOUT == 10.0  # the promise of docs/experiments.md
+
+
+def _grpc(connection) -> None:
+    """What a gRPC server (Ray's head) does first: its SETTINGS frame."""
+    with connection:
+        connection.sendall(bytes([0, 0, 0x18, 4, 0, 0, 0, 0, 0]))
+        connection.recv(4096)
+
+
+@pytest.mark.parametrize("server", [_http, _junk, _grpc])
+def test_a_ray_address_must_answer_as_a_grpc_server(server):
+    from absprob.experiments.backends import BackendError, check_ray_head
+
+    address, listener = _serve(server)
+    start = time.perf_counter()
+    try:
+        if server is _grpc:
+            check_ray_head(address.removeprefix("tcp://"), time.monotonic() + 2.0)
+        else:
+            with pytest.raises(BackendError) as caught:
+                check_ray_head(address.removeprefix("tcp://"), time.monotonic() + 2.0)
+            assert str(caught.value).startswith(f"--address {address.removeprefix('tcp://')}: what answers there is "
+                                                "not a Ray head (no gRPC server; it answered b")
+    finally:
+        listener.close()
+    assert time.perf_counter() - start < 2.5
+
+
+def test_a_silent_ray_address_is_refused_by_the_deadline():
+    from absprob.experiments.backends import BackendError, check_ray_head
+
+    address, listener = _serve(lambda connection: time.sleep(5) or connection.close())
+    start = time.perf_counter()
+    try:
+        with pytest.raises(BackendError, match="something listens there, but no Ray head answered in time"):
+            check_ray_head(address, time.monotonic() + 1.0)
+    finally:
+        listener.close()
+    assert time.perf_counter() - start < 1.5

@@ -78,7 +78,9 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
         raise BackendError("the ray back-end needs the ray package: install absprob[ray] "
                            "(pip install 'absprob[ray]')") from None
     if address and address != "auto":  # "auto": Ray finds the cluster of this machine itself
+        deadline = time.monotonic() + timeout  # both checks together: an answer or a refusal within timeout
         check_address(address, timeout, default_port=6379)
+        check_ray_head(address, deadline)
     started = not ray.is_initialized()
     # a local cluster is a tree of processes under this one: the reaper ends them if this one is killed
     reaper = Reaper() if started and not address else None
@@ -153,12 +155,20 @@ def _dask(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
             cluster.close()
 
 
-def check_address(address: str, timeout: float, default_port: int) -> None:
-    """Fail fast, naming the address, when nothing listens there."""
+def host_port(address: str, default_port: int) -> tuple[str, int]:
     parsed = urlparse(address if "://" in address else f"tcp://{address}")
-    host, port = parsed.hostname, parsed.port or default_port
+    try:
+        host, port = parsed.hostname, parsed.port or default_port
+    except ValueError:  # a port that is not a number in 0-65535
+        host = None
     if not host:
         raise ParameterError(f"--address = {address!r} is not host:port")
+    return host, port
+
+
+def check_address(address: str, timeout: float, default_port: int) -> None:
+    """Fail fast, naming the address, when nothing listens there."""
+    host, port = host_port(address, default_port)
     try:
         socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
     except socket.gaierror as e:
@@ -173,6 +183,35 @@ def check_address(address: str, timeout: float, default_port: int) -> None:
         raise BackendError(f"--address {address}: nothing answers at {host}:{port} within {timeout:g} s") from None
     except OSError as e:
         raise BackendError(f"--address {address}: cannot connect to {host}:{port} ({e.strerror or e})") from None
+
+
+# the opening of an HTTP/2 connection (RFC 9113, 3.4): the preface and an empty SETTINGS frame
+HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes([0, 0, 0, 4, 0, 0, 0, 0, 0])
+
+
+def check_ray_head(address: str, deadline: float) -> None:
+    """Fail by ``deadline`` (a ``time.monotonic()``), naming the address, unless a gRPC server
+    answers there, as Ray's head (GCS) and Ray Client servers are: one answers the opening of
+    an HTTP/2 connection with a SETTINGS frame. ``ray.init`` would wait minutes on anything else
+    (an HTTP/1 server's reply, junk, silence)."""
+    host, port = host_port(address, 6379)
+    head = b""
+    try:
+        with socket.create_connection((host, port), timeout=max(0.05, deadline - time.monotonic())) as peer:
+            peer.sendall(HTTP2_PREFACE)
+            while len(head) < 9:  # a frame header: length (3 bytes), type, flags, stream (4 bytes)
+                peer.settimeout(max(0.05, deadline - time.monotonic()))
+                chunk = peer.recv(9 - len(head))
+                if not chunk:
+                    break
+                head += chunk
+    except TimeoutError:
+        raise BackendError(f"--address {address}: something listens there, but no Ray head answered in time") from None
+    except OSError as e:
+        raise BackendError(f"--address {address}: cannot talk to {host}:{port} ({e.strerror or e})") from None
+    if len(head) < 9 or head[3] != 0x04 or head[4] & 0x01:  # the server's first frame: SETTINGS, not an ACK
+        raise BackendError(f"--address {address}: what answers there is not a Ray head (no gRPC server; it "
+                           f"answered {head[:24]!r})") from None
 
 
 def check_dask_scheduler(address: str, deadline: float) -> None:
