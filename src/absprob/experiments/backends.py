@@ -3,8 +3,11 @@
 Every back-end is entered as a context manager that yields a joblib ``parallel_config``; the
 runner then only calls ``joblib.Parallel``. Each worker runs its kernels on one numba thread
 (the parallelism is over cells), so results never depend on the back-end or worker count.
-A back-end whose package is missing names the extra to install; an address that does not
-answer fails within a timeout with the address in the message.
+A back-end whose package is missing names the extra to install; an address where nothing
+listens, or something other than a Dask scheduler or a Ray head, fails within a timeout with
+the address in the message. A worker that dies under a job is reported by :func:`lost_worker`
+(the runner turns it into one line), and a local Ray cluster is ended by a reaper process if
+this one is killed (experiments/reaper.py).
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import os
 import logging
 import socket
 import time
-from typing import Awaitable, Callable, Iterator
+from typing import Any, Callable, Coroutine, Iterator
 from urllib.parse import urlparse
 
 import joblib
@@ -250,7 +253,7 @@ def check_dask_scheduler(address: str, deadline: float) -> None:
 _NO_ANSWER = object()
 
 
-def _in_own_loop(make: Callable[[], Awaitable[object]], wait: float) -> object:
+def _in_own_loop(make: Callable[[], Coroutine[Any, Any, object]], wait: float) -> object:
     """The result (or the exception) of a coroutine run in its own event loop on a daemon
     thread, or _NO_ANSWER after ``wait`` seconds: the caller may be in a running loop itself,
     and a peer that never answers must not hold the process at exit."""

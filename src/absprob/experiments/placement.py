@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import files
 from ..domains.navigation import Goal, NavMap, load_map
-from ..errors import ParameterError
+from ..errors import ParameterError, ResultsError
 from .cells import derived_seed
 from .config import ReproductionConfig
 
@@ -64,7 +64,7 @@ def apply_placement(config: ReproductionConfig, folder: str | Path) -> Reproduct
     if seed is None:
         return config
     folder = Path(folder) / "maps"
-    folder.mkdir(parents=True, exist_ok=True)
+    files.make_folder(folder, ResultsError, "the placed maps' folder")
     paths: dict[str, str] = {}
     changes = {}
     for key in MAP_FIELDS:

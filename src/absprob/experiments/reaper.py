@@ -67,7 +67,8 @@ def _table() -> dict[int, tuple[int, str]]:
 
 
 def _descendants(roots: set[int], table: dict[int, tuple[int, str]]) -> set[int]:
-    out, frontier = set(), set(roots)
+    out: set[int] = set()
+    frontier = set(roots)
     while frontier:
         frontier = {p for p, (parent, _) in table.items() if parent in frontier} - out
         out |= frontier
