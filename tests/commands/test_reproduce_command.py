@@ -207,3 +207,21 @@ def test_a_silent_ray_address_is_refused_by_the_deadline():
     finally:
         listener.close()
     assert time.perf_counter() - start < 1.5
+
+
+def test_a_broken_run_folder_is_refused_in_one_line(tmp_path, capsys):
+    import os
+
+    save_config(tiny_config(experiments=("sizes",)), tmp_path / "c.toml")
+    out = tmp_path / "o"
+    out.mkdir()
+    os.mkfifo(out / ".lock")
+    argv = ["reproduce", "--config", str(tmp_path / "c.toml"), "--out", str(out), "--no-progress"]
+    assert _error(capsys, argv).splitlines() == [
+        f"absprob reproduce: error: {out / '.lock'}: the lock file {out / '.lock'} is a pipe, device or socket, "
+        "not a regular file: remove it, and start the run again"]
+    (out / ".lock").unlink()
+    (out / "cells").write_text("not a folder")
+    assert _error(capsys, argv).splitlines() == [
+        f"absprob reproduce: error: {out / 'cells'}: a file stands where absprob keeps a folder: move it away, "
+        "or choose another --out"]
