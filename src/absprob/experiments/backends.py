@@ -82,8 +82,9 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
                            "(pip install 'absprob[ray]')") from None
     if address and address != "auto":  # "auto": Ray finds the cluster of this machine itself
         deadline = time.monotonic() + timeout  # both checks together: an answer or a refusal within timeout
-        check_address(address, timeout, default_port=6379)
-        check_ray_head(address, deadline)
+        port = 10001 if address.startswith("ray://") else 6379  # Ray Client's port, the head's (GCS) port
+        check_address(address, timeout, default_port=port)
+        check_ray_head(address, deadline, default_port=port)
     started = not ray.is_initialized()
     # a local cluster is a tree of processes under this one: the reaper ends them if this one is killed
     reaper = Reaper() if started and not address else None
@@ -192,12 +193,12 @@ def check_address(address: str, timeout: float, default_port: int) -> None:
 HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes([0, 0, 0, 4, 0, 0, 0, 0, 0])
 
 
-def check_ray_head(address: str, deadline: float) -> None:
+def check_ray_head(address: str, deadline: float, default_port: int = 6379) -> None:
     """Fail by ``deadline`` (a ``time.monotonic()``), naming the address, unless a gRPC server
     answers there, as Ray's head (GCS) and Ray Client servers are: one answers the opening of
     an HTTP/2 connection with a SETTINGS frame. ``ray.init`` would wait minutes on anything else
     (an HTTP/1 server's reply, junk, silence)."""
-    host, port = host_port(address, 6379)
+    host, port = host_port(address, default_port)
     head = b""
     try:
         with socket.create_connection((host, port), timeout=max(0.05, deadline - time.monotonic())) as peer:
