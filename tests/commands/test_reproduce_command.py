@@ -89,3 +89,139 @@ def test_rays_context_warning_is_dropped_and_other_records_kept(caplog):
 def test_address_needs_a_cluster_backend(tmp_path, capsys):
     err = _error(capsys, ["reproduce", "--address", "127.0.0.1:6379", "--out", str(tmp_path / "o")])
     assert "needs --backend ray or dask" in err
+
+
+def _serve(handler) -> tuple[str, object]:
+    """A server of another kind on 127.0.0.1 (a free port), answering each connection with ``handler``."""
+    import socket
+    import threading
+
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen()
+
+    def accept() -> None:
+        while True:
+            try:
+                connection, _ = listener.accept()
+            except OSError:
+                return
+            threading.Thread(target=serve, args=(connection,), daemon=True).start()
+
+    def serve(connection) -> None:
+        try:
+            handler(connection)
+        except OSError:  # the client hung up first
+            pass
+
+    threading.Thread(target=accept, daemon=True).start()
+    return f"tcp://127.0.0.1:{listener.getsockname()[1]}", listener
+
+
+def _http(connection) -> None:
+    """What an HTTP server does: wait for a request line, answer it."""
+    with connection:
+        data = b""
+        while b"\r\n" not in data:
+            chunk = connection.recv(4096)
+            if not chunk:
+                return
+            data += chunk
+        connection.sendall(b"HTTP/1.0 400 Bad Request\r\n\r\n")
+
+
+def _junk(connection) -> None:
+    with connection:
+        connection.sendall(b"\xff" * 64 + b"junk" * 256)
+        connection.recv(4096)
+
+
+@pytest.mark.parametrize("server", [_http, _junk])
+def test_an_address_answered_by_something_else_is_refused_in_time(server):
+    pytest.importorskip("distributed", reason="the dask back-end is not installed (pip install 'absprob[dask]')")
+    from absprob.experiments.backends import BackendError, open_backend
+
+    address, listener = _serve(server)
+    start = time.perf_counter()
+    try:
+        with pytest.raises(BackendError) as caught:  # a short timeout, for the test's run time (the command's is 10 s)
+            with open_backend("dask", 1, address, timeout=2.0):
+                pass
+    finally:
+        listener.close()
+    assert time.perf_counter() - start < 3.5
+    expected = "no Dask scheduler answered in time" if server is _http else "is not a Dask scheduler"
+    assert str(caught.value).startswith(f"--address {address}: ") and expected in str(caught.value)
+
+
+def test_junk_at_the_address_is_one_line_through_the_command(tmp_path, capsys):
+    pytest.importorskip("distributed", reason="the dask back-end is not installed (pip install 'absprob[dask]')")
+    from absprob.experiments.backends import CONNECT_TIMEOUT
+
+    address, listener = _serve(_junk)
+    save_config(tiny_config(experiments=("sizes",)), tmp_path / "c.toml")
+    try:
+        err = _error(capsys, ["reproduce", "--config", str(tmp_path / "c.toml"), "--backend", "dask",
+                              "--address", address, "--out", str(tmp_path / "o")])
+    finally:
+        listener.close()
+    assert err.splitlines() == [f"absprob reproduce: error: --address {address}: what answers there is not a Dask "
+                                "scheduler (Maximum allowed dimension exceeded)"]
+    assert CONNECT_TIMEOUT == 10.0  # the promise of docs/experiments.md
+
+
+def _grpc(connection) -> None:
+    """What a gRPC server (Ray's head) does first: its SETTINGS frame."""
+    with connection:
+        connection.sendall(bytes([0, 0, 0x18, 4, 0, 0, 0, 0, 0]))
+        connection.recv(4096)
+
+
+@pytest.mark.parametrize("server", [_http, _junk, _grpc])
+def test_a_ray_address_must_answer_as_a_grpc_server(server):
+    from absprob.experiments.backends import BackendError, check_ray_head
+
+    address, listener = _serve(server)
+    start = time.perf_counter()
+    try:
+        if server is _grpc:
+            check_ray_head(address.removeprefix("tcp://"), time.monotonic() + 2.0)
+        else:
+            with pytest.raises(BackendError) as caught:
+                check_ray_head(address.removeprefix("tcp://"), time.monotonic() + 2.0)
+            assert str(caught.value).startswith(f"--address {address.removeprefix('tcp://')}: what answers there is "
+                                                "not a Ray head (no gRPC server; it answered b")
+    finally:
+        listener.close()
+    assert time.perf_counter() - start < 2.5
+
+
+def test_a_silent_ray_address_is_refused_by_the_deadline():
+    from absprob.experiments.backends import BackendError, check_ray_head
+
+    address, listener = _serve(lambda connection: time.sleep(5) or connection.close())
+    start = time.perf_counter()
+    try:
+        with pytest.raises(BackendError, match="something listens there, but no Ray head answered in time"):
+            check_ray_head(address, time.monotonic() + 1.0)
+    finally:
+        listener.close()
+    assert time.perf_counter() - start < 1.5
+
+
+def test_a_broken_run_folder_is_refused_in_one_line(tmp_path, capsys):
+    import os
+
+    save_config(tiny_config(experiments=("sizes",)), tmp_path / "c.toml")
+    out = tmp_path / "o"
+    out.mkdir()
+    os.mkfifo(out / ".lock")
+    argv = ["reproduce", "--config", str(tmp_path / "c.toml"), "--out", str(out), "--no-progress"]
+    assert _error(capsys, argv).splitlines() == [
+        f"absprob reproduce: error: {out / '.lock'}: the lock file {out / '.lock'} is a pipe, device or socket, "
+        "not a regular file: remove it, and start the run again"]
+    (out / ".lock").unlink()
+    (out / "cells").write_text("not a folder")
+    assert _error(capsys, argv).splitlines() == [
+        f"absprob reproduce: error: {out / 'cells'}: a file stands where absprob keeps a folder: move it away, "
+        "or choose another --out"]

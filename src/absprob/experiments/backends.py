@@ -3,8 +3,11 @@
 Every back-end is entered as a context manager that yields a joblib ``parallel_config``; the
 runner then only calls ``joblib.Parallel``. Each worker runs its kernels on one numba thread
 (the parallelism is over cells), so results never depend on the back-end or worker count.
-A back-end whose package is missing names the extra to install; an address that does not
-answer fails within a timeout with the address in the message.
+A back-end whose package is missing names the extra to install; an address where nothing
+listens, or something other than a Dask scheduler or a Ray head, fails within a timeout with
+the address in the message. A worker that dies under a job is reported by :func:`lost_worker`
+(the runner turns it into one line), and a local Ray cluster is ended by a reaper process if
+this one is killed (experiments/reaper.py).
 """
 
 from __future__ import annotations
@@ -13,12 +16,14 @@ import contextlib
 import os
 import logging
 import socket
-from typing import Iterator
+import time
+from typing import Any, Callable, Coroutine, Iterator
 from urllib.parse import urlparse
 
 import joblib
 
 from ..errors import AbsprobError, ParameterError
+from .reaper import Reaper
 from .watchdog import watch_parent
 
 BACKENDS = ("loky", "ray", "dask")
@@ -26,7 +31,22 @@ CONNECT_TIMEOUT = 10.0  # seconds to wait for a cluster address to answer
 
 
 class BackendError(AbsprobError):
-    """A back-end is not installed or its cluster does not answer."""
+    """A back-end is not installed, its cluster does not answer, or a worker died."""
+
+
+# what each back-end raises when a worker process dies under a job (matched by name: the
+# back-end's package need not be importable to recognise its errors)
+LOST_WORKER = {"TerminatedWorkerError", "BrokenProcessPool", "KilledWorker", "WorkerCrashedError", "RayActorError",
+               "ActorDiedError", "NodeDiedError", "LocalRayletDiedError", "ActorUnavailableError"}
+
+
+def lost_worker(error: BaseException) -> str | None:
+    """A short account of a worker's death when ``error`` reports one, else None."""
+    if not any(kind.__name__ in LOST_WORKER for kind in type(error).__mro__):
+        return None
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    detail = next((line for line in lines if "exit code" in line), lines[0] if lines else "")
+    return f"{type(error).__name__}: {detail[:200]}" if detail else type(error).__name__
 
 
 @contextlib.contextmanager
@@ -61,24 +81,33 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
         raise BackendError("the ray back-end needs the ray package: install absprob[ray] "
                            "(pip install 'absprob[ray]')") from None
     if address and address != "auto":  # "auto": Ray finds the cluster of this machine itself
-        check_address(address, timeout, default_port=6379)
+        deadline = time.monotonic() + timeout  # both checks together: an answer or a refusal within timeout
+        port = 10001 if address.startswith("ray://") else 6379  # Ray Client's port, the head's (GCS) port
+        check_address(address, timeout, default_port=port)
+        check_ray_head(address, deadline, default_port=port)
     started = not ray.is_initialized()
-    if started:
-        kwargs = {"address": address} if address else {"num_cpus": jobs, "include_dashboard": False}
-        try:
-            ray.init(log_to_driver=False, configure_logging=False,
-                     runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}}, **kwargs)
-        except Exception as e:  # ray raises ConnectionError, RuntimeError, ... on a bad cluster
-            raise BackendError(f"cannot start or reach Ray{f' at {address}' if address else ''}: {e}") from None
-    _quiet_ray_pool()
-    register_ray()
+    # a local cluster is a tree of processes under this one: the reaper ends them if this one is killed
+    reaper = Reaper() if started and not address else None
     try:
-        n = jobs if not address else max(1, int(ray.cluster_resources().get("CPU", jobs)))
-        with joblib.parallel_config(backend="ray", n_jobs=n):
-            yield n
-    finally:
         if started:
-            ray.shutdown()
+            kwargs = {"address": address} if address else {"num_cpus": jobs, "include_dashboard": False}
+            try:
+                ray.init(log_to_driver=False, configure_logging=False,
+                         runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}}, **kwargs)
+            except Exception as e:  # ray raises ConnectionError, RuntimeError, ... on a bad cluster
+                raise BackendError(f"cannot start or reach Ray{f' at {address}' if address else ''}: {e}") from None
+        _quiet_ray_pool()
+        register_ray()
+        try:
+            n = jobs if not address else max(1, int(ray.cluster_resources().get("CPU", jobs)))
+            with joblib.parallel_config(backend="ray", n_jobs=n):
+                yield n
+        finally:
+            if started:
+                ray.shutdown()
+    finally:
+        if reaper is not None:
+            reaper.stop()
 
 
 RAY_POOL_LOGGER = "ray.util.multiprocessing.pool"
@@ -105,7 +134,9 @@ def _dask(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
         raise BackendError("the dask back-end needs dask.distributed: install absprob[dask] "
                            "(pip install 'absprob[dask]')") from None
     if address:
+        deadline = time.monotonic() + timeout  # both checks together: an answer or a refusal within timeout
         check_address(address, timeout, default_port=8786)
+        check_dask_scheduler(address, deadline)
     cluster = None
     try:
         if address:
@@ -128,12 +159,20 @@ def _dask(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
             cluster.close()
 
 
-def check_address(address: str, timeout: float, default_port: int) -> None:
-    """Fail fast, naming the address, when nothing listens there."""
+def host_port(address: str, default_port: int) -> tuple[str, int]:
     parsed = urlparse(address if "://" in address else f"tcp://{address}")
-    host, port = parsed.hostname, parsed.port or default_port
+    try:
+        host, port = parsed.hostname, parsed.port or default_port
+    except ValueError:  # a port that is not a number in 0-65535
+        host = None
     if not host:
         raise ParameterError(f"--address = {address!r} is not host:port")
+    return host, port
+
+
+def check_address(address: str, timeout: float, default_port: int) -> None:
+    """Fail fast, naming the address, when nothing listens there."""
+    host, port = host_port(address, default_port)
     try:
         socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
     except socket.gaierror as e:
@@ -148,3 +187,91 @@ def check_address(address: str, timeout: float, default_port: int) -> None:
         raise BackendError(f"--address {address}: nothing answers at {host}:{port} within {timeout:g} s") from None
     except OSError as e:
         raise BackendError(f"--address {address}: cannot connect to {host}:{port} ({e.strerror or e})") from None
+
+
+# the opening of an HTTP/2 connection (RFC 9113, 3.4): the preface and an empty SETTINGS frame
+HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes([0, 0, 0, 4, 0, 0, 0, 0, 0])
+
+
+def check_ray_head(address: str, deadline: float, default_port: int = 6379) -> None:
+    """Fail by ``deadline`` (a ``time.monotonic()``), naming the address, unless a gRPC server
+    answers there, as Ray's head (GCS) and Ray Client servers are: one answers the opening of
+    an HTTP/2 connection with a SETTINGS frame. ``ray.init`` would wait minutes on anything else
+    (an HTTP/1 server's reply, junk, silence)."""
+    host, port = host_port(address, default_port)
+    head = b""
+    try:
+        with socket.create_connection((host, port), timeout=max(0.05, deadline - time.monotonic())) as peer:
+            peer.sendall(HTTP2_PREFACE)
+            while len(head) < 9:  # a frame header: length (3 bytes), type, flags, stream (4 bytes)
+                peer.settimeout(max(0.05, deadline - time.monotonic()))
+                chunk = peer.recv(9 - len(head))
+                if not chunk:
+                    break
+                head += chunk
+    except TimeoutError:
+        raise BackendError(f"--address {address}: something listens there, but no Ray head answered in time") from None
+    except OSError as e:
+        raise BackendError(f"--address {address}: cannot talk to {host}:{port} ({e.strerror or e})") from None
+    if len(head) < 9 or head[3] != 0x04 or head[4] & 0x01:  # the server's first frame: SETTINGS, not an ACK
+        raise BackendError(f"--address {address}: what answers there is not a Ray head (no gRPC server; it "
+                           f"answered {head[:24]!r})") from None
+
+
+def check_dask_scheduler(address: str, deadline: float) -> None:
+    """Fail by ``deadline`` (a ``time.monotonic()``), naming the address, unless a Dask scheduler
+    answers there: a server of another kind may never answer Dask's handshake (an HTTP server
+    waits for its request line) or answer bytes Dask cannot parse."""
+    import asyncio
+
+    from distributed.comm import connect
+
+    timeout = max(0.1, deadline - time.monotonic())
+
+    async def identity() -> object:
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    async def bounded() -> object:
+        return await asyncio.wait_for(identity(), max(0.05, timeout - 0.05))
+
+    answer = _in_own_loop(bounded, timeout)
+    if isinstance(answer, TimeoutError) or answer is _NO_ANSWER:
+        raise BackendError(f"--address {address}: something listens there, but no Dask scheduler answered in "
+                           "time") from None
+    if isinstance(answer, BaseException):
+        why = str(answer).splitlines()[0][:120] if str(answer) else type(answer).__name__
+        raise BackendError(f"--address {address}: what answers there is not a Dask scheduler ({why})") from None
+    if not isinstance(answer, dict) or answer.get("type") != "Scheduler":
+        kind = answer.get("type") if isinstance(answer, dict) else type(answer).__name__
+        raise BackendError(f"--address {address}: what answers there is not a Dask scheduler (a {kind})") from None
+
+
+_NO_ANSWER = object()
+
+
+def _in_own_loop(make: Callable[[], Coroutine[Any, Any, object]], wait: float) -> object:
+    """The result (or the exception) of a coroutine run in its own event loop on a daemon
+    thread, or _NO_ANSWER after ``wait`` seconds: the caller may be in a running loop itself,
+    and a peer that never answers must not hold the process at exit."""
+    import asyncio
+    import queue
+    import threading
+
+    out: queue.Queue = queue.Queue()
+
+    def run() -> None:
+        try:
+            out.put(asyncio.run(make()))
+        except BaseException as e:  # handed to the caller, which names it
+            out.put(e)
+
+    threading.Thread(target=run, name="absprob-address-check", daemon=True).start()
+    try:
+        return out.get(timeout=wait)
+    except queue.Empty:
+        return _NO_ANSWER
