@@ -8,7 +8,11 @@ only; other line-breaking and control characters are reported where they stand.
 
 Writing: the destination is checked before the work (``check_writable``), the data go to a
 temporary file beside it that replaces the destination at once, and the temporary is removed
-on every failure; a full disk is named as such.
+on every failure; a full disk is named as such. Only what absprob could have written is ever
+replaced: a destination that exists must be a regular file, not a symbolic link, a device, a
+FIFO, a socket or a folder (checked before the work and again just before the replace), and
+every file a run writes is checked to lie inside its output folder (``inside``). Names that
+become file names (a map's ``name``) follow one rule, ``SAFE_NAME``.
 
 Every failure is an :class:`~absprob.errors.AbsprobError` of the caller's kind naming the file.
 """
@@ -108,6 +112,22 @@ def is_control(ch: str) -> bool:
     return ch != "\t" and unicodedata.category(ch) in ("Cc", "Zl", "Zp")
 
 
+def is_invisible(ch: str) -> bool:
+    """A blank other than space and tab (no-break space, ideographic space, ...) or an invisible
+    format character (zero-width space, joiners, a stray byte-order mark); control characters
+    are :func:`is_control`'s."""
+    return ch not in " \t" and not is_control(ch) and (ch.isspace() or unicodedata.category(ch) == "Cf")
+
+
+def invisible_characters(line: str) -> Iterator[tuple[int, str]]:
+    """(1-based column, description) of each :func:`is_invisible` character: they look like a
+    separator, or like nothing, where they stand."""
+    for column, ch in enumerate(line, 1):
+        if is_invisible(ch):
+            kind = "blank" if ch.isspace() else "invisible character"
+            yield column, f"{kind} U+{ord(ch):04X} ({unicodedata.name(ch, 'unnamed')}): only spaces and tabs separate words"
+
+
 def control_characters(line: str) -> Iterator[tuple[int, str]]:
     """(1-based column, description) of each control or line-separator character but tab."""
     for column, ch in enumerate(line, 1):
@@ -195,14 +215,78 @@ def _location(text: str, path: str, offset: int) -> Location:
 
 # -- writing --------------------------------------------------------------------------------------
 
+SAFE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}")
+"""Names that become file names (a map's ``name``): ASCII letters, digits, ``_``, ``-`` and
+``.``, not starting with ``.`` or ``-``, at most 64 characters; so never a path, a hidden file,
+an option or an invisible character."""
+
+
+def name_problem(name: str) -> str | None:
+    """Why ``name`` breaks :data:`SAFE_NAME`, or None when it follows it."""
+    if SAFE_NAME.fullmatch(name):
+        return None
+    if "/" in name or "\\" in name:
+        why = "it contains a path separator"
+    elif name.startswith((".", "-")):
+        why = f"it starts with {name[0]!r}"
+    elif len(name) > 64:
+        why = f"it has {len(name)} characters"
+    else:
+        bad = next(ch for ch in name if not re.fullmatch(r"[A-Za-z0-9_.-]", ch))
+        why = f"it contains {bad!r} (U+{ord(bad):04X})"
+    return (f"name {name[:80]!r} is not a safe file name ({why}): use at most 64 ASCII letters, digits, "
+            "'_', '-' or '.', not starting with '.' or '-'")
+
+
+def _not_ours(name: str) -> str | None:
+    """Why an existing ``name`` must not be replaced (None: missing, or a regular file)."""
+    try:
+        info = os.lstat(name)
+    except FileNotFoundError:
+        return None
+    except OSError as e:
+        return f"cannot be examined ({e.strerror})"
+    if stat.S_ISLNK(info.st_mode):
+        return "is a symbolic link (absprob replaces regular files only; give the link's target or another name)"
+    if stat.S_ISDIR(info.st_mode):
+        return "is a folder; give a file name"
+    if not stat.S_ISREG(info.st_mode):
+        kind = {stat.S_IFCHR: "a character device", stat.S_IFBLK: "a block device", stat.S_IFIFO: "a FIFO",
+                stat.S_IFSOCK: "a socket"}.get(stat.S_IFMT(info.st_mode), "not a regular file")
+        return f"is {kind}, not a regular file (absprob replaces regular files only)"
+    return None
+
+
+def check_folder(path: str | os.PathLike, option: str) -> None:
+    """Before any work: an output folder is named, and is a folder (or does not exist yet)."""
+    name = os.fspath(path)
+    if not name:
+        raise ParameterError(f"{option} is empty; give a folder name ('.' for the current folder)")
+    if os.path.lexists(name) and not os.path.isdir(name):
+        raise ParameterError(f"{option} {name} exists and is not a folder")
+
+
+def inside(root: str | os.PathLike, path: str | os.PathLike) -> Path:
+    """``path`` itself when it lies inside the folder ``root`` (compared as written, after
+    ``..`` is resolved; links the user made inside are not followed); otherwise WriteError.
+    Every path a run builds from its inputs' names goes through this before it is written."""
+    base = os.path.normpath(os.path.abspath(root))
+    target = os.path.normpath(os.path.abspath(path))
+    if target != base and os.path.commonpath([base, target]) != base:
+        raise WriteError(f"refusing to write {os.fspath(path)}: it is outside the output folder {os.fspath(root)}")
+    return Path(path)
+
 
 def check_writable(path: str | os.PathLike, option: str) -> None:
-    """Before any work: refuse a destination that is a folder, or whose folder is missing or
+    """Before any work: refuse an empty name, a destination that exists and is not a regular
+    file (a folder, device, FIFO, socket or symbolic link), or whose folder is missing or
     cannot take a new file (read-only, no permission)."""
     name = os.fspath(path)
+    if not name:
+        raise ParameterError(f"{option} is empty; give a file name")
     folder = os.path.dirname(os.path.abspath(name))
-    if os.path.isdir(name):
-        raise ParameterError(f"{option} {name} is a folder; give a file name")
+    if (why := _not_ours(name)) is not None:
+        raise ParameterError(f"{option} {name} {why}")
     if not os.path.isdir(folder):
         raise ParameterError(f"{option} {name}: folder {folder} does not exist")
     probe = os.path.join(folder, f".absprob-probe.{os.getpid()}.{threading.get_ident()}{TEMPORARY_SUFFIX}")
@@ -224,7 +308,11 @@ def temporary_path(path: str | os.PathLike) -> Path:
 def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[BinaryIO], None], sync: bool = True) -> None:
     """Write ``data`` (bytes, text, or a function writing into a binary file) to ``path`` at
     once: readers see the old file or the new one, never part of it."""
+    if not os.fspath(path):
+        raise WriteError("cannot write a file of an empty name")
     path = Path(path)
+    if (why := _not_ours(os.fspath(path))) is not None:
+        raise WriteError(f"cannot write {path}: it {why}")
     tmp = temporary_path(path)
     try:
         with open(tmp, "xb") as f:
@@ -235,6 +323,8 @@ def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[BinaryIO
             f.flush()
             if sync:
                 os.fsync(f.fileno())
+        if (why := _not_ours(os.fspath(path))) is not None:  # made meanwhile: still not ours to replace
+            raise WriteError(f"cannot write {path}: it {why}")
         os.replace(tmp, path)
     except BaseException as e:
         try:

@@ -12,7 +12,7 @@ from absprob.learning import LearningConfig
 
 def tiny_config(**changes) -> ReproductionConfig:
     config = ReproductionConfig(
-        scale="tiny", block=3, seed=7,
+        scale="quick", block=3, seed=7,
         learning=LearningConfig(episodes=40),
         knowledge=KnowledgeConfig(sources=("S1", "S2", "S3"), orderings=2, max_iterations=10),
         fig10=TransferConfig(targets=("T1", "T2"), n=3, executions=6),

@@ -29,8 +29,8 @@ def jobs_of(args) -> int:
 
 def base_config(args):
     """The configuration of --config (missing keys from --scale) or of --scale (default quick)."""
-    from ..experiments.config import load_config, scale_config
+    from ..experiments.config import DEFAULT_SCALE, load_config, scale_config
 
     if args.config:
         return load_config(args.config, scale_config(args.scale) if args.scale else None)
-    return scale_config(args.scale or "quick")
+    return scale_config(args.scale or DEFAULT_SCALE)

@@ -94,13 +94,17 @@ def run(args: argparse.Namespace) -> int:
     check_options(args, LIMITS)
     check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
     config = LearningConfig(**{f.name: getattr(args, f.name) for f in fields(LearningConfig)})
+    for name in ("save", "png"):  # a device, FIFO or link named as given is refused, not suffixed
+        value = getattr(args, name)
+        if value is not None and os.path.lexists(value) and not os.path.isdir(value):
+            files.check_writable(value, f"--{name}")
     # numpy and matplotlib add these suffixes when missing: name the files they will write
     if args.save and not args.save.endswith(".npz") and not os.path.isdir(args.save):
         args.save += ".npz"
     if args.png and not os.path.splitext(args.png)[1] and not os.path.isdir(args.png):
         args.png += ".png"
     for name in ("save", "png"):
-        if getattr(args, name):
+        if getattr(args, name) is not None:
             files.check_writable(getattr(args, name), f"--{name}")
     if args.png:
         files.check_picture_format(args.png, "--png")

@@ -42,7 +42,7 @@ def register(subparsers) -> None:
 
 def run_show(args: argparse.Namespace) -> int:
     check_options(args, {"cell_pixels": (3, 1000)})
-    if args.png:
+    if args.png is not None:
         files.check_writable(args.png, "--png")
     navmap = load_map(args.map)
     picture = None

@@ -341,7 +341,7 @@ def run_policy_show(args) -> int:
     from ..tasks import Task, compile_task
 
     check_options(args, {"gamma": LIMITS["gamma"]})
-    if args.png:
+    if args.png is not None:
         files.check_writable(args.png, "--png")
         files.check_picture_format(args.png, "--png")
     policy = _chosen_policy(args)

@@ -33,11 +33,14 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .. import files
+    from ..experiments.cells import work_line
     from ..experiments.config import EXPERIMENTS
     from ..experiments.lock import FolderLock
     from ..experiments.report import write_report
     from ..experiments.runner import reproduce
 
+    files.check_folder(args.out, "--out")
     config = base_config(args)
     if args.experiments is not None:
         chosen = tuple(e.strip() for e in args.experiments.split(",") if e.strip())
@@ -46,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
                 raise ParameterError(f"--experiments: unknown experiment {e!r} (choose from {', '.join(EXPERIMENTS)})")
         config = dataclasses.replace(config, experiments=chosen)
     jobs = jobs_of(args)
+    print(work_line(config), flush=True)
     with FolderLock(args.out):  # the cells and the report: one run per folder at a time
         summary = reproduce(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
                             progress=not args.no_progress)

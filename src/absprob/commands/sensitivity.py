@@ -37,20 +37,15 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .. import files
     from ..arguments import check_options
-    from ..errors import ParameterError
     from ..experiments.sensitivity import PLACEMENT_FIG11_N, run_study, study_runs
 
     check_options(args, {"placements": (0, 10**4)})
+    files.check_folder(args.out, "--out")
     jobs = jobs_of(args)
     base = base_config(args)
-    fig11_n: tuple[int, ...] | None = PLACEMENT_FIG11_N
-    if args.placement_fig11 is not None:
-        text = args.placement_fig11.strip()
-        try:
-            fig11_n = None if text == "all" else tuple(int(n) for n in text.split(","))
-        except ValueError:
-            raise ParameterError(f"--placement-fig11 {text!r}: expected 'all' or comma-separated integers") from None
+    fig11_n = PLACEMENT_FIG11_N if args.placement_fig11 is None else _fig11_n(args.placement_fig11, base)
     runs, skipped = study_runs(base, args.vary, args.placements, fig11_n)
     for item in skipped:
         print(f"left out of the default variants: {item}")
@@ -59,6 +54,32 @@ def run(args: argparse.Namespace) -> int:
                      progress=not args.no_progress, skipped=skipped, command=command)
     print(f"{len(runs)} runs; report: {path}")
     return 0
+
+
+def _fig11_n(text: str, base) -> tuple[int, ...] | None:
+    """--placement-fig11 checked against the baseline: 'all', or distinct n values in
+    [1, number of sources] of which at least three are among the baseline's Fig. 11 n values
+    (the placement runs keep those; with fewer they would silently run them all)."""
+    from ..errors import ParameterError
+
+    option = f"--placement-fig11 {text!r}"
+    if text.strip() == "all":
+        return None
+    try:
+        ns = tuple(int(n) for n in text.split(","))
+    except ValueError:
+        raise ParameterError(f"{option}: expected 'all' or comma-separated integers") from None
+    sources = len(base.knowledge.sources)
+    if bad := [n for n in ns if not 1 <= n <= sources]:
+        raise ParameterError(f"{option}: n = {bad[0]} is out of range: it must lie in [1, {sources}] (the source tasks)")
+    if len(set(ns)) != len(ns):
+        raise ParameterError(f"{option} repeats a value")
+    kept = [n for n in base.fig11.n_values if n in ns]
+    if len(kept) < 3:
+        baseline = ", ".join(map(str, base.fig11.n_values))
+        raise ParameterError(f"{option} keeps {len(kept)} of the baseline's Fig. 11 n values ({baseline}); "
+                             "name at least three of them, or 'all'")
+    return ns
 
 
 def _command_line(args: argparse.Namespace) -> str:

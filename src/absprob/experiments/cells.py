@@ -114,3 +114,13 @@ def needed_knowledge(config: ReproductionConfig) -> set[int]:
 def needed_groupings(config: ReproductionConfig) -> set[tuple[str, int]]:
     """The (LG method, n) whose libraries of generalized policies some cell uses."""
     return {(cell.method, cell.n) for cell in all_cells(config) if is_grouped(cell.method)}
+
+
+def work_line(config: ReproductionConfig) -> str:
+    """The scale and the size of the learning work of ``config``, in one line printed before a
+    run starts (cells already stored are counted too: they are read back, not computed)."""
+    cells = all_cells(config)
+    executions = sum(c.executions for c in cells)
+    episodes = sum(c.executions * c.episodes for c in cells)
+    return (f"scale {config.scale}, experiments {', '.join(config.experiments)}: {len(cells):,} cells, "
+            f"{executions:,} learning executions, {episodes:,} episodes in all")

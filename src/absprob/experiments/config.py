@@ -32,6 +32,8 @@ NO_TRANSFER = "no_transfer"
 GROUPED = "LG"
 """A library of generalized policies (issue 9): "LG" groups the sources by the auto rule, "LG<k>" into k groups."""
 SCALES = ("quick", "paper")
+DEFAULT_SCALE = "quick"
+"""The scale of a run that names none (the command line's, and a configuration file's without ``scale``)."""
 PAPER_DELTAS = (0.0, 0.25, 0.5, 1.0)
 PAPER_LIBRARY_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
 """|L0|, |L25|, |L50|, |L100| after 20 source tasks averaged over 4 orderings (paper §VI-C)."""
@@ -189,7 +191,8 @@ class ReproductionConfig:
     """The whole reproduction: what to run and every parameter the results depend on."""
 
     scale: str = "paper"
-    """Label of the scale the configuration started from (quick, paper, or custom)."""
+    """The scale the configuration started from, quick or paper (a file without ``scale`` is
+    read over the quick scale, what the command line runs by default)."""
     seed: int = 2014
     """Root of every seed: orderings and each cell's executions derive from it."""
     experiments: tuple[str, ...] = EXPERIMENTS
@@ -205,6 +208,8 @@ class ReproductionConfig:
     placement: PlacementConfig = field(default_factory=PlacementConfig)
 
     def __post_init__(self) -> None:
+        if self.scale not in SCALES:
+            raise ParameterError(f"scale = {self.scale!r} is not a scale (choose from {', '.join(SCALES)})")
         _check_int("seed", self.seed, 0)
         if self.placement.seed is not None:
             _check_int("placement.seed", self.placement.seed, 0)
@@ -316,8 +321,8 @@ def config_toml(config: ReproductionConfig) -> str:
 
 
 def load_config(path: str | Path, base: ReproductionConfig | None = None) -> ReproductionConfig:
-    """Read a TOML configuration; missing keys keep the values of ``base`` (default: the paper
-    scale, or the scale the file names)."""
+    """Read a TOML configuration; missing keys keep the values of ``base``, or else of the
+    scale the file names (``scale``; without it the quick scale, the command line's default)."""
     path = Path(path)
     text = files.read_text(path, ConfigError, "the configuration file", files.MAX_CONFIG_BYTES)
     return parse_config(text, str(path), base)
@@ -333,10 +338,15 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
         raise ConfigError("not valid TOML here: arrays or tables nested too deeply", path) from None
     except ValueError as e:  # e.g. an integer literal beyond Python's digit limit
         raise ConfigError(f"not valid TOML here: {e}", path) from None
-    if base is None:
-        scale = data.get("scale", "paper")
-        base = scale_config(scale) if scale in SCALES else ReproductionConfig(scale=str(scale))
     reader = _Reader(text, path)
+    scale = data.get("scale", DEFAULT_SCALE if base is None else base.scale)
+    if not isinstance(scale, str) or scale not in SCALES:
+        reader.fail("scale", f"scale = {scale!r} is not a scale (choose from {', '.join(SCALES)})")
+    if base is None:
+        base = scale_config(scale)
+    elif scale != base.scale:  # the file's other keys would be read over the other scale's values
+        reader.fail("scale", f"scale = {scale!r} here, but the configuration is read over the {base.scale} scale "
+                             "(--scale): drop one of the two")
     values = reader.merge(base, data, "")
     try:
         return _build(ReproductionConfig, values)

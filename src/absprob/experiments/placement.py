@@ -13,6 +13,7 @@ written as a map file; the map hash in every store key then covers the placement
 from __future__ import annotations
 
 import dataclasses
+import os
 from pathlib import Path
 
 import numpy as np
@@ -71,10 +72,10 @@ def apply_placement(config: ReproductionConfig, folder: str | Path) -> Reproduct
         section = getattr(config, key)
         if section.map not in paths:
             navmap = load_map(section.map)
-            path = (folder / f"{navmap.name}-placement{seed}.map").resolve()
+            path = files.inside(folder, folder / f"{navmap.name}-placement{seed}.map")
             text = placed_map_text(navmap, seed)
-            if not path.exists() or path.read_text(encoding="utf-8") != text:
+            if not os.path.lexists(path) or files.read_text(path, what="the placed map") != text:
                 files.atomic_write(path, text)
-            paths[section.map] = str(path)
+            paths[section.map] = str(path.resolve())
         changes[key] = dataclasses.replace(section, map=paths[section.map])
     return config.replace(**changes)

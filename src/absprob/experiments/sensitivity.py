@@ -24,6 +24,7 @@ from typing import Any, Mapping, Sequence
 
 from .. import files
 from ..errors import AbsprobError, FileFormatError, ParameterError
+from .cells import work_line
 from .config import PlacementConfig, ReproductionConfig, _build, _Reader, config_toml
 from .figures import sensitivity_figure
 from .report import write_report
@@ -199,14 +200,13 @@ def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs:
     out = Path(out)
     start = time.perf_counter()
     for run in runs:  # claim every run's folder first: one holding another configuration stops the study now
-        Store(out / "runs" / folder_name(run.name), run.config.fingerprint())
+        Store(files.inside(out, out / "runs" / folder_name(run.name)), run.config.fingerprint())
     (out / "records").mkdir(parents=True, exist_ok=True)
     files.atomic_write(out / "records" / ".gitignore", "# the study's raw records: large, and rebuilt by the study itself\n*\n")
     done = []
     for i, run in enumerate(runs, 1):
         folder = out / "runs" / folder_name(run.name)
-        if progress:
-            print(f"[{i}/{len(runs)}] {run.name}", flush=True)
+        print(f"[{i}/{len(runs)}] {run.name}: {work_line(run.config)}", flush=True)
         summary = reproduce(run.config, folder, backend=backend, jobs=jobs, address=address, progress=progress,
                             records=out / "records")
         write_report(summary, folder)

@@ -125,7 +125,7 @@ class Store:
     # -- planning records (JSON) ---------------------------------------------------------------
 
     def json_path(self, kind: str, name: str, key: dict[str, Any]) -> Path:
-        return self.records / "planning" / kind / f"{name}-{sha256(key)[:16]}.json"
+        return files.inside(self.records, self.records / "planning" / kind / f"{name}-{sha256(key)[:16]}.json")
 
     def load_json(self, kind: str, name: str, key: dict[str, Any]) -> Any | None:
         """The payload stored under this key, or None when missing, partial or corrupt."""
@@ -154,7 +154,7 @@ class Store:
 
     def cell_path(self, cell: Cell, key: dict[str, Any]) -> Path:
         name = cell.identity.replace("/", "_")
-        return self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz"
+        return files.inside(self.records, self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz")
 
     def load_cell(self, cell: Cell, key: dict[str, Any]) -> CellResult | None:
         """The stored result of the cell under this key, or None when missing, corrupt or of an

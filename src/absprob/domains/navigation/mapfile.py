@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     import numpy as np
 
-from ...files import control_characters, is_control, split_lines
+from ...files import control_characters, invisible_characters, is_control, is_invisible, name_problem, split_lines
 from ..base import read_map_text, shipped_files
 from ...errors import Location, MapError, ParameterError, Problem
 
@@ -266,9 +266,13 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
     blocks: list[tuple[int, list[str]]] = []  # (first line, rows) of each block of grid lines
     directives: list[tuple[int, str]] = []
     previous_was_grid = False
+    invisible: set[int] = set()  # lines with a blank or invisible character outside comments
     for number, raw in enumerate(split_lines(text), 1):
         for column, what in ([] if raw.isprintable() else control_characters(raw)):
             report(number, column, f"{what}: lines end with \\n or \\r\\n, and no other control character may appear")
+        for column, what in ([] if raw.isascii() else invisible_characters(raw.split(";", 1)[0])):
+            report(number, column, what)
+            invisible.add(number)
         stripped = raw.strip()
         is_grid = bool(stripped) and not stripped.startswith(";") and not _is_directive(raw)
         if is_grid and previous_was_grid:
@@ -296,6 +300,8 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
                 report(number, col, f"the map name is set twice (first at line {name_line})")
             else:
                 display_name, name_line = words[1][0], number
+                if number not in invisible and (why := name_problem(display_name)):
+                    report(number, words[1][1], f"map {why}")
         elif word in GOAL_ROLES:
             goal = _parse_goal(number, words, report)
             if goal is None:
@@ -352,7 +358,7 @@ def _check_characters(rows: list[str], first_line: int, report) -> bool:
             message = f"row has {len(row)} columns, the first row has {width}"
             report(first_line + r, min(len(row), width) + 1, message)
         for c, ch in enumerate(row):
-            if ch not in GRID_CHARS and not is_control(ch):  # control characters: reported with the line
+            if ch not in GRID_CHARS and not is_control(ch) and not is_invisible(ch):  # those: reported with the line
                 ok = False
                 report(first_line + r, c + 1, f"unknown character {ch!r} {_CHARACTERS}")
     return ok

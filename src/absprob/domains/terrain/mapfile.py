@@ -27,7 +27,7 @@ from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
-from ...files import control_characters, split_lines
+from ...files import control_characters, invisible_characters, split_lines
 from ..base import read_map_text, shipped_files
 from ...errors import Location, MapError, Problem
 
@@ -93,6 +93,8 @@ def parse_terrain(text: str, path: str = "<string>", name: str | None = None) ->
         for column, what in control_characters(raw):
             report(number, column, f"{what}: lines end with \\n or \\r\\n, and no other control character may appear")
         line = raw.split(";", 1)[0].rstrip()
+        for column, what in ([] if raw.isascii() else invisible_characters(raw.split(";", 1)[0])):
+            report(number, column, what)
         if line.strip():
             numbered.append((number, line))
     if problems:  # control characters: the rest would only repeat them
