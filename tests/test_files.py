@@ -7,6 +7,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import re
 from pathlib import Path
 
 import pytest
@@ -210,3 +211,120 @@ def test_remove_temporaries_touches_only_its_own_names(tmp_path):
         p.write_text("x")
     assert files.remove_temporaries(tmp_path) == 2
     assert all(not p.exists() for p in ours) and all(p.exists() for p in theirs)
+
+
+# -- what is not ours is never replaced -------------------------------------------------------------
+
+
+def special_targets(folder: Path) -> dict[str, Path]:
+    """A private character device (the numbers of /dev/null: root makes it), a FIFO, a socket,
+    a folder, a symbolic link to a regular file and a dangling one, all in ``folder``."""
+    import socket
+    import stat
+
+    made = {"fifo": folder / "fifo", "socket": folder / "sock", "folder": folder / "dir",
+            "link": folder / "link", "dangling": folder / "dangling"}
+    os.mkfifo(made["fifo"])
+    server = socket.socket(socket.AF_UNIX)
+    server.bind(str(made["socket"]))
+    server.close()
+    made["folder"].mkdir()
+    (folder / "real.json").write_text("kept")
+    made["link"].symlink_to(folder / "real.json")
+    made["dangling"].symlink_to(folder / "nowhere.json")
+    if os.geteuid() == 0:
+        made["device"] = folder / "nulldev"
+        os.mknod(made["device"], 0o600 | stat.S_IFCHR, os.makedev(1, 3))
+    return made
+
+
+def kinds(paths: dict[str, Path]) -> dict[str, int]:
+    """The file type of each path, not following links."""
+    import stat
+
+    return {name: stat.S_IFMT(os.lstat(p).st_mode) for name, p in paths.items()}
+
+
+def test_special_targets_are_refused_and_left_as_they_were(tmp_path):
+    targets = special_targets(tmp_path)
+    before = kinds(targets)
+    for path in targets.values():
+        with pytest.raises(ParameterError, match=f"--out {re.escape(str(path))} is "):
+            files.check_writable(path, "--out")
+        with pytest.raises(files.WriteError, match=f"cannot write {re.escape(str(path))}: it is "):
+            files.atomic_write(path, b"data")
+    assert kinds(targets) == before and (tmp_path / "real.json").read_text() == "kept"
+    assert not (tmp_path / "nowhere.json").exists() and not list(tmp_path.glob(".*.tmp"))
+    with pytest.raises(ParameterError, match="--png is empty"):
+        files.check_writable("", "--png")
+    with pytest.raises(files.WriteError, match="empty name"):
+        files.atomic_write("", b"data")
+
+
+def test_a_special_file_made_during_the_work_is_still_not_replaced(tmp_path):
+    target = tmp_path / "out.json"
+
+    def writer(f):
+        os.mkfifo(target)  # appears after the first check, before the replace
+        f.write(b"data")
+
+    with pytest.raises(files.WriteError, match="is a FIFO"):
+        files.atomic_write(target, writer)
+    assert stat_kind(target) == "fifo" and sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
+
+
+def stat_kind(path: Path) -> str:
+    import stat
+
+    mode = os.lstat(path).st_mode
+    return "fifo" if stat.S_ISFIFO(mode) else "regular" if stat.S_ISREG(mode) else "other"
+
+
+def test_a_regular_file_is_still_replaced_at_once(tmp_path):
+    target = tmp_path / "out.json"
+    target.write_text("old")
+    files.check_writable(target, "--out")
+    files.atomic_write(target, "new")
+    assert target.read_text() == "new" and stat_kind(target) == "regular"
+
+
+@pytest.mark.parametrize(("name", "ok"), [
+    ("fv2006", True), ("newdomain-placement10", True), ("house", True), ("a.b_c-1", True), ("1st", True),
+    ("x" * 64, True), ("x" * 65, False), ("../x", False), ("/abs", False), ("a/b", False), ("a\\b", False),
+    (".hidden", False), ("..", False), ("-rf", False), ("", False), ("caf\u00e9", False), ("a\u200bb", False),
+    ("a b", False),
+])
+def test_safe_names(name, ok):
+    problem = files.name_problem(name)
+    assert (problem is None) == ok, problem
+    if not ok:
+        assert problem.startswith(f"name {name[:80]!r} is not a safe file name (")
+
+
+def test_inside_refuses_what_leaves_the_folder(tmp_path):
+    root = tmp_path / "run"
+    assert files.inside(root, root / "maps" / "a.map") == root / "maps" / "a.map"
+    assert files.inside(root, root / "maps" / ".." / "a.map") == root / "maps" / ".." / "a.map"
+    for escaping in (root / ".." / "ESCAPED", root / "maps" / ".." / ".." / "x", Path("/abs"), tmp_path / "run2" / "x"):
+        with pytest.raises(files.WriteError, match=f"refusing to write .*: it is outside the output folder {re.escape(str(root))}"):
+            files.inside(root, escaping)
+
+
+def test_check_folder(tmp_path):
+    (tmp_path / "f").write_text("")
+    with pytest.raises(ParameterError, match=r"--out is empty; give a folder name \('\.' for the current folder\)"):
+        files.check_folder("", "--out")
+    with pytest.raises(ParameterError, match="exists and is not a folder"):
+        files.check_folder(tmp_path / "f", "--out")
+    files.check_folder(tmp_path, "--out")
+    files.check_folder(tmp_path / "new", "--out")
+
+
+@pytest.mark.parametrize(("line", "columns"), [
+    ("name\u00a0fv2006", [(5, "U+00A0 (NO-BREAK SPACE)")]), ("goal\u3000T1 1 1", [(5, "U+3000 (IDEOGRAPHIC SPACE)")]),
+    ("a\u200bb", [(2, "U+200B (ZERO WIDTH SPACE)")]), ("plain words\tand tab", []), ("caf\u00e9", []),
+])
+def test_invisible_characters(line, columns):
+    found = list(files.invisible_characters(line))
+    assert [(c, re.search(r"U\+[0-9A-F]{4} \([A-Z -]+\)", m).group()) for c, m in found] == columns
+    assert all(m.endswith("only spaces and tabs separate words") for _, m in found)

@@ -225,7 +225,9 @@ def name_problem(name: str) -> str | None:
     """Why ``name`` breaks :data:`SAFE_NAME`, or None when it follows it."""
     if SAFE_NAME.fullmatch(name):
         return None
-    if "/" in name or "\\" in name:
+    if not name:
+        why = "it is empty"
+    elif "/" in name or "\\" in name:
         why = "it contains a path separator"
     elif name.startswith((".", "-")):
         why = f"it starts with {name[0]!r}"

@@ -22,7 +22,11 @@ def test_tiny_run_through_the_command(tmp_path, capsys):
     save_config(tiny_config(experiments=("10", "sizes")), tmp_path / "c.toml")
     out = tmp_path / "out"
     assert main(["reproduce", "--config", str(tmp_path / "c.toml"), "--out", str(out), "--jobs", "1", "--no-progress"]) == 0
-    assert "report:" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    # before the work: the scale and its size (7 methods x 2 targets x 2 orderings of 3 executions of 40 episodes)
+    assert printed.splitlines()[0] == ("scale quick, experiments 10, sizes: 28 cells, 84 learning executions, "
+                                       "3,360 episodes in all")
+    assert "report:" in printed
     assert (out / "REPORT.md").exists() and (out / "config.toml").exists()
     assert "Fig. 10: the generalized policy is best on average" in (out / "REPORT.md").read_text()
     # the same folder with another configuration is refused, naming what differs

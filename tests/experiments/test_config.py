@@ -145,3 +145,46 @@ def test_knowledge_gap_tolerance_reaches_the_planner_only_when_set():
     assert config.knowledge.planner()["gap_tolerance"] == 1e-4 and config.knowledge.planner(own=True)["gap_tolerance"] == 1e-4
     with pytest.raises(ConfigError, match="knowledge.gap_tolerance"):
         parse_config("[knowledge]\ngap_tolerance = -1.0\n")
+
+
+@pytest.mark.parametrize("text", ["", "seed = 2014\n", "[fig10]\nexecutions = 20\n"])
+def test_a_file_without_scale_is_read_over_the_quick_scale(text):
+    # what --help says of --scale: the default is quick
+    config = parse_config(text)
+    assert config.scale == "quick" and config == scale_config("quick")
+
+
+def test_a_file_naming_a_scale_is_read_over_it():
+    assert parse_config('scale = "paper"\n') == scale_config("paper")
+    assert parse_config('scale = "quick"\n', base=scale_config("quick")) == scale_config("quick")
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ('scale = "tiny"\n', "a.toml:1: scale = 'tiny' is not a scale (choose from quick, paper)"),
+    ('seed = 1\nscale = "Paper"\n', "a.toml:2: scale = 'Paper' is not a scale (choose from quick, paper)"),
+    ("scale = 2\n", "a.toml:1: scale = 2 is not a scale (choose from quick, paper)"),
+])
+def test_unknown_scales_are_refused(text, message):
+    with pytest.raises(ConfigError) as info:
+        parse_config(text, "a.toml")
+    assert str(info.value) == message
+
+
+def test_a_scale_contradicting_the_base_is_refused():
+    with pytest.raises(ConfigError, match=r"a.toml:1: scale = 'paper' here, but the configuration is read over the "
+                                          r"quick scale \(--scale\): drop one of the two"):
+        parse_config('scale = "paper"\n[fig10]\nexecutions = 8\n', "a.toml", scale_config("quick"))
+    with pytest.raises(ParameterError, match=r"scale = 'tiny' is not a scale \(choose from quick, paper\)"):
+        ReproductionConfig(scale="tiny")
+
+
+def test_the_work_line_counts_cells_executions_and_episodes():
+    from absprob.experiments.cells import work_line
+
+    # quick: Fig. 10 6 methods x 4 targets x 20 executions in blocks of 10 (2 per ordering x 4
+    # orderings: 5 each, one cell per ordering) = 96 cells; Fig. 11 4 methods x 3 n x 4 = 48;
+    # Fig. 12 6 x 3 x 4 = 72; 20 executions per (method, target or n) of 2000 / 1000 episodes
+    assert work_line(scale_config("quick")) == ("scale quick, experiments 10, 11, 12, sizes: 216 cells, "
+                                                "1,080 learning executions, 1,920,000 episodes in all")
+    assert work_line(scale_config("quick").replace(experiments=("sizes",))) == (
+        "scale quick, experiments sizes: 0 cells, 0 learning executions, 0 episodes in all")

@@ -3,6 +3,7 @@ determinism across processes, and the placed configuration."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -66,3 +67,43 @@ def test_apply_placement_points_every_experiment_at_placed_maps(tmp_path):
     assert sorted(p.name for p in (tmp_path / "maps").iterdir()) == ["fv2006-placement2.map", "newdomain-placement2.map"]
     assert load_map(placed.fig12.map).goal("T1").cell == place_goals(load_map("newdomain"), 2)[0].cell
     placed.check_goals()
+
+
+@pytest.mark.parametrize("name", ["../ESCAPED", "../../ESCAPED", "/tmp/ESCAPED"])
+def test_a_placed_map_never_leaves_the_run_folder(tmp_path, monkeypatch, name):
+    # the map parser refuses such names; this guard holds even for a map built in Python
+    import absprob.experiments.placement as placement
+    from absprob import files
+
+    shipped = load_map("fv2006")
+    monkeypatch.setattr(placement, "load_map", lambda _: dataclasses.replace(shipped, name=name))
+    run = tmp_path / "run"
+    before = sorted(p.name for p in tmp_path.iterdir())
+    with pytest.raises(files.WriteError, match=f"refusing to write .*ESCAPED-placement3.map: it is outside the output folder {run / 'maps'}"):
+        apply_placement(tiny_config().replace(placement=PlacementConfig(seed=3)), run)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before + ["run"]
+    assert sorted(p.name for p in run.iterdir()) == ["maps"] and not any((run / "maps").iterdir())
+    assert not Path("/tmp/ESCAPED-placement3.map").exists()
+
+
+def test_reproduce_refuses_a_map_named_out_of_its_folder(tmp_path, capsys):
+    from absprob.cli import main
+    from absprob.domains.navigation.mapfile import shipped_maps
+    from absprob.experiments.config import save_config
+
+    text = shipped_maps()["fv2006"].read_text(encoding="utf-8")
+    for name in ("../ESCAPED", "/abs"):
+        (tmp_path / "m.map").write_text(text.replace("name fv2006", f"name {name}"))
+        config = tiny_config(experiments=("10",))
+        config = config.replace(knowledge=dataclasses.replace(config.knowledge, map=str(tmp_path / "m.map")),
+                                fig10=dataclasses.replace(config.fig10, map=str(tmp_path / "m.map")),
+                                placement=PlacementConfig(seed=1))
+        save_config(config, tmp_path / "c.toml")
+        out = tmp_path / "RUN"
+        assert main(["reproduce", "--config", str(tmp_path / "c.toml"), "--out", str(out), "--no-progress"]) == 1
+        err = capsys.readouterr().err
+        line = next(n for n, t in enumerate(text.splitlines(), 1) if t.startswith("name "))
+        assert err.startswith(f"absprob reproduce: error: {tmp_path / 'm.map'}:{line}:6: map name {name!r} is not a safe file name")
+        assert err.count("\n") == 1
+        assert sorted(p.name for p in tmp_path.iterdir()) in (["RUN", "c.toml", "m.map"], ["c.toml", "m.map"])
+        assert not (out / "maps").exists()

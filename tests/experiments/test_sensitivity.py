@@ -105,7 +105,9 @@ def test_tiny_study_end_to_end_and_resumed(tmp_path, capsys):
     argv = ["sensitivity", "--config", str(tmp_path / "c.toml"), "--vary", "learning.ties=first",
             "knowledge.own_iterations=3", "--placements", "2", "--jobs", "1", "--out", str(out), "--no-progress"]
     assert main(argv) == 0
-    assert "5 runs; report:" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "5 runs; report:" in printed
+    assert "[1/5] baseline: scale quick, experiments 10, sizes: 28 cells, 84 learning executions" in printed
     text = (out / "SENSITIVITY.md").read_text()
     data = json.loads((out / "sensitivity.json").read_text())
     runs = {r["name"]: r for r in data["runs"]}
@@ -160,3 +162,28 @@ def test_a_default_variant_whose_value_is_refused_is_left_out_not_fatal(monkeypa
     assert [r.name for r in runs] == ["learning.mu=0.1"]
     assert skipped == ["knowledge.ties=sideways (refused: --vary knowledge.ties=sideways: knowledge.ties = 'sideways' "
                        "is not a tie rule (choose from class-order, reverse))"]
+
+
+@pytest.mark.parametrize(("value", "message"), [
+    ("0", "--placement-fig11 '0': n = 0 is out of range: it must lie in [1, 20] (the source tasks)"),
+    ("-3", "--placement-fig11 '-3': n = -3 is out of range: it must lie in [1, 20] (the source tasks)"),
+    ("99", "--placement-fig11 '99': n = 99 is out of range: it must lie in [1, 20] (the source tasks)"),
+    ("1,1", "--placement-fig11 '1,1' repeats a value"),
+    ("1.5", "--placement-fig11 '1.5': expected 'all' or comma-separated integers"),
+    ("1,2,3", "--placement-fig11 '1,2,3' keeps 1 of the baseline's Fig. 11 n values (1, 5, 20); "
+              "name at least three of them, or 'all'"),
+])
+def test_placement_fig11_is_checked_before_any_work(tmp_path, capsys, value, message):
+    out = tmp_path / "study"
+    assert main(["sensitivity", "--placement-fig11", value, "--out", str(out)]) == 1
+    assert capsys.readouterr().err == f"absprob sensitivity: error: {message}\n" and not out.exists()
+
+
+def test_placement_fig11_values_that_run_are_kept():
+    from absprob.commands.sensitivity import _fig11_n
+    from absprob.experiments.config import scale_config
+
+    quick = scale_config("quick")
+    assert _fig11_n("1,5,20", quick) == (1, 5, 20) and _fig11_n(" all ", quick) is None
+    runs, _ = study_runs(quick, [], 1, _fig11_n("20,5,1,2", quick))
+    assert runs[-1].config.fig11.n_values == (1, 5, 20)

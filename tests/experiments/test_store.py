@@ -99,3 +99,18 @@ def test_records_folder_shared_by_two_configurations(tmp_path):
     second = Store(tmp_path / "b", {"a": 2}, records=tmp_path / "records")
     assert second.load_cell(CELL, KEY).steps == 99 and second.load_json("own", "S1", {"k": 1}) == {"p": 2}
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == [".lock", "run.json"]  # the run lock (issue 12), no records
+
+
+@pytest.mark.parametrize("name", ["../../../ESCAPED", "/abs/ESCAPED"])
+def test_records_never_leave_the_records_folder(tmp_path, name):
+    from absprob.files import WriteError
+
+    run = tmp_path / "run"
+    store = Store(run, {"a": 1})
+    with pytest.raises(WriteError, match=f"it is outside the output folder {run}"):
+        store.save_json("own", name, KEY, {"x": 1})
+    with pytest.raises(WriteError, match=f"it is outside the output folder {run}"):
+        store.load_json("own", name, KEY)
+    cell = store.save_cell(Cell("10", "..", 3, 1, name, 0, 3, 4), KEY, result())  # a cell's name joins with "_"
+    assert cell.parent == run / "cells" / "fig10" and cell.name.startswith("fig10_.._n3_o1_")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"] and not (run / "planning").exists()

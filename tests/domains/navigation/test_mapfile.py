@@ -411,3 +411,30 @@ def test_any_closed_room_parses(height, width, data):
     assert sum(len(m.neighbours(cell)) for cell in m.cells) == 2 * (
         (height - 2) * (width - 3) + (height - 3) * (width - 2)
     )
+
+
+def test_the_map_name_is_a_safe_file_name():
+    # a map's name names the files a run writes for it (placed maps): never a path
+    rule = ("is not a safe file name ({}): use at most 64 ASCII letters, digits, '_', '-' or '.', "
+            "not starting with '.' or '-'")
+    assert problems("name ../ESCAPED\n" + SMALL) == ["t.map:1:6: map name '../ESCAPED' " + rule.format("it contains a path separator")]
+    assert problems("name /abs\n" + SMALL) == ["t.map:1:6: map name '/abs' " + rule.format("it contains a path separator")]
+    assert problems("name .hidden\n" + SMALL) == ["t.map:1:6: map name '.hidden' " + rule.format("it starts with '.'")]
+    assert problems("name x*y\n" + SMALL) == ["t.map:1:6: map name 'x*y' " + rule.format("it contains '*' (U+002A)")]
+    assert parse_map("name house-2.v1_b ; a comment\n" + SMALL).name == "house-2.v1_b"
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("name\u00a0house\n" + SMALL, ["t.map:1:5: blank U+00A0 (NO-BREAK SPACE): only spaces and tabs separate words"]),
+    (SMALL + "goal\u3000G 1 1\n", ["t.map:5:5: blank U+3000 (IDEOGRAPHIC SPACE): only spaces and tabs separate words"]),
+    ("name ho\u200buse\n" + SMALL,
+     ["t.map:1:8: invisible character U+200B (ZERO WIDTH SPACE): only spaces and tabs separate words"]),
+    (SMALL.replace("::#\n", "::#\u00a0\n", 1),  # after a grid row, where it was dropped unseen
+     ["t.map:2:8: blank U+00A0 (NO-BREAK SPACE): only spaces and tabs separate words"]),
+])
+def test_no_break_and_zero_width_characters_are_refused(text, expected):
+    assert problems(text) == expected
+
+
+def test_no_break_spaces_in_comments_are_kept():
+    assert parse_map("; a comment\u00a0with\u3000blanks\nname house\n" + SMALL + "goal G 1 1 ;\u200b\n").name == "house"

@@ -267,3 +267,13 @@ def test_random_grids_parse_or_fail_only_on_reachability(text):
 def parse_goal(text: str) -> tuple[int, int]:
     lines = text.split("\n")
     return (len(lines) // 2 - 1, len(lines[0]) // 2 - 1)
+
+
+def test_no_break_and_zero_width_characters_are_refused():
+    assert problems(TASK1.replace("|d s R|", "|d\u00a0s R|")) == [
+        "t.map:3:3: blank U+00A0 (NO-BREAK SPACE): only spaces and tabs separate words"]
+    assert problems(TASK1.replace("+-+-+-+\n|d", "+-+-+-+\u3000\n|d")) == [
+        "t.map:2:8: blank U+3000 (IDEOGRAPHIC SPACE): only spaces and tabs separate words"]
+    assert problems(TASK1.replace("|g g r|", "|g g r|\u200b")) == [
+        "t.map:5:8: invisible character U+200B (ZERO WIDTH SPACE): only spaces and tabs separate words"]
+    assert parse_terrain(TASK1.replace("a comment", "a\u00a0comment")).goal == (0, 2)
