@@ -18,7 +18,9 @@ from absprob.domains.navigation import load_map, parse_map
 from absprob.errors import ConfigError, MapError, ParameterError, PolicyFileError
 from absprob.experiments.config import load_config
 from absprob.policies import AbstractPolicy, load_library
-from tests.fuzz.inputs import VALID_POLICY, config_texts, mutated_text, outcome, policy_texts, valid_maps
+from tests.fuzz.inputs import (
+    VALID_POLICY, config_texts, mutated_text, named_maps, outcome, policy_texts, valid_maps,
+)
 
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                       HealthCheck.too_slow])
@@ -328,3 +330,17 @@ def test_invisible_characters(line, columns):
     found = list(files.invisible_characters(line))
     assert [(c, re.search(r"U\+[0-9A-F]{4} \([A-Z -]+\)", m).group()) for c, m in found] == columns
     assert all(m.endswith("only spaces and tabs separate words") for _, m in found)
+
+
+@settings(max_examples=60, deadline=None)
+@given(case=named_maps())
+def test_a_map_is_read_only_under_a_safe_name(case):
+    text, name = case
+    try:
+        navmap = parse_map(text, "m.map")
+    except MapError as e:
+        assert files.name_problem(name) is not None or ";" in name, (name, str(e))
+        assert all(line.startswith("m.map:1:") for line in str(e).splitlines()), str(e)
+        return
+    assert files.name_problem(navmap.name) is None
+    assert navmap.name == name or ";" in name

@@ -37,7 +37,20 @@ def valid_maps(draw) -> str:
     return "\n".join(lines) + "\n"
 
 
-ODD = ["\r\n", "\r", "\x0b", "\x0c", "\x1c", "\x85", "\u2028", "\x00", "\t", "\ufeff", "é", ";", " ", "d", ":", "#"]
+ODD = ["\r\n", "\r", "\x0b", "\x0c", "\x1c", "\x85", "\u2028", "\x00", "\t", "\ufeff", "é", ";", " ", "d", ":", "#",
+       "\u00a0", "\u3000", "\u200b"]
+
+# map names: safe ones, and ones that would put a run's files elsewhere or hide them
+MAP_NAMES = ["house", "fv2006-placement3", "a.b_c-1", "x" * 64, "../ESCAPED", "../../x", "/abs", "/tmp/ESCAPED", "a/b",
+             "a\\b", ".hidden", "..", "-rf", "x" * 65, "ho\u200buse", "caf\u00e9", "a*b"]
+
+
+@st.composite
+def named_maps(draw) -> tuple[str, str]:
+    """(a valid map with a ``name`` directive, that name): safe names, traversal and absolute
+    paths, hidden and overlong names, invisible characters."""
+    name = draw(st.sampled_from(MAP_NAMES) | st.text(min_size=1, max_size=12).filter(lambda t: t.split() == [t]))
+    return f"name {name}\n" + draw(valid_maps()), name
 
 
 @st.composite

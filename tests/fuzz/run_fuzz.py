@@ -1,11 +1,15 @@
 """The longer fuzz run of issue 12 (not part of the default suite): many generated valid and
-mutated maps, policy files and configurations, and special files on the command line; prints
-how many inputs of each kind were tried and how each ended.
+mutated maps, maps of safe and unsafe names, policy files and configurations, special files on
+the command line to read, and special destinations to write (a device node when run as root, a
+FIFO, a socket, a folder, symbolic links); prints how many inputs of each kind were tried and
+how each ended.
 
     PYTHONPATH=src python -m tests.fuzz.run_fuzz [--examples N] [--seed S]
 
 Outcomes: ``ok`` (read), ``refused`` (one AbsprobError naming the file on every line),
-``FAILED`` (another exception, a message not naming the file, or a hang beyond TIME_BOUND s).
+``FAILED`` (another exception, a message not naming the file, or a hang beyond TIME_BOUND s; a
+map read under an unsafe name; a special destination changed, or refused other than in one
+line naming it).
 Exit status 1 if any input FAILED; the first failures are printed in full.
 """
 
@@ -26,17 +30,26 @@ from absprob.domains.navigation import load_map
 from absprob.experiments.config import load_config
 from absprob.policies import AbstractPolicy, load_library
 
-from .inputs import config_texts, mutated_text, outcome, policy_texts, valid_maps
+from absprob.files import name_problem
+
+from .inputs import config_texts, mutated_text, named_maps, outcome, policy_texts, valid_maps
 
 COMMAND_BOUND = 60  # seconds for one command in a subprocess, the interpreter's start-up included (a loaded machine)
 
 KINDS = {
     "valid map": (valid_maps(), ".map", lambda p: load_map(p)),
     "mutated map": (mutated_text(valid_maps()), ".map", lambda p: load_map(p)),
+    "named map": (named_maps().map(lambda case: case[0]), ".map", lambda p: _safely_named(load_map(p))),
     "policy file": (policy_texts(), ".json", lambda p: AbstractPolicy.load(p)),
     "library file": (policy_texts(), ".json", lambda p: load_library(p)),
     "configuration": (config_texts(), ".toml", lambda p: load_config(p)),
 }
+
+
+def _safely_named(navmap):
+    if (problem := name_problem(navmap.name)) is not None:
+        raise RuntimeError(f"read under an unsafe name: {problem}")
+    return navmap
 
 
 def fuzz_kind(kind: str, examples: int, folder: Path, counts: Counter, failures: list, rng_seed: int) -> None:
@@ -84,6 +97,49 @@ def special_files(folder: Path, counts: Counter, failures: list) -> None:
             counts[("special file", "seconds")] = max(counts[("special file", "seconds")], time.monotonic() - start)
 
 
+def special_destinations(folder: Path, counts: Counter, failures: list) -> None:
+    """Every writing option aimed at a destination absprob did not make: each must be refused in
+    one line naming it, and left as it was."""
+    import socket
+    import stat
+
+    made = {"fifo": folder / "out-fifo", "socket": folder / "out-sock", "folder": folder / "out-dir",
+            "link": folder / "out-link", "dangling": folder / "out-dangling"}
+    os.mkfifo(made["fifo"])
+    with socket.socket(socket.AF_UNIX) as server:
+        server.bind(str(made["socket"]))
+    made["folder"].mkdir()
+    (folder / "real.json").write_text("kept")
+    made["link"].symlink_to(folder / "real.json")
+    made["dangling"].symlink_to(folder / "nowhere.json")
+    if os.geteuid() == 0:
+        made["device"] = folder / "out-nulldev"
+        os.mknod(made["device"], 0o600 | stat.S_IFCHR, os.makedev(1, 3))
+    cli = [sys.executable, "-c", "import sys; from absprob.cli import main; sys.exit(main())"]
+    for target in made.values():
+        before = os.lstat(target)
+        for argv in (["plan", "--goals", "S1", "--out", str(target)], ["library", "--goals", "S1", "--delta", "0.5", "--out", str(target)],
+                     ["map", "show", "fv2006", "--png", str(target)], ["learn", "--goal", "T1", "--save", str(target)],
+                     ["learn", "--goal", "T1", "--png", str(target)]):
+            try:
+                done = subprocess.run(cli + argv, capture_output=True, text=True, timeout=COMMAND_BOUND)
+            except subprocess.TimeoutExpired:
+                counts[("special output", "FAILED")] += 1
+                failures.append(("special output", " ".join(argv), "hang"))
+                continue
+            after = os.lstat(target)
+            same = (stat.S_IFMT(after.st_mode), after.st_ino, after.st_rdev) == \
+                (stat.S_IFMT(before.st_mode), before.st_ino, before.st_rdev)
+            ok = done.returncode == 1 and done.stderr.count("\n") == 1 and str(target) in done.stderr and same
+            counts[("special output", "refused" if ok else "FAILED")] += 1
+            if not ok:
+                failures.append(("special output", " ".join(argv), f"status {done.returncode}, untouched {same}: "
+                                                                     f"{done.stderr[-400:]}"))
+    if (folder / "real.json").read_text() != "kept" or (folder / "nowhere.json").exists():
+        counts[("special output", "FAILED")] += 1
+        failures.append(("special output", "links", "a link's target was written"))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--examples", type=int, default=300, help="inputs per generated kind (default 300)")
@@ -97,7 +153,8 @@ def main(argv: list[str] | None = None) -> int:
         for kind in KINDS:
             fuzz_kind(kind, args.examples, folder, counts, failures, args.seed)
         special_files(folder, counts, failures)
-    kinds = list(KINDS) + ["special file"]
+        special_destinations(folder, counts, failures)
+    kinds = list(KINDS) + ["special file", "special output"]
     print(f"{'kind':<16} {'tried':>6} {'ok':>6} {'refused':>8} {'FAILED':>7}")
     for kind in kinds:
         row = [counts[(kind, o)] for o in ("ok", "refused", "FAILED")]
