@@ -30,8 +30,9 @@ def register(subparsers) -> None:
     parser.add_argument("--placements", type=int, default=10, metavar="N",
                         help="random goal placements, seeds 1..N (default 10; 0: none)")
     parser.add_argument("--placement-fig11", default=None, metavar="LIST",
-                        help="Fig. 11's n values in the placement runs: comma-separated, or 'all' for the baseline's "
-                             "(default 1,2,3,5,8,12,16,20: the study's budget knob, docs/experiments.md)")
+                        help="Fig. 11's n values in the placement runs: comma-separated, distinct, at least three of "
+                             "the baseline's; or 'all' for the baseline's (default 1,2,3,5,8,12,16,20: the study's "
+                             "budget knob, docs/experiments.md)")
     add_backend_options(parser, "sensitivity", "address of a running Ray cluster or Dask scheduler")
     parser.set_defaults(run=run)
 
