@@ -259,6 +259,23 @@ def _not_ours(name: str) -> str | None:
     return None
 
 
+def check_replaceable(root: str | os.PathLike, names: tuple[str, ...], folders: tuple[str, ...] = ()) -> None:
+    """Before any work: none of the files ``names`` (relative to the folder ``root``) that
+    exist is something :func:`atomic_write` would refuse at the end, and none of ``folders``
+    is a link or other than a folder (what is written inside would land elsewhere)."""
+    if not os.path.isdir(root):  # nothing there yet (or not a folder: the caller's own error)
+        return
+    for folder in folders:
+        path = os.path.join(root, folder)
+        if os.path.islink(path) or (os.path.lexists(path) and not os.path.isdir(path)):
+            raise WriteError(f"cannot write into {path}: it is {'a symbolic link' if os.path.islink(path) else 'not a folder'} "
+                             "(a run writes only inside its output folder)")
+    for name in names:
+        path = os.path.join(root, name)
+        if (why := _not_ours(path)) is not None:
+            raise WriteError(f"cannot write {path}: it {why}")
+
+
 def check_folder(path: str | os.PathLike, option: str) -> None:
     """Before any work: an output folder is named, and is a folder (or does not exist yet)."""
     name = os.fspath(path)

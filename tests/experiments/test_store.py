@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -114,3 +115,21 @@ def test_records_never_leave_the_records_folder(tmp_path, name):
     cell = store.save_cell(Cell("10", "..", 3, 1, name, 0, 3, 4), KEY, result())  # a cell's name joins with "_"
     assert cell.parent == run / "cells" / "fig10" and cell.name.startswith("fig10_.._n3_o1_")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"] and not (run / "planning").exists()
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda run: (run / "REPORT.md").symlink_to(run.parent / "elsewhere.md"), "REPORT.md: it is a symbolic link"),
+    (lambda run: os.mkfifo(run / "summary.json"), "summary.json: it is a FIFO, not a regular file"),
+    (lambda run: (run / "figures").symlink_to(run.parent), "into .*figures: it is a symbolic link"),
+    (lambda run: (run / "maps").write_text(""), "into .*maps: it is not a folder"),
+])
+def test_a_run_folder_whose_fixed_files_are_not_ours_is_refused_before_any_work(tmp_path, make, message):
+    from absprob.files import WriteError
+
+    run = tmp_path / "run"
+    run.mkdir()
+    make(run)
+    before = sorted(p.name for p in run.iterdir())
+    with pytest.raises(WriteError, match=message):
+        Store(run, {"a": 1})
+    assert sorted(p.name for p in run.iterdir()) == before and not (tmp_path / "elsewhere.md").exists()

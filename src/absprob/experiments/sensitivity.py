@@ -199,6 +199,8 @@ def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs:
     """Run (or resume) every run under ``out/runs`` with shared ``out/records``; write SENSITIVITY.md."""
     out = Path(out)
     start = time.perf_counter()
+    files.check_replaceable(out, ("SENSITIVITY.md", "sensitivity.json", "figures/sensitivity.png", "records/.gitignore"),
+                            ("figures", "records", "runs"))
     for run in runs:  # claim every run's folder first: one holding another configuration stops the study now
         Store(files.inside(out, out / "runs" / folder_name(run.name)), run.config.fingerprint())
     (out / "records").mkdir(parents=True, exist_ok=True)

@@ -29,6 +29,10 @@ from .lock import FolderLock
 
 FORMAT = "absprob-results"
 VERSION = 1
+RUN_FILES = ("run.json", "config.toml", "REPORT.md", "summary.json", "figures/fig8_map.png", "figures/fig9_map.png",
+             "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png")
+"""The files of fixed names a run writes in its folder (this store, the runner, the report)."""
+RUN_FOLDERS = ("figures", "maps", "planning", "cells")
 
 
 def canonical(data: Any) -> str:
@@ -78,6 +82,7 @@ class Store:
         self.records = Path(records) if records is not None else self.root
         self.fingerprint = fingerprint
         self.digest = sha256(fingerprint)
+        files.check_replaceable(self.root, RUN_FILES, RUN_FOLDERS)  # before any work, not after it
         try:
             self.root.mkdir(parents=True, exist_ok=True)
         except OSError as e:
