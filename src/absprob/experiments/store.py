@@ -38,6 +38,11 @@ VERSION = 1
 RECORD_FOLDERS = ("planning", "cells")  # under the records folder
 RUN_FOLDERS = ("figures",)  # under the output folder (written by the report)
 CELL_ARRAYS = ("header", "mean", "m2", "final", "steps", "success")
+RUN_FILES = ("run.json", "config.toml", "REPORT.md", "summary.json", "figures/fig8_map.png", "figures/fig9_map.png",
+             "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png")
+"""The files of fixed names a run writes in its folder (this store, the runner, the report)."""
+FIXED_FOLDERS = ("figures", "maps", "planning", "cells")
+"""The folders of fixed names under the output folder: never a link or a file."""
 
 
 def canonical(data: Any) -> str:
@@ -87,6 +92,7 @@ class Store:
         self.records = Path(records) if records is not None else self.root
         self.fingerprint = fingerprint
         self.digest = sha256(fingerprint)
+        files.check_replaceable(self.root, RUN_FILES, FIXED_FOLDERS)  # before any work, not after it
         self._lock = FolderLock(self.root)  # one run per folder; released when the process dies
         try:
             files.make_folder(self.records, ResultsError, "the records folder")
@@ -158,7 +164,7 @@ class Store:
     # -- planning records (JSON) ---------------------------------------------------------------
 
     def json_path(self, kind: str, name: str, key: dict[str, Any]) -> Path:
-        return self.records / "planning" / kind / f"{name}-{sha256(key)[:16]}.json"
+        return files.inside(self.records, self.records / "planning" / kind / f"{name}-{sha256(key)[:16]}.json")
 
     def load_json(self, kind: str, name: str, key: dict[str, Any]) -> Any | None:
         """The payload stored under this key, or None when missing, partial or corrupt."""
@@ -184,7 +190,7 @@ class Store:
 
     def cell_path(self, cell: Cell, key: dict[str, Any]) -> Path:
         name = cell.identity.replace("/", "_")
-        return self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz"
+        return files.inside(self.records, self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz")
 
     def load_cell(self, cell: Cell, key: dict[str, Any]) -> CellResult | None:
         """The stored result of the cell under this key, or None when missing, corrupt or of an
