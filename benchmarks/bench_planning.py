@@ -112,7 +112,8 @@ def step_rules(building_sizes: tuple[int, ...] = (300, 1000, 3000), repeats: int
 
 
 def count_evaluations(tasks, config: AbsProbPIConfig) -> int:
-    """Exact evaluations of Σ_j W_j in one run (the planner's solves, counted through its module)."""
+    """Exact evaluations of Σ_j W_j in one run (the planner's solves, counted through its module
+    on the per-task path, which gives the same run as the compiled one)."""
     calls = [0]
     original = absprob_pi_module.evaluate_matrix
 
@@ -122,7 +123,7 @@ def count_evaluations(tasks, config: AbsProbPIConfig) -> int:
 
     absprob_pi_module.evaluate_matrix = counted
     try:
-        absprob_pi_multiple(tasks, config)
+        absprob_pi_multiple(tasks, config, iteration="per-task")
     finally:
         absprob_pi_module.evaluate_matrix = original
     return calls[0] // len(tasks)

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from absprob.errors import ParameterError
-from absprob.planning import AbsProbPIConfig, evaluate, plan_own_policies
+from absprob.planning import AbsProbPIConfig, absprob_pi_multiple, evaluate, plan_own_policies
 from absprob.planning.grouping import (
+    GroupPlans,
     _linkage,
     check_groups,
     cross_evaluation,
@@ -65,3 +66,37 @@ def test_bad_group_counts_are_refused():
     for bad in (0, -1, "two", 1.5, True):
         with pytest.raises(ParameterError, match="groups"):
             check_groups(bad)
+
+
+def test_group_plans_share_a_pair_in_either_order_to_the_bit(sources):
+    tasks, _ = sources
+    plans = GroupPlans()
+    a, b = tasks[1], tasks[3]
+    first = plans([a, b], CONFIG)
+    assert plans([a, b], CONFIG) is first  # the same union in the same order: the same result object
+    swapped = plans([b, a], CONFIG)
+    assert plans.planned == 1  # the swapped order is not planned again
+    assert swapped.policy.table is first.policy.table  # one table, relabelled
+    fresh = absprob_pi_multiple([b, a], CONFIG)
+    assert swapped.policy == fresh.policy and swapped.policy.to_dict() == fresh.policy.to_dict()
+    assert swapped.W == fresh.W and np.array_equal(swapped.trace, fresh.trace)
+    assert np.array_equal(swapped.matrix, fresh.matrix) and swapped.gap == fresh.gap
+    # a reordering beyond the first two tasks may change last bits: planned anew
+    plans([a, b, tasks[0]], CONFIG)
+    plans([tasks[0], a, b], CONFIG)
+    assert plans.planned == 3
+
+
+def test_groupings_of_two_orderings_sharing_plans_are_each_as_planned_alone(sources):
+    tasks, own = sources
+    plans = GroupPlans()
+    alone = 0
+    for order in ([0, 1, 2, 3, 4], [3, 1, 4, 0, 2]):
+        ts, ps = [tasks[i] for i in order], [own[i] for i in order]
+        shared = group_sources(ts, "auto", CONFIG, own_policies=ps, share=0.9, planner=plans)
+        counted = GroupPlans()
+        fresh = group_sources(ts, "auto", CONFIG, own_policies=ps, share=0.9, planner=counted)
+        alone += counted.planned
+        assert shared.groups == fresh.groups
+        assert [p.to_dict() for p in shared.policies] == [p.to_dict() for p in fresh.policies]
+    assert plans.planned < alone  # the second ordering reused some of the first's plans

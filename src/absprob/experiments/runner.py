@@ -24,7 +24,7 @@ from ..learning import LearningConfig, run_learning
 from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.backoff import with_backoff
-from ..planning.grouping import group_sources
+from ..planning.grouping import GroupPlans, group_sources
 from ..planning.library import build_library
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask, Task, compile_task, file_stamp
@@ -55,16 +55,14 @@ def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, 
     return label, policy.to_dict()
 
 
-_GROUP_PLANS: dict[tuple, Any] = {}
+_GROUP_PLANS = GroupPlans()
 
 
 def _planned_group(tasks: list[CompiledTask], config: AbsProbPIConfig):
     """AbsProb-PI-multiple on a group, remembered per worker process (it is deterministic, so
-    the groupings of the n values of Fig. 11, which try many of the same merges, share them)."""
-    key = (tuple(tasks), config)
-    if key not in _GROUP_PLANS:
-        _GROUP_PLANS[key] = absprob_pi_multiple(tasks, config)
-    return _GROUP_PLANS[key]
+    the groupings of the n values of Fig. 11 and of the orderings this worker runs, which try
+    many of the same merges, share them; see GroupPlans for which orders count as one)."""
+    return _GROUP_PLANS(tasks, config)
 
 
 def group_job(label: tuple, map_name: str, order: tuple[str, ...], ns: tuple[int, ...], gamma: float, existential: bool,

@@ -37,6 +37,7 @@ from ..errors import ParameterError, check_range
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 from . import kernels
+from .batch import TaskBatch
 from .evaluation import Evaluation, evaluate_matrix, layout
 from .newton import TrustRegion
 
@@ -44,6 +45,7 @@ TIES = ("class-order", "reverse")
 
 
 STEPS = ("paper", "line-search")
+ITERATIONS = ("compiled", "per-task")
 LINE_SEARCH_GAP_TOLERANCE = 1e-6  # the gap stop of "line-search" when gap_tolerance is None
 PAPER_WARMUP = 10  # "line-search" tries the paper's step first in its first iterations (module docstring)
 
@@ -131,11 +133,16 @@ def gradient(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, eps
     return G.reshape(n_sigma, n_alpha), occupancy
 
 
-def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:
+def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig = AbsProbPIConfig(),
+                        iteration: str = "compiled") -> PlanningResult:
     """AbsProb-PI-multiple (paper Fig. 1): one abstract policy for n source tasks at once,
     following SPEC §4's box line by line. Ties in argmax go to the lowest abstract-action
     index (the domain class order), or the highest with ``config.ties = "reverse"``; the run
-    is deterministic."""
+    is deterministic. ``iteration``: "compiled" evaluates all tasks and sums their gradients
+    in one compiled call (planning.batch), "per-task" task by task from Python; both give the
+    same numbers to the last bit."""
+    if iteration not in ITERATIONS:
+        raise ParameterError(f"iteration = {iteration!r} is not a planner iteration (known: {', '.join(ITERATIONS)})")
     tasks = _check_tasks(tasks)
     registry = tasks[0].registry
     mask = registry.action_mask()
@@ -147,17 +154,25 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     # π ← uniform over A_ab(σ) for every σ
     pi = epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
 
+    batch = TaskBatch(tasks) if iteration == "compiled" else None
+    fuse = epsilon if config.step == "paper" else None  # the paper rule takes the gradient of every evaluation
+
     def evaluate_all(pi: np.ndarray) -> list[Evaluation]:  # V_j, C_j for each task
+        if batch is not None:
+            return batch.evaluate(pi, fuse)
         return [evaluate_matrix(t, pi) for t in tasks]
 
     def ascent(evaluations: list[Evaluation]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
         # G ← Σ_j G_j, each G_j(σ, α) = Σ_{s ∈ S_σ} C_j(s) Δ_j^α(s)
-        G = np.zeros(mask.shape)
-        occupancy = np.zeros(len(mask))
-        for task, evaluation in zip(tasks, evaluations):
-            G_j, occupancy_j = gradient(task, pi, evaluation, epsilon)
-            G += G_j
-            occupancy += occupancy_j
+        if batch is not None:
+            G, occupancy = batch.gradient(pi, evaluations, epsilon)
+        else:
+            G = np.zeros(mask.shape)
+            occupancy = np.zeros(len(mask))
+            for task, evaluation in zip(tasks, evaluations):
+                G_j, occupancy_j = gradient(task, pi, evaluation, epsilon)
+                G += G_j
+                occupancy += occupancy_j
         # for each σ with any occupancy: α*(σ) = argmax_α G(σ, α) (first in class order on ties,
         # or last with ties="reverse")
         visited = occupancy > 0

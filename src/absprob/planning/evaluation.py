@@ -263,10 +263,16 @@ def _solve(task: CompiledTask, data: np.ndarray, banded: bool | None = None) -> 
     if lay.banded if banded is None else banded:
         V, C = _solve_banded(lay, data)
     else:
-        S = task.n_states
-        lu = splu(sp.csc_matrix((data, lay.indices, lay.indptr), shape=(S, S)))
-        V, C = lu.solve(task.R), lu.solve(task.b0, trans="T")
+        V, C = solve_sparse(task, data)
     return Evaluation(V=V, C=C, W=float(task.b0 @ V))
+
+
+def solve_sparse(task: CompiledTask, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """V and C by SuperLU's sparse LU of the matrix with these pattern values."""
+    lay = layout(task)
+    S = task.n_states
+    lu = splu(sp.csc_matrix((data, lay.indices, lay.indptr), shape=(S, S)))
+    return lu.solve(task.R), lu.solve(task.b0, trans="T")
 
 
 def _band_lu(lay: TaskLayout, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -19,6 +19,7 @@ Everything is deterministic (the planner is, and every tie is broken by index).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -131,6 +132,51 @@ def group_sources(
     names = tuple(tuple(tasks[i].name for i in group) for group in members)
     rule = f"auto (share {share:g})" if groups == AUTO else f"{groups} groups"
     return GroupedLibrary(tuple(policies), names, cross, rule)
+
+
+class GroupPlans:
+    """AbsProb-PI-multiple of groups of sources, each planned once and remembered: pass an
+    instance as ``planner`` to :func:`group_sources` (the groupings of several n and
+    orderings try many of the same unions).
+
+    A union is asked for with its tasks in the order of the ordering that asks, and the planner
+    adds the tasks' gradients and values in that order, so two orders may differ in the last
+    bits (and, at a near tie of argmax, in a move). The key is therefore the order up to a swap
+    of the first two tasks, the one reordering that changes no number: Σ_j starts from zero, so
+    (0 + x₁) + x₂ = (0 + x₂) + x₁ exactly. Every pair of sources is planned once whatever asks
+    for it; a result for the swapped order is the remembered one with W and the policy's
+    ``source_tasks`` in the asking order, equal to the bit to planning in that order."""
+
+    def __init__(self, planner: Callable[[list[CompiledTask], AbsProbPIConfig], PlanningResult] = absprob_pi_multiple):
+        self.planner = planner
+        self.planned = 0
+        """How many groups were planned (the others were remembered)."""
+        self._results: dict[tuple, PlanningResult] = {}
+
+    def __call__(self, tasks: Sequence[CompiledTask], config: AbsProbPIConfig) -> PlanningResult:
+        tasks = list(tasks)
+        exact = (tuple(tasks), config)
+        found = self._results.get(exact)
+        if found is None:
+            swapped = (tuple(tasks[1::-1] + tasks[2:]), config)
+            other = self._results.get(swapped)
+            if other is None:
+                self.planned += 1
+                found = self.planner(tasks, config)
+            else:
+                found = _swap_first_two(other)
+            self._results[exact] = found
+        return found
+
+
+def _swap_first_two(result: PlanningResult) -> PlanningResult:
+    """The result of planning with the first two tasks swapped (see GroupPlans)."""
+    p = result.policy
+    metadata = dict(p.metadata)
+    names = list(metadata["source_tasks"])
+    metadata["source_tasks"] = names[1::-1] + names[2:]
+    policy = AbstractPolicy(p.domain_class, p.table, p.existential, metadata, p.fallback, p.existential_table)
+    return dataclasses.replace(result, policy=policy, W=result.W[1::-1] + result.W[2:])
 
 
 def _linkage(closeness: np.ndarray, a: tuple[int, ...], b: tuple[int, ...]) -> float:

@@ -1,0 +1,199 @@
+"""One AbsProb-PI-multiple iteration over all source tasks in one compiled call.
+
+The per-task path (``evaluate_matrix`` then ``absprob_pi.gradient`` for each task) goes back to
+Python once per task for LAPACK's banded LU. Here every task's layout is laid end to end
+(:class:`TaskBatch`) and one numba call fills each task's system and band, factorises it
+(``dgbtrf``), solves for V and C (two ``dgbtrs``) and adds the task's gradient to Σ_j G_j, in
+task order. It runs the same loops (planning.kernels) and the same LAPACK routines scipy's
+wrappers call (planning.lapack), in the same order, so every number is the same to the last
+bit (tests/planning/test_batch.py). W = b0ᵀV stays a NumPy dot in Python: BLAS's dot sums in
+an order of its own, which a loop would not repeat. Tasks the layout gives to SuperLU (large
+buildings) get their system from the compiled call and their solve from ``splu`` as before;
+then a second compiled call adds all gradients.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+from numba import njit
+
+from ..tasks import CompiledTask
+from . import kernels, lapack
+from .evaluation import Evaluation, layout, solve_sparse
+
+
+class TaskBatch:
+    """The layouts of several tasks end to end, with each task's offsets into them."""
+
+    def __init__(self, tasks: Sequence[CompiledTask]):
+        self.tasks = list(tasks)
+        lays = [layout(t) for t in self.tasks]
+        S = np.array([t.n_states for t in self.tasks])
+        self.state_ptr = _offsets(S)
+        cat = np.concatenate
+        self.pack = (
+            _offsets([len(t.alpha_id) for t in self.tasks]),
+            _offsets([len(lay.ground_entry) for lay in lays]),
+            _offsets([len(lay.t_row) for lay in lays]),
+            self.state_ptr,
+            _offsets([lay.n_pattern for lay in lays]),
+            _offsets([t.T.shape[0] + 1 for t in self.tasks]),
+            _offsets([t.T.nnz for t in self.tasks]),
+            _offsets([(2 * lay.kl + lay.ku + 1) * t.n_states if lay.banded else 0 for t, lay in zip(self.tasks, lays)]),
+            np.array([lay.kl for lay in lays], dtype=np.int64),
+            np.array([lay.ku for lay in lays], dtype=np.int64),
+            np.array([lay.banded for lay in lays]),
+            np.array([t.n_moves for t in self.tasks], dtype=np.int64),
+            np.array([t.gamma for t in self.tasks], dtype=np.float64),
+            cat([lay.entry_sigma for lay in lays]),
+            cat([t.alpha_id for t in self.tasks]),
+            cat([lay.entry_size for lay in lays]),
+            cat([lay.entry_state for lay in lays]),
+            cat([lay.ground_entry for lay in lays]),
+            cat([lay.ground_flat for lay in lays]),
+            cat([t.terminal for t in self.tasks]),
+            cat([t.sigma for t in self.tasks]),
+            cat([lay.actions_of for lay in lays]),
+            cat([lay.t_row for lay in lays]),
+            cat([lay.t_value for lay in lays]),
+            cat([lay.pattern_of_T for lay in lays]),
+            cat([lay.diagonal for lay in lays]),
+            cat([lay.band_row for lay in lays]),
+            cat([lay.band_col for lay in lays]),
+            cat([lay.order for lay in lays]),
+            cat([lay.R_ordered for lay in lays]),
+            cat([lay.b0_ordered for lay in lays]),
+            cat([t.T.indptr for t in self.tasks]),
+            cat([t.T.indices for t in self.tasks]),
+            cat([t.T.data for t in self.tasks]),
+        )
+        self.sparse = [j for j, lay in enumerate(lays) if not lay.banded]
+        self._fused: tuple[list[Evaluation], np.ndarray, np.ndarray] | None = None
+
+    def evaluate(self, matrix: np.ndarray, epsilon: float | None = None) -> list[Evaluation]:
+        """V, C, W of the policy matrix on every task; with ``epsilon``, Σ_j G_j and the
+        occupancy at this policy as well, kept for :meth:`gradient` of these evaluations."""
+        n_sigma, n_alpha = matrix.shape
+        fuse = epsilon is not None and not self.sparse
+        V, C = np.empty(self.state_ptr[-1]), np.empty(self.state_ptr[-1])
+        data = np.empty(self.pack[4][-1])
+        G, occupancy = np.zeros(n_sigma * n_alpha), np.zeros(n_sigma)
+        info = iteration(matrix, self.pack, lapack.DGBTRF, lapack.DGBTRS, 0.0 if epsilon is None else epsilon, fuse,
+                         V, C, data, G, occupancy)
+        if info != 0:  # cannot happen for γ < 1 (the matrix is diagonally dominant)
+            raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {info})")
+        pattern_ptr = self.pack[4]
+        for j in self.sparse:
+            a, b = self.state_ptr[j], self.state_ptr[j + 1]
+            V[a:b], C[a:b] = solve_sparse(self.tasks[j], data[pattern_ptr[j]:pattern_ptr[j + 1]])
+        evaluations = self._split(V, C)
+        if epsilon is not None:
+            if not fuse:
+                G, occupancy = self._gradient(matrix, V, C, epsilon)
+            self._fused = (evaluations, G.reshape(n_sigma, n_alpha), occupancy)
+        return evaluations
+
+    def gradient(self, matrix: np.ndarray, evaluations: list[Evaluation], epsilon: float) -> tuple[np.ndarray, np.ndarray]:
+        """Σ_j G_j [n_sigma, n_alpha] and Σ_j occupancy_j at ``matrix``, whose evaluations
+        these are (see absprob_pi.gradient); from :meth:`evaluate` when it computed them."""
+        if self._fused is not None and self._fused[0] is evaluations:
+            return self._fused[1], self._fused[2]
+        G, occupancy = self._gradient(matrix, np.concatenate([e.V for e in evaluations]),
+                                      np.concatenate([e.C for e in evaluations]), epsilon)
+        return G.reshape(matrix.shape), occupancy
+
+    def _gradient(self, matrix: np.ndarray, V: np.ndarray, C: np.ndarray, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
+        G, occupancy = np.zeros(matrix.size), np.zeros(matrix.shape[0])
+        gradients(matrix, self.pack, epsilon, V, C, G, occupancy)
+        return G, occupancy
+
+    def _split(self, V: np.ndarray, C: np.ndarray) -> list[Evaluation]:
+        out = []
+        for task, a, b in zip(self.tasks, self.state_ptr[:-1], self.state_ptr[1:]):
+            V_j, C_j = V[a:b].copy(), C[a:b].copy()  # own arrays, as the per-task path returns
+            out.append(Evaluation(V=V_j, C=C_j, W=float(task.b0 @ V_j)))
+        return out
+
+
+def _offsets(sizes) -> np.ndarray:
+    return np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+
+
+@njit(cache=True)
+def _system(matrix, pack, j):
+    """The values of I - γT_π of task j (kernels.system_values on its slices)."""
+    (entry_ptr, ground_ptr, t_ptr, state_ptr, pattern_ptr, indptr_ptr, nnz_ptr, band_ptr, kl, ku, banded, n_moves,
+     gamma, entry_sigma, alpha_id, entry_size, entry_state, ground_entry, ground_flat, terminal, sigma, actions_of,
+     t_row, t_value, pattern_of_T, diagonal, band_row, band_col, order, R_ordered, b0_ordered, T_indptr, T_indices,
+     T_data) = pack
+    e0, e1, g0, g1 = entry_ptr[j], entry_ptr[j + 1], ground_ptr[j], ground_ptr[j + 1]
+    k0, k1, s0, s1 = t_ptr[j], t_ptr[j + 1], state_ptr[j], state_ptr[j + 1]
+    return kernels.system_values(matrix, entry_sigma[e0:e1], alpha_id[e0:e1], entry_size[e0:e1],
+                                 ground_entry[g0:g1], ground_flat[g0:g1], terminal[s0:s1], n_moves[j],
+                                 t_row[k0:k1], t_value[k0:k1], pattern_of_T[k0:k1], diagonal[s0:s1], gamma[j],
+                                 pattern_ptr[j + 1] - pattern_ptr[j])
+
+
+@njit(cache=True)
+def _add_gradient(matrix, pack, j, epsilon, V, C, G, occupancy):
+    """G += G_j and occupancy += occupancy_j of task j (kernels.gradient on its slices)."""
+    (entry_ptr, ground_ptr, t_ptr, state_ptr, pattern_ptr, indptr_ptr, nnz_ptr, band_ptr, kl, ku, banded, n_moves,
+     gamma, entry_sigma, alpha_id, entry_size, entry_state, ground_entry, ground_flat, terminal, sigma, actions_of,
+     t_row, t_value, pattern_of_T, diagonal, band_row, band_col, order, R_ordered, b0_ordered, T_indptr, T_indices,
+     T_data) = pack
+    e0, e1, g0, g1 = entry_ptr[j], entry_ptr[j + 1], ground_ptr[j], ground_ptr[j + 1]
+    s0, s1, z0, z1 = state_ptr[j], state_ptr[j + 1], nnz_ptr[j], nnz_ptr[j + 1]
+    n_sigma, n_alpha = matrix.shape
+    G_j, occupancy_j = kernels.gradient(V[s0:s1], C[s0:s1], matrix, T_indptr[indptr_ptr[j]:indptr_ptr[j + 1]],
+                                        T_indices[z0:z1], T_data[z0:z1], ground_entry[g0:g1], ground_flat[g0:g1],
+                                        entry_size[e0:e1], entry_state[e0:e1], entry_sigma[e0:e1], alpha_id[e0:e1],
+                                        actions_of[s0:s1], terminal[s0:s1], sigma[s0:s1], gamma[j], epsilon,
+                                        n_sigma, n_alpha)
+    for k in range(G.shape[0]):
+        G[k] += G_j[k]
+    for k in range(occupancy.shape[0]):
+        occupancy[k] += occupancy_j[k]
+
+
+@njit(cache=True)
+def iteration(matrix, pack, dgbtrf, dgbtrs, epsilon, with_gradient, V, C, data, G, occupancy):
+    """Every task's system; for the banded ones LU, V, C (and, with ``with_gradient``, G and
+    occupancy added in task order); the others' systems into ``data`` for SuperLU. Returns 0,
+    or the first non-zero info of dgbtrf."""
+    (entry_ptr, ground_ptr, t_ptr, state_ptr, pattern_ptr, indptr_ptr, nnz_ptr, band_ptr, kl, ku, banded, n_moves,
+     gamma, entry_sigma, alpha_id, entry_size, entry_state, ground_entry, ground_flat, terminal, sigma, actions_of,
+     t_row, t_value, pattern_of_T, diagonal, band_row, band_col, order, R_ordered, b0_ordered, T_indptr, T_indices,
+     T_data) = pack
+    plain, transposed = np.uint8(lapack.PLAIN), np.uint8(lapack.TRANSPOSED)
+    for j in range(state_ptr.shape[0] - 1):
+        s0, s1, p0, p1 = state_ptr[j], state_ptr[j + 1], pattern_ptr[j], pattern_ptr[j + 1]
+        values = _system(matrix, pack, j)
+        if not banded[j]:
+            data[p0:p1] = values
+            continue
+        n, ldab = s1 - s0, 2 * kl[j] + ku[j] + 1
+        band = np.zeros(ldab * n)  # LAPACK's band storage, column-major
+        for k in range(p1 - p0):
+            band[band_row[p0 + k] + ldab * band_col[p0 + k]] = values[k]
+        piv = np.empty(n, dtype=np.int32)
+        info = lapack.gbtrf(dgbtrf, band, n, kl[j], ku[j], ldab, piv)
+        if info != 0:
+            return info
+        x, y = R_ordered[s0:s1].copy(), b0_ordered[s0:s1].copy()
+        lapack.gbtrs(dgbtrs, plain, band, n, kl[j], ku[j], ldab, piv, x)
+        lapack.gbtrs(dgbtrs, transposed, band, n, kl[j], ku[j], ldab, piv, y)
+        for i in range(n):
+            V[s0 + order[s0 + i]] = x[i]
+            C[s0 + order[s0 + i]] = y[i]
+        if with_gradient:
+            _add_gradient(matrix, pack, j, epsilon, V, C, G, occupancy)
+    return 0
+
+
+@njit(cache=True)
+def gradients(matrix, pack, epsilon, V, C, G, occupancy):
+    """Σ_j G_j and Σ_j occupancy_j added in task order, from every task's V and C."""
+    for j in range(pack[3].shape[0] - 1):
+        _add_gradient(matrix, pack, j, epsilon, V, C, G, occupancy)

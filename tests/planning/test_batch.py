@@ -1,0 +1,87 @@
+"""The compiled iteration (planning.batch) against the per-task path: V, C, W, Σ_j G_j and the
+occupancy, and whole planner runs, the same to the last bit."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from absprob.errors import ParameterError
+from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple, epsilon_greedy, gradient
+from absprob.planning.batch import TaskBatch
+from absprob.planning.evaluation import _LAYOUTS, evaluate_matrix, layout
+from absprob.tasks import Task, compile_task
+
+
+def random_policy(mask, seed):
+    weights = np.random.default_rng(seed).random(mask.shape) * mask
+    total = weights.sum(axis=1, keepdims=True)
+    return np.divide(weights, total, out=np.zeros(mask.shape), where=total > 0)
+
+
+def per_task(tasks, matrix, epsilon):
+    evaluations = [evaluate_matrix(t, matrix) for t in tasks]
+    G, occupancy = np.zeros(matrix.shape), np.zeros(len(matrix))
+    for task, evaluation in zip(tasks, evaluations):
+        G_j, occupancy_j = gradient(task, matrix, evaluation, epsilon)
+        G += G_j
+        occupancy += occupancy_j
+    return evaluations, G, occupancy
+
+
+def assert_same(tasks, matrix, epsilon=0.05):
+    expected, G, occupancy = per_task(tasks, matrix, epsilon)
+    batch = TaskBatch(tasks)
+    for fused in (epsilon, None):  # the gradient in the same call as the solves, or after them
+        got = batch.evaluate(matrix, fused)
+        for e, g in zip(expected, got):
+            assert np.array_equal(e.V, g.V) and np.array_equal(e.C, g.C) and e.W == g.W
+        G_b, occupancy_b = batch.gradient(matrix, got, epsilon)
+        assert np.array_equal(G_b, G) and np.array_equal(occupancy_b, occupancy)
+        assert sum(e.W for e in got) == sum(e.W for e in expected)
+
+
+@pytest.fixture(scope="module")
+def fv2006():
+    return [compile_task(Task("fv2006", g)) for g in ("S1", "S7", "S12", "S3")]
+
+
+@pytest.fixture(scope="module")
+def terrain():
+    return [compile_task(Task(f"task{i}", "goal", domain_class="terrain")) for i in (1, 2)]
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_one_iteration_is_the_per_task_numbers_on_fv2006(fv2006, seed):
+    mask = fv2006[0].registry.action_mask()
+    matrix = random_policy(mask, seed) if seed else epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
+    assert_same(fv2006, matrix)
+
+
+def test_one_iteration_is_the_per_task_numbers_on_terrain(terrain):
+    assert_same(terrain, random_policy(terrain[0].registry.action_mask(), 3), epsilon=0.1)
+
+
+def test_a_task_given_to_superlu_is_solved_as_on_the_per_task_path():
+    # a task whose layout takes SuperLU (as large buildings do) beside a banded one
+    sparse, banded = (compile_task(Task(f"task{i}", "goal", 0.9, "terrain")) for i in (1, 2))
+    _LAYOUTS[sparse] = dataclasses.replace(layout(sparse), banded=False)
+    assert not layout(sparse).banded and layout(banded).banded
+    assert_same([banded, sparse], random_policy(sparse.registry.action_mask(), 4))
+
+
+@pytest.mark.parametrize("step", ["paper", "line-search"])
+def test_planner_runs_are_the_same_to_the_bit(fv2006, step):
+    config = AbsProbPIConfig(max_iterations=12, step=step)
+    compiled = absprob_pi_multiple(fv2006, config)
+    reference = absprob_pi_multiple(fv2006, config, iteration="per-task")
+    assert np.array_equal(compiled.trace, reference.trace) and np.array_equal(compiled.matrix, reference.matrix)
+    assert compiled.W == reference.W and compiled.gap == reference.gap and compiled.iterations == reference.iterations
+    assert compiled.policy == reference.policy
+
+
+def test_an_unknown_iteration_is_refused(fv2006):
+    with pytest.raises(ParameterError, match="iteration = 'threads' is not a planner iteration"):
+        absprob_pi_multiple(fv2006, iteration="threads")
