@@ -30,7 +30,6 @@ if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast 
     from ..policies import AbstractPolicy
 
 ORDER = 40
-DEFAULT_MAP = "fv2006"
 GAIN_RANGE = (0.0, 1.0)  # a gain Σ γ^h r_h with rewards in {0, 1} reaching the goal once
 CHECKPOINTS = (1, 10, 100, 1000)
 LIMITS = {"executions": (1, 10**6), "episodes": (1, 10**9), "horizon": (1, INT32), "seed": (0, UINT64),
@@ -57,7 +56,9 @@ FALLBACKS = ("uniform", "existential", "nearest")  # absprob.fallback.FALLBACKS,
 def register(subparsers) -> None:
     p = subparsers.add_parser("learn", help="learn a target task: PRQ-learning with a policy or library, or no transfer",
                               description=__doc__.replace("``", ""), formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--map", default=None, help="shipped map name or map file (default fv2006)")
+    p.add_argument("--map", default=None,
+                   help="shipped map name or map file (default: the map the --policy or --library was planned on, "
+                        "else fv2006)")
     p.add_argument("--goal", required=True, help="goal name on the map (the target task)")
     source = p.add_mutually_exclusive_group()
     source.add_argument("--policy", metavar="FILE", help="reuse one abstract policy (e.g. the generalized policy)")
@@ -89,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
     from ..learning.warmup import prepare_kernels
     from ..planning.backoff import coverage
     from ..planning.evaluation import evaluate_ground_policy, optimal_values
+    from ..recorded_map import map_for
     from ..tasks import Task, compile_task
 
     check_options(args, LIMITS)
@@ -104,8 +106,9 @@ def run(args: argparse.Namespace) -> int:
             files.check_writable(getattr(args, name), f"--{name}")
     if args.png:
         files.check_picture_format(args.png, "--png")
-    map_note = "" if args.map is not None else " (the default map; choose another with --map)"
-    args.map = DEFAULT_MAP if args.map is None else args.map
+    args.map, origin = map_for(args.map, args.policy or args.library)
+    map_note = {"given": "", "default": " (the default map; choose another with --map)",
+                "recorded": f" (the map {args.policy or args.library} was planned on; choose another with --map)"}[origin]
     policies, source = _policies(args)
     if args.fallback:
         policies = [p.with_fallback(args.fallback) for p in policies]
@@ -136,15 +139,16 @@ def run(args: argparse.Namespace) -> int:
             "c_last": _ci(c, K),
             "W": float(W.mean()),
             "W_star": W_star,
-            "coverage": [asdict(c) for c in covered],
+            "coverage": [{"member": k, "source_tasks": p.metadata.get("source_tasks"), **asdict(c)}
+                         for k, (p, c) in enumerate(zip(policies, covered))],
         }
         print(json.dumps(summary))
         return 0
     steps = int(result.steps.sum())
     print(f"task {task.name}: map {args.map}{map_note}, goal {args.goal}")
     print(f"{source}; {_plural(args.executions, 'execution')} x {_plural(K, 'episode')}, seed {args.seed}")
-    for k, line in enumerate(covered):
-        print(f"{f'policy {k + 1}: ' if len(covered) > 1 else ''}{line}")
+    for k, (policy, line) in enumerate(zip(policies, covered)):
+        print(f"{_member(k, policy) + ': ' if len(covered) > 1 else ''}{line}")
     print(f"{steps} steps in {seconds:.2f} s ({steps / max(seconds, 1e-9) / 1e6:.1f} M steps/s)")
     print("cumulative average c_k of the episode gains Σ γ^h r_h (gain scale; mean over executions, "
           "95% CI cut to [0, 1]):")
@@ -171,6 +175,13 @@ def _policies(args) -> tuple[list[AbstractPolicy], str]:
         library = load_library(args.library)
         return library, f"PRQ-learning with library {args.library} ({len(library)} policies)"
     return [], "no transfer (Q-learning)"
+
+
+def _member(k: int, policy: AbstractPolicy) -> str:
+    """"member 0 (fv2006:S1, fv2006:S2)": the index ``absprob library show`` and ``--member`` use."""
+    sources = policy.metadata.get("source_tasks")
+    named = isinstance(sources, list) and sources and all(isinstance(s, str) for s in sources)
+    return f"member {k}" + (f" ({', '.join(sources)})" if named else "")
 
 
 def _ci(c: np.ndarray, k: int) -> dict[str, float | None]:

@@ -80,7 +80,8 @@ def register(subparsers) -> None:
     show.add_argument("policy", metavar="POLICY.json", help="a policy file, or a library file with --member")
     show.add_argument("--member", type=int, metavar="K",
                       help="the member K (0, 1, ...) of a library file (absprob library show FILE lists them)")
-    show.add_argument("--map", default="fv2006", help="shipped map name or map file (default fv2006)")
+    show.add_argument("--map", default=None,
+                      help="shipped map name or map file (default: the map the policy was planned on, else fv2006)")
     show.add_argument("--goal", required=True, help="goal name on the map")
     show.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) of the task (default 0.95)")
     show.add_argument("--png", metavar="FILE", help="also write a PNG picture")
@@ -338,6 +339,7 @@ def run_policy_show(args) -> int:
     from ..pictures import policy_ascii, policy_png
     from ..planning.backoff import coverage, unseen_states
     from ..planning.evaluation import evaluate, move_probabilities, optimal_values
+    from ..recorded_map import map_for
     from ..tasks import Task, compile_task
 
     check_options(args, {"gamma": LIMITS["gamma"]})
@@ -345,6 +347,7 @@ def run_policy_show(args) -> int:
         files.check_writable(args.png, "--png")
         files.check_picture_format(args.png, "--png")
     policy = _chosen_policy(args)
+    args.map, _ = map_for(args.map, args.policy, args.member)
     if args.fallback:
         policy = policy.with_fallback(args.fallback)
     navmap = load_map(args.map)
