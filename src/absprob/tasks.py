@@ -43,6 +43,18 @@ class AbstractRegistry:
         self._lock = threading.Lock()
         self._mask = np.zeros((0, len(domain_class.abstract_actions)), dtype=bool)  # action_mask() so far
 
+    def __getstate__(self) -> dict:
+        """A snapshot without the lock (locks do not pickle) and without the mask cache, so
+        that pickle and copy.deepcopy work; a copy is a registry of its own from then on."""
+        with self._lock:
+            state = {k: v for k, v in self.__dict__.items() if k not in ("_lock", "_mask")}
+            return {**state, "_ids": dict(self._ids), "_states": list(self._states), "_actions": list(self._actions)}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
+        self._mask = np.zeros((0, len(self.domain_class.abstract_actions)), dtype=bool)
+
     def __len__(self) -> int:
         return len(self._states)
 

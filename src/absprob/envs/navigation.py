@@ -27,8 +27,9 @@ class NavigationEnv(TabularTaskEnv):
 
     ## Action Space
     `Discrete(4)`: 0 = N (up), 1 = E (right), 2 = S (down), 3 = W (left). A move into a wall
-    (not available in the state) leaves the agent in place; `info["action_mask"]` says which
-    moves are available.
+    (not available in the state) leaves the agent in place; `info["action_mask"]` (np.int8)
+    and `env.unwrapped.action_masks()` (bool, for sb3-contrib's MaskablePPO) say which moves
+    are available.
 
     ## Observation Space
     `Discrete(n_states)`: the index of the agent's room or corridor cell in the compiled task,
@@ -61,7 +62,7 @@ class NavigationEnv(TabularTaskEnv):
     - `max_steps`: episode length before truncation (the paper's H). Default 100.
     - `render_mode`: None, "human" (the text picture printed at every reset and step),
       "ansi" or "rgb_array".
-    - `existential`: read abstract states existentially (SPEC §1 option). Default False.
+    - `existential`: read abstract states existentially (docs/decisions.md). Default False.
     - `cell_pixels`: pixels per cell side in "rgb_array" pictures. Default 8.
     """
 

@@ -73,6 +73,12 @@ class TabularTaskEnv(gym.Env):
             self._show()
         return self.s, reward, terminated, truncated, self._info()
 
+    def action_masks(self) -> np.ndarray:
+        """bool [n_moves]: the moves available in the current state, A(s) of the compiled task
+        (``info["action_mask"]`` as booleans); the method sb3-contrib's MaskablePPO calls.
+        Every state, the goal included, has at least one."""
+        return self.task.avail[self.s].copy()
+
     def render(self):
         if self.render_mode is None:
             gym.logger.warn('calling render without a render mode; make the env with render_mode="human", '

@@ -31,8 +31,8 @@ class TerrainEnv(TabularTaskEnv):
     only the terrain under it, so there are four abstract states (`dirt(X0)`, ...).
 
     ## Action Space
-    `Discrete(4)`: 0 = N, 1 = E, 2 = S, 3 = W, always available; a move into a thin wall or
-    off the grid leaves the agent where it is.
+    `Discrete(4)`: 0 = N, 1 = E, 2 = S, 3 = W, always available (`action_masks()` is all
+    True); a move into a thin wall or off the grid leaves the agent where it is.
 
     ## Observation Space
     `Discrete(height * width)`: the cell index, row-major (`env.unwrapped.task.labels[s]` is
