@@ -1,4 +1,4 @@
-"""Environment steps per second of the learning kernels (SPEC §6), side by side.
+"""Environment steps per second of the learning kernels (docs/learning.md), side by side.
 
     PYTHONPATH=src python benchmarks/bench_learning.py [--repeats 5] [--executions 4]
 
@@ -39,7 +39,7 @@ def bare_q_learning(R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum,
             lo, hi = moves_ptr[s], moves_ptr[s + 1]
             if next_double(rng) < epsilon:
                 a = moves[lo + uniform_index(rng, hi - lo)]
-            else:  # greedy, ties broken uniformly at random (SPEC §6)
+            else:  # greedy, ties broken uniformly at random (docs/learning.md)
                 best, count = -np.inf, 0
                 for i in range(lo, hi):
                     q = Q[s, moves[i]]

@@ -106,7 +106,7 @@ def test_a_state_breaking_the_background_knowledge_is_refused() -> None:
 
 
 def test_a_map_whose_only_cell_is_the_goal_has_no_start() -> None:
-    """b0 is uniform over the non-goal states (SPEC §2): with none there is no task to start."""
+    """b0 is uniform over the non-goal states (docs/map-format.md): with none there is no task to start."""
     import warnings
 
     from absprob.domains.navigation import ground_model, parse_map

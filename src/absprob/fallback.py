@@ -1,6 +1,6 @@
 """What a policy does in an abstract state it never saw: the back-off (issue 9).
 
-The paper (and SPEC §1) acts uniformly over A_ab(σ) there. Two better guesses are offered as
+The paper acts uniformly over A_ab(σ) there. Two better guesses are offered as
 options of a policy, ``fallback``:
 
 * ``"existential"``: the policy's distribution for the *existential reading* of σ (the core of

@@ -2,7 +2,7 @@
 
 A policy is keyed by canonical abstract states, so it applies to any task of its domain
 class; on a task it becomes arrays through the task's registry ids. An abstract state the
-policy has never seen gets the uniform distribution over A_ab(σ) (SPEC §1).
+policy has never seen gets the uniform distribution over A_ab(σ) (the paper's rule).
 
 File format (JSON, documented in docs/policy-format.md)::
 

@@ -1,4 +1,4 @@
-"""``absprob reproduce``: run the paper's experiments (SPEC §7) and write REPORT.md.
+"""``absprob reproduce``: run the paper's experiments (docs/experiments.md) and write REPORT.md.
 
 Starting again with the same configuration and output folder resumes: finished cells and
 planning results are read back, only the missing ones are computed.

@@ -1,4 +1,4 @@
-"""The sweep of SPEC §7 split into cells, the unit of work, storage and resumption.
+"""The sweep of the paper's experiments (docs/experiments.md) split into cells, the unit of work, storage and resumption.
 
 A cell is (experiment, method, n, ordering, target, block): one block of executions of one
 method on one target task with the knowledge of the first n sources of one ordering. Its seed

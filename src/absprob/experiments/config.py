@@ -1,4 +1,4 @@
-"""The paper's experiments (§VI-B, VI-C; SPEC §7) as declared, frozen configurations.
+"""The paper's experiments (§VI-B, VI-C; docs/experiments.md) as declared, frozen configurations.
 
 One :class:`ReproductionConfig` holds everything a run depends on: the knowledge building
 (source tasks, orderings, planner, δ values), the learning parameters and one record per
@@ -69,7 +69,7 @@ class KnowledgeConfig:
     deltas: tuple[float, ...] = PAPER_DELTAS
     """δ of the libraries (L0, L25, L50, L100)."""
     existential: bool = False
-    """The existential reading of abstract states (SPEC §1 option); default object identity."""
+    """The existential reading of abstract states (an option, docs/decisions.md); default object identity."""
     epsilon: float = 0.05
     """ε of AbsProb-PI(-multiple)'s ε-greedy targets."""
     max_iterations: int = 200
@@ -285,7 +285,7 @@ class ReproductionConfig:
 
 
 def scale_config(scale: str) -> ReproductionConfig:
-    """The ``paper`` scale (SPEC §7 in full) or the ``quick`` one (same structure, smaller)."""
+    """The ``paper`` scale (the paper's §VI-B and §VI-C in full) or the ``quick`` one (same structure, smaller)."""
     if scale == "paper":
         return ReproductionConfig(scale="paper")
     if scale == "quick":

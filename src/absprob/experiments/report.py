@@ -1,10 +1,13 @@
 """``REPORT.md``: the configuration, run time, figures and a table of the paper's claims
-(SPEC §7) with the measured numbers and a verdict (holds / does not hold / unclear).
+(docs/experiments.md) with the measured numbers and a verdict (holds / does not hold / unclear /
+not tested at this scale).
 
-Verdict rules, so a reader can check them: "holds" needs the claimed ordering of the means
-and, where the claim is about a difference, significance after Benjamini-Hochberg (α = 0.05
-unless the claim names a level); "does not hold" means the opposite ordering or, for "cannot
-be told apart", significant differences; "unclear" is everything in between.
+Verdict rules, so a reader can check them (the report states them in words, from
+``verdict_rules.py``): "holds" needs the claimed ordering of the means and, where the claim is
+about a difference, significance after Benjamini-Hochberg (α = 0.05 unless the claim names a
+level); "does not hold" means the opposite ordering or, for "cannot be told apart", significant
+differences; "unclear" is everything in between; "not tested at this scale" is a claim whose
+methods, episodes or n values the configuration lacks.
 
 Every claim row is (claim, measured, verdict, decider, value): ``value`` is the one number the
 verdict turns on (``decider`` names it), e.g. the smallest margin of the transfer methods over
@@ -28,6 +31,7 @@ from . import extra_methods
 from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
 from .runner import RunSummary
 from .store import policy_hash
+from .verdict_rules import NOT_TESTED, doc_link, rules_section, untested
 from .significance import Summary, benjamini_hochberg, combine, mean_band, significant_from, stratified_bootstrap_ci, welch
 from .significance import format_p as _p
 from .significance import p_is as _p_is
@@ -94,6 +98,10 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         rows.append((f"{name}: every transfer method beats no transfer early (c_{EARLY})",
                      "; ".join(pieces), _combine_verdicts(verdicts), "smallest c_10 margin over no transfer",
                      min(bands[m][0][k] - bands[NO_TRANSFER][0][k] for m in transfer)))
+    else:
+        rows.append(untested(f"{name}: every transfer method beats no transfer early (c_{EARLY})",
+                             f"no transfer, a transfer method and at least {EARLY} episodes",
+                             "smallest c_10 margin over no transfer"))
     if NO_TRANSFER in methods and transfer:
         p_all = benjamini_hochberg(np.array([welch(_final(strata[m]), _final(strata[NO_TRANSFER]))[1][0] for m in transfer]))
         diffs = [table[m][0] - table[NO_TRANSFER][0] for m in transfer]
@@ -101,6 +109,9 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         rows.append((f"{name}: every transfer method beats no transfer on average (c_{K})", "; ".join(pieces),
                      _combine_verdicts([_order_verdict(d, p) for d, p in zip(diffs, p_all)]),
                      f"smallest c_{K} margin over no transfer", min(diffs)))
+    else:
+        rows.append(untested(f"{name}: every transfer method beats no transfer on average (c_{K})",
+                             "no transfer and a transfer method", f"smallest c_{K} margin over no transfer"))
     if GENERALIZED in methods and len(methods) > 1:
         others = [m for m in methods if m != GENERALIZED]
         finals = {m: table[m][0] for m in methods}
@@ -114,6 +125,9 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
             verdict = "does not hold" if p[others.index(best)] < ALPHA else "unclear"
         rows.append((f"{name}: the generalized policy is best on average (c_{K})", text, verdict,
                      "generalized minus the best other c_K", finals[GENERALIZED] - max(finals[m] for m in others)))
+    else:
+        rows.append(untested(f"{name}: the generalized policy is best on average (c_{K})",
+                             "the generalized policy and another method", "generalized minus the best other c_K"))
     if GENERALIZED in methods and libraries and name == "Fig. 10":
         froms, verdicts, starts = [], [], []
         for m in libraries:
@@ -128,6 +142,10 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         rows.append(("Fig. 10: generalized differs from every library after episode 10 at >99.9% (BH)",
                      "; ".join(froms), _combine_verdicts(verdicts),
                      "latest episode from which a library differs (K+1: never)", float(max(starts))))
+    elif name == "Fig. 10":
+        rows.append(untested("Fig. 10: generalized differs from every library after episode 10 at >99.9% (BH)",
+                             "the generalized policy and a library",
+                             "latest episode from which a library differs (K+1: never)"))
     similar = [m for m in ("L25", "L50", "L100") if m in methods]
     if name == "Fig. 10" and len(similar) >= 2 and K > EARLY:
         pairs = [(a, b) for i, a in enumerate(similar) for b in similar[i + 1:]]
@@ -137,6 +155,10 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         verdict = "holds" if share.max() == 0 else "does not hold" if share.max() > 0.5 else "unclear"
         rows.append(("Fig. 10: L25, L50, L100 cannot be told apart after episode 10", text, verdict,
                      "largest share of significant episodes over the pairs", float(share.max())))
+    elif name == "Fig. 10":
+        rows.append(untested("Fig. 10: L25, L50, L100 cannot be told apart after episode 10",
+                             f"two of L25, L50, L100 and more than {EARLY} episodes",
+                             "largest share of significant episodes over the pairs"))
     if "L0" in methods and len(transfer) > 1 and name == "Fig. 10":
         others = [m for m in transfer if m != "L0"]
         p = benjamini_hochberg(np.array([welch(_final(strata["L0"]), _final(strata[m]))[1][0] for m in others]))
@@ -146,6 +168,9 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         rows.append(("Fig. 10: L0 is the weakest transfer method", text, _combine_verdicts(verdicts),
                      "smallest c_K margin of another transfer method over L0",
                      min(table[m][0] - table["L0"][0] for m in others)))
+    elif name == "Fig. 10":
+        rows.append(untested("Fig. 10: L0 is the weakest transfer method", "L0 and another transfer method",
+                             "smallest c_K margin of another transfer method over L0"))
     if name == "Fig. 12" and all(m in methods for m in ("L25", "L50", "L100")):
         f = {m: table[m][0] for m in ("L25", "L50", "L100")}
         p = benjamini_hochberg(np.array([welch(_final(strata["L25"]), _final(strata[m]))[1][0] for m in ("L50", "L100")]))
@@ -153,6 +178,9 @@ def transfer_claims(exp, groups, name: str) -> tuple[list[tuple], dict]:
         verdicts = [_order_verdict(f["L25"] - f[m], q) for m, q in zip(("L50", "L100"), p)]
         rows.append(("Fig. 12: L25 slightly better than L50 and L100", text, _combine_verdicts(verdicts),
                      "smallest c_K margin of L25 over L50 and L100", min(f["L25"] - f["L50"], f["L25"] - f["L100"])))
+    elif name == "Fig. 12":
+        rows.append(untested("Fig. 12: L25 slightly better than L50 and L100", "L25, L50 and L100",
+                             "smallest c_K margin of L25 over L50 and L100"))
     return rows, {"bands": bands, "table": table, "success": success}
 
 
@@ -183,8 +211,11 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
         if same:
             text += f" (at n = {same} all methods reuse the same policies and are not compared)"
         margins = [points[GENERALIZED][0][i] - points[m][0][i] for i, m in pairs]
-        rows.append(("Fig. 11: generalized best for every n", text, _combine_verdicts(verdicts) if pairs else "unclear",
+        rows.append(("Fig. 11: generalized best for every n", text, _combine_verdicts(verdicts) if pairs else NOT_TESTED,
                      "smallest margin of generalized over another method", min(margins) if margins else float("nan")))
+    else:
+        rows.append(untested("Fig. 11: generalized best for every n", "the generalized policy and another method",
+                             "smallest margin of generalized over another method"))
     if len(ns) > 1:
         tops = {m: int(np.argmax(points[m][0])) for m in exp.methods}
         p = benjamini_hochberg(np.array([welch([groups[(m, ns[tops[m]], exp.target)].summary],
@@ -196,6 +227,9 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
         rows.append(("Fig. 11: every method rises with n to a maximum", text, _combine_verdicts(verdicts),
                      "smallest rise of a method from the first n to its maximum",
                      min(points[m][0][tops[m]] - points[m][0][0] for m in exp.methods)))
+    else:
+        rows.append(untested("Fig. 11: every method rises with n to a maximum", "two n values",
+                             "smallest rise of a method from the first n to its maximum"))
     flat = []
     for m in ("L25", "L50"):
         if m in exp.methods:
@@ -212,8 +246,11 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
                          "smallest BH p over the unchanged-library steps", float(p.min())))
         else:
             rows.append(("Fig. 11: L25 and L50 flat where they stop adding policies",
-                         "no consecutive n values with unchanged libraries in every ordering", "unclear",
+                         "no consecutive n values with unchanged libraries in every ordering", NOT_TESTED,
                          "smallest BH p over the unchanged-library steps", float("nan")))
+    else:
+        rows.append(untested("Fig. 11: L25 and L50 flat where they stop adding policies", "L25 or L50",
+                             "smallest BH p over the unchanged-library steps"))
     if "L100" in exp.methods and len(ns) > 2:
         mean = points["L100"][0]
         top = int(np.argmax(mean))
@@ -228,6 +265,9 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
             verdict = "holds" if p < ALPHA else "unclear"
         rows.append(("Fig. 11: L100 declines for large n", text, verdict,
                      "L100's maximum minus its value at the largest n", float(mean[top] - mean[-1])))
+    else:
+        rows.append(untested("Fig. 11: L100 declines for large n", "L100 and three n values",
+                             "L100's maximum minus its value at the largest n"))
     return rows, {"points": points}
 
 
@@ -244,7 +284,7 @@ def library_sizes_per_ordering(run: RunSummary) -> dict[str, list[int]]:
 
 def _order_verdict(diff: float, p: float) -> str:
     """A claimed positive difference: holds if positive and significant, does not hold if
-    negative and significant, unclear otherwise."""
+    negative and significant, unclear otherwise (verdict_rules.py says so in the report)."""
     if p < ALPHA:
         return "holds" if diff > 0 else "does not hold" if diff < 0 else "unclear"
     return "unclear"
@@ -328,7 +368,7 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         comparable = config.sizes.n == 20 and any(m in paper for m in sizes)
         claims.append((f"library sizes after {config.sizes.n} tasks are 1, 5, 11, 20",
                        ", ".join(f"|{m}| = {v:g}" for m, v in sizes.items()),
-                       ("holds" if ok else "does not hold") if comparable else "unclear",
+                       ("holds" if ok else "does not hold") if comparable else NOT_TESTED,
                        "largest |size - paper's size|",
                        max((abs(sizes[m] - paper[m]) for m in sizes if m in paper), default=float("nan"))))
         sections.append(f"## Library sizes\n\n![sizes](figures/{png.name})\n")
@@ -345,8 +385,10 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         f"Scale: `{config.scale}`; experiments: {', '.join(config.experiments)}.\n"
         f"Run time: {run.seconds:.1f} s ({run.computed} cells computed, {run.reused} reused from earlier runs; "
         f"{run.steps:,} environment steps in all stored cells).\n\n"
-        "## Claims of the paper (SPEC §7)\n\n| claim | measured | verdict |\n| --- | --- | --- |\n"
-        f"{claim_rows}\n\n" + _why(out) + "\n".join(sections) +
+        f"## Claims of the paper\n\nThe claims of the paper's §VI ({doc_link('experiments.md', out)} lists them); "
+        "\"How a verdict is decided\" below gives the rule of each verdict.\n\n"
+        "| claim | measured | verdict |\n| --- | --- | --- |\n"
+        f"{claim_rows}\n\n" + rules_section(out) + "\n" + _why(out) + "\n".join(sections) +
         "\n## Maps\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in maps) +
         "\n\nBlue squares: source goals; green squares: target goals (each labelled with its name).\n\n"
         f"## Configuration\n\n```toml\n{config_toml(config)}```\n"

@@ -29,9 +29,9 @@ from .figures import sensitivity_figure
 from .report import write_report
 from .runner import reproduce
 from .store import Store
+from .verdict_rules import NOT_TESTED, VERDICTS
 
-VERDICTS = ("holds", "does not hold", "unclear")
-MARK = {"holds": "✓", "does not hold": "✗", "unclear": "?"}
+MARK = {"holds": "✓", "does not hold": "✗", "unclear": "?", NOT_TESTED: "n/t"}
 BASELINE = "baseline"
 NOT_VARIED = ("scale", "experiments")  # labels, not inputs of any result
 DEFAULT_VARIANTS = (
@@ -284,7 +284,7 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
             changed += f" (Fig. 11 at n = {', '.join(map(str, _fig11_n(r)))})"
         lines.append(f"| {short[r['name']]} | {r['name']} | {changed} | `{r['folder']}` | {r['seconds']:.1f} | "
                      f"{r['computed']} | {r['reused']} |")
-    lines += ["", "## Verdicts", "", "✓ holds, ✗ does not hold, ? unclear; the columns are the runs above.", "",
+    lines += ["", "## Verdicts", "", "✓ holds, ✗ does not hold, ? unclear, n/t not tested at this scale; the columns are the runs above.", "",
               "| claim | " + " | ".join(short[r["name"]] for r in done) + " |",
               "| --- |" + " --- |" * len(done)]
     tables = {r["name"]: verdict_table(r) for r in done}
@@ -314,14 +314,14 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
     if placements:
         counts = count_verdicts([tables[r["name"]] for r in placements])
         lines += ["", f"## Over {len(placements)} random goal placements", "",
-                  "| claim | baseline | holds | does not hold | unclear | deciding quantity (min, max) |",
-                  "| --- | --- | --- | --- | --- | --- |"]
+                  "| claim | baseline | holds | does not hold | unclear | not tested | deciding quantity (min, max) |",
+                  "| --- | --- | --- | --- | --- | --- | --- |"]
         for claim in claims:
             c = counts.get(claim, Counter())
             values = [x[4] for r in placements for x in r["numbers"]["claims"] if x[0] == claim and x[4] is not None]
             span = f"{min(values):.4g}, {max(values):.4g}" if values else "n/a"
             lines.append(f"| {claim} | {tables[BASELINE].get(claim, '—')} | {c['holds']} | {c['does not hold']} | "
-                         f"{c['unclear']} | {span} |")
+                         f"{c['unclear']} | {c[NOT_TESTED]} | {span} |")
     path = out / "SENSITIVITY.md"
     files.atomic_write(path, "\n".join(lines) + "\n\n## Baseline configuration\n\n```toml\n"
                        + config_toml(_baseline_config(out, baseline)) + "```\n")

@@ -1,4 +1,4 @@
-"""AbsProb-PI and AbsProb-PI-multiple (paper Fig. 1, SPEC §4): gradient-style policy
+"""AbsProb-PI and AbsProb-PI-multiple (paper Fig. 1; docs/planning.md): gradient-style policy
 iteration in the space of stochastic abstract policies, over one or several source tasks.
 
 The gradient. Write q_e = (1/|A_α(s)|) Σ_{a ∈ A_α(s)} Σ_s' T(s, a, s') V(s') for the entry
@@ -133,7 +133,7 @@ def gradient(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, eps
 
 def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:
     """AbsProb-PI-multiple (paper Fig. 1): one abstract policy for n source tasks at once,
-    following SPEC §4's box line by line. Ties in argmax go to the lowest abstract-action
+    following the paper's Fig. 1 box line by line. Ties in argmax go to the lowest abstract-action
     index (the domain class order), or the highest with ``config.ties = "reverse"``; the run
     is deterministic."""
     tasks = _check_tasks(tasks)

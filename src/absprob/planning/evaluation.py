@@ -1,4 +1,4 @@
-"""Exact evaluation of a policy on a compiled task (paper eqs. 1-3, SPEC §3).
+"""Exact evaluation of a policy on a compiled task (paper eqs. 1-3; docs/planning.md).
 
 A stochastic abstract policy acts on a task through its grounding: draw α ~ π(ξ(s), ·), then
 a ground action uniformly from A_α(s). Folding the grounding into one probability per

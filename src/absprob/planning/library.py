@@ -1,4 +1,4 @@
-"""The policy-library builder (paper Fig. 2, "PRPL"; SPEC §5), after Fernández & Veloso's PLPR.
+"""The policy-library builder (paper Fig. 2, "PRPL"; docs/planning.md), after Fernández & Veloso's PLPR.
 
 A source task's own policy enters the library only when no policy already in it does well
 enough on that task: W_max < δ · W_i(π_i). So δ = 0 keeps only the first policy and δ = 1

@@ -5,7 +5,7 @@ ground states that differ only by a renaming of constants get the same key. The 
 form is found by colour refinement of the constants followed by an individualisation search
 that keeps the smallest labelling; this is generic (any set of atoms of any arity) and exact.
 
-Two readings of the variables (SPEC §1):
+Two readings of the variables (docs/decisions.md):
 
 * object identity (default): distinct constants become distinct variables, so the abstract
   state records how often each pattern occurs;

@@ -1,4 +1,4 @@
-"""The map format: the shipped maps against SPEC §2, and every validation rule's message."""
+"""The map format: the shipped maps against docs/map-format.md, and every validation rule's message."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from absprob.domains.navigation import load_map, parse_map, shipped_maps
 from absprob.domains.navigation.mapfile import DELTAS, MOVES, Goal
 from absprob.errors import FileFormatError, MapError, ParameterError
 
-# SPEC §2, 0-based (row, column), inclusive rectangles (rows x columns)
+# the paper's maps (docs/map-format.md), 0-based (row, column), inclusive rectangles (rows x columns)
 FV_ROOMS = [
     (1, 3, 1, 5), (1, 3, 7, 11), (1, 3, 13, 16), (1, 3, 18, 22), (5, 8, 1, 3),
     (5, 7, 20, 22), (8, 9, 8, 15), (9, 12, 20, 22), (10, 12, 1, 3), (11, 12, 8, 10),

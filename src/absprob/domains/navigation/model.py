@@ -1,4 +1,4 @@
-"""The navigation domain class (paper §VI-A, SPEC §2): atoms, actions and dynamics of a map.
+"""The navigation domain class (paper §VI-A; docs/map-format.md): atoms, actions and dynamics of a map.
 
 Every room or corridor cell carries its own marker ``m_<row>_<col>``; doors are constants
 ``d1, d2, ...``. A door is a passage, not a state: moving into it from one approach cell lands

@@ -1,4 +1,4 @@
-"""The terrain domain class (paper §IV-C, SPEC §8): the illustrative example's grid world.
+"""The terrain domain class (paper §IV-C; docs/tutorial.md): the illustrative example's grid world.
 
 A ground state is the agent's cell, described by one atom, its terrain about the cell's own
 constant (``sand(c_0_1)``); so the abstract state is exactly the terrain (``sand(X0)``) and

@@ -1,0 +1,59 @@
+"""The words of a generated report: how a verdict is decided, BH defined, links into docs/
+instead of the specification, and "not tested at this scale" where the design cannot test."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from absprob.experiments.report import write_report
+from absprob.experiments.runner import reproduce
+from absprob.experiments.verdict_rules import DOCS, NOT_TESTED, VERDICTS, doc_link
+
+from .conftest import tiny_config
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    run = reproduce(tiny_config(), out, jobs=1, progress=False)
+    return out, write_report(run, out).read_text(encoding="utf-8")
+
+
+def test_the_report_states_the_verdict_rules_and_defines_bh(report):
+    _, text = report
+    rules = text[text.index("## How a verdict is decided"):]
+    assert text.index("## Claims of the paper") < text.index("## How a verdict is decided") < text.index("## Fig. 10")
+    for words in ("**BH**, the Benjamini-Hochberg\nfalse-discovery-rate adjustment",
+                  "it *holds* when A's mean is above B's and the\ndifference is significant",
+                  "it holds only when every pair holds; it does not hold as soon as one pair does not hold; otherwise\n"
+                  "it is unclear. So one pair without a significant difference makes the claim unclear",
+                  "α = 0.05 unless the claim names another level",
+                  f"**{NOT_TESTED}**: the configuration lacks what the claim needs"):
+        assert words in rules, words
+    assert "SPEC" not in text
+
+
+def test_docs_are_linked_from_inside_the_checkout_and_named_from_elsewhere(report):
+    out, text = report  # a temporary folder, outside the checkout
+    assert "(`docs/experiments.md` of the absprob repository lists them)" in text
+    assert "in `docs/decisions.md` of the absprob repository." in text
+    for folder, target in ((DOCS / "reproduction", "../experiments.md"), (DOCS.parent / "reproduction", "../docs/experiments.md")):
+        assert doc_link("experiments.md", folder) == f"[docs/experiments.md]({target})"
+        assert (folder / target).resolve() == DOCS / "experiments.md"
+    assert doc_link("decisions.md#the-faces", DOCS / "reproduction") == "[docs/decisions.md#the-faces](../decisions.md#the-faces)"
+
+
+def test_claims_the_design_cannot_test_say_so(report):
+    out, text = report
+    # the tiny configuration's Fig. 12 has no L50 nor L100, and its libraries are built on 3 sources
+    assert ("| Fig. 12: L25 slightly better than L50 and L100 | not measured: needs L25, L50 and L100 | "
+            f"**{NOT_TESTED}** |") in text
+    assert re.search(rf"\| library sizes after 3 tasks are 1, 5, 11, 20 \| .* \| \*\*{NOT_TESTED}\*\* \|", text)
+    claims = json.loads((out / "summary.json").read_text())["claims"]
+    assert {c[2] for c in claims} <= set(VERDICTS)
+    untested = {c[0]: c for c in claims if c[2] == NOT_TESTED}
+    assert untested["Fig. 12: L25 slightly better than L50 and L100"][4] is None  # no deciding number
+    assert all(c[2] != "unclear" or not c[1].startswith("not measured") for c in claims)
