@@ -18,7 +18,10 @@ def test_plan_writes_a_policy_and_prints_the_table(tmp_path, capsys):
     out_file = tmp_path / "g.json"
     status, out, err = run(capsys, "plan", "--goals", "S1,S5", "--max-iterations", "15", "--out", str(out_file))
     assert status == 0, err
-    assert "AbsProb-PI-multiple on 2 source tasks: 15 iterations" in out
+    first = out.splitlines()[0]
+    assert first.startswith("AbsProb-PI-multiple on 2 source tasks: stopped after 15 iterations (the limit; set it "
+                            "with --max-iterations); ")
+    assert first.endswith(" % of the sum of W") and "--max-iterations ..." not in first and "of it" not in first
     rows = [line.split() for line in out.splitlines() if line.startswith("fv2006:")]
     assert [r[0] for r in rows] == ["fv2006:S1", "fv2006:S5"]
     for _, generalized, own, star in rows:
@@ -168,6 +171,33 @@ def test_parser_defaults_agree_with_the_planner_config():
 
     assert plan.FALLBACKS == learn.FALLBACKS == fallback.FALLBACKS  # written out for a fast --help (issue 9)
     assert plan.PLANNER_DEFAULTS == {k: getattr(AbsProbPIConfig(), k) for k in plan.PLANNER_DEFAULTS}
+    from absprob.planning.absprob_pi import LINE_SEARCH_GAP_TOLERANCE
+
+    assert plan.LINE_SEARCH_GAP_TOLERANCE == LINE_SEARCH_GAP_TOLERANCE
+
+
+def test_the_plan_summary_says_why_the_planner_stopped():
+    from absprob.commands.plan import why_stopped
+    from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple
+    from absprob.tasks import Task, compile_task
+
+    tasks = [compile_task(Task("fv2006", g)) for g in ("S1", "S2")]
+    expected = {
+        AbsProbPIConfig(max_iterations=3): ("iterations", "stopped after 3 iterations (the limit; set it with "
+                                                          "--max-iterations)"),
+        AbsProbPIConfig(gap_tolerance=0.5): ("gap", "converged after 2 iterations: the Frank-Wolfe gap fell below 50 % "
+                                                    "of the sum of W (--gap-tolerance 0.5)"),
+        AbsProbPIConfig(tolerance=1.0, patience=2): ("patience", "converged after 2 iterations: the sum of W rose by "
+                                                                 "no more than 1 in 2 iterations"),
+    }
+    for config, (stop, text) in expected.items():
+        result = absprob_pi_multiple(tasks, config)
+        assert (result.stop, why_stopped(result, config)) == (stop, text)
+        assert result.converged == (stop != "iterations")
+    line_search = AbsProbPIConfig(step="line-search", max_iterations=100)
+    result = absprob_pi_multiple(tasks, line_search)
+    assert result.stop == "gap" and why_stopped(result, line_search).endswith(
+        "fell below 0.0001 % of the sum of W (--gap-tolerance 1e-06)")
 
 
 def test_help_and_map_check_import_no_numpy_scipy_or_numba():
@@ -235,7 +265,7 @@ def test_library_needs_delta_or_show(capsys):
 
 def test_plan_counts_in_the_singular(capsys):
     status, out, _ = run(capsys, "plan", "--goals", "S1", "--max-iterations", "1")
-    assert status == 0 and "on 1 source task: 1 iteration (" in out
+    assert status == 0 and "on 1 source task: stopped after 1 iteration (the limit" in out
 
 
 def test_plan_stops_on_the_gap_tolerance_given(tmp_path, capsys):

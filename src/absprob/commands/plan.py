@@ -19,13 +19,14 @@ from ..errors import ParameterError, PolicyFileError
 from . import plural
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
-    from ..planning.absprob_pi import AbsProbPIConfig
+    from ..planning.absprob_pi import AbsProbPIConfig, PlanningResult
     from ..policies import AbstractPolicy
     from ..tasks import CompiledTask
 
 # AbsProbPIConfig's defaults and step rules, written out so that building the parser imports
 # no SciPy (tests/commands/test_plan_commands.py checks that they agree)
 PLANNER_DEFAULTS = {"epsilon": 0.05, "max_iterations": 200, "step": "paper"}
+LINE_SEARCH_GAP_TOLERANCE = 1e-6  # absprob.planning.absprob_pi's, written out for the same reason
 STEPS = ("paper", "line-search")
 FALLBACKS = ("uniform", "existential", "nearest")  # absprob.fallback.FALLBACKS, written out for the same reason
 DEFAULT_FALLBACK = "nearest"  # chosen by measurement, docs/transfer.md (the reproduction keeps "uniform")
@@ -171,12 +172,12 @@ def run_plan(args) -> int:
     start = time.perf_counter()
     result = absprob_pi_multiple(tasks, config)
     seconds = time.perf_counter() - start
-    state = "converged" if result.converged else "stopped at --max-iterations"
-    gap = f", Frank-Wolfe gap {result.gap:.3g} ({result.gap / abs(result.objective):.2g} of it)" if result.objective else ""
+    gap = (f"; Frank-Wolfe gap {result.gap:.3g} = {100 * result.gap / abs(result.objective):.2g} % of the sum of W"
+           if result.objective else "")
     if args.out:  # written first: what is computed is kept even if printing fails
         result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
         with_backoff(result.policy, tasks, args.fallback).save(args.out)
-    print(f"AbsProb-PI-multiple on {plural(len(tasks), 'source task')}: {plural(result.iterations, 'iteration')} ({state}), "
+    print(f"AbsProb-PI-multiple on {plural(len(tasks), 'source task')}: {why_stopped(result, config)}; "
           f"{seconds:.2f} s, sum of W = {result.objective:.6f}{gap}")
     print(f"{'task':<16} {'W generalized':>14} {'W own':>10} {'W*':>10}")
     for task, W in zip(tasks, result.W):
@@ -185,6 +186,20 @@ def run_plan(args) -> int:
     if args.out:
         print(f"policy written to {args.out}")
     return 0
+
+
+def why_stopped(result: PlanningResult, config: AbsProbPIConfig) -> str:
+    """Why the planner stopped, in the words of the command line's options."""
+    done = plural(result.iterations, "iteration")
+    if result.stop == "iterations":
+        return f"stopped after {done} (the limit; set it with --max-iterations)"
+    if result.stop == "gap":
+        tolerance = config.gap_tolerance if config.gap_tolerance is not None else LINE_SEARCH_GAP_TOLERANCE
+        return (f"converged after {done}: the Frank-Wolfe gap fell below {100 * tolerance:.2g} % of the sum of W "
+                f"(--gap-tolerance {tolerance:g})")
+    if result.stop == "stationary":
+        return f"converged after {done}: no line-search step raises the sum of W any more"
+    return f"converged after {done}: the sum of W rose by no more than {config.tolerance:g} in {config.patience} iterations"
 
 
 def _ordered(args, names: list[str]) -> list[str]:

@@ -101,6 +101,10 @@ class PlanningResult:
     converged: bool
     W: tuple[float, ...]
     gap: float = float("nan")
+    stop: str = "iterations"
+    """Why it stopped: "iterations" (max_iterations reached), "gap" (gap / Σ_j W_j below
+    gap_tolerance), "stationary" (no damped line-search step raises Σ_j W_j) or "patience" (no
+    improvement over ``patience`` iterations)."""
 
     @property
     def objective(self) -> float:
@@ -174,12 +178,12 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
 
     evaluations = evaluate_all(pi)
     trace = [sum(e.W for e in evaluations)]
-    best, since_best, converged, i = trace[0], 0, False, 0
+    best, since_best, converged, i, stop = trace[0], 0, False, 0, "iterations"
     visited, target, G, gap, occupancy = ascent(evaluations)
     search = TrustRegion(tasks, mask, epsilon)
     while i < config.max_iterations:
         if gap_tolerance > 0 and gap <= gap_tolerance * abs(trace[-1]):  # Frank-Wolfe gap stop (off by default under "paper")
-            converged = True
+            converged, stop = True, "gap"
             break
         if config.step == "paper":
             # π(σ) ← (1 - ρ(i)) π(σ) + ρ(i) π_{α*(σ),ε}(σ),  ρ(i) = 1/(1+i)
@@ -199,7 +203,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
                 # a Levenberg-Marquardt step on the ε-soft simplices, damped until Σ_j W_j rises
                 pi, evaluations, moved = search.move(pi, evaluations, G, occupancy, visited, evaluate_all)
             if not moved:  # no damped step raises Σ_j W_j: π is stationary to machine precision
-                converged = True
+                converged, stop = True, "stationary"
                 break
         i += 1
         trace.append(sum(e.W for e in evaluations))
@@ -210,7 +214,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         else:
             since_best += 1
             if since_best >= config.patience:
-                converged = True
+                converged, stop = True, "patience"
                 break
 
     seen = np.unique(np.concatenate([t.sigma for t in tasks]))
@@ -234,6 +238,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         converged=converged,
         W=tuple(e.W for e in evaluations),
         gap=gap,
+        stop=stop,
     )
 
 
