@@ -16,7 +16,7 @@ from .domains.navigation.mapfile import NavMap
 from . import files
 from .errors import ParameterError
 from .planning.evaluation import check_move_probabilities
-from .render import Cell, map_rgb, map_text
+from .render import KIND_COLOURS, KIND_NAMES, Cell, map_rgb, map_text
 from .tasks import CompiledTask
 
 ARROWS = {"N": "^", "E": ">", "S": "v", "W": "<"}
@@ -67,11 +67,12 @@ def policy_png(
 ) -> None:
     """A PNG: cells shaded by kind, one arrow per cell for the most likely move coloured by its
     probability (with a colour bar), goals labelled with their names, the task's goal in red;
-    cells flagged in ``unseen`` framed in orange."""
+    cells flagged in ``unseen`` framed in orange; a legend of the cell kinds, goals and frames."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
 
     _check_map(task, navmap)
     best, prob = most_likely_moves(task, move_probs)
@@ -101,6 +102,16 @@ def policy_png(
         else:
             ax.text(g.col + 0.5, g.row + 0.02, g.name, ha="center", va="top", fontsize=5, color="navy",
                     bbox={"boxstyle": "round,pad=0.05", "fc": "white", "ec": "none", "alpha": 0.7})
+    handles = [Patch(facecolor=tuple(c / 255 for c in KIND_COLOURS[k]), edgecolor="grey", label=name)
+               for k, name in KIND_NAMES.items()]
+    goal_name = next((g.name for g in navmap.goals if g.cell == goal_cell), None)
+    handles += [Patch(facecolor="white", edgecolor="red", label=f"{goal_name or 'G'}: the task's goal (red)"),
+                Patch(facecolor="white", edgecolor="navy", lw=0.5, label="other goals of the map (names in navy)")]
+    if unseen is not None:
+        handles.append(Patch(facecolor="none", edgecolor="tab:orange", lw=1.2,
+                             label=f"abstract state the policy never saw ({int(np.count_nonzero(unseen))} cells)"))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.005), ncol=(len(handles) + 1) // 2,
+              fontsize=7, frameon=False)
     ax.set_xticks([])
     ax.set_yticks([])
     ax.set_title(title or f"{task.name}: most likely move in every cell", fontsize=8)

@@ -233,6 +233,8 @@ def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: in
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from ..experiments.figures import log_episode_axis
+
     mean, lo, hi = mean_ci(c)
     lo, hi = _clip(lo), _clip(hi)
     k = np.arange(1, c.shape[1] + 1)
@@ -242,10 +244,10 @@ def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: in
         ax.fill_between(k, lo, hi, alpha=0.3, label=f"95% confidence band (Student t over {executions} executions)")
     ax.axhline(best_gain, color="grey", linestyle="--", linewidth=1,
                label=f"W*/γ = {best_gain:.3f}: best expected gain (W* = {best_gain * gamma:.3f} on the W scale)")
-    ax.set_xlabel("episode k")
-    ax.set_ylabel("c_k: cumulative average of discounted gains Σ γ^h r_h")
+    log_episode_axis(ax, c.shape[1])
+    ax.set_ylabel("c_k: mean discounted gain Σ γ^h r_h of episodes 1..k", fontsize=9)
     ax.set_title(title, fontsize=9)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
     try:
         files.save_figure(fig, path, dpi=110)

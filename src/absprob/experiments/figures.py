@@ -15,11 +15,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .. import files  # noqa: E402
 from ..domains.navigation import load_map  # noqa: E402
-from ..domains.navigation.mapfile import CORRIDOR, DOOR, ROOM, WALL  # noqa: E402
-from ..render import GOAL_COLOURS, KIND_COLOURS, map_rgb  # noqa: E402
+from ..render import GOAL_COLOURS, KIND_COLOURS, KIND_NAMES, map_rgb  # noqa: E402
 from .config import GENERALIZED, NO_TRANSFER  # noqa: E402
 
 LABELS = {GENERALIZED: "Generalized policy", NO_TRANSFER: "No transfer"}
@@ -45,6 +45,21 @@ def styles(methods: Sequence[str]) -> dict[str, tuple[str, object]]:
     return {m: STYLES[m] if m in STYLES else next(spare) for m in methods}
 
 
+def log_episode_axis(ax, episodes: int) -> None:
+    """Episodes 1..K on a log x-axis labelled 1, 10, 100, ... in plain numbers: the first episodes,
+    where transfer matters, get as much room as the last decades."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullFormatter
+
+    ax.set_xscale("log")
+    ax.set_xlim(1, max(episodes, 2))
+    decades = [10**i for i in range(len(str(max(episodes, 1))))]
+    ax.xaxis.set_major_locator(FixedLocator(decades + ([episodes] if episodes not in decades else [])))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:,.0f}"))
+    ax.xaxis.set_minor_locator(LogLocator(subs=tuple(range(2, 10))))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("episode k (log scale)")
+
+
 def _caption(fig, text: str) -> None:
     fig.text(0.01, 0.01, text, ha="left", va="bottom", fontsize=7, wrap=True)
 
@@ -58,8 +73,7 @@ def curves_figure(path: Path, bands: Mapping[str, tuple[np.ndarray, np.ndarray, 
         k = np.arange(1, len(mean) + 1)
         ax.plot(k, mean, linestyle=line, color=colour, label=label(method), lw=1.5)
         ax.fill_between(k, np.clip(lo, *GAIN_RANGE), np.clip(hi, *GAIN_RANGE), color=colour, alpha=0.18, lw=0)
-    ax.set_xscale("log")
-    ax.set_xlabel("episode k (log scale)")
+    log_episode_axis(ax, max(len(b[0]) for b in bands.values()))
     ax.set_ylabel(Y_LABEL)
     ax.set_title(title)
     ax.legend(loc="lower right", fontsize=8)
@@ -76,25 +90,40 @@ def curves_figure(path: Path, bands: Mapping[str, tuple[np.ndarray, np.ndarray, 
     return path
 
 
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+
+
 def source_count_figure(path: Path, ns: Sequence[int], points: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
-                        episodes: int, target: str, executions: int | None = None) -> Path:
-    """Fig. 11: c_K after K episodes against the number of source tasks n, with 95% CIs."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.0), dpi=110)
-    for method, (colour, line) in styles(list(points)).items():
+                        episodes: int, target: str, executions: int | None = None,
+                        same: Sequence[int] = ()) -> Path:
+    """Fig. 11: c_K after K episodes against the number of source tasks n, with 95% CIs: one
+    marker per method and n, no lines (nothing was measured between two n values), the methods
+    side by side at each n; ``same``: the n at which every method reuses the same policies."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.2), dpi=110)
+    methods = list(points)
+    position = np.arange(len(ns), dtype=float)  # evenly spaced: n = 1, 5, 20 as well as 1..20
+    width = min(0.6, 0.15 * len(methods))
+    for j, (method, (colour, _)) in enumerate(styles(methods).items()):
         mean, lo, hi = points[method]
         lo, hi = np.clip(lo, *GAIN_RANGE), np.clip(hi, *GAIN_RANGE)
-        ax.errorbar(ns, mean, yerr=[mean - lo, hi - mean], fmt="o", linestyle=line, color=colour,
-                    label=label(method), capsize=3, ms=4, lw=1.2)
+        offset = position - width / 2 + width * (j + 0.5) / len(methods)
+        ax.errorbar(offset, mean, yerr=[mean - lo, hi - mean], fmt=MARKERS[j % len(MARKERS)], linestyle="none",
+                    color=colour, label=label(method), capsize=3, ms=5, lw=1.2)
     ax.set_xlabel("number of source tasks n")
     ax.set_ylabel(f"c_{episodes}: cumulative average of discounted gains\nafter {episodes} episodes")
     ax.set_title(f"Fig. 11 analogue: target {target}")
-    ax.set_xticks(list(ns))
+    ax.set_xticks(position, [str(n) for n in ns])
     ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+    ax.grid(alpha=0.3, axis="y")
     over = f" over {executions} executions" if executions is not None else ""
-    _caption(fig, f"Points: mean c_{episodes}{over} on target {target}. Error bars: 95% confidence intervals of "
-                  "the mean (Student t), cut to [0, 1].")
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    note = ""
+    if same:
+        note = (f" At n = {', '.join(map(str, same))} every method reuses the very same policy (one source task: its "
+                "own policy is the generalized policy and the only member of every library); the methods differ "
+                "there only by their independent learning runs (each has its own seeds).")
+    _caption(fig, f"Markers: mean c_{episodes}{over} on target {target}, side by side at each n (evenly spaced, "
+                  "not to scale). Error bars: 95% confidence intervals of the mean (Student t), cut to [0, 1]." + note)
+    fig.tight_layout(rect=(0, 0.09 if same else 0.05, 1, 1))
     files.save_figure(fig, path)
     plt.close(fig)
     return path
@@ -120,6 +149,7 @@ def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, 
                     label="one ordering" if i == 0 else None)
     ax.bar(x + 0.2, [paper.get(m, np.nan) for m in names], 0.4, label="paper", color="tab:orange")
     ax.set_xticks(x, names)
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True, steps=[1, 2, 5, 10]))  # sizes: whole numbers of policies
     ax.set_xlabel("library L<100·δ>: the similarity threshold δ of the library builder")
     ax.set_ylabel(f"library size after {n} source tasks")
     ax.legend(fontsize=8)
@@ -131,9 +161,6 @@ def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, 
 
 def _unit(rgb: tuple[int, int, int]) -> tuple[float, float, float]:
     return (rgb[0] / 255, rgb[1] / 255, rgb[2] / 255)
-
-
-KIND_NAMES = {WALL: "wall", ROOM: "room", CORRIDOR: "corridor", DOOR: "door"}
 
 
 def map_figure(path: Path, map_name: str, goals: Sequence[str]) -> Path:
@@ -166,26 +193,34 @@ def map_figure(path: Path, map_name: str, goals: Sequence[str]) -> Path:
 
 
 def sensitivity_figure(path: Path, panels: Mapping[str, Mapping[str, Mapping[str, tuple[float, float, float]]]],
-                       runs: Sequence[str], episodes: int) -> Path:
+                       runs: Sequence[str], episodes: int, names: Mapping[str, str] | None = None) -> Path:
     """The sensitivity study: c_K of each method per run with its 95% CI, one panel per
-    experiment (``panels[title][method][run] = (mean, lo, hi)``)."""
-    fig, axes = plt.subplots(len(panels), 1, figsize=(max(7, 0.45 * len(runs) + 3), 3.4 * len(panels)), dpi=110,
-                             squeeze=False)
-    x = np.arange(len(runs))
-    for ax, (title, methods) in zip(axes[:, 0], panels.items()):
-        width = 0.8 / max(1, len(methods))
+    experiment (``panels[title][method][run] = (mean, lo, hi)``). The runs are rows, read
+    from the top, each labelled ``names[run]`` (e.g. "v1: learning.ties=first"), else by its key."""
+    names = names or {}
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels) + 2.2, 0.32 * len(runs) + 1.9), dpi=110,
+                             squeeze=False, sharey=True)
+    y = np.arange(len(runs))
+    handles = []
+    for ax, (title, methods) in zip(axes[0], panels.items()):
+        height = 0.8 / max(1, len(methods))
         for j, (method, values) in enumerate(methods.items()):
             colour, _ = STYLES.get(method, (None, "-"))
             points = np.array([values.get(r, (np.nan, np.nan, np.nan)) for r in runs], dtype=float)
-            offset = x - 0.4 + width * (j + 0.5)
-            ax.errorbar(offset, points[:, 0], yerr=[points[:, 0] - points[:, 1], points[:, 2] - points[:, 0]],
-                        fmt="o", ms=3, color=colour, label=label(method), capsize=2, lw=1)
-        ax.set_xticks(x, runs, rotation=60, ha="right", fontsize=7)
-        ax.set_ylabel(f"c_{episodes}")
+            offset = y - 0.4 + height * (j + 0.5)
+            drawn = ax.errorbar(points[:, 0], offset, xerr=[points[:, 0] - points[:, 1], points[:, 2] - points[:, 0]],
+                                fmt="o", ms=3, color=colour, label=label(method), capsize=2, lw=1)
+            if ax is axes[0][0]:
+                handles.append(drawn)
+        ax.set_yticks(y, [names.get(r, r) for r in runs], fontsize=8)
+        ax.set_ylim(len(runs) - 0.5, -0.5)  # the first run on top
+        for edge in y[:-1] + 0.5:
+            ax.axhline(edge, color="grey", lw=0.3, alpha=0.5)
+        ax.set_xlabel(f"c_{episodes} (mean over targets, 95% CI)")
         ax.set_title(title)
-        ax.grid(alpha=0.3, axis="y")
-        ax.legend(fontsize=7, ncol=len(methods), loc="lower left")
-    fig.tight_layout()
+        ax.grid(alpha=0.3, axis="x")
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 7), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     files.save_figure(fig, path)
     plt.close(fig)
     return path

@@ -191,6 +191,7 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
         bands = [mean_band(_final([groups[(m, n, exp.target)].summary])) for n in ns]
         points[m] = tuple(np.array([b[i][0] for b in bands]) for i in range(3))
     rows = []
+    same: list[int] = []
     if GENERALIZED in exp.methods and len(exp.methods) > 1:
         # where every method reuses the very same policies (n = 1: the generalized policy of one
         # task is that task's own policy, the only one in every library) they cannot differ
@@ -268,7 +269,7 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
     else:
         rows.append(untested("Fig. 11: L100 declines for large n", "L100 and three n values",
                              "L100's maximum minus its value at the largest n"))
-    return rows, {"points": points}
+    return rows, {"points": points, "same": same}
 
 
 def library_sizes(run: RunSummary) -> dict[str, float]:
@@ -356,7 +357,7 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         data["points"].update(points)
         claims += rows + more
         png = source_count_figure(figures / "fig11.png", exp.n_values, data["points"], exp.episodes, exp.target,
-                                  executions=exp.executions)
+                                  executions=exp.executions, same=data["same"])
         numbers["fig11"] = {m: {"n": list(exp.n_values), "mean": v[0].tolist()} for m, v in data["points"].items()}
         sections.append(f"## Fig. 11 analogue\n\n![Fig. 11](figures/{png.name})\n")
     if "sizes" in config.experiments:

@@ -306,9 +306,13 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
                     panels.setdefault(title, {}).setdefault(m, {})[short[r["name"]]] = (
                         table[m]["mean"], table[m]["lo"], table[m]["hi"])
     if panels:
-        png = sensitivity_figure(figures / "sensitivity.png", panels, [short[r["name"]] for r in done], episodes)
+        names = {short[r["name"]]: r["name"] if r["kind"] == "baseline" else f"{short[r['name']]}: {r['name']}"
+                 for r in done}
+        png = sensitivity_figure(figures / "sensitivity.png", panels, [short[r["name"]] for r in done], episodes,
+                                 names=names)
         lines += ["", f"![c_{episodes} per run](figures/{png.name})", "",
-                  f"c_{episodes} of each method per run (columns as in the runs table) with its stratified bootstrap 95% CI."]
+                  f"c_{episodes} of each method per run (one row per run, named as in the runs table) with its stratified "
+                  "bootstrap 95% CI."]
     lines += ["", "## What moves which verdict", ""]
     lines += _moves_section(baseline, variants)
     if placements:
