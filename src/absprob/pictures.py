@@ -16,7 +16,7 @@ from .domains.navigation.mapfile import NavMap
 from . import files
 from .errors import ParameterError
 from .planning.evaluation import check_move_probabilities
-from .render import KIND_COLOURS, KIND_NAMES, Cell, map_rgb, map_text
+from .render import KIND_COLOURS, KIND_NAMES, Cell, map_rgb, map_text, unit_rgb
 from .tasks import CompiledTask
 
 ARROWS = {"N": "^", "E": ">", "S": "v", "W": "<"}
@@ -102,8 +102,7 @@ def policy_png(
         else:
             ax.text(g.col + 0.5, g.row + 0.02, g.name, ha="center", va="top", fontsize=5, color="navy",
                     bbox={"boxstyle": "round,pad=0.05", "fc": "white", "ec": "none", "alpha": 0.7})
-    handles = [Patch(facecolor=tuple(c / 255 for c in KIND_COLOURS[k]), edgecolor="grey", label=name)
-               for k, name in KIND_NAMES.items()]
+    handles = [Patch(facecolor=unit_rgb(KIND_COLOURS[k]), edgecolor="grey", label=name) for k, name in KIND_NAMES.items()]
     goal_name = next((g.name for g in navmap.goals if g.cell == goal_cell), None)
     handles += [Patch(facecolor="white", edgecolor="red", label=f"{goal_name or 'G'}: the task's goal (red)"),
                 Patch(facecolor="white", edgecolor="navy", lw=0.5, label="other goals of the map (names in navy)")]

@@ -180,8 +180,9 @@ def _policies(args) -> tuple[list[AbstractPolicy], str]:
 def _member(k: int, policy: AbstractPolicy) -> str:
     """"member 0 (fv2006:S1, fv2006:S2)": the index ``absprob library show`` and ``--member`` use."""
     sources = policy.metadata.get("source_tasks")
-    named = isinstance(sources, list) and sources and all(isinstance(s, str) for s in sources)
-    return f"member {k}" + (f" ({', '.join(sources)})" if named else "")
+    if isinstance(sources, list) and sources and all(isinstance(s, str) for s in sources):
+        return f"member {k} ({', '.join(sources)})"
+    return f"member {k}"
 
 
 def _ci(c: np.ndarray, k: int) -> dict[str, float | None]:

@@ -19,7 +19,7 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .. import files  # noqa: E402
 from ..domains.navigation import load_map  # noqa: E402
-from ..render import GOAL_COLOURS, KIND_COLOURS, KIND_NAMES, map_rgb  # noqa: E402
+from ..render import GOAL_COLOURS, KIND_COLOURS, KIND_NAMES, map_rgb, unit_rgb  # noqa: E402
 from .config import GENERALIZED, NO_TRANSFER  # noqa: E402
 
 LABELS = {GENERALIZED: "Generalized policy", NO_TRANSFER: "No transfer"}
@@ -159,10 +159,6 @@ def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, 
     return path
 
 
-def _unit(rgb: tuple[int, int, int]) -> tuple[float, float, float]:
-    return (rgb[0] / 255, rgb[1] / 255, rgb[2] / 255)
-
-
 def map_figure(path: Path, map_name: str, goals: Sequence[str]) -> Path:
     """Fig. 8 / 9 analogue: the map with the goals used, each labelled by its name, and a
     legend of the cell kinds and goal roles."""
@@ -177,9 +173,9 @@ def map_figure(path: Path, map_name: str, goals: Sequence[str]) -> Path:
     for g in used:
         ax.text(g.col + 0.5, g.row - 0.1, g.name, ha="center", va="bottom", fontsize=7, fontweight="bold",
                 color=np.array(GOAL_COLOURS[g.role]) / 255 * 0.7)
-    handles = [Patch(facecolor=_unit(KIND_COLOURS[k]), edgecolor="grey", label=name) for k, name in KIND_NAMES.items()]
+    handles = [Patch(facecolor=unit_rgb(KIND_COLOURS[k]), edgecolor="grey", label=name) for k, name in KIND_NAMES.items()]
     for role in sorted({g.role for g in used}):
-        handles.append(Patch(facecolor=_unit(GOAL_COLOURS[role]), label=f"{role} goal"))
+        handles.append(Patch(facecolor=unit_rgb(GOAL_COLOURS[role]), label=f"{role} goal"))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.01), ncol=len(handles), fontsize=8,
               frameon=False)
     ax.set_xticks([])
