@@ -30,8 +30,6 @@ KIND_COLOURS: dict[str, RGB] = {
 }
 KIND_NAMES: dict[str, str] = {WALL: "wall", ROOM: "room", CORRIDOR: "corridor", DOOR: "door"}  # for legends
 AGENT_COLOUR: RGB = (200, 30, 30)
-
-
 GOAL_COLOURS: dict[str, RGB] = {"source": (30, 110, 200), "target": (20, 150, 60), "goal": (230, 170, 0)}
 GOAL_CHARS: dict[str, str] = {"source": "S", "target": "T", "goal": "G"}
 SHAPES = ("disc", "square", "ring", "N", "E", "S", "W")  # N/E/S/W: a triangle pointing that way
