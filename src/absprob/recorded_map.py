@@ -36,7 +36,8 @@ def recorded_map(path: str, member: int | None = None) -> str | None:
 
 
 def _located(recorded: str, policy_path: str) -> str | None:
-    """The recorded map as a name or path that loads from here, or None when it is not found."""
+    """A map name or path as one that loads from here (a shipped name, a file from the current
+    folder, else from the policy file's folder), or None when it is not found."""
     from .domains.navigation import shipped_maps
 
     if recorded in shipped_maps() or os.path.isfile(recorded):
@@ -69,7 +70,7 @@ def map_for(given: str | None, policy_path: str | None, member: int | None = Non
             raise ParameterError(f"{policy_path} was planned on map {recorded!r}, which is not found (neither a "
                                  f"shipped map nor a file from here or beside {policy_path}): give the map with --map")
         return located, "recorded"
-    if recorded is not None:
+    if recorded is not None and _located(given, "") is not None:  # a --map that does not load: its own error
         located = _located(recorded, policy_path or "")
         if _identity(given) != _identity(located or recorded):
             print(f"absprob: note: {policy_path} was planned on map {recorded}, not on {given}", file=sys.stderr)
