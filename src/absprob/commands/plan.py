@@ -19,13 +19,14 @@ from ..errors import ParameterError, PolicyFileError
 from . import plural
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
-    from ..planning.absprob_pi import AbsProbPIConfig
+    from ..planning.absprob_pi import AbsProbPIConfig, PlanningResult
     from ..policies import AbstractPolicy
     from ..tasks import CompiledTask
 
 # AbsProbPIConfig's defaults and step rules, written out so that building the parser imports
 # no SciPy (tests/commands/test_plan_commands.py checks that they agree)
 PLANNER_DEFAULTS = {"epsilon": 0.05, "max_iterations": 200, "step": "paper"}
+LINE_SEARCH_GAP_TOLERANCE = 1e-6  # absprob.planning.absprob_pi's, written out for the same reason
 STEPS = ("paper", "line-search")
 FALLBACKS = ("uniform", "existential", "nearest")  # absprob.fallback.FALLBACKS, written out for the same reason
 DEFAULT_FALLBACK = "nearest"  # chosen by measurement, docs/transfer.md (the reproduction keeps "uniform")
@@ -80,7 +81,8 @@ def register(subparsers) -> None:
     show.add_argument("policy", metavar="POLICY.json", help="a policy file, or a library file with --member")
     show.add_argument("--member", type=int, metavar="K",
                       help="the member K (0, 1, ...) of a library file (absprob library show FILE lists them)")
-    show.add_argument("--map", default="fv2006", help="shipped map name or map file (default fv2006)")
+    show.add_argument("--map", default=None,
+                      help="shipped map name or map file (default: the map the policy was planned on, else fv2006)")
     show.add_argument("--goal", required=True, help="goal name on the map")
     show.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) of the task (default 0.95)")
     show.add_argument("--png", metavar="FILE", help="also write a PNG picture")
@@ -170,12 +172,12 @@ def run_plan(args) -> int:
     start = time.perf_counter()
     result = absprob_pi_multiple(tasks, config)
     seconds = time.perf_counter() - start
-    state = "converged" if result.converged else "stopped at --max-iterations"
-    gap = f", Frank-Wolfe gap {result.gap:.3g} ({result.gap / abs(result.objective):.2g} of it)" if result.objective else ""
+    gap = (f"; Frank-Wolfe gap {result.gap:.3g} = {100 * result.gap / abs(result.objective):.2g} % of the sum of W"
+           if result.objective else "")
     if args.out:  # written first: what is computed is kept even if printing fails
         result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
         with_backoff(result.policy, tasks, args.fallback).save(args.out)
-    print(f"AbsProb-PI-multiple on {plural(len(tasks), 'source task')}: {plural(result.iterations, 'iteration')} ({state}), "
+    print(f"AbsProb-PI-multiple on {plural(len(tasks), 'source task')}: {why_stopped(result, config)}; "
           f"{seconds:.2f} s, sum of W = {result.objective:.6f}{gap}")
     print(f"{'task':<16} {'W generalized':>14} {'W own':>10} {'W*':>10}")
     for task, W in zip(tasks, result.W):
@@ -184,6 +186,20 @@ def run_plan(args) -> int:
     if args.out:
         print(f"policy written to {args.out}")
     return 0
+
+
+def why_stopped(result: PlanningResult, config: AbsProbPIConfig) -> str:
+    """Why the planner stopped, in the words of the command line's options."""
+    done = plural(result.iterations, "iteration")
+    if result.stop == "iterations":
+        return f"stopped after {done} (the limit; set it with --max-iterations)"
+    if result.stop == "gap":
+        tolerance = config.gap_tolerance if config.gap_tolerance is not None else LINE_SEARCH_GAP_TOLERANCE
+        return (f"converged after {done}: the Frank-Wolfe gap fell below {100 * tolerance:.2g} % of the sum of W "
+                f"(--gap-tolerance {tolerance:g})")
+    if result.stop == "stationary":
+        return f"converged after {done}: no line-search step raises the sum of W any more"
+    return f"converged after {done}: the sum of W rose by no more than {config.tolerance:g} in {config.patience} iterations"
 
 
 def _ordered(args, names: list[str]) -> list[str]:
@@ -338,6 +354,7 @@ def run_policy_show(args) -> int:
     from ..pictures import policy_ascii, policy_png
     from ..planning.backoff import coverage, unseen_states
     from ..planning.evaluation import evaluate, move_probabilities, optimal_values
+    from ..recorded_map import map_for
     from ..tasks import Task, compile_task
 
     check_options(args, {"gamma": LIMITS["gamma"]})
@@ -345,6 +362,7 @@ def run_policy_show(args) -> int:
         files.check_writable(args.png, "--png")
         files.check_picture_format(args.png, "--png")
     policy = _chosen_policy(args)
+    args.map, _ = map_for(args.map, args.policy, args.member)
     if args.fallback:
         policy = policy.with_fallback(args.fallback)
     navmap = load_map(args.map)

@@ -1,4 +1,4 @@
-"""AbsProb-PI and AbsProb-PI-multiple (paper Fig. 1, SPEC §4): gradient-style policy
+"""AbsProb-PI and AbsProb-PI-multiple (paper Fig. 1; docs/planning.md): gradient-style policy
 iteration in the space of stochastic abstract policies, over one or several source tasks.
 
 The gradient. Write q_e = (1/|A_α(s)|) Σ_{a ∈ A_α(s)} Σ_s' T(s, a, s') V(s') for the entry
@@ -103,6 +103,10 @@ class PlanningResult:
     converged: bool
     W: tuple[float, ...]
     gap: float = float("nan")
+    stop: str = "iterations"
+    """Why it stopped: "iterations" (max_iterations reached), "gap" (gap / Σ_j W_j below
+    gap_tolerance), "stationary" (no damped line-search step raises Σ_j W_j) or "patience" (no
+    improvement over ``patience`` iterations)."""
 
     @property
     def objective(self) -> float:
@@ -136,7 +140,7 @@ def gradient(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, eps
 def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig = AbsProbPIConfig(),
                         iteration: str = "compiled") -> PlanningResult:
     """AbsProb-PI-multiple (paper Fig. 1): one abstract policy for n source tasks at once,
-    following SPEC §4's box line by line. Ties in argmax go to the lowest abstract-action
+    following the paper's Fig. 1 box line by line. Ties in argmax go to the lowest abstract-action
     index (the domain class order), or the highest with ``config.ties = "reverse"``; the run
     is deterministic. ``iteration``: "compiled" evaluates all tasks and sums their gradients
     in one compiled call (planning.batch), "per-task" task by task from Python; both give the
@@ -189,12 +193,12 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
 
     evaluations = evaluate_all(pi)
     trace = [sum(e.W for e in evaluations)]
-    best, since_best, converged, i = trace[0], 0, False, 0
+    best, since_best, converged, i, stop = trace[0], 0, False, 0, "iterations"
     visited, target, G, gap, occupancy = ascent(evaluations)
     search = TrustRegion(tasks, mask, epsilon)
     while i < config.max_iterations:
         if gap_tolerance > 0 and gap <= gap_tolerance * abs(trace[-1]):  # Frank-Wolfe gap stop (off by default under "paper")
-            converged = True
+            converged, stop = True, "gap"
             break
         if config.step == "paper":
             # π(σ) ← (1 - ρ(i)) π(σ) + ρ(i) π_{α*(σ),ε}(σ),  ρ(i) = 1/(1+i)
@@ -214,7 +218,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
                 # a Levenberg-Marquardt step on the ε-soft simplices, damped until Σ_j W_j rises
                 pi, evaluations, moved = search.move(pi, evaluations, G, occupancy, visited, evaluate_all)
             if not moved:  # no damped step raises Σ_j W_j: π is stationary to machine precision
-                converged = True
+                converged, stop = True, "stationary"
                 break
         i += 1
         trace.append(sum(e.W for e in evaluations))
@@ -225,7 +229,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         else:
             since_best += 1
             if since_best >= config.patience:
-                converged = True
+                converged, stop = True, "patience"
                 break
 
     seen = np.unique(np.concatenate([t.sigma for t in tasks]))
@@ -249,6 +253,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         converged=converged,
         W=tuple(e.W for e in evaluations),
         gap=gap,
+        stop=stop,
     )
 
 
