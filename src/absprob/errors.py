@@ -7,7 +7,6 @@ inside a kernel.
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 
 
@@ -77,27 +76,3 @@ class ResultsError(FileFormatError):
 
 class BackgroundKnowledgeError(AbsprobError):
     """A ground state violates the domain class's background knowledge (a bug in a domain)."""
-
-
-def check_range(
-    name: str,
-    value: float,
-    low: float | None = None,
-    high: float | None = None,
-    *,
-    low_open: bool = False,
-    high_open: bool = False,
-) -> None:
-    """Raise ParameterError naming `name` unless low <= value <= high (bounds optional/open)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name} = {value!r} must be a number")
-    bad = False
-    if low is not None:
-        bad |= value <= low if low_open else value < low
-    if high is not None:
-        bad |= value >= high if high_open else value > high
-    if bad or value != value:  # NaN is never in range
-        lo = "" if low is None else ("(" if low_open else "[") + f"{low}"
-        hi = "" if high is None else f"{high}" + (")" if high_open else "]")
-        interval = f"{lo or '(-inf'}, {hi or 'inf)'}"
-        raise ParameterError(f"{name} = {value!r} is out of range: it must lie in {interval}")

@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING, Hashable
 import numpy as np
 
 from .domains.base import GroundModel
-from .errors import AbsprobError, ParameterError, check_range
+from .checks import check_range
+from .errors import AbsprobError, ParameterError
 from .memo import memoize
 from .relational import AbstractState, DomainClass, available_abstract_actions
 

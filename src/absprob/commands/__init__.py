@@ -7,23 +7,28 @@ def plural(n: int, word: str, many: str | None = None) -> str:
 
 
 def add_backend_options(parser, out: str, address_help: str) -> None:
-    """--jobs, --backend, --address, --out (default ./``out``) and --no-progress: the options of
-    every command that runs the experiments' runner."""
+    """--jobs, --backend, --address, --out (default ./``out``), --no-progress and --allow-long:
+    the options of every command that runs the experiments' runner."""
     parser.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel workers (default: all CPUs)")
     parser.add_argument("--backend", choices=("loky", "ray", "dask"), default="loky",
                         help="loky: local processes (default); ray or dask: a cluster at --address or a local one")
     parser.add_argument("--address", default=None, help=address_help)
     parser.add_argument("--out", default=out, metavar="DIR", help=f"output folder (default ./{out})")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    parser.add_argument("--allow-long", action="store_true",
+                        help="run even when a run's work is estimated beyond an hour (docs/experiments.md)")
 
 
 def jobs_of(args) -> int:
-    """--jobs, checked, or every CPU of the machine."""
+    """--jobs, checked, or every CPU of the machine; --address is checked here too (its form,
+    before any work; whether it answers is asked when the back-end starts)."""
     import os
 
-    from ..arguments import check_options
+    from ..checks import LIMITS, check_options, parse_address
 
-    check_options(args, {"jobs": (1, 4096)})
+    check_options(args, {"jobs": LIMITS["jobs"]})
+    if args.address is not None and args.address != "auto":
+        parse_address(args.address)
     return args.jobs if args.jobs is not None else (os.cpu_count() or 1)
 
 

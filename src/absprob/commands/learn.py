@@ -20,7 +20,8 @@ from dataclasses import asdict, fields
 from typing import TYPE_CHECKING
 
 from .. import files
-from ..arguments import INT32, UINT64, check_memory, check_options
+from ..checks import LIMITS as RANGES
+from ..checks import BYTES_PER_EPISODE, STEP_SECONDS, check_memory, check_options, check_work
 from ..learning.config import REUSE_SCORES, TIES, LearningConfig
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
@@ -33,9 +34,7 @@ ORDER = 40
 DEFAULT_MAP = "fv2006"
 GAIN_RANGE = (0.0, 1.0)  # a gain Σ γ^h r_h with rewards in {0, 1} reaching the goal once
 CHECKPOINTS = (1, 10, 100, 1000)
-LIMITS = {"executions": (1, 10**6), "episodes": (1, 10**9), "horizon": (1, INT32), "seed": (0, UINT64),
-          "threads": (1, 4096)}
-BYTES_PER_EPISODE = 8 * 6  # per execution and episode: gains, steps, reached, chosen, c_k and a copy
+LIMITS = {name: RANGES[name] for name in ("executions", "episodes", "horizon", "seed", "threads")}
 OPTION_HELP = {
     "episodes": "K, episodes per execution",
     "horizon": "H, the most steps of an episode",
@@ -75,6 +74,8 @@ def register(subparsers) -> None:
     p.add_argument("--save", metavar="FILE.npz", help="write the per-episode arrays (numpy .npz)")
     p.add_argument("--png", metavar="FILE.png", help="write the learning curve with its 95%% confidence band")
     p.add_argument("--json", action="store_true", help="print only one JSON object with the summary")
+    p.add_argument("--allow-long", action="store_true",
+                   help="run even when the work is estimated beyond an hour (docs/experiments.md)")
     p.set_defaults(run=run)
 
 
@@ -93,6 +94,11 @@ def run(args: argparse.Namespace) -> int:
 
     check_options(args, LIMITS)
     check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
+    # at most every episode runs its whole horizon; the executions spread over the threads
+    workers = min(args.executions, args.threads or os.cpu_count() or 1)
+    check_work(args.executions * args.episodes * args.horizon * STEP_SECONDS,
+               f"--executions {args.executions} x --episodes {args.episodes} x --horizon {args.horizon}",
+               args.allow_long, workers)
     config = LearningConfig(**{f.name: getattr(args, f.name) for f in fields(LearningConfig)})
     # numpy and matplotlib add these suffixes when missing: name the files they will write
     if args.save and not args.save.endswith(".npz") and not os.path.isdir(args.save):

@@ -12,7 +12,7 @@ from collections import Counter
 
 from ..domains.navigation import NAVIGATION, NavMap, ground_model, load_map
 from .. import files
-from ..arguments import check_memory, check_options
+from ..checks import check_memory, check_options
 from ..domains.navigation.mapfile import MapCheck, check_map
 from ..errors import MapError
 from . import plural

@@ -14,7 +14,8 @@ import time
 from typing import TYPE_CHECKING
 
 from .. import files
-from ..arguments import check_options
+from ..checks import LIMITS as RANGES
+from ..checks import check_options
 from ..errors import ParameterError, PolicyFileError
 from . import plural
 
@@ -130,7 +131,7 @@ def _check_out(path: str | None) -> None:
         files.check_writable(path, "--out")
 
 
-LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": (1, 10**7), "delta": (0.0, 1.0),
+LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": RANGES["max_iterations"], "delta": (0.0, 1.0),
           "gap_tolerance": (0.0, 1.0)}
 
 

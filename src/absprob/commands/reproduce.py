@@ -33,6 +33,7 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..experiments.cells import check_run
     from ..experiments.config import EXPERIMENTS
     from ..experiments.lock import FolderLock
     from ..experiments.report import write_report
@@ -46,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
                 raise ParameterError(f"--experiments: unknown experiment {e!r} (choose from {', '.join(EXPERIMENTS)})")
         config = dataclasses.replace(config, experiments=chosen)
     jobs = jobs_of(args)
+    check_run(config, f"--config {args.config}" if args.config else f"the {config.scale} scale", args.allow_long, jobs)
     with FolderLock(args.out):  # the cells and the report: one run per folder at a time
         summary = reproduce(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
                             progress=not args.no_progress)

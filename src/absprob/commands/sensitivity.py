@@ -37,11 +37,12 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..arguments import check_options
+    from ..checks import LIMITS, check_options
     from ..errors import ParameterError
+    from ..experiments.cells import check_run
     from ..experiments.sensitivity import PLACEMENT_FIG11_N, run_study, study_runs
 
-    check_options(args, {"placements": (0, 10**4)})
+    check_options(args, {"placements": LIMITS["placements"]})
     jobs = jobs_of(args)
     base = base_config(args)
     fig11_n: tuple[int, ...] | None = PLACEMENT_FIG11_N
@@ -52,6 +53,8 @@ def run(args: argparse.Namespace) -> int:
         except ValueError:
             raise ParameterError(f"--placement-fig11 {text!r}: expected 'all' or comma-separated integers") from None
     runs, skipped = study_runs(base, args.vary, args.placements, fig11_n)
+    for r in runs:  # every run before the first: a long one would stop the study half-way
+        check_run(r.config, f"run {r.name}", args.allow_long, jobs)
     for item in skipped:
         print(f"left out of the default variants: {item}")
     command = _command_line(args)

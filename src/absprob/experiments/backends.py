@@ -14,10 +14,10 @@ import os
 import logging
 import socket
 from typing import Iterator
-from urllib.parse import urlparse
 
 import joblib
 
+from ..checks import parse_address
 from ..errors import AbsprobError, ParameterError
 from .watchdog import watch_parent
 
@@ -130,10 +130,7 @@ def _dask(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
 
 def check_address(address: str, timeout: float, default_port: int) -> None:
     """Fail fast, naming the address, when nothing listens there."""
-    parsed = urlparse(address if "://" in address else f"tcp://{address}")
-    host, port = parsed.hostname, parsed.port or default_port
-    if not host:
-        raise ParameterError(f"--address = {address!r} is not host:port")
+    host, port = parse_address(address, default_port=default_port)
     try:
         socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
     except socket.gaierror as e:

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import NO_TRANSFER, ReproductionConfig, is_grouped
+from ..checks import BYTES_PER_EPISODE, ITERATION_SECONDS, STEP_SECONDS, check_memory, check_work
+from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, is_grouped
 
 LEARNING_EXPERIMENTS = ("10", "11", "12")
 
@@ -114,3 +115,55 @@ def needed_knowledge(config: ReproductionConfig) -> set[int]:
 def needed_groupings(config: ReproductionConfig) -> set[tuple[str, int]]:
     """The (LG method, n) whose libraries of generalized policies some cell uses."""
     return {(cell.method, cell.n) for cell in all_cells(config) if is_grouped(cell.method)}
+
+
+# -- what a run implies, counted before any cell is made ------------------------------------------
+
+
+def implied_work(config: ReproductionConfig) -> tuple[int, int, str]:
+    """(learning steps, planning iterations x tasks, the largest experiment's product as text)
+    at most: every episode runs its whole horizon, every AbsProb-PI its iteration cap (the
+    grouping's trial merges aside). Counted from the configuration, never enumerated, so a
+    configuration of 10^12 episodes costs nothing to check."""
+    horizon, k = config.learning.horizon, config.knowledge
+    steps, largest, biggest = 0, "", -1
+    ns_planned: set[int] = set()
+    plans_per_n = 0
+    for e in LEARNING_EXPERIMENTS:
+        if e not in config.experiments:
+            continue
+        exp = getattr(config, f"fig{e}")
+        ns, targets = (exp.n_values, (exp.target,)) if e == "11" else ((exp.n,), exp.targets)
+        episodes = exp.episodes if e == "11" else config.learning.episodes
+        work = len(exp.methods) * len(ns) * len(targets) * exp.executions * episodes * horizon
+        steps += work
+        if work > biggest:
+            biggest, largest = work, (f"fig{e}: {len(exp.methods)} methods x {len(ns)} n x {len(targets)} targets x "
+                                      f"{exp.executions} executions x {episodes} episodes x horizon {horizon}")
+        grouped = sum(1 for m in exp.methods if m == GENERALIZED or is_grouped(m))
+        if grouped:
+            ns_planned.update(ns)
+            plans_per_n = max(plans_per_n, grouped)
+    own = len(k.sources) * (k.own_iterations or k.max_iterations)
+    iterations = own + k.orderings * sum(ns_planned) * k.max_iterations * plans_per_n
+    return steps, iterations, largest
+
+
+def check_run(config: ReproductionConfig, what: str, allow_long: bool = False, workers: int = 1) -> None:
+    """Refuse, before any work, a run whose arrays exceed the machine's memory or whose work
+    (at checks.STEP_SECONDS and ITERATION_SECONDS) exceeds an hour over ``workers``, unless
+    ``allow_long``."""
+    steps, iterations, largest = implied_work(config)
+    cells, longest = 0, 0
+    for e in LEARNING_EXPERIMENTS:
+        if e in config.experiments:
+            exp = getattr(config, f"fig{e}")
+            blocks = config.knowledge.orderings + exp.executions // config.block
+            cells += len(exp.methods) * len(exp.n_values if e == "11" else exp.targets) * blocks
+            longest = max(longest, exp.episodes if e == "11" else config.learning.episodes)
+    # each cell keeps two curves of its episodes; each worker learns a block of executions
+    check_memory(cells * longest * 16 + workers * config.block * longest * BYTES_PER_EPISODE,
+                 f"{what} ({cells} cells of up to {longest} episodes)")
+    seconds = steps * STEP_SECONDS + iterations * ITERATION_SECONDS
+    check_work(seconds, f"{what} ({largest}; {iterations:.3g} planning iterations x tasks)"
+               if largest else f"{what} ({iterations:.3g} planning iterations x tasks)", allow_long, workers)

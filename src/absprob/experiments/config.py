@@ -21,7 +21,8 @@ from typing import Any, Union, cast, get_args, get_origin, get_type_hints
 import tomli_w
 
 from .. import files
-from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem, check_range
+from ..checks import LIMITS, check_range, shown
+from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem
 from ..fallback import FALLBACKS
 from ..learning import LearningConfig
 from ..planning.absprob_pi import STEPS, TIES
@@ -95,32 +96,32 @@ class KnowledgeConfig:
     step rule's own default (1e-6 under "line-search", off under "paper")."""
 
     def check(self) -> None:
-        _check_int("knowledge.orderings", self.orderings, 1)
+        _check_int("knowledge.orderings", self.orderings, *LIMITS["orderings"])
         if not self.sources:
             raise ParameterError("knowledge.sources is empty: at least one source task is needed")
         if len(set(self.sources)) != len(self.sources):
-            raise ParameterError(f"knowledge.sources = {list(self.sources)} repeats a goal")
+            raise ParameterError(f"knowledge.sources = {shown(list(self.sources))} repeats a goal")
         if not self.deltas:
             raise ParameterError("knowledge.deltas is empty: at least one library is needed")
         for d in self.deltas:
             check_range("knowledge.deltas", d, 0.0, 1.0)
         if len({library_name(d) for d in self.deltas}) != len(self.deltas):
-            raise ParameterError(f"knowledge.deltas = {list(self.deltas)} gives two libraries the same name")
+            raise ParameterError(f"knowledge.deltas = {shown(list(self.deltas))} gives two libraries the same name")
         check_range("knowledge.epsilon", self.epsilon, 0.0, 1.0, high_open=True)
-        _check_int("knowledge.max_iterations", self.max_iterations, 1)
-        _check_int("knowledge.patience", self.patience, 1)
+        _check_int("knowledge.max_iterations", self.max_iterations, *LIMITS["max_iterations"])
+        _check_int("knowledge.patience", self.patience, *LIMITS["patience"])
         check_range("knowledge.tolerance", self.tolerance, 0.0)
         if self.fallback not in FALLBACKS:
-            raise ParameterError(f"knowledge.fallback = {self.fallback!r} is not a fallback (choose from {', '.join(FALLBACKS)})")
+            raise ParameterError(f"knowledge.fallback = {shown(self.fallback)} is not a fallback (choose from {', '.join(FALLBACKS)})")
         check_range("knowledge.group_share", self.group_share, 0.0, 1.0)
         if self.step not in STEPS:
-            raise ParameterError(f"knowledge.step = {self.step!r} is not a planner step rule (known: {', '.join(STEPS)})")
+            raise ParameterError(f"knowledge.step = {shown(self.step)} is not a planner step rule (known: {', '.join(STEPS)})")
         if self.ties not in TIES:
-            raise ParameterError(f"knowledge.ties = {self.ties!r} is not a tie rule (choose from {', '.join(TIES)})")
+            raise ParameterError(f"knowledge.ties = {shown(self.ties)} is not a tie rule (choose from {', '.join(TIES)})")
         if self.own_iterations is not None:
-            _check_int("knowledge.own_iterations", self.own_iterations, 1)
-        if self.gap_tolerance is not None:
-            check_range("knowledge.gap_tolerance", self.gap_tolerance, 0.0)
+            _check_int("knowledge.own_iterations", self.own_iterations, *LIMITS["max_iterations"])
+        if self.gap_tolerance is not None:  # a share of the objective, as --gap-tolerance
+            check_range("knowledge.gap_tolerance", self.gap_tolerance, 0.0, 1.0)
 
     def planner(self, own: bool = False) -> dict[str, Any]:
         """The AbsProb-PI settings (of the sources' own policies when ``own``); a setting at its
@@ -205,24 +206,24 @@ class ReproductionConfig:
     placement: PlacementConfig = field(default_factory=PlacementConfig)
 
     def __post_init__(self) -> None:
-        _check_int("seed", self.seed, 0)
+        _check_int("seed", self.seed, *LIMITS["seed"])
         if self.placement.seed is not None:
-            _check_int("placement.seed", self.placement.seed, 0)
-        _check_int("block", self.block, 1)
+            _check_int("placement.seed", self.placement.seed, *LIMITS["seed"])
+        _check_int("block", self.block, *LIMITS["block"])
         if not self.experiments:
             raise ParameterError(f"experiments is empty: choose at least one of {', '.join(EXPERIMENTS)}")
         for name in self.experiments:
             if name not in EXPERIMENTS:
-                raise ParameterError(f"experiments: unknown experiment {name!r} (choose from {', '.join(EXPERIMENTS)})")
+                raise ParameterError(f"experiments: unknown experiment {shown(name)} (choose from {', '.join(EXPERIMENTS)})")
         if len(set(self.experiments)) != len(self.experiments):
-            raise ParameterError(f"experiments = {list(self.experiments)} repeats an experiment")
+            raise ParameterError(f"experiments = {shown(list(self.experiments))} repeats an experiment")
         self.knowledge.check()
         n_sources = len(self.knowledge.sources)
         libraries = {library_name(d) for d in self.knowledge.deltas}
         known = (GENERALIZED, *sorted(libraries), NO_TRANSFER)
         for key in ("fig10", "fig11", "fig12"):
             exp = getattr(self, key)
-            _check_int(f"{key}.executions", exp.executions, 2)  # the report's t intervals need a spread
+            _check_int(f"{key}.executions", exp.executions, 2, LIMITS["executions"][1])  # t intervals need a spread
             ns = exp.n_values if key == "fig11" else (exp.n,)
             if not ns:
                 raise ParameterError(f"{key}.n_values is empty")
@@ -231,21 +232,24 @@ class ReproductionConfig:
                 if n > n_sources:
                     raise ParameterError(f"{key}: n = {n} exceeds the {n_sources} source tasks")
             if len(set(ns)) != len(ns):
-                raise ParameterError(f"{key}.n_values = {list(ns)} repeats a value")
+                raise ParameterError(f"{key}.n_values = {shown(list(ns))} repeats a value")
             if key == "fig11":
-                _check_int("fig11.episodes", exp.episodes, 1)
+                _check_int("fig11.episodes", exp.episodes, *LIMITS["episodes"])
             elif not exp.targets:
                 raise ParameterError(f"{key}.targets is empty")
             elif len(set(exp.targets)) != len(exp.targets):
-                raise ParameterError(f"{key}.targets = {list(exp.targets)} repeats a goal")
+                raise ParameterError(f"{key}.targets = {shown(list(exp.targets))} repeats a goal")
             if not exp.methods:
                 raise ParameterError(f"{key}.methods is empty")
             if len(set(exp.methods)) != len(exp.methods):
-                raise ParameterError(f"{key}.methods = {list(exp.methods)} repeats a method")
+                raise ParameterError(f"{key}.methods = {shown(list(exp.methods))} repeats a method")
             for method in exp.methods:
                 if method not in known and not is_grouped(method):
-                    raise ParameterError(f"{key}.methods: unknown method {method!r} "
+                    raise ParameterError(f"{key}.methods: unknown method {shown(method)} "
                                          f"(choose from {', '.join(known)}, LG or LG<k>)")
+                if is_grouped(method) and method != GROUPED and (len(method) > 8 or group_count(method) > n_sources):
+                    raise ParameterError(f"{key}.methods: {shown(method)} asks for more groups than the {n_sources} "
+                                         f"source tasks (LG<k> needs k <= {n_sources})")
         _check_int("sizes.n", self.sizes.n, 1)
         if self.sizes.n > n_sources:
             raise ParameterError(f"sizes: n = {self.sizes.n} exceeds the {n_sources} source tasks")
@@ -319,7 +323,7 @@ def load_config(path: str | Path, base: ReproductionConfig | None = None) -> Rep
     """Read a TOML configuration; missing keys keep the values of ``base`` (default: the paper
     scale, or the scale the file names)."""
     path = Path(path)
-    text = files.read_text(path, ConfigError, "the configuration file", files.MAX_CONFIG_BYTES)
+    text = files.read_text(path, ConfigError, "the configuration file", files.MAX_CONFIG_BYTES, bom=True)
     return parse_config(text, str(path), base)
 
 
@@ -379,7 +383,7 @@ class _Reader:
         for key, value in data.items():
             dotted = f"{prefix}{key}"
             if key not in names:
-                self.fail(dotted, f"unknown key {dotted!r} (known keys here: {', '.join(names)})")
+                self.fail(dotted, f"unknown key {shown(dotted)} (known keys here: {', '.join(names)})")
             kind = hints[key]
             if dataclasses.is_dataclass(kind):
                 if not isinstance(value, dict):
@@ -401,7 +405,7 @@ class _Reader:
         if get_origin(kind) is tuple:
             item = get_args(kind)[0]
             if not isinstance(value, list):
-                self.fail(dotted, f"{dotted} must be a list of {_kind_name(item)}, got {_type_name(value)} {value!r}")
+                self.fail(dotted, f"{dotted} must be a list of {_kind_name(item)}, got {_type_name(value)} {shown(value)}")
             return tuple(self.value(f"{dotted}", v, item) for v in value)
         ok = {
             int: isinstance(value, int) and not isinstance(value, bool),
@@ -410,7 +414,7 @@ class _Reader:
             str: isinstance(value, str),
         }[kind]
         if not ok:
-            self.fail(dotted, f"{dotted} must be {_kind_name(kind)}, got {_type_name(value)} {value!r}")
+            self.fail(dotted, f"{dotted} must be {_kind_name(kind)}, got {_type_name(value)} {shown(value)}")
         return float(value) if kind is float else value
 
 
@@ -441,6 +445,7 @@ def _type_name(value: Any) -> str:
             dict: "a table"}.get(type(value), type(value).__name__)
 
 
-def _check_int(name: str, value: Any, low: int) -> None:
+def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise ParameterError(f"{name} = {value!r} must be an integer >= {low}")
+        raise ParameterError(f"{name} = {shown(value)} must be an integer >= {low}")
+    check_range(name, value, low, high, integer=True)

@@ -23,7 +23,8 @@ from typing import Sequence
 import numpy as np
 from scipy import stats
 
-from ..errors import ParameterError, check_range
+from ..checks import check_range
+from ..errors import ParameterError
 
 
 @dataclass(frozen=True, eq=False)

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import stats
 
-from ..errors import ParameterError, check_range
+from ..checks import check_range
+from ..errors import ParameterError
 
 
 def mean_ci(x: np.ndarray, axis: int = 0, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -6,7 +6,8 @@ import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-from ..errors import ParameterError, check_range
+from ..checks import LIMITS, check_range, shown
+from ..errors import ParameterError
 
 TIES = ("random", "first")
 """How an argmax over moves breaks ties: uniformly at random, or the lowest move index."""
@@ -56,19 +57,19 @@ class LearningConfig:
         for name in ("episodes", "horizon"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int):
-                raise ParameterError(f"{name} = {value!r} must be an integer >= 1")
-            check_range(name, value, 1)
+                raise ParameterError(f"{name} = {shown(value)} must be an integer >= 1")
+            check_range(name, value, *LIMITS[name])  # what the kernels' counters hold
         for name in ("mu", "epsilon", "psi0", "v"):
             check_range(name, _number(name, getattr(self, name)), 0.0, 1.0)
         check_range("gamma", _number("gamma", self.gamma), 0.0, 1.0, low_open=True, high_open=True)
         check_range("tau0", _number("tau0", self.tau0))
         check_range("delta_tau", _number("delta_tau", self.delta_tau), 0.0)
         if abs(self.tau0) == float("inf"):
-            raise ParameterError(f"tau0 = {self.tau0!r} must be finite")
+            raise ParameterError(f"tau0 = {shown(self.tau0)} must be finite")
         if self.delta_tau == float("inf"):
-            raise ParameterError(f"delta_tau = {self.delta_tau!r} must be finite")
+            raise ParameterError(f"delta_tau = {shown(self.delta_tau)} must be finite")
         if not math.isfinite(_number("q_init", self.q_init)):
-            raise ParameterError(f"q_init = {self.q_init!r} must be a finite number")
+            raise ParameterError(f"q_init = {shown(self.q_init)} must be a finite number")
         _choice("ties", self.ties, TIES)
         _choice("reuse_score", self.reuse_score, REUSE_SCORES)
 
@@ -85,10 +86,10 @@ class LearningConfig:
 
 def _number(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f"{name} = {value!r} must be a number")
+        raise ParameterError(f"{name} = {shown(value)} must be a number")
     return float(value)
 
 
 def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> None:
     if not isinstance(value, str) or value not in allowed:
-        raise ParameterError(f"{name} = {value!r} is not one of {', '.join(repr(a) for a in allowed)}")
+        raise ParameterError(f"{name} = {shown(value)} is not one of {', '.join(repr(a) for a in allowed)}")

@@ -33,7 +33,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import ParameterError, check_range
+from ..checks import check_range
+from ..errors import ParameterError
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 from . import kernels

@@ -24,7 +24,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ..errors import ParameterError, check_range
+from ..checks import check_range
+from ..errors import ParameterError
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 from .absprob_pi import AbsProbPIConfig, PlanningResult, absprob_pi_multiple

@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from ..errors import ParameterError, check_range
+from ..checks import check_range
+from ..errors import ParameterError
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 from .absprob_pi import AbsProbPIConfig, absprob_pi

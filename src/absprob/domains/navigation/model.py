@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Iterator
 
-from ...errors import check_range
+from ...checks import check_range
 from ...relational import ActionsDeclared, Atom, DomainClass, EachObjectHasOne, ExactlyOne, Precondition
 from ..base import GroundModel
 from .mapfile import DELTAS, MOVES, Goal, NavMap

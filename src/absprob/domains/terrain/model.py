@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import os
 
-from ...errors import ParameterError, check_range
+from ...checks import check_range
+from ...errors import ParameterError
 from ...relational import ActionsDeclared, Atom, DomainClass, ExactlyOne, Precondition
 from ..base import GroundModel
 from .mapfile import MOVES, Cell, TerrainMap, load_terrain
