@@ -55,6 +55,11 @@ def shown(value: Any, limit: int = SHOWN) -> str:
     return text if len(text) <= limit else text[:limit - 20] + f"... ({len(text)} characters)"
 
 
+def cut(text: str, limit: int = SHOWN) -> str:
+    """``text`` as it is for a message, cut to about ``limit`` characters (``shown`` without quotes)."""
+    return text if len(text) <= limit else text[:limit - 20] + f"... ({len(text)} characters)"
+
+
 def check_range(name: str, value: Any, low: float | None = None, high: float | None = None, *,
                 low_open: bool = False, high_open: bool = False, integer: bool = False) -> None:
     """Raise ParameterError naming ``name`` unless ``value`` is a finite number (an integer if

@@ -25,6 +25,7 @@ import unicodedata
 from pathlib import Path
 from typing import Any, BinaryIO, Callable, Iterator
 
+from .checks import cut, lone_surrogate
 from .errors import AbsprobError, FileFormatError, Location, ParameterError, Problem
 
 MiB = 1 << 20
@@ -150,7 +151,35 @@ def parse_json(text: str, path: str, error: ErrorKind = FileFormatError) -> Any:
         offset = _deep_offset(text, MAX_JSON_DEPTH)
         if offset is not None:
             raise error([Problem(_location(text, path, offset), f"JSON nested more than {MAX_JSON_DEPTH} deep")])
+    if (escape := _SURROGATE_ESCAPE.search(text)) and (where := _lone_surrogate(data)) is not None:
+        raise error([Problem(_location(text, path, escape.start()), f"the string at {where} holds a lone surrogate "
+                             f"({escape.group()}): it is not Unicode text")])
     return data
+
+
+# a \uD800-\uDFFF escape that is not half of a pair (a pair decodes to one code point beyond U+FFFF)
+_SURROGATE_ESCAPE = re.compile(r"\\u[dD][89abAB][0-9a-fA-F]{2}(?!\\u[dD][c-fC-F][0-9a-fA-F]{2})"
+                               r"|(?<!\\u[dD][89abAB][0-9a-fA-F]{2})\\u[dD][c-fC-F][0-9a-fA-F]{2}")
+
+
+def _lone_surrogate(data: Any) -> str | None:
+    """Where in the data (``metadata.planner``, ``policies[0]``) a string or key holds a lone
+    surrogate (only reached when the text has such an escape: a cheap test first)."""
+    stack: list[tuple[Any, str]] = [(data, "")]
+    while stack:
+        value, where = stack.pop()
+        if isinstance(value, str):
+            if lone_surrogate(value) >= 0:
+                return where or "the top"
+        elif isinstance(value, dict):
+            for key, item in value.items():
+                name = f"{where}.{cut(json.dumps(key)[1:-1])}".lstrip(".")  # escaped: one printable line
+                if lone_surrogate(key) >= 0:
+                    return f"{name} (a key)"
+                stack.append((item, name))
+        elif isinstance(value, list):
+            stack.extend((item, f"{where}[{i}]") for i, item in enumerate(value))
+    return None
 
 
 def _depth_exceeds(data: Any, limit: int) -> bool:

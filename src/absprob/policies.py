@@ -29,6 +29,7 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from . import files
+from .checks import cut, shown
 from .errors import AbsprobError, PolicyFileError
 from .fallback import FALLBACKS, Backoff
 from .relational import AbstractState, DomainClass, conjunction, is_variable
@@ -210,6 +211,7 @@ def load_library(path: str | os.PathLike) -> list[AbstractPolicy]:
         return [reader.policy(data)]
     reader.expect(data, dict, "the file")
     reader.header(data, LIBRARY_FORMAT)
+    reader.metadata(data, "the file")
     items = reader.field(data, "policies", list, "the file")
     if not items:
         reader.fail("field 'policies' is empty: a library holds at least one policy")
@@ -257,7 +259,7 @@ class _PolicyReader:
     def header(self, data: dict, fmt: str) -> None:
         got = self.field(data, "format", str, "the policy" if fmt == POLICY_FORMAT else "the file")
         if got != fmt:
-            self.fail(f"field 'format' is {got!r}, expected {fmt!r}")
+            self.fail(f"field 'format' is {shown(got)}, expected {fmt!r}")
         version = self.field(data, "version", int, "the file")
         if version != VERSION:
             self.fail(f"field 'version' is {version}, this absprob reads version {VERSION}")
@@ -265,25 +267,24 @@ class _PolicyReader:
     def abstract_state(self, dc: DomainClass, text: str, existential: bool) -> AbstractState:
         """Vocabulary, arities and background knowledge first: only a sensible conjunction of
         bounded size reaches the canonicalisation."""
-        shown = text if len(text) <= 80 else text[:77] + "..."
         try:
             atoms = conjunction(text)
         except AbsprobError as e:
-            self.fail(f"abstract state {shown!r}: {e}")
+            self.fail(f"abstract state {shown(text)}: {e}")
         if len(atoms) > MAX_STATE_ATOMS:
-            self.fail(f"abstract state {shown!r} has {len(atoms)} atoms, more than the {MAX_STATE_ATOMS} "
+            self.fail(f"abstract state {shown(text)} has {len(atoms)} atoms, more than the {MAX_STATE_ATOMS} "
                       "a policy file may give one abstract state")
         ground = sorted({t for a in atoms for t in a.args if not is_variable(t)})
         if ground:
-            self.fail(f"abstract state {shown!r}: {', '.join(ground)} is a constant; abstract states are "
+            self.fail(f"abstract state {shown(text)}: {cut(', '.join(ground))} is a constant; abstract states are "
                       "written with variables (upper-case, e.g. X0)")
         problems = dc.vocabulary_problems(atoms) or dc.state_problems(atoms)
         if problems:
-            self.fail(f"abstract state {shown!r}: {problems[0]}")
+            self.fail(f"abstract state {shown(text)}: {problems[0]}")
         try:
             return dc.parse_abstract(text, existential)
         except AbsprobError as e:
-            self.fail(f"abstract state {shown!r}: {e}")
+            self.fail(f"abstract state {shown(text)}: {e}")
         raise AssertionError("unreachable")
 
     def checked_state(self, dc: DomainClass, text: str, existential: bool) -> tuple[AbstractState, tuple[str, ...]]:
@@ -312,8 +313,7 @@ class _PolicyReader:
                       f"the abstract actions {json.dumps(list(names))}")
         existential = self.field(data, "existential", bool, "the policy")
         table_in = self.field(data, "policy", dict, "the policy")
-        metadata = data.get("metadata", {})
-        self.expect(metadata, dict, "field 'metadata'")
+        metadata = self.metadata(data, "the policy")
         table = self.table(dc, table_in, existential)
         fallback = data.get("fallback", "uniform")
         if fallback not in FALLBACKS:
@@ -323,32 +323,66 @@ class _PolicyReader:
         existential_table = self.table(dc, extra, True)
         return AbstractPolicy(dc, table, existential, metadata, fallback, existential_table)
 
+    def metadata(self, data: dict, what: str) -> dict[str, Any]:
+        """The metadata object, required; the keys absprob writes and reads back (METADATA) have
+        their types, any other key is free-form."""
+        metadata = self.field(data, "metadata", dict, what)
+        for key, kind in METADATA.items():
+            if key in metadata and not _is_kind(metadata[key], kind):
+                self.fail(f"field 'metadata.{key}' must be {kind}, got {cut(json.dumps(metadata[key]), 60)}")
+        return metadata
+
     def table(self, dc: DomainClass, table_in: dict, existential: bool) -> dict[tuple, np.ndarray]:
         """The probabilities per abstract state of one table of the file, checked."""
         names = dc.abstract_actions
         table = {}
         for text, probs in table_in.items():
             sigma, avail = self.checked_state(dc, text, existential)
-            self.expect(probs, dict, f"the probabilities of abstract state {text!r}")
+            self.expect(probs, dict, f"the probabilities of abstract state {shown(text)}")
             p = np.zeros(len(names))
             for alpha, value in probs.items():
                 if alpha not in names:
-                    self.fail(f"abstract state {text!r}: {alpha[:80]!r} is not an abstract action of domain class {dc.name!r} (known: {', '.join(names)})")
-                self.expect(value, (int, float), f"probability of {alpha!r} in abstract state {text!r}")
+                    self.fail(f"abstract state {shown(text)}: {shown(alpha)} is not an abstract action of domain class {dc.name!r} (known: {', '.join(names)})")
+                self.expect(value, (int, float), f"probability of {shown(alpha)} in abstract state {shown(text)}")
                 if isinstance(value, int) and abs(value) > 1e300:
                     value = math.inf if value > 0 else -math.inf  # a JSON integer too large for a float
                 if not math.isfinite(value) or value < 0:
-                    self.fail(f"abstract state {text!r}: probability of {alpha!r} is {value}, it must be >= 0")
+                    self.fail(f"abstract state {shown(text)}: probability of {shown(alpha)} is {value}, it must be >= 0")
                 if value > 0 and alpha not in avail:
-                    self.fail(f"abstract state {text!r}: {alpha!r} is not available there (A_ab = {', '.join(avail) or 'none'})")
+                    self.fail(f"abstract state {shown(text)}: {shown(alpha)} is not available there (A_ab = {', '.join(avail) or 'none'})")
                 p[names.index(alpha)] = float(value)
             total = p.sum()
             if avail and abs(total - 1.0) > TOLERANCE:
-                self.fail(f"abstract state {text!r}: probabilities sum to {total:.9g}, not 1")
+                self.fail(f"abstract state {shown(text)}: probabilities sum to {total:.9g}, not 1")
             if sigma.key in table:
-                self.fail(f"abstract state {text!r} appears twice (as another spelling of {sigma})")
+                self.fail(f"abstract state {shown(text)} appears twice (as another spelling of {sigma})")
             table[sigma.key] = p
         return table
+
+
+NAMES = "an array of strings"
+METADATA = {
+    "planner": "a string", "source_tasks": NAMES, "epsilon": "a number", "iterations": "an integer",
+    "objective": "a number", "step": "a string", "gap": "a number", "map": "a string", "gamma": "a number",
+    "converged": "a boolean", "delta": "a number", "order": NAMES, "entered": NAMES, "kind": "a string",
+    "rule": "a string", "groups": "an array of arrays of strings",
+}
+"""The metadata keys absprob's planners and library builders write (``library show`` prints
+them), by the JSON type each must have."""
+
+
+def _is_kind(value: Any, kind: str) -> bool:
+    if kind == "a string":
+        return isinstance(value, str)
+    if kind == "a boolean":
+        return isinstance(value, bool)
+    if kind == "an integer":
+        return isinstance(value, int) and not isinstance(value, bool)
+    if kind == "a number":
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if kind == NAMES:
+        return isinstance(value, list) and all(isinstance(v, str) for v in value)
+    return isinstance(value, list) and all(_is_kind(v, NAMES) for v in value)
 
 
 def _json_name(python_name: str) -> str:

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from .. import files
-from ..checks import SHOWN, shown
+from ..checks import cut, shown
 from ..errors import AbsprobError, FileFormatError, ParameterError
 from .config import PlacementConfig, ReproductionConfig, _build, _Reader, config_toml
 from .figures import sensitivity_figure
@@ -106,11 +106,11 @@ def vary(base: ReproductionConfig, item: str) -> list[Run]:
     if not sep or not key or not values.strip():
         raise ParameterError(f"--vary {shown(item)}: expected KEY=V1,V2 (e.g. learning.ties=first)")
     if key in NOT_VARIED:
-        raise ParameterError(f"--vary {_cut(key)}: {_cut(key)} is a label, not an input of the results")
+        raise ParameterError(f"--vary {cut(key)}: {cut(key)} is a label, not an input of the results")
     runs = []
     for text in split_values(values):
         if not text:
-            raise ParameterError(f"--vary {_cut(item)}: an empty value")
+            raise ParameterError(f"--vary {cut(item)}: an empty value")
         data: dict[str, Any] = {}
         inner = data
         *sections, name = key.split(".")
@@ -121,16 +121,11 @@ def vary(base: ReproductionConfig, item: str) -> list[Run]:
             reader = _Reader("", "--vary")
             config = _build(ReproductionConfig, reader.merge(base, data, ""))
         except FileFormatError as e:
-            raise ParameterError(f"--vary {_cut(key + '=' + text)}: {e.problems[0].message}") from None
+            raise ParameterError(f"--vary {cut(key + '=' + text)}: {e.problems[0].message}") from None
         except AbsprobError as e:
-            raise ParameterError(f"--vary {_cut(key + '=' + text)}: {e}") from None
+            raise ParameterError(f"--vary {cut(key + '=' + text)}: {e}") from None
         runs.append(Run(f"{key}={text}", "variant", config, key, text))
     return runs
-
-
-def _cut(text: str) -> str:
-    """An item of --vary as typed, cut for a message (``shown`` without the quotes)."""
-    return text if len(text) <= SHOWN else text[:SHOWN - 20] + f"... ({len(text)} characters)"
 
 
 def has_field(config: ReproductionConfig, key: str) -> bool:
@@ -183,7 +178,7 @@ def study_runs(base: ReproductionConfig, items: Sequence[str] | None, placements
         variants = [run for item in items for run in vary(base, item)]
     names = Counter(r.name for r in variants)
     if repeated := [n for n, c in names.items() if c > 1]:
-        raise ParameterError(f"--vary {_cut(repeated[0])} is given twice")
+        raise ParameterError(f"--vary {cut(repeated[0])} is given twice")
     runs += variants
     runs += [Run(f"placement-{k}", "placement", placement_config(base, k, fig11_n), "placement.seed", str(k))
              for k in range(1, placements + 1)]

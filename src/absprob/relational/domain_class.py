@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterable
 
+from ..checks import cut
 from ..errors import BackgroundKnowledgeError
 from .abstraction import AbstractState, abstract_state, parse_abstract_state
 from .atoms import Atom, is_variable
@@ -114,11 +115,11 @@ class DomainClass:
         known = dict(zip(self.state_predicates, self.arities)) if self.arities else {}
         for a in sorted(atoms):
             if a.predicate not in self._rank:
-                out.append(f"{a.predicate} is not a state predicate of domain class {self.name!r} "
+                out.append(f"{cut(a.predicate)} is not a state predicate of domain class {self.name!r} "
                            f"(known: {', '.join(self.state_predicates)})")
             elif a.predicate in known and len(a.args) != known[a.predicate]:
                 n = known[a.predicate]
-                out.append(f"{a} has {len(a.args)} argument{'s' if len(a.args) != 1 else ''}, but {a.predicate} "
+                out.append(f"{cut(str(a))} has {len(a.args)} argument{'s' if len(a.args) != 1 else ''}, but {a.predicate} "
                            f"takes {n} in domain class {self.name!r}")
         return out
 
