@@ -48,7 +48,8 @@ def shown(value: Any, limit: int = SHOWN) -> str:
     """``repr(value)`` for a message, cut to about ``limit`` characters; an integer too long to
     print (Python refuses beyond 4300 digits) is described by its length."""
     if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 3 * limit:
-        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
+        digits = len(str(abs(value))) if value.bit_length() < 14_000 else "over 4000"  # str() stops at 4300
+        return f"an integer of {digits} digits"
     if isinstance(value, str) and len(value) > limit:
         return repr(value[:limit - 20]) + f"... ({len(value)} characters)"
     text = repr(value)

@@ -54,7 +54,9 @@ def read_bytes(path: str | os.PathLike, error: ErrorKind = FileFormatError, what
         # O_NONBLOCK: opening a FIFO returns at once, so it can be refused instead of blocking
         fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as e:
-        raise error(f"cannot read {what}: {e.strerror}", name) from None
+        raise error(f"cannot read {what}: {e.strerror}", cut(name)) from None
+    except ValueError:  # a NUL character: no file can have that name
+        raise error(f"cannot read {what}: its name holds a NUL character", cut(name)) from None
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):

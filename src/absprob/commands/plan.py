@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 from .. import files
 from ..checks import LIMITS as RANGES
-from ..checks import check_options
+from ..checks import check_options, shown
 from ..errors import ParameterError, PolicyFileError
 from . import plural
 
@@ -146,11 +146,11 @@ def _goal_names(args) -> list[str]:
         return names
     names = [n.strip() for n in args.goals.split(",") if n.strip()]
     if not names:
-        raise ParameterError(f"--goals {args.goals!r} names no goal")
+        raise ParameterError(f"--goals {shown(args.goals)} names no goal")
     for n in names:
         navmap.goal(n)  # unknown goal -> ParameterError naming the map's goals
     if len(set(names)) != len(names):
-        raise ParameterError(f"--goals {args.goals!r} names a goal twice")
+        raise ParameterError(f"--goals {shown(args.goals)} names a goal twice")
     return names
 
 
@@ -198,17 +198,17 @@ def _ordered(args, names: list[str]) -> list[str]:
     except ValueError:
         ordered = [n.strip() for n in text.split(",") if n.strip()]
         if sorted(ordered) != sorted(names):
-            raise ParameterError(f"--order {args.order!r} must list exactly the goals {', '.join(names)}") from None
+            raise ParameterError(f"--order {shown(args.order)} must list exactly the goals {', '.join(names)}") from None
         return ordered
     if seed < 0:
-        raise ParameterError(f"--order {args.order!r}: a seed must be an integer >= 0")
+        raise ParameterError(f"--order {shown(args.order)}: a seed must be an integer >= 0")
     return [names[i] for i in np.random.default_rng(seed).permutation(len(names))]
 
 
 def run_library(args) -> int:
     if args.show:
         if len(args.show) != 2 or args.show[0] != "show":
-            raise ParameterError(f"unexpected arguments {' '.join(args.show)!r}: give 'show FILE' to list a "
+            raise ParameterError(f"unexpected arguments {shown(' '.join(args.show))}: give 'show FILE' to list a "
                                  "library, or only options to build one")
         return run_library_show(args.show[1])
     if args.generalized:
@@ -255,7 +255,7 @@ def _groups(text: str) -> int | str:
     except ValueError:
         k = 0
     if k < 1:
-        raise ParameterError(f"--groups {text!r} must be an integer >= 1 or 'auto'")
+        raise ParameterError(f"--groups {shown(text)} must be an integer >= 1 or 'auto'")
     return k
 
 
@@ -271,6 +271,9 @@ def run_generalized_library(args) -> int:
     groups = _groups(args.groups)
     _check_out(args.out)
     names = _ordered(args, _goal_names(args))
+    if groups != "auto" and groups > len(names):  # group_sources would make one group per task
+        raise ParameterError(f"--groups {shown(groups)} is more than the {plural(len(names), 'source task')}: "
+                             f"give at most {len(names)} groups, or 'auto'")
     tasks = _compile(args, names)
     own = plan_own_policies(tasks, absprob_pi, config)
     result = group_sources(tasks, groups, config, own_policies=own)

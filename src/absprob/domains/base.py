@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Hashable
 
 from .. import files
+from ..checks import cut
 from ..errors import MapError
 from ..relational import Atom, DomainClass
 
@@ -56,7 +57,12 @@ def read_map_text(name_or_path: str | os.PathLike, shipped: dict[str, Path], kin
         path = shipped[name_or_path]
     else:
         path = Path(name_or_path)
-        if not path.exists():  # a folder or a pipe: refused by files.read_text, naming it
-            raise MapError(f"no such {kind} file or shipped {kind} name: {name_or_path} "
-                           f"(shipped {kind}s: {', '.join(shipped)})", str(name_or_path))
+        try:
+            exists = path.exists()
+        except (OSError, ValueError) as e:  # a name too long for the file system, a NUL character
+            reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+            raise MapError(f"cannot read the {kind} file: {reason}", cut(str(name_or_path))) from None
+        if not exists:  # a folder or a pipe: refused by files.read_text, naming it
+            raise MapError(f"no such {kind} file or shipped {kind} name: {cut(str(name_or_path))} "
+                           f"(shipped {kind}s: {', '.join(shipped)})", cut(str(name_or_path)))
     return files.read_text(path, MapError, f"the {kind} file", bom=True), path

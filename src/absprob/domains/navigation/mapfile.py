@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     import numpy as np
 
+from ...checks import cut, shown
 from ...files import control_characters, is_control, split_lines
 from ..base import read_map_text, shipped_files
 from ...errors import Location, MapError, ParameterError, Problem
@@ -32,6 +33,7 @@ GOAL_ROLES = ("source", "target", "goal")
 DIRECTIVES = GOAL_ROLES + ("name",)
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 _INTEGER = re.compile(r"[+-]?[0-9]+")
+MAX_COORDINATE_DIGITS = 9  # a map of 10^9 rows would not fit in memory; longer numbers are not read
 _WORD = {WALL: "wall", ROOM: "room", CORRIDOR: "corridor", DOOR: "door"}
 _SIDE = {k: f"a {w}" for k, w in _WORD.items()} | {"outside": "outside the grid"}
 _CHARACTERS = "(walls are # or -, rooms ., corridors :, doors d)"
@@ -154,11 +156,11 @@ class NavMap:
             if g.name == name:
                 return g
         known = ", ".join(g.name for g in self.goals) or "none"
-        raise ParameterError(f"unknown goal {name!r} on map {self.name}; its goals are {known}")
+        raise ParameterError(f"unknown goal {shown(name)} on map {self.name}; its goals are {known}")
 
     def goals_by_role(self, role: str) -> tuple[Goal, ...]:
         if role not in GOAL_ROLES:
-            raise ParameterError(f"unknown goal role {role!r}; the roles are {', '.join(GOAL_ROLES)}")
+            raise ParameterError(f"unknown goal role {shown(role)}; the roles are {', '.join(GOAL_ROLES)}")
         return tuple(g for g in self.goals if g.role == role)
 
 
@@ -302,12 +304,12 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
                 continue
             if goal.name in first_of_name:
                 first = first_of_name[goal.name].line
-                report(number, words[1][1], f"goal {goal.name} is defined twice (first at line {first})")
+                report(number, words[1][1], f"goal {cut(goal.name)} is defined twice (first at line {first})")
             first_of_name.setdefault(goal.name, goal)
             goals.append(goal)
             columns[number] = words[2][1]
         else:
-            report(number, col, f"unknown directive {word!r} (the directives are {', '.join(DIRECTIVES)})")
+            report(number, col, f"unknown directive {shown(word)} (the directives are {', '.join(DIRECTIVES)})")
 
     layout: _Layout | None = None
     if not rows:
@@ -330,11 +332,15 @@ def _parse_goal(number: int, words: list[tuple[str, int]], report) -> Goal | Non
     (goal_name, name_col), *coordinates = words[1:]
     ok = True
     if not _IDENTIFIER.fullmatch(goal_name):
-        report(number, name_col, f"goal name {goal_name!r} must be a letter followed by letters, digits or '_'")
+        report(number, name_col, f"goal name {shown(goal_name)} must be a letter followed by letters, digits or '_'")
         ok = False
     for (value, value_col), what in zip(coordinates, ("ROW", "COL")):
         if not _INTEGER.fullmatch(value):
-            report(number, value_col, f"{what} of goal {goal_name} must be a whole number, got {value!r}")
+            report(number, value_col, f"{what} of goal {cut(goal_name)} must be a whole number, got {shown(value)}")
+            ok = False
+        elif len(value.lstrip("+-")) > MAX_COORDINATE_DIGITS:
+            report(number, value_col, f"{what} of goal {cut(goal_name)} has {len(value.lstrip('+-'))} digits, "
+                                      f"beyond the size of any map (at most {MAX_COORDINATE_DIGITS})")
             ok = False
     if not ok:
         return None
@@ -476,7 +482,7 @@ def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
             count += 1
         for g in placed:
             if n_free == 1:
-                report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} is the only free cell: "
+                report(g.line, columns[g.line], f"goal {cut(g.name)} at {_fmt(g.cell)} is the only free cell: "
                        "an episode starts on another cell, so there is nowhere to start")
                 continue
             mine = component[g.row * width + g.col]
@@ -505,7 +511,7 @@ def _grid_neighbours(i: int, width: int, size: int) -> list[int]:
 def _report_lost(g: Goal, lost, width: int, columns, report) -> None:
     shown = ", ".join(_fmt(divmod(int(i), width)) for i in lost[:3])
     cells_text = f"{len(lost)} cell{'s' if len(lost) > 1 else ''}, e.g. {shown}"
-    report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} cannot be reached from {cells_text}")
+    report(g.line, columns[g.line], f"goal {cut(g.name)} at {_fmt(g.cell)} cannot be reached from {cells_text}")
 
 
 def _check_geometry_arrays(rows, first_line, goals, columns, report) -> _Layout:
@@ -568,14 +574,14 @@ def _check_goal_cells(rows, goals: list[Goal], columns, report) -> list[Goal]:
     for g in goals:
         where = (g.line, columns[g.line])
         if not (0 <= g.row < height and 0 <= g.col < width):
-            report(*where, f"goal {g.name} at {_fmt(g.cell)} is outside the grid ({height} rows x {width} "
+            report(*where, f"goal {cut(g.name)} at {_fmt(g.cell)} is outside the grid ({height} rows x {width} "
                            f"columns: rows 0-{height - 1}, columns 0-{width - 1})")
         elif (k := _kind(rows, g.cell)) != ROOM:
-            report(*where, f"goal {g.name} at {_fmt(g.cell)} is on a {_WORD[k]} cell "
+            report(*where, f"goal {cut(g.name)} at {_fmt(g.cell)} is on a {_WORD[k]} cell "
                            f"{rows[g.row][g.col]!r}; goals must be room cells '.'")
         elif g.cell in first_on_cell:
             other = first_on_cell[g.cell]
-            report(*where, f"goal {g.name} is on the same cell as goal {other.name} (line {other.line})")
+            report(*where, f"goal {cut(g.name)} is on the same cell as goal {other.name} (line {other.line})")
         else:
             first_on_cell[g.cell] = g
     return list(first_on_cell.values())
@@ -602,7 +608,7 @@ def _check_reachable(free: np.ndarray, doors: list[Door], goals: list[Goal], col
     _, component = csgraph.connected_components(graph, directed=False)
     for g in goals:
         if len(cells) == 1:
-            report(g.line, columns[g.line], f"goal {g.name} at {_fmt(g.cell)} is the only free cell: "
+            report(g.line, columns[g.line], f"goal {cut(g.name)} at {_fmt(g.cell)} is the only free cell: "
                    "an episode starts on another cell, so there is nowhere to start")
             continue
         lost = cells[component != component[index[g.cell]]]
