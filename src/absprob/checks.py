@@ -28,15 +28,17 @@ LIMITS: dict[str, tuple[int, int]] = {
 """The range of every integer absprob counts with, by the name it has as an option and as a
 configuration key: what the kernels' 64-bit counters and the machine's memory can hold."""
 
-STEP_SECONDS = 4e-7
-"""Seconds per learning step on one core, rounded up from ``absprob learn --goal T1
---executions 10 --threads 1`` (Q-learning: 671,313 steps at 4.0-4.8 M steps/s) and with
-``--library`` of 5 sources' own policies (PRQ-learning: 509,235 steps at 2.8-4.7 M steps/s), on
-a 2-core machine shared with other work."""
-ITERATION_SECONDS = 2.5e-3
-"""Seconds per AbsProb-PI iteration and source task on one core, rounded up from ``absprob plan
---goals S1,S2,S3,S4,S5 --max-iterations 200`` on fv2006 (1.6-2.2 s for 200 iterations of 5
-tasks), same machine."""
+STEP_SECONDS = 6e-8
+"""Seconds per learning step on one core: the slowest row of ``benchmarks/bench_learning.py``
+(run_learning with a 20-policy library, preparation included: 17.4 M steps/s on one idle core of
+a 2-core machine, docs/learning.md), rounded up. The same machine shared with other work (load
+average 14) ran ``absprob learn --goal T1 --executions 20 --episodes 20000 --threads 1
+--library`` (5 policies, 8.1 M steps) at 2.7-6.9 M steps/s."""
+ITERATION_SECONDS = 5e-4
+"""Seconds per AbsProb-PI iteration and source task on one core: the paper-scale run planned
+172,000 of them in 10.2 s on 2 idle cores (0.12 ms each, docs/experiments.md), rounded up for
+the fixed cost of an iteration of a one-task plan. Under load 15, ``absprob plan
+--max-iterations 200`` took 5.0 s for 20 tasks (1.3 ms each) and 1.9 s for one task."""
 BYTES_PER_EPISODE = 8 * 6
 """Memory of one execution's episode while it learns: gains, steps, reached, chosen, c_k and a copy."""
 LONG_SECONDS = 3600.0
