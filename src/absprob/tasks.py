@@ -330,7 +330,7 @@ def file_stamp(name: str) -> tuple[int, int] | None:
     """(mtime, size) of a map file, so an edited file is parsed again; None for shipped names."""
     try:
         st = os.stat(name)
-    except OSError:
+    except (OSError, ValueError):  # no such file, or a name no file can have (a NUL)
         return None
     return (st.st_mtime_ns, st.st_size)
 

@@ -57,12 +57,14 @@ def read_map_text(name_or_path: str | os.PathLike, shipped: dict[str, Path], kin
         path = shipped[name_or_path]
     else:
         path = Path(name_or_path)
+        name = cut(str(name_or_path).replace("\0", "\\0"))  # a NUL shown, not printed
+        if "\0" in str(name_or_path):
+            raise MapError(f"cannot read the {kind} file: its name holds a NUL character", name)
         try:
             exists = path.exists()
-        except (OSError, ValueError) as e:  # a name too long for the file system, a NUL character
-            reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
-            raise MapError(f"cannot read the {kind} file: {reason}", cut(str(name_or_path))) from None
+        except OSError as e:  # a name too long for the file system
+            raise MapError(f"cannot read the {kind} file: {e.strerror or e}", name) from None
         if not exists:  # a folder or a pipe: refused by files.read_text, naming it
-            raise MapError(f"no such {kind} file or shipped {kind} name: {cut(str(name_or_path))} "
-                           f"(shipped {kind}s: {', '.join(shipped)})", cut(str(name_or_path)))
+            raise MapError(f"no such {kind} file or shipped {kind} name: {name} "
+                           f"(shipped {kind}s: {', '.join(shipped)})", name)
     return files.read_text(path, MapError, f"the {kind} file", bom=True), path

@@ -158,7 +158,8 @@ def check_run(config: ReproductionConfig, what: str, allow_long: bool = False, w
     for e in LEARNING_EXPERIMENTS:
         if e in config.experiments:
             exp = getattr(config, f"fig{e}")
-            blocks = config.knowledge.orderings + exp.executions // config.block
+            q, r = divmod(exp.executions, config.knowledge.orderings)  # as split_executions, counted
+            blocks = r * -(-(q + 1) // config.block) + (config.knowledge.orderings - r) * -(-q // config.block)
             cells += len(exp.methods) * len(exp.n_values if e == "11" else exp.targets) * blocks
             longest = max(longest, exp.episodes if e == "11" else config.learning.episodes)
     # each cell keeps two curves of its episodes; each worker learns a block of executions
