@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import HealthCheck, given, settings
 
 from absprob import checks
 from absprob.checks import check_range, check_work, cut, parse_address, shown
 from absprob.errors import ParameterError
 from absprob.experiments.cells import check_run, implied_work
-from absprob.experiments.config import parse_config, scale_config
+from absprob.experiments.config import load_config, parse_config, scale_config
+from absprob.experiments.sensitivity import vary
+from tests.fuzz.inputs import VALID_CONFIG, addresses, config_texts, outcome, run_checked, vary_items
 
 
 def test_shown_cuts_long_values_and_describes_integers_python_cannot_print():
@@ -101,3 +104,37 @@ def test_a_run_whose_curves_exceed_the_memory_is_refused_even_when_allowed(monke
     monkeypatch.setattr(checks, "physical_memory", lambda: 10**6)
     with pytest.raises(ParameterError, match=r"the quick scale \(216 cells of up to 2000 episodes\) needs about"):
         check_run(scale_config("quick"), "the quick scale", allow_long=True)
+
+
+# -- generated values (tests/fuzz/inputs.py): a result or one short line naming where -------------
+
+FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                      HealthCheck.too_slow])
+
+
+@FAST
+@given(address=addresses())
+def test_generated_addresses_give_a_host_and_port_or_one_line(address):
+    if outcome(lambda: parse_address(address), "--address") == "ok":
+        host, port = parse_address(address)
+        assert host and (port is None or 1 <= port <= 65535)
+
+
+BASE = parse_config(VALID_CONFIG, "base.toml")
+
+
+@FAST
+@given(item=vary_items())
+def test_generated_vary_items_give_checked_runs_or_one_line(item):
+    if outcome(lambda: vary(BASE, item), "--vary") == "ok":
+        for run in vary(BASE, item):
+            run_checked(run.config, f"run {run.name[:40]}")
+
+
+@FAST
+@given(text=config_texts())
+def test_generated_configurations_that_load_pass_the_work_check_only_within_the_hour(tmp_path, text):
+    path = tmp_path / "c.toml"
+    path.write_bytes(text.encode("utf-8", errors="surrogatepass"))
+    if outcome(lambda: load_config(path), str(path)) == "ok":
+        run_checked(load_config(path), str(path))

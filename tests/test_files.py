@@ -17,7 +17,10 @@ from absprob.domains.navigation import load_map, parse_map
 from absprob.errors import ConfigError, MapError, ParameterError, PolicyFileError
 from absprob.experiments.config import load_config
 from absprob.policies import AbstractPolicy, load_library
-from tests.fuzz.inputs import VALID_POLICY, config_texts, mutated_text, outcome, policy_texts, valid_maps
+from tests.fuzz.inputs import (
+    VALID_CONFIG, VALID_POLICY, config_texts, maps_with_long_coordinates, mutated_text, outcome, policy_texts,
+    valid_maps,
+)
 
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                       HealthCheck.too_slow])
@@ -48,6 +51,16 @@ def test_mutated_maps_keep_the_contract(tmp_path, text):
 
 
 @FAST
+@given(text=maps_with_long_coordinates())
+def test_goal_coordinates_of_any_length_keep_the_contract(tmp_path, text):
+    from absprob.domains.navigation.mapfile import check_map
+
+    path = write(tmp_path, "m.map", text)
+    outcome(lambda: load_map(path), path)
+    outcome(lambda: check_map(path), path)
+
+
+@FAST
 @given(text=policy_texts())
 def test_mutated_policy_files_keep_the_contract(tmp_path, text):
     path = write(tmp_path, "p.json", text)
@@ -65,9 +78,10 @@ def test_mutated_configurations_keep_the_contract(tmp_path, text):
 # -- the inputs of the issue, one by one --------------------------------------------------------
 
 
-def test_the_valid_policy_of_the_generators_loads(tmp_path):
+def test_the_valid_policy_and_configuration_of_the_generators_load(tmp_path):
     path = write(tmp_path, "p.json", json.dumps(VALID_POLICY))
     assert len(AbstractPolicy.load(path)) == 2
+    assert load_config(write(tmp_path, "c.toml", VALID_CONFIG)).knowledge.sources == ("S1", "S2", "S3")
 
 
 @pytest.mark.parametrize("state, message", [

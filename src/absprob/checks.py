@@ -59,8 +59,12 @@ def shown(value: Any, limit: int = SHOWN) -> str:
 
 
 def cut(text: str, limit: int = SHOWN) -> str:
-    """``text`` as it is for a message, cut to about ``limit`` characters (``shown`` without quotes)."""
-    return text if len(text) <= limit else text[:limit - 20] + f"... ({len(text)} characters)"
+    """``text`` for a message without quotes, cut to about ``limit`` characters, a character that
+    is not printable (a line break, a lone surrogate) escaped as ``repr`` does: one printable line."""
+    head = text if len(text) <= limit else text[:limit - 20]
+    if not head.isprintable():
+        head = "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in head)
+    return head if len(text) <= limit else head + f"... ({len(text)} characters)"
 
 
 def check_range(name: str, value: Any, low: float | None = None, high: float | None = None, *,

@@ -1,5 +1,6 @@
 """The command line's contract on generated inputs (issue 12): exit status 0, or 1 with lines
-that each name the file; never a traceback, never a hang."""
+that each name the file (or the option); never a traceback, never a hang, never a run of
+implied hours."""
 
 from __future__ import annotations
 
@@ -9,7 +10,10 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 
 from absprob.cli import main
-from tests.fuzz.inputs import mutated_text, policy_texts, time_bound, valid_maps
+from tests.fuzz.inputs import (
+    MESSAGE_LINE, addresses, config_texts, counted_seconds, mutated_text, policy_texts, time_bound, valid_maps,
+    vary_items,
+)
 
 FAST = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                       HealthCheck.too_slow])
@@ -43,6 +47,57 @@ def test_policy_show_gives_a_picture_or_one_line(tmp_path, capsys, text):
     path.write_bytes(text.encode("utf-8", errors="surrogatepass"))
     status, out, err = run(["policy", "show", str(path), "--map", str(tmp_path / "small.map"), "--goal", "G0"], capsys)
     assert status == 0 and "W* =" in out or status == 1 and err.count("\n") == 1 and str(path) in err
+
+
+@FAST
+@given(text=policy_texts())
+def test_library_show_lists_or_gives_one_line(tmp_path, capsys, text):
+    path = tmp_path / "l.json"
+    path.write_bytes(text.encode("utf-8", errors="surrogatepass"))
+    status, out, err = run(["library", "show", str(path)], capsys)
+    assert status == 0 and out.startswith(f"library {path}: 1 member") or \
+        status == 1 and err.count("\n") == 1 and str(path) in err and len(err) <= MESSAGE_LINE
+
+
+class Reached(Exception):
+    """The command got past every check to the runner."""
+
+
+def stop_at_the_runner(monkeypatch, reached: list) -> None:
+    def runner(config, *args, **kwargs):
+        reached.append(config)
+        raise Reached
+
+    monkeypatch.setattr("absprob.experiments.runner.reproduce", runner)
+
+
+@FAST
+@given(text=config_texts())
+def test_reproduce_refuses_a_configuration_in_one_line_or_runs_within_the_hour(tmp_path, capsys, monkeypatch, text):
+    path = tmp_path / "c.toml"
+    path.write_bytes(text.encode("utf-8", errors="surrogatepass"))
+    reached: list = []
+    stop_at_the_runner(monkeypatch, reached)
+    try:
+        status, out, err = run(["reproduce", "--config", str(path), "--out", str(tmp_path / "out"), "--jobs", "1"], capsys)
+    except Reached:
+        assert counted_seconds(reached[0]) <= 3600
+        return
+    assert status == 1 and err.count("\n") == 1 and str(path) in err and len(err) <= MESSAGE_LINE, err[:300]
+
+
+@FAST
+@given(item=vary_items(), address=addresses())
+def test_sensitivity_refuses_a_vary_item_or_an_address_in_one_line(tmp_path, capsys, monkeypatch, item, address):
+    """A bad --vary or --address is named; a good one gets past every check (the study does not run)."""
+    monkeypatch.setattr("absprob.experiments.sensitivity.run_study", lambda runs, *a, **k: Path("none"))
+    argv = ["sensitivity", f"--vary={item}", "--placements", "0", "--out", str(tmp_path / "out"), "--jobs", "1"]
+    for extra in ([], ["--backend", "dask", f"--address={address}"]):
+        status, out, err = run(argv + extra, capsys)
+        named = "--vary" in err or "--address" in err
+        assert status == 0 and "runs; report: none" in out or \
+            status == 1 and err.count("\n") == 1 and named and len(err) <= MESSAGE_LINE, err[:300]
+    assert not (tmp_path / "out").exists()
 
 
 def test_special_files_on_the_command_line_end_in_one_line(tmp_path, capsys):

@@ -1,7 +1,9 @@
-"""Generated inputs of every kind a user hands absprob (maps, policy files, configurations),
-valid and mutated, and the contract each must meet: a result, or one AbsprobError whose every
-line names the file (exit status 1 on the command line); never another exception, never a
-hang. Shared by the property tests and by the longer fuzz run (run_fuzz.py)."""
+"""Generated inputs of every kind a user hands absprob (maps, policy files, configurations,
+``--vary`` values, cluster addresses), valid and mutated, and the contract each must meet: a
+result, or one AbsprobError whose every line names where the input was given (the file, the
+option) and stays short (exit status 1 on the command line); never another exception, never a
+hang, never a run of implied hours. Shared by the property tests and by the longer fuzz run
+(run_fuzz.py)."""
 
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ from absprob.domains.navigation.model import ACTION_PREDICATES, NAVIGATION
 from absprob.errors import AbsprobError
 
 TIME_BOUND = 10  # seconds any one input may take before it counts as a hang
+MESSAGE_LINE = 1000  # characters a line of a message may have: values in messages are cut
 
 # -- maps -------------------------------------------------------------------------------------
 
@@ -60,6 +63,23 @@ def mutated_text(draw, base: st.SearchStrategy[str]) -> str:
     return text
 
 
+COORDINATE_DIGITS = (1, 2, 9, 10, 19, 20, 4300, 4301, 5000)
+
+
+@st.composite
+def maps_with_long_coordinates(draw) -> str:
+    """A valid map whose goal coordinates are numbers of any length, signs and zeros included."""
+    lines = draw(valid_maps()).splitlines()
+    goals = [i for i, line in enumerate(lines) if line.split(" ")[0] in ("source", "target", "goal")]
+    i = draw(st.sampled_from(goals))
+    role, name, row, col = lines[i].split(" ")
+    digits = draw(st.sampled_from(COORDINATE_DIGITS))
+    number = draw(st.sampled_from(("", "+", "-", "0"))) + draw(st.sampled_from("123456789")) * digits
+    row, col = (number, col) if draw(st.booleans()) else (row, number)
+    lines[i] = f"{role} {name} {row} {col}"
+    return "\n".join(lines) + "\n"
+
+
 # -- policy files ------------------------------------------------------------------------------
 
 PREDICATES = NAVIGATION.state_predicates + ("inside", "seeDoor")
@@ -94,12 +114,17 @@ VALID_POLICY = {
 }
 
 
+METADATA_KEYS = ("planner", "source_tasks", "objective", "epsilon", "iterations", "gap", "order", "groups", "delta",
+                 "map", "converged", "kind", "rule", "entered")
+ODD_STRINGS = ["\ud800", "a\udfffb", "\U0001F600", "x" * 100_000, "\x1b[2J", "", ["\ud800"], {"\udc00": 1}, [1, 2], 3, None]
+
+
 @st.composite
 def policy_texts(draw) -> str:
     """The JSON text of a valid policy mutated at the JSON level or the text level."""
     data = json.loads(json.dumps(VALID_POLICY))
     for _ in range(draw(st.integers(0, 3))):
-        kind = draw(st.sampled_from(("state", "value", "drop", "field", "deep", "digits", "text")))
+        kind = draw(st.sampled_from(("state", "value", "drop", "field", "metadata", "deep", "digits", "text")))
         if kind in ("state", "value") and not isinstance(data.get("policy"), dict):
             data["policy"] = {}
         if kind == "state":
@@ -111,6 +136,14 @@ def policy_texts(draw) -> str:
             data.pop(draw(st.sampled_from(sorted(data))))
         elif kind == "field":
             data[draw(st.sampled_from(("format", "version", "domain_class", "existential", "abstract_actions", "policy")))] = draw(json_values())
+        elif kind == "metadata":
+            if not isinstance(data.get("metadata"), dict) or draw(st.integers(0, 5)) == 0:
+                data["metadata"] = draw(json_values()) if draw(st.booleans()) else {}
+                if draw(st.booleans()):
+                    data.pop("metadata")
+            else:
+                key = draw(st.sampled_from(METADATA_KEYS) | st.text(max_size=5))
+                data["metadata"][key] = draw(json_values() | st.sampled_from(ODD_STRINGS))
         elif kind == "deep":
             n = draw(st.sampled_from((10, 70, 5000)))
             return json.dumps(data)[:-1] + ', "metadata": ' + "[" * n + "]" * n + "}"
@@ -140,22 +173,44 @@ targets = ["T1"]
 n = 3
 executions = 6
 
+[fig11]
+n_values = [1, 3]
+
+[fig12]
+n = 3
+
 [sizes]
 n = 3
 """
 
 TOML_VALUES = ["[]", "[[]]", "-1", "0", "1e999", "nan", "\"x\"", "true", "{}", "1" * 5001, "[" * 3000 + "]" * 3000,
-               "2014", "[\"S1\", \"S1\"]", "0.5", "9223372036854775808"]
+               "2014", "[\"S1\", \"S1\"]", "0.5", "9223372036854775808", "inf", "-inf", "1e20", "1_000_000_000_000",
+               "100000000000000000000", "2_000_000_000", "1000000", "\"" + "y" * 100_000 + "\"", "[\"LG1000\"]",
+               "[\"LG" + "9" * 400 + "\"]", "[\"LG2\", \"no_transfer\"]", "\"\\ud800\"", "1.5", "[1, 2]"]
+CONFIG_KEYS = {"": ("seed", "block", "scale", "experiments"),
+               "learning": ("episodes", "horizon", "mu", "gamma", "epsilon", "tau0", "delta_tau", "q_init", "ties"),
+               "knowledge": ("orderings", "max_iterations", "own_iterations", "patience", "tolerance", "gap_tolerance",
+                             "epsilon", "deltas", "sources", "group_share", "step"),
+               "fig10": ("executions", "n", "methods", "targets"), "sizes": ("n",), "placement": ("seed",)}
+"""Keys a mutation sets (to any of TOML_VALUES): the counts, tolerances and lists of every table."""
 
 
 @st.composite
 def config_texts(draw) -> str:
     lines = VALID_CONFIG.split("\n")
     for _ in range(draw(st.integers(0, 3))):
-        kind = draw(st.sampled_from(("value", "drop", "table", "text")))
+        kind = draw(st.sampled_from(("value", "key", "drop", "table", "text")))
         i = draw(st.integers(0, len(lines) - 1))
         if kind == "value" and "=" in lines[i]:
             lines[i] = lines[i].split("=")[0] + "= " + draw(st.sampled_from(TOML_VALUES))
+        elif kind == "key":  # a known key of a table, inserted right below its header (or at the top)
+            table = draw(st.sampled_from(sorted(CONFIG_KEYS)))
+            line = f"{draw(st.sampled_from(CONFIG_KEYS[table]))} = {draw(st.sampled_from(TOML_VALUES))}"
+            at = lines.index(f"[{table}]") + 1 if f"[{table}]" in lines else 0
+            if table and f"[{table}]" not in lines:
+                lines.append(f"[{table}]")
+                at = len(lines)
+            lines.insert(at, line)
         elif kind == "drop":
             del lines[i]
         elif kind == "table":
@@ -163,6 +218,35 @@ def config_texts(draw) -> str:
         else:
             return draw(mutated_text(st.just("\n".join(lines))))
     return "\n".join(lines)
+
+
+@st.composite
+def vary_items(draw) -> str:
+    """``--vary KEY=V1,V2`` items: known keys (sometimes unknown ones), each value plausible,
+    huge, infinite or wrongly typed; sometimes any text."""
+    if draw(st.integers(0, 9)) == 0:
+        return draw(st.text(max_size=12))
+    table = draw(st.sampled_from(sorted(CONFIG_KEYS)))
+    key = draw(st.sampled_from(CONFIG_KEYS[table])) if draw(st.integers(0, 5)) else draw(st.text(max_size=6))
+    key = f"{table}.{key}" if table else key
+    plausible = st.sampled_from(["2", "3", "10", "1000", "0.5", "0.01", "first", "true", "line-search", "[\"LG2\"]"])
+    odd = st.sampled_from(TOML_VALUES[:-1] + ["1,2", "[1,2]", "", "LG5"]) | st.text(max_size=6)
+    values = [draw(plausible if draw(st.integers(0, 2)) else odd) for _ in range(draw(st.integers(1, 3)))]
+    return f"{key}={','.join(values)}"
+
+
+# -- cluster addresses ------------------------------------------------------------------------
+
+ADDRESS_PARTS = ["tcp://", "ray://", "", "x", "host", "10.0.0.1", "[::1]", "[::1", "::", ":", ":::", "0", "8786",
+                 "65535", "65536", "70000", "-1", "9" * 30, "é", " ", "\x00", "/path", "?q", "#f", "@", "[", "]"]
+
+
+@st.composite
+def addresses(draw) -> str:
+    """Host and port pieces glued together in any order, or any text."""
+    if draw(st.integers(0, 4)) == 0:
+        return draw(st.text(max_size=20))
+    return "".join(draw(st.lists(st.sampled_from(ADDRESS_PARTS), min_size=1, max_size=5)))
 
 
 # -- the contract ------------------------------------------------------------------------------
@@ -187,15 +271,42 @@ def time_bound(seconds: int = TIME_BOUND) -> Iterator[None]:
 
 
 def outcome(read: Callable[[], Any], path: str) -> str:
-    """'ok', or 'refused' when an AbsprobError names the file on every line; anything else
-    (another exception, a message not naming the file, a hang) raises AssertionError."""
+    """'ok', or 'refused' when an AbsprobError names the file (or option) ``path`` on every
+    line, each line short; anything else (another exception, a message not naming the file, a
+    line of more than MESSAGE_LINE characters, a hang) raises AssertionError."""
     try:
         with time_bound():
             read()
     except AbsprobError as e:
         lines = str(e).splitlines()
-        assert lines and all(line.startswith(path) for line in lines), f"message does not name {path}: {e}"
+        assert lines and all(line.startswith(path) for line in lines), f"message does not name {path}: {str(e)[:300]}"
+        assert all(len(line) <= MESSAGE_LINE for line in lines), f"a line of {max(map(len, lines))} characters"
         return "refused"
     except Hang as e:
         raise AssertionError(f"hang: {e}") from None
+    return "ok"
+
+
+def counted_seconds(config) -> float:
+    """The learning work of a configuration at STEP_SECONDS, summed over its enumerated cells:
+    an independent count of what ``cells.implied_work`` counts without making the cells."""
+    from absprob.checks import STEP_SECONDS
+    from absprob.experiments.cells import all_cells
+
+    return sum(c.executions * c.episodes for c in all_cells(config)) * config.learning.horizon * STEP_SECONDS
+
+
+def run_checked(config, what: str) -> str:
+    """'ok' when the run passes the checks before any work, and its learning alone then fits in
+    the hour (counted cell by cell); 'refused' when the checks stop it in one line naming ``what``."""
+    from absprob.checks import LONG_SECONDS
+    from absprob.experiments.cells import check_run
+    from absprob.errors import ParameterError
+
+    try:
+        check_run(config, what)
+    except ParameterError as e:
+        assert str(e).startswith(what) and "\n" not in str(e) and len(str(e)) <= MESSAGE_LINE, str(e)[:300]
+        return "refused"
+    assert counted_seconds(config) <= LONG_SECONDS, f"{what}: a run of {counted_seconds(config) / 3600:.1f} hours passed"
     return "ok"

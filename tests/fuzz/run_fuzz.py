@@ -1,11 +1,14 @@
 """The longer fuzz run of issue 12 (not part of the default suite): many generated valid and
-mutated maps, policy files and configurations, and special files on the command line; prints
-how many inputs of each kind were tried and how each ended.
+mutated maps (goal coordinates of any length too), policy files (metadata too), configurations
+(their implied work too), ``--vary`` items and cluster addresses, and special files on the
+command line; prints how many inputs of each kind were tried and how each ended.
 
     PYTHONPATH=src python -m tests.fuzz.run_fuzz [--examples N] [--seed S]
 
-Outcomes: ``ok`` (read), ``refused`` (one AbsprobError naming the file on every line),
-``FAILED`` (another exception, a message not naming the file, or a hang beyond TIME_BOUND s).
+Outcomes: ``ok`` (read, and a configuration's run passed the checks within the hour counted
+cell by cell), ``refused`` (one AbsprobError naming the file or option on every line, lines
+short), ``FAILED`` (another exception, a message not naming where, a line too long, a hang
+beyond TIME_BOUND s, a run of implied hours let through).
 Exit status 1 if any input FAILED; the first failures are printed in full.
 """
 
@@ -22,25 +25,53 @@ from pathlib import Path
 
 from hypothesis import HealthCheck, given, seed, settings
 
+from absprob.checks import parse_address
 from absprob.domains.navigation import load_map
-from absprob.experiments.config import load_config
+from absprob.experiments.config import load_config, parse_config
+from absprob.experiments.sensitivity import vary
 from absprob.policies import AbstractPolicy, load_library
 
-from .inputs import config_texts, mutated_text, outcome, policy_texts, valid_maps
+from .inputs import (
+    VALID_CONFIG, addresses, config_texts, maps_with_long_coordinates, mutated_text, outcome, policy_texts,
+    run_checked, valid_maps, vary_items,
+)
 
 COMMAND_BOUND = 60  # seconds for one command in a subprocess, the interpreter's start-up included (a loaded machine)
 
+
+
+def _configuration(path: str) -> None:
+    outcome(lambda: load_config(path), path)  # refused: raises the same error again below
+    run_checked(load_config(path), path)
+
+
+def _vary(path: str) -> None:
+    base = parse_config(VALID_CONFIG, "base.toml")
+    for run in vary(base, Path(path).read_text(encoding="utf-8", errors="surrogatepass")):
+        run_checked(run.config, f"run {run.name[:40]}")
+
+
+def _address(path: str) -> None:
+    host, port = parse_address(Path(path).read_text(encoding="utf-8", errors="surrogatepass"))
+    assert host and (port is None or 1 <= port <= 65535), (host, port)
+
+
+# kind: (generated text, file suffix, what reads the file, where a refusal must say it was given
+# (None: the file itself))
 KINDS = {
-    "valid map": (valid_maps(), ".map", lambda p: load_map(p)),
-    "mutated map": (mutated_text(valid_maps()), ".map", lambda p: load_map(p)),
-    "policy file": (policy_texts(), ".json", lambda p: AbstractPolicy.load(p)),
-    "library file": (policy_texts(), ".json", lambda p: load_library(p)),
-    "configuration": (config_texts(), ".toml", lambda p: load_config(p)),
+    "valid map": (valid_maps(), ".map", lambda p: load_map(p), None),
+    "mutated map": (mutated_text(valid_maps()), ".map", lambda p: load_map(p), None),
+    "goal coordinate": (maps_with_long_coordinates(), ".map", lambda p: load_map(p), None),
+    "policy file": (policy_texts(), ".json", lambda p: AbstractPolicy.load(p), None),
+    "library file": (policy_texts(), ".json", lambda p: load_library(p), None),
+    "configuration": (config_texts(), ".toml", _configuration, None),
+    "--vary item": (vary_items(), ".txt", _vary, "--vary"),
+    "address": (addresses(), ".txt", _address, "--address"),
 }
 
 
 def fuzz_kind(kind: str, examples: int, folder: Path, counts: Counter, failures: list, rng_seed: int) -> None:
-    strategy, suffix, read = KINDS[kind]
+    strategy, suffix, read, where = KINDS[kind]
     path = str(folder / f"input{suffix}")
 
     @seed(rng_seed)
@@ -50,7 +81,7 @@ def fuzz_kind(kind: str, examples: int, folder: Path, counts: Counter, failures:
     def run(text: str) -> None:
         Path(path).write_bytes(text.encode("utf-8", errors="surrogatepass"))
         try:
-            counts[(kind, outcome(lambda: read(path), path))] += 1
+            counts[(kind, outcome(lambda: read(path), where or path))] += 1
         except Exception as e:  # noqa: BLE001 - counted and shown, not raised (no shrinking)
             counts[(kind, "FAILED")] += 1
             failures.append((kind, text[:300], f"{type(e).__name__}: {e}"[:500]))
