@@ -13,7 +13,7 @@ import math
 import numbers
 import os
 import re
-from typing import Any, Mapping
+from typing import Any, Mapping, cast
 
 from .errors import ParameterError
 
@@ -75,11 +75,11 @@ def check_range(name: str, value: Any, low: float | None = None, high: float | N
         raise ParameterError(f"{name} = {shown(value)} must be {'an integer' if integer else 'a number'}")
     if not isinstance(value, numbers.Integral) and not math.isfinite(value):
         raise ParameterError(f"{name} = {shown(value)} must be a finite number")
-    bad = False
+    bad, number = False, cast(float, value)  # an int is compared exactly, never made a float
     if low is not None:
-        bad |= value <= low if low_open else value < low
+        bad |= number <= low if low_open else number < low
     if high is not None:
-        bad |= value >= high if high_open else value > high
+        bad |= number >= high if high_open else number > high
     if bad:
         lo = "" if low is None else ("(" if low_open else "[") + f"{low}"
         hi = "" if high is None else f"{high}" + (")" if high_open else "]")

@@ -271,7 +271,7 @@ def run_generalized_library(args) -> int:
     groups = _groups(args.groups)
     _check_out(args.out)
     names = _ordered(args, _goal_names(args))
-    if groups != "auto" and groups > len(names):  # group_sources would make one group per task
+    if isinstance(groups, int) and groups > len(names):  # group_sources would make one group per task
         raise ParameterError(f"--groups {shown(groups)} is more than the {plural(len(names), 'source task')}: "
                              f"give at most {len(names)} groups, or 'auto'")
     tasks = _compile(args, names)

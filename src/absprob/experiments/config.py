@@ -247,7 +247,7 @@ class ReproductionConfig:
                 if method not in known and not is_grouped(method):
                     raise ParameterError(f"{key}.methods: unknown method {shown(method)} "
                                          f"(choose from {', '.join(known)}, LG or LG<k>)")
-                if is_grouped(method) and method != GROUPED and (len(method) > 8 or group_count(method) > n_sources):
+                if is_grouped(method) and method != GROUPED and (len(method) > 8 or int(method[2:]) > n_sources):
                     raise ParameterError(f"{key}.methods: {shown(method)} asks for more groups than the {n_sources} "
                                          f"source tasks (LG<k> needs k <= {n_sources})")
         _check_int("sizes.n", self.sizes.n, 1)
