@@ -223,3 +223,21 @@ def test_a_megabyte_directive_word_is_cut(tmp_path, capsys):
     assert main(["map", "check", str(path)]) == 1
     out = capsys.readouterr().out
     assert "unknown directive 'xxxx" in out and "(1000000 characters)" in out and len(out) < 600
+
+
+@pytest.mark.parametrize("name", ["x" * 5000, "a\x00b"], ids=["5000 characters", "NUL"])
+def test_terrain_maps_share_the_check_of_the_name(name):
+    from absprob.domains.terrain.mapfile import load_terrain
+    from absprob.errors import MapError
+
+    with pytest.raises(MapError, match="cannot read the terrain map file") as caught:
+        load_terrain(name)
+    assert len(str(caught.value)) < 300 and "\x00" not in str(caught.value)
+
+
+def test_planning_weighs_its_work_too(capsys):
+    err = one_line(["plan", "--max-iterations", "10000000"], capsys)
+    assert err.startswith("absprob plan: error: --max-iterations 10000000 on 20 source tasks implies up to about") \
+        and "--allow-long" in err, err
+    err = one_line(["library", "--delta", "0.5", "--goals", "S1,S2", "--max-iterations", "10000000"], capsys)
+    assert "--max-iterations 10000000 on 2 source tasks implies up to about" in err

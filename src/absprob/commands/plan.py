@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 from .. import files
 from ..checks import LIMITS as RANGES
-from ..checks import check_options, shown
+from ..checks import ITERATION_SECONDS, check_options, check_work, shown
 from ..errors import ParameterError, PolicyFileError
 from . import plural
 
@@ -115,6 +115,8 @@ def _planner_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fallback", choices=FALLBACKS, default=DEFAULT_FALLBACK,
                    help=f"what the written policies do in an abstract state they never saw (default {DEFAULT_FALLBACK}; "
                         "'uniform' is the paper's; docs/transfer.md)")
+    p.add_argument("--allow-long", action="store_true",
+                   help="plan even when the work is estimated beyond an hour (docs/experiments.md)")
 
 
 def _config(args) -> AbsProbPIConfig:
@@ -133,6 +135,12 @@ def _check_out(path: str | None) -> None:
 
 LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": RANGES["max_iterations"], "delta": (0.0, 1.0),
           "gap_tolerance": (0.0, 1.0)}
+
+
+def _check_work(args, tasks: int, plans: int = 1) -> None:
+    """At most ``plans`` AbsProb-PI runs over all ``tasks``, each to --max-iterations."""
+    check_work(plans * tasks * args.max_iterations * ITERATION_SECONDS,
+               f"--max-iterations {args.max_iterations} on {plural(tasks, 'source task')}", args.allow_long)
 
 
 def _goal_names(args) -> list[str]:
@@ -167,7 +175,9 @@ def run_plan(args) -> int:
 
     config = _config(args)
     _check_out(args.out)
-    tasks = _compile(args, _goal_names(args))
+    names = _goal_names(args)
+    _check_work(args, len(names), plans=2)  # the generalized policy, then each task's own
+    tasks = _compile(args, names)
     start = time.perf_counter()
     result = absprob_pi_multiple(tasks, config)
     seconds = time.perf_counter() - start
@@ -228,6 +238,7 @@ def run_library(args) -> int:
         raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
     _check_out(args.out)
     names = _ordered(args, _goal_names(args))
+    _check_work(args, len(names))
     tasks = _compile(args, names)
     own = plan_own_policies(tasks, absprob_pi, config)
     result = build_library(tasks, args.delta, own_policies=own)
@@ -274,6 +285,7 @@ def run_generalized_library(args) -> int:
     if isinstance(groups, int) and groups > len(names):  # group_sources would make one group per task
         raise ParameterError(f"--groups {shown(groups)} is more than the {plural(len(names), 'source task')}: "
                              f"give at most {len(names)} groups, or 'auto'")
+    _check_work(args, len(names), plans=2)  # the own policies, then one policy per group (trial merges aside)
     tasks = _compile(args, names)
     own = plan_own_policies(tasks, absprob_pi, config)
     result = group_sources(tasks, groups, config, own_policies=own)
