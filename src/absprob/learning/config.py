@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
@@ -62,14 +61,9 @@ class LearningConfig:
         for name in ("mu", "epsilon", "psi0", "v"):
             check_range(name, _number(name, getattr(self, name)), 0.0, 1.0)
         check_range("gamma", _number("gamma", self.gamma), 0.0, 1.0, low_open=True, high_open=True)
-        check_range("tau0", _number("tau0", self.tau0))
+        check_range("tau0", _number("tau0", self.tau0))  # finite, as every checked number
         check_range("delta_tau", _number("delta_tau", self.delta_tau), 0.0)
-        if abs(self.tau0) == float("inf"):
-            raise ParameterError(f"tau0 = {shown(self.tau0)} must be finite")
-        if self.delta_tau == float("inf"):
-            raise ParameterError(f"delta_tau = {shown(self.delta_tau)} must be finite")
-        if not math.isfinite(_number("q_init", self.q_init)):
-            raise ParameterError(f"q_init = {shown(self.q_init)} must be a finite number")
+        check_range("q_init", _number("q_init", self.q_init))
         _choice("ties", self.ties, TIES)
         _choice("reuse_score", self.reuse_score, REUSE_SCORES)
 

@@ -33,7 +33,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..checks import check_range
+from ..checks import LIMITS, check_range, shown
 from ..errors import ParameterError
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
@@ -74,17 +74,17 @@ class AbsProbPIConfig:
 
     def __post_init__(self) -> None:
         if self.step not in STEPS:
-            raise ParameterError(f"step = {self.step!r} is not a planner step rule (known: {', '.join(STEPS)})")
+            raise ParameterError(f"step = {shown(self.step)} is not a planner step rule (known: {', '.join(STEPS)})")
         if self.gap_tolerance is not None:
             check_range("gap_tolerance", self.gap_tolerance, 0.0)
         check_range("epsilon", self.epsilon, 0.0, 1.0, high_open=True)
         if self.ties not in TIES:
-            raise ParameterError(f"ties = {self.ties!r} is not a tie rule (choose from {', '.join(TIES)})")
+            raise ParameterError(f"ties = {shown(self.ties)} is not a tie rule (choose from {', '.join(TIES)})")
         for name in ("max_iterations", "patience"):
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
-                raise ParameterError(f"{name} = {value!r} must be an integer")
-            check_range(name, int(value), 1)
+                raise ParameterError(f"{name} = {shown(value)} must be an integer")
+            check_range(name, int(value), *LIMITS[name])
         check_range("tolerance", self.tolerance, 0.0)
 
 
