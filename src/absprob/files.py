@@ -29,6 +29,7 @@ import unicodedata
 from pathlib import Path
 from typing import Any, BinaryIO, Callable, Iterator
 
+from .checks import cut, lone_surrogate
 from .errors import AbsprobError, FileFormatError, Location, ParameterError, Problem, ResultsError
 
 MiB = 1 << 20
@@ -57,7 +58,9 @@ def read_bytes(path: str | os.PathLike, error: ErrorKind = FileFormatError, what
         # O_NONBLOCK: opening a FIFO returns at once, so it can be refused instead of blocking
         fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as e:
-        raise error(f"cannot read {what}: {e.strerror}", name) from None
+        raise error(f"cannot read {what}: {e.strerror}", cut(name)) from None
+    except ValueError:  # a NUL character: no file can have that name
+        raise error(f"cannot read {what}: its name holds a NUL character", cut(name)) from None
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
@@ -170,7 +173,35 @@ def parse_json(text: str, path: str, error: ErrorKind = FileFormatError) -> Any:
         offset = _deep_offset(text, MAX_JSON_DEPTH)
         if offset is not None:
             raise error([Problem(_location(text, path, offset), f"JSON nested more than {MAX_JSON_DEPTH} deep")])
+    if (escape := _SURROGATE_ESCAPE.search(text)) and (where := _lone_surrogate(data)) is not None:
+        raise error([Problem(_location(text, path, escape.start()), f"the string at {where} holds a lone surrogate "
+                             f"({escape.group()}): it is not Unicode text")])
     return data
+
+
+# a \uD800-\uDFFF escape that is not half of a pair (a pair decodes to one code point beyond U+FFFF)
+_SURROGATE_ESCAPE = re.compile(r"\\u[dD][89abAB][0-9a-fA-F]{2}(?!\\u[dD][c-fC-F][0-9a-fA-F]{2})"
+                               r"|(?<!\\u[dD][89abAB][0-9a-fA-F]{2})\\u[dD][c-fC-F][0-9a-fA-F]{2}")
+
+
+def _lone_surrogate(data: Any) -> str | None:
+    """Where in the data (``metadata.planner``, ``policies[0]``) a string or key holds a lone
+    surrogate (only reached when the text has such an escape: a cheap test first)."""
+    stack: list[tuple[Any, str]] = [(data, "")]
+    while stack:
+        value, where = stack.pop()
+        if isinstance(value, str):
+            if lone_surrogate(value) >= 0:
+                return where or "the top"
+        elif isinstance(value, dict):
+            for key, item in value.items():
+                name = f"{where}.{cut(json.dumps(key)[1:-1])}".lstrip(".")  # escaped: one printable line
+                if lone_surrogate(key) >= 0:
+                    return f"{name} (a key)"
+                stack.append((item, name))
+        elif isinstance(value, list):
+            stack.extend((item, f"{where}[{i}]") for i, item in enumerate(value))
+    return None
 
 
 def _depth_exceeds(data: Any, limit: int) -> bool:

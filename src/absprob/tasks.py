@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING, Hashable
 import numpy as np
 
 from .domains.base import GroundModel
-from .errors import AbsprobError, ParameterError, check_range
+from .checks import check_range
+from .errors import AbsprobError, ParameterError
 from .memo import memoize
 from .relational import AbstractState, DomainClass, available_abstract_actions
 
@@ -341,7 +342,7 @@ def file_stamp(name: str) -> tuple[int, int] | None:
     """(mtime, size) of a map file, so an edited file is parsed again; None for shipped names."""
     try:
         st = os.stat(name)
-    except OSError:
+    except (OSError, ValueError):  # no such file, or a name no file can have (a NUL)
         return None
     return (st.st_mtime_ns, st.st_size)
 

@@ -14,7 +14,8 @@ import time
 from typing import TYPE_CHECKING
 
 from .. import files
-from ..arguments import check_options
+from ..checks import LIMITS as RANGES
+from ..checks import ITERATION_SECONDS, check_options, check_work, shown
 from ..errors import ParameterError, PolicyFileError
 from . import plural
 
@@ -116,6 +117,8 @@ def _planner_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fallback", choices=FALLBACKS, default=DEFAULT_FALLBACK,
                    help=f"what the written policies do in an abstract state they never saw (default {DEFAULT_FALLBACK}; "
                         "'uniform' is the paper's; docs/transfer.md)")
+    p.add_argument("--allow-long", action="store_true",
+                   help="plan even when the work is estimated beyond an hour (docs/experiments.md)")
 
 
 def _config(args) -> AbsProbPIConfig:
@@ -132,8 +135,14 @@ def _check_out(path: str | None) -> None:
         files.check_writable(path, "--out")
 
 
-LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": (1, 10**7), "delta": (0.0, 1.0),
+LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": RANGES["max_iterations"], "delta": (0.0, 1.0),
           "gap_tolerance": (0.0, 1.0)}
+
+
+def _check_work(args, tasks: int, plans: int = 1) -> None:
+    """At most ``plans`` AbsProb-PI runs over all ``tasks``, each to --max-iterations."""
+    check_work(plans * tasks * args.max_iterations * ITERATION_SECONDS,
+               f"--max-iterations {args.max_iterations} on {plural(tasks, 'source task')}", args.allow_long)
 
 
 def _goal_names(args) -> list[str]:
@@ -147,11 +156,11 @@ def _goal_names(args) -> list[str]:
         return names
     names = [n.strip() for n in args.goals.split(",") if n.strip()]
     if not names:
-        raise ParameterError(f"--goals {args.goals!r} names no goal")
+        raise ParameterError(f"--goals {shown(args.goals)} names no goal")
     for n in names:
         navmap.goal(n)  # unknown goal -> ParameterError naming the map's goals
     if len(set(names)) != len(names):
-        raise ParameterError(f"--goals {args.goals!r} names a goal twice")
+        raise ParameterError(f"--goals {shown(args.goals)} names a goal twice")
     return names
 
 
@@ -168,7 +177,9 @@ def run_plan(args) -> int:
 
     config = _config(args)
     _check_out(args.out)
-    tasks = _compile(args, _goal_names(args))
+    names = _goal_names(args)
+    _check_work(args, len(names), plans=2)  # the generalized policy, then each task's own
+    tasks = _compile(args, names)
     start = time.perf_counter()
     result = absprob_pi_multiple(tasks, config)
     seconds = time.perf_counter() - start
@@ -213,17 +224,17 @@ def _ordered(args, names: list[str]) -> list[str]:
     except ValueError:
         ordered = [n.strip() for n in text.split(",") if n.strip()]
         if sorted(ordered) != sorted(names):
-            raise ParameterError(f"--order {args.order!r} must list exactly the goals {', '.join(names)}") from None
+            raise ParameterError(f"--order {shown(args.order)} must list exactly the goals {', '.join(names)}") from None
         return ordered
     if seed < 0:
-        raise ParameterError(f"--order {args.order!r}: a seed must be an integer >= 0")
+        raise ParameterError(f"--order {shown(args.order)}: a seed must be an integer >= 0")
     return [names[i] for i in np.random.default_rng(seed).permutation(len(names))]
 
 
 def run_library(args) -> int:
     if args.show:
         if len(args.show) != 2 or args.show[0] != "show":
-            raise ParameterError(f"unexpected arguments {' '.join(args.show)!r}: give 'show FILE' to list a "
+            raise ParameterError(f"unexpected arguments {shown(' '.join(args.show))}: give 'show FILE' to list a "
                                  "library, or only options to build one")
         return run_library_show(args.show[1])
     if args.generalized:
@@ -243,6 +254,7 @@ def run_library(args) -> int:
         raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
     _check_out(args.out)
     names = _ordered(args, _goal_names(args))
+    _check_work(args, len(names))
     tasks = _compile(args, names)
     own = plan_own_policies(tasks, absprob_pi, config)
     result = build_library(tasks, args.delta, own_policies=own)
@@ -270,7 +282,7 @@ def _groups(text: str) -> int | str:
     except ValueError:
         k = 0
     if k < 1:
-        raise ParameterError(f"--groups {text!r} must be an integer >= 1 or 'auto'")
+        raise ParameterError(f"--groups {shown(text)} must be an integer >= 1 or 'auto'")
     return k
 
 
@@ -286,6 +298,10 @@ def run_generalized_library(args) -> int:
     groups = _groups(args.groups)
     _check_out(args.out)
     names = _ordered(args, _goal_names(args))
+    if isinstance(groups, int) and groups > len(names):  # group_sources would make one group per task
+        raise ParameterError(f"--groups {shown(groups)} is more than the {plural(len(names), 'source task')}: "
+                             f"give at most {len(names)} groups, or 'auto'")
+    _check_work(args, len(names), plans=2)  # the own policies, then one policy per group (trial merges aside)
     tasks = _compile(args, names)
     own = plan_own_policies(tasks, absprob_pi, config)
     result = group_sources(tasks, groups, config, own_policies=own)

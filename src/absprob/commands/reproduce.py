@@ -34,7 +34,7 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .. import files
-    from ..experiments.cells import work_line
+    from ..experiments.cells import check_run, work_line
     from ..experiments.config import EXPERIMENTS
     from ..experiments.lock import FolderLock
     from ..experiments.report import write_report
@@ -50,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
         config = dataclasses.replace(config, experiments=chosen)
     jobs = jobs_of(args)
     print(work_line(config), flush=True)
+    check_run(config, f"--config {args.config}" if args.config else f"the {config.scale} scale", args.allow_long, jobs)
     with FolderLock(args.out) as lock:  # the cells and the report: one run per folder at a time
         summary = reproduce(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
                             progress=not args.no_progress)

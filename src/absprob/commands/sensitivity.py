@@ -39,15 +39,18 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .. import files
-    from ..arguments import check_options
+    from ..checks import LIMITS, check_options
+    from ..experiments.cells import check_run
     from ..experiments.sensitivity import PLACEMENT_FIG11_N, run_study, study_runs
 
-    check_options(args, {"placements": (0, 10**4)})
+    check_options(args, {"placements": LIMITS["placements"]})
     files.check_folder(args.out, "--out")
     jobs = jobs_of(args)
     base = base_config(args)
     fig11_n = PLACEMENT_FIG11_N if args.placement_fig11 is None else _fig11_n(args.placement_fig11, base)
     runs, skipped = study_runs(base, args.vary, args.placements, fig11_n)
+    for r in runs:  # every run before the first: a long one would stop the study half-way
+        check_run(r.config, f"run {r.name}", args.allow_long, jobs)
     for item in skipped:
         print(f"left out of the default variants: {item}")
     command = _command_line(args)

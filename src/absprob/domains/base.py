@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Hashable
 
 from .. import files
+from ..checks import cut
 from ..errors import MapError
 from ..relational import Atom, DomainClass
 
@@ -56,7 +57,14 @@ def read_map_text(name_or_path: str | os.PathLike, shipped: dict[str, Path], kin
         path = shipped[name_or_path]
     else:
         path = Path(name_or_path)
-        if not path.exists():  # a folder or a pipe: refused by files.read_text, naming it
-            raise MapError(f"no such {kind} file or shipped {kind} name: {name_or_path} "
-                           f"(shipped {kind}s: {', '.join(shipped)})", str(name_or_path))
+        name = cut(str(name_or_path).replace("\0", "\\0"))  # a NUL shown, not printed
+        if "\0" in str(name_or_path):
+            raise MapError(f"cannot read the {kind} file: its name holds a NUL character", name)
+        try:
+            exists = path.exists()
+        except OSError as e:  # a name too long for the file system
+            raise MapError(f"cannot read the {kind} file: {e.strerror or e}", name) from None
+        if not exists:  # a folder or a pipe: refused by files.read_text, naming it
+            raise MapError(f"no such {kind} file or shipped {kind} name: {name} "
+                           f"(shipped {kind}s: {', '.join(shipped)})", name)
     return files.read_text(path, MapError, f"the {kind} file", bom=True), path

@@ -18,10 +18,10 @@ import logging
 import socket
 import time
 from typing import Any, Callable, Coroutine, Iterator
-from urllib.parse import urlparse
 
 import joblib
 
+from ..checks import parse_address
 from ..errors import AbsprobError, ParameterError
 from .reaper import Reaper
 from .watchdog import watch_parent
@@ -159,20 +159,9 @@ def _dask(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
             cluster.close()
 
 
-def host_port(address: str, default_port: int) -> tuple[str, int]:
-    parsed = urlparse(address if "://" in address else f"tcp://{address}")
-    try:
-        host, port = parsed.hostname, parsed.port or default_port
-    except ValueError:  # a port that is not a number in 0-65535
-        host = None
-    if not host:
-        raise ParameterError(f"--address = {address!r} is not host:port")
-    return host, port
-
-
 def check_address(address: str, timeout: float, default_port: int) -> None:
     """Fail fast, naming the address, when nothing listens there."""
-    host, port = host_port(address, default_port)
+    host, port = parse_address(address, default_port=default_port)
     try:
         socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
     except socket.gaierror as e:
@@ -198,7 +187,7 @@ def check_ray_head(address: str, deadline: float, default_port: int = 6379) -> N
     answers there, as Ray's head (GCS) and Ray Client servers are: one answers the opening of
     an HTTP/2 connection with a SETTINGS frame. ``ray.init`` would wait minutes on anything else
     (an HTTP/1 server's reply, junk, silence)."""
-    host, port = host_port(address, default_port)
+    host, port = parse_address(address, default_port=default_port)
     head = b""
     try:
         with socket.create_connection((host, port), timeout=max(0.05, deadline - time.monotonic())) as peer:
