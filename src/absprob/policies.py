@@ -218,11 +218,6 @@ def load_library(path: str | os.PathLike) -> list[AbstractPolicy]:
     return [_PolicyReader(str(path), f"policies[{i}]").policy(item) for i, item in enumerate(items)]
 
 
-def load_policies(path: str | os.PathLike) -> list[AbstractPolicy]:
-    """A policy set for PRQ-learning from a policy or a library file."""
-    return load_library(path)
-
-
 def _write_json(path: str | os.PathLike, data: Mapping[str, Any]) -> None:
     try:
         text = json.dumps(data, indent=1) + "\n"

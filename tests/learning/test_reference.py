@@ -1,4 +1,5 @@
-"""Single steps of the reference (and the matching kernels) against hand-computed values."""
+"""Single steps of the reference (and the kernels' softmax and reuse score) against hand-computed
+values; tests/learning/test_kernels.py checks whole kernel runs against the reference."""
 
 import math
 
@@ -52,28 +53,22 @@ class ConstantRng(Xoshiro):
         return self.u
 
 
-def kernel_q_update(env, Q, s, a, s2, mu, gamma):
-    return kernels.q_update(env.R, env.terminal, env.moves_ptr, env.moves, Q, s, a, s2, mu, gamma)
-
-
-@pytest.mark.parametrize("update", [ref.q_update, kernel_q_update])
-def test_q_update_bootstraps_on_the_best_available_move(update):
+def test_q_update_bootstraps_on_the_best_available_move():
     env = chain()
     Q = np.zeros((4, 2))
     Q[1] = [0.5, 0.2]
     Q[0, 0] = 0.1
-    r = update(env, Q, 0, 0, 1, MU, GAMMA)
+    r = ref.q_update(env, Q, 0, 0, 1, MU, GAMMA)
     assert r == 0.0
     assert Q[0, 0] == pytest.approx(0.1 + 0.05 * (0.95 * 0.5 - 0.1))  # 0.11875
 
 
-@pytest.mark.parametrize("update", [ref.q_update, kernel_q_update])
-def test_q_update_does_not_bootstrap_at_the_goal(update):
+def test_q_update_does_not_bootstrap_at_the_goal():
     env = chain()
     Q = np.zeros((4, 2))
     Q[3] = [7.0, 7.0]  # values at the goal must be ignored
     Q[2, 0] = 0.2
-    r = update(env, Q, 2, 0, 3, MU, GAMMA)
+    r = ref.q_update(env, Q, 2, 0, 3, MU, GAMMA)
     assert r == 1.0
     assert Q[2, 0] == pytest.approx(0.2 + 0.05 * (1.0 - 0.2))  # 0.24
 
@@ -177,10 +172,6 @@ def three_moves() -> TaskArrays:
     )
 
 
-def kernel_greedy(env, Q, s, state, tie_rule):
-    return kernels.greedy(env.moves_ptr, env.moves, Q, s, state, np.empty(env.n_moves, dtype=np.int64), tie_rule)
-
-
 @pytest.mark.parametrize("Q0, first", [([0.2, 0.5, 0.5], 1), ([0.5, 0.5, 0.5], 0), ([0.1, 0.3, 0.7], 2),
                                        ([-1.0, -1.0, -3.0], 0)])
 def test_first_tie_rule_picks_the_lowest_tied_move_without_a_draw(Q0, first):
@@ -191,9 +182,6 @@ def test_first_tie_rule_picks_the_lowest_tied_move_without_a_draw(Q0, first):
     before = list(rng.s)
     assert ref.greedy(env, Q, 0, rng, ties="first") == first
     assert rng.s == before  # the tie costs no draw
-    state = seed_states(0, 1)[0]
-    assert kernel_greedy(env, Q, 0, state, kernels.FIRST_TIE) == first
-    np.testing.assert_array_equal(state, seed_states(0, 1)[0])
 
 
 def test_random_tie_rule_draws_among_the_tied_moves_only():
@@ -202,10 +190,6 @@ def test_random_tie_rule_draws_among_the_tied_moves_only():
     Q[0] = [0.2, 0.5, 0.5]
     picks = {ref.greedy(env, Q, 0, ConstantRng(u)) for u in (0.1, 0.4, 0.6, 0.9)}
     assert picks == {1, 2}
-    state = seed_states(3, 1)[0]
-    draws = [kernel_greedy(env, Q, 0, state, kernels.RANDOM_TIES) for _ in range(200)]
-    assert set(draws) == {1, 2}
-    assert not np.array_equal(state, seed_states(3, 1)[0])  # it drew
 
 
 def test_first_tie_rule_reaches_epsilon_greedy_and_leaves_the_q_max_alone():

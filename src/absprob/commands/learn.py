@@ -177,10 +177,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _policies(args) -> tuple[list[AbstractPolicy], str]:
-    from ..policies import load_library, load_policies
+    from ..policies import load_library
 
     if args.policy:
-        return load_policies(args.policy), f"PRQ-learning with policy {args.policy}"
+        return load_library(args.policy), f"PRQ-learning with policy {args.policy}"
     if args.library:
         library = load_library(args.library)
         return library, f"PRQ-learning with library {args.library} ({len(library)} policies)"

@@ -128,7 +128,7 @@ class Store:
         same name) and after (a folder moved during the write)."""
         self.check()
         files.make_folder(path.parent, ResultsError, "the records folder")
-        _atomic_write(path, data)
+        files.atomic_write(path, data)
         self.check()
         self.writes += 1
 
@@ -159,7 +159,7 @@ class Store:
                     f"the output folder {self.root} holds results of another configuration ({field}); "
                     "choose another --out, or delete the folder to start again", str(marker))
             return
-        _atomic_write(marker, (canonical({"format": FORMAT, "version": VERSION, "fingerprint": self.fingerprint}) + "\n").encode())
+        files.atomic_write(marker, (canonical({"format": FORMAT, "version": VERSION, "fingerprint": self.fingerprint}) + "\n").encode())
 
     # -- planning records (JSON) ---------------------------------------------------------------
 
@@ -263,10 +263,6 @@ def read_arrays(data: bytes, names: tuple[str, ...]) -> dict[str, np.ndarray]:
 def _array_hash(array: np.ndarray) -> str:
     a = np.ascontiguousarray(array)
     return hashlib.sha256(a.dtype.str.encode() + str(a.shape).encode() + a.tobytes()).hexdigest()
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    files.atomic_write(path, data)
 
 
 def _first_difference(ours: Any, theirs: Any, prefix: str = "") -> str:

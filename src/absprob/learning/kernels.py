@@ -26,73 +26,6 @@ DISCOUNTED, AVERAGE, UNDISCOUNTED = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
-def start_state(b0_cum, rng):
-    return categorical(rng, b0_cum, 0, b0_cum.shape[0])
-
-
-@njit(cache=True, inline="always")
-def step(T_ptr, T_next, T_cum, n_moves, s, a, rng):
-    row = s * n_moves + a
-    return T_next[categorical(rng, T_cum, T_ptr[row], T_ptr[row + 1])]
-
-
-@njit(cache=True, inline="always")
-def greedy(moves_ptr, moves, Q, s, rng, ties, tie_rule):
-    """``ties`` is scratch space of n_moves entries (one pass, no second scan)."""
-    if tie_rule == FIRST_TIE:  # the lowest move index among the best: no draw
-        first = -1
-        best = -np.inf
-        for i in range(moves_ptr[s], moves_ptr[s + 1]):
-            q = Q[s, moves[i]]
-            if q > best:
-                best = q
-                first = moves[i]
-        return first
-    best = -np.inf
-    count = 0
-    for i in range(moves_ptr[s], moves_ptr[s + 1]):
-        a = moves[i]
-        q = Q[s, a]
-        if q > best:
-            best = q
-            count = 0
-        if q == best:
-            ties[count] = a
-            count += 1
-    return ties[uniform_index(rng, count)]
-
-
-@njit(cache=True, inline="always")
-def epsilon_greedy(moves_ptr, moves, Q, s, epsilon, rng, ties, tie_rule):
-    if next_double(rng) < epsilon:
-        lo, hi = moves_ptr[s], moves_ptr[s + 1]
-        return moves[lo + uniform_index(rng, hi - lo)]
-    return greedy(moves_ptr, moves, Q, s, rng, ties, tie_rule)
-
-
-@njit(cache=True, inline="always")
-def grounding(pi_cum, alpha_ptr, ground_ptr, ground_move, k, s, rng):
-    e = categorical(rng, pi_cum[k], alpha_ptr[s], alpha_ptr[s + 1])
-    lo, hi = ground_ptr[e], ground_ptr[e + 1]
-    return ground_move[lo + uniform_index(rng, hi - lo)]
-
-
-@njit(cache=True, inline="always")
-def q_update(R, terminal, moves_ptr, moves, Q, s, a, s2, mu, gamma):
-    r = R[s2]
-    target = r
-    if not terminal[s2]:
-        best = -np.inf
-        for i in range(moves_ptr[s2], moves_ptr[s2 + 1]):
-            q = Q[s2, moves[i]]
-            if q > best:
-                best = q
-        target = r + gamma * best
-    Q[s, a] += mu * (target - Q[s, a])
-    return r
-
-
-@njit(cache=True, inline="always")
 def episode(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move, k, Q,
@@ -101,13 +34,13 @@ def episode(
     """One episode: π-guidance with π_k when k >= 0 (Fig. 6), ε-greedy Q-learning when k < 0.
     Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal).
 
-    The loop spells out the helpers above (start_state, grounding, epsilon_greedy, greedy,
-    step, q_update: the same statements and draws, tested against the reference one by one):
-    calling them, inlined, made the kernel run at about 0.65 of the bare ε-greedy Q-learning
-    loop of benchmarks/bench_learning.py per core, written out at about 0.95 (numba's code for
-    inlined helpers with array arguments, not the arithmetic, was the cost). The random
-    tie-break counts the tied moves, then draws the j-th of them in a second scan when there
-    is more than one: the move of ``greedy`` without writing a list of ties on every step."""
+    The loop spells out the reference's helpers (start_state, grounding, epsilon_greedy,
+    greedy, step, q_update: the same statements and draws; the comments name them) instead
+    of calling numba twins of them: calling such twins, inlined, ran the kernel at 0.44 of the
+    bare ε-greedy Q-learning loop of benchmarks/bench_learning.py per core, written out at
+    0.98 (numba's code for inlined helpers with array arguments, not the arithmetic, is the
+    cost). The random tie-break counts the tied moves, then draws the j-th of them in a second
+    scan when there is more than one: reference.greedy's move without a list of ties."""
     guided = k >= 0
     psi = psi0
     s = categorical(rng, b0_cum, 0, b0_cum.shape[0])  # start_state

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Callable, Iterable
 
 from ..errors import AbsprobError
-from .atoms import Atom, conjunction, is_variable, terms
+from .atoms import Atom, conjunction, terms
 
 MAX_SEARCH_NODES = 2_000
 """Bound of the individualisation search: the states of the shipped domain classes need a few
@@ -266,8 +266,3 @@ def parse_abstract_state(
     atoms = conjunction(text)
     # variables play the part of constants during canonicalisation
     return abstract_state(atoms, existential=existential, rank=rank)
-
-
-def is_abstract(atoms: Iterable[Atom]) -> bool:
-    """An abstract state has no ground atom with arguments (paper §II-B)."""
-    return all(all(is_variable(t) for t in a.args) for a in atoms)
