@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from absprob.domains.navigation.generate import building
-from absprob.planning.evaluation import _evaluate, _move_probabilities, layout
+from absprob.planning.evaluation import _evaluate, move_probabilities_unchecked, layout
 from absprob.tasks import Task, compile_task
 
 
@@ -47,7 +47,7 @@ def main() -> None:
             task = compile_task(Task(map_name, goal))
             lay = layout(task)
             k = np.diff(task.alpha_ptr)[lay.entry_state]
-            P = _move_probabilities(task, 1.0 / k)  # the uniform abstract policy
+            P = move_probabilities_unchecked(task, 1.0 / k)  # the uniform abstract policy
             banded, sparse = (median_time(task, P, b, args.repeats * (1 + 10 * (task.n_states < 1500))) for b in (True, False))
             picked = banded if lay.banded else sparse
             worst = max(worst, picked / min(banded, sparse))

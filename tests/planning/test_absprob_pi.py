@@ -151,7 +151,7 @@ def test_defaults_unchanged_bit_for_bit():
 def test_ties_reverse_takes_the_last_of_a_hand_built_tie(tmp_path):
     # 2 x 2 dirt cells, goal bottom-right, start top-left: the map is symmetric about its
     # diagonal, so from the uniform start east and south are exactly as good (an exact tie)
-    from absprob.planning.evaluation import _evaluate, _move_probabilities, layout
+    from absprob.planning.evaluation import _evaluate, move_probabilities_unchecked, layout
 
     path = tmp_path / "tie.map"
     path.write_text("+-+-+\n|d d|\n+ + +\n|d R|\n+-+-+\n")
@@ -159,7 +159,7 @@ def test_ties_reverse_takes_the_last_of_a_hand_built_tie(tmp_path):
     mask = task.registry.action_mask()
     dirt = int(task.sigma[0])
     uniform = epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
-    start = _evaluate(task, _move_probabilities(task, uniform[task.sigma[layout(task).entry_state], task.alpha_id]))
+    start = _evaluate(task, move_probabilities_unchecked(task, uniform[task.sigma[layout(task).entry_state], task.alpha_id]))
     G, _ = gradient(task, uniform, start, 0.05)
     north, east, south, west = G[dirt]
     assert east == south > max(north, west)  # the tie is exact

@@ -8,7 +8,7 @@ import pytest
 
 from absprob.domains.navigation.generate import building
 from absprob.planning.absprob_pi import epsilon_greedy, gradient
-from absprob.planning.evaluation import _evaluate, _move_probabilities, evaluate_matrix, layout
+from absprob.planning.evaluation import _evaluate, move_probabilities_unchecked, evaluate_matrix, layout
 from absprob.tasks import Task, compile_task
 
 
@@ -55,11 +55,11 @@ def test_evaluation_and_gradient_are_the_numpy_numbers_to_the_bit(tasks, seed):
         matrix = random_policy(task, seed) if seed else epsilon_greedy(task.registry.action_mask(),
                                                                        np.zeros(len(task.registry.action_mask()), dtype=int), 1.0)
         lay = layout(task)
-        expected = _evaluate(task, _move_probabilities(task, matrix[task.sigma[lay.entry_state], task.alpha_id]))
+        expected = _evaluate(task, move_probabilities_unchecked(task, matrix[task.sigma[lay.entry_state], task.alpha_id]))
         got = evaluate_matrix(task, matrix)
         assert np.array_equal(got.V, expected.V) and np.array_equal(got.C, expected.C) and got.W == expected.W
         for banded in (True, False):  # both solvers from the same system values
-            other = _evaluate(task, _move_probabilities(task, matrix[task.sigma[lay.entry_state], task.alpha_id]), banded)
+            other = _evaluate(task, move_probabilities_unchecked(task, matrix[task.sigma[lay.entry_state], task.alpha_id]), banded)
             assert np.allclose(other.V, expected.V, rtol=1e-10, atol=1e-14)
         G, occupancy = gradient(task, matrix, got, 0.05)
         G_ref, occupancy_ref = numpy_gradient(task, matrix, got, 0.05)

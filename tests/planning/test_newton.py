@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import absprob.planning.evaluation as evaluation_module
-from absprob.planning.evaluation import _evaluate, _move_probabilities, _solve_columns, evaluate, layout
+from absprob.planning.evaluation import _evaluate, move_probabilities_unchecked, solve_columns, evaluate, layout
 from absprob.planning.newton import _basis, hessian, newton_step
 from absprob.tasks import Task, compile_task
 
@@ -39,7 +39,7 @@ def test_hessian_matches_second_differences_of_the_objective(tasks):
     def W(x):  # Σ_j W_j with π moved by x on the chosen entries (T_π is linear in π, rows need not sum to 1)
         moved = pi.copy()
         moved[rows, cols] += x
-        return sum(_evaluate(t, _move_probabilities(t, moved[t.sigma[layout(t).entry_state], t.alpha_id])).W for t in tasks)
+        return sum(_evaluate(t, move_probabilities_unchecked(t, moved[t.sigma[layout(t).entry_state], t.alpha_id])).W for t in tasks)
 
     rng = np.random.default_rng(6)
     h = 1e-4
@@ -55,10 +55,10 @@ def test_many_column_solve_agrees_with_the_evaluation(tasks, monkeypatch, banded
     lay = dataclasses.replace(layout(task), banded=banded)  # both solvers on one task
     monkeypatch.setattr(evaluation_module, "layout", lambda t: lay)
     pi = random_policy(task.registry.action_mask(), 2)
-    P = _move_probabilities(task, pi[task.sigma[lay.entry_state], task.alpha_id])
+    P = move_probabilities_unchecked(task, pi[task.sigma[lay.entry_state], task.alpha_id])
     reference = _evaluate(task, P, banded=banded)
     other = np.random.default_rng(0).random(task.n_states)
-    X = _solve_columns(task, P, np.column_stack([task.R, other]))
+    X = solve_columns(task, P, np.column_stack([task.R, other]))
     assert np.allclose(X[:, 0], reference.V, rtol=1e-12, atol=1e-14)
     assert X[:, 1] @ task.b0 == pytest.approx(reference.C @ other, rel=1e-12)
 

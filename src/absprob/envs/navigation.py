@@ -12,7 +12,7 @@ from ..domains.navigation import ground_model, load_map
 from ..domains.navigation.mapfile import MOVES
 from ..errors import ParameterError
 from ..tasks import compile_model
-from .tabular import RENDER_MODES, TabularTaskEnv, _check_whole, transition_lists
+from .tabular import RENDER_MODES, TabularTaskEnv, check_whole, transition_lists
 
 __all__ = ["NavigationEnv", "transition_lists"]
 
@@ -77,8 +77,8 @@ class NavigationEnv(TabularTaskEnv):
         existential: bool = False,
         cell_pixels: int = 8,
     ):
-        _check_whole("max_steps", max_steps, 1)
-        _check_whole("cell_pixels", cell_pixels, 1)
+        check_whole("max_steps", max_steps, 1)
+        check_whole("cell_pixels", cell_pixels, 1)
         if not isinstance(map, (str, os.PathLike)):
             raise ParameterError(f"map = {map!r} must be a shipped map name or a map file path")
         if not isinstance(goal, str):

@@ -30,7 +30,7 @@ class TabularTaskEnv(gym.Env):
     metadata = {"render_modes": RENDER_MODES, "render_fps": 4}
 
     def _setup(self, task: CompiledTask, max_steps: int, render_mode: str | None) -> None:
-        _check_whole("max_steps", max_steps, 1)
+        check_whole("max_steps", max_steps, 1)
         if render_mode is not None and render_mode not in RENDER_MODES:
             modes = ", ".join(RENDER_MODES)
             raise ParameterError(f"render_mode = {render_mode!r} is not supported (the modes are {modes}, or None)")
@@ -161,6 +161,7 @@ def transition_lists(task: CompiledTask) -> dict[int, dict[int, list[Transition]
     return P
 
 
-def _check_whole(name: str, value: object, low: int) -> None:
+def check_whole(name: str, value: object, low: int) -> None:
+    """ParameterError unless ``value`` is a whole number (not a bool) of at least ``low``."""
     if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < low:
         raise ParameterError(f"{name} = {value!r} must be a whole number of at least {low}")

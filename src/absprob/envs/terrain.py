@@ -11,7 +11,7 @@ from ..domains.terrain import TERRAINS, ground_model, load_terrain
 from ..domains.terrain.mapfile import MOVES
 from ..errors import ParameterError
 from ..tasks import compile_model
-from .tabular import RENDER_MODES, TabularTaskEnv, _check_whole
+from .tabular import RENDER_MODES, TabularTaskEnv, check_whole
 
 # fill colours of the terrains (the tutorial's pictures use the same ones), walls, agent, goal
 TERRAIN_COLOURS: dict[str, tuple[int, int, int]] = {
@@ -75,8 +75,8 @@ class TerrainEnv(TabularTaskEnv):
         render_mode: str | None = None,
         cell_pixels: int = 32,
     ):
-        _check_whole("max_steps", max_steps, 1)
-        _check_whole("cell_pixels", cell_pixels, 4)
+        check_whole("max_steps", max_steps, 1)
+        check_whole("cell_pixels", cell_pixels, 4)
         if not isinstance(map, (str, os.PathLike)):
             raise ParameterError(f"map = {map!r} must be a shipped terrain map name (task1..task4) or a file path")
         self.terrain_map = load_terrain(map)

@@ -342,7 +342,7 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
         raise ConfigError("not valid TOML here: arrays or tables nested too deeply", path) from None
     except ValueError as e:  # e.g. an integer literal beyond Python's digit limit
         raise ConfigError(f"not valid TOML here: {e}", path) from None
-    reader = _Reader(text, path)
+    reader = ConfigReader(text, path)
     scale = data.get("scale", DEFAULT_SCALE if base is None else base.scale)
     if not isinstance(scale, str) or scale not in SCALES:
         reader.fail("scale", f"scale = {scale!r} is not a scale (choose from {', '.join(SCALES)})")
@@ -358,7 +358,7 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
         raise ConfigError([Problem(reader.where(_key_of(str(e))), str(e))]) from None
 
 
-class _Reader:
+class ConfigReader:
     """Merges TOML data over a base configuration, checking keys and types."""
 
     def __init__(self, text: str, path: str):

@@ -26,7 +26,7 @@ from .. import files
 from ..checks import cut, shown
 from ..errors import AbsprobError, FileFormatError, ParameterError
 from .cells import work_line
-from .config import PlacementConfig, ReproductionConfig, _build, _Reader, config_toml
+from .config import ConfigReader, PlacementConfig, ReproductionConfig, config_toml
 from .figures import sensitivity_figure
 from .report import write_report
 from .runner import reproduce
@@ -119,8 +119,8 @@ def vary(base: ReproductionConfig, item: str) -> list[Run]:
             inner = inner.setdefault(section, {})
         inner[name] = _toml_value(text)
         try:
-            reader = _Reader("", "--vary")
-            config = _build(ReproductionConfig, reader.merge(base, data, ""))
+            reader = ConfigReader("", "--vary")
+            config = ReproductionConfig(**reader.merge(base, data, ""))
         except FileFormatError as e:
             raise ParameterError(f"--vary {cut(key + '=' + text)}: {e.problems[0].message}") from None
         except AbsprobError as e:

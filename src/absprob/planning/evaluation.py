@@ -183,10 +183,12 @@ def move_probabilities(task: CompiledTask, entry_probs: np.ndarray) -> np.ndarra
             f"(abstract state {task.abstract_state(s)}) sum to {sums[s]:.9g}, not 1: the policy puts "
             "mass on abstract actions that are not available there"
         )
-    return _move_probabilities(task, p)
+    return move_probabilities_unchecked(task, p)
 
 
-def _move_probabilities(task: CompiledTask, entry_probs: np.ndarray) -> np.ndarray:
+def move_probabilities_unchecked(task: CompiledTask, entry_probs: np.ndarray) -> np.ndarray:
+    """:func:`move_probabilities` without its checks, for entry probabilities the planner
+    built itself (the Newton step calls it on every iteration)."""
     lay = layout(task)
     weight = (entry_probs / lay.entry_size)[lay.ground_entry]
     P = np.bincount(lay.ground_flat, weight, minlength=task.n_states * task.n_moves)
@@ -249,7 +251,7 @@ def _evaluate(task: CompiledTask, P: np.ndarray, banded: bool | None = None) -> 
 
 def evaluate_matrix(task: CompiledTask, matrix: np.ndarray) -> Evaluation:
     """V, C, W of a policy matrix π[σ, α] over registry ids (float64, C order): what
-    ``_evaluate(task, _move_probabilities(task, entry probabilities))`` gives, to the last bit,
+    ``_evaluate(task, move_probabilities_unchecked(task, entry probabilities))`` gives, to the last bit,
     with the grounding and the system filled in one compiled pass (the planner's inner step)."""
     lay = layout(task)
     data = kernels.system_values(matrix, lay.entry_sigma, task.alpha_id, lay.entry_size, lay.ground_entry,
@@ -295,7 +297,7 @@ def _solve_banded(lay: TaskLayout, data: np.ndarray) -> tuple[np.ndarray, np.nda
     return out_V, out_C
 
 
-def _solve_columns(task: CompiledTask, P: np.ndarray, Z: np.ndarray) -> np.ndarray:
+def solve_columns(task: CompiledTask, P: np.ndarray, Z: np.ndarray) -> np.ndarray:
     """(I - γT_π)^-1 Z for a matrix Z [S, n] of right-hand sides (the planner's Hessian). LAPACK's
     banded solve takes them all at once on small bands; otherwise SuperLU takes them one column
     at a time, which needs no BLAS threads: on two loaded cores, many-column dgbtrs and SuperLU

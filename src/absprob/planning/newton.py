@@ -40,7 +40,7 @@ import scipy.sparse as sp
 from numba import njit
 
 from ..tasks import CompiledTask
-from .evaluation import Evaluation, _move_probabilities, _solve_columns, layout
+from .evaluation import Evaluation, move_probabilities_unchecked, solve_columns, layout
 
 FREE_MASS = 1e-6  # an α stays in the step's face while μ(σ, α) > this or G(σ, α) > 0
 MAX_TRIALS = 12  # τ_rel grows x10 per refused trial: after 12, the step is ~1e-12 of a gradient step
@@ -78,8 +78,8 @@ def hessian(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, vari
     Y = sp.csr_matrix((evaluation.C[s[keep]], (var[keep], np.flatnonzero(keep))), shape=(n, len(s))) @ rows
     if basis is not None:
         Z, Y = np.asarray(Z @ basis), (basis.T @ Y).tocsr()
-    P = _move_probabilities(task, matrix[task.sigma[s], task.alpha_id])
-    YMZ = np.asarray(Y @ _solve_columns(task, P, Z))
+    P = move_probabilities_unchecked(task, matrix[task.sigma[s], task.alpha_id])
+    YMZ = np.asarray(Y @ solve_columns(task, P, Z))
     return task.gamma ** 2 * (YMZ + YMZ.T)
 
 
