@@ -27,17 +27,9 @@ from typing import Iterable, Mapping
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .errors import ParameterError
+from .fallback_names import check_fallback
 from .relational import Atom, DomainClass
 from .relational.domain_class import abstract_actions_of
-
-FALLBACKS = ("uniform", "existential", "nearest")
-
-
-def check_fallback(name: object, where: str = "fallback") -> str:
-    if name not in FALLBACKS:
-        raise ParameterError(f"{where} = {name!r} is not a fallback (choose from {', '.join(FALLBACKS)})")
-    return str(name)
 
 
 def existential_key(domain_class: DomainClass, key: tuple[Atom, ...]) -> tuple[Atom, ...]:

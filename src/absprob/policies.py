@@ -31,7 +31,8 @@ import numpy as np
 from . import files
 from .checks import cut, shown
 from .errors import AbsprobError, PolicyFileError
-from .fallback import FALLBACKS, Backoff
+from .fallback import Backoff
+from .fallback_names import FALLBACKS, check_fallback
 from .relational import AbstractState, DomainClass, conjunction, is_variable
 from .relational.domain_class import abstract_actions_of
 from .tasks import AbstractRegistry, CompiledTask
@@ -66,8 +67,7 @@ class AbstractPolicy:
     """π per existential reading of the seen abstract states (what "existential" looks up)."""
 
     def __post_init__(self) -> None:
-        if self.fallback not in FALLBACKS:
-            raise AbsprobError(f"fallback = {self.fallback!r} is not a fallback (choose from {', '.join(FALLBACKS)})")
+        check_fallback(self.fallback)
 
     def backoff(self) -> Backoff:
         """The lookup of unseen abstract states (built once per table and fallback)."""
@@ -311,7 +311,9 @@ class _PolicyReader:
         metadata = self.metadata(data, "the policy")
         table = self.table(dc, table_in, existential)
         fallback = data.get("fallback", "uniform")
-        if fallback not in FALLBACKS:
+        try:
+            check_fallback(fallback)
+        except AbsprobError:
             self.fail(f"field 'fallback' is {json.dumps(fallback)[:60]}, expected one of {', '.join(FALLBACKS)}")
         extra = data.get("existential_policy", {})
         self.expect(extra, dict, "field 'existential_policy'")

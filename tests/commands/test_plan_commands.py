@@ -166,10 +166,6 @@ def test_parser_defaults_agree_with_the_planner_config():
     from absprob.planning.absprob_pi import STEPS, AbsProbPIConfig
 
     assert plan.STEPS == STEPS
-    from absprob import fallback
-    from absprob.commands import learn
-
-    assert plan.FALLBACKS == learn.FALLBACKS == fallback.FALLBACKS  # written out for a fast --help (issue 9)
     assert plan.PLANNER_DEFAULTS == {k: getattr(AbsProbPIConfig(), k) for k in plan.PLANNER_DEFAULTS}
     from absprob.planning.absprob_pi import LINE_SEARCH_GAP_TOLERANCE
 

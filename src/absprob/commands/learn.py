@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 from .. import files
 from ..checks import LIMITS as RANGES
 from ..checks import BYTES_PER_EPISODE, STEP_SECONDS, check_memory, check_options, check_work
+from ..fallback_names import FALLBACKS
 from ..learning.config import REUSE_SCORES, TIES, LearningConfig
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
@@ -49,7 +50,6 @@ OPTION_HELP = {
     "q_init": "initial value of every Q entry",
 }
 CHOICES = {"ties": TIES, "reuse_score": REUSE_SCORES}
-FALLBACKS = ("uniform", "existential", "nearest")  # absprob.fallback.FALLBACKS, written out: a fast --help
 
 
 def register(subparsers) -> None:

@@ -17,6 +17,7 @@ from .. import files
 from ..checks import LIMITS as RANGES
 from ..checks import ITERATION_SECONDS, check_options, check_work, shown
 from ..errors import ParameterError, PolicyFileError
+from ..fallback_names import FALLBACKS
 from . import plural
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
@@ -29,7 +30,6 @@ if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast 
 PLANNER_DEFAULTS = {"epsilon": 0.05, "max_iterations": 200, "step": "paper"}
 LINE_SEARCH_GAP_TOLERANCE = 1e-6  # absprob.planning.absprob_pi's, written out for the same reason
 STEPS = ("paper", "line-search")
-FALLBACKS = ("uniform", "existential", "nearest")  # absprob.fallback.FALLBACKS, written out for the same reason
 DEFAULT_FALLBACK = "nearest"  # chosen by measurement, docs/transfer.md (the reproduction keeps "uniform")
 
 ORDER = 30

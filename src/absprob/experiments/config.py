@@ -23,7 +23,7 @@ import tomli_w
 from .. import files
 from ..checks import LIMITS, check_range, shown
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem
-from ..fallback import FALLBACKS
+from ..fallback_names import check_fallback
 from ..learning import LearningConfig
 from ..planning.absprob_pi import STEPS, TIES
 
@@ -113,8 +113,7 @@ class KnowledgeConfig:
         _check_int("knowledge.max_iterations", self.max_iterations, *LIMITS["max_iterations"])
         _check_int("knowledge.patience", self.patience, *LIMITS["patience"])
         check_range("knowledge.tolerance", self.tolerance, 0.0)
-        if self.fallback not in FALLBACKS:
-            raise ParameterError(f"knowledge.fallback = {shown(self.fallback)} is not a fallback (choose from {', '.join(FALLBACKS)})")
+        check_fallback(self.fallback, "knowledge.fallback")
         check_range("knowledge.group_share", self.group_share, 0.0, 1.0)
         if self.step not in STEPS:
             raise ParameterError(f"knowledge.step = {shown(self.step)} is not a planner step rule (known: {', '.join(STEPS)})")

@@ -17,7 +17,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..fallback import check_fallback, existential_key
+from ..fallback import existential_key
+from ..fallback_names import check_fallback
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 from .evaluation import evaluate
