@@ -8,6 +8,8 @@ import errno
 import json
 import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -391,3 +393,9 @@ def test_a_map_is_read_only_under_a_safe_name(case):
         return
     assert files.name_problem(navmap.name) is None
     assert navmap.name == name or ";" in name
+def test_process_alive_tells_a_finished_child_from_running_processes():
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()  # reaped: its pid names no process now
+    assert files.process_alive(child.pid) is False
+    assert files.process_alive(os.getpid()) is True
+    assert files.process_alive(os.getppid()) is True

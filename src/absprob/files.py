@@ -473,6 +473,7 @@ def remove_temporaries(root: str | os.PathLike, depth: int = 2) -> int:
 
 
 def process_alive(pid: int) -> bool:
+    """Whether process ``pid`` may still run: False only when the system says it is gone."""
     if pid == os.getpid():
         return True
     try:

@@ -13,6 +13,8 @@ import os
 import threading
 import time
 
+from ..files import process_alive
+
 INTERVAL = 0.5  # seconds between two looks at the parent
 _started = threading.Event()
 
@@ -25,18 +27,8 @@ def watch_parent(parent: int, interval: float = INTERVAL) -> None:
 
     def watch() -> None:
         while True:
-            if os.getppid() != parent or not _alive(parent):
+            if os.getppid() != parent or not process_alive(parent):
                 os._exit(1)  # no clean-up: the parent that wanted the results is gone
             time.sleep(interval)
 
     threading.Thread(target=watch, name="absprob-parent-watchdog", daemon=True).start()
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
