@@ -20,6 +20,13 @@ from ..relational import Atom, DomainClass
 
 Outcomes = tuple[tuple[int, float], ...]
 
+Cell = tuple[int, int]
+"""(row, column) of a cell of a grid map."""
+MOVES = ("N", "E", "S", "W")
+"""The primitive moves of the grid domain classes, by index."""
+DELTAS: tuple[Cell, ...] = ((-1, 0), (0, 1), (1, 0), (0, -1))
+"""The (row, column) step of each move of MOVES."""
+
 
 @dataclass(frozen=True, eq=False)
 class GroundModel:

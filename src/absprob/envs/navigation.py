@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import render as drawing
 from ..domains.navigation import ground_model, load_map
-from ..domains.navigation.mapfile import MOVES
+from ..domains.base import MOVES
 from ..errors import ParameterError
 from ..tasks import compile_model
 from .tabular import RENDER_MODES, TabularTaskEnv, check_whole, transition_lists

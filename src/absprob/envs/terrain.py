@@ -8,7 +8,7 @@ from typing import cast
 import numpy as np
 
 from ..domains.terrain import TERRAINS, ground_model, load_terrain
-from ..domains.terrain.mapfile import MOVES
+from ..domains.base import MOVES
 from ..errors import ParameterError
 from ..tasks import compile_model
 from .tabular import RENDER_MODES, TabularTaskEnv, check_whole

@@ -10,7 +10,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from absprob.domains.navigation import load_map, parse_map, shipped_maps
-from absprob.domains.navigation.mapfile import DELTAS, MOVES, Goal
+from absprob.domains.base import DELTAS, MOVES
+from absprob.domains.navigation.mapfile import Goal
 from absprob.errors import FileFormatError, MapError, ParameterError
 
 # the paper's maps (docs/map-format.md), 0-based (row, column), inclusive rectangles (rows x columns)

@@ -19,13 +19,9 @@ if TYPE_CHECKING:
 
 from ...checks import cut, shown
 from ...files import control_characters, invisible_characters, is_control, is_invisible, name_problem, split_lines
-from ..base import read_map_text, shipped_files
+from ..base import DELTAS, MOVES, Cell, read_map_text, shipped_files
 from ...errors import Location, MapError, ParameterError, Problem
 
-Cell = tuple[int, int]
-
-MOVES = ("N", "E", "S", "W")
-DELTAS: tuple[Cell, ...] = ((-1, 0), (0, 1), (1, 0), (0, -1))
 WALL, ROOM, CORRIDOR, DOOR = "#", ".", ":", "d"
 GRID_CHARS = "#-.:d"  # '-' is a wall drawn differently; kind() reports it as '#'
 _GRID_SET = frozenset(GRID_CHARS)

@@ -11,8 +11,8 @@ from typing import Iterator
 
 from ...checks import check_range
 from ...relational import ActionsDeclared, Atom, DomainClass, EachObjectHasOne, ExactlyOne, Precondition
-from ..base import GroundModel
-from .mapfile import DELTAS, MOVES, Goal, NavMap
+from ..base import DELTAS, MOVES, GroundModel
+from .mapfile import Goal, NavMap
 
 Cell = tuple[int, int]
 

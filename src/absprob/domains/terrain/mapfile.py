@@ -28,13 +28,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ...files import control_characters, invisible_characters, split_lines
-from ..base import read_map_text, shipped_files
+from ..base import DELTAS, Cell, read_map_text, shipped_files
 from ...errors import Location, MapError, Problem
 
-Cell = tuple[int, int]
-
-MOVES = ("N", "E", "S", "W")
-DELTAS: tuple[Cell, ...] = ((-1, 0), (0, 1), (1, 0), (0, -1))
 TERRAINS = {"d": "dirt", "s": "sand", "g": "grass", "r": "rocks"}
 GOAL = "R"
 CORNER, ROW_WALL, COLUMN_WALL, OPEN = "+", "-", "|", " "

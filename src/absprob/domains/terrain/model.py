@@ -18,8 +18,8 @@ import os
 from ...checks import check_range
 from ...errors import ParameterError
 from ...relational import ActionsDeclared, Atom, DomainClass, ExactlyOne, Precondition
-from ..base import GroundModel
-from .mapfile import MOVES, Cell, TerrainMap, load_terrain
+from ..base import MOVES, GroundModel
+from .mapfile import Cell, TerrainMap, load_terrain
 
 TERRAIN_PREDICATES = ("dirt", "sand", "grass", "rocks")
 ACTION_PREDICATES = ("north", "east", "south", "west")  # one per move of MOVES, same order
