@@ -3,14 +3,16 @@ multi-threaded Dask worker and action_mask raised IndexError)."""
 
 from __future__ import annotations
 
+import gc
 import threading
 import time
+import weakref
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from absprob.domains.navigation import NAVIGATION, ground_model, load_map
-from absprob.memo import memoize
+from absprob.memo import memoize, per_object
 from absprob.tasks import AbstractRegistry, compile_model
 
 
@@ -41,6 +43,59 @@ def test_memoize_drops_the_oldest_beyond_maxsize():
         return x * x
 
     assert [square(i) for i in (1, 2, 3, 1)] == [1, 4, 9, 1]
+
+
+def test_memoize_with_a_key_caches_on_the_key_alone():
+    calls = []
+
+    @memoize(key=lambda digest, data: digest)
+    def parse(digest, data):
+        calls.append(digest)
+        return list(data)
+
+    first = parse("a", {"x": 1})  # a dict argument: not hashable, not part of the key
+    assert parse("a", {"y": 2}) is first and calls == ["a"]
+    assert parse("b", {"y": 2}) == ["y"] and calls == ["a", "b"]
+
+
+def test_per_object_keeps_one_value_per_live_object_and_lets_it_go():
+    class Thing:
+        pass
+
+    calls = []
+
+    @per_object
+    def derived(obj):
+        calls.append(type(obj))
+        return [len(calls)]
+
+    a, b = Thing(), Thing()
+    assert derived(a) is derived(a) and derived(b) == [2] and len(calls) == 2
+    ref = weakref.ref(a)
+    del a
+    gc.collect()
+    assert ref() is None  # the cache does not keep its keys alive
+
+
+def test_per_object_gives_every_thread_the_same_value():
+    class Thing:
+        pass
+
+    thing = Thing()
+    barrier = threading.Barrier(8)
+
+    @per_object
+    def derived(obj):
+        time.sleep(0.01)
+        return object()
+
+    def call(_):
+        barrier.wait()
+        return derived(thing)
+
+    with ThreadPoolExecutor(8) as pool:
+        results = list(pool.map(call, range(8)))
+    assert len({id(r) for r in results}) == 1
 
 
 def test_registry_grown_by_threads_is_consistent():

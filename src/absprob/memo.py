@@ -1,9 +1,20 @@
-"""Process-wide caches that are safe under threads.
+"""Process-wide caches that are safe under threads: the one policy of every module-level cache.
 
 Ray and Dask workers run several cells in one process on threads; ``functools.lru_cache``
 may then call the function twice for one key and hand the two callers different objects
-(two registries of one domain class, say). :func:`memoize` computes each key once: callers
-of one key wait for the first, callers of other keys run on.
+(two registries of one domain class, say). Two helpers cover the package's caches:
+
+* :func:`memoize` keys on the arguments' values (their ``==`` and hash; objects that compare
+  by identity are held by the cache, so their identity stays theirs). It computes each key
+  once: callers of one key wait for the first, callers of other keys run on. It holds at most
+  ``maxsize`` entries, the oldest dropped first; ``maxsize=None`` only where the keys are a
+  run's few tasks or domain classes.
+* :func:`per_object` keeps what is derived from one object (a compiled task's index arrays,
+  say) for as long as that object lives, keyed weakly, so it is bounded by the objects alive.
+  Callers racing on a new object may each compute it, but all of them get the first result
+  stored, so every caller of an object sees one value.
+
+Neither keys on ``id()``: an id is reused once its object is gone.
 """
 
 from __future__ import annotations
@@ -11,18 +22,23 @@ from __future__ import annotations
 import functools
 import inspect
 import threading
-from typing import Any, Callable, TypeVar
+import weakref
+from typing import Any, Callable, Hashable, TypeVar
 
 F = TypeVar("F", bound=Callable[..., Any])
+K = TypeVar("K")
+V = TypeVar("V")
 
 
-def memoize(maxsize: int | None = None) -> Callable[[F], F]:
-    """Cache on the arguments (defaults filled in); at most ``maxsize`` entries (oldest dropped first)."""
+def memoize(maxsize: int | None = None, key: Callable[..., Hashable] | None = None) -> Callable[[F], F]:
+    """Cache on the arguments (defaults filled in), or on ``key(*arguments)`` when given (for
+    arguments that are not hashable or not part of the identity, e.g. data and its digest);
+    at most ``maxsize`` entries (oldest dropped first)."""
 
     def decorate(function: F) -> F:
-        cache: dict[tuple, Any] = {}
+        cache: dict[Hashable, Any] = {}
         guard = threading.Lock()
-        computing: dict[tuple, threading.Lock] = {}
+        computing: dict[Hashable, threading.Lock] = {}
         signature = inspect.signature(function)
 
         @functools.wraps(function)
@@ -30,19 +46,20 @@ def memoize(maxsize: int | None = None) -> Callable[[F], F]:
             bound = signature.bind(*args, **kwargs)
             bound.apply_defaults()  # f(x) and f(x, default) are one key
             args = bound.args
+            k = args if key is None else key(*args)
             try:
-                return cache[args]
+                return cache[k]
             except KeyError:
                 pass
             with guard:
-                key_lock = computing.setdefault(args, threading.Lock())
+                key_lock = computing.setdefault(k, threading.Lock())
             with key_lock:
-                if args in cache:
-                    return cache[args]
+                if k in cache:
+                    return cache[k]
                 value = function(*args)  # positional: bound.args holds them all
                 with guard:
-                    cache[args] = value
-                    computing.pop(args, None)
+                    cache[k] = value
+                    computing.pop(k, None)
                     while maxsize is not None and len(cache) > maxsize:
                         del cache[next(iter(cache))]
             return value
@@ -55,3 +72,21 @@ def memoize(maxsize: int | None = None) -> Callable[[F], F]:
         return wrapper  # type: ignore[return-value]
 
     return decorate
+
+
+def per_object(function: Callable[[K], V]) -> Callable[[K], V]:
+    """Cache ``function(obj)`` for as long as ``obj`` lives (a weak key: the cache does not
+    keep it alive); one value per object for every caller."""
+    cache: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+    guard = threading.Lock()
+
+    @functools.wraps(function)
+    def wrapper(obj: K) -> V:
+        found = cache.get(obj)
+        if found is None:
+            value = function(obj)
+            with guard:
+                found = cache.setdefault(obj, value)
+        return found
+
+    return wrapper

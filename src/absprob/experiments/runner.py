@@ -10,7 +10,6 @@ run as independent jobs; a Ctrl-C or a killed process loses only the cells still
 from __future__ import annotations
 
 import contextlib
-import threading
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -85,21 +84,15 @@ def group_job(label: tuple, map_name: str, order: tuple[str, ...], ns: tuple[int
     return label, out
 
 
-_PARSED: dict[str, AbstractPolicy] = {}  # per worker process: each policy read once, by content hash
-_PARSING = threading.Lock()
-
-
 def parsed_policy(policy: dict[str, Any], digest: str | None = None) -> AbstractPolicy:
     """The AbstractPolicy of a policy's JSON data, parsed once per process (``digest``: its
     policy_hash when the caller has it)."""
-    digest = policy_hash(policy) if digest is None else digest
-    found = _PARSED.get(digest)
-    if found is None:
-        with _PARSING:  # cells on threads of one worker: one parse, one object per policy
-            found = _PARSED.get(digest)
-            if found is None:
-                found = _PARSED[digest] = AbstractPolicy.from_dict(policy)
-    return found
+    return _parse(policy_hash(policy) if digest is None else digest, policy)
+
+
+@memoize(maxsize=4096, key=lambda digest, policy: digest)  # by content hash: one object per policy
+def _parse(digest: str, policy: dict[str, Any]) -> AbstractPolicy:
+    return AbstractPolicy.from_dict(policy)
 
 
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],

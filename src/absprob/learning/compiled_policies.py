@@ -7,13 +7,12 @@ numbers and make the very same draws.
 
 from __future__ import annotations
 
-import threading
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import AbsprobError, ParameterError
+from ..memo import per_object
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 
@@ -53,19 +52,11 @@ class CompiledPolicies:
         return self.probabilities.shape[0]
 
 
-_ARRAYS: "weakref.WeakKeyDictionary[CompiledTask, TaskArrays]" = weakref.WeakKeyDictionary()
-_ARRAYS_LOCK = threading.Lock()
-
-
+@per_object
 def task_arrays(task: CompiledTask) -> TaskArrays:
     """Lay a compiled task out for the kernels (once per task: the kernels only read the
     arrays); every non-goal state must have a move."""
-    found = _ARRAYS.get(task)
-    if found is None:
-        found = _task_arrays(task)
-        with _ARRAYS_LOCK:
-            found = _ARRAYS.setdefault(task, found)
-    return found
+    return _task_arrays(task)
 
 
 def _task_arrays(task: CompiledTask) -> TaskArrays:

@@ -20,7 +20,6 @@ multiply-add's on generated buildings of 300-10,000 cells (benchmarks/bench_eval
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -31,6 +30,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.sparse.linalg import splu
 
 from ..errors import ParameterError
+from ..memo import per_object
 from ..tasks import CompiledTask
 from . import kernels
 
@@ -87,15 +87,10 @@ class TaskLayout:
         return len(self.indices)
 
 
-_LAYOUTS: "weakref.WeakKeyDictionary[CompiledTask, TaskLayout]" = weakref.WeakKeyDictionary()
-
-
+@per_object
 def layout(task: CompiledTask) -> TaskLayout:
-    """The (cached) index arrays of a task."""
-    cached = _LAYOUTS.get(task)
-    if cached is None:
-        cached = _LAYOUTS[task] = _build_layout(task)
-    return cached
+    """The index arrays of a task, built once per task."""
+    return _build_layout(task)
 
 
 def _build_layout(task: CompiledTask) -> TaskLayout:

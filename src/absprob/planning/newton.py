@@ -29,9 +29,7 @@ one iteration to the next.
 
 from __future__ import annotations
 
-import functools
 import math
-import weakref
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -39,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
+from ..memo import memoize, per_object
 from ..tasks import CompiledTask
 from .evaluation import Evaluation, move_probabilities_unchecked, solve_columns, layout
 
@@ -47,19 +46,14 @@ MAX_TRIALS = 12  # τ_rel grows x10 per refused trial: after 12, the step is ~1e
 TAU_REL_START, TAU_REL_MIN = 1.0, 1e-12
 SHRINK, GROW, REFUSE = 10.0, 4.0, 10.0  # τ_rel after a good (ratio > 0.75), poor (< 0.25), refused step
 
-_ENTRY_ROWS: "weakref.WeakKeyDictionary[CompiledTask, sp.csr_matrix]" = weakref.WeakKeyDictionary()
-
-
+@per_object
 def entry_transitions(task: CompiledTask) -> sp.csr_matrix:
-    """T_{s,α}(s') per entry e = (s, α): the mean over A_α(s) of the ground rows of T (cached)."""
-    cached = _ENTRY_ROWS.get(task)
-    if cached is None:
-        lay = layout(task)
-        n_ground = len(lay.ground_entry)
-        mean = sp.csr_matrix((1.0 / lay.entry_size[lay.ground_entry], (lay.ground_entry, np.arange(n_ground))),
-                             shape=(len(task.alpha_id), n_ground))
-        cached = _ENTRY_ROWS[task] = (mean @ task.T[lay.ground_flat]).tocsr()
-    return cached
+    """T_{s,α}(s') per entry e = (s, α): the mean over A_α(s) of the ground rows of T (once per task)."""
+    lay = layout(task)
+    n_ground = len(lay.ground_entry)
+    mean = sp.csr_matrix((1.0 / lay.entry_size[lay.ground_entry], (lay.ground_entry, np.arange(n_ground))),
+                         shape=(len(task.alpha_id), n_ground))
+    return (mean @ task.T[lay.ground_flat]).tocsr()
 
 
 def hessian(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, variables: np.ndarray,
@@ -117,7 +111,7 @@ def cholesky_solve(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, bool]:
     return x, True
 
 
-@functools.cache
+@memoize(maxsize=64)  # f is a count of abstract actions: a handful of values
 def _sum_zero_basis(f: int) -> np.ndarray:
     """An orthonormal basis (f x f-1) of the vectors of R^f summing to zero."""
     u = np.linalg.svd(np.eye(f) - 1.0 / f)[0]

@@ -89,8 +89,6 @@ class NavMap:
     _door_at: dict = field(init=False, repr=False, compare=False)
     _moves: dict = field(init=False, repr=False, compare=False)
     _doors_from: dict = field(init=False, repr=False, compare=False)
-    derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
-    """What models build from the map once and reuse for each of its tasks, by a name of their own."""
 
     def __post_init__(self) -> None:
         # lookups built once: the domain class asks them for every cell of every task

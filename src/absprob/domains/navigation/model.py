@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Iterator
 
 from ...checks import check_range
+from ...memo import per_object
 from ...relational import ActionsDeclared, Atom, DomainClass, EachObjectHasOne, ExactlyOne, Precondition
 from ..base import DELTAS, MOVES, GroundModel
 from .mapfile import Goal, NavMap
@@ -153,11 +154,10 @@ class _Layout:
             self.cells.append((cell, location, seen))
 
 
+@per_object
 def _layout(navmap: NavMap) -> _Layout:
-    layout = navmap.derived.get("navigation model")
-    if layout is None:
-        layout = navmap.derived.setdefault("navigation model", _Layout(navmap))
-    return layout
+    """The per-map part of the model, built once per map and reused for each of its tasks."""
+    return _Layout(navmap)
 
 
 def _outcomes(navmap: NavMap, layout: _Layout, success: float) -> tuple:
