@@ -89,4 +89,5 @@ def per_object(function: Callable[[K], V]) -> Callable[[K], V]:
                 found = cache.setdefault(obj, value)
         return found
 
+    wrapper.cache = cache  # type: ignore[attr-defined]  # the weak mapping itself: a test plants a value in it
     return wrapper

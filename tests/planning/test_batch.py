@@ -11,7 +11,7 @@ import pytest
 from absprob.errors import ParameterError
 from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple, epsilon_greedy, gradient
 from absprob.planning.batch import TaskBatch
-from absprob.planning.evaluation import _LAYOUTS, evaluate_matrix, layout
+from absprob.planning.evaluation import evaluate_matrix, layout
 from absprob.tasks import Task, compile_task
 
 
@@ -67,7 +67,7 @@ def test_one_iteration_is_the_per_task_numbers_on_terrain(terrain):
 def test_a_task_given_to_superlu_is_solved_as_on_the_per_task_path():
     # a task whose layout takes SuperLU (as large buildings do) beside a banded one
     sparse, banded = (compile_task(Task(f"task{i}", "goal", 0.9, "terrain")) for i in (1, 2))
-    _LAYOUTS[sparse] = dataclasses.replace(layout(sparse), banded=False)
+    layout.cache[sparse] = dataclasses.replace(layout(sparse), banded=False)  # type: ignore[attr-defined]
     assert not layout(sparse).banded and layout(banded).banded
     assert_same([banded, sparse], random_policy(sparse.registry.action_mask(), 4))
 
