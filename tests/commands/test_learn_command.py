@@ -150,3 +150,15 @@ def test_coverage_line_and_fallback_override(policy_file, capsys):
     (cov,) = json.loads(capsys.readouterr().out)["coverage"]
     assert cov["fallback"] == "nearest" and cov["task"] == "newdomain:T1" and 0 < cov["unseen"] <= cov["abstract_states"]
     assert 0 < cov["backed_off"] <= cov["unseen"] and 0 < cov["unseen_visits"] < 1
+
+
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+def test_learn_prints_no_scipy_warning_when_every_execution_ends_alike(capsys):
+    # one step per episode: no execution reaches the goal, every greedy policy is the same and
+    # so is its W; the t interval over those equal samples made SciPy warn on standard error
+    assert main(["learn", "--goal", "T1", "--executions", "3", "--episodes", "2", "--horizon", "1"]) == 0
+    out, err = capsys.readouterr()
+    assert "Warning" not in err and "Warning" not in out
+    line = next(line for line in out.splitlines() if line.startswith("final greedy policy"))
+    W = line.split("gain): W = ")[1].split()[0]
+    assert f"[{W}, {W}]" in line

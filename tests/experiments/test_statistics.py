@@ -49,3 +49,24 @@ def test_cumulative_average_by_hand():
     gains = np.array([[1.0, 0.0, 0.5, 0.5], [0.0, 0.0, 0.0, 1.0]])
     np.testing.assert_allclose(cumulative_average(gains), [[1.0, 0.5, 0.5, 0.5], [0.0, 0.0, 0.0, 0.25]])
     np.testing.assert_allclose(cumulative_average(gains.T, axis=0), cumulative_average(gains).T)
+
+
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+@pytest.mark.parametrize("x", [np.full(3, 0.0184), np.full((4, 2), 0.2), np.array([[0.5, 1.0], [0.5, 2.0], [0.5, 4.0]])])
+def test_mean_ci_of_equal_samples_is_the_mean_without_a_warning(x):
+    # W of one greedy policy in every execution: SciPy warned of catastrophic cancellation
+    mean, lo, hi = mean_ci(x)
+    constant = np.ptp(x, axis=0) == 0
+    np.testing.assert_array_equal(np.where(constant, lo, mean), mean)
+    np.testing.assert_array_equal(np.where(constant, hi, mean), mean)
+
+
+def test_mean_ci_columns_with_spread_are_scipys_bit_for_bit_beside_equal_ones():
+    x = np.random.default_rng(3).random((6, 4))
+    x[:, 1] = 0.7
+    _, lo, hi = mean_ci(x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        interval = stats.ttest_1samp(x[:, [0, 2, 3]], 0.0, axis=0).confidence_interval(0.95)
+    np.testing.assert_array_equal(lo[[0, 2, 3]], interval.low)
+    np.testing.assert_array_equal(hi[[0, 2, 3]], interval.high)
+    assert lo[1] == pytest.approx(0.7) and hi[1] == pytest.approx(0.7)

@@ -3,10 +3,14 @@ confidence intervals of their mean over executions."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy import stats
 
 from ..errors import ParameterError, check_range
+
+PRECISION_LOSS = "Precision loss occurred in moment calculation"  # the start of SciPy's warning
 
 
 def mean_ci(x: np.ndarray, axis: int = 0, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -24,12 +28,30 @@ def mean_ci(x: np.ndarray, axis: int = 0, confidence: float = 0.95) -> tuple[np.
     if n < 2:
         nan = np.full_like(mean, np.nan)
         return mean, nan, nan.copy()
-    with np.errstate(divide="ignore", invalid="ignore"):  # constant samples: a zero-width interval
-        interval = stats.ttest_1samp(x, 0.0, axis=axis).confidence_interval(confidence)
     spread = x.std(axis=axis, ddof=1) > 0
+    # Samples without spread have a zero-width interval, the mean itself. SciPy would warn of
+    # catastrophic cancellation on them (every deviation from the mean is 0), so they reach it as
+    # stand-ins that differ (0, 1, 2, ...), whose interval is thrown away; SciPy computes each
+    # column on its own, so the other columns' intervals stay bit for bit what they were.
+    stand_in = np.arange(n, dtype=np.float64).reshape([n if d == axis % x.ndim else 1 for d in range(x.ndim)])
+    samples = np.where(np.expand_dims(spread, axis), x, stand_in)
+    with np.errstate(divide="ignore", invalid="ignore"), warnings.catch_warnings():
+        if _nearly_equal(samples, axis).any():
+            # equal samples whose mean rounds off (0.2 three times): a spread of a few ulps whose
+            # interval is the mean to within them, which is what it says
+            warnings.filterwarnings("ignore", PRECISION_LOSS, RuntimeWarning)
+        interval = stats.ttest_1samp(samples, 0.0, axis=axis).confidence_interval(confidence)
     lo = np.where(spread, interval.low, mean)
     hi = np.where(spread, interval.high, mean)
     return mean, lo, hi
+
+
+def _nearly_equal(x: np.ndarray, axis: int) -> np.ndarray:
+    """SciPy's test for its precision-loss warning (scipy.stats._stats_py._demean): the largest
+    deviation from the mean is below 10 ulps of the mean."""
+    mean = x.mean(axis=axis, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.max(np.abs(x - mean), axis=axis) / np.abs(np.squeeze(mean, axis)) < 10 * np.finfo(np.float64).eps
 
 
 def cumulative_average(gains: np.ndarray, axis: int = -1) -> np.ndarray:
