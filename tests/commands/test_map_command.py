@@ -179,3 +179,24 @@ def test_map_needs_an_action(capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["map"])
     assert exit_.value.code == 2
+
+
+@pytest.mark.parametrize("action", ["show", "check"])
+def test_a_terrain_map_is_named_as_one_in_one_line(action, capsys):
+    from absprob.domains.terrain import shipped_terrain_maps
+
+    path = str(shipped_terrain_maps()["task1"])
+    assert main(["map", action, path]) == 1
+    out, err = capsys.readouterr()
+    problems = [line for line in (out + err).splitlines() if re.search(re.escape(path) + r":\d", line)]
+    assert len(problems) == 1
+    assert f"{path}:4:1: this is a terrain map" in problems[0] and "not a navigation map" in problems[0]
+
+
+def test_learn_on_a_terrain_map_says_so(capsys):
+    from absprob.domains.terrain import shipped_terrain_maps
+
+    path = str(shipped_terrain_maps()["task2"])
+    assert main(["learn", "--map", path, "--goal", "T1"]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "this is a terrain map" in err

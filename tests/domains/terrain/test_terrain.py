@@ -267,3 +267,13 @@ def test_random_grids_parse_or_fail_only_on_reachability(text):
 def parse_goal(text: str) -> tuple[int, int]:
     lines = text.split("\n")
     return (len(lines) // 2 - 1, len(lines[0]) // 2 - 1)
+
+
+def test_a_navigation_map_is_named_as_one_in_one_line():
+    from absprob.domains.navigation import shipped_maps
+
+    text = shipped_maps()["fv2006"].read_text()
+    first = next(n for n, line in enumerate(text.splitlines(), 1) if line.strip() and not line.startswith(";"))
+    assert problems(text) == [f"t.map:{first}:1: this is a navigation map (walls #, rooms ., corridors :, doors d; "
+                              "docs/map-format.md), not a terrain map (docs/tutorial.md)"]
+    assert len(problems("+-+-+\n|d R|\n+-+-+\ngoal G 0 1\n")) == 1  # a goal directive alone tells it
