@@ -35,8 +35,8 @@ def check_memory(nbytes: float, what: str) -> None:
     """Refuse work whose arrays alone would take more than the machine's memory."""
     available = physical_memory()
     if available and nbytes > available:
-        raise ParameterError(f"{what} needs about {_bytes(nbytes)} of memory, more than the "
-                             f"{_bytes(available)} of this machine")
+        raise ParameterError(f"{what} needs about {format_bytes(nbytes)} of memory, more than the "
+                             f"{format_bytes(available)} of this machine")
 
 
 def physical_memory() -> int:
@@ -46,7 +46,7 @@ def physical_memory() -> int:
         return 0
 
 
-def _bytes(n: float) -> str:
+def format_bytes(n: float) -> str:
     for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
         if n < 1024 or unit == "PiB":
             return f"{n:.1f} {unit}" if unit != "B" else f"{int(n)} B"

@@ -17,6 +17,22 @@ def add_backend_options(parser, out: str, address_help: str) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
+MEMORY_HELP = ("refuse a map whose estimated memory passes SIZE, e.g. 800M or 16G (default: half of this "
+               "machine's memory; docs/map-format.md)")
+
+
+def add_memory_option(parser) -> None:
+    """--max-memory: the bound of every command that compiles a map (absprob.budget)."""
+    parser.add_argument("--max-memory", metavar="SIZE", default=None, help=MEMORY_HELP)
+
+
+def check_compile(args, tasks: int = 1, extra_bytes: float = 0.0, extra_per_cell: float = 0.0) -> None:
+    """Refuse compiling ``tasks`` tasks of --map past the memory bound, before the map is parsed."""
+    from ..budget import check_cost, compile_cost
+
+    check_cost(compile_cost(args.map, tasks, extra_bytes, extra_per_cell), args.max_memory)
+
+
 def jobs_of(args) -> int:
     """--jobs, checked, or every CPU of the machine."""
     import os

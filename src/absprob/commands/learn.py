@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 from .. import files
 from ..arguments import INT32, UINT64, check_memory, check_options
 from ..learning.config import REUSE_SCORES, TIES, LearningConfig
+from . import add_memory_option, check_compile
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     import numpy as np
@@ -75,10 +76,17 @@ def register(subparsers) -> None:
     p.add_argument("--save", metavar="FILE.npz", help="write the per-episode arrays (numpy .npz)")
     p.add_argument("--png", metavar="FILE.png", help="write the learning curve with its 95%% confidence band")
     p.add_argument("--json", action="store_true", help="print only one JSON object with the summary")
+    add_memory_option(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    check_options(args, LIMITS)
+    check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
+    map_note = "" if args.map is not None else " (the default map; choose another with --map)"
+    args.map = DEFAULT_MAP if args.map is None else args.map
+    check_compile(args, extra_bytes=args.executions * args.episodes * BYTES_PER_EPISODE,
+                  extra_per_cell=args.executions * 4 * 8)  # first of all; 4 moves: a Q table per execution, as below
     import dataclasses
 
     import numpy as np
@@ -91,8 +99,6 @@ def run(args: argparse.Namespace) -> int:
     from ..planning.evaluation import evaluate_ground_policy, optimal_values
     from ..tasks import Task, compile_task
 
-    check_options(args, LIMITS)
-    check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
     config = LearningConfig(**{f.name: getattr(args, f.name) for f in fields(LearningConfig)})
     # numpy and matplotlib add these suffixes when missing: name the files they will write
     if args.save and not args.save.endswith(".npz") and not os.path.isdir(args.save):
@@ -104,8 +110,6 @@ def run(args: argparse.Namespace) -> int:
             files.check_writable(getattr(args, name), f"--{name}")
     if args.png:
         files.check_picture_format(args.png, "--png")
-    map_note = "" if args.map is not None else " (the default map; choose another with --map)"
-    args.map = DEFAULT_MAP if args.map is None else args.map
     policies, source = _policies(args)
     if args.fallback:
         policies = [p.with_fallback(args.fallback) for p in policies]

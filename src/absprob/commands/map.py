@@ -15,7 +15,7 @@ from .. import files
 from ..arguments import check_memory, check_options
 from ..domains.navigation.mapfile import MapCheck, check_map
 from ..errors import MapError
-from . import plural
+from . import add_memory_option, plural
 
 ORDER = 10
 
@@ -32,6 +32,7 @@ def register(subparsers) -> None:
     show.add_argument("--png", metavar="FILE", help="also write the map as a PNG picture to FILE")
     show.add_argument("--cell-pixels", type=int, default=12, metavar="N",
                       help="pixels per cell side in the PNG picture (default 12)")
+    add_memory_option(show)
     show.set_defaults(run=run_show)
     check = sub.add_parser("check", help="validate map files",
                            description="Validate map files; print 'FILE: ok (...)' or every problem as "
@@ -44,6 +45,9 @@ def run_show(args: argparse.Namespace) -> int:
     check_options(args, {"cell_pixels": (3, 1000)})
     if args.png:
         files.check_writable(args.png, "--png")
+    from ..budget import check_cost, show_cost
+
+    check_cost(show_cost(args.map), args.max_memory)
     navmap = load_map(args.map)
     picture = None
     if args.png:  # drawn before the slow counts

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from .. import files
 from ..arguments import check_options
 from ..errors import ParameterError, PolicyFileError
-from . import plural
+from . import add_memory_option, check_compile, plural
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     from ..planning.absprob_pi import AbsProbPIConfig
@@ -88,6 +88,7 @@ def register(subparsers) -> None:
                       help="back-off in abstract states the policy never saw (default: the file's)")
     show.add_argument("--mark-unseen", action="store_true",
                       help="draw the cells whose abstract state the policy never saw as '?'")
+    add_memory_option(show)
     show.set_defaults(run=run_policy_show)
 
 
@@ -99,6 +100,7 @@ def _task_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) (default 0.95)")
     p.add_argument("--existential", action="store_true",
                    help="read abstract states existentially (repeated patterns collapse; docs/decisions.md)")
+    add_memory_option(p)
 
 
 def _planner_options(p: argparse.ArgumentParser) -> None:
@@ -134,6 +136,15 @@ LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": (1, 10**
           "gap_tolerance": (0.0, 1.0)}
 
 
+def _check_budget(args) -> None:
+    """Refuse the tasks of --goals (default: every source goal) past the memory bound, first of
+    all: before the planner's imports, before the map is parsed (a parse alone can pass it)."""
+    from ..domains.navigation.mapfile import map_size
+
+    tasks = len([n for n in args.goals.split(",") if n.strip()]) if args.goals else map_size(args.map).goals["source"]
+    check_compile(args, max(tasks, 1))
+
+
 def _goal_names(args) -> list[str]:
     from ..domains.navigation import load_map
 
@@ -160,6 +171,7 @@ def _compile(args, names: list[str]) -> list[CompiledTask]:
 
 
 def run_plan(args) -> int:
+    _check_budget(args)
     from ..planning.absprob_pi import absprob_pi, absprob_pi_multiple
     from ..planning.backoff import with_backoff
     from ..planning.evaluation import optimal_values
@@ -217,6 +229,7 @@ def run_library(args) -> int:
     if args.delta is None:
         raise ParameterError("--delta is needed to build a library (or --generalized for a library of generalized "
                              "policies, or 'show FILE' to list one)")
+    _check_budget(args)
     from ..planning.absprob_pi import absprob_pi
     from ..planning.backoff import with_backoff
     from ..planning.library import build_library, plan_own_policies
@@ -259,6 +272,7 @@ def _groups(text: str) -> int | str:
 
 
 def run_generalized_library(args) -> int:
+    _check_budget(args)
     from ..planning.absprob_pi import absprob_pi
     from ..planning.backoff import with_backoff
     from ..planning.evaluation import evaluate
@@ -334,6 +348,7 @@ def _chosen_policy(args) -> AbstractPolicy:
 
 
 def run_policy_show(args) -> int:
+    check_compile(args)  # first of all: before the imports and the map
     from ..domains.navigation import load_map
     from ..pictures import policy_ascii, policy_png
     from ..planning.backoff import coverage, unseen_states

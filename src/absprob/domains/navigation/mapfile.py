@@ -660,6 +660,31 @@ def shipped_maps() -> dict[str, Path]:
     return shipped_files(__package__)
 
 
+@dataclass(frozen=True)
+class MapSize:
+    """A map's size read off its text without parsing it (so before any memory is spent on
+    it): room and corridor cells, and goals by role. An estimate: a broken map may count
+    wrong, and parsing it later reports why."""
+
+    path: str
+    cells: int
+    goals: dict[str, int]
+
+
+def map_size(name_or_path: str | os.PathLike) -> MapSize:
+    """Count the cells and goals of a map (shipped name or file) in one pass over its lines."""
+    text, path = read_map_text(name_or_path, shipped_maps(), "map")
+    cells, goals = 0, dict.fromkeys(GOAL_ROLES, 0)
+    for line in split_lines(text):
+        line = line.split(";", 1)[0]
+        first = line.split(None, 1)[0] if line.strip() else ""
+        if first in goals:
+            goals[first] += 1
+        elif first not in DIRECTIVES:
+            cells += line.count(ROOM) + line.count(CORRIDOR)
+    return MapSize(str(path), cells, goals)
+
+
 def load_map(name_or_path: str | os.PathLike) -> NavMap:
     """Load a shipped map by name ("fv2006", "newdomain") or any map file by path; a shipped
     name wins over a file of the same name in the working directory."""
