@@ -16,6 +16,7 @@ from .errors import ParameterError
 
 INT32 = 2**31 - 1
 UINT64 = 2**64 - 1
+CELL_PIXELS = (3, 1000)  # pixels per cell side of a picture: map show's --cell-pixels, the environments' cell_pixels
 
 
 def check_options(args: argparse.Namespace, ranges: Mapping[str, tuple[float, float]]) -> None:
@@ -37,6 +38,12 @@ def check_memory(nbytes: float, what: str) -> None:
     if available and nbytes > available:
         raise ParameterError(f"{what} needs about {format_bytes(nbytes)} of memory, more than the "
                              f"{format_bytes(available)} of this machine")
+
+
+def picture_bytes(height: int, width: int, cell_pixels: int) -> int:
+    """What drawing a grid of cells takes: 3 bytes a pixel, three copies (the drawing, the
+    picture handed out, its encoding or a wrapper's copy)."""
+    return height * width * cell_pixels**2 * 3 * 3
 
 
 def physical_memory() -> int:

@@ -311,7 +311,7 @@ def test_cell_pixels_is_checked_when_the_env_is_built() -> None:
     from absprob.envs.navigation import NavigationEnv
     from absprob.errors import ParameterError
 
-    with pytest.raises(ParameterError, match="cell_pixels = 0 must be a whole number of at least 1"):
+    with pytest.raises(ParameterError, match="cell_pixels = 0 must be a whole number between 3 and 1000"):
         NavigationEnv(cell_pixels=0)
 
 

@@ -12,7 +12,7 @@ from collections import Counter
 
 from ..domains.navigation import NAVIGATION, NavMap, ground_model, load_map
 from .. import files
-from ..arguments import check_memory, check_options
+from ..arguments import CELL_PIXELS, check_memory, check_options, picture_bytes
 from ..domains.navigation.mapfile import MapCheck, check_map
 from ..errors import MapError
 from . import add_memory_option, plural
@@ -42,7 +42,7 @@ def register(subparsers) -> None:
 
 
 def run_show(args: argparse.Namespace) -> int:
-    check_options(args, {"cell_pixels": (3, 1000)})
+    check_options(args, {"cell_pixels": CELL_PIXELS})
     if args.png:
         files.check_writable(args.png, "--png")
     from ..budget import check_cost, show_cost
@@ -53,8 +53,8 @@ def run_show(args: argparse.Namespace) -> int:
     if args.png:  # drawn before the slow counts
         from ..render import GOAL_COLOURS, map_rgb
 
-        pixels = navmap.height * navmap.width * args.cell_pixels**2
-        check_memory(pixels * 3 * 3, f"a {navmap.height} x {navmap.width} map at --cell-pixels {args.cell_pixels}")
+        check_memory(picture_bytes(navmap.height, navmap.width, args.cell_pixels),
+                     f"a {navmap.height} x {navmap.width} map at --cell-pixels {args.cell_pixels}")
         markers = {g.cell: (GOAL_COLOURS[g.role], "square") for g in navmap.goals}
         picture = map_rgb(navmap, markers=markers, cell_pixels=args.cell_pixels)
     print(f"map {navmap.name} ({navmap.path}): {navmap.height} rows x {navmap.width} columns", flush=True)

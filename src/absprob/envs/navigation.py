@@ -8,11 +8,12 @@ from typing import cast
 import numpy as np
 
 from .. import render as drawing
+from ..arguments import CELL_PIXELS
 from ..domains.navigation import ground_model, load_map
 from ..domains.navigation.mapfile import MOVES
 from ..errors import ParameterError
 from ..tasks import compile_model
-from .tabular import RENDER_MODES, TabularTaskEnv, _check_whole, transition_lists
+from .tabular import RENDER_MODES, TabularTaskEnv, _check_bool, _check_cell_pixels, _check_whole, transition_lists
 
 __all__ = ["NavigationEnv", "transition_lists"]
 
@@ -61,8 +62,12 @@ class NavigationEnv(TabularTaskEnv):
     - `max_steps`: episode length before truncation (the paper's H). Default 100.
     - `render_mode`: None, "human" (the text picture printed at every reset and step),
       "ansi" or "rgb_array".
-    - `existential`: read abstract states existentially (SPEC §1 option). Default False.
-    - `cell_pixels`: pixels per cell side in "rgb_array" pictures. Default 8.
+    - `existential`: read abstract states existentially (True or False). Default False.
+    - `cell_pixels`: pixels per cell side in "rgb_array" pictures, 3-1000 (the bounds of
+      `absprob map show --cell-pixels`; the picture must also fit the machine's memory). Default 8.
+
+    Bad arguments, reset options and actions raise `absprob.errors.ParameterError`; `step`
+    before the first `reset` raises `ResetNeeded` (a `gymnasium.error.ResetNeeded`).
     """
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 4}
@@ -77,15 +82,16 @@ class NavigationEnv(TabularTaskEnv):
         cell_pixels: int = 8,
     ):
         _check_whole("max_steps", max_steps, 1)
-        _check_whole("cell_pixels", cell_pixels, 1)
+        _check_whole("cell_pixels", cell_pixels, CELL_PIXELS[0], CELL_PIXELS[1])
+        _check_bool("existential", existential)
         if not isinstance(map, (str, os.PathLike)):
             raise ParameterError(f"map = {map!r} must be a shipped map name or a map file path")
         if not isinstance(goal, str):
             raise ParameterError(f"goal = {goal!r} must be a goal name such as 'T1'")
         self.navmap = load_map(map)
         self.goal = self.navmap.goal(goal)
-        self.cell_pixels = cell_pixels
-        task = compile_model(ground_model(self.navmap, self.goal), existential=existential)
+        self.cell_pixels = _check_cell_pixels(cell_pixels, CELL_PIXELS[0], self.navmap.height, self.navmap.width)
+        task = compile_model(ground_model(self.navmap, self.goal), existential=bool(existential))
         self._setup(task, max_steps, render_mode)
 
     def _cells_are(self) -> str:

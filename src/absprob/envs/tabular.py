@@ -10,17 +10,24 @@ Subclasses load their map, compile the task and draw it (``_text``, ``_rgb``).
 from __future__ import annotations
 
 import sys
+from collections.abc import Mapping
 from typing import Any, Hashable, cast
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..errors import ParameterError
+from ..arguments import CELL_PIXELS, check_memory, picture_bytes
+from ..errors import AbsprobError, ParameterError
 from ..tasks import CompiledTask
 
 Transition = tuple[float, int, float, bool]
 RENDER_MODES = ["human", "ansi", "rgb_array"]
+
+
+class ResetNeeded(AbsprobError, gym.error.ResetNeeded):
+    """``step`` before the first ``reset``: Gymnasium's error (what its OrderEnforcing wrapper
+    raises under ``gym.make``), and one of absprob's, so the raw environment says it too."""
 
 
 class TabularTaskEnv(gym.Env):
@@ -45,13 +52,17 @@ class TabularTaskEnv(gym.Env):
         self._atoms = [sorted(str(a) for a in task.atoms(s)) for s in range(task.n_states)]
         self._abstract = [str(task.abstract_state(s)) for s in range(task.n_states)]
         self._mask = task.avail.astype(np.int8)
-        self.s = int(np.flatnonzero(task.b0)[0])
+        self.s = int(np.flatnonzero(task.b0)[0])  # what render draws before the first reset
         self.steps = 0
         self.last_action: int | None = None
+        self._has_reset = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if options is not None and not isinstance(options, Mapping):
+            raise ParameterError(f"reset options = {options!r} must be a dict (or None), e.g. {{'cell': (row, col)}}")
         super().reset(seed=seed)
         self.s = self._start(options or {})
+        self._has_reset = True
         self.steps = 0
         self.last_action = None
         if self.render_mode == "human":
@@ -59,9 +70,13 @@ class TabularTaskEnv(gym.Env):
         return self.s, self._info()
 
     def step(self, action):
-        if not self.action_space.contains(action):
+        if not self._has_reset:
+            raise ResetNeeded("cannot call step() before reset(): the episode has no start state yet")
+        # a bool is an int to Python (and to Discrete.contains), but no move
+        if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             names = ", ".join(self.task.domain_class.moves)
-            raise ParameterError(f"action = {action!r} is not a move 0-{self.task.n_moves - 1} ({names})")
+            raise ParameterError(f"action = {action!r} is not a move 0-{self.task.n_moves - 1} ({names}): "
+                                 "moves are integers, not bools or floats")
         a = int(action)
         row = self.P[self.s][a]
         pick = int(np.searchsorted(self._cumulative[self.s][a], self.np_random.random(), side="right"))
@@ -110,16 +125,16 @@ class TabularTaskEnv(gym.Env):
             raise ParameterError(f"reset options {sorted(options)} are not understood: give at most one of "
                                  "'cell' (row, col) or 'state' (index)")
         if "cell" in options:
-            try:
-                cell: Hashable = tuple(int(x) for x in options["cell"])
-            except (TypeError, ValueError):
-                cell = None
+            given = options["cell"]
+            if not (isinstance(given, (tuple, list, np.ndarray)) and len(given) == 2 and all(_is_whole(x) for x in given)):
+                raise ParameterError(f"reset option cell = {given!r} must be a pair of integers (row, col)")
+            cell: Hashable = (int(given[0]), int(given[1]))
             if cell not in self.task.labels:
-                raise ParameterError(f"reset option cell = {options['cell']!r} is not {self._cells_are()}")
+                raise ParameterError(f"reset option cell = {given!r} is not {self._cells_are()}")
             s = self.task.labels.index(cell)
         elif "state" in options:
             s = options["state"]
-            if not isinstance(s, (int, np.integer)) or isinstance(s, bool) or not 0 <= s < self.task.n_states:
+            if not _is_whole(s) or not 0 <= s < self.task.n_states:
                 raise ParameterError(f"reset option state = {s!r} must be an index 0-{self.task.n_states - 1}")
             s = int(s)
         else:
@@ -155,6 +170,26 @@ def transition_lists(task: CompiledTask) -> dict[int, dict[int, list[Transition]
     return P
 
 
-def _check_whole(name: str, value: object, low: int) -> None:
-    if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < low:
-        raise ParameterError(f"{name} = {value!r} must be a whole number of at least {low}")
+def _is_whole(value: object) -> bool:
+    """An int or numpy integer, not a bool (which Python counts as an int)."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _check_whole(name: str, value: object, low: int, high: int | None = None) -> None:
+    if not _is_whole(value) or value < low or (high is not None and value > high):  # type: ignore[operator]
+        within = f"between {low} and {high}" if high is not None else f"of at least {low}"
+        raise ParameterError(f"{name} = {value!r} must be a whole number {within}")
+
+
+def _check_bool(name: str, value: object) -> None:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ParameterError(f"{name} = {value!r} must be True or False")
+
+
+def _check_cell_pixels(cell_pixels: object, low: int, height: int, width: int) -> int:
+    """The pictures' bounds of ``absprob map show --cell-pixels``: at most CELL_PIXELS[1] pixels
+    a cell side, and a picture that fits the machine's memory."""
+    _check_whole("cell_pixels", cell_pixels, low, CELL_PIXELS[1])
+    p = int(cell_pixels)  # type: ignore[call-overload]
+    check_memory(picture_bytes(height, width, p), f"an rgb_array picture of {height} x {width} cells at cell_pixels = {p}")
+    return p

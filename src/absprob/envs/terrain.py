@@ -7,11 +7,12 @@ from typing import cast
 
 import numpy as np
 
+from ..arguments import CELL_PIXELS
 from ..domains.terrain import TERRAINS, ground_model, load_terrain
 from ..domains.terrain.mapfile import MOVES
 from ..errors import ParameterError
 from ..tasks import compile_model
-from .tabular import RENDER_MODES, TabularTaskEnv, _check_whole
+from .tabular import RENDER_MODES, TabularTaskEnv, _check_cell_pixels, _check_whole
 
 # fill colours of the terrains (the tutorial's pictures use the same ones), walls, agent, goal
 TERRAIN_COLOURS: dict[str, tuple[int, int, int]] = {
@@ -61,7 +62,12 @@ class TerrainEnv(TabularTaskEnv):
     - `max_steps`: episode length before truncation. Default 100.
     - `success`: probability that a move succeeds, in (0, 1]. Default 1.
     - `render_mode`: None, "human" (text printed at every reset and step), "ansi" or "rgb_array".
-    - `cell_pixels`: pixels per cell side in "rgb_array" pictures. Default 32.
+    - `cell_pixels`: pixels per cell side in "rgb_array" pictures, 4-1000 (at most what
+      `absprob map show --cell-pixels` allows; the picture must also fit the machine's memory).
+      Default 32.
+
+    Bad arguments, reset options and actions raise `absprob.errors.ParameterError`; `step`
+    before the first `reset` raises `ResetNeeded` (a `gymnasium.error.ResetNeeded`).
     """
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 4}
@@ -76,11 +82,11 @@ class TerrainEnv(TabularTaskEnv):
         cell_pixels: int = 32,
     ):
         _check_whole("max_steps", max_steps, 1)
-        _check_whole("cell_pixels", cell_pixels, 4)
+        _check_whole("cell_pixels", cell_pixels, 4, CELL_PIXELS[1])  # 4: a wall line, the agent's disc
         if not isinstance(map, (str, os.PathLike)):
             raise ParameterError(f"map = {map!r} must be a shipped terrain map name (task1..task4) or a file path")
         self.terrain_map = load_terrain(map)
-        self.cell_pixels = int(cell_pixels)
+        self.cell_pixels = _check_cell_pixels(cell_pixels, 4, self.terrain_map.height, self.terrain_map.width)
         task = compile_model(ground_model(self.terrain_map, goal, success=success))
         self._setup(task, max_steps, render_mode)
 
