@@ -27,6 +27,12 @@ def big_map(tmp_path_factory):
 
 
 @pytest.fixture()
+def machine_of_8_gib(monkeypatch):
+    """The same bound on every machine: 4 GiB, half of 8."""
+    monkeypatch.setattr(budget, "physical_memory", lambda: 8 * 2**30)
+
+
+@pytest.fixture()
 def never_parsed(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("the map was parsed before the bound was checked")
@@ -50,7 +56,8 @@ def test_map_size_counts_what_the_parser_finds(tmp_path):
     ["library", "--map", "{map}", "--delta", "0.5"],
     ["policy", "show", "{policy}", "--map", "{map}", "--goal", "G"],
 ])
-def test_a_2000_by_2000_map_is_refused_at_once_in_one_line(argv, big_map, never_parsed, tmp_path, capsys):
+def test_a_2000_by_2000_map_is_refused_at_once_in_one_line(argv, big_map, never_parsed, machine_of_8_gib, tmp_path,
+                                                           capsys):
     policy = tmp_path / "p.json"
     policy.write_text("{}")
     start = time.perf_counter()
@@ -58,7 +65,7 @@ def test_a_2000_by_2000_map_is_refused_at_once_in_one_line(argv, big_map, never_
     assert time.perf_counter() - start < 0.5
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
-    assert "3,992,004 room and corridor cells" in err and "more than the bound of half of this machine's" in err
+    assert "3,992,004 room and corridor cells" in err and "more than the bound of half of this machine's 8.0 GiB" in err
     assert "--max-memory" in err
 
 

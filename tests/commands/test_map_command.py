@@ -200,3 +200,44 @@ def test_learn_on_a_terrain_map_says_so(capsys):
     assert main(["learn", "--map", path, "--goal", "T1"]) == 1
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "this is a terrain map" in err
+
+
+def _counts_by_every_ground_model(navmap):
+    """map show's counts the plain way: every task's ground model, every state checked and
+    abstracted under both readings."""
+    from absprob.domains.navigation import ground_model
+
+    keys: dict[bool, dict[str, set]] = {False: {}, True: {}}
+    for goal in navmap.goals:
+        model = ground_model(navmap, goal)
+        for atoms, acts in zip(model.state_atoms, model.actions):
+            NAVIGATION.check(atoms, [a for a, _ in acts], model.name)
+            for existential, by_role in keys.items():
+                by_role.setdefault(goal.role, set()).add(NAVIGATION.abstract(atoms, existential).key)
+    return {e: (len(set().union(*by_role.values())), {r: len(k) for r, k in by_role.items()})
+            for e, by_role in keys.items()}
+
+
+@pytest.mark.parametrize("name", ["fv2006", "newdomain", "building"])
+def test_counts_equal_those_of_every_ground_model(name, tmp_path):
+    from absprob.commands.map import abstract_state_counts
+    from absprob.domains.navigation.generate import building
+
+    if name == "building":
+        (tmp_path / "b.map").write_text(building(1500, seed=5, sources=6, targets=4))
+        name = str(tmp_path / "b.map")
+    navmap = load_map(name)
+    assert abstract_state_counts(navmap) == _counts_by_every_ground_model(navmap)
+
+
+def test_show_with_a_thousand_goals_takes_seconds(tmp_path, capsys):
+    import time
+
+    from absprob.domains.navigation.generate import building
+
+    path = tmp_path / "many.map"
+    path.write_text(building(5000, seed=1, sources=500, targets=500))
+    start = time.perf_counter()
+    assert main(["map", "show", str(path)]) == 0
+    assert time.perf_counter() - start < 20  # 80 s when every goal's ground model was built
+    assert "goals:           1000 (500 source, 500 target)" in capsys.readouterr().out

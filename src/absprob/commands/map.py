@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from collections import Counter
 
-from ..domains.navigation import NAVIGATION, NavMap, ground_model, load_map
+from ..domains.navigation import NAVIGATION, NavMap, load_map
 from .. import files
 from ..arguments import CELL_PIXELS, check_memory, check_options, picture_bytes
 from ..domains.navigation.mapfile import MapCheck, check_map
@@ -135,25 +135,58 @@ def _counts(navmap: NavMap) -> str:
 def abstract_state_counts(navmap: NavMap) -> dict[bool, tuple[int, dict[str, int]]]:
     """Distinct abstract states over the tasks of every goal of the map, under each reading
     (existential False, True), and how many of them occur in the tasks of each goal role.
-    Each task's ground model is built once; each state is checked against B and abstracted
-    under both readings once per shape (states alike up to a renaming of constants, as in
-    ``compile_task``)."""
-    keys: dict[bool, dict[str, set[tuple]]] = {False: {}, True: {}}
-    known: dict[object, tuple[tuple, tuple]] = {}
-    for goal in navmap.goals:
-        model = ground_model(navmap, goal)
-        found: set[tuple[tuple, tuple]] = set()
-        for s, (atoms, acts) in enumerate(zip(model.state_atoms, model.actions)):
-            actions = [a for a, _ in acts]
-            shape = NAVIGATION.shape(atoms, actions)
-            pair = known.get(shape) if shape is not None else None
-            if pair is None:
-                NAVIGATION.check(atoms, actions, f"{model.name} #{s} {model.labels[s]}")
-                pair = (NAVIGATION.abstract(atoms, False).key, NAVIGATION.abstract(atoms, True).key)
-                if shape is not None:
-                    known[shape] = pair
-            found.add(pair)
-        for existential, by_role in keys.items():
-            by_role.setdefault(goal.role, set()).update(pair[existential] for pair in found)
-    return {existential: (len(set().union(*by_role.values())), {role: len(k) for role, k in by_role.items()})
-            for existential, by_role in keys.items()}
+
+    A cell's ground state under a goal is fixed, up to a renaming of its constants, by the
+    cell's *type* (its location and what it observes, with which observations share an object:
+    goal-independent) and by the goal's *bits* (for each observation, whether its object is
+    closer to the goal than the cell; whether the cell is near the goal). So each cell gets a
+    type once, each goal's bits of every cell are array operations, and each distinct
+    (type, bits) code is checked against B and abstracted once, on the first cell and goal
+    that show it. The same counts as building every task's ground model and abstracting each
+    shape (tests/commands/test_map_command.py compares them), in time linear in cells x goals
+    with a small constant."""
+    import numpy as np
+
+    from ..domains.navigation.model import NEAR_GOAL_DISTANCE, cell_atoms, marker, observations
+
+    types: dict[tuple, int] = {}
+    type_of, positions = [], []
+    for cell in navmap.cells:
+        slots = {marker(cell): 0}  # which observations are about one object
+        seen = list(observations(navmap, cell))
+        shape = tuple((predicate, slots.setdefault(obj, len(slots)), stem) for predicate, obj, _, stem, _ in seen)
+        type_of.append(types.setdefault((navmap.place_of(cell).kind, shape), len(types)))
+        positions.append([position for _, _, position, _, _ in seen])
+    S, K = len(navmap.cells), max(map(len, positions), default=0)
+    rows, cols = (np.array([c[k] for c in navmap.cells], dtype=np.int32) for k in (0, 1))
+    seen_rows, seen_cols = np.zeros((S, K), dtype=np.int32), np.zeros((S, K), dtype=np.int32)
+    valid = np.zeros((S, K), dtype=bool)
+    for s, where in enumerate(positions):
+        valid[s, :len(where)] = True
+        for k, (r, c) in enumerate(where):
+            seen_rows[s, k], seen_cols[s, k] = r, c
+    weights = 2 ** np.arange(1, K + 1, dtype=np.int64)  # bit 0: near the goal; bit k+1: observation k is closer
+    base = np.asarray(type_of, dtype=np.int64) << (K + 1)
+    found: dict[str, list[np.ndarray]] = {}  # goal role -> the codes of each of its goals
+    first: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # (codes, cell, goal) of their first cells
+    for k, goal in enumerate(navmap.goals):
+        here = np.abs(rows - goal.row) + np.abs(cols - goal.col)
+        there = np.abs(seen_rows - goal.row) + np.abs(seen_cols - goal.col)
+        closer = (there < here[:, None]) & valid  # ties count as far
+        codes, at = np.unique(base + closer.astype(np.int64) @ weights + (here < NEAR_GOAL_DISTANCE), return_index=True)
+        found.setdefault(goal.role, []).append(codes)
+        first.append((codes, at, np.full(len(codes), k)))
+    if not first:
+        return {False: (0, {}), True: (0, {})}
+    codes, at = np.unique(np.concatenate([c for c, _, _ in first]), return_index=True)
+    cell_of, goal_of = np.concatenate([a for _, a, _ in first])[at], np.concatenate([g for _, _, g in first])[at]
+    abstract: dict[int, tuple[tuple, tuple]] = {}  # code -> (object identity key, existential key)
+    for code, s, k in zip(codes.tolist(), cell_of.tolist(), goal_of.tolist()):
+        cell, goal = navmap.cells[s], navmap.goals[k]
+        atoms, acts = cell_atoms(navmap, cell, goal.cell)
+        NAVIGATION.check(atoms, [a for a, _ in acts], f"{navmap.name}:{goal.name} #{s} {cell}")
+        abstract[code] = (NAVIGATION.abstract(atoms, False).key, NAVIGATION.abstract(atoms, True).key)
+    by_role = {role: [abstract[c] for c in np.unique(np.concatenate(arrays)).tolist()] for role, arrays in found.items()}
+    return {existential: (len({pair[existential] for pairs in by_role.values() for pair in pairs}),
+                          {role: len({pair[existential] for pair in pairs}) for role, pairs in by_role.items()})
+            for existential in (False, True)}

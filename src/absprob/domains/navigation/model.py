@@ -64,7 +64,7 @@ def cell_atoms(navmap: NavMap, cell: Cell, goal: Cell) -> tuple[frozenset[Atom],
     place = navmap.place_of(cell)
     atoms: set[Atom] = {Atom("inRoom" if place.kind == "room" else "inCorridor", (marker(cell),))}
     actions: list[tuple[Atom, int]] = []
-    for predicate, obj, position, stem, move in _observations(navmap, cell):
+    for predicate, obj, position, stem, move in observations(navmap, cell):
         close = _dist(position, goal) < here  # ties count as far
         atoms.add(Atom(predicate, (obj,)))
         atoms.add(Atom("closeGoal" if close else "farGoal", (obj,)))
@@ -74,7 +74,7 @@ def cell_atoms(navmap: NavMap, cell: Cell, goal: Cell) -> tuple[frozenset[Atom],
     return frozenset(atoms), tuple(actions)
 
 
-def _observations(navmap: NavMap, cell: Cell) -> Iterator[tuple[str, str, Cell, str, int]]:
+def observations(navmap: NavMap, cell: Cell) -> Iterator[tuple[str, str, Cell, str, int]]:
     """What the agent in ``cell`` sees, goal aside, in order: (predicate, object, the object's
     position, the stem of its action, the move) per observation."""
     place = navmap.place_of(cell)
@@ -137,7 +137,7 @@ def ground_model(navmap: NavMap, goal: str | Goal, success: float = 0.95) -> Gro
 
 class _Layout:
     """The goal-independent part of every cell's atoms, built once per map: the location atom,
-    and for each observation (in _observations' order, as cell_atoms) the observed atom, the object's
+    and for each observation (in observations' order, as cell_atoms) the observed atom, the object's
     position, its closeGoal and farGoal atoms, the approaching and moving-away actions and the move."""
 
     def __init__(self, navmap: NavMap):
@@ -148,7 +148,7 @@ class _Layout:
             place = navmap.place_of(cell)
             seen = tuple((Atom(predicate, (obj,)), position, Atom("closeGoal", (obj,)), Atom("farGoal", (obj,)),
                           Atom(f"{stem}AppGoal", (obj,)), Atom(f"{stem}AwayGoal", (obj,)), move)
-                         for predicate, obj, position, stem, move in _observations(navmap, cell))
+                         for predicate, obj, position, stem, move in observations(navmap, cell))
             location = Atom("inRoom" if place.kind == "room" else "inCorridor", (marker(cell),))
             self.cells.append((cell, location, seen))
 
