@@ -165,6 +165,54 @@ def config_texts(draw) -> str:
     return "\n".join(lines)
 
 
+# -- environment arguments ---------------------------------------------------------------------
+
+import numpy as np  # noqa: E402 - beside the strategies that need it
+
+ODD_VALUES = [None, True, False, np.bool_(True), 0, 1, 2, -1, 1.0, 1.5, float("nan"), "1", "no", "", b"1", [], {},
+              (), [1, 2], (1.9, 1.2), np.int64(1), np.float64(1.0), np.array([1, 2]), 10**6, 2**70]
+
+
+def odd_values() -> st.SearchStrategy[Any]:
+    return st.sampled_from(ODD_VALUES) | st.integers(-5, 3000) | st.text(max_size=3)
+
+
+@st.composite
+def env_kwargs(draw) -> dict[str, Any]:
+    """NavigationEnv keyword arguments on fv2006, each one valid or odd."""
+    valid = {"goal": st.sampled_from(("S1", "T1")), "max_steps": st.integers(1, 300),
+             "render_mode": st.sampled_from((None, "ansi", "rgb_array")), "existential": st.booleans(),
+             "cell_pixels": st.integers(3, 40)}
+    chosen = draw(st.lists(st.sampled_from(sorted(valid)), max_size=3, unique=True))
+    return {key: draw(odd_values() if draw(st.booleans()) else valid[key]) for key in chosen}
+
+
+def reset_options() -> st.SearchStrategy[Any]:
+    cells = st.tuples(st.integers(-2, 25), st.integers(-2, 25)) | odd_values()
+    return (st.none() | st.just({}) | st.builds(lambda c: {"cell": c}, cells)
+            | st.builds(lambda s: {"state": s}, st.integers(-3, 300) | odd_values())
+            | st.dictionaries(st.sampled_from(("cell", "state", "start", "Cell")), odd_values(), max_size=2)
+            | odd_values())
+
+
+def env_actions() -> st.SearchStrategy[Any]:
+    return st.integers(-2, 5) | st.sampled_from([np.int64(2), np.int8(0), np.array(3)]) | odd_values()
+
+
+def env_outcome(call: Callable[[], Any]) -> str:
+    """'ok', or 'refused' when the call raises one AbsprobError of one line; anything else (a
+    TypeError, a MemoryError, a message over several lines, a hang) raises AssertionError."""
+    try:
+        with time_bound():
+            call()
+    except AbsprobError as e:
+        assert len(str(e).splitlines()) == 1, f"message of {len(str(e).splitlines())} lines: {e}"
+        return "refused"
+    except Hang as e:
+        raise AssertionError(f"hang: {e}") from None
+    return "ok"
+
+
 # -- the contract ------------------------------------------------------------------------------
 
 

@@ -1,5 +1,6 @@
-"""The longer fuzz run of issue 12 (not part of the default suite): many generated valid and
-mutated maps, policy files and configurations, and special files on the command line; prints
+"""The longer fuzz run (not part of the default suite): many generated valid and mutated maps,
+policy files and configurations, special files on the command line, and the environment's
+arguments, reset options and actions; prints
 how many inputs of each kind were tried and how each ended.
 
     PYTHONPATH=src python -m tests.fuzz.run_fuzz [--examples N] [--seed S]
@@ -26,7 +27,8 @@ from absprob.domains.navigation import load_map
 from absprob.experiments.config import load_config
 from absprob.policies import AbstractPolicy, load_library
 
-from .inputs import config_texts, mutated_text, outcome, policy_texts, valid_maps
+from .inputs import (config_texts, env_actions, env_kwargs, env_outcome, mutated_text, outcome, policy_texts,
+                     reset_options, valid_maps)
 
 COMMAND_BOUND = 60  # seconds for one command in a subprocess, the interpreter's start-up included (a loaded machine)
 
@@ -54,6 +56,31 @@ def fuzz_kind(kind: str, examples: int, folder: Path, counts: Counter, failures:
         except Exception as e:  # noqa: BLE001 - counted and shown, not raised (no shrinking)
             counts[(kind, "FAILED")] += 1
             failures.append((kind, text[:300], f"{type(e).__name__}: {e}"[:500]))
+
+    run()
+
+
+def fuzz_env(examples: int, counts: Counter, failures: list, rng_seed: int) -> None:
+    """NavigationEnv keyword arguments, reset options and actions: a result or one line."""
+    from hypothesis import strategies as st
+
+    from absprob.envs import NavigationEnv
+
+    env = NavigationEnv(map="fv2006", goal="S1")
+
+    @seed(rng_seed)
+    @settings(max_examples=examples, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(kwargs=env_kwargs(), options=reset_options(), actions=st.lists(env_actions(), max_size=4))
+    def run(kwargs, options, actions) -> None:
+        calls = [("env arguments", repr(kwargs), lambda: NavigationEnv(map="fv2006", **kwargs)),
+                 ("env reset", repr(options), lambda: env.reset(seed=0, options=options))]
+        calls += [("env step", repr(a), lambda a=a: env.step(a)) for a in actions]
+        for kind, shown, call in calls:
+            try:
+                counts[(kind, env_outcome(call))] += 1
+            except Exception as e:  # noqa: BLE001 - counted and shown, not raised (no shrinking)
+                counts[(kind, "FAILED")] += 1
+                failures.append((kind, shown[:300], f"{type(e).__name__}: {e}"[:500]))
 
     run()
 
@@ -97,7 +124,8 @@ def main(argv: list[str] | None = None) -> int:
         for kind in KINDS:
             fuzz_kind(kind, args.examples, folder, counts, failures, args.seed)
         special_files(folder, counts, failures)
-    kinds = list(KINDS) + ["special file"]
+    fuzz_env(args.examples, counts, failures, args.seed)
+    kinds = list(KINDS) + ["special file", "env arguments", "env reset", "env step"]
     print(f"{'kind':<16} {'tried':>6} {'ok':>6} {'refused':>8} {'FAILED':>7}")
     for kind in kinds:
         row = [counts[(kind, o)] for o in ("ok", "refused", "FAILED")]
