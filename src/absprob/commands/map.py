@@ -165,7 +165,10 @@ def abstract_state_counts(navmap: NavMap) -> dict[bool, tuple[int, dict[str, int
         valid[s, :len(where)] = True
         for k, (r, c) in enumerate(where):
             seen_rows[s, k], seen_cols[s, k] = r, c
-    weights = 2 ** np.arange(1, K + 1, dtype=np.int64)  # bit 0: near the goal; bit k+1: observation k is closer
+    del positions
+    # bit 0: near the goal; bit k+1: observation k is closer. A cell sees at most 4 neighbours
+    # and 3 doors beyond each (K <= 16), so the codes of 2^40 types still fit an int64
+    weights = 2 ** np.arange(1, K + 1, dtype=np.int64)
     base = np.asarray(type_of, dtype=np.int64) << (K + 1)
     found: dict[str, list[np.ndarray]] = {}  # goal role -> the codes of each of its goals
     first: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # (codes, cell, goal) of their first cells
