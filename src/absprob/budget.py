@@ -8,9 +8,8 @@ arrays, dominate. The constants are peak resident memory over the imports, measu
 40,000 and 160,000 cells (6.5-6.8 kB a cell for the first task; ``learn`` on 10,000 and 40,000
 cells differed by 7.5 kB a cell; ``plan`` on one and four tasks of one map by 1.1 kB a cell per
 further task; ``map show`` on 40,000 to 320,000 cells and on fv2006 by 1.3-1.9 kB a cell). The
-time constants are rough: measured on a loaded machine (276 µs a cell compiling; map show 47 µs a
-cell on 320,000 cells and 35 goals, 0.15 µs a cell and goal on 12,600 cells and 1,000 goals) and
-divided by the 3-5 times that the load slowed a core.
+time constants are rough, measured on an idle core: compiling 40,000 cells took 2.7 s (66 µs a
+cell), ``map show`` 13.3 s on 320,000 cells and 35 goals, 2.9 s on 12,600 cells and 1,000 goals.
 """
 
 from __future__ import annotations
@@ -25,7 +24,7 @@ from .errors import ParameterError
 BYTES_PER_CELL_TASK = 7_500  # the first task of a map: parsed map, ground model, arrays
 BYTES_PER_CELL_MORE_TASKS = 2_000  # each further task of the same map (the parsed map is shared)
 BYTES_PER_CELL_SHOW = 2_500  # map show: the parsed map and the arrays of its counts
-SECONDS_PER_CELL_TASK = 50e-6  # compiling one task
+SECONDS_PER_CELL_TASK = 65e-6  # compiling one task
 SECONDS_PER_CELL_SHOW = 30e-6  # map show: parsing, drawing, each cell's observations
 SECONDS_PER_STATE_SHOW = 0.2e-6  # map show's counts: one cell under one goal
 MEMORY_FRACTION = 0.5  # the default bound: this share of the machine's memory
