@@ -19,6 +19,7 @@ from .errors import ParameterError
 
 INT32 = 2**31 - 1
 UINT64 = 2**64 - 1
+CELL_PIXELS = (3, 1000)  # pixels per cell side of a picture: map show's --cell-pixels, the environments' cell_pixels
 SHOWN = 80  # characters of a value a message shows at most
 LIMITS: dict[str, tuple[int, int]] = {
     "executions": (1, 10**6), "episodes": (1, 10**9), "horizon": (1, INT32), "seed": (0, UINT64),
@@ -104,8 +105,14 @@ def check_memory(nbytes: float, what: str) -> None:
     """Refuse work whose arrays alone would take more than the machine's memory."""
     available = physical_memory()
     if available and nbytes > available:
-        raise ParameterError(f"{what} needs about {_bytes(nbytes)} of memory, more than the "
-                             f"{_bytes(available)} of this machine")
+        raise ParameterError(f"{what} needs about {format_bytes(nbytes)} of memory, more than the "
+                             f"{format_bytes(available)} of this machine")
+
+
+def picture_bytes(height: int, width: int, cell_pixels: int) -> int:
+    """What drawing a grid of cells takes: 3 bytes a pixel, three copies (the drawing, the
+    picture handed out, its encoding or a wrapper's copy)."""
+    return height * width * cell_pixels**2 * 3 * 3
 
 
 def check_work(seconds: float, what: str, allow_long: bool, workers: int = 1) -> None:
@@ -165,7 +172,7 @@ def _duration(seconds: float) -> str:
     return f"{days:.0f} days" if days < 1e6 else f"{days:.1e} days"
 
 
-def _bytes(n: float) -> str:
+def format_bytes(n: float) -> str:
     for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
         if n < 1024 or unit == "PiB":
             return f"{n:.1f} {unit}" if unit != "B" else f"{int(n)} B"

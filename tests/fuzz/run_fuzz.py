@@ -1,9 +1,9 @@
-"""The longer fuzz run of issue 12 (not part of the default suite): many generated valid and
+"""The longer fuzz run (not part of the default suite): many generated valid and
 mutated maps (goal coordinates of any length too), maps of safe and unsafe names, policy files
 (metadata too), configurations (their implied work too), ``--vary`` items and cluster addresses,
-special files on the command line to read, and special destinations to write (a device node when
-run as root, a FIFO, a socket, a folder, symbolic links); prints how many inputs of each kind were
-tried and how each ended.
+special files on the command line to read, special destinations to write (a device node when
+run as root, a FIFO, a socket, a folder, symbolic links), and the environment's arguments, reset
+options and actions; prints how many inputs of each kind were tried and how each ended.
 
     PYTHONPATH=src python -m tests.fuzz.run_fuzz [--examples N] [--seed S]
 
@@ -37,8 +37,8 @@ from absprob.policies import AbstractPolicy, load_library
 from absprob.files import name_problem
 
 from .inputs import (
-    VALID_CONFIG, addresses, config_texts, maps_with_long_coordinates, mutated_text, named_maps, outcome,
-    policy_texts, run_checked, valid_maps, vary_items,
+    VALID_CONFIG, addresses, config_texts, env_actions, env_kwargs, env_outcome, maps_with_long_coordinates,
+    mutated_text, named_maps, outcome, policy_texts, reset_options, run_checked, valid_maps, vary_items,
 )
 
 COMMAND_BOUND = 60  # seconds for one command in a subprocess, the interpreter's start-up included (a loaded machine)
@@ -97,6 +97,31 @@ def fuzz_kind(kind: str, examples: int, folder: Path, counts: Counter, failures:
         except Exception as e:  # noqa: BLE001 - counted and shown, not raised (no shrinking)
             counts[(kind, "FAILED")] += 1
             failures.append((kind, text[:300], f"{type(e).__name__}: {e}"[:500]))
+
+    run()
+
+
+def fuzz_env(examples: int, counts: Counter, failures: list, rng_seed: int) -> None:
+    """NavigationEnv keyword arguments, reset options and actions: a result or one line."""
+    from hypothesis import strategies as st
+
+    from absprob.envs import NavigationEnv
+
+    env = NavigationEnv(map="fv2006", goal="S1")
+
+    @seed(rng_seed)
+    @settings(max_examples=examples, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(kwargs=env_kwargs(), options=reset_options(), actions=st.lists(env_actions(), max_size=4))
+    def run(kwargs, options, actions) -> None:
+        calls = [("env arguments", repr(kwargs), lambda: NavigationEnv(map="fv2006", **kwargs)),
+                 ("env reset", repr(options), lambda: env.reset(seed=0, options=options))]
+        calls += [("env step", repr(a), lambda a=a: env.step(a)) for a in actions]
+        for kind, shown, call in calls:
+            try:
+                counts[(kind, env_outcome(call))] += 1
+            except Exception as e:  # noqa: BLE001 - counted and shown, not raised (no shrinking)
+                counts[(kind, "FAILED")] += 1
+                failures.append((kind, shown[:300], f"{type(e).__name__}: {e}"[:500]))
 
     run()
 
@@ -184,7 +209,8 @@ def main(argv: list[str] | None = None) -> int:
             fuzz_kind(kind, args.examples, folder, counts, failures, args.seed)
         special_files(folder, counts, failures)
         special_destinations(folder, counts, failures)
-    kinds = list(KINDS) + ["special file", "special output"]
+    fuzz_env(args.examples, counts, failures, args.seed)
+    kinds = list(KINDS) + ["special file", "special output", "env arguments", "env reset", "env step"]
     print(f"{'kind':<16} {'tried':>6} {'ok':>6} {'refused':>8} {'FAILED':>7}")
     for kind in kinds:
         row = [counts[(kind, o)] for o in ("ok", "refused", "FAILED")]

@@ -24,6 +24,7 @@ from ..checks import LIMITS as RANGES
 from ..checks import BYTES_PER_EPISODE, STEP_SECONDS, check_memory, check_options, check_work
 from ..fallback_names import FALLBACKS
 from ..learning.config import REUSE_SCORES, TIES, LearningConfig
+from . import add_memory_option, check_compile
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     import numpy as np
@@ -77,10 +78,20 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print only one JSON object with the summary")
     p.add_argument("--allow-long", action="store_true",
                    help="run even when the work is estimated beyond an hour (docs/experiments.md)")
+    add_memory_option(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    check_options(args, LIMITS)
+    check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
+    from ..recorded_map import map_for
+
+    args.map, origin = map_for(args.map, args.policy or args.library)  # the policy's own map by default
+    map_note = {"given": "", "default": " (the default map; choose another with --map)",
+                "recorded": f" (the map {args.policy or args.library} was planned on; choose another with --map)"}[origin]
+    check_compile(args, extra_bytes=args.executions * args.episodes * BYTES_PER_EPISODE,
+                  extra_per_cell=args.executions * 4 * 8)  # first of all; 4 moves: a Q table per execution, as below
     import dataclasses
 
     import numpy as np
@@ -91,11 +102,8 @@ def run(args: argparse.Namespace) -> int:
     from ..learning.warmup import prepare_kernels
     from ..planning.backoff import coverage
     from ..planning.evaluation import evaluate_ground_policy, optimal_values
-    from ..recorded_map import map_for
     from ..tasks import Task, compile_task
 
-    check_options(args, LIMITS)
-    check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
     # at most every episode runs its whole horizon; the executions spread over the threads
     workers = min(args.executions, args.threads or os.cpu_count() or 1)
     check_work(args.executions * args.episodes * args.horizon * STEP_SECONDS,
@@ -116,9 +124,6 @@ def run(args: argparse.Namespace) -> int:
             files.check_writable(getattr(args, name), f"--{name}")
     if args.png:
         files.check_picture_format(args.png, "--png")
-    args.map, origin = map_for(args.map, args.policy or args.library)
-    map_note = {"given": "", "default": " (the default map; choose another with --map)",
-                "recorded": f" (the map {args.policy or args.library} was planned on; choose another with --map)"}[origin]
     policies, source = _policies(args)
     if args.fallback:
         policies = [p.with_fallback(args.fallback) for p in policies]

@@ -18,7 +18,7 @@ from ..checks import LIMITS as RANGES
 from ..checks import ITERATION_SECONDS, check_options, check_work, shown
 from ..errors import ParameterError, PolicyFileError
 from ..fallback_names import FALLBACKS
-from . import plural
+from . import add_memory_option, check_compile, plural
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     from ..planning.absprob_pi import AbsProbPIConfig, PlanningResult
@@ -91,6 +91,7 @@ def register(subparsers) -> None:
                       help="back-off in abstract states the policy never saw (default: the file's)")
     show.add_argument("--mark-unseen", action="store_true",
                       help="draw the cells whose abstract state the policy never saw as '?'")
+    add_memory_option(show)
     show.set_defaults(run=run_policy_show)
 
 
@@ -102,6 +103,7 @@ def _task_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) (default 0.95)")
     p.add_argument("--existential", action="store_true",
                    help="read abstract states existentially (repeated patterns collapse; docs/decisions.md)")
+    add_memory_option(p)
 
 
 def _planner_options(p: argparse.ArgumentParser) -> None:
@@ -145,6 +147,15 @@ def _check_work(args, tasks: int, plans: int = 1) -> None:
                f"--max-iterations {args.max_iterations} on {plural(tasks, 'source task')}", args.allow_long)
 
 
+def _check_budget(args) -> None:
+    """Refuse the tasks of --goals (default: every source goal) past the memory bound, first of
+    all: before the planner's imports, before the map is parsed (a parse alone can pass it)."""
+    from ..domains.navigation.mapfile import map_size
+
+    tasks = len([n for n in args.goals.split(",") if n.strip()]) if args.goals else map_size(args.map).goals["source"]
+    check_compile(args, max(tasks, 1))
+
+
 def _goal_names(args) -> list[str]:
     from ..domains.navigation import load_map
 
@@ -171,6 +182,7 @@ def _compile(args, names: list[str]) -> list[CompiledTask]:
 
 
 def run_plan(args) -> int:
+    _check_budget(args)
     from ..planning.absprob_pi import absprob_pi, absprob_pi_multiple
     from ..planning.backoff import with_backoff
     from ..planning.evaluation import optimal_values
@@ -244,6 +256,7 @@ def run_library(args) -> int:
     if args.delta is None:
         raise ParameterError("--delta is needed to build a library (or --generalized for a library of generalized "
                              "policies, or 'show FILE' to list one)")
+    _check_budget(args)
     from ..planning.absprob_pi import absprob_pi
     from ..planning.backoff import with_backoff
     from ..planning.library import build_library, plan_own_policies
@@ -287,6 +300,7 @@ def _groups(text: str) -> int | str:
 
 
 def run_generalized_library(args) -> int:
+    _check_budget(args)
     from ..planning.absprob_pi import absprob_pi
     from ..planning.backoff import with_backoff
     from ..planning.evaluation import evaluate
@@ -366,11 +380,14 @@ def _chosen_policy(args) -> AbstractPolicy:
 
 
 def run_policy_show(args) -> int:
+    from ..recorded_map import map_for
+
+    args.map, _ = map_for(args.map, args.policy, args.member)  # the policy's own map by default
+    check_compile(args)  # first of all: before the heavy imports and the map
     from ..domains.navigation import load_map
     from ..pictures import policy_ascii, policy_png
     from ..planning.backoff import coverage, unseen_states
     from ..planning.evaluation import evaluate, move_probabilities, optimal_values
-    from ..recorded_map import map_for
     from ..tasks import Task, compile_task
 
     check_options(args, {"gamma": LIMITS["gamma"]})
@@ -378,7 +395,6 @@ def run_policy_show(args) -> int:
         files.check_writable(args.png, "--png")
         files.check_picture_format(args.png, "--png")
     policy = _chosen_policy(args)
-    args.map, _ = map_for(args.map, args.policy, args.member)
     if args.fallback:
         policy = policy.with_fallback(args.fallback)
     navmap = load_map(args.map)

@@ -277,3 +277,13 @@ def test_no_break_and_zero_width_characters_are_refused():
     assert problems(TASK1.replace("|g g r|", "|g g r|\u200b")) == [
         "t.map:5:8: invisible character U+200B (ZERO WIDTH SPACE): only spaces and tabs separate words"]
     assert parse_terrain(TASK1.replace("a comment", "a\u00a0comment")).goal == (0, 2)
+
+
+def test_a_navigation_map_is_named_as_one_in_one_line():
+    from absprob.domains.navigation import shipped_maps
+
+    text = shipped_maps()["fv2006"].read_text()
+    first = next(n for n, line in enumerate(text.splitlines(), 1) if line.strip() and not line.startswith(";"))
+    assert problems(text) == [f"t.map:{first}:1: this is a navigation map (walls #, rooms ., corridors :, doors d; "
+                              "docs/map-format.md), not a terrain map (docs/tutorial.md)"]
+    assert len(problems("+-+-+\n|d R|\n+-+-+\ngoal G 0 1\n")) == 1  # a goal directive alone tells it

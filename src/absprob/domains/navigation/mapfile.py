@@ -177,6 +177,14 @@ def _moves(grid, door_at: dict[Cell, Door], cell: Cell) -> tuple[tuple[int, Cell
     return tuple(moves)
 
 
+def looks_like_navigation(lines: list[str]) -> bool:
+    """Do these lines (comments and blank lines left out) look like a navigation map: a goal or
+    name directive, or a first line of walls with a '#' in it? Tells a terrain map's reader
+    that it was handed the other format."""
+    first_words = {line.split(None, 1)[0] for line in lines if line.strip()}
+    return bool(first_words & set(DIRECTIVES)) or (bool(lines) and WALL in lines[0] and set(lines[0].strip()) <= {WALL, "-"})
+
+
 def _is_directive(line: str) -> bool:
     """Directive or grid line: a known directive word, else a line of grid characters is grid,
     else an identifier-like first word makes an (unknown) directive, else a broken grid row."""
@@ -311,6 +319,12 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
         else:
             report(number, col, f"unknown directive {shown(word)} (the directives are {', '.join(DIRECTIVES)})")
 
+    from ..terrain.mapfile import looks_like_terrain  # here: each domain's reader knows of the other's only here
+
+    if looks_like_terrain(rows):  # one line, not a problem for every '+' and '|'
+        raise MapError(Problem(Location(path, first_line, 1), "this is a terrain map (cells d s g r between walls "
+                                                              "+ - |; docs/tutorial.md), not a navigation map "
+                                                              "(docs/map-format.md)"), path)
     layout: _Layout | None = None
     if not rows:
         problems.append(Problem(Location(path), "the file has no grid"))
@@ -651,6 +665,31 @@ def _fmt(cell: Cell) -> str:
 def shipped_maps() -> dict[str, Path]:
     """The maps shipped in the package's maps/ folder, by name (the file stem)."""
     return shipped_files(__package__)
+
+
+@dataclass(frozen=True)
+class MapSize:
+    """A map's size read off its text without parsing it (so before any memory is spent on
+    it): room and corridor cells, and goals by role. An estimate: a broken map may count
+    wrong, and parsing it later reports why."""
+
+    path: str
+    cells: int
+    goals: dict[str, int]
+
+
+def map_size(name_or_path: str | os.PathLike) -> MapSize:
+    """Count the cells and goals of a map (shipped name or file) in one pass over its lines."""
+    text, path = read_map_text(name_or_path, shipped_maps(), "map")
+    cells, goals = 0, dict.fromkeys(GOAL_ROLES, 0)
+    for line in split_lines(text):
+        line = line.split(";", 1)[0]
+        first = line.split(None, 1)[0] if line.strip() else ""
+        if first in goals:
+            goals[first] += 1
+        elif first not in DIRECTIVES:
+            cells += line.count(ROOM) + line.count(CORRIDOR)
+    return MapSize(str(path), cells, goals)
 
 
 def load_map(name_or_path: str | os.PathLike) -> NavMap:
