@@ -1,4 +1,4 @@
-"""Time and memory of ``absprob map check`` as the map grows (issue 12: linear in its size).
+"""Time and memory of ``absprob map check`` as the map grows (it should be linear in its size).
 
 Run: python benchmarks/bench_map_check.py [--sides 500,1000,2000] [--repeats 3]
 

@@ -1,4 +1,4 @@
-"""Transfer to buildings the policies never saw (issue 9; the tables of docs/transfer.md).
+"""Transfer to buildings the policies never saw (the tables of docs/transfer.md).
 
     PYTHONPATH=src python benchmarks/transfer.py [--executions 20] [--episodes 2000] [--skip-learning]
 

@@ -1,4 +1,4 @@
-"""Numbers recorded from earlier code, compared so that a new library version does not break them.
+"""Recorded numbers of the defaults, compared so that a new library version does not break them.
 
 A guard of the defaults compares today's results with numbers that code printed once. Planning
 goes through LAPACK (banded LU) and NumPy's reductions, whose last bits may change with a new

@@ -1,4 +1,4 @@
-"""Compiling stays exact while it gets faster (issue 10): the arrays of every task of the shipped
+"""Compiling stays exact through its fast paths: the arrays of every task of the shipped
 maps and of a generated building against digests recorded before the fast paths (the per-map
 layout of the navigation model, B's verdict and ξ once per shape), and against the slow paths
 themselves (``cell_atoms`` for every cell; the full check and abstraction of every state)."""
@@ -48,7 +48,8 @@ def compile_all(map_name: str, existential: bool) -> str:
     return h.hexdigest()[:24]
 
 
-# recorded with the compiler of commit 09dcc31 (before the fast paths); the same with PYTHONHASHSEED=7
+# recorded with the slow paths alone (every state checked and abstracted on its own); the same
+# with PYTHONHASHSEED=7
 DIGESTS = {
     ("fv2006", False): "9440ef59698af3ba8f0a800c",
     ("fv2006", True): "02a4b7d94e068de851923fcf",

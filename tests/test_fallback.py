@@ -1,4 +1,4 @@
-"""The back-off for abstract states a policy never saw (issue 9)."""
+"""The back-off for abstract states a policy never saw (docs/transfer.md)."""
 
 from __future__ import annotations
 
@@ -95,7 +95,7 @@ def test_existential_reading_of_an_unseen_state():
 
 
 def test_policy_file_round_trip_and_defaults_write_no_new_field(tmp_path):
-    old = AbstractPolicy.load(DATA / "policy_before_issue9.json")
+    old = AbstractPolicy.load(DATA / "policy_without_fallback_fields.json")
     assert "fallback" not in old.to_dict() and "existential_policy" not in old.to_dict()
     sources = [compile_task(Task("fv2006", g)) for g in ("S1", "S2")]
     backed = with_backoff(old, sources, "existential")
@@ -112,14 +112,14 @@ def test_policy_file_round_trip_and_defaults_write_no_new_field(tmp_path):
         old.with_fallback("closest")
 
 
-def test_a_file_written_before_this_change_behaves_as_before():
-    # Both files were written by the code before issue 9 (/work/main at commit 95f32e7):
-    #   absprob plan --goals S1,S2 --max-iterations 5 --out policy_before_issue9.json
-    #   absprob library --goals S1,S2,S3 --delta 1 --max-iterations 5 --out library_before_issue9.json
-    # and the numbers below printed by that code on newdomain:T1 (W, exact; the sum of the gains
+def test_files_without_the_fallback_fields_give_the_recorded_numbers():
+    # Both files are in the format without the fallback fields, written by
+    #   absprob plan --goals S1,S2 --max-iterations 5 --out policy_without_fallback_fields.json
+    #   absprob library --goals S1,S2,S3 --delta 1 --max-iterations 5 --out library_without_fallback_fields.json
+    # and the numbers below printed by the code that wrote them on newdomain:T1 (W, exact; the sum of the gains
     # of 3 executions x 30 episodes of PRQ-learning with the library, seed 5).
-    policy = AbstractPolicy.load(DATA / "policy_before_issue9.json")
-    library = load_library(DATA / "library_before_issue9.json")
+    policy = AbstractPolicy.load(DATA / "policy_without_fallback_fields.json")
+    library = load_library(DATA / "library_without_fallback_fields.json")
     assert policy.fallback == "uniform" and not policy.existential_table
     task = compile_task(Task("newdomain", "T1"))
     # printed on earlier library versions: equal to tests/recorded.REL everywhere, and bit for bit
@@ -135,7 +135,7 @@ def test_a_file_written_before_this_change_behaves_as_before():
 
 
 def test_coverage_counts_and_shares():
-    policy = AbstractPolicy.load(DATA / "policy_before_issue9.json")
+    policy = AbstractPolicy.load(DATA / "policy_without_fallback_fields.json")
     task = compile_task(Task("newdomain", "T1"))
     cov = coverage(policy, task)
     sigmas = {int(s) for s in task.sigma[~task.terminal]}
@@ -153,7 +153,7 @@ def test_coverage_counts_and_shares():
 def test_existential_table_is_the_occupancy_weighted_mean():
     from absprob.planning.backoff import existential_table, occupancy
 
-    policy = AbstractPolicy.load(DATA / "policy_before_issue9.json")
+    policy = AbstractPolicy.load(DATA / "policy_without_fallback_fields.json")
     sources = [compile_task(Task("fv2006", g)) for g in ("S1", "S2")]
     table = existential_table(policy, sources)
     weight = occupancy(policy, sources)

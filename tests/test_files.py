@@ -1,6 +1,6 @@
-"""files.py and the contract every reader keeps (issue 12): generated valid and mutated maps,
+"""files.py and the contract every reader keeps: generated valid and mutated maps,
 policy files and configurations give a result or one AbsprobError naming the file on every
-line, never another exception, never a hang; odd inputs named in the issue, one by one."""
+line, never another exception, never a hang; odd inputs, one by one."""
 
 from __future__ import annotations
 
@@ -78,7 +78,7 @@ def test_mutated_configurations_keep_the_contract(tmp_path, text):
     outcome(lambda: load_config(path), path)
 
 
-# -- the inputs of the issue, one by one --------------------------------------------------------
+# -- odd inputs, one by one --------------------------------------------------------------------
 
 
 def test_the_valid_policy_and_configuration_of_the_generators_load(tmp_path):

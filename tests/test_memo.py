@@ -1,5 +1,5 @@
-"""Process-wide caches under threads (issue 12: two cells grew the registry at once in a
-multi-threaded Dask worker and action_mask raised IndexError)."""
+"""Process-wide caches under threads (memo.py): one value per key or object, and a registry that
+two cells grow at once on the threads of one Dask worker stays consistent."""
 
 from __future__ import annotations
 

@@ -134,7 +134,7 @@ def test_probability_too_large_for_a_float(tmp_path, policy):
     key, probs = first_entry(data)
     alpha = next(iter(probs))
     path = write(tmp_path, json.dumps(data).replace(json.dumps({alpha: probs[alpha]})[1:-1], f'"{alpha}": 1{"0" * 400}', 1))
-    # refused when read (issue 12: integer literals are bounded), before it could become inf
+    # refused when read (integer literals are bounded, files.py), before it could become inf
     with pytest.raises(PolicyFileError, match=r"bad\.json:1:\d+: an integer literal of 401 digits"):
         AbstractPolicy.load(path)
 

@@ -1,4 +1,4 @@
-"""Draw the example buildings of examples/maps/ (issue 9): buildings written outside the
+"""Draw the example buildings of examples/maps/ (docs/transfer.md): buildings written outside the
 paper's two maps, whose abstract states fv2006 never shows.
 
     PYTHONPATH=src python examples/maps/make_buildings.py      # rewrites the three .map files
@@ -125,11 +125,11 @@ def campus() -> Drawing:
 def main() -> None:
     header = {
         "enfilade": "enfilade: rooms that open straight into other rooms (two suites of five), one hall.\n"
-                    "Written for issue 9 by examples/maps/make_buildings.py; not a paper map.",
+                    "Written by examples/maps/make_buildings.py; not a paper map.",
         "halls": "halls: four corridors in a ring joined only by doors, rooms off them, some rooms\n"
-                 "opening into others. Written for issue 9 by examples/maps/make_buildings.py.",
+                 "opening into others. Written by examples/maps/make_buildings.py.",
         "campus": "campus: a large building (> 1,500 cells): wings of rooms along corridors, suites of\n"
-                  "rooms, corridors joined by doors. Written for issue 9 by examples/maps/make_buildings.py.",
+                  "rooms, corridors joined by doors. Written by examples/maps/make_buildings.py.",
     }
     for name, draw in (("enfilade", enfilade), ("halls", halls), ("campus", campus)):
         (HERE / f"{name}.map").write_text(draw().text(name, header[name]), encoding="utf-8")

@@ -1,4 +1,4 @@
-"""What a policy does in an abstract state it never saw: the back-off (issue 9).
+"""What a policy does in an abstract state it never saw: the back-off (docs/transfer.md).
 
 The paper acts uniformly over A_ab(σ) there. Two better guesses are offered as
 options of a policy, ``fallback``:

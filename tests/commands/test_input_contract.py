@@ -1,4 +1,4 @@
-"""The command line's contract on generated inputs (issue 12): exit status 0, or 1 with lines
+"""The command line's contract on generated inputs: exit status 0, or 1 with lines
 that each name the file (or the option); never a traceback, never a hang, never a run of
 implied hours."""
 

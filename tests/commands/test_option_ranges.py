@@ -1,5 +1,5 @@
 """Numeric options get a range checked before any work, destinations are checked before the
-work, and a failed write leaves nothing behind (issue 12)."""
+work, and a failed write leaves nothing behind."""
 
 from __future__ import annotations
 

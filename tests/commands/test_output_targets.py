@@ -15,7 +15,7 @@ from absprob.cli import main
 from ..test_files import kinds, special_targets
 
 SMALL_MAP = "#######\n#.....#\n#.....#\n#######\nsource G0 1 1\ntarget T0 2 5\n"
-POLICY = Path(__file__).parents[1] / "data" / "policy_before_issue9.json"
+POLICY = Path(__file__).parents[1] / "data" / "policy_without_fallback_fields.json"
 
 
 def writers(tmp_path: Path, target: str) -> list[list[str]]:

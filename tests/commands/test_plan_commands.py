@@ -145,17 +145,17 @@ def test_generalized_library_and_coverage_in_policy_show(tmp_path, capsys):
     assert status == 1 and "--groups '0' must be an integer >= 1 or 'auto'" in err
 
 
-def test_plan_with_the_papers_fallback_writes_what_the_code_before_issue_9_wrote(tmp_path, capsys):
+def test_plan_with_the_papers_fallback_writes_a_file_without_fallback_fields(tmp_path, capsys):
     from pathlib import Path
 
     out_file = tmp_path / "g.json"
     status, _, err = run(capsys, "plan", "--goals", "S1,S2", "--max-iterations", "5", "--fallback", "uniform",
                          "--out", str(out_file))
     assert status == 0, err
-    before = json.loads((Path(__file__).parents[1] / "data" / "policy_before_issue9.json").read_text())
-    now = json.loads(out_file.read_text())  # see tests/test_fallback.py for how the old file was made
+    before = json.loads((Path(__file__).parents[1] / "data" / "policy_without_fallback_fields.json").read_text())
+    now = json.loads(out_file.read_text())  # see tests/test_fallback.py for how the data file was made
     # the same fields and probabilities, no fallback field; the metadata may only have grown
-    # (the planner's step rule and gap were added beside issue 9)
+    # (the data file has no planner step rule or gap)
     assert {k: v for k, v in now.items() if k != "metadata"} == {k: v for k, v in before.items() if k != "metadata"}
     assert {k: now["metadata"][k] for k in before["metadata"]} == before["metadata"]
 
@@ -197,8 +197,8 @@ def test_the_plan_summary_says_why_the_planner_stopped():
 
 
 def test_help_and_map_check_import_no_numpy_scipy_or_numba():
-    """Start-up (issue 10): ``--help`` and ``map check`` of a small map import none of them
-    (a small grid is checked in pure Python; large ones with numpy and scipy.ndimage, issue 12),
+    """Start-up: ``--help`` and ``map check`` of a small map import none of them (a small grid
+    is checked in pure Python; large ones with numpy and scipy.ndimage, docs/decisions.md),
     and ``map show`` prints its first line before it imports numpy."""
     import subprocess
     import sys

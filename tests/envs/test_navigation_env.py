@@ -316,8 +316,8 @@ def test_cell_pixels_is_checked_when_the_env_is_built() -> None:
 
 
 def test_trajectory_is_unchanged_by_the_shared_tabular_env():
-    # numbers produced by NavigationEnv of main at 17d209b (before TabularTaskEnv): same seed,
-    # same actions, same observations
+    # numbers produced by NavigationEnv when it did not share TabularTaskEnv: same seed, same
+    # actions, same observations
     env = gym.make("absprob/Navigation-v0", map="fv2006", goal="S1")
     obs, _ = env.reset(seed=123)
     seq = [obs]

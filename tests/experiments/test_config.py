@@ -122,8 +122,8 @@ def test_knowledge_switches_and_placement_round_trip(tmp_path):
     assert c.knowledge.planner()["max_iterations"] == 200
 
 
-def test_switches_at_their_defaults_leave_the_planning_keys_as_before():
-    # the planning records' keys held exactly these four settings before the switches existed
+def test_switches_at_their_defaults_add_nothing_to_the_planning_keys():
+    # at their defaults the switches stay out of the planning records' keys: these four settings alone
     k = scale_config("paper").knowledge
     assert k.planner() == k.planner(own=True) == {"epsilon": 0.05, "max_iterations": 200, "tolerance": 1e-9, "patience": 10}
     assert "own_iterations" not in config_toml(scale_config("paper")) and "[placement]" in config_toml(scale_config("paper"))

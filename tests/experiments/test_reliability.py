@@ -1,4 +1,4 @@
-"""A reproduction survives being killed (issue 12): SIGKILL at random moments of a small
+"""A reproduction survives being killed: SIGKILL at random moments of a small
 ``absprob reproduce``, then a resume, gives summary.json byte for byte as an uninterrupted
 run, leaves no temporary and no worker behind; a second run on the folder is refused; a
 multi-threaded Dask worker gives the same summary; broken stored cells are recomputed."""

@@ -37,16 +37,15 @@ def first_run(tmp_path_factory):
     return out, reproduce(tiny_config(), out, jobs=1, progress=False)
 
 
-def test_results_at_the_defaults_are_those_of_before_the_pipeline_changes(first_run):
+def test_results_at_the_defaults_match_the_recorded_digest(first_run):
     # the digest of every cell's arrays (mean, m2, final, steps, in cell order) of the tiny
-    # configuration, printed by the code before issue 10's changes: /work/main at 95f32e7 run
-    # with PYTHONPATH=/work/main/src (script: reproduce(tiny_config(), out, jobs=1), then sha256
-    # over each array's bytes)
+    # configuration at the defaults (script: reproduce(tiny_config(), out, jobs=1), then sha256
+    # over each array's bytes); the pipeline's speed-ups must leave it as it is
     import hashlib
 
     _, run = first_run
     digest = hashlib.sha256()
-    paper = {c: r for c, r in run.results.items() if c.method != "LG"}  # LG's cells: issue 9, their own seeds
+    paper = {c: r for c, r in run.results.items() if c.method != "LG"}  # LG's cells: beyond the paper, their own seeds
     for result in paper.values():
         for a in (result.mean, result.m2, result.final, np.asarray(result.steps)):
             digest.update(np.ascontiguousarray(a).tobytes())
@@ -139,9 +138,9 @@ def test_cluster_backends_give_the_same_results(first_run, tmp_path, backend):
           reproduce(config, tmp_path / backend, backend=backend, jobs=2, progress=False))
 
 
-# Per (experiment, method), the sum of the final c_K of every execution, in cell order, printed
-# by the code before issue 9 (/work/main at commit 95f32e7) for tiny_config() with one job.
-BEFORE_ISSUE_9 = {
+# Per (experiment, method), the sum of the final c_K of every execution, in cell order, for
+# tiny_config() with one job and the paper's methods at the defaults.
+PAPER_METHOD_FINALS = {
     ("10", "L0"): 0.6120852484302433, ("10", "L100"): 0.9351525551647402, ("10", "L25"): 0.6948217100598454,
     ("10", "L50"): 0.8635837296860971, ("10", "generalized"): 0.7185889321958525,
     ("10", "no_transfer"): 0.298247064715628, ("11", "L100"): 1.864116556608022, ("11", "L25"): 1.4545338965030066,
@@ -156,7 +155,7 @@ def test_lg_runs_beside_the_paper_methods_which_stay_bit_for_bit(first_run, tmp_
     for cell, r in run.results.items():
         key = (cell.experiment, cell.method)
         sums[key] = sums.get(key, 0.0) + float(np.sum(r.final))
-    assert {k: v for k, v in sums.items() if k[1] != "LG"} == BEFORE_ISSUE_9
+    assert {k: v for k, v in sums.items() if k[1] != "LG"} == PAPER_METHOD_FINALS
     assert ("10", "LG") in sums and ("11", "LG") in sums
     for (method, o, n), payload in run.knowledge.grouped.items():
         assert method == "LG" and sorted(s for g in payload["groups"] for s in g) == \
@@ -181,12 +180,12 @@ def test_lg_with_fixed_groups_and_a_fallback_in_a_tiny_config(tmp_path):
 
 
 def test_defaults_unchanged_bit_for_bit(first_run):
-    # digest of every Fig. 10 cell's mean, M2 and finals, in cell order, from the code before the
-    # knowledge switches, placements and success rates existed (commit 95f32e7, the same tiny config)
+    # digest of every Fig. 10 cell's mean, M2 and finals, in cell order, of the tiny config with
+    # every knowledge switch, placement and success rate at its default (the paper's)
     import hashlib
 
     digest = hashlib.sha256()
-    cells = sorted(c for c in first_run[1].results if c.experiment == "10" and c.method != "LG")  # LG: issue 9
+    cells = sorted(c for c in first_run[1].results if c.experiment == "10" and c.method != "LG")  # LG: beyond the paper
     for cell in cells:
         r = first_run[1].results[cell]
         digest.update(r.mean.tobytes() + r.m2.tobytes() + r.final.tobytes())
@@ -217,7 +216,7 @@ def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
     row = claims["Fig. 10: every transfer method beats no transfer on average (c_40)"]
     assert row[2] in ("holds", "does not hold", "unclear")
     t = summary["fig10"]
-    paper = [m for m in t if m not in ("no_transfer", "LG")]  # LG is not in the paper's claims (issue 9)
+    paper = [m for m in t if m not in ("no_transfer", "LG")]  # LG is not in the paper's claims
     assert row[4] == pytest.approx(min(t[m]["mean"] for m in paper) - t["no_transfer"]["mean"])
     assert "Fig. 12: every transfer method beats no transfer on average (c_40)" in claims
 
@@ -236,7 +235,7 @@ def test_own_iterations_replans_only_the_own_policies(first_run, tmp_path):
     assert all(k.own[s]["metadata"]["iterations"] <= 3 < run.knowledge.own[s]["metadata"]["iterations"] for s in k.own)
     # cells that use no own policy are shared with the first run: no transfer and generalized
     shared = {c for c in again.results if c.method in ("no_transfer", "generalized")}
-    # and LG cells (issue 9) whose groups, all of several sources, are planned as before
+    # and LG cells whose groups, all of several sources, are planned as before
     shared |= {c for c in again.results if c.method == "LG"
                and k.grouped[("LG", c.ordering, c.n)]["policies"] == run.knowledge.grouped[("LG", c.ordering, c.n)]["policies"]}
     assert again.reused == len(shared) and again.computed == len(again.results) - len(shared)

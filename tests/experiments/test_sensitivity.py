@@ -116,7 +116,7 @@ def test_tiny_study_end_to_end_and_resumed(tmp_path, capsys):
     # generalized cells; every cell of the baseline was computed once
     cells = runs["baseline"]["computed"]
     assert runs["baseline"]["reused"] == 0 and runs["learning.ties=first"]["computed"] == cells
-    # 2 methods x 2 targets x 2 orderings, and LG's 4 cells (issue 9): its groups here are all of
+    # 2 methods x 2 targets x 2 orderings, and LG's 4 cells: its groups here are all of
     # several sources, planned as before whatever the own policies
     assert runs["knowledge.own_iterations=3"]["reused"] == 8 + 4
     assert len(list((out / "records" / "planning" / "own").glob("*.json"))) == 3 * 4  # base, own=3, 2 placements

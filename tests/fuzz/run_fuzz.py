@@ -1,9 +1,9 @@
-"""The longer fuzz run of issue 12 (not part of the default suite): many generated valid and
-mutated maps (goal coordinates of any length too), maps of safe and unsafe names, policy files
-(metadata too), configurations (their implied work too), ``--vary`` items and cluster addresses,
-special files on the command line to read, and special destinations to write (a device node when
-run as root, a FIFO, a socket, a folder, symbolic links); prints how many inputs of each kind were
-tried and how each ended.
+"""The longer fuzz run of the command line's input contract (tests/commands/test_input_contract.py;
+not part of the default suite): many generated valid and mutated maps (goal coordinates of any
+length too), maps of safe and unsafe names, policy files (metadata too), configurations (their
+implied work too), ``--vary`` items and cluster addresses, special files on the command line to
+read, and special destinations to write (a device node when run as root, a FIFO, a socket, a
+folder, symbolic links); prints how many inputs of each kind were tried and how each ended.
 
     PYTHONPATH=src python -m tests.fuzz.run_fuzz [--examples N] [--seed S]
 

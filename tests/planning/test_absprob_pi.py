@@ -127,7 +127,7 @@ def test_task_list_errors(tasks):
 
 
 def test_defaults_unchanged_bit_for_bit():
-    # numbers printed by the code before the `ties` option existed, for this same call, on
+    # numbers of the paper's tie rule (ties to the lowest index) for this same call, recorded on
     # earlier library versions (so to tests/recorded.REL), and bit for bit in the locked
     # environment; the digest is of the policy's probabilities by readable abstract state (JSON
     # floats are exact), not of the matrix, whose rows depend on what the process registered before
@@ -179,9 +179,9 @@ def test_unknown_tie_rule():
 
 
 def test_paper_rule_at_the_defaults_is_unchanged():
-    # numbers printed by the code before the step option existed, on earlier library versions
-    # (so to tests/recorded.REL; bit for bit in the locked environment): absprob_pi_multiple on
-    # fv2006 S1..S5 with the default config
+    # numbers of the paper's step rule ρ(i) = 1/(1+i), the default, recorded on earlier library
+    # versions (so to tests/recorded.REL; bit for bit in the locked environment):
+    # absprob_pi_multiple on fv2006 S1..S5 with the default config
     tasks = [compile_task(Task("fv2006", g)) for g in ("S1", "S2", "S3", "S4", "S5")]
     r = absprob_pi_multiple(tasks)
     assert r.iterations == 200 and not r.converged

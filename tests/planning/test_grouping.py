@@ -1,4 +1,4 @@
-"""The library of generalized policies: grouping the sources (issue 9)."""
+"""The library of generalized policies: grouping the sources (docs/decisions.md)."""
 
 from __future__ import annotations
 

@@ -13,7 +13,7 @@ from absprob.tasks import Task, compile_task
 
 
 def numpy_gradient(task, matrix, evaluation, epsilon):
-    """absprob_pi.gradient as it was written with bincounts (before the compiled loops)."""
+    """absprob_pi.gradient written with NumPy bincounts: an independent twin of the compiled loops."""
     lay = layout(task)
     n_sigma, n_alpha = matrix.shape
     S, E = task.n_states, len(task.alpha_id)

@@ -125,8 +125,8 @@ def test_existential_key_is_that_of_the_core(s) -> None:
 
 
 def test_pathological_symmetric_state_is_refused_in_bounded_time():
-    """A complete binary relation makes the individualisation search factorial (issue 12:
-    9 objects never ended); the search is bounded and the refusal names the state's size."""
+    """A complete binary relation makes the individualisation search factorial (without
+    a bound, 9 objects never ended); the search is bounded and the refusal names the state's size."""
     import time
 
     atoms = [Atom("seeDoor", (f"c{i}", f"c{j}")) for i in range(9) for j in range(9) if i != j]

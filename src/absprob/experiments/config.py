@@ -31,7 +31,7 @@ EXPERIMENTS = ("10", "11", "12", "sizes")
 GENERALIZED = "generalized"
 NO_TRANSFER = "no_transfer"
 GROUPED = "LG"
-"""A library of generalized policies (issue 9): "LG" groups the sources by the auto rule, "LG<k>" into k groups."""
+"""A library of generalized policies (docs/decisions.md): "LG" groups the sources by the auto rule, "LG<k>" into k groups."""
 SCALES = ("quick", "paper")
 DEFAULT_SCALE = "quick"
 """The scale of a run that names none (the command line's, and a configuration file's without ``scale``)."""
@@ -83,7 +83,7 @@ class KnowledgeConfig:
     """AbsProb-PI stopping rule: iterations without improvement before stopping."""
     fallback: str = "uniform"
     """What a reused policy does in an abstract state it never saw: "uniform" (the paper's),
-    "existential" or "nearest" (issue 9, docs/transfer.md)."""
+    "existential" or "nearest" (docs/transfer.md)."""
     group_share: float = 0.8
     """LG's auto rule: merge while the merged policy keeps this share of each member's own W."""
     ties: str = "class-order"

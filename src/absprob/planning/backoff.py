@@ -68,7 +68,7 @@ def with_backoff(policy: AbstractPolicy, tasks: Sequence[CompiledTask], fallback
 
 @dataclass(frozen=True)
 class Coverage:
-    """How much of a task a policy never saw (issue 9)."""
+    """How much of a task a policy never saw: where its fallback decides (docs/transfer.md)."""
 
     task: str
     abstract_states: int

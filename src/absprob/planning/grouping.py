@@ -1,4 +1,5 @@
-"""A library of generalized policies (the paper's proposed future work, §VII; issue 9).
+"""A library of generalized policies (the paper's proposed future work, §VII;
+the choices are in docs/decisions.md).
 
 "Instead of ignoring some policies or generalizing all of them in one single policy, one could
 use a measure to decide which solutions should be combined and which should not." Here:

@@ -430,7 +430,7 @@ def test_the_map_name_is_a_safe_file_name():
     (SMALL + "goal\u3000G 1 1\n", ["t.map:5:5: blank U+3000 (IDEOGRAPHIC SPACE): only spaces and tabs separate words"]),
     ("name ho\u200buse\n" + SMALL,
      ["t.map:1:8: invisible character U+200B (ZERO WIDTH SPACE): only spaces and tabs separate words"]),
-    (SMALL.replace("::#\n", "::#\u00a0\n", 1),  # after a grid row, where it was dropped unseen
+    (SMALL.replace("::#\n", "::#\u00a0\n", 1),  # after a grid row, where stripping the line would drop it unseen
      ["t.map:2:8: blank U+00A0 (NO-BREAK SPACE): only spaces and tabs separate words"]),
 ])
 def test_no_break_and_zero_width_characters_are_refused(text, expected):
