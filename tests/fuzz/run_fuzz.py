@@ -1,4 +1,4 @@
-"""The longer fuzz run (not part of the default suite): many generated valid and
+"""The longer fuzz run of the input contract (tests/commands/test_input_contract.py; not part of the default suite): many generated valid and
 mutated maps (goal coordinates of any length too), maps of safe and unsafe names, policy files
 (metadata too), configurations (their implied work too), ``--vary`` items and cluster addresses,
 special files on the command line to read, special destinations to write (a device node when
