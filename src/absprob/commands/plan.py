@@ -382,6 +382,7 @@ def _chosen_policy(args) -> AbstractPolicy:
 def run_policy_show(args) -> int:
     from ..recorded_map import map_for
 
+    check_options(args, {"gamma": LIMITS["gamma"]})  # the options first, then the files they name
     args.map, _ = map_for(args.map, args.policy, args.member)  # the policy's own map by default
     check_compile(args)  # first of all: before the heavy imports and the map
     from ..domains.navigation import load_map
@@ -390,7 +391,6 @@ def run_policy_show(args) -> int:
     from ..planning.evaluation import evaluate, move_probabilities, optimal_values
     from ..tasks import Task, compile_task
 
-    check_options(args, {"gamma": LIMITS["gamma"]})
     if args.png is not None:
         files.check_writable(args.png, "--png")
         files.check_picture_format(args.png, "--png")
