@@ -23,7 +23,7 @@ from .. import files
 from ..checks import LIMITS as RANGES
 from ..checks import BYTES_PER_EPISODE, STEP_SECONDS, check_memory, check_options, check_work
 from ..fallback_names import FALLBACKS
-from ..learning.config import REUSE_SCORES, TIES, LearningConfig
+from ..learning.config import REUSE_SCORES, SELECTORS, TIES, LearningConfig
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     import numpy as np
@@ -48,8 +48,9 @@ OPTION_HELP = {
     "ties": "tie rule of the greedy move: random or first (lowest move index)",
     "reuse_score": "what W_k averages: discounted (the gain), average (reward per step) or undiscounted",
     "q_init": "initial value of every Q entry",
+    "selector": "policy choice of PRQ-learning: softmax (the paper's τ schedule), ucb (UCB1) or thompson",
 }
-CHOICES = {"ties": TIES, "reuse_score": REUSE_SCORES}
+CHOICES = {"ties": TIES, "reuse_score": REUSE_SCORES, "selector": SELECTORS}
 
 
 def register(subparsers) -> None:

@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..learning.compiled_policies import compile_policies, task_arrays
 from ..learning.config import LearningConfig
-from ..learning.reference import Episode, reuse_score
+from ..learning.reference import Episode, reuse_score, thompson_choice, ucb_choice
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 
@@ -78,7 +78,7 @@ class PolicyGuidedQAgent:
         """The move in ground state ``obs``: the first call of an episode chooses its policy."""
         s = int(obs)
         if self.chosen is None:
-            self.chosen = int(self.rng.choice(self.m + 1, p=self.choice_probabilities())) if self.m else 0
+            self.chosen = self._choose() if self.m else 0
             self.gain, self._discount, self._psi = 0.0, 1.0, self.config.psi0
             self._total, self._steps = 0.0, 0
         if self.chosen < self.m and self.rng.random() < self._psi:
@@ -110,6 +110,14 @@ class PolicyGuidedQAgent:
         self.tau += self.config.delta_tau
         self.chosen = None
         return gain
+
+    def _choose(self) -> int:
+        """The episode's policy, by ``config.selector`` (docs/learning.md, Selectors)."""
+        if self.config.selector == "ucb":
+            return ucb_choice(self.W.tolist(), self.U.tolist(), int(self.U.sum()))
+        if self.config.selector == "thompson":
+            return thompson_choice(self.W.tolist(), self.U.tolist(), self.rng)
+        return int(self.rng.choice(self.m + 1, p=self.choice_probabilities()))
 
     def _moves(self, s: int) -> np.ndarray:
         a = self._arrays

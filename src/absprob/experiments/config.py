@@ -25,6 +25,7 @@ from ..checks import LIMITS, check_range, shown
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem
 from ..fallback_names import check_fallback
 from ..learning import LearningConfig
+from ..learning.config import omitted_at_default
 from ..planning.absprob_pi import STEPS, TIES
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
@@ -438,8 +439,10 @@ def _build(kind: type, values: dict[str, Any]) -> Any:
 
 
 def _to_plain(obj: Any) -> Any:
-    if dataclasses.is_dataclass(obj):  # an unset (None) field is left out: TOML has no None
-        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj) if getattr(obj, f.name) is not None}
+    if dataclasses.is_dataclass(obj):  # an unset (None) field is left out: TOML has no None;
+        # so is one marked to be left out at its default (the keys of older records stay)
+        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)
+                if getattr(obj, f.name) is not None and not omitted_at_default(obj, f.name)}
     if isinstance(obj, (tuple, list)):
         return [_to_plain(v) for v in obj]
     return obj

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from ..checks import LIMITS, check_range, shown
@@ -12,6 +12,25 @@ TIES = ("random", "first")
 """How an argmax over moves breaks ties: uniformly at random, or the lowest move index."""
 REUSE_SCORES = ("discounted", "average", "undiscounted")
 """What PRQ-learning's W_k averages: Σ γ^h r_h, Σ r_h / steps, or Σ r_h of the episode."""
+SELECTORS = ("softmax", "ucb", "thompson")
+"""How PRQ-learning chooses the policy of an episode: the paper's softmax of τW_k, UCB1 on
+the reuse scores, or Thompson sampling of a Gaussian posterior on each option's mean score."""
+
+# Every reuse score lies in [0, 1]: rewards are 1 on arriving at the goal, 0 elsewhere, and the
+# goal ends the episode, so the gain, the reward per step and Σ r_h are all in [0, 1]. The
+# selectors' constants are scaled to that range (docs/decisions.md, Learning).
+UCB_C = 1.0
+"""c of UCB1's bonus c·sqrt(2 ln t / n_k): the width of the score range, Auer et al.'s UCB1
+for rewards in [0, 1]."""
+THOMPSON_PRIOR_MEAN = 0.5
+"""Prior mean of each option's mean reuse score: the middle of [0, 1]."""
+THOMPSON_PRIOR_SD = 0.5
+"""Prior standard deviation: half the range, so the prior weighs as one observation."""
+THOMPSON_NOISE_SD = 0.5
+"""Known standard deviation of one episode's score: the largest any score in [0, 1] can have."""
+DEFAULT_OMITTED = "omit_at_default"
+"""Field metadata: the field is left out of ``to_dict`` (and of experiment keys) while at its
+default, so records written before it existed keep their keys."""
 
 
 @dataclass(frozen=True)
@@ -19,8 +38,9 @@ class LearningConfig:
     """Parameters of Q-learning, π-guidance (Fig. 6) and PRQ-learning (Fig. 7).
 
     Defaults are the paper's: K = 2000, H = 100, μ = 0.05, γ = 0.95, ε = 0.05, ψ0 = 1,
-    v = 0.95, τ0 = 0, Δτ = 0.005. The last three fields are switches of choices the paper
-    leaves open (docs/decisions.md); their defaults are this implementation's first reading.
+    v = 0.95, τ0 = 0, Δτ = 0.005. ``ties``, ``reuse_score`` and ``q_init`` are switches of
+    choices the paper leaves open (docs/decisions.md); their defaults are this implementation's
+    first reading. ``selector`` offers other policy choices beside the paper's softmax.
     """
 
     episodes: int = 2000
@@ -51,6 +71,11 @@ class LearningConfig:
     gains stay the discounted ones whatever this is."""
     q_init: float = 0.0
     """Initial value of every Q entry (finite); entries of the goal are never read."""
+    selector: str = field(default="softmax", metadata={DEFAULT_OMITTED: True})
+    """How each episode's policy is chosen among the m reused ones and π_l: ``"softmax"``
+    exp(τW_k)/Σ exp(τW_p) (the paper's Fig. 7, τ0 and Δτ apply), ``"ucb"`` UCB1 (each option
+    once, then argmax W_k + c·sqrt(2 ln t / U_k), no draw), ``"thompson"`` the argmax of one
+    draw from each option's Gaussian posterior on its mean score (docs/learning.md)."""
 
     def __post_init__(self) -> None:
         for name in ("episodes", "horizon"):
@@ -66,6 +91,7 @@ class LearningConfig:
         check_range("q_init", _number("q_init", self.q_init))
         _choice("ties", self.ties, TIES)
         _choice("reuse_score", self.reuse_score, REUSE_SCORES)
+        _choice("selector", self.selector, SELECTORS)
 
     def replace(self, **changes: Any) -> "LearningConfig":
         """A copy with some fields changed (validated again)."""
@@ -75,7 +101,14 @@ class LearningConfig:
         return LearningConfig(**{**asdict(self), **changes})
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """Every field, but those marked ``DEFAULT_OMITTED`` only when they differ from their default."""
+        return {name: value for name, value in asdict(self).items() if not omitted_at_default(self, name)}
+
+
+def omitted_at_default(record: Any, name: str) -> bool:
+    """Whether field ``name`` of the dataclass ``record`` is marked ``DEFAULT_OMITTED`` and holds its default."""
+    f = next(f for f in fields(record) if f.name == name)
+    return bool(f.metadata.get(DEFAULT_OMITTED)) and getattr(record, name) == f.default
 
 
 def _number(name: str, value: Any) -> float:

@@ -6,8 +6,9 @@ for line, with the same draws in the same order, so the two agree exactly. The d
 advances only ``rng_states[i]``, which makes results independent of the thread count.
 
 The string switches of :class:`~absprob.learning.config.LearningConfig` reach the kernels as
-int codes, their index in ``config.TIES`` / ``config.REUSE_SCORES`` (named by the constants
-below); each is tested once per greedy move or once per episode, never inside a loop over moves.
+int codes, their index in ``config.TIES`` / ``config.REUSE_SCORES`` / ``config.SELECTORS``
+(named by the constants below); each is tested once per greedy move or once per episode, never
+inside a loop over moves.
 """
 
 from __future__ import annotations
@@ -17,12 +18,15 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .rng import categorical, next_double, uniform_index
+from .config import THOMPSON_NOISE_SD, THOMPSON_PRIOR_MEAN, THOMPSON_PRIOR_SD, UCB_C
+from .rng import categorical, next_double, normal, uniform_index
 
 RANDOM_TIES, FIRST_TIE = 0, 1
 """``tie_rule`` codes: LearningConfig.ties "random", "first"."""
 DISCOUNTED, AVERAGE, UNDISCOUNTED = 0, 1, 2
 """``reuse_score`` codes: LearningConfig.reuse_score "discounted", "average", "undiscounted"."""
+SOFTMAX, UCB, THOMPSON = 0, 1, 2
+"""``selector`` codes: LearningConfig.selector "softmax", "ucb", "thompson"."""
 
 
 @njit(cache=True, inline="always")
@@ -139,10 +143,50 @@ def softmax_cumulative(tau, W, probabilities, cumulative):
 
 
 @njit(cache=True)
+def ucb_choice(W, U, t):
+    """UCB1 (reference.ucb_choice): the first option never tried, else the first argmax of
+    W_k + c·sqrt(2 ln t / U_k), t the episodes so far. No draw."""
+    n = W.shape[0]
+    for k in range(n):
+        if U[k] == 0:
+            return k
+    log_t = math.log(t)
+    best = -np.inf
+    choice = 0
+    for k in range(n):
+        bound = W[k] + UCB_C * math.sqrt(2.0 * log_t / U[k])
+        if bound > best:
+            best = bound
+            choice = k
+    return choice
+
+
+@njit(cache=True)
+def thompson_choice(W, U, rng):
+    """Thompson sampling (reference.thompson_choice): the first argmax of one draw from each
+    option's Gaussian posterior on its mean score; no draw with one option."""
+    n = W.shape[0]
+    if n == 1:
+        return 0
+    best = -np.inf
+    choice = 0
+    for k in range(n):
+        z = normal(rng)
+        precision = 1.0 / (THOMPSON_PRIOR_SD * THOMPSON_PRIOR_SD) + U[k] / (THOMPSON_NOISE_SD * THOMPSON_NOISE_SD)
+        mean = (THOMPSON_PRIOR_MEAN / (THOMPSON_PRIOR_SD * THOMPSON_PRIOR_SD)
+                + U[k] * W[k] / (THOMPSON_NOISE_SD * THOMPSON_NOISE_SD)) / precision
+        theta = mean + z / math.sqrt(precision)
+        if theta > best:
+            best = theta
+            choice = k
+    return choice
+
+
+@njit(cache=True)
 def prq_learning(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move,
-    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, rng,
+    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, rng,
     Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
 ):
     """PRQ-learning (Fig. 7), one execution; policies 0..m-1 of ``pi_cum`` plus π_l = m."""
@@ -151,8 +195,13 @@ def prq_learning(
     cumulative = np.empty(m + 1)
     tau = tau0
     for j in range(episodes):
-        softmax_cumulative(tau, W, probabilities, cumulative)
-        k = categorical(rng, cumulative, 0, m + 1)
+        if selector == SOFTMAX:
+            softmax_cumulative(tau, W, probabilities, cumulative)
+            k = categorical(rng, cumulative, 0, m + 1)
+        else:  # a deterministic argmax given the draws: probability 1 on the choice
+            k = ucb_choice(W, U, j) if selector == UCB else thompson_choice(W, U, rng)
+            probabilities[:] = 0.0
+            probabilities[k] = 1.0
         g, total, h, done = episode(
             R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
             pi_cum, alpha_ptr, ground_ptr, ground_move, k if k < m else -1, Q,
@@ -172,7 +221,7 @@ def prq_learning(
 def run_executions(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move,
-    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, rng_states,
+    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, rng_states,
     Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
 ):
     """PRQ-learning for every execution i (row i of every output), in parallel."""
@@ -180,7 +229,8 @@ def run_executions(
         prq_learning(
             R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
             pi_cum, alpha_ptr, ground_ptr, ground_move,
-            episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, rng_states[i],
+            episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector,
+            rng_states[i],
             Q[i], gains[i], steps[i], reached[i], chosen[i], W[i], U[i],
             W_trace[i], P_trace[i], record_W, record_P,
         )

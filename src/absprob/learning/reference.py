@@ -4,7 +4,8 @@ Slow and readable, one function per algorithm box; the numba kernels in
 :mod:`absprob.learning.kernels` make exactly the same random draws in the same order (same
 generator, :class:`~absprob.learning.rng.Xoshiro`), so their trajectories, gains and Q tables
 match this module's bit for bit. Draw order per episode: the policy choice (only when there
-is more than one policy to choose from), the start state s0 ~ b0, then per step: in
+is more than one policy to choose from: one double with ``selector="softmax"``, none with
+``"ucb"``, two per option with ``"thompson"``, option 0 first), the start state s0 ~ b0, then per step: in
 π-guidance the ψ coin, then either grounding (the abstract action, then the ground action
 when A_α(s) has more than one) or ε-greedy (the ε coin, then a uniform move or a random
 tie-break among greedy moves, each only when there is more than one; no tie-break draw with
@@ -15,11 +16,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Protocol, Sequence
 
 import numpy as np
 
 from .compiled_policies import CompiledPolicies, TaskArrays
-from .config import LearningConfig
+from .config import THOMPSON_NOISE_SD, THOMPSON_PRIOR_MEAN, THOMPSON_PRIOR_SD, UCB_C, LearningConfig
 from .rng import Xoshiro
 
 
@@ -163,19 +165,64 @@ def softmax_cumulative(tau: float, W: list[float]) -> tuple[list[float], list[fl
     return probabilities, cumulative
 
 
+class NormalSource(Protocol):
+    """What Thompson sampling draws from: :class:`Xoshiro`, or a numpy ``Generator``."""
+
+    def normal(self) -> float: ...
+
+
+def ucb_choice(W: Sequence[float], U: Sequence[int], t: int) -> int:
+    """UCB1: the first option never tried, else argmax_k W_k + c·sqrt(2 ln t / U_k) with t the
+    episodes so far (ties: the lowest index). No draw."""
+    for k, n in enumerate(U):
+        if n == 0:
+            return k
+    log_t = math.log(t)
+    best, choice = -math.inf, 0
+    for k in range(len(W)):
+        bound = W[k] + UCB_C * math.sqrt(2.0 * log_t / U[k])
+        if bound > best:
+            best, choice = bound, k
+    return choice
+
+
+def thompson_choice(W: Sequence[float], U: Sequence[int], rng: NormalSource) -> int:
+    """Thompson sampling: one draw θ_k from each option's Gaussian posterior on its mean score
+    (prior N(μ0, σ0²), U_k scores of mean W_k with known noise σ), then argmax_k θ_k (ties: the
+    lowest index). Draws nothing when there is one option."""
+    if len(W) == 1:
+        return 0
+    best, choice = -math.inf, 0
+    for k in range(len(W)):
+        z = rng.normal()
+        precision = 1.0 / (THOMPSON_PRIOR_SD * THOMPSON_PRIOR_SD) + U[k] / (THOMPSON_NOISE_SD * THOMPSON_NOISE_SD)
+        mean = (THOMPSON_PRIOR_MEAN / (THOMPSON_PRIOR_SD * THOMPSON_PRIOR_SD)
+                + U[k] * W[k] / (THOMPSON_NOISE_SD * THOMPSON_NOISE_SD)) / precision
+        theta = mean + z / math.sqrt(precision)
+        if theta > best:
+            best, choice = theta, k
+    return choice
+
+
 def prq_learning(env: TaskArrays, policies: CompiledPolicies, config: LearningConfig, rng: Xoshiro) -> PRQTrace:
     """PRQ-learning (paper Fig. 7) with P = {π_1..π_m} plus π_l (index m). With m = 0 it is
     Q-learning without transfer (and the choice draws nothing). Every Q entry starts at
-    ``config.q_init``; W_k is the running mean of the episodes' reuse scores."""
+    ``config.q_init``; W_k is the running mean of the episodes' reuse scores. The episode's
+    policy is chosen by ``config.selector``: the paper's softmax of τW_k, or UCB1 or Thompson
+    sampling on W_k and U_k (τ is then unused)."""
     m = policies.m
     Q = np.full((env.n_states, env.n_moves), config.q_init, dtype=np.float64)
     W = [0.0] * (m + 1)
     U = [0] * (m + 1)
     tau = config.tau0
     trace = PRQTrace(Q)
-    for _ in range(config.episodes):
-        probabilities, cumulative = softmax_cumulative(tau, W)
-        k = rng.categorical(cumulative, 0, m + 1)
+    for j in range(config.episodes):
+        if config.selector == "softmax":
+            probabilities, cumulative = softmax_cumulative(tau, W)
+            k = rng.categorical(cumulative, 0, m + 1)
+        else:  # a deterministic argmax given the draws: probability 1 on the choice
+            k = ucb_choice(W, U, j) if config.selector == "ucb" else thompson_choice(W, U, rng)
+            probabilities = [float(i == k) for i in range(m + 1)]
         if k == m:
             episode = q_learning_episode(env, Q, config, rng)
         else:

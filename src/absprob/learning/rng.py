@@ -6,10 +6,13 @@ The same generator exists as plain Python (:class:`Xoshiro`) so that the referen
 implementation makes exactly the draws the kernels make.
 
 Draw rules shared by kernels and reference: a double is ``(x >> 11) * 2**-53`` in [0, 1);
-choosing among n > 1 things draws one double, choosing among one thing draws nothing.
+choosing among n > 1 things draws one double, choosing among one thing draws nothing; a
+standard normal draws two doubles (Box-Muller, the cosine branch only).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
@@ -86,6 +89,14 @@ def categorical(state: np.ndarray, cumulative: np.ndarray, lo: int, hi: int) -> 
     return left
 
 
+@njit(cache=True)
+def normal(state: np.ndarray) -> float:
+    """A standard normal from two doubles u1, u2: sqrt(-2 ln(1 - u1)) cos(2π u2) (1 - u1 > 0)."""
+    u1 = next_double(state)
+    u2 = next_double(state)
+    return math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2)
+
+
 class Xoshiro:
     """The same generator in plain Python, for the reference implementation."""
 
@@ -112,6 +123,11 @@ class Xoshiro:
         if n <= 1:
             return 0
         return min(int(self.random() * n), n - 1)
+
+    def normal(self) -> float:
+        u1 = self.random()
+        u2 = self.random()
+        return math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2)
 
     def categorical(self, cumulative, lo: int, hi: int) -> int:
         if hi - lo <= 1:

@@ -13,7 +13,7 @@ from ..errors import ParameterError
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
 from .compiled_policies import compile_policies, task_arrays
-from .config import REUSE_SCORES, TIES, LearningConfig
+from .config import REUSE_SCORES, SELECTORS, TIES, LearningConfig
 from .kernels import run_executions
 from .rng import seed_states
 
@@ -123,6 +123,7 @@ def run_learning(
             pols.cumulative, pols.alpha_ptr, pols.ground_ptr, pols.ground_move,
             K, config.horizon, config.mu, config.gamma, config.epsilon, config.psi0, config.v,
             config.tau0, config.delta_tau, TIES.index(config.ties), REUSE_SCORES.index(config.reuse_score),
+            SELECTORS.index(config.selector),
             seed_states(seed, N),
             Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
         )  # fmt: skip
