@@ -150,3 +150,23 @@ def test_coverage_line_and_fallback_override(policy_file, capsys):
     (cov,) = json.loads(capsys.readouterr().out)["coverage"]
     assert cov["fallback"] == "nearest" and cov["task"] == "newdomain:T1" and 0 < cov["unseen"] <= cov["abstract_states"]
     assert 0 < cov["backed_off"] <= cov["unseen"] and 0 < cov["unseen_visits"] < 1
+
+
+def test_selector_ucb_with_a_library(policy_file, tmp_path, capsys):
+    library, npz = tmp_path / "L.json", tmp_path / "run.npz"
+    pol = AbstractPolicy.load(policy_file)
+    save_library([pol, pol], library)
+    args = ["learn", "--goal", "T1", "--library", str(library), "--selector", "ucb", "--executions", "10",
+            "--episodes", "30", "--threads", "1"]
+    assert main([*args, "--save", str(npz)]) == 0
+    out = capsys.readouterr().out
+    assert "PRQ-learning with library" in out and "(2 policies)" in out and "k =     30:" in out
+    data = np.load(npz)
+    assert json.loads(str(data["config"]))["selector"] == "ucb"
+    assert (data["chosen"][:, :3] == [0, 1, 2]).all()  # UCB1 tries each option once, in order
+    assert (data["U"].sum(axis=1) == 30).all()
+    with pytest.raises(SystemExit) as e:
+        main([*args, "--selector", "greedy"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err == "absprob learn: error: argument --selector: invalid choice: 'greedy' (choose from 'softmax', 'ucb', 'thompson')"

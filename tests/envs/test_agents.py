@@ -8,7 +8,7 @@ against 600 kernel executions, Welch's test at each k, none below 0.001 (Bonferr
 the three at family level 0.003). The bound is meaningful: at the same sizes the kernels'
 c_20 with the library and without transfer differ with p < 1e-6, so a wrong π-guidance or
 PRQ choice in the agent would be caught. The same check runs with the learning switches
-(ties="first", reuse_score="average", q_init=0.1).
+(ties="first", reuse_score="average", q_init=0.1) and with each selector beside the softmax.
 """
 
 from __future__ import annotations
@@ -45,8 +45,9 @@ def _agent_curves(env, policies, executions: int, config: LearningConfig) -> np.
     return cumulative_average(gains)
 
 
-@pytest.mark.parametrize("config", [CONFIG, CONFIG.replace(ties="first", reuse_score="average", q_init=0.1)],
-                         ids=["defaults", "switches"])
+@pytest.mark.parametrize("config", [CONFIG, CONFIG.replace(ties="first", reuse_score="average", q_init=0.1),
+                                    CONFIG.replace(selector="ucb"), CONFIG.replace(selector="thompson")],
+                         ids=["defaults", "switches", "ucb", "thompson"])
 def test_agent_learning_curve_matches_the_kernels_in_distribution(library, config):
     env = gym.make("absprob/Terrain-v0", map="task4", success=0.9, max_steps=config.horizon)
     task = env.unwrapped.task

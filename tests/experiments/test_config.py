@@ -74,6 +74,9 @@ def test_missing_keys_keep_the_base():
     ("[knowledge]\nown_iterations = 0\n", "a.toml:2: knowledge.own_iterations = 0 must be an integer >= 1"),
     ("[knowledge]\nown_iterations = 2.5\n", "a.toml:2: knowledge.own_iterations must be an integer"),
     ("[placement]\nseed = -3\n", "placement.seed = -3 must be an integer >= 0"),
+    ('[learning]\nselector = "greedy"\n',
+     "a.toml:2: learning: selector = 'greedy' is not one of 'softmax', 'ucb', 'thompson'"),
+    ("[learning]\nselector = 1\n", "a.toml:2: learning.selector must be a string"),
 ])
 def test_bad_config_names_the_key(text, message):
     with pytest.raises(ConfigError) as info:
@@ -188,3 +191,22 @@ def test_the_work_line_counts_cells_executions_and_episodes():
                                                 "1,080 learning executions, 1,920,000 episodes in all")
     assert work_line(scale_config("quick").replace(experiments=("sizes",))) == (
         "scale quick, experiments sizes: 0 cells, 0 learning executions, 0 episodes in all")
+
+
+def test_the_learning_selector_round_trips_and_is_left_out_at_its_default(tmp_path):
+    import json
+    from pathlib import Path
+
+    from absprob.experiments.store import sha256
+
+    paper = scale_config("paper")
+    # the shipped paper-scale run recorded its fingerprint before the selector existed
+    recorded = json.loads((Path(__file__).parents[2] / "docs/reproduction/run.json").read_text())["fingerprint"]
+    assert sha256(paper.fingerprint()) == sha256(recorded)
+    assert "selector" not in config_toml(paper) and "selector" not in paper.fingerprint()["learning"]
+    c = parse_config('scale = "paper"\n[learning]\nselector = "thompson"\n')
+    assert c.learning.selector == "thompson" and c.fingerprint()["learning"]["selector"] == "thompson"
+    assert sha256(c.fingerprint()) != sha256(paper.fingerprint())
+    save_config(c, tmp_path / "c.toml")
+    assert load_config(tmp_path / "c.toml") == c
+    assert parse_config('scale = "paper"\n[learning]\nselector = "softmax"\n').fingerprint() == paper.fingerprint()
