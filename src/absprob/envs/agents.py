@@ -69,7 +69,8 @@ class PolicyGuidedQAgent:
         self._psi = self.config.psi0
 
     def choice_probabilities(self) -> np.ndarray:
-        """exp(τW_k)/Σ_p exp(τW_p) over π_1..π_m and π_l (the largest τW_p subtracted first)."""
+        """The softmax selector's exp(τW_k)/Σ_p exp(τW_p) over π_1..π_m and π_l (the largest τW_p
+        subtracted first)."""
         z = self.tau * self.W
         e = np.exp(z - z.max())
         return e / e.sum()
