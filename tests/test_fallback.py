@@ -10,11 +10,12 @@ import pytest
 
 from absprob.domains import domain_class
 from absprob.errors import AbsprobError, PolicyFileError
-from absprob.fallback import counterparts, existential_key, similarity
+from absprob.fallback import counterparts, existential_key, same_choices, same_situation, similarity
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import evaluate
 from absprob.planning.backoff import coverage, with_backoff
 from absprob.policies import AbstractPolicy, load_library
+from absprob.relational.domain_class import ground_choices_of
 from absprob.tasks import Task, compile_task
 from tests.recorded import close, exact_when_locked
 
@@ -57,22 +58,79 @@ def test_similarity_by_hand():
     assert not counterparts(UNSEEN, ROOM)  # inCorridor(X0) has no counterpart in a room state
 
 
+# UNSEEN with one more empty cell away from the goal (a junction where UNSEEN is a straight
+# corridor): goToEmptyAwayGoal has two ground actions here, one in UNSEEN
+WIDER = sigma("inCorridor(X0) & seeEmptySpace(X1) & closeGoal(X1) & seeEmptySpace(X2) & farGoal(X2) "
+              "& seeEmptySpace(X3) & farGoal(X3) & seeDoor(X4) & closeGoal(X4) & nearGoal")
+
+
+def test_ground_choices_by_hand():
+    assert ground_choices_of(NAV, UNSEEN) == {"goToDoorAppGoal": 1, "goToEmptyAppGoal": 1, "goToEmptyAwayGoal": 1}
+    assert ground_choices_of(NAV, WIDER) == {"goToDoorAppGoal": 1, "goToEmptyAppGoal": 1, "goToEmptyAwayGoal": 2}
+    assert ground_choices_of(NAV, FAR) == {"goToDoorAppGoal": 1, "goToEmptyAppGoal": 1, "goToEmptyAwayGoal": 2}
+
+
+def test_nearest_never_drops_the_goal_atom():
+    # NEAR is UNSEEN without nearGoal, the most similar state of all (7/8): it must not stand in
+    near = dist(goToDoorAppGoal=0.05, goToEmptyAppGoal=0.05, goToEmptyAwayGoal=0.9)
+    policy = AbstractPolicy(NAV, {NEAR: near, FAR: near}, fallback="nearest")
+    assert not same_situation(UNSEEN, NEAR) and same_situation(UNSEEN, WIDER)
+    assert policy.backoff().nearest(UNSEEN) is None
+    p, how = policy.backoff().resolve(UNSEEN)
+    assert how == "uniform"
+    np.testing.assert_array_equal(p, dist(**{a: 1 / 3 for a in THREE_ACTIONS}))
+
+
 def test_nearest_picks_the_known_match_and_carries_its_distribution():
-    near = dist(goToDoorAppGoal=0.9, goToEmptyAppGoal=0.05, goToEmptyAwayGoal=0.05)
-    far = dist(goToEmptyAwayGoal=0.9, goToEmptyAppGoal=0.05, goToDoorAppGoal=0.05)
+    door = dist(goToDoorAppGoal=0.9, goToEmptyAppGoal=0.05, goToEmptyAwayGoal=0.05)
     room = dist(goToEmptyAppGoal=0.9, goToDoorAppGoal=0.05, goToEmptyAwayGoal=0.05)
-    table = {NEAR: near, FAR: far, ROOM: room}
+    table = {NEAR: room, WIDER: door, ROOM: room}
     policy = AbstractPolicy(NAV, table, fallback="nearest")
     from absprob.relational import AbstractState
 
-    assert policy.backoff().nearest(UNSEEN) == NEAR
-    np.testing.assert_array_equal(policy.probabilities(AbstractState(UNSEEN)), near)
-    # without NEAR, FAR (0.7) is the nearest: ROOM scores higher (7/9) but has no counterpart of X0
-    policy = AbstractPolicy(NAV, {FAR: far, ROOM: room}, fallback="nearest")
-    assert policy.backoff().nearest(UNSEEN) == FAR
+    # NEAR (7/8) lacks nearGoal and ROOM (7/9) has no counterpart of X0: WIDER (8/10) it is
+    assert policy.backoff().nearest(UNSEEN) == WIDER
+    assert similarity(UNSEEN, WIDER) == pytest.approx(8 / 10)
+    # WIDER prefers the door, one ground action in both: carried as it is
+    assert same_choices(NAV, UNSEEN, WIDER, door)
+    np.testing.assert_array_equal(policy.probabilities(AbstractState(UNSEEN)), door)
     # the uniform fallback (the paper's) ignores them all
     uniform = AbstractPolicy(NAV, table).probabilities(AbstractState(UNSEEN))
     np.testing.assert_array_equal(uniform, dist(**{a: 1 / 3 for a in THREE_ACTIONS}))
+
+
+def test_nearest_needs_the_same_choices_where_the_match_prefers():
+    # WIDER prefers going away from the goal, which it can do two ways and UNSEEN one way: the
+    # carried 0.9 would be one forced move the sources never tried, so UNSEEN backs off to uniform
+    away = dist(goToEmptyAwayGoal=0.9, goToDoorAppGoal=0.05, goToEmptyAppGoal=0.05)
+    assert not same_choices(NAV, UNSEEN, WIDER, away)
+    policy = AbstractPolicy(NAV, {WIDER: away}, fallback="nearest")
+    assert policy.backoff().nearest(UNSEEN) == WIDER
+    p, how = policy.backoff().resolve(UNSEEN)
+    assert how == "uniform"
+    np.testing.assert_array_equal(p, dist(**{a: 1 / 3 for a in THREE_ACTIONS}))
+    # a share at or below uniform (1/3) is no preference: its count may differ
+    mild = dist(goToEmptyAwayGoal=1 / 3, goToDoorAppGoal=0.5, goToEmptyAppGoal=1 / 6)
+    assert same_choices(NAV, UNSEEN, WIDER, mild)
+
+
+def test_nearest_lowers_no_target_of_a_generated_building():
+    # building(150, seed=4): before the two checks, nearest lowered 4 of its 10 targets by more
+    # than 0.01 (by up to 0.09) below the uniform back-off (benchmarks/bench_backoff.py)
+    from absprob.domains.navigation.generate import building
+    from absprob.planning import absprob_pi_multiple
+
+    sources = [compile_task(Task("fv2006", f"S{i}")) for i in range(1, 21)]
+    generalized = absprob_pi_multiple(sources).policy
+    nearest = with_backoff(generalized, sources, "nearest")
+    path = Path(__file__).parent / "data" / "building150s4.map"
+    assert path.read_text() == building(150, 4, sources=0, targets=10)
+    gains = []
+    for g in range(1, 11):
+        task = compile_task(Task(str(path), f"T{g}"))
+        gains.append(evaluate(task, nearest).W - evaluate(task, generalized).W)
+    assert min(gains) > -0.01
+    assert max(gains) > 0.04  # and it still helps: T7 0.175 -> 0.221
 
 
 def test_nearest_needs_the_same_abstract_actions():

@@ -12,7 +12,10 @@ options of a policy, ``fallback``:
   actions are exactly A_ab(σ), so it carries over one to one, action by action (abstract
   actions are named by their predicate), and in which every object of σ has a counterpart
   of its kind (:func:`counterparts`). The similarity is the Jaccard index of the two atom
-  sets after the best renaming of variables, see :func:`similarity`.
+  sets after the best renaming of variables, see :func:`similarity`. Only seen states with σ's
+  atoms without arguments compete (:func:`same_situation`: navigation's ``nearGoal``), and the
+  winner stands in only when every abstract action it prefers gives σ as many ground actions
+  as it gave the winner (:func:`same_choices`); otherwise σ gets the uniform distribution.
 
 Either falls back to the uniform distribution over A_ab(σ) when nothing fits, and
 ``"uniform"`` (the paper's) always uses it. This module is pure lookup: it knows nothing of
@@ -29,7 +32,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .fallback_names import check_fallback
 from .relational import Atom, DomainClass
-from .relational.domain_class import abstract_actions_of
+from .relational.domain_class import abstract_actions_of, ground_choices_of
 
 
 def existential_key(domain_class: DomainClass, key: tuple[Atom, ...]) -> tuple[Atom, ...]:
@@ -91,6 +94,25 @@ def similarity(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> float:
     return shared / union if union else 1.0
 
 
+def same_situation(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> bool:
+    """The two states have the same atoms without arguments. Those describe the agent's whole
+    situation (navigation: ``nearGoal``, the goal is within reach) and the similarity counts
+    each as one atom among many: a match without σ's ``nearGoal`` sends the agent on as if the
+    goal were far (along the corridor past the goal room's door, and back)."""
+    return {x for x in a if not x.args} == {x for x in b if not x.args}
+
+
+def same_choices(domain_class: DomainClass, key: tuple[Atom, ...], match: tuple[Atom, ...], p: np.ndarray) -> bool:
+    """Every abstract action the match prefers (more than the uniform share of ``p``) gives σ
+    as many ground actions as it gave the match. Its mass was planned spread over that many
+    choices; with fewer it turns into one forced move the sources never tried (a corridor cell
+    with one way towards the goal, matched to a junction with two)."""
+    mine, theirs = ground_choices_of(domain_class, key), ground_choices_of(domain_class, match)
+    share = 1.0 / len(theirs) if theirs else 0.0
+    names = domain_class.abstract_actions
+    return all(mine.get(a) == n for a, n in theirs.items() if p[names.index(a)] > share)
+
+
 # -- the lookup ---------------------------------------------------------------------------------
 
 
@@ -144,13 +166,14 @@ class Backoff:
                 return q, "existential"
         elif self.fallback == "nearest":
             match = self.nearest(key)
-            if match is not None:
+            if match is not None and same_choices(self.domain_class, key, match, self.table[match]):
                 return np.array(self.table[match], dtype=np.float64), "nearest"
         return base, "uniform"
 
     def nearest(self, key: tuple[Atom, ...]) -> tuple[Atom, ...] | None:
-        """The most similar seen abstract state with the same A_ab (ties: the smallest
-        canonical string); None when no seen state has these abstract actions."""
+        """The most similar seen abstract state with the same A_ab, a counterpart of every object
+        of σ and σ's atoms without arguments (ties: the smallest canonical string); None when
+        no seen state fits."""
         if self._by_actions is None:
             groups: dict[tuple[str, ...], list[tuple]] = defaultdict(list)
             for seen in self.table:
@@ -159,7 +182,7 @@ class Backoff:
         candidates = self._by_actions.get(abstract_actions_of(self.domain_class, key), [])
         best, best_score = None, -1.0
         for seen in candidates:
-            if not counterparts(key, seen):
+            if not counterparts(key, seen) or not same_situation(key, seen):
                 continue
             score = similarity(key, seen)
             if score > best_score:

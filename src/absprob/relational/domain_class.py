@@ -7,6 +7,7 @@ abstract policy be applied to any of them (and to maps never seen during plannin
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import product
 from typing import Iterable
 
 from ..checks import cut
@@ -193,3 +194,21 @@ def abstract_actions_of(domain_class: DomainClass, state: Iterable[Atom]) -> tup
         if holds(0, {}):
             out.append(rule.action.predicate)
     return tuple(a for a in domain_class.action_predicates if a in out)
+
+
+def ground_choices_of(domain_class: DomainClass, state: Iterable[Atom]) -> dict[str, int]:
+    """Per abstract action of A_ab(σ), how many ground actions σ's terms give it: the distinct
+    bindings of the action's own arguments under which some precondition of it holds."""
+    atoms = frozenset(state)
+    objects = sorted({t for a in atoms for t in a.args})
+    heads: dict[str, set[tuple[str, ...]]] = {}
+    for rule in domain_class.background:
+        if not isinstance(rule, Precondition):
+            continue
+        variables = sorted({v for c in rule.conditions for v in c.args} | set(rule.action.args))
+        found = heads.setdefault(rule.action.predicate, set())
+        for values in product(objects, repeat=len(variables)):
+            theta = dict(zip(variables, values))
+            if all(c.substitute(theta) in atoms for c in rule.conditions):
+                found.add(tuple(theta[v] for v in rule.action.args))
+    return {a: len(heads[a]) for a in domain_class.action_predicates if heads.get(a)}
