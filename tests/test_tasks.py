@@ -161,6 +161,34 @@ def test_a_relative_map_path_is_cached_by_its_absolute_path(tmp_path, monkeypatc
         (tmp_path / folder).mkdir()
         (tmp_path / folder / "m.map").write_text(text.replace("...", "." * width + "#" * (3 - width)))
     monkeypatch.chdir(tmp_path / "a")
-    assert compile_task(Task("m.map", "G")).n_states == 3
+    in_a = compile_task(Task("m.map", "G"))
+    assert in_a.n_states == 3 and in_a.name == f"{tmp_path / 'a' / 'm'}:G"
     monkeypatch.chdir(tmp_path / "b")
-    assert compile_task(Task("m.map", "G")).n_states == 2
+    in_b = compile_task(Task("m.map", "G"))
+    assert in_b.n_states == 2 and in_b.name == f"{tmp_path / 'b' / 'm'}:G"
+
+
+def test_two_maps_of_one_stem_in_two_folders_have_two_names(tmp_path, monkeypatch) -> None:
+    text = "#####\n#...#\n#####\ngoal G 1 1\n"
+    for folder in ("a", "b"):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "seed0.map").write_text(text)
+    monkeypatch.chdir(tmp_path)
+    a, b = Task("a/seed0.map", "G"), Task(str(tmp_path / "b" / "seed0.map"), "G")
+    assert a.name == f"{tmp_path / 'a' / 'seed0'}:G" and b.name == f"{tmp_path / 'b' / 'seed0'}:G"
+    assert compile_task(a).name == a.name and compile_task(b).name == b.name
+    # the same file spelled another way is the same name
+    assert Task("./a/../a/seed0.map", "G").name == a.name
+    # a name line names the map (and so its tasks), wherever its file is
+    (tmp_path / "a" / "house.map").write_text("name house\n" + text)
+    named = Task("a/house.map", "G")
+    assert named.name == compile_task(named).name == "house:G"
+
+
+def test_task_names_of_shipped_maps_are_unchanged() -> None:
+    for map_name, goal, expected in (("fv2006", "S1", "fv2006:S1"), ("newdomain", "T3", "newdomain:T3")):
+        task = Task(map_name, goal)
+        assert task.name == compile_task(task).name == expected
+    for goal in ("goal", "R"):  # a terrain map's one goal, by either name
+        task = Task("task2", goal, domain_class="terrain")
+        assert task.name == compile_task(task).name == "task2:goal"

@@ -9,6 +9,7 @@ registry ids) applies to every task of the domain class, on any map.
 
 from __future__ import annotations
 
+import dataclasses
 import gc
 import os
 import threading
@@ -19,7 +20,7 @@ from typing import TYPE_CHECKING, Hashable
 
 import numpy as np
 
-from .domains.base import GroundModel
+from .domains.base import GroundModel, file_label
 from .checks import check_range
 from .errors import AbsprobError, ParameterError
 from .memo import memoize
@@ -138,8 +139,11 @@ class Task:
 
     @property
     def name(self) -> str:
-        stem = os.path.splitext(os.path.basename(str(self.map)))[0]
-        return f"{stem}:{self.goal}"
+        """``MAP:GOAL``, the name of the compiled task too. MAP is the map's ``name`` line when
+        it has one (the shipped maps do), else its file's absolute path without the suffix:
+        two files of one stem in different folders are two names. Reading it parses a
+        navigation map (once per process, see :func:`ground_model`)."""
+        return f"{map_name(self)}:{'goal' if self.domain_class == 'terrain' else self.goal}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -353,14 +357,34 @@ def _is_shipped(name: str) -> bool:
     return name in shipped_maps()
 
 
+def _map_of(task: Task):
+    """The navigation map of a task, parsed once per process (per file and stamp)."""
+    stamp = file_stamp(str(task.map))
+    name = os.path.abspath(task.map) if stamp is not None and not _is_shipped(str(task.map)) else str(task.map)
+    return _navigation_map(name, stamp)
+
+
+def map_name(task: Task) -> str:
+    """The map part of a task's name: the map's ``name`` line, else the file label
+    (:func:`absprob.domains.base.file_label`)."""
+    if task.domain_class == "navigation":
+        from .domains.navigation import shipped_maps
+
+        navmap = _map_of(task)
+        return navmap.name if navmap.named else file_label(task.map, shipped_maps())
+    if task.domain_class == "terrain":  # terrain maps have no name line
+        from .domains.terrain import shipped_terrain_maps
+
+        return file_label(task.map, shipped_terrain_maps())
+    return file_label(task.map, {})
+
+
 def ground_model(task: Task) -> GroundModel:
     """The ground model of a task, through its domain class (maps parsed once per process)."""
     if task.domain_class == "navigation":
         from .domains.navigation import ground_model as nav_model
 
-        stamp = file_stamp(str(task.map))
-        name = os.path.abspath(task.map) if stamp is not None and not _is_shipped(str(task.map)) else str(task.map)
-        return nav_model(_navigation_map(name, stamp), task.goal)
+        return nav_model(_map_of(task), task.goal)
     if task.domain_class == "terrain":
         from .domains import terrain
 
@@ -369,6 +393,10 @@ def ground_model(task: Task) -> GroundModel:
 
 
 def compile_task(task: Task, *, existential: bool = False, registry: AbstractRegistry | None = None) -> CompiledTask:
-    """Compile a task (map + goal + γ) into arrays."""
+    """Compile a task (map + goal + γ) into arrays, named as the task is (:attr:`Task.name`)."""
     with _collector_paused():
-        return compile_model(ground_model(task), task.gamma, existential=existential, registry=registry)
+        model = ground_model(task)
+        name = task.name
+        if model.name != name:  # a map file without a name line: its path, not its stem
+            model = dataclasses.replace(model, name=name)
+        return compile_model(model, task.gamma, existential=existential, registry=registry)

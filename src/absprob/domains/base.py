@@ -57,6 +57,15 @@ def shipped_files(package: str, folder: str = "maps", suffix: str = ".map") -> d
             if e.name.endswith(suffix)}
 
 
+def file_label(name_or_path: str | os.PathLike, shipped: dict[str, Path]) -> str:
+    """The name a map goes by when its text names none: a shipped map's name, else the file's
+    absolute path without its suffix (``/home/me/runs/a/seed0``). Unique per file, as the
+    parsed maps are cached (the same relative path read from two folders is two files)."""
+    if isinstance(name_or_path, str) and name_or_path in shipped:
+        return name_or_path
+    return os.path.splitext(os.path.abspath(str(name_or_path)))[0]
+
+
 def read_map_text(name_or_path: str | os.PathLike, shipped: dict[str, Path], kind: str = "map") -> tuple[str, Path]:
     """The text of a shipped map (by name) or of a map file (by path); a shipped name wins over
     a file of the same name in the working directory. Errors name the file."""

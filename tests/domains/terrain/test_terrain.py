@@ -154,7 +154,8 @@ def test_task_dispatch_and_goal_names(tmp_path):
     path = tmp_path / "mine.map"
     path.write_text(TASK1)
     mine = compile_task(Task(str(path), "goal", domain_class="terrain"))
-    assert mine.name == "mine:goal" and mine.n_states == 6
+    # a terrain file has no name line: its task goes by the file's path (unique per file)
+    assert mine.name == f"{tmp_path / 'mine'}:goal" and mine.n_states == 6
     assert ground_model("task2", None).goals == ground_model("task2", "R").goals == (5,)
     with pytest.raises(ParameterError, match=r"goal 'T1' is not a goal of terrain map task2 .*named 'goal'"):
         ground_model("task2", "T1")

@@ -85,6 +85,8 @@ class NavMap:
     places: tuple[Place, ...]  # rooms first, then corridors
     doors: tuple[Door, ...]
     goals: tuple[Goal, ...]
+    named: bool = field(default=False, compare=False)
+    """Whether the text has a ``name`` line (else ``name`` is the fallback given to the parser)."""
     _place_at: dict = field(init=False, repr=False, compare=False)
     _door_at: dict = field(init=False, repr=False, compare=False)
     _moves: dict = field(init=False, repr=False, compare=False)
@@ -205,6 +207,7 @@ def parse_map(text: str, path: str = "<string>", name: str | None = None) -> Nav
         places=places,
         doors=checked.layout.doors,
         goals=checked.goals,
+        named=checked.named,
     )
 
 
@@ -251,6 +254,7 @@ class _Checked:
     rows: tuple[str, ...]
     goals: tuple[Goal, ...]
     layout: _Layout
+    named: bool = False
 
 
 def _validate(text: str, path: str, name: str | None) -> _Checked:
@@ -321,7 +325,7 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
         problems.sort(key=lambda p: (p.where.line, p.where.column))
         raise MapError(problems, path)
     assert layout is not None
-    return _Checked(display_name or "map", tuple(rows), tuple(goals), layout)
+    return _Checked(display_name or "map", tuple(rows), tuple(goals), layout, bool(name_line))
 
 
 def _parse_goal(number: int, words: list[tuple[str, int]], report) -> Goal | None:
