@@ -98,7 +98,7 @@ def same_situation(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> bool:
     """The two states have the same atoms without arguments. Those describe the agent's whole
     situation (navigation: ``nearGoal``, the goal is within reach) and the similarity counts
     each as one atom among many: a match without σ's ``nearGoal`` sends the agent on as if the
-    goal were far (along the corridor past the goal room's door, and back)."""
+    goal were far (along the corridor past the goal room's door)."""
     return {x for x in a if not x.args} == {x for x in b if not x.args}
 
 
