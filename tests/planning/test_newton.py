@@ -26,8 +26,13 @@ def random_policy(mask, seed):
 
 def test_hessian_matches_second_differences_of_the_objective(tasks):
     mask = tasks[0].registry.action_mask()
-    pi = random_policy(mask, 5)
     visited = np.unique(np.concatenate([t.sigma[~t.terminal] for t in tasks]))
+    # the policy's rows drawn in the order of the states' readable keys, not of their ids: the
+    # ids (and the size of the mask) depend on what earlier tests registered, and the
+    # second differences' truncation error depends on the policy
+    by_key = sorted(visited, key=lambda s: tasks[0].registry.state(int(s)).key)
+    pi = np.zeros(mask.shape)
+    pi[by_key] = random_policy(mask[by_key], 5)
     chosen = np.zeros(mask.shape, dtype=bool)
     chosen[visited] = mask[visited]
     rows, cols = np.nonzero(chosen)
@@ -42,7 +47,7 @@ def test_hessian_matches_second_differences_of_the_objective(tasks):
         return sum(_evaluate(t, move_probabilities_unchecked(t, moved[t.sigma[layout(t).entry_state], t.alpha_id])).W for t in tasks)
 
     rng = np.random.default_rng(6)
-    h = 1e-4
+    h = 2.5e-5  # truncation error O(h^2): about 1e-5 relative at h = 1e-4, 16 times less here; rounding about 1e-7
     for _ in range(3):
         a, b = rng.standard_normal(len(rows)), rng.standard_normal(len(rows))
         bilinear = (W(h * (a + b)) - W(h * (a - b)) - W(-h * (a - b)) + W(-h * (a + b))) / (4 * h * h)
