@@ -5,14 +5,17 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 import pytest
 
 from absprob.experiments.report import write_report
 from absprob.experiments.runner import reproduce
-from absprob.experiments.verdict_rules import DOCS, NOT_TESTED, VERDICTS, doc_link
+from absprob.experiments.verdict_rules import NOT_TESTED, VERDICTS, doc_link
 
 from .conftest import tiny_config
+
+CHECKOUT_DOCS = Path(__file__).resolve().parents[2] / "docs"
 
 
 @pytest.fixture(scope="module")
@@ -40,10 +43,13 @@ def test_docs_are_linked_from_inside_the_checkout_and_named_from_elsewhere(repor
     out, text = report  # a temporary folder, outside the checkout
     assert "(`docs/experiments.md` of the absprob repository lists them)" in text
     assert "in `docs/decisions.md` of the absprob repository." in text
+    # the checkout these tests belong to: the package may be installed elsewhere, without docs/
+    DOCS = CHECKOUT_DOCS
+    assert doc_link("experiments.md", DOCS / "reproduction", docs=Path("/nowhere/docs")).startswith("`docs/experiments.md`")
     for folder, target in ((DOCS / "reproduction", "../experiments.md"), (DOCS.parent / "reproduction", "../docs/experiments.md")):
-        assert doc_link("experiments.md", folder) == f"[docs/experiments.md]({target})"
+        assert doc_link("experiments.md", folder, DOCS) == f"[docs/experiments.md]({target})"
         assert (folder / target).resolve() == DOCS / "experiments.md"
-    assert doc_link("decisions.md#the-faces", DOCS / "reproduction") == "[docs/decisions.md#the-faces](../decisions.md#the-faces)"
+    assert doc_link("decisions.md#the-faces", DOCS / "reproduction", DOCS) == "[docs/decisions.md#the-faces](../decisions.md#the-faces)"
 
 
 def test_claims_the_design_cannot_test_say_so(report):

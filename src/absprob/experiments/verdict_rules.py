@@ -18,11 +18,11 @@ DOCS = Path(__file__).resolve().parents[3] / "docs"
 """The repository's docs/ folder (absent from an installed package: then pages are named, not linked)."""
 
 
-def doc_link(page: str, out: Path) -> str:
+def doc_link(page: str, out: Path, docs: Path = DOCS) -> str:
     """A Markdown link from a report in ``out`` to ``docs/page`` when ``out`` lies inside the
-    source checkout (docs/reproduction, ./reproduction), else the page's name: a link that climbs
-    out of the checkout breaks as soon as either folder moves."""
-    path, root = DOCS / page.split("#")[0], DOCS.parent
+    source checkout whose docs folder is ``docs`` (docs/reproduction, ./reproduction), else the
+    page's name: a link that climbs out of the checkout breaks as soon as either folder moves."""
+    path, root = docs / page.split("#")[0], docs.parent
     if not path.is_file() or not out.resolve().is_relative_to(root):
         return f"`docs/{page}` of the absprob repository"
     anchor = f"#{page.split('#', 1)[1]}" if "#" in page else ""
