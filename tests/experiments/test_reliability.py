@@ -181,6 +181,11 @@ def _command_line(pid: int) -> str:
         return ""
 
 
+# the two agents a raylet starts, as their command lines read: process titles in today's Ray,
+# the scripts' paths in older releases (Ray 2.30)
+RAY_AGENTS = (("DashboardAgent", "ray/dashboard/agent.py"), ("RuntimeEnvAgent", "runtime_env/agent/main.py"))
+
+
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="finds the run's processes through /proc")
 def test_no_ray_process_outlives_a_killed_run_by_10_s(tmp_path):
     pytest.importorskip("ray", reason="the ray back-end is not installed (pip install 'absprob[ray]')")
@@ -191,20 +196,22 @@ def test_no_ray_process_outlives_a_killed_run_by_10_s(tmp_path):
     started: set[int] = set()
     try:
         deadline = time.monotonic() + 120
-        agents = set()
-        while process.poll() is None and time.monotonic() < deadline and len(agents) < 2:
+        up = 0  # how many of the two agents have been seen
+        while process.poll() is None and time.monotonic() < deadline and up < 2:
             started |= children_of(process.pid)
-            agents = {p for p in started if "DashboardAgent" in _command_line(p) or "RuntimeEnvAgent" in _command_line(p)}
+            lines = [_command_line(p) for p in started]
+            up = sum(any(name in line for line in lines for name in names) for names in RAY_AGENTS)
             time.sleep(0.1)
         time.sleep(1.0)  # the reaper looks every 0.5 s: the agents are now on its list
         started |= children_of(process.pid)
-        assert process.poll() is None and len(agents) == 2, "the run ended before its Ray agents were up"
+        assert process.poll() is None and up == 2, "the run ended before its Ray agents were up"
         process.send_signal(signal.SIGKILL)
         process.wait()
         gone_by = time.monotonic() + 10.0
         while alive(started) and time.monotonic() < gone_by:
             time.sleep(0.2)
-        assert {p: _command_line(p)[:60] for p in alive(started)} == {}
+        survivors = {p: _command_line(p)[:300] for p in alive(started)}
+        assert not survivors, "alive 10 s after the kill:\n" + "\n".join(f"{p}: {c}" for p, c in survivors.items())
     finally:
         process.kill()
         for pid in alive(started):  # the test's own clean-up, whatever the outcome

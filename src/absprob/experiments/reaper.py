@@ -6,7 +6,8 @@ agents the raylet starts (``ray::DashboardAgent``, ``ray::RuntimeEnvAgent``) out
 reaper is a small process in its own session (a SIGKILL of the run's process group spares it)
 that lists, every ``INTERVAL`` seconds, the processes the run started since the reaper began;
 when the run dies without saying ``stop`` (its end of the reaper's stdin closes), the reaper
-kills each of them that is still the same process (same start time), and their children.
+kills each of them that is still the same process (same start time), their children, and any
+process whose command line names the run's Ray session, for FINAL_SECONDS.
 
 Needs Linux's ``/proc`` to find the processes; elsewhere the reaper starts and does nothing.
 This file runs as a script (``python -I reaper.py PID``): only the standard library, no
@@ -16,13 +17,16 @@ package imports, so it starts in a few tens of milliseconds.
 from __future__ import annotations
 
 import os
+import re
 import select
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 INTERVAL = 0.5  # seconds between two looks at the run's processes
+FINAL_SECONDS = 3.0  # after the run died: how long to keep killing what it (or its raylet) started
 PROC = Path("/proc")
 
 
@@ -94,13 +98,37 @@ def reap(parent: int, interval: float = INTERVAL) -> None:
         table = _table()
         for pid in _descendants({parent}, table) - before - {me}:
             seen.setdefault(pid, table[pid][1])
-    table = _table()
-    still = {pid for pid, started in seen.items() if pid in table and table[pid][1] == started}
-    for pid in still | (_descendants(still, table) - {me}):
+    # Kill, and look again for a while: a process the raylet started after the last look (an
+    # agent, a worker) is not on the list, and once its parent is gone it is no longer among
+    # anyone's descendants; it still names the run's Ray session on its command line.
+    until = time.monotonic() + FINAL_SECONDS
+    while True:
+        table = _table()
+        still = {pid for pid, started in seen.items() if pid in table and table[pid][1] == started}
+        targets = (still | _descendants(still, table) | _of_session(parent, table)) - {me}
+        for pid in targets:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
+        if time.monotonic() > until:
+            return
+        time.sleep(INTERVAL / 5)
+
+
+def _of_session(parent: int, table: dict[int, tuple[int, str]]) -> set[int]:
+    """The processes whose command line names a Ray session folder started by ``parent``
+    (Ray names it ``session_<date>_<time>_<microseconds>_<pid of the process that started it>``)."""
+    mark = re.compile(rf"/session_[0-9_-]+_{parent}(/|\x00|$)")
+    out = set()
+    for pid in table:
         try:
-            os.kill(pid, signal.SIGKILL)
+            line = (PROC / str(pid) / "cmdline").read_bytes().decode("utf-8", "replace")
         except OSError:
-            pass
+            continue
+        if mark.search(line):
+            out.add(pid)
+    return out
 
 
 if __name__ == "__main__":
