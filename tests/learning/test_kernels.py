@@ -33,6 +33,23 @@ def random_policies(m: int, seed: int = 0) -> list[AbstractPolicy]:
     return out
 
 
+def assert_kernel_equals_reference(task, pols, config, seed=11, executions=2):
+    """run_learning's kernel and the plain-Python reference give the same episodes, choices,
+    reuse scores, probabilities and Q tables, execution by execution; returns the kernel's run."""
+    result = run_learning(task, pols, config, executions=executions, seed=seed, record=("W", "probabilities"))
+    env, compiled = task_arrays(task), compile_policies(pols, task)
+    for i, state in enumerate(seed_states(seed, executions)):
+        trace = ref.prq_learning(env, compiled, config, Xoshiro(state))
+        np.testing.assert_array_equal(result.gains[i], [e.gain for e in trace.episodes])
+        np.testing.assert_array_equal(result.steps[i], [e.steps for e in trace.episodes])
+        np.testing.assert_array_equal(result.reached[i], [e.reached for e in trace.episodes])
+        np.testing.assert_array_equal(result.chosen[i], trace.chosen)
+        np.testing.assert_array_equal(result.W_trace[i], trace.W)
+        np.testing.assert_array_equal(result.probabilities[i], trace.probabilities)
+        np.testing.assert_array_equal(result.Q[i], trace.Q)
+    return result
+
+
 @pytest.mark.parametrize(
     "m, changes",
     [(0, {}), (1, {}), (3, {"tau0": 5.0, "delta_tau": 0.5}), (2, {"psi0": 0.5, "v": 0.8, "epsilon": 0.3}),
@@ -43,20 +60,7 @@ def random_policies(m: int, seed: int = 0) -> list[AbstractPolicy]:
      (0, {"q_init": 0.5}), (2, {"q_init": -0.25, "ties": "first", "reuse_score": "average", "tau0": 5.0})],
 )
 def test_kernel_trajectories_equal_the_reference_exactly(m, changes):
-    task = fv_task()
-    pols = random_policies(m)
-    config = LearningConfig(episodes=30, **changes)
-    result = run_learning(task, pols, config, executions=2, seed=11, record=("W", "probabilities"))
-    env, compiled = task_arrays(task), compile_policies(pols, task)
-    for i, state in enumerate(seed_states(11, 2)):
-        trace = ref.prq_learning(env, compiled, config, Xoshiro(state))
-        np.testing.assert_array_equal(result.gains[i], [e.gain for e in trace.episodes])
-        np.testing.assert_array_equal(result.steps[i], [e.steps for e in trace.episodes])
-        np.testing.assert_array_equal(result.reached[i], [e.reached for e in trace.episodes])
-        np.testing.assert_array_equal(result.chosen[i], trace.chosen)
-        np.testing.assert_array_equal(result.W_trace[i], trace.W)
-        np.testing.assert_array_equal(result.probabilities[i], trace.probabilities)
-        np.testing.assert_array_equal(result.Q[i], trace.Q)
+    result = assert_kernel_equals_reference(fv_task(), random_policies(m), LearningConfig(episodes=30, **changes))
     if m == 0:
         assert (result.chosen == 0).all()  # without transfer every episode is π_l
 

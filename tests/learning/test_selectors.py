@@ -6,14 +6,14 @@ import pytest
 from scipy import stats
 
 from absprob.errors import ParameterError
-from absprob.learning import LearningConfig, compile_policies, kernels, run_learning, task_arrays
+from absprob.learning import LearningConfig, kernels
 from absprob.learning import reference as ref
 from absprob.learning.compiled_policies import CompiledPolicies, TaskArrays
 from absprob.learning.config import SELECTORS
 from absprob.learning.rng import Xoshiro, normal, seed_states
 from absprob.tasks import Task, compile_task
 
-from .test_kernels import random_policies
+from .test_kernels import assert_kernel_equals_reference, random_policies
 
 GAMMA = 0.95
 
@@ -166,19 +166,8 @@ def test_kernel_choices_equal_the_reference(W, U, t):
 @pytest.mark.parametrize("m, changes", [(0, {}), (1, {}), (3, {"ties": "first", "reuse_score": "average"}),
                                         (2, {"q_init": 0.5, "epsilon": 0.3, "reuse_score": "undiscounted"})])
 def test_kernel_trajectories_equal_the_reference_for_every_selector(selector, m, changes):
-    task = compile_task(Task("fv2006", "T1"))
-    pols = random_policies(m)
     config = LearningConfig(episodes=40, selector=selector, **changes)
-    result = run_learning(task, pols, config, executions=2, seed=11, record=("W", "probabilities"))
-    env, compiled = task_arrays(task), compile_policies(pols, task)
-    for i, state in enumerate(seed_states(11, 2)):
-        trace = ref.prq_learning(env, compiled, config, Xoshiro(state))
-        np.testing.assert_array_equal(result.gains[i], [e.gain for e in trace.episodes])
-        np.testing.assert_array_equal(result.steps[i], [e.steps for e in trace.episodes])
-        np.testing.assert_array_equal(result.chosen[i], trace.chosen)
-        np.testing.assert_array_equal(result.W_trace[i], trace.W)
-        np.testing.assert_array_equal(result.probabilities[i], trace.probabilities)
-        np.testing.assert_array_equal(result.Q[i], trace.Q)
+    result = assert_kernel_equals_reference(compile_task(Task("fv2006", "T1")), random_policies(m), config)
     if m:
         assert set(result.chosen.ravel()) == set(range(m + 1))
 
