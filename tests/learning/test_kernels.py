@@ -22,15 +22,27 @@ def fv_task(goal: str = "T1"):
 
 
 def random_policies(m: int, seed: int = 0) -> list[AbstractPolicy]:
-    """m random abstract policies over every abstract state the fv2006 task has met."""
-    registry = fv_task().registry
-    mask = registry.action_mask()
+    """m random abstract policies over the abstract states of the fv2006 task, drawn in the order
+    of the states' readable keys: the registry's ids (and its size) depend on what earlier tests
+    registered, and the policies must not."""
+    task = fv_task()
+    registry = task.registry
+    by_key = sorted({int(s) for s in task.sigma}, key=lambda s: registry.state(s).key)
+    mask = registry.action_mask()[by_key]
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(m):
         matrix = mask * rng.random(mask.shape)
-        out.append(AbstractPolicy.from_matrix(registry, matrix / matrix.sum(axis=1, keepdims=True)))
+        out.append(AbstractPolicy.from_matrix(registry, _rows(registry, by_key, matrix / matrix.sum(axis=1, keepdims=True)),
+                                              rows=by_key))
     return out
+
+
+def _rows(registry, ids: list[int], rows: np.ndarray) -> np.ndarray:
+    """A matrix over every registry id holding ``rows`` at ``ids`` (zeros elsewhere)."""
+    full = np.zeros((len(registry), rows.shape[1]))
+    full[ids] = rows
+    return full
 
 
 def assert_kernel_equals_reference(task, pols, config, seed=11, executions=2):
