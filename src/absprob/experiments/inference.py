@@ -153,15 +153,15 @@ def _layout(values: Nested, what: str) -> _Layout:
                                      f"value {a[bad[0]]!r} is not a finite number")
             target.append(a)
         arrays.append(tuple(target))
-    O = np.array([len(t) for t in arrays])
+    widths = np.array([len(t) for t in arrays])
     N = max(len(a) for t in arrays for a in t)
-    padded = np.zeros((len(names), O.max(), N))
-    counts = np.zeros((len(names), O.max()), dtype=np.int64)
-    for i, target in enumerate(arrays):
-        for o, a in enumerate(target):
+    padded = np.zeros((len(names), widths.max(), N))
+    counts = np.zeros((len(names), widths.max()), dtype=np.int64)
+    for i, parts in enumerate(arrays):
+        for o, a in enumerate(parts):
             padded[i, o, :len(a)] = a
             counts[i, o] = len(a)
-    return _Layout(names, padded, counts, O, tuple(arrays))
+    return _Layout(names, padded, counts, widths, tuple(arrays))
 
 
 def _draw_target_values(data: _Layout, targets: np.ndarray, rng: np.random.Generator,
