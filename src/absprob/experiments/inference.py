@@ -150,7 +150,7 @@ def _layout(values: Nested, what: str) -> _Layout:
             bad = np.flatnonzero(~np.isfinite(a))
             if bad.size:
                 raise ParameterError(f"{what}: target {shown(name)}, ordering {o}, execution {bad[0] + 1}: "
-                                     f"value {a[bad[0]]!r} is not a finite number")
+                                     f"value {float(a[bad[0]])!r} is not a finite number")
             target.append(a)
         arrays.append(tuple(target))
     widths = np.array([len(t) for t in arrays])
@@ -407,7 +407,7 @@ def _runs_by_tasks(name: str, scores: np.ndarray) -> np.ndarray:
         raise ParameterError(f"scores of {shown(name)} must be a non-empty runs x tasks matrix, got shape {x.shape}")
     if not np.isfinite(x).all():
         run, task = np.argwhere(~np.isfinite(x))[0]
-        raise ParameterError(f"scores of {shown(name)}: run {run + 1}, task {task + 1} = {x[run, task]!r} is not finite")
+        raise ParameterError(f"scores of {shown(name)}: run {run + 1}, task {task + 1} = {float(x[run, task])!r} is not finite")
     return x
 
 
