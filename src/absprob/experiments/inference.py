@@ -460,8 +460,8 @@ def performance_profiles(scores: Mapping[str, np.ndarray], thresholds: np.ndarra
 def improvement(x: np.ndarray, y: np.ndarray) -> float:
     """rliable's ``metrics.probability_of_improvement``, P(X > Y) + P(X = Y) / 2 averaged over
     tasks (its Mann-Whitney U / (n_x n_y), 1/2 on identical runs), counted over all pairs of
-    runs at once: rliable calls SciPy's test once per task and resample, which at 2,000
-    resamples takes tens of seconds; this is equal to it (tests compare them)."""
+    runs at once: rliable calls SciPy's test once per task and resample, far slower at
+    thousands of resamples; this is equal to it (tests compare them)."""
     greater = (x[:, None, :] > y[None, :, :]).mean(axis=(0, 1))
     equal = (x[:, None, :] == y[None, :, :]).mean(axis=(0, 1))
     return float(np.mean(greater + equal / 2))
