@@ -14,17 +14,19 @@ and (1 + level) / 2). A comparison (:func:`paired_difference`) draws the same ta
 method and the comparator and resamples the difference of their per-target values; its
 orderings are drawn apart, or by the same ordering index when ``paired_orderings``
 (libraries built from the same orderings); executions are always drawn apart (they are
-independent runs). No library resamples nested data like this, hence the few lines of numpy.
+independent runs). Resampling every level counts the noise of the lower levels once more than
+resampling targets alone would, so the interval errs wide where executions or orderings vary
+as much as targets do. No library resamples nested data like this, hence the few lines of numpy.
 
 **Bootstrap p-value** of "difference = 0", two-sided, from the shares of the B resampled
-differences on each side of 0 with the usual +1 correction (Davison & Hinkley 1997, eq. 4.11):
-p = min(1, 2 · min(1 + #{d* <= 0}, 1 + #{d* >= 0}) / (B + 1)). It is below 1 - level exactly
-when the percentile interval at that level leaves out 0 (up to the interpolation between
-neighbouring resamples), and never below 2 / (B + 1).
+differences on each side of 0 with the usual +1 correction (so that it is never 0):
+p = min(1, 2 · min(1 + #{d* <= 0}, 1 + #{d* >= 0}) / (B + 1)). It is below 1 - level when the
+percentile interval at that level leaves out 0 (up to the interpolation between neighbouring
+resamples), and never below 2 / (B + 1).
 
 **Fixed-effect interval**: the executions as the unit, targets and orderings fixed (each
 (target, ordering) a stratum weighing 1 / (T · O_t)): the Student t interval with
-Welch-Satterthwaite degrees of freedom that the earlier reports used; reports label it so.
+Welch-Satterthwaite degrees of freedom, as in significance.py; reports label it so.
 
 **Equivalence** (:func:`tost`): statsmodels' two one-sided t-tests on the per-target
 differences (targets as the unit). **Multiple comparisons**: Benjamini-Hochberg by statsmodels.
