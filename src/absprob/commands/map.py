@@ -1,4 +1,5 @@
-"""``absprob map show`` and ``absprob map check``: look at a navigation map, validate map files.
+"""``absprob map show``, ``check`` and ``import``: look at a navigation map, validate map files,
+write the map of a MiniGrid layout (docs/minigrid.md).
 
 ``show`` also counts the distinct abstract states over all tasks of the map (one per goal)
 under both readings of the variables, with registries of its own, so the counts describe
@@ -39,6 +40,19 @@ def register(subparsers) -> None:
                                        "FILE:LINE:COLUMN: message. Exit status 1 if any file has a problem.")
     check.add_argument("files", nargs="+", metavar="FILE", help="map files to check")
     check.set_defaults(run=run_check)
+    imp = sub.add_parser("import", help="write the map of a MiniGrid layout",
+                         description="Write the navigation map of a MiniGrid layout by the rule of "
+                                     "docs/minigrid.md (needs the extra: pip install 'absprob[minigrid]').")
+    imp.add_argument("source", choices=("minigrid",), help="where the layout comes from")
+    imp.add_argument("env_id", metavar="ENV_ID", help="a MiniGrid environment id, e.g. MiniGrid-FourRooms-v0")
+    imp.add_argument("--seed", type=int, default=0, metavar="N",
+                     help="the seed MiniGrid's reset draws the layout with; also draws the targets (default 0)")
+    imp.add_argument("--out", required=True, metavar="FILE", help="the map file to write")
+    imp.add_argument("--targets", type=int, default=0, metavar="K",
+                     help="room cells drawn as targets T1..TK besides MiniGrid's goal G (default 0)")
+    imp.add_argument("--corridors", action="store_true",
+                     help="make hallways (3 doors or more, 3 times as long as wide) corridors")
+    imp.set_defaults(run=run_import)
 
 
 def run_show(args: argparse.Namespace) -> int:
@@ -87,6 +101,21 @@ def run_check(args: argparse.Namespace) -> int:
     if len(args.files) > 1:
         print(f"{len(args.files) - bad} of {len(args.files)} maps ok")
     return 1 if bad else 0
+
+
+def run_import(args: argparse.Namespace) -> int:
+    from ..checks import check_range
+    from ..domains.navigation.minigrid import import_minigrid, require_minigrid
+
+    check_range("--seed", args.seed, 0, 2**32 - 1, integer=True)
+    check_range("--targets", args.targets, 0, None, integer=True)
+    files.check_writable(args.out, "--out")
+    require_minigrid()
+    text = import_minigrid(args.env_id, args.seed, args.targets, args.corridors)
+    files.atomic_write(args.out, text)
+    checked = check_map(args.out)
+    print(f"{args.out}: {args.env_id} seed {args.seed} ({_summary(checked)})")
+    return 0
 
 
 def _summary(checked: MapCheck) -> str:

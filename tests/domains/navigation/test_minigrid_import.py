@@ -1,0 +1,166 @@
+"""The MiniGrid import rule (docs/minigrid.md): hand-made grids with known answers, every
+multi-room generator of the installed MiniGrid, and the message without the extra."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import sys
+
+import numpy as np
+import pytest
+
+from absprob.cli import main
+from absprob.domains.navigation import parse_map
+from absprob.domains.navigation.minigrid import INSTALL, Layout, MissingExtra, convert, map_text
+from absprob.errors import ParameterError
+
+# 3.1 is a door at a dead end (not a door), 4.2 a gap, 5.6-5.7 a pocket behind a door that
+# the start cannot reach
+HAND = Layout(rows=("#########",
+                    "#...#...#",
+                    "#...d...#",
+                    "#d..#...#",
+                    "##.######",
+                    "#....#.d#",
+                    "#########"), start=(1, 1), goal=(5, 4), source="hand", seed=0)
+HAND_GRID = ["#########",
+             "#...#...#",
+             "#...d...#",
+             "#...#...#",
+             "##d######",
+             "#....####",
+             "#########"]
+
+# a hallway of 3 cells with 3 doors between two one-column rooms and a bottom room
+HALLWAY = Layout(rows=("#######",
+                       "#.#.#.#",
+                       "#.d.d.#",
+                       "#.#.#.#",
+                       "###d###",
+                       "#.....#",
+                       "#######"), start=(5, 1), goal=(5, 5), source="hall", seed=3)
+
+
+def test_hand_made_grid_gives_the_worked_out_map():
+    grid, goals = convert(HAND)
+    assert grid == HAND_GRID
+    assert goals == [("G", (5, 4))]
+    navmap = parse_map(map_text(HAND))
+    assert [len(p.cells) for p in navmap.rooms] == [9, 9, 4]
+    assert [d.cell for d in navmap.doors] == [(2, 4), (4, 2)]
+    assert navmap.corridors == ()
+
+
+def test_targets_are_the_seeded_draw_over_the_room_cells_in_row_major_order():
+    _, goals = convert(HAND, targets=3)
+    pool = [(r, c) for r, row in enumerate(HAND_GRID) for c, ch in enumerate(row) if ch == "." and (r, c) != (5, 4)]
+    assert len(pool) == 21
+    drawn = sorted(np.random.default_rng(0).choice(21, size=3, replace=False).tolist())
+    assert goals[1:] == [(f"T{k + 1}", pool[i]) for k, i in enumerate(drawn)]
+    assert convert(HAND, targets=3) == convert(HAND, targets=3)
+    with pytest.raises(ParameterError, match="--targets 22 is more than the 21 room cells of hand"):
+        convert(HAND, targets=22)
+
+
+def test_hallway_rule_makes_only_the_hallway_a_corridor():
+    plain, _ = convert(HALLWAY)
+    assert ":" not in "".join(plain)
+    grid, _ = convert(HALLWAY, corridors=True)
+    assert [(r, c) for r, row in enumerate(grid) for c, ch in enumerate(row) if ch == ":"] == [(1, 3), (2, 3), (3, 3)]
+    navmap = parse_map(map_text(HALLWAY, targets=2, corridors=True))
+    assert len(navmap.corridors) == 1 and len(navmap.rooms) == 3
+
+
+def test_without_the_extra_one_line_says_how_to_install(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "minigrid", None)  # import minigrid now raises ImportError
+    from absprob.domains.navigation.minigrid import require_minigrid
+
+    with pytest.raises(MissingExtra, match=r"pip install 'absprob\[minigrid\]'"):
+        require_minigrid()
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main(["map", "import", "minigrid", "MiniGrid-FourRooms-v0", "--out", str(tmp_path / "fr.map")])
+    assert code == 1
+    assert err.getvalue() == f"absprob map: error: {INSTALL}\n"
+    assert not (tmp_path / "fr.map").exists()
+
+
+# every generator of MiniGrid 3.2 with more than one room (BabyAI's and WFC's aside; of
+# MultiRoom-N4-S5 the current v1, v0 being deprecated)
+GENERATORS = ["MiniGrid-FourRooms-v0", "MiniGrid-MultiRoom-N2-S4-v0", "MiniGrid-MultiRoom-N4-S5-v1", "MiniGrid-MultiRoom-N6-v0", "MiniGrid-LockedRoom-v0",
+              "MiniGrid-KeyCorridorS3R1-v0", "MiniGrid-KeyCorridorS3R2-v0", "MiniGrid-KeyCorridorS3R3-v0",
+              "MiniGrid-KeyCorridorS4R3-v0", "MiniGrid-KeyCorridorS5R3-v0", "MiniGrid-KeyCorridorS6R3-v0",
+              "MiniGrid-Playground-v0", "MiniGrid-DoorKey-16x16-v0", "MiniGrid-Unlock-v0",
+              "MiniGrid-UnlockPickup-v0", "MiniGrid-BlockedUnlockPickup-v0", "MiniGrid-ObstructedMaze-Full-v1",
+              "MiniGrid-SimpleCrossingS11N5-v0", "MiniGrid-LavaCrossingS11N5-v0", "MiniGrid-MemoryS7-v0",
+              "MiniGrid-RedBlueDoors-8x8-v0", "MiniGrid-GoToDoor-8x8-v0"]
+
+
+def _reachable(rows: tuple[str, ...], start: tuple[int, int]) -> set[tuple[int, int]]:
+    """Breadth-first over every cell that is not a wall (independent of the importer's walk)."""
+    seen, frontier = {start}, [start]
+    while frontier:
+        nxt = []
+        for r, c in frontier:
+            for n in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
+                if 0 <= n[0] < len(rows) and 0 <= n[1] < len(rows[0]) and rows[n[0]][n[1]] != "#" and n not in seen:
+                    seen.add(n)
+                    nxt.append(n)
+        frontier = nxt
+    return seen
+
+
+@pytest.mark.parametrize("env_id", GENERATORS)
+def test_every_generator_gives_a_valid_deterministic_map_with_its_walls(env_id, tmp_path):
+    pytest.importorskip("minigrid")
+    from absprob.domains.navigation.minigrid import import_minigrid, make_minigrid, read_layout
+
+    env = make_minigrid(env_id)
+    for seed in (0, 1):
+        layout = read_layout(env, seed)
+        text = import_minigrid(env, seed, targets=2, corridors=seed == 1)
+        assert import_minigrid(env_id, seed, targets=2, corridors=seed == 1) == text  # a fresh env, same map
+        path = tmp_path / f"{seed}.map"
+        path.write_text(text)
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            assert main(["map", "check", str(path)]) == 0, out.getvalue()
+        grid = parse_map(text).grid
+        reach = _reachable(layout.rows, layout.start)
+        h, w = len(grid), len(grid[0])
+        for r in range(h):
+            for c in range(w):
+                minigrid_wall = layout.rows[r][c] == "#"
+                walled = minigrid_wall or (r, c) not in reach or r in (0, h - 1) or c in (0, w - 1)
+                assert (grid[r][c] == "#") == walled, (env_id, seed, (r, c))
+
+
+def test_the_command_writes_a_map_that_map_check_accepts(tmp_path):
+    pytest.importorskip("minigrid")
+    out = io.StringIO()
+    path = tmp_path / "fr.map"
+    with contextlib.redirect_stdout(out):
+        assert main(["map", "import", "minigrid", "MiniGrid-FourRooms-v0", "--seed", "0", "--targets", "4",
+                     "--out", str(path)]) == 0
+        assert main(["map", "check", str(path)]) == 0
+    assert out.getvalue().splitlines() == [f"{path}: MiniGrid-FourRooms-v0 seed 0 (256 states, 4 rooms, 0 corridors, 4 doors, 5 goals)",
+                                           f"{path}: ok (256 states, 4 rooms, 0 corridors, 4 doors, 5 goals)"]
+    navmap = parse_map(path.read_text())
+    assert navmap.name == "MiniGrid-FourRooms-v0-seed0"
+    assert [g.name for g in navmap.goals] == ["G", "T1", "T2", "T3", "T4"]
+
+
+def test_bad_ids_and_values_are_one_line_errors(tmp_path):
+    pytest.importorskip("minigrid")
+    for argv, message in (
+        (["MiniGrid-Nope-v0"], "ENV_ID 'MiniGrid-Nope-v0' is not a registered Gymnasium id"),
+        (["CartPole-v1"], "ENV_ID 'CartPole-v1' is not a MiniGrid environment (it makes CartPoleEnv)"),
+        (["MiniGrid-FourRooms-v0", "--seed", "-1"], "--seed = -1 is out of range"),
+        (["MiniGrid-FourRooms-v0", "--targets", "-2"], "--targets = -2 is out of range"),
+    ):
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            assert main(["map", "import", "minigrid", *argv, "--out", str(tmp_path / "x.map")]) == 1
+        assert err.getvalue().startswith("absprob map: error: ") and message in err.getvalue()
+        assert err.getvalue().count("\n") == 1
