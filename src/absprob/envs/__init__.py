@@ -1,5 +1,5 @@
 """Gymnasium environments of absprob's tasks, an abstract-state observation wrapper and an
-agent for a plain ``env.step`` loop.
+agent for a plain ``env.step`` loop, and MiniGrid environments driven by compass moves.
 
 ``import absprob`` already registers the ids (:mod:`absprob.registration`); importing this
 package registers them too, for code written against earlier versions. The agent (which
@@ -18,8 +18,8 @@ from .wrappers import AbstractStateObservation
 
 register_envs()
 
-__all__ = ["ENV_IDS", "AbstractStateObservation", "NavigationEnv", "PolicyGuidedQAgent", "TabularTaskEnv",
-           "TerrainEnv", "run_episode"]
+__all__ = ["ENV_IDS", "AbstractStateObservation", "MiniGridNavigationEnv", "NavigationEnv", "PolicyGuidedQAgent",
+           "TabularTaskEnv", "TerrainEnv", "run_episode"]
 
 
 def __getattr__(name: str) -> Any:
@@ -27,4 +27,8 @@ def __getattr__(name: str) -> Any:
         from . import agents
 
         return getattr(agents, name)
+    if name == "MiniGridNavigationEnv":  # needs the extra absprob[minigrid] when made, not when imported
+        from .minigrid import MiniGridNavigationEnv
+
+        return MiniGridNavigationEnv
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
