@@ -138,6 +138,11 @@ def test_bad_arguments_are_parameter_errors():
     env = MiniGridNavigationEnv(TwoRooms())
     with pytest.raises(ParameterError, match="not a free cell"):
         env.reset(options={"cell": (1, 5)})  # the goal
+    for bad in ("x", (2,), 3, (0, 0)):
+        with pytest.raises(ParameterError, match="is not a free cell"):
+            env.reset(options={"cell": bad})
+    with pytest.raises(ParameterError, match="not understood"):
+        env.reset(options={"state": 0})
     env.reset(seed=0)
     with pytest.raises(ParameterError, match="action = 4"):
         env.step(4)

@@ -9,7 +9,7 @@ navigation task of the imported map, so ``PolicyGuidedQAgent(env.task, ...)`` le
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -25,6 +25,7 @@ from .tabular import ResetNeeded, check_bool, check_whole
 # MiniGrid's agent_dir: 0 east, 1 south, 2 west, 3 north; the compass moves: 0 N, 1 E, 2 S, 3 W
 FACING = (3, 0, 1, 2)
 LEFT, RIGHT, FORWARD, TOGGLE = 0, 1, 2, 5  # minigrid.core.actions.Actions
+Cell = tuple[int, int]
 CARRIED = ("key", "ball", "box")  # objects removed at reset: the navigation task carries nothing
 
 
@@ -113,7 +114,8 @@ class MiniGridNavigationEnv(gym.Env):
         self.task = compile_model(ground_model(self.navmap, "G"), existential=bool(existential))
         self.observation_space = spaces.Discrete(self.task.n_states)
         self.action_space = spaces.Discrete(len(MOVES))
-        self._index = {cell: s for s, cell in enumerate(self.task.labels)}
+        self._cells = [cast(Cell, cell) for cell in self.task.labels]
+        self._index = {cell: s for s, cell in enumerate(self._cells)}
         self._abstract = [str(self.task.abstract_state(s)) for s in range(self.task.n_states)]
         self._mask = self.task.avail.astype(np.int8)
         self.s = int(np.flatnonzero(self.task.b0)[0])
@@ -124,6 +126,8 @@ class MiniGridNavigationEnv(gym.Env):
         unknown = set(options or {}) - {"cell"}
         if unknown:
             raise ParameterError(f"reset options {sorted(unknown)} are not understood: give 'cell' (row, col) or none")
+        from minigrid.core.world_object import Door
+
         env = self.minigrid
         env.reset(seed=self.layout_seed)
         grid = env.grid
@@ -132,18 +136,20 @@ class MiniGridNavigationEnv(gym.Env):
                 obj = grid.get(x, y)
                 if obj is not None and obj.type in CARRIED:
                     grid.set(x, y, None)
-                elif obj is not None and obj.type == "door" and obj.is_locked:
+                elif isinstance(obj, Door):
                     obj.is_locked = False
         env.carrying = None
         if options and "cell" in options:
-            cell = tuple(options["cell"])
-            if cell not in self._index or self.task.terminal[self._index[cell]]:
-                raise ParameterError(f"reset option cell = {options['cell']!r} is not a free cell of map "
+            given = options["cell"]
+            cell = tuple(given) if isinstance(given, (tuple, list, np.ndarray)) else None
+            s = self._index.get(cast(Cell, cell)) if cell is not None and len(cell) == 2 else None
+            if s is None or self.task.terminal[s]:
+                raise ParameterError(f"reset option cell = {given!r} is not a free cell (row, col) of map "
                                      f"{self.navmap.name} other than the goal")
-            self.s = self._index[cell]  # type: ignore[index]
+            self.s = s
         else:
             self.s = int(self.np_random.choice(self.task.n_states, p=self.task.b0))
-        row, col = self.task.labels[self.s]  # type: ignore[misc]
+        row, col = self._cells[self.s]
         env.agent_pos = (col, row)
         env.agent_dir = int(self.np_random.integers(4))
         env.step_count = 0
@@ -158,7 +164,7 @@ class MiniGridNavigationEnv(gym.Env):
         move = int(action)
         env = self.minigrid
         reward, terminated, truncated, steps, seen = 0.0, False, False, 0, None
-        row, col = self.task.labels[self.s]  # type: ignore[misc]
+        row, col = self._cells[self.s]
         dr, dc = DELTAS[move]
         across = self.navmap.door_at((row + dr, col + dc)) is not None
         if not self.minigrid_obs:
@@ -197,12 +203,14 @@ class MiniGridNavigationEnv(gym.Env):
         return turns + [TOGGLE, FORWARD] + ([TOGGLE, FORWARD] if across else [])
 
     def _closed_door_ahead(self) -> bool:
+        from minigrid.core.world_object import Door
+
         obj = self.minigrid.grid.get(*self.minigrid.front_pos)
-        return obj is not None and obj.type == "door" and not obj.is_open
+        return isinstance(obj, Door) and not obj.is_open
 
     def _info(self, steps: int) -> dict[str, Any]:
         s = self.s
-        return {"cell": tuple(int(v) for v in self.task.labels[s]),  # type: ignore[union-attr]
+        return {"cell": self._cells[s],
                 "abstract_state": self._abstract[s], "abstract_state_id": int(self.task.sigma[s]),
                 "action_mask": self._mask[s].copy(), "minigrid_steps": steps,
                 "step_count": int(self.minigrid.step_count)}

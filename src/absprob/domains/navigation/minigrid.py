@@ -144,7 +144,8 @@ def map_text(layout: Layout, targets: int = 0, corridors: bool = False) -> str:
     """The map file of ``layout`` (docs/map-format.md), checked: a rule that produced an invalid
     map raises MapError with the problems found."""
     grid, goals = convert(layout, targets, corridors)
-    name = re.sub(r"[^A-Za-z0-9_.-]", "_", f"{layout.source}-seed{layout.seed}").lstrip(".-")[:64]
+    stem = f"{layout.source}-seed{layout.seed}" + ("-corridors" if corridors else "")
+    name = re.sub(r"[^A-Za-z0-9_.-]", "_", stem)[-64:].lstrip(".-")
     lines = [f"; {layout.source}, reset seed {layout.seed}, imported by absprob map import minigrid (docs/minigrid.md)",
              f"; targets {targets}, corridors {'on' if corridors else 'off'}",
              f"name {name}", "", *grid, ""]
