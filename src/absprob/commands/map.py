@@ -22,8 +22,9 @@ ORDER = 10
 
 
 def register(subparsers) -> None:
-    parser = subparsers.add_parser("map", help="show a navigation map or check map files",
-                                   description="Show a navigation map or check map files (docs/map-format.md).")
+    parser = subparsers.add_parser("map", help="show, check or import navigation maps",
+                                   description="Show a navigation map, check map files (docs/map-format.md) or "
+                                               "import a MiniGrid layout as a map (docs/minigrid.md).")
     sub = parser.add_subparsers(dest="map_command", required=True, metavar="ACTION")
     show = sub.add_parser("show", help="print a map with its goals and counts",
                           description="Print a map with its goals marked (S source, T target, G goal), a "

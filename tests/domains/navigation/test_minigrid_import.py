@@ -164,3 +164,53 @@ def test_bad_ids_and_values_are_one_line_errors(tmp_path):
             assert main(["map", "import", "minigrid", *argv, "--out", str(tmp_path / "x.map")]) == 1
         assert err.getvalue().startswith("absprob map: error: ") and message in err.getvalue()
         assert err.getvalue().count("\n") == 1
+
+
+
+def test_a_hand_made_minigrid_grid_reads_and_converts_as_worked_out():
+    pytest.importorskip("minigrid")
+    from minigrid.core.grid import Grid
+    from minigrid.core.mission import MissionSpace
+    from minigrid.core.world_object import Door, Goal, Key, Lava, Wall
+    from minigrid.minigrid_env import MiniGridEnv
+
+    from absprob.domains.navigation.minigrid import import_minigrid, read_layout
+
+    class Hand(MiniGridEnv):
+        def __init__(self):
+            super().__init__(mission_space=MissionSpace(mission_func=lambda: "go"), width=9, height=6, max_steps=20)
+
+        def _gen_grid(self, width, height):
+            self.grid = Grid(width, height)
+            self.grid.wall_rect(0, 0, width, height)
+            self.grid.vert_wall(4, 0)
+            self.grid.set(4, 1, Door("red", is_locked=True))  # locked, between two free cells: a door
+            self.grid.set(4, 3, Door("blue", is_open=True))  # open, with a wall west of it: a free cell
+            self.grid.horz_wall(5, 2, 3)
+            self.grid.set(6, 2, None)  # a gap in a one-cell-thick wall: a door
+            self.grid.set(2, 2, Lava())  # lava is a wall, so (row 1, col 2) is a gap too
+            for x, y in ((1, 3), (2, 3), (3, 3), (3, 4)):
+                self.grid.set(x, y, Wall())
+            self.grid.set(1, 4, Key("red"))  # in a pocket the start cannot reach: walled
+            self.put_obj(Goal(), 7, 4)
+            self.agent_pos, self.agent_dir = (1, 1), 0
+            self.mission = "go"
+
+    layout = read_layout(Hand(), 0)
+    assert layout.rows == ("#########",
+                           "#...d...#",
+                           "#.#.##.##",
+                           "####d...#",
+                           "#..##...#",
+                           "#########")
+    assert (layout.start, layout.goal) == ((1, 1), (4, 7))
+    navmap = parse_map(import_minigrid(Hand(), 0))
+    assert navmap.grid == ("#########",
+                           "#.d.d...#",
+                           "#.#.##d##",
+                           "####....#",
+                           "#####...#",
+                           "#########")
+    assert [d.cell for d in navmap.doors] == [(1, 2), (1, 4), (2, 6)]
+    assert sorted(len(p.cells) for p in navmap.rooms) == [2, 2, 3, 7]
+    assert [(g.name, g.cell) for g in navmap.goals] == [("G", (4, 7))]
