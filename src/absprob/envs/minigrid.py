@@ -17,7 +17,7 @@ from gymnasium import spaces
 
 from ..domains.base import DELTAS, MOVES
 from ..domains.navigation import ground_model, parse_map
-from ..domains.navigation.minigrid import make_minigrid, map_text, read_layout, require_minigrid
+from ..domains.navigation.minigrid import make_minigrid, map_name, map_text, read_layout, require_minigrid
 from ..errors import ParameterError
 from ..tasks import compile_model
 from .tabular import ResetNeeded, check_bool, check_whole
@@ -109,8 +109,7 @@ class MiniGridNavigationEnv(gym.Env):
         if layout.goal is None:
             raise ParameterError(f"{layout.source} (seed {layout_seed}) has no goal tile reachable from the "
                                  "agent's start: the wrapper ends episodes where MiniGrid does")
-        text = map_text(layout, 0, bool(corridors))
-        self.navmap = parse_map(text, f"<{text.splitlines()[2].split()[1]}>")
+        self.navmap = parse_map(map_text(layout, 0, bool(corridors)), f"<{map_name(layout, bool(corridors))}>")
         self.task = compile_model(ground_model(self.navmap, "G"), existential=bool(existential))
         self.observation_space = spaces.Discrete(self.task.n_states)
         self.action_space = spaces.Discrete(len(MOVES))

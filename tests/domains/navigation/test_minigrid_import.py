@@ -13,7 +13,7 @@ import pytest
 from absprob.cli import main
 from absprob.domains.navigation import parse_map
 from absprob.domains.navigation.minigrid import INSTALL, Layout, MissingExtra, convert, map_text
-from absprob.errors import ParameterError
+from absprob.errors import MapError, ParameterError
 
 # 3.1 is a door at a dead end (not a door), 4.2 a gap, 5.6-5.7 a pocket behind a door that
 # the start cannot reach
@@ -70,6 +70,13 @@ def test_hallway_rule_makes_only_the_hallway_a_corridor():
     assert [(r, c) for r, row in enumerate(grid) for c, ch in enumerate(row) if ch == ":"] == [(1, 3), (2, 3), (3, 3)]
     navmap = parse_map(map_text(HALLWAY, targets=2, corridors=True))
     assert len(navmap.corridors) == 1 and len(navmap.rooms) == 3
+
+
+def test_a_layout_the_rule_cannot_make_valid_is_refused_with_the_checkers_problem():
+    alone = Layout(rows=("###", "#.#", "###"), start=(1, 1), goal=(1, 1), source="cell", seed=2)
+    with pytest.raises(MapError, match=r"^<cell-seed2>: the import rule made an invalid map of cell \(seed 2\): "
+                                       r"goal G at \(1, 1\) is the only free cell"):
+        map_text(alone)
 
 
 def test_without_the_extra_one_line_says_how_to_install(monkeypatch, tmp_path):

@@ -140,12 +140,18 @@ def convert(layout: Layout, targets: int = 0, corridors: bool = False) -> tuple[
     return ["".join(r) for r in rows], goals
 
 
+def map_name(layout: Layout, corridors: bool = False) -> str:
+    """The map's ``name`` line: ``ENV_ID-seedN`` (``-corridors`` with the hallway rule), made a
+    safe file name (other characters become ``_``; at most the last 64)."""
+    stem = f"{layout.source}-seed{layout.seed}" + ("-corridors" if corridors else "")
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", stem)[-64:].lstrip(".-")
+
+
 def map_text(layout: Layout, targets: int = 0, corridors: bool = False) -> str:
     """The map file of ``layout`` (docs/map-format.md), checked: a rule that produced an invalid
     map raises MapError with the problems found."""
     grid, goals = convert(layout, targets, corridors)
-    stem = f"{layout.source}-seed{layout.seed}" + ("-corridors" if corridors else "")
-    name = re.sub(r"[^A-Za-z0-9_.-]", "_", stem)[-64:].lstrip(".-")
+    name = map_name(layout, corridors)
     lines = [f"; {layout.source}, reset seed {layout.seed}, imported by absprob map import minigrid (docs/minigrid.md)",
              f"; targets {targets}, corridors {'on' if corridors else 'off'}",
              f"name {name}", "", *grid, ""]
@@ -169,8 +175,10 @@ def import_minigrid(env: Any, seed: int, targets: int = 0, corridors: bool = Fal
 
 def import_navmap(env: Any, seed: int, targets: int = 0, corridors: bool = False) -> NavMap:
     """:func:`import_minigrid` parsed into a NavMap."""
-    text = import_minigrid(env, seed, targets, corridors)
-    return parse_map(text, f"<{text.splitlines()[2].split()[1]}>")
+    if isinstance(env, str):
+        env = make_minigrid(env)
+    layout = read_layout(env, seed)
+    return parse_map(map_text(layout, targets, corridors), f"<{map_name(layout, corridors)}>")
 
 
 def _around(cell: Cell) -> list[Cell]:
