@@ -75,8 +75,8 @@ class MiniGridNavigationEnv(gym.Env):
     - `corridors`: import with the hallway rule. Default False.
     - `existential`: read abstract states existentially. Default False.
     - `max_steps`: MiniGrid's episode length in primitive steps (None: the env's own). Default None.
-    - `minigrid_obs`: compute MiniGrid's own observation at every primitive step (about 95 % of
-      the time of a step, and unused by the agent, so off by default). Default False.
+    - `minigrid_obs`: compute MiniGrid's own observation at every primitive step (nearly all
+      of a step's time, and unused by the agent, so off by default). Default False.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}

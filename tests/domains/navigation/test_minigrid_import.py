@@ -221,3 +221,14 @@ def test_a_hand_made_minigrid_grid_reads_and_converts_as_worked_out():
     assert [d.cell for d in navmap.doors] == [(1, 2), (1, 4), (2, 6)]
     assert sorted(len(p.cells) for p in navmap.rooms) == [2, 2, 3, 7]
     assert [(g.name, g.cell) for g in navmap.goals] == [("G", (4, 7))]
+
+
+def test_the_counts_docs_minigrid_md_prints():
+    pytest.importorskip("minigrid")
+    from absprob.domains.navigation.minigrid import import_navmap
+    from absprob.envs.minigrid import MiniGridNavigationEnv
+
+    navmap = import_navmap("MiniGrid-LockedRoom-v0", seed=0, corridors=True)
+    assert (len(navmap.rooms), len(navmap.corridors), len(navmap.doors)) == (6, 1, 6)
+    assert navmap.name == "MiniGrid-LockedRoom-v0-seed0-corridors"
+    assert MiniGridNavigationEnv("MiniGrid-MultiRoom-N2-S4-v0", layout_seed=0).task.n_states == 8
