@@ -47,7 +47,8 @@ _CHECKED_STATES: dict[tuple[int, str, bool], tuple[DomainClass, AbstractState, t
 
 
 def domain_class_named(name: str) -> DomainClass:
-    """The domain class of that name (navigation, terrain)."""
+    """The registered domain class of that name (the shipped ones or a user's, see
+    :func:`absprob.domains.register_domain`)."""
     from .domains import domain_class
 
     return domain_class(name)

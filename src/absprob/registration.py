@@ -18,12 +18,14 @@ if TYPE_CHECKING:
 REGISTRATION_MODULE = "gymnasium.envs.registration"
 NAVIGATION = "absprob.envs.navigation:NavigationEnv"
 TERRAIN = "absprob.envs.terrain:TerrainEnv"
+DOMAIN = "absprob.envs.domain:make_env"  # any registered domain class (docs/domains.md)
 # id -> (entry point, default kwargs); the navigation presets differ only in the map
 ENV_IDS: dict[str, tuple[str, dict[str, Any]]] = {
     "absprob/Navigation-v0": (NAVIGATION, {"map": "fv2006", "goal": "T1"}),
     "absprob/FV2006-v0": (NAVIGATION, {"map": "fv2006", "goal": "T1"}),
     "absprob/NewDomain-v0": (NAVIGATION, {"map": "newdomain", "goal": "T1"}),
     "absprob/Terrain-v0": (TERRAIN, {"map": "task1"}),
+    "absprob/Domain-v0": (DOMAIN, {"domain": "navigation", "map": "fv2006", "goal": "T1"}),
 }
 
 

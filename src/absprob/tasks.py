@@ -16,11 +16,11 @@ import threading
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING, Hashable
+from typing import TYPE_CHECKING, Any, Hashable
 
 import numpy as np
 
-from .domains.base import GroundModel, file_label
+from .domains.base import GroundModel
 from .checks import check_range
 from .errors import AbsprobError, ParameterError
 from .memo import memoize
@@ -141,9 +141,10 @@ class Task:
     def name(self) -> str:
         """``MAP:GOAL``, the name of the compiled task too. MAP is the map's ``name`` line when
         it has one (the shipped maps do), else its file's absolute path without the suffix:
-        two files of one stem in different folders are two names. Reading it parses a
-        navigation map (once per process, see :func:`ground_model`)."""
-        return f"{map_name(self)}:{'goal' if self.domain_class == 'terrain' else self.goal}"
+        two files of one stem in different folders are two names. The task's domain class
+        names it (terrain tasks end in ``:goal``); reading it reads the map once per process
+        (see :func:`problem_of`)."""
+        return task_name(self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -336,10 +337,10 @@ def _compile_model(model: GroundModel, gamma: float, existential: bool, registry
 
 
 @memoize(maxsize=64)
-def _navigation_map(name: str, stamp: tuple[int, int] | None):
-    from .domains.navigation import load_map
+def _problem(domain: str, name: str, stamp: tuple[int, int] | None) -> Any:
+    from .domains import domain_record
 
-    return load_map(name)
+    return domain_record(domain).load(name)
 
 
 def file_stamp(name: str) -> tuple[int, int] | None:
@@ -351,45 +352,32 @@ def file_stamp(name: str) -> tuple[int, int] | None:
     return (st.st_mtime_ns, st.st_size)
 
 
-def _is_shipped(name: str) -> bool:
-    from .domains.navigation import shipped_maps
+def problem_of(task: Task) -> Any:
+    """The problem (map) of a task as its domain class's loader reads it, once per process
+    (per file and stamp: an edited file is read again)."""
+    from .domains import domain_record
 
-    return name in shipped_maps()
-
-
-def _map_of(task: Task):
-    """The navigation map of a task, parsed once per process (per file and stamp)."""
-    stamp = file_stamp(str(task.map))
-    name = os.path.abspath(task.map) if stamp is not None and not _is_shipped(str(task.map)) else str(task.map)
-    return _navigation_map(name, stamp)
+    ref = str(task.map)
+    stamp = file_stamp(ref)
+    shipped = ref in domain_record(task.domain_class).shipped()
+    return _problem(task.domain_class, os.path.abspath(ref) if stamp is not None and not shipped else ref, stamp)
 
 
-def map_name(task: Task) -> str:
-    """The map part of a task's name: the map's ``name`` line, else the file label
-    (:func:`absprob.domains.base.file_label`)."""
-    if task.domain_class == "navigation":
-        from .domains.navigation import shipped_maps
+def task_name(task: Task) -> str:
+    """The name the task's domain class gives it (:meth:`DomainRecord.task_name`)."""
+    from .domains import domain_record
 
-        navmap = _map_of(task)
-        return navmap.name if navmap.named else file_label(task.map, shipped_maps())
-    if task.domain_class == "terrain":  # terrain maps have no name line
-        from .domains.terrain import shipped_terrain_maps
-
-        return file_label(task.map, shipped_terrain_maps())
-    return file_label(task.map, {})
+    return domain_record(task.domain_class).task_name(str(task.map), problem_of(task), task.goal)
 
 
 def ground_model(task: Task) -> GroundModel:
     """The ground model of a task, through its domain class (maps parsed once per process)."""
-    if task.domain_class == "navigation":
-        from .domains.navigation import ground_model as nav_model
+    from .domains import domain_record
 
-        return nav_model(_map_of(task), task.goal)
-    if task.domain_class == "terrain":
-        from .domains import terrain
-
-        return terrain.ground_model(task.map, task.goal)
-    raise ParameterError(f"unknown domain class {task.domain_class!r} of task {task.name} (known: navigation, terrain)")
+    record = domain_record(task.domain_class)
+    problem = problem_of(task)
+    record.check_goal(problem, task.goal)
+    return record.ground_model(problem, task.goal)
 
 
 def compile_task(task: Task, *, existential: bool = False, registry: AbstractRegistry | None = None) -> CompiledTask:

@@ -1,19 +1,19 @@
-"""Domain classes built on the relational core: each turns a map and a goal into a ground model."""
+"""Domain classes built on the relational core: each turns a problem and a goal into a ground
+model. Every class, shipped or a user's, is found through the registry
+(:mod:`absprob.domains.registry`; docs/domains.md)."""
 
 from __future__ import annotations
 
-from ..errors import ParameterError
 from ..relational import DomainClass
+from .base import GroundModel
+from .registry import (
+    DomainRecord, domain_record, domain_source, register_domain, registered_domains, require_domain,
+)
+
+__all__ = ["DomainClass", "DomainRecord", "GroundModel", "domain_class", "domain_record", "domain_source",
+           "register_domain", "registered_domains", "require_domain"]
 
 
 def domain_class(name: str) -> DomainClass:
-    """The domain class of that name."""
-    if name == "navigation":
-        from .navigation import NAVIGATION
-
-        return NAVIGATION
-    if name == "terrain":
-        from .terrain import TERRAIN
-
-        return TERRAIN
-    raise ParameterError(f"unknown domain class {name!r} (known: navigation, terrain)")
+    """The domain class of that name (any registered one)."""
+    return domain_record(name).domain_class

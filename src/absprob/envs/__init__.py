@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..registration import ENV_IDS, register_envs
+from .domain import DomainEnv, make_env
 from .navigation import NavigationEnv
 from .tabular import TabularTaskEnv
 from .terrain import TerrainEnv
@@ -18,8 +19,8 @@ from .wrappers import AbstractStateObservation
 
 register_envs()
 
-__all__ = ["ENV_IDS", "AbstractStateObservation", "NavigationEnv", "PolicyGuidedQAgent", "TabularTaskEnv",
-           "TerrainEnv", "run_episode"]
+__all__ = ["ENV_IDS", "AbstractStateObservation", "DomainEnv", "NavigationEnv", "PolicyGuidedQAgent", "TabularTaskEnv",
+           "TerrainEnv", "make_env", "run_episode"]
 
 
 def __getattr__(name: str) -> Any:

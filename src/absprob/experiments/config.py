@@ -25,7 +25,7 @@ from ..checks import LIMITS, check_range, shown
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem
 from ..fallback_names import check_fallback
 from ..learning import LearningConfig
-from ..learning.config import omitted_at_default
+from ..learning.config import DEFAULT_OMITTED, omitted_at_default
 from ..planning.absprob_pi import STEPS, TIES
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
@@ -207,6 +207,9 @@ class ReproductionConfig:
     fig12: TransferConfig = field(default_factory=lambda: TransferConfig(map="newdomain", targets=_goals("T", 10)))
     sizes: SizesConfig = field(default_factory=SizesConfig)
     placement: PlacementConfig = field(default_factory=PlacementConfig)
+    domain: str = field(default="navigation", metadata={DEFAULT_OMITTED: True})
+    """The registered domain class of every task (docs/domains.md): ``map`` fields name its
+    problems, goal fields its goals. Written only when not the default."""
 
     def __post_init__(self) -> None:
         if self.scale not in SCALES:
@@ -215,6 +218,7 @@ class ReproductionConfig:
         if self.placement.seed is not None:
             _check_int("placement.seed", self.placement.seed, *LIMITS["seed"])
         _check_int("block", self.block, *LIMITS["block"])
+        _check_domain(self)
         if not self.experiments:
             raise ParameterError(f"experiments is empty: choose at least one of {', '.join(EXPERIMENTS)}")
         for name in self.experiments:
@@ -261,8 +265,9 @@ class ReproductionConfig:
 
     def check_goals(self) -> None:
         """Every goal named exists on its map (reads the maps, so not done on construction)."""
-        from ..domains.navigation import load_map
+        from ..domains import domain_record
 
+        record = domain_record(self.domain)
         named = [("knowledge.sources", self.knowledge.map, self.knowledge.sources)]
         for key in ("fig10", "fig12"):
             if key[3:] in self.experiments:
@@ -270,12 +275,9 @@ class ReproductionConfig:
         if "11" in self.experiments:
             named.append(("fig11.target", self.fig11.map, (self.fig11.target,)))
         for key, map_name, goals in named:
-            navmap = load_map(map_name)
+            problem = record.load(map_name)
             for goal in goals:
-                try:
-                    navmap.goal(goal)
-                except ParameterError as e:
-                    raise ParameterError(f"{key}: {e}") from None
+                record.check_goal(problem, goal, key)
 
     def replace(self, **changes: Any) -> "ReproductionConfig":
         return dataclasses.replace(self, **changes)
@@ -455,6 +457,21 @@ def _kind_name(kind: Any) -> str:
 def _type_name(value: Any) -> str:
     return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "a list",
             dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _check_domain(config: ReproductionConfig) -> None:
+    """A registered domain class; goal placement moves navigation goals only."""
+    from ..domains import domain_record
+
+    if not isinstance(config.domain, str):
+        raise ParameterError(f"domain = {shown(config.domain)} must be the name of a registered domain class")
+    try:
+        domain_record(config.domain)
+    except ParameterError as e:
+        raise ParameterError(f"domain = {shown(config.domain)}: {e}") from None
+    if config.placement.seed is not None and config.domain != "navigation":
+        raise ParameterError(f"placement.seed moves the goals of navigation maps; domain = {shown(config.domain)} "
+                             "has none to move (leave placement.seed unset)")
 
 
 def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None:

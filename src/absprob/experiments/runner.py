@@ -18,7 +18,7 @@ from typing import Any, Callable
 import joblib
 from tqdm import tqdm
 
-from ..domains.navigation import load_map
+from ..domains import domain_record, domain_source, require_domain
 from ..learning import LearningConfig, run_learning
 from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
@@ -38,16 +38,24 @@ from .store import CellResult, Store, policy_hash, sha256
 # -- work done in the workers -------------------------------------------------------------------
 
 
+NAVIGATION: tuple[str, str | None] = ("navigation", None)
+"""The domain of the paper's tasks, as jobs receive a domain (see domains.domain_source)."""
+
+
 @memoize()
-def compiled(map_name: str, goal: str, gamma: float, existential: bool) -> CompiledTask:
-    """One compiled task per process (workers are reused, so each compiles a task once)."""
-    return compile_task(Task(map_name, goal, gamma), existential=existential)
+def compiled(map_name: str, goal: str, gamma: float, existential: bool,
+             domain: tuple[str, str | None] = NAVIGATION) -> CompiledTask:
+    """One compiled task per process (workers are reused, so each compiles a task once); a
+    user's domain class is imported from its module's file in a worker that lacks it."""
+    name = require_domain(domain).name
+    return compile_task(Task(map_name, goal, gamma, domain_class=name), existential=existential)
 
 
 def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
-             planner: dict[str, Any], fallback: str = "uniform") -> tuple[tuple, dict[str, Any]]:
+             planner: dict[str, Any], fallback: str = "uniform",
+             domain: tuple[str, str | None] = NAVIGATION) -> tuple[tuple, dict[str, Any]]:
     """AbsProb-PI(-multiple) on the given source tasks; the policy as JSON data."""
-    tasks = [compiled(map_name, g, gamma, existential) for g in goals]
+    tasks = [compiled(map_name, g, gamma, existential, domain) for g in goals]
     config = AbsProbPIConfig(**planner)
     result = absprob_pi(tasks[0], config) if len(tasks) == 1 else absprob_pi_multiple(tasks, config)
     policy = result.policy if fallback == "uniform" else with_backoff(result.policy, tasks, fallback)
@@ -66,14 +74,15 @@ def _planned_group(tasks: list[CompiledTask], config: AbsProbPIConfig):
 
 def group_job(label: tuple, map_name: str, order: tuple[str, ...], ns: tuple[int, ...], gamma: float, existential: bool,
               planner: dict[str, Any], groups: int | str, share: float, own: dict[str, dict[str, Any]],
-              fallback: str = "uniform") -> tuple[tuple, list[tuple[int, dict[str, Any]]]]:
+              fallback: str = "uniform",
+              domain: tuple[str, str | None] = NAVIGATION) -> tuple[tuple, list[tuple[int, dict[str, Any]]]]:
     """Libraries of generalized policies over the first n sources of one ordering, for each n
     of ``ns`` in turn (their own policies given): one job per ordering, so that the merges the
     groupings of n and n + 1 sources share are planned once (see _planned_group)."""
     out = []
     for n in sorted(ns):
         goals = order[:n]
-        tasks = [compiled(map_name, g, gamma, existential) for g in goals]
+        tasks = [compiled(map_name, g, gamma, existential, domain) for g in goals]
         own_policies = [parsed_policy(own[g]) for g in goals]
         result = group_sources(tasks, groups, AbsProbPIConfig(**planner), own_policies=own_policies, share=share,
                                planner=_planned_group)
@@ -96,10 +105,11 @@ def _parse(digest: str, policy: dict[str, Any]) -> AbstractPolicy:
 
 
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
-              policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None) -> tuple[Cell, CellResult]:
+              policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None,
+              domain: tuple[str, str | None] = NAVIGATION) -> tuple[Cell, CellResult]:
     """One cell: its executions of PRQ-learning (or of Q-learning without transfer).
     ``digests`` are the policies' content hashes (the cell's key has them already)."""
-    task = compiled(map_name, cell.target, gamma, existential)
+    task = compiled(map_name, cell.target, gamma, existential, domain)
     config = LearningConfig(**{**learning, "episodes": cell.episodes})
     policy_set = [parsed_policy(p, d) for p, d in zip(policies, digests or [None] * len(policies))]
     result = run_learning(task, policy_set or None, config, executions=cell.executions, seed=seed, threads=1)
@@ -139,14 +149,17 @@ class Knowledge:
         return [self.own[s] for s in self.library(ordering, deltas[method], n)]
 
 
-def _map_hash(name: str) -> str:
+def _map_hash(name: str, domain: str = "navigation") -> str:
     """Content hash of a map, read once per run unless the file changes (see tasks.file_stamp)."""
-    return _map_hash_of(name, file_stamp(name))
+    return _map_hash_of(name, file_stamp(name), domain)
 
 
 @memoize(maxsize=64)
-def _map_hash_of(name: str, stamp: tuple[int, int] | None) -> str:
-    return sha256(Path(load_map(name).path).read_text(encoding="utf-8"))
+def _map_hash_of(name: str, stamp: tuple[int, int] | None, domain: str = "navigation") -> str:
+    path = domain_record(domain).source(name)
+    if path is None:  # a problem its loader builds in code: known by its name (docs/domains.md)
+        return sha256(f"{domain}:{name}")
+    return sha256(path.read_text(encoding="utf-8"))
 
 
 _HASHED: dict[int, tuple[dict[str, Any], str]] = {}  # id -> (the policy, kept alive; its hash)
@@ -163,9 +176,13 @@ def _policy_hash_once(policy: dict[str, Any]) -> str:
 def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, progress: bool) -> Knowledge:
     k = config.knowledge
     gamma, planner, own_planner = config.learning.gamma, k.planner(), k.planner(own=True)
-    base = {"map": k.map, "map_sha256": _map_hash(k.map), "gamma": gamma, "existential": k.existential, "planner": planner}
+    base = {"map": k.map, "map_sha256": _map_hash(k.map, config.domain), "gamma": gamma, "existential": k.existential,
+            "planner": planner}
     if k.fallback != "uniform":  # only then: stores of runs at the paper's defaults stay valid
         base["fallback"] = k.fallback
+    domain = domain_source(config.domain)
+    if domain != NAVIGATION:  # likewise
+        base["domain"] = config.domain
     knowledge = Knowledge(orderings(config))
     jobs: list[tuple[tuple, tuple[str, ...]]] = []
     keys: dict[tuple, dict[str, object]] = {}
@@ -186,13 +203,14 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
                 knowledge.generalized[(o, n)] = payload
     own_jobs = [(label, goals) for label, goals in jobs if label[0] == "own"]
     gen_jobs = sorted((j for j in jobs if j[0][0] != "own"), key=lambda j: -len(j[1]))  # longest first: load balance
-    for label, policy in run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, own_planner, k.fallback)
+    for label, policy in run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, own_planner, k.fallback,
+                                                       domain)
                               for label, goals in own_jobs], desc="own policies", total=len(own_jobs), progress=progress):
         knowledge.own[label[1]] = policy
         store.save_json("own", label[1], keys[label], policy)
     # the groupings need the own policies; they go first, beside the generalized policies (the longest jobs first)
     calls, grouped_keys = _grouping_calls(config, store, knowledge, base)
-    calls += [joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner, k.fallback)
+    calls += [joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner, k.fallback, domain)
               for label, goals in gen_jobs]
     for label, payload in run(calls, desc="planning", total=len(calls), progress=progress):
         if label[0] == "gen":
@@ -203,7 +221,7 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
         for n, grouped in payload:
             knowledge.grouped[(method, o, n)] = grouped
             store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], grouped)
-    tasks = {s: compiled(k.map, s, gamma, k.existential) for s in k.sources}
+    tasks = {s: compiled(k.map, s, gamma, k.existential, domain) for s in k.sources}
     own_hash = {s: _policy_hash_once(knowledge.own[s]) for s in k.sources}
     for o, order in enumerate(knowledge.orderings):
         for delta in k.deltas:
@@ -241,7 +259,8 @@ def _grouping_calls(config: ReproductionConfig, store: Store, knowledge: Knowled
                 knowledge.grouped[(method, o, n)] = payload
     calls = [joblib.delayed(group_job)(("grouped", method, o), k.map, knowledge.orderings[o], tuple(ns), base["gamma"],
                                        k.existential, base["planner"], group_count(method), k.group_share,
-                                       {s: knowledge.own[s] for s in knowledge.orderings[o][:max(ns)]}, k.fallback)
+                                       {s: knowledge.own[s] for s in knowledge.orderings[o][:max(ns)]}, k.fallback,
+                                       domain_source(config.domain))
              for (method, o), ns in sorted(missing.items(), key=lambda item: -sum(item[1]))]
     return calls, keys
 
@@ -259,11 +278,16 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
     digests = tuple(_policy_hash_once(p) for p in policies)
     key = {
         "cell": asdict(cell), "seed": seed, "learning": {**learning, "episodes": cell.episodes},
-        "task": {"map": exp.map, "map_sha256": _map_hash(exp.map), "goal": cell.target,
+        "task": {"map": exp.map, "map_sha256": _map_hash(exp.map, config.domain), "goal": cell.target,
                  "existential": config.knowledge.existential},
         "policies": list(digests),
     }
-    return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
+    args = (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
+    domain = domain_source(config.domain)
+    if domain == NAVIGATION:  # keys and arguments of the paper's tasks as they always were
+        return key, args
+    key["task"]["domain"] = config.domain
+    return key, (*args, domain)
 
 
 @dataclass
