@@ -1,0 +1,205 @@
+"""The registry of domain classes: one record per class, looked up by name everywhere.
+
+A record says how a task of the class is made: read a problem (a map file, a shipped name,
+or whatever the class's loader accepts), list its goals, turn (problem, goal) into a
+:class:`~absprob.domains.base.GroundModel`, and name the task. The compiler
+(:mod:`absprob.tasks`), the policy reader, the Gymnasium environments and the experiment
+configurations find a class only here, so a class registered from a user's own module
+works wherever the shipped ones do (docs/domains.md).
+
+The shipped classes are registered on first lookup (importing their packages costs a
+little, and the command line imports this module). A record registered from a module
+outside the package remembers that module's file, so that a worker process of an
+experiment, which has not imported it, can import it again (:func:`domain_source`,
+:func:`require_domain`).
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import os
+import sys
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+from ..checks import cut, shown
+from ..errors import ParameterError
+from ..relational import DomainClass
+from .base import GroundModel, file_label
+
+Problem = Any
+"""Whatever a domain class's loader returns (a NavMap, a TerrainMap, a user's own object)."""
+
+
+def _no_shipped() -> dict[str, Path]:
+    return {}
+
+
+@dataclass(frozen=True)
+class DomainRecord:
+    """One domain class and how its tasks are made.
+
+    ``load(ref)`` reads a problem from a reference (a shipped name or a file path for the
+    grid classes); ``goals(problem)`` names its goals; ``ground_model(problem, goal)`` is
+    the ground RMDP of one task. The optional fields have defaults that suit a class whose
+    problems have no name line: see :meth:`task_name` and :meth:`source`.
+    """
+
+    name: str
+    domain_class: DomainClass
+    load: Callable[[str], Problem]
+    goals: Callable[[Problem], tuple[str, ...]]
+    ground_model: Callable[[Problem, str], GroundModel]
+    shipped: Callable[[], Mapping[str, Path]] = _no_shipped
+    """The problem files shipped with the class, by name (a reference that is one of these
+    names is read from there)."""
+    name_task: Callable[[str, Problem, str], str] | None = None
+    """(reference, problem, goal) -> the task's name; unset: ``LABEL:GOAL``, LABEL the
+    problem's ``name`` attribute when it has a non-empty one, else the file label."""
+    draw: Callable[[Problem], str] | None = None
+    """A text picture of a problem (the Gymnasium env's "ansi" render shows it)."""
+    env: str | Callable[..., Any] | None = None
+    """The Gymnasium environment class of the class's tasks, or its ``"module:Class"`` entry
+    point; unset: the generic :class:`absprob.envs.domain.DomainEnv`."""
+    origin: str | None = field(default=None, compare=False)
+    """The file of the module that registered the record (set by :func:`register_domain`)."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.isidentifier():
+            raise ParameterError(f"domain record name = {self.name!r} must be an identifier (letters, digits, _)")
+        if not isinstance(self.domain_class, DomainClass):
+            raise ParameterError(f"domain record {self.name!r}: domain_class must be a DomainClass, "
+                                 f"got {type(self.domain_class).__name__}")
+        if self.domain_class.name != self.name:
+            raise ParameterError(f"domain record {self.name!r} holds the domain class {self.domain_class.name!r}: "
+                                 "the two names must be the same (policy files name the class)")
+        for hook in ("load", "goals", "ground_model", "shipped"):
+            if not callable(getattr(self, hook)):
+                raise ParameterError(f"domain record {self.name!r}: {hook} must be callable")
+
+    def task_name(self, ref: str, problem: Problem, goal: str) -> str:
+        """The name of the task (reference, goal): unique per problem file and goal."""
+        if self.name_task is not None:
+            return self.name_task(ref, problem, goal)
+        label = getattr(problem, "name", None)
+        if not isinstance(label, str) or not label:
+            label = file_label(ref, dict(self.shipped()))
+        return f"{label}:{goal}"
+
+    def source(self, ref: str) -> Path | None:
+        """The file a reference reads (a shipped problem or an existing file), else None (a
+        problem the loader builds in code)."""
+        shipped = self.shipped()
+        if ref in shipped:
+            return Path(shipped[ref])
+        try:
+            return Path(ref) if Path(ref).is_file() else None
+        except (OSError, ValueError):
+            return None
+
+    def check_goal(self, problem: Problem, goal: str, where: str = "") -> None:
+        """ParameterError unless ``goal`` is one of the problem's goals."""
+        known = tuple(self.goals(problem))
+        if goal not in known:
+            listed = ", ".join(known[:40]) + (", ..." if len(known) > 40 else "") or "none"
+            label = cut(str(getattr(problem, "name", "") or "the problem"))
+            raise ParameterError(f"{where + ': ' if where else ''}unknown goal {shown(goal)} on map {label}; "
+                                 f"its goals are {listed}")
+
+
+_BUILTIN = {"navigation": "absprob.domains.navigation.record", "terrain": "absprob.domains.terrain.record"}
+"""The shipped classes: the module that defines each one's RECORD (imported on first lookup)."""
+_RECORDS: dict[str, DomainRecord] = {}
+_LOCK = threading.RLock()
+
+
+def register_domain(record: DomainRecord, replace: bool = False) -> DomainRecord:
+    """Register a domain class under its name and return the record as stored (with its
+    ``origin``). Registering the same record again, or a record from the same module file
+    (the module imported again), replaces it; another record under a name already taken is
+    refused unless ``replace``."""
+    if not isinstance(record, DomainRecord):
+        raise ParameterError(f"register_domain takes a DomainRecord, got {type(record).__name__}")
+    if record.origin is None:
+        module = sys.modules.get(getattr(record.ground_model, "__module__", "") or "")
+        origin = getattr(module, "__file__", None)
+        name = str(getattr(module, "__name__", ""))
+        if origin is not None and name != "__main__" and not name.startswith("absprob."):  # a script cannot be imported again
+            record = _with_origin(record, str(origin))
+    with _LOCK:
+        if record.name in _BUILTIN and record.name not in _RECORDS and record.origin is not None:
+            _load_builtin(record.name)
+        held = _RECORDS.get(record.name)
+        reloaded = held is not None and held.origin is not None and held.origin == record.origin
+        if held is not None and not replace and not reloaded and held != record:
+            raise ParameterError(f"a domain class named {record.name!r} is registered already "
+                                 f"(from {held.origin or 'absprob'}): choose another name, or pass replace=True")
+        _RECORDS[record.name] = record
+        return record
+
+
+def _with_origin(record: DomainRecord, origin: str) -> DomainRecord:
+    import dataclasses
+
+    return dataclasses.replace(record, origin=origin)
+
+
+def _load_builtin(name: str) -> DomainRecord:
+    module = importlib.import_module(_BUILTIN[name])
+    record: DomainRecord = module.RECORD
+    _RECORDS.setdefault(name, record)
+    return _RECORDS[name]
+
+
+def registered_domains() -> tuple[str, ...]:
+    """The names of the registered domain classes (the shipped ones first)."""
+    with _LOCK:
+        return tuple(dict.fromkeys([*_BUILTIN, *_RECORDS]))
+
+
+def domain_record(name: str) -> DomainRecord:
+    """The record of a registered domain class; a one-line error naming the registered ones."""
+    with _LOCK:
+        record = _RECORDS.get(name) if isinstance(name, str) else None
+        if record is None and isinstance(name, str) and name in _BUILTIN:
+            record = _load_builtin(name)
+    if record is None:
+        raise ParameterError(f"unknown domain class {name!r} (registered: {', '.join(registered_domains())}; "
+                             "a class of your own is registered with absprob.domains.register_domain)")
+    return record
+
+
+def domain_source(name: str) -> tuple[str, str | None]:
+    """(name, file of the module that registered it): what :func:`require_domain` needs to
+    find the class in a process that has not imported that module."""
+    return name, domain_record(name).origin
+
+
+def require_domain(source: tuple[str, str | None]) -> DomainRecord:
+    """The record of ``source`` (from :func:`domain_source`), importing the registering
+    module from its file first when this process does not know the class yet."""
+    name, origin = source
+    with _LOCK:
+        known = name in _RECORDS or name in _BUILTIN
+    if not known and origin is not None:
+        _import_file(origin)
+    return domain_record(name)
+
+
+def _import_file(origin: str) -> None:
+    module_name = "absprob_user_" + "".join(c if c.isalnum() else "_" for c in os.path.splitext(os.path.abspath(origin))[0])
+    if module_name in sys.modules:
+        return
+    spec = importlib.util.spec_from_file_location(module_name, origin)
+    if spec is None or spec.loader is None:
+        raise ParameterError(f"cannot import the module that registered a domain class: {origin}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[module_name] = module
+    try:
+        spec.loader.exec_module(module)
+    except Exception:
+        del sys.modules[module_name]
+        raise
