@@ -118,9 +118,9 @@ _LOCK = threading.RLock()
 
 def register_domain(record: DomainRecord, replace: bool = False) -> DomainRecord:
     """Register a domain class under its name and return the record as stored (with its
-    ``origin``). Registering the same record again, or a record from the same module file
-    (the module imported again), replaces it; another record under a name already taken is
-    refused unless ``replace``."""
+    ``origin``). Registering an equal record again is a no-op; another record under a name
+    already taken is refused unless ``replace`` (a module run again, as a notebook cell is,
+    passes ``replace=True``)."""
     if not isinstance(record, DomainRecord):
         raise ParameterError(f"register_domain takes a DomainRecord, got {type(record).__name__}")
     if record.origin is None:
@@ -133,8 +133,7 @@ def register_domain(record: DomainRecord, replace: bool = False) -> DomainRecord
         if record.name in _BUILTIN and record.name not in _RECORDS and record.origin is not None:
             _load_builtin(record.name)
         held = _RECORDS.get(record.name)
-        reloaded = held is not None and held.origin is not None and held.origin == record.origin
-        if held is not None and not replace and not reloaded and held != record:
+        if held is not None and not replace and held != record:
             raise ParameterError(f"a domain class named {record.name!r} is registered already "
                                  f"(from {held.origin or 'absprob'}): choose another name, or pass replace=True")
         _RECORDS[record.name] = record

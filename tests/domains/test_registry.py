@@ -1,0 +1,76 @@
+"""The registry of domain classes: the shipped records, refusals, and the configuration's domain field."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from absprob.domains import (
+    DomainRecord, domain_class, domain_record, register_domain, registered_domains,
+)
+from absprob.domains.navigation import NAVIGATION
+from absprob.domains.terrain import TERRAIN
+from absprob.errors import ConfigError, ParameterError
+from absprob.experiments.config import ReproductionConfig, config_toml, parse_config, scale_config
+from absprob.relational import DomainClass
+from absprob.tasks import Task, compile_task
+
+PLAIN = DomainClass("plain", ("at",), ("go",), ("go",))
+
+
+def _record(name: str = "plain", dc: DomainClass = PLAIN, **changes) -> DomainRecord:
+    return DomainRecord(name, dc, load=str, goals=lambda p: ("g",), ground_model=lambda p, g: None, **changes)
+
+
+def test_the_shipped_classes_are_registered_first():
+    assert registered_domains()[:2] == ("navigation", "terrain")
+    assert domain_class("navigation") is NAVIGATION and domain_class("terrain") is TERRAIN
+    assert domain_record("navigation").source("fv2006").name == "fv2006.map"
+
+
+def test_unknown_class_names_the_registered_ones():
+    with pytest.raises(ParameterError, match=r"^unknown domain class 'chain' \(registered: navigation, terrain"):
+        domain_class("chain")
+
+
+def test_records_are_checked():
+    with pytest.raises(ParameterError, match="must be the same"):
+        _record("other")
+    with pytest.raises(ParameterError, match="must be an identifier"):
+        _record("two words", DomainClass("two words", ("at",), ("go",), ("go",)))
+    with pytest.raises(ParameterError, match="load must be callable"):
+        DomainRecord("plain", PLAIN, load="load", goals=lambda p: (), ground_model=lambda p, g: None)  # type: ignore[arg-type]
+
+
+def test_a_taken_name_is_refused_unless_replaced():
+    first = register_domain(_record())
+    assert register_domain(first) is not None  # the same record again: fine
+    with pytest.raises(ParameterError, match="registered already"):
+        register_domain(_record(draw=str))
+    replaced = register_domain(_record(draw=str), replace=True)
+    assert domain_record("plain") is replaced
+    with pytest.raises(ParameterError, match="registered already"):
+        register_domain(dataclasses.replace(domain_record("navigation"), draw=None))
+
+
+def test_task_names_by_default_and_by_rule(tmp_path):
+    record = _record()
+    assert record.task_name("line3", type("P", (), {"name": "line3"})(), "g") == "line3:g"
+    assert record.task_name(str(tmp_path / "a.txt"), object(), "g") == f"{tmp_path / 'a'}:g"
+    # the shipped rules: a navigation map's name line, a terrain task always ":goal"
+    assert compile_task(Task("fv2006", "T1")).name == "fv2006:T1"
+    assert compile_task(Task("task1", "R", domain_class="terrain")).name.endswith("task1:goal")
+
+
+def test_configuration_domain_field():
+    quick = scale_config("quick")
+    assert quick.domain == "navigation" and "domain" not in quick.to_dict()  # the paper's files unchanged
+    assert "\ndomain =" not in config_toml(quick)
+    with pytest.raises(ConfigError, match=r"<config>:2: domain = 'chain': unknown domain class 'chain'"):
+        parse_config('scale = "quick"\ndomain = "chain"\n')
+    assert parse_config('domain = "terrain"\n', base=None).domain == "terrain"
+    with pytest.raises(ParameterError, match="placement.seed moves the goals of navigation maps"):
+        dataclasses.replace(quick, domain="terrain", placement=dataclasses.replace(quick.placement, seed=3))
+    with pytest.raises(ParameterError, match="must be the name of a registered domain class"):
+        ReproductionConfig(domain=3)  # type: ignore[arg-type]
