@@ -22,6 +22,7 @@ from absprob.errors import ParameterError, PolicyFileError
 from absprob.experiments.config import (
     KnowledgeConfig, ReproductionConfig, SizesConfig, SourceCountConfig, TransferConfig, parse_config,
 )
+from absprob.experiments.report import write_report
 from absprob.experiments.runner import reproduce
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import AbsProbPIConfig, absprob_pi, evaluate
@@ -158,6 +159,12 @@ def test_a_small_experiment(shuttle, tmp_path):
     saved = (tmp_path / "run" / "config.toml").read_text()
     assert 'domain = "shuttle"' in saved
     assert parse_config(saved).domain == "shuttle"
+    write_report(run, tmp_path / "run")
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    # one target, one cell per method: the report's c_K is the mean of the cell's executions
+    assert summary["fig10"]["no_transfer"]["mean"] == pytest.approx(
+        np.mean([r.final for c, r in run.results.items() if c.method == "no_transfer"]))
+    assert "fig8_map" not in (tmp_path / "run" / "REPORT.md").read_text()  # no picture of a navigation map
 
 
 def test_the_gymnasium_env(shuttle):

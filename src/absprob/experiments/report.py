@@ -376,8 +376,8 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         sections.append(f"## Library sizes\n\n![sizes](figures/{png.name})\n")
     k = config.knowledge
     fig10_targets = list(config.fig10.targets) if "10" in config.experiments and config.fig10.map == k.map else []
-    maps = [map_figure(figures / "fig8_map.png", k.map, list(k.sources) + fig10_targets)]
-    if "12" in config.experiments:
+    maps = [map_figure(figures / "fig8_map.png", k.map, list(k.sources) + fig10_targets)] if config.domain == "navigation" else []
+    if "12" in config.experiments and maps:  # the pictures draw navigation maps (other classes have no picture)
         maps.append(map_figure(figures / "fig9_map.png", config.fig12.map, list(config.fig12.targets)))
     numbers["claims"] = [[*c[:4], float(c[4]) if np.isfinite(c[4]) else None] for c in claims]
     files.atomic_write(out / "summary.json", json.dumps(numbers, indent=1, default=float) + "\n")
