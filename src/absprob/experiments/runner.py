@@ -276,17 +276,15 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
     learning = config.learning.to_dict()
     seed = cell_seed(config, cell)
     digests = tuple(_policy_hash_once(p) for p in policies)
-    key = {
-        "cell": asdict(cell), "seed": seed, "learning": {**learning, "episodes": cell.episodes},
-        "task": {"map": exp.map, "map_sha256": _map_hash(exp.map, config.domain), "goal": cell.target,
-                 "existential": config.knowledge.existential},
-        "policies": list(digests),
-    }
+    task: dict[str, Any] = {"map": exp.map, "map_sha256": _map_hash(exp.map, config.domain), "goal": cell.target,
+                            "existential": config.knowledge.existential}
+    key = {"cell": asdict(cell), "seed": seed, "learning": {**learning, "episodes": cell.episodes}, "task": task,
+           "policies": list(digests)}
     args = (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
     domain = domain_source(config.domain)
     if domain == NAVIGATION:  # keys and arguments of the paper's tasks as they always were
         return key, args
-    key["task"]["domain"] = config.domain
+    task["domain"] = config.domain
     return key, (*args, domain)
 
 
