@@ -18,6 +18,7 @@ from gymnasium.utils.env_checker import check_env
 
 import absprob  # noqa: F401  (registers the ids)
 from absprob.domains import domain_record, domain_source, registered_domains
+from absprob.envs import AbstractStateObservation, PolicyGuidedQAgent, run_episode
 from absprob.errors import ParameterError, PolicyFileError
 from absprob.experiments.config import (
     KnowledgeConfig, ReproductionConfig, SizesConfig, SourceCountConfig, TransferConfig, parse_config,
@@ -181,6 +182,19 @@ def test_the_gymnasium_env(shuttle):
         if terminated:
             break
     assert terminated and obs == 2 and reward == 1.0
+
+
+def test_the_wrapper_and_the_agent_on_the_env(shuttle):
+    env = gym.make("absprob/Domain-v0", domain="shuttle", map="line6", goal="s2", max_steps=60)
+    task = env.unwrapped.task
+    wrapped = AbstractStateObservation(env)
+    sid, info = wrapped.reset(seed=1)
+    assert sid == task.sigma[info["state"]] and wrapped.observation_space.n == len(task.registry)
+    go = np.zeros((len(task.registry), 2))
+    go[:, 0] = 1.0  # always toward the goal
+    agent = PolicyGuidedQAgent(task, [AbstractPolicy.from_matrix(task.registry, go)], seed=2)
+    gains = [run_episode(env, agent, seed=k) for k in range(5)]
+    assert agent.U.sum() == 5 and all(0 < g <= 1 for g in gains)  # (seeded) each of these episodes reaches the goal
 
 
 def test_a_fresh_process_imports_the_class_from_its_file(shuttle):
