@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, Hashable
 import numpy as np
 
 from .domains.base import GroundModel
-from .checks import check_range
+from .checks import check_range, cut
 from .errors import AbsprobError, ParameterError
 from .memo import memoize
 from .relational import AbstractState, DomainClass, available_abstract_actions
@@ -340,7 +340,12 @@ def _compile_model(model: GroundModel, gamma: float, existential: bool, registry
 def _problem(domain: str, name: str, stamp: tuple[int, int] | None) -> Any:
     from .domains import domain_record
 
-    return domain_record(domain).load(name)
+    try:
+        return domain_record(domain).load(name)
+    except AbsprobError:
+        raise
+    except (OSError, LookupError, TypeError, ValueError) as e:  # a user's loader refusing the reference its own way
+        raise ParameterError(f"domain class {domain!r} cannot read the problem {cut(name)}: {e}") from None
 
 
 def file_stamp(name: str) -> tuple[int, int] | None:

@@ -132,6 +132,8 @@ def test_plan_save_load_and_learn(shuttle, tmp_path):
 def test_unknown_goal_and_unknown_class_are_one_line_errors(shuttle, tmp_path):
     with pytest.raises(ParameterError, match=r"unknown goal 's9' on map line4; its goals are s0, s1, s2, s3"):
         compile_task(Task("line4", "s9", domain_class="shuttle"))
+    with pytest.raises(ParameterError, match=r"^domain class 'shuttle' cannot read the problem loop4: not a line: loop4$"):
+        compile_task(Task("loop4", "s0", domain_class="shuttle"))
     data = compile_task(Task("line3", "s0", domain_class="shuttle")).registry
     policy = AbstractPolicy.from_matrix(data, np.full((len(data), 2), 0.5))
     text = json.dumps({**policy.to_dict(), "domain_class": "tram"})
