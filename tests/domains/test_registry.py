@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
+
+import absprob
 
 from absprob.domains import (
     DomainRecord, domain_class, domain_record, register_domain, registered_domains,
@@ -16,6 +21,7 @@ from absprob.experiments.config import ReproductionConfig, config_toml, parse_co
 from absprob.relational import DomainClass
 from absprob.tasks import Task, compile_task
 
+SRC = str(Path(absprob.__file__).resolve().parents[1])
 PLAIN = DomainClass("plain", ("at",), ("go",), ("go",))
 
 
@@ -52,6 +58,16 @@ def test_a_taken_name_is_refused_unless_replaced():
     assert domain_record("plain") is replaced
     with pytest.raises(ParameterError, match="registered already"):
         register_domain(dataclasses.replace(domain_record("navigation"), draw=None))
+
+
+def test_a_shipped_name_is_taken_before_its_first_lookup():
+    code = ("import dataclasses; from absprob.domains import register_domain; from absprob.domains.navigation import NAVIGATION\n"
+            "from absprob.domains.registry import DomainRecord\n"
+            "try:\n    register_domain(DomainRecord('navigation', NAVIGATION, str, str, str))\n"
+            "except Exception as e:\n    print(type(e).__name__, e)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env={"PYTHONPATH": SRC, "PATH": "/usr/bin:/bin"})
+    assert out.stdout.startswith("ParameterError a domain class named 'navigation' is registered already (from absprob)")
 
 
 def test_task_names_by_default_and_by_rule(tmp_path):

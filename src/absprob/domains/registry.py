@@ -16,6 +16,7 @@ experiment, which has not imported it, can import it again (:func:`domain_source
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import importlib.util
 import os
@@ -128,9 +129,9 @@ def register_domain(record: DomainRecord, replace: bool = False) -> DomainRecord
         origin = getattr(module, "__file__", None)
         name = str(getattr(module, "__name__", ""))
         if origin is not None and name != "__main__" and not name.startswith("absprob."):  # a script cannot be imported again
-            record = _with_origin(record, str(origin))
+            record = dataclasses.replace(record, origin=str(origin))
     with _LOCK:
-        if record.name in _BUILTIN and record.name not in _RECORDS and record.origin is not None:
+        if record.name in _BUILTIN and record.name not in _RECORDS:  # a shipped name is taken, loaded or not
             _load_builtin(record.name)
         held = _RECORDS.get(record.name)
         if held is not None and not replace and held != record:
@@ -138,12 +139,6 @@ def register_domain(record: DomainRecord, replace: bool = False) -> DomainRecord
                                  f"(from {held.origin or 'absprob'}): choose another name, or pass replace=True")
         _RECORDS[record.name] = record
         return record
-
-
-def _with_origin(record: DomainRecord, origin: str) -> DomainRecord:
-    import dataclasses
-
-    return dataclasses.replace(record, origin=origin)
 
 
 def _load_builtin(name: str) -> DomainRecord:
