@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from absprob.domains.navigation import load_map, parse_map
+from absprob.errors import ParameterError
 from absprob.experiments.config import PlacementConfig
 from absprob.experiments.placement import apply_placement, place_goals, placed_map_text
 
@@ -107,3 +108,31 @@ def test_reproduce_refuses_a_map_named_out_of_its_folder(tmp_path, capsys):
         assert err.count("\n") == 1
         assert sorted(p.name for p in tmp_path.iterdir()) in (["RUN", "c.toml", "m.map"], ["c.toml", "m.map"])
         assert not (out / "maps").exists()
+
+
+@pytest.mark.parametrize("name", ["fv2006", "newdomain"])
+def test_cells_rule_varies_which_rooms_hold_goals(name):
+    shipped = load_map(name)
+    placements = [place_goals(shipped, seed, "cells") for seed in range(1, 31)]
+    for placed in placements:
+        assert [(g.name, g.role) for g in placed] == [(g.name, g.role) for g in shipped.goals]
+        assert len({g.cell for g in placed}) == len(placed)
+        assert all(shipped.is_room(g.cell) for g in placed)
+    counts = {frozenset(_rooms(shipped, placed).items()) for placed in placements}
+    assert len(counts) == 30  # the goals per room (and role) differ from placement to placement
+    assert all(c != frozenset(_rooms(shipped, shipped.goals).items()) for c in counts)
+    assert place_goals(shipped, 3, "cells") == place_goals(shipped, 3, "cells")  # seeded
+    assert place_goals(shipped, 3) == place_goals(shipped, 3, "rooms")  # the default rule unchanged
+
+
+def test_cells_rule_map_and_configuration(tmp_path):
+    config = tiny_config().replace(placement=PlacementConfig(seed=2, rule="cells"))
+    placed = apply_placement(config, tmp_path)
+    assert sorted(p.name for p in (tmp_path / "maps").iterdir()) == ["fv2006-placement2-cells.map",
+                                                                      "newdomain-placement2-cells.map"]
+    assert load_map(placed.fig10.map).goal("T1").cell == \
+        {g.name: g for g in place_goals(load_map("fv2006"), 2, "cells")}["T1"].cell
+    assert "rule" not in tiny_config().replace(placement=PlacementConfig(seed=2)).to_dict()["placement"]
+    assert config.to_dict()["placement"] == {"seed": 2, "rule": "cells"}
+    with pytest.raises(ParameterError, match="placement.rule = 'everywhere' is not one of 'rooms', 'cells'"):
+        tiny_config().replace(placement=PlacementConfig(seed=2, rule="everywhere"))

@@ -25,7 +25,7 @@ from ..checks import LIMITS, check_range, shown
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem
 from ..fallback_names import check_fallback
 from ..learning import LearningConfig
-from ..learning.config import omitted_at_default
+from ..learning.config import DEFAULT_OMITTED, omitted_at_default
 from ..planning.absprob_pi import STEPS, TIES
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
@@ -36,6 +36,8 @@ GROUPED = "LG"
 SCALES = ("quick", "paper")
 DEFAULT_SCALE = "quick"
 """The scale of a run that names none (the command line's, and a configuration file's without ``scale``)."""
+PLACEMENT_RULES = ("rooms", "cells")
+"""Rules of a random goal placement (absprob.experiments.placement)."""
 PAPER_DELTAS = (0.0, 0.25, 0.5, 1.0)
 PAPER_LIBRARY_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
 """|L0|, |L25|, |L50|, |L100| after 20 source tasks averaged over 4 orderings (paper §VI-C)."""
@@ -178,6 +180,9 @@ class PlacementConfig:
 
     seed: int | None = None
     """Unset: the goals of the map files; k: every map's goals drawn anew from seed k."""
+    rule: str = field(default="rooms", metadata={DEFAULT_OMITTED: True})
+    """How a seed places the goals: ``rooms`` (each room keeps its number of goals) or ``cells``
+    (every goal on a distinct cell drawn among all room cells, so which rooms hold goals varies)."""
 
 
 @dataclass(frozen=True)
@@ -214,6 +219,9 @@ class ReproductionConfig:
         _check_int("seed", self.seed, *LIMITS["seed"])
         if self.placement.seed is not None:
             _check_int("placement.seed", self.placement.seed, *LIMITS["seed"])
+        if self.placement.rule not in PLACEMENT_RULES:
+            raise ParameterError(f"placement.rule = {shown(self.placement.rule)} is not one of "
+                                 f"{', '.join(repr(r) for r in PLACEMENT_RULES)}")
         _check_int("block", self.block, *LIMITS["block"])
         if not self.experiments:
             raise ParameterError(f"experiments is empty: choose at least one of {', '.join(EXPERIMENTS)}")

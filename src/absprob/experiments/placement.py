@@ -1,10 +1,13 @@
 """Random goal placements (``[placement] seed``): our goal cells are one hand-placed sample, so
 the verdicts are also measured on placements drawn at random.
 
-The rule keeps the shipped set's spread over the rooms: every room receives as many goals as
+Two rules (``[placement] rule``). ``rooms``, the default, keeps the shipped set's spread over the rooms: every room receives as many goals as
 it holds in the shipped map, and the goals of one room (in the file's order, so S1 stays in
 S1's room) take distinct cells drawn uniformly among that room's cells. Goals of different
-rooms cannot meet, so every goal keeps its own cell. The draw depends only on the placement
+rooms cannot meet, so every goal keeps its own cell. ``cells`` also varies which rooms hold
+goals: the goals (in the file's order) take distinct cells drawn uniformly among all the cells
+of all the rooms, so a room holds a goal with a chance that grows with its size and may hold
+none or several. Under either rule the draw depends only on the placement
 seed and the map's name (a digest, never Python's ``hash``), so it is the same in every
 process. A placed map is the same layout with new goal directives of the same names and roles,
 written as a map file; the map hash in every store key then covers the placement.
@@ -27,8 +30,15 @@ from .config import ReproductionConfig
 MAP_FIELDS = ("knowledge", "fig10", "fig11", "fig12")
 
 
-def place_goals(navmap: NavMap, seed: int) -> tuple[Goal, ...]:
-    """The goals of ``navmap`` (same names, roles and order) moved to random cells of their rooms."""
+RULE_TEXT = {"rooms": "each room keeps its number of goals, drawn uniformly",
+             "cells": "every goal on a distinct cell drawn uniformly among all room cells"}
+
+
+def place_goals(navmap: NavMap, seed: int, rule: str = "rooms") -> tuple[Goal, ...]:
+    """The goals of ``navmap`` (same names, roles and order) moved to random cells: of their own
+    rooms (``rooms``), or of any room (``cells``)."""
+    if rule == "cells":
+        return _place_anywhere(navmap, seed)
     rng = np.random.default_rng(derived_seed(seed, f"placement/{navmap.name}"))
     by_room: dict[int, list[Goal]] = {}
     for goal in navmap.goals:
@@ -48,12 +58,25 @@ def place_goals(navmap: NavMap, seed: int) -> tuple[Goal, ...]:
     return tuple(moved[g.name] for g in navmap.goals)
 
 
-def placed_map_text(navmap: NavMap, seed: int) -> str:
-    """The map file of ``navmap`` with its goals placed by ``seed``."""
-    goals = place_goals(navmap, seed)
-    lines = [f"; {navmap.name} with its goals placed at random by [placement] seed = {seed}",
-             "; (absprob.experiments.placement: each room keeps its number of goals, drawn uniformly",
-             "; among its cells, all distinct)", "", f"name {navmap.name}-placement{seed}", "", *navmap.grid, ""]
+def _place_anywhere(navmap: NavMap, seed: int) -> tuple[Goal, ...]:
+    """Distinct cells drawn uniformly among the cells of all rooms (rooms in index order)."""
+    rng = np.random.default_rng(derived_seed(seed, f"placement-cells/{navmap.name}"))
+    cells = [cell for room in navmap.rooms for cell in room.cells]
+    if len(navmap.goals) > len(cells):
+        raise ParameterError(f"map {navmap.name} has {len(navmap.goals)} goals but {len(cells)} room cells")
+    picks = rng.choice(len(cells), size=len(navmap.goals), replace=False)
+    return tuple(Goal(g.name, *cells[int(i)], g.role) for g, i in zip(navmap.goals, picks))
+
+
+def placed_map_text(navmap: NavMap, seed: int, rule: str = "rooms") -> str:
+    """The map file of ``navmap`` with its goals placed by ``seed`` under ``rule``."""
+    goals = place_goals(navmap, seed, rule)
+    suffix = "" if rule == "rooms" else f"-{rule}"
+    head = (["; (absprob.experiments.placement: each room keeps its number of goals, drawn uniformly",
+             "; among its cells, all distinct)"] if rule == "rooms" else
+            [f"; (absprob.experiments.placement, rule {rule}: {RULE_TEXT[rule]})"])
+    lines = [f"; {navmap.name} with its goals placed at random by [placement] seed = {seed}", *head, "",
+             f"name {navmap.name}-placement{seed}{suffix}", "", *navmap.grid, ""]
     lines += [f"{g.role} {g.name} {g.row} {g.col}" for g in goals]
     return "\n".join(lines) + "\n"
 
@@ -61,7 +84,7 @@ def placed_map_text(navmap: NavMap, seed: int) -> str:
 def apply_placement(config: ReproductionConfig, folder: str | Path) -> ReproductionConfig:
     """``config`` itself without a placement seed; otherwise a copy whose maps are placed map
     files written under ``folder/maps`` (absolute paths)."""
-    seed = config.placement.seed
+    seed, rule = config.placement.seed, config.placement.rule
     if seed is None:
         return config
     folder = Path(folder) / "maps"
@@ -72,8 +95,9 @@ def apply_placement(config: ReproductionConfig, folder: str | Path) -> Reproduct
         section = getattr(config, key)
         if section.map not in paths:
             navmap = load_map(section.map)
-            path = files.inside(folder, folder / f"{navmap.name}-placement{seed}.map")
-            text = placed_map_text(navmap, seed)
+            suffix = "" if rule == "rooms" else f"-{rule}"
+            path = files.inside(folder, folder / f"{navmap.name}-placement{seed}{suffix}.map")
+            text = placed_map_text(navmap, seed, rule)
             if not os.path.lexists(path) or files.read_text(path, what="the placed map") != text:
                 files.atomic_write(path, text)
             paths[section.map] = str(path.resolve())
