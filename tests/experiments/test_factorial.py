@@ -73,4 +73,4 @@ def test_bad_designs_are_refused():
     points = _points(0.0)
     points[2] = {t: v for t, v in points[2].items() if t != "T0"}
     with pytest.raises(ParameterError, match="design point 3 has targets"):
-        factorial_effects(LEVELS, points, Resampling(resamples=10))
+        factorial_effects(LEVELS, points, Resampling(resamples=100))

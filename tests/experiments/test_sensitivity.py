@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from collections import Counter
 
+import numpy as np
 import pytest
 
 from absprob.cli import main
@@ -187,3 +188,126 @@ def test_placement_fig11_values_that_run_are_kept():
     assert _fig11_n("1,5,20", quick) == (1, 5, 20) and _fig11_n(" all ", quick) is None
     runs, _ = study_runs(quick, [], 1, _fig11_n("20,5,1,2", quick))
     assert runs[-1].config.fig11.n_values == (1, 5, 20)
+
+
+def test_factorial_runs_build_every_design_point_reference_first():
+    from absprob.experiments.sensitivity import factorial_runs
+
+    base = tiny_config()
+    levels, runs = factorial_runs(base, ["learning.ties=first,random", "learning.q_init=0.0,1.0"])
+    assert levels == {"learning.ties": ("random", "first"), "learning.q_init": ("0.0", "1.0")}  # the baseline's first
+    assert [(r.name, r.kind) for r in runs] == [
+        ("factorial:learning.q_init=1.0", "factorial"), ("factorial:learning.ties=first", "factorial"),
+        ("factorial:learning.ties=first+learning.q_init=1.0", "factorial")]
+    last = runs[-1].config
+    assert (last.learning.ties, last.learning.q_init) == ("first", 1.0)
+    assert last.replace(learning=base.learning) == base  # nothing else changed
+    assert dict(runs[0].point) == {"learning.ties": "random", "learning.q_init": "1.0"}
+    all_runs, _ = study_runs(base, [], 0, factorial=runs, levels=levels)
+    assert dict(all_runs[0].point) == {"learning.ties": "random", "learning.q_init": "0.0"}  # the baseline's point
+    assert len(all_runs) == 4
+
+
+@pytest.mark.parametrize(("items", "message"), [
+    (["learning.ties=random"], "--factorial learning.ties=random: a factor needs two or more levels"),
+    (["learning.q_init=0.0,0"], "--factorial learning.q_init=0.0,0: two levels give the same configuration"),
+    (["learning.ties=random,first", "learning.ties=first,random"], "--factorial learning.ties is given twice"),
+    (["learning.q_init=0.5,1.0"], "--factorial learning.q_init=0.5,1.0: no level is the baseline's own value"),
+    (["learning.tiez=a,b"], "--factorial learning.tiez=a: unknown key 'learning.tiez'"),
+    (["learning.ties"], "--factorial 'learning.ties': expected KEY=V1,V2"),
+])
+def test_bad_factorial_is_one_line(items, message):
+    from absprob.experiments.sensitivity import factorial_runs
+
+    with pytest.raises(ParameterError) as info:
+        factorial_runs(tiny_config(), items)
+    assert str(info.value).startswith(message) and "\n" not in str(info.value)
+
+
+def test_sufficient_and_necessary_in_the_exact_sense():
+    from absprob.experiments.factorial_study import flip_sets
+
+    levels = {"A": ("a0", "a1"), "B": ("b0", "b1")}
+
+    def run(a, b, verdict):
+        return {"point": {"A": a, "B": b}, "numbers": {"claims": [["C", "", verdict, "d", 0.0]]}}
+
+    # only A alone flips: A sufficient; the A+B point flips too; every flip has A moved: A necessary
+    runs = [run("a0", "b0", "holds"), run("a0", "b1", "holds"), run("a1", "b0", "unclear"), run("a1", "b1", "unclear")]
+    assert flip_sets(runs, levels, "C") == {"baseline": "holds", "flipped": [{"A": "a1"}, {"A": "a1", "B": "b1"}],
+                                             "sufficient": ["A=a1"], "necessary": ["A"]}
+    # only the combination flips: neither alone is sufficient, both are necessary
+    runs[2] = run("a1", "b0", "holds")
+    assert flip_sets(runs, levels, "C")["sufficient"] == [] and flip_sets(runs, levels, "C")["necessary"] == ["A", "B"]
+    # each alone flips, the combination does not: both sufficient, neither necessary
+    runs = [run("a0", "b0", "holds"), run("a0", "b1", "unclear"), run("a1", "b0", "unclear"), run("a1", "b1", "holds")]
+    assert flip_sets(runs, levels, "C")["sufficient"] == ["B=b1", "A=a1"] and flip_sets(runs, levels, "C")["necessary"] == []
+    none = flip_sets([run("a0", "b0", "holds")] * 4, levels, "C")
+    assert none["flipped"] == [] and none["necessary"] == []  # nothing flips: nothing is necessary
+
+
+def test_pooled_placements_bootstrap_over_placements_then_targets():
+    from absprob.experiments.factorial_study import pooled_placements
+
+    def run(name, values):
+        return {"name": name, "deciding": {"C": {"per_target": values}}}
+
+    placements = [run("p1", {"T1": [0.1, 0.3], "T2": [0.2, 0.2]}), run("p2", {"T1": [-0.1, -0.1], "T2": [0.0, 0.2]})]
+    est = pooled_placements(placements, "C")
+    # per placement the mean over targets of the mean over orderings: 0.2 and 0.0
+    assert est.estimate == pytest.approx(0.1) and list(est.per_target) == pytest.approx([0.2, 0.0])
+    assert est.low < 0.1 < est.high and est.positive == 1
+    assert pooled_placements([*placements, {"name": "p3", "deciding": {}}], "C") is None
+
+
+def test_committed_one_at_a_time_study_renders_unchanged(tmp_path):
+    import shutil
+    from pathlib import Path
+
+    from absprob.experiments.sensitivity import write_sensitivity
+
+    committed = Path(__file__).resolve().parents[2] / "docs" / "sensitivity"
+    out = tmp_path / "study"
+    shutil.copytree(committed, out)
+    data = json.loads((out / "sensitivity.json").read_text())
+    text = (committed / "SENSITIVITY.md").read_text()
+    command = text.split("Command: `")[1].split("`")[0]
+    write_sensitivity(data["runs"], out, data["seconds"], "paper", 2000, (), command)
+    assert (out / "SENSITIVITY.md").read_text() == text
+
+
+def test_tiny_factorial_end_to_end_plans_once(tmp_path, capsys):
+    from absprob.experiments.factorial import factorial_effects
+    from absprob.experiments.factorial_study import STUDY_RESAMPLING, design_runs
+    from absprob.experiments.runner import reproduce
+
+    config = tiny_config(experiments=("10",))
+    save_config(config, tmp_path / "c.toml")
+    out = tmp_path / "study"
+    argv = ["sensitivity", "--config", str(tmp_path / "c.toml"), "--factorial", "learning.ties=random,first",
+            "learning.q_init=0.0,1.0", "--placements", "0", "--jobs", "1", "--out", str(out), "--no-progress"]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "Total run time (this invocation):" in printed and "4 runs; report:" in printed
+    data = json.loads((out / "sensitivity.json").read_text())
+    levels = {k: tuple(v) for k, v in data["factorial"]["levels"].items()}
+    assert levels == {"learning.ties": ("random", "first"), "learning.q_init": ("0.0", "1.0")}
+    # the four design points share one planning: as many planning records as one run of the baseline
+    reproduce(config, tmp_path / "alone", jobs=1, progress=False)
+    planned = sorted(p.name for p in (out / "records" / "planning").rglob("*.json"))
+    assert planned == sorted(p.name for p in (tmp_path / "alone" / "planning").rglob("*.json")) and planned
+    # an effect is the contrast of the four runs' deciding quantities (summary.json), worked out here
+    runs = design_runs(data["runs"], levels)
+    claim = "Fig. 10: the generalized policy is best on average (c_40)"
+    value = [next(c[4] for c in r["numbers"]["claims"] if c[0] == claim) for r in runs]  # 00, 01, 10, 11
+    points = [{t: [np.array([v]) for v in vs] for t, vs in r["deciding"][claim]["per_target"].items()} for r in runs]
+    effects = {e.name: e.estimate.estimate for e in factorial_effects(levels, points, STUDY_RESAMPLING)}
+    assert effects["learning.ties=first"] == pytest.approx((value[2] + value[3] - value[0] - value[1]) / 2, abs=1e-12)
+    assert effects["learning.ties=first × learning.q_init=1.0"] == pytest.approx(
+        (value[3] - value[2] - value[1] + value[0]) / 2, abs=1e-12)
+    text = (out / "SENSITIVITY.md").read_text()
+    assert "## Factorial design: 4 runs" in text and f"### {claim}" in text
+    assert f"| learning.ties=first | {effects['learning.ties=first']:+.4f} |" in text
+    assert "Sufficient alone:" in text or "no switch is sufficient" in text
+    assert main(argv) == 0  # resumed: nothing computed again
+    assert all(r["computed"] == 0 for r in json.loads((out / "sensitivity.json").read_text())["runs"])

@@ -27,8 +27,16 @@ def register(subparsers) -> None:
     parser.add_argument("--vary", nargs="+", action="extend", default=None, metavar="KEY=V1,V2",
                         help="a field of any section and the values to try, e.g. learning.ties=first "
                              "knowledge.epsilon=0.01,0.1 (default: the default variant set, docs/experiments.md)")
+    parser.add_argument("--factorial", nargs="+", action="extend", default=None, metavar="KEY=V1,V2",
+                        help="a full factorial design over these fields, every combination of their levels (two "
+                             "or more each, one of them the baseline's value), e.g. learning.ties=first,last "
+                             "learning.q_init=0.0,1.0; SENSITIVITY.md then has the main effects and two-way "
+                             "interactions (no default variants unless --vary is given too)")
     parser.add_argument("--placements", type=int, default=10, metavar="N",
                         help="random goal placements, seeds 1..N (default 10; 0: none)")
+    parser.add_argument("--placement-rule", choices=("rooms", "cells"), default="rooms",
+                        help="how a placement draws the goals: rooms (default: each room keeps its number of goals) "
+                             "or cells (distinct cells among all room cells, so which rooms hold goals varies)")
     parser.add_argument("--placement-fig11", default=None, metavar="LIST",
                         help="Fig. 11's n values in the placement runs: comma-separated, distinct, at least three of "
                              "the baseline's; or 'all' for the baseline's (default 1,2,3,5,8,12,16,20: the study's "
@@ -41,21 +49,23 @@ def run(args: argparse.Namespace) -> int:
     from .. import files
     from ..checks import LIMITS, check_options
     from ..experiments.cells import check_run
-    from ..experiments.sensitivity import PLACEMENT_FIG11_N, run_study, study_runs
+    from ..experiments.sensitivity import PLACEMENT_FIG11_N, factorial_runs, run_study, study_runs
 
     check_options(args, {"placements": LIMITS["placements"]})
     files.check_folder(args.out, "--out")
     jobs = jobs_of(args)
     base = base_config(args)
     fig11_n = PLACEMENT_FIG11_N if args.placement_fig11 is None else _fig11_n(args.placement_fig11, base)
-    runs, skipped = study_runs(base, args.vary, args.placements, fig11_n)
+    levels, factorial = factorial_runs(base, args.factorial) if args.factorial else ({}, [])
+    items = [] if args.factorial and args.vary is None else args.vary  # a design alone runs no default variants
+    runs, skipped = study_runs(base, items, args.placements, fig11_n, factorial, args.placement_rule, levels)
     for r in runs:  # every run before the first: a long one would stop the study half-way
         check_run(r.config, f"run {r.name}", args.allow_long, jobs)
     for item in skipped:
         print(f"left out of the default variants: {item}")
     command = _command_line(args)
     path = run_study(runs, args.out, backend=args.backend, jobs=jobs, address=args.address,
-                     progress=not args.no_progress, skipped=skipped, command=command)
+                     progress=not args.no_progress, skipped=skipped, command=command, levels=levels)
     print(f"{len(runs)} runs; report: {path}")
     return 0
 
@@ -91,10 +101,13 @@ def _command_line(args: argparse.Namespace) -> str:
     import shlex
 
     words = ["absprob", "sensitivity"]
-    for option in ("scale", "config", "placements", "placement_fig11", "jobs", "backend", "address", "out"):
+    for option in ("scale", "config", "placements", "placement_rule", "placement_fig11", "jobs", "backend", "address",
+                   "out"):
         value = getattr(args, option)
-        if value is not None and not (option == "backend" and value == "loky"):
+        if value is not None and (option, value) not in (("backend", "loky"), ("placement_rule", "rooms")):
             words += [f"--{option.replace('_', '-')}", str(value)]
     if args.vary:
         words += ["--vary", *args.vary]
+    if args.factorial:
+        words += ["--factorial", *args.factorial]
     return " ".join(shlex.quote(w) for w in words)

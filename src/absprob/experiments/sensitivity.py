@@ -27,6 +27,9 @@ from ..checks import cut, shown
 from ..errors import AbsprobError, FileFormatError, ParameterError
 from .cells import work_line
 from .config import ConfigReader, PlacementConfig, ReproductionConfig, config_toml
+from .deciding import deciding_values
+from .factorial import design
+from .factorial_study import claim_row, factorial_section, placement_section
 from .figures import sensitivity_figure
 from .report import write_report
 from .runner import reproduce
@@ -61,10 +64,12 @@ class Run:
     changed key and value text for a variant, and its configuration."""
 
     name: str
-    kind: str  # "baseline" | "variant" | "placement"
+    kind: str  # "baseline" | "variant" | "factorial" | "placement"
     config: ReproductionConfig
     key: str = ""
     value: str = ""
+    point: tuple[tuple[str, str], ...] = ()
+    """A factorial design point: every factor's level (the baseline's when the study has a design)."""
 
 
 # -- building the runs ---------------------------------------------------------------------------
@@ -99,34 +104,73 @@ def _toml_value(text: str) -> Any:
         return text
 
 
-def vary(base: ReproductionConfig, item: str) -> list[Run]:
-    """The runs of one ``--vary KEY=V1,V2`` item, each validated by building its configuration.
-    A bad key or value is one :class:`ParameterError` line naming the item."""
-    key, sep, values = item.partition("=")
-    key = key.strip()
-    if not sep or not key or not values.strip():
-        raise ParameterError(f"--vary {shown(item)}: expected KEY=V1,V2 (e.g. learning.ties=first)")
-    if key in NOT_VARIED:
-        raise ParameterError(f"--vary {cut(key)}: {cut(key)} is a label, not an input of the results")
-    runs = []
-    for text in split_values(values):
-        if not text:
-            raise ParameterError(f"--vary {cut(item)}: an empty value")
-        data: dict[str, Any] = {}
+def _configured(base: ReproductionConfig, changes: Sequence[tuple[str, str]], option: str) -> ReproductionConfig:
+    """``base`` with every (key, value text) of ``changes`` set, built (so checked) by the
+    configuration's validators; a bad value is one :class:`ParameterError` line naming it."""
+    data: dict[str, Any] = {}
+    for key, text in changes:
         inner = data
         *sections, name = key.split(".")
         for section in sections:
             inner = inner.setdefault(section, {})
         inner[name] = _toml_value(text)
-        try:
-            reader = ConfigReader("", "--vary")
-            config = ReproductionConfig(**reader.merge(base, data, ""))
-        except FileFormatError as e:
-            raise ParameterError(f"--vary {cut(key + '=' + text)}: {e.problems[0].message}") from None
-        except AbsprobError as e:
-            raise ParameterError(f"--vary {cut(key + '=' + text)}: {e}") from None
-        runs.append(Run(f"{key}={text}", "variant", config, key, text))
-    return runs
+    try:
+        reader = ConfigReader("", option)
+        return ReproductionConfig(**reader.merge(base, data, ""))
+    except FileFormatError as e:
+        raise ParameterError(f"{option} {cut('+'.join(f'{k}={t}' for k, t in changes))}: {e.problems[0].message}") from None
+    except AbsprobError as e:
+        raise ParameterError(f"{option} {cut('+'.join(f'{k}={t}' for k, t in changes))}: {e}") from None
+
+
+def parse_item(item: str, option: str = "--vary") -> tuple[str, list[str]]:
+    """``KEY=V1,V2`` as (key, value texts); refuses a malformed item, a label key or an empty value."""
+    key, sep, values = item.partition("=")
+    key = key.strip()
+    if not sep or not key or not values.strip():
+        raise ParameterError(f"{option} {shown(item)}: expected KEY=V1,V2 (e.g. learning.ties=first)")
+    if key in NOT_VARIED:
+        raise ParameterError(f"{option} {cut(key)}: {cut(key)} is a label, not an input of the results")
+    texts = split_values(values)
+    if any(not text for text in texts):
+        raise ParameterError(f"{option} {cut(item)}: an empty value")
+    return key, texts
+
+
+def vary(base: ReproductionConfig, item: str) -> list[Run]:
+    """The runs of one ``--vary KEY=V1,V2`` item, each validated by building its configuration.
+    A bad key or value is one :class:`ParameterError` line naming the item."""
+    key, texts = parse_item(item)
+    return [Run(f"{key}={text}", "variant", _configured(base, [(key, text)], "--vary"), key, text) for text in texts]
+
+
+def factorial_runs(base: ReproductionConfig, items: Sequence[str]) -> tuple[dict[str, tuple[str, ...]], list[Run]]:
+    """The levels of ``--factorial KEY=V1,V2 ...`` (each factor's reference level first: the one
+    that leaves the baseline unchanged, which must be among them) and the runs of every design
+    point but the baseline's, each configuration built (so checked) here."""
+    levels: dict[str, tuple[str, ...]] = {}
+    for item in items:
+        key, texts = parse_item(item, "--factorial")
+        if key in levels:
+            raise ParameterError(f"--factorial {cut(key)} is given twice")
+        if len(texts) < 2:
+            raise ParameterError(f"--factorial {cut(item)}: a factor needs two or more levels")
+        configs = [_configured(base, [(key, t)], "--factorial") for t in texts]
+        if any(a == b for i, a in enumerate(configs) for b in configs[i + 1:]):
+            raise ParameterError(f"--factorial {cut(item)}: two levels give the same configuration")
+        reference = [t for t, c in zip(texts, configs) if c == base]
+        if not reference:
+            raise ParameterError(f"--factorial {cut(item)}: no level is the baseline's own value; include it "
+                                 "(the reference level that sufficient and necessary are judged from)")
+        levels[key] = (reference[0], *(t for t in texts if t != reference[0]))
+    runs = []
+    for point in design(levels):
+        changes = [(k, v) for k, v in point.items() if v != levels[k][0]]
+        if changes:
+            runs.append(Run("factorial:" + "+".join(f"{k}={v}" for k, v in changes), "factorial",
+                            _configured(base, changes, "--factorial"), "+".join(k for k, _ in changes),
+                            "+".join(v for _, v in changes), tuple(point.items())))
+    return levels, runs
 
 
 def has_field(config: ReproductionConfig, key: str) -> bool:
@@ -154,24 +198,27 @@ def default_variants(base: ReproductionConfig) -> tuple[list[Run], list[str]]:
     return runs, skipped
 
 
-def placement_config(base: ReproductionConfig, seed: int, fig11_n: Sequence[int] | None = PLACEMENT_FIG11_N) -> ReproductionConfig:
+def placement_config(base: ReproductionConfig, seed: int, fig11_n: Sequence[int] | None = PLACEMENT_FIG11_N,
+                     rule: str = "rooms") -> ReproductionConfig:
     """The baseline with goals placed by ``seed`` and Fig. 11 at those of the baseline's n values
     that are in ``fig11_n`` (all of them when ``fig11_n`` is None or keeps fewer than three)."""
     ns = tuple(n for n in base.fig11.n_values if fig11_n is None or n in fig11_n)
     fig11 = dataclasses.replace(base.fig11, n_values=ns if len(ns) >= 3 else base.fig11.n_values)
-    return base.replace(placement=PlacementConfig(seed=seed), fig11=fig11)
+    return base.replace(placement=PlacementConfig(seed=seed, rule=rule), fig11=fig11)
 
 
 def study_runs(base: ReproductionConfig, items: Sequence[str] | None, placements: int,
-               fig11_n: Sequence[int] | None = PLACEMENT_FIG11_N) -> tuple[list[Run], list[str]]:
-    """The baseline, the variants (``items``, or the default set when None) and the placements
-    (Fig. 11 at ``fig11_n``, see :func:`placement_config`); every configuration is built (so
-    checked) here, before any work."""
+               fig11_n: Sequence[int] | None = PLACEMENT_FIG11_N, factorial: Sequence[Run] = (),
+               rule: str = "rooms", levels: Mapping[str, Sequence[str]] | None = None) -> tuple[list[Run], list[str]]:
+    """The baseline, the variants (``items``, or the default set when None), the factorial design
+    points (:func:`factorial_runs`) and the placements (drawn by ``rule``, Fig. 11 at ``fig11_n``,
+    see :func:`placement_config`); every configuration is built (so checked) here, before any work."""
     if isinstance(placements, bool) or not isinstance(placements, int) or placements < 0:
         raise ParameterError(f"--placements = {placements!r} must be an integer >= 0")
     if base.placement.seed is not None:
         raise ParameterError("the baseline configuration has a [placement] seed: the study's baseline is the shipped goals")
-    runs = [Run(BASELINE, "baseline", base)]
+    reference = tuple((k, v[0]) for k, v in (levels or {}).items())  # the baseline's design point
+    runs = [Run(BASELINE, "baseline", base, point=reference)]
     skipped: list[str] = []
     if items is None:
         variants, skipped = default_variants(base)
@@ -181,7 +228,9 @@ def study_runs(base: ReproductionConfig, items: Sequence[str] | None, placements
     if repeated := [n for n, c in names.items() if c > 1]:
         raise ParameterError(f"--vary {cut(repeated[0])} is given twice")
     runs += variants
-    runs += [Run(f"placement-{k}", "placement", placement_config(base, k, fig11_n), "placement.seed", str(k))
+    runs += factorial
+    prefix = "placement" if rule == "rooms" else f"placement-{rule}"
+    runs += [Run(f"{prefix}-{k}", "placement", placement_config(base, k, fig11_n, rule), "placement.seed", str(k))
              for k in range(1, placements + 1)]
     for run in runs:
         run.config.check_goals()
@@ -196,8 +245,10 @@ def folder_name(name: str) -> str:
 
 
 def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs: int = 1, address: str | None = None,
-              progress: bool = True, skipped: Sequence[str] = (), command: str = "") -> Path:
-    """Run (or resume) every run under ``out/runs`` with shared ``out/records``; write SENSITIVITY.md."""
+              progress: bool = True, skipped: Sequence[str] = (), command: str = "",
+              levels: Mapping[str, Sequence[str]] | None = None) -> Path:
+    """Run (or resume) every run under ``out/runs`` with shared ``out/records``; write SENSITIVITY.md
+    (with the factorial section when ``levels`` names the design of the factorial runs)."""
     out = Path(out)
     start = time.perf_counter()
     files.check_replaceable(out, ("SENSITIVITY.md", "sensitivity.json", "figures/sensitivity.png", "records/.gitignore"),
@@ -216,10 +267,21 @@ def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs:
         done.append({"name": run.name, "kind": run.kind, "key": run.key, "value": run.value,
                      "folder": str(folder.relative_to(out)), "seconds": summary.seconds,
                      "computed": summary.computed, "reused": summary.reused,
-                     "numbers": json.loads((folder / "summary.json").read_text(encoding="utf-8"))})
+                     "planning_seconds": summary.planning_seconds,
+                     "numbers": json.loads((folder / "summary.json").read_text(encoding="utf-8")),
+                     **({"point": dict(run.point)} if run.point else {}), "deciding": deciding_values(summary)})
     seconds = time.perf_counter() - start
     scale = runs[0].config.scale if runs else ""
-    return write_sensitivity(done, out, seconds, scale, runs[0].config.learning.episodes, skipped, command)
+    path = write_sensitivity(done, out, seconds, scale, runs[0].config.learning.episodes, skipped, command, levels)
+    print(run_time_line(done, seconds), flush=True)
+    return path
+
+
+def run_time_line(done: Sequence[Mapping[str, Any]], seconds: float) -> str:
+    """The study's run-time line (SENSITIVITY.md has it too)."""
+    computed, reused = sum(r["computed"] for r in done), sum(r["reused"] for r in done)
+    return (f"Total run time (this invocation): {seconds:.1f} s for {len(done)} runs ({computed} cells computed, "
+            f"{reused} reused from earlier runs or shared with another run of the study).")
 
 
 # -- the study's report ----------------------------------------------------------------------------
@@ -227,7 +289,7 @@ def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs:
 
 def verdict_table(run: Mapping[str, Any]) -> dict[str, str]:
     """claim → verdict of one run (from its summary.json numbers)."""
-    return {c[0]: c[2] for c in run["numbers"]["claims"]}
+    return {claim: verdict for claim, verdict, _, _ in map(claim_row, run["numbers"]["claims"])}
 
 
 def count_verdicts(tables: Sequence[Mapping[str, str]]) -> dict[str, Counter]:
@@ -245,13 +307,13 @@ def count_verdicts(tables: Sequence[Mapping[str, str]]) -> dict[str, Counter]:
 def verdict_moves(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, Any]]) -> dict[str, list[dict[str, Any]]]:
     """Per claim of the baseline, the variants whose verdict differs from the baseline's, with the
     deciding quantity before and after; also every variant's value (for the range)."""
-    base = {c[0]: c for c in baseline["numbers"]["claims"]}
+    base = {c[0]: c for c in map(claim_row, baseline["numbers"]["claims"])}
     out: dict[str, list[dict[str, Any]]] = {claim: [] for claim in base}
     for run in variants:
-        for c in run["numbers"]["claims"]:
-            if c[0] in base:
-                out[c[0]].append({"run": run["name"], "verdict": c[2], "value": c[4],
-                                  "flips": c[2] != base[c[0]][2]})
+        for claim, verdict, _, value in map(claim_row, run["numbers"]["claims"]):
+            if claim in base:
+                out[claim].append({"run": run["name"], "verdict": verdict, "value": value,
+                                   "flips": verdict != base[claim][1]})
     return out
 
 
@@ -260,33 +322,39 @@ def _num(x: Any) -> str:
 
 
 def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: float, scale: str, episodes: int,
-                      skipped: Sequence[str] = (), command: str = "") -> Path:
+                      skipped: Sequence[str] = (), command: str = "",
+                      levels: Mapping[str, Sequence[str]] | None = None) -> Path:
     """SENSITIVITY.md (and its figure) from the finished runs."""
     figures = out / "figures"
     figures.mkdir(parents=True, exist_ok=True)
     baseline = next(r for r in done if r["kind"] == "baseline")
     variants = [r for r in done if r["kind"] == "variant"]
     placements = [r for r in done if r["kind"] == "placement"]
-    claims = [c[0] for c in baseline["numbers"]["claims"]]
-    short = {r["name"]: ("base" if r["kind"] == "baseline" else f"v{i}" if r["kind"] == "variant" else f"p{r['value']}")
-             for i, r in enumerate(done)}
+    single = [r for r in done if r["kind"] == "factorial" and "+" not in r["key"]]  # one factor moved
+    claims = [claim_row(c)[0] for c in baseline["numbers"]["claims"]]
+    letter = {"variant": "v", "factorial": "f"}
+    short = {r["name"]: ("base" if r["kind"] == "baseline" else f"p{r['value']}" if r["kind"] == "placement"
+                         else f"{letter[r['kind']]}{i}") for i, r in enumerate(done)}
     lines = [f"# Sensitivity of the verdicts (scale `{scale}`)", ""]
     if command:
         lines += [f"Command: `{command}`", ""]
-    computed, reused = sum(r["computed"] for r in done), sum(r["reused"] for r in done)
-    total = (f"Total run time (this invocation): {seconds:.1f} s for {len(done)} runs ({computed} cells computed, "
-             f"{reused} reused from earlier runs or shared with another run of the study).")
-    lines += [total, ""]
+    lines += [run_time_line(done, seconds), ""]
+    planning = all("planning_seconds" in r for r in done)
+    if planning:
+        lines += [f"Planning (every policy planned, or read back from the shared records): "
+                  f"{sum(r['planning_seconds'] for r in done):.1f} s of it, per run in the table below.", ""]
     if skipped:
         lines += ["Default variants left out: " + "; ".join(skipped) + ".", ""]
-    lines += ["## Runs", "", "| column | run | changed | folder | time (s) | cells computed | reused |",
-              "| --- | --- | --- | --- | --- | --- | --- |"]
+    lines += ["## Runs", "", "| column | run | changed | folder | time (s) | cells computed | reused |"
+              + (" planning (s) |" if planning else ""), "| --- | --- | --- | --- | --- | --- | --- |"
+              + (" --- |" if planning else "")]
     for r in done:
-        changed = "—" if r["kind"] == "baseline" else f"`{r['key']} = {r['value']}`"
+        changed = "—" if r["kind"] == "baseline" else ", ".join(
+            f"`{k} = {v}`" for k, v in zip(r["key"].split("+"), r["value"].split("+")))
         if r["kind"] == "placement" and _fig11_n(r) != _fig11_n(baseline):
             changed += f" (Fig. 11 at n = {', '.join(map(str, _fig11_n(r)))})"
         lines.append(f"| {short[r['name']]} | {r['name']} | {changed} | `{r['folder']}` | {r['seconds']:.1f} | "
-                     f"{r['computed']} | {r['reused']} |")
+                     f"{r['computed']} | {r['reused']} |" + (f" {r['planning_seconds']:.2f} |" if planning else ""))
     lines += ["", "## Verdicts", "", "✓ holds, ✗ does not hold, ? unclear, n/t not tested at this scale; the columns are the runs above.", "",
               "| claim | " + " | ".join(short[r["name"]] for r in done) + " |",
               "| --- |" + " --- |" * len(done)]
@@ -317,7 +385,9 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
                   f"c_{episodes} of each method per run (one row per run, named as in the runs table) with its stratified "
                   "bootstrap 95% CI."]
     lines += ["", "## What moves which verdict", ""]
-    lines += _moves_section(baseline, variants)
+    lines += _moves_section(baseline, [*variants, *single])
+    if levels:
+        lines += factorial_section(done, levels)
     if placements:
         counts = count_verdicts([tables[r["name"]] for r in placements])
         lines += ["", f"## Over {len(placements)} random goal placements", "",
@@ -325,22 +395,27 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
                   "| --- | --- | --- | --- | --- | --- | --- |"]
         for claim in claims:
             c = counts.get(claim, Counter())
-            values = [x[4] for r in placements for x in r["numbers"]["claims"] if x[0] == claim and x[4] is not None]
+            values = [x[3] for r in placements for x in map(claim_row, r["numbers"]["claims"])
+                      if x[0] == claim and x[3] is not None]
             span = f"{min(values):.4g}, {max(values):.4g}" if values else "n/a"
             lines.append(f"| {claim} | {tables[BASELINE].get(claim, '—')} | {c['holds']} | {c['does not hold']} | "
                          f"{c['unclear']} | {c[NOT_TESTED]} | {span} |")
+        lines += placement_section(placements, baseline)
     path = out / "SENSITIVITY.md"
     files.atomic_write(path, "\n".join(lines) + "\n\n## Baseline configuration\n\n```toml\n"
                        + config_toml(_baseline_config(out, baseline)) + "```\n")
-    files.atomic_write(out / "sensitivity.json", json.dumps({"seconds": seconds, "runs": list(done)}, indent=1) + "\n")
+    data: dict[str, Any] = {"seconds": seconds, "runs": list(done)}
+    if levels:
+        data["factorial"] = {"levels": {k: list(v) for k, v in levels.items()}}
+    files.atomic_write(out / "sensitivity.json", json.dumps(data, indent=1) + "\n")
     return path
 
 
 def _moves_section(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, Any]]) -> list[str]:
-    base = {c[0]: c for c in baseline["numbers"]["claims"]}
+    base = {c[0]: c for c in map(claim_row, baseline["numbers"]["claims"])}
     lines = []
     for claim, moves in verdict_moves(baseline, variants).items():
-        _, _, verdict, decider, value = base[claim]
+        _, verdict, decider, value = base[claim]
         head = f"- **{claim}** — baseline: {verdict} ({decider}: {_num(value)})."
         flips = [m for m in moves if m["flips"]]
         if flips:
