@@ -39,7 +39,7 @@ def ordering_means(run: RunSummary, experiment: str, at: int | None) -> dict[str
         acc[0] += float(value) * result.count
         acc[1] += result.count
     out: dict[str, dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
-    for (method, target, ordering), (total, count) in sorted(sums.items()):
+    for (method, target, _), (total, count) in sorted(sums.items()):  # orderings in index order
         out[method][target].append(total / count)
     return out
 

@@ -67,7 +67,7 @@ def contrast_weights(levels: Mapping[str, Sequence[str]]) -> list[tuple[tuple[st
     effect."""
     x = design_matrix(levels)
     names = list(levels)
-    out = []
+    out: list[tuple[tuple[str, ...], tuple[str, ...], np.ndarray]] = []
     for i, f in enumerate(names):
         for j in range(1, len(levels[f])):
             code = np.where(x[:, i] == j, 1.0, np.where(x[:, i] == 0, -1.0, 0.0))
