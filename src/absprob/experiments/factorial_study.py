@@ -144,3 +144,19 @@ def placement_section(placements: Sequence[Mapping[str, Any]], baseline: Mapping
         lines.append(f"| {claim} | {shown} | {est.estimate:+.4f} | {_interval(est.low, est.high)} | "
                      f"{est.positive} of {len(est.per_target)} |")
     return lines
+
+
+def sufficient_switches(done: Sequence[Mapping[str, Any]], claim: str) -> list[str]:
+    """The one-at-a-time variants (and single-factor design points) whose verdict of ``claim``
+    differs from the baseline's: each is sufficient to flip it, in the study's order."""
+    baseline = next(r for r in done if r["kind"] == "baseline")
+    verdict = claim_rows(baseline)[claim][1]
+    moved = [r for r in done if r["kind"] == "variant" or (r["kind"] == "factorial" and "+" not in r["key"])]
+    return [r["name"].removeprefix("factorial:") for r in moved
+            if claim in claim_rows(r) and claim_rows(r)[claim][1] != verdict]
+
+
+def switch_list(names: Sequence[str]) -> str:
+    """`a`, `b` and `c` (names in backticks, for prose)."""
+    quoted = [f"`{n}`" for n in names]
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " and " + quoted[-1]
