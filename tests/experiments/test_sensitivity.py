@@ -311,3 +311,10 @@ def test_tiny_factorial_end_to_end_plans_once(tmp_path, capsys):
     assert "Sufficient alone:" in text or "no switch is sufficient" in text
     assert main(argv) == 0  # resumed: nothing computed again
     assert all(r["computed"] == 0 for r in json.loads((out / "sensitivity.json").read_text())["runs"])
+
+
+def test_placements_by_the_cells_rule_are_runs_of_their_own():
+    runs, _ = study_runs(tiny_config(), [], 2, rule="cells")
+    assert [(r.name, r.config.placement.seed, r.config.placement.rule) for r in runs[1:]] == [
+        ("placement-cells-1", 1, "cells"), ("placement-cells-2", 2, "cells")]
+    assert study_runs(tiny_config(), [], 1)[0][1].config.placement.rule == "rooms"  # the default rule
