@@ -87,6 +87,12 @@ def factorial_section(done: Sequence[Mapping[str, Any]], levels: Mapping[str, Se
     claims = [c for c in runs[0].get("deciding", {}) if all(c in r.get("deciding", {}) for r in runs)]
     if not claims:
         return lines + ["No claim has a per-target deciding quantity in every design point."]
+    left = [c for c in claim_rows(runs[0]) if c not in claims]
+    if left:
+        lines += ["Not in the design's tables (their deciding quantity is no per-target paired difference of the "
+                  "paper's methods: an episode number, a share of tests, a library size, Fig. 11's single target, or "
+                  "an extra method's row): "
+                  + "; ".join(left) + ".", ""]
     for claim in claims:
         points = [_nested(r["deciding"][claim]["per_target"]) for r in runs]
         effects = factorial_effects(levels, points, resampling)
