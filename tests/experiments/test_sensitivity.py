@@ -318,3 +318,11 @@ def test_placements_by_the_cells_rule_are_runs_of_their_own():
     assert [(r.name, r.config.placement.seed, r.config.placement.rule) for r in runs[1:]] == [
         ("placement-cells-1", 1, "cells"), ("placement-cells-2", 2, "cells")]
     assert study_runs(tiny_config(), [], 1)[0][1].config.placement.rule == "rooms"  # the default rule
+
+
+def test_bad_factorial_is_refused_by_the_command_before_any_work(tmp_path, capsys):
+    out = tmp_path / "study"
+    assert main(["sensitivity", "--factorial", "learning.q_init=0.5,1.0", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("absprob sensitivity: error: --factorial learning.q_init=0.5,1.0: no level is the "
+                          "baseline's own value") and err.count("\n") == 1 and not out.exists()
