@@ -103,7 +103,8 @@ def main() -> None:
                 env.R, env.terminal, env.b0_cum, env.moves_ptr, env.moves, env.T_ptr, env.T_next, env.T_cum,
                 env.n_moves, pols.cumulative, pols.alpha_ptr, pols.ground_ptr, pols.ground_move,
                 K, config.horizon, config.mu, config.gamma, config.epsilon, config.psi0, config.v, config.tau0,
-                config.delta_tau, kernels.RANDOM_TIES, kernels.DISCOUNTED, kernels.SOFTMAX, seed_states(1, N), np.zeros((N, env.n_states, env.n_moves)), np.zeros((N, K)),
+                config.delta_tau, kernels.RANDOM_TIES, kernels.DISCOUNTED, kernels.SOFTMAX, 0.0, seed_states(1, N), np.zeros((N, env.n_states, env.n_moves)),
+                np.zeros((N, 1, 1), dtype=np.int64), np.zeros((N, K)),
                 steps, np.zeros((N, K), dtype=np.bool_), np.zeros((N, K), dtype=np.int64), np.zeros((N, m + 1)),
                 np.zeros((N, m + 1), dtype=np.int64), np.zeros((N, 1, m + 1)), np.zeros((N, 1, m + 1)), False, False,
             )

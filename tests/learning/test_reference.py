@@ -241,3 +241,27 @@ def test_kernel_reuse_score_matches_the_reference(rule):
     name = ("discounted", "average", "undiscounted")[rule]
     for ep in (ref.Episode(0.9025, 3, True, 1.0), ref.Episode(0.0, 7, False, 0.0), ref.Episode(0.0, 0, False, 0.0)):
         assert kernels.reuse_score(rule, ep.gain, ep.total, ep.steps) == ref.reuse_score(ep, name)
+
+
+def test_count_bonus_on_a_hand_worked_update():
+    # chain 0 -> 1 -> 2 (goal); Q starts at 0.5 everywhere, μ = 0.5, γ = 0.9, β = 0.2.
+    # first update of (0, forward): n = 1, target 0 + 0.2/1 + 0.9·0.5 = 0.65, Q = 0.5 + 0.5·0.15 = 0.575;
+    # second: n = 2, target 0 + 0.2/√2 + 0.45 = 0.591421..., Q = 0.575 + 0.5·(0.591421... - 0.575);
+    # into the goal: n = 1, target 1 + 0.2 (no bootstrap), Q(1, forward) = 0.5 + 0.5·0.7 = 0.85
+    from absprob.learning.compiled_policies import TaskArrays
+    from absprob.learning.reference import q_update
+
+    terminal = np.array([False, False, True])
+    env = TaskArrays(n_states=3, n_moves=1, R=terminal.astype(float), terminal=terminal, b0_cum=np.array([1.0, 1, 1]),
+                     moves_ptr=np.array([0, 1, 2, 2]), moves=np.array([0, 0]), T_ptr=np.array([0, 1, 2, 2]),
+                     T_next=np.array([1, 2]), T_cum=np.ones(2))
+    Q, counts = np.full((3, 1), 0.5), np.zeros((3, 1), dtype=np.int64)
+    assert q_update(env, Q, 0, 0, 1, 0.5, 0.9, 0.2, counts) == 0.0
+    assert Q[0, 0] == pytest.approx(0.575, abs=1e-15)
+    q_update(env, Q, 0, 0, 1, 0.5, 0.9, 0.2, counts)
+    assert Q[0, 0] == pytest.approx(0.575 + 0.5 * (0.2 / 2**0.5 + 0.45 - 0.575), abs=1e-15)
+    assert q_update(env, Q, 1, 0, 2, 0.5, 0.9, 0.2, counts) == 1.0  # the reported reward has no bonus
+    assert Q[1, 0] == pytest.approx(0.85, abs=1e-15) and counts.tolist() == [[2], [1], [0]]
+    plain = np.full((3, 1), 0.5)
+    q_update(env, plain, 0, 0, 1, 0.5, 0.9)  # β = 0: the plain update, nothing counted
+    assert plain[0, 0] == pytest.approx(0.5 + 0.5 * (0.45 - 0.5), abs=1e-15)

@@ -64,8 +64,9 @@ def kernel_run(env: TaskArrays, pols: CompiledPolicies, config: LearningConfig, 
         env.R, env.terminal, env.b0_cum, env.moves_ptr, env.moves, env.T_ptr, env.T_next, env.T_cum, env.n_moves,
         pols.cumulative, pols.alpha_ptr, pols.ground_ptr, pols.ground_move,
         K, config.horizon, config.mu, config.gamma, config.epsilon, config.psi0, config.v, config.tau0,
-        config.delta_tau, kernels.RANDOM_TIES, kernels.DISCOUNTED, SELECTORS.index(config.selector), state.copy(),
-        Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, True, True,
+        config.delta_tau, kernels.RANDOM_TIES, kernels.DISCOUNTED, SELECTORS.index(config.selector),
+        config.count_bonus, state.copy(),
+        Q, np.zeros((env.n_states, env.n_moves), dtype=np.int64), gains, steps, reached, chosen, W, U, W_trace, P_trace, True, True,
     )  # fmt: skip
     return chosen, gains, W_trace, P_trace, Q
 

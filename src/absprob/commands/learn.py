@@ -49,6 +49,7 @@ OPTION_HELP = {
     "ties": "tie rule of the greedy move: random or first (lowest move index)",
     "reuse_score": "what W_k averages: discounted (the gain), average (reward per step) or undiscounted",
     "q_init": "initial value of every Q entry",
+    "count_bonus": "β >= 0 of the count-based exploration bonus β/√n(s, a) in the Q update (0: none)",
     "selector": "policy choice of PRQ-learning: softmax (the paper's τ schedule), ucb (UCB1) or thompson",
 }
 CHOICES = {"ties": TIES, "reuse_score": REUSE_SCORES, "selector": SELECTORS}

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import MISSING, asdict, dataclass, field, fields
 from typing import Any
 
 from ..checks import LIMITS, check_range, shown
@@ -77,6 +77,11 @@ class LearningConfig:
     once, then argmax W_k + c·sqrt(2 ln t / U_k), no draw), ``"thompson"`` the argmax of one
     draw from each option's Gaussian posterior on its mean score (docs/learning.md)."""
 
+    count_bonus: float = field(default=0.0, metadata={DEFAULT_OMITTED: True})
+    """β of a count-based exploration bonus (MBIE-EB's form): each Q update's target gets
+    β/√n(s, a) added to the reward, n(s, a) the updates of (s, a) so far, this one included;
+    0 (the default) adds nothing. The reported gains and the reuse scores stay the rewards'."""
+
     def __post_init__(self) -> None:
         for name in ("episodes", "horizon"):
             value = getattr(self, name)
@@ -89,6 +94,7 @@ class LearningConfig:
         check_range("tau0", _number("tau0", self.tau0))  # finite, as every checked number
         check_range("delta_tau", _number("delta_tau", self.delta_tau), 0.0)
         check_range("q_init", _number("q_init", self.q_init))
+        check_range("count_bonus", _number("count_bonus", self.count_bonus), 0.0)
         _choice("ties", self.ties, TIES)
         _choice("reuse_score", self.reuse_score, REUSE_SCORES)
         _choice("selector", self.selector, SELECTORS)
@@ -108,7 +114,10 @@ class LearningConfig:
 def omitted_at_default(record: Any, name: str) -> bool:
     """Whether field ``name`` of the dataclass ``record`` is marked ``DEFAULT_OMITTED`` and holds its default."""
     f = next(f for f in fields(record) if f.name == name)
-    return bool(f.metadata.get(DEFAULT_OMITTED)) and getattr(record, name) == f.default
+    if not f.metadata.get(DEFAULT_OMITTED):
+        return False
+    default = f.default_factory() if f.default is MISSING and f.default_factory is not MISSING else f.default
+    return bool(getattr(record, name) == default)
 
 
 def _number(name: str, value: Any) -> float:

@@ -33,10 +33,11 @@ SOFTMAX, UCB, THOMPSON = 0, 1, 2
 def episode(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move, k, Q,
-    horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule,
+    horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule, bonus, counts,
 ):
     """One episode: π-guidance with π_k when k >= 0 (Fig. 6), ε-greedy Q-learning when k < 0.
-    Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal).
+    Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal). With ``bonus`` > 0 each update's
+    target adds bonus/√n(s, a) to the reward, ``counts`` holding n (reference.q_update).
 
     The loop spells out the reference's helpers (start_state, grounding, epsilon_greedy,
     greedy, step, q_update: the same statements and draws; the comments name them) instead
@@ -93,11 +94,14 @@ def episode(
         s2 = T_next[j]
         r = R[s2]  # q_update
         target = r
+        if bonus > 0.0:
+            counts[s, a] += 1
+            target = r + bonus / math.sqrt(counts[s, a])
         if not terminal[s2]:
             best = -np.inf
             for i in range(moves_ptr[s2], moves_ptr[s2 + 1]):
                 best = max(best, Q[s2, moves[i]])
-            target = r + gamma * best
+            target = target + gamma * best
         Q[s, a] += mu * (target - Q[s, a])
         gain += discount * r
         total += r
@@ -186,8 +190,8 @@ def thompson_choice(W, U, rng):
 def prq_learning(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move,
-    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, rng,
-    Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
+    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, bonus, rng,
+    Q, counts, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
 ):
     """PRQ-learning (Fig. 7), one execution; policies 0..m-1 of ``pi_cum`` plus π_l = m."""
     m = pi_cum.shape[0]
@@ -205,7 +209,7 @@ def prq_learning(
         g, total, h, done = episode(
             R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
             pi_cum, alpha_ptr, ground_ptr, ground_move, k if k < m else -1, Q,
-            horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule,
+            horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule, bonus, counts,
         )
         W[k] = (W[k] * U[k] + reuse_score(score_rule, g, total, h)) / (U[k] + 1)
         U[k] += 1
@@ -221,16 +225,16 @@ def prq_learning(
 def run_executions(
     R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
     pi_cum, alpha_ptr, ground_ptr, ground_move,
-    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, rng_states,
-    Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
+    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, bonus, rng_states,
+    Q, counts, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
 ):
     """PRQ-learning for every execution i (row i of every output), in parallel."""
     for i in prange(rng_states.shape[0]):
         prq_learning(
             R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
             pi_cum, alpha_ptr, ground_ptr, ground_move,
-            episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector,
+            episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, bonus,
             rng_states[i],
-            Q[i], gains[i], steps[i], reached[i], chosen[i], W[i], U[i],
+            Q[i], counts[i], gains[i], steps[i], reached[i], chosen[i], W[i], U[i],
             W_trace[i], P_trace[i], record_W, record_P,
         )

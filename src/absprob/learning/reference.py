@@ -85,25 +85,33 @@ def grounding(policies: CompiledPolicies, k: int, s: int, rng: Xoshiro) -> int:
     return int(policies.ground_move[lo + rng.uniform_index(hi - lo)])
 
 
-def q_update(env: TaskArrays, Q: np.ndarray, s: int, a: int, s2: int, mu: float, gamma: float) -> float:
+def q_update(env: TaskArrays, Q: np.ndarray, s: int, a: int, s2: int, mu: float, gamma: float,
+             bonus: float = 0.0, counts: np.ndarray | None = None) -> float:
     """Q(s,a) += μ(r + γ max_a' Q(s',a') − Q(s,a)), without bootstrap at the goal; returns r.
-    The max is a value: the tie rule of the greedy move does not apply to it."""
+    The max is a value: the tie rule of the greedy move does not apply to it. With ``bonus``
+    β > 0 the target's reward is r + β/√n(s,a) (MBIE-EB's bonus), n(s,a) in ``counts``
+    counting this update too; the returned (and reported) reward stays r."""
     r = env.R[s2]
     target = r
+    if bonus > 0.0:
+        assert counts is not None
+        counts[s, a] += 1
+        target = r + bonus / math.sqrt(counts[s, a])
     if not env.terminal[s2]:
-        target = r + gamma * max(Q[s2, a2] for a2 in env.moves[env.moves_ptr[s2] : env.moves_ptr[s2 + 1]])
+        target = target + gamma * max(Q[s2, a2] for a2 in env.moves[env.moves_ptr[s2] : env.moves_ptr[s2 + 1]])
     Q[s, a] += mu * (target - Q[s, a])
     return r
 
 
-def q_learning_episode(env: TaskArrays, Q: np.ndarray, config: LearningConfig, rng: Xoshiro) -> Episode:
+def q_learning_episode(env: TaskArrays, Q: np.ndarray, config: LearningConfig, rng: Xoshiro,
+                       counts: np.ndarray | None = None) -> Episode:
     """One ε-greedy Q-learning episode (the π_l branch of PRQ-learning; "no transfer")."""
     s = start_state(env, rng)
     gain, total, discount, h = 0.0, 0.0, 1.0, 0
     while h < config.horizon and not env.terminal[s]:
         a = epsilon_greedy(env, Q, s, config.epsilon, rng, config.ties)
         s2 = step(env, s, a, rng)
-        r = q_update(env, Q, s, a, s2, config.mu, config.gamma)
+        r = q_update(env, Q, s, a, s2, config.mu, config.gamma, config.count_bonus, counts)
         gain += discount * r
         total += r
         discount *= config.gamma
@@ -112,7 +120,8 @@ def q_learning_episode(env: TaskArrays, Q: np.ndarray, config: LearningConfig, r
 
 
 def pi_guidance(
-    env: TaskArrays, policies: CompiledPolicies, k: int, Q: np.ndarray, config: LearningConfig, rng: Xoshiro
+    env: TaskArrays, policies: CompiledPolicies, k: int, Q: np.ndarray, config: LearningConfig, rng: Xoshiro,
+    counts: np.ndarray | None = None,
 ) -> Episode:
     """π-guidance (paper Fig. 6) with π_past = π_k: follow grounding(π_past, s) with
     probability ψ, else ε-greedy on Q; update Q on every step; ψ ← ψ·v after each step."""
@@ -125,7 +134,7 @@ def pi_guidance(
         else:
             a = epsilon_greedy(env, Q, s, config.epsilon, rng, config.ties)
         s2 = step(env, s, a, rng)
-        r = q_update(env, Q, s, a, s2, config.mu, config.gamma)
+        r = q_update(env, Q, s, a, s2, config.mu, config.gamma, config.count_bonus, counts)
         gain += discount * r
         total += r
         discount *= config.gamma
@@ -212,6 +221,7 @@ def prq_learning(env: TaskArrays, policies: CompiledPolicies, config: LearningCo
     sampling on W_k and U_k (τ is then unused)."""
     m = policies.m
     Q = np.full((env.n_states, env.n_moves), config.q_init, dtype=np.float64)
+    counts = np.zeros((env.n_states, env.n_moves), dtype=np.int64)  # n(s, a) of the count-based bonus
     W = [0.0] * (m + 1)
     U = [0] * (m + 1)
     tau = config.tau0
@@ -224,9 +234,9 @@ def prq_learning(env: TaskArrays, policies: CompiledPolicies, config: LearningCo
             k = ucb_choice(W, U, j) if config.selector == "ucb" else thompson_choice(W, U, rng)
             probabilities = [float(i == k) for i in range(m + 1)]
         if k == m:
-            episode = q_learning_episode(env, Q, config, rng)
+            episode = q_learning_episode(env, Q, config, rng, counts)
         else:
-            episode = pi_guidance(env, policies, k, Q, config, rng)
+            episode = pi_guidance(env, policies, k, Q, config, rng, counts)
         W[k] = (W[k] * U[k] + reuse_score(episode, config.reuse_score)) / (U[k] + 1)
         U[k] += 1
         tau += config.delta_tau

@@ -105,6 +105,8 @@ def run_learning(
     pols = compile_policies(list(policies or []), task)
     N, K, S, M, m = executions, config.episodes, env.n_states, env.n_moves, pols.m
     Q = np.full((N, S, M), config.q_init, dtype=np.float64)
+    # n(s, a) of the count-based bonus; one unused entry per execution without it
+    counts = np.zeros((N, S, M) if config.count_bonus > 0 else (N, 1, 1), dtype=np.int64)
     gains = np.zeros((N, K))
     steps = np.zeros((N, K), dtype=np.int64)
     reached = np.zeros((N, K), dtype=np.bool_)
@@ -123,9 +125,9 @@ def run_learning(
             pols.cumulative, pols.alpha_ptr, pols.ground_ptr, pols.ground_move,
             K, config.horizon, config.mu, config.gamma, config.epsilon, config.psi0, config.v,
             config.tau0, config.delta_tau, TIES.index(config.ties), REUSE_SCORES.index(config.reuse_score),
-            SELECTORS.index(config.selector),
+            SELECTORS.index(config.selector), config.count_bonus,
             seed_states(seed, N),
-            Q, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
+            Q, counts, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
         )  # fmt: skip
     finally:
         numba.set_num_threads(before)
