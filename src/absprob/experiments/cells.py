@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..checks import BYTES_PER_EPISODE, ITERATION_SECONDS, STEP_SECONDS, check_memory, check_work
-from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, is_grouped
+from .config import ReproductionConfig
 
 LEARNING_EXPERIMENTS = ("10", "11", "12")
 
@@ -38,9 +38,6 @@ class Cell:
     def identity(self) -> str:
         return f"fig{self.experiment}/{self.method}/n{self.n}/o{self.ordering}/{self.target}/b{self.block}"
 
-    @property
-    def uses_knowledge(self) -> bool:
-        return self.method != NO_TRANSFER
 
 
 def digest_words(text: str, words: int = 4) -> list[int]:
@@ -105,16 +102,12 @@ def all_cells(config: ReproductionConfig) -> list[Cell]:
 
 def needed_knowledge(config: ReproductionConfig) -> set[int]:
     """The n values whose generalized policies some cell uses."""
-    ns = set()
-    for cell in all_cells(config):
-        if cell.method != NO_TRANSFER and not cell.method.startswith("L"):
-            ns.add(cell.n)
-    return ns
+    return {cell.n for cell in all_cells(config) if config.method(cell.method).needs_generalized}
 
 
 def needed_groupings(config: ReproductionConfig) -> set[tuple[str, int]]:
     """The (LG method, n) whose libraries of generalized policies some cell uses."""
-    return {(cell.method, cell.n) for cell in all_cells(config) if is_grouped(cell.method)}
+    return {(cell.method, cell.n) for cell in all_cells(config) if config.method(cell.method).needs_grouping}
 
 
 def work_line(config: ReproductionConfig) -> str:
@@ -150,7 +143,7 @@ def implied_work(config: ReproductionConfig) -> tuple[int, int, str]:
         if work > biggest:
             biggest, largest = work, (f"fig{e}: {len(exp.methods)} methods x {len(ns)} n x {len(targets)} targets x "
                                       f"{exp.executions} executions x {episodes} episodes x horizon {horizon}")
-        grouped = sum(1 for m in exp.methods if m == GENERALIZED or is_grouped(m))
+        grouped = sum(1 for m in exp.methods if config.method(m).needs_generalized or config.method(m).needs_grouping)
         if grouped:
             ns_planned.update(ns)
             plans_per_n = max(plans_per_n, grouped)

@@ -25,35 +25,28 @@ from ..checks import LIMITS, check_range, shown
 from ..errors import AbsprobError, ConfigError, Location, ParameterError, Problem
 from ..fallback_names import check_fallback
 from ..learning import LearningConfig
-from ..learning.config import omitted_at_default
+from ..learning.config import DEFAULT_OMITTED, omitted_at_default
 from ..planning.absprob_pi import STEPS, TIES
+from .methods import (  # noqa: F401  (the method names, re-exported where they were always read)
+    COUNT_BONUS,
+    GENERALIZED,
+    GROUPED,
+    NO_TRANSFER,
+    OPTIMISTIC,
+    Method,
+    group_count,
+    is_grouped,
+    library_name,
+    parse_method,
+)
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
-GENERALIZED = "generalized"
-NO_TRANSFER = "no_transfer"
-GROUPED = "LG"
-"""A library of generalized policies (docs/decisions.md): "LG" groups the sources by the auto rule, "LG<k>" into k groups."""
 SCALES = ("quick", "paper")
 DEFAULT_SCALE = "quick"
 """The scale of a run that names none (the command line's, and a configuration file's without ``scale``)."""
 PAPER_DELTAS = (0.0, 0.25, 0.5, 1.0)
 PAPER_LIBRARY_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
 """|L0|, |L25|, |L50|, |L100| after 20 source tasks averaged over 4 orderings (paper §VI-C)."""
-
-
-def library_name(delta: float) -> str:
-    """L0, L25, L50, L100: the paper's label of the library built with δ."""
-    return f"L{round(100 * delta)}"
-
-
-def is_grouped(method: str) -> bool:
-    """LG or LG<k> (k >= 1): a library of generalized policies, an extra method beside the paper's."""
-    return re.fullmatch(r"LG([1-9][0-9]*)?", method) is not None
-
-
-def group_count(method: str) -> int | str:
-    """"auto" for LG, k for LG<k>."""
-    return "auto" if method == GROUPED else int(method[2:])
 
 
 def _goals(prefix: str, count: int) -> tuple[str, ...]:
@@ -181,6 +174,18 @@ class PlacementConfig:
 
 
 @dataclass(frozen=True)
+class BaselinesConfig:
+    """The parameters of the exploration baselines without transfer (``count_bonus``,
+    ``optimistic``), chosen on source tasks only by :mod:`absprob.experiments.tuning`
+    (docs/decisions.md gives the grid, the budget and the command)."""
+
+    count_beta: float = 0.0
+    """β of count_bonus: the bonus β/√n(s, a) added to the reward in each Q update."""
+    optimistic_q_init: float = 1.0
+    """The value every Q entry of optimistic starts at."""
+
+
+@dataclass(frozen=True)
 class SizesConfig:
     """Library sizes after n source tasks, per δ, averaged over the orderings."""
 
@@ -207,6 +212,8 @@ class ReproductionConfig:
     fig12: TransferConfig = field(default_factory=lambda: TransferConfig(map="newdomain", targets=_goals("T", 10)))
     sizes: SizesConfig = field(default_factory=SizesConfig)
     placement: PlacementConfig = field(default_factory=PlacementConfig)
+    baselines: BaselinesConfig = field(default_factory=BaselinesConfig, metadata={DEFAULT_OMITTED: True})
+    """Left out of the fingerprint at its defaults, so folders of earlier runs stay valid."""
 
     def __post_init__(self) -> None:
         if self.scale not in SCALES:
@@ -224,8 +231,8 @@ class ReproductionConfig:
             raise ParameterError(f"experiments = {shown(list(self.experiments))} repeats an experiment")
         self.knowledge.check()
         n_sources = len(self.knowledge.sources)
-        libraries = {library_name(d) for d in self.knowledge.deltas}
-        known = (GENERALIZED, *sorted(libraries), NO_TRANSFER)
+        check_range("baselines.count_beta", self.baselines.count_beta, 0.0)
+        check_range("baselines.optimistic_q_init", self.baselines.optimistic_q_init)
         for key in ("fig10", "fig11", "fig12"):
             exp = getattr(self, key)
             _check_int(f"{key}.executions", exp.executions, 2, LIMITS["executions"][1])  # t intervals need a spread
@@ -249,12 +256,7 @@ class ReproductionConfig:
             if len(set(exp.methods)) != len(exp.methods):
                 raise ParameterError(f"{key}.methods = {shown(list(exp.methods))} repeats a method")
             for method in exp.methods:
-                if method not in known and not is_grouped(method):
-                    raise ParameterError(f"{key}.methods: unknown method {shown(method)} "
-                                         f"(choose from {', '.join(known)}, LG or LG<k>)")
-                if is_grouped(method) and method != GROUPED and (len(method) > 8 or int(method[2:]) > n_sources):
-                    raise ParameterError(f"{key}.methods: {shown(method)} asks for more groups than the {n_sources} "
-                                         f"source tasks (LG<k> needs k <= {n_sources})")
+                parse_method(method, self.knowledge.deltas, n_sources, f"{key}.methods")
         _check_int("sizes.n", self.sizes.n, 1)
         if self.sizes.n > n_sources:
             raise ParameterError(f"sizes: n = {self.sizes.n} exceeds the {n_sources} source tasks")
@@ -276,6 +278,14 @@ class ReproductionConfig:
                     navmap.goal(goal)
                 except ParameterError as e:
                     raise ParameterError(f"{key}: {e}") from None
+
+    def method(self, name: str) -> Method:
+        """The record of a method name of this configuration (checked on construction)."""
+        return parse_method(name, self.knowledge.deltas, len(self.knowledge.sources))
+
+    def cell_learning(self, name: str) -> LearningConfig:
+        """The learning parameters of the cells of method ``name``."""
+        return self.method(name).learning(self.learning, self.baselines.count_beta, self.baselines.optimistic_q_init)
 
     def replace(self, **changes: Any) -> "ReproductionConfig":
         return dataclasses.replace(self, **changes)

@@ -1,4 +1,5 @@
-"""Methods beyond the paper in the report: the libraries of generalized policies (LG, LG<k>).
+"""Methods beyond the paper in the report: the libraries of generalized policies (LG, LG<k>),
+the other selectors, the oracle libraries and the exploration baselines (experiments/methods.py).
 
 The paper's claims are judged on the paper's methods only (so adding LG changes none of
 them); LG gets its own rows, marked as extra, stating that it beats the generalized policy and
@@ -14,7 +15,7 @@ import dataclasses
 
 import numpy as np
 
-from .config import GENERALIZED, NO_TRANSFER, is_grouped
+from .methods import GENERALIZED, NO_TRANSFER, is_paper
 from .significance import (
     Summary,
     benjamini_hochberg,
@@ -30,11 +31,11 @@ ALPHA = 0.05
 
 def paper_only(exp):
     """The experiment record with the extra methods left out (what the paper's claims judge)."""
-    return dataclasses.replace(exp, methods=tuple(m for m in exp.methods if not is_grouped(m)))
+    return dataclasses.replace(exp, methods=tuple(m for m in exp.methods if is_paper(m)))
 
 
 def extra(exp) -> list[str]:
-    return [m for m in exp.methods if is_grouped(m)]
+    return [m for m in exp.methods if not is_paper(m)]
 
 
 def _final(strata: list[Summary]) -> list[Summary]:

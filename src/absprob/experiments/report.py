@@ -29,6 +29,7 @@ from ..errors import ResultsError
 
 from .config import GENERALIZED, NO_TRANSFER, PAPER_LIBRARY_SIZES, config_toml, library_name
 from . import extra_methods
+from .methods import parse_method
 from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
 from .runner import RunSummary
 from .store import policy_hash
@@ -197,7 +198,7 @@ def source_count_claims(exp, groups, knowledge, deltas) -> tuple[list[tuple], di
         # where every method reuses the very same policies (n = 1: the generalized policy of one
         # task is that task's own policy, the only one in every library) they cannot differ
         same = [n for n in ns if all(
-            len({tuple(policy_hash(p) for p in knowledge.policies(m, o, n, deltas)) for m in exp.methods}) == 1
+            len({tuple(policy_hash(p) for p in knowledge.policies(parse_method(m, tuple(deltas.values()), len(knowledge.own)), o, n)) for m in exp.methods}) == 1
             for o in range(len(knowledge.orderings)))]
         compared = [n for n in ns if n not in same]
         wins = [n for i, n in enumerate(ns) if n in compared

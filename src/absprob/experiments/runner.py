@@ -13,7 +13,7 @@ import contextlib
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import joblib
 from tqdm import tqdm
@@ -22,6 +22,7 @@ from ..domains.navigation import load_map
 from ..learning import LearningConfig, run_learning
 from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
+from ..planning.evaluation import evaluate
 from ..planning.backoff import with_backoff
 from ..planning.grouping import GroupPlans, group_sources
 from ..planning.library import build_library
@@ -29,7 +30,8 @@ from ..policies import AbstractPolicy
 from ..tasks import CompiledTask, Task, compile_task, file_stamp
 from .backends import BackendError, lost_worker, open_backend
 from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
-from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, group_count, is_grouped, library_name, save_config
+from .config import ReproductionConfig, group_count, library_name, save_config
+from .methods import Method
 from .placement import apply_placement
 from .statistics import cumulative_average
 from .store import CellResult, Store, policy_hash, sha256
@@ -129,14 +131,10 @@ class Knowledge:
         order = self.orderings[ordering]
         return [s for s, inside in zip(order[:n], self.entered[(ordering, delta)][:n]) if inside]
 
-    def policies(self, method: str, ordering: int, n: int, deltas: dict[str, float]) -> list[dict[str, Any]]:
-        if method == NO_TRANSFER:
-            return []
-        if method == GENERALIZED:
-            return [self.generalized[(ordering, n)]]
-        if is_grouped(method):
-            return list(self.grouped[(method, ordering, n)]["policies"])
-        return [self.own[s] for s in self.library(ordering, deltas[method], n)]
+    def policies(self, method: Method, ordering: int, n: int,
+                 best: Callable[[Sequence[dict[str, Any]]], int] | None = None) -> list[dict[str, Any]]:
+        """What a cell of ``method`` reuses (``best``: the oracle's choice on the cell's target)."""
+        return method.policies(self, ordering, n, best)
 
 
 def _map_hash(name: str) -> str:
@@ -252,9 +250,10 @@ def _grouping_calls(config: ReproductionConfig, store: Store, knowledge: Knowled
 def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) -> tuple[dict[str, Any], tuple]:
     """(the cell's storage key, the arguments of :func:`learn_job`)."""
     exp = getattr(config, f"fig{cell.experiment}")
-    deltas = {library_name(d): d for d in config.knowledge.deltas}
-    policies = knowledge.policies(cell.method, cell.ordering, cell.n, deltas)
-    learning = config.learning.to_dict()
+    target = (exp.map, cell.target, config.learning.gamma, config.knowledge.existential)
+    policies = knowledge.policies(config.method(cell.method), cell.ordering, cell.n,
+                                  lambda members: best_member(target, tuple(_policy_hash_once(p) for p in members), members))
+    learning = config.cell_learning(cell.method).to_dict()
     seed = cell_seed(config, cell)
     digests = tuple(_policy_hash_once(p) for p in policies)
     key = {
@@ -264,6 +263,18 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
         "policies": list(digests),
     }
     return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
+
+
+def best_member(target: tuple[str, str, float, bool], digests: tuple[str, ...], members: Sequence[dict[str, Any]]) -> int:
+    """The index of the member of the highest exact W on the target task (the first of equals)."""
+    return _best_member(target, digests, tuple(members))
+
+
+@memoize(maxsize=4096, key=lambda target, digests, members: (target, digests))
+def _best_member(target: tuple[str, str, float, bool], digests: tuple[str, ...], members: tuple) -> int:
+    task = compiled(*target)
+    values = [evaluate(task, parsed_policy(p, d)).W for p, d in zip(members, digests)]
+    return max(range(len(values)), key=lambda i: (values[i], -i))
 
 
 @dataclass
