@@ -28,7 +28,7 @@ from .. import files
 from ..errors import ResultsError
 
 from .config import GENERALIZED, NO_TRANSFER, PAPER_LIBRARY_SIZES, config_toml, library_name
-from . import extra_methods
+from . import extra_methods, readings
 from .methods import parse_method
 from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
 from .runner import RunSummary
@@ -50,6 +50,9 @@ class Group:
     final: np.ndarray
     success: np.ndarray
     """Per execution, the share of its episodes that reached the goal."""
+    episode_steps: np.ndarray | None = None
+    greedy_ratio: np.ndarray | None = None
+    """Per execution, its readings (readings.py), None for cells stored before they existed."""
 
 
 def aggregate(run: RunSummary) -> dict[str, dict[tuple[str, int, str], Group]]:
@@ -60,7 +63,8 @@ def aggregate(run: RunSummary) -> dict[str, dict[tuple[str, int, str], Group]]:
     for (exp, method, n, target), results in parts.items():
         summary = combine([Summary(r.count, r.mean, r.m2) for r in results])
         out[exp][(method, n, target)] = Group(summary, np.concatenate([r.final for r in results]),
-                                              np.concatenate([r.success for r in results]))
+                                              np.concatenate([r.success for r in results]),
+                                              *(readings.per_execution(results, name) for name in readings.READINGS))
     return out
 
 
@@ -346,12 +350,16 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
             m: {**dict(zip(("mean", "lo", "hi"), v)), f"c{EARLY}": float(data["bands"][m][0][min(EARLY, len(data["bands"][m][0])) - 1]),
                 **dict(zip(("success", "success_lo", "success_hi"), data["success"][m]))}
             for m, v in data["table"].items()}
+        reading_text, reading_numbers = readings.section(exp, groups[exp_id])
+        for m, values in reading_numbers.items():
+            numbers[f"fig{exp_id}"][m].update(values)
         table = "\n".join(f"| {m} | {v[0]:.4f} | [{v[1]:.4f}, {v[2]:.4f}] | {100 * r[0]:.1f}% | [{100 * r[1]:.1f}, {100 * r[2]:.1f}] |"
                           for (m, v), r in zip(data["table"].items(), data["success"].values()))
         sections.append(f"## {title} analogue\n\n![{title}](figures/{png.name})\n\n"
                         f"c_{config.learning.episodes}, the discounted gain, and the success rate (the share of the "
                         "episodes that reached the goal), each the mean over targets with a stratified bootstrap 95% CI:\n\n"
-                        f"| method | c_K | 95% CI | success | 95% CI |\n| --- | --- | --- | --- | --- |\n{table}\n")
+                        f"| method | c_K | 95% CI | success | 95% CI |\n| --- | --- | --- | --- | --- |\n{table}\n\n"
+                        + reading_text)
     if "11" in config.experiments:
         exp = config.fig11
         rows, data = source_count_claims(extra_methods.paper_only(exp), groups["11"], run.knowledge, deltas)

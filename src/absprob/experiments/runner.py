@@ -16,13 +16,14 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import joblib
+import numpy as np
 from tqdm import tqdm
 
 from ..domains.navigation import load_map
 from ..learning import LearningConfig, run_learning
 from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
-from ..planning.evaluation import evaluate
+from ..planning.evaluation import evaluate, evaluate_ground_policy, optimal_values
 from ..planning.backoff import with_backoff
 from ..planning.grouping import GroupPlans, group_sources
 from ..planning.library import build_library
@@ -107,8 +108,15 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
     result = run_learning(task, policy_set or None, config, executions=cell.executions, seed=seed, threads=1)
     c = cumulative_average(result.gains, axis=1)
     mean = c.mean(axis=0)
+    greedy = np.array([evaluate_ground_policy(task, P).W for P in result.greedy_move_probabilities()])
     return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()),
-                            result.reached.mean(axis=1))
+                            result.reached.mean(axis=1), result.steps.mean(axis=1), greedy / optimal_value(map_name, cell.target, gamma, existential))
+
+
+@memoize(maxsize=64)
+def optimal_value(map_name: str, goal: str, gamma: float, existential: bool) -> float:
+    """W* of the task :func:`compiled` gives for the same arguments."""
+    return optimal_values(compiled(map_name, goal, gamma, existential))[1]
 
 
 # -- knowledge ---------------------------------------------------------------------------------

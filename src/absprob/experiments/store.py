@@ -38,6 +38,8 @@ VERSION = 1
 RECORD_FOLDERS = ("planning", "cells")  # under the records folder
 RUN_FOLDERS = ("figures",)  # under the output folder (written by the report)
 CELL_ARRAYS = ("header", "mean", "m2", "final", "steps", "success")
+READING_ARRAYS = ("episode_steps", "greedy_ratio")
+"""Per-execution readings a cell may carry (cells stored before they existed have none)."""
 RUN_FILES = ("run.json", "config.toml", "REPORT.md", "summary.json", "figures/fig8_map.png", "figures/fig9_map.png",
              "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png")
 """The files of fixed names a run writes in its folder (this store, the runner, the report)."""
@@ -72,14 +74,22 @@ class CellResult:
     final: np.ndarray
     steps: int
     success: np.ndarray
+    episode_steps: np.ndarray | None = None
+    """Per execution, the mean steps of its episodes (an episode that misses the goal counts its H)."""
+    greedy_ratio: np.ndarray | None = None
+    """Per execution, W/W* of the greedy policy of its final Q on the target (exact evaluation)."""
 
     @property
     def count(self) -> int:
         return len(self.final)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64),
-                "success": self.success}
+        out = {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64),
+               "success": self.success}
+        for name in READING_ARRAYS:
+            if getattr(self, name) is not None:
+                out[name] = getattr(self, name)
+        return out
 
 
 class Store:
@@ -203,7 +213,7 @@ class Store:
                                str(path))
         try:
             data = files.read_bytes(path, ResultsError, "the stored cell", files.MAX_CELL_BYTES)
-            arrays = read_arrays(data, CELL_ARRAYS)
+            arrays = read_arrays(data, CELL_ARRAYS, optional=READING_ARRAYS)
             header = files.parse_json(str(arrays.pop("header")[()]), str(path), ResultsError)
         except (AbsprobError, OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as e:
             self._warn(path, f"unreadable ({str(e).splitlines()[0][:120]})")
@@ -218,11 +228,13 @@ class Store:
             self._warn(path, "its content does not match its checksums")
             return None
         if arrays["final"].shape != (cell.executions,) or arrays["success"].shape != (cell.executions,) \
-                or arrays["mean"].shape != (cell.episodes,) or arrays["steps"].shape != (1,):
+                or arrays["mean"].shape != (cell.episodes,) or arrays["steps"].shape != (1,) \
+                or any(arrays[n].shape != (cell.executions,) for n in READING_ARRAYS if n in arrays):
             self._warn(path, "its arrays have the wrong shapes")
             return None
         self.reads += 1
-        return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]), arrays["success"])
+        return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]), arrays["success"],
+                          arrays.get("episode_steps"), arrays.get("greedy_ratio"))
 
     def save_cell(self, cell: Cell, key: dict[str, Any], result: CellResult) -> Path:
         arrays = result.arrays()
@@ -235,13 +247,14 @@ class Store:
         return path
 
 
-def read_arrays(data: bytes, names: tuple[str, ...]) -> dict[str, np.ndarray]:
-    """The named arrays of an ``.npz`` held in ``data``. Each ``.npy`` header is read first and
-    its shape times item size must be exactly the bytes after it (numpy would otherwise
-    allocate whatever a broken header declares); object arrays are refused."""
+def read_arrays(data: bytes, names: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
+    """The named arrays of an ``.npz`` held in ``data`` (and those of ``optional`` it has). Each
+    ``.npy`` header is read first and its shape times item size must be exactly the bytes after
+    it (numpy would otherwise allocate whatever a broken header declares); object arrays are refused."""
     out = {}
     with zipfile.ZipFile(io.BytesIO(data)) as archive:
-        for name in names:
+        held = set(archive.namelist())
+        for name in names + tuple(n for n in optional if f"{n}.npy" in held):
             info = archive.getinfo(f"{name}.npy")
             with archive.open(info) as f:
                 version = np.lib.format.read_magic(f)
