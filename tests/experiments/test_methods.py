@@ -111,7 +111,7 @@ def test_oracle_cells_reuse_one_member_of_their_library(baseline_run):
 
 def test_cells_carry_steps_and_greedy_quality_and_the_report_shows_them(baseline_run):
     out, run = baseline_run
-    for cell, result in run.results.items():
+    for result in run.results.values():
         assert result.episode_steps is not None and result.greedy_ratio is not None
         assert ((1 <= result.episode_steps) & (result.episode_steps <= 100)).all()
         assert ((0 <= result.greedy_ratio) & (result.greedy_ratio <= 1 + 1e-9)).all()
