@@ -61,7 +61,8 @@ def test_each_method_changes_only_its_own_learning_parameters():
     base = LearningConfig()
     assert parse_method("L25", DELTAS, 20).learning(base, 0.1, 1.0) is base
     assert parse_method("L25-ucb", DELTAS, 20).learning(base, 0.1, 1.0) == base.replace(selector="ucb")
-    assert parse_method("count_bonus", DELTAS, 20).learning(base, 0.1, 1.0) == base.replace(count_bonus=0.1)
+    assert parse_method("count_bonus", DELTAS, 20).learning(base, 0.1, 1.0) == \
+        base.replace(count_bonus=0.1, q_init=0.1 / (1 - 0.95))
     assert parse_method("optimistic", DELTAS, 20).learning(base, 0.1, 0.75) == base.replace(q_init=0.75)
 
 

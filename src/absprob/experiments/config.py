@@ -179,9 +179,9 @@ class BaselinesConfig:
     ``optimistic``), chosen on source tasks only by :mod:`absprob.experiments.tuning`
     (docs/decisions.md gives the grid, the budget and the command)."""
 
-    count_beta: float = 0.0
+    count_beta: float = 0.001
     """β of count_bonus: the bonus β/√n(s, a) added to the reward in each Q update."""
-    optimistic_q_init: float = 1.0
+    optimistic_q_init: float = 0.25
     """The value every Q entry of optimistic starts at."""
 
 

@@ -7,8 +7,8 @@ A method name is read here and nowhere else. The grammar (docs/experiments.md):
 * ``LG`` / ``LG<k>``: a library of generalized policies (the auto rule, or k groups);
 * ``no_transfer``: ε-greedy Q-learning;
 * ``count_bonus``, ``optimistic``: Q-learning without transfer with an exploration rule
-  (a count-based bonus β/√n(s, a) in the update, or every Q entry started at an optimistic
-  value; both values from ``[baselines]``);
+  (a count-based bonus β/√n(s, a) in the update, every Q entry started at β/(1 - γ); or every Q
+  entry started at an optimistic value; β and that value from ``[baselines]``);
 * a suffix on ``generalized`` or ``L<100δ>``: ``-ucb`` or ``-thompson`` (PRQ-learning's policy
   selector instead of the configuration's), or, on a library only, ``-oracle``: the library
   reduced to its one member of the highest exact W on the target task.
@@ -108,7 +108,10 @@ class Method:
         if self.selector is not None:
             return base.replace(selector=self.selector)
         if self.kind == "count_bonus":
-            return base.replace(count_bonus=count_beta)
+            # an untried pair starts at β/(1 - γ), the value of earning the largest bonus β at every
+            # step: it is never below a tried one (from Q = 0 the bonus would make tried pairs look
+            # better than untried ones, and the agent would stop exploring)
+            return base.replace(count_bonus=count_beta, q_init=count_beta / (1.0 - base.gamma))
         if self.kind == "optimistic":
             return base.replace(q_init=optimistic_q_init)
         return base

@@ -98,6 +98,10 @@ def _parse(digest: str, policy: dict[str, Any]) -> AbstractPolicy:
     return AbstractPolicy.from_dict(policy)
 
 
+EARLY = 10
+"""The episode of the early score c_10 each cell keeps per execution."""
+
+
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
               policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None) -> tuple[Cell, CellResult]:
     """One cell: its executions of PRQ-learning (or of Q-learning without transfer).
@@ -110,7 +114,8 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
     mean = c.mean(axis=0)
     greedy = np.array([evaluate_ground_policy(task, P).W for P in result.greedy_move_probabilities()])
     return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()),
-                            result.reached.mean(axis=1), result.steps.mean(axis=1), greedy / optimal_value(map_name, cell.target, gamma, existential))
+                            result.reached.mean(axis=1), result.steps.mean(axis=1),
+                            greedy / optimal_value(map_name, cell.target, gamma, existential), c[:, min(EARLY, cell.episodes) - 1].copy())
 
 
 @memoize(maxsize=64)

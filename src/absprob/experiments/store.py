@@ -38,7 +38,7 @@ VERSION = 1
 RECORD_FOLDERS = ("planning", "cells")  # under the records folder
 RUN_FOLDERS = ("figures",)  # under the output folder (written by the report)
 CELL_ARRAYS = ("header", "mean", "m2", "final", "steps", "success")
-READING_ARRAYS = ("episode_steps", "greedy_ratio")
+READING_ARRAYS = ("episode_steps", "greedy_ratio", "early")
 """Per-execution readings a cell may carry (cells stored before they existed have none)."""
 RUN_FILES = ("run.json", "config.toml", "REPORT.md", "summary.json", "figures/fig8_map.png", "figures/fig9_map.png",
              "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png")
@@ -78,6 +78,8 @@ class CellResult:
     """Per execution, the mean steps of its episodes (an episode that misses the goal counts its H)."""
     greedy_ratio: np.ndarray | None = None
     """Per execution, W/W* of the greedy policy of its final Q on the target (exact evaluation)."""
+    early: np.ndarray | None = None
+    """Per execution, its c_10 (c_K when K < 10): the early score of the paper's claims."""
 
     @property
     def count(self) -> int:
@@ -234,7 +236,7 @@ class Store:
             return None
         self.reads += 1
         return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]), arrays["success"],
-                          arrays.get("episode_steps"), arrays.get("greedy_ratio"))
+                          arrays.get("episode_steps"), arrays.get("greedy_ratio"), arrays.get("early"))
 
     def save_cell(self, cell: Cell, key: dict[str, Any], result: CellResult) -> Path:
         arrays = result.arrays()
