@@ -147,6 +147,13 @@ def explanation(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], 
                      f"{_diff(gain)}; share of the lead it closes {share:.0%}: **{verdict}**.")
         numbers["explanations"][name] = {"best": best, "residual": _numbers(residual), "gain": _numbers(gain),
                                          "share": share, "verdict": verdict}
+    variants = [m for m in methods if m == GENERALIZED or m.startswith(GENERALIZED + "-")]
+    libraries = [m for m in methods if m.startswith("L") and not m.endswith("-oracle") and not m.startswith("LG")]
+    if len(variants) > 1:
+        g, lib = _best(estimates, variants), _best(estimates, libraries)
+        both = difference(exp, g, lib)
+        lines.append(f"- the best selector on both sides: {g} minus {lib} {_diff(both)}.")
+        numbers["best_selectors"] = {"generalized": g, "library": lib, "difference": _numbers(both)}
     final = {m: estimates[m]["greedy_ratio"] for m in (GENERALIZED, library)}
     greedy = difference(exp, GENERALIZED, library, "greedy_ratio")
     lines.append(f"- final greedy policy: W/W* generalized {_fmt(final[GENERALIZED])}, {library} {_fmt(final[library])}; "
@@ -159,13 +166,42 @@ def _numbers(e: Estimate) -> dict[str, float]:
     return {"estimate": e.estimate, "low": e.low, "high": e.high, "p": e.p}
 
 
-def render(data: dict[str, Any], config_text: str, command: str) -> tuple[str, dict[str, Any]]:
-    """BASELINES.md and its numbers, from the data alone."""
+def figure(path: Path, estimates: dict[str, dict[str, Estimate]], title: str) -> Path:
+    """c_K and the final greedy W/W* per method with their intervals, one row per method."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    methods = list(estimates)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 0.32 * len(methods) + 1.4), sharey=True)
+    for ax, reading in zip(axes, ("final", "greedy_ratio")):
+        e = [estimates[m][reading] for m in methods]
+        y = np.arange(len(methods))
+        mean = np.array([x.estimate for x in e])
+        ax.errorbar(mean, y, xerr=[mean - [x.low for x in e], [x.high for x in e] - mean], fmt="o", ms=4, capsize=2,
+                    color="black")
+        ax.set_xlabel(READINGS[reading] + " (95% hierarchical-bootstrap interval)")
+        ax.grid(axis="x", alpha=0.3)
+    axes[0].set_yticks(np.arange(len(methods)), methods)
+    axes[0].invert_yaxis()
+    fig.suptitle(title)
+    fig.tight_layout()
+    files.atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=110))
+    plt.close(fig)
+    return path
+
+
+def render(data: dict[str, Any], config_text: str, command: str,
+           figures: Path | None = None) -> tuple[str, dict[str, Any]]:
+    """BASELINES.md and its numbers, from the data alone (and its figures into ``figures``)."""
     parts, numbers = [], {}
     explained = []
     for key, exp in data.items():
         title = {"fig10": "Fig. 10", "fig12": "Fig. 12"}[key]
         text, estimates = table(exp)
+        if figures is not None:
+            figure(figures / f"{key}.png", estimates, f"{title}: {exp['map']}, {len(exp['targets'])} targets")
         parts.append(f"## {title}: {exp['map']}, n = {exp['n']}, {len(exp['targets'])} targets, K = {exp['episodes']}\n\n"
                      f"![{title}](figures/{key}.png)\n\n{text}")
         paragraph, found = explanation(exp, estimates, title)
@@ -190,6 +226,7 @@ def render(data: dict[str, Any], config_text: str, command: str) -> tuple[str, d
         "the optimistic value were tuned on the source tasks only (docs/decisions.md; `tuning.json`).\n\n"
         + "\n".join(parts) +
         "\n## What explains the generalized policy's lead\n\n"
+        "Each experiment's figure shows c_K and the final greedy W/W* of every method with its interval.\n\n"
         "Differences are paired by target (and by ordering when both methods reuse knowledge), with the same "
         "hierarchical bootstrap; p is its two-sided bootstrap p-value. The rules, fixed before the run: an "
         "explanation *closes the lead* when generalized minus its best method has an interval reaching 0 or below; "
@@ -226,7 +263,8 @@ def main(argv: list[str] | None = None) -> int:
         data = load_data(folder / "data.json")
         config_text = (folder / "config.toml").read_text(encoding="utf-8")
         command = args.command or (folder / "command.txt").read_text(encoding="utf-8").strip()
-        text, numbers = render(data, config_text, command)
+        files.make_folder(folder / "figures", ResultsError, "the figures folder")
+        text, numbers = render(data, config_text, command, folder / "figures")
         files.atomic_write(folder / "BASELINES.md", text)
         files.atomic_write(folder / "numbers.json", json.dumps(numbers, indent=1) + "\n")
     except (AbsprobError, OSError) as e:

@@ -90,6 +90,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     data = {"sources": list(config.knowledge.sources), "map": config.knowledge.map, "executions": EXECUTIONS,
             "episodes": config.learning.episodes, "rule": "highest mean c_K over the sources; ties: the first value",
+            "no_transfer_score": reference,
             "tunings": [{"method": t.method, "key": f"baselines.{FIELDS[t.method]}", "grid": list(t.grid),
                          "scores": list(t.scores), "chosen": t.chosen} for t in results]}
     files.atomic_write(args.out, json.dumps(data, indent=1) + "\n")
