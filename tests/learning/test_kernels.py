@@ -59,7 +59,8 @@ def assert_kernel_equals_reference(task, pols, config, seed=11, executions=2):
      (3, {"reuse_score": "undiscounted", "tau0": 5.0, "delta_tau": 0.5}),
      (0, {"q_init": 0.5}), (2, {"q_init": -0.25, "ties": "first", "reuse_score": "average", "tau0": 5.0}),
      # the exploration baselines: a count-based bonus, optimistic initial values, with transfer and a selector too
-     (0, {"count_bonus": 0.1}), (0, {"q_init": 1.0}), (2, {"count_bonus": 0.03, "selector": "ucb"}),
+     (0, {"count_bonus": 0.1}), (0, {"q_init": 1.0}), (2, {"count_bonus": 0.1, "q_init": 2.0, "tau0": 5.0}),
+     (2, {"count_bonus": 0.03, "selector": "ucb"}),
      (3, {"count_bonus": 0.3, "ties": "first", "selector": "thompson"})],
 )
 def test_kernel_trajectories_equal_the_reference_exactly(m, changes):
