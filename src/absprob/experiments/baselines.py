@@ -159,6 +159,14 @@ def explanation(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], 
     lines.append(f"- final greedy policy: W/W* generalized {_fmt(final[GENERALIZED])}, {library} {_fmt(final[library])}; "
                  f"difference {_diff(greedy)}.")
     numbers["greedy"] = _numbers(greedy)
+    verdicts = {v["verdict"]: [] for v in numbers["explanations"].values()}
+    for name, v in numbers["explanations"].items():
+        verdicts[v["verdict"]].append(name)
+    said = "; ".join(f"{verdict}: {', '.join(names)}" for verdict, names in verdicts.items())
+    ahead = "the lead is significant" if lead.low > 0 else "the lead itself is not significant (its interval reaches 0)"
+    end = ("ends better" if greedy.low > 0 else "ends worse" if greedy.high < 0 else "ends neither better nor worse")
+    lines.append(f"- conclusion for {title}: {ahead}; {said}. The generalized policy's final greedy policy {end} "
+                 f"than {library}'s (interval of the difference {'above' if greedy.low > 0 else 'below' if greedy.high < 0 else 'around'} 0).")
     return "\n".join(lines) + "\n", numbers
 
 
@@ -221,7 +229,8 @@ def render(data: dict[str, Any], config_text: str, command: str,
         "counts its H = 100); greedy W/W*: the exact W of the greedy policy of the final Q over the task's W*.\n\n"
         "Methods: `generalized` (the generalized policy), `L<100δ>` (the paper's libraries, PRQ's softmax), "
         "`-ucb`/`-thompson` (the same policies, another selector), `L<100δ>-oracle` (the library's one member of "
-        "the highest exact W on the target), `count_bonus` (Q-learning with the bonus β/√n(s, a), Q starting at "
+        "the highest exact W on the target; it still chooses between that member and the policy being learned by "
+        "the paper's softmax, so it bounds the choice among members, not the choice between reuse and learning), `count_bonus` (Q-learning with the bonus β/√n(s, a), Q starting at "
         "β/(1-γ)), `optimistic` (Q-learning with every Q entry starting at a tuned value), `no_transfer`. β and "
         "the optimistic value were tuned on the source tasks only (docs/decisions.md; `tuning.json`).\n\n"
         + "\n".join(parts) +
