@@ -159,7 +159,7 @@ def explanation(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], 
     lines.append(f"- final greedy policy: W/W* generalized {_fmt(final[GENERALIZED])}, {library} {_fmt(final[library])}; "
                  f"difference {_diff(greedy)}.")
     numbers["greedy"] = _numbers(greedy)
-    verdicts = {v["verdict"]: [] for v in numbers["explanations"].values()}
+    verdicts: dict[str, list[str]] = {v["verdict"]: [] for v in numbers["explanations"].values()}
     for name, v in numbers["explanations"].items():
         verdicts[v["verdict"]].append(name)
     said = "; ".join(f"{verdict}: {', '.join(names)}" for verdict, names in verdicts.items())
