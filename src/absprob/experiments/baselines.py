@@ -102,7 +102,7 @@ def table(exp: dict[str, Any]) -> tuple[str, dict[str, dict[str, Estimate]]]:
     for m, values in estimates.items():
         cells = []
         for r, e in values.items():
-            digits = 1 if r == "episode_steps" else 3
+            digits = 1 if r in ("episode_steps", "success") else 3
             scale = 100.0 if r == "success" else 1.0
             cells.append(f"{scale * e.estimate:.{digits}f} [{scale * e.low:.{digits}f}, {scale * e.high:.{digits}f}]"
                          + ("%" if r == "success" else ""))
@@ -159,13 +159,29 @@ def explanation(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], 
     lines.append(f"- final greedy policy: W/W* generalized {_fmt(final[GENERALIZED])}, {library} {_fmt(final[library])}; "
                  f"difference {_diff(greedy)}.")
     numbers["greedy"] = _numbers(greedy)
+    top = _best(estimates, [m for m in methods if m != GENERALIZED], "greedy_ratio")
+    versus = difference(exp, GENERALIZED, top, "greedy_ratio")
+    lines.append(f"- the highest final greedy W/W* of the other methods: {top} {_fmt(estimates[top]['greedy_ratio'])}; "
+                 f"generalized minus {top} {_diff(versus)}.")
+    numbers["greedy_top"] = {"method": top, "difference": _numbers(versus)}
     verdicts: dict[str, list[str]] = {v["verdict"]: [] for v in numbers["explanations"].values()}
     for name, v in numbers["explanations"].items():
         verdicts[v["verdict"]].append(name)
     said = "; ".join(f"{verdict}: {', '.join(names)}" for verdict, names in verdicts.items())
     ahead = "the lead is significant" if lead.low > 0 else "the lead itself is not significant (its interval reaches 0)"
     end = ("ends better" if greedy.low > 0 else "ends worse" if greedy.high < 0 else "ends neither better nor worse")
-    lines.append(f"- conclusion for {title}: {ahead}; {said}. The generalized policy's final greedy policy {end} "
+    both_sides = ""
+    if "best_selectors" in numbers:
+        d = numbers["best_selectors"]["difference"]
+        both_sides = (" With the best selector on both sides the generalized policy "
+                      + ("still leads" if d["low"] > 0 else "trails" if d["high"] < 0 else "can no longer be told apart")
+                      + f" ({numbers['best_selectors']['generalized']} against {numbers['best_selectors']['library']})")
+        selector = numbers["explanations"].get("a better selector (UCB1, Thompson)", {}).get("verdict")
+        if selector == "closes the lead" and d["low"] > 0:
+            both_sides += (": the softmax's slow selection explains the lead over the paper's libraries, but a lead "
+                           "of generalization remains when both sides select well")
+        both_sides += "."
+    lines.append(f"- conclusion for {title}: {ahead}; {said}.{both_sides} The generalized policy's final greedy policy {end} "
                  f"than {library}'s (interval of the difference {'above' if greedy.low > 0 else 'below' if greedy.high < 0 else 'around'} 0).")
     return "\n".join(lines) + "\n", numbers
 
