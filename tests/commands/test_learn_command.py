@@ -182,3 +182,14 @@ def test_selector_ucb_with_a_library(policy_file, tmp_path, capsys):
     assert e.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert err == "absprob learn: error: argument --selector: invalid choice: 'greedy' (choose from 'softmax', 'ucb', 'thompson')"
+
+
+def test_count_bonus_option(tmp_path, capsys):
+    npz = tmp_path / "run.npz"
+    args = ["learn", "--goal", "T1", "--executions", "2", "--episodes", "20", "--threads", "1"]
+    assert main([*args, "--count-bonus", "0.01", "--save", str(npz)]) == 0
+    assert json.loads(str(np.load(npz)["config"]))["count_bonus"] == 0.01
+    capsys.readouterr()
+    assert main([*args, "--count-bonus", "-1"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["absprob learn: error: count_bonus = -1.0 is out of range: it must lie in [0.0, inf)"]
