@@ -125,13 +125,15 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
     greedy = np.array([evaluate_ground_policy(task, P).W for P in result.greedy_move_probabilities()])
     return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()),
                             result.reached.mean(axis=1), result.steps.mean(axis=1),
-                            greedy / optimal_value(map_name, cell.target, gamma, existential), c[:, min(EARLY, cell.episodes) - 1].copy())
+                            greedy / optimal_value(map_name, cell.target, gamma, existential, domain),
+                            c[:, min(EARLY, cell.episodes) - 1].copy())
 
 
 @memoize(maxsize=64)
-def optimal_value(map_name: str, goal: str, gamma: float, existential: bool) -> float:
+def optimal_value(map_name: str, goal: str, gamma: float, existential: bool,
+                  domain: tuple[str, str | None] = NAVIGATION) -> float:
     """W* of the task :func:`compiled` gives for the same arguments."""
-    return optimal_values(compiled(map_name, goal, gamma, existential))[1]
+    return optimal_values(compiled(map_name, goal, gamma, existential, domain))[1]
 
 
 # -- knowledge ---------------------------------------------------------------------------------
@@ -282,7 +284,7 @@ def _grouping_calls(config: ReproductionConfig, store: Store, knowledge: Knowled
 def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) -> tuple[dict[str, Any], tuple]:
     """(the cell's storage key, the arguments of :func:`learn_job`)."""
     exp = getattr(config, f"fig{cell.experiment}")
-    target = (exp.map, cell.target, config.learning.gamma, config.knowledge.existential)
+    target = (exp.map, cell.target, config.learning.gamma, config.knowledge.existential, domain_source(config.domain))
     policies = knowledge.policies(config.method(cell.method), cell.ordering, cell.n,
                                   lambda members: best_member(target, tuple(_policy_hash_once(p) for p in members), members))
     learning = config.cell_learning(cell.method).to_dict()
@@ -300,13 +302,17 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
     return key, (*args, domain)
 
 
-def best_member(target: tuple[str, str, float, bool], digests: tuple[str, ...], members: Sequence[dict[str, Any]]) -> int:
+Target = tuple[str, str, float, bool, tuple[str, str | None]]
+"""(map, goal, γ, existential, domain): the arguments of :func:`compiled`."""
+
+
+def best_member(target: Target, digests: tuple[str, ...], members: Sequence[dict[str, Any]]) -> int:
     """The index of the member of the highest exact W on the target task (the first of equals)."""
     return _best_member(target, digests, tuple(members))
 
 
 @memoize(maxsize=4096, key=lambda target, digests, members: (target, digests))
-def _best_member(target: tuple[str, str, float, bool], digests: tuple[str, ...], members: tuple) -> int:
+def _best_member(target: Target, digests: tuple[str, ...], members: tuple) -> int:
     task = compiled(*target)
     values = [evaluate(task, parsed_policy(p, d)).W for p, d in zip(members, digests)]
     return max(range(len(values)), key=lambda i: (values[i], -i))
