@@ -24,7 +24,7 @@ SHOWN = 80  # characters of a value a message shows at most
 LIMITS: dict[str, tuple[int, int]] = {
     "executions": (1, 10**6), "episodes": (1, 10**9), "horizon": (1, INT32), "seed": (0, UINT64),
     "threads": (1, 4096), "jobs": (1, 4096), "max_iterations": (1, 10**7), "patience": (1, 10**7),
-    "orderings": (1, 10**4), "block": (1, 10**6), "placements": (0, 10**4),
+    "orderings": (1, 10**4), "block": (1, 10**6), "placements": (0, 10**4), "buildings": (1, 999),
 }
 """The range of every integer absprob counts with, by the name it has as an option and as a
 configuration key: what the kernels' 64-bit counters and the machine's memory can hold."""

@@ -1,0 +1,55 @@
+"""``absprob population``: the paper's Fig. 10 on a seeded population of generated buildings;
+POPULATION.md says whether the generalized policy beats the best library beyond fv2006.
+
+Every building's run is checked before any work; starting the same command again resumes
+(each building has its own run folders, all share one records folder).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from . import add_backend_options, jobs_of
+
+ORDER = 57
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "population", help="the central claim on a seeded population of generated buildings",
+        description="Generate N buildings (seeded: sizes, room layouts, 20 sources and 10 targets each), run the "
+                    "Fig. 10 methods on each through the experiment runner, and write POPULATION.md under --out: "
+                    "the generalized-minus-best-library gap at c_10 and c_K per building and over the buildings "
+                    "with bootstrap intervals, and its rank correlation with the similarity of targets to sources. "
+                    "Resumable: start it again with the same options (docs/experiments.md).")
+    parser.add_argument("--buildings", type=int, default=30, metavar="N", help="how many buildings (default 30)")
+    parser.add_argument("--scale", default="quick", metavar="quick|medium|paper",
+                        help="executions per method and target: quick 8, medium 40, paper 100 with LG (default quick)")
+    add_backend_options(parser, "population", "address of a running Ray cluster or Dask scheduler")
+    parser.add_argument("--workers", type=int, dest="jobs", metavar="W", help="the same as --jobs")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import files
+    from ..experiments.population import PopulationConfig, run_population
+
+    config = PopulationConfig(buildings=args.buildings, scale=args.scale)
+    files.check_folder(args.out, "--out")
+    jobs = jobs_of(args)
+    path = run_population(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
+                          progress=not args.no_progress, allow_long=args.allow_long, command=_command_line(args))
+    print(f"report: {path}")
+    return 0
+
+
+def _command_line(args: argparse.Namespace) -> str:
+    """The command as typed, rebuilt from the parsed options (for POPULATION.md)."""
+    import shlex
+
+    words = ["absprob", "population", "--buildings", str(args.buildings), "--scale", args.scale]
+    for option in ("jobs", "backend", "address", "out"):
+        value = getattr(args, option)
+        if value is not None and not (option == "backend" and value == "loky"):
+            words += [f"--{option}", str(value)]
+    return " ".join(shlex.quote(w) for w in words)
