@@ -21,9 +21,12 @@ from absprob.experiments.population import (
 from absprob.experiments.population_report import render_population
 from absprob.experiments.population_stats import (
     building_gap, choose_library, cross_evaluation, nested_mean, population_gap, rank_relations, split_halves,
-    unseen_share, verdict,
+    verdict,
 )
+from absprob.experiments.config import load_config
+from absprob.experiments.runner import compiled, parsed_policy, reproduce
 from absprob.experiments.store import CellResult
+from absprob.planning.backoff import coverage
 
 FEW = Resampling(resamples=200, seed=3)
 
@@ -153,15 +156,6 @@ def test_verdict_rule():
 # -- similarity on hand-built data ------------------------------------------------------------------
 
 
-def test_unseen_share_leaves_out_goal_states():
-    C = np.array([1.0, 2.0, 3.0, 4.0])
-    unseen = np.array([True, False, True, True])
-    terminal = np.array([False, False, False, True])
-    assert unseen_share(C, unseen, terminal) == pytest.approx(4.0 / 6.0)
-    with pytest.raises(ParameterError, match="no visits"):
-        unseen_share(np.zeros(2), np.array([True, False]), np.array([False, False]))
-
-
 def test_cross_evaluation_by_hand():
     W = np.array([[0.9, 0.4, 0.2], [0.3, 0.8, 0.6], [0.1, 0.5, 0.5]])
     W_star = np.array([0.5, 1.0, 0.8])
@@ -239,6 +233,12 @@ def test_tiny_study_end_to_end(tmp_path):
     for q in data["quantities"]:  # the population's units are the buildings' gaps
         assert data["population"][q]["per_unit"] == pytest.approx([b["gaps"][q]["estimate"] for b in data["buildings"]])
     assert "| c_20 |" in report.read_text() and "Run time:" in report.read_text()
+    # "abstract states no source has" are those outside the generalized policy's table: it covers every source
+    run = reproduce(load_config(out / "runs" / "b01" / "config.toml"), out / "runs" / "b01", jobs=1, progress=False,
+                    records=out / "records")
+    k = run.config.knowledge
+    policy = parsed_policy(run.knowledge.generalized[(0, 3)])
+    assert [coverage(policy, compiled(k.map, s, 0.95, False)).unseen for s in k.sources] == [0, 0, 0]
     # again: every cell read back, the same numbers
     run_population(config, out, jobs=1, progress=False, command="absprob population (test)")
     again = json.loads((out / "population.json").read_text())

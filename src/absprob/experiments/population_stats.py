@@ -15,7 +15,8 @@ equally since each has as many).
 
 Similarity, per building: the share of a target's expected discounted visits to non-goal
 states (C_π of the exact evaluation, from b0, under the generalized policy of all the sources,
-averaged over the orderings' policies) that fall in abstract states no source task has; and
+averaged over the orderings' policies) that fall in abstract states no source task has, which
+are those outside the generalized policy's table (``planning.backoff.coverage``); and
 the cross-evaluation of the sources: the mean over sources i of the mean over the other
 sources j of W_j(π_i) / W*_j, π_i the own policy of source i.
 """
@@ -28,6 +29,7 @@ import numpy as np
 from scipy import stats
 
 from ..errors import ParameterError
+from ..planning.backoff import coverage
 from ..planning.evaluation import evaluate, optimal_values
 from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig
 from .inference import Estimate, Resampling, bh_adjust, paired_difference
@@ -112,16 +114,6 @@ def verdict(low: float, high: float) -> str:
 # -- similarity ----------------------------------------------------------------------------------------
 
 
-def unseen_share(C: np.ndarray, unseen: np.ndarray, terminal: np.ndarray) -> float:
-    """Share of the expected discounted visits ``C`` to non-goal states that fall where ``unseen``."""
-    live = ~np.asarray(terminal, dtype=bool)
-    visits = np.asarray(C, dtype=np.float64)[live]
-    total = visits.sum()
-    if not total > 0:
-        raise ParameterError("no visits to non-goal states")
-    return float(visits[np.asarray(unseen, dtype=bool)[live]].sum() / total)
-
-
 def cross_evaluation(W: np.ndarray, W_star: np.ndarray) -> tuple[float, np.ndarray]:
     """``W[i, j]`` = W of source i's own policy on source j: the mean over i of the mean over
     j != i of W[i, j] / W*_j, and each source's mean."""
@@ -142,13 +134,11 @@ def similarity(config: ReproductionConfig, knowledge: Any) -> dict[str, Any]:
     k, exp = config.knowledge, config.fig10
     gamma = config.learning.gamma
     sources = [compiled(k.map, s, gamma, k.existential) for s in k.sources]
-    seen = {t.abstract_state(s) for t in sources for s in range(t.n_states)}
     generalized = [parsed_policy(knowledge.generalized[(o, exp.n)]) for o in range(len(knowledge.orderings))]
     shares = {}
     for target in exp.targets:
         task = compiled(exp.map, target, gamma, k.existential)
-        unseen = np.array([task.abstract_state(s) not in seen for s in range(task.n_states)])
-        shares[target] = float(np.mean([unseen_share(evaluate(task, p).C, unseen, task.terminal) for p in generalized]))
+        shares[target] = float(np.mean([coverage(p, task).unseen_visits for p in generalized]))
     own = [parsed_policy(knowledge.own[s]) for s in k.sources]
     W = np.array([[evaluate(task, policy).W for task in sources] for policy in own])
     W_star = np.array([optimal_values(task)[1] for task in sources])
@@ -160,16 +150,16 @@ def similarity(config: ReproductionConfig, knowledge: Any) -> dict[str, Any]:
 def rank_relations(gaps: Mapping[str, Sequence[float]], measures: Mapping[str, Sequence[float]]) -> list[dict[str, Any]]:
     """Spearman's ρ (scipy.stats.spearmanr) of every gap against every measure over the buildings,
     with its p-value and the Benjamini-Hochberg adjusted one over all these tests."""
-    rows = []
+    rows: list[dict[str, Any]] = []
+    p_values: list[float] = []
     for gap, g in gaps.items():
         for measure, m in measures.items():
             result = stats.spearmanr(g, m)
-            rows.append({"gap": gap, "measure": measure, "rho": float(result.statistic), "p": float(result.pvalue)})
-    finite = [i for i, r in enumerate(rows) if np.isfinite(r["p"])]
-    adjusted = bh_adjust([rows[i]["p"] for i in finite]) if finite else np.array([])
-    for r in rows:
-        r["p_bh"] = float("nan")
-    for i, q in zip(finite, adjusted):
+            p_values.append(float(result.pvalue))
+            rows.append({"gap": gap, "measure": measure, "rho": float(result.statistic), "p": p_values[-1],
+                         "p_bh": float("nan")})
+    finite = [i for i, p in enumerate(p_values) if np.isfinite(p)]  # a constant column has no ρ (NaN)
+    for i, q in zip(finite, bh_adjust([p_values[i] for i in finite]) if finite else []):
         rows[i]["p_bh"] = float(q)
     return rows
 
@@ -237,4 +227,4 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "")
 
 
 __all__ = ["NO_TRANSFER", "analyse", "building_gap", "choose_library", "cross_evaluation", "population_gap", "rank_relations",
-           "similarity", "split_halves", "unseen_share", "verdict"]
+           "similarity", "split_halves", "verdict"]
