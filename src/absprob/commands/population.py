@@ -39,7 +39,8 @@ def run(args: argparse.Namespace) -> int:
     jobs = jobs_of(args)
     path = run_population(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
                           progress=not args.no_progress, allow_long=args.allow_long, command=_command_line(args))
-    print(f"report: {path}")
+    timing = next((line for line in path.read_text(encoding="utf-8").splitlines() if line.startswith("Run time:")), "")
+    print(f"{timing}\nreport: {path}")
     return 0
 
 

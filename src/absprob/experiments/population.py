@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -292,7 +293,7 @@ def run_population(config: PopulationConfig, out: str | Path, backend: str = "lo
     from .population_stats import analyse
 
     out = Path(out)
-    start = time.perf_counter()
+    start, load = time.perf_counter(), _load()
     files.check_replaceable(out, STUDY_FILES, STUDY_FOLDERS)
     files.make_folder(out, ResultsError, "the population study's folder")
     maps = write_buildings(config, out)
@@ -309,9 +310,17 @@ def run_population(config: PopulationConfig, out: str | Path, backend: str = "lo
     for i, run in enumerate(runs, 1):
         print(f"[{i}/{len(runs)}] {run.label}", flush=True)
         done.append(run_building(run, out, config.early, backend, jobs, address, progress))
-    data = analyse(config, done, time.perf_counter() - start, command)
+    data = analyse(config, done, time.perf_counter() - start, command, [load, _load()])
     files.atomic_write(out / "population.json", json.dumps(data, indent=1, allow_nan=False) + "\n")
     return write_population(data, out)
+
+
+def _load() -> float | None:
+    """The machine's load average over the last minute (None where the system has none)."""
+    try:
+        return os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return None
 
 
 def plain(value: Any) -> Any:

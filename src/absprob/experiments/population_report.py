@@ -48,7 +48,8 @@ def render_population(data: Mapping[str, Any]) -> str:
               f"Run time: {data['seconds']:.1f} s for {n} buildings"
               + (" and the fv2006 reference" if ref else "")
               + f" ({sum(b['computed'] for b in buildings + ([ref] if ref else []))} cells computed, "
-              f"{sum(b['reused'] for b in buildings + ([ref] if ref else []))} read back).", ""]
+              f"{sum(b['reused'] for b in buildings + ([ref] if ref else []))} read back)"
+              + _load_text(data.get("load"), data.get("cpus")) + ".", ""]
     lines += ["## The rule", "",
               f"* **Buildings**: {n} maps from `generate.building`, building k with its size drawn uniformly from "
               f"{c['cells'][0]}-{c['cells'][1]} cells and its layout seed beside it, both from the study seed "
@@ -113,6 +114,12 @@ def render_population(data: Mapping[str, Any]) -> str:
                      f"{_f(b['cross_evaluation'], 3)} | {b['seconds']:.1f} |")
     lines += ["", _cost_line(data), ""]
     return "\n".join(lines)
+
+
+def _load_text(load: Any, cpus: Any) -> str:
+    if not load or None in load:
+        return ""
+    return f"; load average {load[0]:.1f} at the start and {load[1]:.1f} at the end, on {cpus} cores"
 
 
 def _counts(names: list[str]) -> str:

@@ -23,6 +23,7 @@ sources j of W_j(π_i) / W*_j, π_i the own policy of source i.
 
 from __future__ import annotations
 
+import os
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -172,7 +173,8 @@ GAP_QUANTITIES = 2
 (the success share) is the other reading of "rewards", reported beside them."""
 
 
-def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "") -> dict[str, Any]:
+def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
+            load: Sequence[float | None] = (None, None)) -> dict[str, Any]:
     """Every number POPULATION.md shows, from the finished buildings (population.BuildingData)."""
     from ..domains.navigation import load_map
     from .population import LIBRARIES, POPULATION_SCALES, plain
@@ -215,7 +217,7 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "")
     scale = POPULATION_SCALES[config.scale]
     first = done[0].config
     return plain({
-        "command": command, "seconds": seconds, "quantities": quantities,
+        "command": command, "seconds": seconds, "load": list(load), "cpus": os.cpu_count(), "quantities": quantities,
         "config": {"buildings": config.buildings, "scale": config.scale, "seed": config.seed,
                    "cells": [config.cells_low, config.cells_high], "sources": config.sources,
                    "targets": config.targets, "early": config.early, "executions": scale.executions,
