@@ -305,7 +305,7 @@ def run_population(config: PopulationConfig, out: str | Path, backend: str = "lo
         Store(files.inside(out, out / "runs" / f"{run.label}-c{config.early}"), run.early.fingerprint()).close()
     files.make_folder(out / "records", ResultsError, "the records folder")
     files.atomic_write(out / "records" / ".gitignore", "# the study's raw records: rebuilt by the study itself\n*\n")
-    print(f"{len(runs)} runs of {work_line(runs[0].config)}", flush=True)
+    print(f"{len(runs)} buildings, each with a c_{config.early} twin; the first: {work_line(runs[0].config)}", flush=True)
     done = []
     for i, run in enumerate(runs, 1):
         print(f"[{i}/{len(runs)}] {run.label}", flush=True)
