@@ -13,9 +13,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .. import files  # noqa: E402
+from .population_stats import verdict  # noqa: E402
 
 MEASURES = {"unseen_share": "share of target visits in abstract states no source has",
             "cross_evaluation": "cross-evaluation of the sources (mean W_j(π_i) / W*_j, j ≠ i)"}
+PAPER_EXECUTIONS = 100
 VERDICT_RULE = ("the claim holds over buildings when the population interval lies above 0, does not hold when it "
                 "lies below 0, and is unclear otherwise")
 
@@ -43,8 +45,12 @@ def render_population(data: Mapping[str, Any]) -> str:
     lines = ["# A population of buildings: does the generalized policy beat the best library beyond fv2006?", ""]
     if data["command"]:
         lines += [f"Command: `{data['command']}`", ""]
+    smaller = ("" if c["executions"] >= PAPER_EXECUTIONS else
+               f" This is a smaller run than the paper's {PAPER_EXECUTIONS} executions per method and target: its "
+               "intervals are wider, and the last line of this page says what the paper's size would take.")
     lines += [f"Scale `{c['scale']}`: {c['executions']} executions per method and target ({c['orderings']} orderings "
-              f"of the {c['sources']} sources), K = {c['episodes']} episodes, methods {', '.join(c['methods'])}.", "",
+              f"of the {c['sources']} sources), K = {c['episodes']} episodes, methods {', '.join(c['methods'])}."
+              + smaller, "",
               f"Run time: {data['seconds']:.1f} s for {n} buildings"
               + (" and the fv2006 reference" if ref else "")
               + f" ({sum(b['computed'] for b in buildings + ([ref] if ref else []))} cells computed, "
@@ -81,6 +87,10 @@ def render_population(data: Mapping[str, Any]) -> str:
                      f"buildings; verdict: **{g['verdict']}** by the rule above. It is positive on "
                      f"{g['positive']} of {g['units']} buildings"
                      + (f"; on fv2006 it is {_interval(ref['gaps'][q])}." if ref else "."))
+    if ref:
+        lines.append(f"* fv2006 alone, by the same rule on its own interval: at {q_early} **{_verdict_of(ref['gaps'][q_early])}**, "
+                     f"at {q_long} **{_verdict_of(ref['gaps'][q_long])}**; over the buildings: at {q_early} "
+                     f"**{pop[q_early]['verdict']}**, at {q_long} **{pop[q_long]['verdict']}**.")
     lines.append(f"* Read as success rates ({q_success}, the share of episodes that reached the goal), the gap is "
                  f"{_interval(pop[q_success])}: **{pop[q_success]['verdict']}**.")
     chosen = {q: _counts([b["gaps"][q]["chosen"] for b in buildings]) for q in (q_early, q_long)}
@@ -116,6 +126,10 @@ def render_population(data: Mapping[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _verdict_of(g: Mapping[str, Any]) -> str:
+    return verdict(g["low"], g["high"])
+
+
 def _load_text(load: Any, cpus: Any) -> str:
     if not load or None in load:
         return ""
@@ -137,9 +151,9 @@ def _cost_line(data: Mapping[str, Any]) -> str:
         return "Per-cell costs: not measured (this run read cells back from an earlier one)."
     planning = sum(r["planning_seconds"] for r in runs)
     learning = sum(r["seconds"] - r["planning_seconds"] for r in runs)
-    paper = planning + learning * 100 / c["executions"]
+    paper = planning + learning * PAPER_EXECUTIONS / c["executions"]
     return (f"Measured costs: planning {planning:.1f} s and learning {learning:.1f} s for {len(runs)} runs of "
-            f"{c['executions']} executions; at the paper's 100 executions per method and target the same runs would "
+            f"{c['executions']} executions; at the paper's {PAPER_EXECUTIONS} executions per method and target the same runs would "
             f"take about {paper:.0f} s ({paper / 60:.0f} min) on the same machine, LG's grouping not included.")
 
 
