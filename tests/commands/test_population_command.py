@@ -53,3 +53,11 @@ def test_out_whose_maps_folder_is_a_link(tmp_path, capsys):
     os.symlink(tmp_path / "other", out / "maps")
     err = _error(capsys, ["population", "--buildings", "1", "--out", str(out), "--no-progress"])
     assert "maps: it is a symbolic link" in err and not os.listdir(tmp_path / "other")
+
+
+def test_a_study_beyond_an_hour_needs_allow_long(tmp_path, capsys):
+    out = tmp_path / "out"
+    err = _error(capsys, ["population", "--buildings", "200", "--scale", "paper", "--workers", "1", "--out", str(out),
+                          "--no-progress"])
+    assert "the population study (200 buildings and fv2006 at the paper scale) implies up to about" in err
+    assert "give --allow-long to run it anyway" in err

@@ -33,10 +33,10 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from .. import files
-from ..checks import LIMITS, check_range
+from ..checks import ITERATION_SECONDS, LIMITS, STEP_SECONDS, check_range, check_work
 from ..domains.navigation.generate import MIN_CELLS, building
 from ..errors import ParameterError, ResultsError
-from .cells import Cell, check_run, derived_seed, work_line
+from .cells import Cell, check_run, derived_seed, implied_work, work_line
 from .config import GENERALIZED, GROUPED, NO_TRANSFER, KnowledgeConfig, ReproductionConfig, TransferConfig, scale_config
 from .inference import Resampling
 from .runner import Knowledge, reproduce
@@ -300,6 +300,9 @@ def run_population(config: PopulationConfig, out: str | Path, backend: str = "lo
     runs = study_runs(config, maps)
     for run in runs:  # every run before the first: a long one would stop the study half-way
         check_run(run.config, f"building {run.label}", allow_long, jobs)
+    check_work(sum(_work_seconds(r.config) + _work_seconds(r.early) for r in runs),
+               f"the population study ({config.buildings} buildings{' and fv2006' if config.reference else ''} at the "
+               f"{config.scale} scale)", allow_long, jobs)
     for run in runs:  # claim every folder first: one holding another configuration stops the study now
         Store(files.inside(out, out / "runs" / run.label), run.config.fingerprint()).close()
         Store(files.inside(out, out / "runs" / f"{run.label}-c{config.early}"), run.early.fingerprint()).close()
@@ -313,6 +316,12 @@ def run_population(config: PopulationConfig, out: str | Path, backend: str = "lo
     data = analyse(config, done, time.perf_counter() - start, command, [load, _load()])
     files.atomic_write(out / "population.json", json.dumps(data, indent=1, allow_nan=False) + "\n")
     return write_population(data, out)
+
+
+def _work_seconds(config: ReproductionConfig) -> float:
+    """A run's implied work on one core (its learning steps and planning iterations at most)."""
+    steps, iterations, _ = implied_work(config)
+    return steps * STEP_SECONDS + iterations * ITERATION_SECONDS
 
 
 def _load() -> float | None:
