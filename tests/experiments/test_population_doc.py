@@ -10,7 +10,7 @@ import pytest
 
 from absprob.domains.navigation import parse_map
 from absprob.experiments.population import PopulationConfig, building_specs, building_text
-from absprob.experiments.population_report import render_population
+from absprob.experiments.population_report import render_population, summary_paragraph
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
 FOLDER = DOCS / "population"
@@ -49,3 +49,8 @@ def test_the_populations_units_are_the_buildings_gaps(data):
 def test_experiments_page_quotes_the_studys_run_time(data):
     text = (DOCS / "experiments.md").read_text(encoding="utf-8")
     assert f"{data['seconds']:.0f} s" in text.split("## The population study")[1]
+
+
+def test_readme_paragraph_is_generated_from_the_data(data):
+    readme = " ".join((DOCS.parent / "README.md").read_text(encoding="utf-8").split())
+    assert summary_paragraph(data) in readme

@@ -136,6 +136,23 @@ def _load_text(load: Any, cpus: Any) -> str:
     return f"; load average {load[0]:.1f} at the start and {load[1]:.1f} at the end, on {cpus} cores"
 
 
+def summary_paragraph(data: Mapping[str, Any]) -> str:
+    """The README's paragraph on the population study, from its data (a test keeps them equal)."""
+    c, pop = data["config"], data["population"]
+    q_early, q_long, q_success = data["quantities"]
+    n = len(data["buildings"])
+
+    def part(q: str) -> str:
+        g = pop[q]
+        return f"{_interval(g)}, {g['verdict']}, positive on {g['positive']} of {g['units']}"
+
+    return (f"Beyond fv2006, on {n} generated buildings ([docs/population/POPULATION.md]"
+            f"(docs/population/POPULATION.md), the `{c['scale']}` scale: {c['executions']} executions per method and "
+            f"target), the generalized policy minus the best library (chosen on half of the executions, measured on "
+            f"the other) is at {q_long} {part(q_long)}; at {q_early} {part(q_early)}; on the success rate "
+            f"{part(q_success)}.")
+
+
 def _counts(names: list[str]) -> str:
     out = {name: names.count(name) for name in sorted(set(names), key=names.index)}
     return ", ".join(f"{name} {count}×" for name, count in sorted(out.items(), key=lambda item: -item[1]))
