@@ -28,7 +28,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -347,4 +347,4 @@ def plain(value: Any) -> Any:
     return value
 
 
-__all__: Sequence[str] = ("PopulationConfig", "building_specs", "run_population", "study_runs")
+__all__ = ["PopulationConfig", "building_specs", "run_population", "study_runs"]

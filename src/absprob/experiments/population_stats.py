@@ -32,7 +32,7 @@ from scipy import stats
 from ..errors import ParameterError
 from ..planning.backoff import coverage
 from ..planning.evaluation import evaluate, optimal_values
-from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig
+from .config import GENERALIZED, ReproductionConfig
 from .inference import Estimate, Resampling, bh_adjust, paired_difference
 
 Nested = Mapping[str, Sequence[np.ndarray]]
@@ -228,5 +228,5 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
         "buildings": buildings, "reference": reference, "population": population, "relations": relations})
 
 
-__all__ = ["NO_TRANSFER", "analyse", "building_gap", "choose_library", "cross_evaluation", "population_gap", "rank_relations",
+__all__ = ["analyse", "building_gap", "choose_library", "cross_evaluation", "population_gap", "rank_relations",
            "similarity", "split_halves", "verdict"]
