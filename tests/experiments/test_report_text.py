@@ -11,7 +11,8 @@ import pytest
 
 from absprob.experiments.report import write_report
 from absprob.experiments.runner import reproduce
-from absprob.experiments.verdict_rules import NOT_TESTED, VERDICTS, doc_link
+from absprob.experiments.claims import read_claims
+from absprob.experiments.verdicts import NOT_TESTED, VERDICTS, doc_link
 
 from .conftest import tiny_config
 
@@ -58,8 +59,11 @@ def test_claims_the_design_cannot_test_say_so(report):
     assert ("| Fig. 12: L25 slightly better than L50 and L100 | not measured: needs L25, L50 and L100 | "
             f"**{NOT_TESTED}** |") in text
     assert re.search(rf"\| library sizes after 3 tasks are 1, 5, 11, 20 \| .* \| \*\*{NOT_TESTED}\*\* \|", text)
-    claims = json.loads((out / "summary.json").read_text())["claims"]
-    assert {c[2] for c in claims} <= set(VERDICTS)
-    untested = {c[0]: c for c in claims if c[2] == NOT_TESTED}
-    assert untested["Fig. 12: L25 slightly better than L50 and L100"][4] is None  # no deciding number
-    assert all(c[2] != "unclear" or not c[1].startswith("not measured") for c in claims)
+    raw = json.loads((out / "summary.json").read_text())
+    claims = read_claims(raw)
+    assert {c.verdict for c in claims} <= set(VERDICTS)
+    untested = {c.text: c for c in claims if c.verdict == NOT_TESTED}
+    assert untested["Fig. 12: L25 slightly better than L50 and L100"].figure == "Fig. 12"
+    row = next(c for c in raw["claims"] if c["text"] == "Fig. 12: L25 slightly better than L50 and L100")
+    assert row["value"] is None  # no deciding number
+    assert all(c.verdict != "unclear" or not c.measured.startswith("not measured") for c in claims)

@@ -212,12 +212,12 @@ def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
     report = (out / "REPORT.md").read_text()
     assert "| method | c_K | 95% CI | success | 95% CI |" in report
     assert 0 <= summary["fig10"]["L25"]["success_lo"] <= summary["fig10"]["L25"]["success"] <= summary["fig10"]["L25"]["success_hi"] <= 1
-    claims = {c[0]: c for c in summary["claims"]}
+    claims = {c["text"]: c for c in summary["claims"]}
     row = claims["Fig. 10: every transfer method beats no transfer on average (c_40)"]
-    assert row[2] in ("holds", "does not hold", "unclear")
+    assert row["verdict"] in ("holds", "does not hold", "unclear")
     t = summary["fig10"]
     paper = [m for m in t if m not in ("no_transfer", "LG")]  # LG is not in the paper's claims
-    assert row[4] == pytest.approx(min(t[m]["mean"] for m in paper) - t["no_transfer"]["mean"])
+    assert row["value"] == pytest.approx(min(t[m]["mean"] for m in paper) - t["no_transfer"]["mean"])
     assert "Fig. 12: every transfer method beats no transfer on average (c_40)" in claims
 
 

@@ -119,7 +119,8 @@ def test_bootstrap_is_stratified_and_seeded():
 
 
 def test_verdict_of_a_claimed_positive_difference() -> None:
-    from absprob.experiments.report import _combine_verdicts, _order_verdict
+    from absprob.experiments.verdicts import combine_verdicts as _combine_verdicts
+    from absprob.experiments.verdicts import order_verdict as _order_verdict
 
     assert _order_verdict(0.1, 0.01) == "holds"
     assert _order_verdict(-0.1, 0.01) == "does not hold"
@@ -173,7 +174,8 @@ def test_bootstrap_interval_of_non_negative_data_never_goes_below_zero():
 
 
 def test_underflowed_p_values_print_as_below_1e_300():
-    from absprob.experiments.report import _p, _p_is
+    from absprob.experiments.significance import format_p as _p
+    from absprob.experiments.significance import p_is as _p_is
 
     assert _p(0.0) == "< 1e-300" and _p(1e-301) == "< 1e-300" and _p(0.01234) == "0.012" and _p(1e-300) == "1e-300"
     assert f"p{_p_is(0.0)}" == "p < 1e-300" and f"p{_p_is(0.5)}" == "p=0.5"

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import re
 import time
 import tomllib
@@ -26,12 +27,13 @@ from .. import files
 from ..checks import cut, shown
 from ..errors import AbsprobError, FileFormatError, ParameterError
 from .cells import work_line
+from .claims import read_claims
 from .config import ConfigReader, PlacementConfig, ReproductionConfig, config_toml
 from .figures import sensitivity_figure
 from .report import write_report
 from .runner import reproduce
 from .store import Store
-from .verdict_rules import NOT_TESTED, VERDICTS
+from .verdicts import NOT_TESTED, VERDICTS
 
 MARK = {"holds": "✓", "does not hold": "✗", "unclear": "?", NOT_TESTED: "n/t"}
 BASELINE = "baseline"
@@ -225,9 +227,15 @@ def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs:
 # -- the study's report ----------------------------------------------------------------------------
 
 
+def _rows(run: Mapping[str, Any]) -> list[tuple[str, str, str, str, float | None]]:
+    """(claim, measured, verdict, decider, value) of each claim of one run's summary.json."""
+    return [(c.key, c.measured, c.verdict, c.decider, c.value if math.isfinite(c.value) else None)
+            for c in read_claims(run["numbers"])]
+
+
 def verdict_table(run: Mapping[str, Any]) -> dict[str, str]:
     """claim → verdict of one run (from its summary.json numbers)."""
-    return {c[0]: c[2] for c in run["numbers"]["claims"]}
+    return {c[0]: c[2] for c in _rows(run)}
 
 
 def count_verdicts(tables: Sequence[Mapping[str, str]]) -> dict[str, Counter]:
@@ -245,10 +253,10 @@ def count_verdicts(tables: Sequence[Mapping[str, str]]) -> dict[str, Counter]:
 def verdict_moves(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, Any]]) -> dict[str, list[dict[str, Any]]]:
     """Per claim of the baseline, the variants whose verdict differs from the baseline's, with the
     deciding quantity before and after; also every variant's value (for the range)."""
-    base = {c[0]: c for c in baseline["numbers"]["claims"]}
+    base = {c[0]: c for c in _rows(baseline)}
     out: dict[str, list[dict[str, Any]]] = {claim: [] for claim in base}
     for run in variants:
-        for c in run["numbers"]["claims"]:
+        for c in _rows(run):
             if c[0] in base:
                 out[c[0]].append({"run": run["name"], "verdict": c[2], "value": c[4],
                                   "flips": c[2] != base[c[0]][2]})
@@ -267,7 +275,7 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
     baseline = next(r for r in done if r["kind"] == "baseline")
     variants = [r for r in done if r["kind"] == "variant"]
     placements = [r for r in done if r["kind"] == "placement"]
-    claims = [c[0] for c in baseline["numbers"]["claims"]]
+    claims = [c[0] for c in _rows(baseline)]
     short = {r["name"]: ("base" if r["kind"] == "baseline" else f"v{i}" if r["kind"] == "variant" else f"p{r['value']}")
              for i, r in enumerate(done)}
     lines = [f"# Sensitivity of the verdicts (scale `{scale}`)", ""]
@@ -325,7 +333,7 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
                   "| --- | --- | --- | --- | --- | --- | --- |"]
         for claim in claims:
             c = counts.get(claim, Counter())
-            values = [x[4] for r in placements for x in r["numbers"]["claims"] if x[0] == claim and x[4] is not None]
+            values = [x[4] for r in placements for x in _rows(r) if x[0] == claim and x[4] is not None]
             span = f"{min(values):.4g}, {max(values):.4g}" if values else "n/a"
             lines.append(f"| {claim} | {tables[BASELINE].get(claim, '—')} | {c['holds']} | {c['does not hold']} | "
                          f"{c['unclear']} | {c[NOT_TESTED]} | {span} |")
@@ -337,7 +345,7 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
 
 
 def _moves_section(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, Any]]) -> list[str]:
-    base = {c[0]: c for c in baseline["numbers"]["claims"]}
+    base = {c[0]: c for c in _rows(baseline)}
     lines = []
     for claim, moves in verdict_moves(baseline, variants).items():
         _, _, verdict, decider, value = base[claim]

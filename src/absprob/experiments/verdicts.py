@@ -1,9 +1,9 @@
-"""How REPORT.md decides a claim's verdict, in words (printed in every report), and the verdict
-of a claim the configuration cannot test.
+"""The verdicts of the report's claims: the rules that turn a measured difference into holds /
+does not hold / unclear, the verdict of a claim the configuration cannot test, and the same
+rules in words (printed in every report).
 
-The words follow the code of ``report.py`` and ``extra_methods.py`` rule by rule: a change of a
-rule there changes its sentence here (tests/experiments/test_report_text.py checks the report
-carries it).
+The words follow the code of the rules here rule by rule: a change of a rule changes its
+sentence (tests/experiments/test_report_text.py checks the report carries it).
 """
 
 from __future__ import annotations
@@ -11,8 +11,33 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import numpy as np
+
 NOT_TESTED = "not tested at this scale"
 VERDICTS = ("holds", "does not hold", "unclear", NOT_TESTED)
+ALPHA = 0.05
+
+
+def order_verdict(diff: float, p: float, alpha: float = ALPHA) -> str:
+    """A claimed positive difference: holds if positive and significant, does not hold if
+    negative and significant, unclear otherwise."""
+    if p < alpha:
+        return "holds" if diff > 0 else "does not hold" if diff < 0 else "unclear"
+    return "unclear"
+
+
+def combine_verdicts(verdicts: list[str]) -> str:
+    """A claim made of several pairs: holds when every pair holds, does not hold as soon as one
+    does not hold, unclear otherwise."""
+    if all(v == "holds" for v in verdicts):
+        return "holds"
+    return "does not hold" if "does not hold" in verdicts else "unclear"
+
+
+def ordering_verdict(margins: list[float], p: list[float] | np.ndarray, alpha: float = ALPHA) -> str:
+    """"A better than each B": each pair by :func:`order_verdict`, combined."""
+    each = [order_verdict(d, q, alpha) for d, q in zip(margins, p)]
+    return combine_verdicts(each) if each else "unclear"
 
 DOCS = Path(__file__).resolve().parents[3] / "docs"
 """The repository's docs/ folder (absent from an installed package: then pages are named, not linked)."""
@@ -27,11 +52,6 @@ def doc_link(page: str, out: Path, docs: Path = DOCS) -> str:
         return f"`docs/{page}` of the absprob repository"
     anchor = f"#{page.split('#', 1)[1]}" if "#" in page else ""
     return f"[docs/{page}]({Path(os.path.relpath(path, out.resolve())).as_posix()}{anchor})"
-
-
-def untested(claim: str, needs: str, decider: str) -> tuple:
-    """The claim row of a claim the configuration lacks the methods, episodes or n values for."""
-    return (claim, f"not measured: needs {needs}", NOT_TESTED, decider, float("nan"))
 
 
 def rules_section(out: Path) -> str:
