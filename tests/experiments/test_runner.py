@@ -202,7 +202,7 @@ def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
     cell = next(c for c in sorted(run.results) if c.method == "L25")
     key, args = cell_job_args(run.config, run.knowledge, cell)
     _, result = learn_job(*args)
-    *_, learning, policies, seed, _digests = args
+    *_, learning, policies, seed, _digests, _windows = args
     direct = run_learning(compiled(args[1], cell.target, args[2], args[3]), [AbstractPolicy.from_dict(p) for p in policies],
                           LearningConfig(**{**learning, "episodes": cell.episodes}), executions=cell.executions, seed=seed)
     np.testing.assert_array_equal(result.success, direct.reached.sum(axis=1) / cell.episodes)
@@ -295,3 +295,37 @@ def test_planning_time_is_part_of_the_run_time(first_run):
     assert 0.0 < run.planning_seconds < run.seconds
     again = reproduce(tiny_config(), out, jobs=1, progress=False)
     assert again.computed == 0 and 0.0 < again.planning_seconds <= again.seconds
+
+
+def test_cells_keep_each_executions_window_means_of_gain_and_success(first_run):
+    from absprob.experiments.runner import cell_job_args, compiled
+    from absprob.learning import LearningConfig, run_learning
+    from absprob.policies import AbstractPolicy
+
+    _, run = first_run
+    cell = next(c for c in sorted(run.results) if c.method == "L50" and c.experiment == "10")
+    _, args = cell_job_args(run.config, run.knowledge, cell)
+    *_, learning, policies, seed, _digests, windows = args
+    assert windows == ((1, 10), (11, 40))  # the default windows clipped to the 40 episodes
+    direct = run_learning(compiled(args[1], cell.target, args[2], args[3]), [AbstractPolicy.from_dict(p) for p in policies],
+                          LearningConfig(**{**learning, "episodes": cell.episodes}), executions=cell.executions, seed=seed)
+    stored = run.results[cell]
+    np.testing.assert_array_equal(stored.windows, [[1, 10], [11, 40]])
+    for w, (a, b) in enumerate(windows):
+        np.testing.assert_allclose(stored.window_gain[:, w], direct.gains[:, a - 1:b].sum(axis=1) / (b - a + 1), rtol=1e-12)
+        np.testing.assert_allclose(stored.window_success[:, w], direct.reached[:, a - 1:b].sum(axis=1) / (b - a + 1))
+    # the area under c_k is not the window mean, but the last window ends at K: K c_K = Σ of the windows' sums
+    np.testing.assert_allclose(stored.final * 40, stored.window_gain[:, 0] * 10 + stored.window_gain[:, 1] * 30, rtol=1e-12)
+
+
+def test_other_windows_leave_the_learning_results_and_the_fingerprint_unchanged(first_run, tmp_path):
+    from absprob.experiments.config import EvaluationConfig
+
+    _, run = first_run
+    config = run.config.replace(evaluation=EvaluationConfig(windows=((1, 40),)), experiments=("10",),
+                                fig10=dataclasses.replace(run.config.fig10, methods=("L25",)))
+    assert config.fingerprint() == run.config.replace(experiments=("10",), fig10=config.fig10).fingerprint()
+    again = reproduce(config, tmp_path, jobs=1, progress=False)
+    for cell, result in again.results.items():
+        np.testing.assert_array_equal(result.final, run.results[cell].final)
+        np.testing.assert_allclose(result.window_gain[:, 0], result.final, rtol=1e-12)

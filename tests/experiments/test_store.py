@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -209,3 +210,36 @@ def test_a_run_folder_whose_fixed_files_are_not_ours_is_refused_before_any_work(
     with pytest.raises(WriteError, match=message):
         Store(run, {"a": 1})
     assert sorted(p.name for p in run.iterdir()) == before and not (tmp_path / "elsewhere.md").exists()
+
+
+WINDOWS = ((1, 2), (3, 4))
+
+
+def windowed() -> CellResult:
+    return dataclasses.replace(result(), windows=np.array(WINDOWS, dtype=np.int64),
+                               window_gain=np.array([[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]]),
+                               window_success=np.array([[0.0, 1.0], [0.5, 1.0], [1.0, 1.0]]))
+
+
+def test_per_window_means_round_trip_and_other_windows_are_recomputed(tmp_path, capsys):
+    store = Store(tmp_path, {"a": 1})
+    store.save_cell(CELL, KEY, windowed())
+    back = store.load_cell(CELL, KEY, WINDOWS)
+    np.testing.assert_array_equal(back.window_gain, windowed().window_gain)
+    np.testing.assert_array_equal(back.window_success, windowed().window_success)
+    assert store.load_cell(CELL, KEY, ((1, 4),)) is None
+    assert "its windows [[1, 2], [3, 4]] are not [evaluation] windows [[1, 4]]; the cell is computed again" \
+        in capsys.readouterr().err
+
+
+def test_cell_stored_before_the_per_window_means_is_recomputed_with_a_message(tmp_path, capsys):
+    store = Store(tmp_path, {"a": 1})
+    arrays = {n: a for n, a in windowed().arrays().items() if not n.startswith("window")}
+    header = {"format": "absprob-results", "version": 1, "kind": "cell", "cell": CELL.identity, "key": KEY,
+              "key_sha256": sha256(KEY), "checksums": {n: _array_hash(a) for n, a in arrays.items()}}
+    path = store.cell_path(CELL, KEY)
+    path.parent.mkdir(parents=True)
+    np.savez(path, header=np.array(json.dumps(header)), **arrays)
+    assert store.load_cell(CELL, KEY, WINDOWS) is None
+    assert "stored without the per-window means of [evaluation] windows (an older format); the cell is computed " \
+        "again" in capsys.readouterr().err

@@ -187,6 +187,50 @@ class SizesConfig:
     n: int = 20
 
 
+WINDOWS = ((1, 10), (11, 100), (101, 1000), (1001, 2000))
+
+
+@dataclass(frozen=True)
+class EvaluationConfig:
+    """How the report judges the claims, declared before any run (docs/decisions.md says why
+    these defaults). It changes no learning result: it is left out of the fingerprint and of
+    the cells' keys, and a stored cell whose windows differ is computed again."""
+
+    windows: tuple[tuple[int, int], ...] = WINDOWS
+    """Windows of episodes [a, b] (1-based, inclusive) over which each execution's mean gain and
+    success are kept; clipped to an experiment's episodes (a window starting beyond them is dropped)."""
+    resamples: int = 2000
+    """Bootstrap resamples per interval."""
+    level: float = 0.95
+    """Confidence level of every interval."""
+    seed: int = 2014
+    """Seed of the resampling."""
+    margin: float = 0.01
+    """Equivalence margin of a "cannot be told apart" claim on the discounted gain (TOST)."""
+    success_margin: float = 0.02
+    """Equivalence margin on the success rate (a share of episodes)."""
+    alpha: float = 0.05
+    """Level of every test (after Benjamini-Hochberg where a claim makes several comparisons)."""
+
+    def __post_init__(self) -> None:
+        if not self.windows:
+            raise ParameterError("evaluation.windows is empty: declare at least one window [a, b]")
+        for w in self.windows:
+            if len(w) != 2 or any(isinstance(x, bool) or not isinstance(x, int) for x in w) or not 1 <= w[0] <= w[1]:
+                raise ParameterError(f"evaluation.windows: {shown(list(w))} is not a window [a, b] of episodes "
+                                     "with 1 <= a <= b")
+        _check_int("evaluation.resamples", self.resamples, 100, 10**7)
+        check_range("evaluation.level", self.level, 0.0, 1.0, low_open=True, high_open=True)
+        _check_int("evaluation.seed", self.seed, *LIMITS["seed"])
+        check_range("evaluation.margin", self.margin, 0.0, None, low_open=True)
+        check_range("evaluation.success_margin", self.success_margin, 0.0, 1.0, low_open=True)
+        check_range("evaluation.alpha", self.alpha, 0.0, 0.5, low_open=True, high_open=True)
+
+    def windows_for(self, episodes: int) -> tuple[tuple[int, int], ...]:
+        """The windows of an experiment of ``episodes`` episodes: clipped, those beyond dropped."""
+        return tuple((a, min(b, episodes)) for a, b in self.windows if a <= episodes)
+
+
 @dataclass(frozen=True)
 class ReproductionConfig:
     """The whole reproduction: what to run and every parameter the results depend on."""
@@ -207,6 +251,7 @@ class ReproductionConfig:
     fig12: TransferConfig = field(default_factory=lambda: TransferConfig(map="newdomain", targets=_goals("T", 10)))
     sizes: SizesConfig = field(default_factory=SizesConfig)
     placement: PlacementConfig = field(default_factory=PlacementConfig)
+    evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
 
     def __post_init__(self) -> None:
         if self.scale not in SCALES:
@@ -284,9 +329,10 @@ class ReproductionConfig:
         return _to_plain(self)
 
     def fingerprint(self) -> dict[str, Any]:
-        """What the results depend on: everything except the choice of experiments."""
+        """What the results depend on: everything except the choice of experiments and how
+        the report judges them."""
         data = self.to_dict()
-        del data["experiments"], data["scale"]
+        del data["experiments"], data["scale"], data["evaluation"]
         return data
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 import joblib
+import numpy as np
 from tqdm import tqdm
 
 from ..domains.navigation import load_map
@@ -31,7 +32,7 @@ from .backends import BackendError, lost_worker, open_backend
 from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
 from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, group_count, is_grouped, library_name, save_config
 from .placement import apply_placement
-from .statistics import cumulative_average
+from .statistics import cumulative_average, window_means
 from .store import CellResult, Store, policy_hash, sha256
 
 
@@ -96,9 +97,11 @@ def _parse(digest: str, policy: dict[str, Any]) -> AbstractPolicy:
 
 
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
-              policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None) -> tuple[Cell, CellResult]:
+              policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None,
+              windows: tuple[tuple[int, int], ...] = ()) -> tuple[Cell, CellResult]:
     """One cell: its executions of PRQ-learning (or of Q-learning without transfer).
-    ``digests`` are the policies' content hashes (the cell's key has them already)."""
+    ``digests`` are the policies' content hashes (the cell's key has them already); each
+    execution's mean gain and success over each of ``windows`` are kept too."""
     task = compiled(map_name, cell.target, gamma, existential)
     config = LearningConfig(**{**learning, "episodes": cell.episodes})
     policy_set = [parsed_policy(p, d) for p, d in zip(policies, digests or [None] * len(policies))]
@@ -106,7 +109,8 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
     c = cumulative_average(result.gains, axis=1)
     mean = c.mean(axis=0)
     return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()),
-                            result.reached.mean(axis=1))
+                            result.reached.mean(axis=1), np.array(windows, dtype=np.int64).reshape(-1, 2),
+                            window_means(result.gains, windows), window_means(result.reached, windows))
 
 
 # -- knowledge ---------------------------------------------------------------------------------
@@ -263,7 +267,8 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
                  "existential": config.knowledge.existential},
         "policies": list(digests),
     }
-    return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
+    return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests,
+                 config.evaluation.windows_for(cell.episodes))
 
 
 @dataclass
@@ -315,7 +320,7 @@ def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool
     for cell in cells:
         key, args = cell_job_args(config, knowledge, cell)
         keys[cell] = key
-        stored = store.load_cell(cell, key)
+        stored = store.load_cell(cell, key, args[-1])
         if stored is None:
             pending.append(args)
         else:

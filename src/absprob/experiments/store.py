@@ -21,6 +21,7 @@ import math
 import os
 import sys
 import zipfile
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,6 +39,9 @@ VERSION = 1
 RECORD_FOLDERS = ("planning", "cells")  # under the records folder
 RUN_FOLDERS = ("figures",)  # under the output folder (written by the report)
 CELL_ARRAYS = ("header", "mean", "m2", "final", "steps", "success")
+WINDOW_ARRAYS = ("windows", "window_gain", "window_success")
+"""Per execution, the mean gain and success over each window of [evaluation] windows (absent
+from cells stored before they were kept: such a cell is computed again)."""
 RUN_FILES = ("run.json", "config.toml", "REPORT.md", "summary.json", "figures/fig8_map.png", "figures/fig9_map.png",
              "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png")
 """The files of fixed names a run writes in its folder (this store, the runner, the report)."""
@@ -64,14 +68,19 @@ def policy_hash(policy_dict: dict[str, Any]) -> str:
 class CellResult:
     """What a cell keeps: per episode k the mean and the sum of squared deviations (M2) of the
     cumulative average c_k over the block's executions, each execution's final c_K, the
-    environment steps taken (for the progress bar and the report) and each execution's success
-    rate (the share of its episodes that reached the goal)."""
+    environment steps taken (for the progress bar and the report), each execution's success
+    rate (the share of its episodes that reached the goal) and, per window of episodes
+    (``windows``, rows [a, b]), each execution's mean gain and success there."""
 
     mean: np.ndarray
     m2: np.ndarray
     final: np.ndarray
     steps: int
     success: np.ndarray
+    windows: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    window_gain: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
+    """executions x windows."""
+    window_success: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def count(self) -> int:
@@ -79,7 +88,8 @@ class CellResult:
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64),
-                "success": self.success}
+                "success": self.success, "windows": self.windows, "window_gain": self.window_gain,
+                "window_success": self.window_success}
 
 
 class Store:
@@ -192,9 +202,10 @@ class Store:
         name = cell.identity.replace("/", "_")
         return files.inside(self.records, self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz")
 
-    def load_cell(self, cell: Cell, key: dict[str, Any]) -> CellResult | None:
-        """The stored result of the cell under this key, or None when missing, corrupt or of an
-        older format (without the success rates): such a cell is computed again."""
+    def load_cell(self, cell: Cell, key: dict[str, Any], windows: tuple[tuple[int, int], ...] = ()) -> CellResult | None:
+        """The stored result of the cell under this key, or None when missing, corrupt, of an
+        older format (without the success rates or the per-window means) or kept for other
+        ``windows``: such a cell is computed again (with a warning naming why)."""
         path = self.cell_path(cell, key)
         if not os.path.lexists(path):
             return None
@@ -203,7 +214,12 @@ class Store:
                                str(path))
         try:
             data = files.read_bytes(path, ResultsError, "the stored cell", files.MAX_CELL_BYTES)
-            arrays = read_arrays(data, CELL_ARRAYS)
+            with zipfile.ZipFile(io.BytesIO(data)) as archive:
+                stored = set(archive.namelist())
+            if any(f"{name}.npy" not in stored for name in WINDOW_ARRAYS) and "header.npy" in stored:
+                self._warn(path, "it was stored without the per-window means of [evaluation] windows (an older format)")
+                return None
+            arrays = read_arrays(data, CELL_ARRAYS + WINDOW_ARRAYS)
             header = files.parse_json(str(arrays.pop("header")[()]), str(path), ResultsError)
         except (AbsprobError, OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as e:
             self._warn(path, f"unreadable ({str(e).splitlines()[0][:120]})")
@@ -221,8 +237,16 @@ class Store:
                 or arrays["mean"].shape != (cell.episodes,) or arrays["steps"].shape != (1,):
             self._warn(path, "its arrays have the wrong shapes")
             return None
+        wanted = np.array(windows, dtype=np.int64).reshape(-1, 2)
+        if arrays["windows"].shape != wanted.shape or not np.array_equal(arrays["windows"], wanted):
+            self._warn(path, f"its windows {arrays['windows'].tolist()} are not [evaluation] windows {wanted.tolist()}")
+            return None
+        if len(wanted) and any(arrays[n].shape != (cell.executions, len(wanted)) for n in ("window_gain", "window_success")):
+            self._warn(path, "its per-window means have the wrong shapes")
+            return None
         self.reads += 1
-        return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]), arrays["success"])
+        return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]), arrays["success"],
+                          arrays["windows"], arrays["window_gain"], arrays["window_success"])
 
     def save_cell(self, cell: Cell, key: dict[str, Any], result: CellResult) -> Path:
         arrays = result.arrays()
