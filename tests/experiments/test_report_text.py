@@ -30,13 +30,17 @@ def test_the_report_states_the_verdict_rules_and_defines_bh(report):
     _, text = report
     rules = text[text.index("## How a verdict is decided"):]
     assert text.index("## Claims of the paper") < text.index("## How a verdict is decided") < text.index("## Fig. 10")
-    for words in ("**BH**, the Benjamini-Hochberg\nfalse-discovery-rate adjustment",
-                  "it *holds* when A's mean is above B's and the\ndifference is significant",
-                  "it holds only when every pair holds; it does not hold as soon as one pair does not hold; otherwise\n"
+    flat = " ".join(rules.split())  # the words, whatever the line breaks
+    for words in ("**BH**, the Benjamini-Hochberg false-discovery-rate adjustment",
+                  "it *holds* when the paired difference A − B is above 0 and significant",
+                  "it holds only when every pair holds; it does not hold as soon as one pair does not hold; otherwise "
                   "it is unclear. So one pair without a significant difference makes the claim unclear",
                   "α = 0.05 unless the claim names another level",
+                  "hierarchical bootstrap (200 resamples, seed 2014)",  # the run's declared numbers
+                  "±0.01 on the discounted gain and ±0.02 on the success rate",
+                  "**split-half rule**", "**identical by construction**",
                   f"**{NOT_TESTED}**: the configuration lacks what the claim needs"):
-        assert words in rules, words
+        assert words in flat, words
     assert "SPEC" not in text
 
 
@@ -57,7 +61,7 @@ def test_claims_the_design_cannot_test_say_so(report):
     out, text = report
     # the tiny configuration's Fig. 12 has no L50 nor L100, and its libraries are built on 3 sources
     assert ("| Fig. 12: L25 slightly better than L50 and L100 | not measured: needs L25, L50 and L100 | "
-            f"**{NOT_TESTED}** |") in text
+            f"**{NOT_TESTED}** | not measured: needs L25, L50 and L100 | **{NOT_TESTED}** |") in text
     assert re.search(rf"\| library sizes after 3 tasks are 1, 5, 11, 20 \| .* \| \*\*{NOT_TESTED}\*\* \|", text)
     raw = json.loads((out / "summary.json").read_text())
     claims = read_claims(raw)

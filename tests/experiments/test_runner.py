@@ -212,7 +212,7 @@ def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
     report = (out / "REPORT.md").read_text()
     assert "| method | c_K | 95% CI | success | 95% CI |" in report
     assert 0 <= summary["fig10"]["L25"]["success_lo"] <= summary["fig10"]["L25"]["success"] <= summary["fig10"]["L25"]["success_hi"] <= 1
-    claims = {c["text"]: c for c in summary["claims"]}
+    claims = {c["text"]: c for c in summary["claims"] if c["reading"] == "discounted gain"}
     row = claims["Fig. 10: every transfer method beats no transfer on average (c_40)"]
     assert row["verdict"] in ("holds", "does not hold", "unclear")
     t = summary["fig10"]
@@ -266,7 +266,7 @@ def test_claim_rows_keep_three_cells_when_the_measure_holds_bars(first_run, tmp_
 
     text = write_report(first_run[1], tmp_path).read_text()
     rows = [line for line in text.splitlines() if line.startswith("| library sizes")]
-    assert rows and all(len(re.findall(r"(?<!\\)\|", row)) == 4 for row in rows)  # |L0| = 1 is escaped
+    assert rows and all(len(re.findall(r"(?<!\\)\|", row)) == 6 for row in rows)  # |L0| = 1 is escaped
 
 
 def test_lg_of_one_job_per_ordering_is_each_grouping_computed_alone(first_run):

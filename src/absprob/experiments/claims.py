@@ -65,6 +65,8 @@ class Claim:
     """The equivalence margin of a "cannot be told apart" claim (TOST)."""
     extra: bool = False
     """A row of a method beyond the paper (not one of the paper's claims)."""
+    details: tuple[str, ...] = ()
+    """Each comparison of the claim in words (difference, interval, p, targets; or TOST)."""
 
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
@@ -108,6 +110,7 @@ def read_claims(numbers: dict[str, Any], where: str = "summary.json") -> list[Cl
                 fields = {f.name for f in dataclasses.fields(Claim)}
                 data: dict[str, Any] = {k: (NAN if v is None and k not in ("positive", "targets") else v)
                         for k, v in entry.items() if k in fields}
+                data["details"] = tuple(data.get("details", ()))
                 out.append(Claim(**data))
             else:
                 text, measured, verdict, decider, value = entry

@@ -27,6 +27,7 @@ from ..fallback_names import check_fallback
 from ..learning import LearningConfig
 from ..learning.config import omitted_at_default
 from ..planning.absprob_pi import STEPS, TIES
+from .inference import Resampling
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
 GENERALIZED = "generalized"
@@ -225,6 +226,10 @@ class EvaluationConfig:
         check_range("evaluation.margin", self.margin, 0.0, None, low_open=True)
         check_range("evaluation.success_margin", self.success_margin, 0.0, 1.0, low_open=True)
         check_range("evaluation.alpha", self.alpha, 0.0, 0.5, low_open=True, high_open=True)
+
+    def resampling(self) -> Resampling:
+        """The inference's resampling of these numbers."""
+        return Resampling(self.resamples, self.level, self.seed)
 
     def windows_for(self, episodes: int) -> tuple[tuple[int, int], ...]:
         """The windows of an experiment of ``episodes`` episodes: clipped, those beyond dropped."""

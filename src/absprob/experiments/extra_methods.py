@@ -3,38 +3,31 @@
 The paper's claims are judged on the paper's methods only (so adding LG changes none of
 them); LG gets its own rows, marked as extra, stating that it beats the generalized policy and
 the best of the paper's libraries (Figs. 10, 12) or the generalized policy at every n (Fig. 11),
-with the report's verdict rule for an ordering (``verdicts.ordering_verdict``): holds when every
-pair is in that order with significance (BH), does not hold when some pair is significantly in
-the opposite order, unclear otherwise. Its curves and points join the figures.
+on both readings, by the report's rule for a claim made of claimed orders (paired per-target
+differences, BH over the pairs; ``comparisons.every_pair_verdict``). Its curves and points join
+the figures.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
-from .claims import GAIN, Claim
-from .config import GENERALIZED, NO_TRANSFER, is_grouped
-from .significance import (
-    Summary,
-    benjamini_hochberg,
-    mean_band,
-    p_is,
-    stratified_bootstrap_ci,
-    welch,
-)
-from .verdicts import ordering_verdict
-
-RULE = "every pair a claimed order (Welch, BH over the pairs); holds if all hold"
+from .claims import READINGS, Claim
+from .comparisons import compare, every_pair_rule, every_pair_verdict, headline
+from .config import GENERALIZED, NO_TRANSFER, EvaluationConfig, is_grouped
+from .measures import FINAL, Measures
+from .significance import Summary, mean_band, stratified_bootstrap_ci
 
 
-def paper_only(exp):
+def paper_only(exp: Any) -> Any:
     """The experiment record with the extra methods left out (what the paper's claims judge)."""
     return dataclasses.replace(exp, methods=tuple(m for m in exp.methods if not is_grouped(m)))
 
 
-def extra(exp) -> list[str]:
+def extra(exp: Any) -> list[str]:
     return [m for m in exp.methods if is_grouped(m)]
 
 
@@ -42,33 +35,47 @@ def _final(strata: list[Summary]) -> list[Summary]:
     return [Summary(s.count, s.mean[-1:], s.m2[-1:]) for s in strata]
 
 
-def transfer_rows(exp, groups, name: str, table: dict) -> tuple[list[Claim], dict, dict, dict]:
+def _claim(text: str, figure: str, reading: str, pairs: list, what: str, decider: str,
+           evaluation: EvaluationConfig) -> Claim:
+    comparisons = compare(pairs, evaluation.resampling())
+    decisive = min(comparisons, key=lambda c: c.estimate.estimate)
+    details = tuple(c.text() for c in comparisons)
+    alpha = evaluation.alpha
+    return headline(lambda **f: Claim(text, figure, reading, "; ".join(details), every_pair_verdict(comparisons, alpha),
+                                      every_pair_rule(what, comparisons, alpha), decider, decisive.estimate.estimate,
+                                      extra=True, **f), comparisons, decisive, details=details)
+
+
+def transfer_rows(exp: Any, groups: dict, name: str, table: dict, measures: Measures,
+                  evaluation: EvaluationConfig) -> tuple[list[Claim], dict, dict, dict]:
     """Rows, bands, c_K table and success-rate table of the extra methods of Fig. 10 / 12
     (``table``: the paper methods' c_K table, to find the best library)."""
     rows: list[Claim] = []
     bands, out_table, success = {}, {}, {}
     libraries = [m for m in table if m not in (GENERALIZED, NO_TRANSFER)]
+    experiment = name.split()[-1]
+    targets = list(exp.targets)
     for m in extra(exp):
-        strata = [groups[(m, exp.n, t)].summary for t in exp.targets]
+        strata = [groups[(m, exp.n, t)].summary for t in targets]
         bands[m] = mean_band(strata)
-        out_table[m] = stratified_bootstrap_ci([groups[(m, exp.n, t)].final for t in exp.targets])
-        success[m] = stratified_bootstrap_ci([groups[(m, exp.n, t)].success for t in exp.targets])
+        out_table[m] = stratified_bootstrap_ci([groups[(m, exp.n, t)].final for t in targets])
+        success[m] = stratified_bootstrap_ci([groups[(m, exp.n, t)].success for t in targets])
         others = ([GENERALIZED] if GENERALIZED in table else []) + \
             ([max(libraries, key=lambda x: table[x][0])] if libraries else [])
         if not others:
             continue
-        p = benjamini_hochberg(np.array([
-            welch(_final(strata), _final([groups[(o, exp.n, t)].summary for t in exp.targets]))[1][0] for o in others]))
-        text = f"{m} {out_table[m][0]:.4f}; " + ", ".join(
-            f"{o} {table[o][0]:.4f} (BH p{p_is(q)})" for o, q in zip(others, p))
-        rows.append(Claim(f"{name} (extra, not a paper claim): {m} beats the generalized policy and the best library "
-                          "(c_K)", name, GAIN, text, ordering_verdict([out_table[m][0] - table[o][0] for o in others], p),
-                          RULE, f"c_K of {m} minus the higher of the compared",
-                          float(out_table[m][0] - max(table[o][0] for o in others)), extra=True))
+        for reading in READINGS:
+            pairs = [(f"{m} - {o}", measures.nested(experiment, m, exp.n, targets, reading, FINAL),
+                      measures.nested(experiment, o, exp.n, targets, reading, FINAL), True) for o in others]
+            rows.append(_claim(f"{name} (extra, not a paper claim): {m} beats the generalized policy and the best "
+                               "library (c_K)", name, reading, pairs,
+                               f"{m} minus the generalized policy and minus the library of the highest c_K",
+                               f"smallest difference of {m} over the compared", evaluation))
     return rows, bands, out_table, success
 
 
-def source_count_rows(exp, groups, points: dict) -> tuple[list[Claim], dict]:
+def source_count_rows(exp: Any, groups: dict, points: dict, measures: Measures,
+                      evaluation: EvaluationConfig) -> tuple[list[Claim], dict]:
     """Rows and points of the extra methods of Fig. 11."""
     rows: list[Claim] = []
     out = {}
@@ -77,12 +84,11 @@ def source_count_rows(exp, groups, points: dict) -> tuple[list[Claim], dict]:
         bands = [mean_band(_final([groups[(m, n, exp.target)].summary])) for n in ns]
         out[m] = tuple(np.array([b[i][0] for b in bands]) for i in range(3))
         if GENERALIZED in points:
-            p = benjamini_hochberg(np.array([welch([groups[(m, n, exp.target)].summary],
-                                                   [groups[(GENERALIZED, n, exp.target)].summary])[1][-1] for n in ns]))
-            diff = out[m][0] - points[GENERALIZED][0]
-            text = "; ".join(f"n={n}: {d:+.4f} (BH p{p_is(q)})" for n, d, q in zip(ns, diff, p))
-            rows.append(Claim(f"Fig. 11 (extra, not a paper claim): {m} beats the generalized policy at every n "
-                              f"({m} minus generalized)", "Fig. 11", GAIN, text, ordering_verdict(list(diff), p), RULE,
-                              f"smallest {m} - generalized difference over n", float(diff.min()), extra=True))
+            for reading in READINGS:
+                pairs = [(f"{m} - generalized at n={n}", measures.nested("11", m, n, [exp.target], reading, FINAL),
+                          measures.nested("11", GENERALIZED, n, [exp.target], reading, FINAL), True) for n in ns]
+                rows.append(_claim(f"Fig. 11 (extra, not a paper claim): {m} beats the generalized policy at every n "
+                                   f"({m} minus generalized)", "Fig. 11", reading, pairs,
+                                   f"{m} minus the generalized policy at each n (orderings paired)",
+                                   f"smallest {m} - generalized difference over n", evaluation))
     return rows, out
-

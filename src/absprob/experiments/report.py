@@ -20,10 +20,13 @@ import numpy as np
 from .. import files
 from ..errors import ResultsError
 
-from .claims import GAIN, Claim
+from .claims import READINGS, Claim
+from .claims_table import claims_section, rules_of_claims, tost_section
 from .config import PAPER_LIBRARY_SIZES, config_toml, library_name
 from . import extra_methods
 from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
+from .measures import Measures
+from .rliable_section import rliable_section
 from .runner import RunSummary
 from .significance import Summary, combine
 from .source_claims import Sources, source_count_claims
@@ -64,11 +67,6 @@ def library_sizes_per_ordering(run: RunSummary) -> dict[str, list[int]]:
     return {library_name(d): [len(run.knowledge.library(o, d, n)) for o in range(k.orderings)] for d in k.deltas}
 
 
-def _cell(text: str) -> str:
-    """Text for a Markdown table cell: a literal ``|`` (as in |L25| = 4.25) would end the cell."""
-    return text.replace("|", "\\|")
-
-
 WHY = "why.md"
 """A hand-written reading of the verdicts kept in the output folder: REPORT.md includes it."""
 
@@ -93,16 +91,17 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
     sections: list[str] = []
     numbers: dict[str, Any] = {}
     deltas = {library_name(d): d for d in config.knowledge.deltas}
+    measures, evaluation = Measures(run.results), config.evaluation
     for exp_id, title in (("10", "Fig. 10"), ("12", "Fig. 12")):
         if exp_id not in config.experiments:
             continue
         exp = getattr(config, f"fig{exp_id}")
-        transfer = Transfer.of(extra_methods.paper_only(exp), groups[exp_id], title)
+        transfer = Transfer.of(extra_methods.paper_only(exp), groups[exp_id], title, measures, evaluation)
         rows = transfer_claims(transfer)
         data: dict[str, dict[str, Any]] = {"bands": dict(transfer.bands), "table": dict(transfer.table),
                                            "success": dict(transfer.success)}
         more, extra_bands, extra_table, extra_success = extra_methods.transfer_rows(exp, groups[exp_id], title,
-                                                                                    data["table"])
+                                                                                    data["table"], measures, evaluation)
         data["bands"].update(extra_bands)
         data["table"].update(extra_table)
         data["success"].update(extra_success)
@@ -120,12 +119,16 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
                         f"c_{config.learning.episodes}, the discounted gain, and the success rate (the share of the "
                         "episodes that reached the goal), each the mean over targets with a stratified bootstrap 95% CI:\n\n"
                         f"| method | c_K | 95% CI | success | 95% CI |\n| --- | --- | --- | --- | --- |\n{table}\n")
+        paper_exp = extra_methods.paper_only(exp)
+        rliable_text, numbers[f"fig{exp_id}_rliable"] = rliable_section(
+            paper_exp, exp_id, title, measures, evaluation, figures, config.learning.gamma, config.knowledge.existential)
+        sections.append(rliable_text)
     if "11" in config.experiments:
         exp = config.fig11
-        sources = Sources.of(extra_methods.paper_only(exp), groups["11"], run.knowledge, deltas)
+        sources = Sources.of(extra_methods.paper_only(exp), groups["11"], run.knowledge, deltas, measures, evaluation)
         rows = source_count_claims(sources)
         points = dict(sources.points)
-        more, extra_points = extra_methods.source_count_rows(exp, groups["11"], points)
+        more, extra_points = extra_methods.source_count_rows(exp, groups["11"], points, measures, evaluation)
         points.update(extra_points)
         claims += rows + more
         png = source_count_figure(figures / "fig11.png", exp.n_values, points, exp.episodes, exp.target,
@@ -139,12 +142,13 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         png = sizes_figure(figures / "sizes.png", sizes, paper, config.sizes.n, per_ordering=library_sizes_per_ordering(run))
         ok = all(abs(sizes[m] - paper[m]) <= max(1.0, 0.2 * paper[m]) for m in sizes if m in paper)
         comparable = config.sizes.n == 20 and any(m in paper for m in sizes)
-        claims.append(Claim(f"library sizes after {config.sizes.n} tasks are 1, 5, 11, 20", "sizes", GAIN,
-                            ", ".join(f"|{m}| = {v:g}" for m, v in sizes.items()),
-                            ("holds" if ok else "does not hold") if comparable else NOT_TESTED,
-                            "each mean size within max(1, 20 %) of the paper's" if comparable
-                            else "the configuration lacks what the claim needs", "largest |size - paper's size|",
-                            max((abs(sizes[m] - paper[m]) for m in sizes if m in paper), default=float("nan"))))
+        claims += [Claim(f"library sizes after {config.sizes.n} tasks are 1, 5, 11, 20", "sizes", reading,
+                         ", ".join(f"|{m}| = {v:g}" for m, v in sizes.items()),
+                         ("holds" if ok else "does not hold") if comparable else NOT_TESTED,
+                         "each mean size within max(1, 20 %) of the paper's" if comparable
+                         else "the configuration lacks what the claim needs", "largest |size - paper's size|",
+                         max((abs(sizes[m] - paper[m]) for m in sizes if m in paper), default=float("nan")))
+                   for reading in READINGS]
         sections.append(f"## Library sizes\n\n![sizes](figures/{png.name})\n")
     k = config.knowledge
     fig10_targets = list(config.fig10.targets) if "10" in config.experiments and config.fig10.map == k.map else []
@@ -153,7 +157,6 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         maps.append(map_figure(figures / "fig9_map.png", config.fig12.map, list(config.fig12.targets)))
     numbers["claims"] = [c.to_dict() for c in claims]
     files.atomic_write(out / "summary.json", json.dumps(numbers, indent=1, default=float) + "\n")
-    claim_rows = "\n".join(f"| {_cell(c.text)} | {_cell(c.measured)} | **{c.verdict}** |" for c in claims)
     text = (
         "# Reproduction of Koga, Freire & Costa (2014), §VI\n\n"
         f"Scale: `{config.scale}`; experiments: {', '.join(config.experiments)}.\n"
@@ -161,8 +164,8 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         f"{run.steps:,} environment steps in all stored cells).\n\n"
         f"## Claims of the paper\n\nThe claims of the paper's §VI ({doc_link('experiments.md', out)} lists them); "
         "\"How a verdict is decided\" below gives the rule of each verdict.\n\n"
-        "| claim | measured | verdict |\n| --- | --- | --- |\n"
-        f"{claim_rows}\n\n" + rules_section(out) + "\n" + _why(out) + "\n".join(sections) +
+        + claims_section(claims) + "\n" + tost_section(claims) + rules_section(out, evaluation) + "\n"
+        + rules_of_claims(claims) + _why(out) + "\n".join(sections) +
         "\n## Maps\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in maps) +
         "\n\nBlue squares: source goals; green squares: target goals (each labelled with its name).\n\n"
         f"## Configuration\n\n```toml\n{config_toml(config)}```\n"

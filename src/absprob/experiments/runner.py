@@ -32,7 +32,8 @@ from .backends import BackendError, lost_worker, open_backend
 from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
 from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, group_count, is_grouped, library_name, save_config
 from .placement import apply_placement
-from .statistics import cumulative_average, window_means
+from .inference import window_means
+from .statistics import cumulative_average
 from .store import CellResult, Store, policy_hash, sha256
 
 

@@ -1,5 +1,13 @@
 """The claims of Fig. 11 (c_K on one target as the number n of source tasks grows), one
-function per claim, each returning its :class:`~.claims.Claim`."""
+function per claim, each judging one reading and returning its :class:`~.claims.Claim`.
+
+Every comparison pairs the orderings by index (the libraries and generalized policies of one
+ordering at every n are built from the same source order). A claim about where a curve peaks
+picks the peak on one half of the executions and tests it on the other (the split-half rule,
+``measures.halves``), so the test is free of the bias of choosing the maximum on the data it
+is tested on. Steps of n at which a library adds no policy in any ordering reuse the very same
+policies: they are reported as identical by construction, not judged.
+"""
 
 from __future__ import annotations
 
@@ -8,39 +16,40 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .claims import GAIN, NAN, Claim, untested
-from .config import GENERALIZED
-from .significance import Summary, benjamini_hochberg, mean_band, welch
-from .significance import p_is as _p_is
+from .claims import GAIN, NAN, READINGS, Claim, untested
+from .comparisons import Comparison, Pair, compare, every_pair_rule, every_pair_verdict, headline
+from .config import GENERALIZED, EvaluationConfig
+from .measures import FINAL, Measures
+from .significance import mean_band
 from .store import policy_hash
 from .transfer_claims import final
-from .verdicts import ALPHA, NOT_TESTED, combine_verdicts, order_verdict
+from .verdicts import BY_CONSTRUCTION, NOT_TESTED, combine_verdicts
 
 FIGURE = "Fig. 11"
-
-
-def _fmt(x: float) -> str:
-    return f"{x:.4f}"
+SELECT, TEST = 0, 1  # the halves of the split-half rule
 
 
 @dataclass
 class Sources:
-    """Fig. 11's data: per method and n the summary of c_K and the mean band over n; the
-    knowledge (to see which libraries stay the same) and the δ of each library."""
+    """Fig. 11's data: the per-execution values, the knowledge (to see which libraries stay the
+    same), the δ of each library, the declared evaluation, and for the figure the mean band of
+    c_K over n of each method."""
 
     exp: Any
-    groups: dict
+    measures: Measures
     knowledge: Any
     deltas: dict[str, float]
+    evaluation: EvaluationConfig
     points: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
 
     @classmethod
-    def of(cls, exp: Any, groups: dict, knowledge: Any, deltas: dict[str, float]) -> "Sources":
+    def of(cls, exp: Any, groups: dict, knowledge: Any, deltas: dict[str, float], measures: Measures,
+           evaluation: EvaluationConfig) -> "Sources":
         points = {}
         for m in exp.methods:
             bands = [mean_band(final([groups[(m, n, exp.target)].summary])) for n in exp.n_values]
             points[m] = tuple(np.array([b[i][0] for b in bands]) for i in range(3))
-        return cls(exp, groups, knowledge, deltas, points)  # type: ignore[arg-type]
+        return cls(exp, measures, knowledge, deltas, evaluation, points)  # type: ignore[arg-type]
 
     @property
     def ns(self) -> list[int]:
@@ -50,12 +59,21 @@ class Sources:
     def methods(self) -> list[str]:
         return list(self.exp.methods)
 
-    def summary(self, method: str, n: int) -> Summary:
-        return self.groups[(method, n, self.exp.target)].summary
+    def nested(self, method: str, n: int, reading: str, half: int | None = None) -> dict[str, list[np.ndarray]]:
+        split = None if half is None else self.evaluation.seed
+        return self.measures.nested("11", method, n, [self.exp.target], reading, FINAL, split, half or 0)
 
-    def welch_final(self, a: tuple[str, int], b: tuple[str, int]) -> float:
-        """Welch's p of c_K between (method, n) ``a`` and ``b``."""
-        return float(welch([self.summary(*a)], [self.summary(*b)])[1][-1])
+    def pair(self, a: tuple[str, int], b: tuple[str, int], reading: str, half: int | None = None,
+             label: str | None = None) -> Pair:
+        return (label or f"{a[0]} n={a[1]} - {b[0]} n={b[1]}", self.nested(*a, reading, half),
+                self.nested(*b, reading, half), True)
+
+    def mean(self, method: str, n: int, reading: str, half: int | None = None) -> float:
+        """The per-target value (mean over orderings of the executions' mean) on the target."""
+        return float(np.mean([a.mean() for a in self.nested(method, n, reading, half)[self.exp.target]]))
+
+    def compare(self, pairs: list[Pair]) -> list[Comparison]:
+        return compare(pairs, self.evaluation.resampling())
 
     def same_policies(self) -> list[int]:
         """The n at which every method reuses the very same policies in every ordering (n = 1:
@@ -65,92 +83,113 @@ class Sources:
             len({tuple(policy_hash(p) for p in self.knowledge.policies(m, o, n, self.deltas)) for m in self.methods}) == 1
             for o in range(len(self.knowledge.orderings)))]
 
-    def claim(self, text: str, measured: str, verdict: str, rule: str, decider: str, value: float) -> Claim:
-        return Claim(f"{FIGURE}: {text}", FIGURE, GAIN, measured, verdict, rule, decider, float(value))
+    def claim(self, text: str, reading: str, measured: str, verdict: str, rule: str, decider: str, value: float,
+              **fields: Any) -> Claim:
+        return Claim(f"{FIGURE}: {text}", FIGURE, reading, measured, verdict, rule, decider, float(value), **fields)
 
 
-def generalized_best_every_n(d: Sources) -> Claim:
-    text, decider = "generalized best for every n", "smallest margin of generalized over another method"
+def _of(reading: str, what: str) -> str:
+    return what if reading == GAIN else f"{what} (success rate)"
+
+
+def generalized_best_every_n(d: Sources, reading: str) -> Claim:
+    text, decider = "generalized best for every n", _of(reading, "smallest difference of generalized over another method")
     if GENERALIZED not in d.methods or len(d.methods) < 2:
-        return untested(f"{FIGURE}: {text}", FIGURE, "the generalized policy and another method", decider)
-    ns, mean = d.ns, {m: d.points[m][0] for m in d.methods}
+        return untested(f"{FIGURE}: {text}", FIGURE, "the generalized policy and another method", decider, reading)
     same = d.same_policies()
-    compared = [n for n in ns if n not in same]
-    wins = [n for i, n in enumerate(ns) if n in compared and all(mean[GENERALIZED][i] >= mean[m][i] for m in d.methods)]
-    others = [m for m in d.methods if m != GENERALIZED]
-    pairs = [(i, m) for i, n in enumerate(ns) if n in compared for m in others]
-    p = benjamini_hochberg(np.array([d.welch_final((GENERALIZED, ns[i]), (m, ns[i])) for i, m in pairs]))
-    verdicts = [order_verdict(mean[GENERALIZED][i] - mean[m][i], q) for (i, m), q in zip(pairs, p)]
-    clear_wins = [ns[j] for j in sorted({i for i, _ in pairs})
-                  if all(v == "holds" for (i, _), v in zip(pairs, verdicts) if i == j)]
-    measured = f"best at n = {wins} of {compared}; significantly above every other method (BH) at n = {clear_wins}"
-    if same:
-        measured += f" (at n = {same} all methods reuse the same policies and are not compared)"
-    margins = [mean[GENERALIZED][i] - mean[m][i] for i, m in pairs]
-    return d.claim(text, measured, combine_verdicts(verdicts) if pairs else NOT_TESTED,
-                   "every (n, method) pair a claimed order (Welch, BH); n with the same policies left out",
-                   decider, min(margins) if margins else NAN)
+    pairs = [d.pair((GENERALIZED, n), (m, n), reading, label=f"generalized - {m} at n={n}")
+             for n in d.ns if n not in same for m in d.methods if m != GENERALIZED]
+    if not pairs:
+        return d.claim(text, reading, f"at every n = {same} all methods reuse the same policies", NOT_TESTED,
+                       "the configuration lacks what the claim needs", decider, NAN)
+    comparisons = d.compare(pairs)
+    alpha = d.evaluation.alpha
+    decisive = min(comparisons, key=lambda c: c.estimate.estimate)
+    details = tuple(c.text() for c in comparisons)
+    note = f"; at n = {same} all methods reuse the same policies and are not compared" if same else ""
+    return headline(lambda **f: d.claim(text, reading, "; ".join(details) + note, every_pair_verdict(comparisons, alpha),
+                                        every_pair_rule("the generalized policy minus each other method at each n "
+                                                        "(orderings paired)", comparisons, alpha), decider,
+                                        decisive.estimate.estimate, **f), comparisons, decisive, details=details)
 
 
-def rises_to_maximum(d: Sources) -> Claim:
-    text, decider = "every method rises with n to a maximum", "smallest rise of a method from the first n to its maximum"
+def _split_rule(what: str, comparisons: list[Comparison], alpha: float, seed: int) -> str:
+    bootstrap = comparisons[0].estimate.rule if comparisons else ""
+    return (f"split-half: each (method, n, ordering)'s executions split in two halves by a permutation seeded from "
+            f"[evaluation] seed {seed} and the cell's identity; {what} chosen on the first half and tested on the "
+            f"second ({bootstrap}; BH over the methods tested); a claimed positive difference holds with BH p < "
+            f"{alpha:g}, does not hold when negative with BH p < {alpha:g}, unclear otherwise")
+
+
+def rises_to_maximum(d: Sources, reading: str) -> Claim:
+    text, decider = "every method rises with n to a maximum", _of(reading, "smallest rise from the first n to the chosen n")
     ns = d.ns
     if len(ns) < 2:
-        return untested(f"{FIGURE}: {text}", FIGURE, "two n values", decider)
-    mean = {m: d.points[m][0] for m in d.methods}
-    tops = {m: int(np.argmax(mean[m])) for m in d.methods}
-    p = benjamini_hochberg(np.array([d.welch_final((m, ns[tops[m]]), (m, ns[0])) for m in d.methods]))
-    measured = "; ".join(f"{m}: n={ns[0]} {_fmt(mean[m][0])}, max {_fmt(mean[m][tops[m]])} at n={ns[tops[m]]} "
-                         f"(BH p{_p_is(q)})" for m, q in zip(d.methods, p))
-    verdicts = [order_verdict(mean[m][tops[m]] - mean[m][0], q) if tops[m] else "does not hold"
-                for m, q in zip(d.methods, p)]
-    return d.claim(text, measured, combine_verdicts(verdicts), "per method its highest c_K over n against the first n "
-                   "(Welch, BH)", decider, min(mean[m][tops[m]] - mean[m][0] for m in d.methods))
+        return untested(f"{FIGURE}: {text}", FIGURE, "two n values", decider, reading)
+    chosen = {m: ns[int(np.argmax([d.mean(m, n, reading, SELECT) for n in ns]))] for m in d.methods}
+    tested = [m for m in d.methods if chosen[m] != ns[0]]
+    comparisons = d.compare([d.pair((m, chosen[m]), (m, ns[0]), reading, TEST,
+                                    f"{m}: n={chosen[m]} - n={ns[0]} (second half)") for m in tested])
+    alpha = d.evaluation.alpha
+    by_method = dict(zip(tested, comparisons))
+    verdicts = [by_method[m].verdict(alpha) if m in by_method else "does not hold" for m in d.methods]
+    details = tuple(by_method[m].text() if m in by_method else f"{m}: the first half peaks at the first n = {ns[0]}"
+                    for m in d.methods)
+    rule = _split_rule("the n of the highest value", comparisons, alpha, d.evaluation.seed) + \
+        "; a method whose first half peaks at the first n does not hold"
+    values = [by_method[m].estimate.estimate if m in by_method else 0.0 for m in d.methods]
+    claim = lambda **f: d.claim(text, reading, "; ".join(details), combine_verdicts(verdicts), rule, decider,  # noqa: E731
+                                min(values), **f)
+    if not comparisons:
+        return claim(details=details)
+    return headline(claim, comparisons, min(comparisons, key=lambda c: c.estimate.estimate), details=details)
 
 
-def flat_where_no_policy_added(d: Sources) -> Claim:
-    text, decider = "L25 and L50 flat where they stop adding policies", "smallest BH p over the unchanged-library steps"
+def flat_where_no_policy_added(d: Sources, reading: str) -> Claim:
+    text, decider = "L25 and L50 flat where they stop adding policies", _of(reading, "number of unchanged-library steps")
     if not any(m in d.methods for m in ("L25", "L50")):
-        return untested(f"{FIGURE}: {text}", FIGURE, "L25 or L50", decider)
-    flat = []
+        return untested(f"{FIGURE}: {text}", FIGURE, "L25 or L50", decider, reading)
     orderings = range(len(d.knowledge.orderings))
-    for m in ("L25", "L50"):
-        if m in d.methods:
-            for a, b in zip(d.ns, d.ns[1:]):
-                if all(d.knowledge.library(o, d.deltas[m], a) == d.knowledge.library(o, d.deltas[m], b) for o in orderings):
-                    flat.append((m, a, b, d.welch_final((m, a), (m, b))))
-    if not flat:
-        return d.claim(text, "no consecutive n values with unchanged libraries in every ordering", NOT_TESTED,
+    steps = [(m, a, b) for m in ("L25", "L50") if m in d.methods for a, b in zip(d.ns, d.ns[1:])
+             if all(d.knowledge.library(o, d.deltas[m], a) == d.knowledge.library(o, d.deltas[m], b) for o in orderings)]
+    if not steps:
+        return d.claim(text, reading, "no consecutive n values with unchanged libraries in every ordering", NOT_TESTED,
                        "the configuration lacks what the claim needs", decider, NAN)
-    p = benjamini_hochberg(np.array([f[3] for f in flat]))
-    measured = "; ".join(f"{m} n={a}->{b}: p{_p_is(q)}" for (m, a, b, _), q in zip(flat, p))
-    return d.claim(text, measured, "holds" if (p >= ALPHA).all() else "does not hold",
-                   "no unchanged-library step significant (Welch, BH)", decider, float(p.min()))
+    measured = "; ".join(f"{m} n={a}->{b}" for m, a, b in steps) + ": the same policies in every ordering"
+    return d.claim(text, reading, measured, BY_CONSTRUCTION,
+                   "where a library holds the same policies at two n in every ordering, both n learn with identical "
+                   "inputs: equal by construction, so no test is evidence for the claim", decider, float(len(steps)))
 
 
-def l100_declines(d: Sources) -> Claim:
-    text, decider = "L100 declines for large n", "L100's maximum minus its value at the largest n"
+def l100_declines(d: Sources, reading: str) -> Claim:
+    text, decider = "L100 declines for large n", _of(reading, "L100 at the chosen n minus L100 at the largest n")
     ns = d.ns
     if "L100" not in d.methods or len(ns) < 3:
-        return untested(f"{FIGURE}: {text}", FIGURE, "L100 and three n values", decider)
-    mean = d.points["L100"][0]
-    top = int(np.argmax(mean))
-    p = d.welch_final(("L100", ns[top]), ("L100", ns[-1]))
-    measured = f"max {_fmt(mean[top])} at n={ns[top]}, {_fmt(mean[-1])} at n={ns[-1]} (p{_p_is(p)})"
-    if top == len(ns) - 1:  # highest at the largest n: a decline only if that lead is not significant
-        runner_up = int(np.argmax(mean[:-1]))
-        p = d.welch_final(("L100", ns[-1]), ("L100", ns[runner_up]))
-        measured += f"; the largest n is the maximum (p{_p_is(p)} vs n={ns[runner_up]})"
-        verdict = "does not hold" if p < ALPHA else "unclear"
-    else:
-        verdict = "holds" if p < ALPHA else "unclear"
-    return d.claim(text, measured, verdict, "L100's highest c_K over n against the largest n (one Welch test)",
-                   decider, float(mean[top] - mean[-1]))
+        return untested(f"{FIGURE}: {text}", FIGURE, "L100 and three n values", decider, reading)
+    first = [d.mean("L100", n, reading, SELECT) for n in ns]
+    top = ns[int(np.argmax(first))]
+    alpha = d.evaluation.alpha
+    if top != ns[-1]:
+        [c] = d.compare([d.pair(("L100", top), ("L100", ns[-1]), reading, TEST,
+                                f"L100 n={top} - n={ns[-1]} (second half)")])
+        verdict = c.verdict(alpha)
+    else:  # the first half peaks at the largest n: a decline only if that lead is not confirmed
+        runner_up = ns[int(np.argmax(first[:-1]))]
+        [c] = d.compare([d.pair(("L100", ns[-1]), ("L100", runner_up), reading, TEST,
+                                f"L100 n={ns[-1]} - n={runner_up} (second half; the first half peaks at the largest n)")])
+        verdict = "does not hold" if c.estimate.estimate > 0 and c.p < alpha else "unclear"
+    rule = _split_rule("the n of L100's highest value", [c], alpha, d.evaluation.seed) + \
+        "; when the first half peaks at the largest n, the claim does not hold if the second half confirms that lead " \
+        "over the next highest n with p < α, and is unclear otherwise"
+    value = c.estimate.estimate if top != ns[-1] else -c.estimate.estimate
+    return headline(lambda **f: d.claim(text, reading, c.text(), verdict, rule, decider, value, **f), [c], c,
+                    details=(c.text(),))
 
 
-CLAIMS: tuple[Callable[[Sources], Claim], ...] = (generalized_best_every_n, rises_to_maximum,
-                                                  flat_where_no_policy_added, l100_declines)
+Judge = Callable[[Sources, str], Claim]
+CLAIMS: tuple[Judge, ...] = (generalized_best_every_n, rises_to_maximum, flat_where_no_policy_added, l100_declines)
 
 
 def source_count_claims(d: Sources) -> list[Claim]:
-    return [claim(d) for claim in CLAIMS]
+    """Every claim of Fig. 11 on both readings, the gain's first."""
+    return [claim(d, reading) for claim in CLAIMS for reading in READINGS]

@@ -65,9 +65,3 @@ def cumulative_average(gains: np.ndarray, axis: int = -1) -> np.ndarray:
     shape[axis] = -1
     return np.cumsum(gains, axis=axis) / k.reshape(shape)
 
-
-def window_means(curves: np.ndarray, windows: tuple[tuple[int, int], ...]) -> np.ndarray:
-    """executions x len(windows): each execution's mean per-episode value over episodes a..b
-    (1-based, inclusive) of each window."""
-    x = np.asarray(curves, dtype=np.float64)
-    return np.stack([x[:, a - 1:b].mean(axis=1) for a, b in windows], axis=1) if windows else np.zeros((len(x), 0))

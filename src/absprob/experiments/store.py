@@ -43,7 +43,8 @@ WINDOW_ARRAYS = ("windows", "window_gain", "window_success")
 """Per execution, the mean gain and success over each window of [evaluation] windows (absent
 from cells stored before they were kept: such a cell is computed again)."""
 RUN_FILES = ("run.json", "config.toml", "REPORT.md", "summary.json", "figures/fig8_map.png", "figures/fig9_map.png",
-             "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png")
+             "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png",
+             *(f"figures/fig{e}_{kind}.png" for e in ("10", "12") for kind in ("iqm", "profile", "improvement")))
 """The files of fixed names a run writes in its folder (this store, the runner, the report)."""
 FIXED_FOLDERS = ("figures", "maps", "planning", "cells")
 """The folders of fixed names under the output folder: never a link or a file."""

@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 NOT_TESTED = "not tested at this scale"
-VERDICTS = ("holds", "does not hold", "unclear", NOT_TESTED)
+BY_CONSTRUCTION = "identical by construction"
+"""Not a verdict: the compared cells learn with the very same inputs, so they carry no evidence."""
+VERDICTS = ("holds", "does not hold", "unclear", NOT_TESTED, BY_CONSTRUCTION)
 ALPHA = 0.05
 
 
@@ -54,67 +57,80 @@ def doc_link(page: str, out: Path, docs: Path = DOCS) -> str:
     return f"[docs/{page}]({Path(os.path.relpath(path, out.resolve())).as_posix()}{anchor})"
 
 
-def rules_section(out: Path) -> str:
-    """The section "How a verdict is decided" of REPORT.md."""
+def rules_section(out: Path, evaluation: Any = None) -> str:
+    """The section "How a verdict is decided" of REPORT.md (``evaluation``: the run's
+    EvaluationConfig, whose declared numbers the words quote)."""
+    resamples, level, seed, margin, success_margin, alpha = (
+        (2000, 0.95, 2014, 0.01, 0.02, ALPHA) if evaluation is None else
+        (evaluation.resamples, evaluation.level, evaluation.seed, evaluation.margin, evaluation.success_margin,
+         evaluation.alpha))
     return f"""## How a verdict is decided
 
-Each claim compares methods by c_k, the cumulative average of the discounted gains up to episode k,
-averaged over the targets (each target weighs the same). A comparison of two methods is a two-sided
-Welch t-test of their two means, the targets as strata (at one episode, or at every episode). The
-p-values of one claim's comparisons are adjusted together by **BH**, the Benjamini-Hochberg
-false-discovery-rate adjustment: a difference whose adjusted p is below α is called significant, and
-among the differences of a claim called significant the expected share of false ones stays at most α.
-α = 0.05 unless the claim names another level. Every p in the table is BH-adjusted over the
-comparisons of its row, except in "L100 declines for large n", which makes one comparison.
+**Two readings.** The paper's "rewards" are read two ways and every claim is judged on both, in two
+verdict columns: the **discounted gain** (c_k, the cumulative average of the discounted gains up to
+episode k) and the **success rate** (the share of episodes that reached the goal). Neither reading is
+chosen per claim. "Early" is the declared window of episodes starting at 1 (c_10), "on average" the
+whole run (c_K), "after episode 10" every declared window starting after the early one.
 
-**A claimed order of two methods** ("A beats B"): it *holds* when A's mean is above B's and the
-difference is significant, it *does not hold* when A's mean is below B's and the difference is
-significant, and it is *unclear* when the difference is not significant.
+**Targets and orderings as random effects.** The headline of every comparison is the **paired
+per-target difference** (method minus comparator: per target, the mean over the library orderings of
+the mean over executions, then the mean over targets), with its {100 * level:g} % interval from a
+hierarchical bootstrap ({resamples:,} resamples, seed {seed}): the targets are resampled, then the
+orderings within a target (paired by index when both methods are built from the same orderings),
+then the executions within an ordering. Its p is the two-sided bootstrap p-value of "difference = 0"
+(never below 2/(B + 1)), "k of N targets" counts the targets whose difference is positive, and the
+interval labelled **fixed effects** beside it treats the targets and orderings as fixed (executions
+as the unit), as the earlier reports did. The p-values of one claim's comparisons are adjusted
+together by **BH**, the Benjamini-Hochberg false-discovery-rate adjustment: a difference whose
+adjusted p is below α = {alpha:g} is called significant, and among the differences of a claim called
+significant the expected share of false ones stays at most α. α = {alpha:g} unless the claim names
+another level.
 
-**A claim made of several such pairs** ("every transfer method beats no transfer", "generalized best
-for every n", "L0 is the weakest", "L25 slightly better than L50 and L100", the extra rows of LG):
-it holds only when every pair holds; it does not hold as soon as one pair does not hold; otherwise
-it is unclear. So one pair without a significant difference makes the claim unclear, however small
-the p-values of the other pairs are.
+**A claimed order of two methods** ("A beats B"): it *holds* when the paired difference A − B is
+above 0 and significant, it *does not hold* when it is below 0 and significant, and it is *unclear*
+when it is not significant.
+
+**A claim made of several such pairs** ("every transfer method beats no transfer", "the generalized
+policy is best", "generalized best for every n", "L0 is the weakest", "L25 slightly better than L50
+and L100", the extra rows of LG): it holds only when every pair holds; it does not hold as soon as
+one pair does not hold; otherwise it is unclear. So one pair without a significant difference makes
+the claim unclear, however small the p-values of the other pairs are.
 
 Claims with a rule of their own:
 
-- *The generalized policy is best on average*: if the generalized policy has the highest c_K, the
-  claim holds when it is significantly above every other method and is unclear otherwise; if
-  another method has the highest c_K, the claim does not hold when that method is significantly
-  above the generalized policy and is unclear otherwise.
-- *Generalized differs from every library after episode 10 at >99.9% (BH)*: per library, the
-  p-values of every episode, BH-adjusted together, give the first episode from which every later
-  episode is significant at 0.001 ("from episode e"). The library's pair holds when e ≤ 11 and the
-  generalized policy ends above the library; it does not hold when the library ends above the
-  generalized policy with the last episode significant at 0.001; otherwise it is unclear. The pairs
-  combine as above.
-- *L25, L50, L100 cannot be told apart after episode 10*: the p-values of every pair at every
-  episode after 10, BH-adjusted together. It holds when no episode of any pair is significant, does
-  not hold when more than half of the episodes of some pair are, and is unclear otherwise.
-- *Every method rises with n to a maximum*: per method, its highest c_K over n against its c_K at
-  the smallest n, as a claimed order (BH over the methods); a method whose highest c_K is at the
-  smallest n does not hold.
-- *Generalized best for every n*: the generalized policy against every other method at every n,
-  as claimed orders; an n at which every method reuses the very same policies (n = 1: the
-  generalized policy of one task is that task's own policy, the only member of every library) is
-  left out, since the methods cannot differ there.
-- *L25 and L50 flat where they stop adding policies*: every step between consecutive n at which
-  the library is the same in every ordering; it holds when no step's difference is significant and
-  does not hold otherwise.
-- *L100 declines for large n*: L100's highest c_K over n against its c_K at the largest n (one
-  Welch test, no adjustment): it holds when the highest is significantly above, and is unclear
-  otherwise; when the largest n itself has the highest c_K, the claim does not hold if that lead
-  over the next highest n is significant, and is unclear otherwise.
+- *Generalized differs from every library after episode 10 at >99.9% (BH)*: the generalized policy
+  minus each library in each declared window after episode 10, as claimed orders at the level the
+  claim names, 0.001 (BH over the libraries and windows).
+- *L25, L50, L100 cannot be told apart after episode 10*: equivalence by **TOST** (two one-sided
+  paired t-tests on the per-target differences, targets as the unit) within the declared margin,
+  ±{margin:g} on the discounted gain and ±{success_margin:g} on the success rate, for each pair in
+  each window after episode 10. It holds when every pair is equivalent (TOST p < α, i.e. the
+  {100 * (1 - 2 * alpha):g} % interval inside the margin; no adjustment, since the claim needs every pair),
+  does not hold when some pair's {100 * (1 - 2 * alpha):g} % interval lies wholly outside the margin, and is
+  unclear otherwise.
+- *L0 is the weakest transfer method* is judged twice, early (c_10) and on average (c_K).
+- *Generalized best for every n*: an n at which every method reuses the very same policies (n = 1:
+  the generalized policy of one task is that task's own policy, the only member of every library)
+  is left out, since the methods cannot differ there.
+- *Every method rises with n to a maximum* and *L100 declines for large n* pick an n from the data,
+  so they use the **split-half rule**: each (method, n, ordering)'s executions are split in two halves
+  by a permutation seeded from the declared seed and the cell's identity; the n of the highest value
+  is chosen on the first half and tested on the second (against the first n for a rise, against the
+  largest n for a decline), so the choice does not bias the test. A method whose first half peaks at
+  the first n does not rise; when L100's first half peaks at the largest n, the decline does not hold
+  if the second half confirms that lead over the next highest n, and is unclear otherwise.
+- *L25 and L50 flat where they stop adding policies*: at consecutive n where a library holds the
+  same policies in every ordering, both n learn with identical inputs, so the row says **{BY_CONSTRUCTION}**
+  and gives no verdict: no test of equal inputs is evidence for the claim.
 - *Library sizes after 20 tasks are 1, 5, 11, 20*: it holds when each library's mean size over the
-  orderings is within max(1, 20 %) of the paper's size, and does not hold otherwise.
+  orderings is within max(1, 20 %) of the paper's size, and does not hold otherwise (both readings
+  alike: sizes are not learned).
 
-**{NOT_TESTED}**: the configuration lacks what the claim needs: the methods it names, enough
-episodes (10 for c_10, more than 10 for the claims after episode 10), enough n values (two for a
-rise, three for a decline, an n at which the methods reuse different policies, two consecutive n
-values between which a library stays the same in every ordering), or 20 source tasks for the
-library sizes. At the quick scale's n = 1, 5, 20, for instance, L25 and L50 grow between every two
-consecutive n values, so their flatness is not tested there; the paper scale (n = 1..20) tests it.
+**{NOT_TESTED}**: the configuration lacks what the claim needs: the methods it names, the declared
+windows (one starting at episode 1 for "early", one after it for "after episode 10"), two targets for
+an equivalence test, enough n values (two for a rise, three for a decline, an n at which the methods
+reuse different policies, two consecutive n values between which a library stays the same in every
+ordering), or 20 source tasks for the library sizes.
 
 The claims, the scales and the statistics are described in {doc_link("experiments.md", out)}; every
 choice the paper leaves open, in {doc_link("decisions.md", out)}.
