@@ -160,8 +160,8 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
 
 README_QUOTES: list[tuple[str, list[float]]] = [
     ("fv2006 (c_2000 0.327 against at most 0.303) and on the new map (0.200 against 0.180)",
-     [mean(BASE, "fig10", "generalized"), max(mean(BASE, "fig10", m) for m in LIBRARIES),
-      mean(BASE, "fig12", "generalized"), max(mean(BASE, "fig12", m) for m in LIBRARIES)]),
+     [mean(SUMMARY, "fig10", "generalized"), max(mean(SUMMARY, "fig10", m) for m in LIBRARIES),
+      mean(SUMMARY, "fig12", "generalized"), max(mean(SUMMARY, "fig12", m) for m in LIBRARIES)]),
     ("10 implementation choices changed one at a time, and 10 random goal placements", [CONST(len(VARIANTS)),
                                                                                          CONST(len(PLACEMENTS))]),
     ("The one\nexception is Δτ = 0.05", [CONST(0.05)]),
@@ -169,7 +169,7 @@ README_QUOTES: list[tuple[str, list[float]]] = [
     ("(100 executions per point)", [CONST(100)]),
     ("after episode 10 the most different pair", [CONST(10)]),
     ("20 executions per point", [CONST(20)]),
-    ("(it reaches the goal in 82 % of its episodes)", [success(BASE, "fig10", "no_transfer")]),
+    ("(it reaches the goal in 82 % of its episodes)", [success(SUMMARY, "fig10", "no_transfer")]),
     ("(it\n  reaches the goal in 7 % of its episodes)", [success(TIES, "fig10", "no_transfer")]),
     ("is told apart at 96-100 % of the episodes (every pair at 90 % or more at our\ndefaults)",
      [min(max(shares(n)) for n in RUNS.values()), max(max(shares(n)) for n in RUNS.values()), min(shares(BASE))]),
