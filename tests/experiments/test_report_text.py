@@ -71,3 +71,20 @@ def test_claims_the_design_cannot_test_say_so(report):
     row = next(c for c in raw["claims"] if c["text"] == "Fig. 12: L25 slightly better than L50 and L100")
     assert row["value"] is None  # no deciding number
     assert all(c.verdict != "unclear" or not c.measured.startswith("not measured") for c in claims)
+
+
+def test_the_report_has_both_readings_the_tost_margins_and_the_rliable_figures(report):
+    out, text = report
+    assert ("| claim | discounted gain: deciding difference | verdict (gain) | success rate: deciding difference | "
+            "verdict (success) |") in text
+    tost = text[text.index("## Equivalence tests (TOST)"):text.index("## How a verdict is decided")]
+    assert "| Fig. 10: L25, L50, L100 cannot be told apart after episode 10 | discounted gain | ±0.01 |" in tost
+    assert "| success rate | ±0.02 |" in tost and "L25 - L50, episodes 11-40: TOST p" in tost
+    for kind in ("iqm", "profile", "improvement"):
+        assert f"![fig10_{kind}](figures/fig10_{kind}.png)" in text and (out / "figures" / f"fig10_{kind}.png").is_file()
+    assert "| method | IQM | interval | P(generalized > method) |" in text
+    claims = read_claims(json.loads((out / "summary.json").read_text()))
+    by_reading = {(c.text, c.reading) for c in claims}
+    assert all((text_, reading) in by_reading for text_, _ in by_reading for reading in ("discounted gain", "success rate"))
+    row = next(c for c in claims if c.text == "Fig. 10: every transfer method beats no transfer on average (c_40)")
+    assert row.low <= row.estimate <= row.high and row.targets == 2 and "hierarchical bootstrap over 2 targets" in row.rule

@@ -9,7 +9,7 @@ import math
 from typing import Sequence
 
 from .claims import GAIN, READINGS, SUCCESS, Claim
-from .significance import format_p
+from .significance import p_is
 
 
 def _cell(text: str) -> str:
@@ -23,7 +23,7 @@ def headline(c: Claim) -> str:
         return c.measured
     fixed = f"; fixed effects [{c.fixed_low:+.4f}, {c.fixed_high:+.4f}]" if math.isfinite(c.fixed_low) else ""
     margin = f"; TOST margin ±{c.margin:g}" if math.isfinite(c.margin) else ""
-    return (f"{c.estimate:+.4f} [{c.low:+.4f}, {c.high:+.4f}], p={format_p(c.p)}, {c.positive} of {c.targets} "
+    return (f"{c.estimate:+.4f} [{c.low:+.4f}, {c.high:+.4f}], p{p_is(c.p)}, {c.positive} of {c.targets} "
             f"targets > 0{fixed}{margin}")
 
 

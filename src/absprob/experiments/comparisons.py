@@ -17,7 +17,7 @@ import numpy as np
 from .claims import Claim
 from .config import NO_TRANSFER
 from .inference import Equivalence, Estimate, Nested, Resampling, bh_adjust, paired_difference
-from .significance import format_p
+from .significance import p_is
 from .verdicts import combine_verdicts, order_verdict
 
 
@@ -35,7 +35,7 @@ class Comparison:
 
     def text(self) -> str:
         e = self.estimate
-        return (f"{self.label}: {e.estimate:+.4f} [{e.low:+.4f}, {e.high:+.4f}], p={format_p(self.p)}, "
+        return (f"{self.label}: {e.estimate:+.4f} [{e.low:+.4f}, {e.high:+.4f}], p{p_is(self.p)}, "
                 f"{e.positive} of {len(e.per_target)} targets > 0 (fixed effects [{e.fixed_low:+.4f}, {e.fixed_high:+.4f}])")
 
 
@@ -75,6 +75,6 @@ def every_pair_verdict(comparisons: Sequence[Comparison], alpha: float) -> str:
 
 
 def tost_text(label: str, result: Equivalence, alpha: float) -> str:
-    return (f"{label}: TOST p={format_p(result.p)}, {100 * (1 - 2 * alpha):g} % interval "
+    return (f"{label}: TOST p{p_is(result.p)}, {100 * (1 - 2 * alpha):g} % interval "
             f"[{result.low:+.4f}, {result.high:+.4f}] within ±{result.margin:g}: "
             f"{'equivalent' if result.equivalent else 'not shown equivalent'}")
