@@ -261,7 +261,7 @@ def test_report_keeps_the_hand_written_reading_of_the_verdicts(first_run, tmp_pa
     assert claims < why < first_figure
 
 
-def test_claim_rows_keep_three_cells_when_the_measure_holds_bars(first_run, tmp_path):
+def test_claim_rows_keep_their_five_cells_when_the_measure_holds_bars(first_run, tmp_path):
     import re
 
     text = write_report(first_run[1], tmp_path).read_text()
