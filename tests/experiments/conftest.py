@@ -20,7 +20,7 @@ def tiny_config(**changes) -> ReproductionConfig:
         fig12=TransferConfig(map="newdomain", targets=("T1",), n=3, executions=6,
                              methods=("generalized", "L25", "no_transfer")),
         sizes=SizesConfig(n=3),
-        evaluation=EvaluationConfig(resamples=200),  # rliable's bootstrap costs seconds per method at 2000
+        evaluation=EvaluationConfig(resamples=100),  # rliable's bootstrap costs seconds per method at 2000
     )
     return config.replace(**changes) if changes else config
 

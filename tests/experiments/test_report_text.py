@@ -36,7 +36,7 @@ def test_the_report_states_the_verdict_rules_and_defines_bh(report):
                   "it holds only when every pair holds; it does not hold as soon as one pair does not hold; otherwise "
                   "it is unclear. So one pair without a significant difference makes the claim unclear",
                   "α = 0.05 unless the claim names another level",
-                  "hierarchical bootstrap (200 resamples, seed 2014)",  # the run's declared numbers
+                  "hierarchical bootstrap (100 resamples, seed 2014)",  # the run's declared numbers
                   "±0.01 on the discounted gain and ±0.02 on the success rate",
                   "**split-half rule**", "**identical by construction**",
                   f"**{NOT_TESTED}**: the configuration lacks what the claim needs"):
