@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from absprob.errors import ConfigError, ParameterError
@@ -210,3 +212,28 @@ def test_the_learning_selector_round_trips_and_is_left_out_at_its_default(tmp_pa
     save_config(c, tmp_path / "c.toml")
     assert load_config(tmp_path / "c.toml") == c
     assert parse_config('scale = "paper"\n[learning]\nselector = "softmax"\n').fingerprint() == paper.fingerprint()
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[evaluation]\nwindows = [[1, 10], [20, 5]]\n", ":2: evaluation.windows: [20, 5] is not a window [a, b] of episodes"),
+    ("[evaluation]\nwindows = []\n", ":2: evaluation.windows is empty"),
+    ("[evaluation]\nmargin = 0\n", ":2: evaluation.margin = 0.0 is out of range"),
+    ("[evaluation]\nresamples = 10\n", ":2: evaluation.resamples = 10"),
+    ("[evaluation]\nalpha = 0.7\n", ":2: evaluation.alpha = 0.7 is out of range"),
+])
+def test_evaluation_table_refuses_bad_values_naming_the_line(text, message):
+    from absprob.experiments.config import parse_config
+
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        parse_config(text, "e.toml")
+
+
+def test_evaluation_windows_are_clipped_and_left_out_of_the_fingerprint():
+    from absprob.experiments.config import EvaluationConfig, ReproductionConfig
+
+    e = EvaluationConfig()
+    assert e.windows_for(2000) == e.windows and e.windows_for(40) == ((1, 10), (11, 40))
+    assert e.windows_for(1000) == ((1, 10), (11, 100), (101, 1000)) and e.windows_for(5) == ((1, 5),)
+    other = ReproductionConfig(evaluation=EvaluationConfig(windows=((1, 2000),), margin=0.5))
+    assert other.fingerprint() == ReproductionConfig().fingerprint()
+    assert e.resampling().resamples == 2000 and e.resampling().seed == 2014
