@@ -156,7 +156,10 @@ def differs_after_early(d: Transfer, reading: str) -> Claim:
     decisive = max(comparisons, key=lambda c: c.p)
     details = tuple(c.text() for c in comparisons)
     rule = every_pair_rule("the generalized policy minus each library in each declared window after episode 10",
-                           comparisons, DIFFERS_LEVEL) + " (the level the claim names)"
+                           comparisons, DIFFERS_LEVEL) + \
+        (f" (the level the claim names; a bootstrap p is never below 2/(B + 1) = {2 / (d.evaluation.resamples + 1):.2g}, "
+         "and BH raises it further unless every comparison lies beyond all resamples, so at a few thousand resamples "
+         "this level is reached only by differences far outside the noise)")
     return headline(lambda **f: d.claim(text, reading, "; ".join(details), every_pair_verdict(comparisons, DIFFERS_LEVEL),
                                         rule, decider, decisive.p, **f), comparisons, decisive, details=details)
 
