@@ -68,7 +68,8 @@ def test_end_to_end_files_and_report_numbers(first_run):
     for method in run.config.fig10.methods:
         mean, lo, hi = stratified_bootstrap_ci([groups[(method, 3, t)].final for t in ("T1", "T2")])
         assert summary["fig10"][method]["mean"] == pytest.approx(mean)
-        assert f"| {method} | {mean:.4f} | [{lo:.4f}, {hi:.4f}] |" in text
+        row = next(line for line in text.splitlines() if line.startswith(f"| {method} | {mean:.4f} | ["))
+        assert row.split(" | ")[3] == f"[{lo:.4f}, {hi:.4f}]"  # the fixed-effect interval, beside the random-effects one
     # check the same mean from the raw stored cells, target by target
     by_target = {}
     for cell, r in run.results.items():
@@ -210,7 +211,9 @@ def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
     assert 0 < result.success.mean() < 1
     summary = json.loads((out / "summary.json").read_text())
     report = (out / "REPORT.md").read_text()
-    assert "| method | c_K | 95% CI | success | 95% CI |" in report
+    assert "| method | c_K | 95% CI | fixed effects | success | 95% CI | fixed effects |" in report
+    lg = summary["fig10"]["L25"]
+    assert lg["random_lo"] <= lg["mean"] <= lg["random_hi"] and lg["random_hi"] - lg["random_lo"] >= lg["hi"] - lg["lo"]
     assert 0 <= summary["fig10"]["L25"]["success_lo"] <= summary["fig10"]["L25"]["success"] <= summary["fig10"]["L25"]["success_hi"] <= 1
     claims = {c["text"]: c for c in summary["claims"] if c["reading"] == "discounted gain"}
     row = claims["Fig. 10: every transfer method beats no transfer on average (c_40)"]

@@ -20,12 +20,13 @@ import numpy as np
 from .. import files
 from ..errors import ResultsError
 
-from .claims import READINGS, Claim
+from .claims import GAIN, READINGS, SUCCESS, Claim
 from .claims_table import claims_section, rules_of_claims, tost_section
 from .config import PAPER_LIBRARY_SIZES, config_toml, library_name
 from . import extra_methods
 from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
-from .measures import Measures
+from .inference import hierarchical_mean
+from .measures import FINAL, Measures
 from .rliable_section import rliable_section
 from .runner import RunSummary
 from .significance import Summary, combine
@@ -109,16 +110,26 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
         png = curves_figure(figures / f"fig{exp_id}.png", data["bands"],
                             f"{title} analogue: {exp.map}, n = {exp.n}, mean over {len(exp.targets)} targets",
                             executions=exp.executions, targets=len(exp.targets))
+        resampling = evaluation.resampling()
+        random = {m: {r: hierarchical_mean(measures.nested(exp_id, m, exp.n, list(exp.targets), r, FINAL), resampling)
+                      for r in READINGS} for m in data["table"]}
         numbers[f"fig{exp_id}"] = {
             m: {**dict(zip(("mean", "lo", "hi"), v)), f"c{EARLY}": float(data["bands"][m][0][min(EARLY, len(data["bands"][m][0])) - 1]),
-                **dict(zip(("success", "success_lo", "success_hi"), data["success"][m]))}
+                **dict(zip(("success", "success_lo", "success_hi"), data["success"][m])),
+                "random_lo": random[m][GAIN].low, "random_hi": random[m][GAIN].high,
+                "success_random_lo": random[m][SUCCESS].low, "success_random_hi": random[m][SUCCESS].high}
             for m, v in data["table"].items()}
-        table = "\n".join(f"| {m} | {v[0]:.4f} | [{v[1]:.4f}, {v[2]:.4f}] | {100 * r[0]:.1f}% | [{100 * r[1]:.1f}, {100 * r[2]:.1f}] |"
-                          for (m, v), r in zip(data["table"].items(), data["success"].values()))
+        table = "\n".join(
+            f"| {m} | {v[0]:.4f} | [{random[m][GAIN].low:.4f}, {random[m][GAIN].high:.4f}] | [{v[1]:.4f}, {v[2]:.4f}] | "
+            f"{100 * r[0]:.1f}% | [{100 * random[m][SUCCESS].low:.1f}, {100 * random[m][SUCCESS].high:.1f}] | "
+            f"[{100 * r[1]:.1f}, {100 * r[2]:.1f}] |" for (m, v), r in zip(data["table"].items(), data["success"].values()))
         sections.append(f"## {title} analogue\n\n![{title}](figures/{png.name})\n\n"
                         f"c_{config.learning.episodes}, the discounted gain, and the success rate (the share of the "
-                        "episodes that reached the goal), each the mean over targets with a stratified bootstrap 95% CI:\n\n"
-                        f"| method | c_K | 95% CI | success | 95% CI |\n| --- | --- | --- | --- | --- |\n{table}\n")
+                        "episodes that reached the goal), each the mean over targets, with its 95% interval from the "
+                        "hierarchical bootstrap (targets, orderings and executions resampled: random effects) and, "
+                        "labelled fixed effects, the stratified bootstrap of the executions within each target:\n\n"
+                        "| method | c_K | 95% CI | fixed effects | success | 95% CI | fixed effects |\n"
+                        f"| --- | --- | --- | --- | --- | --- | --- |\n{table}\n")
         paper_exp = extra_methods.paper_only(exp)
         rliable_text, numbers[f"fig{exp_id}_rliable"] = rliable_section(
             paper_exp, exp_id, title, measures, evaluation, figures, config.learning.gamma, config.knowledge.existential)
