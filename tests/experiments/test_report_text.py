@@ -88,3 +88,10 @@ def test_the_report_has_both_readings_the_tost_margins_and_the_rliable_figures(r
     assert all((text_, reading) in by_reading for text_, _ in by_reading for reading in ("discounted gain", "success rate"))
     row = next(c for c in claims if c.text == "Fig. 10: every transfer method beats no transfer on average (c_40)")
     assert row.low <= row.estimate <= row.high and row.targets == 2 and "hierarchical bootstrap over 2 targets" in row.rule
+
+
+def test_the_rliable_measures_can_be_left_out(tmp_path):
+    run = reproduce(tiny_config(experiments=("10",)), tmp_path, jobs=1, progress=False)
+    text = write_report(run, tmp_path, rliable=False).read_text(encoding="utf-8")
+    assert "rliable measures" not in text and "## Claims of the paper" in text
+    assert "fig10_rliable" not in json.loads((tmp_path / "summary.json").read_text())

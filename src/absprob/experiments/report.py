@@ -81,8 +81,10 @@ def _why(out: Path) -> str:
     return "## Why we differ from the paper\n\n" + path.read_text(encoding="utf-8").strip() + "\n\n"
 
 
-def write_report(run: RunSummary, out: str | Path) -> Path:
-    """Figures and REPORT.md under ``out``; also ``summary.json`` with every number shown."""
+def write_report(run: RunSummary, out: str | Path, rliable: bool = True) -> Path:
+    """Figures and REPORT.md under ``out``; also ``summary.json`` with every number shown.
+    ``rliable=False`` leaves out the rliable measures (their bootstrap takes seconds per method:
+    a study of many runs that reads only the verdicts can skip it)."""
     out = Path(out)
     figures = out / "figures"
     files.make_folder(figures, ResultsError, "the figures folder")
@@ -130,10 +132,11 @@ def write_report(run: RunSummary, out: str | Path) -> Path:
                         "labelled fixed effects, the stratified bootstrap of the executions within each target:\n\n"
                         "| method | c_K | 95% CI | fixed effects | success | 95% CI | fixed effects |\n"
                         f"| --- | --- | --- | --- | --- | --- | --- |\n{table}\n")
-        paper_exp = extra_methods.paper_only(exp)
-        rliable_text, numbers[f"fig{exp_id}_rliable"] = rliable_section(
-            paper_exp, exp_id, title, measures, evaluation, figures, config.learning.gamma, config.knowledge.existential)
-        sections.append(rliable_text)
+        if rliable:
+            rliable_text, numbers[f"fig{exp_id}_rliable"] = rliable_section(
+                extra_methods.paper_only(exp), exp_id, title, measures, evaluation, figures, config.learning.gamma,
+                config.knowledge.existential)
+            sections.append(rliable_text)
     if "11" in config.experiments:
         exp = config.fig11
         sources = Sources.of(extra_methods.paper_only(exp), groups["11"], run.knowledge, deltas, measures, evaluation)
