@@ -64,4 +64,3 @@ def cumulative_average(gains: np.ndarray, axis: int = -1) -> np.ndarray:
     shape = [1] * gains.ndim
     shape[axis] = -1
     return np.cumsum(gains, axis=axis) / k.reshape(shape)
-
