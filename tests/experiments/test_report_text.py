@@ -11,7 +11,8 @@ import pytest
 
 from absprob.experiments.report import write_report
 from absprob.experiments.runner import reproduce
-from absprob.experiments.verdict_rules import NOT_TESTED, VERDICTS, doc_link
+from absprob.experiments.claims import read_claims
+from absprob.experiments.verdicts import NOT_TESTED, VERDICTS, doc_link
 
 from .conftest import tiny_config
 
@@ -29,13 +30,17 @@ def test_the_report_states_the_verdict_rules_and_defines_bh(report):
     _, text = report
     rules = text[text.index("## How a verdict is decided"):]
     assert text.index("## Claims of the paper") < text.index("## How a verdict is decided") < text.index("## Fig. 10")
-    for words in ("**BH**, the Benjamini-Hochberg\nfalse-discovery-rate adjustment",
-                  "it *holds* when A's mean is above B's and the\ndifference is significant",
-                  "it holds only when every pair holds; it does not hold as soon as one pair does not hold; otherwise\n"
+    flat = " ".join(rules.split())  # the words, whatever the line breaks
+    for words in ("**BH**, the Benjamini-Hochberg false-discovery-rate adjustment",
+                  "it *holds* when the paired difference A − B is above 0 and significant",
+                  "it holds only when every pair holds; it does not hold as soon as one pair does not hold; otherwise "
                   "it is unclear. So one pair without a significant difference makes the claim unclear",
                   "α = 0.05 unless the claim names another level",
+                  "hierarchical bootstrap (100 resamples, seed 2014)",  # the run's declared numbers
+                  "±0.01 on the discounted gain and ±0.02 on the success rate",
+                  "**split-half rule**", "**identical by construction**",
                   f"**{NOT_TESTED}**: the configuration lacks what the claim needs"):
-        assert words in rules, words
+        assert words in flat, words
     assert "SPEC" not in text
 
 
@@ -56,10 +61,37 @@ def test_claims_the_design_cannot_test_say_so(report):
     out, text = report
     # the tiny configuration's Fig. 12 has no L50 nor L100, and its libraries are built on 3 sources
     assert ("| Fig. 12: L25 slightly better than L50 and L100 | not measured: needs L25, L50 and L100 | "
-            f"**{NOT_TESTED}** |") in text
+            f"**{NOT_TESTED}** | not measured: needs L25, L50 and L100 | **{NOT_TESTED}** |") in text
     assert re.search(rf"\| library sizes after 3 tasks are 1, 5, 11, 20 \| .* \| \*\*{NOT_TESTED}\*\* \|", text)
-    claims = json.loads((out / "summary.json").read_text())["claims"]
-    assert {c[2] for c in claims} <= set(VERDICTS)
-    untested = {c[0]: c for c in claims if c[2] == NOT_TESTED}
-    assert untested["Fig. 12: L25 slightly better than L50 and L100"][4] is None  # no deciding number
-    assert all(c[2] != "unclear" or not c[1].startswith("not measured") for c in claims)
+    raw = json.loads((out / "summary.json").read_text())
+    claims = read_claims(raw)
+    assert {c.verdict for c in claims} <= set(VERDICTS)
+    untested = {c.text: c for c in claims if c.verdict == NOT_TESTED}
+    assert untested["Fig. 12: L25 slightly better than L50 and L100"].figure == "Fig. 12"
+    row = next(c for c in raw["claims"] if c["text"] == "Fig. 12: L25 slightly better than L50 and L100")
+    assert row["value"] is None  # no deciding number
+    assert all(c.verdict != "unclear" or not c.measured.startswith("not measured") for c in claims)
+
+
+def test_the_report_has_both_readings_the_tost_margins_and_the_rliable_figures(report):
+    out, text = report
+    assert ("| claim | discounted gain: deciding difference | verdict (gain) | success rate: deciding difference | "
+            "verdict (success) |") in text
+    tost = text[text.index("## Equivalence tests (TOST)"):text.index("## How a verdict is decided")]
+    assert "| Fig. 10: L25, L50, L100 cannot be told apart after episode 10 | discounted gain | ±0.01 |" in tost
+    assert "| success rate | ±0.02 |" in tost and "L25 - L50, episodes 11-40: TOST p" in tost
+    for kind in ("iqm", "profile", "improvement"):
+        assert f"![fig10_{kind}](figures/fig10_{kind}.png)" in text and (out / "figures" / f"fig10_{kind}.png").is_file()
+    assert "| method | IQM | interval | P(generalized > method) |" in text
+    claims = read_claims(json.loads((out / "summary.json").read_text()))
+    by_reading = {(c.text, c.reading) for c in claims}
+    assert all((text_, reading) in by_reading for text_, _ in by_reading for reading in ("discounted gain", "success rate"))
+    row = next(c for c in claims if c.text == "Fig. 10: every transfer method beats no transfer on average (c_40)")
+    assert row.low <= row.estimate <= row.high and row.targets == 2 and "hierarchical bootstrap over 2 targets" in row.rule
+
+
+def test_the_rliable_measures_can_be_left_out(tmp_path):
+    run = reproduce(tiny_config(experiments=("10",)), tmp_path, jobs=1, progress=False)
+    text = write_report(run, tmp_path, rliable=False).read_text(encoding="utf-8")
+    assert "rliable measures" not in text and "## Claims of the paper" in text
+    assert "fig10_rliable" not in json.loads((tmp_path / "summary.json").read_text())

@@ -68,7 +68,8 @@ def test_end_to_end_files_and_report_numbers(first_run):
     for method in run.config.fig10.methods:
         mean, lo, hi = stratified_bootstrap_ci([groups[(method, 3, t)].final for t in ("T1", "T2")])
         assert summary["fig10"][method]["mean"] == pytest.approx(mean)
-        assert f"| {method} | {mean:.4f} | [{lo:.4f}, {hi:.4f}] |" in text
+        row = next(line for line in text.splitlines() if line.startswith(f"| {method} | {mean:.4f} | ["))
+        assert row.split(" | ")[3] == f"[{lo:.4f}, {hi:.4f}]"  # the fixed-effect interval, beside the random-effects one
     # check the same mean from the raw stored cells, target by target
     by_target = {}
     for cell, r in run.results.items():
@@ -202,7 +203,7 @@ def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
     cell = next(c for c in sorted(run.results) if c.method == "L25")
     key, args = cell_job_args(run.config, run.knowledge, cell)
     _, result = learn_job(*args)
-    *_, learning, policies, seed, _digests = args
+    *_, learning, policies, seed, _digests, _windows = args
     direct = run_learning(compiled(args[1], cell.target, args[2], args[3]), [AbstractPolicy.from_dict(p) for p in policies],
                           LearningConfig(**{**learning, "episodes": cell.episodes}), executions=cell.executions, seed=seed)
     np.testing.assert_array_equal(result.success, direct.reached.sum(axis=1) / cell.episodes)
@@ -210,14 +211,16 @@ def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
     assert 0 < result.success.mean() < 1
     summary = json.loads((out / "summary.json").read_text())
     report = (out / "REPORT.md").read_text()
-    assert "| method | c_K | 95% CI | success | 95% CI |" in report
+    assert "| method | c_K | 95% CI | fixed effects | success | 95% CI | fixed effects |" in report
+    lg = summary["fig10"]["L25"]
+    assert lg["random_lo"] <= lg["mean"] <= lg["random_hi"] and lg["random_hi"] - lg["random_lo"] >= lg["hi"] - lg["lo"]
     assert 0 <= summary["fig10"]["L25"]["success_lo"] <= summary["fig10"]["L25"]["success"] <= summary["fig10"]["L25"]["success_hi"] <= 1
-    claims = {c[0]: c for c in summary["claims"]}
+    claims = {c["text"]: c for c in summary["claims"] if c["reading"] == "discounted gain"}
     row = claims["Fig. 10: every transfer method beats no transfer on average (c_40)"]
-    assert row[2] in ("holds", "does not hold", "unclear")
+    assert row["verdict"] in ("holds", "does not hold", "unclear")
     t = summary["fig10"]
     paper = [m for m in t if m not in ("no_transfer", "LG")]  # LG is not in the paper's claims
-    assert row[4] == pytest.approx(min(t[m]["mean"] for m in paper) - t["no_transfer"]["mean"])
+    assert row["value"] == pytest.approx(min(t[m]["mean"] for m in paper) - t["no_transfer"]["mean"])
     assert "Fig. 12: every transfer method beats no transfer on average (c_40)" in claims
 
 
@@ -261,12 +264,12 @@ def test_report_keeps_the_hand_written_reading_of_the_verdicts(first_run, tmp_pa
     assert claims < why < first_figure
 
 
-def test_claim_rows_keep_three_cells_when_the_measure_holds_bars(first_run, tmp_path):
+def test_claim_rows_keep_their_five_cells_when_the_measure_holds_bars(first_run, tmp_path):
     import re
 
     text = write_report(first_run[1], tmp_path).read_text()
     rows = [line for line in text.splitlines() if line.startswith("| library sizes")]
-    assert rows and all(len(re.findall(r"(?<!\\)\|", row)) == 4 for row in rows)  # |L0| = 1 is escaped
+    assert rows and all(len(re.findall(r"(?<!\\)\|", row)) == 6 for row in rows)  # |L0| = 1 is escaped
 
 
 def test_lg_of_one_job_per_ordering_is_each_grouping_computed_alone(first_run):
@@ -295,3 +298,37 @@ def test_planning_time_is_part_of_the_run_time(first_run):
     assert 0.0 < run.planning_seconds < run.seconds
     again = reproduce(tiny_config(), out, jobs=1, progress=False)
     assert again.computed == 0 and 0.0 < again.planning_seconds <= again.seconds
+
+
+def test_cells_keep_each_executions_window_means_of_gain_and_success(first_run):
+    from absprob.experiments.runner import cell_job_args, compiled
+    from absprob.learning import LearningConfig, run_learning
+    from absprob.policies import AbstractPolicy
+
+    _, run = first_run
+    cell = next(c for c in sorted(run.results) if c.method == "L50" and c.experiment == "10")
+    _, args = cell_job_args(run.config, run.knowledge, cell)
+    *_, learning, policies, seed, _digests, windows = args
+    assert windows == ((1, 10), (11, 40))  # the default windows clipped to the 40 episodes
+    direct = run_learning(compiled(args[1], cell.target, args[2], args[3]), [AbstractPolicy.from_dict(p) for p in policies],
+                          LearningConfig(**{**learning, "episodes": cell.episodes}), executions=cell.executions, seed=seed)
+    stored = run.results[cell]
+    np.testing.assert_array_equal(stored.windows, [[1, 10], [11, 40]])
+    for w, (a, b) in enumerate(windows):
+        np.testing.assert_allclose(stored.window_gain[:, w], direct.gains[:, a - 1:b].sum(axis=1) / (b - a + 1), rtol=1e-12)
+        np.testing.assert_allclose(stored.window_success[:, w], direct.reached[:, a - 1:b].sum(axis=1) / (b - a + 1))
+    # the area under c_k is not the window mean, but the last window ends at K: K c_K = Σ of the windows' sums
+    np.testing.assert_allclose(stored.final * 40, stored.window_gain[:, 0] * 10 + stored.window_gain[:, 1] * 30, rtol=1e-12)
+
+
+def test_other_windows_leave_the_learning_results_and_the_fingerprint_unchanged(first_run, tmp_path):
+    from absprob.experiments.config import EvaluationConfig
+
+    _, run = first_run
+    config = run.config.replace(evaluation=EvaluationConfig(windows=((1, 40),)), experiments=("10",),
+                                fig10=dataclasses.replace(run.config.fig10, methods=("L25",)))
+    assert config.fingerprint() == run.config.replace(experiments=("10",), fig10=config.fig10).fingerprint()
+    again = reproduce(config, tmp_path, jobs=1, progress=False)
+    for cell, result in again.results.items():
+        np.testing.assert_array_equal(result.final, run.results[cell].final)
+        np.testing.assert_allclose(result.window_gain[:, 0], result.final, rtol=1e-12)

@@ -9,10 +9,12 @@ run its summary numbers, its design point and, per claim, the per-target decidin
 
 from __future__ import annotations
 
+import math
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from .claims import read_claims
 from .factorial import design, factorial_effects
 from .inference import Nested, Resampling, hierarchical_mean
 
@@ -22,11 +24,10 @@ declared before any run (docs/decisions.md)."""
 
 
 def claim_row(row: Any) -> tuple[str, str, str, float | None]:
-    """(claim, verdict, decider, value) of one claim row of a summary.json, whatever its form:
-    the list [claim, measured, verdict, decider, value] or a mapping with those keys."""
-    if isinstance(row, Mapping):
-        return row["claim"], row["verdict"], row["decider"], row["value"]
-    return row[0], row[2], row[3], row[4]
+    """(claim, verdict, decider, value) of one claim entry of a summary.json, whatever its form
+    (see claims.read_claims); the claim is its key, which names the reading."""
+    (claim,) = read_claims({"claims": [row]})
+    return claim.key, claim.verdict, claim.decider, claim.value if math.isfinite(claim.value) else None
 
 
 def claim_rows(run: Mapping[str, Any]) -> dict[str, tuple[str, str, str, float | None]]:

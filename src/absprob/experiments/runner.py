@@ -34,6 +34,7 @@ from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledg
 from .config import ReproductionConfig, group_count, library_name, save_config
 from .methods import Method
 from .placement import apply_placement
+from .inference import window_means
 from .statistics import cumulative_average
 from .store import CellResult, Store, policy_hash, sha256
 
@@ -113,9 +114,11 @@ EARLY = 10
 
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
               policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None,
+              windows: tuple[tuple[int, int], ...] = (),
               domain: tuple[str, str | None] = NAVIGATION) -> tuple[Cell, CellResult]:
     """One cell: its executions of PRQ-learning (or of Q-learning without transfer).
-    ``digests`` are the policies' content hashes (the cell's key has them already)."""
+    ``digests`` are the policies' content hashes (the cell's key has them already); each
+    execution's mean gain and success over each of ``windows`` are kept too."""
     task = compiled(map_name, cell.target, gamma, existential, domain)
     config = LearningConfig(**{**learning, "episodes": cell.episodes})
     policy_set = [parsed_policy(p, d) for p, d in zip(policies, digests or [None] * len(policies))]
@@ -126,7 +129,8 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
     return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()),
                             result.reached.mean(axis=1), result.steps.mean(axis=1),
                             greedy / optimal_value(map_name, cell.target, gamma, existential, domain),
-                            c[:, min(EARLY, cell.episodes) - 1].copy())
+                            c[:, min(EARLY, cell.episodes) - 1].copy(), np.array(windows, dtype=np.int64).reshape(-1, 2),
+                            window_means(result.gains, windows), window_means(result.reached, windows))
 
 
 @memoize(maxsize=64)
@@ -294,7 +298,8 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
                             "existential": config.knowledge.existential}
     key = {"cell": asdict(cell), "seed": seed, "learning": {**learning, "episodes": cell.episodes}, "task": task,
            "policies": list(digests)}
-    args = (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
+    args = (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests,
+            config.evaluation.windows_for(cell.episodes))
     domain = domain_source(config.domain)
     if domain == NAVIGATION:  # keys and arguments of the paper's tasks as they always were
         return key, args
@@ -367,7 +372,7 @@ def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool
     for cell in cells:
         key, args = cell_job_args(config, knowledge, cell)
         keys[cell] = key
-        stored = store.load_cell(cell, key)
+        stored = store.load_cell(cell, key, args[-1])
         if stored is None:
             pending.append(args)
         else:

@@ -21,6 +21,7 @@ import math
 import os
 import sys
 import zipfile
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -40,8 +41,12 @@ RUN_FOLDERS = ("figures",)  # under the output folder (written by the report)
 CELL_ARRAYS = ("header", "mean", "m2", "final", "steps", "success")
 READING_ARRAYS = ("episode_steps", "greedy_ratio", "early")
 """Per-execution readings a cell may carry (cells stored before they existed have none)."""
+WINDOW_ARRAYS = ("windows", "window_gain", "window_success")
+"""Per execution, the mean gain and success over each window of [evaluation] windows (absent
+from cells stored before they were kept: such a cell is computed again)."""
 RUN_FILES = ("run.json", "config.toml", "REPORT.md", "summary.json", "figures/fig8_map.png", "figures/fig9_map.png",
-             "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png")
+             "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png",
+             *(f"figures/fig{e}_{kind}.png" for e in ("10", "12") for kind in ("iqm", "profile", "improvement")))
 """The files of fixed names a run writes in its folder (this store, the runner, the report)."""
 FIXED_FOLDERS = ("figures", "maps", "planning", "cells")
 """The folders of fixed names under the output folder: never a link or a file."""
@@ -66,8 +71,9 @@ def policy_hash(policy_dict: dict[str, Any]) -> str:
 class CellResult:
     """What a cell keeps: per episode k the mean and the sum of squared deviations (M2) of the
     cumulative average c_k over the block's executions, each execution's final c_K, the
-    environment steps taken (for the progress bar and the report) and each execution's success
-    rate (the share of its episodes that reached the goal)."""
+    environment steps taken (for the progress bar and the report), each execution's success
+    rate (the share of its episodes that reached the goal) and, per window of episodes
+    (``windows``, rows [a, b]), each execution's mean gain and success there."""
 
     mean: np.ndarray
     m2: np.ndarray
@@ -80,6 +86,10 @@ class CellResult:
     """Per execution, W/W* of the greedy policy of its final Q on the target (exact evaluation)."""
     early: np.ndarray | None = None
     """Per execution, its c_10 (c_K when K < 10): the early score of the paper's claims."""
+    windows: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    window_gain: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
+    """executions x windows."""
+    window_success: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def count(self) -> int:
@@ -87,7 +97,8 @@ class CellResult:
 
     def arrays(self) -> dict[str, np.ndarray]:
         out = {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64),
-               "success": self.success}
+               "success": self.success, "windows": self.windows, "window_gain": self.window_gain,
+               "window_success": self.window_success}
         for name in READING_ARRAYS:
             if getattr(self, name) is not None:
                 out[name] = getattr(self, name)
@@ -204,9 +215,10 @@ class Store:
         name = cell.identity.replace("/", "_")
         return files.inside(self.records, self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz")
 
-    def load_cell(self, cell: Cell, key: dict[str, Any]) -> CellResult | None:
-        """The stored result of the cell under this key, or None when missing, corrupt or of an
-        older format (without the success rates): such a cell is computed again."""
+    def load_cell(self, cell: Cell, key: dict[str, Any], windows: tuple[tuple[int, int], ...] = ()) -> CellResult | None:
+        """The stored result of the cell under this key, or None when missing, corrupt, of an
+        older format (without the success rates or the per-window means) or kept for other
+        ``windows``: such a cell is computed again (with a warning naming why)."""
         path = self.cell_path(cell, key)
         if not os.path.lexists(path):
             return None
@@ -215,7 +227,12 @@ class Store:
                                str(path))
         try:
             data = files.read_bytes(path, ResultsError, "the stored cell", files.MAX_CELL_BYTES)
-            arrays = read_arrays(data, CELL_ARRAYS, optional=READING_ARRAYS)
+            with zipfile.ZipFile(io.BytesIO(data)) as archive:
+                stored = set(archive.namelist())
+            if any(f"{name}.npy" not in stored for name in WINDOW_ARRAYS) and "header.npy" in stored:
+                self._warn(path, "it was stored without the per-window means of [evaluation] windows (an older format)")
+                return None
+            arrays = read_arrays(data, CELL_ARRAYS + WINDOW_ARRAYS, optional=READING_ARRAYS)
             header = files.parse_json(str(arrays.pop("header")[()]), str(path), ResultsError)
         except (AbsprobError, OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as e:
             self._warn(path, f"unreadable ({str(e).splitlines()[0][:120]})")
@@ -234,9 +251,18 @@ class Store:
                 or any(arrays[n].shape != (cell.executions,) for n in READING_ARRAYS if n in arrays):
             self._warn(path, "its arrays have the wrong shapes")
             return None
+        wanted = np.array(windows, dtype=np.int64).reshape(-1, 2)
+        if arrays["windows"].shape != wanted.shape or not np.array_equal(arrays["windows"], wanted):
+            self._warn(path, f"its windows {arrays['windows'].tolist()} are not [evaluation] windows {wanted.tolist()}")
+            return None
+        if len(wanted) and any(arrays[n].shape != (cell.executions, len(wanted)) for n in ("window_gain", "window_success")):
+            self._warn(path, "its per-window means have the wrong shapes")
+            return None
         self.reads += 1
         return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]), arrays["success"],
-                          arrays.get("episode_steps"), arrays.get("greedy_ratio"), arrays.get("early"))
+                          episode_steps=arrays.get("episode_steps"), greedy_ratio=arrays.get("greedy_ratio"),
+                          early=arrays.get("early"), windows=arrays["windows"], window_gain=arrays["window_gain"],
+                          window_success=arrays["window_success"])
 
     def save_cell(self, cell: Cell, key: dict[str, Any], result: CellResult) -> Path:
         arrays = result.arrays()
