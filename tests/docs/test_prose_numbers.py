@@ -17,9 +17,12 @@ from pathlib import Path
 
 import pytest
 
+from absprob.experiments.population_report import summary_paragraph
+
 ROOT = Path(__file__).resolve().parents[2]
 WHY = ROOT / "docs" / "reproduction" / "why.md"
 README = ROOT / "README.md"
+POPULATION = ROOT / "docs" / "population" / "population.json"
 SUMMARY = json.loads((ROOT / "docs" / "reproduction" / "summary.json").read_text(encoding="utf-8"))
 STUDY = json.loads((ROOT / "docs" / "sensitivity" / "sensitivity.json").read_text(encoding="utf-8"))
 RUNS = {r["name"]: r["numbers"] for r in STUDY["runs"]}
@@ -29,9 +32,10 @@ VARIANTS = [r["numbers"] for r in STUDY["runs"] if r["kind"] == "variant"]
 LIBRARIES = ("L0", "L25", "L50", "L100")
 TRANSFER = ("generalized", *LIBRARIES)
 
-NUMBER = re.compile(r"(?<![\w.|])(?<!Fig\. )(?<!\*\*)[-−]?\d(?:[\d,]*\d)?(?:\.\d+)?(?![\w])")
+NUMBER = re.compile(r"(?<![\w.|=])(?<!Fig\. )(?<!\*\*)[-−]?\d(?:[\d,]*\d)?(?:\.\d+)?(?![\w])")
 """A number of the prose: not part of a name (L25, c_2000, T1, v10), of a figure's name (Fig. 10),
-of a library size's bars (|L50|) or a numbered paragraph (**1.)."""
+of a library size's bars (|L50|), a numbered paragraph (**1.) or a switch's value
+(`learning.q_init=1.0`, whose names tests/experiments/test_sensitivity_prose.py checks)."""
 
 
 def mean(run: dict, fig: str, method: str) -> float:
@@ -114,6 +118,7 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("Δτ = 0.005 per episode. At episode 2000,\nτ = 10, so two policies whose W differ by 0.1 are chosen in the ratio e^1 ≈ 2.7",
      [CONST(0.005), CONST(2000), CONST(10), CONST(0.1), CONST(1), CONST(2.718)]),
     ("(L0 0.303 > L25 0.273 > L50 0.255 > L100 0.249)", [mean(BASE, "fig10", m) for m in LIBRARIES]),
+    ("so it shows Δτ = 0.05 sufficient for the flips below", [CONST(0.05)]),
     ("With Δτ = 0.05, every transfer method beats no transfer (L25 0.345)", [CONST(0.05), mean(DTAU, "fig10", "L25")]),
     ("(L100 0.317 is)", [mean(DTAU, "fig10", "L100")]),
     ("0.346 against L25 0.345", [mean(DTAU, "fig10", "generalized"), mean(DTAU, "fig10", "L25")]),
@@ -177,9 +182,14 @@ README_QUOTES: list[tuple[str, list[float]]] = [
 
 
 def findings() -> str:
+    """The README's findings, without the population study's paragraph: that one is generated
+    from docs/population/population.json (tests/experiments/test_population_doc.py)."""
     text = README.read_text(encoding="utf-8")
     start = text.index("## What the reproduction finds")
-    return text[start + len("## What the reproduction finds"):text.index("\n## ", start + 1)]
+    section = flat(text[start + len("## What the reproduction finds"):text.index("\n## ", start + 1)])
+    population = summary_paragraph(json.loads(POPULATION.read_text(encoding="utf-8")))
+    assert population in section, "the population paragraph is not the one its data give"
+    return section.replace(population, " ")
 
 
 def numbers(text: str) -> list[tuple[str, float, int]]:

@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from absprob.experiments.claims import read_claims
 from absprob.experiments.deciding import deciding_values
 from absprob.experiments.report import write_report
 from absprob.experiments.runner import reproduce
@@ -19,13 +20,14 @@ def test_per_target_values_average_to_the_reports_deciding_quantity(tmp_path):
     config = tiny_config(experiments=("10", "12"))
     run = reproduce(config, tmp_path, jobs=1, progress=False)
     write_report(run, tmp_path)
-    claims = {c[0]: c[4] for c in json.loads((tmp_path / "summary.json").read_text())["claims"]}
+    claims = {c.key: c.value for c in read_claims(json.loads((tmp_path / "summary.json").read_text()))}
     values = deciding_values(run)
     assert set(values) == {
         "Fig. 10: every transfer method beats no transfer early (c_10)",
         "Fig. 10: every transfer method beats no transfer on average (c_40)",
         "Fig. 10: the generalized policy is best on average (c_40)",
-        "Fig. 10: L0 is the weakest transfer method",
+        "Fig. 10: L0 is the weakest transfer method (c_10)",
+        "Fig. 10: L0 is the weakest transfer method (c_40)",
         "Fig. 12: every transfer method beats no transfer early (c_10)",
         "Fig. 12: every transfer method beats no transfer on average (c_40)",
         "Fig. 12: the generalized policy is best on average (c_40)",

@@ -141,10 +141,11 @@ def test_cells_stored_without_readings_load_and_the_report_says_so(baseline_run,
     _, run = baseline_run
     cell, result = next(iter(run.results.items()))
     key, _ = cell_job_args(run.config, run.knowledge, cell)
-    old = CellResult(result.mean, result.m2, result.final, result.steps, result.success)
+    old = CellResult(result.mean, result.m2, result.final, result.steps, result.success, windows=result.windows,
+                     window_gain=result.window_gain, window_success=result.window_success)
     with Store(tmp_path, run.config.fingerprint()) as store:
         store.save_cell(cell, key, old)
-        loaded = store.load_cell(cell, key)
+        loaded = store.load_cell(cell, key, run.config.evaluation.windows_for(cell.episodes))
     assert loaded is not None and loaded.episode_steps is None and loaded.greedy_ratio is None
     results = {c: (old if c.method == cell.method else r) for c, r in run.results.items()}
     from dataclasses import replace

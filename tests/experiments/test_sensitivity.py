@@ -11,6 +11,7 @@ import pytest
 
 from absprob.cli import main
 from absprob.errors import ParameterError
+from absprob.experiments.claims import read_claims
 from absprob.experiments.config import save_config
 from absprob.experiments.sensitivity import (
     count_verdicts, default_variants, has_field, split_values, study_runs, vary, verdict_moves,
@@ -299,7 +300,7 @@ def test_tiny_factorial_end_to_end_plans_once(tmp_path, capsys):
     # an effect is the contrast of the four runs' deciding quantities (summary.json), worked out here
     runs = design_runs(data["runs"], levels)
     claim = "Fig. 10: the generalized policy is best on average (c_40)"
-    value = [next(c[4] for c in r["numbers"]["claims"] if c[0] == claim) for r in runs]  # 00, 01, 10, 11
+    value = [next(c.value for c in read_claims(r["numbers"]) if c.key == claim) for r in runs]  # 00, 01, 10, 11
     points = [{t: [np.array([v]) for v in vs] for t, vs in r["deciding"][claim]["per_target"].items()} for r in runs]
     effects = {e.name: e.estimate.estimate for e in factorial_effects(levels, points, STUDY_RESAMPLING)}
     assert effects["learning.ties=first"] == pytest.approx((value[2] + value[3] - value[0] - value[1]) / 2, abs=1e-12)

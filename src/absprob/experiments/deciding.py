@@ -91,8 +91,11 @@ def deciding_values(run: RunSummary) -> dict[str, dict[str, Any]]:
             out[f"{name}: the generalized policy is best on average (c_{K})"] = {
                 "method": GENERALIZED, "comparator": best, "per_target": _difference(final, GENERALIZED, best)}
         if name == "Fig. 10" and "L0" in methods and len(transfer) > 1:
-            out["Fig. 10: L0 is the weakest transfer method"] = _smallest(
-                final, [(m, "L0") for m in transfer if m != "L0"])
+            others = [(m, "L0") for m in transfer if m != "L0"]
+            if K >= EARLY:
+                out[f"Fig. 10: L0 is the weakest transfer method (c_{EARLY})"] = _smallest(
+                    ordering_means(run, experiment, EARLY), others)
+            out[f"Fig. 10: L0 is the weakest transfer method (c_{K})"] = _smallest(final, others)
         if name == "Fig. 12" and all(m in methods for m in ("L25", "L50", "L100")):
             out["Fig. 12: L25 slightly better than L50 and L100"] = _smallest(
                 final, [("L25", m) for m in ("L50", "L100")])

@@ -142,7 +142,7 @@ def write_report(run: RunSummary, out: str | Path, rliable: bool = True) -> Path
         if rliable:
             rliable_text, numbers[f"fig{exp_id}_rliable"] = rliable_section(
                 extra_methods.paper_only(exp), exp_id, title, measures, evaluation, figures, config.learning.gamma,
-                config.knowledge.existential)
+                config.knowledge.existential, config.domain)
             sections.append(rliable_text)
     if "11" in config.experiments:
         exp = config.fig11

@@ -10,13 +10,12 @@ from typing import Any
 
 import numpy as np
 
-from ..memo import memoize
-from ..planning.evaluation import optimal_values
+from ..domains import domain_source
 from .config import GENERALIZED, EvaluationConfig
 from .inference import iqm_intervals, performance_profiles, probability_of_improvement
 from .measures import FINAL, GAIN, Measures
 from .rliable_figures import improvement_figure, iqm_figure, profile_figure
-from .runner import compiled
+from .runner import optimal_value
 
 THRESHOLDS = np.linspace(0.0, 1.0, 21)
 """The thresholds τ of the performance profiles: the normalised score from 0 to the optimum in
@@ -24,15 +23,15 @@ steps of 0.05 (rliable evaluates every threshold in every resample: more cost se
 FIGURES = ("iqm", "profile", "improvement")
 
 
-@memoize()
-def best_gain(map_name: str, goal: str, gamma: float, existential: bool) -> float:
-    """W*/γ of a target: its best expected gain."""
-    task = compiled(map_name, goal, gamma, existential)
-    return float(optimal_values(task)[1] / task.gamma)
-
-
-def scores(exp: Any, experiment: str, measures: Measures, gamma: float, existential: bool) -> dict[str, np.ndarray]:
+def scores(exp: Any, experiment: str, measures: Measures, gamma: float, existential: bool,
+           domain: str = "navigation") -> dict[str, np.ndarray]:
     """Per method the runs x targets matrix of c_K / (W*/γ) (the executions of all orderings)."""
+    source = domain_source(domain)
+
+    def best_gain(map_name: str, goal: str, gamma: float, existential: bool) -> float:
+        """W*/γ of a target: its best expected gain."""
+        return float(optimal_value(map_name, goal, gamma, existential, source) / gamma)
+
     out = {}
     for m in exp.methods:
         nested = measures.nested(experiment, m, exp.n, list(exp.targets), GAIN, FINAL)
@@ -42,10 +41,11 @@ def scores(exp: Any, experiment: str, measures: Measures, gamma: float, existent
 
 
 def rliable_section(exp: Any, experiment: str, title: str, measures: Measures, evaluation: EvaluationConfig,
-                    figures: Path, gamma: float, existential: bool) -> tuple[str, dict[str, Any]]:
+                    figures: Path, gamma: float, existential: bool,
+                    domain: str = "navigation") -> tuple[str, dict[str, Any]]:
     """The section's Markdown and its numbers (for summary.json)."""
     resampling = evaluation.resampling()
-    matrix = scores(exp, experiment, measures, gamma, existential)
+    matrix = scores(exp, experiment, measures, gamma, existential, domain)
     runs, tasks = next(iter(matrix.values())).shape
     iqm = iqm_intervals(matrix, resampling)
     profiles = performance_profiles(matrix, THRESHOLDS, resampling)

@@ -372,7 +372,7 @@ def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool
     for cell in cells:
         key, args = cell_job_args(config, knowledge, cell)
         keys[cell] = key
-        stored = store.load_cell(cell, key, args[-1])
+        stored = store.load_cell(cell, key, config.evaluation.windows_for(cell.episodes))
         if stored is None:
             pending.append(args)
         else:

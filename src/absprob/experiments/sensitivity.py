@@ -23,12 +23,14 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+import tomli_w
+
 from .. import files
 from ..checks import cut, shown
 from ..errors import AbsprobError, FileFormatError, ParameterError
 from .cells import work_line
 from .claims import read_claims
-from .config import ConfigReader, PlacementConfig, ReproductionConfig, config_toml
+from .config import ConfigReader, PlacementConfig, ReproductionConfig
 from .deciding import deciding_values
 from .factorial import design
 from .factorial_study import factorial_section, placement_section
@@ -410,7 +412,7 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
         lines += placement_section(placements, baseline)
     path = out / "SENSITIVITY.md"
     files.atomic_write(path, "\n".join(lines) + "\n\n## Baseline configuration\n\n```toml\n"
-                       + config_toml(_baseline_config(out, baseline)) + "```\n")
+                       + _baseline_toml(out, baseline) + "```\n")
     data: dict[str, Any] = {"seconds": seconds, "runs": list(done)}
     if levels:
         data["factorial"] = {"levels": {k: list(v) for k, v in levels.items()}}
@@ -422,7 +424,7 @@ def _moves_section(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, 
     base = {c[0]: c for c in _rows(baseline)}
     lines = []
     for claim, moves in verdict_moves(baseline, variants).items():
-        _, verdict, decider, value = base[claim]
+        _, _, verdict, decider, value = base[claim]
         head = f"- **{claim}** — baseline: {verdict} ({decider}: {_num(value)})."
         flips = [m for m in moves if m["flips"]]
         if flips:
@@ -444,6 +446,15 @@ def _moves_section(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, 
 def _fig11_n(run: Mapping[str, Any]) -> list[int]:
     methods = run["numbers"].get("fig11", {})
     return next(iter(methods.values()))["n"] if methods else []
+
+
+def _baseline_toml(out: Path, baseline: Mapping[str, Any]) -> str:
+    """The baseline's configuration; without the [evaluation] table when its claims are rows
+    judged before the report had one (their verdicts did not use it)."""
+    data = _baseline_config(out, baseline).to_dict()
+    if all(isinstance(c, list) for c in baseline["numbers"]["claims"]):
+        data.pop("evaluation", None)
+    return tomli_w.dumps(data)
 
 
 def _baseline_config(out: Path, baseline: Mapping[str, Any]) -> ReproductionConfig:
