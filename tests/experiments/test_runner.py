@@ -269,9 +269,10 @@ def test_claim_rows_keep_three_cells_when_the_measure_holds_bars(first_run, tmp_
     assert rows and all(len(re.findall(r"(?<!\\)\|", row)) == 4 for row in rows)  # |L0| = 1 is escaped
 
 
-def test_lg_of_one_job_per_ordering_is_each_grouping_computed_alone(first_run):
-    """The runner groups every n of an ordering in one job with shared merge plans; each result
-    must be what group_sources gives for that (ordering, n) alone, from scratch."""
+def test_lg_of_shared_rounds_is_each_grouping_computed_alone(first_run):
+    """The runner plans the unions of every grouping of the run together, each union once; each
+    result must be what group_sources gives for that (ordering, n) alone, from scratch, with
+    the unions planned in the order of the configuration's sources."""
     from absprob.planning.absprob_pi import AbsProbPIConfig
     from absprob.planning.grouping import group_sources
     from absprob.policies import AbstractPolicy
@@ -285,7 +286,8 @@ def test_lg_of_one_job_per_ordering_is_each_grouping_computed_alone(first_run):
         goals = run.knowledge.orderings[o][:n]
         tasks = [compile_task(Task(k.map, g, run.config.learning.gamma)) for g in goals]
         alone = group_sources(tasks, "auto", AbsProbPIConfig(**k.planner()), share=k.group_share,
-                              own_policies=[AbstractPolicy.from_dict(run.knowledge.own[g]) for g in goals])
+                              own_policies=[AbstractPolicy.from_dict(run.knowledge.own[g]) for g in goals],
+                              rank=[k.sources.index(g) for g in goals])
         assert payload["groups"] == [list(g) for g in alone.groups]
         assert payload["policies"] == [p.to_dict() for p in alone.policies]
 

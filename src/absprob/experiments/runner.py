@@ -23,12 +23,13 @@ from ..learning import LearningConfig, run_learning
 from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.backoff import with_backoff
-from ..planning.grouping import GroupPlans, group_sources
+from ..planning.evaluation import evaluate
 from ..planning.library import build_library
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask, Task, compile_task, file_stamp
 from .backends import BackendError, lost_worker, open_backend
 from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
+from .groupings import Filler, plan_groupings
 from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, group_count, is_grouped, library_name, save_config
 from .placement import apply_placement
 from .statistics import cumulative_average
@@ -54,34 +55,18 @@ def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, 
     return label, policy.to_dict()
 
 
-_GROUP_PLANS = GroupPlans()
+def union_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
+              planner: dict[str, Any]) -> tuple[tuple, tuple[float, ...], dict[str, Any]]:
+    """AbsProb-PI-multiple on one union of LG's groupings: W per task and the policy as JSON."""
+    result = absprob_pi_multiple([compiled(map_name, g, gamma, existential) for g in goals], AbsProbPIConfig(**planner))
+    return label, result.W, result.policy.to_dict()
 
 
-def _planned_group(tasks: list[CompiledTask], config: AbsProbPIConfig):
-    """AbsProb-PI-multiple on a group, remembered per worker process (it is deterministic, so
-    the groupings of the n values of Fig. 11 and of the orderings this worker runs, which try
-    many of the same merges, share them; see GroupPlans for which orders count as one)."""
-    return _GROUP_PLANS(tasks, config)
-
-
-def group_job(label: tuple, map_name: str, order: tuple[str, ...], ns: tuple[int, ...], gamma: float, existential: bool,
-              planner: dict[str, Any], groups: int | str, share: float, own: dict[str, dict[str, Any]],
-              fallback: str = "uniform") -> tuple[tuple, list[tuple[int, dict[str, Any]]]]:
-    """Libraries of generalized policies over the first n sources of one ordering, for each n
-    of ``ns`` in turn (their own policies given): one job per ordering, so that the merges the
-    groupings of n and n + 1 sources share are planned once (see _planned_group)."""
-    out = []
-    for n in sorted(ns):
-        goals = order[:n]
-        tasks = [compiled(map_name, g, gamma, existential) for g in goals]
-        own_policies = [parsed_policy(own[g]) for g in goals]
-        result = group_sources(tasks, groups, AbsProbPIConfig(**planner), own_policies=own_policies, share=share,
-                               planner=_planned_group)
-        by_name = {t.name: t for t in tasks}
-        policies = [p if fallback == "uniform" else with_backoff(p, [by_name[name] for name in group], fallback)
-                    for p, group in zip(result.policies, result.groups)]
-        out.append((n, {"groups": [list(g) for g in result.groups], "policies": [p.to_dict() for p in policies]}))
-    return label, out
+def cross_job(label: tuple, map_name: str, goal: str, gamma: float, existential: bool,
+              own: list[dict[str, Any]]) -> tuple[tuple, list[float]]:
+    """W_i(π_j) of one source task i under every given own policy π_j (a row of eq. 3's matrix)."""
+    task = compiled(map_name, goal, gamma, existential)
+    return label, [evaluate(task, parsed_policy(p)).W for p in own]
 
 
 def parsed_policy(policy: dict[str, Any], digest: str | None = None) -> AbstractPolicy:
@@ -190,19 +175,31 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
                               for label, goals in own_jobs], desc="own policies", total=len(own_jobs), progress=progress):
         knowledge.own[label[1]] = policy
         store.save_json("own", label[1], keys[label], policy)
-    # the groupings need the own policies; they go first, beside the generalized policies (the longest jobs first)
-    calls, grouped_keys = _grouping_calls(config, store, knowledge, base)
-    calls += [joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner, k.fallback)
-              for label, goals in gen_jobs]
-    for label, payload in run(calls, desc="planning", total=len(calls), progress=progress):
-        if label[0] == "gen":
-            knowledge.generalized[label[1:]] = payload
-            store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], payload)
-            continue
-        method, o = label[1:]
-        for n, grouped in payload:
-            knowledge.grouped[(method, o, n)] = grouped
-            store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], grouped)
+    # the groupings need the own policies; the generalized policies fill their rounds
+    fillers = [Filler(len(goals), joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner,
+                                                          k.fallback)) for label, goals in gen_jobs]
+
+    def generalized(result: tuple) -> None:
+        label, payload = result
+        knowledge.generalized[label[1:]] = payload
+        store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], payload)
+
+    wanted, grouped_keys = _missing_groupings(config, store, knowledge, base)
+    own_list = [knowledge.own[s] for s in k.sources]
+    grouped = plan_groupings(
+        k.sources, wanted, k.group_share,
+        lambda goals: joblib.delayed(union_job)(("union", goals), k.map, goals, gamma, k.existential, planner),
+        lambda goal: joblib.delayed(cross_job)(("cross", goal), k.map, goal, gamma, k.existential, own_list),
+        run, fillers, generalized, n_jobs=_workers(run), progress=progress)
+    for (method, o, n), (groups, policies) in grouped.items():
+        policies = [knowledge.own[g[0]] if p is None else p for g, p in zip(groups, policies)]
+        if k.fallback != "uniform":
+            policies = [with_backoff(parsed_policy(p), [compiled(k.map, s, gamma, k.existential) for s in g],
+                                     k.fallback).to_dict() for g, p in zip(groups, policies)]
+        payload = {"groups": [[compiled(k.map, s, gamma, k.existential).name for s in g] for g in groups],
+                   "policies": policies}
+        knowledge.grouped[(method, o, n)] = payload
+        store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], payload)
     tasks = {s: compiled(k.map, s, gamma, k.existential) for s in k.sources}
     own_hash = {s: _policy_hash_once(knowledge.own[s]) for s in k.sources}
     for o, order in enumerate(knowledge.orderings):
@@ -220,30 +217,26 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     return knowledge
 
 
-def _grouping_calls(config: ReproductionConfig, store: Store, knowledge: Knowledge,
-                    base: dict[str, Any]) -> tuple[list, dict[tuple, dict[str, Any]]]:
-    """The jobs of the libraries of generalized policies (LG, LG<k>) of every (ordering, n) a
-    cell needs and the store has not: one job per (method, ordering), with the n values it
-    misses (the stored ones are loaded into ``knowledge``); and every record's key."""
+def _missing_groupings(config: ReproductionConfig, store: Store, knowledge: Knowledge, base: dict[str, Any]
+                       ) -> tuple[dict[tuple[str, int, int], tuple[tuple[str, ...], int | str]], dict[tuple, dict[str, Any]]]:
+    """The libraries of generalized policies (LG, LG<k>) of every (ordering, n) a cell needs
+    and the store has not, as (method, ordering, n) -> (its sources, its group count) (the
+    stored ones are loaded into ``knowledge``); and every record's key."""
     k = config.knowledge
-    missing: dict[tuple[str, int], list[int]] = {}
+    missing = {}
     keys = {}
     for method, n in sorted(needed_groupings(config)):
         for o, order in enumerate(knowledge.orderings):
             goals = order[:n]
             key = {**base, "kind": "grouped", "groups": group_count(method), "share": k.group_share,
-                   "sources": list(goals), "own": [_policy_hash_once(knowledge.own[s]) for s in goals]}
+                   "union_order": "sources", "sources": list(goals), "own": [_policy_hash_once(knowledge.own[s]) for s in goals]}
             keys[(method, o, n)] = key
             payload = store.load_json("grouped", f"o{o}-n{n}-{method}", key)
             if payload is None:
-                missing.setdefault((method, o), []).append(n)
+                missing[(method, o, n)] = (goals, group_count(method))
             else:
                 knowledge.grouped[(method, o, n)] = payload
-    calls = [joblib.delayed(group_job)(("grouped", method, o), k.map, knowledge.orderings[o], tuple(ns), base["gamma"],
-                                       k.existential, base["planner"], group_count(method), k.group_share,
-                                       {s: knowledge.own[s] for s in knowledge.orderings[o][:max(ns)]}, k.fallback)
-             for (method, o), ns in sorted(missing.items(), key=lambda item: -sum(item[1]))]
-    return calls, keys
+    return missing, keys
 
 
 # -- cells -------------------------------------------------------------------------------------
@@ -360,4 +353,10 @@ def _dispatcher(n_jobs: int) -> Callable:
             return iter(())
         out = results(calls)
         return tqdm(out, desc=desc, total=total, disable=not progress, dynamic_ncols=True) if progress else out
+    run.n_jobs = n_jobs  # type: ignore[attr-defined]
     return run
+
+
+def _workers(run: Callable) -> int:
+    """How many jobs ``run`` runs at once (1 for a caller's own function)."""
+    return max(1, int(getattr(run, "n_jobs", 1)))

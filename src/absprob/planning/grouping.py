@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Callable, Generator, Sequence
 
 import numpy as np
 
@@ -55,7 +55,7 @@ class GroupedLibrary:
 
 def cross_evaluation(tasks: Sequence[CompiledTask], own: Sequence[AbstractPolicy]) -> np.ndarray:
     """M[i, j] = W_i(π_j) / W_i(π_i): task i's value under task j's own policy, relative."""
-    W = np.array([[evaluate(t, p).W for p in own] for t in tasks])
+    W = cross_values(tasks, own)
     return W / np.diag(W)[:, None]
 
 
@@ -75,11 +75,14 @@ def group_sources(
     own_policies: Sequence[AbstractPolicy] | None = None,
     share: float = SHARE,
     planner: Callable[[list[CompiledTask], AbsProbPIConfig], PlanningResult] = absprob_pi_multiple,
+    rank: Sequence[int] | None = None,
 ) -> GroupedLibrary:
     """Group the source tasks and plan one generalized policy per group (see the module).
 
-    ``planner`` is AbsProb-PI-multiple unless a caller passes a cached version of it (the
-    reproduction does: groupings of n and n + 1 sources try many of the same merges)."""
+    ``planner`` is AbsProb-PI-multiple unless a caller passes a cached version of it. A group
+    is planned with its tasks in the order of ``rank`` (one number per task; default: the
+    given order), so callers that group several orderings of one set of sources can pass each
+    source's place in one run-wide order and plan every union once, whatever ordering asks."""
     groups = check_groups(groups)
     check_range("share", share, 0.0, 1.0)
     tasks = list(tasks)
@@ -88,21 +91,44 @@ def group_sources(
     own = list(own_policies) if own_policies is not None else plan_own_policies(tasks, config=config)
     if len(own) != len(tasks):
         raise ParameterError(f"own_policies has {len(own)} policies for {len(tasks)} source tasks")
-    cross = cross_evaluation(tasks, own)
-    closeness = (cross + cross.T) / 2.0
-    W_own = np.array([evaluate(t, p).W for t, p in zip(tasks, own)])
-    members: list[tuple[int, ...]] = [(i,) for i in range(len(tasks))]
+    if rank is not None and len(rank) != len(tasks):
+        raise ParameterError(f"rank has {len(rank)} places for {len(tasks)} source tasks")
+    W = cross_values(tasks, own)
+    steps = merge_steps(W, groups, share, rank)
     planned: dict[tuple[int, ...], PlanningResult] = {}
+    try:
+        group = next(steps)
+        while True:
+            if group not in planned:
+                planned[group] = planner([tasks[i] for i in group], config)
+            group = steps.send(planned[group].W)
+    except StopIteration as stop:
+        members: list[tuple[int, ...]] = stop.value
+    return grouped_library([tasks[i].name for i in range(len(tasks))], members, own,
+                           {g: r.policy for g, r in planned.items()}, W, groups, share, rank)
 
-    def plan(group: tuple[int, ...]) -> PlanningResult:
-        if group not in planned:
-            planned[group] = planner([tasks[i] for i in group], config)
-        return planned[group]
 
-    def keeps(group: tuple[int, ...]) -> bool:
-        W = plan(group).W
-        return all(W[k] >= share * W_own[i] for k, i in enumerate(group))
+def cross_values(tasks: Sequence[CompiledTask], own: Sequence[AbstractPolicy]) -> np.ndarray:
+    """W[i, j] = W_i(π_j): task i's value under task j's own policy (eq. 3)."""
+    return np.array([[evaluate(t, p).W for p in own] for t in tasks])
 
+
+def merge_steps(W: np.ndarray, groups: int | str, share: float,
+                rank: Sequence[int] | None = None) -> Generator[tuple[int, ...], tuple[float, ...], list[tuple[int, ...]]]:
+    """The agglomerative grouping over W[i, j] = W_i(π_j) (see the module) as a generator: it
+    yields each group it needs planned (task indices in planning order, see ``rank``), is sent
+    that plan's W per task in the same order, and returns the final groups (sorted index
+    tuples, sorted). It yields every final group of several tasks last (their policies), so a
+    caller may plan the yielded groups of many groupings at once."""
+    cross = W / np.diag(W)[:, None]
+    closeness = (cross + cross.T) / 2.0
+    W_own = np.diag(W)
+    place = list(range(len(W))) if rank is None else list(rank)
+
+    def order(group: tuple[int, ...]) -> tuple[int, ...]:
+        return tuple(sorted(group, key=lambda i: (place[i], i)))
+
+    members: list[tuple[int, ...]] = [(i,) for i in range(len(W))]
     refused: set[tuple[int, ...]] = set()
     limit = 1 if groups == AUTO else int(groups)
     while len(members) > limit:
@@ -118,7 +144,9 @@ def group_sources(
                 break
             if union in refused:
                 continue
-            if keeps(union):
+            planned = order(union)
+            W_union = yield planned
+            if all(W_union[k] >= share * W_own[i] for k, i in enumerate(planned)):
                 merged = (a, b, union)
                 break
             refused.add(union)
@@ -127,13 +155,22 @@ def group_sources(
         a, b, union = merged
         members = [m for k, m in enumerate(members) if k not in (a, b)] + [union]
     members.sort()
-    policies = []
     for group in members:
-        policy = own[group[0]] if len(group) == 1 else plan(group).policy
-        policies.append(policy)
-    names = tuple(tuple(tasks[i].name for i in group) for group in members)
+        if len(group) > 1:
+            yield order(group)
+    return members
+
+
+def grouped_library(names: Sequence[str], members: Sequence[tuple[int, ...]], own: Sequence[AbstractPolicy],
+                    plans: dict[tuple[int, ...], AbstractPolicy], W: np.ndarray, groups: int | str, share: float,
+                    rank: Sequence[int] | None = None) -> GroupedLibrary:
+    """The GroupedLibrary of :func:`merge_steps`' final groups, ``plans`` holding the policy of
+    every group of several tasks (keyed by its planning order)."""
+    place = list(range(len(names))) if rank is None else list(rank)
+    policies = [own[g[0]] if len(g) == 1 else plans[tuple(sorted(g, key=lambda i: (place[i], i)))] for g in members]
     rule = f"auto (share {share:g})" if groups == AUTO else f"{groups} groups"
-    return GroupedLibrary(tuple(policies), names, cross, rule)
+    return GroupedLibrary(tuple(policies), tuple(tuple(names[i] for i in g) for g in members),
+                          W / np.diag(W)[:, None], rule)
 
 
 class GroupPlans:

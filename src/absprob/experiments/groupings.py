@@ -1,0 +1,133 @@
+"""LG's groupings of every (method, ordering, n) of a run, planned together on the workers.
+
+Each grouping is :func:`absprob.planning.grouping.merge_steps`, a generator that yields the
+unions it needs planned. All groupings of a run advance side by side, round by round: a
+round plans, as one batch of jobs on the back-end, every union some grouping waits for and
+no grouping has had planned yet, so a union is planned once per run whatever ordering, n or
+experiment asks for it (unions are planned in the run's order of the sources, so that the
+same set of sources is the same plan; docs/decisions.md). The cross-evaluation W_i(π_j) is
+computed once over all sources, each grouping taking its prefix's rows and columns. Other
+planning jobs (the generalized policies) fill the rounds, so that both workers stay busy
+while a round's last union is still being planned.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Generator, Sequence
+
+import numpy as np
+from tqdm import tqdm
+
+from ..planning.grouping import merge_steps
+
+Names = tuple[str, ...]
+Steps = Generator[tuple[int, ...], tuple[float, ...], list[tuple[int, ...]]]
+
+
+@dataclass
+class _Grouping:
+    names: Names
+    steps: Steps
+    waiting: Names | None = None
+    groups: list[Names] | None = None
+
+
+@dataclass(frozen=True)
+class Filler:
+    """A planning job of its own (not a grouping's) and its cost, in planned tasks."""
+
+    cost: int
+    call: Any
+
+
+def plan_groupings(sources: Sequence[str], wanted: dict[tuple[str, int, int], tuple[Names, int | str]], share: float,
+                   union_call: Callable[[Names], Any], cross_call: Callable[[str], Any], run: Callable,
+                   fillers: Sequence[Filler] = (), on_filler: Callable[[Any], None] = lambda result: None,
+                   n_jobs: int = 1, progress: bool = False) -> dict[tuple[str, int, int], tuple[list[Names], list[Any]]]:
+    """The groups and group policies of every grouping in ``wanted`` (key -> (its sources in
+    its ordering's order, its group count or "auto")), planned by the jobs of ``union_call``
+    (a union's sources -> a job returning (label, W per task, policy)); ``cross_call`` makes
+    the job of one source's row W_i(π_j) over ``sources`` (-> (label, row)). ``fillers`` run
+    in the same rounds (their results go to ``on_filler``). Returns per key (the groups, each
+    a tuple of names in the ordering's order; the policies of the groups of several sources,
+    None for a group of one)."""
+    place = {s: i for i, s in enumerate(sources)}
+    pending = sorted(fillers, key=lambda f: -f.cost)
+    plans: dict[Names, tuple[tuple[float, ...], Any]] = {}
+    rows: dict[str, np.ndarray] = {}
+    bar = tqdm(desc="LG unions", unit="plan", disable=not progress, dynamic_ncols=True)
+
+    def round_of(calls: list[tuple[int, Any]]) -> None:
+        take_fillers(calls, pending, n_jobs, last=not calls)
+        calls.sort(key=lambda c: -c[0])  # the longest first: a round ends when its last job does
+        for result in run([call for _, call in calls], desc=None, total=None, progress=False):
+            if result[0][0] == "union":
+                plans[result[0][1]] = (tuple(result[1]), result[2])
+                bar.update()
+            elif result[0][0] == "cross":
+                rows[result[0][1]] = np.asarray(result[1])
+            else:
+                on_filler(result)
+
+    used = sorted({s for names, _ in wanted.values() for s in names}, key=place.__getitem__)
+    if wanted:
+        round_of([(1, cross_call(s)) for s in used])
+    groupings: dict[tuple[str, int, int], _Grouping] = {}
+    for key, (names, groups) in wanted.items():
+        ix = [place[s] for s in names]
+        W = np.array([[rows[s][j] for j in ix] for s in names])
+        groupings[key] = _Grouping(names, merge_steps(W, groups, share, rank=ix))
+        _advance(groupings[key], plans, first=True)
+    while True:
+        needed = sorted({g.waiting for g in groupings.values() if g.waiting is not None and g.waiting not in plans},
+                        key=lambda names: [place[s] for s in names])
+        if not needed:
+            break
+        round_of([(len(names), union_call(names)) for names in needed])
+        for g in groupings.values():
+            _advance(g, plans)
+    if pending:
+        round_of([])
+    bar.close()
+    out = {}
+    for key, g in groupings.items():
+        assert g.groups is not None
+        policies = [None if len(group) == 1 else plans[tuple(sorted(group, key=place.__getitem__))][1]
+                    for group in g.groups]
+        out[key] = (g.groups, policies)
+    return out
+
+
+def _advance(g: _Grouping, plans: dict[Names, tuple[tuple[float, ...], Any]], first: bool = False) -> None:
+    """Run the grouping until it waits for a union not planned yet, or ends."""
+    try:
+        if first:
+            g.waiting = _names(g, next(g.steps))
+        while g.waiting is not None and g.waiting in plans:
+            g.waiting = _names(g, g.steps.send(plans[g.waiting][0]))
+    except StopIteration as stop:
+        g.waiting = None
+        g.groups = [tuple(g.names[i] for i in group) for group in stop.value]
+
+
+def _names(g: _Grouping, group: tuple[int, ...]) -> Names:
+    return tuple(g.names[i] for i in group)
+
+
+def take_fillers(calls: list[tuple[int, Any]], pending: list[Filler], n_jobs: int, last: bool) -> None:
+    """Move fillers from ``pending`` (longest first) into a round until its work reaches
+    ``n_jobs`` × its longest job (every worker then has about as much as the longest one), or
+    all of them when ``last``."""
+    if last:
+        calls.extend((f.cost, f.call) for f in pending)
+        pending.clear()
+        return
+    room = n_jobs * max(cost for cost, _ in calls) - sum(cost for cost, _ in calls)
+    k = 0
+    while k < len(pending) and room > 0:
+        if pending[k].cost <= room:
+            room -= pending[k].cost
+            calls.append((pending[k].cost, pending.pop(k).call))
+        else:
+            k += 1
