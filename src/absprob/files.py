@@ -169,11 +169,12 @@ def parse_json(text: str, path: str, error: ErrorKind = FileFormatError) -> Any:
         raise error([Problem(Location(path, e.lineno, e.colno), f"not valid JSON: {e.msg}")]) from None
     except RecursionError:
         data = None
-    if data is None or _depth_exceeds(data, MAX_JSON_DEPTH):
+    # nesting is at most the number of opening brackets: most texts need no walk of the data
+    if data is None or (text.count("[") + text.count("{") > MAX_JSON_DEPTH and _depth_exceeds(data, MAX_JSON_DEPTH)):
         offset = _deep_offset(text, MAX_JSON_DEPTH)
         if offset is not None:
             raise error([Problem(_location(text, path, offset), f"JSON nested more than {MAX_JSON_DEPTH} deep")])
-    if (escape := _SURROGATE_ESCAPE.search(text)) and (where := _lone_surrogate(data)) is not None:
+    if "\\u" in text and (escape := _SURROGATE_ESCAPE.search(text)) and (where := _lone_surrogate(data)) is not None:
         raise error([Problem(_location(text, path, escape.start()), f"the string at {where} holds a lone surrogate "
                              f"({escape.group()}): it is not Unicode text")])
     return data
@@ -205,13 +206,17 @@ def _lone_surrogate(data: Any) -> str | None:
 
 
 def _depth_exceeds(data: Any, limit: int) -> bool:
-    stack = [(data, 1)]
-    while stack:
-        value, depth = stack.pop()
-        if isinstance(value, (dict, list)):
-            if depth > limit:
-                return True
-            stack.extend((v, depth + 1) for v in (value.values() if isinstance(value, dict) else value))
+    """Whether a list or object sits deeper than ``limit`` (the top value at depth 1); level by
+    level, holding only the containers (a policy's thousands of numbers are looked at once)."""
+    level = [data] if isinstance(data, (dict, list)) else []
+    depth = 1
+    while level:
+        if depth > limit:
+            return True
+        below: list[Any] = []
+        for value in level:
+            below.extend(v for v in (value.values() if isinstance(value, dict) else value) if isinstance(v, (dict, list)))
+        level, depth = below, depth + 1
     return False
 
 

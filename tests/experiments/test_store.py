@@ -209,3 +209,30 @@ def test_a_run_folder_whose_fixed_files_are_not_ours_is_refused_before_any_work(
     with pytest.raises(WriteError, match=message):
         Store(run, {"a": 1})
     assert sorted(p.name for p in run.iterdir()) == before and not (tmp_path / "elsewhere.md").exists()
+
+
+def test_read_arrays_equals_numpy_for_every_header_it_reads_itself_or_hands_to_numpy():
+    import io
+    import zipfile
+
+    from absprob.experiments.store import read_arrays
+
+    arrays = {"scalar": np.array(3.5), "curve": np.arange(7.0), "grid": np.asfortranarray(np.arange(6.0).reshape(2, 3)),
+              "text": np.array('{"a": 1}'), "counts": np.array([4], dtype=np.int64)}
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    got = read_arrays(buffer.getvalue(), tuple(arrays))
+    for name, array in arrays.items():
+        assert got[name].dtype == array.dtype and got[name].shape == array.shape
+        np.testing.assert_array_equal(got[name], array)
+        assert got[name].flags.writeable
+    # a header numpy reads but did not write this way (keys in another order) goes to numpy's reader
+    header = "{'shape': (2,), 'descr': '<f8', 'fortran_order': False}"
+    header += " " * (-(10 + len(header) + 1) % 64) + "\n"
+    member = io.BytesIO(b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode("latin1"))
+    member.seek(0, 2)
+    member.write(np.array([1.0, 2.0]).tobytes())
+    odd = io.BytesIO()
+    with zipfile.ZipFile(odd, "w") as archive:
+        archive.writestr("x.npy", member.getvalue())
+    np.testing.assert_array_equal(read_arrays(odd.getvalue(), ("x",))["x"], [1.0, 2.0])

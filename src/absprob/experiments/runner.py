@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable
 
@@ -200,7 +200,6 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
                    "policies": policies}
         knowledge.grouped[(method, o, n)] = payload
         store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], payload)
-    tasks = {s: compiled(k.map, s, gamma, k.existential) for s in k.sources}
     own_hash = {s: _policy_hash_once(knowledge.own[s]) for s in k.sources}
     for o, order in enumerate(knowledge.orderings):
         for delta in k.deltas:
@@ -210,7 +209,7 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
             payload = store.load_json("libraries", name, key)
             if payload is None:  # each own policy parsed once, not once per (ordering, δ)
                 own = [parsed_policy(knowledge.own[s], own_hash[s]) for s in order]
-                built = build_library([tasks[s] for s in order], delta, own_policies=own)
+                built = build_library([compiled(k.map, s, gamma, k.existential) for s in order], delta, own_policies=own)
                 payload = {"entries": [asdict(e) for e in built.entries]}
                 store.save_json("libraries", name, key, payload)
             knowledge.entered[(o, delta)] = [e["entered"] for e in payload["entries"]]
@@ -247,16 +246,22 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
     exp = getattr(config, f"fig{cell.experiment}")
     deltas = {library_name(d): d for d in config.knowledge.deltas}
     policies = knowledge.policies(cell.method, cell.ordering, cell.n, deltas)
-    learning = config.learning.to_dict()
+    learning = _learning_dict(config.learning)
     seed = cell_seed(config, cell)
     digests = tuple(_policy_hash_once(p) for p in policies)
     key = {
-        "cell": asdict(cell), "seed": seed, "learning": {**learning, "episodes": cell.episodes},
+        "cell": {f.name: getattr(cell, f.name) for f in fields(cell)}, "seed": seed, "learning": {**learning, "episodes": cell.episodes},
         "task": {"map": exp.map, "map_sha256": _map_hash(exp.map), "goal": cell.target,
                  "existential": config.knowledge.existential},
         "policies": list(digests),
     }
     return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
+
+
+@memoize(maxsize=8)
+def _learning_dict(learning: LearningConfig) -> dict[str, Any]:
+    """The learning settings as data, once per run (not once per cell; callers copy it)."""
+    return learning.to_dict()
 
 
 @dataclass

@@ -19,6 +19,7 @@ import io
 import json
 import math
 import os
+import re
 import sys
 import zipfile
 from dataclasses import dataclass
@@ -238,26 +239,45 @@ class Store:
 def read_arrays(data: bytes, names: tuple[str, ...]) -> dict[str, np.ndarray]:
     """The named arrays of an ``.npz`` held in ``data``. Each ``.npy`` header is read first and
     its shape times item size must be exactly the bytes after it (numpy would otherwise
-    allocate whatever a broken header declares); object arrays are refused."""
+    allocate whatever a broken header declares); object arrays are refused. Each member is
+    read once and its header parsed once (a resume reads six arrays of every cell)."""
     out = {}
     with zipfile.ZipFile(io.BytesIO(data)) as archive:
         for name in names:
-            info = archive.getinfo(f"{name}.npy")
-            with archive.open(info) as f:
-                version = np.lib.format.read_magic(f)
-                if version not in ((1, 0), (2, 0)):
-                    raise ValueError(f"{name}.npy has the unknown format version {version}")
-                read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-                shape, _, dtype = read_header(f)
-                if dtype.hasobject:
-                    raise ValueError(f"{name}.npy holds Python objects")
-                declared, actual = math.prod(shape) * dtype.itemsize, info.file_size - f.tell()
-                if declared != actual:
-                    raise ValueError(f"{name}.npy declares shape {shape} of {dtype.itemsize}-byte items "
-                                     f"({declared} bytes) but holds {actual} bytes")
-            with archive.open(info) as f:
-                out[name] = np.lib.format.read_array(f, allow_pickle=False)
+            raw = archive.read(f"{name}.npy")  # checks the member's CRC
+            shape, fortran, dtype, start = _npy_header(raw, name)
+            if dtype.hasobject:
+                raise ValueError(f"{name}.npy holds Python objects")
+            declared, actual = math.prod(shape) * dtype.itemsize, len(raw) - start
+            if declared != actual:
+                raise ValueError(f"{name}.npy declares shape {shape} of {dtype.itemsize}-byte items "
+                                 f"({declared} bytes) but holds {actual} bytes")
+            array = np.frombuffer(raw, dtype=dtype, offset=start).reshape(shape, order="F" if fortran else "C")
+            out[name] = array.copy()  # writable and owning its memory, as np.load gives
     return out
+
+
+_NPY_HEADER = re.compile(r"\{'descr': '([<>|=]?[a-zA-Z][0-9]*)', 'fortran_order': (True|False), "
+                         r"'shape': \(((?:[0-9]+, ?)*[0-9]*)\), \} *\n")
+
+
+def _npy_header(raw: bytes, name: str) -> tuple[tuple[int, ...], bool, np.dtype, int]:
+    """(shape, fortran order, dtype, where the data starts) of one ``.npy`` file's bytes. The
+    header numpy writes is matched exactly and read without evaluating it; any other header
+    goes to numpy's own reader (which evaluates it as a Python literal, safely, and slowly)."""
+    f = io.BytesIO(raw)
+    version = np.lib.format.read_magic(f)
+    if version not in ((1, 0), (2, 0)):
+        raise ValueError(f"{name}.npy has the unknown format version {version}")
+    size_bytes = 2 if version == (1, 0) else 4
+    start = f.tell() + size_bytes + int.from_bytes(raw[f.tell():f.tell() + size_bytes], "little")
+    match = _NPY_HEADER.fullmatch(raw[f.tell() + size_bytes:start].decode("latin1"))
+    if match is not None:
+        shape = tuple(int(n) for n in match.group(3).split(",") if n.strip())
+        return shape, match.group(2) == "True", np.dtype(match.group(1)), start
+    read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+    shape, fortran, dtype = read_header(f)
+    return shape, fortran, dtype, f.tell()
 
 
 def _array_hash(array: np.ndarray) -> str:
