@@ -10,7 +10,8 @@
 4. With --paper, the paper scale from scratch: its steps/s against jobs × the bare loop
    (target >= 70 %; about 40 s on 2 idle cores), split into planning (own and generalized
    policies, LG's groupings, libraries) and learning (the cells), with the learning phase's
-   own steps/s against the limit; then a full resume of it (target <= 2 s).
+   own steps/s against the limit; then a full resume of it (target <= 1 s). The load average
+   is printed at the start and after each paper-scale run.
 5. With --paper-methods, the paper scale again with the paper's methods only (LG, our
    extension, left out of Figs. 10-12), the same way.
 """
@@ -18,6 +19,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import tempfile
@@ -76,10 +78,16 @@ def paper_run(label: str, out: Path, jobs: int, limit: float, paper_methods: boo
     learning = seconds - summary.planning_seconds
     print(f"{label}: {seconds:.1f} s, {summary.steps / 1e9:.2f} G steps, {rate / 1e6:.1f} M steps/s = "
           f"{rate / limit:.0%} of {jobs} x the bare loop (target >= 70 %)")
-    print(f"  planning {summary.planning_seconds:.1f} s; learning {learning:.1f} s at {summary.steps / learning / 1e6:.1f} M "
+    print(f"  planning {summary.planning_seconds:.1f} s ({summary.planning_seconds / seconds:.0%} of the run); "
+          f"learning {learning:.1f} s at {summary.steps / learning / 1e6:.1f} M "
           f"steps/s = {summary.steps / learning / limit:.0%} of the limit")
     seconds, summary = timed("paper", out, jobs, paper_methods)
-    print(f"{label}, full resume: {seconds:.2f} s (target <= 2 s); {summary.reused} cells reused")
+    print(f"{label}, full resume: {seconds:.2f} s (target <= 1 s); {summary.reused} cells reused")
+    print(f"  load average now: {load()} (2 cores)")
+
+
+def load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def main() -> None:
@@ -89,6 +97,7 @@ def main() -> None:
     parser.add_argument("--paper-methods", action="store_true",
                         help="also run the paper scale with the paper's methods only (no LG), from scratch")
     args = parser.parse_args()
+    print(f"load average at the start: {load()} (2 cores)")
     bare = bare_rate()
     limit = args.jobs * bare
     print(f"bare numba loop: {bare / 1e6:.1f} M steps/s on one core; limit with {args.jobs} jobs: {limit / 1e6:.1f} M steps/s")

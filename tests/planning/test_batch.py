@@ -85,3 +85,22 @@ def test_planner_runs_are_the_same_to_the_bit(fv2006, step):
 def test_an_unknown_iteration_is_refused(fv2006):
     with pytest.raises(ParameterError, match="iteration = 'threads' is not a planner iteration"):
         absprob_pi_multiple(fv2006, iteration="threads")
+
+
+def test_first_use_notice_only_when_the_kernel_cache_is_cold(monkeypatch):
+    import io
+
+    from absprob.planning import batch
+
+    for cached, shown in ((False, True), (True, False)):
+        monkeypatch.setattr(batch, "kernels_cached", lambda cached=cached: cached)
+        stream = io.StringIO()
+        assert batch.first_use_notice(stream) is shown
+        assert (batch.NOTICE in stream.getvalue()) is shown
+
+
+def test_the_kernel_is_cached_once_it_ran(fv2006):
+    from absprob.planning import batch
+
+    absprob_pi_multiple(fv2006[:1], AbsProbPIConfig(max_iterations=1))
+    assert batch.iteration.signatures and batch.kernels_cached()  # cache=True wrote (or read) numba's index

@@ -14,7 +14,8 @@ then a second compiled call adds all gradients.
 
 from __future__ import annotations
 
-from typing import Sequence
+import sys
+from typing import Sequence, TextIO
 
 import numpy as np
 from numba import njit
@@ -76,6 +77,8 @@ class TaskBatch:
         """V, C, W of the policy matrix on every task; with ``epsilon``, Σ_j G_j and the
         occupancy at this policy as well, kept for :meth:`gradient` of these evaluations."""
         n_sigma, n_alpha = matrix.shape
+        if not iteration.signatures:  # the first call in this process: compiled, or loaded from numba's cache
+            first_use_notice()
         fuse = epsilon is not None and not self.sparse
         V, C = np.empty(self.state_ptr[-1]), np.empty(self.state_ptr[-1])
         data = np.empty(self.pack[4][-1])
@@ -115,6 +118,28 @@ class TaskBatch:
             V_j, C_j = V[a:b].copy(), C[a:b].copy()  # own arrays, as the per-task path returns
             out.append(Evaluation(V=V_j, C=C_j, W=float(task.b0 @ V_j)))
         return out
+
+
+NOTICE = "compiling the planner's kernels (first use, about 30 s; numba caches them on disk for later runs)"
+
+
+def kernels_cached() -> bool:
+    """True when numba's cache index of the iteration kernel lists a compiled version of this
+    source (as learning.warmup.kernels_cached; numba's cache classes are not public API: if
+    they change, say cached, so the notice is never shown wrongly)."""
+    try:
+        return bool(iteration._cache._cache_file._load_index())
+    except Exception:  # noqa: BLE001 - any change of numba's internals
+        return True
+
+
+def first_use_notice(stream: TextIO | None = None) -> bool:
+    """Print :data:`NOTICE` (to stderr) when the kernels are about to be compiled, not loaded;
+    returns whether it did."""
+    if kernels_cached():
+        return False
+    print(NOTICE, file=sys.stderr if stream is None else stream, flush=True)
+    return True
 
 
 def _offsets(sizes) -> np.ndarray:
