@@ -258,21 +258,33 @@ def test_line_search_on_one_task_is_stationary_below_the_optimum(tasks):
             assert evaluate(task, moved).W <= r.objective + 0.01 * r.gap + 1e-15
 
 
+@pytest.fixture(scope="module")
+def shuffled_registry():
+    """A registry that met newdomain's abstract states first, then fv2006's goals in reverse:
+    every id shifts (compiled once for both step rules; planning adds no state to it)."""
+    from absprob.domains.navigation import NAVIGATION, ground_model, load_map
+    from absprob.tasks import AbstractRegistry, compile_model
+
+    fv, new = load_map("fv2006"), load_map("newdomain")
+    shuffled = AbstractRegistry(NAVIGATION)
+    for goal in reversed(new.goals):  # other abstract states first: every id shifts
+        compile_model(ground_model(new, goal), registry=shuffled)
+    for goal in reversed(fv.goals):
+        compile_model(ground_model(fv, goal), registry=shuffled)
+    return shuffled
+
+
 @pytest.mark.parametrize("step", ["paper", "line-search"])
-def test_same_policy_whatever_order_the_registry_met_the_abstract_states_in(step):
+def test_same_policy_whatever_order_the_registry_met_the_abstract_states_in(step, shuffled_registry):
     """Workers compile tasks in different orders, so their registries number the abstract
     states differently; the planned policy (its metadata, gap included) must not depend on it."""
     from absprob.domains.navigation import NAVIGATION, ground_model, load_map
     from absprob.relational import AbstractState
     from absprob.tasks import AbstractRegistry, compile_model
 
-    fv, new = load_map("fv2006"), load_map("newdomain")
+    fv = load_map("fv2006")
     sources = [fv.goal(f"S{i}") for i in (2, 9, 14)]
-    plain, shuffled = AbstractRegistry(NAVIGATION), AbstractRegistry(NAVIGATION)
-    for goal in reversed(new.goals):  # other abstract states first: every id shifts
-        compile_model(ground_model(new, goal), registry=shuffled)
-    for goal in reversed(fv.goals):
-        compile_model(ground_model(fv, goal), registry=shuffled)
+    plain, shuffled = AbstractRegistry(NAVIGATION), shuffled_registry
     planned = {}
     for name, registry in (("plain", plain), ("shuffled", shuffled)):
         tasks = [compile_model(ground_model(fv, g), registry=registry) for g in sources]

@@ -105,17 +105,24 @@ def test_monte_carlo_rollouts_of_the_grounding(s1):
     sums = np.bincount(np.repeat(np.arange(s1.n_states), np.diff(s1.alpha_ptr)), entry)
     entry /= np.repeat(sums, np.diff(s1.alpha_ptr))
     start = s1.state_of((2, 3))  # next to the goal (1, 1)
-    T = s1.T.toarray()
-    M, n, gains = s1.n_moves, 3000, []
-    for _ in range(n):
-        s, steps = start, 0
-        while not s1.terminal[s] and steps < 300:
-            lo, hi = s1.alpha_ptr[s], s1.alpha_ptr[s + 1]
-            e = lo + rng.choice(hi - lo, p=entry[lo:hi])  # α ~ π(ξ(s), ·)
-            m = s1.ground_move[rng.integers(s1.ground_ptr[e], s1.ground_ptr[e + 1])]  # a ∈ A_α(s)
-            s = rng.choice(s1.n_states, p=T[s * M + m])
-            steps += 1
-        gains.append(0.95 ** steps if s1.terminal[s] else 0.0)  # V(s0) = E[γ^τ]
+    T_cum = np.cumsum(s1.T.toarray(), axis=1)
+    entry_cum = np.cumsum(entry)
+    M, n = s1.n_moves, 3000
+    s, steps = np.full(n, start), np.zeros(n, dtype=int)  # all rollouts side by side, one step at a time
+    for _ in range(300):
+        going = np.flatnonzero(~s1.terminal[s])
+        if not going.size:
+            break
+        here = s[going]
+        lo, hi = s1.alpha_ptr[here], s1.alpha_ptr[here + 1]
+        below = np.where(lo > 0, entry_cum[np.maximum(lo - 1, 0)], 0.0)
+        e = np.minimum(np.searchsorted(entry_cum, below + rng.random(going.size), side="right"), hi - 1)  # α ~ π(ξ(s), ·)
+        first, count = s1.ground_ptr[e], s1.ground_ptr[e + 1] - s1.ground_ptr[e]
+        m = s1.ground_move[first + (rng.random(going.size) * count).astype(int)]  # a ∈ A_α(s), uniform
+        rows = T_cum[here * M + m]
+        s[going] = np.minimum((rows < rng.random(going.size)[:, None]).sum(axis=1), s1.n_states - 1)  # s' ~ T(s, a, ·)
+        steps[going] += 1
+    gains = np.where(s1.terminal[s], 0.95 ** steps, 0.0)  # V(s0) = E[γ^τ]
     exact = evaluate_ground_policy(s1, move_probabilities(s1, entry)).V[start]
     assert abs(np.mean(gains) - exact) < 4 * np.std(gains) / np.sqrt(n) + 1e-3
 
