@@ -22,15 +22,27 @@ def fv_task(goal: str = "T1"):
 
 
 def random_policies(m: int, seed: int = 0) -> list[AbstractPolicy]:
-    """m random abstract policies over every abstract state the fv2006 task has met."""
-    registry = fv_task().registry
-    mask = registry.action_mask()
+    """m random abstract policies over the abstract states of the fv2006 task, drawn in the order
+    of the states' readable keys: the registry's ids (and its size) depend on what earlier tests
+    registered, and the policies must not."""
+    task = fv_task()
+    registry = task.registry
+    by_key = sorted({int(s) for s in task.sigma}, key=lambda s: registry.state(s).key)
+    mask = registry.action_mask()[by_key]
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(m):
         matrix = mask * rng.random(mask.shape)
-        out.append(AbstractPolicy.from_matrix(registry, matrix / matrix.sum(axis=1, keepdims=True)))
+        out.append(AbstractPolicy.from_matrix(registry, _rows(registry, by_key, matrix / matrix.sum(axis=1, keepdims=True)),
+                                              rows=by_key))
     return out
+
+
+def _rows(registry, ids: list[int], rows: np.ndarray) -> np.ndarray:
+    """A matrix over every registry id holding ``rows`` at ``ids`` (zeros elsewhere)."""
+    full = np.zeros((len(registry), rows.shape[1]))
+    full[ids] = rows
+    return full
 
 
 def assert_kernel_equals_reference(task, pols, config, seed=11, executions=2):
@@ -57,7 +69,11 @@ def assert_kernel_equals_reference(task, pols, config, seed=11, executions=2):
      (0, {"ties": "first"}), (3, {"ties": "first", "tau0": 5.0, "delta_tau": 0.5}),
      (3, {"reuse_score": "average", "tau0": 20.0, "delta_tau": 0.5}),
      (3, {"reuse_score": "undiscounted", "tau0": 5.0, "delta_tau": 0.5}),
-     (0, {"q_init": 0.5}), (2, {"q_init": -0.25, "ties": "first", "reuse_score": "average", "tau0": 5.0})],
+     (0, {"q_init": 0.5}), (2, {"q_init": -0.25, "ties": "first", "reuse_score": "average", "tau0": 5.0}),
+     # the exploration baselines: a count-based bonus, optimistic initial values, with transfer and a selector too
+     (0, {"count_bonus": 0.1}), (0, {"q_init": 1.0}), (2, {"count_bonus": 0.1, "q_init": 2.0, "tau0": 5.0}),
+     (2, {"count_bonus": 0.03, "selector": "ucb"}),
+     (3, {"count_bonus": 0.3, "ties": "first", "selector": "thompson"})],
 )
 def test_kernel_trajectories_equal_the_reference_exactly(m, changes):
     result = assert_kernel_equals_reference(fv_task(), random_policies(m), LearningConfig(episodes=30, **changes))

@@ -1,5 +1,5 @@
 """Gymnasium environments of absprob's tasks, an abstract-state observation wrapper and an
-agent for a plain ``env.step`` loop.
+agent for a plain ``env.step`` loop, and MiniGrid environments driven by compass moves.
 
 ``import absprob`` already registers the ids (:mod:`absprob.registration`); importing this
 package registers them too, for code written against earlier versions. The agent (which
@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..registration import ENV_IDS, register_envs
+from .domain import DomainEnv, make_env
 from .navigation import NavigationEnv
 from .tabular import TabularTaskEnv
 from .terrain import TerrainEnv
@@ -18,8 +19,8 @@ from .wrappers import AbstractStateObservation
 
 register_envs()
 
-__all__ = ["ENV_IDS", "AbstractStateObservation", "NavigationEnv", "PolicyGuidedQAgent", "TabularTaskEnv",
-           "TerrainEnv", "run_episode"]
+__all__ = ["ENV_IDS", "AbstractStateObservation", "DomainEnv", "MiniGridNavigationEnv", "NavigationEnv",
+           "PolicyGuidedQAgent", "TabularTaskEnv", "TerrainEnv", "make_env", "run_episode"]
 
 
 def __getattr__(name: str) -> Any:
@@ -27,4 +28,8 @@ def __getattr__(name: str) -> Any:
         from . import agents
 
         return getattr(agents, name)
+    if name == "MiniGridNavigationEnv":  # needs the extra absprob[minigrid] when made, not when imported
+        from .minigrid import MiniGridNavigationEnv
+
+        return MiniGridNavigationEnv
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

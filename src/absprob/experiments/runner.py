@@ -13,24 +13,26 @@ import contextlib
 import time
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import joblib
+import numpy as np
 from tqdm import tqdm
 
-from ..domains.navigation import load_map
+from ..domains import domain_record, domain_source, require_domain
 from ..learning import LearningConfig, run_learning
 from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
+from ..planning.evaluation import evaluate, evaluate_ground_policy, optimal_values
 from ..planning.backoff import with_backoff
-from ..planning.evaluation import evaluate
 from ..planning.library import build_library
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask, Task, compile_task, file_stamp
 from .backends import BackendError, lost_worker, open_backend
 from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
+from .config import ReproductionConfig, group_count, library_name, save_config
 from .groupings import Filler, plan_groupings
-from .config import GENERALIZED, NO_TRANSFER, ReproductionConfig, group_count, is_grouped, library_name, save_config
+from .methods import Method
 from .placement import apply_placement
 from .statistics import cumulative_average
 from .store import CellResult, Store, policy_hash, sha256
@@ -39,16 +41,24 @@ from .store import CellResult, Store, policy_hash, sha256
 # -- work done in the workers -------------------------------------------------------------------
 
 
+NAVIGATION: tuple[str, str | None] = ("navigation", None)
+"""The domain of the paper's tasks, as jobs receive a domain (see domains.domain_source)."""
+
+
 @memoize()
-def compiled(map_name: str, goal: str, gamma: float, existential: bool) -> CompiledTask:
-    """One compiled task per process (workers are reused, so each compiles a task once)."""
-    return compile_task(Task(map_name, goal, gamma), existential=existential)
+def compiled(map_name: str, goal: str, gamma: float, existential: bool,
+             domain: tuple[str, str | None] = NAVIGATION) -> CompiledTask:
+    """One compiled task per process (workers are reused, so each compiles a task once); a
+    user's domain class is imported from its module's file in a worker that lacks it."""
+    name = require_domain(domain).name
+    return compile_task(Task(map_name, goal, gamma, domain_class=name), existential=existential)
 
 
 def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
-             planner: dict[str, Any], fallback: str = "uniform") -> tuple[tuple, dict[str, Any]]:
+             planner: dict[str, Any], fallback: str = "uniform",
+             domain: tuple[str, str | None] = NAVIGATION) -> tuple[tuple, dict[str, Any]]:
     """AbsProb-PI(-multiple) on the given source tasks; the policy as JSON data."""
-    tasks = [compiled(map_name, g, gamma, existential) for g in goals]
+    tasks = [compiled(map_name, g, gamma, existential, domain) for g in goals]
     config = AbsProbPIConfig(**planner)
     result = absprob_pi(tasks[0], config) if len(tasks) == 1 else absprob_pi_multiple(tasks, config)
     policy = result.policy if fallback == "uniform" else with_backoff(result.policy, tasks, fallback)
@@ -56,16 +66,18 @@ def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, 
 
 
 def union_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
-              planner: dict[str, Any]) -> tuple[tuple, tuple[float, ...], dict[str, Any]]:
+              planner: dict[str, Any], domain: tuple[str, str | None] = NAVIGATION
+              ) -> tuple[tuple, tuple[float, ...], dict[str, Any]]:
     """AbsProb-PI-multiple on one union of LG's groupings: W per task and the policy as JSON."""
-    result = absprob_pi_multiple([compiled(map_name, g, gamma, existential) for g in goals], AbsProbPIConfig(**planner))
+    tasks = [compiled(map_name, g, gamma, existential, domain) for g in goals]
+    result = absprob_pi_multiple(tasks, AbsProbPIConfig(**planner))
     return label, result.W, result.policy.to_dict()
 
 
 def cross_job(label: tuple, map_name: str, goal: str, gamma: float, existential: bool,
-              own: list[dict[str, Any]]) -> tuple[tuple, list[float]]:
+              own: list[dict[str, Any]], domain: tuple[str, str | None] = NAVIGATION) -> tuple[tuple, list[float]]:
     """W_i(π_j) of one source task i under every given own policy π_j (a row of eq. 3's matrix)."""
-    task = compiled(map_name, goal, gamma, existential)
+    task = compiled(map_name, goal, gamma, existential, domain)
     return label, [evaluate(task, parsed_policy(p)).W for p in own]
 
 
@@ -80,18 +92,31 @@ def _parse(digest: str, policy: dict[str, Any]) -> AbstractPolicy:
     return AbstractPolicy.from_dict(policy)
 
 
+EARLY = 10
+"""The episode of the early score c_10 each cell keeps per execution."""
+
+
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
-              policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None) -> tuple[Cell, CellResult]:
+              policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None,
+              domain: tuple[str, str | None] = NAVIGATION) -> tuple[Cell, CellResult]:
     """One cell: its executions of PRQ-learning (or of Q-learning without transfer).
     ``digests`` are the policies' content hashes (the cell's key has them already)."""
-    task = compiled(map_name, cell.target, gamma, existential)
+    task = compiled(map_name, cell.target, gamma, existential, domain)
     config = LearningConfig(**{**learning, "episodes": cell.episodes})
     policy_set = [parsed_policy(p, d) for p, d in zip(policies, digests or [None] * len(policies))]
     result = run_learning(task, policy_set or None, config, executions=cell.executions, seed=seed, threads=1)
     c = cumulative_average(result.gains, axis=1)
     mean = c.mean(axis=0)
+    greedy = np.array([evaluate_ground_policy(task, P).W for P in result.greedy_move_probabilities()])
     return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()),
-                            result.reached.mean(axis=1))
+                            result.reached.mean(axis=1), result.steps.mean(axis=1),
+                            greedy / optimal_value(map_name, cell.target, gamma, existential), c[:, min(EARLY, cell.episodes) - 1].copy())
+
+
+@memoize(maxsize=64)
+def optimal_value(map_name: str, goal: str, gamma: float, existential: bool) -> float:
+    """W* of the task :func:`compiled` gives for the same arguments."""
+    return optimal_values(compiled(map_name, goal, gamma, existential))[1]
 
 
 # -- knowledge ---------------------------------------------------------------------------------
@@ -114,24 +139,23 @@ class Knowledge:
         order = self.orderings[ordering]
         return [s for s, inside in zip(order[:n], self.entered[(ordering, delta)][:n]) if inside]
 
-    def policies(self, method: str, ordering: int, n: int, deltas: dict[str, float]) -> list[dict[str, Any]]:
-        if method == NO_TRANSFER:
-            return []
-        if method == GENERALIZED:
-            return [self.generalized[(ordering, n)]]
-        if is_grouped(method):
-            return list(self.grouped[(method, ordering, n)]["policies"])
-        return [self.own[s] for s in self.library(ordering, deltas[method], n)]
+    def policies(self, method: Method, ordering: int, n: int,
+                 best: Callable[[Sequence[dict[str, Any]]], int] | None = None) -> list[dict[str, Any]]:
+        """What a cell of ``method`` reuses (``best``: the oracle's choice on the cell's target)."""
+        return method.policies(self, ordering, n, best)
 
 
-def _map_hash(name: str) -> str:
+def _map_hash(name: str, domain: str = "navigation") -> str:
     """Content hash of a map, read once per run unless the file changes (see tasks.file_stamp)."""
-    return _map_hash_of(name, file_stamp(name))
+    return _map_hash_of(name, file_stamp(name), domain)
 
 
 @memoize(maxsize=64)
-def _map_hash_of(name: str, stamp: tuple[int, int] | None) -> str:
-    return sha256(Path(load_map(name).path).read_text(encoding="utf-8"))
+def _map_hash_of(name: str, stamp: tuple[int, int] | None, domain: str = "navigation") -> str:
+    path = domain_record(domain).source(name)
+    if path is None:  # a problem its loader builds in code: known by its name (docs/domains.md)
+        return sha256(f"{domain}:{name}")
+    return sha256(path.read_text(encoding="utf-8"))
 
 
 _HASHED: dict[int, tuple[dict[str, Any], str]] = {}  # id -> (the policy, kept alive; its hash)
@@ -148,9 +172,13 @@ def _policy_hash_once(policy: dict[str, Any]) -> str:
 def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, progress: bool) -> Knowledge:
     k = config.knowledge
     gamma, planner, own_planner = config.learning.gamma, k.planner(), k.planner(own=True)
-    base = {"map": k.map, "map_sha256": _map_hash(k.map), "gamma": gamma, "existential": k.existential, "planner": planner}
+    base = {"map": k.map, "map_sha256": _map_hash(k.map, config.domain), "gamma": gamma, "existential": k.existential,
+            "planner": planner}
     if k.fallback != "uniform":  # only then: stores of runs at the paper's defaults stay valid
         base["fallback"] = k.fallback
+    domain = domain_source(config.domain)
+    if domain != NAVIGATION:  # likewise
+        base["domain"] = config.domain
     knowledge = Knowledge(orderings(config))
     jobs: list[tuple[tuple, tuple[str, ...]]] = []
     keys: dict[tuple, dict[str, object]] = {}
@@ -171,13 +199,14 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
                 knowledge.generalized[(o, n)] = payload
     own_jobs = [(label, goals) for label, goals in jobs if label[0] == "own"]
     gen_jobs = sorted((j for j in jobs if j[0][0] != "own"), key=lambda j: -len(j[1]))  # longest first: load balance
-    for label, policy in run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, own_planner, k.fallback)
+    for label, policy in run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, own_planner, k.fallback,
+                                                       domain)
                               for label, goals in own_jobs], desc="own policies", total=len(own_jobs), progress=progress):
         knowledge.own[label[1]] = policy
         store.save_json("own", label[1], keys[label], policy)
     # the groupings need the own policies; the generalized policies fill their rounds
     fillers = [Filler(len(goals), joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner,
-                                                          k.fallback)) for label, goals in gen_jobs]
+                                                          k.fallback, domain)) for label, goals in gen_jobs]
 
     def generalized(result: tuple) -> None:
         label, payload = result
@@ -188,15 +217,17 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     own_list = [knowledge.own[s] for s in k.sources]
     grouped = plan_groupings(
         k.sources, wanted, k.group_share,
-        lambda goals: joblib.delayed(union_job)(("union", goals), k.map, goals, gamma, k.existential, planner),
-        lambda goal: joblib.delayed(cross_job)(("cross", goal), k.map, goal, gamma, k.existential, own_list),
+        lambda goals: joblib.delayed(union_job)(("union", goals), k.map, goals, gamma, k.existential, planner,
+                                                 domain),
+        lambda goal: joblib.delayed(cross_job)(("cross", goal), k.map, goal, gamma, k.existential, own_list,
+                                               domain),
         run, fillers, generalized, n_jobs=_workers(run), progress=progress)
     for (method, o, n), (groups, policies) in grouped.items():
         policies = [knowledge.own[g[0]] if p is None else p for g, p in zip(groups, policies)]
         if k.fallback != "uniform":
-            policies = [with_backoff(parsed_policy(p), [compiled(k.map, s, gamma, k.existential) for s in g],
+            policies = [with_backoff(parsed_policy(p), [compiled(k.map, s, gamma, k.existential, domain) for s in g],
                                      k.fallback).to_dict() for g, p in zip(groups, policies)]
-        payload = {"groups": [[compiled(k.map, s, gamma, k.existential).name for s in g] for g in groups],
+        payload = {"groups": [[compiled(k.map, s, gamma, k.existential, domain).name for s in g] for g in groups],
                    "policies": policies}
         knowledge.grouped[(method, o, n)] = payload
         store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], payload)
@@ -209,7 +240,8 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
             payload = store.load_json("libraries", name, key)
             if payload is None:  # each own policy parsed once, not once per (ordering, δ)
                 own = [parsed_policy(knowledge.own[s], own_hash[s]) for s in order]
-                built = build_library([compiled(k.map, s, gamma, k.existential) for s in order], delta, own_policies=own)
+                built = build_library([compiled(k.map, s, gamma, k.existential, domain) for s in order], delta,
+                                      own_policies=own)
                 payload = {"entries": [asdict(e) for e in built.entries]}
                 store.save_json("libraries", name, key, payload)
             knowledge.entered[(o, delta)] = [e["entered"] for e in payload["entries"]]
@@ -244,18 +276,34 @@ def _missing_groupings(config: ReproductionConfig, store: Store, knowledge: Know
 def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) -> tuple[dict[str, Any], tuple]:
     """(the cell's storage key, the arguments of :func:`learn_job`)."""
     exp = getattr(config, f"fig{cell.experiment}")
-    deltas = {library_name(d): d for d in config.knowledge.deltas}
-    policies = knowledge.policies(cell.method, cell.ordering, cell.n, deltas)
-    learning = _learning_dict(config.learning)
+    target = (exp.map, cell.target, config.learning.gamma, config.knowledge.existential)
+    policies = knowledge.policies(config.method(cell.method), cell.ordering, cell.n,
+                                  lambda members: best_member(target, tuple(_policy_hash_once(p) for p in members), members))
+    learning = _learning_dict(config.cell_learning(cell.method))
     seed = cell_seed(config, cell)
     digests = tuple(_policy_hash_once(p) for p in policies)
-    key = {
-        "cell": {f.name: getattr(cell, f.name) for f in fields(cell)}, "seed": seed, "learning": {**learning, "episodes": cell.episodes},
-        "task": {"map": exp.map, "map_sha256": _map_hash(exp.map), "goal": cell.target,
-                 "existential": config.knowledge.existential},
-        "policies": list(digests),
-    }
-    return key, (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
+    task: dict[str, Any] = {"map": exp.map, "map_sha256": _map_hash(exp.map, config.domain), "goal": cell.target,
+                            "existential": config.knowledge.existential}
+    key = {"cell": {f.name: getattr(cell, f.name) for f in fields(cell)}, "seed": seed, "learning": {**learning, "episodes": cell.episodes}, "task": task,
+           "policies": list(digests)}
+    args = (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests)
+    domain = domain_source(config.domain)
+    if domain == NAVIGATION:  # keys and arguments of the paper's tasks as they always were
+        return key, args
+    task["domain"] = config.domain
+    return key, (*args, domain)
+
+
+def best_member(target: tuple[str, str, float, bool], digests: tuple[str, ...], members: Sequence[dict[str, Any]]) -> int:
+    """The index of the member of the highest exact W on the target task (the first of equals)."""
+    return _best_member(target, digests, tuple(members))
+
+
+@memoize(maxsize=4096, key=lambda target, digests, members: (target, digests))
+def _best_member(target: tuple[str, str, float, bool], digests: tuple[str, ...], members: tuple) -> int:
+    task = compiled(*target)
+    values = [evaluate(task, parsed_policy(p, d)).W for p, d in zip(members, digests)]
+    return max(range(len(values)), key=lambda i: (values[i], -i))
 
 
 @memoize(maxsize=8)
