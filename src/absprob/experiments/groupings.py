@@ -56,7 +56,7 @@ def plan_groupings(sources: Sequence[str], wanted: dict[tuple[str, int, int], tu
     pending = sorted(fillers, key=lambda f: -f.cost)
     plans: dict[Names, tuple[tuple[float, ...], Any]] = {}
     rows: dict[str, np.ndarray] = {}
-    bar = tqdm(desc="LG unions", unit="plan", disable=not progress, dynamic_ncols=True)
+    bar = tqdm(desc="LG unions", unit="plan", disable=not (progress and wanted), dynamic_ncols=True)
 
     def round_of(calls: list[tuple[int, Any]]) -> None:
         take_fillers(calls, pending, n_jobs, last=not calls)
