@@ -201,14 +201,17 @@ class Store:
 
     # -- cell records (npz) --------------------------------------------------------------------
 
-    def cell_path(self, cell: Cell, key: dict[str, Any]) -> Path:
+    def cell_path(self, cell: Cell, key: dict[str, Any], digest: str | None = None) -> Path:
+        """Where the cell's record under ``key`` is (``digest``: sha256(key), when the caller has it)."""
         name = cell.identity.replace("/", "_")
-        return files.inside(self.records, self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz")
+        digest = sha256(key) if digest is None else digest
+        return files.inside(self.records, self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{digest[:16]}.npz")
 
     def load_cell(self, cell: Cell, key: dict[str, Any]) -> CellResult | None:
         """The stored result of the cell under this key, or None when missing, corrupt or of an
         older format (without the success rates): such a cell is computed again."""
-        path = self.cell_path(cell, key)
+        digest = sha256(key)  # once: the file's name and its header's check
+        path = self.cell_path(cell, key, digest)
         if not os.path.lexists(path):
             return None
         if not path.is_file() or path.is_symlink():
@@ -224,7 +227,7 @@ class Store:
         if not isinstance(header, dict) or not isinstance(header.get("checksums"), dict):
             self._warn(path, "its header is broken (not an object with checksums)")
             return None
-        if header.get("format") != FORMAT or header.get("key_sha256") != sha256(key):
+        if header.get("format") != FORMAT or header.get("key_sha256") != digest:
             self._warn(path, "its header belongs to another cell or format")
             return None
         if any(header["checksums"].get(n) != _array_hash(a) for n, a in arrays.items()):
