@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -25,13 +25,13 @@ from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.evaluation import evaluate, evaluate_ground_policy, optimal_values
 from ..planning.backoff import with_backoff
-from ..planning.grouping import GroupPlans, group_sources
 from ..planning.library import build_library
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask, Task, compile_task, file_stamp
 from .backends import BackendError, lost_worker, open_backend
 from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
 from .config import ReproductionConfig, group_count, library_name, save_config
+from .groupings import Filler, plan_groupings
 from .methods import Method
 from .placement import apply_placement
 from .inference import window_means
@@ -66,35 +66,20 @@ def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, 
     return label, policy.to_dict()
 
 
-_GROUP_PLANS = GroupPlans()
+def union_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
+              planner: dict[str, Any], domain: tuple[str, str | None] = NAVIGATION
+              ) -> tuple[tuple, tuple[float, ...], dict[str, Any]]:
+    """AbsProb-PI-multiple on one union of LG's groupings: W per task and the policy as JSON."""
+    tasks = [compiled(map_name, g, gamma, existential, domain) for g in goals]
+    result = absprob_pi_multiple(tasks, AbsProbPIConfig(**planner))
+    return label, result.W, result.policy.to_dict()
 
 
-def _planned_group(tasks: list[CompiledTask], config: AbsProbPIConfig):
-    """AbsProb-PI-multiple on a group, remembered per worker process (it is deterministic, so
-    the groupings of the n values of Fig. 11 and of the orderings this worker runs, which try
-    many of the same merges, share them; see GroupPlans for which orders count as one)."""
-    return _GROUP_PLANS(tasks, config)
-
-
-def group_job(label: tuple, map_name: str, order: tuple[str, ...], ns: tuple[int, ...], gamma: float, existential: bool,
-              planner: dict[str, Any], groups: int | str, share: float, own: dict[str, dict[str, Any]],
-              fallback: str = "uniform",
-              domain: tuple[str, str | None] = NAVIGATION) -> tuple[tuple, list[tuple[int, dict[str, Any]]]]:
-    """Libraries of generalized policies over the first n sources of one ordering, for each n
-    of ``ns`` in turn (their own policies given): one job per ordering, so that the merges the
-    groupings of n and n + 1 sources share are planned once (see _planned_group)."""
-    out = []
-    for n in sorted(ns):
-        goals = order[:n]
-        tasks = [compiled(map_name, g, gamma, existential, domain) for g in goals]
-        own_policies = [parsed_policy(own[g]) for g in goals]
-        result = group_sources(tasks, groups, AbsProbPIConfig(**planner), own_policies=own_policies, share=share,
-                               planner=_planned_group)
-        by_name = {t.name: t for t in tasks}
-        policies = [p if fallback == "uniform" else with_backoff(p, [by_name[name] for name in group], fallback)
-                    for p, group in zip(result.policies, result.groups)]
-        out.append((n, {"groups": [list(g) for g in result.groups], "policies": [p.to_dict() for p in policies]}))
-    return label, out
+def cross_job(label: tuple, map_name: str, goal: str, gamma: float, existential: bool,
+              own: list[dict[str, Any]], domain: tuple[str, str | None] = NAVIGATION) -> tuple[tuple, list[float]]:
+    """W_i(π_j) of one source task i under every given own policy π_j (a row of eq. 3's matrix)."""
+    task = compiled(map_name, goal, gamma, existential, domain)
+    return label, [evaluate(task, parsed_policy(p)).W for p in own]
 
 
 def parsed_policy(policy: dict[str, Any], digest: str | None = None) -> AbstractPolicy:
@@ -225,20 +210,33 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
                               for label, goals in own_jobs], desc="own policies", total=len(own_jobs), progress=progress):
         knowledge.own[label[1]] = policy
         store.save_json("own", label[1], keys[label], policy)
-    # the groupings need the own policies; they go first, beside the generalized policies (the longest jobs first)
-    calls, grouped_keys = _grouping_calls(config, store, knowledge, base)
-    calls += [joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner, k.fallback, domain)
-              for label, goals in gen_jobs]
-    for label, payload in run(calls, desc="planning", total=len(calls), progress=progress):
-        if label[0] == "gen":
-            knowledge.generalized[label[1:]] = payload
-            store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], payload)
-            continue
-        method, o = label[1:]
-        for n, grouped in payload:
-            knowledge.grouped[(method, o, n)] = grouped
-            store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], grouped)
-    tasks = {s: compiled(k.map, s, gamma, k.existential, domain) for s in k.sources}
+    # the groupings need the own policies; the generalized policies fill their rounds
+    fillers = [Filler(len(goals), joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner,
+                                                          k.fallback, domain)) for label, goals in gen_jobs]
+
+    def generalized(result: tuple) -> None:
+        label, payload = result
+        knowledge.generalized[label[1:]] = payload
+        store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], payload)
+
+    wanted, grouped_keys = _missing_groupings(config, store, knowledge, base)
+    own_list = [knowledge.own[s] for s in k.sources]
+    grouped = plan_groupings(
+        k.sources, wanted, k.group_share,
+        lambda goals: joblib.delayed(union_job)(("union", goals), k.map, goals, gamma, k.existential, planner,
+                                                 domain),
+        lambda goal: joblib.delayed(cross_job)(("cross", goal), k.map, goal, gamma, k.existential, own_list,
+                                               domain),
+        run, fillers, generalized, n_jobs=_workers(run), progress=progress)
+    for (method, o, n), (groups, policies) in grouped.items():
+        policies = [knowledge.own[g[0]] if p is None else p for g, p in zip(groups, policies)]
+        if k.fallback != "uniform":
+            policies = [with_backoff(parsed_policy(p), [compiled(k.map, s, gamma, k.existential, domain) for s in g],
+                                     k.fallback).to_dict() for g, p in zip(groups, policies)]
+        payload = {"groups": [[compiled(k.map, s, gamma, k.existential, domain).name for s in g] for g in groups],
+                   "policies": policies}
+        knowledge.grouped[(method, o, n)] = payload
+        store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], payload)
     own_hash = {s: _policy_hash_once(knowledge.own[s]) for s in k.sources}
     for o, order in enumerate(knowledge.orderings):
         for delta in k.deltas:
@@ -248,38 +246,34 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
             payload = store.load_json("libraries", name, key)
             if payload is None:  # each own policy parsed once, not once per (ordering, δ)
                 own = [parsed_policy(knowledge.own[s], own_hash[s]) for s in order]
-                built = build_library([tasks[s] for s in order], delta, own_policies=own)
+                built = build_library([compiled(k.map, s, gamma, k.existential, domain) for s in order], delta,
+                                      own_policies=own)
                 payload = {"entries": [asdict(e) for e in built.entries]}
                 store.save_json("libraries", name, key, payload)
             knowledge.entered[(o, delta)] = [e["entered"] for e in payload["entries"]]
     return knowledge
 
 
-def _grouping_calls(config: ReproductionConfig, store: Store, knowledge: Knowledge,
-                    base: dict[str, Any]) -> tuple[list, dict[tuple, dict[str, Any]]]:
-    """The jobs of the libraries of generalized policies (LG, LG<k>) of every (ordering, n) a
-    cell needs and the store has not: one job per (method, ordering), with the n values it
-    misses (the stored ones are loaded into ``knowledge``); and every record's key."""
+def _missing_groupings(config: ReproductionConfig, store: Store, knowledge: Knowledge, base: dict[str, Any]
+                       ) -> tuple[dict[tuple[str, int, int], tuple[tuple[str, ...], int | str]], dict[tuple, dict[str, Any]]]:
+    """The libraries of generalized policies (LG, LG<k>) of every (ordering, n) a cell needs
+    and the store has not, as (method, ordering, n) -> (its sources, its group count) (the
+    stored ones are loaded into ``knowledge``); and every record's key."""
     k = config.knowledge
-    missing: dict[tuple[str, int], list[int]] = {}
+    missing = {}
     keys = {}
     for method, n in sorted(needed_groupings(config)):
         for o, order in enumerate(knowledge.orderings):
             goals = order[:n]
             key = {**base, "kind": "grouped", "groups": group_count(method), "share": k.group_share,
-                   "sources": list(goals), "own": [_policy_hash_once(knowledge.own[s]) for s in goals]}
+                   "union_order": "sources", "sources": list(goals), "own": [_policy_hash_once(knowledge.own[s]) for s in goals]}
             keys[(method, o, n)] = key
             payload = store.load_json("grouped", f"o{o}-n{n}-{method}", key)
             if payload is None:
-                missing.setdefault((method, o), []).append(n)
+                missing[(method, o, n)] = (goals, group_count(method))
             else:
                 knowledge.grouped[(method, o, n)] = payload
-    calls = [joblib.delayed(group_job)(("grouped", method, o), k.map, knowledge.orderings[o], tuple(ns), base["gamma"],
-                                       k.existential, base["planner"], group_count(method), k.group_share,
-                                       {s: knowledge.own[s] for s in knowledge.orderings[o][:max(ns)]}, k.fallback,
-                                       domain_source(config.domain))
-             for (method, o), ns in sorted(missing.items(), key=lambda item: -sum(item[1]))]
-    return calls, keys
+    return missing, keys
 
 
 # -- cells -------------------------------------------------------------------------------------
@@ -291,12 +285,12 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
     target = (exp.map, cell.target, config.learning.gamma, config.knowledge.existential, domain_source(config.domain))
     policies = knowledge.policies(config.method(cell.method), cell.ordering, cell.n,
                                   lambda members: best_member(target, tuple(_policy_hash_once(p) for p in members), members))
-    learning = config.cell_learning(cell.method).to_dict()
+    learning = _learning_dict(config.cell_learning(cell.method))
     seed = cell_seed(config, cell)
     digests = tuple(_policy_hash_once(p) for p in policies)
     task: dict[str, Any] = {"map": exp.map, "map_sha256": _map_hash(exp.map, config.domain), "goal": cell.target,
                             "existential": config.knowledge.existential}
-    key = {"cell": asdict(cell), "seed": seed, "learning": {**learning, "episodes": cell.episodes}, "task": task,
+    key = {"cell": {f.name: getattr(cell, f.name) for f in fields(cell)}, "seed": seed, "learning": {**learning, "episodes": cell.episodes}, "task": task,
            "policies": list(digests)}
     args = (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests,
             config.evaluation.windows_for(cell.episodes))
@@ -321,6 +315,12 @@ def _best_member(target: Target, digests: tuple[str, ...], members: tuple) -> in
     task = compiled(*target)
     values = [evaluate(task, parsed_policy(p, d)).W for p, d in zip(members, digests)]
     return max(range(len(values)), key=lambda i: (values[i], -i))
+
+
+@memoize(maxsize=8)
+def _learning_dict(learning: LearningConfig) -> dict[str, Any]:
+    """The learning settings as data, once per run (not once per cell; callers copy it)."""
+    return learning.to_dict()
 
 
 @dataclass
@@ -417,4 +417,10 @@ def _dispatcher(n_jobs: int) -> Callable:
             return iter(())
         out = results(calls)
         return tqdm(out, desc=desc, total=total, disable=not progress, dynamic_ncols=True) if progress else out
+    run.n_jobs = n_jobs  # type: ignore[attr-defined]
     return run
+
+
+def _workers(run: Callable) -> int:
+    """How many jobs ``run`` runs at once (1 for a caller's own function)."""
+    return max(1, int(getattr(run, "n_jobs", 1)))

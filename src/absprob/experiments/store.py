@@ -19,6 +19,7 @@ import io
 import json
 import math
 import os
+import re
 import sys
 import zipfile
 import dataclasses
@@ -211,15 +212,18 @@ class Store:
 
     # -- cell records (npz) --------------------------------------------------------------------
 
-    def cell_path(self, cell: Cell, key: dict[str, Any]) -> Path:
+    def cell_path(self, cell: Cell, key: dict[str, Any], digest: str | None = None) -> Path:
+        """Where the cell's record under ``key`` is (``digest``: sha256(key), when the caller has it)."""
         name = cell.identity.replace("/", "_")
-        return files.inside(self.records, self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{sha256(key)[:16]}.npz")
+        digest = sha256(key) if digest is None else digest
+        return files.inside(self.records, self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{digest[:16]}.npz")
 
     def load_cell(self, cell: Cell, key: dict[str, Any], windows: tuple[tuple[int, int], ...] = ()) -> CellResult | None:
         """The stored result of the cell under this key, or None when missing, corrupt, of an
         older format (without the success rates or the per-window means) or kept for other
         ``windows``: such a cell is computed again (with a warning naming why)."""
-        path = self.cell_path(cell, key)
+        digest = sha256(key)  # once: the file's name and its header's check
+        path = self.cell_path(cell, key, digest)
         if not os.path.lexists(path):
             return None
         if not path.is_file() or path.is_symlink():
@@ -227,12 +231,10 @@ class Store:
                                str(path))
         try:
             data = files.read_bytes(path, ResultsError, "the stored cell", files.MAX_CELL_BYTES)
-            with zipfile.ZipFile(io.BytesIO(data)) as archive:
-                stored = set(archive.namelist())
-            if any(f"{name}.npy" not in stored for name in WINDOW_ARRAYS) and "header.npy" in stored:
+            arrays = read_arrays(data, CELL_ARRAYS, optional=READING_ARRAYS + WINDOW_ARRAYS)
+            if any(name not in arrays for name in WINDOW_ARRAYS):
                 self._warn(path, "it was stored without the per-window means of [evaluation] windows (an older format)")
                 return None
-            arrays = read_arrays(data, CELL_ARRAYS + WINDOW_ARRAYS, optional=READING_ARRAYS)
             header = files.parse_json(str(arrays.pop("header")[()]), str(path), ResultsError)
         except (AbsprobError, OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as e:
             self._warn(path, f"unreadable ({str(e).splitlines()[0][:120]})")
@@ -240,7 +242,7 @@ class Store:
         if not isinstance(header, dict) or not isinstance(header.get("checksums"), dict):
             self._warn(path, "its header is broken (not an object with checksums)")
             return None
-        if header.get("format") != FORMAT or header.get("key_sha256") != sha256(key):
+        if header.get("format") != FORMAT or header.get("key_sha256") != digest:
             self._warn(path, "its header belongs to another cell or format")
             return None
         if any(header["checksums"].get(n) != _array_hash(a) for n, a in arrays.items()):
@@ -278,27 +280,46 @@ class Store:
 def read_arrays(data: bytes, names: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
     """The named arrays of an ``.npz`` held in ``data`` (and those of ``optional`` it has). Each
     ``.npy`` header is read first and its shape times item size must be exactly the bytes after
-    it (numpy would otherwise allocate whatever a broken header declares); object arrays are refused."""
+    it (numpy would otherwise allocate whatever a broken header declares); object arrays are
+    refused. Each member is read once and its header parsed once (a resume reads every cell)."""
     out = {}
     with zipfile.ZipFile(io.BytesIO(data)) as archive:
         held = set(archive.namelist())
         for name in names + tuple(n for n in optional if f"{n}.npy" in held):
-            info = archive.getinfo(f"{name}.npy")
-            with archive.open(info) as f:
-                version = np.lib.format.read_magic(f)
-                if version not in ((1, 0), (2, 0)):
-                    raise ValueError(f"{name}.npy has the unknown format version {version}")
-                read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-                shape, _, dtype = read_header(f)
-                if dtype.hasobject:
-                    raise ValueError(f"{name}.npy holds Python objects")
-                declared, actual = math.prod(shape) * dtype.itemsize, info.file_size - f.tell()
-                if declared != actual:
-                    raise ValueError(f"{name}.npy declares shape {shape} of {dtype.itemsize}-byte items "
-                                     f"({declared} bytes) but holds {actual} bytes")
-            with archive.open(info) as f:
-                out[name] = np.lib.format.read_array(f, allow_pickle=False)
+            raw = archive.read(f"{name}.npy")  # checks the member's CRC
+            shape, fortran, dtype, start = _npy_header(raw, name)
+            if dtype.hasobject:
+                raise ValueError(f"{name}.npy holds Python objects")
+            declared, actual = math.prod(shape) * dtype.itemsize, len(raw) - start
+            if declared != actual:
+                raise ValueError(f"{name}.npy declares shape {shape} of {dtype.itemsize}-byte items "
+                                 f"({declared} bytes) but holds {actual} bytes")
+            array = np.frombuffer(raw, dtype=dtype, offset=start).reshape(shape, order="F" if fortran else "C")
+            out[name] = array.copy()  # writable and owning its memory, as np.load gives
     return out
+
+
+_NPY_HEADER = re.compile(r"\{'descr': '([<>|=]?[a-zA-Z][0-9]*)', 'fortran_order': (True|False), "
+                         r"'shape': \(((?:[0-9]+, ?)*[0-9]*)\), \} *\n")
+
+
+def _npy_header(raw: bytes, name: str) -> tuple[tuple[int, ...], bool, np.dtype, int]:
+    """(shape, fortran order, dtype, where the data starts) of one ``.npy`` file's bytes. The
+    header numpy writes is matched exactly and read without evaluating it; any other header
+    goes to numpy's own reader (which evaluates it as a Python literal, safely, and slowly)."""
+    f = io.BytesIO(raw)
+    version = np.lib.format.read_magic(f)
+    if version not in ((1, 0), (2, 0)):
+        raise ValueError(f"{name}.npy has the unknown format version {version}")
+    size_bytes = 2 if version == (1, 0) else 4
+    start = f.tell() + size_bytes + int.from_bytes(raw[f.tell():f.tell() + size_bytes], "little")
+    match = _NPY_HEADER.fullmatch(raw[f.tell() + size_bytes:start].decode("latin1"))
+    if match is not None:
+        shape = tuple(int(n) for n in match.group(3).split(",") if n.strip())
+        return shape, match.group(2) == "True", np.dtype(match.group(1)), start
+    read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+    shape, fortran, dtype = read_header(f)
+    return shape, fortran, dtype, f.tell()
 
 
 def _array_hash(array: np.ndarray) -> str:
