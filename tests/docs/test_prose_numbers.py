@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from absprob.experiments.claims import read_claims
+from absprob.experiments.claims_table import verdicts_digest
 from absprob.experiments.population_report import summary_paragraph
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -189,7 +191,18 @@ def findings() -> str:
     section = flat(text[start + len("## What the reproduction finds"):text.index("\n## ", start + 1)])
     population = summary_paragraph(json.loads(POPULATION.read_text(encoding="utf-8")))
     assert population in section, "the population paragraph is not the one its data give"
-    return section.replace(population, " ")
+    return section.replace(population, " ").replace(flat(digest()), " ")
+
+
+def digest() -> str:
+    """The README's table of verdicts: generated from summary.json's claims."""
+    text = README.read_text(encoding="utf-8")
+    start = text.index("<!-- verdicts: generated from docs/reproduction/summary.json -->\n")
+    return text[start:text.index("<!-- end of verdicts -->", start)].split("\n", 1)[1]
+
+
+def test_the_readmes_verdicts_are_those_of_the_committed_summary():
+    assert digest() == verdicts_digest(read_claims(SUMMARY))
 
 
 def numbers(text: str) -> list[tuple[str, float, int]]:

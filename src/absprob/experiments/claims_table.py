@@ -81,4 +81,22 @@ def tost_section(claims: Sequence[Claim]) -> str:
     return "\n".join(lines) + "\n\n"
 
 
-__all__ = ["SUCCESS", "claims_section", "headline", "rules_of_claims", "tost_section"]
+def _short(c: Claim) -> str:
+    """A verdict and, when the claim has one, its deciding difference with its interval."""
+    if not math.isfinite(c.estimate):
+        return f"**{c.verdict}**"
+    return f"**{c.verdict}** ({c.estimate:+.4f} [{c.low:+.4f}, {c.high:+.4f}], {c.positive} of {c.targets} targets > 0)"
+
+
+def verdicts_digest(claims: Sequence[Claim]) -> str:
+    """The paper's claims (not the extra rows) with the verdict of each reading and its deciding
+    difference, as a Markdown table: what the README's findings quote, generated from a
+    summary.json's claims so that it cannot drift from the data."""
+    rows = []
+    for text, readings in grouped([c for c in claims if not c.extra]).items():
+        cells = [_cell(_short(readings[r])) if r in readings else "—" for r in READINGS]
+        rows.append(f"| {_cell(text)} | " + " | ".join(cells) + " |")
+    return ("| claim | discounted gain | success rate |\n| --- | --- | --- |\n" + "\n".join(rows) + "\n")
+
+
+__all__ = ["SUCCESS", "claims_section", "headline", "rules_of_claims", "tost_section", "verdicts_digest"]
