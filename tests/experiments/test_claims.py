@@ -32,9 +32,11 @@ def test_older_rows_read_as_the_gain_reading():
     assert math.isnan(first.value) and second.figure == "sizes" and second.value == 0.0
 
 
-def test_the_committed_summary_still_loads():
+def test_the_committed_summary_loads_with_both_readings_of_every_claim():
     claims = read_claims(json.loads(COMMITTED.read_text(encoding="utf-8")))
-    assert len(claims) >= 10 and all(c.reading == GAIN for c in claims)
+    texts = {c.text for c in claims}
+    assert len(texts) >= 10
+    assert {(c.text, c.reading) for c in claims} == {(t, r) for t in texts for r in (GAIN, SUCCESS)}
 
 
 @pytest.mark.parametrize("entry", [["too", "short"], ["C", "m", "maybe", "d", 1.0], {"text": "C"}])
