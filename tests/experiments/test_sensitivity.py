@@ -261,19 +261,23 @@ def test_pooled_placements_bootstrap_over_placements_then_targets():
     assert pooled_placements([*placements, {"name": "p3", "deciding": {}}], "C") is None
 
 
-def test_committed_one_at_a_time_study_renders_unchanged(tmp_path):
+@pytest.mark.parametrize("folder", ["sensitivity", "sensitivity/factorial"])
+def test_committed_study_renders_unchanged(tmp_path, folder):
+    """SENSITIVITY.md of each committed study (the one-at-a-time study, the factorial design) is
+    what its sensitivity.json gives: every number in it comes from the data."""
     import shutil
     from pathlib import Path
 
     from absprob.experiments.sensitivity import write_sensitivity
 
-    committed = Path(__file__).resolve().parents[2] / "docs" / "sensitivity"
+    committed = Path(__file__).resolve().parents[2] / "docs" / folder
     out = tmp_path / "study"
     shutil.copytree(committed, out)
     data = json.loads((out / "sensitivity.json").read_text())
     text = (committed / "SENSITIVITY.md").read_text()
     command = text.split("Command: `")[1].split("`")[0]
-    write_sensitivity(data["runs"], out, data["seconds"], "paper", 2000, (), command)
+    levels = data.get("factorial", {}).get("levels")
+    write_sensitivity(data["runs"], out, data["seconds"], "paper", 2000, (), command, levels)
     assert (out / "SENSITIVITY.md").read_text() == text
 
 
