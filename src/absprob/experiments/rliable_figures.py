@@ -5,7 +5,7 @@ runs and tasks, from how many resamples. The numbers come from inference.py's wr
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Mapping
+from typing import Any, Mapping
 
 import matplotlib
 
@@ -27,6 +27,14 @@ def _bootstrap(resampling: Resampling, runs: int, tasks: int, independent: bool 
             f"{resampling.resamples:,} resamples, seed {resampling.seed}) over {runs} runs x {tasks} tasks.")
 
 
+def _save(fig: Any, path: Path, bottom: float) -> Path:
+    """Lay the figure out above its caption (``bottom``: the caption's share of the height), write it, close it."""
+    fig.tight_layout(rect=(0, bottom, 1, 1))
+    files.save_figure(fig, path)
+    plt.close(fig)
+    return path
+
+
 def iqm_figure(path: Path, intervals: Mapping[str, tuple[float, float, float]], resampling: Resampling,
                runs: int, tasks: int, score: str = SCORE) -> Path:
     """The interquartile mean of each method with its interval, one row per method (the first on top)."""
@@ -42,10 +50,7 @@ def iqm_figure(path: Path, intervals: Mapping[str, tuple[float, float, float]], 
     ax.grid(alpha=0.3, axis="x")
     _caption(fig, "Markers: the interquartile mean (the mean of the middle 50 % of all runs' scores over all tasks). "
                   "Bars: " + _bootstrap(resampling, runs, tasks))
-    fig.tight_layout(rect=(0, 0.1, 1, 1))
-    files.save_figure(fig, path)
-    plt.close(fig)
-    return path
+    return _save(fig, path, bottom=0.1)
 
 
 def profile_figure(path: Path, profiles: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
@@ -65,10 +70,7 @@ def profile_figure(path: Path, profiles: Mapping[str, tuple[np.ndarray, np.ndarr
     ax.grid(alpha=0.3)
     _caption(fig, "Lines: the share of all runs' scores, pooled over the tasks, above each threshold. "
                   "Shaded bands: " + _bootstrap(resampling, runs, tasks))
-    fig.tight_layout(rect=(0, 0.08, 1, 1))
-    files.save_figure(fig, path)
-    plt.close(fig)
-    return path
+    return _save(fig, path, bottom=0.08)
 
 
 def improvement_figure(path: Path, probabilities: Mapping[str, tuple[float, float, float]], method: str,
@@ -90,7 +92,4 @@ def improvement_figure(path: Path, probabilities: Mapping[str, tuple[float, floa
     _caption(fig, "Markers: the probability that a run of the first method scores above a run of the second on a task "
                   "(ties count 1/2), averaged over the tasks; 0.5 (dashed) is no improvement. Bars: "
                   + _bootstrap(resampling, runs, tasks, independent=True))
-    fig.tight_layout(rect=(0, 0.12, 1, 1))
-    files.save_figure(fig, path)
-    plt.close(fig)
-    return path
+    return _save(fig, path, bottom=0.12)
