@@ -17,8 +17,7 @@ import numpy as np
 
 from ..checks import BYTES_PER_EPISODE, ITERATION_SECONDS, STEP_SECONDS, check_memory, check_work
 from .config import ReproductionConfig
-
-LEARNING_EXPERIMENTS = ("10", "11", "12")
+from .kinds import Experiment, Grid, stem
 
 
 @dataclass(frozen=True, order=True)
@@ -36,7 +35,7 @@ class Cell:
 
     @property
     def identity(self) -> str:
-        return f"fig{self.experiment}/{self.method}/n{self.n}/o{self.ordering}/{self.target}/b{self.block}"
+        return f"{stem(self.experiment)}/{self.method}/n{self.n}/o{self.ordering}/{self.target}/b{self.block}"
 
 
 
@@ -78,26 +77,27 @@ def split_executions(executions: int, orderings: int, block: int) -> list[tuple[
 
 
 def experiment_cells(config: ReproductionConfig, experiment: str) -> list[Cell]:
-    """Every cell of one learning experiment (10, 11 or 12)."""
-    if experiment not in LEARNING_EXPERIMENTS:
+    """Every cell of one learning experiment (10, 11, 12 or a user's)."""
+    grid = config.experiment_named(experiment).grid(config.learning.episodes)
+    if grid is None:
         raise ValueError(f"experiment {experiment!r} has no learning cells")
-    exp = getattr(config, f"fig{experiment}")
-    if experiment == "11":
-        ns, targets, episodes = exp.n_values, (exp.target,), exp.episodes
-    else:
-        ns, targets, episodes = (exp.n,), exp.targets, config.learning.episodes
-    split = split_executions(exp.executions, config.knowledge.orderings, config.block)
+    split = split_executions(grid.executions, config.knowledge.orderings, config.block)
     return [
-        Cell(experiment, method, n, o, target, b, count, episodes)
-        for method in exp.methods
-        for n in ns
-        for target in targets
+        Cell(experiment, method, n, o, target, b, count, grid.episodes)
+        for method in grid.methods
+        for n in grid.ns
+        for target in grid.targets
         for o, b, count in split
     ]
 
 
+def learning_grids(config: ReproductionConfig) -> list[tuple[Experiment, Grid]]:
+    """The experiments run that learn, each with its grid of cells."""
+    return [(e, grid) for e in config.named() if (grid := e.grid(config.learning.episodes)) is not None]
+
+
 def all_cells(config: ReproductionConfig) -> list[Cell]:
-    return [c for e in LEARNING_EXPERIMENTS if e in config.experiments for c in experiment_cells(config, e)]
+    return [c for e, _ in learning_grids(config) for c in experiment_cells(config, e.name)]
 
 
 def needed_knowledge(config: ReproductionConfig) -> set[int]:
@@ -132,20 +132,15 @@ def implied_work(config: ReproductionConfig) -> tuple[int, int, str]:
     steps, largest, biggest = 0, "", -1
     ns_planned: set[int] = set()
     plans_per_n = 0
-    for e in LEARNING_EXPERIMENTS:
-        if e not in config.experiments:
-            continue
-        exp = getattr(config, f"fig{e}")
-        ns, targets = (exp.n_values, (exp.target,)) if e == "11" else ((exp.n,), exp.targets)
-        episodes = exp.episodes if e == "11" else config.learning.episodes
-        work = len(exp.methods) * len(ns) * len(targets) * exp.executions * episodes * horizon
+    for e, g in learning_grids(config):
+        work = len(g.methods) * len(g.ns) * len(g.targets) * g.executions * g.episodes * horizon
         steps += work
         if work > biggest:
-            biggest, largest = work, (f"fig{e}: {len(exp.methods)} methods x {len(ns)} n x {len(targets)} targets x "
-                                      f"{exp.executions} executions x {episodes} episodes x horizon {horizon}")
-        grouped = sum(1 for m in exp.methods if config.method(m).needs_generalized or config.method(m).needs_grouping)
+            biggest, largest = work, (f"{e.stem}: {len(g.methods)} methods x {len(g.ns)} n x {len(g.targets)} targets x "
+                                      f"{g.executions} executions x {g.episodes} episodes x horizon {horizon}")
+        grouped = sum(1 for m in g.methods if config.method(m).needs_generalized or config.method(m).needs_grouping)
         if grouped:
-            ns_planned.update(ns)
+            ns_planned.update(g.ns)
             plans_per_n = max(plans_per_n, grouped)
     own = len(k.sources) * (k.own_iterations or k.max_iterations)
     iterations = own + k.orderings * sum(ns_planned) * k.max_iterations * plans_per_n
@@ -158,13 +153,11 @@ def check_run(config: ReproductionConfig, what: str, allow_long: bool = False, w
     ``allow_long``."""
     steps, iterations, largest = implied_work(config)
     cells, longest = 0, 0
-    for e in LEARNING_EXPERIMENTS:
-        if e in config.experiments:
-            exp = getattr(config, f"fig{e}")
-            q, r = divmod(exp.executions, config.knowledge.orderings)  # as split_executions, counted
-            blocks = r * -(-(q + 1) // config.block) + (config.knowledge.orderings - r) * -(-q // config.block)
-            cells += len(exp.methods) * len(exp.n_values if e == "11" else exp.targets) * blocks
-            longest = max(longest, exp.episodes if e == "11" else config.learning.episodes)
+    for _, g in learning_grids(config):
+        q, r = divmod(g.executions, config.knowledge.orderings)  # as split_executions, counted
+        blocks = r * -(-(q + 1) // config.block) + (config.knowledge.orderings - r) * -(-q // config.block)
+        cells += len(g.methods) * len(g.ns) * len(g.targets) * blocks
+        longest = max(longest, g.episodes)
     # each cell keeps two curves of its episodes; each worker learns a block of executions
     check_memory(cells * longest * 16 + workers * config.block * longest * BYTES_PER_EPISODE,
                  f"{what} ({cells} cells of up to {longest} episodes)")

@@ -40,6 +40,20 @@ from .methods import (  # noqa: F401  (the method names, re-exported where they 
     parse_method,
 )
 from .inference import Resampling
+from .kinds import (  # noqa: F401  (the paper's experiment records, re-exported where they were always read)
+    KINDS,
+    PAPER,
+    Declared,
+    Experiment,
+    SizesConfig,
+    SourceCountConfig,
+    TransferConfig,
+    check_int as _check_int,
+    check_user_name,
+    goal_names,
+    kind_named,
+    user_title,
+)
 
 EXPERIMENTS = ("10", "11", "12", "sizes")
 SCALES = ("quick", "paper")
@@ -52,17 +66,13 @@ PAPER_LIBRARY_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
 """|L0|, |L25|, |L50|, |L100| after 20 source tasks averaged over 4 orderings (paper §VI-C)."""
 
 
-def _goals(prefix: str, count: int) -> tuple[str, ...]:
-    return tuple(f"{prefix}{i}" for i in range(1, count + 1))
-
-
 @dataclass(frozen=True)
 class KnowledgeConfig:
     """Knowledge building on the source tasks (paper §VI-B)."""
 
     map: str = "fv2006"
     """Map of the source tasks (a shipped name or a map file)."""
-    sources: tuple[str, ...] = _goals("S", 20)
+    sources: tuple[str, ...] = goal_names("S", 20)
     """Goal names of the source tasks, S1..S20 of Fig. 8."""
     orderings: int = 4
     """How many random orderings of the sources; the first n of each give the knowledge for n."""
@@ -137,37 +147,6 @@ class KnowledgeConfig:
 
 
 @dataclass(frozen=True)
-class TransferConfig:
-    """Fig. 10 / Fig. 12: PRQ-learning on target tasks with the knowledge of n sources."""
-
-    map: str = "fv2006"
-    """Map of the target tasks."""
-    targets: tuple[str, ...] = _goals("T", 15)
-    """Goal names of the target tasks."""
-    n: int = 20
-    """How many source tasks give the knowledge."""
-    executions: int = 100
-    """Learning runs per method and target, spread evenly over the orderings."""
-    methods: tuple[str, ...] = (GENERALIZED, "L0", "L25", "L50", "L100", GROUPED, NO_TRANSFER)
-    """Policy sets compared: generalized, a library name (L<100δ>), LG or LG<k> (a library of
-    generalized policies, an extra method beside the paper's), or no_transfer."""
-
-
-@dataclass(frozen=True)
-class SourceCountConfig:
-    """Fig. 11: c_K on one target as the number n of source tasks grows."""
-
-    map: str = "fv2006"
-    target: str = "T1"
-    """The target task (the paper does not say which; decision: T1)."""
-    n_values: tuple[int, ...] = tuple(range(1, 21))
-    executions: int = 100
-    episodes: int = 1000
-    """K of this experiment: the score is c_1000."""
-    methods: tuple[str, ...] = (GENERALIZED, "L25", "L50", "L100", GROUPED)
-
-
-@dataclass(frozen=True)
 class PlacementConfig:
     """Where the goals are: the shipped goal cells, or a random placement drawn from a seed
     (see :mod:`absprob.experiments.placement` for the rule)."""
@@ -189,13 +168,6 @@ class BaselinesConfig:
     """β of count_bonus: the bonus β/√n(s, a) added to the reward in each Q update."""
     optimistic_q_init: float = 0.25
     """The value every Q entry of optimistic starts at."""
-
-
-@dataclass(frozen=True)
-class SizesConfig:
-    """Library sizes after n source tasks, per δ, averaged over the orderings."""
-
-    n: int = 20
 
 
 WINDOWS = ((1, 10), (11, 100), (101, 1000), (1001, 2000))
@@ -263,7 +235,7 @@ class ReproductionConfig:
     learning: LearningConfig = field(default_factory=LearningConfig)
     fig10: TransferConfig = field(default_factory=TransferConfig)
     fig11: SourceCountConfig = field(default_factory=SourceCountConfig)
-    fig12: TransferConfig = field(default_factory=lambda: TransferConfig(map="newdomain", targets=_goals("T", 10)))
+    fig12: TransferConfig = field(default_factory=lambda: TransferConfig(map="newdomain", targets=goal_names("T", 10)))
     sizes: SizesConfig = field(default_factory=SizesConfig)
     placement: PlacementConfig = field(default_factory=PlacementConfig)
     domain: str = field(default="navigation", metadata={DEFAULT_OMITTED: True})
@@ -272,6 +244,9 @@ class ReproductionConfig:
     baselines: BaselinesConfig = field(default_factory=BaselinesConfig, metadata={DEFAULT_OMITTED: True})
     """Left out of the fingerprint at its defaults, so folders of earlier runs stay valid."""
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
+    experiment: tuple[Declared, ...] = field(default=(), metadata={DEFAULT_OMITTED: True})
+    """A user's own experiments beside the paper's, each a table ``[experiment.<name>]`` with its
+    ``kind`` (absprob.experiments.kinds); left out when there is none, so fingerprints stay."""
 
     def __post_init__(self) -> None:
         if self.scale not in SCALES:
@@ -284,56 +259,57 @@ class ReproductionConfig:
                                  f"{', '.join(repr(r) for r in PLACEMENT_RULES)}")
         _check_int("block", self.block, *LIMITS["block"])
         _check_domain(self)
+        names = self.names()
         if not self.experiments:
-            raise ParameterError(f"experiments is empty: choose at least one of {', '.join(EXPERIMENTS)}")
+            raise ParameterError(f"experiments is empty: choose at least one of {', '.join(names)}")
         for name in self.experiments:
-            if name not in EXPERIMENTS:
-                raise ParameterError(f"experiments: unknown experiment {shown(name)} (choose from {', '.join(EXPERIMENTS)})")
+            if name not in names:
+                raise ParameterError(f"experiments: unknown experiment {shown(name)} (choose from {', '.join(names)})")
         if len(set(self.experiments)) != len(self.experiments):
             raise ParameterError(f"experiments = {shown(list(self.experiments))} repeats an experiment")
         self.knowledge.check()
         n_sources = len(self.knowledge.sources)
         check_range("baselines.count_beta", self.baselines.count_beta, 0.0)
         check_range("baselines.optimistic_q_init", self.baselines.optimistic_q_init)
-        for key in ("fig10", "fig11", "fig12"):
-            exp = getattr(self, key)
-            _check_int(f"{key}.executions", exp.executions, 2, LIMITS["executions"][1])  # t intervals need a spread
-            ns = exp.n_values if key == "fig11" else (exp.n,)
-            if not ns:
-                raise ParameterError(f"{key}.n_values is empty")
-            for n in ns:
-                _check_int(f"{key}.n", n, 1)
+        for exp in self.named(run_only=False):  # a malformed table is refused, run or not
+            exp.kind.check(exp.record, exp.key)
+        for exp in self.named():  # what an experiment asks of the knowledge: only when it is run
+            for n in exp.kind.ns(exp.record):
                 if n > n_sources:
-                    raise ParameterError(f"{key}: n = {n} exceeds the {n_sources} source tasks")
-            if len(set(ns)) != len(ns):
-                raise ParameterError(f"{key}.n_values = {shown(list(ns))} repeats a value")
-            if key == "fig11":
-                _check_int("fig11.episodes", exp.episodes, *LIMITS["episodes"])
-            elif not exp.targets:
-                raise ParameterError(f"{key}.targets is empty")
-            elif len(set(exp.targets)) != len(exp.targets):
-                raise ParameterError(f"{key}.targets = {shown(list(exp.targets))} repeats a goal")
-            if not exp.methods:
-                raise ParameterError(f"{key}.methods is empty")
-            if len(set(exp.methods)) != len(exp.methods):
-                raise ParameterError(f"{key}.methods = {shown(list(exp.methods))} repeats a method")
-            for method in exp.methods:
-                parse_method(method, self.knowledge.deltas, n_sources, f"{key}.methods")
-        _check_int("sizes.n", self.sizes.n, 1)
-        if self.sizes.n > n_sources:
-            raise ParameterError(f"sizes: n = {self.sizes.n} exceeds the {n_sources} source tasks")
+                    raise ParameterError(f"{exp.key}: n = {n} exceeds the {n_sources} source tasks")
+            grid = exp.grid(self.learning.episodes)
+            for method in grid.methods if grid is not None else ():
+                parse_method(method, self.knowledge.deltas, n_sources, f"{exp.key}.methods")
+
+    def names(self) -> tuple[str, ...]:
+        """Every experiment this configuration declares: the paper's, then the user's."""
+        return (*EXPERIMENTS, *(d.name for d in self.experiment))
+
+    def named(self, run_only: bool = True) -> list[Experiment]:
+        """The experiments, in the order of :data:`EXPERIMENTS` then of the ``[experiment.*]``
+        tables: those run (listed in ``experiments``), or all with ``run_only=False``."""
+        out = [Experiment(name, KINDS[kind], getattr(self, key), key, title) for name, (key, kind, title) in PAPER.items()]
+        out += [Experiment(d.name, KINDS[d.kind], d.record, f"experiment.{d.name}", user_title(d.name))
+                for d in self.experiment]
+        return sorted((e for e in out if not run_only or e.name in self.experiments),
+                      key=lambda e: self.names().index(e.name))
+
+    def experiment_named(self, name: str) -> Experiment:
+        """The experiment of that name (KeyError if the configuration declares none)."""
+        for exp in self.named(run_only=False):
+            if exp.name == name:
+                return exp
+        raise KeyError(name)
 
     def check_goals(self) -> None:
-        """Every goal named exists on its map (reads the maps, so not done on construction)."""
+        """Every goal named by the knowledge and by the experiments run exists on its map
+        (reads the maps, so not done on construction)."""
         from ..domains import domain_record
 
         record = domain_record(self.domain)
         named = [("knowledge.sources", self.knowledge.map, self.knowledge.sources)]
-        for key in ("fig10", "fig12"):
-            if key[3:] in self.experiments:
-                named.append((f"{key}.targets", getattr(self, key).map, getattr(self, key).targets))
-        if "11" in self.experiments:
-            named.append(("fig11.target", self.fig11.map, (self.fig11.target,)))
+        for exp in self.named():
+            named += [(f"{exp.key}.{key}", exp.record.map, goals) for key, goals in exp.kind.goals(exp.record)]
         for key, map_name, goals in named:
             problem = record.load(map_name)
             for goal in goals:
@@ -351,7 +327,10 @@ class ReproductionConfig:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
-        return _to_plain(self)
+        data = _to_plain(self)
+        if self.experiment:
+            data["experiment"] = {d.name: {"kind": d.kind, **_to_plain(d.record)} for d in self.experiment}
+        return data
 
     def fingerprint(self) -> dict[str, Any]:
         """What the results depend on: everything except the choice of experiments and how
@@ -422,7 +401,10 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
     elif scale != base.scale:  # the file's other keys would be read over the other scale's values
         reader.fail("scale", f"scale = {scale!r} here, but the configuration is read over the {base.scale} scale "
                              "(--scale): drop one of the two")
+    declared = data.pop("experiment", None)
     values = reader.merge(base, data, "")
+    if declared is not None:
+        values["experiment"] = reader.declared(declared, base.experiment)
     try:
         return _build(ReproductionConfig, values)
     except AbsprobError as e:  # a range check: point at the key when it can be found
@@ -479,6 +461,32 @@ class ConfigReader:
             else:
                 out[key] = self.value(dotted, value, kind)
         return out
+
+    def declared(self, data: Any, base: tuple[Declared, ...]) -> tuple[Declared, ...]:
+        """The ``[experiment.<name>]`` tables, each read over the base's experiment of that
+        name and kind, or over its kind's defaults; the base's others are kept."""
+        if not isinstance(data, dict):
+            self.fail("experiment", f"experiment must be tables [experiment.NAME], got {_type_name(data)}")
+        out = {d.name: d for d in base}
+        for name, table in data.items():
+            dotted = f"experiment.{name}"
+            try:
+                check_user_name(name, dotted)
+            except ParameterError as e:
+                self.fail(dotted, str(e))
+            if not isinstance(table, dict):
+                self.fail(dotted, f"{dotted} must be a table [{dotted}], got {_type_name(table)}")
+            if "kind" not in table:
+                self.fail(dotted, f"{dotted} has no kind (known kinds: {', '.join(KINDS)})")
+            table = dict(table)
+            try:
+                kind = kind_named(table.pop("kind"), f"{dotted}.kind")
+            except ParameterError as e:
+                self.fail(f"{dotted}.kind", str(e))
+            old = out.get(name)
+            start = old.record if old is not None and old.kind == kind.name else kind.record()
+            out[name] = Declared(name, kind.name, _build(kind.record, self.merge(start, table, dotted + ".")))
+        return tuple(out.values())
 
     def value(self, dotted: str, value: Any, kind: Any) -> Any:
         if get_origin(kind) in (Union, types.UnionType):  # "X | None": TOML has no None, so X
@@ -542,8 +550,3 @@ def _check_domain(config: ReproductionConfig) -> None:
         raise ParameterError(f"placement.seed moves the goals of navigation maps; domain = {shown(config.domain)} "
                              "has none to move (leave placement.seed unset)")
 
-
-def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise ParameterError(f"{name} = {shown(value)} must be an integer >= {low}")
-    check_range(name, value, low, high, integer=True)

@@ -76,9 +76,10 @@ def transfer_rows(exp: Any, groups: dict, name: str, table: dict, measures: Meas
     return rows, bands, out_table, success
 
 
-def source_count_rows(exp: Any, groups: dict, points: dict, measures: Measures,
-                      evaluation: EvaluationConfig) -> tuple[list[Claim], dict]:
-    """Rows and points of the extra methods of Fig. 11."""
+def source_count_rows(exp: Any, groups: dict, points: dict, measures: Measures, evaluation: EvaluationConfig,
+                      experiment: str = "11", name: str = "Fig. 11") -> tuple[list[Claim], dict]:
+    """Rows and points of the extra methods of Fig. 11 (or of the source-count experiment ``experiment``
+    titled ``name``)."""
     rows: list[Claim] = []
     out = {}
     ns = list(exp.n_values)
@@ -87,10 +88,10 @@ def source_count_rows(exp: Any, groups: dict, points: dict, measures: Measures,
         out[m] = tuple(np.array([b[i][0] for b in bands]) for i in range(3))
         if GENERALIZED in points:
             for reading in READINGS:
-                pairs = [(f"{m} - generalized at n={n}", measures.nested("11", m, n, [exp.target], reading, FINAL),
-                          measures.nested("11", GENERALIZED, n, [exp.target], reading, FINAL), True) for n in ns]
-                rows.append(_claim(f"Fig. 11 (extra, not a paper claim): {m} beats the generalized policy at every n "
-                                   f"({m} minus generalized)", "Fig. 11", reading, pairs,
+                pairs = [(f"{m} - generalized at n={n}", measures.nested(experiment, m, n, [exp.target], reading, FINAL),
+                          measures.nested(experiment, GENERALIZED, n, [exp.target], reading, FINAL), True) for n in ns]
+                rows.append(_claim(f"{name} (extra, not a paper claim): {m} beats the generalized policy at every n "
+                                   f"({m} minus generalized)", name, reading, pairs,
                                    f"{m} minus the generalized policy at each n (orderings paired)",
                                    f"smallest {m} - generalized difference over n", evaluation))
     return rows, out

@@ -95,7 +95,7 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
 
 def source_count_figure(path: Path, ns: Sequence[int], points: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
                         episodes: int, target: str, executions: int | None = None,
-                        same: Sequence[int] = ()) -> Path:
+                        same: Sequence[int] = (), title: str = "Fig. 11") -> Path:
     """Fig. 11: c_K after K episodes against the number of source tasks n, with 95% CIs: one
     marker per method and n, no lines (nothing was measured between two n values), the methods
     side by side at each n; ``same``: the n at which every method reuses the same policies."""
@@ -111,7 +111,7 @@ def source_count_figure(path: Path, ns: Sequence[int], points: Mapping[str, tupl
                     color=colour, label=label(method), capsize=3, ms=5, lw=1.2)
     ax.set_xlabel("number of source tasks n")
     ax.set_ylabel(f"c_{episodes}: cumulative average of discounted gains\nafter {episodes} episodes")
-    ax.set_title(f"Fig. 11 analogue: target {target}")
+    ax.set_title(f"{title} analogue: target {target}")
     ax.set_xticks(position, [str(n) for n in ns])
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, axis="y")

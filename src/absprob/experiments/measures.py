@@ -18,6 +18,7 @@ from ..errors import ResultsError
 from .claims import GAIN, SUCCESS
 from .cells import derived_seed
 from .config import NO_TRANSFER
+from .kinds import stem
 from .store import CellResult
 
 FINAL = "final"
@@ -44,7 +45,7 @@ class Measures:
             for _, result in parts:
                 windows = tuple(map(tuple, result.windows.tolist()))
                 if self.windows.setdefault(experiment, windows) != windows:
-                    raise ResultsError(f"the cells of fig{experiment} were kept for different windows of episodes "
+                    raise ResultsError(f"the cells of {stem(experiment)} were kept for different windows of episodes "
                                        f"({list(self.windows[experiment])} and {list(windows)}): run the experiment "
                                        "again to learn them with the configuration's windows")
 
@@ -64,13 +65,13 @@ class Measures:
         for t in targets:
             parts = self.cells.get((experiment, method, n, t))
             if not parts:
-                raise ResultsError(f"no cells of fig{experiment}/{method}/n{n}/{t} in the run")
+                raise ResultsError(f"no cells of {stem(experiment)}/{method}/n{n}/{t} in the run")
             by_ordering: dict[int, list[np.ndarray]] = defaultdict(list)
             for o, r in parts:
                 by_ordering[0 if method == NO_TRANSFER else o].append(values(r, reading, quantity))
             arrays = {o: np.concatenate(v) for o, v in sorted(by_ordering.items())}
             out[t] = list(arrays.values()) if split is None else [
-                halves(a, np.random.default_rng(derived_seed(split, f"fig{experiment}/{method}/n{n}/{t}/o{o}")))[half]
+                halves(a, np.random.default_rng(derived_seed(split, f"{stem(experiment)}/{method}/n{n}/{t}/o{o}")))[half]
                 for o, a in arrays.items()]
         return out
 

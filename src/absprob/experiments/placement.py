@@ -28,6 +28,7 @@ from .cells import derived_seed
 from .config import ReproductionConfig
 
 MAP_FIELDS = ("knowledge", "fig10", "fig11", "fig12")
+"""The tables with a map of the paper's configuration (a user's experiments have one each too)."""
 
 
 RULE_TEXT = {"rooms": "each room keeps its number of goals, drawn uniformly",
@@ -91,8 +92,9 @@ def apply_placement(config: ReproductionConfig, folder: str | Path) -> Reproduct
     files.make_folder(folder, ResultsError, "the placed maps' folder")
     paths: dict[str, str] = {}
     changes = {}
-    for key in MAP_FIELDS:
-        section = getattr(config, key)
+    declared = {d.name: d for d in config.experiment}
+    for key in (*MAP_FIELDS, *(name for name, d in declared.items() if hasattr(d.record, "map"))):
+        section = declared[key].record if key in declared else getattr(config, key)
         if section.map not in paths:
             navmap = load_map(section.map)
             suffix = "" if rule == "rooms" else f"-{rule}"
@@ -101,5 +103,9 @@ def apply_placement(config: ReproductionConfig, folder: str | Path) -> Reproduct
             if not os.path.lexists(path) or files.read_text(path, what="the placed map") != text:
                 files.atomic_write(path, text)
             paths[section.map] = str(path.resolve())
-        changes[key] = dataclasses.replace(section, map=paths[section.map])
-    return config.replace(**changes)
+        placed = dataclasses.replace(section, map=paths[section.map])
+        if key in declared:
+            declared[key] = dataclasses.replace(declared[key], record=placed)
+        else:
+            changes[key] = placed
+    return config.replace(**changes, **({"experiment": tuple(declared.values())} if declared else {}))

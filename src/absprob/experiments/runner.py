@@ -281,7 +281,7 @@ def _missing_groupings(config: ReproductionConfig, store: Store, knowledge: Know
 
 def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) -> tuple[dict[str, Any], tuple]:
     """(the cell's storage key, the arguments of :func:`learn_job`)."""
-    exp = getattr(config, f"fig{cell.experiment}")
+    exp = config.experiment_named(cell.experiment).record
     target = (exp.map, cell.target, config.learning.gamma, config.knowledge.existential, domain_source(config.domain))
     policies = knowledge.policies(config.method(cell.method), cell.ordering, cell.n,
                                   lambda members: best_member(target, tuple(_policy_hash_once(p) for p in members), members))
@@ -346,7 +346,8 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
     _HASHED.clear()
     config.check_goals()  # before any work: a wrong goal name would surface only inside a job
     with contextlib.ExitStack() as stack:
-        store = stack.enter_context(Store(out, config.fingerprint(), records))  # locked: one run per folder
+        store = stack.enter_context(Store(out, config.fingerprint(), records,  # locked: one run per folder
+                                          run_files(config)))
         try:
             n_jobs = stack.enter_context(open_backend(backend, jobs, address))
             return _run(config, store, _dispatcher(n_jobs), progress, start)
@@ -357,6 +358,12 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
             raise BackendError(f"a worker process died during the run ({why}); the {store.writes} results written "
                                f"so far are kept: start the same command again to resume (absprob reproduce "
                                f"--config {store.root / 'config.toml'} --out {store.root})") from None
+
+
+def run_files(config: ReproductionConfig) -> tuple[str, ...]:
+    """The figures the report writes for a user's experiments (the paper's are store.RUN_FILES)."""
+    return tuple(f"figures/{e.stem}{suffix}.png" for d in config.experiment
+                 for e in [config.experiment_named(d.name)] for suffix in e.kind.figures)
 
 
 def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool, start: float) -> RunSummary:

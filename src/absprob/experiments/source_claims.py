@@ -42,15 +42,18 @@ class Sources:
     deltas: dict[str, float]
     evaluation: EvaluationConfig
     points: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
+    experiment: str = "11"
+    """The experiment's name (its cells'), and its title, which starts every claim."""
+    name: str = FIGURE
 
     @classmethod
     def of(cls, exp: Any, groups: dict, knowledge: Any, deltas: dict[str, float], measures: Measures,
-           evaluation: EvaluationConfig) -> "Sources":
+           evaluation: EvaluationConfig, experiment: str = "11", name: str = FIGURE) -> "Sources":
         points = {}
         for m in exp.methods:
             bands = [mean_band(final([groups[(m, n, exp.target)].summary])) for n in exp.n_values]
             points[m] = tuple(np.array([b[i][0] for b in bands]) for i in range(3))
-        return cls(exp, measures, knowledge, deltas, evaluation, points)  # type: ignore[arg-type]
+        return cls(exp, measures, knowledge, deltas, evaluation, points, experiment, name)  # type: ignore[arg-type]
 
     @property
     def ns(self) -> list[int]:
@@ -62,7 +65,7 @@ class Sources:
 
     def nested(self, method: str, n: int, reading: str, half: int | None = None) -> dict[str, list[np.ndarray]]:
         split = None if half is None else self.evaluation.seed
-        return self.measures.nested("11", method, n, [self.exp.target], reading, FINAL, split, half or 0)
+        return self.measures.nested(self.experiment, method, n, [self.exp.target], reading, FINAL, split, half or 0)
 
     def pair(self, a: tuple[str, int], b: tuple[str, int], reading: str, half: int | None = None,
              label: str | None = None) -> Pair:
@@ -86,7 +89,7 @@ class Sources:
 
     def claim(self, text: str, reading: str, measured: str, verdict: str, rule: str, decider: str, value: float,
               **fields: Any) -> Claim:
-        return Claim(f"{FIGURE}: {text}", FIGURE, reading, measured, verdict, rule, decider, float(value), **fields)
+        return Claim(f"{self.name}: {text}", self.name, reading, measured, verdict, rule, decider, float(value), **fields)
 
 
 def _of(reading: str, what: str) -> str:
@@ -96,7 +99,7 @@ def _of(reading: str, what: str) -> str:
 def generalized_best_every_n(d: Sources, reading: str) -> Claim:
     text, decider = "generalized best for every n", _of(reading, "smallest difference of generalized over another method")
     if GENERALIZED not in d.methods or len(d.methods) < 2:
-        return untested(f"{FIGURE}: {text}", FIGURE, "the generalized policy and another method", decider, reading)
+        return untested(f"{d.name}: {text}", d.name, "the generalized policy and another method", decider, reading)
     same = d.same_policies()
     pairs = [d.pair((GENERALIZED, n), (m, n), reading, label=f"generalized - {m} at n={n}")
              for n in d.ns if n not in same for m in d.methods if m != GENERALIZED]
@@ -126,7 +129,7 @@ def rises_to_maximum(d: Sources, reading: str) -> Claim:
     text, decider = "every method rises with n to a maximum", _of(reading, "smallest rise from the first n to the chosen n")
     ns = d.ns
     if len(ns) < 2:
-        return untested(f"{FIGURE}: {text}", FIGURE, "two n values", decider, reading)
+        return untested(f"{d.name}: {text}", d.name, "two n values", decider, reading)
     chosen = {m: ns[int(np.argmax([d.mean(m, n, reading, SELECT) for n in ns]))] for m in d.methods}
     tested = [m for m in d.methods if chosen[m] != ns[0]]
     comparisons = d.compare([d.pair((m, chosen[m]), (m, ns[0]), reading, TEST,
@@ -149,7 +152,7 @@ def rises_to_maximum(d: Sources, reading: str) -> Claim:
 def flat_where_no_policy_added(d: Sources, reading: str) -> Claim:
     text, decider = "L25 and L50 flat where they stop adding policies", _of(reading, "number of unchanged-library steps")
     if not any(m in d.methods for m in ("L25", "L50")):
-        return untested(f"{FIGURE}: {text}", FIGURE, "L25 or L50", decider, reading)
+        return untested(f"{d.name}: {text}", d.name, "L25 or L50", decider, reading)
     orderings = range(len(d.knowledge.orderings))
     steps = [(m, a, b) for m in ("L25", "L50") if m in d.methods for a, b in zip(d.ns, d.ns[1:])
              if all(d.knowledge.library(o, d.deltas[m], a) == d.knowledge.library(o, d.deltas[m], b) for o in orderings)]
@@ -166,7 +169,7 @@ def l100_declines(d: Sources, reading: str) -> Claim:
     text, decider = "L100 declines for large n", _of(reading, "L100 at the chosen n minus L100 at the largest n")
     ns = d.ns
     if "L100" not in d.methods or len(ns) < 3:
-        return untested(f"{FIGURE}: {text}", FIGURE, "L100 and three n values", decider, reading)
+        return untested(f"{d.name}: {text}", d.name, "L100 and three n values", decider, reading)
     first = [d.mean("L100", n, reading, SELECT) for n in ns]
     top = ns[int(np.argmax(first))]
     alpha = d.evaluation.alpha

@@ -33,6 +33,7 @@ from .. import files
 from ..errors import AbsprobError, ResultsError
 from . import leftovers
 from .cells import Cell
+from .kinds import stem
 from .lock import FolderLock
 
 FORMAT = "absprob-results"
@@ -111,12 +112,14 @@ class Store:
     ``records`` (default: the folder itself): they are keyed by their full inputs, so one
     records folder can serve several configurations, each reusing what another computed."""
 
-    def __init__(self, root: str | Path, fingerprint: dict[str, Any], records: str | Path | None = None):
+    def __init__(self, root: str | Path, fingerprint: dict[str, Any], records: str | Path | None = None,
+                 run_files: tuple[str, ...] = ()):
         self.root = Path(root)
         self.records = Path(records) if records is not None else self.root
         self.fingerprint = fingerprint
         self.digest = sha256(fingerprint)
-        files.check_replaceable(self.root, RUN_FILES, FIXED_FOLDERS)  # before any work, not after it
+        # before any work, not after it (``run_files``: the figures of a user's experiments)
+        files.check_replaceable(self.root, RUN_FILES + run_files, FIXED_FOLDERS)
         self._lock = FolderLock(self.root)  # one run per folder; released when the process dies
         try:
             files.make_folder(self.records, ResultsError, "the records folder")
@@ -216,7 +219,7 @@ class Store:
         """Where the cell's record under ``key`` is (``digest``: sha256(key), when the caller has it)."""
         name = cell.identity.replace("/", "_")
         digest = sha256(key) if digest is None else digest
-        return files.inside(self.records, self.records / "cells" / f"fig{cell.experiment}" / f"{name}-{digest[:16]}.npz")
+        return files.inside(self.records, self.records / "cells" / stem(cell.experiment) / f"{name}-{digest[:16]}.npz")
 
     def load_cell(self, cell: Cell, key: dict[str, Any], windows: tuple[tuple[int, int], ...] = ()) -> CellResult | None:
         """The stored result of the cell under this key, or None when missing, corrupt, of an

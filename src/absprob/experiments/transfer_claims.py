@@ -226,12 +226,13 @@ CLAIMS: dict[str, tuple[Judge, ...]] = {
     "Fig. 10": COMMON + (differs_after_early, libraries_alike, l0_weakest_early, l0_weakest),
     "Fig. 12": COMMON + (l25_slightly_better,),
 }
-"""The claims of each transfer experiment, in the report's order."""
+"""The claims of each of the paper's transfer experiments, in the report's order; a user's
+transfer experiment is judged on the claims common to both (:data:`COMMON`)."""
 
 
 def transfer_claims(d: Transfer) -> list[Claim]:
     """Every claim of the experiment on both readings, the gain's first."""
-    return [claim(d, reading) for claim in CLAIMS[d.name] for reading in READINGS]
+    return [claim(d, reading) for claim in CLAIMS.get(d.name, COMMON) for reading in READINGS]
 
 
 __all__ = ["CLAIMS", "EARLY", "NOT_TESTED", "Transfer", "final", "transfer_claims"]
