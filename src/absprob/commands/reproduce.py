@@ -25,7 +25,8 @@ def register(subparsers) -> None:
                         help="quick (the paper's structure with fewer targets and executions) or paper (the full size); "
                              "default quick, or the file's scale (run times: docs/experiments.md)")
     parser.add_argument("--experiments", default=None, metavar="LIST",
-                        help="comma-separated subset of 10,11,12,sizes (default: all)")
+                        help="comma-separated names among 10,11,12,sizes and the configuration's own "
+                             "[experiment.NAME] tables (default: the configuration's experiments, all four unless set)")
     add_backend_options(parser, "reproduction",
                         "address of a running Ray cluster (host:6379 or auto) or Dask scheduler (tcp://host:8786)")
     parser.add_argument("--config", default=None, metavar="FILE", help="a TOML configuration (see docs/experiments.md)")
@@ -35,7 +36,6 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from .. import files
     from ..experiments.cells import check_run, work_line
-    from ..experiments.config import EXPERIMENTS
     from ..experiments.lock import FolderLock
     from ..experiments.report import write_report
     from ..experiments.runner import reproduce
@@ -44,9 +44,9 @@ def run(args: argparse.Namespace) -> int:
     config = base_config(args)
     if args.experiments is not None:
         chosen = tuple(e.strip() for e in args.experiments.split(",") if e.strip())
-        for e in chosen:
-            if e not in EXPERIMENTS:
-                raise ParameterError(f"--experiments: unknown experiment {e!r} (choose from {', '.join(EXPERIMENTS)})")
+        for e in chosen:  # the paper's and those the configuration declares ([experiment.NAME])
+            if e not in config.names():
+                raise ParameterError(f"--experiments: unknown experiment {e!r} (choose from {', '.join(config.names())})")
         config = dataclasses.replace(config, experiments=chosen)
     jobs = jobs_of(args)
     print(work_line(config), flush=True)

@@ -11,8 +11,8 @@ table is refused even when the experiment is not run), what it needs of the know
 values and methods, checked only for the experiments that are run, as their goals are), the
 learning cells it needs (a :class:`Grid`) and the report section that writes its figure and
 claims (``module:function``, resolved when the report is written: the report sits above the
-configuration). Adding a kind: a module with its record, its grid and its report section, and
-its line in :data:`KINDS` (docs/experiments.md).
+configuration). A new kind is one module with its record, its grid and its report section that
+calls :func:`register_kind` (docs/experiments.md has a worked example).
 """
 
 from __future__ import annotations
@@ -142,12 +142,15 @@ class ExperimentKind:
     """(field, goal names) that must exist on the record's ``map``."""
     grid: Callable[[Any, int], Grid | None]
     """Its learning cells, given the configuration's episodes; None: it learns nothing."""
-    section: str
-    """``module:function`` of its report section, called as ``function(context, experiment)``."""
+    section: str | Callable[..., None]
+    """Its report section, called as ``section(context, experiment)`` (report.Context): the
+    function, or ``module:function`` resolved when the report is written."""
     figures: tuple[str, ...] = ("",)
     """The suffixes of the figures its section writes, ``figures/<stem><suffix>.png``."""
 
     def report_section(self) -> Callable[..., None]:
+        if callable(self.section):
+            return self.section
         module, _, function = self.section.partition(":")
         return getattr(importlib.import_module(module), function)
 
@@ -165,6 +168,17 @@ KINDS: dict[str, ExperimentKind] = {kind.name: kind for kind in (
                    "absprob.experiments.report:sizes_section"),
 )}
 """The kinds, in the order the report writes their sections."""
+
+
+def register_kind(kind: ExperimentKind) -> ExperimentKind:
+    """Make a kind known to the configurations read from now on (its ``name`` is the
+    ``kind`` of an ``[experiment.NAME]`` table); a name already taken is refused."""
+    if not isinstance(kind, ExperimentKind):
+        raise ParameterError(f"register_kind: {shown(kind)} is not an ExperimentKind")
+    if kind.name in KINDS and KINDS[kind.name] is not kind:
+        raise ParameterError(f"register_kind: an experiment kind {kind.name!r} is registered already")
+    KINDS[kind.name] = kind
+    return kind
 
 PAPER = {"10": ("fig10", "transfer", "Fig. 10"), "11": ("fig11", "source-count", "Fig. 11"),
          "12": ("fig12", "transfer", "Fig. 12"), "sizes": ("sizes", "sizes", "sizes")}

@@ -191,7 +191,7 @@ def run_config(config: PopulationConfig, knowledge_map: str, targets: tuple[str,
         block=scale.block, knowledge=dataclasses.replace(base.knowledge, map=knowledge_map, sources=sources),
         fig10=TransferConfig(map=knowledge_map, targets=targets, n=len(sources), executions=scale.executions,
                              methods=scale.methods),
-        # not run (experiments = 10 only), but checked: kept within this map's sources
+        # not run (experiments = 10 only); kept as they were, as they are part of the runs' fingerprint
         fig11=dataclasses.replace(base.fig11, map=knowledge_map, target=targets[0], n_values=(len(sources),)),
         fig12=dataclasses.replace(base.fig12, map=knowledge_map, targets=targets, n=len(sources)),
         sizes=dataclasses.replace(base.sizes, n=len(sources)))

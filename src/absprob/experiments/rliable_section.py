@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..domains import domain_source
+from . import kinds
 from .config import GENERALIZED, EvaluationConfig
 from .inference import iqm_intervals, performance_profiles, probability_of_improvement
 from .measures import FINAL, GAIN, Measures
@@ -49,7 +50,7 @@ def rliable_section(exp: Any, experiment: str, title: str, measures: Measures, e
     runs, tasks = next(iter(matrix.values())).shape
     iqm = iqm_intervals(matrix, resampling)
     profiles = performance_profiles(matrix, THRESHOLDS, resampling)
-    stem = f"fig{experiment}"
+    stem = kinds.stem(experiment)
     paths = [iqm_figure(figures / f"{stem}_iqm.png", iqm, resampling, runs, tasks),
              profile_figure(figures / f"{stem}_profile.png", profiles, THRESHOLDS, resampling, runs, tasks)]
     improvement = {}
