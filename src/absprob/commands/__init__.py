@@ -55,3 +55,37 @@ def base_config(args):
     if args.config:
         return load_config(args.config, scale_config(args.scale) if args.scale else None)
     return scale_config(args.scale or DEFAULT_SCALE)
+
+
+def add_domain_options(parser, domain: bool = True) -> None:
+    """--domain-module (and, where the command takes tasks, --domain): a user's domain class."""
+    if domain:
+        parser.add_argument("--domain", default=None, metavar="NAME",
+                            help="the registered domain class of the tasks (default navigation; docs/domains.md)")
+    parser.add_argument("--domain-module", default=None, metavar="MODULE|FILE.py",
+                        help="import this module (a name on the Python path, or a .py file) first: its "
+                             "register_domain(...) call makes its domain class known (docs/domains.md)")
+
+
+def import_domain_module(args) -> None:
+    """Import --domain-module (when given) before anything reads a domain class name."""
+    if getattr(args, "domain_module", None) is not None:
+        from ..domains import import_module_of
+
+        args.domain_module = import_module_of(args.domain_module, "--domain-module")
+
+
+def chosen_domain(args, default: str = "navigation") -> str:
+    """The domain class of --domain (else ``default``), known after --domain-module is imported."""
+    from ..domains import check_registers, domain_record
+    from ..errors import ParameterError
+
+    import_domain_module(args)
+    name = args.domain if args.domain is not None else default
+    if args.domain_module is not None:
+        check_registers(args.domain_module, name, "--domain-module")
+    try:
+        domain_record(name)
+    except ParameterError as e:
+        raise ParameterError(f"--domain {name!r}: {e}") from None
+    return name

@@ -22,9 +22,10 @@ from typing import TYPE_CHECKING
 from .. import files
 from ..checks import LIMITS as RANGES
 from ..checks import BYTES_PER_EPISODE, STEP_SECONDS, check_memory, check_options, check_work
+from ..errors import ParameterError
 from ..fallback_names import FALLBACKS
 from ..learning.config import REUSE_SCORES, SELECTORS, TIES, LearningConfig
-from . import add_memory_option, check_compile
+from . import add_domain_options, add_memory_option, check_compile, chosen_domain
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     import numpy as np
@@ -80,6 +81,7 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print only one JSON object with the summary")
     p.add_argument("--allow-long", action="store_true",
                    help="run even when the work is estimated beyond an hour (docs/experiments.md)")
+    add_domain_options(p)
     add_memory_option(p)
     p.set_defaults(run=run)
 
@@ -89,11 +91,15 @@ def run(args: argparse.Namespace) -> int:
     check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
     from ..recorded_map import map_for
 
-    args.map, origin = map_for(args.map, args.policy or args.library)  # the policy's own map by default
+    args.domain = chosen_domain(args)  # a policy of another class than the task's is refused below
+    if args.domain == "navigation":
+        args.map, origin = map_for(args.map, args.policy or args.library)  # the policy's own map by default
+        check_compile(args, extra_bytes=args.executions * args.episodes * BYTES_PER_EPISODE,
+                      extra_per_cell=args.executions * 4 * 8)  # first of all; 4 moves: a Q table per execution, as below
+    else:  # another class's problems: no map file to weigh, a name its loader reads
+        args.map, origin = _class_map(args)
     map_note = {"given": "", "default": " (the default map; choose another with --map)",
                 "recorded": f" (the map {args.policy or args.library} was planned on; choose another with --map)"}[origin]
-    check_compile(args, extra_bytes=args.executions * args.episodes * BYTES_PER_EPISODE,
-                  extra_per_cell=args.executions * 4 * 8)  # first of all; 4 moves: a Q table per execution, as below
     import dataclasses
 
     import numpy as np
@@ -130,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     if args.fallback:
         policies = [p.with_fallback(args.fallback) for p in policies]
     existential = policies[0].existential if policies else False
-    task = compile_task(Task(args.map, args.goal, config.gamma), existential=existential)
+    task = compile_task(Task(args.map, args.goal, config.gamma, domain_class=args.domain), existential=existential)
     check_memory(args.executions * (args.episodes * BYTES_PER_EPISODE + task.n_states * task.n_moves * 8),
                  f"--executions {args.executions} x --episodes {args.episodes} on {task.name}")
     for k, policy in enumerate(policies):
@@ -181,6 +187,18 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, name):
             print(f"{'arrays' if name == 'save' else 'learning curve'} written to {getattr(args, name)}")
     return 0
+
+
+def _class_map(args) -> tuple[str, str]:
+    """--map of another domain class, else the problem the policy file was planned on."""
+    from ..recorded_map import recorded_map
+
+    if args.map is not None:
+        return args.map, "given"
+    recorded = recorded_map(args.policy or args.library) if (args.policy or args.library) else None
+    if recorded is None:
+        raise ParameterError(f"--map is needed: name a problem of the domain class {args.domain!r}")
+    return recorded, "recorded"
 
 
 def _policies(args) -> tuple[list[AbstractPolicy], str]:

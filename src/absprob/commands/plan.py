@@ -18,7 +18,7 @@ from ..checks import LIMITS as RANGES
 from ..checks import ITERATION_SECONDS, check_options, check_work, shown
 from ..errors import ParameterError, PolicyFileError
 from ..fallback_names import FALLBACKS
-from . import add_memory_option, check_compile, plural
+from . import add_domain_options, add_memory_option, check_compile, chosen_domain, plural
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     from ..planning.absprob_pi import AbsProbPIConfig, PlanningResult
@@ -91,18 +91,21 @@ def register(subparsers) -> None:
                       help="back-off in abstract states the policy never saw (default: the file's)")
     show.add_argument("--mark-unseen", action="store_true",
                       help="draw the cells whose abstract state the policy never saw as '?'")
+    add_domain_options(show, domain=False)
     add_memory_option(show)
     show.set_defaults(run=run_policy_show)
 
 
 def _task_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--map", default="fv2006", help="shipped map name or map file (default fv2006)")
+    p.add_argument("--map", default=None,
+                   help="shipped map name or map file (default fv2006); of another --domain, its problem")
     group = p.add_mutually_exclusive_group()
     group.add_argument("--goals", metavar="G1,G2,..", help="comma-separated goal names")
     group.add_argument("--all-sources", action="store_true", help="every source goal of the map (the default)")
     p.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) (default 0.95)")
     p.add_argument("--existential", action="store_true",
                    help="read abstract states existentially (repeated patterns collapse; docs/decisions.md)")
+    add_domain_options(p)
     add_memory_option(p)
 
 
@@ -148,10 +151,18 @@ def _check_work(args, tasks: int, plans: int = 1) -> None:
 
 
 def _check_budget(args) -> None:
-    """Refuse the tasks of --goals (default: every source goal) past the memory bound, first of
-    all: before the planner's imports, before the map is parsed (a parse alone can pass it)."""
+    """The domain class first (--domain-module imported); then refuse the tasks of --goals
+    (default: every source goal) past the memory bound, before the planner's imports and before
+    the map is parsed (a parse alone can pass it). The bound is the navigation maps' estimate:
+    another class's problems are not weighed."""
     from ..domains.navigation.mapfile import map_size
 
+    args.domain = chosen_domain(args)
+    if args.domain != "navigation":
+        if args.map is None:
+            raise ParameterError(f"--map is needed: name a problem of the domain class {args.domain!r}")
+        return
+    args.map = "fv2006" if args.map is None else args.map
     tasks = len([n for n in args.goals.split(",") if n.strip()]) if args.goals else map_size(args.map).goals["source"]
     check_compile(args, max(tasks, 1))
 
@@ -159,6 +170,8 @@ def _check_budget(args) -> None:
 def _goal_names(args) -> list[str]:
     from ..domains.navigation import load_map
 
+    if args.domain != "navigation":
+        return _class_goal_names(args)
     navmap = load_map(args.map)
     if args.goals is None:
         names = [g.name for g in navmap.goals_by_role("source")]
@@ -175,10 +188,33 @@ def _goal_names(args) -> list[str]:
     return names
 
 
+def _class_goal_names(args) -> list[str]:
+    """--goals of a problem of another class (which has no source goals to default to)."""
+    from ..domains import domain_record
+
+    record = domain_record(args.domain)
+    try:
+        problem = record.load(args.map)
+    except Exception as e:  # the class's own loader: its message, in one line
+        raise ParameterError(f"--map {shown(args.map)} is not a problem of the domain class {args.domain!r}: {e}") from None
+    if args.goals is None:
+        raise ParameterError(f"--goals is needed: the domain class {args.domain!r} has no source goals "
+                             f"(the goals of {args.map}: {', '.join(record.goals(problem))})")
+    names = [n.strip() for n in args.goals.split(",") if n.strip()]
+    if not names:
+        raise ParameterError(f"--goals {shown(args.goals)} names no goal")
+    for n in names:
+        record.check_goal(problem, n, "--goals")
+    if len(set(names)) != len(names):
+        raise ParameterError(f"--goals {shown(args.goals)} names a goal twice")
+    return names
+
+
 def _compile(args, names: list[str]) -> list[CompiledTask]:
     from ..tasks import Task, compile_task
 
-    return [compile_task(Task(args.map, n, gamma=args.gamma), existential=args.existential) for n in names]
+    return [compile_task(Task(args.map, n, gamma=args.gamma, domain_class=args.domain), existential=args.existential)
+            for n in names]
 
 
 def run_plan(args) -> int:
@@ -379,10 +415,26 @@ def _chosen_policy(args) -> AbstractPolicy:
     return members[args.member]
 
 
+def _navigation_policy(args) -> None:
+    """policy show draws the cells of a navigation map: a policy of another class is refused."""
+    from ..policies import LIBRARY_FORMAT
+
+    data = files.load_json(args.policy, PolicyFileError, "policy file")
+    entries = data.get("policies", []) if isinstance(data, dict) and data.get("format") == LIBRARY_FORMAT else [data]
+    for entry in entries if isinstance(entries, list) else []:
+        name = entry.get("domain_class") if isinstance(entry, dict) else None
+        if isinstance(name, str) and name != "navigation":
+            raise ParameterError(f"{args.policy} is a policy of the domain class {name!r}: policy show draws the cells "
+                                 "of a navigation map, which that class has none of (absprob learn --policy runs it)")
+
+
 def run_policy_show(args) -> int:
+    from . import import_domain_module
     from ..recorded_map import map_for
 
     check_options(args, {"gamma": LIMITS["gamma"]})  # the options first, then the files they name
+    import_domain_module(args)  # a policy of a user's class names it: known before the file is read
+    _navigation_policy(args)
     args.map, _ = map_for(args.map, args.policy, args.member)  # the policy's own map by default
     check_compile(args)  # first of all: before the heavy imports and the map
     from ..domains.navigation import load_map

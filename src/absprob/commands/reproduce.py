@@ -10,7 +10,7 @@ import argparse
 import dataclasses
 
 from ..errors import ParameterError
-from . import add_backend_options, base_config, jobs_of, plural
+from . import add_backend_options, add_domain_options, base_config, import_domain_module, jobs_of, plural
 
 ORDER = 50
 
@@ -30,6 +30,7 @@ def register(subparsers) -> None:
     add_backend_options(parser, "reproduction",
                         "address of a running Ray cluster (host:6379 or auto) or Dask scheduler (tcp://host:8786)")
     parser.add_argument("--config", default=None, metavar="FILE", help="a TOML configuration (see docs/experiments.md)")
+    add_domain_options(parser, domain=False)
     parser.set_defaults(run=run)
 
 
@@ -41,7 +42,10 @@ def run(args: argparse.Namespace) -> int:
     from ..experiments.runner import reproduce
 
     files.check_folder(args.out, "--out")
+    import_domain_module(args)  # before the configuration is read: it may name the module's domain class
     config = base_config(args)
+    if args.domain_module is not None:  # kept in the run's config.toml, so that a resume finds the class
+        config = dataclasses.replace(config, domain_module=args.domain_module)
     if args.experiments is not None:
         chosen = tuple(e.strip() for e in args.experiments.split(",") if e.strip())
         for e in chosen:  # the paper's and those the configuration declares ([experiment.NAME])

@@ -7,11 +7,12 @@ from __future__ import annotations
 from ..relational import DomainClass
 from .base import GroundModel
 from .registry import (
-    DomainRecord, domain_record, domain_source, register_domain, registered_domains, require_domain,
+    DomainRecord, check_registers, domain_record, domain_source, import_module_of, register_domain,
+    registered_domains, require_domain,
 )
 
-__all__ = ["DomainClass", "DomainRecord", "GroundModel", "domain_class", "domain_record", "domain_source",
-           "register_domain", "registered_domains", "require_domain"]
+__all__ = ["DomainClass", "DomainRecord", "GroundModel", "check_registers", "domain_class", "domain_record",
+           "domain_source", "import_module_of", "register_domain", "registered_domains", "require_domain"]
 
 
 def domain_class(name: str) -> DomainClass:

@@ -197,3 +197,41 @@ def _import_file(origin: str) -> None:
     except Exception:
         del sys.modules[module_name]
         raise
+
+
+def import_module_of(spec: str, where: str, relative_to: str | os.PathLike | None = None) -> str:
+    """Import a user's module by its name (``my_domains``) or its file (``my_domains.py``, a
+    path; relative to ``relative_to`` when given), so that its ``register_domain(...)`` calls
+    run; returns the module name or the file's absolute path, as given again it imports nothing
+    twice. Every failure is one ParameterError naming ``where`` (an option or a key)."""
+    if not isinstance(spec, str) or not spec.strip():
+        raise ParameterError(f"{where} = {shown(spec)} must name a module or a .py file")
+    if spec.endswith(".py") or os.sep in spec or "/" in spec:
+        path = Path(spec).expanduser()
+        if relative_to is not None and not path.is_absolute():
+            path = Path(relative_to) / path
+        path = path.resolve()
+        if not path.is_file():
+            raise ParameterError(f"{where} = {shown(spec)}: no such file ({path})")
+        try:
+            _import_file(str(path))
+        except Exception as e:  # the user's code: its error, in one line
+            raise ParameterError(f"{where} = {shown(spec)}: importing {path} failed: {type(e).__name__}: {cut(str(e))}") from None
+        return str(path)
+    try:
+        importlib.import_module(spec)
+    except ModuleNotFoundError as e:
+        if e.name is not None and (spec == e.name or spec.startswith(e.name + ".")):
+            raise ParameterError(f"{where} = {shown(spec)}: no module of that name is importable (give a module on "
+                                 "the Python path, or the path of its .py file)") from None
+        raise ParameterError(f"{where} = {shown(spec)}: importing it failed: {e}") from None
+    except Exception as e:
+        raise ParameterError(f"{where} = {shown(spec)}: importing it failed: {type(e).__name__}: {cut(str(e))}") from None
+    return spec
+
+
+def check_registers(spec: str, name: str, where: str) -> None:
+    """ParameterError unless the domain class ``name`` is registered (after importing ``spec``)."""
+    if name not in registered_domains():
+        raise ParameterError(f"{where} = {shown(spec)} registers no domain class {shown(name)} "
+                             f"(registered: {', '.join(registered_domains())})")

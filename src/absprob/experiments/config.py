@@ -241,6 +241,11 @@ class ReproductionConfig:
     domain: str = field(default="navigation", metadata={DEFAULT_OMITTED: True})
     """The registered domain class of every task (docs/domains.md): ``map`` fields name its
     problems, goal fields its goals. Written only when not the default."""
+    domain_module: str | None = None
+    """A module imported before the configuration is checked (a module name, or a .py file,
+    relative to the configuration file's folder), so that its ``register_domain(...)`` (or
+    ``register_kind(...)``) calls make its classes known. Not part of the fingerprint: the
+    records are keyed by the domain class's name and its problems' content."""
     baselines: BaselinesConfig = field(default_factory=BaselinesConfig, metadata={DEFAULT_OMITTED: True})
     """Left out of the fingerprint at its defaults, so folders of earlier runs stay valid."""
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
@@ -337,6 +342,7 @@ class ReproductionConfig:
         the report judges them."""
         data = self.to_dict()
         del data["experiments"], data["scale"], data["evaluation"]
+        data.pop("domain_module", None)
         return data
 
 
@@ -401,6 +407,16 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
     elif scale != base.scale:  # the file's other keys would be read over the other scale's values
         reader.fail("scale", f"scale = {scale!r} here, but the configuration is read over the {base.scale} scale "
                              "(--scale): drop one of the two")
+    module = data.get("domain_module")
+    if module is not None:  # before anything is checked: it may register the domain class or experiment kinds
+        from ..domains import import_module_of
+
+        if not isinstance(module, str):
+            reader.fail("domain_module", f"domain_module must be a string, got {_type_name(module)} {shown(module)}")
+        try:
+            data["domain_module"] = import_module_of(module, "domain_module", Path(path).parent if path != "<config>" else None)
+        except ParameterError as e:
+            reader.fail("domain_module", str(e))
     declared = data.pop("experiment", None)
     values = reader.merge(base, data, "")
     if declared is not None:
@@ -538,10 +554,13 @@ def _type_name(value: Any) -> str:
 
 def _check_domain(config: ReproductionConfig) -> None:
     """A registered domain class; goal placement moves navigation goals only."""
-    from ..domains import domain_record
+    from ..domains import check_registers, domain_record, import_module_of
 
     if not isinstance(config.domain, str):
         raise ParameterError(f"domain = {shown(config.domain)} must be the name of a registered domain class")
+    if config.domain_module is not None:
+        import_module_of(config.domain_module, "domain_module")  # once: a module imported already is not run again
+        check_registers(config.domain_module, config.domain, "domain_module")
     try:
         domain_record(config.domain)
     except ParameterError as e:
