@@ -27,14 +27,29 @@ ENV_IDS: dict[str, tuple[str, dict[str, Any]]] = {
     "absprob/Terrain-v0": (TERRAIN, {"map": "task1"}),
     "absprob/Domain-v0": (DOMAIN, {"domain": "navigation", "map": "fv2006", "goal": "T1"}),
 }
+MINIGRID = "absprob.envs.minigrid:MiniGridNavigationEnv"  # docs/minigrid.md
+OPTIONAL_IDS: dict[str, tuple[str, dict[str, Any], str]] = {
+    "absprob/MiniGridNavigation-v0": (MINIGRID, {"env": "MiniGrid-FourRooms-v0", "layout_seed": 0}, "minigrid"),
+}
+"""id -> (entry point, default kwargs, the package it needs): registered only where that
+package can be imported (looked up, not imported: MiniGrid is imported when the env is made)."""
+
+
+def optional_ids() -> dict[str, tuple[str, dict[str, Any]]]:
+    """The ids of OPTIONAL_IDS whose package this Python can import."""
+    from importlib.util import find_spec
+
+    return {env_id: (entry, kwargs) for env_id, (entry, kwargs, package) in OPTIONAL_IDS.items()
+            if find_spec(package) is not None}
 
 
 def register_envs(registration: ModuleType | None = None) -> None:
-    """Register every id of ENV_IDS that is not registered yet (a reload does not warn)."""
+    """Register every id of ENV_IDS, and of OPTIONAL_IDS whose package is installed, that is not
+    registered yet (a reload does not warn)."""
     module: Any = registration
     if module is None:
         import gymnasium.envs.registration as module
-    for env_id, (entry_point, kwargs) in ENV_IDS.items():
+    for env_id, (entry_point, kwargs) in {**ENV_IDS, **optional_ids()}.items():
         if env_id not in module.registry:
             module.register(id=env_id, entry_point=entry_point, kwargs=dict(kwargs))
 

@@ -9,12 +9,14 @@ import pytest
 
 pytest.importorskip("minigrid")
 
+import gymnasium as gym  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from minigrid.core.grid import Grid  # noqa: E402
 from minigrid.core.mission import MissionSpace  # noqa: E402
 from minigrid.core.world_object import Door, Goal, Key  # noqa: E402
 from minigrid.minigrid_env import MiniGridEnv  # noqa: E402
 
+import absprob  # noqa: E402,F401  (registers the ids; the MiniGrid one as minigrid is installed)
 from absprob.envs import AbstractStateObservation  # noqa: E402
 from absprob.envs.agents import PolicyGuidedQAgent, run_episode  # noqa: E402
 from absprob.envs.minigrid import MiniGridNavigationEnv  # noqa: E402
@@ -102,6 +104,17 @@ def test_check_env_and_seeded_resets():
     first = [env.reset(seed=7)[0] for _ in range(2)]
     assert first[0] == first[1]
     assert env.navmap.name == "MiniGrid-FourRooms-v0-seed0" and env.task.n_states == 256
+
+
+def test_the_gymnasium_id_makes_the_wrapper_and_it_passes_check_env():
+    env = gym.make("absprob/MiniGridNavigation-v0", env="MiniGrid-MultiRoom-N2-S4-v0", layout_seed=3)
+    assert isinstance(env.unwrapped, MiniGridNavigationEnv)
+    assert env.unwrapped.navmap.name == "MiniGrid-MultiRoom-N2-S4-v0-seed3"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped, skip_render_check=True)
+    default = gym.make("absprob/MiniGridNavigation-v0").unwrapped
+    assert default.navmap.name == "MiniGrid-FourRooms-v0-seed0"  # the id's defaults
 
 
 def test_minigrids_observation_on_request_changes_nothing_else():

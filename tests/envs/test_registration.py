@@ -12,7 +12,7 @@ import gymnasium as gym
 import pytest
 
 import absprob
-from absprob.registration import ENV_IDS
+from absprob.registration import ENV_IDS, optional_ids
 
 SRC = str(Path(absprob.__file__).resolve().parents[1])
 
@@ -38,7 +38,7 @@ def test_import_absprob_then_gymnasium_registers_every_id_and_make_works():
                  "env = gym.make('absprob/Navigation-v0', map='fv2006', goal='T1')\n"
                  "print(env.observation_space.n, 'numba' in sys.modules, 'matplotlib' in sys.modules)")
     ids, made = out.splitlines()
-    assert ids == str(sorted(ENV_IDS))
+    assert ids == str(sorted({**ENV_IDS, **optional_ids()}))
     assert made == "286 False False"  # an environment needs neither numba nor matplotlib
 
 
@@ -51,6 +51,13 @@ def test_python_dash_m_absprob_is_the_command_line():
     out = subprocess.run([sys.executable, "-m", "absprob", "--version"], capture_output=True, text=True,
                          env={**os.environ, "PYTHONPATH": SRC}, timeout=120)
     assert out.returncode == 0 and out.stdout.strip() == f"absprob {absprob.__version__}"
+
+
+def test_an_optional_id_is_left_out_when_its_package_cannot_be_imported():
+    # sys.modules[name] = None is how Python marks a module as not importable
+    out = _fresh("import sys\nsys.modules['minigrid'] = None\nimport absprob, gymnasium as gym\n"
+                 "print(sorted(i for i in gym.registry if i.startswith('absprob/')))")
+    assert out.strip() == str(sorted(ENV_IDS))
 
 
 def test_every_id_is_registered_in_this_process():
