@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import argparse
 import time
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 from .. import files
 from ..checks import LIMITS as RANGES
@@ -178,13 +178,18 @@ def _goal_names(args) -> list[str]:
         if not names:
             raise ParameterError(f"map {navmap.name} has no source goals; name the goals with --goals")
         return names
-    names = [n.strip() for n in args.goals.split(",") if n.strip()]
+    return _listed_goals(args.goals, navmap.goal)  # unknown goal -> ParameterError naming the map's goals
+
+
+def _listed_goals(text: str, check: Callable[[str], object]) -> list[str]:
+    """The goals of --goals, each passed to ``check`` (which raises for an unknown one)."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
-        raise ParameterError(f"--goals {shown(args.goals)} names no goal")
+        raise ParameterError(f"--goals {shown(text)} names no goal")
     for n in names:
-        navmap.goal(n)  # unknown goal -> ParameterError naming the map's goals
+        check(n)
     if len(set(names)) != len(names):
-        raise ParameterError(f"--goals {shown(args.goals)} names a goal twice")
+        raise ParameterError(f"--goals {shown(text)} names a goal twice")
     return names
 
 
@@ -200,14 +205,7 @@ def _class_goal_names(args) -> list[str]:
     if args.goals is None:
         raise ParameterError(f"--goals is needed: the domain class {args.domain!r} has no source goals "
                              f"(the goals of {args.map}: {', '.join(record.goals(problem))})")
-    names = [n.strip() for n in args.goals.split(",") if n.strip()]
-    if not names:
-        raise ParameterError(f"--goals {shown(args.goals)} names no goal")
-    for n in names:
-        record.check_goal(problem, n, "--goals")
-    if len(set(names)) != len(names):
-        raise ParameterError(f"--goals {shown(args.goals)} names a goal twice")
-    return names
+    return _listed_goals(args.goals, lambda n: record.check_goal(problem, n, "--goals"))
 
 
 def _compile(args, names: list[str]) -> list[CompiledTask]:
