@@ -125,3 +125,14 @@ def test_a_second_transfer_experiment_runs_and_has_its_own_section_figure_and_cl
         assert (run.results[cell].mean == result.mean).all() and (run.results[cell].final == result.final).all()
     corridor = {c.target: r for c, r in run.results.items() if c.experiment == "corridor"}
     assert set(corridor) == {"T2"}
+
+
+def test_the_command_line_chooses_among_the_paper_and_the_files_experiments(tmp_path, capsys):
+    from absprob.cli import main
+
+    path = tmp_path / "c.toml"
+    path.write_text('[experiment.hall]\nkind = "transfer"\nmap = "newdomain"\ntargets = ["T1"]\n', encoding="utf-8")
+    assert main(["reproduce", "--config", str(path), "--experiments", "10,hal", "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert "--experiments: unknown experiment 'hal' (choose from 10, 11, 12, sizes, hall)" in err
+    assert not (tmp_path / "o").exists()

@@ -1,8 +1,9 @@
 """The paper's experiments (§VI-B, VI-C; docs/experiments.md) as declared, frozen configurations.
 
 One :class:`ReproductionConfig` holds everything a run depends on: the knowledge building
-(source tasks, orderings, planner, δ values), the learning parameters and one record per
-experiment (Fig. 10, 11, 12, library sizes). Defaults are the paper's; :func:`scale_config`
+(source tasks, orderings, planner, δ values), the learning parameters and the named
+experiments, each a record of its kind (absprob.experiments.kinds): the paper's Fig. 10, 11, 12
+and library sizes in their own tables, a user's own in ``[experiment.NAME]`` tables. Defaults are the paper's; :func:`scale_config`
 gives the two scales, ``quick`` (fewer executions, a subset of targets and n, same structure)
 and ``paper`` (the full size). Configurations round-trip through TOML; a file with an unknown
 key or a value of the wrong type is refused with a message naming the key and its line.
@@ -228,7 +229,7 @@ class ReproductionConfig:
     seed: int = 2014
     """Root of every seed: orderings and each cell's executions derive from it."""
     experiments: tuple[str, ...] = EXPERIMENTS
-    """Which experiments to run: 10, 11, 12, sizes."""
+    """Which experiments to run: among 10, 11, 12, sizes and the names of ``[experiment.NAME]``."""
     block: int = 25
     """Executions per cell at most (a cell is the unit of work, storage and resumption)."""
     knowledge: KnowledgeConfig = field(default_factory=KnowledgeConfig)
