@@ -136,3 +136,23 @@ def test_the_command_line_chooses_among_the_paper_and_the_files_experiments(tmp_
     err = capsys.readouterr().err
     assert "--experiments: unknown experiment 'hal' (choose from 10, 11, 12, sizes, hall)" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_user_experiments_of_the_other_kinds_have_their_sections_and_claims(tmp_path):
+    from absprob.experiments.config import SizesConfig, SourceCountConfig
+
+    config = tiny_config(experiments=("ncount", "sz"), experiment=(
+        Declared("ncount", "source-count", SourceCountConfig(target="T2", n_values=(1, 3), executions=4, episodes=20,
+                                                             methods=("generalized", "L25"))),
+        Declared("sz", "sizes", SizesConfig(n=2))))
+    run = reproduce(config, tmp_path, progress=False)
+    assert {(c.experiment, c.target, c.episodes) for c in run.results} == {("ncount", "T2", 20)}
+    write_report(run, tmp_path, rliable=False)
+    summary = json.loads((tmp_path / "summary.json").read_text(encoding="utf-8"))
+    assert summary["ncount"]["generalized"]["n"] == [1, 3]
+    assert set(summary["sz"]) == {"L0", "L25", "L50", "L100"}
+    figures = {c["figure"] for c in summary["claims"]}
+    assert figures == {"Experiment ncount", "Experiment sz"}
+    report = (tmp_path / "REPORT.md").read_text(encoding="utf-8")
+    assert "## Experiment ncount analogue" in report and "## Experiment sz: library sizes" in report
+    assert (tmp_path / "figures" / "ncount.png").is_file() and (tmp_path / "figures" / "sz.png").is_file()
