@@ -156,3 +156,14 @@ def test_user_experiments_of_the_other_kinds_have_their_sections_and_claims(tmp_
     report = (tmp_path / "REPORT.md").read_text(encoding="utf-8")
     assert "## Experiment ncount analogue" in report and "## Experiment sz: library sizes" in report
     assert (tmp_path / "figures" / "ncount.png").is_file() and (tmp_path / "figures" / "sz.png").is_file()
+
+
+def test_experiments_built_in_python_are_checked_too():
+    with pytest.raises(ParameterError, match=r"experiment.hall.kind = 'curves' is not an experiment kind"):
+        tiny_config(experiment=(Declared("hall", "curves", TransferConfig()),))
+    with pytest.raises(ParameterError, match=r"experiment.hall: a transfer experiment holds a TransferConfig, got int"):
+        tiny_config(experiment=(Declared("hall", "transfer", 3),))
+    with pytest.raises(ParameterError, match=r"names an experiment twice"):
+        tiny_config(experiment=(CORRIDOR, CORRIDOR))
+    with pytest.raises(ParameterError, match=r"cannot name an experiment"):
+        tiny_config(experiment=(Declared("sizes", "sizes", TransferConfig()),))

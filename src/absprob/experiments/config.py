@@ -265,6 +265,7 @@ class ReproductionConfig:
                                  f"{', '.join(repr(r) for r in PLACEMENT_RULES)}")
         _check_int("block", self.block, *LIMITS["block"])
         _check_domain(self)
+        _check_declared(self.experiment)
         names = self.names()
         if not self.experiments:
             raise ParameterError(f"experiments is empty: choose at least one of {', '.join(names)}")
@@ -551,6 +552,20 @@ def _kind_name(kind: Any) -> str:
 def _type_name(value: Any) -> str:
     return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "a list",
             dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _check_declared(declared: Any) -> None:
+    """A user's experiments as built in Python: Declared records of known kinds, distinct names."""
+    if not isinstance(declared, tuple) or not all(isinstance(d, Declared) for d in declared):
+        raise ParameterError("experiment must be a tuple of Declared records (absprob.experiments.kinds)")
+    for d in declared:
+        check_user_name(d.name, f"experiment.{d.name}")
+        kind = kind_named(d.kind, f"experiment.{d.name}.kind")
+        if not isinstance(d.record, kind.record):
+            raise ParameterError(f"experiment.{d.name}: a {d.kind} experiment holds a {kind.record.__name__}, "
+                                 f"got {type(d.record).__name__}")
+    if len({d.name for d in declared}) != len(declared):
+        raise ParameterError(f"experiment: {shown([d.name for d in declared])} names an experiment twice")
 
 
 def _check_domain(config: ReproductionConfig) -> None:
