@@ -58,6 +58,14 @@ def test_plan_learn_and_library_of_a_registered_class(module_file, tmp_path, cap
                          "--goals", "s0,s4,s2", "--delta", "0.5", "--out", str(library))
     assert code == 0, err
     assert json.loads(library.read_text(encoding="utf-8"))["policies"][0]["domain_class"] == "ferry"
+    grouped = tmp_path / "grouped.json"
+    code, out, err = run(capsys, "library", "--generalized", "--domain", "ferry", "--domain-module", str(module_file),
+                         "--map", "line5", "--goals", "s0,s4,s2", "--out", str(grouped))
+    assert code == 0, err
+    code, out, err = run(capsys, "library", "show", str(grouped), "--domain-module", str(module_file))
+    assert code == 0, err
+    assert "line5:s0, line5:s4, line5:s2" in out
+    assert f"learn with it: absprob learn --library {grouped} --domain ferry --goal GOAL" in out
 
 
 @pytest.mark.parametrize("argv, message", [

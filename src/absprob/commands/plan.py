@@ -279,6 +279,9 @@ def _ordered(args, names: list[str]) -> list[str]:
 
 def run_library(args) -> int:
     if args.show:
+        from . import import_domain_module
+
+        import_domain_module(args)  # a library of a user's class names it
         if len(args.show) != 2 or args.show[0] != "show":
             raise ParameterError(f"unexpected arguments {shown(' '.join(args.show))}: give 'show FILE' to list a "
                                  "library, or only options to build one")
@@ -384,7 +387,11 @@ def run_library_show(path: str) -> int:
         W = p.metadata.get("objective")
         shown = f"{W:.6f}" if isinstance(W, (int, float)) and len(p.metadata.get("source_tasks", [])) == 1 else "-"
         print(f"{k:>6}  {sources:<24} {shown:>24}  {p.metadata.get('planner', '-')}")
-    print(f"show one on a task: absprob policy show {path} --member K --goal GOAL")
+    domain = policies[0].domain_class.name if policies else "navigation"
+    if domain == "navigation":
+        print(f"show one on a task: absprob policy show {path} --member K --goal GOAL")
+    else:  # nothing to draw: a class without navigation cells
+        print(f"learn with it: absprob learn --library {path} --domain {domain} --goal GOAL")
     return 0
 
 
