@@ -13,7 +13,7 @@ from scipy import stats
 from absprob.errors import AbsprobError, ParameterError
 from absprob.experiments import inference
 from absprob.experiments.inference import (
-    Resampling, bh_adjust, bootstrap_p, hierarchical_mean, improvement, iqm_intervals, paired_difference,
+    Resampling, bh_adjust, bootstrap_p, hierarchical_mean, improvement, iqm, iqm_intervals, paired_difference,
     performance_profiles, probability_of_improvement, tost, window_means,
 )
 from absprob.experiments.significance import Summary, benjamini_hochberg, mean_band
@@ -400,6 +400,15 @@ def test_iqm_intervals_are_rliables():
         assert ours[name][0] == pytest.approx(stats.trim_mean(x, 0.25, axis=None))
     # each method's interval is the same whichever others are given
     assert iqm_intervals({"L0": scores["L0"]}, resampling)["L0"] == ours["L0"]
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (3, 1), (7, 5), (10, 4), (13, 15)])
+def test_iqm_is_rliables_aggregate_bit_for_bit(shape):
+    from rliable import metrics
+
+    rng = np.random.default_rng(sum(shape))
+    for x in (rng.normal(size=shape), np.round(rng.uniform(size=shape), 1)):  # rounded: ties at the cuts
+        assert iqm(x) == metrics.aggregate_iqm(x)
 
 
 def test_performance_profiles_are_rliables():

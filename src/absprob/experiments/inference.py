@@ -169,16 +169,26 @@ def _layout(values: Nested, what: str) -> _Layout:
 def _draw_target_values(data: _Layout, targets: np.ndarray, rng: np.random.Generator,
                         orderings: np.ndarray | None = None) -> np.ndarray:
     """[B, T] per-target values of B resamples: the drawn ``targets`` [B, T], within each the
-    orderings (``orderings`` [B, T, O] given, or drawn), within each the executions."""
+    orderings (``orderings`` [B, T, O] given, or drawn), within each the executions.
+
+    Where every target has as many orderings, or every ordering as many executions, the draws
+    take numpy's scalar-bound path (the same random stream as the per-element bounds, faster)
+    and skip the masking of padded slots."""
     O_t = data.orderings[targets]  # [B, T]
-    width = data.values.shape[1]
+    T_all, width, N = data.values.shape
+    all_orderings = bool((data.orderings == width).all())
     if orderings is None:
-        orderings = rng.integers(0, O_t[..., None], size=(*targets.shape, width))
+        high = width if all_orderings else O_t[..., None]
+        orderings = rng.integers(0, high, size=(*targets.shape, width))
+    slot = targets[..., None] * width + orderings  # [B, T, O]: the (target, ordering) drawn in each slot
+    if all_orderings and bool((data.counts == N).all()):
+        executions = rng.integers(0, N, size=(*slot.shape, N))
+        drawn = np.take(data.values.reshape(-1), slot[..., None] * N + executions)  # [B, T, O, N]
+        return (drawn.sum(axis=-1) / N).sum(axis=-1) / width
     used = np.arange(width) < O_t[..., None]  # [B, T, O]: slots beyond the target's orderings
-    n = np.where(used, data.counts[targets[..., None], orderings], 1)  # [B, T, O]
-    N = data.values.shape[2]
+    n = np.where(used, data.counts.reshape(-1)[slot], 1)  # [B, T, O]
     executions = rng.integers(0, n[..., None], size=(*n.shape, N))
-    drawn = data.values[targets[..., None, None], orderings[..., None], executions]  # [B, T, O, N]
+    drawn = np.take(data.values.reshape(-1), slot[..., None] * N + executions)  # [B, T, O, N]
     drawn = np.where(np.arange(N) < n[..., None], drawn, 0.0)
     ordering_means = drawn.sum(axis=-1) / n
     return np.where(used, ordering_means, 0.0).sum(axis=-1) / O_t
@@ -424,17 +434,34 @@ def _score_dict(scores: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     return checked
 
 
+def iqm(scores: np.ndarray) -> float:
+    """rliable's ``metrics.aggregate_iqm`` (SciPy's 25 % trimmed mean over all runs and tasks)
+    by the same steps (flatten, partition at both cuts, mean of the middle), without SciPy's
+    per-call argument handling, which dominates thousands of bootstrap resamples; equal to it
+    bit for bit (tests compare them)."""
+    flat = np.ravel(np.asarray(scores, dtype=np.float64))
+    low = int(0.25 * flat.size)
+    high = flat.size - low
+    return float(np.mean(np.partition(flat, (low, high - 1))[low:high]))
+
+
+def _exceeding(scores: np.ndarray, thresholds: np.ndarray) -> np.ndarray:
+    """rliable's score distribution (``run_score_deviation`` at each threshold: the share of all
+    runs and tasks above it) for all thresholds at once; equal to it (shares of counts)."""
+    return np.asarray((np.ravel(scores)[:, None] > thresholds[None, :]).mean(axis=0))
+
+
 def iqm_intervals(scores: Mapping[str, np.ndarray], resampling: Resampling) -> dict[str, tuple[float, float, float]]:
     """(IQM, low, high) per method: rliable's interquartile mean over runs and tasks with its
     stratified-bootstrap percentile interval. Each method is resampled from the same seed, so its
     interval does not depend on which other methods are given."""
-    from rliable import library, metrics
+    from rliable import library
 
     result = {}
     for name, x in _score_dict(scores).items():
         with _seeded(resampling.seed):
             point, interval = library.get_interval_estimates(
-                {name: x}, lambda s: np.array([metrics.aggregate_iqm(s)]), reps=resampling.resamples,
+                {name: x}, lambda s: np.array([iqm(s)]), reps=resampling.resamples,
                 confidence_interval_size=resampling.level)
         result[name] = (float(point[name][0]), float(interval[name][0, 0]), float(interval[name][1, 0]))
     return result
@@ -453,7 +480,8 @@ def performance_profiles(scores: Mapping[str, np.ndarray], thresholds: np.ndarra
     for name, x in _score_dict(scores).items():
         with _seeded(resampling.seed):
             profile, band = library.create_performance_profile(
-                {name: x}, tau, reps=resampling.resamples, confidence_interval_size=resampling.level)
+                {name: x}, tau, custom_profile_func=_exceeding, reps=resampling.resamples,
+                confidence_interval_size=resampling.level)
         result[name] = (np.asarray(profile[name], dtype=np.float64), np.asarray(band[name][0], dtype=np.float64),
                         np.asarray(band[name][1], dtype=np.float64))
     return result

@@ -267,7 +267,7 @@ def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs:
         print(f"[{i}/{len(runs)}] {run.name}: {work_line(run.config)}", flush=True)
         summary = reproduce(run.config, folder, backend=backend, jobs=jobs, address=address, progress=progress,
                             records=out / "records")
-        write_report(summary, folder)
+        write_report(summary, folder, rliable=False)  # the study reads verdicts, not the rliable measures
         done.append({"name": run.name, "kind": run.kind, "key": run.key, "value": run.value,
                      "folder": str(folder.relative_to(out)), "seconds": summary.seconds,
                      "computed": summary.computed, "reused": summary.reused,
