@@ -410,6 +410,8 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
             lines.append(f"| {claim} | {tables[BASELINE].get(claim, '—')} | {c['holds']} | {c['does not hold']} | "
                          f"{c['unclear']} | {c[NOT_TESTED]} | {span} |")
         lines += placement_section(placements, baseline)
+    if not levels:
+        lines += _nested_factorial(out)
     path = out / "SENSITIVITY.md"
     files.atomic_write(path, "\n".join(lines) + "\n\n## Baseline configuration\n\n```toml\n"
                        + _baseline_toml(out, baseline) + "```\n")
@@ -418,6 +420,27 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
         data["factorial"] = {"levels": {k: list(v) for k, v in levels.items()}}
     files.atomic_write(out / "sensitivity.json", json.dumps(data, indent=1) + "\n")
     return path
+
+
+NESTED_FACTORIAL = "factorial"
+"""A factorial study run into this sub-folder of a one-at-a-time study (another configuration,
+e.g. more orderings) has its design's tables in the outer SENSITIVITY.md too."""
+
+
+def _nested_factorial(out: Path) -> list[str]:
+    """The factorial section of the study in ``out/factorial`` (read from its sensitivity.json),
+    or nothing when the folder has none."""
+    path = out / NESTED_FACTORIAL / "sensitivity.json"
+    if not path.is_file():
+        return []
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        levels, done = data["factorial"]["levels"], data["runs"]
+    except (ValueError, KeyError, TypeError) as error:
+        raise FileFormatError(f"{path}: not a factorial study's sensitivity.json ({error})") from None
+    section = factorial_section(done, levels)
+    section[1] += f" (the study in [`{NESTED_FACTORIAL}/`]({NESTED_FACTORIAL}/SENSITIVITY.md))"
+    return section
 
 
 def _moves_section(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, Any]]) -> list[str]:
