@@ -1,7 +1,8 @@
 """Every number quoted in docs/reproduction/why.md and in the README's "What the reproduction
-finds" is checked against the committed data (docs/reproduction/summary.json and
-docs/sensitivity/sensitivity.json): each quoted phrase is listed below with the values its
-numbers must round to, and a number of the prose outside every listed phrase fails the test.
+finds" is checked against the committed data (docs/reproduction/summary.json, the one-at-a-time
+study's docs/sensitivity/sensitivity.json and the factorial study's
+docs/sensitivity/factorial/sensitivity.json): each quoted phrase is listed below with the values
+its numbers must round to, and a number of the prose outside every listed phrase fails the test.
 
 A phrase's numbers are compared in their order of appearance with the listed values, each
 rounded as the prose writes it (a percentage against 100 times a share); ``CONST`` marks a
@@ -15,10 +16,13 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from absprob.experiments.claims import read_claims
+from absprob.experiments.claims import GAIN, READINGS, SUCCESS, read_claims
 from absprob.experiments.claims_table import verdicts_digest
+from absprob.experiments.factorial import factorial_effects
+from absprob.experiments.factorial_study import STUDY_RESAMPLING, design_runs, flip_sets, pooled_placements
 from absprob.experiments.population_report import summary_paragraph
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -27,9 +31,13 @@ README = ROOT / "README.md"
 POPULATION = ROOT / "docs" / "population" / "population.json"
 SUMMARY = json.loads((ROOT / "docs" / "reproduction" / "summary.json").read_text(encoding="utf-8"))
 STUDY = json.loads((ROOT / "docs" / "sensitivity" / "sensitivity.json").read_text(encoding="utf-8"))
+FACTORIAL = json.loads((ROOT / "docs" / "sensitivity" / "factorial" / "sensitivity.json").read_text(encoding="utf-8"))
 RUNS = {r["name"]: r["numbers"] for r in STUDY["runs"]}
 BASE = RUNS["baseline"]
-PLACEMENTS = [r["numbers"] for r in STUDY["runs"] if r["kind"] == "placement"]
+PLACEMENT_RUNS = [r for r in STUDY["runs"] if r["kind"] == "placement"]
+PLACEMENTS = [r["numbers"] for r in PLACEMENT_RUNS]
+SHIPPED = [r["numbers"] for r in STUDY["runs"] if r["kind"] != "placement"]
+"""The runs with the shipped goals: the baseline and the variants."""
 VARIANTS = [r["numbers"] for r in STUDY["runs"] if r["kind"] == "variant"]
 LIBRARIES = ("L0", "L25", "L50", "L100")
 TRANSFER = ("generalized", *LIBRARIES)
@@ -48,20 +56,12 @@ def success(run: dict, fig: str, method: str) -> float:
     return 100 * run[fig][method]["success"]
 
 
-def verdicts(claim: str, runs=None) -> list[str]:
-    out = []
-    for numbers in runs if runs is not None else RUNS.values():
-        for c in numbers["claims"]:
-            text, verdict = (c[0], c[2]) if isinstance(c, list) else (c["text"], c["verdict"])
-            if text == claim and (isinstance(c, list) or c["reading"] == "discounted gain"):
-                out.append(verdict)
-    return out
+def claim(run: dict, text: str, reading: str = GAIN):
+    return next(c for c in read_claims(run) if c.text == text and c.reading == reading)
 
 
-def shares(run: dict) -> list[float]:
-    """The shares of significant episodes after the 10th of each library pair (Fig. 10)."""
-    claim = next(c for c in run["claims"] if c[0] == "Fig. 10: L25, L50, L100 cannot be told apart after episode 10")
-    return [float(x) for x in re.findall(r"(\d+)% of episodes", claim[1])]
+def verdicts(text: str, runs, reading: str = GAIN) -> list[str]:
+    return [claim(numbers, text, reading).verdict for numbers in runs]
 
 
 def gaps(run: dict, fig: str) -> list[float]:
@@ -79,32 +79,78 @@ BEST_12 = "Fig. 12: the generalized policy is best on average (c_2000)"
 BEST_10 = "Fig. 10: the generalized policy is best on average (c_2000)"
 EARLY = ("Fig. 10: every transfer method beats no transfer early (c_10)", "Fig. 12: every transfer method beats no transfer early (c_10)")
 ALIKE = "Fig. 10: L25, L50, L100 cannot be told apart after episode 10"
+AVERAGE_10 = "Fig. 10: every transfer method beats no transfer on average (c_2000)"
 AVERAGE_12 = "Fig. 12: every transfer method beats no transfer on average (c_2000)"
+WEAKEST = "Fig. 10: L0 is the weakest transfer method (c_2000)"
+LEVELS = FACTORIAL["factorial"]["levels"]
+DESIGN = design_runs(FACTORIAL["runs"], LEVELS)
 
 
 class CONST(float):
     """A number of the design, not of the data."""
 
 
-def rises() -> list[int]:
-    v = verdicts(FIG11["rises"], PLACEMENTS)
+def effect(text: str, name: str):
+    """The factorial design's effect ``name`` (a main effect or an interaction, as
+    SENSITIVITY.md names it) on the claim's deciding quantity."""
+    points = [{t: [np.array([v]) for v in values] for t, values in r["deciding"][text]["per_target"].items()}
+              for r in DESIGN]
+    return next(e.estimate for e in factorial_effects(LEVELS, points, STUDY_RESAMPLING) if e.name == name)
+
+
+def flips(text: str) -> list[float]:
+    """How many design points flip the claim's verdict, and the other 15."""
+    return [len(flip_sets(DESIGN, LEVELS, text)["flipped"]), len(DESIGN) - 1]
+
+
+def factorial_mean(point: dict[str, str], fig: str, method: str) -> float:
+    full = {f: v[0] for f, v in LEVELS.items()} | point
+    return next(mean(r["numbers"], fig, method) for r in DESIGN if r["point"] == full)
+
+
+def shipped_holding(text: str, reading: str = GAIN) -> list[float]:
+    v = verdicts(text, SHIPPED, reading)
+    return [v.count("holds"), len(v)]
+
+
+def pooled(text: str) -> list[float]:
+    """The claim's deciding quantity pooled over the placements: estimate, interval, how many
+    placements are above 0 (SENSITIVITY.md's pooled table)."""
+    est = pooled_placements(PLACEMENT_RUNS, text, STUDY_RESAMPLING)
+    return [est.estimate, est.low, est.high, est.positive]
+
+
+def counts(text: str) -> list[int]:
+    """holds, placements, does not hold, unclear."""
+    v = verdicts(text, PLACEMENTS)
     return [v.count("holds"), len(v), v.count("does not hold"), v.count("unclear")]
 
 
-L100_BEST = sum(all(max(n[f], key=lambda m: n[f][m]["success"]) == "L100" for f in ("fig10", "fig12"))
-                for n in RUNS.values())
+SIZES = "library sizes after 20 tasks are 1, 5, 11, 20"
+TIES_ALONE = effect(AVERAGE_10, "learning.ties=first")
+TIES_QINIT = effect(AVERAGE_10, "learning.ties=first × learning.q_init=1.0")
+DTAU_ALONE = effect(AVERAGE_10, "learning.delta_tau=0.05")
 
 WHY_QUOTES: list[tuple[str, list[float]]] = [
-    ("once for each of 10 unforced choices", [CONST(len(VARIANTS))]),
-    ("Q starts at 0, and only the goal gives a reward", [CONST(0)]),
-    ("the exception is `q_init = 1` on Fig. 10", [CONST(1)]),
-    ("Optimistic Q (`q_init = 1`)", [CONST(1)]),
-    ("for 10 random goal placements", [CONST(len(PLACEMENTS))]),
-    ("It took 22 minutes on 2 idle cores, for 21 runs and 20,103 cells",
+    ("each of 10 unforced choices changed alone, and 30 random goal placements",
+     [CONST(len(VARIANTS)), CONST(len(PLACEMENTS))]),
+    ("It took 70 minutes on 2 cores (shared with a test run for part of\n  the time), for 41 runs and 37,303 cells",
      [STUDY["seconds"] / 60, CONST(2), len(RUNS), sum(r["computed"] for r in STUDY["runs"])]),
+    ("all 16 combinations, with 20 library orderings\n  instead of the paper's 4. It took 62 minutes, for 88,000 cells",
+     [len(DESIGN), CONST(20), CONST(4), FACTORIAL["seconds"] / 60, sum(r["computed"] for r in FACTORIAL["runs"])]),
     ("L25, L50 and L100 end 0.03-0.06 below no transfer",
-     [min(mean(BASE, "fig10", "no_transfer") - mean(BASE, "fig10", m) for m in ("L25", "L50", "L100")),
-      max(mean(BASE, "fig10", "no_transfer") - mean(BASE, "fig10", m) for m in ("L25", "L50", "L100"))]),
+     [min(mean(SUMMARY, "fig10", "no_transfer") - mean(SUMMARY, "fig10", m) for m in ("L25", "L50", "L100")),
+      max(mean(SUMMARY, "fig10", "no_transfer") - mean(SUMMARY, "fig10", m) for m in ("L25", "L50", "L100"))]),
+    ("changes its verdict at 13 of the 15 other\n  combinations", flips(AVERAGE_10)),
+    ("The second changes at 13 too", flips(WEAKEST)[:1]),
+    ("the main\n  effect of `ties = \"first\"` is\n  +0.091 [+0.075, +0.107], positive on 15 of 15 targets",
+     [TIES_ALONE.estimate, TIES_ALONE.low, TIES_ALONE.high, TIES_ALONE.positive, len(TIES_ALONE.per_target)]),
+    ("its interaction with `q_init = 1`\n  is -0.091 [-0.107, -0.074], positive on 0 of 15",
+     [CONST(1), TIES_QINIT.estimate, TIES_QINIT.low, TIES_QINIT.high, TIES_QINIT.positive, len(TIES_QINIT.per_target)]),
+    ("no transfer's c_2000 is 0.084 under either rule",
+     [factorial_mean({"learning.q_init": "1.0", "learning.ties": t}, "fig10", "no_transfer") for t in ("random",)]),
+    ("Q starts at 0, and only the goal gives a reward", [CONST(0)]),
+    ("Ties matter only when Q starts at 0", [CONST(0)]),
     ("It reaches the goal in 82 % of its 2,000 episodes, and its c_2000 is 0.305",
      [success(BASE, "fig10", "no_transfer"), CONST(2000), mean(BASE, "fig10", "no_transfer")]),
     ("It reaches the goal in 6.8 % of its episodes, and its c_2000 is 0.042",
@@ -113,17 +159,19 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("(0.172, against 0.211 to 0.229 for the others)",
      [mean(TIES, "fig10", "L0"), min(mean(TIES, "fig10", m) for m in TRANSFER if m != "L0"),
       max(mean(TIES, "fig10", m) for m in TRANSFER if m != "L0")]),
-    ("The generalized policy stays the best (0.229)", [mean(TIES, "fig10", "generalized")]),
-    ("L25 0.103 is now below L50 0.107 and\n    L100 0.109", [mean(TIES, "fig12", m) for m in ("L25", "L50", "L100")]),
+    ("L25 0.103 is now below L50 0.107 and L100 0.109", [mean(TIES, "fig12", m) for m in ("L25", "L50", "L100")]),
+    ("Optimistic Q (`q_init = 1`)", [CONST(1)]),
     ("to c_2000 ≈ 0.1", [max(mean(QINIT, "fig10", m) for m in QINIT["fig10"])]),
     ("m + 1 policies", [CONST(1)]),
     ("Δτ = 0.005 per episode. At episode 2000,\nτ = 10, so two policies whose W differ by 0.1 are chosen in the ratio e^1 ≈ 2.7",
      [CONST(0.005), CONST(2000), CONST(10), CONST(0.1), CONST(1), CONST(2.718)]),
     ("(L0 0.303 > L25 0.273 > L50 0.255 > L100 0.249)", [mean(BASE, "fig10", m) for m in LIBRARIES]),
-    ("so it shows Δτ = 0.05 sufficient for the flips below", [CONST(0.05)]),
-    ("With Δτ = 0.05, every transfer method beats no transfer (L25 0.345)", [CONST(0.05), mean(DTAU, "fig10", "L25")]),
+    ("With Δτ = 0.05 alone, every transfer method beats no transfer (L25 0.345)", [CONST(0.05), mean(DTAU, "fig10", "L25")]),
     ("(L100 0.317 is)", [mean(DTAU, "fig10", "L100")]),
-    ("0.346 against L25 0.345", [mean(DTAU, "fig10", "generalized"), mean(DTAU, "fig10", "L25")]),
+    ("(0.346 against L25 0.345)", [mean(DTAU, "fig10", "generalized"), mean(DTAU, "fig10", "L25")]),
+    ("Δτ = 0.05 raises the smallest c_2000 lead over no transfer by\n  +0.009 [+0.008, +0.010]",
+     [CONST(0.05), DTAU_ALONE.estimate, DTAU_ALONE.low, DTAU_ALONE.high]),
+    ("on every one of the 15 targets", [DTAU_ALONE.positive]),
     ('"Δτ = 0.005" is what', [CONST(0.005)]),
     ("With the reward 1 at the goal\nand 0 elsewhere, the rewards of an episode add up to 1",
      [CONST(1), CONST(0), CONST(1)]),
@@ -131,56 +179,78 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
                                  max(success(BASE, "fig10", m) for m in TRANSFER), success(BASE, "fig10", "no_transfer")]),
     ("the weakest transfer method (90.1 %)", [success(BASE, "fig10", "L0")]),
     ("(94.3 % against the generalized policy's\n  92.5 %)", [success(BASE, "fig10", "L100"), success(BASE, "fig10", "generalized")]),
-    ("The same holds in 20 of the 21 runs", [L100_BEST, len(RUNS)]),
-    ("holds\n  in all 21 runs on Fig. 12", [verdicts(BEST_12).count("holds")]),
-    ("On Fig. 10 it holds in 20 of them", [verdicts(BEST_10).count("holds")]),
-    ("with Δτ = 0.05 it becomes too\n  close to call", [CONST(0.05)]),
-    ("holds in all 21 runs on\n  both maps", [min(verdicts(EARLY[0]).count("holds"), verdicts(EARLY[1]).count("holds"))]),
-    ("fails in every run,\n  the ten placements included: 96-100 % of the episodes after the 10th",
-     [min(max(shares(n)) for n in RUNS.values()), max(max(shares(n)) for n in RUNS.values())]),
-    ("With 15 targets × 100 executions the libraries' c_2000 differences, 0.003-0.024,",
-     [CONST(15), CONST(100), min(min(gaps(BASE, f)) for f in ("fig10", "fig12")),
-      max(max(gaps(BASE, f)) for f in ("fig10", "fig12"))]),
+    ("holds in none of the\n  11 runs with the shipped goals, on either map", [len(SHIPPED)]),
+    ("**4. Over the 11 runs with the shipped goals** (the baseline and the 10 choices)", [len(SHIPPED), CONST(len(VARIANTS))]),
+    ("holds in all 11 on both\n  maps and on both readings",
+     [min(shipped_holding(t, r)[0] for t in EARLY for r in READINGS)]),
+    ("holds in 8 of the\n  11 on Fig. 10 and 10 of the 11 on Fig. 12", [*shipped_holding(BEST_10), *shipped_holding(BEST_12)]),
+    ("declared margin of 0.01 on the gain over the declared windows after episode 10",
+     [claim(BASE, ALIKE).margin, CONST(10)]),
+    ("(the largest TOST p-value is 1.0) and in 9 of the 11 runs",
+     [claim(BASE, ALIKE).value, verdicts(ALIKE, SHIPPED).count("does not hold"), len(SHIPPED)]),
+    ("the libraries' c_2000 are within\n  0.0057 of each other", [max(gaps(QINIT, "fig10"))]),
     ("(1000 instead of 200) and\n  its ε (0.01)", [CONST(1000), CONST(200), CONST(0.01)]),
     ("Each moves c_2000 by at most 0.002",
      [max(moved(n) for n in ("knowledge.ties=reverse", "knowledge.own_iterations=1000", "knowledge.epsilon=0.01"))]),
-    ("moves c_2000 by at most 0.0004 and changes no verdict", [moved("knowledge.step=line-search")]),
+    ("moves c_2000 by at most 0.0004", [moved("knowledge.step=line-search")]),
     ("after 200 iterations", [CONST(200)]),
-    ("lowers the libraries' c_2000 on Fig. 10 by 0.032, 0.027, 0.016 and 0.010 (L0, L25, L50, L100)",
+    ("lowers the libraries' c_2000 on Fig. 10 by 0.032, 0.027, 0.016 and 0.010 (L0, L25, L50,\n  L100)",
      [mean(BASE, "fig10", m) - mean(UNDISC, "fig10", m) for m in LIBRARIES]),
     ("and on Fig. 12 by 0.022, 0.015, 0.008 and 0.004", [mean(BASE, "fig12", m) - mean(UNDISC, "fig12", m) for m in LIBRARIES]),
-    ("raises the Fig. 10 c_2000 of L25, L50 and L100 by 0.01-0.02",
+    ("raises the Fig. 10 c_2000 of L25, L50 and L100\n  by 0.01-0.02",
      [min(mean(EXIST, "fig10", m) - mean(BASE, "fig10", m) for m in ("L25", "L50", "L100")),
       max(mean(EXIST, "fig10", m) - mean(BASE, "fig10", m) for m in ("L25", "L50", "L100"))]),
     ("(|L50| = 5.5)", [EXIST["sizes"]["L50"]]),
-    ("Over 10 random placements", [CONST(len(PLACEMENTS))]),
-    ("in\n9 of the 10", [verdicts(AVERAGE_12, PLACEMENTS).count("holds"), len(PLACEMENTS)]),
-    ("|L25| = 1.75-3.75 and |L50| = 8.75-11, against the paper's 5 and 11. Our shipped goals give\n  4.25 and 10.25",
+    ("Over the 30 random placements", [len(PLACEMENTS)]),
+    ("c_2000 lead over a library is +0.0172 [+0.0152, +0.0195] on fv2006 and +0.0218 [+0.0190,\n  +0.0247] on newdomain, "
+     "positive in 30 of 30 placements on both maps",
+     [*pooled(BEST_10)[:3], *pooled(BEST_12)[:3], min(pooled(BEST_10)[3], pooled(BEST_12)[3]), len(PLACEMENTS)]),
+    ("method over no transfer is -0.0524 [-0.0549, -0.0497], and L0's smallest deficit -0.0565\n  [-0.0595, -0.0530]",
+     [*pooled(AVERAGE_10)[:3], *pooled(WEAKEST)[:3]]),
+    ("pooled +0.0073 [+0.0047, +0.0099] (positive in 26 of 30 placements; it holds in 12 of the 30\n  alone",
+     [*pooled(AVERAGE_12), len(PLACEMENTS), verdicts(AVERAGE_12, PLACEMENTS).count("holds"), len(PLACEMENTS)]),
+    ("|L25| = 2-4.25 and\n  |L50| = 7-11.5, against the paper's 5 and 11; our shipped goals give 4.25 and 10.25",
      [min(n["sizes"]["L25"] for n in PLACEMENTS), max(n["sizes"]["L25"] for n in PLACEMENTS),
       min(n["sizes"]["L50"] for n in PLACEMENTS), max(n["sizes"]["L50"] for n in PLACEMENTS), CONST(5), CONST(11),
       BASE["sizes"]["L25"], BASE["sizes"]["L50"]]),
-    ("margins of 0.01 or less", [max(abs(c[4]) for c in BASE["claims"] if c[0] in FIG11.values())]),
-    ('"generalized best for every n" holds in 1 of 10', [verdicts(FIG11["generalized best"], PLACEMENTS).count("holds"),
-                                                       len(PLACEMENTS)]),
-    ("holds in 2 of 10 (5 do not hold, 3 unclear)", rises()),
+    ("the sizes claim holds in 2 of the 30 placements",
+     [verdicts(SIZES, PLACEMENTS).count("holds"), len(PLACEMENTS)]),
+    ("margins of 0.01 or less", [max(abs(claim(BASE, t).value) for t in FIG11.values())]),
+    ('"generalized best for every n" holds in 13 of\n  30 (16 unclear, 1 does not hold)',
+     [*counts(FIG11["generalized best"])[:2], counts(FIG11["generalized best"])[3], counts(FIG11["generalized best"])[2]]),
+    ("(27 do not hold, 3 unclear)", [counts(FIG11["rises"])[2], counts(FIG11["rises"])[3]]),
 ]
 
 README_QUOTES: list[tuple[str, list[float]]] = [
-    ("fv2006 (c_2000 0.327 against at most 0.303) and on the new map (0.200 against 0.180)",
+    ("fv2006 (c_2000 0.327 against at most 0.303) and on the new map (0.200\nagainst 0.180)",
      [mean(SUMMARY, "fig10", "generalized"), max(mean(SUMMARY, "fig10", m) for m in LIBRARIES),
       mean(SUMMARY, "fig12", "generalized"), max(mean(SUMMARY, "fig12", m) for m in LIBRARIES)]),
-    ("10 implementation choices changed one at a time, and 10 random goal placements", [CONST(len(VARIANTS)),
-                                                                                         CONST(len(PLACEMENTS))]),
-    ("The one\nexception is Δτ = 0.05", [CONST(0.05)]),
-    ("in each of those 21 paper-scale runs", [min(verdicts(EARLY[0]).count("holds"), verdicts(EARLY[1]).count("holds"))]),
-    ("(100 executions per point)", [CONST(100)]),
-    ("after episode 10 the most different pair", [CONST(10)]),
+    ("10 implementation choices\nchanged one at a time, and 30 random goal placements", [CONST(len(VARIANTS)),
+                                                                                        CONST(len(PLACEMENTS))]),
+    ("(16 runs with 20 library orderings,", [len(DESIGN), CONST(20)]),
+    ("holds in 8 of the 11 runs on\nfv2006 and in 10 of the 11 on the new map",
+     [*shipped_holding(BEST_10), *shipped_holding(BEST_12)]),
+    ("(c_10) in all 11, on both maps and both readings (100\nexecutions per point)",
+     [min(shipped_holding(t, r)[0] for t in EARLY for r in READINGS), CONST(100)]),
     ("20 executions per point", [CONST(20)]),
+    ("only when Q starts at 0", [CONST(0)]),
+    ("Over the 30 placements", [len(PLACEMENTS)]),
+    ("(positive in 30 of 30 placements)", [min(pooled(BEST_10)[3], pooled(BEST_12)[3]), len(PLACEMENTS)]),
     ("(it reaches the goal in 82 % of its episodes)", [success(SUMMARY, "fig10", "no_transfer")]),
     ("(it\n  reaches the goal in 7 % of its episodes)", [success(TIES, "fig10", "no_transfer")]),
-    ("is told apart at 96-100 % of the episodes (every pair at 90 % or more at our\ndefaults)",
-     [min(max(shares(n)) for n in RUNS.values()), max(max(shares(n)) for n in RUNS.values()), min(shares(BASE))]),
 ]
+
+
+def test_no_run_with_the_shipped_goals_finds_the_generalized_policy_best_on_the_success_rate():
+    """why.md: on the success rate "the generalized policy is best on average" "holds in none"."""
+    assert shipped_holding(BEST_10, SUCCESS)[0] == shipped_holding(BEST_12, SUCCESS)[0] == 0
+
+
+def test_the_readmes_placement_sentence_agrees_with_the_data():
+    """"the first two failing claims below fail in every placement"."""
+    for text in (AVERAGE_10, WEAKEST):
+        assert verdicts(text, PLACEMENTS) == ["does not hold"] * len(PLACEMENTS)
+    assert max(pooled(AVERAGE_10)[2], pooled(WEAKEST)[2]) < 0
 
 
 def findings() -> str:
@@ -250,6 +320,13 @@ def problems(text: str, quotes: list[tuple[str, list[float]]]) -> list[str]:
                                                 ("README findings", findings(), README_QUOTES)])
 def test_every_number_quoted_in_the_prose_agrees_with_the_data(name, text, quotes):
     assert problems(text, quotes) == [], name
+
+
+def test_optimistic_q_gives_no_transfer_the_same_gain_under_either_tie_rule():
+    """why.md quotes one no-transfer c_2000 for q_init = 1 "under either rule"."""
+    values = [factorial_mean({"learning.q_init": "1.0", "learning.ties": t}, "fig10", "no_transfer")
+              for t in LEVELS["learning.ties"]]
+    assert len({round(v, 3) for v in values}) == 1
 
 
 def test_a_wrong_or_unchecked_number_fails():

@@ -1,6 +1,7 @@
-"""The causal sentences of why.md and the README claim only what the committed one-at-a-time
-study shows: the switches they name as sufficient are exactly the variants of
-docs/sensitivity/sensitivity.json that flip the claim to "holds"."""
+"""The causal sentences of why.md and the README claim only what the committed factorial study
+shows: the switches they name as sufficient for a flip are exactly the factorial design's
+(docs/sensitivity/factorial/sensitivity.json: changing that switch alone changes the verdict),
+and "none is necessary" is said only where no switch is."""
 
 from __future__ import annotations
 
@@ -9,11 +10,11 @@ from pathlib import Path
 
 import pytest
 
-from absprob.experiments.factorial_study import claim_rows, sufficient_switches, switch_list
+from absprob.experiments.factorial_study import design_runs, flip_sets, switch_list
 
 ROOT = Path(__file__).resolve().parents[2]
 AVERAGE = "Fig. 10: every transfer method beats no transfer on average (c_2000)"
-WEAKEST = "Fig. 10: L0 is the weakest transfer method"
+WEAKEST = "Fig. 10: L0 is the weakest transfer method (c_2000)"
 
 
 def _text(path: Path) -> str:
@@ -21,31 +22,30 @@ def _text(path: Path) -> str:
 
 
 @pytest.fixture(scope="module")
-def done():
-    return json.loads((ROOT / "docs" / "sensitivity" / "sensitivity.json").read_text(encoding="utf-8"))["runs"]
+def flips():
+    data = json.loads((ROOT / "docs" / "sensitivity" / "factorial" / "sensitivity.json").read_text(encoding="utf-8"))
+    levels = data["factorial"]["levels"]
+    runs = design_runs(data["runs"], levels)
+    return {claim: flip_sets(runs, levels, claim) for claim in (AVERAGE, WEAKEST)}
 
 
-def _flips_to_holds(done, claim):
-    switches = sufficient_switches(done, claim)
-    runs = {r["name"]: r for r in done}
-    assert switches and all(claim_rows(runs[s])[claim][1] == "holds" for s in switches)
-    assert claim_rows(done[0])[claim][1] == "does not hold"
-    return switches
+def _sufficient(flips, claim) -> str:
+    found = flips[claim]
+    assert found["baseline"] == "does not hold" and found["sufficient"] and found["necessary"] == []
+    order = ("learning.ties=first", "learning.q_init=1.0", "learning.delta_tau=0.05", "learning.reuse_score=undiscounted")
+    return switch_list(sorted(found["sufficient"], key=order.index))
 
 
-def test_why_names_exactly_the_sufficient_switches(done):
+def test_why_names_exactly_the_sufficient_switches(flips):
     text = _text(ROOT / "docs" / "reproduction" / "why.md")
-    average, weakest = _flips_to_holds(done, AVERAGE), _flips_to_holds(done, WEAKEST)
-    assert (f'"Every transfer method beats no transfer on average" holds under each of {switch_list(average)}; '
-            f'"L0 is the weakest transfer method" holds under each of {switch_list(weakest)}.') in text
-    assert "single choice explains" not in text and "That is why" not in text
-    # "sufficient to make both hold, and so is optimistic Q": both switches flip both claims
-    assert {"learning.ties=first", "learning.q_init=1.0"} <= set(average) & set(weakest)
+    assert (f"The first claim changes its verdict at 13 of the 15 other combinations: {_sufficient(flips, AVERAGE)} "
+            "are each sufficient, and none is necessary.") in text
+    assert f"The second changes at 13 too: {_sufficient(flips, WEAKEST)} are each sufficient, and none is necessary." in text
+    assert "single choice explains" not in text and "That is why" not in text and "the cause of" not in text
 
 
-def test_readme_names_exactly_the_sufficient_switches(done):
+def test_readme_names_exactly_the_sufficient_switches(flips):
     text = _text(ROOT / "README.md")
-    average, weakest = _flips_to_holds(done, AVERAGE), _flips_to_holds(done, WEAKEST)
-    assert (f"{switch_list(average)} each make the first hold, {switch_list(weakest)} each make the second hold."
-            in text)
+    assert (f"{_sufficient(flips, AVERAGE)} are each sufficient to make the first hold, and "
+            f"{_sufficient(flips, WEAKEST)} the second; none is necessary" in text)
     assert "finds the cause" not in text
