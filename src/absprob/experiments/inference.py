@@ -171,11 +171,11 @@ def _draw_target_values(data: _Layout, targets: np.ndarray, rng: np.random.Gener
     """[B, T] per-target values of B resamples: the drawn ``targets`` [B, T], within each the
     orderings (``orderings`` [B, T, O] given, or drawn), within each the executions.
 
-    Where every target has as many orderings, or every ordering as many executions, the draws
-    take numpy's scalar-bound path (the same random stream as the per-element bounds, faster)
-    and skip the masking of padded slots."""
+    Where every target has all the orderings, their draw takes numpy's scalar-bound path (the
+    same random stream as per-element bounds that are all equal, and faster); where moreover
+    every ordering has all N executions, so does the executions' draw, and no slot is masked."""
     O_t = data.orderings[targets]  # [B, T]
-    T_all, width, N = data.values.shape
+    _, width, N = data.values.shape
     all_orderings = bool((data.orderings == width).all())
     if orderings is None:
         high = width if all_orderings else O_t[..., None]

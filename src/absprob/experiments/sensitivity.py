@@ -435,10 +435,9 @@ def _nested_factorial(out: Path) -> list[str]:
         return []
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-        levels, done = data["factorial"]["levels"], data["runs"]
+        section = factorial_section(data["runs"], data["factorial"]["levels"])
     except (ValueError, KeyError, TypeError) as error:
-        raise FileFormatError(f"{path}: not a factorial study's sensitivity.json ({error})") from None
-    section = factorial_section(done, levels)
+        raise FileFormatError(f"{path}: not a factorial study's sensitivity.json ({error!r})") from None
     section[1] += f" (the study in [`{NESTED_FACTORIAL}/`]({NESTED_FACTORIAL}/SENSITIVITY.md))"
     return section
 
