@@ -22,7 +22,7 @@ def test_per_target_values_average_to_the_reports_deciding_quantity(tmp_path):
     write_report(run, tmp_path)
     claims = {c.key: c.value for c in read_claims(json.loads((tmp_path / "summary.json").read_text()))}
     values = deciding_values(run)
-    assert set(values) == {
+    gain = {
         "Fig. 10: every transfer method beats no transfer early (c_10)",
         "Fig. 10: every transfer method beats no transfer on average (c_40)",
         "Fig. 10: the generalized policy is best on average (c_40)",
@@ -32,6 +32,7 @@ def test_per_target_values_average_to_the_reports_deciding_quantity(tmp_path):
         "Fig. 12: every transfer method beats no transfer on average (c_40)",
         "Fig. 12: the generalized policy is best on average (c_40)",
     }  # Fig. 12 here lacks L50 and L100
+    assert set(values) == gain | {f"{claim} [success rate]" for claim in gain}
     for claim, entry in values.items():
         per_target = entry["per_target"]
         assert sorted(per_target) == list(config.fig10.targets if claim.startswith("Fig. 10") else config.fig12.targets)

@@ -10,6 +10,9 @@ ordering's mean over its executions; no transfer uses no knowledge, so its mean 
 executions stands for every ordering). Its mean over targets and orderings is the claim's
 deciding quantity of the run when the executions are spread evenly over the orderings.
 
+Both readings: the gain (c_K, or c_10 early) and the success rate (the share of all episodes
+that reached the goal, or of the first 10 over the declared window [1, 10]).
+
 Claims whose deciding quantity is not a per-target difference (an episode number, a share of
 tests, Fig. 11's single target) have no entry.
 """
@@ -21,28 +24,49 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from .claims import GAIN, READINGS
 from .config import GENERALIZED, NO_TRANSFER
 from .extra_methods import paper_only
 from .runner import RunSummary
+from .store import CellResult
 
 EARLY = 10  # "early": c_10, as in the report
 
 
-def ordering_means(run: RunSummary, experiment: str, at: int | None) -> dict[str, dict[str, list[float]]]:
-    """method → target → per ordering the mean over its executions of c_at (c_K when None)."""
+def _cell_total(result: CellResult, reading: str, at: int | None) -> tuple[float, int] | None:
+    """(sum over the cell's executions, their count) of c_at (c_K when None) on the gain, or of
+    the share of successes over all episodes (``at`` None) or over the window [1, at]; None when
+    the cell kept no such window."""
+    if reading == GAIN:
+        value = result.mean[-1] if at is None else result.mean[at - 1]
+        return float(value) * result.count, result.count
+    if at is None:
+        return float(result.success.sum()), len(result.success)
+    windows = [tuple(w) for w in np.asarray(result.windows).tolist()]
+    if (1, at) not in windows:
+        return None
+    column = result.window_success[:, windows.index((1, at))]
+    return float(column.sum()), len(column)
+
+
+def ordering_means(run: RunSummary, experiment: str, at: int | None,
+                   reading: str = GAIN) -> dict[str, dict[str, list[float]]] | None:
+    """method → target → per ordering the mean over its executions of c_at (c_K when None), or
+    of the success rate; None when a cell lacks the success rate's window [1, at]."""
     sums: dict[tuple[str, str, int], list[float]] = defaultdict(lambda: [0.0, 0.0])
     for cell, result in run.results.items():
         if cell.experiment != experiment:
             continue
-        value = result.mean[-1] if at is None else result.mean[at - 1]
+        total = _cell_total(result, reading, at)
+        if total is None:
+            return None
         acc = sums[(cell.method, cell.target, cell.ordering)]
-        acc[0] += float(value) * result.count
-        acc[1] += result.count
+        acc[0] += total[0]
+        acc[1] += total[1]
     out: dict[str, dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
-    for (method, target, _), (total, count) in sorted(sums.items()):  # orderings in index order
-        out[method][target].append(total / count)
+    for (method, target, _), (total_sum, count) in sorted(sums.items()):  # orderings in index order
+        out[method][target].append(total_sum / count)
     return out
-
 
 
 def _difference(means: Mapping[str, Mapping[str, list[float]]], method: str, comparator: str) -> dict[str, list[float]]:
@@ -67,7 +91,16 @@ def _smallest(means, pairs: list[tuple[str, str]]) -> dict[str, Any]:
 
 def deciding_values(run: RunSummary) -> dict[str, dict[str, Any]]:
     """claim → {method, comparator, per_target: target → per-ordering differences} for every claim
-    of Fig. 10 and 12 whose deciding quantity is a per-target difference."""
+    of Fig. 10 and 12 whose deciding quantity is a per-target difference, on both readings (a
+    claim's key names the success-rate reading as the report's claims do)."""
+    out: dict[str, dict[str, Any]] = {}
+    for reading in READINGS:
+        suffix = "" if reading == GAIN else f" [{reading}]"
+        out.update({claim + suffix: entry for claim, entry in _reading_values(run, reading).items()})
+    return out
+
+
+def _reading_values(run: RunSummary, reading: str) -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
     config = run.config
     for experiment, name in (("10", "Fig. 10"), ("12", "Fig. 12")):
@@ -76,11 +109,13 @@ def deciding_values(run: RunSummary) -> dict[str, dict[str, Any]]:
         exp = paper_only(getattr(config, f"fig{experiment}"))  # the claims judge the paper's methods
         K = config.learning.episodes
         methods = list(exp.methods)
-        final = ordering_means(run, experiment, None)
+        final = ordering_means(run, experiment, None, reading)
+        if final is None:  # never: every cell has its final gain and success rate
+            continue
+        early = ordering_means(run, experiment, EARLY, reading) if K >= EARLY else None
         transfer = [m for m in methods if m != NO_TRANSFER]
         if NO_TRANSFER in methods and transfer:
-            if K >= EARLY:
-                early = ordering_means(run, experiment, EARLY)
+            if early is not None:
                 out[f"{name}: every transfer method beats no transfer early (c_{EARLY})"] = _smallest(
                     early, [(m, NO_TRANSFER) for m in transfer])
             out[f"{name}: every transfer method beats no transfer on average (c_{K})"] = _smallest(
@@ -92,9 +127,8 @@ def deciding_values(run: RunSummary) -> dict[str, dict[str, Any]]:
                 "method": GENERALIZED, "comparator": best, "per_target": _difference(final, GENERALIZED, best)}
         if name == "Fig. 10" and "L0" in methods and len(transfer) > 1:
             others = [(m, "L0") for m in transfer if m != "L0"]
-            if K >= EARLY:
-                out[f"Fig. 10: L0 is the weakest transfer method (c_{EARLY})"] = _smallest(
-                    ordering_means(run, experiment, EARLY), others)
+            if early is not None:
+                out[f"Fig. 10: L0 is the weakest transfer method (c_{EARLY})"] = _smallest(early, others)
             out[f"Fig. 10: L0 is the weakest transfer method (c_{K})"] = _smallest(final, others)
         if name == "Fig. 12" and all(m in methods for m in ("L25", "L50", "L100")):
             out["Fig. 12: L25 slightly better than L50 and L100"] = _smallest(
