@@ -148,7 +148,7 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("its interaction with `q_init = 1`\n  is -0.091 [-0.107, -0.074], positive on 0 of 15",
      [CONST(1), TIES_QINIT.estimate, TIES_QINIT.low, TIES_QINIT.high, TIES_QINIT.positive, len(TIES_QINIT.per_target)]),
     ("no transfer's c_2000 is 0.084 under either rule",
-     [factorial_mean({"learning.q_init": "1.0", "learning.ties": t}, "fig10", "no_transfer") for t in ("random",)]),
+     [factorial_mean({"learning.q_init": "1.0"}, "fig10", "no_transfer")]),
     ("Q starts at 0, and only the goal gives a reward", [CONST(0)]),
     ("Ties matter only when Q starts at 0", [CONST(0)]),
     ("It reaches the goal in 82 % of its 2,000 episodes, and its c_2000 is 0.305",

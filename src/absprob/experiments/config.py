@@ -56,7 +56,7 @@ from .kinds import (  # noqa: F401  (the paper's experiment records, re-exported
     user_title,
 )
 
-EXPERIMENTS = ("10", "11", "12", "sizes")
+EXPERIMENTS = tuple(PAPER)  # "10", "11", "12", "sizes"
 SCALES = ("quick", "paper")
 DEFAULT_SCALE = "quick"
 """The scale of a run that names none (the command line's, and a configuration file's without ``scale``)."""
@@ -297,9 +297,8 @@ class ReproductionConfig:
         tables: those run (listed in ``experiments``), or all with ``run_only=False``."""
         out = [Experiment(name, KINDS[kind], getattr(self, key), key, title) for name, (key, kind, title) in PAPER.items()]
         out += [Experiment(d.name, KINDS[d.kind], d.record, f"experiment.{d.name}", user_title(d.name))
-                for d in self.experiment]
-        return sorted((e for e in out if not run_only or e.name in self.experiments),
-                      key=lambda e: self.names().index(e.name))
+                for d in self.experiment]  # already in the order of names()
+        return [e for e in out if not run_only or e.name in self.experiments]
 
     def experiment_named(self, name: str) -> Experiment:
         """The experiment of that name (KeyError if the configuration declares none)."""
