@@ -37,6 +37,13 @@ def first_run(tmp_path_factory):
     return out, reproduce(tiny_config(), out, jobs=1, progress=False)
 
 
+@pytest.fixture(scope="module")
+def first_report(first_run):
+    """REPORT.md of the first run, written once into its folder (beside its summary.json)."""
+    out, run = first_run
+    return write_report(run, out)
+
+
 def test_results_at_the_defaults_match_the_recorded_digest(first_run):
     # the digest of every cell's arrays (mean, m2, final, steps, in cell order) of the tiny
     # configuration at the defaults (script: reproduce(tiny_config(), out, jobs=1), then sha256
@@ -53,9 +60,9 @@ def test_results_at_the_defaults_match_the_recorded_digest(first_run):
     assert digest.hexdigest() == "82bb2e6ee47fed0402adac717407d1d9d27ed2067f23f083a9ab773545a8ab9b"
 
 
-def test_end_to_end_files_and_report_numbers(first_run):
+def test_end_to_end_files_and_report_numbers(first_run, first_report):
     out, run = first_run
-    report = write_report(run, out)
+    report = first_report
     assert run.computed == len(run.results) and run.reused == 0
     for name in ("fig10", "fig11", "fig12", "sizes", "fig8_map", "fig9_map"):
         assert (out / "figures" / f"{name}.png").stat().st_size > 1000, name
@@ -194,7 +201,7 @@ def test_defaults_unchanged_bit_for_bit(first_run):
     assert float(first_run[1].results[cells[0]].final[0]) == 0.09876720704215725  # fig10/L0/n3/o0/T1/b0
 
 
-def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run):
+def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run, first_report):
     from absprob.experiments.runner import cell_job_args, compiled, learn_job
     from absprob.learning import LearningConfig, run_learning
     from absprob.policies import AbstractPolicy
