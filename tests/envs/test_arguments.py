@@ -42,6 +42,12 @@ def test_a_picture_beyond_the_machines_memory_is_refused(monkeypatch):
     NavigationEnv(cell_pixels=100)  # 45 MB: fits
 
 
+@pytest.mark.parametrize("mode", ["rgb", "RGB_ARRAY", 1, np.array([1, 2]), ["ansi"]])
+def test_render_mode_must_be_one_of_the_modes(mode):
+    with pytest.raises(ParameterError, match=r"^render_mode = .* is not supported \(the modes are "):
+        NavigationEnv(map="fv2006", goal="S1", render_mode=mode)
+
+
 @pytest.mark.parametrize("value", ["no", "yes", 2, 0, 1, None, 1.0])
 def test_existential_must_be_a_bool(value):
     with pytest.raises(ParameterError, match=f"existential = {value!r} must be True or False"):

@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..checks import CELL_PIXELS, check_memory, picture_bytes
+from ..checks import CELL_PIXELS, check_memory, picture_bytes, shown
 from ..errors import AbsprobError, ParameterError
 from ..tasks import CompiledTask
 
@@ -38,9 +38,9 @@ class TabularTaskEnv(gym.Env):
 
     def _setup(self, task: CompiledTask, max_steps: int, render_mode: str | None) -> None:
         check_whole("max_steps", max_steps, 1)
-        if render_mode is not None and render_mode not in RENDER_MODES:
+        if render_mode is not None and (not isinstance(render_mode, str) or render_mode not in RENDER_MODES):
             modes = ", ".join(RENDER_MODES)
-            raise ParameterError(f"render_mode = {render_mode!r} is not supported (the modes are {modes}, or None)")
+            raise ParameterError(f"render_mode = {shown(render_mode)} is not supported (the modes are {modes}, or None)")
         self.task = task
         self.max_steps = int(max_steps)
         self.render_mode = render_mode
