@@ -159,6 +159,16 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     # π ← uniform over A_ab(σ) for every σ
     pi = epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
 
+    # π_{α,ε} of every row for a given α*: its ε/k part is the same in every iteration
+    actions = mask.sum(axis=1, keepdims=True)
+    soft = np.divide(epsilon * mask, actions, out=np.zeros(mask.shape), where=actions > 0)
+    acting = np.flatnonzero(actions[:, 0] > 0)
+
+    def targets(alpha_star: np.ndarray) -> np.ndarray:  # epsilon_greedy(mask, alpha_star, epsilon), bit for bit
+        target = soft.copy()
+        target[acting, alpha_star[acting]] += 1.0 - epsilon
+        return target
+
     batch = TaskBatch(tasks) if iteration == "compiled" else None
     fuse = epsilon if config.step == "paper" else None  # the paper rule takes the gradient of every evaluation
 
@@ -186,7 +196,7 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
             alpha_star = scores.shape[1] - 1 - np.argmax(scores[:, ::-1], axis=1)
         else:
             alpha_star = np.argmax(scores, axis=1)
-        target = epsilon_greedy(mask, alpha_star, epsilon)
+        target = targets(alpha_star)
         # the derivative towards the targets; summed exactly, so it does not depend on the order of
         # the registry's ids (which follows the order tasks were compiled in, process by process)
         gap = math.fsum(G[visited, alpha_star[visited]])

@@ -21,8 +21,11 @@ import numpy as np
 from numba import njit
 
 from ..tasks import CompiledTask
-from . import kernels, lapack
+from . import bandlu, kernels, lapack
 from .evaluation import Evaluation, layout, solve_sparse
+
+
+_CALLED = False
 
 
 class TaskBatch:
@@ -71,20 +74,32 @@ class TaskBatch:
             cat([t.T.data for t in self.tasks]),
         )
         self.sparse = [j for j, lay in enumerate(lays) if not lay.banded]
+        self.compiled_lu = np.array([lay.banded and bandlu.unblocked(lay.kl, lay.ku) for lay in lays]) & (
+            bandlu.matches_lapack() if any(lay.banded for lay in lays) else False)
+        """Per task: factorised by planning.bandlu (LAPACK's numbers, checked on this machine) or by LAPACK."""
+        self.workspace = (np.empty(max([t.n_states * lay.kl for t, lay in zip(self.tasks, lays)] + [1]), dtype=np.int64),
+                          np.empty(max([t.n_states for t in self.tasks] + [1]), dtype=np.int64),
+                          np.empty(max([t.n_states * (lay.kl + lay.ku) for t, lay in zip(self.tasks, lays)] + [1]),
+                                   dtype=np.int64),
+                          np.empty(max([t.n_states for t in self.tasks] + [1]), dtype=np.int64))
+        """Where bandlu.factor records the factors' non-zeros (sized for the largest task)."""
         self._fused: tuple[list[Evaluation], np.ndarray, np.ndarray] | None = None
 
     def evaluate(self, matrix: np.ndarray, epsilon: float | None = None) -> list[Evaluation]:
         """V, C, W of the policy matrix on every task; with ``epsilon``, Σ_j G_j and the
         occupancy at this policy as well, kept for :meth:`gradient` of these evaluations."""
         n_sigma, n_alpha = matrix.shape
-        if not iteration.signatures:  # the first call in this process: compiled, or loaded from numba's cache
-            first_use_notice()
+        global _CALLED
+        if not _CALLED:  # the first call in this process: compiled, or loaded from numba's cache
+            _CALLED = True  # (a flag: the dispatcher's signatures property costs 0.1 ms a call)
+            if not iteration.signatures:
+                first_use_notice()
         fuse = epsilon is not None and not self.sparse
         V, C = np.empty(self.state_ptr[-1]), np.empty(self.state_ptr[-1])
         data = np.empty(self.pack[4][-1])
         G, occupancy = np.zeros(n_sigma * n_alpha), np.zeros(n_sigma)
         info = iteration(matrix, self.pack, lapack.DGBTRF, lapack.DGBTRS, 0.0 if epsilon is None else epsilon, fuse,
-                         V, C, data, G, occupancy)
+                         V, C, data, G, occupancy, self.compiled_lu, self.workspace)
         if info != 0:  # cannot happen for γ < 1 (the matrix is diagonally dominant)
             raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {info})")
         pattern_ptr = self.pack[4]
@@ -183,10 +198,11 @@ def _add_gradient(matrix, pack, j, epsilon, V, C, G, occupancy):
 
 
 @njit(cache=True)
-def iteration(matrix, pack, dgbtrf, dgbtrs, epsilon, with_gradient, V, C, data, G, occupancy):
+def iteration(matrix, pack, dgbtrf, dgbtrs, epsilon, with_gradient, V, C, data, G, occupancy, compiled_lu, workspace):
     """Every task's system; for the banded ones LU, V, C (and, with ``with_gradient``, G and
-    occupancy added in task order); the others' systems into ``data`` for SuperLU. Returns 0,
-    or the first non-zero info of dgbtrf."""
+    occupancy added in task order); the others' systems into ``data`` for SuperLU. A task
+    with ``compiled_lu[j]`` is factorised and solved by planning.bandlu (the same numbers),
+    the others by LAPACK. Returns 0, or the first non-zero info of dgbtrf."""
     (entry_ptr, ground_ptr, t_ptr, state_ptr, pattern_ptr, indptr_ptr, nnz_ptr, band_ptr, kl, ku, banded, n_moves,
      gamma, entry_sigma, alpha_id, entry_size, entry_state, ground_entry, ground_flat, terminal, sigma, actions_of,
      t_row, t_value, pattern_of_T, diagonal, band_row, band_col, order, R_ordered, b0_ordered, T_indptr, T_indices,
@@ -203,12 +219,20 @@ def iteration(matrix, pack, dgbtrf, dgbtrs, epsilon, with_gradient, V, C, data, 
         for k in range(p1 - p0):
             band[band_row[p0 + k] + ldab * band_col[p0 + k]] = values[k]
         piv = np.empty(n, dtype=np.int32)
-        info = lapack.gbtrf(dgbtrf, band, n, kl[j], ku[j], ldab, piv)
-        if info != 0:
-            return info
         x, y = R_ordered[s0:s1].copy(), b0_ordered[s0:s1].copy()
-        lapack.gbtrs(dgbtrs, plain, band, n, kl[j], ku[j], ldab, piv, x)
-        lapack.gbtrs(dgbtrs, transposed, band, n, kl[j], ku[j], ldab, piv, y)
+        if compiled_lu[j]:
+            l_pos, l_count, u_pos, u_count = workspace
+            info = bandlu.factor(band, n, kl[j], ku[j], ldab, piv, l_pos, l_count, u_pos, u_count)
+            if info != 0:
+                return info
+            bandlu.solve(band, n, kl[j], ku[j], ldab, piv, l_pos, l_count, u_pos, u_count, x)
+            bandlu.solve_transposed(band, n, kl[j], ku[j], ldab, piv, l_pos, l_count, u_pos, u_count, y)
+        else:
+            info = lapack.gbtrf(dgbtrf, band, n, kl[j], ku[j], ldab, piv)
+            if info != 0:
+                return info
+            lapack.gbtrs(dgbtrs, plain, band, n, kl[j], ku[j], ldab, piv, x)
+            lapack.gbtrs(dgbtrs, transposed, band, n, kl[j], ku[j], ldab, piv, y)
         for i in range(n):
             V[s0 + order[s0 + i]] = x[i]
             C[s0 + order[s0 + i]] = y[i]
