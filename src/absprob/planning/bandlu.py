@@ -86,11 +86,6 @@ def factor(band, n, kl, ku, ldab, piv, l_pos, l_count, u_pos, u_count):
             for c in range(ju - j + 1):
                 a, b = base + jp + c * step, base + c * step
                 band[a], band[b] = band[b], band[a]
-        for c in range(1, ju - j + 1):  # row j of U is final now: where it is non-zero, by column
-            if band[base + c * step] != 0.0:
-                i = j + c
-                u_pos[i * kv + u_count[i]] = j - (i - min(i, kv))
-                u_count[i] += 1
         l_count[j] = 0
         if km > 0:
             r = 1.0 / band[base]  # dscal by the pivot's reciprocal
@@ -99,19 +94,21 @@ def factor(band, n, kl, ku, ldab, piv, l_pos, l_count, u_pos, u_count):
                 if band[base + i] != 0.0:
                     l_pos[j * kl + l_count[j]] = i - 1
                     l_count[j] += 1
-            blocked = km & -16  # dger = an axpy per column: fused in blocks of 16, plain after
-            for c in range(1, ju - j + 1):
-                top = base + c * step
-                d = -band[top]
-                if d == 0.0:
-                    continue
-                for q in range(l_count[j]):
-                    i = l_pos[j * kl + q]
-                    at = top + 1 + i
-                    if i < blocked:
-                        band[at] = _fma(d, band[base + 1 + i], band[at])
-                    else:
-                        band[at] = band[at] + d * band[base + 1 + i]
+        blocked = km & -16  # dger = an axpy per column: fused in blocks of 16, plain after
+        for c in range(1, ju - j + 1):
+            top = base + c * step  # row j of column j+c, final now: recorded where non-zero
+            d = -band[top]
+            if d == 0.0:
+                continue
+            i = j + c
+            u_pos[i * kv + u_count[i]] = j - (i - min(i, kv))
+            u_count[i] += 1
+            for q in range(l_count[j]):
+                at = l_pos[j * kl + q]
+                if at < blocked:
+                    band[top + 1 + at] = _fma(d, band[base + 1 + at], band[top + 1 + at])
+                else:
+                    band[top + 1 + at] = band[top + 1 + at] + d * band[base + 1 + at]
     return 0
 
 
