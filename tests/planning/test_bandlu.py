@@ -132,3 +132,49 @@ def test_the_batch_uses_the_compiled_factorisation_where_it_matches():
     tasks = [compile_task(Task("fv2006", g)) for g in ("S2", "S5")]
     assert TaskBatch(tasks).compiled_lu.tolist() == [bandlu.matches_lapack()] * 2
     assert batch.iteration is not None
+
+
+def greedy_policies(task, n, seed):
+    from absprob.learning import LearningConfig
+    from absprob.learning.run import run_learning
+
+    return run_learning(task, None, LearningConfig(episodes=150), executions=n, seed=seed, threads=1).greedy_move_probabilities()
+
+
+@pytest.mark.parametrize("goal", ["T2", "T11"])
+def test_ground_values_are_evaluate_ground_policy_to_the_bit(goal):
+    from absprob.planning.evaluation import evaluate_ground_policy, ground_values
+
+    task = compile_task(Task("fv2006", goal))
+    P = greedy_policies(task, 12, seed=len(goal))
+    expected = np.array([evaluate_ground_policy(task, p).W for p in P])
+    assert np.array_equal(bits(ground_values(task, P)), bits(expected))
+
+
+def test_ground_values_falls_back_to_lapack_where_the_bits_could_differ(monkeypatch):
+    from absprob.planning.evaluation import evaluate_ground_policy, ground_values
+
+    task = compile_task(Task("fv2006", "T3"))
+    P = greedy_policies(task, 4, seed=0)
+    monkeypatch.setattr(bandlu, "matches_lapack", lambda: False)
+    assert np.array_equal(ground_values(task, P), [evaluate_ground_policy(task, p).W for p in P])
+    assert ground_values(task, P[:0]).shape == (0,)
+
+
+def test_ground_values_refuses_what_evaluate_ground_policy_refuses():
+    from absprob.errors import ParameterError
+    from absprob.planning.evaluation import ground_values
+
+    task = compile_task(Task("fv2006", "T3"))
+    P = greedy_policies(task, 3, seed=1)
+    with pytest.raises(ParameterError, match="shape"):
+        ground_values(task, P[0])
+    bad = P.copy()
+    row = int(np.flatnonzero(~task.terminal & task.avail.any(axis=1))[0])
+    bad[2, row] *= 0.5  # the third policy's row sums to 0.5
+    with pytest.raises(ParameterError, match="sum to 0.5"):
+        ground_values(task, bad)
+    bad = P.copy()
+    bad[1, row, int(np.flatnonzero(task.avail[row])[0])] = np.nan
+    with pytest.raises(ParameterError, match="finite"):
+        ground_values(task, bad)

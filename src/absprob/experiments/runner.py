@@ -23,7 +23,7 @@ from ..domains import domain_record, domain_source, require_domain
 from ..learning import LearningConfig, run_learning
 from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
-from ..planning.evaluation import evaluate, evaluate_ground_policy, optimal_values
+from ..planning.evaluation import evaluate, ground_values, optimal_values
 from ..planning.backoff import with_backoff
 from ..planning.library import build_library
 from ..policies import AbstractPolicy
@@ -110,7 +110,7 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
     result = run_learning(task, policy_set or None, config, executions=cell.executions, seed=seed, threads=1)
     c = cumulative_average(result.gains, axis=1)
     mean = c.mean(axis=0)
-    greedy = np.array([evaluate_ground_policy(task, P).W for P in result.greedy_move_probabilities()])
+    greedy = ground_values(task, result.greedy_move_probabilities())
     return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()),
                             result.reached.mean(axis=1), result.steps.mean(axis=1),
                             greedy / optimal_value(map_name, cell.target, gamma, existential, domain),

@@ -271,3 +271,37 @@ def matches_lapack() -> bool:
                                                                                        mine[1:2] + mine[3:])):
             return False
     return True
+
+
+@njit(cache=True)
+def ground_solutions(P, t_row, t_value, pattern_of_T, diagonal, gamma, n_pattern, band_row, band_col, n, kl, ku, order,
+                     R_ordered):
+    """V = (I - γT_P)^-1 R of each ground policy P[e] (flat move probabilities, goal rows zero)
+    of one banded task, [len(P), n]: the system as evaluation._system_values fills it (the
+    products added in the pattern's order from zero, then times -γ, then 1 on the diagonal),
+    then :func:`factor` and :func:`solve`."""
+    ldab = 2 * kl + ku + 1
+    out = np.empty((P.shape[0], n))
+    l_pos, l_count = np.empty(max(n * kl, 1), dtype=np.int64), np.empty(n, dtype=np.int64)
+    u_pos, u_count = np.empty(max(n * (kl + ku), 1), dtype=np.int64), np.empty(n, dtype=np.int64)
+    piv = np.empty(n, dtype=np.int32)
+    factor_ = -gamma
+    for e in range(P.shape[0]):
+        data = np.zeros(n_pattern)
+        for k in range(t_row.shape[0]):
+            data[pattern_of_T[k]] += P[e, t_row[k]] * t_value[k]
+        for k in range(n_pattern):
+            data[k] = data[k] * factor_
+        for k in range(diagonal.shape[0]):
+            data[diagonal[k]] += 1.0
+        band = np.zeros(ldab * n)
+        for k in range(n_pattern):
+            band[band_row[k] + ldab * band_col[k]] = data[k]
+        if factor(band, n, kl, ku, ldab, piv, l_pos, l_count, u_pos, u_count) != 0:
+            out[e, 0] = np.nan  # singular (cannot happen for γ < 1): the caller raises
+            continue
+        x = R_ordered.copy()
+        solve(band, n, kl, ku, ldab, piv, l_pos, l_count, u_pos, u_count, x)
+        for i in range(n):
+            out[e, order[i]] = x[i]
+    return out

@@ -319,6 +319,42 @@ def evaluate_ground_policy(task: CompiledTask, move_probs: np.ndarray) -> Evalua
     return _evaluate(task, check_move_probabilities(task, move_probs))
 
 
+def ground_values(task: CompiledTask, move_probs: np.ndarray) -> np.ndarray:
+    """W of each ground policy move_probs[e] [N, S, M]: ``[evaluate_ground_policy(task, P).W for
+    P in move_probs]`` to the last bit, checked at once and, on a banded task where
+    planning.bandlu gives LAPACK's numbers, solved in one compiled call (learning keeps the W of
+    every execution's greedy policy)."""
+    from . import bandlu
+
+    P = np.asarray(move_probs, dtype=np.float64)
+    S, M = task.n_states, task.n_moves
+    if P.ndim != 3 or P.shape[1:] != (S, M):
+        raise ParameterError(f"ground policies for task {task.name} must have shape (N, {S}, {M}), got {P.shape}")
+    lay = layout(task)
+    if not (lay.banded and bandlu.unblocked(lay.kl, lay.ku) and bandlu.matches_lapack()) or not len(P):
+        return np.array([evaluate_ground_policy(task, p).W for p in P])
+    for p in _invalid_first(task, P):  # the first policy that fails a check raises its error
+        check_move_probabilities(task, p)
+    P = P.copy()
+    P[:, task.terminal] = 0.0
+    V = bandlu.ground_solutions(P.reshape(len(P), S * M), lay.t_row, lay.t_value, lay.pattern_of_T, lay.diagonal,
+                                float(task.gamma), lay.n_pattern, lay.band_row, lay.band_col, S, lay.kl, lay.ku,
+                                lay.order, lay.R_ordered)
+    if np.isnan(V[:, 0]).any():
+        raise ArithmeticError("I - γ T_π is singular (a zero pivot in the banded LU)")
+    return np.array([float(task.b0 @ v) for v in V])
+
+
+def _invalid_first(task: CompiledTask, P: np.ndarray) -> np.ndarray:
+    """The policies of P [N, S, M] that check_move_probabilities refuses (all checks at once)."""
+    acting = ~task.terminal & task.avail.any(axis=1)
+    bad = ~np.isfinite(P).all(axis=(1, 2)) | (P < 0).any(axis=(1, 2))
+    bad |= ((P > 0) & ~task.avail[None] & ~task.terminal[None, :, None]).any(axis=(1, 2))
+    with np.errstate(invalid="ignore"):
+        bad |= (acting[None] & (np.abs(P.sum(axis=2) - 1.0) > ROW_TOLERANCE)).any(axis=1)
+    return P[bad]
+
+
 def entry_probabilities(task: CompiledTask, policy) -> np.ndarray:
     """π(ξ(s), alpha_id[e]) per entry, from an AbstractPolicy or a matrix over registry ids."""
     from ..policies import AbstractPolicy
