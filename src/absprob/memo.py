@@ -40,12 +40,15 @@ def memoize(maxsize: int | None = None, key: Callable[..., Hashable] | None = No
         guard = threading.Lock()
         computing: dict[Hashable, threading.Lock] = {}
         signature = inspect.signature(function)
+        plain = all(p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) for p in signature.parameters.values())
+        every = len(signature.parameters)  # a call giving all of them positionally is its own key
 
         @functools.wraps(function)
         def wrapper(*args: Any, **kwargs: Any) -> Any:
-            bound = signature.bind(*args, **kwargs)
-            bound.apply_defaults()  # f(x) and f(x, default) are one key
-            args = bound.args
+            if kwargs or not plain or len(args) != every:
+                bound = signature.bind(*args, **kwargs)
+                bound.apply_defaults()  # f(x) and f(x, default) are one key
+                args = bound.args
             k = args if key is None else key(*args)
             try:
                 return cache[k]

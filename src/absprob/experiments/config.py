@@ -27,6 +27,7 @@ from ..errors import AbsprobError, ConfigError, Location, ParameterError, Proble
 from ..fallback_names import check_fallback
 from ..learning import LearningConfig
 from ..learning.config import DEFAULT_OMITTED, omitted_at_default
+from ..memo import memoize
 from ..planning.absprob_pi import STEPS, TIES
 from .methods import (  # noqa: F401  (the method names, re-exported where they were always read)
     COUNT_BONUS,
@@ -323,7 +324,7 @@ class ReproductionConfig:
 
     def method(self, name: str) -> Method:
         """The record of a method name of this configuration (checked on construction)."""
-        return parse_method(name, self.knowledge.deltas, len(self.knowledge.sources))
+        return _method(name, tuple(self.knowledge.deltas), len(self.knowledge.sources))
 
     def cell_learning(self, name: str) -> LearningConfig:
         """The learning parameters of the cells of method ``name``."""
@@ -584,3 +585,9 @@ def _check_domain(config: ReproductionConfig) -> None:
         raise ParameterError(f"placement.seed moves the goals of navigation maps; domain = {shown(config.domain)} "
                              "has none to move (leave placement.seed unset)")
 
+
+
+@memoize(maxsize=256)
+def _method(name: str, deltas: tuple[float, ...], n_sources: int) -> Method:
+    """parse_method once per name and knowledge (a run asks for each cell's method; Method is frozen)."""
+    return parse_method(name, deltas, n_sources)

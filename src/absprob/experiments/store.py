@@ -20,9 +20,12 @@ import json
 import math
 import os
 import re
+import struct
 import sys
 import zipfile
+import zlib
 import dataclasses
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -287,9 +290,9 @@ def read_arrays(data: bytes, names: tuple[str, ...], optional: tuple[str, ...] =
     refused. Each member is read once and its header parsed once (a resume reads every cell)."""
     out = {}
     with zipfile.ZipFile(io.BytesIO(data)) as archive:
-        held = set(archive.namelist())
-        for name in names + tuple(n for n in optional if f"{n}.npy" in held):
-            raw = archive.read(f"{name}.npy")  # checks the member's CRC
+        members = {info.filename: info for info in archive.infolist()}
+        for name in names + tuple(n for n in optional if f"{n}.npy" in members):
+            raw = _member(data, archive, members, f"{name}.npy")
             shape, fortran, dtype, start = _npy_header(raw, name)
             if dtype.hasobject:
                 raise ValueError(f"{name}.npy holds Python objects")
@@ -302,6 +305,26 @@ def read_arrays(data: bytes, names: tuple[str, ...], optional: tuple[str, ...] =
     return out
 
 
+_LOCAL_HEADER = struct.Struct("<4s22xHH")  # a zip member's local header: signature, then name and extra lengths
+
+
+def _member(data: bytes, archive: zipfile.ZipFile, members: dict[str, zipfile.ZipInfo], name: str) -> bytes:
+    """The bytes of one member: sliced out of ``data`` when stored uncompressed (as np.savez
+    writes), its CRC checked as zipfile would; otherwise, or if anything is unexpected,
+    zipfile reads it (and raises on a broken archive)."""
+    info = members.get(name)
+    if info is None:
+        raise KeyError(f"There is no item named {name!r} in the archive")
+    at = info.header_offset
+    if info.compress_type == zipfile.ZIP_STORED and at + _LOCAL_HEADER.size <= len(data):
+        signature, name_length, extra_length = _LOCAL_HEADER.unpack_from(data, at)
+        start = at + _LOCAL_HEADER.size + name_length + extra_length
+        raw = data[start:start + info.compress_size]
+        if signature == b"PK\x03\x04" and len(raw) == info.file_size and zlib.crc32(raw) == info.CRC:
+            return raw
+    return archive.read(name)  # checks the member's CRC
+
+
 _NPY_HEADER = re.compile(r"\{'descr': '([<>|=]?[a-zA-Z][0-9]*)', 'fortran_order': (True|False), "
                          r"'shape': \(((?:[0-9]+, ?)*[0-9]*)\), \} *\n")
 
@@ -310,6 +333,12 @@ def _npy_header(raw: bytes, name: str) -> tuple[tuple[int, ...], bool, np.dtype,
     """(shape, fortran order, dtype, where the data starts) of one ``.npy`` file's bytes. The
     header numpy writes is matched exactly and read without evaluating it; any other header
     goes to numpy's own reader (which evaluates it as a Python literal, safely, and slowly)."""
+    if raw[:6] == b"\x93NUMPY" and raw[6:8] in (b"\x01\x00", b"\x02\x00"):  # the headers numpy writes
+        size_bytes = 2 if raw[6] == 1 else 4
+        start = 8 + size_bytes + int.from_bytes(raw[8:8 + size_bytes], "little")
+        parsed = _parsed_header(raw[8 + size_bytes:start])
+        if parsed is not None:
+            return (*parsed, start)
     f = io.BytesIO(raw)
     version = np.lib.format.read_magic(f)
     if version not in ((1, 0), (2, 0)):
@@ -323,6 +352,15 @@ def _npy_header(raw: bytes, name: str) -> tuple[tuple[int, ...], bool, np.dtype,
     read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
     shape, fortran, dtype = read_header(f)
     return shape, fortran, dtype, f.tell()
+
+
+@functools.lru_cache(maxsize=256)  # a run's cells have a handful of distinct headers
+def _parsed_header(header: bytes) -> tuple[tuple[int, ...], bool, np.dtype] | None:
+    """(shape, fortran order, dtype) of a header in numpy's exact form, or None."""
+    match = _NPY_HEADER.fullmatch(header.decode("latin1"))
+    if match is None:
+        return None
+    return tuple(int(n) for n in match.group(3).split(",") if n.strip()), match.group(2) == "True", np.dtype(match.group(1))
 
 
 def _array_hash(array: np.ndarray) -> str:
