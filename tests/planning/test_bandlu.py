@@ -178,3 +178,14 @@ def test_ground_values_refuses_what_evaluate_ground_policy_refuses():
     bad[1, row, int(np.flatnonzero(task.avail[row])[0])] = np.nan
     with pytest.raises(ParameterError, match="finite"):
         ground_values(task, bad)
+
+
+def test_ddot_is_numpys_dot_here():
+    """The dot product the compiled planner loop takes for W = b0·V (checked per process;
+    where it differs the planner keeps its Python loop)."""
+    if not bandlu.dot_matches_numpy():
+        pytest.skip("this machine's BLAS sums a dot product otherwise")
+    rng = np.random.default_rng(5)
+    for n in (1, 15, 16, 17, 286, 1000):
+        x, y = rng.standard_normal(n), rng.random(n)
+        assert bandlu.ddot(x, y) == float(x @ y)

@@ -104,3 +104,37 @@ def test_the_kernel_is_cached_once_it_ran(fv2006):
 
     absprob_pi_multiple(fv2006[:1], AbsProbPIConfig(max_iterations=1))
     assert batch.iteration.signatures and batch.kernels_cached()  # cache=True wrote (or read) numba's index
+
+
+def _same_result(a, b):
+    assert np.array_equal(a.matrix, b.matrix) and np.array_equal(a.trace, b.trace)
+    assert a.W == b.W and a.iterations == b.iterations and a.converged == b.converged and a.stop == b.stop
+    assert a.gap == b.gap and a.policy.to_dict() == b.policy.to_dict()
+
+
+@pytest.mark.parametrize("config", [AbsProbPIConfig(), AbsProbPIConfig(ties="reverse", max_iterations=60),
+                                    AbsProbPIConfig(tolerance=1e-3, patience=3), AbsProbPIConfig(epsilon=0.2, max_iterations=40)])
+def test_the_compiled_paper_rule_loop_is_the_python_loop_to_the_bit(fv2006, monkeypatch, config):
+    """The paper rule's whole run in one compiled call (batch.paper_rule_run) against the
+    loop of absprob_pi_multiple, each iteration its own call: everything it returns."""
+    if not TaskBatch(fv2006).fused_loop():
+        pytest.skip("this machine's BLAS sums a dot product otherwise: the Python loop is the only one")
+    fused = absprob_pi_multiple(fv2006, config)
+    monkeypatch.setattr(TaskBatch, "fused_loop", lambda self: False)
+    looped = absprob_pi_multiple(fv2006, config)
+    _same_result(fused, looped)
+    if config.patience == 3:
+        assert fused.stop == "patience" and fused.converged
+
+
+def test_the_compiled_loop_is_not_used_for_sparse_tasks_or_the_line_search(tmp_path):
+    from absprob.domains.navigation.generate import building
+
+    path = tmp_path / "big.map"
+    path.write_text(building(5000, seed=0, sources=1, targets=0))
+    big = compile_task(Task(str(path), "S1"))
+    assert not TaskBatch([big]).fused_loop()
+    tasks = [compile_task(Task("fv2006", g)) for g in ("S4", "S9")]
+    line = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search", max_iterations=12))
+    per_task = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search", max_iterations=12), iteration="per-task")
+    _same_result(line, per_task)

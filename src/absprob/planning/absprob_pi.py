@@ -202,6 +202,9 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         gap = math.fsum(G[visited, alpha_star[visited]])
         return visited, target, G, gap, occupancy
 
+    if batch is not None and config.step == "paper" and gap_tolerance == 0 and batch.fused_loop():
+        return _paper_rule_compiled(tasks, config, batch, pi, mask, soft, acting)
+
     evaluations = evaluate_all(pi)
     trace = [sum(e.W for e in evaluations)]
     best, since_best, converged, i, stop = trace[0], 0, False, 0, "iterations"
@@ -266,6 +269,28 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
         gap=gap,
         stop=stop,
     )
+
+
+def _paper_rule_compiled(tasks: list[CompiledTask], config: AbsProbPIConfig, batch: TaskBatch, pi: np.ndarray,
+                         mask: np.ndarray, soft: np.ndarray, acting: np.ndarray) -> PlanningResult:
+    """The paper rule's loop above as one compiled call (planning.batch.paper_rule_run): the
+    same operations in the same order, so the same result to the last bit."""
+    trace, i, stop, W, G, alpha_star, visited = batch.paper_rule(pi, config.epsilon, mask, soft, acting,
+                                                                config.ties == "reverse", config.max_iterations,
+                                                                config.tolerance, config.patience)
+    if stop < 0:  # cannot happen for γ < 1 (the matrix is diagonally dominant)
+        raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {-stop})")
+    n_alpha = mask.shape[1]
+    gap = math.fsum(G[np.flatnonzero(visited) * n_alpha + alpha_star[visited]])
+    seen = np.unique(np.concatenate([t.sigma for t in tasks]))
+    objective = float(trace[-1])
+    policy = AbstractPolicy.from_matrix(
+        tasks[0].registry, pi, rows=seen, planner="AbsProb-PI-multiple" if len(tasks) > 1 else "AbsProb-PI",
+        source_tasks=[t.name for t in tasks], epsilon=config.epsilon, iterations=i, objective=objective,
+        step=config.step, gap=gap,
+    )
+    return PlanningResult(policy=policy, matrix=pi, trace=trace.copy(), iterations=i, converged=stop == 1,
+                          W=tuple(float(w) for w in W), gap=gap, stop="patience" if stop == 1 else "iterations")
 
 
 def absprob_pi(task: CompiledTask, config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:

@@ -305,3 +305,35 @@ def ground_solutions(P, t_row, t_value, pattern_of_T, diagonal, gamma, n_pattern
         for i in range(n):
             out[e, order[i]] = x[i]
     return out
+
+
+@njit(cache=True)
+def ddot(x, y):
+    """x·y as OpenBLAS's AVX2 ddot sums it (what NumPy's ``x @ y`` of two float64 vectors
+    calls): 16 lanes of fused multiply-adds over the blocks of 16, the fixed tree of the
+    lanes, then plain multiply-adds; :func:`dot_matches_numpy` checks it here."""
+    n = x.shape[0]
+    blocked = n & -16
+    dot = 0.0
+    if blocked > 0:
+        lanes = np.zeros(16)
+        for p in range(blocked):
+            lanes[p & 15] = _fma(x[p], y[p], lanes[p & 15])
+        dot = (((lanes[0] + lanes[2]) + (lanes[4] + lanes[6])) + ((lanes[8] + lanes[10]) + (lanes[12] + lanes[14]))) \
+            + (((lanes[1] + lanes[3]) + (lanes[5] + lanes[7])) + ((lanes[9] + lanes[11]) + (lanes[13] + lanes[15])))
+    for p in range(blocked, n):
+        dot = dot + y[p] * x[p]
+    return dot
+
+
+@memoize(maxsize=1)
+def dot_matches_numpy() -> bool:
+    """Whether :func:`ddot` gives NumPy's ``x @ y`` to the bit here, on vectors of every length
+    to 70 and a few longer ones (checked once per process)."""
+    rng = np.random.default_rng(0)
+    for n in [*range(1, 70), 286, 1241]:
+        for _ in range(3):
+            x, y = rng.standard_normal(n) * 10.0 ** rng.integers(-3, 3, n), rng.random(n)
+            if float(x @ y) != ddot(x, y) or float(y @ x) != ddot(y, x):
+                return False
+    return True

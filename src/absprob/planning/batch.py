@@ -113,6 +113,24 @@ class TaskBatch:
             self._fused = (evaluations, G.reshape(n_sigma, n_alpha), occupancy)
         return evaluations
 
+    def fused_loop(self) -> bool:
+        """Whether a whole paper-rule run can be one compiled call (paper_rule_run): every task
+        banded (no SuperLU solve from Python) and NumPy's dot repeated to the bit here."""
+        return not self.sparse and bandlu.dot_matches_numpy()
+
+    def paper_rule(self, pi: np.ndarray, epsilon: float, mask: np.ndarray, soft: np.ndarray, acting: np.ndarray,
+                   reverse: bool, max_iterations: int, tolerance: float, patience: int) -> tuple:
+        """:func:`paper_rule_run` on these tasks (``pi`` updated in place)."""
+        global _CALLED
+        if not _CALLED:
+            _CALLED = True
+            if not paper_rule_run.signatures:
+                first_use_notice()
+        b0 = np.concatenate([t.b0 for t in self.tasks]).astype(np.float64)
+        return paper_rule_run(pi, self.pack, lapack.DGBTRF, lapack.DGBTRS, float(epsilon), self.compiled_lu,
+                              self.workspace, b0, mask, soft, np.asarray(acting, dtype=np.int64), bool(reverse),
+                              int(max_iterations), float(tolerance), int(patience))
+
     def gradient(self, matrix: np.ndarray, evaluations: list[Evaluation], epsilon: float) -> tuple[np.ndarray, np.ndarray]:
         """Σ_j G_j [n_sigma, n_alpha] and Σ_j occupancy_j at ``matrix``, whose evaluations
         these are (see absprob_pi.gradient); from :meth:`evaluate` when it computed them."""
@@ -246,3 +264,91 @@ def gradients(matrix, pack, epsilon, V, C, G, occupancy):
     """Σ_j G_j and Σ_j occupancy_j added in task order, from every task's V and C."""
     for j in range(pack[3].shape[0] - 1):
         _add_gradient(matrix, pack, j, epsilon, V, C, G, occupancy)
+
+
+@njit(cache=True)
+def _total(b0, V, state_ptr, W):
+    """W_j = b0_j·V_j per task (as NumPy's dot: bandlu.ddot) and Σ_j W_j added in task order
+    from 0 (as Python's sum)."""
+    total = 0.0
+    for j in range(state_ptr.shape[0] - 1):
+        W[j] = bandlu.ddot(b0[state_ptr[j]:state_ptr[j + 1]], V[state_ptr[j]:state_ptr[j + 1]])
+        total = total + W[j]
+    return total
+
+
+@njit(cache=True)
+def _ascent(G, occupancy, mask, soft, acting, keep, reverse, alpha_star, target, visited):
+    """α*(σ) = argmax of G over A_ab(σ) (the first of equals, or the last with ``reverse``),
+    the ε-greedy targets and the visited σ, as absprob_pi_multiple's ascent computes them."""
+    n_sigma, n_alpha = mask.shape
+    for r in range(n_sigma):
+        best, where = -np.inf, 0
+        if reverse:
+            where = n_alpha - 1
+            for a in range(n_alpha - 1, -1, -1):
+                score = G[r * n_alpha + a] if mask[r, a] else -np.inf
+                if score > best:
+                    best, where = score, a
+        else:
+            for a in range(n_alpha):
+                score = G[r * n_alpha + a] if mask[r, a] else -np.inf
+                if score > best:
+                    best, where = score, a
+        alpha_star[r] = where
+        visited[r] = occupancy[r] > 0
+        for a in range(n_alpha):
+            target[r, a] = soft[r, a]
+    for q in range(acting.shape[0]):
+        r = acting[q]
+        target[r, alpha_star[r]] += keep
+
+
+@njit(cache=True)
+def paper_rule_run(pi, pack, dgbtrf, dgbtrs, epsilon, compiled_lu, workspace, b0, mask, soft, acting, reverse,
+                   max_iterations, tolerance, patience):
+    """AbsProb-PI-multiple under the paper's step rule, every iteration in this one call: the
+    loop of absprob_pi_multiple (ρ(i) = 1/(1+i), the patience stop; no gap stop) on banded
+    tasks, with the same operations in the same order, so the same numbers. ``pi`` (the
+    uniform start) is updated in place. Returns (trace, iterations, stop code: 0 iterations, 1
+    patience, or -info of a singular factorisation; W per task, G, α* and visited at the end)."""
+    state_ptr = pack[3]
+    n_tasks = state_ptr.shape[0] - 1
+    n_sigma, n_alpha = pi.shape
+    V, C = np.empty(state_ptr[-1]), np.empty(state_ptr[-1])
+    data = np.empty(pack[4][-1])
+    G, occupancy = np.zeros(n_sigma * n_alpha), np.zeros(n_sigma)
+    W = np.empty(n_tasks)
+    trace = np.empty(max_iterations + 1)
+    alpha_star = np.empty(n_sigma, dtype=np.int64)
+    target = np.empty((n_sigma, n_alpha))
+    visited = np.zeros(n_sigma, dtype=np.bool_)
+    keep = 1.0 - epsilon
+    info = iteration(pi, pack, dgbtrf, dgbtrs, epsilon, True, V, C, data, G, occupancy, compiled_lu, workspace)
+    if info != 0:
+        return trace[:1], 0, -info, W, G, alpha_star, visited
+    trace[0] = _total(b0, V, state_ptr, W)
+    best, since_best, i, stop = trace[0], 0, 0, 0
+    _ascent(G, occupancy, mask, soft, acting, keep, reverse, alpha_star, target, visited)
+    while i < max_iterations:
+        rho = 1.0 / (1.0 + i)
+        for r in range(n_sigma):
+            if visited[r]:
+                for a in range(n_alpha):
+                    pi[r, a] = (1.0 - rho) * pi[r, a] + rho * target[r, a]
+        G[:] = 0.0
+        occupancy[:] = 0.0
+        info = iteration(pi, pack, dgbtrf, dgbtrs, epsilon, True, V, C, data, G, occupancy, compiled_lu, workspace)
+        if info != 0:
+            return trace[:i + 1], i, -info, W, G, alpha_star, visited
+        i += 1
+        trace[i] = _total(b0, V, state_ptr, W)
+        _ascent(G, occupancy, mask, soft, acting, keep, reverse, alpha_star, target, visited)
+        if trace[i] > best + tolerance:
+            best, since_best = trace[i], 0
+        else:
+            since_best += 1
+            if since_best >= patience:
+                stop = 1
+                break
+    return trace[:i + 1], i, stop, W, G, alpha_star, visited
