@@ -10,6 +10,8 @@
    gradient), with the compiled factorisation on and off.
 3. The W of 25 greedy policies (what each learning cell evaluates): evaluate_ground_policy one
    by one against evaluation.ground_values.
+4. Whole paper-rule plans (200 iterations) of 2 and 10 fv2006 sources: the loop in Python (one
+   compiled call per iteration) against batch.paper_rule_run (the run in one call).
 """
 
 from __future__ import annotations
@@ -140,6 +142,27 @@ def greedy_row(repeats: int) -> None:
           f"ground_values {1e3 * t_all / 25:.3f} ms each, ratio {t_one / t_all:.2f}")
 
 
+def plan_rows(repeats: int) -> None:
+    from absprob.planning.absprob_pi import absprob_pi_multiple
+
+    fused = TaskBatch.fused_loop
+    for n in (2, 10):
+        tasks = [compile_task(Task("fv2006", f"S{i}")) for i in range(1, n + 1)]
+
+        def python_loop():
+            TaskBatch.fused_loop = lambda self: False
+            try:
+                return absprob_pi_multiple(tasks)
+            finally:
+                TaskBatch.fused_loop = fused
+
+        same = np.array_equal(python_loop().matrix, absprob_pi_multiple(tasks).matrix)
+        t_python, t_call = side_by_side(python_loop, lambda: absprob_pi_multiple(tasks), max(3, repeats // 3))
+        print(f"a paper-rule plan of {n} fv2006 sources: the loop in Python {1e3 * t_python:.1f} ms, "
+              f"one compiled call {1e3 * t_call:.1f} ms, ratio {t_python / t_call:.2f}"
+              f"{'' if same else ' (results differ!)'}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=9)
@@ -151,6 +174,7 @@ def main() -> None:
     factorisation_rows(args.repeats)
     iteration_row(args.repeats)
     greedy_row(args.repeats)
+    plan_rows(args.repeats)
     print(f"load average at the end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
