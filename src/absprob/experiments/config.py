@@ -586,7 +586,6 @@ def _check_domain(config: ReproductionConfig) -> None:
                              "has none to move (leave placement.seed unset)")
 
 
-
 @memoize(maxsize=256)
 def _method(name: str, deltas: tuple[float, ...], n_sources: int) -> Method:
     """parse_method once per name and knowledge (a run asks for each cell's method; Method is frozen)."""

@@ -25,7 +25,8 @@ from . import bandlu, kernels, lapack
 from .evaluation import Evaluation, layout, solve_sparse
 
 
-_CALLED = False
+_CALLED = False  # whether this process called iteration (evaluate) or paper_rule_run yet
+_RUN_CALLED = False
 
 
 class TaskBatch:
@@ -121,9 +122,9 @@ class TaskBatch:
     def paper_rule(self, pi: np.ndarray, epsilon: float, mask: np.ndarray, soft: np.ndarray, acting: np.ndarray,
                    reverse: bool, max_iterations: int, tolerance: float, patience: int) -> tuple:
         """:func:`paper_rule_run` on these tasks (``pi`` updated in place)."""
-        global _CALLED
-        if not _CALLED:
-            _CALLED = True
+        global _RUN_CALLED
+        if not _RUN_CALLED:  # as in evaluate, for this kernel
+            _RUN_CALLED = True
             if not paper_rule_run.signatures:
                 first_use_notice()
         b0 = np.concatenate([t.b0 for t in self.tasks]).astype(np.float64)
