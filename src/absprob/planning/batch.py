@@ -1,15 +1,18 @@
-"""One AbsProb-PI-multiple iteration over all source tasks in one compiled call.
+"""One AbsProb-PI-multiple iteration over all source tasks in one compiled call, and a whole
+paper-rule run in one.
 
 The per-task path (``evaluate_matrix`` then ``absprob_pi.gradient`` for each task) goes back to
 Python once per task for LAPACK's banded LU. Here every task's layout is laid end to end
-(:class:`TaskBatch`) and one numba call fills each task's system and band, factorises it
-(``dgbtrf``), solves for V and C (two ``dgbtrs``) and adds the task's gradient to Σ_j G_j, in
-task order. It runs the same loops (planning.kernels) and the same LAPACK routines scipy's
-wrappers call (planning.lapack), in the same order, so every number is the same to the last
-bit (tests/planning/test_batch.py). W = b0ᵀV stays a NumPy dot in Python: BLAS's dot sums in
-an order of its own, which a loop would not repeat. Tasks the layout gives to SuperLU (large
-buildings) get their system from the compiled call and their solve from ``splu`` as before;
-then a second compiled call adds all gradients.
+(:class:`TaskBatch`) and one numba call fills each task's system and band, factorises it and
+solves for V and C (planning.bandlu's compiled LU where it gives LAPACK's bits on this
+machine, LAPACK's ``dgbtrf`` and two ``dgbtrs`` through planning.lapack otherwise) and adds the
+task's gradient to Σ_j G_j, in task order. It runs the same loops (planning.kernels) in the
+same order, so every number is the same to the last bit (tests/planning/test_batch.py). In
+:meth:`TaskBatch.evaluate` W = b0ᵀV stays a NumPy dot in Python; :func:`paper_rule_run`, the
+paper rule's whole loop in one call, takes it from bandlu.ddot, which repeats that dot where
+bandlu.dot_matches_numpy() says so. Tasks the layout gives to SuperLU (large buildings) get
+their system from the compiled call and their solve from ``splu`` as before; then a second
+compiled call adds all gradients.
 """
 
 from __future__ import annotations
