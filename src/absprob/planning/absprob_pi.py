@@ -246,29 +246,27 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
                 converged, stop = True, "patience"
                 break
 
+    return _result(tasks, config, pi, trace, i, converged, tuple(e.W for e in evaluations), gap, stop)
+
+
+def _result(tasks: list[CompiledTask], config: AbsProbPIConfig, pi: np.ndarray, trace: Sequence[float], i: int,
+            converged: bool, W: tuple[float, ...], gap: float, stop: str) -> PlanningResult:
+    """The PlanningResult of a run ending at policy ``pi`` (both loops end here)."""
     seen = np.unique(np.concatenate([t.sigma for t in tasks]))
     policy = AbstractPolicy.from_matrix(
-        registry,
+        tasks[0].registry,
         pi,
         rows=seen,
         planner="AbsProb-PI-multiple" if len(tasks) > 1 else "AbsProb-PI",
         source_tasks=[t.name for t in tasks],
-        epsilon=epsilon,
+        epsilon=config.epsilon,
         iterations=i,
-        objective=trace[-1],
+        objective=float(trace[-1]),
         step=config.step,
         gap=gap,
     )
-    return PlanningResult(
-        policy=policy,
-        matrix=pi,
-        trace=np.asarray(trace),
-        iterations=i,
-        converged=converged,
-        W=tuple(e.W for e in evaluations),
-        gap=gap,
-        stop=stop,
-    )
+    return PlanningResult(policy=policy, matrix=pi, trace=np.array(trace, dtype=np.float64), iterations=i,
+                          converged=converged, W=W, gap=gap, stop=stop)
 
 
 def _paper_rule_compiled(tasks: list[CompiledTask], config: AbsProbPIConfig, batch: TaskBatch, pi: np.ndarray,
@@ -282,15 +280,8 @@ def _paper_rule_compiled(tasks: list[CompiledTask], config: AbsProbPIConfig, bat
         raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {-stop})")
     n_alpha = mask.shape[1]
     gap = math.fsum(G[np.flatnonzero(visited) * n_alpha + alpha_star[visited]])
-    seen = np.unique(np.concatenate([t.sigma for t in tasks]))
-    objective = float(trace[-1])
-    policy = AbstractPolicy.from_matrix(
-        tasks[0].registry, pi, rows=seen, planner="AbsProb-PI-multiple" if len(tasks) > 1 else "AbsProb-PI",
-        source_tasks=[t.name for t in tasks], epsilon=config.epsilon, iterations=i, objective=objective,
-        step=config.step, gap=gap,
-    )
-    return PlanningResult(policy=policy, matrix=pi, trace=trace.copy(), iterations=i, converged=stop == 1,
-                          W=tuple(float(w) for w in W), gap=gap, stop="patience" if stop == 1 else "iterations")
+    return _result(tasks, config, pi, trace, i, stop == 1, tuple(float(w) for w in W), gap,
+                   "patience" if stop == 1 else "iterations")
 
 
 def absprob_pi(task: CompiledTask, config: AbsProbPIConfig = AbsProbPIConfig()) -> PlanningResult:

@@ -56,6 +56,20 @@ def _fma(typingctx, a, b, c):
 
 
 @njit(cache=True)
+def _lane_sum(lanes):
+    """The 16 lanes of OpenBLAS's AVX2 ddot summed in its order: each register's halves, then
+    the registers pairwise, then the two halves of the last."""
+    return (((lanes[0] + lanes[2]) + (lanes[4] + lanes[6])) + ((lanes[8] + lanes[10]) + (lanes[12] + lanes[14]))) \
+        + (((lanes[1] + lanes[3]) + (lanes[5] + lanes[7])) + ((lanes[9] + lanes[11]) + (lanes[13] + lanes[15])))
+
+
+def applies(kl: int, ku: int) -> bool:
+    """Whether a band of these widths is factorised here rather than by LAPACK: unblocked in
+    LAPACK and LAPACK's bits reproduced on this machine."""
+    return unblocked(kl, ku) and matches_lapack()
+
+
+@njit(cache=True)
 def factor(band, n, kl, ku, ldab, piv, l_pos, l_count, u_pos, u_count):
     """dgbtf2 on ``band`` (LAPACK's band storage, column-major, ldab = 2kl+ku+1; overwritten by
     the factors; the fill rows zero on entry) with 1-based pivots in ``piv``. Also records
@@ -168,8 +182,7 @@ def solve_transposed(band, n, kl, ku, ldab, piv, l_pos, l_count, u_pos, u_count,
                     p = u_pos[i * k + q]
                     lanes[p & 15] = _fma(band[column + p], b[first + p], lanes[p & 15])
                     q += 1
-                dot = (((lanes[0] + lanes[2]) + (lanes[4] + lanes[6])) + ((lanes[8] + lanes[10]) + (lanes[12] + lanes[14]))) \
-                    + (((lanes[1] + lanes[3]) + (lanes[5] + lanes[7])) + ((lanes[9] + lanes[11]) + (lanes[13] + lanes[15])))
+                dot = _lane_sum(lanes)
             while q < count:  # after the last block: plain multiply-adds in order
                 p = u_pos[i * k + q]
                 dot = dot + b[first + p] * band[column + p]
@@ -214,10 +227,12 @@ def solve_transposed(band, n, kl, ku, ldab, piv, l_pos, l_count, u_pos, u_count,
                 b[p], b[j] = b[j], b[p]
 
 
-def workspace(n: int, kl: int, ku: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(l_pos, l_count, u_pos, u_count) for :func:`factor` of an n-column band."""
-    return (np.empty(max(n * kl, 1), dtype=np.int64), np.empty(n, dtype=np.int64),
-            np.empty(max(n * (kl + ku), 1), dtype=np.int64), np.empty(n, dtype=np.int64))
+@njit(cache=True)
+def workspace(n, kl, ku):
+    """(l_pos, l_count, u_pos, u_count) for :func:`factor` of bands of at most n columns and these
+    widths (callable from Python and from compiled code)."""
+    return (np.empty(max(n * kl, 1), dtype=np.int64), np.empty(max(n, 1), dtype=np.int64),
+            np.empty(max(n * (kl + ku), 1), dtype=np.int64), np.empty(max(n, 1), dtype=np.int64))
 
 
 @njit(cache=True)
@@ -230,8 +245,7 @@ def _both_ways(band, n, kl, ku, ldab, x, y, dgbtrf, dgbtrs):
     if info_theirs == 0:
         lapack.gbtrs(dgbtrs, np.uint8(lapack.PLAIN), theirs, n, kl, ku, ldab, piv_theirs, x_theirs)
         lapack.gbtrs(dgbtrs, np.uint8(lapack.TRANSPOSED), theirs, n, kl, ku, ldab, piv_theirs, y_theirs)
-    l_pos, l_count = np.empty(max(n * kl, 1), dtype=np.int64), np.empty(n, dtype=np.int64)
-    u_pos, u_count = np.empty(max(n * (kl + ku), 1), dtype=np.int64), np.empty(n, dtype=np.int64)
+    l_pos, l_count, u_pos, u_count = workspace(n, kl, ku)
     info_mine = factor(mine, n, kl, ku, ldab, piv_mine, l_pos, l_count, u_pos, u_count)
     x_mine, y_mine = x.copy(), y.copy()
     if info_mine == 0:
@@ -282,8 +296,7 @@ def ground_solutions(P, t_row, t_value, pattern_of_T, diagonal, gamma, n_pattern
     then :func:`factor` and :func:`solve`."""
     ldab = 2 * kl + ku + 1
     out = np.empty((P.shape[0], n))
-    l_pos, l_count = np.empty(max(n * kl, 1), dtype=np.int64), np.empty(n, dtype=np.int64)
-    u_pos, u_count = np.empty(max(n * (kl + ku), 1), dtype=np.int64), np.empty(n, dtype=np.int64)
+    l_pos, l_count, u_pos, u_count = workspace(n, kl, ku)
     piv = np.empty(n, dtype=np.int32)
     factor_ = -gamma
     for e in range(P.shape[0]):
@@ -319,8 +332,7 @@ def ddot(x, y):
         lanes = np.zeros(16)
         for p in range(blocked):
             lanes[p & 15] = _fma(x[p], y[p], lanes[p & 15])
-        dot = (((lanes[0] + lanes[2]) + (lanes[4] + lanes[6])) + ((lanes[8] + lanes[10]) + (lanes[12] + lanes[14]))) \
-            + (((lanes[1] + lanes[3]) + (lanes[5] + lanes[7])) + ((lanes[9] + lanes[11]) + (lanes[13] + lanes[15])))
+        dot = _lane_sum(lanes)
     for p in range(blocked, n):
         dot = dot + y[p] * x[p]
     return dot

@@ -28,8 +28,17 @@ from . import bandlu, kernels, lapack
 from .evaluation import Evaluation, layout, solve_sparse
 
 
-_CALLED = False  # whether this process called iteration (evaluate) or paper_rule_run yet
-_RUN_CALLED = False
+_CALLED: set[str] = set()  # the kernels this process has called
+
+
+def _notice_once(kernel) -> None:
+    """The first call of ``kernel`` in this process: the first-use notice if numba is about to
+    compile it rather than load it (a set, not the dispatcher's signatures property at every
+    call, which costs 0.1 ms)."""
+    if kernel.__name__ not in _CALLED:
+        _CALLED.add(kernel.__name__)
+        if not kernel.signatures:
+            first_use_notice()
 
 
 class TaskBatch:
@@ -78,14 +87,10 @@ class TaskBatch:
             cat([t.T.data for t in self.tasks]),
         )
         self.sparse = [j for j, lay in enumerate(lays) if not lay.banded]
-        self.compiled_lu = np.array([lay.banded and bandlu.unblocked(lay.kl, lay.ku) for lay in lays]) & (
-            bandlu.matches_lapack() if any(lay.banded for lay in lays) else False)
+        self.compiled_lu = np.array([lay.banded and bandlu.applies(lay.kl, lay.ku) for lay in lays], dtype=bool)
         """Per task: factorised by planning.bandlu (LAPACK's numbers, checked on this machine) or by LAPACK."""
-        self.workspace = (np.empty(max([t.n_states * lay.kl for t, lay in zip(self.tasks, lays)] + [1]), dtype=np.int64),
-                          np.empty(max([t.n_states for t in self.tasks] + [1]), dtype=np.int64),
-                          np.empty(max([t.n_states * (lay.kl + lay.ku) for t, lay in zip(self.tasks, lays)] + [1]),
-                                   dtype=np.int64),
-                          np.empty(max([t.n_states for t in self.tasks] + [1]), dtype=np.int64))
+        self.workspace = bandlu.workspace(max([t.n_states for t in self.tasks] + [1]),
+                                          max([lay.kl for lay in lays] + [0]), max([lay.ku for lay in lays] + [0]))
         """Where bandlu.factor records the factors' non-zeros (sized for the largest task)."""
         self._fused: tuple[list[Evaluation], np.ndarray, np.ndarray] | None = None
 
@@ -93,11 +98,7 @@ class TaskBatch:
         """V, C, W of the policy matrix on every task; with ``epsilon``, Σ_j G_j and the
         occupancy at this policy as well, kept for :meth:`gradient` of these evaluations."""
         n_sigma, n_alpha = matrix.shape
-        global _CALLED
-        if not _CALLED:  # the first call in this process: compiled, or loaded from numba's cache
-            _CALLED = True  # (a flag: the dispatcher's signatures property costs 0.1 ms a call)
-            if not iteration.signatures:
-                first_use_notice()
+        _notice_once(iteration)
         fuse = epsilon is not None and not self.sparse
         V, C = np.empty(self.state_ptr[-1]), np.empty(self.state_ptr[-1])
         data = np.empty(self.pack[4][-1])
@@ -125,11 +126,7 @@ class TaskBatch:
     def paper_rule(self, pi: np.ndarray, epsilon: float, mask: np.ndarray, soft: np.ndarray, acting: np.ndarray,
                    reverse: bool, max_iterations: int, tolerance: float, patience: int) -> tuple:
         """:func:`paper_rule_run` on these tasks (``pi`` updated in place)."""
-        global _RUN_CALLED
-        if not _RUN_CALLED:  # as in evaluate, for this kernel
-            _RUN_CALLED = True
-            if not paper_rule_run.signatures:
-                first_use_notice()
+        _notice_once(paper_rule_run)
         b0 = np.concatenate([t.b0 for t in self.tasks]).astype(np.float64)
         return paper_rule_run(pi, self.pack, lapack.DGBTRF, lapack.DGBTRS, float(epsilon), self.compiled_lu,
                               self.workspace, b0, mask, soft, np.asarray(acting, dtype=np.int64), bool(reverse),

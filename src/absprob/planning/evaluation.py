@@ -331,7 +331,7 @@ def ground_values(task: CompiledTask, move_probs: np.ndarray) -> np.ndarray:
     if P.ndim != 3 or P.shape[1:] != (S, M):
         raise ParameterError(f"ground policies for task {task.name} must have shape (N, {S}, {M}), got {P.shape}")
     lay = layout(task)
-    if not (lay.banded and bandlu.unblocked(lay.kl, lay.ku) and bandlu.matches_lapack()) or not len(P):
+    if not (lay.banded and bandlu.applies(lay.kl, lay.ku)) or not len(P):
         return np.array([evaluate_ground_policy(task, p).W for p in P])
     for p in _invalid_first(task, P):  # the first policy that fails a check raises its error
         check_move_probabilities(task, p)
