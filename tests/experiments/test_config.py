@@ -175,6 +175,14 @@ def test_unknown_scales_are_refused(text, message):
     assert str(info.value) == message
 
 
+def test_a_scale_of_a_thousand_digits_is_shown_cut():
+    """Found by the fuzzed configurations: the whole value made the error line 1,001 characters."""
+    with pytest.raises(ConfigError) as info:
+        parse_config("scale = " + "1" * 1000 + "\n", "a.toml")
+    message = str(info.value)
+    assert message.startswith("a.toml:1: scale = an integer of 1000 digits is not a scale") and len(message) < 120
+
+
 def test_a_scale_contradicting_the_base_is_refused():
     with pytest.raises(ConfigError, match=r"a.toml:1: scale = 'paper' here, but the configuration is read over the "
                                           r"quick scale \(--scale\): drop one of the two"):

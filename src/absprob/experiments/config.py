@@ -257,7 +257,7 @@ class ReproductionConfig:
 
     def __post_init__(self) -> None:
         if self.scale not in SCALES:
-            raise ParameterError(f"scale = {self.scale!r} is not a scale (choose from {', '.join(SCALES)})")
+            raise ParameterError(f"scale = {shown(self.scale)} is not a scale (choose from {', '.join(SCALES)})")
         _check_int("seed", self.seed, *LIMITS["seed"])
         if self.placement.seed is not None:
             _check_int("placement.seed", self.placement.seed, *LIMITS["seed"])
@@ -403,11 +403,11 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
     reader = ConfigReader(text, path)
     scale = data.get("scale", DEFAULT_SCALE if base is None else base.scale)
     if not isinstance(scale, str) or scale not in SCALES:
-        reader.fail("scale", f"scale = {scale!r} is not a scale (choose from {', '.join(SCALES)})")
+        reader.fail("scale", f"scale = {shown(scale)} is not a scale (choose from {', '.join(SCALES)})")
     if base is None:
         base = scale_config(scale)
     elif scale != base.scale:  # the file's other keys would be read over the other scale's values
-        reader.fail("scale", f"scale = {scale!r} here, but the configuration is read over the {base.scale} scale "
+        reader.fail("scale", f"scale = {shown(scale)} here, but the configuration is read over the {base.scale} scale "
                              "(--scale): drop one of the two")
     module = data.get("domain_module")
     if module is not None:  # before anything is checked: it may register the domain class or experiment kinds
