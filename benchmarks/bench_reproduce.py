@@ -13,7 +13,9 @@
    own steps/s against the limit; then a full resume of it (target <= 1 s). The load average
    is printed at the start and after each paper-scale run.
 5. With --paper-methods, the paper scale again with the paper's methods only (LG, our
-   extension, left out of Figs. 10-12), the same way.
+   extension, left out of Figs. 10-12), the same way: the ratio no rule of LG's can beat.
+6. With --lg-tests N, the paper scale again with LG's merge tests planned on N iterations
+   (``[knowledge] group_test_iterations``, an option; LG's numbers change with it), the same way.
 """
 
 from __future__ import annotations
@@ -56,10 +58,12 @@ def bare_rate(repeats: int = 5, episodes: int = 2000) -> float:
     return statistics.median(s / t for s, t in (once() for _ in range(repeats)))
 
 
-def timed(scale: str, out: Path, jobs: int, paper_methods: bool = False):
+def timed(scale: str, out: Path, jobs: int, paper_methods: bool = False, lg_tests: int | None = None):
     config = scale_config(scale)
     if paper_methods:
         config = without_lg(config)
+    if lg_tests is not None:
+        config = replace(config, knowledge=replace(config.knowledge, group_test_iterations=lg_tests))
     start = time.perf_counter()
     summary = reproduce(config, out, jobs=jobs, progress=False)
     return time.perf_counter() - start, summary
@@ -72,8 +76,8 @@ def without_lg(config):
                               for f, e in figures.items()})
 
 
-def paper_run(label: str, out: Path, jobs: int, limit: float, paper_methods: bool) -> None:
-    seconds, summary = timed("paper", out, jobs, paper_methods)
+def paper_run(label: str, out: Path, jobs: int, limit: float, paper_methods: bool, lg_tests: int | None = None) -> None:
+    seconds, summary = timed("paper", out, jobs, paper_methods, lg_tests)
     rate = summary.steps / seconds
     learning = seconds - summary.planning_seconds
     print(f"{label}: {seconds:.1f} s, {summary.steps / 1e9:.2f} G steps, {rate / 1e6:.1f} M steps/s = "
@@ -81,7 +85,7 @@ def paper_run(label: str, out: Path, jobs: int, limit: float, paper_methods: boo
     print(f"  planning {summary.planning_seconds:.1f} s ({summary.planning_seconds / seconds:.0%} of the run); "
           f"learning {learning:.1f} s at {summary.steps / learning / 1e6:.1f} M "
           f"steps/s = {summary.steps / learning / limit:.0%} of the limit")
-    seconds, summary = timed("paper", out, jobs, paper_methods)
+    seconds, summary = timed("paper", out, jobs, paper_methods, lg_tests)
     print(f"{label}, full resume: {seconds:.2f} s (target <= 1 s); {summary.reused} cells reused")
     print(f"  load average now: {load()} (2 cores)")
 
@@ -96,6 +100,8 @@ def main() -> None:
     parser.add_argument("--paper", action="store_true", help="also run the paper scale from scratch (minutes)")
     parser.add_argument("--paper-methods", action="store_true",
                         help="also run the paper scale with the paper's methods only (no LG), from scratch")
+    parser.add_argument("--lg-tests", type=int, metavar="N",
+                        help="also run the paper scale with LG's merge tests on N iterations, from scratch")
     args = parser.parse_args()
     print(f"load average at the start: {load()} (2 cores)")
     bare = bare_rate()
@@ -115,6 +121,9 @@ def main() -> None:
         if args.paper_methods:
             paper_run("paper scale, the paper's methods (no LG)", Path(folder) / "paper-methods", args.jobs, limit,
                       paper_methods=True)
+        if args.lg_tests is not None:
+            paper_run(f"paper scale, LG's merge tests on {args.lg_tests} iterations", Path(folder) / "lg-tests",
+                      args.jobs, limit, paper_methods=False, lg_tests=args.lg_tests)
 
 
 if __name__ == "__main__":

@@ -145,6 +145,29 @@ def test_generalized_library_and_coverage_in_policy_show(tmp_path, capsys):
     assert status == 1 and "--groups '0' must be an integer >= 1 or 'auto'" in err
 
 
+def test_generalized_library_tests_merges_on_their_own_budget(tmp_path, capsys):
+    from absprob.planning import AbsProbPIConfig, plan_own_policies
+    from absprob.planning.grouping import group_sources
+    from absprob.tasks import Task, compile_task
+
+    out_file = tmp_path / "LG.json"
+    status, out, err = run(capsys, "library", "--generalized", "--goals", "S1,S2,S5", "--max-iterations", "10",
+                           "--test-iterations", "3", "--fallback", "uniform", "--out", str(out_file))
+    assert status == 0, err
+    tasks = [compile_task(Task("fv2006", g)) for g in ("S1", "S2", "S5")]
+    config = AbsProbPIConfig(max_iterations=10)
+    expected = group_sources(tasks, "auto", config, own_policies=plan_own_policies(tasks, config=config),
+                             test_config=AbsProbPIConfig(max_iterations=3))
+    data = json.loads(out_file.read_text())
+    assert data["metadata"]["groups"] == [list(g) for g in expected.groups]
+    assert [p.to_dict() for p in load_library(out_file)] == [p.to_dict() for p in expected.policies]
+    for bad, why in ((["--groups", "2"], "--groups 2 makes none"), (["--test-iterations", "0"], "--test-iterations = 0")):
+        status, out, err = run(capsys, "library", "--generalized", "--goals", "S1,S5", "--test-iterations", "3", *bad)
+        assert status == 1 and why in err, err
+    status, out, err = run(capsys, "library", "--delta", "0.5", "--goals", "S1,S5", "--test-iterations", "3")
+    assert status == 1 and "--test-iterations sets the trial merges of --generalized --groups auto" in err
+
+
 def test_plan_with_the_papers_fallback_writes_a_file_without_fallback_fields(tmp_path, capsys):
     from pathlib import Path
 

@@ -75,6 +75,8 @@ def test_missing_keys_keep_the_base():
     ('[knowledge]\nties = "sideways"\n', "a.toml:2: knowledge.ties = 'sideways' is not a tie rule"),
     ("[knowledge]\nown_iterations = 0\n", "a.toml:2: knowledge.own_iterations = 0 must be an integer >= 1"),
     ("[knowledge]\nown_iterations = 2.5\n", "a.toml:2: knowledge.own_iterations must be an integer"),
+    ("[knowledge]\ngroup_test_iterations = 0\n", "a.toml:2: knowledge.group_test_iterations = 0 must be an integer >= 1"),
+    ('[knowledge]\ngroup_test_iterations = "50"\n', "a.toml:2: knowledge.group_test_iterations must be an integer"),
     ("[placement]\nseed = -3\n", "placement.seed = -3 must be an integer >= 0"),
     ('[learning]\nselector = "greedy"\n',
      "a.toml:2: learning: selector = 'greedy' is not one of 'softmax', 'ucb', 'thompson'"),
@@ -125,6 +127,16 @@ def test_knowledge_switches_and_placement_round_trip(tmp_path):
     assert c.knowledge.planner(own=True) == {"epsilon": 0.05, "max_iterations": 1000, "tolerance": 1e-9,
                                              "patience": 10, "ties": "reverse"}
     assert c.knowledge.planner()["max_iterations"] == 200
+
+
+def test_group_test_iterations_set_only_the_tests_planner(tmp_path):
+    c = parse_config('scale = "quick"\n[knowledge]\ngroup_test_iterations = 50\n')
+    save_config(c, tmp_path / "c.toml")
+    assert load_config(tmp_path / "c.toml") == c
+    assert c.knowledge.planner(test=True) == {"epsilon": 0.05, "max_iterations": 50, "tolerance": 1e-9, "patience": 10}
+    assert c.knowledge.planner() == c.knowledge.planner(own=True) == scale_config("quick").knowledge.planner()
+    assert c.fingerprint() != scale_config("quick").fingerprint()
+    assert "group_test_iterations" not in config_toml(scale_config("quick"))
 
 
 def test_switches_at_their_defaults_add_nothing_to_the_planning_keys():

@@ -22,6 +22,12 @@ def sources():
     return tasks, own
 
 
+def rows(sources):
+    """W_i(π_j) of every source under every own policy, in SOURCES order."""
+    tasks, own = sources
+    return {s: [evaluate(tasks[s], own[t]).W for t in SOURCES] for s in SOURCES}
+
+
 def serial(calls, desc=None, total=None, progress=False):
     return (function(*args, **kwargs) for function, args, kwargs in calls)
 
@@ -46,15 +52,12 @@ def test_every_union_is_planned_once_and_each_grouping_is_as_planned_alone(sourc
         result = absprob_pi_multiple([tasks[g] for g in goals], CONFIG)
         return (lambda: (("union", goals), result.W, result.policy.to_dict()), (), {})
 
-    def cross(goal):
-        return (lambda: (("cross", goal), [evaluate(tasks[goal], own[s]).W for s in SOURCES]), (), {})
-
     filled = []
     filler = Filler(1, (lambda: (("gen", 0, 1), "payload"), (), {}))
     orders = [("S3", "S1", "S4", "S2"), ("S2", "S4", "S1", "S3")]
     wanted = {("LG", o, n): (order[:n], "auto") for o, order in enumerate(orders) for n in (3, 4)}
     wanted[("LG2", 0, 4)] = (orders[0], 2)
-    out = plan_groupings(SOURCES, wanted, 0.9, union, cross, serial, [filler], filled.append, n_jobs=2)
+    out = plan_groupings(SOURCES, wanted, 0.9, union, rows(sources), serial, [filler], filled.append, n_jobs=2)
     assert filled == [(("gen", 0, 1), "payload")]
     assert asked and max(asked.values()) == 1  # no union planned twice, whatever ordering asked
     planned_alone = 0
@@ -79,5 +82,34 @@ def test_every_union_is_planned_once_and_each_grouping_is_as_planned_alone(sourc
 def test_no_grouping_runs_the_fillers_alone():
     filled = []
     fillers = [Filler(2, (lambda: (("gen", 0, 2), "a"), (), {})), Filler(1, (lambda: (("gen", 0, 1), "b"), (), {}))]
-    assert plan_groupings(SOURCES, {}, 0.8, None, None, serial, fillers, filled.append) == {}
+    assert plan_groupings(SOURCES, {}, 0.8, None, {}, serial, fillers, filled.append) == {}
     assert sorted(filled) == [(("gen", 0, 1), "b"), (("gen", 0, 2), "a")]
+
+
+def test_tests_on_their_own_budget_then_one_round_of_final_groups(sources):
+    tasks, own = sources
+    short = AbsProbPIConfig(max_iterations=3)
+    asked: collections.Counter = collections.Counter()
+
+    def job(kind, config):
+        def call(goals):
+            asked[(kind, goals)] += 1
+            result = absprob_pi_multiple([tasks[g] for g in goals], config)
+            return (lambda: ((kind, goals), result.W, result.policy.to_dict()), (), {})
+        return call
+
+    orders = [("S3", "S1", "S4", "S2"), ("S2", "S4", "S1", "S3")]
+    wanted = {("LG", o, n): (order[:n], "auto") for o, order in enumerate(orders) for n in (3, 4)}
+    out = plan_groupings(SOURCES, wanted, 0.9, job("union", short), rows(sources), serial, n_jobs=2,
+                         final_call=job("final", CONFIG))
+    assert max(asked.values()) == 1  # each test and each final group planned once
+    finals = {goals for kind, goals in asked if kind == "final"}
+    assert finals and finals == {tuple(sorted(g, key=SOURCES.index)) for groups, _ in out.values()
+                                 for g in groups if len(g) > 1}
+    for (method, o, n), (groups, policies) in out.items():
+        names = wanted[(method, o, n)][0]
+        alone = group_sources([tasks[s] for s in names], "auto", CONFIG, own_policies=[own[s] for s in names],
+                              share=0.9, rank=[SOURCES.index(s) for s in names], test_config=short)
+        assert [tuple(f"fv2006:{s}" for s in g) for g in groups] == list(alone.groups)
+        assert [own[g[0]].to_dict() if p is None else p for g, p in zip(groups, policies)] == \
+            [p.to_dict() for p in alone.policies]

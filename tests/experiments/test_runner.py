@@ -341,3 +341,38 @@ def test_other_windows_leave_the_learning_results_and_the_fingerprint_unchanged(
     for cell, result in again.results.items():
         np.testing.assert_array_equal(result.final, run.results[cell].final)
         np.testing.assert_allclose(result.window_gain[:, 0], result.final, rtol=1e-12)
+
+
+def test_group_test_iterations_replans_only_lgs_groupings(first_run, tmp_path):
+    import shutil
+
+    from absprob.planning.absprob_pi import AbsProbPIConfig
+    from absprob.planning.grouping import group_sources
+    from absprob.policies import AbstractPolicy
+    from absprob.tasks import Task, compile_task
+
+    out, run = first_run
+    for part in ("planning", "cells"):
+        shutil.copytree(out / part, tmp_path / "records" / part)
+    config = tiny_config(knowledge=dataclasses.replace(tiny_config().knowledge, group_test_iterations=2))
+    again = reproduce(config, tmp_path / "run", jobs=1, progress=False, records=tmp_path / "records")
+    k = again.knowledge
+    assert k.own == run.knowledge.own and k.generalized == run.knowledge.generalized
+    stored = [json.loads(p.read_text()) for p in (tmp_path / "records" / "planning" / "grouped").glob("*.json")]
+    assert [r["key"].get("test_iterations") for r in stored].count(2) == len(k.grouped) > 0
+    assert any(len(g) > 1 for payload in k.grouped.values() for g in payload["groups"])  # a final group planned
+    kc = config.knowledge
+    for (_method, o, n), payload in k.grouped.items():
+        goals = k.orderings[o][:n]
+        tasks = [compile_task(Task(kc.map, g, config.learning.gamma)) for g in goals]
+        full = AbsProbPIConfig(**kc.planner())
+        alone = group_sources(tasks, "auto", full, share=kc.group_share,
+                              own_policies=[AbstractPolicy.from_dict(k.own[g]) for g in goals],
+                              rank=[kc.sources.index(g) for g in goals],
+                              test_config=AbsProbPIConfig(**kc.planner(test=True)))
+        assert payload["groups"] == [list(g) for g in alone.groups]
+        assert payload["policies"] == [p.to_dict() for p in alone.policies]
+    # the cells of the other methods are shared with the first run
+    shared = {c for c in again.results if c.method != "LG"}
+    assert again.reused >= len(shared) and all(run.results[c].final.tobytes() == again.results[c].final.tobytes()
+                                                for c in shared)

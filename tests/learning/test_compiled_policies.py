@@ -54,3 +54,22 @@ def test_task_arrays_are_laid_out_once_per_task():
     assert task_arrays(task) is first  # the kernels only read them: one layout per task
     other = compile_task(Task("fv2006", "T4"))
     assert task_arrays(other) is not first and task_arrays(other).n_states == first.n_states
+
+
+def test_rows_assembled_are_the_compiled_policies_and_learn_the_same():
+    from absprob.errors import ParameterError
+    from absprob.learning import LearningConfig, run_learning
+    from absprob.learning.compiled_policies import assemble, policy_rows
+
+    task = fv_task()
+    pols = random_policies(3, seed=5)
+    whole = compile_policies(pols, task)
+    parts = assemble([policy_rows(p, task, k) for k, p in enumerate(pols)], task)
+    for name in ("probabilities", "cumulative", "alpha_ptr", "ground_ptr", "ground_move"):
+        assert np.array_equal(getattr(parts, name), getattr(whole, name)), name
+    config = LearningConfig(episodes=30)
+    a = run_learning(task, pols, config, executions=2, seed=3)
+    b = run_learning(task, parts, config, executions=2, seed=3)
+    assert np.array_equal(a.gains, b.gains) and np.array_equal(a.Q, b.Q) and np.array_equal(a.chosen, b.chosen)
+    with pytest.raises(ParameterError, match="the compiled policies are not of task fv2006:S1"):
+        run_learning(fv_task("S1"), parts, config)

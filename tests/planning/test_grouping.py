@@ -100,3 +100,35 @@ def test_groupings_of_two_orderings_sharing_plans_are_each_as_planned_alone(sour
         assert shared.groups == fresh.groups
         assert [p.to_dict() for p in shared.policies] == [p.to_dict() for p in fresh.policies]
     assert plans.planned < alone  # the second ordering reused some of the first's plans
+
+
+def test_tests_on_a_budget_of_their_own_plan_each_final_group_in_full(sources):
+    tasks, own = sources
+    calls = []
+
+    def recording(ts, config):
+        calls.append((tuple(t.name for t in ts), config.max_iterations))
+        return absprob_pi_multiple(ts, config)
+
+    short = AbsProbPIConfig(max_iterations=4)
+    result = group_sources(tasks, "auto", CONFIG, own_policies=own, share=0.8, planner=recording, test_config=short)
+    several = [g for g in result.groups if len(g) > 1]
+    assert several  # the case exercises a merge
+    finals = calls[-len(several):]
+    # the merge tests first, all on the tests' budget; then one full plan per final group
+    assert all(n == 4 for _, n in calls[:-len(several)]) and calls[:-len(several)]
+    assert finals == [(g, CONFIG.max_iterations) for g in several]
+    by_name = {t.name: t for t in tasks}
+    for policy, group in zip(result.policies, result.groups):
+        if len(group) > 1:
+            assert policy.to_dict() == absprob_pi_multiple([by_name[n] for n in group], CONFIG).policy.to_dict()
+    # the groups are those whose tests passed on the short plans: the default rule fed those plans
+    assert result.groups == group_sources(tasks, "auto", short, own_policies=own, share=0.8).groups
+
+
+def test_tests_on_the_full_budget_give_lg_itself(sources):
+    tasks, own = sources
+    plain = group_sources(tasks, "auto", CONFIG, own_policies=own, share=0.8)
+    same = group_sources(tasks, "auto", CONFIG, own_policies=own, share=0.8, test_config=CONFIG)
+    assert same.groups == plain.groups
+    assert [p.to_dict() for p in same.policies] == [p.to_dict() for p in plain.policies]

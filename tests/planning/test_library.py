@@ -79,3 +79,23 @@ def test_bad_arguments(sources):
         build_library(tasks, 0.5, own_policies=own[:3])
     with pytest.raises(ParameterError, match="empty task list"):
         build_library([], 0.5)
+
+
+def test_entries_from_a_table_of_values_are_build_librarys_to_the_bit():
+    from absprob.planning.library import library_entries
+
+    config = AbsProbPIConfig(max_iterations=10)
+    tasks = [compile_task(Task("fv2006", g)) for g in ("S4", "S1", "S9", "S2", "S7")]
+    own = plan_own_policies(tasks, config=config)
+    values = [[evaluate(t, p).W for p in own] for t in tasks]
+    for delta in (0.0, 0.25, 0.5, 0.9, 1.0):
+        built = build_library(tasks, delta, own_policies=own)
+        assert library_entries([t.name for t in tasks], values, delta) == built.entries
+    # hand-made: the rule and its strict inequality, as above
+    hand = [[1.0, 0, 0], [0.45, 0.5, 0], [0.3, 0.2, 1.0]]
+    assert [e.entered for e in library_entries(["a", "b", "c"], hand, 0.3)] == [True, False, False]
+    assert [e.entered for e in library_entries(["a", "b", "c"], hand, 0.5)] == [True, False, True]
+    with pytest.raises(ParameterError, match="values must be 3 x 3"):
+        library_entries(["a", "b", "c"], hand[:2], 0.5)
+    with pytest.raises(ParameterError, match="delta"):
+        library_entries(["a"], [[1.0]], 1.5)

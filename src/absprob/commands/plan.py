@@ -10,6 +10,7 @@ policy show   a policy (or one member of a library) on a task: the most likely m
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from typing import TYPE_CHECKING, Callable
 
@@ -71,6 +72,10 @@ def register(subparsers) -> None:
     library.add_argument("--groups", default="auto", metavar="K|auto",
                          help="with --generalized: K groups, or 'auto' (merge while the merged policy keeps 80%% "
                               "of each member's own W; the default)")
+    library.add_argument("--test-iterations", type=int, default=None, metavar="N",
+                         help="with --generalized --groups auto: plan the trial merges with at most N updates "
+                              "each, then each final group with --max-iterations (default: each trial merge is "
+                              "the group's full plan)")
     library.add_argument("--out", metavar="FILE", help="write the library JSON here")
     library.set_defaults(run=run_library)
 
@@ -141,7 +146,7 @@ def _check_out(path: str | None) -> None:
 
 
 LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": RANGES["max_iterations"], "delta": (0.0, 1.0),
-          "gap_tolerance": (0.0, 1.0)}
+          "gap_tolerance": (0.0, 1.0), "test_iterations": RANGES["max_iterations"]}
 
 
 def _check_work(args, tasks: int, plans: int = 1) -> None:
@@ -290,6 +295,9 @@ def run_library(args) -> int:
         if args.delta is not None:
             raise ParameterError("--delta and --generalized build different libraries: give one of them")
         return run_generalized_library(args)
+    if args.test_iterations is not None:
+        raise ParameterError("--test-iterations sets the trial merges of --generalized --groups auto: give "
+                             "--generalized, or leave it out")
     if args.delta is None:
         raise ParameterError("--delta is needed to build a library (or --generalized for a library of generalized "
                              "policies, or 'show FILE' to list one)")
@@ -347,6 +355,9 @@ def run_generalized_library(args) -> int:
 
     config = _config(args)
     groups = _groups(args.groups)
+    if args.test_iterations is not None and groups != "auto":
+        raise ParameterError(f"--test-iterations sets the trial merges of --groups auto; --groups {shown(groups)} "
+                             "makes none: leave it out")
     _check_out(args.out)
     names = _ordered(args, _goal_names(args))
     if isinstance(groups, int) and groups > len(names):  # group_sources would make one group per task
@@ -355,7 +366,8 @@ def run_generalized_library(args) -> int:
     _check_work(args, len(names), plans=2)  # the own policies, then one policy per group (trial merges aside)
     tasks = _compile(args, names)
     own = plan_own_policies(tasks, absprob_pi, config)
-    result = group_sources(tasks, groups, config, own_policies=own)
+    tests = None if args.test_iterations is None else dataclasses.replace(config, max_iterations=args.test_iterations)
+    result = group_sources(tasks, groups, config, own_policies=own, test_config=tests)
     by_name = {t.name: t for t in tasks}
     policies = [with_backoff(p, [by_name[n] for n in group], args.fallback)
                 for p, group in zip(result.policies, result.groups)]

@@ -95,6 +95,10 @@ class KnowledgeConfig:
     "existential" or "nearest" (docs/transfer.md)."""
     group_share: float = 0.8
     """LG's auto rule: merge while the merged policy keeps this share of each member's own W."""
+    group_test_iterations: int | None = None
+    """Iteration cap of the plans of LG's merge tests (an option, docs/decisions.md); the final
+    groups are then planned again with ``max_iterations``. Unset: each test is the union's full
+    plan, which is also the group's policy (LG's rule)."""
     ties: str = "class-order"
     """AbsProb-PI's argmax tie rule: "class-order" (lowest abstract-action index) or "reverse"."""
     own_iterations: int | None = None
@@ -130,15 +134,20 @@ class KnowledgeConfig:
             raise ParameterError(f"knowledge.ties = {shown(self.ties)} is not a tie rule (choose from {', '.join(TIES)})")
         if self.own_iterations is not None:
             _check_int("knowledge.own_iterations", self.own_iterations, *LIMITS["max_iterations"])
+        if self.group_test_iterations is not None:
+            _check_int("knowledge.group_test_iterations", self.group_test_iterations, *LIMITS["max_iterations"])
         if self.gap_tolerance is not None:  # a share of the objective, as --gap-tolerance
             check_range("knowledge.gap_tolerance", self.gap_tolerance, 0.0, 1.0)
 
-    def planner(self, own: bool = False) -> dict[str, Any]:
-        """The AbsProb-PI settings (of the sources' own policies when ``own``); a setting at its
-        default is left out, so records planned before it existed keep their keys."""
+    def planner(self, own: bool = False, test: bool = False) -> dict[str, Any]:
+        """The AbsProb-PI settings (of the sources' own policies when ``own``, of LG's merge
+        tests when ``test``); a setting at its default is left out, so records planned before
+        it existed keep their keys."""
         planner = {f: getattr(self, f) for f in ("epsilon", "max_iterations", "tolerance", "patience")}
         if own and self.own_iterations is not None:
             planner["max_iterations"] = self.own_iterations
+        if test and self.group_test_iterations is not None:
+            planner["max_iterations"] = self.group_test_iterations
         if self.ties != TIES[0]:
             planner["ties"] = self.ties
         if self.step != STEPS[0]:

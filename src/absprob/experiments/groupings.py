@@ -6,20 +6,23 @@ round plans, as one batch of jobs on the back-end, every union some grouping wai
 no grouping has had planned yet, so a union is planned once per run whatever ordering, n or
 experiment asks for it (unions are planned in the run's order of the sources, so that the
 same set of sources is the same plan; docs/decisions.md). The cross-evaluation W_i(π_j) is
-computed once over all sources, each grouping taking its prefix's rows and columns. Other
+given once over all sources (the runner's, which also builds the libraries from it), each
+grouping taking its prefix's rows and columns. Other
 planning jobs (the generalized policies) fill the rounds, so that both workers stay busy
-while a round's last union is still being planned.
+while a round's last union is still being planned. With a budget of LG's merge tests of
+their own (``[knowledge] group_test_iterations``), the unions are planned for the tests only,
+and one last round plans every final group of several sources for its policy.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Generator, Sequence
+from typing import Any, Callable, Generator, Mapping, Sequence
 
 import numpy as np
 from tqdm import tqdm
 
-from ..planning.grouping import merge_steps
+from ..planning.grouping import final_groups, merge_steps
 
 Names = tuple[str, ...]
 Steps = Generator[tuple[int, ...], tuple[float, ...], list[tuple[int, ...]]]
@@ -42,42 +45,41 @@ class Filler:
 
 
 def plan_groupings(sources: Sequence[str], wanted: dict[tuple[str, int, int], tuple[Names, int | str]], share: float,
-                   union_call: Callable[[Names], Any], cross_call: Callable[[str], Any], run: Callable,
+                   union_call: Callable[[Names], Any], rows: Mapping[str, Sequence[float]], run: Callable,
                    fillers: Sequence[Filler] = (), on_filler: Callable[[Any], None] = lambda result: None,
-                   n_jobs: int = 1, progress: bool = False) -> dict[tuple[str, int, int], tuple[list[Names], list[Any]]]:
+                   n_jobs: int = 1, progress: bool = False, final_call: Callable[[Names], Any] | None = None,
+                   ) -> dict[tuple[str, int, int], tuple[list[Names], list[Any]]]:
     """The groups and group policies of every grouping in ``wanted`` (key -> (its sources in
     its ordering's order, its group count or "auto")), planned by the jobs of ``union_call``
-    (a union's sources -> a job returning (label, W per task, policy)); ``cross_call`` makes
-    the job of one source's row W_i(π_j) over ``sources`` (-> (label, row)). ``fillers`` run
+    (a union's sources -> a job returning (label, W per task, policy)); ``rows[i][j]`` is
+    W_i(π_j) of source i under source j's own policy, j over ``sources``. ``fillers`` run
     in the same rounds (their results go to ``on_filler``). Returns per key (the groups, each
     a tuple of names in the ordering's order; the policies of the groups of several sources,
-    None for a group of one)."""
+    None for a group of one). ``final_call`` (jobs like ``union_call``'s, labelled "final"):
+    the unions' plans serve the merge tests only, and each final group's policy is its plan."""
     place = {s: i for i, s in enumerate(sources)}
     pending = sorted(fillers, key=lambda f: -f.cost)
     plans: dict[Names, tuple[tuple[float, ...], Any]] = {}
-    rows: dict[str, np.ndarray] = {}
+    finals: dict[Names, Any] = {}
     bar = tqdm(desc="LG unions", unit="plan", disable=not (progress and wanted), dynamic_ncols=True)
 
-    def round_of(calls: list[tuple[int, Any]]) -> None:
-        take_fillers(calls, pending, n_jobs, last=not calls)
+    def round_of(calls: list[tuple[int, Any]], last: bool = False) -> None:
+        take_fillers(calls, pending, n_jobs, last=last or not calls)
         calls.sort(key=lambda c: -c[0])  # the longest first: a round ends when its last job does
         for result in run([call for _, call in calls], desc=None, total=None, progress=False):
             if result[0][0] == "union":
                 plans[result[0][1]] = (tuple(result[1]), result[2])
                 bar.update()
-            elif result[0][0] == "cross":
-                rows[result[0][1]] = np.asarray(result[1])
+            elif result[0][0] == "final":
+                finals[result[0][1]] = result[2]
             else:
                 on_filler(result)
 
-    used = sorted({s for names, _ in wanted.values() for s in names}, key=place.__getitem__)
-    if wanted:
-        round_of([(1, cross_call(s)) for s in used])
     groupings: dict[tuple[str, int, int], _Grouping] = {}
     for key, (names, groups) in wanted.items():
         ix = [place[s] for s in names]
         W = np.array([[rows[s][j] for j in ix] for s in names])
-        groupings[key] = _Grouping(names, merge_steps(W, groups, share, rank=ix))
+        groupings[key] = _Grouping(names, merge_steps(W, groups, share, rank=ix, finals=final_call is None))
         _advance(groupings[key], plans, first=True)
     while True:
         needed = sorted({g.waiting for g in groupings.values() if g.waiting is not None and g.waiting not in plans},
@@ -87,16 +89,30 @@ def plan_groupings(sources: Sequence[str], wanted: dict[tuple[str, int, int], tu
         round_of([(len(names), union_call(names)) for names in needed])
         for g in groupings.values():
             _advance(g, plans)
+    if final_call is not None:
+        last = {tuple(g.names[i] for i in group) for g in groupings.values() for group in
+                final_groups(*_indices(g, place))}
+        if last:
+            round_of([(len(names), final_call(names)) for names in sorted(last, key=lambda ns: [place[s] for s in ns])],
+                     last=True)
     if pending:
         round_of([])
     bar.close()
+    policy_of = (lambda names: plans[names][1]) if final_call is None else finals.__getitem__
     out = {}
     for key, g in groupings.items():
         assert g.groups is not None
-        policies = [None if len(group) == 1 else plans[tuple(sorted(group, key=place.__getitem__))][1]
+        policies = [None if len(group) == 1 else policy_of(tuple(sorted(group, key=place.__getitem__)))
                     for group in g.groups]
         out[key] = (g.groups, policies)
     return out
+
+
+def _indices(g: _Grouping, place: dict[str, int]) -> tuple[list[tuple[int, ...]], list[int]]:
+    """A finished grouping's groups as indices into its names, and its names' run-wide places."""
+    assert g.groups is not None
+    at = {s: i for i, s in enumerate(g.names)}
+    return [tuple(at[s] for s in group) for group in g.groups], [place[s] for s in g.names]
 
 
 def _advance(g: _Grouping, plans: dict[Names, tuple[tuple[float, ...], Any]], first: bool = False) -> None:

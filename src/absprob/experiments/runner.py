@@ -21,11 +21,12 @@ from tqdm import tqdm
 
 from ..domains import domain_record, domain_source, require_domain
 from ..learning import LearningConfig, run_learning
+from ..learning.compiled_policies import assemble, policy_rows
 from ..memo import memoize
 from ..planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ..planning.evaluation import evaluate, ground_values, optimal_values
 from ..planning.backoff import with_backoff
-from ..planning.library import build_library
+from ..planning.library import library_entries
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask, Task, compile_task, file_stamp
 from .backends import BackendError, lost_worker, open_backend
@@ -75,8 +76,8 @@ def union_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float,
     return label, result.W, result.policy.to_dict()
 
 
-def cross_job(label: tuple, map_name: str, goal: str, gamma: float, existential: bool,
-              own: list[dict[str, Any]], domain: tuple[str, str | None] = NAVIGATION) -> tuple[tuple, list[float]]:
+def cross_job(label: object, map_name: str, goal: str, gamma: float, existential: bool,
+              own: list[dict[str, Any]], domain: tuple[str, str | None] = NAVIGATION) -> tuple[object, list[float]]:
     """W_i(π_j) of one source task i under every given own policy π_j (a row of eq. 3's matrix)."""
     task = compiled(map_name, goal, gamma, existential, domain)
     return label, [evaluate(task, parsed_policy(p)).W for p in own]
@@ -106,8 +107,10 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
     execution's mean gain and success over each of ``windows`` are kept too."""
     task = compiled(map_name, cell.target, gamma, existential, domain)
     config = LearningConfig(**{**learning, "episodes": cell.episodes})
-    policy_set = [parsed_policy(p, d) for p, d in zip(policies, digests or [None] * len(policies))]
-    result = run_learning(task, policy_set or None, config, executions=cell.executions, seed=seed, threads=1)
+    target = (map_name, cell.target, gamma, existential, domain)
+    rows = [_policy_rows(target, d, p) for p, d in zip(policies, digests or [policy_hash(p) for p in policies])]
+    result = run_learning(task, assemble(rows, task) if rows else None, config, executions=cell.executions, seed=seed,
+                          threads=1)
     c = cumulative_average(result.gains, axis=1)
     mean = c.mean(axis=0)
     greedy = ground_values(task, result.greedy_move_probabilities())
@@ -116,6 +119,13 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
                             greedy / optimal_value(map_name, cell.target, gamma, existential, domain),
                             c[:, min(EARLY, cell.episodes) - 1].copy(), np.array(windows, dtype=np.int64).reshape(-1, 2),
                             window_means(result.gains, windows), window_means(result.reached, windows))
+
+
+@memoize(maxsize=1024, key=lambda target, digest, policy: (target, digest))
+def _policy_rows(target: tuple, digest: str, policy: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """A policy's rows of the learning kernels' arrays on a target task, once per process (a
+    policy guides many cells of one target: the libraries share their members)."""
+    return policy_rows(parsed_policy(policy, digest), compiled(*target))
 
 
 @memoize(maxsize=64)
@@ -149,6 +159,12 @@ class Knowledge:
                  best: Callable[[Sequence[dict[str, Any]]], int] | None = None) -> list[dict[str, Any]]:
         """What a cell of ``method`` reuses (``best``: the oracle's choice on the cell's target)."""
         return method.policies(self, ordering, n, best)
+
+
+@memoize(maxsize=4096)
+def _task_name(map_name: str, goal: str, gamma: float, domain: tuple[str, str | None] = NAVIGATION) -> str:
+    """The name of the task :func:`compiled` gives (without compiling it)."""
+    return Task(map_name, goal, gamma, domain_class=require_domain(domain).name).name
 
 
 def _map_hash(name: str, domain: str = "navigation") -> str:
@@ -220,37 +236,49 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
         store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], payload)
 
     wanted, grouped_keys = _missing_groupings(config, store, knowledge, base)
-    own_list = [knowledge.own[s] for s in k.sources]
-    grouped = plan_groupings(
-        k.sources, wanted, k.group_share,
-        lambda goals: joblib.delayed(union_job)(("union", goals), k.map, goals, gamma, k.existential, planner,
-                                                 domain),
-        lambda goal: joblib.delayed(cross_job)(("cross", goal), k.map, goal, gamma, k.existential, own_list,
-                                               domain),
-        run, fillers, generalized, n_jobs=_workers(run), progress=progress)
-    for (method, o, n), (groups, policies) in grouped.items():
-        policies = [knowledge.own[g[0]] if p is None else p for g, p in zip(groups, policies)]
-        if k.fallback != "uniform":
-            policies = [with_backoff(parsed_policy(p), [compiled(k.map, s, gamma, k.existential, domain) for s in g],
-                                     k.fallback).to_dict() for g, p in zip(groups, policies)]
-        payload = {"groups": [[compiled(k.map, s, gamma, k.existential, domain).name for s in g] for g in groups],
-                   "policies": policies}
-        knowledge.grouped[(method, o, n)] = payload
-        store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], payload)
     own_hash = {s: _policy_hash_once(knowledge.own[s]) for s in k.sources}
+    libraries = {}
     for o, order in enumerate(knowledge.orderings):
         for delta in k.deltas:
             key = {**base, "planner": own_planner, "kind": "library", "delta": delta, "sources": list(order),
                    "own": [own_hash[s] for s in order]}
             name = f"o{o}-{library_name(delta)}"
             payload = store.load_json("libraries", name, key)
-            if payload is None:  # each own policy parsed once, not once per (ordering, δ)
-                own = [parsed_policy(knowledge.own[s], own_hash[s]) for s in order]
-                built = build_library([compiled(k.map, s, gamma, k.existential, domain) for s in order], delta,
-                                      own_policies=own)
-                payload = {"entries": [asdict(e) for e in built.entries]}
-                store.save_json("libraries", name, key, payload)
-            knowledge.entered[(o, delta)] = [e["entered"] for e in payload["entries"]]
+            if payload is None:
+                libraries[(o, delta)] = (name, key)
+            else:
+                knowledge.entered[(o, delta)] = [e["entered"] for e in payload["entries"]]
+    # W_i(π_j) of the sources under the own policies, one job per source: what LG's groupings
+    # and the libraries weigh (eq. 3), computed once for both
+    needed = k.sources if libraries else sorted({s for names, _ in wanted.values() for s in names},
+                                                 key=k.sources.index)
+    own_list = [knowledge.own[s] for s in k.sources]
+    rows = dict(run([joblib.delayed(cross_job)(s, k.map, s, gamma, k.existential, own_list, domain) for s in needed],
+                    desc=None, total=None, progress=False))
+    tests = k.group_test_iterations is not None  # LG's merge tests planned on a budget of their own
+
+    def union_call(kind: str, goals: tuple[str, ...], settings: dict[str, Any]) -> Any:
+        return joblib.delayed(union_job)((kind, goals), k.map, goals, gamma, k.existential, settings, domain)
+
+    grouped = plan_groupings(
+        k.sources, wanted, k.group_share, lambda goals: union_call("union", goals, k.planner(test=True)), rows,
+        run, fillers, generalized, n_jobs=_workers(run), progress=progress,
+        final_call=(lambda goals: union_call("final", goals, planner)) if tests else None)
+    for (method, o, n), (groups, policies) in grouped.items():
+        policies = [knowledge.own[g[0]] if p is None else p for g, p in zip(groups, policies)]
+        if k.fallback != "uniform":
+            policies = [with_backoff(parsed_policy(p), [compiled(k.map, s, gamma, k.existential, domain) for s in g],
+                                     k.fallback).to_dict() for g, p in zip(groups, policies)]
+        payload = {"groups": [[_task_name(k.map, s, gamma, domain) for s in g] for g in groups], "policies": policies}
+        knowledge.grouped[(method, o, n)] = payload
+        store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], payload)
+    place = {s: i for i, s in enumerate(k.sources)}
+    for (o, delta), (name, key) in libraries.items():
+        order = knowledge.orderings[o]
+        entries = library_entries([_task_name(k.map, s, gamma, domain) for s in order],
+                                  [[rows[s][place[t]] for t in order] for s in order], delta)
+        store.save_json("libraries", name, key, {"entries": [asdict(e) for e in entries]})
+        knowledge.entered[(o, delta)] = [e.entered for e in entries]
     return knowledge
 
 
@@ -267,6 +295,8 @@ def _missing_groupings(config: ReproductionConfig, store: Store, knowledge: Know
             goals = order[:n]
             key = {**base, "kind": "grouped", "groups": group_count(method), "share": k.group_share,
                    "union_order": "sources", "sources": list(goals), "own": [_policy_hash_once(knowledge.own[s]) for s in goals]}
+            if k.group_test_iterations is not None:  # only then: records of LG's own rule keep their keys
+                key["test_iterations"] = k.group_test_iterations
             keys[(method, o, n)] = key
             payload = store.load_json("grouped", f"o{o}-n{n}-{method}", key)
             if payload is None:

@@ -274,11 +274,12 @@ class Store:
 
     def save_cell(self, cell: Cell, key: dict[str, Any], result: CellResult) -> Path:
         arrays = result.arrays()
+        digest = sha256(key)  # once: the header's check and the file's name
         header = {"format": FORMAT, "version": VERSION, "kind": "cell", "cell": cell.identity, "key": key,
-                  "key_sha256": sha256(key), "checksums": {n: _array_hash(a) for n, a in arrays.items()}}
+                  "key_sha256": digest, "checksums": {n: _array_hash(a) for n, a in arrays.items()}}
         buffer = io.BytesIO()
         np.savez(buffer, header=np.array(json.dumps(header)), **arrays)  # type: ignore[arg-type]  # numpy's stub: **arrays vs allow_pickle
-        path = self.cell_path(cell, key)
+        path = self.cell_path(cell, key, digest)
         self._write(path, buffer.getvalue())
         return path
 

@@ -86,22 +86,32 @@ def _task_arrays(task: CompiledTask) -> TaskArrays:
 
 def compile_policies(policies: list[AbstractPolicy], task: CompiledTask) -> CompiledPolicies:
     """π_k(ξ(s), α) per entry of the task for each policy; policies must be of its domain class."""
+    return assemble([policy_rows(policy, task, k) for k, policy in enumerate(policies)], task)
+
+
+def policy_rows(policy: AbstractPolicy, task: CompiledTask, index: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """One policy's row of :class:`CompiledPolicies` on the task: its probabilities over the
+    task's entries and their per-state cumulative (checked; ``index`` names it in an error)."""
+    check_policy(policy, task, index)
+    probabilities = np.ascontiguousarray(policy.entry_probabilities(task), dtype=np.float64)
+    running = np.concatenate([[0.0], np.cumsum(probabilities)])
+    sums = running[task.alpha_ptr[1:]] - running[task.alpha_ptr[:-1]]
+    has_entries = np.diff(task.alpha_ptr) > 0
+    bad = np.flatnonzero(has_entries & (np.abs(sums - 1.0) > 1e-6))
+    if bad.size:
+        s = int(bad[0])
+        raise ParameterError(
+            f"policy {index}: probabilities over A_ab of {task.abstract_state(s)} (state {task.labels[s]} of "
+            f"task {task.name}) sum to {sums[s]:.9g}, not 1"
+        )
+    return probabilities, _cumulative(probabilities, task.alpha_ptr)
+
+
+def assemble(rows: list[tuple[np.ndarray, np.ndarray]], task: CompiledTask) -> CompiledPolicies:
+    """The CompiledPolicies of the rows :func:`policy_rows` gave on this task, in order."""
     E = len(task.alpha_id)
-    probabilities = np.zeros((len(policies), E))
-    for k, policy in enumerate(policies):
-        check_policy(policy, task, k)
-        probabilities[k] = policy.entry_probabilities(task)
-        running = np.concatenate([[0.0], np.cumsum(probabilities[k])])
-        sums = running[task.alpha_ptr[1:]] - running[task.alpha_ptr[:-1]]
-        has_entries = np.diff(task.alpha_ptr) > 0
-        bad = np.flatnonzero(has_entries & (np.abs(sums - 1.0) > 1e-6))
-        if bad.size:
-            s = int(bad[0])
-            raise ParameterError(
-                f"policy {k}: probabilities over A_ab of {task.abstract_state(s)} (state {task.labels[s]} of "
-                f"task {task.name}) sum to {sums[s]:.9g}, not 1"
-            )
-    cumulative = np.stack([_cumulative(p, task.alpha_ptr) for p in probabilities]) if policies else probabilities
+    probabilities = np.array([p for p, _ in rows]) if rows else np.zeros((0, E))
+    cumulative = np.array([c for _, c in rows]) if rows else probabilities
     return CompiledPolicies(
         probabilities=probabilities,
         cumulative=np.ascontiguousarray(cumulative),

@@ -12,7 +12,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..policies import AbstractPolicy
 from ..tasks import CompiledTask
-from .compiled_policies import compile_policies, task_arrays
+from .compiled_policies import CompiledPolicies, compile_policies, task_arrays
 from .config import REUSE_SCORES, SELECTORS, TIES, LearningConfig
 from .kernels import run_executions
 from .rng import seed_states
@@ -78,7 +78,7 @@ class LearningResult:
 
 def run_learning(
     task: CompiledTask,
-    policies: list[AbstractPolicy] | None,
+    policies: list[AbstractPolicy] | CompiledPolicies | None,
     config: LearningConfig | None = None,
     executions: int = 1,
     seed: int = 0,
@@ -86,8 +86,9 @@ def run_learning(
     record: Iterable[str] = (),
 ) -> LearningResult:
     """PRQ-learning with ``policies`` (π-guidance for reuse), or Q-learning without transfer
-    when ``policies`` is None or empty. Execution i uses the i-th child of
-    ``SeedSequence(seed)``, so results depend only on the seed, never on ``threads``."""
+    when ``policies`` is None or empty (``policies`` may be given compiled on the task, by
+    :func:`~absprob.learning.compiled_policies.compile_policies`). Execution i uses the i-th
+    child of ``SeedSequence(seed)``, so results depend only on the seed, never on ``threads``."""
     config = LearningConfig() if config is None else config
     _check_int("executions", executions, 1)
     _check_int("seed", seed, 0)
@@ -102,7 +103,12 @@ def run_learning(
     if abs(config.gamma - task.gamma) > 1e-12:
         raise ParameterError(f"gamma = {config.gamma} of the learning config differs from gamma = {task.gamma} of task {task.name}")
     env = task_arrays(task)
-    pols = compile_policies(list(policies or []), task)
+    if isinstance(policies, CompiledPolicies):
+        pols = policies
+        if pols.probabilities.shape[1] != len(task.alpha_id) or not np.array_equal(pols.alpha_ptr, task.alpha_ptr):
+            raise ParameterError(f"the compiled policies are not of task {task.name}: compile them on it")
+    else:
+        pols = compile_policies(list(policies or []), task)
     N, K, S, M, m = executions, config.episodes, env.n_states, env.n_moves, pols.m
     Q = np.full((N, S, M), config.q_init, dtype=np.float64)
     # n(s, a) of the count-based bonus; one unused entry per execution without it

@@ -13,7 +13,11 @@ use a measure to decide which solutions should be combined and which should not.
 * how many groups: a fixed k (``groups=k``; k larger than the number of tasks gives one group
   per task), or ``"auto"``: a merge is made only if the policy planned for the merged group
   keeps at least ``share`` (default 0.8) of every member's own value W_i(π_i); candidate
-  pairs are tried closest first and the grouping stops when no pair can merge.
+  pairs are tried closest first and the grouping stops when no pair can merge;
+* the merge test's plan: by default the candidate union's full plan, which is then also the
+  group's policy. With ``test_config`` (an option, LG's rule unchanged without it) the
+  candidates are tested on plans of that configuration (fewer iterations, say), and each
+  final group of several tasks is planned again with ``config`` for its policy.
 
 Everything is deterministic (the planner is, and every tie is broken by index).
 """
@@ -76,13 +80,16 @@ def group_sources(
     share: float = SHARE,
     planner: Callable[[list[CompiledTask], AbsProbPIConfig], PlanningResult] = absprob_pi_multiple,
     rank: Sequence[int] | None = None,
+    test_config: AbsProbPIConfig | None = None,
 ) -> GroupedLibrary:
     """Group the source tasks and plan one generalized policy per group (see the module).
 
     ``planner`` is AbsProb-PI-multiple unless a caller passes a cached version of it. A group
     is planned with its tasks in the order of ``rank`` (one number per task; default: the
     given order), so callers that group several orderings of one set of sources can pass each
-    source's place in one run-wide order and plan every union once, whatever ordering asks."""
+    source's place in one run-wide order and plan every union once, whatever ordering asks.
+    ``test_config``: the configuration of the merge tests' plans (default ``config``: a test's
+    plan is the group's policy); the final groups are then planned with ``config``."""
     groups = check_groups(groups)
     check_range("share", share, 0.0, 1.0)
     tasks = list(tasks)
@@ -94,16 +101,18 @@ def group_sources(
     if rank is not None and len(rank) != len(tasks):
         raise ParameterError(f"rank has {len(rank)} places for {len(tasks)} source tasks")
     W = cross_values(tasks, own)
-    steps = merge_steps(W, groups, share, rank)
+    steps = merge_steps(W, groups, share, rank, finals=test_config is None)
     planned: dict[tuple[int, ...], PlanningResult] = {}
     try:
         group = next(steps)
         while True:
             if group not in planned:
-                planned[group] = planner([tasks[i] for i in group], config)
+                planned[group] = planner([tasks[i] for i in group], config if test_config is None else test_config)
             group = steps.send(planned[group].W)
     except StopIteration as stop:
         members: list[tuple[int, ...]] = stop.value
+    if test_config is not None:  # the tests' plans were for the tests only
+        planned = {g: planner([tasks[i] for i in g], config) for g in final_groups(members, rank)}
     return grouped_library([tasks[i].name for i in range(len(tasks))], members, own,
                            {g: r.policy for g, r in planned.items()}, W, groups, share, rank)
 
@@ -113,13 +122,14 @@ def cross_values(tasks: Sequence[CompiledTask], own: Sequence[AbstractPolicy]) -
     return np.array([[evaluate(t, p).W for p in own] for t in tasks])
 
 
-def merge_steps(W: np.ndarray, groups: int | str, share: float,
-                rank: Sequence[int] | None = None) -> Generator[tuple[int, ...], tuple[float, ...], list[tuple[int, ...]]]:
+def merge_steps(W: np.ndarray, groups: int | str, share: float, rank: Sequence[int] | None = None,
+                finals: bool = True) -> Generator[tuple[int, ...], tuple[float, ...], list[tuple[int, ...]]]:
     """The agglomerative grouping over W[i, j] = W_i(π_j) (see the module) as a generator: it
     yields each group it needs planned (task indices in planning order, see ``rank``), is sent
     that plan's W per task in the same order, and returns the final groups (sorted index
-    tuples, sorted). It yields every final group of several tasks last (their policies), so a
-    caller may plan the yielded groups of many groupings at once."""
+    tuples, sorted). With ``finals`` it yields every final group of several tasks last (their
+    policies), so a caller may plan the yielded groups of many groupings at once; without, it
+    yields the merge tests' unions only and the caller plans :func:`final_groups` itself."""
     cross = W / np.diag(W)[:, None]
     closeness = (cross + cross.T) / 2.0
     W_own = np.diag(W)
@@ -128,13 +138,22 @@ def merge_steps(W: np.ndarray, groups: int | str, share: float,
     def order(group: tuple[int, ...]) -> tuple[int, ...]:
         return tuple(sorted(group, key=lambda i: (place[i], i)))
 
+    linkages: dict[tuple[tuple[int, ...], tuple[int, ...]], float] = {}
+
+    def linkage(a: tuple[int, ...], b: tuple[int, ...]) -> float:
+        """_linkage of two groups, once per pair (a merge changes only the pairs of its union)."""
+        found = linkages.get((a, b))
+        if found is None:
+            found = linkages[(a, b)] = _linkage(closeness, a, b)
+        return found
+
     members: list[tuple[int, ...]] = [(i,) for i in range(len(W))]
     refused: set[tuple[int, ...]] = set()
     limit = 1 if groups == AUTO else int(groups)
     while len(members) > limit:
         pairs = sorted(
             ((a, b) for a in range(len(members)) for b in range(a + 1, len(members))),
-            key=lambda ab: (-_linkage(closeness, members[ab[0]], members[ab[1]]), members[ab[0]], members[ab[1]]),
+            key=lambda ab: (-linkage(members[ab[0]], members[ab[1]]), members[ab[0]], members[ab[1]]),
         )
         merged = None
         for a, b in pairs:
@@ -155,10 +174,16 @@ def merge_steps(W: np.ndarray, groups: int | str, share: float,
         a, b, union = merged
         members = [m for k, m in enumerate(members) if k not in (a, b)] + [union]
     members.sort()
-    for group in members:
-        if len(group) > 1:
-            yield order(group)
+    if finals:
+        for group in final_groups(members, place):
+            yield group
     return members
+
+
+def final_groups(members: Sequence[tuple[int, ...]], rank: Sequence[int] | None = None) -> list[tuple[int, ...]]:
+    """The groups of several tasks among ``members``, each in planning order (see ``rank``)."""
+    place = list(range(1 + max((i for g in members for i in g), default=-1))) if rank is None else list(rank)
+    return [tuple(sorted(g, key=lambda i: (place[i], i))) for g in members if len(g) > 1]
 
 
 def grouped_library(names: Sequence[str], members: Sequence[tuple[int, ...]], own: Sequence[AbstractPolicy],

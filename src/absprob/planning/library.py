@@ -68,22 +68,46 @@ def build_library(
         raise ParameterError("build_library needs at least one source task, got an empty task list")
     if own_policies is not None and len(own_policies) != len(tasks):
         raise ParameterError(f"own_policies has {len(own_policies)} policies for {len(tasks)} source tasks")
-    library: list[AbstractPolicy] = []  # L ← []
+    own: list[AbstractPolicy | None] = list(own_policies) if own_policies is not None else [None] * len(tasks)
+
+    def policy(i: int) -> AbstractPolicy:
+        found = own[i]
+        if found is None:  # π_i ← AbsProb-PI(task i)   (any abstract planner may be plugged in)
+            found = own[i] = _policy_of(planner(tasks[i], config))
+        return found
+
+    entries = _decide([t.name for t in tasks], delta, lambda i, j: evaluate(tasks[i], policy(j)).W)
+    return LibraryResult(tuple(policy(i) for i, e in enumerate(entries) if e.entered), entries, float(delta))
+
+
+def library_entries(names: Sequence[str], values: Sequence[Sequence[float]], delta: float) -> tuple[LibraryEntry, ...]:
+    """The entries :func:`build_library` gives for the tasks ``names`` in this order, from
+    ``values[i][j]`` = W_i(π_j) of task i under task j's own policy (eq. 3) (the same numbers
+    to the bit when the values are ``evaluate``'s)."""
+    check_range("delta", delta, 0.0, 1.0)
+    if not names:
+        raise ParameterError("library_entries needs at least one source task, got an empty task list")
+    if len(values) != len(names) or any(len(row) != len(names) for row in values):
+        raise ParameterError(f"values must be {len(names)} x {len(names)} (W_i(π_j) of the {len(names)} tasks)")
+    return _decide(list(names), delta, lambda i, j: float(values[i][j]))
+
+
+def _decide(names: list[str], delta: float, value: Callable[[int, int], float]) -> tuple[LibraryEntry, ...]:
+    """Fig. 2's loop over the tasks in order; ``value(i, j)`` = W_i(π_j)."""
+    library: list[int] = []  # L ← [] (the tasks whose own policy entered, in order)
     entries: list[LibraryEntry] = []
-    for i, task in enumerate(tasks):  # for each source task i in the given order
-        # π_i ← AbsProb-PI(task i)   (any abstract planner may be plugged in)
-        own = own_policies[i] if own_policies is not None else _policy_of(planner(task, config))
-        W_own = evaluate(task, own).W
+    for i, name in enumerate(names):  # for each source task i in the given order
+        W_own = value(i, i)
         if not library:  # if L is empty: append π_i
-            library.append(own)
-            entries.append(LibraryEntry(task.name, W_own, None, True))
+            library.append(i)
+            entries.append(LibraryEntry(name, W_own, None, True))
             continue
-        W_max = max(evaluate(task, policy).W for policy in library)  # max_{π ∈ L} W_i(π), eq. 3
+        W_max = max(value(i, j) for j in library)  # max_{π ∈ L} W_i(π), eq. 3
         entered = W_max < delta * W_own  # if W_max < δ · W_i(π_i): append π_i
         if entered:
-            library.append(own)
-        entries.append(LibraryEntry(task.name, W_own, W_max, entered))
-    return LibraryResult(tuple(library), tuple(entries), float(delta))
+            library.append(i)
+        entries.append(LibraryEntry(name, W_own, W_max, entered))
+    return tuple(entries)
 
 
 def _policy_of(result: object) -> AbstractPolicy:
