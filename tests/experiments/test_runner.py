@@ -376,3 +376,20 @@ def test_group_test_iterations_replans_only_lgs_groupings(first_run, tmp_path):
     shared = {c for c in again.results if c.method != "LG"}
     assert again.reused >= len(shared) and all(run.results[c].final.tobytes() == again.results[c].final.tobytes()
                                                 for c in shared)
+
+
+def test_libraries_computed_again_keep_their_place_and_entries(first_run, tmp_path):
+    """A library record lost is built again from the cross-evaluation: the same entries as the
+    first run's (built the same way, from the rows the groupings weigh), in the same order."""
+    import shutil
+
+    out, run = first_run
+    shutil.copytree(out / "planning", tmp_path / "records" / "planning")
+    lost = sorted((tmp_path / "records" / "planning" / "libraries").glob("o0-*.json"))
+    assert lost
+    before = {p.name: p.read_bytes() for p in lost}
+    for p in lost:
+        p.unlink()
+    again = reproduce(tiny_config(), tmp_path / "run", jobs=1, progress=False, records=tmp_path / "records")
+    assert list(again.knowledge.entered.items()) == list(run.knowledge.entered.items())
+    assert {p.name: p.read_bytes() for p in (tmp_path / "records" / "planning" / "libraries").glob("o0-*.json")} == before

@@ -279,6 +279,7 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
                                   [[rows[s][place[t]] for t in order] for s in order], delta)
         store.save_json("libraries", name, key, {"entries": [asdict(e) for e in entries]})
         knowledge.entered[(o, delta)] = [e.entered for e in entries]
+    knowledge.entered = {(o, d): knowledge.entered[(o, d)] for o in range(len(knowledge.orderings)) for d in k.deltas}
     return knowledge
 
 
