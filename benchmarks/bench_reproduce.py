@@ -3,7 +3,8 @@
     PYTHONPATH=src python benchmarks/bench_reproduce.py [--jobs 2] [--paper]
 
 1. The bare numba ε-greedy Q-learning loop (benchmarks/bench_learning.py) on fv2006 T1, one
-   core: the limit of this design is jobs × its rate.
+   core: the limit of this design is jobs × its rate. Then the same loop in ``jobs`` processes
+   at once: what share of that limit the machine itself gives to as many copies of it.
 2. The quick scale, warm (a first quick run into another folder compiles or loads the kernels
    in the workers first): target <= 15 s.
 3. A full resume of that folder (every cell reused): target <= 2 s.
@@ -58,6 +59,21 @@ def bare_rate(repeats: int = 5, episodes: int = 2000) -> float:
     return statistics.median(s / t for s, t in (once() for _ in range(repeats)))
 
 
+def _bare_rate_of_one(_: int) -> float:
+    return bare_rate(repeats=3)
+
+
+def together_rate(jobs: int) -> float:
+    """Steps per second of ``jobs`` bare loops run at the same time in as many processes (the
+    sum of their medians)."""
+    import concurrent.futures
+    import multiprocessing
+
+    with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        list(pool.map(_bare_rate_of_one, range(jobs)))  # compile or load in each process first
+        return sum(pool.map(_bare_rate_of_one, range(jobs)))
+
+
 def timed(scale: str, out: Path, jobs: int, paper_methods: bool = False, lg_tests: int | None = None):
     config = scale_config(scale)
     if paper_methods:
@@ -107,6 +123,10 @@ def main() -> None:
     bare = bare_rate()
     limit = args.jobs * bare
     print(f"bare numba loop: {bare / 1e6:.1f} M steps/s on one core; limit with {args.jobs} jobs: {limit / 1e6:.1f} M steps/s")
+    if args.jobs > 1:
+        together = together_rate(args.jobs)
+        print(f"  {args.jobs} bare loops at once: {together / 1e6:.1f} M steps/s = {together / limit:.0%} of the limit "
+              f"(what the machine gives {args.jobs} copies of the loop)")
     with tempfile.TemporaryDirectory() as folder:
         timed("quick", Path(folder) / "warm-up", args.jobs)
         seconds, summary = timed("quick", Path(folder) / "quick", args.jobs)
