@@ -22,6 +22,9 @@ def _error(capsys, argv) -> str:
     (["--scale", "huge"], "absprob population: error: --scale 'huge' is not a population scale (choose from quick, "
                           "medium, paper)"),
     (["--workers", "0"], "--jobs = 0 is out of range"),
+    (["--group-test-iterations", "50"], "absprob population: error: --group-test-iterations sets LG's merge tests, "
+                                        "and the quick scale has no LG: give --scale paper, or leave it out"),
+    (["--scale", "paper", "--group-test-iterations", "0"], "--group-test-iterations = 0 is out of range"),
 ])
 def test_bad_options(tmp_path, capsys, argv, message):
     out = tmp_path / "out"

@@ -85,6 +85,8 @@ def test_building_maps_are_generate_building_with_a_comment(tmp_path):
     ({"scale": "huge"}, "--scale 'huge' is not a population scale"),
     ({"cells_low": 500, "cells_high": 400}, "population cells_high = 400 is out of range"),
     ({"early": 2000}, "population early = 2000 is out of range"),
+    ({"group_test_iterations": 50}, "--group-test-iterations sets LG's merge tests, and the quick scale has no LG"),
+    ({"scale": "paper", "group_test_iterations": 0}, r"--group-test-iterations = 0 is out of range"),
 ])
 def test_bad_configurations_are_refused(changes, message):
     with pytest.raises(ParameterError, match=message):
@@ -233,6 +235,9 @@ def test_tiny_study_end_to_end(tmp_path):
     for q in data["quantities"]:  # the population's units are the buildings' gaps
         assert data["population"][q]["per_unit"] == pytest.approx([b["gaps"][q]["estimate"] for b in data["buildings"]])
     assert "| c_20 |" in report.read_text() and "Run time:" in report.read_text()
+    assert "group_test_iterations" not in data["config"] and "merge tests" not in report.read_text()
+    budget = render_population({**data, "config": {**data["config"], "group_test_iterations": 50}})
+    assert "LG's merge tests were planned on 50 iterations (an option: not LG's rule" in budget
     # "abstract states no source has" are those outside the generalized policy's table: it covers every source
     run = reproduce(load_config(out / "runs" / "b01" / "config.toml"), out / "runs" / "b01", jobs=1, progress=False,
                     records=out / "records")
@@ -247,3 +252,16 @@ def test_tiny_study_end_to_end(tmp_path):
     # the same folder with another seed is refused before any work
     with pytest.raises(ResultsError, match="holds another building"):
         run_population(PopulationConfig(**{**TINY, "seed": 5}), out, jobs=1, progress=False)
+
+
+def test_lgs_test_budget_reaches_every_buildings_knowledge_only_when_set():
+    from absprob.experiments.population import run_config
+
+    budget = PopulationConfig(scale="paper", group_test_iterations=50)
+    plain = PopulationConfig(scale="paper")
+    sources, targets = ("S1", "S2"), ("T1",)
+    assert run_config(budget, "fv2006", targets, sources).knowledge.group_test_iterations == 50
+    assert run_config(plain, "fv2006", targets, sources).knowledge.group_test_iterations is None
+    # unset, it is not in the runs' fingerprint: the population's stores of LG's own rule stay valid
+    assert "group_test_iterations" not in json.dumps(run_config(plain, "fv2006", targets, sources).fingerprint())
+    assert '"group_test_iterations": 50' in json.dumps(run_config(budget, "fv2006", targets, sources).fingerprint())

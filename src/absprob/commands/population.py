@@ -25,6 +25,9 @@ def register(subparsers) -> None:
     parser.add_argument("--buildings", type=int, default=30, metavar="N", help="how many buildings (default 30)")
     parser.add_argument("--scale", default="quick", metavar="quick|medium|paper",
                         help="executions per method and target: quick 8, medium 40, paper 100 with LG (default quick)")
+    parser.add_argument("--group-test-iterations", type=int, default=None, metavar="N",
+                        help="with --scale paper: LG's merge tests on plans of at most N updates, each final group "
+                             "then planned in full (an option that changes LG's numbers; default: LG's rule)")
     add_backend_options(parser, "population", "address of a running Ray cluster or Dask scheduler")
     parser.add_argument("--workers", type=int, dest="jobs", metavar="W", help="the same as --jobs")
     parser.set_defaults(run=run)
@@ -34,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     from .. import files
     from ..experiments.population import PopulationConfig, run_population
 
-    config = PopulationConfig(buildings=args.buildings, scale=args.scale)
+    config = PopulationConfig(buildings=args.buildings, scale=args.scale, group_test_iterations=args.group_test_iterations)
     files.check_folder(args.out, "--out")
     jobs = jobs_of(args)
     path = run_population(config, args.out, backend=args.backend, jobs=jobs, address=args.address,
@@ -49,6 +52,8 @@ def _command_line(args: argparse.Namespace) -> str:
     import shlex
 
     words = ["absprob", "population", "--buildings", str(args.buildings), "--scale", args.scale]
+    if args.group_test_iterations is not None:
+        words += ["--group-test-iterations", str(args.group_test_iterations)]
     for option in ("jobs", "backend", "address", "out"):
         value = getattr(args, option)
         if value is not None and not (option == "backend" and value == "loky"):

@@ -96,6 +96,9 @@ class PopulationConfig:
     """Also run fv2006 with its shipped goals (outside the population)."""
     resampling: Resampling = field(default_factory=Resampling)
     """The bootstrap of every interval (2000 resamples, 95 %, seed 2014: the inference API's defaults)."""
+    group_test_iterations: int | None = None
+    """LG's merge tests on plans of at most this many updates (``[knowledge]
+    group_test_iterations``, an option; only the paper scale has LG). Unset: LG's rule."""
 
     def __post_init__(self) -> None:
         check_range("--buildings", self.buildings, *LIMITS["buildings"], integer=True)
@@ -108,6 +111,11 @@ class PopulationConfig:
         check_range("population targets", self.targets, 1, 1000, integer=True)
         check_range("population episodes", self.episodes, 2, LIMITS["episodes"][1], integer=True)
         check_range("population early", self.early, 1, self.episodes - 1, integer=True)
+        if self.group_test_iterations is not None:
+            check_range("--group-test-iterations", self.group_test_iterations, *LIMITS["max_iterations"], integer=True)
+            if GROUPED not in POPULATION_SCALES[self.scale].methods:
+                raise ParameterError(f"--group-test-iterations sets LG's merge tests, and the {self.scale} scale has no "
+                                     "LG: give --scale paper, or leave it out")
 
     @property
     def learning_scale(self) -> PopulationScale:
@@ -188,7 +196,8 @@ def run_config(config: PopulationConfig, knowledge_map: str, targets: tuple[str,
     return base.replace(
         scale="paper" if config.scale == "paper" else "quick", seed=config.seed, experiments=("10",),
         learning=dataclasses.replace(base.learning, episodes=config.episodes),
-        block=scale.block, knowledge=dataclasses.replace(base.knowledge, map=knowledge_map, sources=sources),
+        block=scale.block, knowledge=dataclasses.replace(base.knowledge, map=knowledge_map, sources=sources,
+                                                         group_test_iterations=config.group_test_iterations),
         fig10=TransferConfig(map=knowledge_map, targets=targets, n=len(sources), executions=scale.executions,
                              methods=scale.methods),
         # not run (experiments = 10 only); kept as they were, as they are part of the runs' fingerprint

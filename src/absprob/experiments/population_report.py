@@ -50,6 +50,8 @@ def render_population(data: Mapping[str, Any]) -> str:
                "intervals are wider, and the last line of this page says what the paper's size would take.")
     lines += [f"Scale `{c['scale']}`: {c['executions']} executions per method and target ({c['orderings']} orderings "
               f"of the {c['sources']} sources), K = {c['episodes']} episodes, methods {', '.join(c['methods'])}."
+              + (f" LG's merge tests were planned on {c['group_test_iterations']} iterations (an option: not LG's "
+                 "rule, docs/experiments.md)." if c.get("group_test_iterations") else "")
               + smaller, "",
               f"Run time: {data['seconds']:.1f} s for {n} buildings"
               + (" and the fv2006 reference" if ref else "")

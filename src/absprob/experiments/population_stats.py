@@ -224,7 +224,10 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
                    "methods": list(scale.methods), "orderings": first.knowledge.orderings,
                    "episodes": first.learning.episodes, "libraries": list(LIBRARIES),
                    "resampling": {"resamples": resampling.resamples, "level": resampling.level,
-                                  "seed": resampling.seed}},
+                                  "seed": resampling.seed},
+                   # only when set: a study at LG's own rule writes what it always wrote
+                   **({} if config.group_test_iterations is None else
+                      {"group_test_iterations": config.group_test_iterations})},
         "buildings": buildings, "reference": reference, "population": population, "relations": relations})
 
 
