@@ -22,7 +22,7 @@ from typing import Any, Callable, Generator, Mapping, Sequence
 import numpy as np
 from tqdm import tqdm
 
-from ..planning.grouping import final_groups, merge_steps
+from ..planning.grouping import merge_steps
 
 Names = tuple[str, ...]
 Steps = Generator[tuple[int, ...], tuple[float, ...], list[tuple[int, ...]]]
@@ -89,9 +89,11 @@ def plan_groupings(sources: Sequence[str], wanted: dict[tuple[str, int, int], tu
         round_of([(len(names), union_call(names)) for names in needed])
         for g in groupings.values():
             _advance(g, plans)
+    def planned_as(group: Names) -> Names:  # a group's sources in the run's order: its plan's key
+        return tuple(sorted(group, key=place.__getitem__))
+
     if final_call is not None:
-        last = {tuple(g.names[i] for i in group) for g in groupings.values() for group in
-                final_groups(*_indices(g, place))}
+        last = {planned_as(group) for g in groupings.values() for group in g.groups or () if len(group) > 1}
         if last:
             round_of([(len(names), final_call(names)) for names in sorted(last, key=lambda ns: [place[s] for s in ns])],
                      last=True)
@@ -102,17 +104,9 @@ def plan_groupings(sources: Sequence[str], wanted: dict[tuple[str, int, int], tu
     out = {}
     for key, g in groupings.items():
         assert g.groups is not None
-        policies = [None if len(group) == 1 else policy_of(tuple(sorted(group, key=place.__getitem__)))
-                    for group in g.groups]
+        policies = [None if len(group) == 1 else policy_of(planned_as(group)) for group in g.groups]
         out[key] = (g.groups, policies)
     return out
-
-
-def _indices(g: _Grouping, place: dict[str, int]) -> tuple[list[tuple[int, ...]], list[int]]:
-    """A finished grouping's groups as indices into its names, and its names' run-wide places."""
-    assert g.groups is not None
-    at = {s: i for i, s in enumerate(g.names)}
-    return [tuple(at[s] for s in group) for group in g.groups], [place[s] for s in g.names]
 
 
 def _advance(g: _Grouping, plans: dict[Names, tuple[tuple[float, ...], Any]], first: bool = False) -> None:

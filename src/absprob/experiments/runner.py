@@ -256,12 +256,13 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     rows = dict(run([joblib.delayed(cross_job)(s, k.map, s, gamma, k.existential, own_list, domain) for s in needed],
                     desc=None, total=None, progress=False))
     tests = k.group_test_iterations is not None  # LG's merge tests planned on a budget of their own
+    test_planner = k.planner(test=True)
 
     def union_call(kind: str, goals: tuple[str, ...], settings: dict[str, Any]) -> Any:
         return joblib.delayed(union_job)((kind, goals), k.map, goals, gamma, k.existential, settings, domain)
 
     grouped = plan_groupings(
-        k.sources, wanted, k.group_share, lambda goals: union_call("union", goals, k.planner(test=True)), rows,
+        k.sources, wanted, k.group_share, lambda goals: union_call("union", goals, test_planner), rows,
         run, fillers, generalized, n_jobs=_workers(run), progress=progress,
         final_call=(lambda goals: union_call("final", goals, planner)) if tests else None)
     for (method, o, n), (groups, policies) in grouped.items():

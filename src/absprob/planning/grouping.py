@@ -133,10 +133,6 @@ def merge_steps(W: np.ndarray, groups: int | str, share: float, rank: Sequence[i
     cross = W / np.diag(W)[:, None]
     closeness = (cross + cross.T) / 2.0
     W_own = np.diag(W)
-    place = list(range(len(W))) if rank is None else list(rank)
-
-    def order(group: tuple[int, ...]) -> tuple[int, ...]:
-        return tuple(sorted(group, key=lambda i: (place[i], i)))
 
     linkages: dict[tuple[tuple[int, ...], tuple[int, ...]], float] = {}
 
@@ -163,7 +159,7 @@ def merge_steps(W: np.ndarray, groups: int | str, share: float, rank: Sequence[i
                 break
             if union in refused:
                 continue
-            planned = order(union)
+            planned = planning_order(union, rank)
             W_union = yield planned
             if all(W_union[k] >= share * W_own[i] for k, i in enumerate(planned)):
                 merged = (a, b, union)
@@ -175,15 +171,19 @@ def merge_steps(W: np.ndarray, groups: int | str, share: float, rank: Sequence[i
         members = [m for k, m in enumerate(members) if k not in (a, b)] + [union]
     members.sort()
     if finals:
-        for group in final_groups(members, place):
+        for group in final_groups(members, rank):
             yield group
     return members
 
 
 def final_groups(members: Sequence[tuple[int, ...]], rank: Sequence[int] | None = None) -> list[tuple[int, ...]]:
     """The groups of several tasks among ``members``, each in planning order (see ``rank``)."""
-    place = list(range(1 + max((i for g in members for i in g), default=-1))) if rank is None else list(rank)
-    return [tuple(sorted(g, key=lambda i: (place[i], i))) for g in members if len(g) > 1]
+    return [planning_order(g, rank) for g in members if len(g) > 1]
+
+
+def planning_order(group: tuple[int, ...], rank: Sequence[int] | None = None) -> tuple[int, ...]:
+    """A group's tasks in the order they are planned: by ``rank`` (default: their indices), ties by index."""
+    return tuple(sorted(group)) if rank is None else tuple(sorted(group, key=lambda i: (rank[i], i)))
 
 
 def grouped_library(names: Sequence[str], members: Sequence[tuple[int, ...]], own: Sequence[AbstractPolicy],
@@ -191,8 +191,7 @@ def grouped_library(names: Sequence[str], members: Sequence[tuple[int, ...]], ow
                     rank: Sequence[int] | None = None) -> GroupedLibrary:
     """The GroupedLibrary of :func:`merge_steps`' final groups, ``plans`` holding the policy of
     every group of several tasks (keyed by its planning order)."""
-    place = list(range(len(names))) if rank is None else list(rank)
-    policies = [own[g[0]] if len(g) == 1 else plans[tuple(sorted(g, key=lambda i: (place[i], i)))] for g in members]
+    policies = [own[g[0]] if len(g) == 1 else plans[planning_order(g, rank)] for g in members]
     rule = f"auto (share {share:g})" if groups == AUTO else f"{groups} groups"
     return GroupedLibrary(tuple(policies), tuple(tuple(names[i] for i in g) for g in members),
                           W / np.diag(W)[:, None], rule)
