@@ -28,11 +28,11 @@ import time
 from pathlib import Path
 
 from absprob.domains.navigation.generate import building
-from absprob.fallback_names import FALLBACKS
+from absprob.tasks.fallback_names import FALLBACKS
 from absprob.domains.navigation import load_map
 from absprob.planning import absprob_pi_multiple, evaluate, optimal_values
 from absprob.planning.backoff import with_backoff
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 DEVELOPMENT = [(80, 0), (120, 1), (200, 2), (300, 3), (150, 4), (100, 5), (400, 6), (250, 7)]
 HELD_OUT = [(90, 11), (140, 12), (220, 13), (320, 14), (180, 15), (110, 16)]

@@ -31,7 +31,7 @@ from absprob.planning.absprob_pi import epsilon_greedy
 from absprob.planning.batch import TaskBatch
 from absprob.planning.evaluation import evaluate_ground_policy, ground_values, layout
 from absprob.planning.kernels import system_values
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 
 @njit(cache=True)

@@ -24,7 +24,7 @@ import numpy as np
 
 from absprob.domains.navigation import NAVIGATION, load_map, parse_map
 from absprob.domains.navigation.generate import building
-from absprob.tasks import AbstractRegistry, Task, compile_task
+from absprob.tasks.compiled import AbstractRegistry, Task, compile_task
 
 
 def compile_all(map_name: str, goals: list[str], registry: AbstractRegistry, existential: bool) -> float:

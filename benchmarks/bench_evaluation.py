@@ -17,7 +17,7 @@ import numpy as np
 
 from absprob.domains.navigation.generate import building
 from absprob.planning.evaluation import _evaluate, move_probabilities_unchecked, layout
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 
 def median_time(task, P, banded: bool, repeats: int) -> float:

@@ -32,11 +32,11 @@ import time
 from pathlib import Path
 
 from absprob.domains.navigation.generate import building
-from absprob.experiments.cells import all_cells, implied_work
-from absprob.experiments.config import scale_config
+from absprob.experiments.run.cells import all_cells, implied_work
+from absprob.experiments.run.config import scale_config
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 
 def cpu(function, repeats: int) -> float:

@@ -26,7 +26,7 @@ from absprob.domains.navigation.generate import building
 from absprob.planning.absprob_pi import absprob_pi_multiple, epsilon_greedy, gradient
 from absprob.planning.batch import TaskBatch
 from absprob.planning.evaluation import evaluate_matrix, layout
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 EPSILON = 0.05
 

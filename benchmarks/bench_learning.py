@@ -23,7 +23,7 @@ from absprob.learning import LearningConfig, compile_policies, kernels, run_lear
 from absprob.learning import reference as ref
 from absprob.learning.rng import Xoshiro, categorical, next_double, seed_states, uniform_index
 from absprob.planning.absprob_pi import absprob_pi, absprob_pi_multiple
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 
 @njit(cache=True)

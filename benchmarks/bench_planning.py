@@ -27,7 +27,7 @@ from absprob.planning.absprob_pi import LINE_SEARCH_GAP_TOLERANCE, AbsProbPIConf
 from absprob.planning.evaluation import optimal_values
 from absprob.planning.library import build_library, plan_own_policies
 from absprob.planning.evaluation import evaluate
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 absprob_pi_module = importlib.import_module("absprob.planning.absprob_pi")  # the package exports a function of that name
 PAPER_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}

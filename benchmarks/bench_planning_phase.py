@@ -19,10 +19,10 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from absprob.experiments.backends import open_backend
-from absprob.experiments.config import GROUPED, scale_config
-from absprob.experiments.runner import _dispatcher, plan_knowledge
-from absprob.experiments.store import Store
+from absprob.experiments.run.backends import open_backend
+from absprob.experiments.run.config import GROUPED, scale_config
+from absprob.experiments.run.runner import _dispatcher, plan_knowledge
+from absprob.experiments.run.store import Store
 
 
 def config_of(scale: str):

@@ -35,11 +35,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_learning import bare_q_learning  # noqa: E402
 
-from absprob.experiments.config import is_grouped, scale_config  # noqa: E402
-from absprob.experiments.runner import reproduce  # noqa: E402
+from absprob.experiments.run.config import is_grouped, scale_config  # noqa: E402
+from absprob.experiments.run.runner import reproduce  # noqa: E402
 from absprob.learning import LearningConfig, task_arrays  # noqa: E402
 from absprob.learning.rng import seed_states  # noqa: E402
-from absprob.tasks import Task, compile_task  # noqa: E402
+from absprob.tasks.compiled import Task, compile_task  # noqa: E402
 
 
 def bare_rate(repeats: int = 5, episodes: int = 2000) -> float:

@@ -17,11 +17,11 @@ import argparse
 import dataclasses
 import time
 
-from absprob.experiments.cells import needed_groupings, orderings
-from absprob.experiments.config import scale_config
+from absprob.experiments.run.cells import needed_groupings, orderings
+from absprob.experiments.run.config import scale_config
 from absprob.planning import AbsProbPIConfig, absprob_pi_multiple, plan_own_policies
 from absprob.planning.grouping import GroupPlans, group_sources
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 
 class Counted:

@@ -12,11 +12,11 @@ import argparse
 
 import numpy as np
 
-from absprob.experiments.cells import orderings
-from absprob.experiments.config import scale_config
+from absprob.experiments.run.cells import orderings
+from absprob.experiments.run.config import scale_config
 from absprob.planning import AbsProbPIConfig, plan_own_policies
 from absprob.planning.grouping import GroupPlans, group_sources
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 
 def main() -> None:

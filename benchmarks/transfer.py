@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from absprob.domains.navigation import load_map
-from absprob.experiments.significance import stratified_bootstrap_ci
-from absprob.experiments.statistics import cumulative_average
-from absprob.fallback import FALLBACKS
+from absprob.experiments.stats.significance import stratified_bootstrap_ci
+from absprob.experiments.stats.statistics import cumulative_average
+from absprob.tasks.fallback import FALLBACKS
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import (
     absprob_pi_multiple,
@@ -37,7 +37,7 @@ from absprob.planning import (
 )
 from absprob.planning.backoff import coverage, with_backoff
 from absprob.planning.grouping import group_sources
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS = ["newdomain"] + [str(p) for p in sorted((ROOT / "examples" / "maps").glob("*.map"))]

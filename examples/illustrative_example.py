@@ -20,7 +20,7 @@ import numpy as np
 from absprob.domains.terrain import TERRAIN, load_terrain
 from absprob.planning import evaluate, optimal_values
 from absprob.planning.absprob_pi import absprob_pi, absprob_pi_multiple
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 TERRAINS = ("dirt", "sand", "grass", "rocks")
 ARROW = {"north": "^", "east": ">", "south": "v", "west": "<"}

@@ -21,11 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from absprob import files
+from absprob.support import files
 from absprob.envs.agents import PolicyGuidedQAgent
 from absprob.envs.minigrid import MiniGridNavigationEnv
 from absprob.planning import absprob_pi_multiple
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 METHODS = ("Q-learning", "PRQ fv2006 generalized")
 

@@ -9,7 +9,7 @@ import pytest
 
 from absprob.cli import main
 from absprob.errors import ConfigError
-from absprob.experiments.config import parse_config
+from absprob.experiments.run.config import parse_config
 
 from ..domains.test_user_domain import MODULE
 

@@ -68,7 +68,7 @@ def stop_at_the_runner(monkeypatch, reached: list) -> None:
         reached.append(config)
         raise Reached
 
-    monkeypatch.setattr("absprob.experiments.runner.reproduce", runner)
+    monkeypatch.setattr("absprob.experiments.run.runner.reproduce", runner)
 
 
 @FAST
@@ -90,7 +90,7 @@ def test_reproduce_refuses_a_configuration_in_one_line_or_runs_within_the_hour(t
 @given(item=vary_items(), address=addresses())
 def test_sensitivity_refuses_a_vary_item_or_an_address_in_one_line(tmp_path, capsys, monkeypatch, item, address):
     """A bad --vary or --address is named; a good one gets past every check (the study does not run)."""
-    monkeypatch.setattr("absprob.experiments.sensitivity.run_study", lambda runs, *a, **k: Path("none"))
+    monkeypatch.setattr("absprob.experiments.studies.sensitivity.run_study", lambda runs, *a, **k: Path("none"))
     argv = ["sensitivity", f"--vary={item}", "--placements", "0", "--out", str(tmp_path / "out"), "--jobs", "1"]
     for extra in ([], ["--backend", "dask", f"--address={address}"]):
         status, out, err = run(argv + extra, capsys)

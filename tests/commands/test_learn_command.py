@@ -9,8 +9,8 @@ import pytest
 
 from absprob.cli import main
 from absprob.domains import domain_class
-from absprob.policies import AbstractPolicy, save_library
-from absprob.tasks import Task, compile_task
+from absprob.tasks.policies import AbstractPolicy, save_library
+from absprob.tasks.compiled import Task, compile_task
 
 SMALL = ["--map", "fv2006", "--goal", "S1", "--episodes", "120", "--executions", "3", "--seed", "4"]
 

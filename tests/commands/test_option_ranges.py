@@ -33,7 +33,7 @@ def test_out_of_range_options_end_in_one_line(argv, message, capsys, tmp_path, m
 
 
 def test_cell_pixels_memory_is_checked_before_drawing(capsys, tmp_path, monkeypatch):
-    monkeypatch.setattr("absprob.checks.physical_memory", lambda: 10**6)
+    monkeypatch.setattr("absprob.support.checks.physical_memory", lambda: 10**6)
     assert main(["map", "show", "fv2006", "--png", str(tmp_path / "m.png"), "--cell-pixels", "100"]) == 1
     assert "a 21 x 24 map at --cell-pixels 100 needs about 43.3 MiB of memory" in capsys.readouterr().err
 

@@ -12,7 +12,7 @@ import pytest
 
 from absprob.cli import main
 
-from ..test_files import kinds, special_targets
+from ..support.test_files import kinds, special_targets
 
 SMALL_MAP = "#######\n#.....#\n#.....#\n#######\nsource G0 1 1\ntarget T0 2 5\n"
 POLICY = Path(__file__).parents[1] / "data" / "policy_without_fallback_fields.json"

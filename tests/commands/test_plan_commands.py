@@ -5,7 +5,7 @@ import json
 import pytest
 
 from absprob.cli import main
-from absprob.policies import AbstractPolicy, load_library
+from absprob.tasks.policies import AbstractPolicy, load_library
 
 
 def run(capsys, *argv):
@@ -96,7 +96,7 @@ def test_unwritable_out_is_refused_before_planning(tmp_path, capsys, command):
 
 def test_policy_show_of_an_existential_policy(tmp_path, capsys):
     from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi
-    from absprob.tasks import Task, compile_task
+    from absprob.tasks.compiled import Task, compile_task
 
     path = tmp_path / "ex.json"
     task = compile_task(Task("fv2006", "S2"), existential=True)
@@ -107,7 +107,7 @@ def test_policy_show_of_an_existential_policy(tmp_path, capsys):
 
 
 def test_plan_with_the_existential_reading(tmp_path, capsys):
-    from absprob.policies import AbstractPolicy
+    from absprob.tasks.policies import AbstractPolicy
 
     out = tmp_path / "p.json"
     assert main(["plan", "--goals", "S1,S2", "--existential", "--max-iterations", "5", "--out", str(out)]) == 0
@@ -148,7 +148,7 @@ def test_generalized_library_and_coverage_in_policy_show(tmp_path, capsys):
 def test_generalized_library_tests_merges_on_their_own_budget(tmp_path, capsys):
     from absprob.planning import AbsProbPIConfig, plan_own_policies
     from absprob.planning.grouping import group_sources
-    from absprob.tasks import Task, compile_task
+    from absprob.tasks.compiled import Task, compile_task
 
     out_file = tmp_path / "LG.json"
     status, out, err = run(capsys, "library", "--generalized", "--goals", "S1,S2,S5", "--max-iterations", "10",
@@ -176,7 +176,7 @@ def test_plan_with_the_papers_fallback_writes_a_file_without_fallback_fields(tmp
                          "--out", str(out_file))
     assert status == 0, err
     before = json.loads((Path(__file__).parents[1] / "data" / "policy_without_fallback_fields.json").read_text())
-    now = json.loads(out_file.read_text())  # see tests/test_fallback.py for how the data file was made
+    now = json.loads(out_file.read_text())  # see tests/tasks/test_fallback.py for how the data file was made
     # the same fields and probabilities, no fallback field; the metadata may only have grown
     # (the data file has no planner step rule or gap)
     assert {k: v for k, v in now.items() if k != "metadata"} == {k: v for k, v in before.items() if k != "metadata"}
@@ -198,7 +198,7 @@ def test_parser_defaults_agree_with_the_planner_config():
 def test_the_plan_summary_says_why_the_planner_stopped():
     from absprob.commands.plan import why_stopped
     from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple
-    from absprob.tasks import Task, compile_task
+    from absprob.tasks.compiled import Task, compile_task
 
     tasks = [compile_task(Task("fv2006", g)) for g in ("S1", "S2")]
     expected = {

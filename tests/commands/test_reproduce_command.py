@@ -8,7 +8,7 @@ import time
 import pytest
 
 from absprob.cli import main
-from absprob.experiments.config import save_config
+from absprob.experiments.run.config import save_config
 
 from ..experiments.conftest import tiny_config
 
@@ -71,7 +71,7 @@ def test_address_that_does_not_answer(tmp_path, capsys):
 
 
 def test_address_whose_name_does_not_resolve_says_so():
-    from absprob.experiments.backends import BackendError, check_address
+    from absprob.experiments.run.backends import BackendError, check_address
 
     with pytest.raises(BackendError, match="the host name 'no-such-host.invalid' does not resolve"):
         check_address("tcp://no-such-host.invalid:8786", 1.0, default_port=8786)
@@ -80,7 +80,7 @@ def test_address_whose_name_does_not_resolve_says_so():
 def test_rays_context_warning_is_dropped_and_other_records_kept(caplog):
     import logging
 
-    from absprob.experiments.backends import RAY_POOL_LOGGER, _quiet_ray_pool
+    from absprob.experiments.run.backends import RAY_POOL_LOGGER, _quiet_ray_pool
 
     _quiet_ray_pool()
     logger = logging.getLogger(RAY_POOL_LOGGER)
@@ -143,7 +143,7 @@ def _junk(connection) -> None:
 @pytest.mark.parametrize("server", [_http, _junk])
 def test_an_address_answered_by_something_else_is_refused_in_time(server):
     pytest.importorskip("distributed", reason="the dask back-end is not installed (pip install 'absprob[dask]')")
-    from absprob.experiments.backends import BackendError, open_backend
+    from absprob.experiments.run.backends import BackendError, open_backend
 
     address, listener = _serve(server)
     start = time.perf_counter()
@@ -160,7 +160,7 @@ def test_an_address_answered_by_something_else_is_refused_in_time(server):
 
 def test_junk_at_the_address_is_one_line_through_the_command(tmp_path, capsys):
     pytest.importorskip("distributed", reason="the dask back-end is not installed (pip install 'absprob[dask]')")
-    from absprob.experiments.backends import CONNECT_TIMEOUT
+    from absprob.experiments.run.backends import CONNECT_TIMEOUT
 
     address, listener = _serve(_junk)
     save_config(tiny_config(experiments=("sizes",)), tmp_path / "c.toml")
@@ -183,7 +183,7 @@ def _grpc(connection) -> None:
 
 @pytest.mark.parametrize("server", [_http, _junk, _grpc])
 def test_a_ray_address_must_answer_as_a_grpc_server(server):
-    from absprob.experiments.backends import BackendError, check_ray_head
+    from absprob.experiments.run.backends import BackendError, check_ray_head
 
     address, listener = _serve(server)
     start = time.perf_counter()
@@ -201,7 +201,7 @@ def test_a_ray_address_must_answer_as_a_grpc_server(server):
 
 
 def test_a_silent_ray_address_is_refused_by_the_deadline():
-    from absprob.experiments.backends import BackendError, check_ray_head
+    from absprob.experiments.run.backends import BackendError, check_ray_head
 
     address, listener = _serve(lambda connection: time.sleep(5) or connection.close())
     start = time.perf_counter()

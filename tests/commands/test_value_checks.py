@@ -106,7 +106,7 @@ def test_a_run_of_implied_hours_needs_allow_long(tmp_path, capsys, monkeypatch):
     assert err.startswith("absprob sensitivity: error: run baseline (fig10:") and "--allow-long" in err, err
     assert not (tmp_path / "out").exists()
     ran = []
-    monkeypatch.setattr("absprob.experiments.runner.reproduce", lambda config, *a, **k: ran.append(config) or 1 / 0)
+    monkeypatch.setattr("absprob.experiments.run.runner.reproduce", lambda config, *a, **k: ran.append(config) or 1 / 0)
     with pytest.raises(ZeroDivisionError):  # past every check: the run itself starts
         main(["reproduce", "--config", str(path), "--out", str(tmp_path / "out"), "--allow-long"])
     assert ran[0].learning.horizon == 2_000_000_000
@@ -119,7 +119,7 @@ def test_learn_weighs_its_work_too(capsys):
 
 
 def test_a_toml_file_with_a_byte_order_mark_is_read(tmp_path):
-    from absprob.experiments.config import load_config, parse_config
+    from absprob.experiments.run.config import load_config, parse_config
 
     path = tmp_path / "bom.toml"
     path.write_bytes(b"\xef\xbb\xbf" + SMALL.encode("utf-8"))

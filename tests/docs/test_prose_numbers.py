@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from absprob.experiments.claims import GAIN, READINGS, SUCCESS, read_claims
-from absprob.experiments.claims_table import verdicts_digest
-from absprob.experiments.factorial import factorial_effects
-from absprob.experiments.factorial_study import STUDY_RESAMPLING, design_runs, flip_sets, pooled_placements
-from absprob.experiments.population_report import summary_paragraph
+from absprob.experiments.claims.record import GAIN, READINGS, SUCCESS, read_claims
+from absprob.experiments.claims.claims_table import verdicts_digest
+from absprob.experiments.stats.factorial import factorial_effects
+from absprob.experiments.studies.factorial_study import STUDY_RESAMPLING, design_runs, flip_sets, pooled_placements
+from absprob.experiments.studies.population_report import summary_paragraph
 
 ROOT = Path(__file__).resolve().parents[2]
 WHY = ROOT / "docs" / "reproduction" / "why.md"
@@ -45,7 +45,7 @@ TRANSFER = ("generalized", *LIBRARIES)
 NUMBER = re.compile(r"(?<![\w.|=])(?<!Fig\. )(?<!\*\*)[-−]?\d(?:[\d,]*\d)?(?:\.\d+)?(?![\w])")
 """A number of the prose: not part of a name (L25, c_2000, T1, v10), of a figure's name (Fig. 10),
 of a library size's bars (|L50|), a numbered paragraph (**1.) or a switch's value
-(`learning.q_init=1.0`, whose names tests/experiments/test_sensitivity_prose.py checks)."""
+(`learning.q_init=1.0`, whose names tests/experiments/studies/test_sensitivity_prose.py checks)."""
 
 
 def mean(run: dict, fig: str, method: str) -> float:
@@ -255,7 +255,7 @@ def test_the_readmes_placement_sentence_agrees_with_the_data():
 
 def findings() -> str:
     """The README's findings, without the population study's paragraph: that one is generated
-    from docs/population/population.json (tests/experiments/test_population_doc.py)."""
+    from docs/population/population.json (tests/experiments/studies/test_population_doc.py)."""
     text = README.read_text(encoding="utf-8")
     start = text.index("## What the reproduction finds")
     section = flat(text[start + len("## What the reproduction finds"):text.index("\n## ", start + 1)])

@@ -17,9 +17,9 @@ from absprob.domains import (
 from absprob.domains.navigation import NAVIGATION
 from absprob.domains.terrain import TERRAIN
 from absprob.errors import ConfigError, ParameterError
-from absprob.experiments.config import ReproductionConfig, config_toml, parse_config, scale_config
+from absprob.experiments.run.config import ReproductionConfig, config_toml, parse_config, scale_config
 from absprob.relational import DomainClass
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 SRC = str(Path(absprob.__file__).resolve().parents[1])
 PLAIN = DomainClass("plain", ("at",), ("go",), ("go",))

@@ -20,15 +20,15 @@ import absprob  # noqa: F401  (registers the ids)
 from absprob.domains import domain_record, domain_source, registered_domains
 from absprob.envs import AbstractStateObservation, PolicyGuidedQAgent, run_episode
 from absprob.errors import ParameterError, PolicyFileError
-from absprob.experiments.config import (
+from absprob.experiments.run.config import (
     KnowledgeConfig, ReproductionConfig, SizesConfig, SourceCountConfig, TransferConfig, parse_config,
 )
-from absprob.experiments.report import write_report
-from absprob.experiments.runner import reproduce
+from absprob.experiments.report.document import write_report
+from absprob.experiments.run.runner import reproduce
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import AbsProbPIConfig, absprob_pi, evaluate
-from absprob.policies import AbstractPolicy
-from absprob.tasks import Task, compile_task
+from absprob.tasks.policies import AbstractPolicy
+from absprob.tasks.compiled import Task, compile_task
 
 SRC = str(Path(absprob.__file__).resolve().parents[1])
 

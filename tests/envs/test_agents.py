@@ -21,10 +21,10 @@ from scipy import stats
 import absprob  # noqa: F401  (registers the ids)
 from absprob.envs import AbstractStateObservation, PolicyGuidedQAgent, run_episode
 from absprob.errors import ParameterError
-from absprob.experiments.statistics import cumulative_average
+from absprob.experiments.stats.statistics import cumulative_average
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning.absprob_pi import absprob_pi
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 CONFIG = LearningConfig(episodes=20, horizon=30)
 CHECKPOINTS = (1, 5, 20)

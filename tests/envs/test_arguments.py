@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from absprob.checks import CELL_PIXELS
+from absprob.support.checks import CELL_PIXELS
 from absprob.envs import NavigationEnv, TerrainEnv
 from absprob.envs.tabular import ResetNeeded
 from absprob.errors import AbsprobError, ParameterError
@@ -36,7 +36,7 @@ def test_cell_pixels_has_the_command_lines_bound():
 
 
 def test_a_picture_beyond_the_machines_memory_is_refused(monkeypatch):
-    monkeypatch.setattr("absprob.checks.physical_memory", lambda: 10**8)  # 100 MB
+    monkeypatch.setattr("absprob.support.checks.physical_memory", lambda: 10**8)  # 100 MB
     with pytest.raises(ParameterError, match=r"an rgb_array picture of 21 x 24 cells at cell_pixels = 200 needs about"):
         NavigationEnv(cell_pixels=200)  # 504 cells x 200² pixels x 9 bytes = 181 MB
     NavigationEnv(cell_pixels=100)  # 45 MB: fits

@@ -1,5 +1,5 @@
 """The Gymnasium face of navigation tasks: API conformance, dynamics against the map, info,
-rendering; and the drawing helpers of absprob.render it uses."""
+rendering; and the drawing helpers of absprob.domains.navigation.render it uses."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import absprob.envs
-from absprob import render
+from absprob.domains.navigation import render
 from absprob.domains.navigation import NAVIGATION, load_map
 from absprob.envs import NavigationEnv
 from absprob.errors import AbsprobError, MapError, ParameterError

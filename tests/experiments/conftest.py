@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from absprob.experiments.config import (
+from absprob.experiments.run.config import (
     EvaluationConfig, KnowledgeConfig, ReproductionConfig, SizesConfig, SourceCountConfig, TransferConfig,
 )
 from absprob.learning import LearningConfig

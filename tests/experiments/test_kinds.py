@@ -7,14 +7,14 @@ import json
 import pytest
 
 from absprob.errors import ConfigError, ParameterError
-from absprob.experiments.cells import all_cells, experiment_cells
-from absprob.experiments.config import (
+from absprob.experiments.run.cells import all_cells, experiment_cells
+from absprob.experiments.run.config import (
     Declared, ReproductionConfig, TransferConfig, config_toml, parse_config, scale_config,
 )
 from absprob.experiments.kinds import KINDS, stem
-from absprob.experiments.placement import apply_placement
-from absprob.experiments.report import write_report
-from absprob.experiments.runner import reproduce
+from absprob.experiments.run.placement import apply_placement
+from absprob.experiments.report.document import write_report
+from absprob.experiments.run.runner import reproduce
 
 from .conftest import tiny_config
 
@@ -139,7 +139,7 @@ def test_the_command_line_chooses_among_the_paper_and_the_files_experiments(tmp_
 
 
 def test_user_experiments_of_the_other_kinds_have_their_sections_and_claims(tmp_path):
-    from absprob.experiments.config import SizesConfig, SourceCountConfig
+    from absprob.experiments.run.config import SizesConfig, SourceCountConfig
 
     config = tiny_config(experiments=("ncount", "sz"), experiment=(
         Declared("ncount", "source-count", SourceCountConfig(target="T2", n_values=(1, 3), executions=4, episodes=20,

@@ -7,16 +7,16 @@ import numpy as np
 import pytest
 
 from absprob.errors import ConfigError, ParameterError
-from absprob.experiments.cells import needed_groupings, needed_knowledge
-from absprob.experiments.config import BaselinesConfig, TransferConfig, parse_config
+from absprob.experiments.run.cells import needed_groupings, needed_knowledge
+from absprob.experiments.run.config import BaselinesConfig, TransferConfig, parse_config
 from absprob.experiments.methods import Method, parse_method
-from absprob.experiments.report import write_report
-from absprob.experiments.runner import best_member, cell_job_args, reproduce
-from absprob.experiments.store import CellResult, Store
+from absprob.experiments.report.document import write_report
+from absprob.experiments.run.runner import best_member, cell_job_args, reproduce
+from absprob.experiments.run.store import CellResult, Store
 from absprob.learning import LearningConfig
 from absprob.planning.evaluation import evaluate, optimal_values
-from absprob.policies import AbstractPolicy
-from absprob.tasks import Task, compile_task
+from absprob.tasks.policies import AbstractPolicy
+from absprob.tasks.compiled import Task, compile_task
 
 from .conftest import tiny_config
 
@@ -117,7 +117,7 @@ def test_cells_carry_steps_and_greedy_quality_and_the_report_shows_them(baseline
         assert ((1 <= result.episode_steps) & (result.episode_steps <= 100)).all()
         assert ((0 <= result.greedy_ratio) & (result.greedy_ratio <= 1 + 1e-9)).all()
     # one cell checked against a run of its own: same steps, and W/W* of its greedy policies
-    from absprob.experiments.runner import learn_job
+    from absprob.experiments.run.runner import learn_job
 
     cell = next(c for c in run.results if c.method == "count_bonus")
     _, args = cell_job_args(run.config, run.knowledge, cell)

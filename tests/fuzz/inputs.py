@@ -351,8 +351,8 @@ def outcome(read: Callable[[], Any], path: str) -> str:
 def counted_seconds(config) -> float:
     """The learning work of a configuration at STEP_SECONDS, summed over its enumerated cells:
     an independent count of what ``cells.implied_work`` counts without making the cells."""
-    from absprob.checks import STEP_SECONDS
-    from absprob.experiments.cells import all_cells
+    from absprob.support.checks import STEP_SECONDS
+    from absprob.experiments.run.cells import all_cells
 
     return sum(c.executions * c.episodes for c in all_cells(config)) * config.learning.horizon * STEP_SECONDS
 
@@ -360,8 +360,8 @@ def counted_seconds(config) -> float:
 def run_checked(config, what: str) -> str:
     """'ok' when the run passes the checks before any work, and its learning alone then fits in
     the hour (counted cell by cell); 'refused' when the checks stop it in one line naming ``what``."""
-    from absprob.checks import LONG_SECONDS
-    from absprob.experiments.cells import check_run
+    from absprob.support.checks import LONG_SECONDS
+    from absprob.experiments.run.cells import check_run
     from absprob.errors import ParameterError
 
     try:

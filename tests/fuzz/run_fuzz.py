@@ -28,13 +28,13 @@ from pathlib import Path
 
 from hypothesis import HealthCheck, given, seed, settings
 
-from absprob.checks import parse_address
+from absprob.support.checks import parse_address
 from absprob.domains.navigation import load_map
-from absprob.experiments.config import load_config, parse_config
-from absprob.experiments.sensitivity import vary
-from absprob.policies import AbstractPolicy, load_library
+from absprob.experiments.run.config import load_config, parse_config
+from absprob.experiments.studies.sensitivity import vary
+from absprob.tasks.policies import AbstractPolicy, load_library
 
-from absprob.files import name_problem
+from absprob.support.files import name_problem
 
 from .inputs import (
     VALID_CONFIG, addresses, config_texts, env_actions, env_kwargs, env_outcome, maps_with_long_coordinates,

@@ -39,7 +39,7 @@ def test_compiled_policies_are_the_entry_probabilities():
 
 def test_existential_mismatch_is_refused():
     from absprob.errors import ParameterError
-    from absprob.tasks import Task, compile_task
+    from absprob.tasks.compiled import Task, compile_task
 
     task = compile_task(Task("fv2006", "T1"), existential=True)
     with pytest.raises(ParameterError, match="policy 0 uses existential=False abstraction.*existential=True"):
@@ -47,7 +47,7 @@ def test_existential_mismatch_is_refused():
 
 
 def test_task_arrays_are_laid_out_once_per_task():
-    from absprob.tasks import Task, compile_task
+    from absprob.tasks.compiled import Task, compile_task
 
     task = compile_task(Task("fv2006", "T3"))
     first = task_arrays(task)

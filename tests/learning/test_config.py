@@ -72,7 +72,7 @@ def test_to_dict_carries_the_switches():
 
 
 def test_experiments_toml_carries_the_switches():
-    from absprob.experiments.config import config_toml, parse_config, scale_config
+    from absprob.experiments.run.config import config_toml, parse_config, scale_config
 
     config = scale_config("quick")
     config = config.replace(learning=config.learning.replace(ties="first", reuse_score="undiscounted", q_init=0.25))
@@ -95,7 +95,7 @@ def test_experiments_toml_carries_the_switches():
 )
 def test_experiments_toml_refuses_a_bad_switch_naming_the_key(toml, message):
     from absprob.errors import ConfigError
-    from absprob.experiments.config import parse_config
+    from absprob.experiments.run.config import parse_config
 
     with pytest.raises(ConfigError) as info:
         parse_config(toml, "a.toml")

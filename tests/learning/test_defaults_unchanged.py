@@ -8,7 +8,7 @@ import pytest
 
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning.absprob_pi import absprob_pi, absprob_pi_multiple
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 # Obtained at the defaults (every switch as the paper has it), by running
 #   target = compile_task(Task("fv2006", "T1")); sources = S1, S2, S3 of fv2006

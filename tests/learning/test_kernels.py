@@ -12,8 +12,8 @@ from scipy import stats
 from absprob.learning import LearningConfig, compile_policies, run_learning, task_arrays
 from absprob.learning import reference as ref
 from absprob.learning.rng import Xoshiro, seed_states
-from absprob.policies import AbstractPolicy
-from absprob.tasks import Task, compile_task
+from absprob.tasks.policies import AbstractPolicy
+from absprob.tasks.compiled import Task, compile_task
 
 
 @functools.lru_cache(maxsize=None)

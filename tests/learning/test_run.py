@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from absprob.errors import ParameterError
-from absprob.experiments.statistics import cumulative_average, mean_ci
+from absprob.experiments.stats.statistics import cumulative_average, mean_ci
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import evaluate_ground_policy, optimal_values
-from absprob.policies import AbstractPolicy
+from absprob.tasks.policies import AbstractPolicy
 from absprob.relational import DomainClass
 from tests.learning.test_kernels import fv_task, random_policies
 

@@ -11,7 +11,7 @@ from absprob.learning import reference as ref
 from absprob.learning.compiled_policies import CompiledPolicies, TaskArrays
 from absprob.learning.config import SELECTORS
 from absprob.learning.rng import Xoshiro, normal, seed_states
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 from .test_kernels import assert_kernel_equals_reference, random_policies
 

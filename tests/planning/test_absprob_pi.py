@@ -7,7 +7,7 @@ import pytest
 from absprob.errors import ParameterError
 from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple, epsilon_greedy, gradient
 from absprob.planning.evaluation import evaluate, optimal_values
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 from tests.recorded import close, exact_when_locked
 
 
@@ -263,7 +263,7 @@ def shuffled_registry():
     """A registry that met newdomain's abstract states first, then fv2006's goals in reverse:
     every id shifts (compiled once for both step rules; planning adds no state to it)."""
     from absprob.domains.navigation import NAVIGATION, ground_model, load_map
-    from absprob.tasks import AbstractRegistry, compile_model
+    from absprob.tasks.compiled import AbstractRegistry, compile_model
 
     fv, new = load_map("fv2006"), load_map("newdomain")
     shuffled = AbstractRegistry(NAVIGATION)
@@ -280,7 +280,7 @@ def test_same_policy_whatever_order_the_registry_met_the_abstract_states_in(step
     states differently; the planned policy (its metadata, gap included) must not depend on it."""
     from absprob.domains.navigation import NAVIGATION, ground_model, load_map
     from absprob.relational import AbstractState
-    from absprob.tasks import AbstractRegistry, compile_model
+    from absprob.tasks.compiled import AbstractRegistry, compile_model
 
     fv = load_map("fv2006")
     sources = [fv.goal(f"S{i}") for i in (2, 9, 14)]

@@ -12,7 +12,7 @@ from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple, ep
 from absprob.planning.batch import TaskBatch
 from absprob.planning.evaluation import layout
 from absprob.planning.kernels import system_values
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 from absprob.domains.navigation.generate import building
 
 needs_match = pytest.mark.skipif(not bandlu.matches_lapack(),

@@ -12,7 +12,7 @@ from absprob.errors import ParameterError
 from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple, epsilon_greedy, gradient
 from absprob.planning.batch import TaskBatch
 from absprob.planning.evaluation import evaluate_matrix, layout
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 
 def random_policy(mask, seed):

@@ -10,9 +10,9 @@ from absprob.planning.evaluation import (
     _evaluate, evaluate, evaluate_ground_policy, greedy_moves, move_probabilities, move_values,
     optimal_values, policy_transition,
 )
-from absprob.policies import AbstractPolicy
+from absprob.tasks.policies import AbstractPolicy
 from absprob.relational import Atom, DomainClass
-from absprob.tasks import AbstractRegistry, Task, compile_model, compile_task
+from absprob.tasks.compiled import AbstractRegistry, Task, compile_model, compile_task
 
 CHAIN = DomainClass("chain", ("at", "atGoal"), ("forward", "backward"), ("fwd", "back"))
 FWD, BACK = 0, 1

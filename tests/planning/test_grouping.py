@@ -14,7 +14,7 @@ from absprob.planning.grouping import (
     cross_evaluation,
     group_sources,
 )
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 CONFIG = AbsProbPIConfig(max_iterations=15)
 

@@ -9,7 +9,7 @@ import pytest
 from absprob.domains.navigation.generate import building
 from absprob.planning.absprob_pi import epsilon_greedy, gradient
 from absprob.planning.evaluation import _evaluate, move_probabilities_unchecked, evaluate_matrix, layout
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 
 def numpy_gradient(task, matrix, evaluation, epsilon):

@@ -10,8 +10,8 @@ from absprob.errors import ParameterError
 from absprob.planning.absprob_pi import AbsProbPIConfig
 from absprob.planning.evaluation import evaluate
 from absprob.planning.library import build_library, plan_own_policies
-from absprob.policies import AbstractPolicy
-from absprob.tasks import Task, compile_task
+from absprob.tasks.policies import AbstractPolicy
+from absprob.tasks.compiled import Task, compile_task
 
 
 def test_inclusion_rule_on_hand_made_values(monkeypatch):

@@ -10,7 +10,7 @@ import pytest
 import absprob.planning.evaluation as evaluation_module
 from absprob.planning.evaluation import _evaluate, move_probabilities_unchecked, solve_columns, evaluate, layout
 from absprob.planning.newton import _basis, hessian, newton_step
-from absprob.tasks import Task, compile_task
+from absprob.tasks.compiled import Task, compile_task
 
 
 @pytest.fixture(scope="module")

@@ -24,13 +24,13 @@ MEMORY_HELP = ("refuse a map whose estimated memory passes SIZE, e.g. 800M or 16
 
 
 def add_memory_option(parser) -> None:
-    """--max-memory: the bound of every command that compiles a map (absprob.budget)."""
+    """--max-memory: the bound of every command that compiles a map (absprob.domains.navigation.budget)."""
     parser.add_argument("--max-memory", metavar="SIZE", default=None, help=MEMORY_HELP)
 
 
 def check_compile(args, tasks: int = 1, extra_bytes: float = 0.0, extra_per_cell: float = 0.0) -> None:
     """Refuse compiling ``tasks`` tasks of --map past the memory bound, before the map is parsed."""
-    from ..budget import check_cost, compile_cost
+    from ..domains.navigation.budget import check_cost, compile_cost
 
     check_cost(compile_cost(args.map, tasks, extra_bytes, extra_per_cell), args.max_memory)
 
@@ -40,7 +40,7 @@ def jobs_of(args) -> int:
     before any work; whether it answers is asked when the back-end starts)."""
     import os
 
-    from ..checks import LIMITS, check_options, parse_address
+    from ..support.checks import LIMITS, check_options, parse_address
 
     check_options(args, {"jobs": LIMITS["jobs"]})
     if args.address is not None and args.address != "auto":
@@ -50,7 +50,7 @@ def jobs_of(args) -> int:
 
 def base_config(args):
     """The configuration of --config (missing keys from --scale) or of --scale (default quick)."""
-    from ..experiments.config import DEFAULT_SCALE, load_config, scale_config
+    from ..experiments.run.config import DEFAULT_SCALE, load_config, scale_config
 
     if args.config:
         return load_config(args.config, scale_config(args.scale) if args.scale else None)

@@ -19,11 +19,11 @@ from dataclasses import asdict, fields
 
 from typing import TYPE_CHECKING
 
-from .. import files
-from ..checks import LIMITS as RANGES
-from ..checks import BYTES_PER_EPISODE, STEP_SECONDS, check_memory, check_options, check_work
+from ..support import files
+from ..support.checks import LIMITS as RANGES
+from ..support.checks import BYTES_PER_EPISODE, STEP_SECONDS, check_memory, check_options, check_work
 from ..errors import ParameterError
-from ..fallback_names import FALLBACKS
+from ..tasks.fallback_names import FALLBACKS
 from ..learning.config import REUSE_SCORES, SELECTORS, TIES, LearningConfig
 from . import add_domain_options, add_memory_option, check_compile, chosen_domain
 
@@ -31,7 +31,7 @@ if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast 
     import numpy as np
 
     from ..learning import LearningResult
-    from ..policies import AbstractPolicy
+    from ..tasks.policies import AbstractPolicy
 
 ORDER = 40
 GAIN_RANGE = (0.0, 1.0)  # a gain Σ γ^h r_h with rewards in {0, 1} reaching the goal once
@@ -89,7 +89,7 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     check_options(args, LIMITS)
     check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
-    from ..recorded_map import map_for
+    from ..domains.navigation.recorded_map import map_for
 
     args.domain = chosen_domain(args)  # a policy of another class than the task's is refused below
     if args.domain == "navigation":
@@ -104,13 +104,13 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from ..experiments.statistics import cumulative_average, mean_ci
+    from ..experiments.stats.statistics import cumulative_average, mean_ci
     from ..learning import run_learning
     from ..learning.compiled_policies import check_policy
     from ..learning.warmup import prepare_kernels
     from ..planning.backoff import coverage
     from ..planning.evaluation import evaluate_ground_policy, optimal_values
-    from ..tasks import Task, compile_task
+    from ..tasks.compiled import Task, compile_task
 
     # at most every episode runs its whole horizon; the executions spread over the threads
     workers = min(args.executions, args.threads or os.cpu_count() or 1)
@@ -191,7 +191,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _class_map(args) -> tuple[str, str]:
     """--map of another domain class, else the problem the policy file was planned on."""
-    from ..recorded_map import recorded_map
+    from ..domains.navigation.recorded_map import recorded_map
 
     if args.map is not None:
         return args.map, "given"
@@ -202,7 +202,7 @@ def _class_map(args) -> tuple[str, str]:
 
 
 def _policies(args) -> tuple[list[AbstractPolicy], str]:
-    from ..policies import load_library
+    from ..tasks.policies import load_library
 
     if args.policy:
         return load_library(args.policy), f"PRQ-learning with policy {args.policy}"
@@ -221,7 +221,7 @@ def _member(k: int, policy: AbstractPolicy) -> str:
 
 
 def _ci(c: np.ndarray, k: int) -> dict[str, float | None]:
-    from ..experiments.statistics import mean_ci
+    from ..experiments.stats.statistics import mean_ci
 
     mean, lo, hi = mean_ci(c[:, k - 1])
     return {"mean": float(mean), "lo": _finite(_clip(lo)), "hi": _finite(_clip(hi))}
@@ -264,12 +264,12 @@ def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: in
     import matplotlib
     import numpy as np
 
-    from ..experiments.statistics import mean_ci
+    from ..experiments.stats.statistics import mean_ci
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..experiments.figures import log_episode_axis
+    from ..experiments.report.figures import log_episode_axis
 
     mean, lo, hi = mean_ci(c)
     lo, hi = _clip(lo), _clip(hi)

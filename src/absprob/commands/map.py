@@ -12,8 +12,8 @@ import argparse
 from collections import Counter
 
 from ..domains.navigation import NAVIGATION, NavMap, load_map
-from .. import files
-from ..checks import CELL_PIXELS, check_memory, check_options, picture_bytes
+from ..support import files
+from ..support.checks import CELL_PIXELS, check_memory, check_options, picture_bytes
 from ..domains.navigation.mapfile import MapCheck, check_map
 from ..errors import MapError
 from . import add_memory_option, plural
@@ -60,20 +60,20 @@ def run_show(args: argparse.Namespace) -> int:
     check_options(args, {"cell_pixels": CELL_PIXELS})
     if args.png is not None:
         files.check_writable(args.png, "--png")
-    from ..budget import check_cost, show_cost
+    from ..domains.navigation.budget import check_cost, show_cost
 
     check_cost(show_cost(args.map), args.max_memory)
     navmap = load_map(args.map)
     picture = None
     if args.png:  # drawn before the slow counts
-        from ..render import GOAL_COLOURS, map_rgb
+        from ..domains.navigation.render import GOAL_COLOURS, map_rgb
 
         check_memory(picture_bytes(navmap.height, navmap.width, args.cell_pixels),
                      f"a {navmap.height} x {navmap.width} map at --cell-pixels {args.cell_pixels}")
         markers = {g.cell: (GOAL_COLOURS[g.role], "square") for g in navmap.goals}
         picture = map_rgb(navmap, markers=markers, cell_pixels=args.cell_pixels)
     print(f"map {navmap.name} ({navmap.path}): {navmap.height} rows x {navmap.width} columns", flush=True)
-    from ..render import GOAL_CHARS, map_text, save_png  # numpy: imported once the first line is out
+    from ..domains.navigation.render import GOAL_CHARS, map_text, save_png  # numpy: imported once the first line is out
 
     print()
     print(map_text(navmap, {g.cell: GOAL_CHARS[g.role] for g in navmap.goals}))
@@ -105,7 +105,7 @@ def run_check(args: argparse.Namespace) -> int:
 
 
 def run_import(args: argparse.Namespace) -> int:
-    from ..checks import check_range
+    from ..support.checks import check_range
     from ..domains.navigation.minigrid import import_minigrid, require_minigrid
 
     check_range("--seed", args.seed, 0, 2**32 - 1, integer=True)
@@ -126,7 +126,7 @@ def _summary(checked: MapCheck) -> str:
 
 
 def _legend(navmap: NavMap) -> str:
-    from ..render import GOAL_CHARS
+    from ..domains.navigation.render import GOAL_CHARS
 
     if not navmap.goals:
         return "goals: none"
@@ -139,7 +139,7 @@ def _legend(navmap: NavMap) -> str:
 
 
 def _counts(navmap: NavMap) -> str:
-    from ..render import GOAL_CHARS
+    from ..domains.navigation.render import GOAL_CHARS
 
     roles = Counter(g.role for g in navmap.goals)
     by_role = ", ".join(f"{roles[r]} {r}" for r in GOAL_CHARS if roles[r])

@@ -14,17 +14,17 @@ import dataclasses
 import time
 from typing import TYPE_CHECKING, Callable
 
-from .. import files
-from ..checks import LIMITS as RANGES
-from ..checks import ITERATION_SECONDS, check_options, check_work, shown
+from ..support import files
+from ..support.checks import LIMITS as RANGES
+from ..support.checks import ITERATION_SECONDS, check_options, check_work, shown
 from ..errors import ParameterError, PolicyFileError
-from ..fallback_names import FALLBACKS
+from ..tasks.fallback_names import FALLBACKS
 from . import add_domain_options, add_memory_option, check_compile, chosen_domain, plural
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     from ..planning.absprob_pi import AbsProbPIConfig, PlanningResult
-    from ..policies import AbstractPolicy
-    from ..tasks import CompiledTask
+    from ..tasks.policies import AbstractPolicy
+    from ..tasks.compiled import CompiledTask
 
 # AbsProbPIConfig's defaults and step rules, written out so that building the parser imports
 # no SciPy (tests/commands/test_plan_commands.py checks that they agree)
@@ -214,7 +214,7 @@ def _class_goal_names(args) -> list[str]:
 
 
 def _compile(args, names: list[str]) -> list[CompiledTask]:
-    from ..tasks import Task, compile_task
+    from ..tasks.compiled import Task, compile_task
 
     return [compile_task(Task(args.map, n, gamma=args.gamma, domain_class=args.domain), existential=args.existential)
             for n in names]
@@ -305,7 +305,7 @@ def run_library(args) -> int:
     from ..planning.absprob_pi import absprob_pi
     from ..planning.backoff import with_backoff
     from ..planning.library import build_library, plan_own_policies
-    from ..policies import save_library
+    from ..tasks.policies import save_library
 
     config = _config(args)
     if not 0.0 <= args.delta <= 1.0:
@@ -351,7 +351,7 @@ def run_generalized_library(args) -> int:
     from ..planning.evaluation import evaluate
     from ..planning.grouping import group_sources
     from ..planning.library import plan_own_policies
-    from ..policies import save_library
+    from ..tasks.policies import save_library
 
     config = _config(args)
     groups = _groups(args.groups)
@@ -386,7 +386,7 @@ def run_generalized_library(args) -> int:
 
 
 def run_library_show(path: str) -> int:
-    from ..policies import load_library
+    from ..tasks.policies import load_library
 
     policies = load_library(path)
     meta = _library_metadata(path)
@@ -415,7 +415,7 @@ def _library_metadata(path: str) -> dict:
 
 def _chosen_policy(args) -> AbstractPolicy:
     """The policy of POLICY.json, or member --member of a library file."""
-    from ..policies import LIBRARY_FORMAT, AbstractPolicy, load_library
+    from ..tasks.policies import LIBRARY_FORMAT, AbstractPolicy, load_library
 
     data = files.load_json(args.policy, PolicyFileError, "policy file")  # a pipe or a device: refused here
     is_library = isinstance(data, dict) and data.get("format") == LIBRARY_FORMAT
@@ -434,7 +434,7 @@ def _chosen_policy(args) -> AbstractPolicy:
 
 def _navigation_policy(args) -> None:
     """policy show draws the cells of a navigation map: a policy of another class is refused."""
-    from ..policies import LIBRARY_FORMAT
+    from ..tasks.policies import LIBRARY_FORMAT
 
     data = files.load_json(args.policy, PolicyFileError, "policy file")
     entries = data.get("policies", []) if isinstance(data, dict) and data.get("format") == LIBRARY_FORMAT else [data]
@@ -447,7 +447,7 @@ def _navigation_policy(args) -> None:
 
 def run_policy_show(args) -> int:
     from . import import_domain_module
-    from ..recorded_map import map_for
+    from ..domains.navigation.recorded_map import map_for
 
     check_options(args, {"gamma": LIMITS["gamma"]})  # the options first, then the files they name
     import_domain_module(args)  # a policy of a user's class names it: known before the file is read
@@ -455,10 +455,10 @@ def run_policy_show(args) -> int:
     args.map, _ = map_for(args.map, args.policy, args.member)  # the policy's own map by default
     check_compile(args)  # first of all: before the heavy imports and the map
     from ..domains.navigation import load_map
-    from ..pictures import policy_ascii, policy_png
+    from ..domains.navigation.pictures import policy_ascii, policy_png
     from ..planning.backoff import coverage, unseen_states
     from ..planning.evaluation import evaluate, move_probabilities, optimal_values
-    from ..tasks import Task, compile_task
+    from ..tasks.compiled import Task, compile_task
 
     if args.png is not None:
         files.check_writable(args.png, "--png")

@@ -34,8 +34,8 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import files
-    from ..experiments.population import PopulationConfig, run_population
+    from ..support import files
+    from ..experiments.studies.population import PopulationConfig, run_population
 
     config = PopulationConfig(buildings=args.buildings, scale=args.scale, group_test_iterations=args.group_test_iterations)
     files.check_folder(args.out, "--out")

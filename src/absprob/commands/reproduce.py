@@ -35,11 +35,11 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import files
-    from ..experiments.cells import check_run, work_line
-    from ..experiments.lock import FolderLock
-    from ..experiments.report import write_report
-    from ..experiments.runner import reproduce
+    from ..support import files
+    from ..experiments.run.cells import check_run, work_line
+    from ..experiments.run.lock import FolderLock
+    from ..experiments.report.document import write_report
+    from ..experiments.run.runner import reproduce
 
     files.check_folder(args.out, "--out")
     import_domain_module(args)  # before the configuration is read: it may name the module's domain class

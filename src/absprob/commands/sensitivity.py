@@ -46,10 +46,10 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import files
-    from ..checks import LIMITS, check_options
-    from ..experiments.cells import check_run
-    from ..experiments.sensitivity import PLACEMENT_FIG11_N, factorial_runs, run_study, study_runs
+    from ..support import files
+    from ..support.checks import LIMITS, check_options
+    from ..experiments.run.cells import check_run
+    from ..experiments.studies.sensitivity import PLACEMENT_FIG11_N, factorial_runs, run_study, study_runs
 
     check_options(args, {"placements": LIMITS["placements"]})
     files.check_folder(args.out, "--out")

@@ -13,8 +13,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Hashable
 
-from .. import files
-from ..checks import cut
+from ..support import files
+from ..support.checks import cut
 from ..errors import MapError
 from ..relational import Atom, DomainClass
 

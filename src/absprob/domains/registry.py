@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from ..checks import cut, shown
+from ..support.checks import cut, shown
 from ..errors import ParameterError
 from ..relational import DomainClass
 from .base import GroundModel, file_label

@@ -19,8 +19,8 @@ from ..errors import ParameterError
 from ..learning.compiled_policies import compile_policies, task_arrays
 from ..learning.config import LearningConfig
 from ..learning.reference import Episode, reuse_score, thompson_choice, ucb_choice
-from ..policies import AbstractPolicy
-from ..tasks import CompiledTask
+from ..tasks.policies import AbstractPolicy
+from ..tasks.compiled import CompiledTask
 
 
 class PolicyGuidedQAgent:

@@ -10,7 +10,7 @@ import gymnasium as gym
 
 from ..domains import domain_record
 from ..errors import ParameterError
-from ..tasks import Task, compile_task, problem_of
+from ..tasks.compiled import Task, compile_task, problem_of
 from .tabular import TabularTaskEnv, check_bool, check_whole
 
 TEXT_MODES = ["human", "ansi"]

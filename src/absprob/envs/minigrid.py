@@ -19,7 +19,7 @@ from ..domains.base import DELTAS, MOVES
 from ..domains.navigation import ground_model, parse_map
 from ..domains.navigation.minigrid import make_minigrid, map_name, map_text, read_layout, require_minigrid
 from ..errors import ParameterError
-from ..tasks import compile_model
+from ..tasks.compiled import compile_model
 from .tabular import ResetNeeded, check_bool, check_whole
 
 # MiniGrid's agent_dir: 0 east, 1 south, 2 west, 3 north; the compass moves: 0 N, 1 E, 2 S, 3 W

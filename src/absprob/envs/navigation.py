@@ -7,12 +7,12 @@ from typing import cast
 
 import numpy as np
 
-from .. import render as drawing
-from ..checks import CELL_PIXELS
+from ..domains.navigation import render as drawing
+from ..support.checks import CELL_PIXELS
 from ..domains.navigation import ground_model, load_map
 from ..domains.base import MOVES
 from ..errors import ParameterError
-from ..tasks import compile_model
+from ..tasks.compiled import compile_model
 from .tabular import RENDER_MODES, TabularTaskEnv, check_bool, check_cell_pixels, check_whole, transition_lists
 
 __all__ = ["NavigationEnv", "transition_lists"]

@@ -17,9 +17,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..checks import CELL_PIXELS, check_memory, picture_bytes, shown
+from ..support.checks import CELL_PIXELS, check_memory, picture_bytes, shown
 from ..errors import AbsprobError, ParameterError
-from ..tasks import CompiledTask
+from ..tasks.compiled import CompiledTask
 
 Transition = tuple[float, int, float, bool]
 RENDER_MODES = ["human", "ansi", "rgb_array"]

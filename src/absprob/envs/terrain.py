@@ -7,11 +7,11 @@ from typing import cast
 
 import numpy as np
 
-from ..checks import CELL_PIXELS
+from ..support.checks import CELL_PIXELS
 from ..domains.terrain import TERRAINS, ground_model, load_terrain
 from ..domains.base import MOVES
 from ..errors import ParameterError
-from ..tasks import compile_model
+from ..tasks.compiled import compile_model
 from .tabular import RENDER_MODES, TabularTaskEnv, check_cell_pixels, check_whole
 
 # fill colours of the terrains (the tutorial's pictures use the same ones), walls, agent, goal

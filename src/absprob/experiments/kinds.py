@@ -22,7 +22,7 @@ import re
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from ..checks import LIMITS, check_range, shown
+from ..support.checks import LIMITS, check_range, shown
 from ..errors import ParameterError
 from .methods import GENERALIZED, GROUPED, NO_TRANSFER
 
@@ -159,13 +159,13 @@ KINDS: dict[str, ExperimentKind] = {kind.name: kind for kind in (
     ExperimentKind("transfer", TransferConfig, _check_transfer, lambda e: (e.n,),
                    lambda e: (("targets", e.targets),),
                    lambda e, episodes: Grid(e.map, e.methods, (e.n,), e.targets, e.executions, episodes),
-                   "absprob.experiments.report:transfer_section", ("", "_iqm", "_profile", "_improvement")),
+                   "absprob.experiments.report.document:transfer_section", ("", "_iqm", "_profile", "_improvement")),
     ExperimentKind("source-count", SourceCountConfig, _check_source_count, lambda e: e.n_values,
                    lambda e: (("target", (e.target,)),),
                    lambda e, episodes: Grid(e.map, e.methods, e.n_values, (e.target,), e.executions, e.episodes),
-                   "absprob.experiments.report:source_count_section"),
+                   "absprob.experiments.report.document:source_count_section"),
     ExperimentKind("sizes", SizesConfig, _check_sizes, lambda e: (e.n,), lambda e: (), lambda e, episodes: None,
-                   "absprob.experiments.report:sizes_section"),
+                   "absprob.experiments.report.document:sizes_section"),
 )}
 """The kinds, in the order the report writes their sections."""
 

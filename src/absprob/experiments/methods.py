@@ -24,7 +24,7 @@ import re
 from dataclasses import dataclass
 from typing import Any, Callable, Protocol, Sequence
 
-from ..checks import shown
+from ..support.checks import shown
 from ..errors import ParameterError
 from ..learning import LearningConfig
 

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import AbsprobError, ParameterError
-from ..memo import per_object
-from ..policies import AbstractPolicy
-from ..tasks import CompiledTask
+from ..support.memo import per_object
+from ..tasks.policies import AbstractPolicy
+from ..tasks.compiled import CompiledTask
 
 
 @dataclass(frozen=True, eq=False)

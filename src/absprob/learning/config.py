@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import MISSING, asdict, dataclass, field, fields
 from typing import Any
 
-from ..checks import LIMITS, check_range, shown
+from ..support.checks import LIMITS, check_range, shown
 from ..errors import ParameterError
 
 TIES = ("random", "first")

@@ -10,8 +10,8 @@ import numba
 import numpy as np
 
 from ..errors import ParameterError
-from ..policies import AbstractPolicy
-from ..tasks import CompiledTask
+from ..tasks.policies import AbstractPolicy
+from ..tasks.compiled import CompiledTask
 from .compiled_policies import CompiledPolicies, compile_policies, task_arrays
 from .config import REUSE_SCORES, SELECTORS, TIES, LearningConfig
 from .kernels import run_executions

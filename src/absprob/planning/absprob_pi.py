@@ -33,10 +33,10 @@ from typing import Sequence
 
 import numpy as np
 
-from ..checks import LIMITS, check_range, shown
+from ..support.checks import LIMITS, check_range, shown
 from ..errors import ParameterError
-from ..policies import AbstractPolicy
-from ..tasks import CompiledTask
+from ..tasks.policies import AbstractPolicy
+from ..tasks.compiled import CompiledTask
 from . import kernels
 from .batch import TaskBatch
 from .evaluation import Evaluation, evaluate_matrix, layout

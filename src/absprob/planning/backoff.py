@@ -1,6 +1,6 @@
 """What planning keeps for the back-off of unseen abstract states, and how much a task needs it.
 
-:func:`with_backoff` gives a planned policy a fallback (:mod:`absprob.fallback`) and what the
+:func:`with_backoff` gives a planned policy a fallback (:mod:`absprob.tasks.fallback`) and what the
 "existential" one looks up: for every existential reading of the seen abstract states, the
 mean of their distributions weighted by their discounted occupancy Σ_j Σ_{s ∈ S_σ} C_j(s) on
 the source tasks (the visits the planning itself weighed them by); readings the tasks never
@@ -17,10 +17,10 @@ from typing import Sequence
 
 import numpy as np
 
-from ..fallback import existential_key
-from ..fallback_names import check_fallback
-from ..policies import AbstractPolicy
-from ..tasks import CompiledTask
+from ..tasks.fallback import existential_key
+from ..tasks.fallback_names import check_fallback
+from ..tasks.policies import AbstractPolicy
+from ..tasks.compiled import CompiledTask
 from .evaluation import evaluate
 
 

@@ -28,7 +28,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
-from ..memo import memoize
+from ..support.memo import memoize
 from . import lapack
 
 DGBTF2_KU_MAX = 64

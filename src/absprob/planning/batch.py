@@ -23,7 +23,7 @@ from typing import Sequence, TextIO
 import numpy as np
 from numba import njit
 
-from ..tasks import CompiledTask
+from ..tasks.compiled import CompiledTask
 from . import bandlu, kernels, lapack
 from .evaluation import Evaluation, layout, solve_sparse
 

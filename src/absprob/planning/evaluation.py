@@ -30,8 +30,8 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.sparse.linalg import splu
 
 from ..errors import ParameterError
-from ..memo import per_object
-from ..tasks import CompiledTask
+from ..support.memo import per_object
+from ..tasks.compiled import CompiledTask
 from . import kernels
 
 ROW_TOLERANCE = 1e-6  # how far from 1 the move or α probabilities of one state may sum
@@ -357,7 +357,7 @@ def _invalid_first(task: CompiledTask, P: np.ndarray) -> np.ndarray:
 
 def entry_probabilities(task: CompiledTask, policy) -> np.ndarray:
     """π(ξ(s), alpha_id[e]) per entry, from an AbstractPolicy or a matrix over registry ids."""
-    from ..policies import AbstractPolicy
+    from ..tasks.policies import AbstractPolicy
 
     if isinstance(policy, AbstractPolicy):
         return policy.entry_probabilities(task)
@@ -379,7 +379,7 @@ def evaluate(task: CompiledTask, policy) -> Evaluation:
 
 def evaluate_many(tasks: Sequence[CompiledTask], policy) -> list[Evaluation]:
     """:func:`evaluate` on every task (the AbstractPolicy is turned into a matrix once)."""
-    from ..policies import AbstractPolicy
+    from ..tasks.policies import AbstractPolicy
 
     if isinstance(policy, AbstractPolicy) and tasks:
         registries = {id(t.registry): t.registry for t in tasks}

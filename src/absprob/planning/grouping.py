@@ -30,10 +30,10 @@ from typing import Callable, Generator, Sequence
 
 import numpy as np
 
-from ..checks import check_range
+from ..support.checks import check_range
 from ..errors import ParameterError
-from ..policies import AbstractPolicy
-from ..tasks import CompiledTask
+from ..tasks.policies import AbstractPolicy
+from ..tasks.compiled import CompiledTask
 from .absprob_pi import AbsProbPIConfig, PlanningResult, absprob_pi_multiple
 from .evaluation import evaluate
 from .library import plan_own_policies

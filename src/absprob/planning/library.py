@@ -11,10 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from ..checks import check_range
+from ..support.checks import check_range
 from ..errors import ParameterError
-from ..policies import AbstractPolicy
-from ..tasks import CompiledTask
+from ..tasks.policies import AbstractPolicy
+from ..tasks.compiled import CompiledTask
 from .absprob_pi import AbsProbPIConfig, absprob_pi
 from .evaluation import evaluate
 

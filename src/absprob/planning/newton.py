@@ -37,8 +37,8 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from ..memo import memoize, per_object
-from ..tasks import CompiledTask
+from ..support.memo import memoize, per_object
+from ..tasks.compiled import CompiledTask
 from .evaluation import Evaluation, move_probabilities_unchecked, solve_columns, layout
 
 FREE_MASS = 1e-6  # an α stays in the step's face while μ(σ, α) > this or G(σ, α) > 0

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from itertools import product
 from typing import Iterable
 
-from ..checks import cut
+from ..support.checks import cut
 from ..errors import BackgroundKnowledgeError
 from .abstraction import AbstractState, abstract_state, parse_abstract_state
 from .atoms import Atom, is_variable

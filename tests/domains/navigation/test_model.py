@@ -10,7 +10,7 @@ import pytest
 
 from absprob.domains.navigation import NAVIGATION, cell_atoms, ground_model, load_map
 from absprob.relational import conjunction
-from absprob.tasks import compile_model
+from absprob.tasks.compiled import compile_model
 
 FV = load_map("fv2006")
 S1 = FV.goal("S1").cell

@@ -12,8 +12,8 @@ import pytest
 from absprob.domains.terrain import TERRAIN
 from absprob.planning import evaluate, optimal_values
 from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
-from absprob.policies import AbstractPolicy
-from absprob.tasks import AbstractRegistry, Task, compile_task
+from absprob.tasks.policies import AbstractPolicy
+from absprob.tasks.compiled import AbstractRegistry, Task, compile_task
 
 GAMMA = 0.95
 EPSILON = AbsProbPIConfig().epsilon

@@ -21,7 +21,7 @@ from absprob.domains.terrain import (
 from absprob.errors import BackgroundKnowledgeError, MapError, ParameterError
 from absprob.relational import Atom
 from absprob.relational.domain_class import abstract_actions_of
-from absprob.tasks import AbstractRegistry, Task, compile_model, compile_task
+from absprob.tasks.compiled import AbstractRegistry, Task, compile_model, compile_task
 
 GAMMA = 0.95
 N, E, S, W = range(4)

@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     import numpy as np
 
-from ...checks import cut, shown
-from ...files import control_characters, invisible_characters, is_control, is_invisible, name_problem, split_lines
+from ...support.checks import cut, shown
+from ...support.files import control_characters, invisible_characters, is_control, is_invisible, name_problem, split_lines
 from ..base import DELTAS, MOVES, Cell, read_map_text, shipped_files
 from ...errors import Location, MapError, ParameterError, Problem
 

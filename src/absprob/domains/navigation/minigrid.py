@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from ...checks import check_range
+from ...support.checks import check_range
 from ...errors import AbsprobError, MapError, ParameterError
 from ..base import DELTAS
 from .mapfile import NavMap, parse_map

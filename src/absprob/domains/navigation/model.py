@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from typing import Iterator
 
-from ...checks import check_range
-from ...memo import per_object
+from ...support.checks import check_range
+from ...support.memo import per_object
 from ...relational import ActionsDeclared, Atom, DomainClass, EachObjectHasOne, ExactlyOne, Precondition
 from ..base import DELTAS, MOVES, GroundModel
 from .mapfile import Goal, NavMap

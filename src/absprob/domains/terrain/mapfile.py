@@ -27,7 +27,7 @@ from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
-from ...files import control_characters, invisible_characters, split_lines
+from ...support.files import control_characters, invisible_characters, split_lines
 from ..base import DELTAS, Cell, read_map_text, shipped_files
 from ...errors import Location, MapError, Problem
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import os
 
-from ...checks import check_range
+from ...support.checks import check_range
 from ...errors import ParameterError
 from ...relational import ActionsDeclared, Atom, DomainClass, ExactlyOne, Precondition
 from ..base import MOVES, GroundModel

@@ -1,0 +1,222 @@
+"""The figures of the reproduction as PNG files (matplotlib, Agg): the Fig. 10, 11 and 12
+analogues with their 95% confidence bands, the two maps with their source and target goals
+(Figs. 8 and 9) and the library sizes per δ beside the paper's. Every figure says in itself
+what its bands or bars are and over how many executions and targets."""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
+
+from ...support import files  # noqa: E402
+from ...domains.navigation import load_map  # noqa: E402
+from ...domains.navigation.render import GOAL_COLOURS, KIND_COLOURS, KIND_NAMES, map_rgb, unit_rgb  # noqa: E402
+from ..run.config import GENERALIZED, NO_TRANSFER  # noqa: E402
+
+LABELS = {GENERALIZED: "Generalized policy", NO_TRANSFER: "No transfer"}
+# one colour and one line style per method, none shared
+STYLES = {GENERALIZED: ("tab:red", "-"), NO_TRANSFER: ("black", ":"), "L0": ("tab:orange", (0, (5, 2))),
+          "L25": ("tab:blue", "-."), "L50": ("tab:green", "--"), "L100": ("tab:purple", (0, (3, 1, 1, 1, 1, 1))),
+          "LG": ("tab:brown", (0, (8, 2)))}
+LABELS["LG"] = "Library of generalized policies (LG)"
+# methods without a style of their own (e.g. another δ) take the next unused pair
+SPARE_STYLES = [("tab:cyan", (0, (6, 1, 1, 1))), ("tab:olive", (0, (2, 2))),
+                ("tab:pink", (0, (4, 1, 4, 4)))]
+Y_LABEL = "c_k: cumulative average of discounted gains Σ γ^h r_h"
+GAIN_RANGE = (0.0, 1.0)  # bands are cut to the range of a gain (docs/decisions.md)
+
+
+def label(method: str) -> str:
+    return LABELS.get(method, method)
+
+
+def styles(methods: Sequence[str]) -> dict[str, tuple[str, object]]:
+    """(colour, line style) per method: the fixed ones, then unused spare pairs in turn."""
+    spare = itertools.cycle(SPARE_STYLES)
+    return {m: STYLES[m] if m in STYLES else next(spare) for m in methods}
+
+
+def log_episode_axis(ax, episodes: int) -> None:
+    """Episodes 1..K on a log x-axis labelled 1, 10, 100, ... in plain numbers: the first episodes,
+    where transfer matters, get as much room as the last decades."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullFormatter
+
+    ax.set_xscale("log")
+    ax.set_xlim(1, max(episodes, 2))
+    decades = [10**i for i in range(len(str(max(episodes, 1))))]
+    ax.xaxis.set_major_locator(FixedLocator(decades + ([episodes] if episodes not in decades else [])))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:,.0f}"))
+    ax.xaxis.set_minor_locator(LogLocator(subs=tuple(range(2, 10))))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("episode k (log scale)")
+
+
+def _caption(fig, text: str) -> None:
+    fig.text(0.01, 0.01, text, ha="left", va="bottom", fontsize=7, wrap=True)
+
+
+def curves_figure(path: Path, bands: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]], title: str,
+                  executions: int | None = None, targets: int | None = None) -> Path:
+    """Fig. 10 / 12: c_k against k per method, with its 95% confidence band."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.0), dpi=110)
+    for method, (colour, line) in styles(list(bands)).items():
+        mean, lo, hi = bands[method]
+        k = np.arange(1, len(mean) + 1)
+        ax.plot(k, mean, linestyle=line, color=colour, label=label(method), lw=1.5)
+        ax.fill_between(k, np.clip(lo, *GAIN_RANGE), np.clip(hi, *GAIN_RANGE), color=colour, alpha=0.18, lw=0)
+    log_episode_axis(ax, max(len(b[0]) for b in bands.values()))
+    ax.set_ylabel(Y_LABEL)
+    ax.set_title(title)
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3)
+    over = ""
+    if executions is not None and targets is not None:
+        over = (f" over {executions} executions per target x {targets} target{'s' if targets != 1 else ''} "
+                f"(mean over targets, each weighing 1/{targets})")
+    _caption(fig, f"Lines: mean c_k{over}. Shaded bands: 95% confidence intervals of that mean (Student t, "
+                  "stratified over targets, Welch-Satterthwaite degrees of freedom), cut to [0, 1].")
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    files.save_figure(fig, path)
+    plt.close(fig)
+    return path
+
+
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+
+
+def source_count_figure(path: Path, ns: Sequence[int], points: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
+                        episodes: int, target: str, executions: int | None = None,
+                        same: Sequence[int] = (), title: str = "Fig. 11") -> Path:
+    """Fig. 11: c_K after K episodes against the number of source tasks n, with 95% CIs: one
+    marker per method and n, no lines (nothing was measured between two n values), the methods
+    side by side at each n; ``same``: the n at which every method reuses the same policies."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.2), dpi=110)
+    methods = list(points)
+    position = np.arange(len(ns), dtype=float)  # evenly spaced: n = 1, 5, 20 as well as 1..20
+    width = min(0.6, 0.15 * len(methods))
+    for j, (method, (colour, _)) in enumerate(styles(methods).items()):
+        mean, lo, hi = points[method]
+        lo, hi = np.clip(lo, *GAIN_RANGE), np.clip(hi, *GAIN_RANGE)
+        offset = position - width / 2 + width * (j + 0.5) / len(methods)
+        ax.errorbar(offset, mean, yerr=[mean - lo, hi - mean], fmt=MARKERS[j % len(MARKERS)], linestyle="none",
+                    color=colour, label=label(method), capsize=3, ms=5, lw=1.2)
+    ax.set_xlabel("number of source tasks n")
+    ax.set_ylabel(f"c_{episodes}: cumulative average of discounted gains\nafter {episodes} episodes")
+    ax.set_title(f"{title} analogue: target {target}")
+    ax.set_xticks(position, [str(n) for n in ns])
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    over = f" over {executions} executions" if executions is not None else ""
+    note = ""
+    if same:
+        note = (f" At n = {', '.join(map(str, same))} every method reuses the very same policy (one source task: its "
+                "own policy is the generalized policy and the only member of every library); the methods differ "
+                "there only by their independent learning runs (each has its own seeds).")
+    _caption(fig, f"Markers: mean c_{episodes}{over} on target {target}, side by side at each n (evenly spaced, "
+                  "not to scale). Error bars: 95% confidence intervals of the mean (Student t), cut to [0, 1]." + note)
+    fig.tight_layout(rect=(0, 0.09 if same else 0.05, 1, 1))
+    files.save_figure(fig, path)
+    plt.close(fig)
+    return path
+
+
+def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, int], n: int,
+                 per_ordering: Mapping[str, Sequence[float]] | None = None) -> Path:
+    """Library sizes after n sources per δ (mean over orderings, with each ordering's size
+    and the range over them) beside the paper's."""
+    names = list(measured)
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(6.5, 4.4), dpi=110)
+    spread = None
+    if per_ordering:
+        sizes = [np.asarray(per_ordering[m], dtype=float) for m in names]
+        spread = [[measured[m] - s.min() for m, s in zip(names, sizes)], [s.max() - measured[m] for m, s in zip(names, sizes)]]
+    count = len(next(iter(per_ordering.values()))) if per_ordering else None
+    measured_label = f"measured: mean over {count} orderings (error bar: their range)" if count else "measured: mean over orderings"
+    ax.bar(x - 0.2, [measured[m] for m in names], 0.4, yerr=spread, capsize=4, label=measured_label, color="tab:blue")
+    if per_ordering:
+        for i, m in enumerate(names):
+            ax.plot(np.full(len(per_ordering[m]), x[i] - 0.2), per_ordering[m], "k.", ms=5,
+                    label="one ordering" if i == 0 else None)
+    ax.bar(x + 0.2, [paper.get(m, np.nan) for m in names], 0.4, label="paper", color="tab:orange")
+    ax.set_xticks(x, names)
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True, steps=[1, 2, 5, 10]))  # sizes: whole numbers of policies
+    ax.set_xlabel("library L<100·δ>: the similarity threshold δ of the library builder")
+    ax.set_ylabel(f"library size after {n} source tasks")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    files.save_figure(fig, path)
+    plt.close(fig)
+    return path
+
+
+def map_figure(path: Path, map_name: str, goals: Sequence[str]) -> Path:
+    """Fig. 8 / 9 analogue: the map with the goals used, each labelled by its name, and a
+    legend of the cell kinds and goal roles."""
+    navmap = load_map(map_name)
+    markers = {}
+    used = [navmap.goal(name) for name in goals]
+    for g in used:
+        markers[g.cell] = (GOAL_COLOURS[g.role], "square")
+    image = map_rgb(navmap, markers=markers, cell_pixels=16)
+    fig, ax = plt.subplots(figsize=(max(6.0, navmap.width * 0.42), max(4.5, navmap.height * 0.42 + 1.2)), dpi=110)
+    ax.imshow(image, extent=(0, navmap.width, navmap.height, 0), interpolation="nearest")
+    for g in used:
+        ax.text(g.col + 0.5, g.row - 0.1, g.name, ha="center", va="bottom", fontsize=7, fontweight="bold",
+                color=np.array(GOAL_COLOURS[g.role]) / 255 * 0.7)
+    handles = [Patch(facecolor=unit_rgb(KIND_COLOURS[k]), edgecolor="grey", label=name) for k, name in KIND_NAMES.items()]
+    for role in sorted({g.role for g in used}):
+        handles.append(Patch(facecolor=unit_rgb(GOAL_COLOURS[role]), label=f"{role} goal"))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.01), ncol=len(handles), fontsize=8,
+              frameon=False)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    roles = ", ".join(f"{sum(g.role == r for g in used)} {r}" for r in sorted({g.role for g in used}))
+    ax.set_title(f"map {navmap.name}: {navmap.height} x {navmap.width} cells, goals used ({roles})", fontsize=9)
+    fig.tight_layout()
+    files.save_figure(fig, path)
+    plt.close(fig)
+    return path
+
+
+def sensitivity_figure(path: Path, panels: Mapping[str, Mapping[str, Mapping[str, tuple[float, float, float]]]],
+                       runs: Sequence[str], episodes: int, names: Mapping[str, str] | None = None) -> Path:
+    """The sensitivity study: c_K of each method per run with its 95% CI, one panel per
+    experiment (``panels[title][method][run] = (mean, lo, hi)``). The runs are rows, read
+    from the top, each labelled ``names[run]`` (e.g. "v1: learning.ties=first"), else by its key."""
+    names = names or {}
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels) + 2.2, 0.32 * len(runs) + 1.9), dpi=110,
+                             squeeze=False, sharey=True)
+    y = np.arange(len(runs))
+    handles = []
+    for ax, (title, methods) in zip(axes[0], panels.items()):
+        height = 0.8 / max(1, len(methods))
+        for j, (method, values) in enumerate(methods.items()):
+            colour, _ = STYLES.get(method, (None, "-"))
+            points = np.array([values.get(r, (np.nan, np.nan, np.nan)) for r in runs], dtype=float)
+            offset = y - 0.4 + height * (j + 0.5)
+            drawn = ax.errorbar(points[:, 0], offset, xerr=[points[:, 0] - points[:, 1], points[:, 2] - points[:, 0]],
+                                fmt="o", ms=3, color=colour, label=label(method), capsize=2, lw=1)
+            if ax is axes[0][0]:
+                handles.append(drawn)
+        ax.set_yticks(y, [names.get(r, r) for r in runs], fontsize=8)
+        ax.set_ylim(len(runs) - 0.5, -0.5)  # the first run on top
+        for edge in y[:-1] + 0.5:
+            ax.axhline(edge, color="grey", lw=0.3, alpha=0.5)
+        ax.set_xlabel(f"c_{episodes} (mean over targets, 95% CI)")
+        ax.set_title(title)
+        ax.grid(alpha=0.3, axis="x")
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 7), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    files.save_figure(fig, path)
+    plt.close(fig)
+    return path

@@ -1,0 +1,465 @@
+"""Run the reproduction: plan once, dispatch the missing cells, write each as it finishes.
+
+Planning (each source's own policy, the generalized policy of every (ordering, n) a cell
+needs) runs as jobs on the chosen back-end; the libraries are then built in this process from
+the own policies, once per (ordering, δ) over all sources, and the library after n tasks is
+the prefix state of that sequential build. Everything is cached in the store. Learning cells
+run as independent jobs; a Ctrl-C or a killed process loses only the cells still running.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import joblib
+import numpy as np
+from tqdm import tqdm
+
+from ...domains import domain_record, domain_source, require_domain
+from ...learning import LearningConfig, run_learning
+from ...learning.compiled_policies import assemble, policy_rows
+from ...support.memo import memoize
+from ...planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
+from ...planning.evaluation import evaluate, ground_values, optimal_values
+from ...planning.backoff import with_backoff
+from ...planning.library import library_entries
+from ...tasks.policies import AbstractPolicy
+from ...tasks.compiled import CompiledTask, Task, compile_task, file_stamp
+from .backends import BackendError, lost_worker, open_backend
+from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
+from .config import ReproductionConfig, group_count, library_name, save_config
+from .groupings import Filler, plan_groupings
+from ..methods import Method
+from .placement import apply_placement
+from ..stats.inference import window_means
+from ..stats.statistics import cumulative_average
+from .store import CellResult, Store, policy_hash, sha256
+
+
+# -- work done in the workers -------------------------------------------------------------------
+
+
+NAVIGATION: tuple[str, str | None] = ("navigation", None)
+"""The domain of the paper's tasks, as jobs receive a domain (see domains.domain_source)."""
+
+
+@memoize()
+def compiled(map_name: str, goal: str, gamma: float, existential: bool,
+             domain: tuple[str, str | None] = NAVIGATION) -> CompiledTask:
+    """One compiled task per process (workers are reused, so each compiles a task once); a
+    user's domain class is imported from its module's file in a worker that lacks it."""
+    name = require_domain(domain).name
+    return compile_task(Task(map_name, goal, gamma, domain_class=name), existential=existential)
+
+
+def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
+             planner: dict[str, Any], fallback: str = "uniform",
+             domain: tuple[str, str | None] = NAVIGATION) -> tuple[tuple, dict[str, Any]]:
+    """AbsProb-PI(-multiple) on the given source tasks; the policy as JSON data."""
+    tasks = [compiled(map_name, g, gamma, existential, domain) for g in goals]
+    config = AbsProbPIConfig(**planner)
+    result = absprob_pi(tasks[0], config) if len(tasks) == 1 else absprob_pi_multiple(tasks, config)
+    policy = result.policy if fallback == "uniform" else with_backoff(result.policy, tasks, fallback)
+    return label, policy.to_dict()
+
+
+def union_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, existential: bool,
+              planner: dict[str, Any], domain: tuple[str, str | None] = NAVIGATION
+              ) -> tuple[tuple, tuple[float, ...], dict[str, Any]]:
+    """AbsProb-PI-multiple on one union of LG's groupings: W per task and the policy as JSON."""
+    tasks = [compiled(map_name, g, gamma, existential, domain) for g in goals]
+    result = absprob_pi_multiple(tasks, AbsProbPIConfig(**planner))
+    return label, result.W, result.policy.to_dict()
+
+
+def cross_job(label: object, map_name: str, goal: str, gamma: float, existential: bool,
+              own: list[dict[str, Any]], domain: tuple[str, str | None] = NAVIGATION) -> tuple[object, list[float]]:
+    """W_i(π_j) of one source task i under every given own policy π_j (a row of eq. 3's matrix)."""
+    task = compiled(map_name, goal, gamma, existential, domain)
+    return label, [evaluate(task, parsed_policy(p)).W for p in own]
+
+
+def parsed_policy(policy: dict[str, Any], digest: str | None = None) -> AbstractPolicy:
+    """The AbstractPolicy of a policy's JSON data, parsed once per process (``digest``: its
+    policy_hash when the caller has it)."""
+    return _parse(policy_hash(policy) if digest is None else digest, policy)
+
+
+@memoize(maxsize=4096, key=lambda digest, policy: digest)  # by content hash: one object per policy
+def _parse(digest: str, policy: dict[str, Any]) -> AbstractPolicy:
+    return AbstractPolicy.from_dict(policy)
+
+
+EARLY = 10
+"""The episode of the early score c_10 each cell keeps per execution."""
+
+
+def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
+              policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None,
+              windows: tuple[tuple[int, int], ...] = (),
+              domain: tuple[str, str | None] = NAVIGATION) -> tuple[Cell, CellResult]:
+    """One cell: its executions of PRQ-learning (or of Q-learning without transfer).
+    ``digests`` are the policies' content hashes (the cell's key has them already); each
+    execution's mean gain and success over each of ``windows`` are kept too."""
+    task = compiled(map_name, cell.target, gamma, existential, domain)
+    config = LearningConfig(**{**learning, "episodes": cell.episodes})
+    target = (map_name, cell.target, gamma, existential, domain)
+    rows = [_policy_rows(target, d, p) for p, d in zip(policies, digests or [policy_hash(p) for p in policies])]
+    result = run_learning(task, assemble(rows, task) if rows else None, config, executions=cell.executions, seed=seed,
+                          threads=1)
+    c = cumulative_average(result.gains, axis=1)
+    mean = c.mean(axis=0)
+    greedy = ground_values(task, result.greedy_move_probabilities())
+    return cell, CellResult(mean, ((c - mean) ** 2).sum(axis=0), c[:, -1].copy(), int(result.steps.sum()),
+                            result.reached.mean(axis=1), result.steps.mean(axis=1),
+                            greedy / optimal_value(map_name, cell.target, gamma, existential, domain),
+                            c[:, min(EARLY, cell.episodes) - 1].copy(), np.array(windows, dtype=np.int64).reshape(-1, 2),
+                            window_means(result.gains, windows), window_means(result.reached, windows))
+
+
+@memoize(maxsize=1024, key=lambda target, digest, policy: (target, digest))
+def _policy_rows(target: tuple, digest: str, policy: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """A policy's rows of the learning kernels' arrays on a target task, once per process (a
+    policy guides many cells of one target: the libraries share their members)."""
+    return policy_rows(parsed_policy(policy, digest), compiled(*target))
+
+
+@memoize(maxsize=64)
+def optimal_value(map_name: str, goal: str, gamma: float, existential: bool,
+                  domain: tuple[str, str | None] = NAVIGATION) -> float:
+    """W* of the task :func:`compiled` gives for the same arguments."""
+    return optimal_values(compiled(map_name, goal, gamma, existential, domain))[1]
+
+
+# -- knowledge ---------------------------------------------------------------------------------
+
+
+@dataclass
+class Knowledge:
+    """The planning results: own policies per source, generalized policies per (ordering, n),
+    and per (ordering, δ) which sources entered the library, in ordering order."""
+
+    orderings: list[tuple[str, ...]]
+    own: dict[str, dict[str, Any]] = field(default_factory=dict)
+    generalized: dict[tuple[int, int], dict[str, Any]] = field(default_factory=dict)
+    entered: dict[tuple[int, float], list[bool]] = field(default_factory=dict)
+    grouped: dict[tuple[str, int, int], dict[str, Any]] = field(default_factory=dict)
+    """Per (LG method, ordering, n): {"groups": [[task names]], "policies": [policy JSON]}."""
+
+    def library(self, ordering: int, delta: float, n: int) -> list[str]:
+        """Sources in the library after the first n tasks of the ordering (the prefix state)."""
+        order = self.orderings[ordering]
+        return [s for s, inside in zip(order[:n], self.entered[(ordering, delta)][:n]) if inside]
+
+    def policies(self, method: Method, ordering: int, n: int,
+                 best: Callable[[Sequence[dict[str, Any]]], int] | None = None) -> list[dict[str, Any]]:
+        """What a cell of ``method`` reuses (``best``: the oracle's choice on the cell's target)."""
+        return method.policies(self, ordering, n, best)
+
+
+@memoize(maxsize=4096)
+def _task_name(map_name: str, goal: str, gamma: float, domain: tuple[str, str | None] = NAVIGATION) -> str:
+    """The name of the task :func:`compiled` gives (without compiling it)."""
+    return Task(map_name, goal, gamma, domain_class=require_domain(domain).name).name
+
+
+def _map_hash(name: str, domain: str = "navigation") -> str:
+    """Content hash of a map, read once per run unless the file changes (see tasks.file_stamp)."""
+    return _map_hash_of(name, file_stamp(name), domain)
+
+
+@memoize(maxsize=64)
+def _map_hash_of(name: str, stamp: tuple[int, int] | None, domain: str = "navigation") -> str:
+    path = domain_record(domain).source(name)
+    if path is None:  # a problem its loader builds in code: known by its name (docs/domains.md)
+        return sha256(f"{domain}:{name}")
+    return sha256(path.read_text(encoding="utf-8"))
+
+
+_HASHED: dict[int, tuple[dict[str, Any], str]] = {}  # id -> (the policy, kept alive; its hash)
+
+
+def _policy_hash_once(policy: dict[str, Any]) -> str:
+    """policy_hash of a policy dict of this run's knowledge, computed once per dict."""
+    held = _HASHED.get(id(policy))
+    if held is None or held[0] is not policy:
+        held = _HASHED[id(policy)] = (policy, policy_hash(policy))
+    return held[1]
+
+
+def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, progress: bool) -> Knowledge:
+    k = config.knowledge
+    gamma, planner, own_planner = config.learning.gamma, k.planner(), k.planner(own=True)
+    base = {"map": k.map, "map_sha256": _map_hash(k.map, config.domain), "gamma": gamma, "existential": k.existential,
+            "planner": planner}
+    if k.fallback != "uniform":  # only then: stores of runs at the paper's defaults stay valid
+        base["fallback"] = k.fallback
+    domain = domain_source(config.domain)
+    if domain != NAVIGATION:  # likewise
+        base["domain"] = config.domain
+    knowledge = Knowledge(orderings(config))
+    jobs: list[tuple[tuple, tuple[str, ...]]] = []
+    keys: dict[tuple, dict[str, object]] = {}
+    for s in k.sources:
+        keys[("own", s)] = key = {**base, "planner": own_planner, "kind": "own", "sources": [s]}
+        payload = store.load_json("own", s, key)
+        if payload is None:
+            jobs.append((("own", s), (s,)))
+        else:
+            knowledge.own[s] = payload
+    for o, order in enumerate(knowledge.orderings):
+        for n in sorted(needed_knowledge(config)):
+            keys[("gen", o, n)] = key = {**base, "kind": "generalized", "sources": list(order[:n])}
+            payload = store.load_json("generalized", f"o{o}-n{n}", key)
+            if payload is None:
+                jobs.append((("gen", o, n), order[:n]))
+            else:
+                knowledge.generalized[(o, n)] = payload
+    own_jobs = [(label, goals) for label, goals in jobs if label[0] == "own"]
+    gen_jobs = sorted((j for j in jobs if j[0][0] != "own"), key=lambda j: -len(j[1]))  # longest first: load balance
+    for label, policy in run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, own_planner, k.fallback,
+                                                       domain)
+                              for label, goals in own_jobs], desc="own policies", total=len(own_jobs), progress=progress):
+        knowledge.own[label[1]] = policy
+        store.save_json("own", label[1], keys[label], policy)
+    # the groupings need the own policies; the generalized policies fill their rounds
+    fillers = [Filler(len(goals), joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner,
+                                                          k.fallback, domain)) for label, goals in gen_jobs]
+
+    def generalized(result: tuple) -> None:
+        label, payload = result
+        knowledge.generalized[label[1:]] = payload
+        store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], payload)
+
+    wanted, grouped_keys = _missing_groupings(config, store, knowledge, base)
+    own_hash = {s: _policy_hash_once(knowledge.own[s]) for s in k.sources}
+    libraries = {}
+    for o, order in enumerate(knowledge.orderings):
+        for delta in k.deltas:
+            key = {**base, "planner": own_planner, "kind": "library", "delta": delta, "sources": list(order),
+                   "own": [own_hash[s] for s in order]}
+            name = f"o{o}-{library_name(delta)}"
+            payload = store.load_json("libraries", name, key)
+            if payload is None:
+                libraries[(o, delta)] = (name, key)
+            else:
+                knowledge.entered[(o, delta)] = [e["entered"] for e in payload["entries"]]
+    # W_i(π_j) of the sources under the own policies, one job per source: what LG's groupings
+    # and the libraries weigh (eq. 3), computed once for both
+    needed = k.sources if libraries else sorted({s for names, _ in wanted.values() for s in names},
+                                                 key=k.sources.index)
+    own_list = [knowledge.own[s] for s in k.sources]
+    rows = dict(run([joblib.delayed(cross_job)(s, k.map, s, gamma, k.existential, own_list, domain) for s in needed],
+                    desc=None, total=None, progress=False))
+    tests = k.group_test_iterations is not None  # LG's merge tests planned on a budget of their own
+    test_planner = k.planner(test=True)
+
+    def union_call(kind: str, goals: tuple[str, ...], settings: dict[str, Any]) -> Any:
+        return joblib.delayed(union_job)((kind, goals), k.map, goals, gamma, k.existential, settings, domain)
+
+    grouped = plan_groupings(
+        k.sources, wanted, k.group_share, lambda goals: union_call("union", goals, test_planner), rows,
+        run, fillers, generalized, n_jobs=_workers(run), progress=progress,
+        final_call=(lambda goals: union_call("final", goals, planner)) if tests else None)
+    for (method, o, n), (groups, policies) in grouped.items():
+        policies = [knowledge.own[g[0]] if p is None else p for g, p in zip(groups, policies)]
+        if k.fallback != "uniform":
+            policies = [with_backoff(parsed_policy(p), [compiled(k.map, s, gamma, k.existential, domain) for s in g],
+                                     k.fallback).to_dict() for g, p in zip(groups, policies)]
+        payload = {"groups": [[_task_name(k.map, s, gamma, domain) for s in g] for g in groups], "policies": policies}
+        knowledge.grouped[(method, o, n)] = payload
+        store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], payload)
+    place = {s: i for i, s in enumerate(k.sources)}
+    for (o, delta), (name, key) in libraries.items():
+        order = knowledge.orderings[o]
+        entries = library_entries([_task_name(k.map, s, gamma, domain) for s in order],
+                                  [[rows[s][place[t]] for t in order] for s in order], delta)
+        store.save_json("libraries", name, key, {"entries": [asdict(e) for e in entries]})
+        knowledge.entered[(o, delta)] = [e.entered for e in entries]
+    knowledge.entered = {(o, d): knowledge.entered[(o, d)] for o in range(len(knowledge.orderings)) for d in k.deltas}
+    return knowledge
+
+
+def _missing_groupings(config: ReproductionConfig, store: Store, knowledge: Knowledge, base: dict[str, Any]
+                       ) -> tuple[dict[tuple[str, int, int], tuple[tuple[str, ...], int | str]], dict[tuple, dict[str, Any]]]:
+    """The libraries of generalized policies (LG, LG<k>) of every (ordering, n) a cell needs
+    and the store has not, as (method, ordering, n) -> (its sources, its group count) (the
+    stored ones are loaded into ``knowledge``); and every record's key."""
+    k = config.knowledge
+    missing = {}
+    keys = {}
+    for method, n in sorted(needed_groupings(config)):
+        for o, order in enumerate(knowledge.orderings):
+            goals = order[:n]
+            key = {**base, "kind": "grouped", "groups": group_count(method), "share": k.group_share,
+                   "union_order": "sources", "sources": list(goals), "own": [_policy_hash_once(knowledge.own[s]) for s in goals]}
+            if k.group_test_iterations is not None:  # only then: records of LG's own rule keep their keys
+                key["test_iterations"] = k.group_test_iterations
+            keys[(method, o, n)] = key
+            payload = store.load_json("grouped", f"o{o}-n{n}-{method}", key)
+            if payload is None:
+                missing[(method, o, n)] = (goals, group_count(method))
+            else:
+                knowledge.grouped[(method, o, n)] = payload
+    return missing, keys
+
+
+# -- cells -------------------------------------------------------------------------------------
+
+
+def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) -> tuple[dict[str, Any], tuple]:
+    """(the cell's storage key, the arguments of :func:`learn_job`)."""
+    exp = config.experiment_named(cell.experiment).record
+    target = (exp.map, cell.target, config.learning.gamma, config.knowledge.existential, domain_source(config.domain))
+    policies = knowledge.policies(config.method(cell.method), cell.ordering, cell.n,
+                                  lambda members: best_member(target, tuple(_policy_hash_once(p) for p in members), members))
+    learning = _learning_dict(config.cell_learning(cell.method))
+    seed = cell_seed(config, cell)
+    digests = tuple(_policy_hash_once(p) for p in policies)
+    task: dict[str, Any] = {"map": exp.map, "map_sha256": _map_hash(exp.map, config.domain), "goal": cell.target,
+                            "existential": config.knowledge.existential}
+    key = {"cell": {f.name: getattr(cell, f.name) for f in fields(cell)}, "seed": seed, "learning": {**learning, "episodes": cell.episodes}, "task": task,
+           "policies": list(digests)}
+    args = (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests,
+            config.evaluation.windows_for(cell.episodes))
+    domain = domain_source(config.domain)
+    if domain == NAVIGATION:  # keys and arguments of the paper's tasks as they always were
+        return key, args
+    task["domain"] = config.domain
+    return key, (*args, domain)
+
+
+Target = tuple[str, str, float, bool, tuple[str, str | None]]
+"""(map, goal, γ, existential, domain): the arguments of :func:`compiled`."""
+
+
+def best_member(target: Target, digests: tuple[str, ...], members: Sequence[dict[str, Any]]) -> int:
+    """The index of the member of the highest exact W on the target task (the first of equals)."""
+    return _best_member(target, digests, tuple(members))
+
+
+@memoize(maxsize=4096, key=lambda target, digests, members: (target, digests))
+def _best_member(target: Target, digests: tuple[str, ...], members: tuple) -> int:
+    task = compiled(*target)
+    values = [evaluate(task, parsed_policy(p, d)).W for p, d in zip(members, digests)]
+    return max(range(len(values)), key=lambda i: (values[i], -i))
+
+
+@memoize(maxsize=8)
+def _learning_dict(learning: LearningConfig) -> dict[str, Any]:
+    """The learning settings as data, once per run (not once per cell; callers copy it)."""
+    return learning.to_dict()
+
+
+@dataclass
+class RunSummary:
+    config: ReproductionConfig
+    knowledge: Knowledge
+    results: dict[Cell, CellResult]
+    computed: int
+    reused: int
+    seconds: float
+    steps: int
+    planning_seconds: float = 0.0
+    """Of ``seconds``, the time until every policy was planned or loaded (the rest is learning)."""
+
+
+def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky", jobs: int = 1,
+              address: str | None = None, progress: bool = True, records: str | Path | None = None) -> RunSummary:
+    """Run (or resume) every cell of ``config`` under ``out``; figures and report are separate
+    (:func:`absprob.experiments.report.document.write_report`). ``records`` is a folder of planning and
+    cell records shared with other runs (default: ``out`` itself); records are keyed by their
+    full inputs, so runs of different configurations can share one."""
+    start = time.perf_counter()
+    _HASHED.clear()
+    config.check_goals()  # before any work: a wrong goal name would surface only inside a job
+    with contextlib.ExitStack() as stack:
+        store = stack.enter_context(Store(out, config.fingerprint(), records,  # locked: one run per folder
+                                          run_files(config)))
+        try:
+            n_jobs = stack.enter_context(open_backend(backend, jobs, address))
+            return _run(config, store, _dispatcher(n_jobs), progress, start)
+        except Exception as e:
+            why = lost_worker(e)
+            if why is None:
+                raise
+            raise BackendError(f"a worker process died during the run ({why}); the {store.writes} results written "
+                               f"so far are kept: start the same command again to resume (absprob reproduce "
+                               f"--config {store.root / 'config.toml'} --out {store.root})") from None
+
+
+def run_files(config: ReproductionConfig) -> tuple[str, ...]:
+    """The figures the report writes for a user's experiments (the paper's are store.RUN_FILES)."""
+    return tuple(f"figures/{e.stem}{suffix}.png" for d in config.experiment
+                 for e in [config.experiment_named(d.name)] for suffix in e.kind.figures)
+
+
+def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool, start: float) -> RunSummary:
+    # once the folder is known to be ours: an interrupted run can be resumed with --config
+    save_config(config, store.root / "config.toml")
+    store.check()
+    config = apply_placement(config, store.root)  # [placement] seed: placed map files (same goal names)
+    knowledge = plan_knowledge(config, store, run, progress)
+    planned = time.perf_counter()
+    cells = all_cells(config)
+    results: dict[Cell, CellResult] = {}
+    pending, keys = [], {}
+    for cell in cells:
+        key, args = cell_job_args(config, knowledge, cell)
+        keys[cell] = key
+        stored = store.load_cell(cell, key, config.evaluation.windows_for(cell.episodes))
+        if stored is None:
+            pending.append(args)
+        else:
+            results[cell] = stored
+    reused = len(results)
+    steps = 0
+    bar = tqdm(total=len(pending), desc="cells", unit="cell", disable=not progress, dynamic_ncols=True)
+    try:
+        for cell, result in run([joblib.delayed(learn_job)(*a) for a in pending], desc=None, total=None, progress=False):
+            store.save_cell(cell, keys[cell], result)
+            results[cell] = result
+            steps += result.steps
+            bar.set_postfix_str(f"{steps / 1e6:.1f}M env steps", refresh=False)
+            bar.update()
+    finally:
+        bar.close()
+    ordered = {c: results[c] for c in cells}
+    return RunSummary(config, knowledge, ordered, len(pending), reused, time.perf_counter() - start,
+                      sum(r.steps for r in ordered.values()), planned - start)
+
+
+def _dispatcher(n_jobs: int) -> Callable:
+    """``run(calls)`` yields results as they finish. Back-ends without joblib's generators
+    (Ray's) get the calls in chunks of a few per worker, so results still reach the store
+    chunk by chunk rather than at the very end."""
+    backend = joblib.parallel.get_active_backend()[0]
+    streams = getattr(backend, "supports_return_generator", False)
+
+    def results(calls: list):
+        if streams:
+            parallel = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered", batch_size=1,
+                                       pre_dispatch="2*n_jobs")
+            yield from parallel(calls)
+            return
+        chunk = 2 * n_jobs
+        with joblib.Parallel(n_jobs=n_jobs, batch_size=1) as parallel:
+            for start in range(0, len(calls), chunk):
+                yield from parallel(calls[start:start + chunk])
+
+    def run(calls: list, desc: str | None, total: int | None, progress: bool):
+        if not calls:
+            return iter(())
+        out = results(calls)
+        return tqdm(out, desc=desc, total=total, disable=not progress, dynamic_ncols=True) if progress else out
+    run.n_jobs = n_jobs  # type: ignore[attr-defined]
+    return run
+
+
+def _workers(run: Callable) -> int:
+    """How many jobs ``run`` runs at once (1 for a caller's own function)."""
+    return max(1, int(getattr(run, "n_jobs", 1)))

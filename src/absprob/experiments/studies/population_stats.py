@@ -1,0 +1,235 @@
+"""The population study's numbers: per building the generalized-minus-best-library gap, the
+gap's distribution over buildings, and the similarity of each building's targets to its sources.
+
+The best library without selection bias. Each ordering's executions of every method and
+target split in two halves by position: the even ones (1st, 3rd, ...) choose, the odd ones
+judge. The comparator of a building is the paper's library (L0, L25, L50, L100) with the
+highest mean on the choosing half (mean over targets of the mean over orderings; a tie goes to
+the first in that order); the gap is the generalized policy minus that library on the judging
+half only, so the choice never sees the executions that measure it.
+
+Intervals come from the inference API's hierarchical bootstrap: per building, targets then
+orderings then executions; over the population, buildings then targets then executions (the
+building's executions of one target pooled over its orderings, which weighs the orderings
+equally since each has as many).
+
+Similarity, per building: the share of a target's expected discounted visits to non-goal
+states (C_π of the exact evaluation, from b0, under the generalized policy of all the sources,
+averaged over the orderings' policies) that fall in abstract states no source task has, which
+are those outside the generalized policy's table (``planning.backoff.coverage``); and
+the cross-evaluation of the sources: the mean over sources i of the mean over the other
+sources j of W_j(π_i) / W*_j, π_i the own policy of source i.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from scipy import stats
+
+from ...errors import ParameterError
+from ...planning.backoff import coverage
+from ...planning.evaluation import evaluate, optimal_values
+from ..run.config import GENERALIZED, ReproductionConfig
+from ..stats.inference import Estimate, Resampling, bh_adjust, paired_difference
+
+Nested = Mapping[str, Sequence[np.ndarray]]
+
+
+# -- the gap -----------------------------------------------------------------------------------------
+
+
+def split_halves(arrays: Sequence[np.ndarray]) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """(choosing, judging): each ordering's executions at even positions (0, 2, ...) and at odd ones."""
+    for o, a in enumerate(arrays):
+        if len(a) < 2:
+            raise ParameterError(f"ordering {o} has {len(a)} execution(s): halves need at least 2")
+    return [np.asarray(a)[0::2] for a in arrays], [np.asarray(a)[1::2] for a in arrays]
+
+
+def halves(values: Nested) -> tuple[dict[str, list[np.ndarray]], dict[str, list[np.ndarray]]]:
+    choose, judge = {}, {}
+    for target, arrays in values.items():
+        choose[target], judge[target] = split_halves(arrays)
+    return choose, judge
+
+
+def nested_mean(values: Nested) -> float:
+    """Mean over targets of the mean over orderings of the mean over executions."""
+    if not values:
+        raise ParameterError("no targets to average")
+    return float(np.mean([np.mean([np.mean(a) for a in arrays]) for arrays in values.values()]))
+
+
+def choose_library(choosing: Mapping[str, Nested], libraries: Sequence[str]) -> tuple[str, dict[str, float]]:
+    """The library with the highest mean on the choosing half (the first on a tie), and every one's mean."""
+    means = {name: nested_mean(choosing[name]) for name in libraries if name in choosing}
+    if not means:
+        raise ParameterError(f"none of the libraries {', '.join(libraries)} was run")
+    best = max(means, key=lambda name: (means[name], -list(means).index(name)))
+    return best, means
+
+
+def building_gap(values: Mapping[str, Nested], libraries: Sequence[str], resampling: Resampling) -> dict[str, Any]:
+    """The generalized-minus-best-library gap of one building and one quantity (method -> target
+    -> orderings' per-execution arrays): the library chosen, the choosing half's means, and the
+    judging half's paired difference (targets, then orderings paired, then executions)."""
+    split = {method: halves(nested) for method, nested in values.items()}
+    best, means = choose_library({m: s[0] for m, s in split.items()}, libraries)
+    estimate = paired_difference(split[GENERALIZED][1], split[best][1], resampling, paired_orderings=True)
+    return {"chosen": best, "choosing_means": means, "judging": {m: nested_mean(split[m][1]) for m in split},
+            **estimate_fields(estimate)}
+
+
+def pooled(values: Nested) -> list[np.ndarray]:
+    """Per target (sorted by name), its executions of all orderings in one array."""
+    return [np.concatenate([np.asarray(a) for a in values[t]]) for t in sorted(values)]
+
+
+def population_gap(pairs: Mapping[str, tuple[Nested, Nested]], resampling: Resampling) -> Estimate:
+    """Generalized minus chosen library over buildings: ``pairs`` maps each building to the judging
+    halves (method, comparator); buildings are resampled, then targets (paired), then executions."""
+    method = {b: pooled(m) for b, (m, _) in pairs.items()}
+    comparator = {b: pooled(c) for b, (_, c) in pairs.items()}
+    return paired_difference(method, comparator, resampling, paired_orderings=True)
+
+
+def judging_pair(values: Mapping[str, Nested], chosen: str) -> tuple[Nested, Nested]:
+    return halves(values[GENERALIZED])[1], halves(values[chosen])[1]
+
+
+def estimate_fields(estimate: Estimate) -> dict[str, Any]:
+    return {"estimate": estimate.estimate, "low": estimate.low, "high": estimate.high, "p": estimate.p,
+            "per_unit": [float(v) for v in estimate.per_target], "positive": int(estimate.positive),
+            "units": len(estimate.per_target), "fixed_low": estimate.fixed_low, "fixed_high": estimate.fixed_high,
+            "rule": estimate.rule}
+
+
+def verdict(low: float, high: float) -> str:
+    """"holds" when the interval lies above 0, "does not hold" below 0, else "unclear"."""
+    return "holds" if low > 0 else "does not hold" if high < 0 else "unclear"
+
+
+# -- similarity ----------------------------------------------------------------------------------------
+
+
+def cross_evaluation(W: np.ndarray, W_star: np.ndarray) -> tuple[float, np.ndarray]:
+    """``W[i, j]`` = W of source i's own policy on source j: the mean over i of the mean over
+    j != i of W[i, j] / W*_j, and each source's mean."""
+    W = np.asarray(W, dtype=np.float64)
+    n = W.shape[0]
+    if W.shape != (n, n) or n < 2:
+        raise ParameterError(f"cross-evaluation needs a square matrix of at least 2 sources, got shape {W.shape}")
+    ratio = W / np.asarray(W_star, dtype=np.float64)[None, :]
+    off = ~np.eye(n, dtype=bool)
+    per_source = np.array([ratio[i, off[i]].mean() for i in range(n)])
+    return float(per_source.mean()), per_source
+
+
+def similarity(config: ReproductionConfig, knowledge: Any) -> dict[str, Any]:
+    """The two similarity measures of one building (module docstring), from its run's knowledge."""
+    from ..run.runner import compiled, parsed_policy
+
+    k, exp = config.knowledge, config.fig10
+    gamma = config.learning.gamma
+    sources = [compiled(k.map, s, gamma, k.existential) for s in k.sources]
+    generalized = [parsed_policy(knowledge.generalized[(o, exp.n)]) for o in range(len(knowledge.orderings))]
+    shares = {}
+    for target in exp.targets:
+        task = compiled(exp.map, target, gamma, k.existential)
+        shares[target] = float(np.mean([coverage(p, task).unseen_visits for p in generalized]))
+    own = [parsed_policy(knowledge.own[s]) for s in k.sources]
+    W = np.array([[evaluate(task, policy).W for task in sources] for policy in own])
+    W_star = np.array([optimal_values(task)[1] for task in sources])
+    cross, per_source = cross_evaluation(W, W_star)
+    return {"unseen_share": shares, "unseen_share_mean": float(np.mean(list(shares.values()))),
+            "cross_evaluation": cross, "cross_per_source": dict(zip(k.sources, per_source.tolist()))}
+
+
+def rank_relations(gaps: Mapping[str, Sequence[float]], measures: Mapping[str, Sequence[float]]) -> list[dict[str, Any]]:
+    """Spearman's ρ (scipy.stats.spearmanr) of every gap against every measure over the buildings,
+    with its p-value and the Benjamini-Hochberg adjusted one over all these tests."""
+    rows: list[dict[str, Any]] = []
+    p_values: list[float] = []
+    for gap, g in gaps.items():
+        for measure, m in measures.items():
+            result = stats.spearmanr(g, m)
+            p_values.append(float(result.pvalue))
+            rows.append({"gap": gap, "measure": measure, "rho": float(result.statistic), "p": p_values[-1],
+                         "p_bh": float("nan")})
+    finite = [i for i, p in enumerate(p_values) if np.isfinite(p)]  # a constant column has no ρ (NaN)
+    for i, q in zip(finite, bh_adjust([p_values[i] for i in finite]) if finite else []):
+        rows[i]["p_bh"] = float(q)
+    return rows
+
+
+# -- the study's data -----------------------------------------------------------------------------------
+
+
+GAP_QUANTITIES = 2
+"""The first two quantities (c_early, c_K) are related to the similarity measures; the third
+(the success share) is the other reading of "rewards", reported beside them."""
+
+
+def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
+            load: Sequence[float | None] = (None, None)) -> dict[str, Any]:
+    """Every number POPULATION.md shows, from the finished buildings (population.BuildingData)."""
+    from ...domains.navigation import load_map
+    from .population import LIBRARIES, POPULATION_SCALES, plain
+    from ..run.runner import compiled
+
+    resampling = config.resampling
+    quantities = list(done[0].values)
+    buildings, reference = [], None
+    pairs: dict[str, dict[str, tuple[Nested, Nested]]] = {q: {} for q in quantities}
+    for b in done:
+        k = b.config.knowledge
+        navmap = load_map(k.map)
+        row: dict[str, Any] = {
+            "label": b.label, "map": navmap.name, "rows": len(navmap.grid), "columns": len(navmap.grid[0]),
+            "rooms": len(navmap.rooms), "states": compiled(k.map, k.sources[0], b.config.learning.gamma,
+                                                           k.existential).n_states,
+            "targets": len(b.config.fig10.targets), "seconds": b.seconds, "computed": b.computed, "reused": b.reused,
+            "planning_seconds": b.planning_seconds, "steps": b.steps,
+            "means": {q: {m: nested_mean(v) for m, v in b.values[q].items()} for q in quantities},
+            "gaps": {q: building_gap(b.values[q], LIBRARIES, resampling) for q in quantities},
+            **similarity(b.config, b.knowledge)}
+        if b.reference:
+            reference = row
+            continue
+        buildings.append(row)
+        for q in quantities:
+            pairs[q][b.label] = judging_pair(b.values[q], row["gaps"][q]["chosen"])
+    population = {}
+    for q in quantities:
+        est = estimate_fields(population_gap(pairs[q], resampling))
+        est["verdict"] = verdict(est["low"], est["high"])
+        est["above"] = sum(1 for r in buildings if r["gaps"][q]["low"] > 0)
+        est["below"] = sum(1 for r in buildings if r["gaps"][q]["high"] < 0)
+        population[q] = est
+    gap_names = quantities[:GAP_QUANTITIES]
+    relations = rank_relations(
+        {q: [r["gaps"][q]["estimate"] for r in buildings] for q in gap_names},
+        {"unseen_share": [r["unseen_share_mean"] for r in buildings],
+         "cross_evaluation": [r["cross_evaluation"] for r in buildings]}) if len(buildings) >= 3 else []
+    scale = POPULATION_SCALES[config.scale]
+    first = done[0].config
+    return plain({
+        "command": command, "seconds": seconds, "load": list(load), "cpus": os.cpu_count(), "quantities": quantities,
+        "config": {"buildings": config.buildings, "scale": config.scale, "seed": config.seed,
+                   "cells": [config.cells_low, config.cells_high], "sources": config.sources,
+                   "targets": config.targets, "early": config.early, "executions": scale.executions,
+                   "methods": list(scale.methods), "orderings": first.knowledge.orderings,
+                   "episodes": first.learning.episodes, "libraries": list(LIBRARIES),
+                   "resampling": {"resamples": resampling.resamples, "level": resampling.level,
+                                  "seed": resampling.seed},
+                   # only when set: a study at LG's own rule writes what it always wrote
+                   **({} if config.group_test_iterations is None else
+                      {"group_test_iterations": config.group_test_iterations})},
+        "buildings": buildings, "reference": reference, "population": population, "relations": relations})
+
+
+__all__ = ["analyse", "building_gap", "choose_library", "cross_evaluation", "population_gap", "rank_relations",
+           "similarity", "split_halves", "verdict"]

@@ -1,0 +1,267 @@
+"""The population study: the building rule, the gap and similarity computations on hand-built
+data, and a tiny run end to end."""
+
+from __future__ import annotations
+
+import json
+from collections import deque
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from absprob.domains.navigation import load_map, parse_map
+from absprob.domains.navigation.generate import building
+from absprob.errors import ParameterError, ResultsError
+from absprob.experiments.run.cells import Cell
+from absprob.experiments.stats.inference import Resampling
+from absprob.experiments.studies.population import (
+    PopulationConfig, building_specs, building_text, check_twin, execution_values, run_population, write_buildings,
+)
+from absprob.experiments.studies.population_report import render_population
+from absprob.experiments.studies.population_stats import (
+    building_gap, choose_library, cross_evaluation, nested_mean, population_gap, rank_relations, split_halves,
+    verdict,
+)
+from absprob.experiments.run.config import load_config
+from absprob.experiments.run.runner import compiled, parsed_policy, reproduce
+from absprob.experiments.run.store import CellResult
+from absprob.planning.backoff import coverage
+
+FEW = Resampling(resamples=200, seed=3)
+
+
+# -- the buildings ---------------------------------------------------------------------------------
+
+
+def _reachable(navmap, start) -> set:
+    seen, todo = {start}, deque([start])
+    while todo:
+        for _, cell in navmap.neighbours(todo.popleft()):
+            if cell not in seen:
+                seen.add(cell)
+                todo.append(cell)
+    return seen
+
+
+def test_thirty_buildings_seeded_varied_distinct_disjoint_and_reachable():
+    config = PopulationConfig()
+    specs = building_specs(config)
+    assert len(specs) == 30 and specs == building_specs(PopulationConfig())  # seeded: the same draw again
+    assert building_specs(PopulationConfig(seed=1)) != specs
+    assert all(200 <= s.cells <= 600 for s in specs) and len({s.cells for s in specs}) >= 25  # sizes vary
+    assert [s.label for s in specs[:2]] == ["b01", "b02"] and len({s.layout_seed for s in specs}) == 30
+    grids = set()
+    for spec in specs:
+        navmap = parse_map(building_text(spec, config), spec.label)
+        grids.add(navmap.grid)
+        sources, targets = navmap.goals_by_role("source"), navmap.goals_by_role("target")
+        assert [g.name for g in sources] == [f"S{i}" for i in range(1, 21)]
+        assert [g.name for g in targets] == [f"T{i}" for i in range(1, 11)]
+        cells = [g.cell for g in navmap.goals]
+        assert len(set(cells)) == 30  # distinct cells, so the targets are disjoint from the sources
+        assert all(navmap.is_room(c) for c in cells)
+        assert set(cells) <= _reachable(navmap, cells[0])  # every goal reachable from every other
+    assert len(grids) == 30  # 30 different layouts
+
+
+def test_building_maps_are_generate_building_with_a_comment(tmp_path):
+    config = PopulationConfig(buildings=2)
+    spec = building_specs(config)[0]
+    text = building_text(spec, config)
+    assert text.endswith(building(spec.cells, spec.layout_seed, 20, 10, "population-b01"))
+    assert text.startswith("; building b01 of the population study")
+    paths = write_buildings(config, tmp_path)
+    assert sorted(paths) == ["b01", "b02"] and paths["b01"].read_text() == text
+    assert load_map(str(paths["b02"])).name == "population-b02"
+    write_buildings(config, tmp_path)  # again: the same files, left as they are
+    paths["b01"].write_text(text.replace("name population-b01", "name other"))
+    with pytest.raises(ResultsError, match="holds another building than b01"):
+        write_buildings(config, tmp_path)
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"buildings": 0}, r"--buildings = 0 is out of range: it must lie in \[1, 999\]"),
+    ({"scale": "huge"}, "--scale 'huge' is not a population scale"),
+    ({"cells_low": 500, "cells_high": 400}, "population cells_high = 400 is out of range"),
+    ({"early": 2000}, "population early = 2000 is out of range"),
+    ({"group_test_iterations": 50}, "--group-test-iterations sets LG's merge tests, and the quick scale has no LG"),
+    ({"scale": "paper", "group_test_iterations": 0}, r"--group-test-iterations = 0 is out of range"),
+])
+def test_bad_configurations_are_refused(changes, message):
+    with pytest.raises(ParameterError, match=message):
+        PopulationConfig(**changes)
+
+
+# -- the gap on hand-built data --------------------------------------------------------------------
+
+
+def test_halves_by_position():
+    choose, judge = split_halves([np.array([1.0, 2.0, 3.0, 4.0, 5.0]), np.array([6.0, 7.0])])
+    assert [a.tolist() for a in choose] == [[1.0, 3.0, 5.0], [6.0]]
+    assert [a.tolist() for a in judge] == [[2.0, 4.0], [7.0]]
+    with pytest.raises(ParameterError, match="ordering 1 has 1 execution"):
+        split_halves([np.array([1.0, 2.0]), np.array([1.0])])
+
+
+def _nested(choosing: dict[str, float], judging: dict[str, float]) -> dict[str, list[np.ndarray]]:
+    """Per target two orderings of four executions: choosing value at even positions, judging at odd."""
+    return {t: [np.array([choosing[t], judging[t]] * 2) for _ in range(2)] for t in choosing}
+
+
+def test_best_library_is_chosen_on_one_half_and_judged_on_the_other():
+    # on the choosing half L25 is best (0.5 > 0.4), on the judging half L50 would be (0.9)
+    values = {"generalized": _nested({"T1": 0.3, "T2": 0.3}, {"T1": 0.6, "T2": 0.8}),
+              "L0": _nested({"T1": 0.1, "T2": 0.1}, {"T1": 0.1, "T2": 0.1}),
+              "L25": _nested({"T1": 0.5, "T2": 0.5}, {"T1": 0.5, "T2": 0.5}),
+              "L50": _nested({"T1": 0.4, "T2": 0.4}, {"T1": 0.9, "T2": 0.9})}
+    gap = building_gap(values, ("L0", "L25", "L50", "L100"), FEW)
+    assert gap["chosen"] == "L25"
+    assert gap["choosing_means"] == pytest.approx({"L0": 0.1, "L25": 0.5, "L50": 0.4})
+    # generalized minus L25 on the judging half: T1 0.6 - 0.5, T2 0.8 - 0.5; no spread within a target
+    assert gap["per_unit"] == pytest.approx([0.1, 0.3])
+    assert gap["estimate"] == pytest.approx(0.2)
+    assert 0.1 - 1e-12 <= gap["low"] <= gap["high"] <= 0.3 + 1e-12  # only the targets vary
+    assert gap["positive"] == 2
+
+
+def test_choose_library_breaks_ties_by_order_and_needs_a_library():
+    same = {"T1": [np.array([0.5, 0.5])]}
+    assert choose_library({"L50": same, "L25": same}, ("L25", "L50"))[0] == "L25"
+    with pytest.raises(ParameterError, match="none of the libraries"):
+        choose_library({"L50": same}, ("L0",))
+
+
+def test_nested_mean_weighs_targets_then_orderings_equally():
+    values = {"T1": [np.array([1.0]), np.array([0.0, 0.0, 0.0])], "T2": [np.array([0.2, 0.4])]}
+    assert nested_mean(values) == pytest.approx((0.5 + 0.3) / 2)
+
+
+def test_population_gap_units_are_the_buildings_gaps():
+    rng = np.random.default_rng(0)
+    pairs, expected = {}, []
+    for b, shift in (("b1", 0.05), ("b2", -0.02), ("b3", 0.10)):
+        gen = {t: [rng.random(3) + shift for _ in range(4)] for t in ("T1", "T2")}
+        lib = {t: [rng.random(3) for _ in range(4)] for t in ("T1", "T2")}
+        pairs[b] = (gen, lib)
+        expected.append(nested_mean(gen) - nested_mean(lib))
+    result = population_gap(pairs, FEW)
+    assert result.per_target == pytest.approx(expected)  # equal orderings: pooling keeps their weights
+    assert result.estimate == pytest.approx(np.mean(expected))
+    assert result.low <= result.estimate <= result.high
+
+
+def test_verdict_rule():
+    assert [verdict(0.01, 0.2), verdict(-0.2, -0.01), verdict(-0.1, 0.1)] == ["holds", "does not hold", "unclear"]
+
+
+# -- similarity on hand-built data ------------------------------------------------------------------
+
+
+def test_cross_evaluation_by_hand():
+    W = np.array([[0.9, 0.4, 0.2], [0.3, 0.8, 0.6], [0.1, 0.5, 0.5]])
+    W_star = np.array([0.5, 1.0, 0.8])
+    mean, per_source = cross_evaluation(W, W_star)
+    # source 0 on 1 and 2: 0.4/1.0, 0.2/0.8; source 1 on 0 and 2: 0.3/0.5, 0.6/0.8; source 2: 0.1/0.5, 0.5/1.0
+    assert per_source == pytest.approx([(0.4 + 0.25) / 2, (0.6 + 0.75) / 2, (0.2 + 0.5) / 2])
+    assert mean == pytest.approx(np.mean([0.325, 0.675, 0.35]))
+    with pytest.raises(ParameterError, match="square matrix"):
+        cross_evaluation(np.ones((2, 3)), np.ones(3))
+
+
+def test_rank_relations_by_hand():
+    gap = [0.1, 0.3, 0.2, 0.5, 0.4]
+    rows = rank_relations({"c_10": gap}, {"same": [1, 3, 2, 5, 4], "swap": [1, 2, 3, 4, 5]})
+    assert rows[0]["rho"] == pytest.approx(1.0)
+    # ranks 1 3 2 5 4 against 1 2 3 4 5: Σd² = 4, ρ = 1 - 6·4 / (5·24) = 0.8
+    assert rows[1]["rho"] == pytest.approx(0.8)
+    assert rows[1]["p"] == pytest.approx(stats.spearmanr(gap, [1, 2, 3, 4, 5]).pvalue)
+    assert rows[1]["p_bh"] >= rows[1]["p"]
+
+
+# -- the runs' data --------------------------------------------------------------------------------
+
+
+def _cell(method, target, ordering, block, episodes=20):
+    return Cell("10", method, 3, ordering, target, block, 2, episodes)
+
+
+def _result(final, mean10=None):
+    mean = np.zeros(20)
+    if mean10 is not None:
+        mean[9] = mean10
+    final = np.asarray(final, dtype=float)
+    return CellResult(mean, np.zeros(20), final, 0, np.full(len(final), 0.5))
+
+
+def test_execution_values_orders_blocks_and_orderings():
+    results = {_cell("L0", "T1", 0, 1): _result([3.0, 4.0]), _cell("L0", "T1", 0, 0): _result([1.0, 2.0]),
+               _cell("L0", "T1", 1, 0): _result([5.0, 6.0])}
+    values = execution_values(results)
+    assert [a.tolist() for a in values["L0"]["T1"]] == [[1.0, 2.0, 3.0, 4.0], [5.0, 6.0]]
+    assert execution_values(results, "success")["L0"]["T1"][1].tolist() == [0.5, 0.5]
+
+
+def test_the_early_twin_must_repeat_the_long_runs_first_episodes():
+    long = {_cell("L0", "T1", 0, 0): _result([0.0, 0.0], mean10=0.25)}
+    check_twin(long, {_cell("L0", "T1", 0, 0, episodes=10): _result([0.2, 0.3])}, 10, "here")
+    with pytest.raises(ResultsError, match="does not repeat the first 10 episodes"):
+        check_twin(long, {_cell("L0", "T1", 0, 0, episodes=10): _result([0.2, 0.4])}, 10, "here")
+
+
+# -- end to end --------------------------------------------------------------------------------------
+
+
+TINY = dict(buildings=2, sources=3, targets=2, episodes=20, early=5, cells_low=50, cells_high=70, reference=False,
+            resampling=FEW)
+
+
+def test_tiny_study_end_to_end(tmp_path):
+    config = PopulationConfig(**TINY)
+    out = tmp_path / "study"
+    report = run_population(config, out, jobs=1, progress=False, command="absprob population (test)")
+    data = json.loads((out / "population.json").read_text())
+    assert report.read_text() == render_population(data)  # the document is the data, formatted
+    assert (out / "figures" / "population_gaps.png").stat().st_size > 0
+    assert (out / "figures" / "population_similarity.png").stat().st_size > 0
+    assert data["quantities"] == ["c_5", "c_20", "success"]
+    assert [b["label"] for b in data["buildings"]] == ["b01", "b02"]
+    for b in data["buildings"]:
+        assert 0.0 <= b["unseen_share_mean"] <= 1.0 and 0.0 < b["cross_evaluation"] <= 1.0 + 1e-9
+        for q in data["quantities"]:
+            gap = b["gaps"][q]
+            assert gap["chosen"] in ("L0", "L25", "L50", "L100")
+            assert gap["estimate"] == pytest.approx(gap["judging"]["generalized"] - gap["judging"][gap["chosen"]])
+    for q in data["quantities"]:  # the population's units are the buildings' gaps
+        assert data["population"][q]["per_unit"] == pytest.approx([b["gaps"][q]["estimate"] for b in data["buildings"]])
+    assert "| c_20 |" in report.read_text() and "Run time:" in report.read_text()
+    assert "group_test_iterations" not in data["config"] and "merge tests" not in report.read_text()
+    budget = render_population({**data, "config": {**data["config"], "group_test_iterations": 50}})
+    assert "LG's merge tests were planned on 50 iterations (an option: not LG's rule" in budget
+    # "abstract states no source has" are those outside the generalized policy's table: it covers every source
+    run = reproduce(load_config(out / "runs" / "b01" / "config.toml"), out / "runs" / "b01", jobs=1, progress=False,
+                    records=out / "records")
+    k = run.config.knowledge
+    policy = parsed_policy(run.knowledge.generalized[(0, 3)])
+    assert [coverage(policy, compiled(k.map, s, 0.95, False)).unseen for s in k.sources] == [0, 0, 0]
+    # again: every cell read back, the same numbers
+    run_population(config, out, jobs=1, progress=False, command="absprob population (test)")
+    again = json.loads((out / "population.json").read_text())
+    assert all(b["computed"] == 0 for b in again["buildings"])
+    assert again["population"] == data["population"]
+    # the same folder with another seed is refused before any work
+    with pytest.raises(ResultsError, match="holds another building"):
+        run_population(PopulationConfig(**{**TINY, "seed": 5}), out, jobs=1, progress=False)
+
+
+def test_lgs_test_budget_reaches_every_buildings_knowledge_only_when_set():
+    from absprob.experiments.studies.population import run_config
+
+    budget = PopulationConfig(scale="paper", group_test_iterations=50)
+    plain = PopulationConfig(scale="paper")
+    sources, targets = ("S1", "S2"), ("T1",)
+    assert run_config(budget, "fv2006", targets, sources).knowledge.group_test_iterations == 50
+    assert run_config(plain, "fv2006", targets, sources).knowledge.group_test_iterations is None
+    # unset, it is not in the runs' fingerprint: the population's stores of LG's own rule stay valid
+    assert "group_test_iterations" not in json.dumps(run_config(plain, "fv2006", targets, sources).fingerprint())
+    assert '"group_test_iterations": 50' in json.dumps(run_config(budget, "fv2006", targets, sources).fingerprint())
