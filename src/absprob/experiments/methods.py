@@ -20,6 +20,7 @@ method means a new ``kind`` here and, when it needs new planning, its job in run
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from typing import Any, Callable, Protocol, Sequence
@@ -61,6 +62,11 @@ def is_paper(method: str) -> bool:
     """One of the paper's methods: generalized, a library L<100δ> with the configuration's
     selector, or no_transfer (the paper's claims judge only these; parse_method checks the rest)."""
     return method in (GENERALIZED, NO_TRANSFER) or re.fullmatch(r"L(0|[1-9][0-9]*)", method) is not None
+
+
+def paper_only(exp: Any) -> Any:
+    """The experiment record with the extra methods left out (what the paper's claims judge)."""
+    return dataclasses.replace(exp, methods=tuple(m for m in exp.methods if is_paper(m)))
 
 
 class Planned(Protocol):

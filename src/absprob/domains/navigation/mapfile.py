@@ -20,6 +20,7 @@ if TYPE_CHECKING:
 from ...support.checks import cut, shown
 from ...support.files import control_characters, invisible_characters, is_control, is_invisible, name_problem, split_lines
 from ..base import DELTAS, MOVES, Cell, read_map_text, shipped_files
+from ..formats import NAVIGATION_MAP, TERRAIN_MAP, looks_like_terrain, other_format
 from ...errors import Location, MapError, ParameterError, Problem
 
 WALL, ROOM, CORRIDOR, DOOR = "#", ".", ":", "d"
@@ -179,14 +180,6 @@ def _moves(grid, door_at: dict[Cell, Door], cell: Cell) -> tuple[tuple[int, Cell
     return tuple(moves)
 
 
-def looks_like_navigation(lines: list[str]) -> bool:
-    """Do these lines (comments and blank lines left out) look like a navigation map: a goal or
-    name directive, or a first line of walls with a '#' in it? Tells a terrain map's reader
-    that it was handed the other format."""
-    first_words = {line.split(None, 1)[0] for line in lines if line.strip()}
-    return bool(first_words & set(DIRECTIVES)) or (bool(lines) and WALL in lines[0] and set(lines[0].strip()) <= {WALL, "-"})
-
-
 def _is_directive(line: str) -> bool:
     """Directive or grid line: a known directive word, else a line of grid characters is grid,
     else an identifier-like first word makes an (unknown) directive, else a broken grid row."""
@@ -323,12 +316,8 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
         else:
             report(number, col, f"unknown directive {shown(word)} (the directives are {', '.join(DIRECTIVES)})")
 
-    from ..terrain.mapfile import looks_like_terrain  # here: each domain's reader knows of the other's only here
-
     if looks_like_terrain(rows):  # one line, not a problem for every '+' and '|'
-        raise MapError(Problem(Location(path, first_line, 1), "this is a terrain map (cells d s g r between walls "
-                                                              "+ - |; docs/tutorial.md), not a navigation map "
-                                                              "(docs/map-format.md)"), path)
+        raise MapError(Problem(Location(path, first_line, 1), other_format(TERRAIN_MAP, NAVIGATION_MAP)), path)
     layout: _Layout | None = None
     if not rows:
         problems.append(Problem(Location(path), "the file has no grid"))

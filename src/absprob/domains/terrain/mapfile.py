@@ -29,6 +29,7 @@ from pathlib import Path
 
 from ...support.files import control_characters, invisible_characters, split_lines
 from ..base import DELTAS, Cell, read_map_text, shipped_files
+from ..formats import NAVIGATION_MAP, TERRAIN_MAP, looks_like_navigation, other_format
 from ...errors import Location, MapError, Problem
 
 TERRAINS = {"d": "dirt", "s": "sand", "g": "grass", "r": "rocks"}
@@ -77,14 +78,6 @@ class TerrainMap:
         return "\n".join(self.grid)
 
 
-def looks_like_terrain(lines: list[str]) -> bool:
-    """Do these grid lines (comments and blank lines left out) start like a terrain map: a
-    border line of corners and walls (+-+-+) above a line of cells between walls (|d s R|)?
-    Tells a navigation map's reader that it was handed the other format."""
-    return (len(lines) >= 2 and len(lines[0]) >= 3 and lines[0].startswith(CORNER)
-            and set(lines[0]) <= {CORNER, ROW_WALL} and lines[1].startswith(COLUMN_WALL))
-
-
 def parse_terrain(text: str, path: str = "<string>", name: str | None = None) -> TerrainMap:
     """Parse and validate a terrain map; raise one MapError listing every problem found."""
     problems: list[Problem] = []
@@ -111,11 +104,8 @@ def parse_terrain(text: str, path: str = "<string>", name: str | None = None) ->
             report(number, 1, f"the grid must be one block of lines, but line {first + k} is blank")
             break
     lines = [line for _, line in numbered]
-    from ..navigation.mapfile import looks_like_navigation  # here: each domain's reader knows of the other's only here
-
     if looks_like_navigation(lines):
-        raise MapError(Problem(Location(path, first, 1), "this is a navigation map (walls #, rooms ., corridors :, "
-                                                        "doors d; docs/map-format.md), not a terrain map (docs/tutorial.md)"), path)
+        raise MapError(Problem(Location(path, first, 1), other_format(NAVIGATION_MAP, TERRAIN_MAP)), path)
     width = len(lines[0])
     for number, line in numbered[1:]:
         if len(line) != width:

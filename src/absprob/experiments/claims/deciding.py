@@ -26,9 +26,9 @@ import numpy as np
 
 from .record import GAIN, READINGS
 from ..run.config import GENERALIZED, NO_TRANSFER
-from ..report.extra_methods import paper_only
 from ..run.runner import RunSummary
 from ..run.store import CellResult
+from ..methods import paper_only
 
 EARLY = 10  # "early": c_10, as in the report
 

@@ -28,6 +28,7 @@ from ..stats import readings
 from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
 from ..stats.inference import hierarchical_mean
 from ..kinds import KINDS, Experiment
+from ..methods import paper_only
 from ..claims.measures import FINAL, Measures
 from .rliable_section import rliable_section
 from ..run.runner import RunSummary
@@ -94,7 +95,7 @@ def transfer_section(context: Context, experiment: Experiment) -> None:
     config, measures, evaluation, figures = context.config, context.measures, context.config.evaluation, context.figures
     exp_id, title, exp, stem = experiment.name, experiment.title, experiment.record, experiment.stem
     groups, numbers = context.groups[exp_id], context.numbers
-    transfer = Transfer.of(extra_methods.paper_only(exp), groups, title, measures, evaluation)
+    transfer = Transfer.of(paper_only(exp), groups, title, measures, evaluation)
     rows = transfer_claims(transfer)
     data: dict[str, dict[str, Any]] = {"bands": dict(transfer.bands), "table": dict(transfer.table),
                                        "success": dict(transfer.success)}
@@ -133,7 +134,7 @@ def transfer_section(context: Context, experiment: Experiment) -> None:
         f"| --- | --- | --- | --- | --- | --- | --- |\n{table}\n\n" + reading_text)
     if context.rliable:
         rliable_text, numbers[f"{stem}_rliable"] = rliable_section(
-            extra_methods.paper_only(exp), exp_id, title, measures, evaluation, figures, config.learning.gamma,
+            paper_only(exp), exp_id, title, measures, evaluation, figures, config.learning.gamma,
             config.knowledge.existential, config.domain)
         context.sections.append(rliable_text)
 
@@ -143,7 +144,7 @@ def source_count_section(context: Context, experiment: Experiment) -> None:
     config, measures, evaluation = context.config, context.measures, context.config.evaluation
     exp, groups, title = experiment.record, context.groups[experiment.name], experiment.title
     deltas = {library_name(d): d for d in config.knowledge.deltas}
-    sources = Sources.of(extra_methods.paper_only(exp), groups, context.run.knowledge, deltas, measures, evaluation,
+    sources = Sources.of(paper_only(exp), groups, context.run.knowledge, deltas, measures, evaluation,
                          experiment.name, title)
     rows = source_count_claims(sources)
     points = dict(sources.points)

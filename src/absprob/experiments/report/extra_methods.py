@@ -11,7 +11,6 @@ the figures.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import numpy as np
@@ -22,11 +21,6 @@ from ..run.config import EvaluationConfig
 from ..claims.measures import FINAL, Measures
 from ..methods import GENERALIZED, NO_TRANSFER, is_paper
 from ..stats.significance import Summary, mean_band, stratified_bootstrap_ci
-
-
-def paper_only(exp: Any) -> Any:
-    """The experiment record with the extra methods left out (what the paper's claims judge)."""
-    return dataclasses.replace(exp, methods=tuple(m for m in exp.methods if is_paper(m)))
 
 
 def extra(exp: Any) -> list[str]:

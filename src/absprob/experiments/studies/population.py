@@ -28,19 +28,24 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from ...support import files
 from ...support.checks import ITERATION_SECONDS, LIMITS, STEP_SECONDS, check_range, check_work
+from ...domains.navigation import load_map
 from ...domains.navigation.generate import MIN_CELLS, building
 from ...errors import ParameterError, ResultsError
 from ..run.cells import Cell, check_run, derived_seed, implied_work, work_line
 from ..run.config import GENERALIZED, GROUPED, NO_TRANSFER, KnowledgeConfig, ReproductionConfig, TransferConfig, scale_config
 from ..stats.inference import Resampling
-from ..run.runner import Knowledge, reproduce
+from ..run.runner import Knowledge, compiled, reproduce
 from ..run.store import CellResult, Store
+from .population_stats import (
+    Nested, building_gap, estimate_fields, judging_pair, nested_mean, population_gap, rank_relations, similarity,
+    verdict,
+)
 
 SCALES = ("quick", "medium", "paper")
 PAPER_METHODS = (GENERALIZED, "L0", "L25", "L50", "L100", NO_TRANSFER)
@@ -299,7 +304,6 @@ def run_population(config: PopulationConfig, out: str | Path, backend: str = "lo
                    command: str = "") -> Path:
     """Write the buildings, run (or resume) every building, analyse and write POPULATION.md."""
     from .population_report import write_population
-    from .population_stats import analyse
 
     out = Path(out)
     start, load = time.perf_counter(), _load()
@@ -355,5 +359,63 @@ def plain(value: Any) -> Any:
         return int(value)
     return value
 
+
+GAP_QUANTITIES = 2
+"""The first two quantities (c_early, c_K) are related to the similarity measures; the third
+(the success share) is the other reading of "rewards", reported beside them."""
+
+
+def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
+            load: Sequence[float | None] = (None, None)) -> dict[str, Any]:
+    """Every number POPULATION.md shows, from the finished buildings (BuildingData)."""
+    resampling = config.resampling
+    quantities = list(done[0].values)
+    buildings, reference = [], None
+    pairs: dict[str, dict[str, tuple[Nested, Nested]]] = {q: {} for q in quantities}
+    for b in done:
+        k = b.config.knowledge
+        navmap = load_map(k.map)
+        row: dict[str, Any] = {
+            "label": b.label, "map": navmap.name, "rows": len(navmap.grid), "columns": len(navmap.grid[0]),
+            "rooms": len(navmap.rooms), "states": compiled(k.map, k.sources[0], b.config.learning.gamma,
+                                                           k.existential).n_states,
+            "targets": len(b.config.fig10.targets), "seconds": b.seconds, "computed": b.computed, "reused": b.reused,
+            "planning_seconds": b.planning_seconds, "steps": b.steps,
+            "means": {q: {m: nested_mean(v) for m, v in b.values[q].items()} for q in quantities},
+            "gaps": {q: building_gap(b.values[q], LIBRARIES, resampling) for q in quantities},
+            **similarity(b.config, b.knowledge)}
+        if b.reference:
+            reference = row
+            continue
+        buildings.append(row)
+        for q in quantities:
+            pairs[q][b.label] = judging_pair(b.values[q], row["gaps"][q]["chosen"])
+    population = {}
+    for q in quantities:
+        est = estimate_fields(population_gap(pairs[q], resampling))
+        est["verdict"] = verdict(est["low"], est["high"])
+        est["above"] = sum(1 for r in buildings if r["gaps"][q]["low"] > 0)
+        est["below"] = sum(1 for r in buildings if r["gaps"][q]["high"] < 0)
+        population[q] = est
+    gap_names = quantities[:GAP_QUANTITIES]
+    relations = rank_relations(
+        {q: [r["gaps"][q]["estimate"] for r in buildings] for q in gap_names},
+        {"unseen_share": [r["unseen_share_mean"] for r in buildings],
+         "cross_evaluation": [r["cross_evaluation"] for r in buildings]}) if len(buildings) >= 3 else []
+    scale = POPULATION_SCALES[config.scale]
+    first = done[0].config
+    return plain({
+        "command": command, "seconds": seconds, "load": list(load), "cpus": os.cpu_count(), "quantities": quantities,
+        "config": {"buildings": config.buildings, "scale": config.scale, "seed": config.seed,
+                   "cells": [config.cells_low, config.cells_high], "sources": config.sources,
+                   "targets": config.targets, "early": config.early, "executions": scale.executions,
+                   "methods": list(scale.methods), "orderings": first.knowledge.orderings,
+                   "episodes": first.learning.episodes, "libraries": list(LIBRARIES),
+                   "resampling": {"resamples": resampling.resamples, "level": resampling.level,
+                                  "seed": resampling.seed},
+                   # only when set: a study at LG's own rule writes what it always wrote
+                   **({} if config.group_test_iterations is None else
+                      {"group_test_iterations": config.group_test_iterations})},
+        "buildings": buildings, "reference": reference, "population": population, "relations": relations})
 
 __all__ = ["PopulationConfig", "building_specs", "run_population", "study_runs"]

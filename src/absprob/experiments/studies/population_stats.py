@@ -23,7 +23,6 @@ sources j of W_j(π_i) / W*_j, π_i the own policy of source i.
 
 from __future__ import annotations
 
-import os
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -168,68 +167,5 @@ def rank_relations(gaps: Mapping[str, Sequence[float]], measures: Mapping[str, S
 # -- the study's data -----------------------------------------------------------------------------------
 
 
-GAP_QUANTITIES = 2
-"""The first two quantities (c_early, c_K) are related to the similarity measures; the third
-(the success share) is the other reading of "rewards", reported beside them."""
-
-
-def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
-            load: Sequence[float | None] = (None, None)) -> dict[str, Any]:
-    """Every number POPULATION.md shows, from the finished buildings (population.BuildingData)."""
-    from ...domains.navigation import load_map
-    from .population import LIBRARIES, POPULATION_SCALES, plain
-    from ..run.runner import compiled
-
-    resampling = config.resampling
-    quantities = list(done[0].values)
-    buildings, reference = [], None
-    pairs: dict[str, dict[str, tuple[Nested, Nested]]] = {q: {} for q in quantities}
-    for b in done:
-        k = b.config.knowledge
-        navmap = load_map(k.map)
-        row: dict[str, Any] = {
-            "label": b.label, "map": navmap.name, "rows": len(navmap.grid), "columns": len(navmap.grid[0]),
-            "rooms": len(navmap.rooms), "states": compiled(k.map, k.sources[0], b.config.learning.gamma,
-                                                           k.existential).n_states,
-            "targets": len(b.config.fig10.targets), "seconds": b.seconds, "computed": b.computed, "reused": b.reused,
-            "planning_seconds": b.planning_seconds, "steps": b.steps,
-            "means": {q: {m: nested_mean(v) for m, v in b.values[q].items()} for q in quantities},
-            "gaps": {q: building_gap(b.values[q], LIBRARIES, resampling) for q in quantities},
-            **similarity(b.config, b.knowledge)}
-        if b.reference:
-            reference = row
-            continue
-        buildings.append(row)
-        for q in quantities:
-            pairs[q][b.label] = judging_pair(b.values[q], row["gaps"][q]["chosen"])
-    population = {}
-    for q in quantities:
-        est = estimate_fields(population_gap(pairs[q], resampling))
-        est["verdict"] = verdict(est["low"], est["high"])
-        est["above"] = sum(1 for r in buildings if r["gaps"][q]["low"] > 0)
-        est["below"] = sum(1 for r in buildings if r["gaps"][q]["high"] < 0)
-        population[q] = est
-    gap_names = quantities[:GAP_QUANTITIES]
-    relations = rank_relations(
-        {q: [r["gaps"][q]["estimate"] for r in buildings] for q in gap_names},
-        {"unseen_share": [r["unseen_share_mean"] for r in buildings],
-         "cross_evaluation": [r["cross_evaluation"] for r in buildings]}) if len(buildings) >= 3 else []
-    scale = POPULATION_SCALES[config.scale]
-    first = done[0].config
-    return plain({
-        "command": command, "seconds": seconds, "load": list(load), "cpus": os.cpu_count(), "quantities": quantities,
-        "config": {"buildings": config.buildings, "scale": config.scale, "seed": config.seed,
-                   "cells": [config.cells_low, config.cells_high], "sources": config.sources,
-                   "targets": config.targets, "early": config.early, "executions": scale.executions,
-                   "methods": list(scale.methods), "orderings": first.knowledge.orderings,
-                   "episodes": first.learning.episodes, "libraries": list(LIBRARIES),
-                   "resampling": {"resamples": resampling.resamples, "level": resampling.level,
-                                  "seed": resampling.seed},
-                   # only when set: a study at LG's own rule writes what it always wrote
-                   **({} if config.group_test_iterations is None else
-                      {"group_test_iterations": config.group_test_iterations})},
-        "buildings": buildings, "reference": reference, "population": population, "relations": relations})
-
-
-__all__ = ["analyse", "building_gap", "choose_library", "cross_evaluation", "population_gap", "rank_relations",
+__all__ = ["building_gap", "choose_library", "cross_evaluation", "population_gap", "rank_relations",
            "similarity", "split_halves", "verdict"]
