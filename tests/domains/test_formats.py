@@ -1,6 +1,6 @@
 """The look of the two grid formats (absprob.domains.formats) is the readers' own: its characters
-and directive words equal those of navigation.mapfile and terrain.mapfile, and each reader
-refuses the other's shipped maps with the one-line problem built from it."""
+and directive words are those of navigation.mapfile and terrain.mapfile, and each reader
+refuses the other's shipped maps in one line."""
 
 from __future__ import annotations
 
@@ -21,19 +21,16 @@ def test_the_characters_and_words_are_the_readers():
         terrain.CORNER, terrain.ROW_WALL, terrain.COLUMN_WALL)
 
 
-@pytest.mark.parametrize("path", sorted(shipped_maps().values()), ids=lambda p: p.name)
-def test_a_navigation_map_given_to_the_terrain_reader(path):
-    with pytest.raises(MapError) as err:
-        parse_terrain(path.read_text(encoding="utf-8"), "t.map")
-    assert err.value.problems[0].message == (
-        "this is a navigation map (walls #, rooms ., corridors :, doors d; docs/map-format.md), "
-        "not a terrain map (docs/tutorial.md)")
+NAVIGATION_TO_TERRAIN = ("this is a navigation map (walls #, rooms ., corridors :, doors d; docs/map-format.md), "
+                         "not a terrain map (docs/tutorial.md)")
+TERRAIN_TO_NAVIGATION = ("this is a terrain map (cells d s g r between walls + - |; docs/tutorial.md), "
+                         "not a navigation map (docs/map-format.md)")
+CASES = ([(path, parse_terrain, NAVIGATION_TO_TERRAIN) for path in sorted(shipped_maps().values())]
+         + [(path, parse_map, TERRAIN_TO_NAVIGATION) for path in sorted(shipped_terrain_maps().values())])
 
 
-@pytest.mark.parametrize("path", sorted(shipped_terrain_maps().values()), ids=lambda p: p.name)
-def test_a_terrain_map_given_to_the_navigation_reader(path):
+@pytest.mark.parametrize("path, reader, problem", CASES, ids=lambda case: getattr(case, "name", ""))
+def test_a_map_given_to_the_other_reader_is_refused_in_one_line(path, reader, problem):
     with pytest.raises(MapError) as err:
-        parse_map(path.read_text(encoding="utf-8"), "n.map")
-    assert err.value.problems[0].message == (
-        "this is a terrain map (cells d s g r between walls + - |; docs/tutorial.md), "
-        "not a navigation map (docs/map-format.md)")
+        reader(path.read_text(encoding="utf-8"), "x.map")
+    assert err.value.problems[0].message == problem

@@ -2,18 +2,21 @@
 the other one in one line (instead of a problem for every character it does not know).
 
 Navigation and terrain stay independent of each other: each reader asks here, never the other
-class. The characters and words below are those of the two readers (tests/domains/test_formats.py
-checks that they agree with ``navigation.mapfile`` and ``terrain.mapfile``).
+class. The characters and words below are the readers' own: ``navigation.mapfile`` and
+``terrain.mapfile`` take them from here.
 """
 
 from __future__ import annotations
 
 NAVIGATION_WALL = "#"
-NAVIGATION_DIRECTIVES = ("source", "target", "goal", "name")
+NAVIGATION_GOAL_ROLES = ("source", "target", "goal")
+NAVIGATION_DIRECTIVES = NAVIGATION_GOAL_ROLES + ("name",)
 TERRAIN_CORNER, TERRAIN_ROW_WALL, TERRAIN_COLUMN_WALL = "+", "-", "|"
 
-NAVIGATION_MAP = "a navigation map (walls #, rooms ., corridors :, doors d; docs/map-format.md)"
-TERRAIN_MAP = "a terrain map (cells d s g r between walls + - |; docs/tutorial.md)"
+TERRAIN_NOT_NAVIGATION = ("this is a terrain map (cells d s g r between walls + - |; docs/tutorial.md), "
+                          "not a navigation map (docs/map-format.md)")
+NAVIGATION_NOT_TERRAIN = ("this is a navigation map (walls #, rooms ., corridors :, doors d; docs/map-format.md), "
+                          "not a terrain map (docs/tutorial.md)")
 
 
 def looks_like_navigation(lines: list[str]) -> bool:
@@ -31,8 +34,3 @@ def looks_like_terrain(lines: list[str]) -> bool:
     Tells a navigation map's reader that it was handed the other format."""
     return (len(lines) >= 2 and len(lines[0]) >= 3 and lines[0].startswith(TERRAIN_CORNER)
             and set(lines[0]) <= {TERRAIN_CORNER, TERRAIN_ROW_WALL} and lines[1].startswith(TERRAIN_COLUMN_WALL))
-
-
-def other_format(found: str, wanted: str) -> str:
-    """The one-line problem of a map of one format given to the other's reader."""
-    return f"this is {found}, not {wanted.split(' (')[0]} ({wanted.split('; ')[1]}"

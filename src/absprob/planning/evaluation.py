@@ -31,10 +31,9 @@ from scipy.sparse.linalg import splu
 
 from ..errors import ParameterError
 from ..support.memo import per_object
-from ..tasks.compiled import CompiledTask
+from ..tasks.compiled import ROW_TOLERANCE, CompiledTask
 from . import kernels
 
-ROW_TOLERANCE = 1e-6  # how far from 1 the move or α probabilities of one state may sum
 BANDED_PER_SPARSE = 700.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
 BANDED_COLUMNS_MAX = 40_000  # many-column solves by dgbtrs up to this band size (fv2006: 17,446), else splu
 
@@ -192,40 +191,12 @@ def move_probabilities_unchecked(task: CompiledTask, entry_probs: np.ndarray) ->
     return P
 
 
-def check_move_probabilities(task: CompiledTask, move_probs: np.ndarray) -> np.ndarray:
-    """The matrix as float64, or ParameterError: shape [S, M], finite, >= 0, zero on
-    unavailable moves, rows of non-terminal states with any move summing to 1."""
-    P = np.asarray(move_probs, dtype=np.float64)
-    S, M = task.n_states, task.n_moves
-    if P.shape != (S, M):
-        raise ParameterError(f"move probabilities for task {task.name} must have shape ({S}, {M}), got {P.shape}")
-    if not np.all(np.isfinite(P)) or np.any(P < 0):
-        s, m = (int(i[0]) for i in np.nonzero(~np.isfinite(P) | (P < 0)))
-        raise ParameterError(f"move probability P[{s}, {m}] = {P[s, m]} in task {task.name} must be finite and >= 0")
-    off = ~task.avail & (P > 0) & ~task.terminal[:, None]
-    if off.any():
-        s, m = (int(i[0]) for i in np.nonzero(off))
-        raise ParameterError(
-            f"move probability of {task.domain_class.moves[m]} in state {task.labels[s]} of task {task.name} "
-            f"is {P[s, m]}, but that move is not available there"
-        )
-    sums = P.sum(axis=1)
-    acting = ~task.terminal & task.avail.any(axis=1)
-    bad = np.flatnonzero(acting & (np.abs(sums - 1.0) > ROW_TOLERANCE))
-    if len(bad):
-        s = int(bad[0])
-        raise ParameterError(f"move probabilities of state {task.labels[s]} of task {task.name} sum to {sums[s]:.9g}, not 1")
-    P = P.copy()
-    P[task.terminal] = 0.0
-    return P
-
-
 # -- T_π and the linear solves -------------------------------------------------------------------
 
 
 def policy_transition(task: CompiledTask, move_probs: np.ndarray) -> sp.csr_matrix:
     """T_π (S x S): T_π(s, s') = Σ_m P[s, m] T(s, m, s'); goal rows are zero."""
-    P = check_move_probabilities(task, move_probs)
+    P = task.check_move_probabilities(move_probs)
     S, M = task.n_states, task.n_moves
     mix = sp.csr_matrix((P.ravel(), np.arange(S * M), np.arange(0, S * M + 1, M)), shape=(S, S * M))
     return (mix @ task.T).tocsr()
@@ -316,7 +287,7 @@ def solve_columns(task: CompiledTask, P: np.ndarray, Z: np.ndarray) -> np.ndarra
 
 def evaluate_ground_policy(task: CompiledTask, move_probs: np.ndarray) -> Evaluation:
     """V, C and W of the ground policy given as move probabilities [S, M] (eqs. 1-3)."""
-    return _evaluate(task, check_move_probabilities(task, move_probs))
+    return _evaluate(task, task.check_move_probabilities(move_probs))
 
 
 def ground_values(task: CompiledTask, move_probs: np.ndarray) -> np.ndarray:
@@ -334,7 +305,7 @@ def ground_values(task: CompiledTask, move_probs: np.ndarray) -> np.ndarray:
     if not (lay.banded and bandlu.applies(lay.kl, lay.ku)) or not len(P):
         return np.array([evaluate_ground_policy(task, p).W for p in P])
     for p in _invalid_first(task, P):  # the first policy that fails a check raises its error
-        check_move_probabilities(task, p)
+        task.check_move_probabilities(p)
     P = P.copy()
     P[:, task.terminal] = 0.0
     V = bandlu.ground_solutions(P.reshape(len(P), S * M), lay.t_row, lay.t_value, lay.pattern_of_T, lay.diagonal,
@@ -346,7 +317,7 @@ def ground_values(task: CompiledTask, move_probs: np.ndarray) -> np.ndarray:
 
 
 def _invalid_first(task: CompiledTask, P: np.ndarray) -> np.ndarray:
-    """The policies of P [N, S, M] that check_move_probabilities refuses (all checks at once)."""
+    """The policies of P [N, S, M] that CompiledTask.check_move_probabilities refuses (all checks at once)."""
     acting = ~task.terminal & task.avail.any(axis=1)
     bad = ~np.isfinite(P).all(axis=(1, 2)) | (P < 0).any(axis=(1, 2))
     bad |= ((P > 0) & ~task.avail[None] & ~task.terminal[None, :, None]).any(axis=(1, 2))

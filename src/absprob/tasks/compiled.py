@@ -30,6 +30,9 @@ if TYPE_CHECKING:
     import scipy.sparse as sp
 
 
+ROW_TOLERANCE = 1e-6  # how far from 1 the move or α probabilities of one state may sum
+
+
 class AbstractRegistry:
     """Abstract states of one domain class (under one reading of the variables), numbered in
     the order they are first met. Also records A_ab(σ), which must be the same for every
@@ -205,6 +208,33 @@ class CompiledTask:
     def entry_state(self) -> np.ndarray:
         """The ground state s of every (s, α) entry, aligned with ``alpha_id``."""
         return np.repeat(np.arange(self.n_states), np.diff(self.alpha_ptr))
+
+    def check_move_probabilities(self, move_probs: np.ndarray) -> np.ndarray:
+        """The matrix as float64, or ParameterError: shape [S, M], finite, >= 0, zero on
+        unavailable moves, rows of non-terminal states with any move summing to 1."""
+        P = np.asarray(move_probs, dtype=np.float64)
+        S, M = self.n_states, self.n_moves
+        if P.shape != (S, M):
+            raise ParameterError(f"move probabilities for task {self.name} must have shape ({S}, {M}), got {P.shape}")
+        if not np.all(np.isfinite(P)) or np.any(P < 0):
+            s, m = (int(i[0]) for i in np.nonzero(~np.isfinite(P) | (P < 0)))
+            raise ParameterError(f"move probability P[{s}, {m}] = {P[s, m]} in task {self.name} must be finite and >= 0")
+        off = ~self.avail & (P > 0) & ~self.terminal[:, None]
+        if off.any():
+            s, m = (int(i[0]) for i in np.nonzero(off))
+            raise ParameterError(
+                f"move probability of {self.domain_class.moves[m]} in state {self.labels[s]} of task {self.name} "
+                f"is {P[s, m]}, but that move is not available there"
+            )
+        sums = P.sum(axis=1)
+        acting = ~self.terminal & self.avail.any(axis=1)
+        bad = np.flatnonzero(acting & (np.abs(sums - 1.0) > ROW_TOLERANCE))
+        if len(bad):
+            s = int(bad[0])
+            raise ParameterError(f"move probabilities of state {self.labels[s]} of task {self.name} sum to {sums[s]:.9g}, not 1")
+        P = P.copy()
+        P[self.terminal] = 0.0
+        return P
 
 
 @contextmanager

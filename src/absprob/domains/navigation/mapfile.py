@@ -20,14 +20,15 @@ if TYPE_CHECKING:
 from ...support.checks import cut, shown
 from ...support.files import control_characters, invisible_characters, is_control, is_invisible, name_problem, split_lines
 from ..base import DELTAS, MOVES, Cell, read_map_text, shipped_files
-from ..formats import NAVIGATION_MAP, TERRAIN_MAP, looks_like_terrain, other_format
+from ..formats import (
+    NAVIGATION_DIRECTIVES, NAVIGATION_GOAL_ROLES, NAVIGATION_WALL, TERRAIN_NOT_NAVIGATION, looks_like_terrain,
+)
 from ...errors import Location, MapError, ParameterError, Problem
 
-WALL, ROOM, CORRIDOR, DOOR = "#", ".", ":", "d"
+WALL, ROOM, CORRIDOR, DOOR = NAVIGATION_WALL, ".", ":", "d"
 GRID_CHARS = "#-.:d"  # '-' is a wall drawn differently; kind() reports it as '#'
 _GRID_SET = frozenset(GRID_CHARS)
-GOAL_ROLES = ("source", "target", "goal")
-DIRECTIVES = GOAL_ROLES + ("name",)
+GOAL_ROLES, DIRECTIVES = NAVIGATION_GOAL_ROLES, NAVIGATION_DIRECTIVES
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 _INTEGER = re.compile(r"[+-]?[0-9]+")
 MAX_COORDINATE_DIGITS = 9  # a map of 10^9 rows would not fit in memory; longer numbers are not read
@@ -317,7 +318,7 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
             report(number, col, f"unknown directive {shown(word)} (the directives are {', '.join(DIRECTIVES)})")
 
     if looks_like_terrain(rows):  # one line, not a problem for every '+' and '|'
-        raise MapError(Problem(Location(path, first_line, 1), other_format(TERRAIN_MAP, NAVIGATION_MAP)), path)
+        raise MapError(Problem(Location(path, first_line, 1), TERRAIN_NOT_NAVIGATION), path)
     layout: _Layout | None = None
     if not rows:
         problems.append(Problem(Location(path), "the file has no grid"))

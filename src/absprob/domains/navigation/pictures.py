@@ -4,10 +4,8 @@ A stochastic abstract policy is hard to read as a table of abstract states; draw
 (text or PNG) it shows at a glance where it leads. The navigation specifics (cells, doors,
 goals) stay in this module; the map drawing itself is :mod:`absprob.domains.navigation.render`'s.
 
-The task is read through its arrays only (labels, terminal states, moves), so that this module,
-below the compiled-task layer, imports none of it. The move probabilities are a policy's on the
-task (``planning.evaluation.move_probabilities``, which checks them in full); here they are
-checked for shape and sign, which is all the drawing needs: the most likely move of each row.
+The task is only used through its attributes and methods (``CompiledTask`` is named for the
+annotations alone), so that this module, below the compiled-task layer, imports none of it.
 """
 
 from __future__ import annotations
@@ -33,14 +31,7 @@ VECTORS = {"N": (0.0, -1.0), "E": (1.0, 0.0), "S": (0.0, 1.0), "W": (-1.0, 0.0)}
 
 def most_likely_moves(task: CompiledTask, move_probs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(best move index, its probability) per state; -1 where the agent does not act (goal)."""
-    P = np.asarray(move_probs, dtype=np.float64)
-    if P.shape != (task.n_states, task.n_moves):
-        raise ParameterError(f"move probabilities for task {task.name} must have shape "
-                             f"({task.n_states}, {task.n_moves}), got {P.shape}")
-    if not np.all(np.isfinite(P)) or np.any(P < 0):
-        raise ParameterError(f"move probabilities for task {task.name} must be finite and >= 0")
-    P = P.copy()
-    P[task.terminal] = 0.0  # the agent does not act at the goal
+    P = task.check_move_probabilities(move_probs)
     best = np.argmax(P, axis=1)
     prob = P[np.arange(task.n_states), best]
     best[prob <= 0] = -1

@@ -29,12 +29,14 @@ from pathlib import Path
 
 from ...support.files import control_characters, invisible_characters, split_lines
 from ..base import DELTAS, Cell, read_map_text, shipped_files
-from ..formats import NAVIGATION_MAP, TERRAIN_MAP, looks_like_navigation, other_format
+from ..formats import (
+    NAVIGATION_NOT_TERRAIN, TERRAIN_COLUMN_WALL, TERRAIN_CORNER, TERRAIN_ROW_WALL, looks_like_navigation,
+)
 from ...errors import Location, MapError, Problem
 
 TERRAINS = {"d": "dirt", "s": "sand", "g": "grass", "r": "rocks"}
 GOAL = "R"
-CORNER, ROW_WALL, COLUMN_WALL, OPEN = "+", "-", "|", " "
+CORNER, ROW_WALL, COLUMN_WALL, OPEN = TERRAIN_CORNER, TERRAIN_ROW_WALL, TERRAIN_COLUMN_WALL, " "
 START: Cell = (0, 0)
 
 
@@ -105,7 +107,7 @@ def parse_terrain(text: str, path: str = "<string>", name: str | None = None) ->
             break
     lines = [line for _, line in numbered]
     if looks_like_navigation(lines):
-        raise MapError(Problem(Location(path, first, 1), other_format(NAVIGATION_MAP, TERRAIN_MAP)), path)
+        raise MapError(Problem(Location(path, first, 1), NAVIGATION_NOT_TERRAIN), path)
     width = len(lines[0])
     for number, line in numbered[1:]:
         if len(line) != width:
