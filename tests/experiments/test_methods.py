@@ -59,11 +59,11 @@ def test_a_bad_name_in_a_file_names_its_line():
 
 def test_each_method_changes_only_its_own_learning_parameters():
     base = LearningConfig()
-    assert parse_method("L25", DELTAS, 20).learning(base, 0.1, 1.0) is base
-    assert parse_method("L25-ucb", DELTAS, 20).learning(base, 0.1, 1.0) == base.replace(selector="ucb")
-    assert parse_method("count_bonus", DELTAS, 20).learning(base, 0.1, 1.0) == \
+    assert parse_method("L25", DELTAS, 20).learning(base, BaselinesConfig(0.1, 1.0)) is base
+    assert parse_method("L25-ucb", DELTAS, 20).learning(base, BaselinesConfig(0.1, 1.0)) == base.replace(selector="ucb")
+    assert parse_method("count_bonus", DELTAS, 20).learning(base, BaselinesConfig(0.1, 1.0)) == \
         base.replace(count_bonus=0.1, q_init=0.1 / (1 - 0.95))
-    assert parse_method("optimistic", DELTAS, 20).learning(base, 0.1, 0.75) == base.replace(q_init=0.75)
+    assert parse_method("optimistic", DELTAS, 20).learning(base, BaselinesConfig(0.1, 0.75)) == base.replace(q_init=0.75)
 
 
 def test_planning_needs_follow_the_records():

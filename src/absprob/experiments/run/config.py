@@ -255,8 +255,9 @@ class ReproductionConfig:
     domain_module: str | None = None
     """A module imported before the configuration is checked (a module name, or a .py file,
     relative to the configuration file's folder), so that its ``register_domain(...)`` (or
-    ``register_kind(...)``) calls make its classes known. Not part of the fingerprint: the
-    records are keyed by the domain class's name and its problems' content."""
+    ``register_kind(...)``, ``register_method(...)``) calls make its classes and kinds known.
+    Not part of the fingerprint: the records are keyed by the domain class's name and its
+    problems' content."""
     baselines: BaselinesConfig = field(default_factory=BaselinesConfig, metadata={DEFAULT_OMITTED: True})
     """Left out of the fingerprint at its defaults, so folders of earlier runs stay valid."""
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
@@ -337,7 +338,7 @@ class ReproductionConfig:
 
     def cell_learning(self, name: str) -> LearningConfig:
         """The learning parameters of the cells of method ``name``."""
-        return self.method(name).learning(self.learning, self.baselines.count_beta, self.baselines.optimistic_q_init)
+        return self.method(name).learning(self.learning, self.baselines)
 
     def replace(self, **changes: Any) -> "ReproductionConfig":
         return dataclasses.replace(self, **changes)

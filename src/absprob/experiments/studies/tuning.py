@@ -28,7 +28,7 @@ from ...support import files
 from ...errors import AbsprobError
 from ...learning import LearningConfig, run_learning
 from ..run.cells import derived_seed
-from ..run.config import COUNT_BONUS, OPTIMISTIC, ReproductionConfig, load_config, scale_config
+from ..run.config import COUNT_BONUS, OPTIMISTIC, BaselinesConfig, ReproductionConfig, load_config, scale_config
 from ..methods import Method
 from ..run.runner import compiled
 from ..stats.statistics import cumulative_average
@@ -67,7 +67,7 @@ def tune(config: ReproductionConfig, method: str, threads: int | None = None) ->
     """Score every value of ``method``'s grid on the source tasks; choose the best."""
     scores = []
     for value in GRIDS[method]:
-        learning = Method(method, method).learning(config.learning, count_beta=value, optimistic_q_init=value)
+        learning = Method(method, method).learning(config.learning, BaselinesConfig(count_beta=value, optimistic_q_init=value))
         scores.append(source_score(config, learning, f"{method}/{value!r}", threads))
     best = max(range(GRID_SIZE), key=lambda i: (scores[i], -i))
     return Tuning(method, GRIDS[method], tuple(scores), GRIDS[method][best])
