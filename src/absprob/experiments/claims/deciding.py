@@ -1,20 +1,21 @@
-"""Each claim's deciding quantity per target: the paired difference a verdict of Fig. 10 or 12
-turns on, kept per target and library ordering so a study can pool it across runs (factorial
-design points, goal placements) with targets and orderings as random effects.
+"""Each claim's deciding quantity per target: the paired difference a verdict of a transfer
+experiment turns on, kept per target and library ordering so a study can pool it across runs
+(factorial design points, goal placements) with targets and orderings as random effects.
 
-A claim's deciding quantity compares methods, e.g. "the smallest c_K margin of a transfer method
-over no transfer". Which method it names is chosen the way the report chooses it, on the means
-over targets of this run (the method with the smallest margin, the best other method); the
-per-target value is then that method minus its comparator on each target, per ordering (each
-ordering's mean over its executions; no transfer uses no knowledge, so its mean over all its
-executions stands for every ordering). Its mean over targets and orderings is the claim's
-deciding quantity of the run when the executions are spread evenly over the orderings.
+The claims are read from their declarations (:class:`.transfer_claims.EveryPairAbove`: the pairs
+each compares and where), so this module names no claim. Of the claim's pairs the one with the
+smallest mean over targets is chosen on this run, as the report decides; the per-target value is
+then that method minus its comparator on each target, per ordering (each ordering's mean over
+its executions; no transfer uses no knowledge, so its mean over all its executions stands for
+every ordering). Its mean over targets and orderings is the claim's deciding quantity of the run
+when the executions are spread evenly over the orderings.
 
-Both readings: the gain (c_K, or c_10 early) and the success rate (the share of all episodes
-that reached the goal, or of the first 10 over the declared window [1, 10]).
+Both readings: the gain (c_K, or c_k at the end of the declared window starting at episode 1)
+and the success rate (the share of all episodes that reached the goal, or of those of that
+window).
 
 Claims whose deciding quantity is not a per-target difference (an episode number, a share of
-tests, Fig. 11's single target) have no entry.
+tests, the largest p of a family, Fig. 11's single target) have no entry.
 """
 
 from __future__ import annotations
@@ -25,12 +26,11 @@ from typing import Any, Mapping
 import numpy as np
 
 from .record import GAIN, READINGS
-from ..run.config import GENERALIZED, NO_TRANSFER
+from .transfer_claims import ALL_EPISODES, CLAIMS, COMMON, EveryPairAbove
+from ..run.config import NO_TRANSFER
 from ..run.runner import RunSummary
 from ..run.store import CellResult
 from ..methods import paper_only
-
-EARLY = 10  # "early": c_10, as in the report
 
 
 def _cell_total(result: CellResult, reading: str, at: int | None) -> tuple[float, int] | None:
@@ -103,34 +103,22 @@ def deciding_values(run: RunSummary) -> dict[str, dict[str, Any]]:
 def _reading_values(run: RunSummary, reading: str) -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
     config = run.config
-    for experiment, name in (("10", "Fig. 10"), ("12", "Fig. 12")):
-        if experiment not in config.experiments:
+    K = config.learning.episodes
+    early = next((b for a, b in config.evaluation.windows_for(K) if a == 1), None)
+    for exp in config.named():
+        if exp.kind.name != "transfer":
             continue
-        exp = paper_only(getattr(config, f"fig{experiment}"))  # the claims judge the paper's methods
-        K = config.learning.episodes
-        methods = list(exp.methods)
-        final = ordering_means(run, experiment, None, reading)
-        if final is None:  # never: every cell has its final gain and success rate
-            continue
-        early = ordering_means(run, experiment, EARLY, reading) if K >= EARLY else None
-        transfer = [m for m in methods if m != NO_TRANSFER]
-        if NO_TRANSFER in methods and transfer:
-            if early is not None:
-                out[f"{name}: every transfer method beats no transfer early (c_{EARLY})"] = _smallest(
-                    early, [(m, NO_TRANSFER) for m in transfer])
-            out[f"{name}: every transfer method beats no transfer on average (c_{K})"] = _smallest(
-                final, [(m, NO_TRANSFER) for m in transfer])
-        if GENERALIZED in methods and len(methods) > 1:
-            others = [m for m in methods if m != GENERALIZED]
-            best = max(others, key=lambda m: np.mean([np.mean(v) for v in final[m].values()]))
-            out[f"{name}: the generalized policy is best on average (c_{K})"] = {
-                "method": GENERALIZED, "comparator": best, "per_target": _difference(final, GENERALIZED, best)}
-        if name == "Fig. 10" and "L0" in methods and len(transfer) > 1:
-            others = [(m, "L0") for m in transfer if m != "L0"]
-            if early is not None:
-                out[f"Fig. 10: L0 is the weakest transfer method (c_{EARLY})"] = _smallest(early, others)
-            out[f"Fig. 10: L0 is the weakest transfer method (c_{K})"] = _smallest(final, others)
-        if name == "Fig. 12" and all(m in methods for m in ("L25", "L50", "L100")):
-            out["Fig. 12: L25 slightly better than L50 and L100"] = _smallest(
-                final, [("L25", m) for m in ("L50", "L100")])
+        methods = paper_only(exp.record).methods  # the claims judge the paper's methods
+        means: dict[int | None, Any] = {}
+        for claim in CLAIMS.get(exp.title, COMMON):
+            if not isinstance(claim, EveryPairAbove):
+                continue
+            pairs = claim.pairs(methods)
+            if not pairs or (claim.at != ALL_EPISODES and early is None):
+                continue
+            at = None if claim.at == ALL_EPISODES else early
+            if at not in means:
+                means[at] = ordering_means(run, exp.name, at, reading)
+            if means[at] is not None:  # None never: every cell keeps its declared windows
+                out[f"{exp.title}: {claim.title(K, early)}"] = _smallest(means[at], pairs)
     return out

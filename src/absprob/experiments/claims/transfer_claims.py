@@ -12,7 +12,7 @@ margin of the reading.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -104,44 +104,86 @@ def _of(reading: str, what: str) -> str:
     return what if reading == GAIN else f"{what} (success rate)"
 
 
-def _pairs_claim(d: Transfer, text: str, reading: str, pairs: list[Pair], what: str, decider: str) -> Claim:
-    """A claim made of claimed positive differences; decided by the smallest one."""
-    comparisons = d.compare(pairs)
-    alpha = d.evaluation.alpha
-    decisive = min(comparisons, key=lambda c: c.estimate.estimate)
-    details = tuple(c.text() for c in comparisons)
-    return headline(lambda **f: d.claim(text, reading, "; ".join(details), every_pair_verdict(comparisons, alpha),
-                                        every_pair_rule(what, comparisons, alpha), decider,
-                                        decisive.estimate.estimate, **f),
-                    comparisons, decisive, details=details)
+EARLY_WINDOW, ALL_EPISODES = "early", "all"
+"""Where an :class:`EveryPairAbove` claim compares: the declared window starting at episode 1, or c_K."""
 
 
-def beats_no_transfer_early(d: Transfer, reading: str) -> Claim:
-    early = d.early
-    k = EARLY if early is None else early[1]
-    text, decider = f"every transfer method beats no transfer early (c_{k})", _of(reading, f"smallest c_{k} difference over no transfer")
-    if NO_TRANSFER not in d.methods or not d.transfer or early is None:
-        return d.untested(text, "no transfer, a transfer method and a window of episodes starting at 1", decider, reading)
-    pairs = [d.pair(m, NO_TRANSFER, reading, early[0]) for m in d.transfer]
-    return _pairs_claim(d, text, reading, pairs, f"each transfer method minus no transfer over episodes 1-{k}", decider)
+@dataclass(frozen=True)
+class EveryPairAbove:
+    """A claim that each of its pairs (method, comparator) is a positive difference, decided by
+    the smallest. Its pairs and where it compares are declared here, once: the report judges
+    the claim from them (calling the record) and a study's deciding quantity reads the same
+    pairs (:mod:`.deciding`). ``{k}`` in the texts is the episode it compares at: the early
+    window's last, or K."""
+
+    text: str
+    at: str
+    pairs: Callable[[Sequence[str]], list[tuple[str, str]]]
+    """The experiment's methods -> the pairs the claim compares (none: it cannot be tested)."""
+    needs: str
+    """What an experiment must hold to test it (its untested message)."""
+    decider: str
+    compared: str
+    """The rule's words for what is compared."""
+    needs_window: str | None = None
+    """The untested message when the claim compares early and no window starts at episode 1
+    (unset: ``needs``)."""
+
+    def episode(self, K: int, early: int | None) -> int:
+        """The episode of ``{k}``: K, or the last of the early window (10 when there is none)."""
+        return K if self.at == ALL_EPISODES else EARLY if early is None else early
+
+    def title(self, K: int, early: int | None) -> str:
+        return self.text.format(k=self.episode(K, early))
+
+    def __call__(self, d: Transfer, reading: str) -> Claim:
+        early = d.early
+        k = self.episode(d.K, None if early is None else early[1])
+        text, decider = self.text.format(k=k), _of(reading, self.decider.format(k=k))
+        if self.at == EARLY_WINDOW and early is None:
+            return d.untested(text, self.needs if self.needs_window is None else self.needs_window, decider, reading)
+        pairs = self.pairs(d.methods)
+        if not pairs:
+            return d.untested(text, self.needs, decider, reading)
+        quantity = FINAL if self.at == ALL_EPISODES or early is None else early[0]
+        comparisons = d.compare([d.pair(a, b, reading, quantity) for a, b in pairs])
+        alpha = d.evaluation.alpha
+        decisive = min(comparisons, key=lambda c: c.estimate.estimate)
+        details = tuple(c.text() for c in comparisons)
+        rule = every_pair_rule(self.compared.format(k=k), comparisons, alpha)
+        return headline(lambda **f: d.claim(text, reading, "; ".join(details), every_pair_verdict(comparisons, alpha),
+                                            rule, decider, decisive.estimate.estimate, **f),
+                        comparisons, decisive, details=details)
 
 
-def beats_no_transfer_on_average(d: Transfer, reading: str) -> Claim:
-    text = f"every transfer method beats no transfer on average (c_{d.K})"
-    decider = _of(reading, f"smallest c_{d.K} difference over no transfer")
-    if NO_TRANSFER not in d.methods or not d.transfer:
-        return d.untested(text, "no transfer and a transfer method", decider, reading)
-    pairs = [d.pair(m, NO_TRANSFER, reading, FINAL) for m in d.transfer]
-    return _pairs_claim(d, text, reading, pairs, "each transfer method minus no transfer over all episodes", decider)
+def _over_no_transfer(methods: Sequence[str]) -> list[tuple[str, str]]:
+    return [(m, NO_TRANSFER) for m in methods if m != NO_TRANSFER] if NO_TRANSFER in methods else []
 
 
-def generalized_best(d: Transfer, reading: str) -> Claim:
-    text, decider = f"the generalized policy is best on average (c_{d.K})", _of(reading, "smallest generalized-minus-other difference")
-    if GENERALIZED not in d.methods or len(d.methods) < 2:
-        return d.untested(text, "the generalized policy and another method", decider, reading)
-    pairs = [d.pair(GENERALIZED, m, reading, FINAL) for m in d.methods if m != GENERALIZED]
-    return _pairs_claim(d, text, reading, pairs, "the generalized policy minus each other method over all episodes",
-                        decider)
+def _generalized_over_others(methods: Sequence[str]) -> list[tuple[str, str]]:
+    return [(GENERALIZED, m) for m in methods if m != GENERALIZED] if GENERALIZED in methods else []
+
+
+def _others_over_l0(methods: Sequence[str]) -> list[tuple[str, str]]:
+    return [(m, "L0") for m in methods if m not in (NO_TRANSFER, "L0")] if "L0" in methods else []
+
+
+def _l25_over_l50_l100(methods: Sequence[str]) -> list[tuple[str, str]]:
+    return [("L25", m) for m in ("L50", "L100")] if all(m in methods for m in ("L25", "L50", "L100")) else []
+
+
+beats_no_transfer_early = EveryPairAbove(
+    "every transfer method beats no transfer early (c_{k})", EARLY_WINDOW, _over_no_transfer,
+    "no transfer, a transfer method and a window of episodes starting at 1",
+    "smallest c_{k} difference over no transfer", "each transfer method minus no transfer over episodes 1-{k}")
+beats_no_transfer_on_average = EveryPairAbove(
+    "every transfer method beats no transfer on average (c_{k})", ALL_EPISODES, _over_no_transfer,
+    "no transfer and a transfer method", "smallest c_{k} difference over no transfer",
+    "each transfer method minus no transfer over all episodes")
+generalized_best = EveryPairAbove(
+    "the generalized policy is best on average (c_{k})", ALL_EPISODES, _generalized_over_others,
+    "the generalized policy and another method", "smallest generalized-minus-other difference",
+    "the generalized policy minus each other method over all episodes")
 
 
 def differs_after_early(d: Transfer, reading: str) -> Claim:
@@ -191,33 +233,16 @@ def libraries_alike(d: Transfer, reading: str) -> Claim:
                     comparisons, comparisons[worst], details=details, margin=margin)
 
 
-def _l0_weakest(d: Transfer, reading: str, quantity: Quantity, k: int) -> Claim:
-    text = f"L0 is the weakest transfer method (c_{k})"
-    decider = _of(reading, f"smallest c_{k} difference of another transfer method over L0")
-    if "L0" not in d.methods or len(d.transfer) < 2:
-        return d.untested(text, "L0 and another transfer method", decider, reading)
-    pairs = [d.pair(m, "L0", reading, quantity) for m in d.transfer if m != "L0"]
-    return _pairs_claim(d, text, reading, pairs, f"each other transfer method minus L0 at c_{k}", decider)
-
-
-def l0_weakest_early(d: Transfer, reading: str) -> Claim:
-    early = d.early
-    if early is None:
-        return d.untested(f"L0 is the weakest transfer method (c_{EARLY})", "a window of episodes starting at 1",
-                          _of(reading, f"smallest c_{EARLY} difference of another transfer method over L0"), reading)
-    return _l0_weakest(d, reading, early[0], early[1])
-
-
-def l0_weakest(d: Transfer, reading: str) -> Claim:
-    return _l0_weakest(d, reading, FINAL, d.K)
-
-
-def l25_slightly_better(d: Transfer, reading: str) -> Claim:
-    text, decider = "L25 slightly better than L50 and L100", _of(reading, "smallest c_K difference of L25 over L50 and L100")
-    if not all(m in d.methods for m in ("L25", "L50", "L100")):
-        return d.untested(text, "L25, L50 and L100", decider, reading)
-    pairs = [d.pair("L25", m, reading, FINAL) for m in ("L50", "L100")]
-    return _pairs_claim(d, text, reading, pairs, "L25 minus L50 and minus L100 over all episodes", decider)
+l0_weakest_early = EveryPairAbove(
+    "L0 is the weakest transfer method (c_{k})", EARLY_WINDOW, _others_over_l0, "L0 and another transfer method",
+    "smallest c_{k} difference of another transfer method over L0", "each other transfer method minus L0 at c_{k}",
+    needs_window="a window of episodes starting at 1")
+l0_weakest = EveryPairAbove(
+    "L0 is the weakest transfer method (c_{k})", ALL_EPISODES, _others_over_l0, "L0 and another transfer method",
+    "smallest c_{k} difference of another transfer method over L0", "each other transfer method minus L0 at c_{k}")
+l25_slightly_better = EveryPairAbove(
+    "L25 slightly better than L50 and L100", ALL_EPISODES, _l25_over_l50_l100, "L25, L50 and L100",
+    "smallest c_K difference of L25 over L50 and L100", "L25 minus L50 and minus L100 over all episodes")
 
 
 Judge = Callable[[Transfer, str], Claim]
@@ -235,4 +260,4 @@ def transfer_claims(d: Transfer) -> list[Claim]:
     return [claim(d, reading) for claim in CLAIMS.get(d.name, COMMON) for reading in READINGS]
 
 
-__all__ = ["CLAIMS", "EARLY", "NOT_TESTED", "Transfer", "final", "transfer_claims"]
+__all__ = ["CLAIMS", "EARLY", "NOT_TESTED", "EveryPairAbove", "Transfer", "final", "transfer_claims"]
