@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from absprob.experiments.report.figures import STYLES, curves_figure, map_figure, sizes_figure, source_count_figure, styles
+from absprob.domains.navigation.map_figure import map_figure
+from absprob.experiments.report.figures import STYLES, curves_figure, sizes_figure, source_count_figure, styles
 
 
 def test_every_method_has_its_own_colour_and_line_style():

@@ -15,7 +15,8 @@ import pytest
 from absprob.domains.navigation import load_map, parse_map
 from absprob.errors import ParameterError
 from absprob.experiments.run.config import PlacementConfig
-from absprob.experiments.run.placement import apply_placement, place_goals, placed_map_text
+from absprob.domains.navigation.placement import place_goals, placed_map_text
+from absprob.experiments.run.placement import apply_placement
 
 from ..conftest import tiny_config
 
@@ -52,7 +53,7 @@ def test_placed_map_is_a_valid_map_of_the_same_layout():
 
 def test_same_goals_in_another_process():
     code = ("import json; from absprob.domains.navigation import load_map; "
-            "from absprob.experiments.run.placement import place_goals; "
+            "from absprob.domains.navigation.placement import place_goals; "
             "print(json.dumps([[g.name, g.row, g.col] for n in ('fv2006', 'newdomain') for g in place_goals(load_map(n), 11)]))")
     out = subprocess.run([sys.executable, "-c", code], env={"PYTHONPATH": SRC, "PYTHONHASHSEED": "123"},
                          capture_output=True, text=True, check=True).stdout

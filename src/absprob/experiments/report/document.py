@@ -25,7 +25,8 @@ from ..claims.claims_table import claims_section, rules_of_claims, tost_section
 from ..run.config import PAPER_LIBRARY_SIZES, config_toml, library_name
 from . import extra_methods
 from ..stats import readings
-from .figures import curves_figure, map_figure, sizes_figure, source_count_figure
+from .figures import curves_figure, sizes_figure, source_count_figure
+from ...domains.navigation.map_figure import map_figure
 from ..stats.inference import hierarchical_mean
 from ..kinds import KINDS, Experiment
 from ..methods import paper_only

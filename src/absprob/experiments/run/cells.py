@@ -10,11 +10,11 @@ same way.
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 
 import numpy as np
 
+from ...support.seeds import derived_seed
 from ...support.checks import BYTES_PER_EPISODE, ITERATION_SECONDS, STEP_SECONDS, check_memory, check_work
 from .config import ReproductionConfig
 from ..kinds import Experiment, Grid, stem
@@ -37,18 +37,6 @@ class Cell:
     def identity(self) -> str:
         return f"{stem(self.experiment)}/{self.method}/n{self.n}/o{self.ordering}/{self.target}/b{self.block}"
 
-
-
-def digest_words(text: str, words: int = 4) -> list[int]:
-    """32-bit words of the SHA-256 of ``text``: stable entropy for SeedSequence."""
-    raw = hashlib.sha256(text.encode("utf-8")).digest()
-    return [int.from_bytes(raw[4 * i : 4 * i + 4], "little") for i in range(words)]
-
-
-def derived_seed(root: int, identity: str) -> int:
-    """A 63-bit seed that depends only on the root seed and the identity string."""
-    sequence = np.random.SeedSequence(entropy=root, spawn_key=tuple(digest_words(identity)))
-    return int(sequence.generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
 def cell_seed(config: ReproductionConfig, cell: Cell) -> int:
