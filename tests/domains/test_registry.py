@@ -90,3 +90,39 @@ def test_configuration_domain_field():
         dataclasses.replace(quick, domain="terrain", placement=dataclasses.replace(quick.placement, seed=3))
     with pytest.raises(ParameterError, match="must be the name of a registered domain class"):
         ReproductionConfig(domain=3)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("hook, value, words", [
+    ("map_figure", "draw.py", "map_figure must be callable or unset"),
+    ("place_goals", 3, "place_goals must be callable or unset"),
+    ("default_problem", 7, "default_problem must be a string or unset"),
+    ("default_goal", ("T1",), "default_goal must be a string or unset"),
+])
+def test_the_optional_hooks_are_checked(hook, value, words):
+    with pytest.raises(ParameterError, match=words):
+        _record(**{hook: value})
+
+
+def test_the_navigation_defaults_are_hooks_of_its_record(tmp_path):
+    record = domain_record("navigation")
+    assert (record.default_problem, record.default_goal) == ("fv2006", "T1")
+    name, text = record.place_goals("fv2006", 3, "rooms")
+    from absprob.domains.navigation import load_map, parse_map
+    from absprob.domains.navigation.placement import place_goals
+
+    assert name == "fv2006-placement3.map" and record.place_goals("fv2006", 3, "cells")[0] == "fv2006-placement3-cells.map"
+    assert [g.cell for g in parse_map(text).goals] == [g.cell for g in place_goals(load_map("fv2006"), 3)]
+    assert record.map_figure(tmp_path / "m.png", "fv2006", ["S1", "T1"]).is_file()
+    plain = _record()
+    assert plain.default_problem is None and plain.map_figure is None and plain.place_goals is None
+
+
+def test_a_class_without_a_default_problem_or_goal_needs_them_named():
+    from absprob.envs.domain import defaults_of
+
+    assert defaults_of(domain_record("navigation"), None, None) == ("fv2006", "T1")
+    assert defaults_of(domain_record("navigation"), "newdomain", None) == ("newdomain", "T1")
+    with pytest.raises(ParameterError, match="map is needed: the domain class 'plain' has no default problem"):
+        defaults_of(_record(), None, "g")
+    with pytest.raises(ParameterError, match="goal is needed: the domain class 'plain' has no default goal"):
+        defaults_of(_record(default_problem="p"), None, None)

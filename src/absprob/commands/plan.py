@@ -160,14 +160,16 @@ def _check_budget(args) -> None:
     (default: every source goal) past the memory bound, before the planner's imports and before
     the map is parsed (a parse alone can pass it). The bound is the navigation maps' estimate:
     another class's problems are not weighed."""
+    from ..domains import domain_record
     from ..domains.navigation.mapfile import map_size
 
     args.domain = chosen_domain(args)
-    if args.domain != "navigation":
+    if args.map is None:
+        args.map = domain_record(args.domain).default_problem
         if args.map is None:
             raise ParameterError(f"--map is needed: name a problem of the domain class {args.domain!r}")
+    if args.domain != "navigation":  # the memory bound weighs navigation maps only
         return
-    args.map = "fv2006" if args.map is None else args.map
     tasks = len([n for n in args.goals.split(",") if n.strip()]) if args.goals else map_size(args.map).goals["source"]
     check_compile(args, max(tasks, 1))
 

@@ -24,7 +24,7 @@ import sys
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 from ..support.checks import cut, shown
 from ..errors import ParameterError
@@ -65,6 +65,16 @@ class DomainRecord:
     env: str | Callable[..., Any] | None = None
     """The Gymnasium environment class of the class's tasks, or its ``"module:Class"`` entry
     point; unset: the generic :class:`absprob.envs.domain.DomainEnv`."""
+    default_problem: str | None = None
+    """The problem an environment or a command uses when none is named; unset: one must be."""
+    default_goal: str | None = None
+    """The goal an environment uses when none is named; unset: one must be."""
+    map_figure: Callable[[Path, str, Sequence[str]], Path] | None = None
+    """(path, problem reference, goal names) -> the picture of the problem with those goals
+    marked, written to ``path`` (the report's Figs. 8 and 9); unset: the report draws none."""
+    place_goals: Callable[[str, int, str], tuple[str, str]] | None = None
+    """(problem reference, seed, rule) -> (file name, file text) of the problem with its goals
+    placed at random under ``rule`` (``[placement] seed``); unset: placement is refused."""
     origin: str | None = field(default=None, compare=False)
     """The file of the module that registered the record (set by :func:`register_domain`)."""
 
@@ -80,6 +90,12 @@ class DomainRecord:
         for hook in ("load", "goals", "ground_model", "shipped"):
             if not callable(getattr(self, hook)):
                 raise ParameterError(f"domain record {self.name!r}: {hook} must be callable")
+        for hook in ("map_figure", "place_goals", "name_task", "draw"):
+            if getattr(self, hook) is not None and not callable(getattr(self, hook)):
+                raise ParameterError(f"domain record {self.name!r}: {hook} must be callable or unset")
+        for default in ("default_problem", "default_goal"):
+            if getattr(self, default) is not None and not isinstance(getattr(self, default), str):
+                raise ParameterError(f"domain record {self.name!r}: {default} must be a string or unset")
 
     def task_name(self, ref: str, problem: Problem, goal: str) -> str:
         """The name of the task (reference, goal): unique per problem file and goal."""

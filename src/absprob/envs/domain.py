@@ -8,7 +8,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from ..domains import domain_record
+from ..domains import DomainRecord, domain_record
 from ..errors import ParameterError
 from ..tasks.compiled import Task, compile_task, problem_of
 from .tabular import TabularTaskEnv, check_bool, check_whole
@@ -48,8 +48,9 @@ class DomainEnv(TabularTaskEnv):
 
     ## Arguments
     - `domain`: a registered domain class. Default "navigation".
-    - `map`: a problem reference the class's loader reads (a map name or file). Default "fv2006".
-    - `goal`: a goal of the problem. Default "T1".
+    - `map`: a problem reference the class's loader reads (a map name or file). Default: the
+      class's default problem (navigation: "fv2006").
+    - `goal`: a goal of the problem. Default: the class's default goal (navigation: "T1").
     - `max_steps`: episode length before truncation. Default 100.
     - `render_mode`: None, "human" (text printed at every reset and step) or "ansi"; the text
       is the record's drawing of the problem, when it has one, and the agent's state.
@@ -61,8 +62,8 @@ class DomainEnv(TabularTaskEnv):
     def __init__(
         self,
         domain: str = "navigation",
-        map: str | os.PathLike = "fv2006",
-        goal: str = "T1",
+        map: str | os.PathLike | None = None,
+        goal: str | None = None,
         max_steps: int = 100,
         render_mode: str | None = None,
         existential: bool = False,
@@ -72,11 +73,12 @@ class DomainEnv(TabularTaskEnv):
         if render_mode is not None and render_mode not in TEXT_MODES:
             raise ParameterError(f"render_mode = {render_mode!r} is not supported by DomainEnv "
                                  f"(the modes are {', '.join(TEXT_MODES)}, or None)")
+        record = domain_record(domain)
+        map, goal = defaults_of(record, map, goal)
         if not isinstance(map, (str, os.PathLike)):
             raise ParameterError(f"map = {map!r} must be a problem name or file path")
         if not isinstance(goal, str):
             raise ParameterError(f"goal = {goal!r} must be a goal name")
-        record = domain_record(domain)
         task = Task(str(map), goal, domain_class=record.name)
         self.domain = record.name
         self.problem = problem_of(task)
@@ -96,10 +98,27 @@ class DomainEnv(TabularTaskEnv):
                 "label": str(self.task.labels[s]), "action_mask": self._mask[s].copy()}
 
 
-def make_env(domain: str = "navigation", map: str | os.PathLike = "fv2006", goal: str = "T1", **kwargs: Any) -> gym.Env:
+def defaults_of(record: DomainRecord, map: Any, goal: Any) -> tuple[Any, Any]:
+    """(map, goal) with the class's default problem and goal for those left None; a None the
+    class has no default for is refused."""
+    if map is None:
+        map = record.default_problem
+        if map is None:
+            raise ParameterError(f"map is needed: the domain class {record.name!r} has no default problem")
+    if goal is None:
+        goal = record.default_goal
+        if goal is None:
+            raise ParameterError(f"goal is needed: the domain class {record.name!r} has no default goal")
+    return map, goal
+
+
+def make_env(domain: str = "navigation", map: str | os.PathLike | None = None, goal: str | None = None,
+             **kwargs: Any) -> gym.Env:
     """The environment of a task of a registered domain class: the class's own environment
-    when its record names one (NavigationEnv, TerrainEnv), else :class:`DomainEnv`."""
+    when its record names one (NavigationEnv, TerrainEnv), else :class:`DomainEnv`; the class's
+    default problem and goal for those not named."""
     record = domain_record(domain)
+    map, goal = defaults_of(record, map, goal)
     factory = record.env
     if factory is None:
         return DomainEnv(record.name, map, goal, **kwargs)

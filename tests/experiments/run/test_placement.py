@@ -74,11 +74,11 @@ def test_apply_placement_points_every_experiment_at_placed_maps(tmp_path):
 @pytest.mark.parametrize("name", ["../ESCAPED", "../../ESCAPED", "/tmp/ESCAPED"])
 def test_a_placed_map_never_leaves_the_run_folder(tmp_path, monkeypatch, name):
     # the map parser refuses such names; this guard holds even for a map built in Python
-    import absprob.experiments.run.placement as placement
+    import absprob.domains.navigation.record as navigation  # the record's placement hook reads the map
     from absprob.support import files
 
     shipped = load_map("fv2006")
-    monkeypatch.setattr(placement, "load_map", lambda _: dataclasses.replace(shipped, name=name))
+    monkeypatch.setattr(navigation, "load_map", lambda _: dataclasses.replace(shipped, name=name))
     run = tmp_path / "run"
     before = sorted(p.name for p in tmp_path.iterdir())
     with pytest.raises(files.WriteError, match=f"refusing to write .*ESCAPED-placement3.map: it is outside the output folder {run / 'maps'}"):

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ...domains import domain_record
 from ...support import files
 from ...errors import ResultsError
 
@@ -26,7 +27,6 @@ from ..run.config import PAPER_LIBRARY_SIZES, config_toml, library_name
 from . import extra_methods
 from ..stats import readings
 from .figures import curves_figure, sizes_figure, source_count_figure
-from ...domains.navigation.map_figure import map_figure
 from ..stats.inference import hierarchical_mean
 from ..kinds import KINDS, Experiment
 from ..methods import paper_only
@@ -217,8 +217,9 @@ def write_report(run: RunSummary, out: str | Path, rliable: bool = True) -> Path
     claims, sections, numbers, evaluation = context.claims, context.sections, context.numbers, config.evaluation
     k = config.knowledge
     fig10_targets = list(config.fig10.targets) if "10" in config.experiments and config.fig10.map == k.map else []
-    maps = [map_figure(figures / "fig8_map.png", k.map, list(k.sources) + fig10_targets)] if config.domain == "navigation" else []
-    if "12" in config.experiments and maps:  # the pictures draw navigation maps (other classes have no picture)
+    map_figure = domain_record(config.domain).map_figure  # unset for a class without pictures of its problems
+    maps = [map_figure(figures / "fig8_map.png", k.map, list(k.sources) + fig10_targets)] if map_figure else []
+    if "12" in config.experiments and map_figure is not None:
         maps.append(map_figure(figures / "fig9_map.png", config.fig12.map, list(config.fig12.targets)))
     numbers["claims"] = [c.to_dict() for c in claims]
     files.atomic_write(out / "summary.json", json.dumps(numbers, indent=1, default=float) + "\n")

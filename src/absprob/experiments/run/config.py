@@ -591,7 +591,7 @@ def _check_domain(config: ReproductionConfig) -> None:
         domain_record(config.domain)
     except ParameterError as e:
         raise ParameterError(f"domain = {shown(config.domain)}: {e}") from None
-    if config.placement.seed is not None and config.domain != "navigation":
+    if config.placement.seed is not None and domain_record(config.domain).place_goals is None:
         raise ParameterError(f"placement.seed moves the goals of navigation maps; domain = {shown(config.domain)} "
                              "has none to move (leave placement.seed unset)")
 

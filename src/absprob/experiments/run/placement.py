@@ -21,9 +21,8 @@ from pathlib import Path
 
 
 from ...support import files
-from ...domains.navigation import load_map
-from ...domains.navigation.placement import placed_map_text
-from ...errors import ResultsError
+from ...domains import domain_record
+from ...errors import ParameterError, ResultsError
 from .config import ReproductionConfig
 
 MAP_FIELDS = ("knowledge", "fig10", "fig11", "fig12")
@@ -36,6 +35,9 @@ def apply_placement(config: ReproductionConfig, folder: str | Path) -> Reproduct
     seed, rule = config.placement.seed, config.placement.rule
     if seed is None:
         return config
+    place = domain_record(config.domain).place_goals
+    if place is None:  # refused when the configuration was checked
+        raise ParameterError(f"placement.seed: the domain class {config.domain!r} has no goal placement")
     folder = Path(folder) / "maps"
     files.make_folder(folder, ResultsError, "the placed maps' folder")
     paths: dict[str, str] = {}
@@ -44,10 +46,8 @@ def apply_placement(config: ReproductionConfig, folder: str | Path) -> Reproduct
     for key in (*MAP_FIELDS, *(name for name, d in declared.items() if hasattr(d.record, "map"))):
         section = declared[key].record if key in declared else getattr(config, key)
         if section.map not in paths:
-            navmap = load_map(section.map)
-            suffix = "" if rule == "rooms" else f"-{rule}"
-            path = files.inside(folder, folder / f"{navmap.name}-placement{seed}{suffix}.map")
-            text = placed_map_text(navmap, seed, rule)
+            name, text = place(section.map, seed, rule)
+            path = files.inside(folder, folder / name)
             if not os.path.lexists(path) or files.read_text(path, what="the placed map") != text:
                 files.atomic_write(path, text)
             paths[section.map] = str(path.resolve())
