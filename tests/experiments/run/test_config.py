@@ -257,3 +257,17 @@ def test_evaluation_windows_are_clipped_and_left_out_of_the_fingerprint():
     other = ReproductionConfig(evaluation=EvaluationConfig(windows=((1, 2000),), margin=0.5))
     assert other.fingerprint() == ReproductionConfig().fingerprint()
     assert e.resampling().resamples == 2000 and e.resampling().seed == 2014
+
+
+def test_the_knowledge_starts_from_the_planners_defaults():
+    from dataclasses import fields as fields_of
+
+    from absprob.experiments.run.config import KnowledgeConfig
+    from absprob.planning import AbsProbPIConfig
+
+    shared = {f.name for f in fields_of(AbsProbPIConfig)} & {f.name for f in fields_of(KnowledgeConfig)}
+    assert shared == {"epsilon", "max_iterations", "tolerance", "patience", "ties", "step", "gap_tolerance"}
+    assert KnowledgeConfig().planner_config() == AbsProbPIConfig()
+    assert KnowledgeConfig().planner() == {"epsilon": 0.05, "max_iterations": 200, "tolerance": 1e-9, "patience": 10}
+    changed = KnowledgeConfig(max_iterations=30, own_iterations=5, step="line-search")
+    assert changed.planner_config(own=True) == AbsProbPIConfig(max_iterations=5, step="line-search")

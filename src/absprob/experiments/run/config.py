@@ -28,7 +28,7 @@ from ...tasks.fallback_names import check_fallback
 from ...learning import LearningConfig
 from ...learning.config import DEFAULT_OMITTED, omitted_at_default
 from ...support.memo import memoize
-from ...planning.absprob_pi import STEPS, TIES
+from ...planning.absprob_pi import STEPS, TIES, AbsProbPIConfig
 from ..methods import (  # noqa: F401  (the method names, re-exported where they were always read)
     COUNT_BONUS,
     GENERALIZED,
@@ -68,6 +68,10 @@ PAPER_LIBRARY_SIZES = {0.0: 1, 0.25: 5, 0.5: 11, 1.0: 20}
 """|L0|, |L25|, |L50|, |L100| after 20 source tasks averaged over 4 orderings (paper §VI-C)."""
 
 
+PLANNER = AbsProbPIConfig()
+"""The planner's defaults: the AbsProb-PI settings of ``[knowledge]`` start from them."""
+
+
 @dataclass(frozen=True)
 class KnowledgeConfig:
     """Knowledge building on the source tasks (paper §VI-B)."""
@@ -82,13 +86,13 @@ class KnowledgeConfig:
     """δ of the libraries (L0, L25, L50, L100)."""
     existential: bool = False
     """The existential reading of abstract states (an option, docs/decisions.md); default object identity."""
-    epsilon: float = 0.05
+    epsilon: float = PLANNER.epsilon
     """ε of AbsProb-PI(-multiple)'s ε-greedy targets."""
-    max_iterations: int = 200
+    max_iterations: int = PLANNER.max_iterations
     """AbsProb-PI stopping rule: at most this many policy updates."""
-    tolerance: float = 1e-9
+    tolerance: float = PLANNER.tolerance
     """AbsProb-PI stopping rule: smallest improvement of Σ_j W_j that counts."""
-    patience: int = 10
+    patience: int = PLANNER.patience
     """AbsProb-PI stopping rule: iterations without improvement before stopping."""
     fallback: str = "uniform"
     """What a reused policy does in an abstract state it never saw: "uniform" (the paper's),
@@ -99,14 +103,14 @@ class KnowledgeConfig:
     """Iteration cap of the plans of LG's merge tests (an option, docs/decisions.md); the final
     groups are then planned again with ``max_iterations``. Unset: each test is the union's full
     plan, which is also the group's policy (LG's rule)."""
-    ties: str = "class-order"
+    ties: str = PLANNER.ties
     """AbsProb-PI's argmax tie rule: "class-order" (lowest abstract-action index) or "reverse"."""
     own_iterations: int | None = None
     """Iteration cap of each source's own AbsProb-PI policy (the libraries' members); unset:
     ``max_iterations``, as the generalized policy."""
-    step: str = "paper"
+    step: str = PLANNER.step
     """AbsProb-PI step rule: "paper" (ρ(i) = 1/(1+i)) or "line-search" (docs/planning.md)."""
-    gap_tolerance: float | None = None
+    gap_tolerance: float | None = PLANNER.gap_tolerance
     """AbsProb-PI stops when its Frank-Wolfe gap / Σ_j W_j falls below this (0: never); unset: the
     step rule's own default (1e-6 under "line-search", off under "paper")."""
 
@@ -148,13 +152,17 @@ class KnowledgeConfig:
             planner["max_iterations"] = self.own_iterations
         if test and self.group_test_iterations is not None:
             planner["max_iterations"] = self.group_test_iterations
-        if self.ties != TIES[0]:
+        if self.ties != PLANNER.ties:
             planner["ties"] = self.ties
-        if self.step != STEPS[0]:
+        if self.step != PLANNER.step:
             planner["step"] = self.step
         if self.gap_tolerance is not None:
             planner["gap_tolerance"] = self.gap_tolerance
         return planner
+
+    def planner_config(self, own: bool = False, test: bool = False) -> AbsProbPIConfig:
+        """The :class:`AbsProbPIConfig` of :meth:`planner`'s settings."""
+        return AbsProbPIConfig(**self.planner(own, test))
 
 
 @dataclass(frozen=True)
