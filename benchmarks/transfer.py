@@ -35,7 +35,7 @@ from absprob.planning import (
     optimal_values,
     plan_own_policies,
 )
-from absprob.planning.backoff import coverage, with_backoff
+from absprob.planning.fallback import coverage, with_backoff
 from absprob.planning.grouping import group_sources
 from absprob.tasks.compiled import Task, compile_task
 

@@ -1,5 +1,5 @@
 """docs/transfer.md's table of imported MiniGrid layouts agrees with its summary lines and
-with the prose beside it (the table is the output of benchmarks/bench_backoff.py --minigrid)."""
+with the prose beside it (the table is the output of benchmarks/bench_fallback.py --minigrid)."""
 
 from __future__ import annotations
 

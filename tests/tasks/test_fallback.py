@@ -13,7 +13,7 @@ from absprob.errors import AbsprobError, PolicyFileError
 from absprob.tasks.fallback import counterparts, existential_key, same_choices, same_situation, similarity
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import evaluate
-from absprob.planning.backoff import coverage, with_backoff
+from absprob.planning.fallback import coverage, with_backoff
 from absprob.tasks.policies import AbstractPolicy, load_library
 from absprob.relational.domain_class import ground_choices_of
 from absprob.tasks.compiled import Task, compile_task
@@ -116,7 +116,7 @@ def test_nearest_needs_the_same_choices_where_the_match_prefers():
 
 def test_nearest_lowers_no_target_of_a_generated_building():
     # building(150, seed=4): before the two checks, nearest lowered 4 of its 10 targets by more
-    # than 0.01 (by up to 0.09) below the uniform back-off (benchmarks/bench_backoff.py)
+    # than 0.01 (by up to 0.09) below the uniform back-off (benchmarks/bench_fallback.py)
     from absprob.domains.navigation.generate import building
     from absprob.planning import absprob_pi_multiple
 
@@ -209,7 +209,7 @@ def test_coverage_counts_and_shares():
 
 
 def test_existential_table_is_the_occupancy_weighted_mean():
-    from absprob.planning.backoff import existential_table, occupancy
+    from absprob.planning.fallback import existential_table, occupancy
 
     policy = AbstractPolicy.load(DATA / "policy_without_fallback_fields.json")
     sources = [compile_task(Task("fv2006", g)) for g in ("S1", "S2")]

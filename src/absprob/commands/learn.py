@@ -108,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     from ..learning import run_learning
     from ..learning.compiled_policies import check_policy
     from ..learning.warmup import prepare_kernels
-    from ..planning.backoff import coverage
+    from ..planning.fallback import coverage
     from ..planning.evaluation import evaluate_ground_policy, optimal_values
     from ..tasks.compiled import Task, compile_task
 

@@ -223,7 +223,7 @@ def _compile(args, names: list[str]) -> list[CompiledTask]:
 def run_plan(args) -> int:
     _check_budget(args)
     from ..planning.absprob_pi import absprob_pi, absprob_pi_multiple
-    from ..planning.backoff import with_backoff
+    from ..planning.fallback import with_backoff
     from ..planning.evaluation import optimal_values
 
     config = _config(args)
@@ -303,7 +303,7 @@ def run_library(args) -> int:
                              "policies, or 'show FILE' to list one)")
     _check_budget(args)
     from ..planning.absprob_pi import absprob_pi
-    from ..planning.backoff import with_backoff
+    from ..planning.fallback import with_backoff
     from ..planning.library import build_library, plan_own_policies
     from ..tasks.policies import save_library
 
@@ -347,7 +347,7 @@ def _groups(text: str) -> int | str:
 def run_generalized_library(args) -> int:
     _check_budget(args)
     from ..planning.absprob_pi import absprob_pi
-    from ..planning.backoff import with_backoff
+    from ..planning.fallback import with_backoff
     from ..planning.evaluation import evaluate
     from ..planning.grouping import group_sources
     from ..planning.library import plan_own_policies
@@ -456,7 +456,7 @@ def run_policy_show(args) -> int:
     check_compile(args)  # first of all: before the heavy imports and the map
     from ..domains.navigation import load_map
     from ..domains.navigation.pictures import policy_ascii, policy_png
-    from ..planning.backoff import coverage, unseen_states
+    from ..planning.fallback import coverage, unseen_states
     from ..planning.evaluation import evaluate, move_probabilities, optimal_values
     from ..tasks.compiled import Task, compile_task
 

@@ -18,7 +18,7 @@ __all__ = [
 ]
 from .absprob_pi import AbsProbPIConfig, PlanningResult, absprob_pi, absprob_pi_multiple
 from .library import LibraryEntry, LibraryResult, build_library, plan_own_policies
-from .backoff import Coverage, coverage, with_backoff
+from .fallback import Coverage, coverage, with_backoff
 from .grouping import GroupedLibrary, group_sources
 
 __all__ += [

@@ -7,7 +7,7 @@ options of a policy, ``fallback``:
   the conjunction: which patterns occur, not how often), when some seen abstract state has
   that reading. The distributions per existential reading are kept beside the policy
   (``AbstractPolicy.existential_table``), each the occupancy-weighted mean of the seen
-  abstract states that share it (built by :func:`absprob.planning.backoff.with_backoff`).
+  abstract states that share it (built by :func:`absprob.planning.fallback.with_backoff`).
 * ``"nearest"``: the distribution of the most similar seen abstract state whose abstract
   actions are exactly A_ab(σ), so it carries over one to one, action by action (abstract
   actions are named by their predicate), and in which every object of σ has a counterpart

@@ -26,7 +26,7 @@ from absprob.experiments.studies.population_stats import (
 from absprob.experiments.run.config import load_config
 from absprob.experiments.run.runner import compiled, parsed_policy, reproduce
 from absprob.experiments.run.store import CellResult
-from absprob.planning.backoff import coverage
+from absprob.planning.fallback import coverage
 
 FEW = Resampling(resamples=200, seed=3)
 

@@ -25,7 +25,7 @@ from ...learning.compiled_policies import assemble, policy_rows
 from ...support.memo import memoize
 from ...planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ...planning.evaluation import evaluate, ground_values, optimal_values
-from ...planning.backoff import with_backoff
+from ...planning.fallback import with_backoff
 from ...planning.library import library_entries
 from ...tasks.policies import AbstractPolicy
 from ...tasks.compiled import CompiledTask, Task, compile_task, file_stamp

@@ -16,7 +16,7 @@ equally since each has as many).
 Similarity, per building: the share of a target's expected discounted visits to non-goal
 states (C_π of the exact evaluation, from b0, under the generalized policy of all the sources,
 averaged over the orderings' policies) that fall in abstract states no source task has, which
-are those outside the generalized policy's table (``planning.backoff.coverage``); and
+are those outside the generalized policy's table (``planning.fallback.coverage``); and
 the cross-evaluation of the sources: the mean over sources i of the mean over the other
 sources j of W_j(π_i) / W*_j, π_i the own policy of source i.
 """
@@ -29,7 +29,7 @@ import numpy as np
 from scipy import stats
 
 from ...errors import ParameterError
-from ...planning.backoff import coverage
+from ...planning.fallback import coverage
 from ...planning.evaluation import evaluate, optimal_values
 from ..run.config import GENERALIZED, ReproductionConfig
 from ..stats.inference import Estimate, Resampling, bh_adjust, paired_difference

@@ -1,7 +1,7 @@
 """The back-off of unseen abstract states on buildings no policy saw: how often each fallback
 lowers W below the paper's uniform back-off, and by how much (the tables of docs/transfer.md).
 
-    PYTHONPATH=src python benchmarks/bench_backoff.py [--targets 10]
+    PYTHONPATH=src python benchmarks/bench_fallback.py [--targets 10]
 
 Knowledge: the generalized policy of fv2006's 20 sources (AbsProb-PI-multiple, defaults).
 Targets: the target goals of seeded generated buildings (domains/navigation/generate.py) of
@@ -12,7 +12,7 @@ below ``uniform`` and its largest drop. Then the same W/W* per target of the shi
 docs/transfer.md (newdomain, examples/maps/*), which the rule was not worked out on. About
 20 s on an idle machine.
 
-    PYTHONPATH=src python benchmarks/bench_backoff.py --minigrid [--targets 10]
+    PYTHONPATH=src python benchmarks/bench_fallback.py --minigrid [--targets 10]
 
 instead measures imported MiniGrid layouts (docs/minigrid.md; needs the extra
 ``absprob[minigrid]``): per layout of MINIGRID (chosen before the first run), MiniGrid's goal G
@@ -31,7 +31,7 @@ from absprob.domains.navigation.generate import building
 from absprob.tasks.fallback_names import FALLBACKS
 from absprob.domains.navigation import load_map
 from absprob.planning import absprob_pi_multiple, evaluate, optimal_values
-from absprob.planning.backoff import with_backoff
+from absprob.planning.fallback import with_backoff
 from absprob.tasks.compiled import Task, compile_task
 
 DEVELOPMENT = [(80, 0), (120, 1), (200, 2), (300, 3), (150, 4), (100, 5), (400, 6), (250, 7)]
