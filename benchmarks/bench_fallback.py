@@ -1,5 +1,5 @@
-"""The back-off of unseen abstract states on buildings no policy saw: how often each fallback
-lowers W below the paper's uniform back-off, and by how much (the tables of docs/transfer.md).
+"""The fallbacks of unseen abstract states on buildings no policy saw: how often each one
+lowers W below the paper's uniform fallback, and by how much (the tables of docs/transfer.md).
 
     PYTHONPATH=src python benchmarks/bench_fallback.py [--targets 10]
 
@@ -31,7 +31,7 @@ from absprob.domains.navigation.generate import building
 from absprob.tasks.fallback_names import FALLBACKS
 from absprob.domains.navigation import load_map
 from absprob.planning import absprob_pi_multiple, evaluate, optimal_values
-from absprob.planning.fallback import with_backoff
+from absprob.planning.fallback import with_fallback
 from absprob.tasks.compiled import Task, compile_task
 
 DEVELOPMENT = [(80, 0), (120, 1), (200, 2), (300, 3), (150, 4), (100, 5), (400, 6), (250, 7)]
@@ -56,7 +56,7 @@ def main() -> None:
     start = time.perf_counter()
     sources = [compile_task(Task("fv2006", f"S{i}")) for i in range(1, 21)]
     generalized = absprob_pi_multiple(sources).policy
-    policies = {fb: with_backoff(generalized, sources, fb) for fb in FALLBACKS}
+    policies = {fb: with_fallback(generalized, sources, fb) for fb in FALLBACKS}
     if args.minigrid:
         minigrid_table(policies, args.targets)
         print(f"\n{time.perf_counter() - start:.0f} s")

@@ -8,7 +8,7 @@ Knowledge: the 20 source tasks of fv2006 in file order (S1..S20): their own poli
 the buildings of examples/maps/.
 
 Table 1, exact (eq. 3): W/W* on every target of the uniform random policy, of the best single
-library member (the best of the 20 own policies on that target, paper's uniform back-off), and
+library member (the best of the 20 own policies on that target, paper's uniform fallback), and
 of the generalized policy under each fallback; with the coverage of the generalized policy.
 Table 2: PRQ-learning c_10 / c_100 / c_K of generalized, LG and L25 (mean over executions) for
 each fallback asked (default: uniform and nearest).
@@ -35,7 +35,7 @@ from absprob.planning import (
     optimal_values,
     plan_own_policies,
 )
-from absprob.planning.fallback import coverage, with_backoff
+from absprob.planning.fallback import coverage, with_fallback
 from absprob.planning.grouping import group_sources
 from absprob.tasks.compiled import Task, compile_task
 
@@ -77,14 +77,14 @@ def main() -> None:
     by_name = {t.name: t for t in sources}
     entered = [e.name for e in l25.entries if e.entered]
     sets = {
-        "generalized": lambda fb: [with_backoff(generalized, sources, fb)],
-        "LG": lambda fb: [with_backoff(p, [by_name[n] for n in g], fb) for p, g in zip(lg.policies, lg.groups)],
-        "L25": lambda fb: [with_backoff(p, [by_name[n]], fb) for p, n in zip(l25.policies, entered)],
+        "generalized": lambda fb: [with_fallback(generalized, sources, fb)],
+        "LG": lambda fb: [with_fallback(p, [by_name[n] for n in g], fb) for p, g in zip(lg.policies, lg.groups)],
+        "L25": lambda fb: [with_fallback(p, [by_name[n]], fb) for p, n in zip(l25.policies, entered)],
     }
     print(f"knowledge: 20 fv2006 sources; |L25| = {len(l25)}, LG: {len(lg)} groups {[len(g) for g in lg.groups]} "
           f"({time.perf_counter() - start:.1f} s)\n")
     tasks = list(targets())
-    gen = {fb: with_backoff(generalized, sources, fb) for fb in FALLBACKS}
+    gen = {fb: with_fallback(generalized, sources, fb) for fb in FALLBACKS}
 
     print("Table 1: W/W* (exact)")
     cols = ["random", "best member"] + [f"gen {fb}" for fb in FALLBACKS]

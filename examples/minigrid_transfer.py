@@ -4,7 +4,7 @@ episodes and scored by MiniGrid's own reward.
 
     PYTHONPATH=src python examples/minigrid_transfer.py --out docs/minigrid
 
-Knowledge: AbsProb-PI-multiple on the 20 sources of fv2006 (defaults, uniform back-off).
+Knowledge: AbsProb-PI-multiple on the 20 sources of fv2006 (defaults, uniform fallback).
 Per environment, method and seed: the layout of that seed, the agent seeded with it, episode k
 reset with seed k. Writes ``curves.csv`` (one row per episode), ``summary.csv`` and
 ``curves.png`` into ``--out``. Needs the extra ``absprob[minigrid]``; about 2 minutes on a

@@ -1,4 +1,4 @@
-"""The back-off for abstract states a policy never saw (docs/transfer.md)."""
+"""The fallback for abstract states a policy never saw (docs/transfer.md)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from absprob.errors import AbsprobError, PolicyFileError
 from absprob.tasks.fallback import counterparts, existential_key, same_choices, same_situation, similarity
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import evaluate
-from absprob.planning.fallback import coverage, with_backoff
+from absprob.planning.fallback import coverage, with_fallback
 from absprob.tasks.policies import AbstractPolicy, load_library
 from absprob.relational.domain_class import ground_choices_of
 from absprob.tasks.compiled import Task, compile_task
@@ -75,8 +75,8 @@ def test_nearest_never_drops_the_goal_atom():
     near = dist(goToDoorAppGoal=0.05, goToEmptyAppGoal=0.05, goToEmptyAwayGoal=0.9)
     policy = AbstractPolicy(NAV, {NEAR: near, FAR: near}, fallback="nearest")
     assert not same_situation(UNSEEN, NEAR) and same_situation(UNSEEN, WIDER)
-    assert policy.backoff().nearest(UNSEEN) is None
-    p, how = policy.backoff().resolve(UNSEEN)
+    assert policy.fallback_lookup().nearest(UNSEEN) is None
+    p, how = policy.fallback_lookup().resolve(UNSEEN)
     assert how == "uniform"
     np.testing.assert_array_equal(p, dist(**{a: 1 / 3 for a in THREE_ACTIONS}))
 
@@ -89,7 +89,7 @@ def test_nearest_picks_the_known_match_and_carries_its_distribution():
     from absprob.relational import AbstractState
 
     # NEAR (7/8) lacks nearGoal and ROOM (7/9) has no counterpart of X0: WIDER (8/10) it is
-    assert policy.backoff().nearest(UNSEEN) == WIDER
+    assert policy.fallback_lookup().nearest(UNSEEN) == WIDER
     assert similarity(UNSEEN, WIDER) == pytest.approx(8 / 10)
     # WIDER prefers the door, one ground action in both: carried as it is
     assert same_choices(NAV, UNSEEN, WIDER, door)
@@ -105,8 +105,8 @@ def test_nearest_needs_the_same_choices_where_the_match_prefers():
     away = dist(goToEmptyAwayGoal=0.9, goToDoorAppGoal=0.05, goToEmptyAppGoal=0.05)
     assert not same_choices(NAV, UNSEEN, WIDER, away)
     policy = AbstractPolicy(NAV, {WIDER: away}, fallback="nearest")
-    assert policy.backoff().nearest(UNSEEN) == WIDER
-    p, how = policy.backoff().resolve(UNSEEN)
+    assert policy.fallback_lookup().nearest(UNSEEN) == WIDER
+    p, how = policy.fallback_lookup().resolve(UNSEEN)
     assert how == "uniform"
     np.testing.assert_array_equal(p, dist(**{a: 1 / 3 for a in THREE_ACTIONS}))
     # a share at or below uniform (1/3) is no preference: its count may differ
@@ -116,13 +116,13 @@ def test_nearest_needs_the_same_choices_where_the_match_prefers():
 
 def test_nearest_lowers_no_target_of_a_generated_building():
     # building(150, seed=4): before the two checks, nearest lowered 4 of its 10 targets by more
-    # than 0.01 (by up to 0.09) below the uniform back-off (benchmarks/bench_fallback.py)
+    # than 0.01 (by up to 0.09) below the uniform fallback (benchmarks/bench_fallback.py)
     from absprob.domains.navigation.generate import building
     from absprob.planning import absprob_pi_multiple
 
     sources = [compile_task(Task("fv2006", f"S{i}")) for i in range(1, 21)]
     generalized = absprob_pi_multiple(sources).policy
-    nearest = with_backoff(generalized, sources, "nearest")
+    nearest = with_fallback(generalized, sources, "nearest")
     path = Path(__file__).parents[1] / "data" / "building150s4.map"
     assert path.read_text() == building(150, 4, sources=0, targets=10)
     gains = []
@@ -136,7 +136,7 @@ def test_nearest_lowers_no_target_of_a_generated_building():
 def test_nearest_needs_the_same_abstract_actions():
     only_empty = sigma("inCorridor(X0) & seeEmptySpace(X1) & closeGoal(X1) & seeEmptySpace(X2) & farGoal(X2)")
     policy = AbstractPolicy(NAV, {only_empty: dist(goToEmptyAppGoal=1.0)}, fallback="nearest")
-    p, how = policy.backoff().resolve(UNSEEN)
+    p, how = policy.fallback_lookup().resolve(UNSEEN)
     assert how == "uniform"
     np.testing.assert_array_equal(p, dist(**{a: 1 / 3 for a in THREE_ACTIONS}))
 
@@ -149,14 +149,14 @@ def test_existential_reading_of_an_unseen_state():
     assert e == existential_key(NAV, unseen) and len(e) == 3  # inRoom, seeEmptySpace, closeGoal
     p = dist(goToEmptyAppGoal=1.0)
     policy = AbstractPolicy(NAV, {seen: p}, fallback="existential", existential_table={e: p})
-    assert policy.backoff().resolve(unseen) == (pytest.approx(p), "existential")
+    assert policy.fallback_lookup().resolve(unseen) == (pytest.approx(p), "existential")
 
 
 def test_policy_file_round_trip_and_defaults_write_no_new_field(tmp_path):
     old = AbstractPolicy.load(DATA / "policy_without_fallback_fields.json")
     assert "fallback" not in old.to_dict() and "existential_policy" not in old.to_dict()
     sources = [compile_task(Task("fv2006", g)) for g in ("S1", "S2")]
-    backed = with_backoff(old, sources, "existential")
+    backed = with_fallback(old, sources, "existential")
     assert backed.existential_table and backed.fallback == "existential"
     backed.save(tmp_path / "p.json")
     again = AbstractPolicy.load(tmp_path / "p.json")

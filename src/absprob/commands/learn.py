@@ -67,7 +67,7 @@ def register(subparsers) -> None:
     source.add_argument("--policy", metavar="FILE", help="reuse one abstract policy (e.g. the generalized policy)")
     source.add_argument("--library", metavar="FILE", help="reuse a policy library (PRQ-learning chooses among them)")
     p.add_argument("--fallback", choices=FALLBACKS,
-                   help="back-off of the reused policies in abstract states they never saw (default: each file's)")
+                   help="fallback of the reused policies in abstract states they never saw (default: each file's)")
     p.add_argument("--executions", type=int, default=10, help="independent learning runs (default 10)")
     p.add_argument("--seed", type=int, default=0, help="seed of all executions (default 0)")
     p.add_argument("--threads", type=int, help="worker threads (default: all); results do not depend on it")

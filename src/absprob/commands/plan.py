@@ -93,7 +93,7 @@ def register(subparsers) -> None:
     show.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) of the task (default 0.95)")
     show.add_argument("--png", metavar="FILE", help="also write a PNG picture")
     show.add_argument("--fallback", choices=FALLBACKS,
-                      help="back-off in abstract states the policy never saw (default: the file's)")
+                      help="fallback in abstract states the policy never saw (default: the file's)")
     show.add_argument("--mark-unseen", action="store_true",
                       help="draw the cells whose abstract state the policy never saw as '?'")
     add_domain_options(show, domain=False)
@@ -223,7 +223,7 @@ def _compile(args, names: list[str]) -> list[CompiledTask]:
 def run_plan(args) -> int:
     _check_budget(args)
     from ..planning.absprob_pi import absprob_pi, absprob_pi_multiple
-    from ..planning.fallback import with_backoff
+    from ..planning.fallback import with_fallback
     from ..planning.evaluation import optimal_values
 
     config = _config(args)
@@ -238,7 +238,7 @@ def run_plan(args) -> int:
            if result.objective else "")
     if args.out:  # written first: what is computed is kept even if printing fails
         result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
-        with_backoff(result.policy, tasks, args.fallback).save(args.out)
+        with_fallback(result.policy, tasks, args.fallback).save(args.out)
     print(f"AbsProb-PI-multiple on {plural(len(tasks), 'source task')}: {why_stopped(result, config)}; "
           f"{seconds:.2f} s, sum of W = {result.objective:.6f}{gap}")
     print(f"{'task':<16} {'W generalized':>14} {'W own':>10} {'W*':>10}")
@@ -303,7 +303,7 @@ def run_library(args) -> int:
                              "policies, or 'show FILE' to list one)")
     _check_budget(args)
     from ..planning.absprob_pi import absprob_pi
-    from ..planning.fallback import with_backoff
+    from ..planning.fallback import with_fallback
     from ..planning.library import build_library, plan_own_policies
     from ..tasks.policies import save_library
 
@@ -318,7 +318,7 @@ def run_library(args) -> int:
     result = build_library(tasks, args.delta, own_policies=own)
     if args.out:  # written first: what is computed is kept even if printing fails
         by_name = {t.name: t for t in tasks}
-        kept = [with_backoff(p, [by_name[e.name]], args.fallback)
+        kept = [with_fallback(p, [by_name[e.name]], args.fallback)
                 for p, e in zip(result.policies, [e for e in result.entries if e.entered])]
         save_library(kept, args.out, delta=args.delta, map=str(args.map), order=names,
                      entered=[e.name for e in result.entries if e.entered])
@@ -347,7 +347,7 @@ def _groups(text: str) -> int | str:
 def run_generalized_library(args) -> int:
     _check_budget(args)
     from ..planning.absprob_pi import absprob_pi
-    from ..planning.fallback import with_backoff
+    from ..planning.fallback import with_fallback
     from ..planning.evaluation import evaluate
     from ..planning.grouping import group_sources
     from ..planning.library import plan_own_policies
@@ -369,7 +369,7 @@ def run_generalized_library(args) -> int:
     tests = None if args.test_iterations is None else dataclasses.replace(config, max_iterations=args.test_iterations)
     result = group_sources(tasks, groups, config, own_policies=own, test_config=tests)
     by_name = {t.name: t for t in tasks}
-    policies = [with_backoff(p, [by_name[n] for n in group], args.fallback)
+    policies = [with_fallback(p, [by_name[n] for n in group], args.fallback)
                 for p, group in zip(result.policies, result.groups)]
     if args.out:  # written first: what is computed is kept even if printing fails
         save_library(policies, args.out, kind="generalized", rule=result.rule, map=str(args.map), order=names,

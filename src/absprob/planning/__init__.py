@@ -18,7 +18,7 @@ __all__ = [
 ]
 from .absprob_pi import AbsProbPIConfig, PlanningResult, absprob_pi, absprob_pi_multiple
 from .library import LibraryEntry, LibraryResult, build_library, plan_own_policies
-from .fallback import Coverage, coverage, with_backoff
+from .fallback import Coverage, coverage, with_fallback
 from .grouping import GroupedLibrary, group_sources
 
 __all__ += [
@@ -26,4 +26,4 @@ __all__ += [
     "LibraryEntry", "LibraryResult", "build_library", "plan_own_policies",
 ]
 
-__all__ += ["Coverage", "coverage", "with_backoff", "GroupedLibrary", "group_sources"]
+__all__ += ["Coverage", "coverage", "with_fallback", "GroupedLibrary", "group_sources"]

@@ -1,6 +1,6 @@
-"""What planning keeps for the back-off of unseen abstract states, and how much a task needs it.
+"""What planning keeps for the fallback of unseen abstract states, and how much a task needs it.
 
-:func:`with_backoff` gives a planned policy a fallback (:mod:`absprob.tasks.fallback`) and what the
+:func:`with_fallback` gives a planned policy a fallback (:mod:`absprob.tasks.fallback`) and what the
 "existential" one looks up: for every existential reading of the seen abstract states, the
 mean of their distributions weighted by their discounted occupancy Σ_j Σ_{s ∈ S_σ} C_j(s) on
 the source tasks (the visits the planning itself weighed them by); readings the tasks never
@@ -55,7 +55,7 @@ def existential_table(policy: AbstractPolicy, tasks: Sequence[CompiledTask]) -> 
     return out
 
 
-def with_backoff(policy: AbstractPolicy, tasks: Sequence[CompiledTask], fallback: str) -> AbstractPolicy:
+def with_fallback(policy: AbstractPolicy, tasks: Sequence[CompiledTask], fallback: str) -> AbstractPolicy:
     """The policy with ``fallback`` and, unless it is "uniform", the existential table built
     from the source tasks it was planned on (kept in the file, so any fallback can be chosen
     later with the file alone)."""
@@ -99,9 +99,9 @@ def coverage(policy: AbstractPolicy, task: CompiledTask) -> Coverage:
     """The coverage of one task by one policy."""
     acting = ~task.terminal
     sids = np.unique(task.sigma[acting])
-    backoff = policy.backoff()
+    lookup = policy.fallback_lookup()
     unseen = [int(s) for s in sids if task.registry.state(int(s)).key not in policy.table]
-    how = [backoff.resolve(task.registry.state(s).key)[1] for s in unseen]
+    how = [lookup.resolve(task.registry.state(s).key)[1] for s in unseen]
     C = evaluate(task, policy).C
     mask = unseen_states(policy, task)
     total = C[acting].sum()

@@ -1,5 +1,5 @@
 """The compiled-task layer: a task compiled into arrays (:mod:`.compiled`), the stochastic abstract
-policies and libraries over its abstract states (:mod:`.policies`) and their back-off for abstract
+policies and libraries over its abstract states (:mod:`.policies`) and their fallback for abstract
 states never seen (:mod:`.fallback`). It may import ``relational``, ``domains`` and ``support``.
 
 ``from absprob.tasks import Task, compile_task`` reads the compiled layer's names from here; they

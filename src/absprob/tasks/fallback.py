@@ -1,4 +1,4 @@
-"""What a policy does in an abstract state it never saw: the back-off (docs/transfer.md).
+"""What a policy does in an abstract state it never saw: the fallback (docs/transfer.md).
 
 The paper acts uniformly over A_ab(σ) there. Two better guesses are offered as
 options of a policy, ``fallback``:
@@ -7,7 +7,7 @@ options of a policy, ``fallback``:
   the conjunction: which patterns occur, not how often), when some seen abstract state has
   that reading. The distributions per existential reading are kept beside the policy
   (``AbstractPolicy.existential_table``), each the occupancy-weighted mean of the seen
-  abstract states that share it (built by :func:`absprob.planning.fallback.with_backoff`).
+  abstract states that share it (built by :func:`absprob.planning.fallback.with_fallback`).
 * ``"nearest"``: the distribution of the most similar seen abstract state whose abstract
   actions are exactly A_ab(σ), so it carries over one to one, action by action (abstract
   actions are named by their predicate), and in which every object of σ has a counterpart
@@ -133,7 +133,7 @@ def _carried(p: np.ndarray, available: np.ndarray) -> np.ndarray | None:
     return q / total if total > 0 else None
 
 
-class Backoff:
+class FallbackLookup:
     """Resolves unseen abstract states for one policy (cached: a policy meets the same unseen
     states task after task)."""
 

@@ -11,7 +11,7 @@ File format (JSON, documented in docs/policy-format.md)::
      "policy": {"<abstract state>": {"<abstract action>": p, ...}, ...},
      "metadata": {...}}
 
-with two optional fields of the back-off: ``"fallback"`` (absent: ``"uniform"``) and
+with two optional fields of the fallback: ``"fallback"`` (absent: ``"uniform"``) and
 ``"existential_policy"`` (same shape as ``"policy"``, keyed by existential readings).
 
 A library is ``{"format": "absprob-library", "version": 1, "policies": [<policy>, ...],
@@ -31,7 +31,7 @@ import numpy as np
 from ..support import files
 from ..support.checks import cut, shown
 from ..errors import AbsprobError, PolicyFileError
-from .fallback import Backoff
+from .fallback import FallbackLookup
 from .fallback_names import FALLBACKS, check_fallback
 from ..relational import AbstractState, DomainClass, conjunction, is_variable
 from ..relational.domain_class import abstract_actions_of
@@ -70,17 +70,17 @@ class AbstractPolicy:
     def __post_init__(self) -> None:
         check_fallback(self.fallback)
 
-    def backoff(self) -> Backoff:
+    def fallback_lookup(self) -> FallbackLookup:
         """The lookup of unseen abstract states (built once per table and fallback)."""
         stamp = (self.fallback, len(self.table), len(self.existential_table))
-        cached = getattr(self, "_backoff", None)
+        cached = getattr(self, "_fallback_lookup", None)
         if cached is None or cached[0] != stamp:
-            cached = (stamp, Backoff(self.domain_class, self.table, self.existential_table, self.fallback, self.existential))
-            self._backoff = cached
+            cached = (stamp, FallbackLookup(self.domain_class, self.table, self.existential_table, self.fallback, self.existential))
+            self._fallback_lookup = cached
         return cached[1]
 
     def with_fallback(self, fallback: str) -> "AbstractPolicy":
-        """The same policy with another back-off for unseen abstract states."""
+        """The same policy with another fallback for unseen abstract states (its existential table kept)."""
         return AbstractPolicy(self.domain_class, self.table, self.existential, dict(self.metadata), fallback,
                               self.existential_table)
 
@@ -106,13 +106,13 @@ class AbstractPolicy:
 
     def probabilities(self, sigma: AbstractState) -> np.ndarray:
         """π_ab(σ, ·); for a σ never seen, the policy's fallback (default uniform over A_ab(σ))."""
-        return self.backoff().resolve(sigma.key)[0]
+        return self.fallback_lookup().resolve(sigma.key)[0]
 
     # -- arrays over a registry ------------------------------------------------------------
 
     def to_matrix(self, registry: AbstractRegistry, needed: Iterable[int] | None = None) -> np.ndarray:
-        """[n_abstract_states, n_abstract_actions]; unseen σ uniform over A_ab(σ), or backed off
-        by the policy's fallback (only in the rows ``needed``, default all: a back-off costs)."""
+        """[n_abstract_states, n_abstract_actions]; unseen σ uniform over A_ab(σ), or what the
+        policy's fallback finds (only in the rows ``needed``, default all: a fallback lookup costs)."""
         self._check_registry(registry)
         mask = registry.action_mask()
         counts = mask.sum(axis=1, keepdims=True)
@@ -122,11 +122,11 @@ class AbstractPolicy:
             if sid is not None and sid < len(matrix):  # a state another thread added since the mask
                 matrix[sid] = p
         if self.fallback != "uniform":
-            backoff = self.backoff()
+            lookup = self.fallback_lookup()
             for sid in range(len(registry)) if needed is None else needed:
                 key = registry.state(int(sid)).key
                 if key not in self.table:
-                    matrix[int(sid)] = backoff.resolve(key)[0]
+                    matrix[int(sid)] = lookup.resolve(key)[0]
         return matrix
 
     @classmethod

@@ -25,7 +25,7 @@ from ...learning.compiled_policies import assemble, policy_rows
 from ...support.memo import memoize
 from ...planning.absprob_pi import AbsProbPIConfig, absprob_pi, absprob_pi_multiple
 from ...planning.evaluation import evaluate, ground_values, optimal_values
-from ...planning.fallback import with_backoff
+from ...planning.fallback import with_fallback
 from ...planning.library import library_entries
 from ...tasks.policies import AbstractPolicy
 from ...tasks.compiled import CompiledTask, Task, compile_task, file_stamp
@@ -63,7 +63,7 @@ def plan_job(label: tuple, map_name: str, goals: tuple[str, ...], gamma: float, 
     tasks = [compiled(map_name, g, gamma, existential, domain) for g in goals]
     config = AbsProbPIConfig(**planner)
     result = absprob_pi(tasks[0], config) if len(tasks) == 1 else absprob_pi_multiple(tasks, config)
-    policy = result.policy if fallback == "uniform" else with_backoff(result.policy, tasks, fallback)
+    policy = result.policy if fallback == "uniform" else with_fallback(result.policy, tasks, fallback)
     return label, policy.to_dict()
 
 
@@ -268,7 +268,7 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     for (method, o, n), (groups, policies) in grouped.items():
         policies = [knowledge.own[g[0]] if p is None else p for g, p in zip(groups, policies)]
         if k.fallback != "uniform":
-            policies = [with_backoff(parsed_policy(p), [compiled(k.map, s, gamma, k.existential, domain) for s in g],
+            policies = [with_fallback(parsed_policy(p), [compiled(k.map, s, gamma, k.existential, domain) for s in g],
                                      k.fallback).to_dict() for g, p in zip(groups, policies)]
         payload = {"groups": [[_task_name(k.map, s, gamma, domain) for s in g] for g in groups], "policies": policies}
         knowledge.grouped[(method, o, n)] = payload
