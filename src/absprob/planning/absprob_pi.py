@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -149,94 +149,35 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
     if iteration not in ITERATIONS:
         raise ParameterError(f"iteration = {iteration!r} is not a planner iteration (known: {', '.join(ITERATIONS)})")
     tasks = _check_tasks(tasks)
-    registry = tasks[0].registry
-    mask = registry.action_mask()
-    epsilon = config.epsilon
-    gap_tolerance = config.gap_tolerance
-    if gap_tolerance is None:
-        gap_tolerance = LINE_SEARCH_GAP_TOLERANCE if config.step == "line-search" else 0.0
+    sources = _Sources(tasks, config, iteration)
+    gap_tolerance = _gap_tolerance(config)
 
     # π ← uniform over A_ab(σ) for every σ
-    pi = epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
+    pi = epsilon_greedy(sources.mask, np.zeros(len(sources.mask), dtype=int), 1.0)
+    if sources.batch is not None and _one_call(sources.batch, config, gap_tolerance):
+        return _paper_rule_compiled(tasks, config, sources.batch, pi, sources.mask, sources.soft, sources.acting)
 
-    # π_{α,ε} of every row for a given α*: its ε/k part is the same in every iteration
-    actions = mask.sum(axis=1, keepdims=True)
-    soft = np.divide(epsilon * mask, actions, out=np.zeros(mask.shape), where=actions > 0)
-    acting = np.flatnonzero(actions[:, 0] > 0)
-
-    def targets(alpha_star: np.ndarray) -> np.ndarray:  # epsilon_greedy(mask, alpha_star, epsilon), bit for bit
-        target = soft.copy()
-        target[acting, alpha_star[acting]] += 1.0 - epsilon
-        return target
-
-    batch = TaskBatch(tasks) if iteration == "compiled" else None
-    fuse = epsilon if config.step == "paper" else None  # the paper rule takes the gradient of every evaluation
-
-    def evaluate_all(pi: np.ndarray) -> list[Evaluation]:  # V_j, C_j for each task
-        if batch is not None:
-            return batch.evaluate(pi, fuse)
-        return [evaluate_matrix(t, pi) for t in tasks]
-
-    def ascent(evaluations: list[Evaluation]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
-        # G ← Σ_j G_j, each G_j(σ, α) = Σ_{s ∈ S_σ} C_j(s) Δ_j^α(s)
-        if batch is not None:
-            G, occupancy = batch.gradient(pi, evaluations, epsilon)
-        else:
-            G = np.zeros(mask.shape)
-            occupancy = np.zeros(len(mask))
-            for task, evaluation in zip(tasks, evaluations):
-                G_j, occupancy_j = gradient(task, pi, evaluation, epsilon)
-                G += G_j
-                occupancy += occupancy_j
-        # for each σ with any occupancy: α*(σ) = argmax_α G(σ, α) (first in class order on ties,
-        # or last with ties="reverse")
-        visited = occupancy > 0
-        scores = np.where(mask, G, -np.inf)
-        if config.ties == "reverse":
-            alpha_star = scores.shape[1] - 1 - np.argmax(scores[:, ::-1], axis=1)
-        else:
-            alpha_star = np.argmax(scores, axis=1)
-        target = targets(alpha_star)
-        # the derivative towards the targets; summed exactly, so it does not depend on the order of
-        # the registry's ids (which follows the order tasks were compiled in, process by process)
-        gap = math.fsum(G[visited, alpha_star[visited]])
-        return visited, target, G, gap, occupancy
-
-    if batch is not None and config.step == "paper" and gap_tolerance == 0 and batch.fused_loop():
-        return _paper_rule_compiled(tasks, config, batch, pi, mask, soft, acting)
-
-    evaluations = evaluate_all(pi)
-    trace = [sum(e.W for e in evaluations)]
+    evaluations = sources.evaluate(pi)
+    trace = [_total(evaluations)]
     best, since_best, converged, i, stop = trace[0], 0, False, 0, "iterations"
-    visited, target, G, gap, occupancy = ascent(evaluations)
-    search = TrustRegion(tasks, mask, epsilon)
+    ascent = sources.ascent(pi, evaluations)  # G ← Σ_j G_j; α*(σ) ← argmax_α G(σ, α)
+    search = TrustRegion(tasks, sources.mask, config.epsilon)
     while i < config.max_iterations:
-        if gap_tolerance > 0 and gap <= gap_tolerance * abs(trace[-1]):  # Frank-Wolfe gap stop (off by default under "paper")
+        if gap_tolerance > 0 and ascent.gap <= gap_tolerance * abs(trace[-1]):  # Frank-Wolfe gap stop (off by default under "paper")
             converged, stop = True, "gap"
             break
         if config.step == "paper":
             # π(σ) ← (1 - ρ(i)) π(σ) + ρ(i) π_{α*(σ),ε}(σ),  ρ(i) = 1/(1+i)
-            rho = 1.0 / (1.0 + i)
-            pi[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
-            evaluations = evaluate_all(pi)
+            pi = _paper_step(pi, ascent, i)
+            evaluations = sources.evaluate(pi)
         else:
-            moved = False
-            if i < PAPER_WARMUP:  # the paper's step, taken only if it raises Σ_j W_j
-                rho = 1.0 / (1.0 + i)
-                candidate = pi.copy()
-                candidate[visited] = (1.0 - rho) * pi[visited] + rho * target[visited]
-                candidate_evaluations = evaluate_all(candidate)
-                if sum(e.W for e in candidate_evaluations) > trace[-1]:
-                    pi, evaluations, moved = candidate, candidate_evaluations, True
-            if not moved:
-                # a Levenberg-Marquardt step on the ε-soft simplices, damped until Σ_j W_j rises
-                pi, evaluations, moved = search.move(pi, evaluations, G, occupancy, visited, evaluate_all)
+            pi, evaluations, moved = _line_search_step(sources, search, i, pi, evaluations, ascent, trace[-1])
             if not moved:  # no damped step raises Σ_j W_j: π is stationary to machine precision
                 converged, stop = True, "stationary"
                 break
         i += 1
-        trace.append(sum(e.W for e in evaluations))
-        visited, target, G, gap, occupancy = ascent(evaluations)
+        trace.append(_total(evaluations))
+        ascent = sources.ascent(pi, evaluations)
         # stopping rule: no improvement above the tolerance over `patience` iterations
         if trace[-1] > best + config.tolerance:
             best, since_best = trace[-1], 0
@@ -246,7 +187,124 @@ def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig =
                 converged, stop = True, "patience"
                 break
 
-    return _result(tasks, config, pi, trace, i, converged, tuple(e.W for e in evaluations), gap, stop)
+    return _result(tasks, config, pi, trace, i, converged, tuple(e.W for e in evaluations), ascent.gap, stop)
+
+
+def _gap_tolerance(config: AbsProbPIConfig) -> float:
+    """The gap stop in force: the configured one, else 1e-6 under "line-search" and off (0)
+    under "paper"."""
+    if config.gap_tolerance is not None:
+        return config.gap_tolerance
+    return LINE_SEARCH_GAP_TOLERANCE if config.step == "line-search" else 0.0
+
+
+def _one_call(batch: TaskBatch, config: AbsProbPIConfig, gap_tolerance: float) -> bool:
+    """Whether the whole run is one compiled call (:func:`_paper_rule_compiled`): the paper rule
+    with no gap stop, on tasks the batch can run end to end."""
+    return config.step == "paper" and gap_tolerance == 0 and batch.fused_loop()
+
+
+def _total(evaluations: Sequence[Evaluation]) -> float:
+    """Σ_j W_j."""
+    return sum(e.W for e in evaluations)
+
+
+class _Ascent(NamedTuple):
+    """The direction of one update at a policy π (module docstring)."""
+
+    G: np.ndarray
+    """Σ_j G_j(σ, α) [n_sigma, n_alpha]."""
+    occupancy: np.ndarray
+    """Σ_j Σ_{s ∈ S_σ, s not terminal} C_j(s) per σ."""
+    visited: np.ndarray
+    """The σ with any occupancy: the rows an update moves."""
+    target: np.ndarray
+    """π_{α*(σ),ε}(σ) for every σ."""
+    gap: float
+    """The Frank-Wolfe gap Σ_{visited σ} G(σ, α*(σ))."""
+
+
+class _Sources:
+    """The source tasks as AbsProb-PI-multiple iterates over them: their evaluations and the
+    ascent direction at a policy, in one compiled call per iteration (planning.batch) or task by
+    task from Python."""
+
+    def __init__(self, tasks: list[CompiledTask], config: AbsProbPIConfig, iteration: str):
+        self.tasks = tasks
+        self.mask = tasks[0].registry.action_mask()
+        self.epsilon = config.epsilon
+        self.reverse = config.ties == "reverse"
+        # π_{α,ε} of every row for a given α*: its ε/k part is the same in every iteration
+        actions = self.mask.sum(axis=1, keepdims=True)
+        self.soft = np.divide(self.epsilon * self.mask, actions, out=np.zeros(self.mask.shape), where=actions > 0)
+        self.acting = np.flatnonzero(actions[:, 0] > 0)
+        self.batch = TaskBatch(tasks) if iteration == "compiled" else None
+        self.fuse = self.epsilon if config.step == "paper" else None  # the paper rule takes the gradient of every evaluation
+
+    def evaluate(self, pi: np.ndarray) -> list[Evaluation]:
+        """V_j, C_j, W_j of π for each task."""
+        if self.batch is not None:
+            return self.batch.evaluate(pi, self.fuse)
+        return [evaluate_matrix(t, pi) for t in self.tasks]
+
+    def ascent(self, pi: np.ndarray, evaluations: list[Evaluation]) -> _Ascent:
+        """G, α* and the ε-greedy targets at π, whose evaluations these are."""
+        # G ← Σ_j G_j, each G_j(σ, α) = Σ_{s ∈ S_σ} C_j(s) Δ_j^α(s)
+        G, occupancy = self._gradient(pi, evaluations)
+        # for each σ with any occupancy: α*(σ) = argmax_α G(σ, α) (first in class order on ties,
+        # or last with ties="reverse")
+        visited = occupancy > 0
+        scores = np.where(self.mask, G, -np.inf)
+        if self.reverse:
+            alpha_star = scores.shape[1] - 1 - np.argmax(scores[:, ::-1], axis=1)
+        else:
+            alpha_star = np.argmax(scores, axis=1)
+        target = self._targets(alpha_star)
+        # the derivative towards the targets; summed exactly, so it does not depend on the order of
+        # the registry's ids (which follows the order tasks were compiled in, process by process)
+        gap = math.fsum(G[visited, alpha_star[visited]])
+        return _Ascent(G, occupancy, visited, target, gap)
+
+    def _gradient(self, pi: np.ndarray, evaluations: list[Evaluation]) -> tuple[np.ndarray, np.ndarray]:
+        """Σ_j G_j and Σ_j occupancy_j, added in task order."""
+        if self.batch is not None:
+            return self.batch.gradient(pi, evaluations, self.epsilon)
+        G = np.zeros(self.mask.shape)
+        occupancy = np.zeros(len(self.mask))
+        for task, evaluation in zip(self.tasks, evaluations):
+            G_j, occupancy_j = gradient(task, pi, evaluation, self.epsilon)
+            G += G_j
+            occupancy += occupancy_j
+        return G, occupancy
+
+    def _targets(self, alpha_star: np.ndarray) -> np.ndarray:
+        """epsilon_greedy(mask, alpha_star, epsilon), bit for bit."""
+        target = self.soft.copy()
+        target[self.acting, alpha_star[self.acting]] += 1.0 - self.epsilon
+        return target
+
+
+def _paper_step(pi: np.ndarray, ascent: _Ascent, i: int) -> np.ndarray:
+    """The paper's update (a new matrix): π(σ) ← (1 - ρ(i)) π(σ) + ρ(i) π_{α*(σ),ε}(σ) in the
+    visited σ, ρ(i) = 1/(1+i)."""
+    rho = 1.0 / (1.0 + i)
+    visited = ascent.visited
+    moved = pi.copy()
+    moved[visited] = (1.0 - rho) * pi[visited] + rho * ascent.target[visited]
+    return moved
+
+
+def _line_search_step(sources: _Sources, search: TrustRegion, i: int, pi: np.ndarray, evaluations: list[Evaluation],
+                      ascent: _Ascent, objective: float) -> tuple[np.ndarray, list[Evaluation], bool]:
+    """One "line-search" update from π (whose Σ_j W_j is ``objective``): (π', its evaluations,
+    moved), moved = False when no step raises Σ_j W_j."""
+    if i < PAPER_WARMUP:  # the paper's step, taken only if it raises Σ_j W_j
+        candidate = _paper_step(pi, ascent, i)
+        candidate_evaluations = sources.evaluate(candidate)
+        if _total(candidate_evaluations) > objective:
+            return candidate, candidate_evaluations, True
+    # a Levenberg-Marquardt step on the ε-soft simplices, damped until Σ_j W_j rises
+    return search.move(pi, evaluations, ascent.G, ascent.occupancy, ascent.visited, sources.evaluate)
 
 
 def _result(tasks: list[CompiledTask], config: AbsProbPIConfig, pi: np.ndarray, trace: Sequence[float], i: int,
