@@ -16,7 +16,7 @@ import threading
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING, Any, Hashable
+from typing import TYPE_CHECKING, Any, Hashable, NamedTuple
 
 import numpy as np
 
@@ -261,14 +261,59 @@ def compile_model(
 
 def _compile_model(model: GroundModel, gamma: float, existential: bool, registry: AbstractRegistry | None) -> CompiledTask:
     check_range("gamma", gamma, 0.0, 1.0, low_open=True, high_open=True)
+    registry = _registry_of(model, existential, registry)
+    sigma, entries, avail = _abstract_states(model, registry, existential)
+    T = _transitions(model, avail)
+    terminal = np.zeros(model.n_states, dtype=bool)
+    terminal[list(model.goals)] = True
+    return CompiledTask(
+        name=model.name,
+        domain_class=model.domain_class,
+        gamma=float(gamma),
+        model=model,
+        registry=registry,
+        labels=model.labels,
+        R=terminal.astype(np.float64),
+        b0=_start_distribution(model, terminal),
+        terminal=terminal,
+        avail=avail,
+        T=T,
+        sigma=sigma,
+        alpha_ptr=entries.alpha_ptr,
+        alpha_id=entries.alpha_id,
+        ground_ptr=entries.ground_ptr,
+        ground_move=entries.ground_move,
+    )
+
+
+def _registry_of(model: GroundModel, existential: bool, registry: AbstractRegistry | None) -> AbstractRegistry:
+    """The registry given, checked to be of the model's domain class and reading; else the
+    process-wide one."""
     dc = model.domain_class
     if registry is None:
-        registry = default_registry(dc, existential)
-    elif registry.domain_class != dc or registry.existential != existential:
+        return default_registry(dc, existential)
+    if registry.domain_class != dc or registry.existential != existential:
         raise ParameterError(
             f"registry is for domain class {registry.domain_class.name!r} (existential={registry.existential}), "
             f"task {model.name} needs {dc.name!r} (existential={existential})"
         )
+    return registry
+
+
+class _Entries(NamedTuple):
+    """The (s, α) entries of a task as flat int32 arrays (see :class:`CompiledTask`)."""
+
+    alpha_ptr: np.ndarray
+    alpha_id: np.ndarray
+    ground_ptr: np.ndarray
+    ground_move: np.ndarray
+
+
+def _abstract_states(model: GroundModel, registry: AbstractRegistry,
+                     existential: bool) -> tuple[np.ndarray, _Entries, np.ndarray]:
+    """Every ground state checked against B and abstracted: ξ(s) as a registry id, the
+    entries of A_α(s), and which moves are available where (bool [S, M])."""
+    dc = model.domain_class
     S, M = model.n_states, len(dc.moves)
     predicates = dc.action_predicates
     sigma = np.empty(S, dtype=np.int32)
@@ -304,6 +349,16 @@ def _compile_model(model: GroundModel, gamma: float, existential: bool, registry
         alpha_ptr.append(len(alpha_id))
         for _, m in acts:
             avail[s, m] = True
+    entries = _Entries(*(np.asarray(x, dtype=np.int32) for x in (alpha_ptr, alpha_id, ground_ptr, ground_move)))
+    return sigma, entries, avail
+
+
+def _transitions(model: GroundModel, avail: np.ndarray) -> "sp.csr_matrix":
+    """T [S*M, S]: row s*M + m the outcomes of move m in s, empty in goal states and for
+    unavailable moves; every available move of a non-goal state has outcomes summing to 1,
+    and only available moves have any."""
+    dc = model.domain_class
+    S, M = model.n_states, len(dc.moves)
     rows, cols, vals = [], [], []
     goals = set(model.goals)
     for s in range(S):
@@ -330,40 +385,27 @@ def _compile_model(model: GroundModel, gamma: float, existential: bool, registry
 
     T = sp.csr_matrix((vals, (rows, cols)), shape=(S * M, S))
     T.sum_duplicates()
-    terminal = np.zeros(S, dtype=bool)
-    terminal[list(goals)] = True
-    R = terminal.astype(np.float64)
+    return T
+
+
+def _start_distribution(model: GroundModel, terminal: np.ndarray) -> np.ndarray:
+    """b0: the model's, checked to be a distribution off the goals; else uniform over the
+    non-goal states."""
+    S = model.n_states
     if model.b0 is None:
         b0 = (~terminal).astype(np.float64)
         if not b0.any():
             raise AbsprobError(f"task {model.name} has no non-goal state: b0 is uniform over the "
                                f"non-goal states, so there is nowhere to start (the map needs a cell besides the goal)")
         b0 /= b0.sum()
-    else:
-        b0 = np.asarray(model.b0, dtype=np.float64)
-        if b0.shape != (S,) or not np.all(np.isfinite(b0)) or (b0 < 0).any() or abs(b0.sum() - 1.0) > 1e-9:
-            raise AbsprobError(f"{model.name}: b0 must be {S} non-negative probabilities summing to 1, "
-                               f"got shape {b0.shape} summing to {b0.sum() if b0.size else 0}")
-        if (b0[terminal] > 0).any():
-            raise AbsprobError(f"{model.name}: b0 puts probability on a goal state, where an episode is empty")
-    return CompiledTask(
-        name=model.name,
-        domain_class=dc,
-        gamma=float(gamma),
-        model=model,
-        registry=registry,
-        labels=model.labels,
-        R=R,
-        b0=b0,
-        terminal=terminal,
-        avail=avail,
-        T=T,
-        sigma=sigma,
-        alpha_ptr=np.asarray(alpha_ptr, dtype=np.int32),
-        alpha_id=np.asarray(alpha_id, dtype=np.int32),
-        ground_ptr=np.asarray(ground_ptr, dtype=np.int32),
-        ground_move=np.asarray(ground_move, dtype=np.int32),
-    )
+        return b0
+    b0 = np.asarray(model.b0, dtype=np.float64)
+    if b0.shape != (S,) or not np.all(np.isfinite(b0)) or (b0 < 0).any() or abs(b0.sum() - 1.0) > 1e-9:
+        raise AbsprobError(f"{model.name}: b0 must be {S} non-negative probabilities summing to 1, "
+                           f"got shape {b0.shape} summing to {b0.sum() if b0.size else 0}")
+    if (b0[terminal] > 0).any():
+        raise AbsprobError(f"{model.name}: b0 puts probability on a goal state, where an episode is empty")
+    return b0
 
 
 @memoize(maxsize=64)
