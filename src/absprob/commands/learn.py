@@ -17,7 +17,7 @@ import os
 import time
 from dataclasses import asdict, fields
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 from ..support import files
 from ..support.checks import LIMITS as RANGES
@@ -31,6 +31,8 @@ if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast 
     import numpy as np
 
     from ..learning import LearningResult
+    from ..planning.fallback import Coverage
+    from ..tasks.compiled import CompiledTask
     from ..tasks.policies import AbstractPolicy
 
 ORDER = 40
@@ -89,35 +91,60 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     check_options(args, LIMITS)
     check_memory(args.executions * args.episodes * BYTES_PER_EPISODE, f"--executions {args.executions} x --episodes {args.episodes}")
-    from ..domains.navigation.recorded_map import map_for
-
-    args.domain = chosen_domain(args)  # a policy of another class than the task's is refused below
-    if args.domain == "navigation":
-        args.map, origin = map_for(args.map, args.policy or args.library)  # the policy's own map by default
-        check_compile(args, extra_bytes=args.executions * args.episodes * BYTES_PER_EPISODE,
-                      extra_per_cell=args.executions * 4 * 8)  # first of all; 4 moves: a Q table per execution, as below
-    else:  # another class's problems: no map file to weigh, a name its loader reads
-        args.map, origin = _class_map(args)
-    map_note = {"given": "", "default": " (the default map; choose another with --map)",
-                "recorded": f" (the map {args.policy or args.library} was planned on; choose another with --map)"}[origin]
-    import dataclasses
-
-    import numpy as np
-
-    from ..experiments.stats.statistics import cumulative_average, mean_ci
-    from ..learning import run_learning
-    from ..learning.compiled_policies import check_policy
-    from ..learning.warmup import prepare_kernels
-    from ..planning.fallback import coverage
-    from ..planning.evaluation import evaluate_ground_policy, optimal_values
-    from ..tasks.compiled import Task, compile_task
-
+    map_note = _choose_map(args)
     # at most every episode runs its whole horizon; the executions spread over the threads
     workers = min(args.executions, args.threads or os.cpu_count() or 1)
     check_work(args.executions * args.episodes * args.horizon * STEP_SECONDS,
                f"--executions {args.executions} x --episodes {args.episodes} x --horizon {args.horizon}",
                args.allow_long, workers)
     config = LearningConfig(**{f.name: getattr(args, f.name) for f in fields(LearningConfig)})
+    _check_outputs(args)
+    policies, source = _policies(args)
+    if args.fallback:
+        policies = [p.with_fallback(args.fallback) for p in policies]
+    task, covered = _target_task(args, config, policies)
+    result, seconds = _learn(task, policies, config, args)
+    scores = _scores(task, result)
+    if args.save:
+        _save(args.save, result, scores, source)
+    if args.png:
+        _plot(args.png, scores.c, scores.W_star / task.gamma, f"{task.name}: {source}", args.executions, task.gamma)
+    if args.json:
+        print(json.dumps(_summary(scores, config.episodes, policies, covered)))
+        return 0
+    print(f"task {task.name}: map {args.map}{map_note}, goal {args.goal}")
+    print(f"{source}; {_plural(args.executions, 'execution')} x {_plural(config.episodes, 'episode')}, seed {args.seed}")
+    for k, (policy, line) in enumerate(zip(policies, covered)):
+        print(f"{_member(k, policy) + ': ' if len(covered) > 1 else ''}{line}")
+    steps = int(result.steps.sum())
+    print(f"{steps} steps in {seconds:.2f} s ({steps / max(seconds, 1e-9) / 1e6:.1f} M steps/s)")
+    _print_scores(scores, config.episodes, task.gamma)
+    for name in ("save", "png"):
+        if getattr(args, name):
+            print(f"{'arrays' if name == 'save' else 'learning curve'} written to {getattr(args, name)}")
+    return 0
+
+
+def _choose_map(args: argparse.Namespace) -> str:
+    """Set args.domain and args.map (the policy's own map unless --map is given); for a
+    navigation map, refuse compiling it past the memory bound before it is parsed. Returns the
+    note on where the map came from, for the report."""
+    from ..domains.navigation.recorded_map import map_for
+
+    args.domain = chosen_domain(args)  # a policy of another class than the task's is refused below
+    if args.domain == "navigation":
+        args.map, origin = map_for(args.map, args.policy or args.library)  # the policy's own map by default
+        check_compile(args, extra_bytes=args.executions * args.episodes * BYTES_PER_EPISODE,
+                      extra_per_cell=args.executions * 4 * 8)  # first of all; 4 moves: a Q table per execution
+    else:  # another class's problems: no map file to weigh, a name its loader reads
+        args.map, origin = _class_map(args)
+    return {"given": "", "default": " (the default map; choose another with --map)",
+            "recorded": f" (the map {args.policy or args.library} was planned on; choose another with --map)"}[origin]
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Refuse --save and --png files that cannot be written, named as numpy and matplotlib
+    will write them (args.save and args.png get the suffixes they add when missing)."""
     for name in ("save", "png"):  # a device, FIFO or link named as given is refused, not suffixed
         value = getattr(args, name)
         if value is not None and os.path.lexists(value) and not os.path.isdir(value):
@@ -132,47 +159,82 @@ def run(args: argparse.Namespace) -> int:
             files.check_writable(getattr(args, name), f"--{name}")
     if args.png:
         files.check_picture_format(args.png, "--png")
-    policies, source = _policies(args)
-    if args.fallback:
-        policies = [p.with_fallback(args.fallback) for p in policies]
+
+
+def _target_task(args: argparse.Namespace, config: LearningConfig,
+                 policies: list[AbstractPolicy]) -> tuple[CompiledTask, list[Coverage]]:
+    """The target task compiled (under the policies' reading) with its Q tables checked against
+    the memory bound, and each policy checked against it and its coverage of it."""
+    from ..learning.compiled_policies import check_policy
+    from ..planning.fallback import coverage
+    from ..tasks.compiled import Task, compile_task
+
     existential = policies[0].existential if policies else False
     task = compile_task(Task(args.map, args.goal, config.gamma, domain_class=args.domain), existential=existential)
     check_memory(args.executions * (args.episodes * BYTES_PER_EPISODE + task.n_states * task.n_moves * 8),
                  f"--executions {args.executions} x --episodes {args.episodes} on {task.name}")
     for k, policy in enumerate(policies):
         check_policy(policy, task, k)  # before the coverage: its message names the policy
-    covered = [coverage(p, task) for p in policies]
+    return task, [coverage(p, task) for p in policies]
+
+
+def _learn(task: CompiledTask, policies: list[AbstractPolicy], config: LearningConfig,
+           args: argparse.Namespace) -> tuple[LearningResult, float]:
+    """PRQ-learning (or Q-learning without policies) over the executions, and its time in seconds."""
+    import dataclasses
+
+    from ..learning import run_learning
+    from ..learning.warmup import prepare_kernels
+
     # compile (or load) the kernels first, with the real argument types: not part of the rate
     prepare_kernels(lambda: run_learning(task, policies, dataclasses.replace(config, episodes=1), 1, 0, 1))
     start = time.perf_counter()
     result = run_learning(task, policies, config, args.executions, args.seed, args.threads)
-    seconds = time.perf_counter() - start
+    return result, time.perf_counter() - start
+
+
+class _Scores(NamedTuple):
+    """How well the executions learned the target task."""
+
+    c: np.ndarray
+    """c_k [executions, episodes]: the cumulative average of the episode gains."""
+    W: np.ndarray
+    """The exact W of each execution's final greedy policy."""
+    W_star: float
+    """The task's optimum W*."""
+
+
+def _scores(task: CompiledTask, result: LearningResult) -> _Scores:
+    import numpy as np
+
+    from ..experiments.stats.statistics import cumulative_average
+    from ..planning.evaluation import evaluate_ground_policy, optimal_values
+
     c = cumulative_average(result.gains)
     W = np.array([evaluate_ground_policy(task, P).W for P in result.greedy_move_probabilities()])
     _, W_star = optimal_values(task)
-    if args.save:
-        _save(args.save, result, c, W, W_star, source)
-    if args.png:
-        _plot(args.png, c, W_star / task.gamma, f"{task.name}: {source}", args.executions, task.gamma)
-    K = config.episodes
-    if args.json:
-        summary = {
-            "c10": _ci(c, 10) if K >= 10 else None,
-            "c100": _ci(c, 100) if K >= 100 else None,
-            "c_last": _ci(c, K),
-            "W": float(W.mean()),
-            "W_star": W_star,
-            "coverage": [{"member": k, "source_tasks": p.metadata.get("source_tasks"), **asdict(c)}
-                         for k, (p, c) in enumerate(zip(policies, covered))],
-        }
-        print(json.dumps(summary))
-        return 0
-    steps = int(result.steps.sum())
-    print(f"task {task.name}: map {args.map}{map_note}, goal {args.goal}")
-    print(f"{source}; {_plural(args.executions, 'execution')} x {_plural(K, 'episode')}, seed {args.seed}")
-    for k, (policy, line) in enumerate(zip(policies, covered)):
-        print(f"{_member(k, policy) + ': ' if len(covered) > 1 else ''}{line}")
-    print(f"{steps} steps in {seconds:.2f} s ({steps / max(seconds, 1e-9) / 1e6:.1f} M steps/s)")
+    return _Scores(c, W, W_star)
+
+
+def _summary(scores: _Scores, K: int, policies: list[AbstractPolicy], covered: list[Coverage]) -> dict:
+    """The --json object."""
+    c = scores.c
+    return {
+        "c10": _ci(c, 10) if K >= 10 else None,
+        "c100": _ci(c, 100) if K >= 100 else None,
+        "c_last": _ci(c, K),
+        "W": float(scores.W.mean()),
+        "W_star": scores.W_star,
+        "coverage": [{"member": k, "source_tasks": p.metadata.get("source_tasks"), **asdict(c)}
+                     for k, (p, c) in enumerate(zip(policies, covered))],
+    }
+
+
+def _print_scores(scores: _Scores, K: int, gamma: float) -> None:
+    """c_k at the checkpoints, then the final greedy policy's W beside W*."""
+    from ..experiments.stats.statistics import mean_ci
+
+    c, W, W_star = scores
     print("cumulative average c_k of the episode gains Σ γ^h r_h (gain scale; mean over executions, "
           "95% CI cut to [0, 1]):")
     for k in sorted({k for k in CHECKPOINTS if k <= K} | {K}):
@@ -180,13 +242,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"  k = {k:>6}: {ci['mean']:.4f}  [{_fmt(ci['lo'])}, {_fmt(ci['hi'])}]")
     _, lo, hi = mean_ci(W)
     lo, hi = _clip(lo), _clip(hi)
-    print(f"best expected gain W*/γ = {W_star / task.gamma:.4f} (the scale of c_k; no horizon limit)")
+    print(f"best expected gain W*/γ = {W_star / gamma:.4f} (the scale of c_k; no horizon limit)")
     print(f"final greedy policy (W scale, eq. 3: W = γ · expected gain): W = {W.mean():.4f}  "
           f"[{_fmt(lo)}, {_fmt(hi)}]   W* = {W_star:.4f} ({100 * W.mean() / W_star:.1f}% of W*)")
-    for name in ("save", "png"):
-        if getattr(args, name):
-            print(f"{'arrays' if name == 'save' else 'learning curve'} written to {getattr(args, name)}")
-    return 0
 
 
 def _class_map(args) -> tuple[str, str]:
@@ -248,8 +306,10 @@ def _fmt(x) -> str:
     return "n/a" if x is None or not math.isfinite(float(x)) else f"{float(x):.4f}"
 
 
-def _save(path: str, result: LearningResult, c: np.ndarray, W: np.ndarray, W_star: float, source: str) -> None:
+def _save(path: str, result: LearningResult, scores: _Scores, source: str) -> None:
     import numpy as np
+
+    c, W, W_star = scores
 
     files.atomic_write(path, lambda f: np.savez_compressed(
         f, **result.arrays(), cumulative_average=c,
