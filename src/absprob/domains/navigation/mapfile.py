@@ -410,17 +410,36 @@ def _add_door(rows, cell: Cell, doors: list[Door], at) -> bool:
 
 def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
     """_check_geometry_arrays in pure Python: the same problems in the same order."""
-    height, width = len(rows), len(rows[0])
 
     def at(cell: Cell, message: str) -> None:
         report(first_line + cell[0], cell[1] + 1, message)
 
+    _check_border_small(rows, at)
+    doors, bad_doors = _doors_small(rows, at)
+    _check_contacts_small(rows, at)
+    rooms, corridors = _places_small(rows)
+    if not rooms and not corridors:
+        report(first_line, 1, "the map has no room or corridor cell: there is nowhere for the agent to be")
+    placed = _check_goal_cells(rows, goals, columns, report)
+    n_free = sum(len(p) for p in rooms) + sum(len(p) for p in corridors)
+    if not bad_doors:  # with a broken door the reachability verdict would only repeat it
+        _check_reachable_small(rows, doors, placed, n_free, columns, report)
+    return _Layout(None, len(rooms), None, len(corridors), tuple(doors), n_free, rooms, corridors)
+
+
+def _check_border_small(rows, at) -> None:
+    """Every border cell a wall, reported row-major."""
+    height, width = len(rows), len(rows[0])
     walls = (WALL, "-")
-    for r in range(height):  # the border cells, row-major
+    for r in range(height):
         row = rows[r]
         for c in (range(width) if r in (0, height - 1) else (0, width - 1) if width > 1 else (0,)):
             if row[c] not in walls:
                 at((r, c), f"the map is not closed by walls: border cell is {row[c]!r}")
+
+
+def _doors_small(rows, at) -> tuple[list[Door], bool]:
+    """The doors, named in row-major order (:func:`_add_door`), and whether any was reported."""
     doors: list[Door] = []
     bad_doors = False
     for r, row in enumerate(rows):
@@ -429,6 +448,13 @@ def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
             if not _add_door(rows, (r, c), doors, at):
                 bad_doors = True
             c = row.find(DOOR, c + 1)
+    return doors, bad_doors
+
+
+def _check_contacts_small(rows, at) -> None:
+    """No room cell next to a corridor cell (they meet only through a door), row-major and in
+    the order of the moves."""
+    height, width = len(rows), len(rows[0])
     for r, row in enumerate(rows):
         if ROOM not in row:
             continue
@@ -441,7 +467,11 @@ def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
                     at((r, c), f"room cell {_fmt((r, c))} touches corridor cell {_fmt((nr, nc))} with no door "
                                "between them")
 
-    # places: 4-connected components of one kind, numbered in row-major order of their first cell
+
+def _places_small(rows) -> tuple[list[list[Cell]], list[list[Cell]]]:
+    """The rooms and the corridors: 4-connected components of one kind, each a row-major list
+    of cells, numbered in row-major order of their first cell."""
+    width = len(rows[0])
     flat = "".join(rows)
     size = len(flat)
     label = [0] * size  # k + 1 for a cell of place k of its kind
@@ -463,43 +493,51 @@ def _check_geometry_small(rows, first_line, goals, columns, report) -> _Layout:
                     stack.append(j)
         place.sort()
         members.append([divmod(i, width) for i in place])
-    rooms, corridors = groups[ROOM], groups[CORRIDOR]
-    if not rooms and not corridors:
-        report(first_line, 1, "the map has no room or corridor cell: there is nowhere for the agent to be")
-    placed = _check_goal_cells(rows, goals, columns, report)
-    n_free = sum(len(p) for p in rooms) + sum(len(p) for p in corridors)
-    if not bad_doors:  # with a broken door the reachability verdict would only repeat it
-        # components of the free cells, linked by free neighbours (of either kind) and by doors
-        across: dict[int, list[int]] = {}
-        for d in doors:
-            i, j = d.approach[0][0] * width + d.approach[0][1], d.approach[1][0] * width + d.approach[1][1]
-            across.setdefault(i, []).append(j)
-            across.setdefault(j, []).append(i)
-        component = [-1] * size
-        count = 0
-        for start, ch in enumerate(flat):
-            if component[start] >= 0 or ch not in (ROOM, CORRIDOR):
-                continue
-            component[start] = count
-            stack = [start]
-            while stack:
-                i = stack.pop()
-                for j in (*_grid_neighbours(i, width, size), *across.get(i, ())):
-                    if component[j] < 0 and flat[j] in (ROOM, CORRIDOR):
-                        component[j] = count
-                        stack.append(j)
-            count += 1
-        for g in placed:
-            if n_free == 1:
-                report(g.line, columns[g.line], f"goal {cut(g.name)} at {_fmt(g.cell)} is the only free cell: "
-                       "an episode starts on another cell, so there is nowhere to start")
-                continue
-            mine = component[g.row * width + g.col]
-            if count > 1:
-                lost = [i for i, k in enumerate(component) if k >= 0 and k != mine]
-                if lost:
-                    _report_lost(g, lost, width, columns, report)
-    return _Layout(None, len(rooms), None, len(corridors), tuple(doors), n_free, rooms, corridors)
+    return groups[ROOM], groups[CORRIDOR]
+
+
+def _check_reachable_small(rows, doors: list[Door], goals: list[Goal], n_free: int, columns, report) -> None:
+    """_check_reachable in pure Python: every free cell must reach every goal."""
+    width = len(rows[0])
+    component, count = _free_components(rows, doors)
+    for g in goals:
+        if n_free == 1:
+            report(g.line, columns[g.line], f"goal {cut(g.name)} at {_fmt(g.cell)} is the only free cell: "
+                   "an episode starts on another cell, so there is nowhere to start")
+            continue
+        mine = component[g.row * width + g.col]
+        if count > 1:
+            lost = [i for i, k in enumerate(component) if k >= 0 and k != mine]
+            if lost:
+                _report_lost(g, lost, width, columns, report)
+
+
+def _free_components(rows, doors: list[Door]) -> tuple[list[int], int]:
+    """The components of the free cells, linked by free neighbours (of either kind) and by
+    doors: per flat index its component (-1 off the free cells), and how many there are."""
+    width = len(rows[0])
+    flat = "".join(rows)
+    size = len(flat)
+    across: dict[int, list[int]] = {}
+    for d in doors:
+        i, j = d.approach[0][0] * width + d.approach[0][1], d.approach[1][0] * width + d.approach[1][1]
+        across.setdefault(i, []).append(j)
+        across.setdefault(j, []).append(i)
+    component = [-1] * size
+    count = 0
+    for start, ch in enumerate(flat):
+        if component[start] >= 0 or ch not in (ROOM, CORRIDOR):
+            continue
+        component[start] = count
+        stack = [start]
+        while stack:
+            i = stack.pop()
+            for j in (*_grid_neighbours(i, width, size), *across.get(i, ())):
+                if component[j] < 0 and flat[j] in (ROOM, CORRIDOR):
+                    component[j] = count
+                    stack.append(j)
+        count += 1
+    return component, count
 
 
 def _grid_neighbours(i: int, width: int, size: int) -> list[int]:
