@@ -341,23 +341,64 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
     variants = [r for r in done if r["kind"] == "variant"]
     placements = [r for r in done if r["kind"] == "placement"]
     single = [r for r in done if r["kind"] == "factorial" and "+" not in r["key"]]  # one factor moved
-    claims = [c[0] for c in _rows(baseline)]
+    short = _short_names(done)
+    tables = {r["name"]: verdict_table(r) for r in done}
+    lines = _head(done, seconds, scale, command, skipped)
+    lines += _runs_section(done, baseline, short)
+    lines += _verdicts_section(done, baseline, short, tables)
+    lines += _methods_sections(done, baseline, short, figures, episodes)
+    lines += ["", "## What moves which verdict", ""]
+    lines += _moves_section(baseline, [*variants, *single])
+    if levels:
+        lines += factorial_section(done, levels)
+    if placements:
+        lines += _placements_section(placements, baseline, tables)
+    if not levels:
+        lines += _nested_factorial(out)
+    path = out / "SENSITIVITY.md"
+    files.atomic_write(path, "\n".join(lines) + "\n\n## Baseline configuration\n\n```toml\n"
+                       + _baseline_toml(out, baseline) + "```\n")
+    data: dict[str, Any] = {"seconds": seconds, "runs": list(done)}
+    if levels:
+        data["factorial"] = {"levels": {k: list(v) for k, v in levels.items()}}
+    files.atomic_write(out / "sensitivity.json", json.dumps(data, indent=1) + "\n")
+    return path
+
+
+def _short_names(done: Sequence[Mapping[str, Any]]) -> dict[str, str]:
+    """The column name of every run: base, p<seed> for a placement, v<i> or f<i> (its place
+    among the runs) for a variant or a factorial run."""
     letter = {"variant": "v", "factorial": "f"}
-    short = {r["name"]: ("base" if r["kind"] == "baseline" else f"p{r['value']}" if r["kind"] == "placement"
-                         else f"{letter[r['kind']]}{i}") for i, r in enumerate(done)}
+    return {r["name"]: ("base" if r["kind"] == "baseline" else f"p{r['value']}" if r["kind"] == "placement"
+                        else f"{letter[r['kind']]}{i}") for i, r in enumerate(done)}
+
+
+def _planning_timed(done: Sequence[Mapping[str, Any]]) -> bool:
+    """Every run has its planning time (the runs table then has a column for it)."""
+    return all("planning_seconds" in r for r in done)
+
+
+def _head(done: Sequence[Mapping[str, Any]], seconds: float, scale: str, command: str,
+          skipped: Sequence[str]) -> list[str]:
+    """The title, the command, the times and the default variants left out."""
     lines = [f"# Sensitivity of the verdicts (scale `{scale}`)", ""]
     if command:
         lines += [f"Command: `{command}`", ""]
     lines += [run_time_line(done, seconds), ""]
-    planning = all("planning_seconds" in r for r in done)
-    if planning:
+    if _planning_timed(done):
         lines += [f"Planning (every policy planned, or read back from the shared records): "
                   f"{sum(r['planning_seconds'] for r in done):.1f} s of it, per run in the table below.", ""]
     if skipped:
         lines += ["Default variants left out: " + "; ".join(skipped) + ".", ""]
-    lines += ["## Runs", "", "| column | run | changed | folder | time (s) | cells computed | reused |"
-              + (" planning (s) |" if planning else ""), "| --- | --- | --- | --- | --- | --- | --- |"
-              + (" --- |" if planning else "")]
+    return lines
+
+
+def _runs_section(done: Sequence[Mapping[str, Any]], baseline: Mapping[str, Any], short: Mapping[str, str]) -> list[str]:
+    """One row per run: its column name, what it changed, its folder, time and cells."""
+    planning = _planning_timed(done)
+    lines = ["## Runs", "", "| column | run | changed | folder | time (s) | cells computed | reused |"
+             + (" planning (s) |" if planning else ""), "| --- | --- | --- | --- | --- | --- | --- |"
+             + (" --- |" if planning else "")]
     for r in done:
         changed = "—" if r["kind"] == "baseline" else ", ".join(
             f"`{k} = {v}`" for k, v in zip(r["key"].split("+"), r["value"].split("+")))
@@ -365,12 +406,25 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
             changed += f" (Fig. 11 at n = {', '.join(map(str, _fig11_n(r)))})"
         lines.append(f"| {short[r['name']]} | {r['name']} | {changed} | `{r['folder']}` | {r['seconds']:.1f} | "
                      f"{r['computed']} | {r['reused']} |" + (f" {r['planning_seconds']:.2f} |" if planning else ""))
-    lines += ["", "## Verdicts", "", "✓ holds, ✗ does not hold, ? unclear, n/t not tested at this scale; the columns are the runs above.", "",
-              "| claim | " + " | ".join(short[r["name"]] for r in done) + " |",
-              "| --- |" + " --- |" * len(done)]
-    tables = {r["name"]: verdict_table(r) for r in done}
-    for claim in claims:
+    return lines
+
+
+def _verdicts_section(done: Sequence[Mapping[str, Any]], baseline: Mapping[str, Any], short: Mapping[str, str],
+                      tables: Mapping[str, Mapping[str, str]]) -> list[str]:
+    """Every claim of the baseline, its verdict in every run."""
+    lines = ["", "## Verdicts", "", "✓ holds, ✗ does not hold, ? unclear, n/t not tested at this scale; the columns are the runs above.", "",
+             "| claim | " + " | ".join(short[r["name"]] for r in done) + " |",
+             "| --- |" + " --- |" * len(done)]
+    for claim in (c[0] for c in _rows(baseline)):
         lines.append(f"| {claim} | " + " | ".join(MARK.get(tables[r["name"]].get(claim, ""), "—") for r in done) + " |")
+    return lines
+
+
+def _methods_sections(done: Sequence[Mapping[str, Any]], baseline: Mapping[str, Any], short: Mapping[str, str],
+                      figures: Path, episodes: int) -> list[str]:
+    """Per figure of the baseline among Figs. 10 and 12, c_10 / c_K of every method in every run;
+    then the figure of c_K per run with its intervals."""
+    lines: list[str] = []
     panels: dict[str, dict[str, dict[str, tuple]]] = {}
     for fig, title in (("fig10", "Fig. 10"), ("fig12", "Fig. 12")):
         if fig not in baseline["numbers"]:
@@ -394,32 +448,24 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
         lines += ["", f"![c_{episodes} per run](figures/{png.name})", "",
                   f"c_{episodes} of each method per run (one row per run, named as in the runs table) with its stratified "
                   "bootstrap 95% CI."]
-    lines += ["", "## What moves which verdict", ""]
-    lines += _moves_section(baseline, [*variants, *single])
-    if levels:
-        lines += factorial_section(done, levels)
-    if placements:
-        counts = count_verdicts([tables[r["name"]] for r in placements])
-        lines += ["", f"## Over {len(placements)} random goal placements", "",
-                  "| claim | baseline | holds | does not hold | unclear | not tested | deciding quantity (min, max) |",
-                  "| --- | --- | --- | --- | --- | --- | --- |"]
-        for claim in claims:
-            c = counts.get(claim, Counter())
-            values = [x[4] for r in placements for x in _rows(r) if x[0] == claim and x[4] is not None]
-            span = f"{min(values):.4g}, {max(values):.4g}" if values else "n/a"
-            lines.append(f"| {claim} | {tables[BASELINE].get(claim, '—')} | {c['holds']} | {c['does not hold']} | "
-                         f"{c['unclear']} | {c[NOT_TESTED]} | {span} |")
-        lines += placement_section(placements, baseline)
-    if not levels:
-        lines += _nested_factorial(out)
-    path = out / "SENSITIVITY.md"
-    files.atomic_write(path, "\n".join(lines) + "\n\n## Baseline configuration\n\n```toml\n"
-                       + _baseline_toml(out, baseline) + "```\n")
-    data: dict[str, Any] = {"seconds": seconds, "runs": list(done)}
-    if levels:
-        data["factorial"] = {"levels": {k: list(v) for k, v in levels.items()}}
-    files.atomic_write(out / "sensitivity.json", json.dumps(data, indent=1) + "\n")
-    return path
+    return lines
+
+
+def _placements_section(placements: Sequence[Mapping[str, Any]], baseline: Mapping[str, Any],
+                        tables: Mapping[str, Mapping[str, str]]) -> list[str]:
+    """Per claim, how many placements give each verdict and the range of its deciding quantity;
+    then the placements' own section."""
+    counts = count_verdicts([tables[r["name"]] for r in placements])
+    lines = ["", f"## Over {len(placements)} random goal placements", "",
+             "| claim | baseline | holds | does not hold | unclear | not tested | deciding quantity (min, max) |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for claim in (c[0] for c in _rows(baseline)):
+        c = counts.get(claim, Counter())
+        values = [x[4] for r in placements for x in _rows(r) if x[0] == claim and x[4] is not None]
+        span = f"{min(values):.4g}, {max(values):.4g}" if values else "n/a"
+        lines.append(f"| {claim} | {tables[BASELINE].get(claim, '—')} | {c['holds']} | {c['does not hold']} | "
+                     f"{c['unclear']} | {c[NOT_TESTED]} | {span} |")
+    return lines + placement_section(placements, baseline)
 
 
 NESTED_FACTORIAL = "factorial"
