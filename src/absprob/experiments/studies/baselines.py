@@ -114,15 +114,27 @@ def _best(estimates: dict[str, dict[str, Estimate]], methods: Sequence[str], rea
     return max(methods, key=lambda m: estimates[m][reading].estimate)
 
 
-def explanation(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], title: str) -> tuple[str, dict[str, Any]]:
-    """The section's paragraph for one experiment and its numbers."""
-    methods = exp["methods"]
-    paper_libraries = [m for m in methods if is_paper(m) and m.startswith("L")]
-    groups = {
-        "a better selector (UCB1, Thompson)": [m for m in methods if m.startswith("L") and m.split("-")[-1] in ("ucb", "thompson")],
+SELECTOR = "a better selector (UCB1, Thompson)"
+"""The explanation by PRQ-learning's choice among the policies."""
+
+
+def _explanations(methods: Sequence[str]) -> dict[str, list[str]]:
+    """The methods of each explanation of the lead (a better selector, the oracle library,
+    exploration without transfer)."""
+    return {
+        SELECTOR: [m for m in methods if m.startswith("L") and m.split("-")[-1] in ("ucb", "thompson")],
         "the oracle library": [m for m in methods if m.endswith("-oracle")],
         "exploration without transfer": [m for m in methods if m in ("count_bonus", "optimistic", "no_transfer")],
     }
+
+
+def explanation(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], title: str) -> tuple[str, dict[str, Any]]:
+    """The section's paragraph for one experiment and its numbers: the lead, each explanation's
+    verdict by the module docstring's rules, the best selector on both sides, the final greedy
+    policies, and the conclusion."""
+    methods = exp["methods"]
+    paper_libraries = [m for m in methods if is_paper(m) and m.startswith("L")]
+    groups = _explanations(methods)
     if GENERALIZED not in methods or not paper_libraries:
         return f"{title}: the generalized policy or the paper's libraries are missing; nothing to explain.\n", {}
     library = _best(estimates, paper_libraries)
@@ -131,59 +143,95 @@ def explanation(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], 
              f"{_diff(lead)}."]
     numbers: dict[str, Any] = {"best_library": library, "lead": _numbers(lead), "explanations": {}}
     for name, candidates in groups.items():
-        if not candidates:
-            continue
-        best = _best(estimates, candidates)
-        residual = difference(exp, GENERALIZED, best)
-        gain = difference(exp, best, library)
-        if residual.low <= 0:
-            verdict = "closes the lead"
-        elif gain.low > 0:
-            verdict = "narrows the lead"
-        else:
-            verdict = "does not explain it"
-        share = 1.0 - residual.estimate / lead.estimate if lead.estimate > 0 else float("nan")
-        lines.append(f"- {name}: best {best}; generalized minus {best} {_diff(residual)}; {best} minus {library} "
-                     f"{_diff(gain)}; share of the lead it closes {share:.0%}: **{verdict}**.")
-        numbers["explanations"][name] = {"best": best, "residual": _numbers(residual), "gain": _numbers(gain),
-                                         "share": share, "verdict": verdict}
+        if candidates:
+            line, numbers["explanations"][name] = _explain(exp, estimates, name, candidates, library, lead)
+            lines.append(line)
+    both = _best_selectors(exp, estimates, methods)
+    if both is not None:
+        line, numbers["best_selectors"] = both
+        lines.append(line)
+    greedy_lines, numbers["greedy"], numbers["greedy_top"] = _greedy(exp, estimates, methods, library)
+    lines += greedy_lines
+    lines.append(_conclusion(title, library, lead, numbers))
+    return "\n".join(lines) + "\n", numbers
+
+
+def _explain(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], name: str, candidates: Sequence[str],
+             library: str, lead: Estimate) -> tuple[str, dict[str, Any]]:
+    """One explanation's line and numbers: its best method, the residual lead over it, its gain
+    over the best paper library, the share of the lead it closes and its verdict."""
+    best = _best(estimates, candidates)
+    residual = difference(exp, GENERALIZED, best)
+    gain = difference(exp, best, library)
+    if residual.low <= 0:
+        verdict = "closes the lead"
+    elif gain.low > 0:
+        verdict = "narrows the lead"
+    else:
+        verdict = "does not explain it"
+    share = 1.0 - residual.estimate / lead.estimate if lead.estimate > 0 else float("nan")
+    line = (f"- {name}: best {best}; generalized minus {best} {_diff(residual)}; {best} minus {library} "
+            f"{_diff(gain)}; share of the lead it closes {share:.0%}: **{verdict}**.")
+    return line, {"best": best, "residual": _numbers(residual), "gain": _numbers(gain), "share": share,
+                  "verdict": verdict}
+
+
+def _best_selectors(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]],
+                    methods: Sequence[str]) -> tuple[str, dict[str, Any]] | None:
+    """The best variant of the generalized policy minus the best library (selector variants
+    included, the oracle and LG not); None without a selector variant of the generalized policy."""
     variants = [m for m in methods if m == GENERALIZED or m.startswith(GENERALIZED + "-")]
     libraries = [m for m in methods if m.startswith("L") and not m.endswith("-oracle") and not m.startswith("LG")]
-    if len(variants) > 1:
-        g, lib = _best(estimates, variants), _best(estimates, libraries)
-        both = difference(exp, g, lib)
-        lines.append(f"- the best selector on both sides: {g} minus {lib} {_diff(both)}.")
-        numbers["best_selectors"] = {"generalized": g, "library": lib, "difference": _numbers(both)}
+    if len(variants) <= 1:
+        return None
+    g, lib = _best(estimates, variants), _best(estimates, libraries)
+    both = difference(exp, g, lib)
+    return (f"- the best selector on both sides: {g} minus {lib} {_diff(both)}.",
+            {"generalized": g, "library": lib, "difference": _numbers(both)})
+
+
+def _greedy(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], methods: Sequence[str],
+            library: str) -> tuple[list[str], dict[str, float], dict[str, Any]]:
+    """The final greedy policies' W/W*: generalized against the best paper library, then against
+    the highest of the other methods (lines, and the numbers of both differences)."""
     final = {m: estimates[m]["greedy_ratio"] for m in (GENERALIZED, library)}
     greedy = difference(exp, GENERALIZED, library, "greedy_ratio")
-    lines.append(f"- final greedy policy: W/W* generalized {_fmt(final[GENERALIZED])}, {library} {_fmt(final[library])}; "
-                 f"difference {_diff(greedy)}.")
-    numbers["greedy"] = _numbers(greedy)
     top = _best(estimates, [m for m in methods if m != GENERALIZED], "greedy_ratio")
     versus = difference(exp, GENERALIZED, top, "greedy_ratio")
-    lines.append(f"- the highest final greedy W/W* of the other methods: {top} {_fmt(estimates[top]['greedy_ratio'])}; "
-                 f"generalized minus {top} {_diff(versus)}.")
-    numbers["greedy_top"] = {"method": top, "difference": _numbers(versus)}
+    lines = [f"- final greedy policy: W/W* generalized {_fmt(final[GENERALIZED])}, {library} {_fmt(final[library])}; "
+             f"difference {_diff(greedy)}.",
+             f"- the highest final greedy W/W* of the other methods: {top} {_fmt(estimates[top]['greedy_ratio'])}; "
+             f"generalized minus {top} {_diff(versus)}."]
+    return lines, _numbers(greedy), {"method": top, "difference": _numbers(versus)}
+
+
+def _conclusion(title: str, library: str, lead: Estimate, numbers: dict[str, Any]) -> str:
+    """The conclusion line, read off the numbers found above."""
     verdicts: dict[str, list[str]] = {v["verdict"]: [] for v in numbers["explanations"].values()}
     for name, v in numbers["explanations"].items():
         verdicts[v["verdict"]].append(name)
     said = "; ".join(f"{verdict}: {', '.join(names)}" for verdict, names in verdicts.items())
     ahead = "the lead is significant" if lead.low > 0 else "the lead itself is not significant (its interval reaches 0)"
-    end = ("ends better" if greedy.low > 0 else "ends worse" if greedy.high < 0 else "ends neither better nor worse")
-    both_sides = ""
-    if "best_selectors" in numbers:
-        d = numbers["best_selectors"]["difference"]
-        both_sides = (" With the best selector on both sides the generalized policy "
-                      + ("still leads" if d["low"] > 0 else "trails" if d["high"] < 0 else "can no longer be told apart")
-                      + f" ({numbers['best_selectors']['generalized']} against {numbers['best_selectors']['library']})")
-        selector = numbers["explanations"].get("a better selector (UCB1, Thompson)", {}).get("verdict")
-        if selector == "closes the lead" and d["low"] > 0:
-            both_sides += (": the softmax's slow selection explains the lead over the paper's libraries, but a lead "
-                           "of generalization remains when both sides select well")
-        both_sides += "."
-    lines.append(f"- conclusion for {title}: {ahead}; {said}.{both_sides} The generalized policy's final greedy policy {end} "
-                 f"than {library}'s (interval of the difference {'above' if greedy.low > 0 else 'below' if greedy.high < 0 else 'around'} 0).")
-    return "\n".join(lines) + "\n", numbers
+    greedy = numbers["greedy"]
+    end = ("ends better" if greedy["low"] > 0 else "ends worse" if greedy["high"] < 0 else "ends neither better nor worse")
+    side = "above" if greedy["low"] > 0 else "below" if greedy["high"] < 0 else "around"
+    return (f"- conclusion for {title}: {ahead}; {said}.{_both_sides(numbers)} The generalized policy's final greedy "
+            f"policy {end} than {library}'s (interval of the difference {side} 0).")
+
+
+def _both_sides(numbers: dict[str, Any]) -> str:
+    """The conclusion's sentence on the best selector on both sides ("" without one)."""
+    if "best_selectors" not in numbers:
+        return ""
+    d = numbers["best_selectors"]["difference"]
+    text = (" With the best selector on both sides the generalized policy "
+            + ("still leads" if d["low"] > 0 else "trails" if d["high"] < 0 else "can no longer be told apart")
+            + f" ({numbers['best_selectors']['generalized']} against {numbers['best_selectors']['library']})")
+    selector = numbers["explanations"].get(SELECTOR, {}).get("verdict")
+    if selector == "closes the lead" and d["low"] > 0:
+        text += (": the softmax's slow selection explains the lead over the paper's libraries, but a lead "
+                 "of generalization remains when both sides select well")
+    return text + "."
 
 
 def _numbers(e: Estimate) -> dict[str, float]:
