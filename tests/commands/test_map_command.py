@@ -239,5 +239,5 @@ def test_show_with_a_thousand_goals_takes_seconds(tmp_path, capsys):
     path.write_text(building(5000, seed=1, sources=500, targets=500))
     start = time.perf_counter()
     assert main(["map", "show", str(path)]) == 0
-    assert time.perf_counter() - start < 20  # 80 s when every goal's ground model was built
+    assert time.perf_counter() - start < 20  # counted without a ground model per goal (those take about 80 s)
     assert "goals:           1000 (500 source, 500 target)" in capsys.readouterr().out

@@ -2,7 +2,8 @@
 agent for a plain ``env.step`` loop, and MiniGrid environments driven by compass moves.
 
 ``import absprob`` already registers the ids (:mod:`absprob.registration`); importing this
-package registers them too, for code written against earlier versions. The agent (which
+package registers any of them not registered yet (an optional one whose package is installed
+since, say); the others are left as they are. The agent (which
 needs the learning layer, hence numba) is imported only when first used.
 """
 

@@ -72,7 +72,7 @@ class AbsProbPIConfig:
     never decreases)."""
     gap_tolerance: float | None = None
     """Stop (converged) when the Frank-Wolfe gap / Σ_j W_j falls below this; 0 turns the stop
-    off. None: 1e-6 under "line-search", off under "paper" (so the paper's run is unchanged)."""
+    off. None: 1e-6 under "line-search", off under "paper" (Fig. 1 has no such stop)."""
 
     def __post_init__(self) -> None:
         if self.step not in STEPS:

@@ -18,7 +18,7 @@ this path is only taken where it has been checked on this machine: :func:`matche
 factorises and solves a set of test bands both ways once per process (dense bands, which
 reach every block and remainder path, and sparse ones like a map's) and compares the bits.
 Where anything differs, or the band is too wide for ``dgbtf2`` (LAPACK then factorises in
-blocks), the planner calls LAPACK itself, as before (planning.batch).
+blocks), the planner calls LAPACK itself (planning.batch).
 """
 
 from __future__ import annotations

@@ -15,7 +15,7 @@ use a measure to decide which solutions should be combined and which should not.
   keeps at least ``share`` (default 0.8) of every member's own value W_i(π_i); candidate
   pairs are tried closest first and the grouping stops when no pair can merge;
 * the merge test's plan: by default the candidate union's full plan, which is then also the
-  group's policy. With ``test_config`` (an option, LG's rule unchanged without it) the
+  group's policy. With ``test_config`` (an option; without it, LG's own rule) the
   candidates are tested on plans of that configuration (fewer iterations, say), and each
   final group of several tasks is planned again with ``config`` for its policy.
 

@@ -1,8 +1,8 @@
 """numba loops of the planner's inner step: the system I - γT_π of a policy and the gradient.
 
-Each function does exactly the arithmetic of the numpy expression it replaces, in the same
-order, so the results are the same to the last bit (tested against the numpy path in
-tests/planning/test_kernels.py): ``np.bincount`` adds its weights one by one in input order,
+Each function does exactly the arithmetic of a numpy expression, in the same order, so the
+results are the same to the last bit (tests/planning/test_kernels.py compares each with its
+numpy expression): ``np.bincount`` adds its weights one by one in input order,
 and scipy's CSR product sums each row in stored order from 0.0, which the loops below repeat.
 No fastmath: LLVM contracts nothing into fused multiply-adds without it.
 """

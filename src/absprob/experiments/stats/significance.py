@@ -11,8 +11,8 @@ exactly Welch's test.
 SciPy does the tests (``ttest_ind_from_stats``), the correction (``false_discovery_control``)
 and the bootstrap (``bootstrap``). Own code remains only where SciPy has no function: combining
 cell summaries (Chan's formula) and the stratified mean's variance and degrees of freedom.
-The SciPy calls agree with the formulas they replaced to within 1e-15 (relative), not bit
-for bit; tests/experiments/stats/test_significance.py keeps both sides of each comparison.
+The SciPy calls agree with the textbook formulas to within 1e-15 (relative), not bit for bit;
+tests/experiments/stats/test_significance.py computes both sides of each comparison.
 """
 
 from __future__ import annotations

@@ -33,7 +33,7 @@ def mean_ci(x: np.ndarray, axis: int = 0, confidence: float = 0.95) -> tuple[np.
     # Samples without spread have a zero-width interval, the mean itself. SciPy would warn of
     # catastrophic cancellation on them (every deviation from the mean is 0), so they reach it as
     # stand-ins that differ (0, 1, 2, ...), whose interval is thrown away; SciPy computes each
-    # column on its own, so the other columns' intervals stay bit for bit what they were.
+    # column on its own, so the other columns' intervals are bit for bit SciPy's on those columns alone.
     stand_in = np.arange(n, dtype=np.float64).reshape([n if d == axis % x.ndim else 1 for d in range(x.ndim)])
     samples = np.where(np.expand_dims(spread, axis), x, stand_in)
     with np.errstate(divide="ignore", invalid="ignore"), warnings.catch_warnings():

@@ -205,7 +205,7 @@ def run_config(config: PopulationConfig, knowledge_map: str, targets: tuple[str,
                                                          group_test_iterations=config.group_test_iterations),
         fig10=TransferConfig(map=knowledge_map, targets=targets, n=len(sources), executions=scale.executions,
                              methods=scale.methods),
-        # not run (experiments = 10 only); kept as they were, as they are part of the runs' fingerprint
+        # not run (experiments = 10 only), but part of the runs' fingerprint: other values here make existing study folders another configuration's
         fig11=dataclasses.replace(base.fig11, map=knowledge_map, target=targets[0], n_values=(len(sources),)),
         fig12=dataclasses.replace(base.fig12, map=knowledge_map, targets=targets, n=len(sources)),
         sizes=dataclasses.replace(base.sizes, n=len(sources)))
@@ -413,7 +413,7 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
                    "episodes": first.learning.episodes, "libraries": list(LIBRARIES),
                    "resampling": {"resamples": resampling.resamples, "level": resampling.level,
                                   "seed": resampling.seed},
-                   # only when set: a study at LG's own rule writes what it always wrote
+                   # only when set: a study at LG's own rule has no such key
                    **({} if config.group_test_iterations is None else
                       {"group_test_iterations": config.group_test_iterations})},
         "buildings": buildings, "reference": reference, "population": population, "relations": relations})

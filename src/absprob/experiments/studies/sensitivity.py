@@ -517,8 +517,8 @@ def _fig11_n(run: Mapping[str, Any]) -> list[int]:
 
 
 def _baseline_toml(out: Path, baseline: Mapping[str, Any]) -> str:
-    """The baseline's configuration; without the [evaluation] table when its claims are rows
-    judged before the report had one (their verdicts did not use it)."""
+    """The baseline's configuration; without the [evaluation] table when its claims are plain
+    rows ``[claim, measured, verdict, decider, value]``, whose verdicts take no [evaluation] setting."""
     data = _baseline_config(out, baseline).to_dict()
     if all(isinstance(c, list) for c in baseline["numbers"]["claims"]):
         data.pop("evaluation", None)
