@@ -29,7 +29,7 @@ from ...learning import LearningConfig
 from ...learning.config import DEFAULT_OMITTED, omitted_at_default
 from ...support.memo import memoize
 from ...planning.absprob_pi import STEPS, TIES, AbsProbPIConfig
-from ..methods import (  # noqa: F401  (the method names, re-exported where they were always read)
+from ..methods import (  # noqa: F401  (the method names, also read from here by the studies and tests)
     COUNT_BONUS,
     GENERALIZED,
     GROUPED,
@@ -42,7 +42,7 @@ from ..methods import (  # noqa: F401  (the method names, re-exported where they
     parse_method,
 )
 from ..stats.inference import Resampling
-from ..kinds import (  # noqa: F401  (the paper's experiment records, re-exported where they were always read)
+from ..kinds import (  # noqa: F401  (the paper's experiment records, also read from here)
     KINDS,
     PAPER,
     Declared,
@@ -267,7 +267,8 @@ class ReproductionConfig:
     Not part of the fingerprint: the records are keyed by the domain class's name and its
     problems' content."""
     baselines: BaselinesConfig = field(default_factory=BaselinesConfig, metadata={DEFAULT_OMITTED: True})
-    """Left out of the fingerprint at its defaults, so folders of earlier runs stay valid."""
+    """Left out of the fingerprint at its defaults (a run at the defaults has the key set of a run
+    without baselines, so its stored results resume)."""
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     experiment: tuple[Declared, ...] = field(default=(), metadata={DEFAULT_OMITTED: True})
     """A user's own experiments beside the paper's, each a table ``[experiment.<name>]`` with its

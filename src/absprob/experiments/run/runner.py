@@ -327,7 +327,7 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
     args = (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests,
             config.evaluation.windows_for(cell.episodes))
     domain = domain_source(config.domain)
-    if domain == NAVIGATION:  # keys and arguments of the paper's tasks as they always were
+    if domain == NAVIGATION:  # the navigation tasks' keys and arguments name no domain (run folders keep their keys)
         return key, args
     task["domain"] = config.domain
     return key, (*args, domain)
