@@ -33,6 +33,8 @@ from ..errors import ParameterError
 from ..support.memo import per_object
 from ..tasks.compiled import ROW_TOLERANCE, CompiledTask
 from . import kernels
+from ..tasks.policies import AbstractPolicy
+from . import bandlu
 
 BANDED_PER_SPARSE = 700.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
 BANDED_COLUMNS_MAX = 40_000  # many-column solves by dgbtrs up to this band size (fv2006: 17,446), else splu
@@ -295,8 +297,6 @@ def ground_values(task: CompiledTask, move_probs: np.ndarray) -> np.ndarray:
     P in move_probs]`` to the last bit, checked at once and, on a banded task where
     planning.bandlu gives LAPACK's numbers, solved in one compiled call (learning keeps the W of
     every execution's greedy policy)."""
-    from . import bandlu
-
     P = np.asarray(move_probs, dtype=np.float64)
     S, M = task.n_states, task.n_moves
     if P.ndim != 3 or P.shape[1:] != (S, M):
@@ -328,8 +328,6 @@ def _invalid_first(task: CompiledTask, P: np.ndarray) -> np.ndarray:
 
 def entry_probabilities(task: CompiledTask, policy) -> np.ndarray:
     """π(ξ(s), alpha_id[e]) per entry, from an AbstractPolicy or a matrix over registry ids."""
-    from ..tasks.policies import AbstractPolicy
-
     if isinstance(policy, AbstractPolicy):
         return policy.entry_probabilities(task)
     matrix = np.asarray(policy, dtype=np.float64)
@@ -350,8 +348,6 @@ def evaluate(task: CompiledTask, policy) -> Evaluation:
 
 def evaluate_many(tasks: Sequence[CompiledTask], policy) -> list[Evaluation]:
     """:func:`evaluate` on every task (the AbstractPolicy is turned into a matrix once)."""
-    from ..tasks.policies import AbstractPolicy
-
     if isinstance(policy, AbstractPolicy) and tasks:
         registries = {id(t.registry): t.registry for t in tasks}
         needed = {key: np.unique(np.concatenate([t.sigma for t in tasks if id(t.registry) == key])) for key in registries}

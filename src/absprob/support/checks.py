@@ -14,6 +14,7 @@ import numbers
 import os
 import re
 from typing import Any, Mapping, cast
+from urllib.parse import urlsplit
 
 from ..errors import ParameterError
 
@@ -145,8 +146,6 @@ _SURROGATE = re.compile("[\ud800-\udfff]")
 def parse_address(address: Any, option: str = "--address", default_port: int | None = None) -> tuple[str, int | None]:
     """(host, port) of ``host[:port]`` or ``scheme://host[:port]``; ParameterError naming the
     address when it is not of that form or its port is not in 1..65535."""
-    from urllib.parse import urlsplit
-
     if not isinstance(address, str) or not address.strip():
         raise ParameterError(f"{option} = {shown(address)} is not host:port")
     if any(ch.isspace() or not ch.isprintable() for ch in address):

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any, Hashable, NamedTuple
 import numpy as np
 
 from ..domains.base import GroundModel
+from ..domains import domain_record
 from ..support.checks import check_range, cut
 from ..errors import AbsprobError, ParameterError
 from ..support.memo import memoize
@@ -410,8 +411,6 @@ def _start_distribution(model: GroundModel, terminal: np.ndarray) -> np.ndarray:
 
 @memoize(maxsize=64)
 def _problem(domain: str, name: str, stamp: tuple[int, int] | None) -> Any:
-    from ..domains import domain_record
-
     try:
         return domain_record(domain).load(name)
     except AbsprobError:
@@ -432,8 +431,6 @@ def file_stamp(name: str) -> tuple[int, int] | None:
 def problem_of(task: Task) -> Any:
     """The problem (map) of a task as its domain class's loader reads it, once per process
     (per file and stamp: an edited file is read again)."""
-    from ..domains import domain_record
-
     ref = str(task.map)
     stamp = file_stamp(ref)
     shipped = ref in domain_record(task.domain_class).shipped()
@@ -442,15 +439,11 @@ def problem_of(task: Task) -> Any:
 
 def task_name(task: Task) -> str:
     """The name the task's domain class gives it (:meth:`DomainRecord.task_name`)."""
-    from ..domains import domain_record
-
     return domain_record(task.domain_class).task_name(str(task.map), problem_of(task), task.goal)
 
 
 def ground_model(task: Task) -> GroundModel:
     """The ground model of a task, through its domain class (maps parsed once per process)."""
-    from ..domains import domain_record
-
     record = domain_record(task.domain_class)
     problem = problem_of(task)
     record.check_goal(problem, task.goal)

@@ -29,6 +29,7 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from ..support import files
+from ..domains import domain_class
 from ..support.checks import cut, shown
 from ..errors import AbsprobError, PolicyFileError
 from .fallback import FallbackLookup
@@ -49,8 +50,6 @@ _CHECKED_STATES: dict[tuple[int, str, bool], tuple[DomainClass, AbstractState, t
 def domain_class_named(name: str) -> DomainClass:
     """The registered domain class of that name (the shipped ones or a user's, see
     :func:`absprob.domains.register_domain`)."""
-    from ..domains import domain_class
-
     return domain_class(name)
 
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 from ...support.checks import format_bytes, physical_memory
 from ...errors import ParameterError
+from .mapfile import map_size
 
 BYTES_PER_CELL_TASK = 7_500  # the first task of a map: parsed map, ground model, arrays
 BYTES_PER_CELL_MORE_TASKS = 2_000  # each further task of the same map (the parsed map is shared)
@@ -90,8 +91,6 @@ def parse_size(text: str, option: str = "--max-memory") -> int:
 
 
 def _size(name_or_path: str | os.PathLike):
-    from .mapfile import map_size
-
     return map_size(name_or_path)
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ...support import files
 from ...errors import ParameterError, PolicyFileError
+from .mapfile import shipped_maps
 
 DEFAULT_MAP = "fv2006"
 
@@ -38,8 +39,6 @@ def recorded_map(path: str, member: int | None = None) -> str | None:
 def _located(recorded: str, policy_path: str) -> str | None:
     """A map name or path as one that loads from here (a shipped name, a file from the current
     folder, else from the policy file's folder), or None when it is not found."""
-    from . import shipped_maps
-
     if recorded in shipped_maps() or os.path.isfile(recorded):
         return recorded
     beside = Path(policy_path).parent / recorded
@@ -48,8 +47,6 @@ def _located(recorded: str, policy_path: str) -> str | None:
 
 def _identity(name_or_path: str) -> str:
     """What two spellings of one map share: the shipped file or the file's real path."""
-    from . import shipped_maps
-
     shipped = shipped_maps()
     path = shipped[name_or_path] if name_or_path in shipped else Path(name_or_path)
     return str(path.resolve()) if path.exists() else Path(name_or_path).stem

@@ -14,7 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
+from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, MaxNLocator, NullFormatter  # noqa: E402
 
 from ...support import files  # noqa: E402
 from ..run.config import GENERALIZED, NO_TRANSFER  # noqa: E402
@@ -45,8 +45,6 @@ def styles(methods: Sequence[str]) -> dict[str, tuple[str, object]]:
 def log_episode_axis(ax, episodes: int) -> None:
     """Episodes 1..K on a log x-axis labelled 1, 10, 100, ... in plain numbers: the first episodes,
     where transfer matters, get as much room as the last decades."""
-    from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullFormatter
-
     ax.set_xscale("log")
     ax.set_xlim(1, max(episodes, 2))
     decades = [10**i for i in range(len(str(max(episodes, 1))))]

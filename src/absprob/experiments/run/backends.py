@@ -12,10 +12,13 @@ this one is killed (experiments/run/reaper.py).
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import os
+import queue
 import logging
 import socket
+import threading
 import time
 from typing import Any, Callable, Coroutine, Iterator
 
@@ -211,8 +214,6 @@ def check_dask_scheduler(address: str, deadline: float) -> None:
     """Fail by ``deadline`` (a ``time.monotonic()``), naming the address, unless a Dask scheduler
     answers there: a server of another kind may never answer Dask's handshake (an HTTP server
     waits for its request line) or answer bytes Dask cannot parse."""
-    import asyncio
-
     from distributed.comm import connect
 
     timeout = max(0.1, deadline - time.monotonic())
@@ -247,9 +248,6 @@ def _in_own_loop(make: Callable[[], Coroutine[Any, Any, object]], wait: float) -
     """The result (or the exception) of a coroutine run in its own event loop on a daemon
     thread, or _NO_ANSWER after ``wait`` seconds: the caller may be in a running loop itself,
     and a peer that never answers must not hold the process at exit."""
-    import asyncio
-    import queue
-    import threading
 
     out: queue.Queue = queue.Queue()
 

@@ -22,6 +22,7 @@ from typing import Any, Union, cast, get_args, get_origin, get_type_hints
 import tomli_w
 
 from ...support import files
+from ...domains import check_registers, domain_record, import_module_of
 from ...support.checks import LIMITS, check_range, shown
 from ...errors import AbsprobError, ConfigError, Location, ParameterError, Problem
 from ...tasks.fallback_names import check_fallback
@@ -330,8 +331,6 @@ class ReproductionConfig:
     def check_goals(self) -> None:
         """Every goal named by the knowledge and by the experiments run exists on its map
         (reads the maps, so not done on construction)."""
-        from ...domains import domain_record
-
         record = domain_record(self.domain)
         named = [("knowledge.sources", self.knowledge.map, self.knowledge.sources)]
         for exp in self.named():
@@ -430,7 +429,6 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
                              "(--scale): drop one of the two")
     module = data.get("domain_module")
     if module is not None:  # before anything is checked: it may register the domain class or experiment kinds
-        from ...domains import import_module_of
 
         if not isinstance(module, str):
             reader.fail("domain_module", f"domain_module must be a string, got {_type_name(module)} {shown(module)}")
@@ -589,8 +587,6 @@ def _check_declared(declared: Any) -> None:
 
 def _check_domain(config: ReproductionConfig) -> None:
     """A registered domain class; goal placement moves navigation goals only."""
-    from ...domains import check_registers, domain_record, import_module_of
-
     if not isinstance(config.domain, str):
         raise ParameterError(f"domain = {shown(config.domain)} must be the name of a registered domain class")
     if config.domain_module is not None:

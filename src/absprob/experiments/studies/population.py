@@ -46,6 +46,7 @@ from .population_stats import (
     Nested, building_gap, estimate_fields, judging_pair, nested_mean, population_gap, rank_relations, similarity,
     verdict,
 )
+from .population_report import write_population
 
 SCALES = ("quick", "medium", "paper")
 PAPER_METHODS = (GENERALIZED, "L0", "L25", "L50", "L100", NO_TRANSFER)
@@ -303,8 +304,6 @@ def run_population(config: PopulationConfig, out: str | Path, backend: str = "lo
                    address: str | None = None, progress: bool = True, allow_long: bool = False,
                    command: str = "") -> Path:
     """Write the buildings, run (or resume) every building, analyse and write POPULATION.md."""
-    from .population_report import write_population
-
     out = Path(out)
     start, load = time.perf_counter(), _load()
     files.check_replaceable(out, STUDY_FILES, STUDY_FOLDERS)

@@ -32,6 +32,7 @@ from ...errors import ParameterError
 from ...planning.fallback import coverage
 from ...planning.evaluation import evaluate, optimal_values
 from ..run.config import GENERALIZED, ReproductionConfig
+from ..run.runner import compiled, parsed_policy
 from ..stats.inference import Estimate, Resampling, bh_adjust, paired_difference
 
 Nested = Mapping[str, Sequence[np.ndarray]]
@@ -129,8 +130,6 @@ def cross_evaluation(W: np.ndarray, W_star: np.ndarray) -> tuple[float, np.ndarr
 
 def similarity(config: ReproductionConfig, knowledge: Any) -> dict[str, Any]:
     """The two similarity measures of one building (module docstring), from its run's knowledge."""
-    from ..run.runner import compiled, parsed_policy
-
     k, exp = config.knowledge, config.fig10
     gamma = config.learning.gamma
     sources = [compiled(k.map, s, gamma, k.existential) for s in k.sources]

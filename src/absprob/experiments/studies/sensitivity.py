@@ -31,6 +31,7 @@ from ...errors import AbsprobError, FileFormatError, ParameterError
 from ..run.cells import work_line
 from ..claims.record import read_claims
 from ..run.config import ConfigReader, PlacementConfig, ReproductionConfig
+from ..run.config import load_config
 from ..claims.deciding import deciding_values
 from ..stats.factorial import design
 from .factorial_study import factorial_section, placement_section
@@ -526,6 +527,4 @@ def _baseline_toml(out: Path, baseline: Mapping[str, Any]) -> str:
 
 
 def _baseline_config(out: Path, baseline: Mapping[str, Any]) -> ReproductionConfig:
-    from ..run.config import load_config
-
     return load_config(out / baseline["folder"] / "config.toml")
