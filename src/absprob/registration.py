@@ -10,6 +10,7 @@ been executed, whoever imports it. Nothing here imports numpy, numba or matplotl
 from __future__ import annotations
 
 import sys
+from importlib.util import find_spec
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -37,8 +38,6 @@ package can be imported (looked up, not imported: MiniGrid is imported when the 
 
 def optional_ids() -> dict[str, tuple[str, dict[str, Any]]]:
     """The ids of OPTIONAL_IDS whose package this Python can import."""
-    from importlib.util import find_spec
-
     return {env_id: (entry, kwargs) for env_id, (entry, kwargs, package) in OPTIONAL_IDS.items()
             if find_spec(package) is not None}
 
@@ -48,7 +47,7 @@ def register_envs(registration: ModuleType | None = None) -> None:
     registered yet (a reload does not warn)."""
     module: Any = registration
     if module is None:
-        import gymnasium.envs.registration as module
+        import gymnasium.envs.registration as module  # start-up: Gymnasium imports numpy (module docstring)
     for env_id, (entry_point, kwargs) in {**ENV_IDS, **optional_ids()}.items():
         if env_id not in module.registry:
             module.register(id=env_id, entry_point=entry_point, kwargs=dict(kwargs))

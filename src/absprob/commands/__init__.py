@@ -30,6 +30,7 @@ def add_memory_option(parser) -> None:
 
 def check_compile(args, tasks: int = 1, extra_bytes: float = 0.0, extra_per_cell: float = 0.0) -> None:
     """Refuse compiling ``tasks`` tasks of --map past the memory bound, before the map is parsed."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..domains.navigation.budget import check_cost, compile_cost
 
     check_cost(compile_cost(args.map, tasks, extra_bytes, extra_per_cell), args.max_memory)
@@ -38,6 +39,7 @@ def check_compile(args, tasks: int = 1, extra_bytes: float = 0.0, extra_per_cell
 def jobs_of(args) -> int:
     """--jobs, checked, or every CPU of the machine; --address is checked here too (its form,
     before any work; whether it answers is asked when the back-end starts)."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     import os
 
     from ..support.checks import LIMITS, check_options, parse_address
@@ -50,6 +52,7 @@ def jobs_of(args) -> int:
 
 def base_config(args):
     """The configuration of --config (missing keys from --scale) or of --scale (default quick)."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..experiments.run.config import DEFAULT_SCALE, load_config, scale_config
 
     if args.config:
@@ -70,6 +73,7 @@ def add_domain_options(parser, domain: bool = True) -> None:
 def import_domain_module(args) -> None:
     """Import --domain-module (when given) before anything reads a domain class name."""
     if getattr(args, "domain_module", None) is not None:
+        # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
         from ..domains import import_module_of
 
         args.domain_module = import_module_of(args.domain_module, "--domain-module")
@@ -77,6 +81,7 @@ def import_domain_module(args) -> None:
 
 def chosen_domain(args, default: str = "navigation") -> str:
     """The domain class of --domain (else ``default``), known after --domain-module is imported."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..domains import check_registers, domain_record
     from ..errors import ParameterError
 

@@ -26,6 +26,8 @@ from ..errors import ParameterError
 from ..tasks.fallback_names import FALLBACKS
 from ..learning.config import REUSE_SCORES, SELECTORS, TIES, LearningConfig
 from . import add_domain_options, add_memory_option, check_compile, chosen_domain
+import dataclasses
+from ..domains.navigation.recorded_map import map_for, recorded_map
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     import numpy as np
@@ -129,8 +131,6 @@ def _choose_map(args: argparse.Namespace) -> str:
     """Set args.domain and args.map (the policy's own map unless --map is given); for a
     navigation map, refuse compiling it past the memory bound before it is parsed. Returns the
     note on where the map came from, for the report."""
-    from ..domains.navigation.recorded_map import map_for
-
     args.domain = chosen_domain(args)  # a policy of another class than the task's is refused below
     if args.domain == "navigation":
         args.map, origin = map_for(args.map, args.policy or args.library)  # the policy's own map by default
@@ -165,6 +165,7 @@ def _target_task(args: argparse.Namespace, config: LearningConfig,
                  policies: list[AbstractPolicy]) -> tuple[CompiledTask, list[Coverage]]:
     """The target task compiled (under the policies' reading) with its Q tables checked against
     the memory bound, and each policy checked against it and its coverage of it."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..learning.compiled_policies import check_policy
     from ..planning.fallback import coverage
     from ..tasks.compiled import Task, compile_task
@@ -181,8 +182,8 @@ def _target_task(args: argparse.Namespace, config: LearningConfig,
 def _learn(task: CompiledTask, policies: list[AbstractPolicy], config: LearningConfig,
            args: argparse.Namespace) -> tuple[LearningResult, float]:
     """PRQ-learning (or Q-learning without policies) over the executions, and its time in seconds."""
-    import dataclasses
 
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..learning import run_learning
     from ..learning.warmup import prepare_kernels
 
@@ -205,6 +206,7 @@ class _Scores(NamedTuple):
 
 
 def _scores(task: CompiledTask, result: LearningResult) -> _Scores:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     import numpy as np
 
     from ..experiments.stats.statistics import cumulative_average
@@ -232,6 +234,7 @@ def _summary(scores: _Scores, K: int, policies: list[AbstractPolicy], covered: l
 
 def _print_scores(scores: _Scores, K: int, gamma: float) -> None:
     """c_k at the checkpoints, then the final greedy policy's W beside W*."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..experiments.stats.statistics import mean_ci
 
     c, W, W_star = scores
@@ -249,8 +252,6 @@ def _print_scores(scores: _Scores, K: int, gamma: float) -> None:
 
 def _class_map(args) -> tuple[str, str]:
     """--map of another domain class, else the problem the policy file was planned on."""
-    from ..domains.navigation.recorded_map import recorded_map
-
     if args.map is not None:
         return args.map, "given"
     recorded = recorded_map(args.policy or args.library) if (args.policy or args.library) else None
@@ -260,6 +261,7 @@ def _class_map(args) -> tuple[str, str]:
 
 
 def _policies(args) -> tuple[list[AbstractPolicy], str]:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..tasks.policies import load_library
 
     if args.policy:
@@ -279,6 +281,7 @@ def _member(k: int, policy: AbstractPolicy) -> str:
 
 
 def _ci(c: np.ndarray, k: int) -> dict[str, float | None]:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..experiments.stats.statistics import mean_ci
 
     mean, lo, hi = mean_ci(c[:, k - 1])
@@ -288,6 +291,7 @@ def _ci(c: np.ndarray, k: int) -> dict[str, float | None]:
 def _clip(x):
     """A t interval of a mean of gains cut to the gains' range [0, 1]: the true mean lies in
     it, so cutting never loses coverage (docs/decisions.md)."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     import numpy as np
 
     return np.clip(x, *GAIN_RANGE)
@@ -307,6 +311,7 @@ def _fmt(x) -> str:
 
 
 def _save(path: str, result: LearningResult, scores: _Scores, source: str) -> None:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     import numpy as np
 
     c, W, W_star = scores
@@ -321,12 +326,14 @@ def _save(path: str, result: LearningResult, scores: _Scores, source: str) -> No
 
 def _plot(path: str, c: np.ndarray, best_gain: float, title: str, executions: int, gamma: float) -> None:
     """``best_gain`` = W*/γ: the gain of an episode is γ^(t-1) where W = E[γ^t] (docs/decisions.md)."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     import matplotlib
     import numpy as np
 
     from ..experiments.stats.statistics import mean_ci
 
     matplotlib.use("Agg")
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     import matplotlib.pyplot as plt
 
     from ..experiments.report.figures import log_episode_axis

@@ -13,10 +13,11 @@ from collections import Counter
 
 from ..domains.navigation import NAVIGATION, NavMap, load_map
 from ..support import files
-from ..support.checks import CELL_PIXELS, check_memory, check_options, picture_bytes
+from ..support.checks import CELL_PIXELS, check_memory, check_options, check_range, picture_bytes
 from ..domains.navigation.mapfile import MapCheck, check_map
 from ..errors import MapError
 from . import add_memory_option, plural
+from ..domains.navigation.budget import check_cost, show_cost
 
 ORDER = 10
 
@@ -60,12 +61,12 @@ def run_show(args: argparse.Namespace) -> int:
     check_options(args, {"cell_pixels": CELL_PIXELS})
     if args.png is not None:
         files.check_writable(args.png, "--png")
-    from ..domains.navigation.budget import check_cost, show_cost
 
     check_cost(show_cost(args.map), args.max_memory)
     navmap = load_map(args.map)
     picture = None
     if args.png:  # drawn before the slow counts
+        # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
         from ..domains.navigation.render import GOAL_COLOURS, map_rgb
 
         check_memory(picture_bytes(navmap.height, navmap.width, args.cell_pixels),
@@ -105,7 +106,7 @@ def run_check(args: argparse.Namespace) -> int:
 
 
 def run_import(args: argparse.Namespace) -> int:
-    from ..support.checks import check_range
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..domains.navigation.minigrid import import_minigrid, require_minigrid
 
     check_range("--seed", args.seed, 0, 2**32 - 1, integer=True)
@@ -126,6 +127,7 @@ def _summary(checked: MapCheck) -> str:
 
 
 def _legend(navmap: NavMap) -> str:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..domains.navigation.render import GOAL_CHARS
 
     if not navmap.goals:
@@ -139,6 +141,7 @@ def _legend(navmap: NavMap) -> str:
 
 
 def _counts(navmap: NavMap) -> str:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..domains.navigation.render import GOAL_CHARS
 
     roles = Counter(g.role for g in navmap.goals)
@@ -175,6 +178,7 @@ def abstract_state_counts(navmap: NavMap) -> dict[bool, tuple[int, dict[str, int
     that show it. The same counts as building every task's ground model and abstracting each
     shape (tests/commands/test_map_command.py compares them), in time linear in cells x goals
     with a small constant."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     import numpy as np
 
     from ..domains.navigation.model import NEAR_GOAL_DISTANCE, cell_atoms, marker, observations

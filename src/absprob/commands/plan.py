@@ -19,7 +19,10 @@ from ..support.checks import LIMITS as RANGES
 from ..support.checks import ITERATION_SECONDS, check_options, check_work, shown
 from ..errors import ParameterError, PolicyFileError
 from ..tasks.fallback_names import FALLBACKS
-from . import add_domain_options, add_memory_option, check_compile, chosen_domain, plural
+from . import add_domain_options, add_memory_option, check_compile, chosen_domain, import_domain_module, plural
+from ..domains import domain_record
+from ..domains.navigation.mapfile import map_size
+from ..domains.navigation.recorded_map import map_for
 
 if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast --help
     from ..planning.absprob_pi import AbsProbPIConfig, PlanningResult
@@ -132,6 +135,7 @@ def _planner_options(p: argparse.ArgumentParser) -> None:
 
 
 def _config(args) -> AbsProbPIConfig:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..planning.absprob_pi import AbsProbPIConfig
 
     check_options(args, LIMITS)
@@ -160,9 +164,6 @@ def _check_budget(args) -> None:
     (default: every source goal) past the memory bound, before the planner's imports and before
     the map is parsed (a parse alone can pass it). The bound is the navigation maps' estimate:
     another class's problems are not weighed."""
-    from ..domains import domain_record
-    from ..domains.navigation.mapfile import map_size
-
     args.domain = chosen_domain(args)
     if args.map is None:
         args.map = domain_record(args.domain).default_problem
@@ -175,6 +176,7 @@ def _check_budget(args) -> None:
 
 
 def _goal_names(args) -> list[str]:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..domains.navigation import load_map
 
     if args.domain != "navigation":
@@ -202,8 +204,6 @@ def _listed_goals(text: str, check: Callable[[str], object]) -> list[str]:
 
 def _class_goal_names(args) -> list[str]:
     """--goals of a problem of another class (which has no source goals to default to)."""
-    from ..domains import domain_record
-
     record = domain_record(args.domain)
     try:
         problem = record.load(args.map)
@@ -216,6 +216,7 @@ def _class_goal_names(args) -> list[str]:
 
 
 def _compile(args, names: list[str]) -> list[CompiledTask]:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..tasks.compiled import Task, compile_task
 
     return [compile_task(Task(args.map, n, gamma=args.gamma, domain_class=args.domain), existential=args.existential)
@@ -224,6 +225,7 @@ def _compile(args, names: list[str]) -> list[CompiledTask]:
 
 def run_plan(args) -> int:
     _check_budget(args)
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..planning.absprob_pi import absprob_pi, absprob_pi_multiple
     from ..planning.fallback import with_fallback
     from ..planning.evaluation import optimal_values
@@ -267,6 +269,7 @@ def why_stopped(result: PlanningResult, config: AbsProbPIConfig) -> str:
 
 
 def _ordered(args, names: list[str]) -> list[str]:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     import numpy as np
 
     if args.order is None:
@@ -286,8 +289,6 @@ def _ordered(args, names: list[str]) -> list[str]:
 
 def run_library(args) -> int:
     if args.show:
-        from . import import_domain_module
-
         import_domain_module(args)  # a library of a user's class names it
         if len(args.show) != 2 or args.show[0] != "show":
             raise ParameterError(f"unexpected arguments {shown(' '.join(args.show))}: give 'show FILE' to list a "
@@ -304,6 +305,7 @@ def run_library(args) -> int:
         raise ParameterError("--delta is needed to build a library (or --generalized for a library of generalized "
                              "policies, or 'show FILE' to list one)")
     _check_budget(args)
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..planning.absprob_pi import absprob_pi
     from ..planning.fallback import with_fallback
     from ..planning.library import build_library, plan_own_policies
@@ -348,6 +350,7 @@ def _groups(text: str) -> int | str:
 
 def run_generalized_library(args) -> int:
     _check_budget(args)
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..planning.absprob_pi import absprob_pi
     from ..planning.fallback import with_fallback
     from ..planning.evaluation import evaluate
@@ -388,6 +391,7 @@ def run_generalized_library(args) -> int:
 
 
 def run_library_show(path: str) -> int:
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..tasks.policies import load_library
 
     policies = load_library(path)
@@ -417,6 +421,7 @@ def _library_metadata(path: str) -> dict:
 
 def _chosen_policy(args) -> AbstractPolicy:
     """The policy of POLICY.json, or member --member of a library file."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..tasks.policies import LIBRARY_FORMAT, AbstractPolicy, load_library
 
     data = files.load_json(args.policy, PolicyFileError, "policy file")  # a pipe or a device: refused here
@@ -436,6 +441,7 @@ def _chosen_policy(args) -> AbstractPolicy:
 
 def _navigation_policy(args) -> None:
     """policy show draws the cells of a navigation map: a policy of another class is refused."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..tasks.policies import LIBRARY_FORMAT
 
     data = files.load_json(args.policy, PolicyFileError, "policy file")
@@ -448,14 +454,13 @@ def _navigation_policy(args) -> None:
 
 
 def run_policy_show(args) -> int:
-    from . import import_domain_module
-    from ..domains.navigation.recorded_map import map_for
 
     check_options(args, {"gamma": LIMITS["gamma"]})  # the options first, then the files they name
     import_domain_module(args)  # a policy of a user's class names it: known before the file is read
     _navigation_policy(args)
     args.map, _ = map_for(args.map, args.policy, args.member)  # the policy's own map by default
     check_compile(args)  # first of all: before the heavy imports and the map
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..domains.navigation import load_map
     from ..domains.navigation.pictures import policy_ascii, policy_png
     from ..planning.fallback import coverage, unseen_states

@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 
 from . import add_backend_options, jobs_of
+import shlex
+from ..support import files
 
 ORDER = 57
 
@@ -34,7 +36,7 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..support import files
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..experiments.studies.population import PopulationConfig, run_population
 
     config = PopulationConfig(buildings=args.buildings, scale=args.scale, group_test_iterations=args.group_test_iterations)
@@ -49,8 +51,6 @@ def run(args: argparse.Namespace) -> int:
 
 def _command_line(args: argparse.Namespace) -> str:
     """The command as typed, rebuilt from the parsed options (for POPULATION.md)."""
-    import shlex
-
     words = ["absprob", "population", "--buildings", str(args.buildings), "--scale", args.scale]
     if args.group_test_iterations is not None:
         words += ["--group-test-iterations", str(args.group_test_iterations)]

@@ -11,6 +11,7 @@ import dataclasses
 
 from ..errors import ParameterError
 from . import add_backend_options, add_domain_options, base_config, import_domain_module, jobs_of, plural
+from ..support import files
 
 ORDER = 50
 
@@ -35,7 +36,7 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..support import files
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..experiments.run.cells import check_run, work_line
     from ..experiments.run.lock import FolderLock
     from ..experiments.report.document import write_report

@@ -10,6 +10,10 @@ from __future__ import annotations
 import argparse
 
 from . import add_backend_options, base_config, jobs_of
+import shlex
+from ..errors import ParameterError
+from ..support import files
+from ..support.checks import LIMITS, check_options
 
 ORDER = 55
 
@@ -46,8 +50,7 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..support import files
-    from ..support.checks import LIMITS, check_options
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..experiments.run.cells import check_run
     from ..experiments.studies.sensitivity import PLACEMENT_FIG11_N, factorial_runs, run_study, study_runs
 
@@ -74,8 +77,6 @@ def _fig11_n(text: str, base) -> tuple[int, ...] | None:
     """--placement-fig11 checked against the baseline: 'all', or distinct n values in
     [1, number of sources] of which at least three are among the baseline's Fig. 11 n values
     (the placement runs keep those; with fewer they would silently run them all)."""
-    from ..errors import ParameterError
-
     option = f"--placement-fig11 {text!r}"
     if text.strip() == "all":
         return None
@@ -98,8 +99,6 @@ def _fig11_n(text: str, base) -> tuple[int, ...] | None:
 
 def _command_line(args: argparse.Namespace) -> str:
     """The command as typed, rebuilt from the parsed options (for SENSITIVITY.md)."""
-    import shlex
-
     words = ["absprob", "sensitivity"]
     for option in ("scale", "config", "placements", "placement_rule", "placement_fig11", "jobs", "backend", "address",
                    "out"):

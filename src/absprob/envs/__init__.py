@@ -26,11 +26,11 @@ __all__ = ["ENV_IDS", "AbstractStateObservation", "DomainEnv", "MiniGridNavigati
 
 def __getattr__(name: str) -> Any:
     if name in ("PolicyGuidedQAgent", "run_episode"):
-        from . import agents
+        from . import agents  # start-up: the agents load the learning kernels (numba)
 
         return getattr(agents, name)
     if name == "MiniGridNavigationEnv":  # needs the extra absprob[minigrid] when made, not when imported
-        from .minigrid import MiniGridNavigationEnv
+        from .minigrid import MiniGridNavigationEnv  # optional: absprob[minigrid]
 
         return MiniGridNavigationEnv
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

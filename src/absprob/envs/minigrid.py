@@ -93,7 +93,7 @@ class MiniGridNavigationEnv(gym.Env):
         if render_mode not in (None, "rgb_array"):
             raise ParameterError(f"render_mode = {render_mode!r} is not supported (the modes are rgb_array, or None)")
         require_minigrid()
-        from minigrid.minigrid_env import MiniGridEnv
+        from minigrid.minigrid_env import MiniGridEnv  # optional: absprob[minigrid], after require_minigrid's hint
 
         if isinstance(env, str):
             env = make_minigrid(env, render_mode=render_mode)
@@ -125,7 +125,7 @@ class MiniGridNavigationEnv(gym.Env):
         unknown = set(options or {}) - {"cell"}
         if unknown:
             raise ParameterError(f"reset options {sorted(unknown)} are not understood: give 'cell' (row, col) or none")
-        from minigrid.core.world_object import Door
+        from minigrid.core.world_object import Door  # optional: absprob[minigrid]
 
         env = self.minigrid
         env.reset(seed=self.layout_seed)
@@ -202,7 +202,7 @@ class MiniGridNavigationEnv(gym.Env):
         return turns + [TOGGLE, FORWARD] + ([TOGGLE, FORWARD] if across else [])
 
     def _closed_door_ahead(self) -> bool:
-        from minigrid.core.world_object import Door
+        from minigrid.core.world_object import Door  # optional: absprob[minigrid]
 
         obj = self.minigrid.grid.get(*self.minigrid.front_pos)
         return isinstance(obj, Door) and not obj.is_open

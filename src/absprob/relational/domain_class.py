@@ -176,8 +176,6 @@ def abstract_actions_of(domain_class: DomainClass, state: Iterable[Atom]) -> tup
     """A_ab(σ) read off the atoms through the class's preconditions: α is available when some
     binding of its variables to terms of σ makes every condition hold. Lets a policy file be
     checked without any task at hand."""
-    from .background import Precondition
-
     atoms = frozenset(state)
     out = []
     for rule in domain_class.background:

@@ -501,7 +501,7 @@ def save_figure(figure: Any, path: str | os.PathLike, **options: Any) -> None:
 
 def check_picture_format(path: str | os.PathLike, option: str) -> None:
     """Before the work: the suffix of ``path`` names a format matplotlib can write."""
-    from matplotlib.backend_bases import FigureCanvasBase
+    from matplotlib.backend_bases import FigureCanvasBase  # start-up: checked before the work, drawn after it
 
     fmt = os.path.splitext(os.fspath(path))[1][1:].lower()
     known = FigureCanvasBase.get_supported_filetypes()

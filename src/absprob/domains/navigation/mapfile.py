@@ -564,6 +564,7 @@ def _report_lost(g: Goal, lost, width: int, columns, report) -> None:
 def _check_geometry_arrays(rows, first_line, goals, columns, report) -> _Layout:
     """Border, doors, room/corridor contacts, goal cells, and the reachability of every goal;
     array operations throughout, so the time is linear in the map's size."""
+    # numpy and SciPy for large maps only: a small map is checked without them, so the map commands start fast
     import numpy as np
     from scipy import ndimage
 
@@ -606,6 +607,7 @@ def _check_geometry_arrays(rows, first_line, goals, columns, report) -> _Layout:
 
 def _shifted(mask: np.ndarray, dr: int, dc: int) -> np.ndarray:
     """out[r, c] = mask[r + dr, c + dc] (False off the grid)."""
+    # numpy and SciPy for large maps only: a small map is checked without them, so the map commands start fast
     import numpy as np
 
     out = np.zeros_like(mask)
@@ -638,6 +640,7 @@ def _check_reachable(free: np.ndarray, doors: list[Door], goals: list[Goal], col
     """Every free cell must reach every goal, or some task has states with no way to the goal.
     Moves between free cells and through doors go both ways, so the cells a goal is reached
     from are its connected component."""
+    # numpy and SciPy for large maps only: a small map is checked without them, so the map commands start fast
     import numpy as np
     from scipy import sparse
     from scipy.sparse import csgraph
@@ -668,6 +671,7 @@ def _places(layout: _Layout) -> tuple[Place, ...]:
     if layout.room_cells is not None and layout.corridor_cells is not None:
         return tuple(Place(kind, i, tuple(cells)) for kind, groups in (("room", layout.room_cells),
                      ("corridor", layout.corridor_cells)) for i, cells in enumerate(groups))
+    # numpy and SciPy for large maps only: a small map is checked without them, so the map commands start fast
     import numpy as np
 
     out: list[Place] = []

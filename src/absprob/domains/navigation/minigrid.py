@@ -60,7 +60,7 @@ class Layout:
 def require_minigrid() -> Any:
     """The ``minigrid`` module, or MissingExtra with the one-line install hint."""
     try:
-        import minigrid
+        import minigrid  # optional: the extra absprob[minigrid]
     except ImportError:
         raise MissingExtra(INSTALL) from None
     return minigrid
@@ -69,6 +69,7 @@ def require_minigrid() -> Any:
 def make_minigrid(env_id: str, **kwargs: Any) -> Any:
     """``gym.make(env_id)`` of a MiniGrid environment (its own wrappers removed: the raw env)."""
     require_minigrid()
+    # optional: MiniGrid (absprob[minigrid]), after require_minigrid's hint
     import gymnasium as gym
     from minigrid.minigrid_env import MiniGridEnv
 

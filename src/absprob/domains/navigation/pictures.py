@@ -72,11 +72,12 @@ def policy_png(
     """A PNG: cells shaded by kind, one arrow per cell for the most likely move coloured by its
     probability (with a colour bar), goals labelled with their names, the task's goal in red;
     cells flagged in ``unseen`` framed in orange; a legend of the cell kinds, goals and frames."""
+    # start-up: matplotlib only for a PNG (the text picture needs none)
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Patch
+    import matplotlib.pyplot as plt  # start-up, as above
+    from matplotlib.patches import Patch  # start-up, as above
 
     _check_map(task, navmap)
     best, prob = most_likely_moves(task, move_probs)

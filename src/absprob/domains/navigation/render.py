@@ -116,6 +116,6 @@ def _shape_mask(shape: str, p: int) -> np.ndarray:
 
 def save_png(image: np.ndarray, path: str | os.PathLike) -> None:
     """Write an RGB image as PNG (always PNG, whatever the extension)."""
-    from matplotlib import image as mpimg  # needs no backend
+    from matplotlib import image as mpimg  # needs no backend  # start-up: only when a PNG is written
 
     files.atomic_write(path, lambda f: mpimg.imsave(f, image, format="png"))

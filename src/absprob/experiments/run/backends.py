@@ -78,6 +78,7 @@ def open_backend(name: str = "loky", jobs: int = 1, address: str | None = None,
 @contextlib.contextmanager
 def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
     try:
+        # optional: the extra absprob[ray]
         import ray
         from ray.util.joblib import register_ray
     except ImportError:
@@ -132,7 +133,7 @@ def _quiet_ray_pool() -> None:
 @contextlib.contextmanager
 def _dask(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
     try:
-        from distributed import Client, LocalCluster
+        from distributed import Client, LocalCluster  # optional: the extra absprob[dask]
     except ImportError:
         raise BackendError("the dask back-end needs dask.distributed: install absprob[dask] "
                            "(pip install 'absprob[dask]')") from None
@@ -214,7 +215,7 @@ def check_dask_scheduler(address: str, deadline: float) -> None:
     """Fail by ``deadline`` (a ``time.monotonic()``), naming the address, unless a Dask scheduler
     answers there: a server of another kind may never answer Dask's handshake (an HTTP server
     waits for its request line) or answer bytes Dask cannot parse."""
-    from distributed.comm import connect
+    from distributed.comm import connect  # optional: the extra absprob[dask]
 
     timeout = max(0.1, deadline - time.monotonic())
 

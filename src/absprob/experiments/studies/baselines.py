@@ -18,16 +18,24 @@ highest mean, chosen on the same data (a winner's pick: it favours the explanati
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
 from pathlib import Path
 from typing import Any, Sequence
 
-import numpy as np
+import matplotlib
 
-from ...support import files
-from ...errors import ResultsError
-from ..stats.inference import Estimate, Nested, Resampling, hierarchical_mean, paired_difference
-from ..methods import GENERALIZED, is_paper, parse_method
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ...support import files  # noqa: E402
+from ...errors import AbsprobError, ResultsError  # noqa: E402
+from ..run.config import load_config  # noqa: E402
+from ..run.runner import reproduce  # noqa: E402
+from ..stats.inference import Estimate, Nested, Resampling, hierarchical_mean, paired_difference  # noqa: E402
+from ..methods import GENERALIZED, is_paper, parse_method  # noqa: E402
 
 RESAMPLING = Resampling(resamples=2000, level=0.95, seed=2014)
 READINGS = {"early": "c_10", "final": "c_K", "success": "success", "episode_steps": "steps/episode",
@@ -240,11 +248,6 @@ def _numbers(e: Estimate) -> dict[str, float]:
 
 def figure(path: Path, estimates: dict[str, dict[str, Estimate]], title: str) -> Path:
     """c_K and the final greedy W/W* per method with their intervals, one row per method."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     methods = list(estimates)
     fig, axes = plt.subplots(1, 2, figsize=(10, 0.32 * len(methods) + 1.4), sharey=True)
     for ax, reading in zip(axes, ("final", "greedy_ratio")):
@@ -313,11 +316,6 @@ def render(data: dict[str, Any], config_text: str, command: str,
 
 
 def main(argv: list[str] | None = None) -> int:
-    import argparse
-    import sys
-
-    from ...errors import AbsprobError
-
     parser = argparse.ArgumentParser(prog="python -m absprob.experiments.studies.baselines", description=__doc__)
     parser.add_argument("--run", help="a finished run folder to read (its config.toml): writes --folder/data.json")
     parser.add_argument("--folder", default="docs/baselines", help="where data.json, BASELINES.md and figures live")
@@ -326,9 +324,6 @@ def main(argv: list[str] | None = None) -> int:
     folder = Path(args.folder)
     try:
         if args.run:
-            from ..run.config import load_config
-            from ..run.runner import reproduce
-
             run = reproduce(load_config(Path(args.run) / "config.toml"), args.run, progress=False)
             if run.computed:
                 raise ResultsError(f"the run in {args.run} was not finished ({run.computed} cells computed now)")
