@@ -184,6 +184,11 @@ PAPER = {"10": ("fig10", "transfer", "Fig. 10"), "11": ("fig11", "source-count",
          "12": ("fig12", "transfer", "Fig. 12"), "sizes": ("sizes", "sizes", "sizes")}
 """The paper's experiments: name -> (table, kind, title)."""
 
+
+def paper_of_kind(kind: str) -> list[tuple[str, str, str]]:
+    """(name, table, title) of the paper's experiments of that kind, in the report's order."""
+    return [(name, table, title) for name, (table, k, title) in PAPER.items() if k == kind]
+
 USER_NAME = re.compile(r"[a-z][a-z0-9-]{0,39}")
 """A user's experiment name: it names the cells' folder, the figures and summary.json's entry."""
 RESERVED = ("claims", "experiment", "experiments")

@@ -16,6 +16,7 @@ written as a map file; the map hash in every store key then covers the placement
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import fields
 import os
 from pathlib import Path
 
@@ -24,8 +25,9 @@ from ...support import files
 from ...domains import domain_record
 from ...errors import ParameterError, ResultsError
 from .config import ReproductionConfig
+from ..kinds import KINDS, PAPER
 
-MAP_FIELDS = ("knowledge", "fig10", "fig11", "fig12")
+MAP_FIELDS = ("knowledge", *(table for table, kind, _ in PAPER.values() if "map" in {f.name for f in fields(KINDS[kind].record)}))
 """The tables with a map of the paper's configuration (a user's experiments have one each too)."""
 
 

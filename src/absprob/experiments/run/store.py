@@ -36,7 +36,7 @@ from ...support import files
 from ...errors import AbsprobError, ResultsError
 from . import leftovers
 from .cells import Cell
-from ..kinds import stem
+from ..kinds import KINDS, PAPER, stem
 from .lock import FolderLock
 
 FORMAT = "absprob-results"
@@ -50,8 +50,7 @@ WINDOW_ARRAYS = ("windows", "window_gain", "window_success")
 """Per execution, the mean gain and success over each window of [evaluation] windows (absent
 from cells stored before they were kept: such a cell is computed again)."""
 RUN_FILES = ("run.json", "config.toml", "REPORT.md", "summary.json", "figures/fig8_map.png", "figures/fig9_map.png",
-             "figures/fig10.png", "figures/fig11.png", "figures/fig12.png", "figures/sizes.png",
-             *(f"figures/fig{e}_{kind}.png" for e in ("10", "12") for kind in ("iqm", "profile", "improvement")))
+             *(f"figures/{stem(name)}{suffix}.png" for name, (_, kind, _) in PAPER.items() for suffix in KINDS[kind].figures))
 """The files of fixed names a run writes in its folder (this store, the runner, the report)."""
 FIXED_FOLDERS = ("figures", "maps", "planning", "cells")
 """The folders of fixed names under the output folder: never a link or a file."""

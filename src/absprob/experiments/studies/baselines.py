@@ -36,6 +36,7 @@ from ..run.config import load_config  # noqa: E402
 from ..run.runner import reproduce  # noqa: E402
 from ..stats.inference import Estimate, Nested, Resampling, hierarchical_mean, paired_difference  # noqa: E402
 from ..methods import GENERALIZED, is_paper, parse_method  # noqa: E402
+from ..kinds import paper_of_kind, stem  # noqa: E402
 
 RESAMPLING = Resampling(resamples=2000, level=0.95, seed=2014)
 READINGS = {"early": "c_10", "final": "c_K", "success": "success", "episode_steps": "steps/episode",
@@ -49,10 +50,10 @@ def collect(run: Any) -> dict[str, Any]:
     """{experiment: {"map", "n", "episodes", "targets", "methods", "values": {method: {reading:
     {target: [per-ordering lists of per-execution values]}}}}} of a finished run."""
     out: dict[str, Any] = {}
-    for exp_id in ("10", "12"):
+    for exp_id, _, _ in paper_of_kind("transfer"):
         if exp_id not in run.config.experiments:
             continue
-        exp = getattr(run.config, f"fig{exp_id}")
+        exp = run.config.experiment_named(exp_id).record
         values: dict[str, Any] = {m: {r: {t: [] for t in exp.targets} for r in READINGS} for m in exp.methods}
         for cell, result in sorted(run.results.items()):
             if cell.experiment != exp_id:
@@ -66,7 +67,7 @@ def collect(run: Any) -> dict[str, Any]:
                 while len(orderings) <= cell.ordering:
                     orderings.append([])
                 orderings[cell.ordering].extend(float(f"{v:.{DIGITS}g}") for v in array)
-        out[f"fig{exp_id}"] = {"map": exp.map, "n": exp.n, "episodes": run.config.learning.episodes,
+        out[stem(exp_id)] = {"map": exp.map, "n": exp.n, "episodes": run.config.learning.episodes,
                                "deltas": list(run.config.knowledge.deltas), "sources": len(run.config.knowledge.sources),
                                "targets": list(exp.targets), "methods": list(exp.methods), "values": values}
     return out
@@ -273,7 +274,7 @@ def render(data: dict[str, Any], config_text: str, command: str,
     parts, numbers = [], {}
     explained = []
     for key, exp in data.items():
-        title = {"fig10": "Fig. 10", "fig12": "Fig. 12"}[key]
+        title = {stem(name): title for name, _, title in paper_of_kind("transfer")}[key]
         text, estimates = table(exp)
         if figures is not None:
             figure(figures / f"{key}.png", estimates, f"{title}: {exp['map']}, {len(exp['targets'])} targets")

@@ -40,6 +40,7 @@ from ..report.document import write_report
 from ..run.runner import reproduce
 from ..run.store import Store
 from ..claims.verdicts import NOT_TESTED, VERDICTS
+from ..kinds import paper_of_kind, stem
 
 MARK = {"holds": "✓", "does not hold": "✗", "unclear": "?", NOT_TESTED: "n/t"}
 BASELINE = "baseline"
@@ -427,7 +428,7 @@ def _methods_sections(done: Sequence[Mapping[str, Any]], baseline: Mapping[str, 
     then the figure of c_K per run with its intervals."""
     lines: list[str] = []
     panels: dict[str, dict[str, dict[str, tuple]]] = {}
-    for fig, title in (("fig10", "Fig. 10"), ("fig12", "Fig. 12")):
+    for fig, title in ((stem(name), title) for name, _, title in paper_of_kind("transfer")):
         if fig not in baseline["numbers"]:
             continue
         methods = list(baseline["numbers"][fig])
