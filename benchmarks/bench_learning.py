@@ -21,6 +21,7 @@ from numba import njit
 
 from absprob.learning import LearningConfig, compile_policies, kernels, run_learning, task_arrays
 from absprob.learning import reference as ref
+from absprob.learning.packs import Buffers, Parameters
 from absprob.learning.rng import Xoshiro, categorical, next_double, seed_states, uniform_index
 from absprob.planning.absprob_pi import absprob_pi, absprob_pi_multiple
 from absprob.tasks.compiled import Task, compile_task
@@ -94,21 +95,13 @@ def main() -> None:
     def kernel(policies, threads=1):
         """The parallel driver alone, on arrays prepared beforehand (as the bare loop is)."""
         pols = compile_policies(policies or [], target)
-        m, K = pols.m, config.episodes
+        parameters = Parameters.of(config)
 
         def go():
             numba.set_num_threads(threads)
-            steps = np.zeros((N, K), dtype=np.int64)
-            kernels.run_executions(
-                env.R, env.terminal, env.b0_cum, env.moves_ptr, env.moves, env.T_ptr, env.T_next, env.T_cum,
-                env.n_moves, pols.cumulative, pols.alpha_ptr, pols.ground_ptr, pols.ground_move,
-                K, config.horizon, config.mu, config.gamma, config.epsilon, config.psi0, config.v, config.tau0,
-                config.delta_tau, kernels.RANDOM_TIES, kernels.DISCOUNTED, kernels.SOFTMAX, 0.0, seed_states(1, N), np.zeros((N, env.n_states, env.n_moves)),
-                np.zeros((N, 1, 1), dtype=np.int64), np.zeros((N, K)),
-                steps, np.zeros((N, K), dtype=np.bool_), np.zeros((N, K), dtype=np.int64), np.zeros((N, m + 1)),
-                np.zeros((N, m + 1), dtype=np.int64), np.zeros((N, 1, m + 1)), np.zeros((N, 1, m + 1)), False, False,
-            )
-            return int(steps.sum())
+            out = Buffers.allocate(N, env, pols.m, config)
+            kernels.run_executions(env, pols, parameters, seed_states(1, N), out)
+            return int(out.steps.sum())
 
         return go
 

@@ -9,7 +9,7 @@ from absprob.errors import ParameterError
 from absprob.learning import LearningConfig, kernels
 from absprob.learning import reference as ref
 from absprob.learning.compiled_policies import CompiledPolicies, TaskArrays
-from absprob.learning.config import SELECTORS
+from absprob.learning.packs import Buffers, Parameters
 from absprob.learning.rng import Xoshiro, normal, seed_states
 from absprob.tasks.compiled import Task, compile_task
 
@@ -54,21 +54,9 @@ BANDIT = LearningConfig(episodes=600, horizon=3, epsilon=1.0, mu=0.0, psi0=1.0, 
 
 def kernel_run(env: TaskArrays, pols: CompiledPolicies, config: LearningConfig, state: np.ndarray):
     """kernels.prq_learning on hand-built arrays: (chosen, gains, W trace, probabilities, Q)."""
-    K, m = config.episodes, pols.m
-    Q = np.full((env.n_states, env.n_moves), config.q_init)
-    gains, steps = np.zeros(K), np.zeros(K, dtype=np.int64)
-    reached, chosen = np.zeros(K, dtype=np.bool_), np.zeros(K, dtype=np.int64)
-    W, U = np.zeros(m + 1), np.zeros(m + 1, dtype=np.int64)
-    W_trace, P_trace = np.zeros((K, m + 1)), np.zeros((K, m + 1))
-    kernels.prq_learning(
-        env.R, env.terminal, env.b0_cum, env.moves_ptr, env.moves, env.T_ptr, env.T_next, env.T_cum, env.n_moves,
-        pols.cumulative, pols.alpha_ptr, pols.ground_ptr, pols.ground_move,
-        K, config.horizon, config.mu, config.gamma, config.epsilon, config.psi0, config.v, config.tau0,
-        config.delta_tau, kernels.RANDOM_TIES, kernels.DISCOUNTED, SELECTORS.index(config.selector),
-        config.count_bonus, state.copy(),
-        Q, np.zeros((env.n_states, env.n_moves), dtype=np.int64), gains, steps, reached, chosen, W, U, W_trace, P_trace, True, True,
-    )  # fmt: skip
-    return chosen, gains, W_trace, P_trace, Q
+    out = Buffers.allocate(1, env, pols.m, config, record_W=True, record_P=True)
+    kernels.prq_learning(env, pols, Parameters.of(config, record_W=True, record_P=True), state.copy(), out, 0)
+    return out.chosen[0], out.gains[0], out.W_trace[0], out.P_trace[0], out.Q[0]
 
 
 @pytest.mark.parametrize("selector, share", [("ucb", 0.95), ("thompson", 0.95), ("softmax", 0.7)])

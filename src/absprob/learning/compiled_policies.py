@@ -7,7 +7,7 @@ numbers and make the very same draws.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -17,35 +17,49 @@ from ..tasks.policies import AbstractPolicy
 from ..tasks.compiled import CompiledTask
 
 
-@dataclass(frozen=True, eq=False)
-class TaskArrays:
-    """A task for learning. ``moves[moves_ptr[s]:moves_ptr[s+1]]`` are the available moves of
-    s; row ``s*M + m`` of (``T_ptr``, ``T_next``, ``T_cum``) is the outcome distribution of
+class TaskArrays(NamedTuple):
+    """A task for learning, one of the packs the kernels take (a named tuple: compiled code
+    reads its fields by name). ``moves[moves_ptr[s]:moves_ptr[s+1]]`` are the available moves
+    of s; row ``s*M + m`` of (``T_ptr``, ``T_next``, ``T_cum``) is the outcome distribution of
     move m in s; ``b0_cum`` draws the start state."""
 
     n_states: int
+    """S: ground states."""
     n_moves: int
+    """M: moves (ground actions)."""
     R: np.ndarray
+    """float [S]: the reward of arriving in each state."""
     terminal: np.ndarray
+    """bool [S]: the goal states, where an episode ends."""
     b0_cum: np.ndarray
+    """float [S]: the cumulative start distribution b0."""
     moves_ptr: np.ndarray
+    """int [S+1]: where each state's available moves start in ``moves``."""
     moves: np.ndarray
+    """int: the available moves of every state, state by state in move order."""
     T_ptr: np.ndarray
+    """int [S*M+1]: where each (state, move) row of outcomes starts in ``T_next`` and ``T_cum``."""
     T_next: np.ndarray
+    """int: the next state of each outcome."""
     T_cum: np.ndarray
+    """float: each row's cumulative outcome probabilities."""
 
 
-@dataclass(frozen=True, eq=False)
-class CompiledPolicies:
-    """π_1..π_m on one task: ``probabilities[k, e]`` = π_k(ξ(s), alpha_id[e]) for every entry
-    e of A_α(s) (see :class:`~absprob.tasks.CompiledTask`), and its per-state cumulative
-    ``cumulative[k, e]`` used by grounding."""
+class CompiledPolicies(NamedTuple):
+    """π_1..π_m on one task, the policies' pack of the kernels: ``probabilities[k, e]`` =
+    π_k(ξ(s), alpha_id[e]) for every entry e of A_α(s) (see :class:`~absprob.tasks.CompiledTask`),
+    and its per-state cumulative ``cumulative[k, e]`` used by grounding."""
 
     probabilities: np.ndarray
+    """float [m, E]: π_k of each entry."""
     cumulative: np.ndarray
+    """float [m, E]: per state, the cumulative of ``probabilities`` (what grounding draws from)."""
     alpha_ptr: np.ndarray
+    """int [S+1]: where each state's entries (its abstract actions) start."""
     ground_ptr: np.ndarray
+    """int [E+1]: where each entry's ground moves start in ``ground_move``."""
     ground_move: np.ndarray
+    """int: the moves that ground each entry, entry by entry."""
 
     @property
     def m(self) -> int:

@@ -5,10 +5,15 @@ for line, with the same draws in the same order, so the two agree exactly. The d
 :func:`run_executions` runs independent executions in a ``prange``; execution i reads and
 advances only ``rng_states[i]``, which makes results independent of the thread count.
 
-The string switches of :class:`~absprob.learning.config.LearningConfig` reach the kernels as
-int codes, their index in ``config.TIES`` / ``config.REUSE_SCORES`` / ``config.SELECTORS``
-(named by the constants below); each is tested once per greedy move or once per episode, never
-inside a loop over moves.
+The kernels take named packs (named tuples): ``task``
+(:class:`~absprob.learning.compiled_policies.TaskArrays`), ``policies``
+(:class:`~absprob.learning.compiled_policies.CompiledPolicies`), ``parameters``
+(:class:`~absprob.learning.packs.Parameters`) and ``out``
+(:class:`~absprob.learning.packs.Buffers`). The string switches of
+:class:`~absprob.learning.config.LearningConfig` reach them as int codes in ``parameters``,
+their index in ``config.TIES`` / ``config.REUSE_SCORES`` / ``config.SELECTORS`` (named by the
+constants below); each is tested once per greedy move or once per episode, never inside a loop
+over moves.
 """
 
 from __future__ import annotations
@@ -30,14 +35,10 @@ SOFTMAX, UCB, THOMPSON = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
-def episode(
-    R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
-    pi_cum, alpha_ptr, ground_ptr, ground_move, k, Q,
-    horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule, bonus, counts,
-):
+def episode(task, policies, k, Q, parameters, rng, counts):
     """One episode: π-guidance with π_k when k >= 0 (Fig. 6), ε-greedy Q-learning when k < 0.
-    Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal). With ``bonus`` > 0 each update's
-    target adds bonus/√n(s, a) to the reward, ``counts`` holding n (reference.q_update).
+    Returns (gain Σ γ^h r_h, Σ r_h, steps, reached goal). With ``parameters.count_bonus`` β > 0
+    each update's target adds β/√n(s, a) to the reward, ``counts`` holding n (reference.q_update).
 
     The loop spells out the reference's helpers (start_state, grounding, epsilon_greedy,
     greedy, step, q_update: the same statements and draws; the comments name them) instead
@@ -46,8 +47,15 @@ def episode(
     0.98 (numba's code for inlined helpers with array arguments, not the arithmetic, is the
     cost). The random tie-break counts the tied moves, then draws the j-th of them in a second
     scan when there is more than one: reference.greedy's move without a list of ties."""
+    # the packs' fields as locals, read once per episode
+    R, terminal, b0_cum, moves_ptr, moves = task.R, task.terminal, task.b0_cum, task.moves_ptr, task.moves
+    T_ptr, T_next, T_cum, n_moves = task.T_ptr, task.T_next, task.T_cum, task.n_moves
+    pi_cum, alpha_ptr, ground_ptr, ground_move = (policies.cumulative, policies.alpha_ptr, policies.ground_ptr,
+                                                  policies.ground_move)
+    horizon, mu, gamma, epsilon, v = parameters.horizon, parameters.mu, parameters.gamma, parameters.epsilon, parameters.v
+    tie_rule, bonus = parameters.ties, parameters.count_bonus
     guided = k >= 0
-    psi = psi0
+    psi = parameters.psi0
     s = categorical(rng, b0_cum, 0, b0_cum.shape[0])  # start_state
     gain, total, discount, h = 0.0, 0.0, 1.0, 0
     while h < horizon and not terminal[s]:
@@ -187,18 +195,16 @@ def thompson_choice(W, U, rng):
 
 
 @njit(cache=True)
-def prq_learning(
-    R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
-    pi_cum, alpha_ptr, ground_ptr, ground_move,
-    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, bonus, rng,
-    Q, counts, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
-):
-    """PRQ-learning (Fig. 7), one execution; policies 0..m-1 of ``pi_cum`` plus π_l = m."""
-    m = pi_cum.shape[0]
+def prq_learning(task, policies, parameters, rng, out, i):
+    """PRQ-learning (Fig. 7), execution i: row i of every buffer of ``out``; policies 0..m-1
+    of ``policies`` plus π_l = m."""
+    Q, counts, W, U = out.Q[i], out.counts[i], out.W[i], out.U[i]
+    m = policies.cumulative.shape[0]
     probabilities = np.empty(m + 1)
     cumulative = np.empty(m + 1)
-    tau = tau0
-    for j in range(episodes):
+    selector = parameters.selector
+    tau = parameters.tau0
+    for j in range(parameters.episodes):
         if selector == SOFTMAX:
             softmax_cumulative(tau, W, probabilities, cumulative)
             k = categorical(rng, cumulative, 0, m + 1)
@@ -206,35 +212,19 @@ def prq_learning(
             k = ucb_choice(W, U, j) if selector == UCB else thompson_choice(W, U, rng)
             probabilities[:] = 0.0
             probabilities[k] = 1.0
-        g, total, h, done = episode(
-            R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
-            pi_cum, alpha_ptr, ground_ptr, ground_move, k if k < m else -1, Q,
-            horizon, mu, gamma, epsilon, psi0, v, rng, tie_rule, bonus, counts,
-        )
-        W[k] = (W[k] * U[k] + reuse_score(score_rule, g, total, h)) / (U[k] + 1)
+        g, total, h, done = episode(task, policies, k if k < m else -1, Q, parameters, rng, counts)
+        W[k] = (W[k] * U[k] + reuse_score(parameters.reuse_score, g, total, h)) / (U[k] + 1)
         U[k] += 1
-        tau += delta_tau
-        gains[j], steps[j], reached[j], chosen[j] = g, h, done, k
-        if record_W:
-            W_trace[j, :] = W
-        if record_P:
-            P_trace[j, :] = probabilities
+        tau += parameters.delta_tau
+        out.gains[i, j], out.steps[i, j], out.reached[i, j], out.chosen[i, j] = g, h, done, k
+        if parameters.record_W:
+            out.W_trace[i, j, :] = W
+        if parameters.record_P:
+            out.P_trace[i, j, :] = probabilities
 
 
 @njit(cache=True, parallel=True)
-def run_executions(
-    R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
-    pi_cum, alpha_ptr, ground_ptr, ground_move,
-    episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, bonus, rng_states,
-    Q, counts, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
-):
-    """PRQ-learning for every execution i (row i of every output), in parallel."""
+def run_executions(task, policies, parameters, rng_states, out):
+    """PRQ-learning for every execution i (row i of every buffer of ``out``), in parallel."""
     for i in prange(rng_states.shape[0]):
-        prq_learning(
-            R, terminal, b0_cum, moves_ptr, moves, T_ptr, T_next, T_cum, n_moves,
-            pi_cum, alpha_ptr, ground_ptr, ground_move,
-            episodes, horizon, mu, gamma, epsilon, psi0, v, tau0, delta_tau, tie_rule, score_rule, selector, bonus,
-            rng_states[i],
-            Q[i], counts[i], gains[i], steps[i], reached[i], chosen[i], W[i], U[i],
-            W_trace[i], P_trace[i], record_W, record_P,
-        )
+        prq_learning(task, policies, parameters, rng_states[i], out, i)

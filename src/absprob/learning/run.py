@@ -13,8 +13,9 @@ from ..errors import ParameterError
 from ..tasks.policies import AbstractPolicy
 from ..tasks.compiled import CompiledTask
 from .compiled_policies import CompiledPolicies, compile_policies, task_arrays
-from .config import REUSE_SCORES, SELECTORS, TIES, LearningConfig
+from .config import LearningConfig
 from .kernels import run_executions
+from .packs import Buffers, Parameters
 from .rng import seed_states
 
 RECORDABLE = ("W", "probabilities")
@@ -109,38 +110,19 @@ def run_learning(
             raise ParameterError(f"the compiled policies are not of task {task.name}: compile them on it")
     else:
         pols = compile_policies(list(policies or []), task)
-    N, K, S, M, m = executions, config.episodes, env.n_states, env.n_moves, pols.m
-    Q = np.full((N, S, M), config.q_init, dtype=np.float64)
-    # n(s, a) of the count-based bonus; one unused entry per execution without it
-    counts = np.zeros((N, S, M) if config.count_bonus > 0 else (N, 1, 1), dtype=np.int64)
-    gains = np.zeros((N, K))
-    steps = np.zeros((N, K), dtype=np.int64)
-    reached = np.zeros((N, K), dtype=np.bool_)
-    chosen = np.zeros((N, K), dtype=np.int64)
-    W = np.zeros((N, m + 1))
-    U = np.zeros((N, m + 1), dtype=np.int64)
     record_W, record_P = "W" in record, "probabilities" in record
-    W_trace = np.zeros((N, K if record_W else 1, m + 1))
-    P_trace = np.zeros((N, K if record_P else 1, m + 1))
+    out = Buffers.allocate(executions, env, pols.m, config, record_W, record_P)
     before = numba.get_num_threads()
     if threads is not None:
         numba.set_num_threads(threads)
     try:
-        run_executions(
-            env.R, env.terminal, env.b0_cum, env.moves_ptr, env.moves, env.T_ptr, env.T_next, env.T_cum, M,
-            pols.cumulative, pols.alpha_ptr, pols.ground_ptr, pols.ground_move,
-            K, config.horizon, config.mu, config.gamma, config.epsilon, config.psi0, config.v,
-            config.tau0, config.delta_tau, TIES.index(config.ties), REUSE_SCORES.index(config.reuse_score),
-            SELECTORS.index(config.selector), config.count_bonus,
-            seed_states(seed, N),
-            Q, counts, gains, steps, reached, chosen, W, U, W_trace, P_trace, record_W, record_P,
-        )  # fmt: skip
+        run_executions(env, pols, Parameters.of(config, record_W, record_P), seed_states(seed, executions), out)
     finally:
         numba.set_num_threads(before)
     return LearningResult(
-        task_name=task.name, config=config, seed=seed, gains=gains, steps=steps, reached=reached,
-        chosen=chosen, Q=Q, W=W, U=U, avail=task.avail & ~task.terminal[:, None],
-        W_trace=W_trace if record_W else None, probabilities=P_trace if record_P else None,
+        task_name=task.name, config=config, seed=seed, gains=out.gains, steps=out.steps, reached=out.reached,
+        chosen=out.chosen, Q=out.Q, W=out.W, U=out.U, avail=task.avail & ~task.terminal[:, None],
+        W_trace=out.W_trace if record_W else None, probabilities=out.P_trace if record_P else None,
     )
 
 
