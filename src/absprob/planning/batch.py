@@ -26,6 +26,7 @@ from numba import njit
 from ..tasks.compiled import CompiledTask
 from . import bandlu, kernels, lapack
 from .evaluation import Evaluation, layout, solve_sparse
+from .packs import BatchArrays, PaperRule, Solver
 
 
 _CALLED: set[str] = set()  # the kernels this process has called
@@ -47,45 +48,8 @@ class TaskBatch:
     def __init__(self, tasks: Sequence[CompiledTask]):
         self.tasks = list(tasks)
         lays = [layout(t) for t in self.tasks]
-        S = np.array([t.n_states for t in self.tasks])
-        self.state_ptr = _offsets(S)
-        cat = np.concatenate
-        self.pack = (
-            _offsets([len(t.alpha_id) for t in self.tasks]),
-            _offsets([len(lay.ground_entry) for lay in lays]),
-            _offsets([len(lay.t_row) for lay in lays]),
-            self.state_ptr,
-            _offsets([lay.n_pattern for lay in lays]),
-            _offsets([t.T.shape[0] + 1 for t in self.tasks]),
-            _offsets([t.T.nnz for t in self.tasks]),
-            _offsets([(2 * lay.kl + lay.ku + 1) * t.n_states if lay.banded else 0 for t, lay in zip(self.tasks, lays)]),
-            np.array([lay.kl for lay in lays], dtype=np.int64),
-            np.array([lay.ku for lay in lays], dtype=np.int64),
-            np.array([lay.banded for lay in lays]),
-            np.array([t.n_moves for t in self.tasks], dtype=np.int64),
-            np.array([t.gamma for t in self.tasks], dtype=np.float64),
-            cat([lay.entry_sigma for lay in lays]),
-            cat([t.alpha_id for t in self.tasks]),
-            cat([lay.entry_size for lay in lays]),
-            cat([lay.entry_state for lay in lays]),
-            cat([lay.ground_entry for lay in lays]),
-            cat([lay.ground_flat for lay in lays]),
-            cat([t.terminal for t in self.tasks]),
-            cat([t.sigma for t in self.tasks]),
-            cat([lay.actions_of for lay in lays]),
-            cat([lay.t_row for lay in lays]),
-            cat([lay.t_value for lay in lays]),
-            cat([lay.pattern_of_T for lay in lays]),
-            cat([lay.diagonal for lay in lays]),
-            cat([lay.band_row for lay in lays]),
-            cat([lay.band_col for lay in lays]),
-            cat([lay.order for lay in lays]),
-            cat([lay.R_ordered for lay in lays]),
-            cat([lay.b0_ordered for lay in lays]),
-            cat([t.T.indptr for t in self.tasks]),
-            cat([t.T.indices for t in self.tasks]),
-            cat([t.T.data for t in self.tasks]),
-        )
+        self.arrays = BatchArrays.of(self.tasks, lays)
+        """What the compiled loops read of the tasks."""
         self.sparse = [j for j, lay in enumerate(lays) if not lay.banded]
         self.compiled_lu = np.array([lay.banded and bandlu.applies(lay.kl, lay.ku) for lay in lays], dtype=bool)
         """Per task: factorised by planning.bandlu (LAPACK's numbers, checked on this machine) or by LAPACK."""
@@ -94,22 +58,27 @@ class TaskBatch:
         """Where bandlu.factor records the factors' non-zeros (sized for the largest task)."""
         self._fused: tuple[list[Evaluation], np.ndarray, np.ndarray] | None = None
 
+    @property
+    def solver(self) -> Solver:
+        """How the compiled loops factorise: LAPACK's routines, ``compiled_lu`` and ``workspace``."""
+        return Solver(lapack.DGBTRF, lapack.DGBTRS, self.compiled_lu, self.workspace)
+
     def evaluate(self, matrix: np.ndarray, epsilon: float | None = None) -> list[Evaluation]:
         """V, C, W of the policy matrix on every task; with ``epsilon``, Σ_j G_j and the
         occupancy at this policy as well, kept for :meth:`gradient` of these evaluations."""
         n_sigma, n_alpha = matrix.shape
         _notice_once(iteration)
         fuse = epsilon is not None and not self.sparse
-        V, C = np.empty(self.state_ptr[-1]), np.empty(self.state_ptr[-1])
-        data = np.empty(self.pack[4][-1])
+        state_ptr, pattern_ptr = self.arrays.state_ptr, self.arrays.pattern_ptr
+        V, C = np.empty(state_ptr[-1]), np.empty(state_ptr[-1])
+        data = np.empty(pattern_ptr[-1])
         G, occupancy = np.zeros(n_sigma * n_alpha), np.zeros(n_sigma)
-        info = iteration(matrix, self.pack, lapack.DGBTRF, lapack.DGBTRS, 0.0 if epsilon is None else epsilon, fuse,
-                         V, C, data, G, occupancy, self.compiled_lu, self.workspace)
+        info = iteration(matrix, self.arrays, self.solver, 0.0 if epsilon is None else epsilon, fuse,
+                         V, C, data, G, occupancy)
         if info != 0:  # cannot happen for γ < 1 (the matrix is diagonally dominant)
             raise ArithmeticError(f"I - γ T_π is singular (LAPACK dgbtrf info = {info})")
-        pattern_ptr = self.pack[4]
         for j in self.sparse:
-            a, b = self.state_ptr[j], self.state_ptr[j + 1]
+            a, b = state_ptr[j], state_ptr[j + 1]
             V[a:b], C[a:b] = solve_sparse(self.tasks[j], data[pattern_ptr[j]:pattern_ptr[j + 1]])
         evaluations = self._split(V, C)
         if epsilon is not None:
@@ -127,10 +96,9 @@ class TaskBatch:
                    reverse: bool, max_iterations: int, tolerance: float, patience: int) -> tuple:
         """:func:`paper_rule_run` on these tasks (``pi`` updated in place)."""
         _notice_once(paper_rule_run)
-        b0 = np.concatenate([t.b0 for t in self.tasks]).astype(np.float64)
-        return paper_rule_run(pi, self.pack, lapack.DGBTRF, lapack.DGBTRS, float(epsilon), self.compiled_lu,
-                              self.workspace, b0, mask, soft, np.asarray(acting, dtype=np.int64), bool(reverse),
-                              int(max_iterations), float(tolerance), int(patience))
+        rule = PaperRule(float(epsilon), mask, soft, np.asarray(acting, dtype=np.int64), bool(reverse),
+                         int(max_iterations), float(tolerance), int(patience))
+        return paper_rule_run(pi, self.arrays, self.solver, rule)
 
     def gradient(self, matrix: np.ndarray, evaluations: list[Evaluation], epsilon: float) -> tuple[np.ndarray, np.ndarray]:
         """Σ_j G_j [n_sigma, n_alpha] and Σ_j occupancy_j at ``matrix``, whose evaluations
@@ -143,12 +111,13 @@ class TaskBatch:
 
     def _gradient(self, matrix: np.ndarray, V: np.ndarray, C: np.ndarray, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
         G, occupancy = np.zeros(matrix.size), np.zeros(matrix.shape[0])
-        gradients(matrix, self.pack, epsilon, V, C, G, occupancy)
+        gradients(matrix, self.arrays, epsilon, V, C, G, occupancy)
         return G, occupancy
 
     def _split(self, V: np.ndarray, C: np.ndarray) -> list[Evaluation]:
         out = []
-        for task, a, b in zip(self.tasks, self.state_ptr[:-1], self.state_ptr[1:]):
+        state_ptr = self.arrays.state_ptr
+        for task, a, b in zip(self.tasks, state_ptr[:-1], state_ptr[1:]):
             V_j, C_j = V[a:b].copy(), C[a:b].copy()  # own arrays, as the per-task path returns
             out.append(Evaluation(V=V_j, C=C_j, W=float(task.b0 @ V_j)))
         return out
@@ -176,39 +145,30 @@ def first_use_notice(stream: TextIO | None = None) -> bool:
     return True
 
 
-def _offsets(sizes) -> np.ndarray:
-    return np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-
-
 @njit(cache=True)
-def _system(matrix, pack, j):
+def _system(matrix, batch, j):
     """The values of I - γT_π of task j (kernels.system_values on its slices)."""
-    (entry_ptr, ground_ptr, t_ptr, state_ptr, pattern_ptr, indptr_ptr, nnz_ptr, band_ptr, kl, ku, banded, n_moves,
-     gamma, entry_sigma, alpha_id, entry_size, entry_state, ground_entry, ground_flat, terminal, sigma, actions_of,
-     t_row, t_value, pattern_of_T, diagonal, band_row, band_col, order, R_ordered, b0_ordered, T_indptr, T_indices,
-     T_data) = pack
-    e0, e1, g0, g1 = entry_ptr[j], entry_ptr[j + 1], ground_ptr[j], ground_ptr[j + 1]
-    k0, k1, s0, s1 = t_ptr[j], t_ptr[j + 1], state_ptr[j], state_ptr[j + 1]
-    return kernels.system_values(matrix, entry_sigma[e0:e1], alpha_id[e0:e1], entry_size[e0:e1],
-                                 ground_entry[g0:g1], ground_flat[g0:g1], terminal[s0:s1], n_moves[j],
-                                 t_row[k0:k1], t_value[k0:k1], pattern_of_T[k0:k1], diagonal[s0:s1], gamma[j],
-                                 pattern_ptr[j + 1] - pattern_ptr[j])
+    e0, e1, g0, g1 = batch.entry_ptr[j], batch.entry_ptr[j + 1], batch.ground_ptr[j], batch.ground_ptr[j + 1]
+    k0, k1, s0, s1 = batch.t_ptr[j], batch.t_ptr[j + 1], batch.state_ptr[j], batch.state_ptr[j + 1]
+    return kernels.system_values(matrix, batch.entry_sigma[e0:e1], batch.alpha_id[e0:e1], batch.entry_size[e0:e1],
+                                 batch.ground_entry[g0:g1], batch.ground_flat[g0:g1], batch.terminal[s0:s1],
+                                 batch.n_moves[j], batch.t_row[k0:k1], batch.t_value[k0:k1],
+                                 batch.pattern_of_T[k0:k1], batch.diagonal[s0:s1], batch.gamma[j],
+                                 batch.pattern_ptr[j + 1] - batch.pattern_ptr[j])
 
 
 @njit(cache=True)
-def _add_gradient(matrix, pack, j, epsilon, V, C, G, occupancy):
+def _add_gradient(matrix, batch, j, epsilon, V, C, G, occupancy):
     """G += G_j and occupancy += occupancy_j of task j (kernels.gradient on its slices)."""
-    (entry_ptr, ground_ptr, t_ptr, state_ptr, pattern_ptr, indptr_ptr, nnz_ptr, band_ptr, kl, ku, banded, n_moves,
-     gamma, entry_sigma, alpha_id, entry_size, entry_state, ground_entry, ground_flat, terminal, sigma, actions_of,
-     t_row, t_value, pattern_of_T, diagonal, band_row, band_col, order, R_ordered, b0_ordered, T_indptr, T_indices,
-     T_data) = pack
-    e0, e1, g0, g1 = entry_ptr[j], entry_ptr[j + 1], ground_ptr[j], ground_ptr[j + 1]
-    s0, s1, z0, z1 = state_ptr[j], state_ptr[j + 1], nnz_ptr[j], nnz_ptr[j + 1]
+    e0, e1, g0, g1 = batch.entry_ptr[j], batch.entry_ptr[j + 1], batch.ground_ptr[j], batch.ground_ptr[j + 1]
+    s0, s1, z0, z1 = batch.state_ptr[j], batch.state_ptr[j + 1], batch.nnz_ptr[j], batch.nnz_ptr[j + 1]
     n_sigma, n_alpha = matrix.shape
-    G_j, occupancy_j = kernels.gradient(V[s0:s1], C[s0:s1], matrix, T_indptr[indptr_ptr[j]:indptr_ptr[j + 1]],
-                                        T_indices[z0:z1], T_data[z0:z1], ground_entry[g0:g1], ground_flat[g0:g1],
-                                        entry_size[e0:e1], entry_state[e0:e1], entry_sigma[e0:e1], alpha_id[e0:e1],
-                                        actions_of[s0:s1], terminal[s0:s1], sigma[s0:s1], gamma[j], epsilon,
+    G_j, occupancy_j = kernels.gradient(V[s0:s1], C[s0:s1], matrix,
+                                        batch.T_indptr[batch.indptr_ptr[j]:batch.indptr_ptr[j + 1]],
+                                        batch.T_indices[z0:z1], batch.T_data[z0:z1], batch.ground_entry[g0:g1],
+                                        batch.ground_flat[g0:g1], batch.entry_size[e0:e1], batch.entry_state[e0:e1],
+                                        batch.entry_sigma[e0:e1], batch.alpha_id[e0:e1], batch.actions_of[s0:s1],
+                                        batch.terminal[s0:s1], batch.sigma[s0:s1], batch.gamma[j], epsilon,
                                         n_sigma, n_alpha)
     for k in range(G.shape[0]):
         G[k] += G_j[k]
@@ -217,20 +177,20 @@ def _add_gradient(matrix, pack, j, epsilon, V, C, G, occupancy):
 
 
 @njit(cache=True)
-def iteration(matrix, pack, dgbtrf, dgbtrs, epsilon, with_gradient, V, C, data, G, occupancy, compiled_lu, workspace):
+def iteration(matrix, batch, solver, epsilon, with_gradient, V, C, data, G, occupancy):
     """Every task's system; for the banded ones LU, V, C (and, with ``with_gradient``, G and
     occupancy added in task order); the others' systems into ``data`` for SuperLU. A task
-    with ``compiled_lu[j]`` is factorised and solved by planning.bandlu (the same numbers),
-    the others by LAPACK. Returns 0, or the first non-zero info of dgbtrf."""
-    (entry_ptr, ground_ptr, t_ptr, state_ptr, pattern_ptr, indptr_ptr, nnz_ptr, band_ptr, kl, ku, banded, n_moves,
-     gamma, entry_sigma, alpha_id, entry_size, entry_state, ground_entry, ground_flat, terminal, sigma, actions_of,
-     t_row, t_value, pattern_of_T, diagonal, band_row, band_col, order, R_ordered, b0_ordered, T_indptr, T_indices,
-     T_data) = pack
+    with ``solver.compiled_lu[j]`` is factorised and solved by planning.bandlu (the same
+    numbers), the others by LAPACK. Returns 0, or the first non-zero info of dgbtrf."""
+    # the packs' fields as locals, read once per call
+    state_ptr, pattern_ptr, kl, ku = batch.state_ptr, batch.pattern_ptr, batch.kl, batch.ku
+    band_row, band_col, order = batch.band_row, batch.band_col, batch.order
+    l_pos, l_count, u_pos, u_count = solver.workspace
     plain, transposed = np.uint8(lapack.PLAIN), np.uint8(lapack.TRANSPOSED)
     for j in range(state_ptr.shape[0] - 1):
         s0, s1, p0, p1 = state_ptr[j], state_ptr[j + 1], pattern_ptr[j], pattern_ptr[j + 1]
-        values = _system(matrix, pack, j)
-        if not banded[j]:
+        values = _system(matrix, batch, j)
+        if not batch.banded[j]:
             data[p0:p1] = values
             continue
         n, ldab = s1 - s0, 2 * kl[j] + ku[j] + 1
@@ -238,33 +198,32 @@ def iteration(matrix, pack, dgbtrf, dgbtrs, epsilon, with_gradient, V, C, data, 
         for k in range(p1 - p0):
             band[band_row[p0 + k] + ldab * band_col[p0 + k]] = values[k]
         piv = np.empty(n, dtype=np.int32)
-        x, y = R_ordered[s0:s1].copy(), b0_ordered[s0:s1].copy()
-        if compiled_lu[j]:
-            l_pos, l_count, u_pos, u_count = workspace
+        x, y = batch.R_ordered[s0:s1].copy(), batch.b0_ordered[s0:s1].copy()
+        if solver.compiled_lu[j]:
             info = bandlu.factor(band, n, kl[j], ku[j], ldab, piv, l_pos, l_count, u_pos, u_count)
             if info != 0:
                 return info
             bandlu.solve(band, n, kl[j], ku[j], ldab, piv, l_pos, l_count, u_pos, u_count, x)
             bandlu.solve_transposed(band, n, kl[j], ku[j], ldab, piv, l_pos, l_count, u_pos, u_count, y)
         else:
-            info = lapack.gbtrf(dgbtrf, band, n, kl[j], ku[j], ldab, piv)
+            info = lapack.gbtrf(solver.dgbtrf, band, n, kl[j], ku[j], ldab, piv)
             if info != 0:
                 return info
-            lapack.gbtrs(dgbtrs, plain, band, n, kl[j], ku[j], ldab, piv, x)
-            lapack.gbtrs(dgbtrs, transposed, band, n, kl[j], ku[j], ldab, piv, y)
+            lapack.gbtrs(solver.dgbtrs, plain, band, n, kl[j], ku[j], ldab, piv, x)
+            lapack.gbtrs(solver.dgbtrs, transposed, band, n, kl[j], ku[j], ldab, piv, y)
         for i in range(n):
             V[s0 + order[s0 + i]] = x[i]
             C[s0 + order[s0 + i]] = y[i]
         if with_gradient:
-            _add_gradient(matrix, pack, j, epsilon, V, C, G, occupancy)
+            _add_gradient(matrix, batch, j, epsilon, V, C, G, occupancy)
     return 0
 
 
 @njit(cache=True)
-def gradients(matrix, pack, epsilon, V, C, G, occupancy):
+def gradients(matrix, batch, epsilon, V, C, G, occupancy):
     """Σ_j G_j and Σ_j occupancy_j added in task order, from every task's V and C."""
-    for j in range(pack[3].shape[0] - 1):
-        _add_gradient(matrix, pack, j, epsilon, V, C, G, occupancy)
+    for j in range(batch.state_ptr.shape[0] - 1):
+        _add_gradient(matrix, batch, j, epsilon, V, C, G, occupancy)
 
 
 @njit(cache=True)
@@ -279,13 +238,15 @@ def _total(b0, V, state_ptr, W):
 
 
 @njit(cache=True)
-def _ascent(G, occupancy, mask, soft, acting, keep, reverse, alpha_star, target, visited):
-    """α*(σ) = argmax of G over A_ab(σ) (the first of equals, or the last with ``reverse``),
+def _ascent(G, occupancy, rule, alpha_star, target, visited):
+    """α*(σ) = argmax of G over A_ab(σ) (the first of equals, or the last with ``rule.reverse``),
     the ε-greedy targets and the visited σ, as absprob_pi_multiple's ascent computes them."""
+    mask, soft, acting = rule.mask, rule.soft, rule.acting
+    keep = 1.0 - rule.epsilon
     n_sigma, n_alpha = mask.shape
     for r in range(n_sigma):
         best, where = -np.inf, 0
-        if reverse:
+        if rule.reverse:
             where = n_alpha - 1
             for a in range(n_alpha - 1, -1, -1):
                 score = G[r * n_alpha + a] if mask[r, a] else -np.inf
@@ -306,32 +267,30 @@ def _ascent(G, occupancy, mask, soft, acting, keep, reverse, alpha_star, target,
 
 
 @njit(cache=True)
-def paper_rule_run(pi, pack, dgbtrf, dgbtrs, epsilon, compiled_lu, workspace, b0, mask, soft, acting, reverse,
-                   max_iterations, tolerance, patience):
+def paper_rule_run(pi, batch, solver, rule):
     """AbsProb-PI-multiple under the paper's step rule, every iteration in this one call: the
     loop of absprob_pi_multiple (ρ(i) = 1/(1+i), the patience stop; no gap stop) on banded
     tasks, with the same operations in the same order, so the same numbers. ``pi`` (the
     uniform start) is updated in place. Returns (trace, iterations, stop code: 0 iterations, 1
     patience, or -info of a singular factorisation; W per task, G, α* and visited at the end)."""
-    state_ptr = pack[3]
+    state_ptr = batch.state_ptr
     n_tasks = state_ptr.shape[0] - 1
     n_sigma, n_alpha = pi.shape
     V, C = np.empty(state_ptr[-1]), np.empty(state_ptr[-1])
-    data = np.empty(pack[4][-1])
+    data = np.empty(batch.pattern_ptr[-1])
     G, occupancy = np.zeros(n_sigma * n_alpha), np.zeros(n_sigma)
     W = np.empty(n_tasks)
-    trace = np.empty(max_iterations + 1)
+    trace = np.empty(rule.max_iterations + 1)
     alpha_star = np.empty(n_sigma, dtype=np.int64)
     target = np.empty((n_sigma, n_alpha))
     visited = np.zeros(n_sigma, dtype=np.bool_)
-    keep = 1.0 - epsilon
-    info = iteration(pi, pack, dgbtrf, dgbtrs, epsilon, True, V, C, data, G, occupancy, compiled_lu, workspace)
+    info = iteration(pi, batch, solver, rule.epsilon, True, V, C, data, G, occupancy)
     if info != 0:
         return trace[:1], 0, -info, W, G, alpha_star, visited
-    trace[0] = _total(b0, V, state_ptr, W)
+    trace[0] = _total(batch.b0, V, state_ptr, W)
     best, since_best, i, stop = trace[0], 0, 0, 0
-    _ascent(G, occupancy, mask, soft, acting, keep, reverse, alpha_star, target, visited)
-    while i < max_iterations:
+    _ascent(G, occupancy, rule, alpha_star, target, visited)
+    while i < rule.max_iterations:
         rho = 1.0 / (1.0 + i)
         for r in range(n_sigma):
             if visited[r]:
@@ -339,17 +298,17 @@ def paper_rule_run(pi, pack, dgbtrf, dgbtrs, epsilon, compiled_lu, workspace, b0
                     pi[r, a] = (1.0 - rho) * pi[r, a] + rho * target[r, a]
         G[:] = 0.0
         occupancy[:] = 0.0
-        info = iteration(pi, pack, dgbtrf, dgbtrs, epsilon, True, V, C, data, G, occupancy, compiled_lu, workspace)
+        info = iteration(pi, batch, solver, rule.epsilon, True, V, C, data, G, occupancy)
         if info != 0:
             return trace[:i + 1], i, -info, W, G, alpha_star, visited
         i += 1
-        trace[i] = _total(b0, V, state_ptr, W)
-        _ascent(G, occupancy, mask, soft, acting, keep, reverse, alpha_star, target, visited)
-        if trace[i] > best + tolerance:
+        trace[i] = _total(batch.b0, V, state_ptr, W)
+        _ascent(G, occupancy, rule, alpha_star, target, visited)
+        if trace[i] > best + rule.tolerance:
             best, since_best = trace[i], 0
         else:
             since_best += 1
-            if since_best >= patience:
+            if since_best >= rule.patience:
                 stop = 1
                 break
     return trace[:i + 1], i, stop, W, G, alpha_star, visited
