@@ -29,7 +29,7 @@ from absprob.learning.run import run_learning
 from absprob.planning import bandlu, lapack
 from absprob.planning.absprob_pi import epsilon_greedy
 from absprob.planning.batch import TaskBatch
-from absprob.planning.evaluation import evaluate_ground_policy, ground_values, layout
+from absprob.planning.evaluation import evaluate_ground_policy, ground_values, layout, task_part
 from absprob.planning.kernels import system_values
 from absprob.tasks.compiled import Task, compile_task
 
@@ -92,9 +92,7 @@ def factorisation_rows(repeats: int) -> None:
             continue
         mask = task.registry.action_mask()
         matrix = epsilon_greedy(mask, np.zeros(len(mask), dtype=int), 1.0)
-        data = system_values(matrix, lay.entry_sigma, task.alpha_id, lay.entry_size, lay.ground_entry, lay.ground_flat,
-                             task.terminal, task.n_moves, lay.t_row, lay.t_value, lay.pattern_of_T, lay.diagonal,
-                             task.gamma, lay.n_pattern)
+        data = system_values(matrix, task_part(task))
         n, kl, ku = task.n_states, lay.kl, lay.ku
         ldab = 2 * kl + ku + 1
         common = (data, lay.band_row, lay.band_col, n, kl, ku, ldab, lay.R_ordered, lay.b0_ordered)

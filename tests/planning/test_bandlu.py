@@ -10,7 +10,7 @@ import pytest
 from absprob.planning import bandlu, batch, lapack
 from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple, epsilon_greedy
 from absprob.planning.batch import TaskBatch
-from absprob.planning.evaluation import layout
+from absprob.planning.evaluation import layout, task_part
 from absprob.planning.kernels import system_values
 from absprob.tasks.compiled import Task, compile_task
 from absprob.domains.navigation.generate import building
@@ -33,9 +33,7 @@ def assert_lapack_bits(band, n, kl, ku, x, y):
 
 def task_band(task, matrix):
     lay = layout(task)
-    data = system_values(matrix, lay.entry_sigma, task.alpha_id, lay.entry_size, lay.ground_entry, lay.ground_flat,
-                         task.terminal, task.n_moves, lay.t_row, lay.t_value, lay.pattern_of_T, lay.diagonal,
-                         task.gamma, lay.n_pattern)
+    data = system_values(matrix, task_part(task))
     ldab = 2 * lay.kl + lay.ku + 1
     band = np.zeros(ldab * task.n_states)
     band[lay.band_row + ldab * lay.band_col] = data

@@ -39,7 +39,7 @@ from ..tasks.policies import AbstractPolicy
 from ..tasks.compiled import CompiledTask
 from . import kernels
 from .batch import TaskBatch
-from .evaluation import Evaluation, evaluate_matrix, layout
+from .evaluation import Evaluation, evaluate_matrix, task_part
 from .newton import TrustRegion
 
 TIES = ("class-order", "reverse")
@@ -129,13 +129,8 @@ def gradient(task: CompiledTask, matrix: np.ndarray, evaluation: Evaluation, eps
     Σ_{s ∈ S_σ, s not terminal} C_j(s) per σ. With q_e the entry values, per entry e of state s:
     Δ_e = γ ((1 - ε) q_e + ε Σ_{e' of s} q_e' / |A_ab(s)| - Σ_{e' of s} π_e' q_e'), and G sums
     C(s) Δ_e over the entries of each (σ, α); the sums are compiled loops (planning.kernels)."""
-    lay = layout(task)
-    n_sigma, n_alpha = matrix.shape
-    T = task.T
-    G, occupancy = kernels.gradient(evaluation.V, evaluation.C, matrix, T.indptr, T.indices, T.data, lay.ground_entry,
-                                    lay.ground_flat, lay.entry_size, lay.entry_state, lay.entry_sigma, task.alpha_id,
-                                    lay.actions_of, task.terminal, task.sigma, task.gamma, epsilon, n_sigma, n_alpha)
-    return G.reshape(n_sigma, n_alpha), occupancy
+    G, occupancy = kernels.gradient(evaluation.V, evaluation.C, matrix, task_part(task), epsilon)
+    return G.reshape(matrix.shape), occupancy
 
 
 def absprob_pi_multiple(tasks: Sequence[CompiledTask], config: AbsProbPIConfig = AbsProbPIConfig(),

@@ -26,7 +26,7 @@ from numba import njit
 from ..tasks.compiled import CompiledTask
 from . import bandlu, kernels, lapack
 from .evaluation import Evaluation, layout, solve_sparse
-from .packs import BatchArrays, PaperRule, Solver
+from .packs import BatchArrays, PaperRule, Solver, TaskPart
 
 
 _CALLED: set[str] = set()  # the kernels this process has called
@@ -146,30 +146,27 @@ def first_use_notice(stream: TextIO | None = None) -> bool:
 
 
 @njit(cache=True)
-def _system(matrix, batch, j):
-    """The values of I - γT_π of task j (kernels.system_values on its slices)."""
+def part_of(batch, j):
+    """Task j's :class:`~absprob.planning.packs.TaskPart`: its slices of the batch's arrays."""
     e0, e1, g0, g1 = batch.entry_ptr[j], batch.entry_ptr[j + 1], batch.ground_ptr[j], batch.ground_ptr[j + 1]
     k0, k1, s0, s1 = batch.t_ptr[j], batch.t_ptr[j + 1], batch.state_ptr[j], batch.state_ptr[j + 1]
-    return kernels.system_values(matrix, batch.entry_sigma[e0:e1], batch.alpha_id[e0:e1], batch.entry_size[e0:e1],
-                                 batch.ground_entry[g0:g1], batch.ground_flat[g0:g1], batch.terminal[s0:s1],
-                                 batch.n_moves[j], batch.t_row[k0:k1], batch.t_value[k0:k1],
-                                 batch.pattern_of_T[k0:k1], batch.diagonal[s0:s1], batch.gamma[j],
-                                 batch.pattern_ptr[j + 1] - batch.pattern_ptr[j])
+    r0, r1, z0, z1 = batch.indptr_ptr[j], batch.indptr_ptr[j + 1], batch.nnz_ptr[j], batch.nnz_ptr[j + 1]
+    return TaskPart(
+        n_moves=batch.n_moves[j], gamma=batch.gamma[j], n_pattern=batch.pattern_ptr[j + 1] - batch.pattern_ptr[j],
+        entry_sigma=batch.entry_sigma[e0:e1], alpha_id=batch.alpha_id[e0:e1], entry_size=batch.entry_size[e0:e1],
+        entry_state=batch.entry_state[e0:e1], ground_entry=batch.ground_entry[g0:g1],
+        ground_flat=batch.ground_flat[g0:g1], terminal=batch.terminal[s0:s1], sigma=batch.sigma[s0:s1],
+        actions_of=batch.actions_of[s0:s1], diagonal=batch.diagonal[s0:s1], t_row=batch.t_row[k0:k1],
+        t_value=batch.t_value[k0:k1], pattern_of_T=batch.pattern_of_T[k0:k1], T_indptr=batch.T_indptr[r0:r1],
+        T_indices=batch.T_indices[z0:z1], T_data=batch.T_data[z0:z1],
+    )
 
 
 @njit(cache=True)
-def _add_gradient(matrix, batch, j, epsilon, V, C, G, occupancy):
-    """G += G_j and occupancy += occupancy_j of task j (kernels.gradient on its slices)."""
-    e0, e1, g0, g1 = batch.entry_ptr[j], batch.entry_ptr[j + 1], batch.ground_ptr[j], batch.ground_ptr[j + 1]
-    s0, s1, z0, z1 = batch.state_ptr[j], batch.state_ptr[j + 1], batch.nnz_ptr[j], batch.nnz_ptr[j + 1]
-    n_sigma, n_alpha = matrix.shape
-    G_j, occupancy_j = kernels.gradient(V[s0:s1], C[s0:s1], matrix,
-                                        batch.T_indptr[batch.indptr_ptr[j]:batch.indptr_ptr[j + 1]],
-                                        batch.T_indices[z0:z1], batch.T_data[z0:z1], batch.ground_entry[g0:g1],
-                                        batch.ground_flat[g0:g1], batch.entry_size[e0:e1], batch.entry_state[e0:e1],
-                                        batch.entry_sigma[e0:e1], batch.alpha_id[e0:e1], batch.actions_of[s0:s1],
-                                        batch.terminal[s0:s1], batch.sigma[s0:s1], batch.gamma[j], epsilon,
-                                        n_sigma, n_alpha)
+def _add_gradient(matrix, batch, j, part, epsilon, V, C, G, occupancy):
+    """G += G_j and occupancy += occupancy_j of task j, ``part`` its TaskPart (kernels.gradient)."""
+    s0, s1 = batch.state_ptr[j], batch.state_ptr[j + 1]
+    G_j, occupancy_j = kernels.gradient(V[s0:s1], C[s0:s1], matrix, part, epsilon)
     for k in range(G.shape[0]):
         G[k] += G_j[k]
     for k in range(occupancy.shape[0]):
@@ -189,7 +186,8 @@ def iteration(matrix, batch, solver, epsilon, with_gradient, V, C, data, G, occu
     plain, transposed = np.uint8(lapack.PLAIN), np.uint8(lapack.TRANSPOSED)
     for j in range(state_ptr.shape[0] - 1):
         s0, s1, p0, p1 = state_ptr[j], state_ptr[j + 1], pattern_ptr[j], pattern_ptr[j + 1]
-        values = _system(matrix, batch, j)
+        part = part_of(batch, j)
+        values = kernels.system_values(matrix, part)
         if not batch.banded[j]:
             data[p0:p1] = values
             continue
@@ -215,7 +213,7 @@ def iteration(matrix, batch, solver, epsilon, with_gradient, V, C, data, G, occu
             V[s0 + order[s0 + i]] = x[i]
             C[s0 + order[s0 + i]] = y[i]
         if with_gradient:
-            _add_gradient(matrix, batch, j, epsilon, V, C, G, occupancy)
+            _add_gradient(matrix, batch, j, part, epsilon, V, C, G, occupancy)
     return 0
 
 
@@ -223,7 +221,7 @@ def iteration(matrix, batch, solver, epsilon, with_gradient, V, C, data, G, occu
 def gradients(matrix, batch, epsilon, V, C, G, occupancy):
     """Σ_j G_j and Σ_j occupancy_j added in task order, from every task's V and C."""
     for j in range(batch.state_ptr.shape[0] - 1):
-        _add_gradient(matrix, batch, j, epsilon, V, C, G, occupancy)
+        _add_gradient(matrix, batch, j, part_of(batch, j), epsilon, V, C, G, occupancy)
 
 
 @njit(cache=True)

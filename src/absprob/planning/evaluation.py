@@ -35,6 +35,7 @@ from ..tasks.compiled import ROW_TOLERANCE, CompiledTask
 from . import kernels
 from ..tasks.policies import AbstractPolicy
 from . import bandlu
+from .packs import TaskPart
 
 BANDED_PER_SPARSE = 700.0  # banded LU when S·kl·(kl+ku) <= this × non-zeros of splu's factors
 BANDED_COLUMNS_MAX = 40_000  # many-column solves by dgbtrs up to this band size (fv2006: 17,446), else splu
@@ -92,6 +93,12 @@ class TaskLayout:
 def layout(task: CompiledTask) -> TaskLayout:
     """The index arrays of a task, built once per task."""
     return _build_layout(task)
+
+
+@per_object
+def task_part(task: CompiledTask) -> TaskPart:
+    """The task's arrays as planning.kernels read them, gathered once per task."""
+    return TaskPart.of(task, layout(task))
 
 
 def _build_layout(task: CompiledTask) -> TaskLayout:
@@ -221,11 +228,7 @@ def evaluate_matrix(task: CompiledTask, matrix: np.ndarray) -> Evaluation:
     """V, C, W of a policy matrix π[σ, α] over registry ids (float64, C order): what
     ``_evaluate(task, move_probabilities_unchecked(task, entry probabilities))`` gives, to the last bit,
     with the grounding and the system filled in one compiled pass (the planner's inner step)."""
-    lay = layout(task)
-    data = kernels.system_values(matrix, lay.entry_sigma, task.alpha_id, lay.entry_size, lay.ground_entry,
-                                 lay.ground_flat, task.terminal, task.n_moves, lay.t_row, lay.t_value,
-                                 lay.pattern_of_T, lay.diagonal, task.gamma, lay.n_pattern)
-    return _solve(task, data)
+    return _solve(task, kernels.system_values(matrix, task_part(task)))
 
 
 def _solve(task: CompiledTask, data: np.ndarray, banded: bool | None = None) -> Evaluation:

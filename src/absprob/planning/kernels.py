@@ -14,10 +14,15 @@ from numba import njit
 
 
 @njit(cache=True)
-def system_values(matrix, entry_sigma, alpha_id, entry_size, ground_entry, ground_flat, terminal, n_moves,
-                  t_row, t_value, pattern_of_T, diagonal, gamma, n_pattern):
+def system_values(matrix, part):
     """The values of I - γT_π in the task's fixed pattern, for the policy matrix π[σ, α]:
-    the move probabilities of the grounding (terminal rows zero), then the pattern's sums."""
+    the move probabilities of the grounding (terminal rows zero), then the pattern's sums.
+    ``part`` is the task's :class:`~absprob.planning.packs.TaskPart`."""
+    # the pack's fields as locals, read once per call
+    entry_sigma, alpha_id, entry_size, terminal = part.entry_sigma, part.alpha_id, part.entry_size, part.terminal
+    ground_entry, ground_flat, diagonal = part.ground_entry, part.ground_flat, part.diagonal
+    t_row, t_value, pattern_of_T = part.t_row, part.t_value, part.pattern_of_T
+    n_moves, n_pattern = part.n_moves, part.n_pattern
     n_flat = terminal.shape[0] * n_moves
     P = np.zeros(n_flat)
     for g in range(ground_entry.shape[0]):
@@ -30,7 +35,7 @@ def system_values(matrix, entry_sigma, alpha_id, entry_size, ground_entry, groun
     data = np.zeros(n_pattern)
     for k in range(t_row.shape[0]):
         data[pattern_of_T[k]] += P[t_row[k]] * t_value[k]
-    factor = -gamma
+    factor = -part.gamma
     for k in range(n_pattern):
         data[k] = data[k] * factor
     for k in range(diagonal.shape[0]):
@@ -46,10 +51,17 @@ def fill_band(data, band_row, band_col, band):
 
 
 @njit(cache=True)
-def gradient(V, C, matrix, T_indptr, T_indices, T_data, ground_entry, ground_flat, entry_size, entry_state,
-             entry_sigma, alpha_id, actions_of, terminal, sigma, gamma, epsilon, n_sigma, n_alpha):
-    """G_j(σ, α) (flat, σ * n_alpha + α) and the occupancy per σ of one task: the loops of
-    absprob_pi.gradient's bincounts (see its docstring for the formula)."""
+def gradient(V, C, matrix, part, epsilon):
+    """G_j(σ, α) (flat, σ * n_alpha + α) and the occupancy per σ of one task, ``part`` its
+    :class:`~absprob.planning.packs.TaskPart`: the loops of absprob_pi.gradient's bincounts
+    (see its docstring for the formula)."""
+    # the pack's fields as locals, read once per call
+    T_indptr, T_indices, T_data = part.T_indptr, part.T_indices, part.T_data
+    ground_entry, ground_flat, entry_size, entry_state = part.ground_entry, part.ground_flat, part.entry_size, part.entry_state
+    entry_sigma, alpha_id, actions_of, terminal, sigma = (part.entry_sigma, part.alpha_id, part.actions_of, part.terminal,
+                                                          part.sigma)
+    gamma = part.gamma
+    n_sigma, n_alpha = matrix.shape
     n_rows = T_indptr.shape[0] - 1
     move_value = np.empty(n_rows)
     for r in range(n_rows):  # T @ V, as scipy's csr_matvec

@@ -1,4 +1,4 @@
-"""The named packs the compiled planner loops of :mod:`absprob.planning.batch` take.
+"""The named packs the compiled planner loops take.
 
 :class:`BatchArrays` is every task's layout laid end to end, :class:`Solver` says how the
 banded systems are factorised, :class:`PaperRule` holds the settings of a paper-rule run.
@@ -9,18 +9,59 @@ on-disk cache can name them.
 
 from __future__ import annotations
 
-from typing import NamedTuple, Sequence
+from typing import TYPE_CHECKING, NamedTuple, Sequence
 
 import numpy as np
 
-from ..tasks.compiled import CompiledTask
-from .evaluation import TaskLayout
+if TYPE_CHECKING:
+    from ..tasks.compiled import CompiledTask
+    from .evaluation import TaskLayout
 
 _FROM_LAYOUT = ("entry_sigma", "entry_size", "entry_state", "ground_entry", "ground_flat", "actions_of", "t_row",
                 "t_value", "pattern_of_T", "diagonal", "band_row", "band_col", "order", "R_ordered", "b0_ordered")
 """The fields of BatchArrays that join the TaskLayout attributes of the same name."""
 _FROM_TASK = ("alpha_id", "terminal", "sigma")
 """The fields of BatchArrays that join the CompiledTask attributes of the same name."""
+
+
+class TaskPart(NamedTuple):
+    """One task's arrays for planning.kernels: its layout's and its CompiledTask's
+    (:meth:`of`, evaluation.task_part), or its slices of a :class:`BatchArrays` (batch.part_of).
+    The fields are BatchArrays' of the same names."""
+
+    n_moves: int
+    """M, the moves of the task."""
+    gamma: float
+    """γ of the task."""
+    n_pattern: int
+    """The slots of I - γT_π's pattern."""
+    entry_sigma: np.ndarray
+    alpha_id: np.ndarray
+    entry_size: np.ndarray
+    entry_state: np.ndarray
+    ground_entry: np.ndarray
+    ground_flat: np.ndarray
+    terminal: np.ndarray
+    sigma: np.ndarray
+    actions_of: np.ndarray
+    diagonal: np.ndarray
+    t_row: np.ndarray
+    t_value: np.ndarray
+    pattern_of_T: np.ndarray
+    T_indptr: np.ndarray
+    T_indices: np.ndarray
+    T_data: np.ndarray
+
+    @classmethod
+    def of(cls, task: CompiledTask, lay: TaskLayout) -> TaskPart:
+        """The task's own arrays (no copies), ``lay`` its layout."""
+        return cls(
+            n_moves=task.n_moves, gamma=task.gamma, n_pattern=lay.n_pattern, entry_sigma=lay.entry_sigma,
+            alpha_id=task.alpha_id, entry_size=lay.entry_size, entry_state=lay.entry_state,
+            ground_entry=lay.ground_entry, ground_flat=lay.ground_flat, terminal=task.terminal, sigma=task.sigma,
+            actions_of=lay.actions_of, diagonal=lay.diagonal, t_row=lay.t_row, t_value=lay.t_value,
+            pattern_of_T=lay.pattern_of_T, T_indptr=task.T.indptr, T_indices=task.T.indices, T_data=task.T.data,
+        )
 
 
 class BatchArrays(NamedTuple):
