@@ -145,7 +145,7 @@ def first_use_notice(stream: TextIO | None = None) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def part_of(batch, j):
     """Task j's :class:`~absprob.planning.packs.TaskPart`: its slices of the batch's arrays."""
     e0, e1, g0, g1 = batch.entry_ptr[j], batch.entry_ptr[j + 1], batch.ground_ptr[j], batch.ground_ptr[j + 1]
