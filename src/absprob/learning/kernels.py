@@ -227,4 +227,6 @@ def prq_learning(task, policies, parameters, rng, out, i):
 def run_executions(task, policies, parameters, rng_states, out):
     """PRQ-learning for every execution i (row i of every buffer of ``out``), in parallel."""
     for i in prange(rng_states.shape[0]):
-        prq_learning(task, policies, parameters, rng_states[i], out, i)
+        # i as int64: the parallel body's index is unsigned, and a second type of i would
+        # compile prq_learning a second time (3 s)
+        prq_learning(task, policies, parameters, rng_states[i], out, np.int64(i))
