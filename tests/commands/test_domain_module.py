@@ -8,6 +8,7 @@ import json
 import pytest
 
 from absprob.cli import main
+from absprob.domains import trusted_modules
 from absprob.errors import ConfigError
 from absprob.experiments.run.config import parse_config
 
@@ -124,18 +125,18 @@ resamples = 100
 """
 
 
-def test_the_configuration_imports_its_domain_module_relative_to_its_folder(module_file, tmp_path, capsys):
+def test_a_trusted_configuration_imports_its_domain_module_relative_to_its_folder(module_file, tmp_path, capsys):
     path = module_file.parent / "ferry.toml"
     path.write_text(CONFIG.format(module="ferry_domain.py"), encoding="utf-8")
     out_dir = tmp_path / "run"
     code, out, err = run(capsys, "reproduce", "--config", str(path), "--out", str(out_dir), "--jobs", "1",
-                         "--no-progress")
+                         "--no-progress", "--trust-config")
     assert code == 0, err
     assert "2 cells computed" in out
     saved = parse_config((out_dir / "config.toml").read_text(encoding="utf-8"))
     assert saved.domain == "ferry" and saved.domain_module == str(module_file)
     assert "domain_module" not in saved.fingerprint()
-    # the run's own config.toml resumes it, from any folder
+    # the run's own config.toml resumes it, from any folder (this process has imported the module)
     code, out, err = run(capsys, "reproduce", "--config", str(out_dir / "config.toml"), "--out", str(out_dir),
                          "--jobs", "1", "--no-progress")
     assert code == 0, err
@@ -164,5 +165,6 @@ def test_a_bad_domain_module_key_names_its_line(tmp_path, module, line, message)
 
 def test_a_module_that_registers_another_class_is_named(module_file, tmp_path):
     text = CONFIG.format(module=str(module_file)).replace('domain = "ferry"', 'domain = "chain"')
-    with pytest.raises(ConfigError, match=r"domain_module = '.*ferry_domain.py' registers no domain class 'chain'"):
+    with pytest.raises(ConfigError, match=r"domain_module = '.*ferry_domain.py' registers no domain class 'chain'"), \
+            trusted_modules():
         parse_config(text, str(tmp_path / "c.toml"))

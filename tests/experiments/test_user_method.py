@@ -1,7 +1,7 @@
 """A method defined in a file outside the package, registered through the public seam: the
 configuration that names it and that file are the only two files a new method needs. Run by
 the command line in a fresh process with two workers, its cells reuse what its kind asks of the
-planning, learn with the parameters its kind sets, and the report judges it beside the paper's."""
+planning (the command line consents to the module with --domain-module), learn with the parameters its kind sets, and the report judges it beside the paper's."""
 
 from __future__ import annotations
 
@@ -75,7 +75,7 @@ def test_a_method_from_a_file_outside_the_package_runs_in_an_experiment(tmp_path
     (tmp_path / "steady.py").write_text(MODULE, encoding="utf-8")
     (tmp_path / "exp.toml").write_text(CONFIG, encoding="utf-8")
     done = subprocess.run([sys.executable, "-m", "absprob", "reproduce", "--config", "exp.toml", "--out", "run",
-                           "--jobs", "2", "--no-progress"], cwd=tmp_path, capture_output=True, text=True,
+                           "--jobs", "2", "--no-progress", "--domain-module", "steady.py"], cwd=tmp_path, capture_output=True, text=True,
                           env={"PYTHONPATH": SRC, "PATH": ""}, timeout=600)
     assert done.returncode == 0, done.stderr
     assert sorted(p.name for p in tmp_path.iterdir() if p.name != "__pycache__") == ["exp.toml", "run", "steady.py"]

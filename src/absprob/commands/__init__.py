@@ -19,6 +19,13 @@ def add_backend_options(parser, out: str, address_help: str) -> None:
                         help="run even when a run's work is estimated beyond an hour (docs/experiments.md)")
 
 
+def add_trust_option(parser) -> None:
+    """--trust-config: the commands that read a configuration file."""
+    parser.add_argument("--trust-config", action="store_true",
+                        help="import the module the configuration names (domain_module): its code runs; only for a "
+                             "file you trust (docs/domains.md). Without it only --domain-module's module is imported")
+
+
 MEMORY_HELP = ("refuse a map whose estimated memory passes SIZE, e.g. 800M or 16G (default: half of this "
                "machine's memory; docs/map-format.md)")
 
@@ -51,12 +58,16 @@ def jobs_of(args) -> int:
 
 
 def base_config(args):
-    """The configuration of --config (missing keys from --scale) or of --scale (default quick)."""
+    """The configuration of --config (missing keys from --scale) or of --scale (default quick).
+    A module the file names is imported only when --domain-module named it or --trust-config is
+    given (domains.import_configured_module)."""
     # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
+    from ..domains import trusted_modules
     from ..experiments.run.config import DEFAULT_SCALE, load_config, scale_config
 
     if args.config:
-        return load_config(args.config, scale_config(args.scale) if args.scale else None)
+        with trusted_modules(getattr(args, "trust_config", False)):
+            return load_config(args.config, scale_config(args.scale) if args.scale else None)
     return scale_config(args.scale or DEFAULT_SCALE)
 
 

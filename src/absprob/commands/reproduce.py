@@ -10,7 +10,7 @@ import argparse
 import dataclasses
 
 from ..errors import ParameterError
-from . import add_backend_options, add_domain_options, base_config, import_domain_module, jobs_of, plural
+from . import add_backend_options, add_domain_options, add_trust_option, base_config, import_domain_module, jobs_of, plural
 from ..support import files
 
 ORDER = 50
@@ -32,6 +32,7 @@ def register(subparsers) -> None:
                         "address of a running Ray cluster (host:6379 or auto) or Dask scheduler (tcp://host:8786)")
     parser.add_argument("--config", default=None, metavar="FILE", help="a TOML configuration (see docs/experiments.md)")
     add_domain_options(parser, domain=False)
+    add_trust_option(parser)
     parser.set_defaults(run=run)
 
 

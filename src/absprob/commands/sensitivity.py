@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 
-from . import add_backend_options, base_config, jobs_of
+from . import add_backend_options, add_trust_option, base_config, jobs_of
 import shlex
 from ..errors import ParameterError
 from ..support import files
@@ -46,6 +46,7 @@ def register(subparsers) -> None:
                              "the baseline's; or 'all' for the baseline's (default 1,2,3,5,8,12,16,20: the study's "
                              "budget knob, docs/experiments.md)")
     add_backend_options(parser, "sensitivity", "address of a running Ray cluster or Dask scheduler")
+    add_trust_option(parser)
     parser.set_defaults(run=run)
 
 

@@ -7,12 +7,13 @@ from __future__ import annotations
 from ..relational import DomainClass
 from .base import GroundModel
 from .registry import (
-    DomainRecord, check_registers, domain_record, domain_source, import_module_of, register_domain,
-    registered_domains, require_domain,
+    DomainRecord, check_registers, domain_record, domain_source, import_configured_module, import_module_of,
+    register_domain, registered_domains, require_domain, trusted_modules,
 )
 
 __all__ = ["DomainClass", "DomainRecord", "GroundModel", "check_registers", "domain_class", "domain_record",
-           "domain_source", "import_module_of", "register_domain", "registered_domains", "require_domain"]
+           "domain_source", "import_configured_module", "import_module_of", "register_domain", "registered_domains",
+           "require_domain", "trusted_modules"]
 
 
 def domain_class(name: str) -> DomainClass:

@@ -16,6 +16,8 @@ experiment, which has not imported it, can import it again (:func:`domain_source
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import importlib
 import importlib.util
@@ -24,7 +26,7 @@ import sys
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from ..support.checks import cut, shown
 from ..errors import ParameterError
@@ -199,8 +201,13 @@ def require_domain(source: tuple[str, str | None]) -> DomainRecord:
     return domain_record(name)
 
 
+def _user_module_name(origin: str) -> str:
+    """The name a user's module file is imported under (one per absolute path)."""
+    return "absprob_user_" + "".join(c if c.isalnum() else "_" for c in os.path.splitext(os.path.abspath(origin))[0])
+
+
 def _import_file(origin: str) -> None:
-    module_name = "absprob_user_" + "".join(c if c.isalnum() else "_" for c in os.path.splitext(os.path.abspath(origin))[0])
+    module_name = _user_module_name(origin)
     if module_name in sys.modules:
         return
     spec = importlib.util.spec_from_file_location(module_name, origin)
@@ -215,18 +222,62 @@ def _import_file(origin: str) -> None:
         raise
 
 
-def import_module_of(spec: str, where: str, relative_to: str | os.PathLike | None = None) -> str:
-    """Import a user's module by its name (``my_domains``) or its file (``my_domains.py``, a
-    path; relative to ``relative_to`` when given), so that its ``register_domain(...)`` calls
-    run; returns the module name or the file's absolute path, as given again it imports nothing
-    twice. Every failure is one ParameterError naming ``where`` (an option or a key)."""
+_TRUSTED: contextvars.ContextVar[bool] = contextvars.ContextVar("absprob_trusted_modules", default=False)
+
+
+@contextlib.contextmanager
+def trusted_modules(trust: bool = True) -> Iterator[None]:
+    """Inside the block, a module named by a configuration is imported (its code runs); outside
+    it only a module this process has imported already is accepted (``--trust-config``)."""
+    token = _TRUSTED.set(bool(trust))
+    try:
+        yield
+    finally:
+        _TRUSTED.reset(token)
+
+
+def _resolved(spec: str, where: str, relative_to: str | os.PathLike | None) -> tuple[str, bool]:
+    """(the module's name, or its file's absolute path; whether it is a file), without importing."""
     if not isinstance(spec, str) or not spec.strip():
         raise ParameterError(f"{where} = {shown(spec)} must name a module or a .py file")
     if spec.endswith(".py") or os.sep in spec or "/" in spec:
         path = Path(spec).expanduser()
         if relative_to is not None and not path.is_absolute():
             path = Path(relative_to) / path
-        path = path.resolve()
+        return str(path.resolve()), True
+    return spec, False
+
+
+def _imported(resolved: str, is_file: bool) -> bool:
+    return (_user_module_name(resolved) if is_file else resolved) in sys.modules
+
+
+def import_configured_module(spec: str, where: str, relative_to: str | os.PathLike | None = None) -> str:
+    """A module a configuration names (``domain_module``): accepted when this process has
+    imported it already (``--domain-module`` names it, or the user's own code imported it: then
+    nothing runs now), imported inside :func:`trusted_modules`, refused in one line otherwise.
+    Returns what :func:`import_module_of` returns."""
+    resolved, is_file = _resolved(spec, where, relative_to)
+    if _imported(resolved, is_file):
+        return resolved
+    if is_file and not Path(resolved).is_file():
+        raise ParameterError(f"{where} = {shown(spec)}: no such file ({resolved})")
+    if not _TRUSTED.get():
+        shown_path = f" ({resolved})" if is_file and resolved != spec else ""
+        raise ParameterError(f"{where} = {shown(spec)}{shown_path} names code the configuration would run: it is not "
+                             f"imported unless the command line says so: --domain-module {cut(spec)} (or "
+                             "--trust-config, only for a file you trust)")
+    return import_module_of(spec, where, relative_to)
+
+
+def import_module_of(spec: str, where: str, relative_to: str | os.PathLike | None = None) -> str:
+    """Import a user's module by its name (``my_domains``) or its file (``my_domains.py``, a
+    path; relative to ``relative_to`` when given), so that its ``register_domain(...)`` calls
+    run; returns the module name or the file's absolute path, as given again it imports nothing
+    twice. Every failure is one ParameterError naming ``where`` (an option or a key)."""
+    resolved, is_file = _resolved(spec, where, relative_to)
+    if is_file:
+        path = Path(resolved)
         if not path.is_file():
             raise ParameterError(f"{where} = {shown(spec)}: no such file ({path})")
         try:

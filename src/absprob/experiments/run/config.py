@@ -22,7 +22,7 @@ from typing import Any, Union, cast, get_args, get_origin, get_type_hints
 import tomli_w
 
 from ...support import files
-from ...domains import check_registers, domain_record, import_module_of
+from ...domains import check_registers, domain_record, import_configured_module
 from ...support.checks import LIMITS, check_range, shown
 from ...errors import AbsprobError, ConfigError, Location, ParameterError, Problem
 from ...tasks.fallback_names import check_fallback
@@ -433,7 +433,8 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
         if not isinstance(module, str):
             reader.fail("domain_module", f"domain_module must be a string, got {_type_name(module)} {shown(module)}")
         try:
-            data["domain_module"] = import_module_of(module, "domain_module", Path(path).parent if path != "<config>" else None)
+            data["domain_module"] = import_configured_module(module, "domain_module",
+                                                             Path(path).parent if path != "<config>" else None)
         except ParameterError as e:
             reader.fail("domain_module", str(e))
     declared = data.pop("experiment", None)
@@ -590,7 +591,7 @@ def _check_domain(config: ReproductionConfig) -> None:
     if not isinstance(config.domain, str):
         raise ParameterError(f"domain = {shown(config.domain)} must be the name of a registered domain class")
     if config.domain_module is not None:
-        import_module_of(config.domain_module, "domain_module")  # once: a module imported already is not run again
+        import_configured_module(config.domain_module, "domain_module")  # refused unless imported already or trusted
         check_registers(config.domain_module, config.domain, "domain_module")
     try:
         domain_record(config.domain)

@@ -137,6 +137,8 @@ def parse_item(item: str, option: str = "--vary") -> tuple[str, list[str]]:
         raise ParameterError(f"{option} {shown(item)}: expected KEY=V1,V2 (e.g. learning.ties=first)")
     if key in NOT_VARIED:
         raise ParameterError(f"{option} {cut(key)}: {cut(key)} is a label, not an input of the results")
+    if key == "domain_module":  # code to run: named once, on the command line or in the baseline
+        raise ParameterError(f"{option} {cut(key)}: the module is not varied (name it once with --domain-module)")
     texts = split_values(values)
     if any(not text for text in texts):
         raise ParameterError(f"{option} {cut(item)}: an empty value")
