@@ -6,8 +6,11 @@ absent). Each command runs in a fresh process, as a user's does."""
 
 from __future__ import annotations
 
+import hashlib
+import json
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -115,3 +118,21 @@ def test_in_python_a_configuration_imports_its_module_inside_trusted_modules(tmp
     with pytest.raises(ParameterError, match="names code the configuration would run"):
         config.replace(domain_module=str(tmp_path / "elsewhere.py"))  # a record built in Python is checked the same
     assert not (tmp_path / "ran.marker").exists()
+
+
+def test_a_run_records_its_modules_hash_and_refuses_a_changed_file(folder):
+    assert absprob_cli(folder, "reproduce", "--config", "exp.toml", "--out", "run", "--no-progress",
+                       "--domain-module", "helper.py").returncode == 0
+    run = folder / "run"
+    saved = tomllib.loads((run / "config.toml").read_text(encoding="utf-8"))
+    assert saved["domain_module_sha256"] == hashlib.sha256(HELPER.encode()).hexdigest()
+    assert "domain_module_sha256" not in json.loads((run / "run.json").read_text(encoding="utf-8"))["fingerprint"]
+    again = absprob_cli(folder, "reproduce", "--config", str(run / "config.toml"), "--out", str(run), "--no-progress",
+                        "--domain-module", "helper.py")
+    assert again.returncode == 0 and "0 cells computed" in again.stdout
+    (folder / "ran.marker").unlink()
+    (folder / "helper.py").write_text(HELPER + "# changed\n", encoding="utf-8")
+    changed = absprob_cli(folder, "reproduce", "--config", str(run / "config.toml"), "--out", str(run),
+                          "--no-progress", "--trust-config")
+    assert changed.returncode == 1 and not (folder / "ran.marker").exists()
+    assert "is not the module this run was made with" in changed.stderr and "\n" not in changed.stderr.strip()

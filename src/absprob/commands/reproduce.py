@@ -10,6 +10,7 @@ import argparse
 import dataclasses
 
 from ..errors import ParameterError
+from ..domains import module_digest
 from . import add_backend_options, add_domain_options, add_trust_option, base_config, import_domain_module, jobs_of, plural
 from ..support import files
 
@@ -48,6 +49,8 @@ def run(args: argparse.Namespace) -> int:
     config = base_config(args)
     if args.domain_module is not None:  # kept in the run's config.toml, so that a resume finds the class
         config = dataclasses.replace(config, domain_module=args.domain_module)
+    if config.domain_module is not None:  # and its source's hash: a resume against another file is refused
+        config = dataclasses.replace(config, domain_module_sha256=module_digest(config.domain_module))
     if args.experiments is not None:
         chosen = tuple(e.strip() for e in args.experiments.split(",") if e.strip())
         for e in chosen:  # the paper's and those the configuration declares ([experiment.NAME])

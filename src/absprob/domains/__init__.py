@@ -8,11 +8,12 @@ from ..relational import DomainClass
 from .base import GroundModel
 from .registry import (
     DomainRecord, check_registers, domain_record, domain_source, import_configured_module, import_module_of,
-    register_domain, registered_domains, require_domain, trusted_modules,
+    module_digest, register_domain, registered_domains, require_domain, trusted_modules,
 )
 
 __all__ = ["DomainClass", "DomainRecord", "GroundModel", "check_registers", "domain_class", "domain_record",
-           "domain_source", "import_configured_module", "import_module_of", "register_domain", "registered_domains",
+           "domain_source", "import_configured_module", "import_module_of", "module_digest", "register_domain",
+           "registered_domains",
            "require_domain", "trusted_modules"]
 
 

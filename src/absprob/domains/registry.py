@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import dataclasses
+import hashlib
 import importlib
 import importlib.util
 import os
@@ -252,16 +253,31 @@ def _imported(resolved: str, is_file: bool) -> bool:
     return (_user_module_name(resolved) if is_file else resolved) in sys.modules
 
 
-def import_configured_module(spec: str, where: str, relative_to: str | os.PathLike | None = None) -> str:
+def module_digest(spec: str) -> str | None:
+    """SHA-256 of the source of a module named as :func:`import_module_of` returns it (a file's
+    absolute path, or the name of an imported module with a file); None when it has none."""
+    path: str | None = spec if os.path.isabs(spec) else getattr(sys.modules.get(spec), "__file__", None)
+    if path is None or not os.path.isfile(path):
+        return None
+    with open(path, "rb") as handle:
+        return hashlib.sha256(handle.read()).hexdigest()
+
+
+def import_configured_module(spec: str, where: str, relative_to: str | os.PathLike | None = None,
+                             sha256: str | None = None) -> str:
     """A module a configuration names (``domain_module``): accepted when this process has
     imported it already (``--domain-module`` names it, or the user's own code imported it: then
     nothing runs now), imported inside :func:`trusted_modules`, refused in one line otherwise.
-    Returns what :func:`import_module_of` returns."""
+    A module whose source no longer has the ``sha256`` a run recorded is refused first, whoever
+    consents. Returns what :func:`import_module_of` returns."""
     resolved, is_file = _resolved(spec, where, relative_to)
-    if _imported(resolved, is_file):
-        return resolved
     if is_file and not Path(resolved).is_file():
         raise ParameterError(f"{where} = {shown(spec)}: no such file ({resolved})")
+    if sha256 is not None and is_file and module_digest(resolved) != sha256:
+        raise ParameterError(f"{where} = {shown(spec)}: {resolved} is not the module this run was made with (its "
+                             "SHA-256 differs from domain_module_sha256): restore that file, or start a new --out")
+    if _imported(resolved, is_file):
+        return resolved
     if not _TRUSTED.get():
         shown_path = f" ({resolved})" if is_file and resolved != spec else ""
         raise ParameterError(f"{where} = {shown(spec)}{shown_path} names code the configuration would run: it is not "

@@ -262,6 +262,10 @@ class ReproductionConfig:
     """The registered domain class of every task (docs/domains.md): ``map`` fields name its
     problems, goal fields its goals. Written only when not the default."""
     domain_module: str | None = None
+    domain_module_sha256: str | None = None
+    """The SHA-256 of ``domain_module``'s source when the run was made (written in the run's
+    config.toml): a resume against a changed file is refused before it is imported. Not part of
+    the fingerprint."""
     """A module imported before the configuration is checked (a module name, or a .py file,
     relative to the configuration file's folder), so that its ``register_domain(...)`` (or
     ``register_kind(...)``, ``register_method(...)``) calls make its classes and kinds known.
@@ -363,6 +367,7 @@ class ReproductionConfig:
         data = self.to_dict()
         del data["experiments"], data["scale"], data["evaluation"]
         data.pop("domain_module", None)
+        data.pop("domain_module_sha256", None)
         return data
 
 
@@ -433,8 +438,11 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
         if not isinstance(module, str):
             reader.fail("domain_module", f"domain_module must be a string, got {_type_name(module)} {shown(module)}")
         try:
+            digest = data.get("domain_module_sha256")
+            if digest is not None and not (isinstance(digest, str) and re.fullmatch(r"[0-9a-f]{64}", digest)):
+                reader.fail("domain_module_sha256", f"domain_module_sha256 = {shown(digest)} must be a SHA-256 in hex")
             data["domain_module"] = import_configured_module(module, "domain_module",
-                                                             Path(path).parent if path != "<config>" else None)
+                                                             Path(path).parent if path != "<config>" else None, digest)
         except ParameterError as e:
             reader.fail("domain_module", str(e))
     declared = data.pop("experiment", None)
@@ -591,7 +599,7 @@ def _check_domain(config: ReproductionConfig) -> None:
     if not isinstance(config.domain, str):
         raise ParameterError(f"domain = {shown(config.domain)} must be the name of a registered domain class")
     if config.domain_module is not None:
-        import_configured_module(config.domain_module, "domain_module")  # refused unless imported already or trusted
+        import_configured_module(config.domain_module, "domain_module", sha256=config.domain_module_sha256)
         check_registers(config.domain_module, config.domain, "domain_module")
     try:
         domain_record(config.domain)
