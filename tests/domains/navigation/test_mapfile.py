@@ -439,3 +439,33 @@ def test_no_break_and_zero_width_characters_are_refused(text, expected):
 
 def test_no_break_spaces_in_comments_are_kept():
     assert parse_map("; a comment\u00a0with\u3000blanks\nname house\n" + SMALL + "goal G 1 1 ;\u200b\n").name == "house"
+
+
+@pytest.mark.parametrize("text", [
+    "AWS_SECRET=abcdefghijklmnop\nPASSWORD=hunter2\n",
+    "root:x:0:0:root:/root:/bin/bash\ndaemon:x:1:1:daemon:/usr/sbin:/usr/sbin/nologin\n" * 500,
+    "; a comment first\n\nexport TOKEN=s3cr3t-value\n",
+])
+def test_a_file_that_is_no_map_is_refused_in_one_line_without_its_content(text):
+    from absprob.domains.navigation.mapfile import NOT_A_MAP
+
+    [line] = problems(text)
+    assert line.endswith(NOT_A_MAP) and line.startswith("t.map:")
+    assert not any(secret in line for secret in ("AWS", "abcdef", "hunter2", "root", "bash", "TOKEN", "s3cr3t"))
+
+
+def test_a_maps_error_lists_at_most_fifty_problems():
+    from absprob.domains.navigation.mapfile import MAX_PROBLEMS
+
+    row = "#" + "." * 20 + "x" + "#"  # mostly the grid's characters: a map with typos, reported one by one
+    text = "#" * 23 + "\n" + "\n".join([row] * 70) + "\n" + "#" * 23 + "\n"
+    lines = problems(text)
+    assert MAX_PROBLEMS == 50 and len(lines) == 51
+    assert all("unknown character 'x'" in line for line in lines[:50])
+    assert lines[50] == "t.map: and 20 more problems, not listed"
+
+
+def test_an_unknown_directive_quotes_at_most_a_few_characters():
+    text = "#######\n#..#::#\n#..d::#\n#######\nAKIAIOSFODNN7EXAMPLE 1 2\n"
+    [line] = problems(text)
+    assert "unknown directive 'AKIAIOSF'... (20 characters)" in line and "EXAMPLE" not in line

@@ -35,6 +35,15 @@ MAX_COORDINATE_DIGITS = 9  # a map of 10^9 rows would not fit in memory; longer 
 _WORD = {WALL: "wall", ROOM: "room", CORRIDOR: "corridor", DOOR: "door"}
 _SIDE = {k: f"a {w}" for k, w in _WORD.items()} | {"outside": "outside the grid"}
 _CHARACTERS = "(walls are # or -, rooms ., corridors :, doors d)"
+NOT_A_MAP = ("not a navigation map: its first grid line is mostly characters outside # - . : d, and it is no "
+             "directive (name, source, target); none of its content is shown")
+MAX_PROBLEMS = 50
+"""A map's error lists at most this many problems, then says how many more there are."""
+
+
+def _grid_like(row: str) -> bool:
+    """At least half of the row's characters are the grid's: a map with typos, not another file."""
+    return 2 * sum(ch in _GRID_SET for ch in row) >= len(row)
 
 
 @dataclass(frozen=True)
@@ -315,10 +324,15 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
             goals.append(goal)
             columns[number] = words[2][1]
         else:
-            report(number, col, f"unknown directive {shown(word)} (the directives are {', '.join(DIRECTIVES)})")
+            quoted = shown(word) if len(word) <= 12 else f"{shown(word[:8])}... ({len(word)} characters)"
+            report(number, col, f"unknown directive {quoted} (the directives are {', '.join(DIRECTIVES)})")
 
     if looks_like_terrain(rows):  # one line, not a problem for every '+' and '|'
         raise MapError(Problem(Location(path, first_line, 1), TERRAIN_NOT_NAVIGATION), path)
+    known = any(re.split(r"[\s;]", raw.strip(), maxsplit=1)[0] in DIRECTIVES for _, raw in directives)
+    if (rows and not _grid_like(rows[0])) or (not rows and directives and not known):
+        # another file named as a map: refused without quoting it
+        raise MapError(Problem(Location(path, first_line or directives[0][0], 1), NOT_A_MAP), path)
     layout: _Layout | None = None
     if not rows:
         problems.append(Problem(Location(path), "the file has no grid"))
@@ -327,6 +341,9 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
 
     if problems:
         problems.sort(key=lambda p: (p.where.line, p.where.column))
+        if len(problems) > MAX_PROBLEMS:  # a bounded message, whatever the file holds
+            more = len(problems) - MAX_PROBLEMS
+            problems = problems[:MAX_PROBLEMS] + [Problem(Location(path), f"and {more} more problems, not listed")]
         raise MapError(problems, path)
     assert layout is not None
     return _Checked(display_name or "map", tuple(rows), tuple(goals), layout, bool(name_line))
