@@ -268,3 +268,32 @@ def test_read_arrays_equals_numpy_for_every_header_it_reads_itself_or_hands_to_n
     with zipfile.ZipFile(odd, "w") as archive:
         archive.writestr("x.npy", member.getvalue())
     np.testing.assert_array_equal(read_arrays(odd.getvalue(), ("x",))["x"], [1.0, 2.0])
+
+
+def test_a_cell_whose_member_inflates_far_beyond_its_bytes_is_refused_unread(tmp_path, capsys, monkeypatch):
+    """A bomb: 200 MB of zeros deflated to a few hundred kB. Refused on the sizes the members
+    declare, before any is inflated (zipfile.ZipFile.read is never called), and computed again."""
+    import io
+    import zipfile
+
+    from absprob.experiments.run import store as store_module
+
+    with Store(tmp_path, {"a": 1}) as store:
+        path = store.save_cell(CELL, KEY, result())
+    with zipfile.ZipFile(io.BytesIO(path.read_bytes())) as old, \
+            zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as new:
+        for info in old.infolist():
+            data = old.read(info)
+            if info.filename == "m2.npy":
+                header = io.BytesIO()
+                np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False,
+                                                               "shape": (25_000_000,)})
+                data = header.getvalue() + bytes(200_000_000)
+            new.writestr(info.filename, data)
+    stored = path.stat().st_size
+    assert stored < 2_000_000
+    monkeypatch.setattr(zipfile.ZipFile, "read", lambda *a, **k: pytest.fail("a member was inflated"))
+    assert Store(tmp_path, {"a": 1}).load_cell(CELL, KEY) is None
+    [line] = capsys.readouterr().err.splitlines()
+    assert f"once inflated, from {stored} bytes stored (at most {16 * stored}): refused unread" in line
+    assert store_module.MAX_INFLATION == 16

@@ -287,11 +287,20 @@ def read_arrays(data: bytes, names: tuple[str, ...], optional: tuple[str, ...] =
     """The named arrays of an ``.npz`` held in ``data`` (and those of ``optional`` it has). Each
     ``.npy`` header is read first and its shape times item size must be exactly the bytes after
     it (numpy would otherwise allocate whatever a broken header declares); object arrays are
-    refused. Each member is read once and its header parsed once (a resume reads every cell)."""
+    refused. Before anything is inflated, the sizes the members declare must add up to at most
+    :data:`MAX_INFLATION` times the archive's bytes and :data:`files.MAX_CELL_BYTES` (np.savez
+    stores its members uncompressed; a member that inflates far beyond its bytes is a bomb).
+    Each member is read once and its header parsed once (a resume reads every cell)."""
     out = {}
     with zipfile.ZipFile(io.BytesIO(data)) as archive:
         members = {info.filename: info for info in archive.infolist()}
-        for name in names + tuple(n for n in optional if f"{n}.npy" in members):
+        wanted = names + tuple(n for n in optional if f"{n}.npy" in members)
+        declared = sum(members[f"{n}.npy"].file_size for n in wanted if f"{n}.npy" in members)
+        bound = min(MAX_INFLATION * len(data), files.MAX_CELL_BYTES)
+        if declared > bound:
+            raise ValueError(f"its members declare {declared} bytes once inflated, from {len(data)} bytes stored "
+                             f"(at most {bound}): refused unread")
+        for name in wanted:
             raw = _member(data, archive, members, f"{name}.npy")
             shape, fortran, dtype, start = _npy_header(raw, name)
             if dtype.hasobject:
@@ -305,6 +314,8 @@ def read_arrays(data: bytes, names: tuple[str, ...], optional: tuple[str, ...] =
     return out
 
 
+MAX_INFLATION = 16
+"""The most a stored archive's members may declare, as a multiple of the archive's size."""
 _LOCAL_HEADER = struct.Struct("<4s22xHH")  # a zip member's local header: signature, then name and extra lengths
 
 
