@@ -67,7 +67,7 @@ def test_each_method_changes_only_its_own_learning_parameters():
 
 
 def test_planning_needs_follow_the_records():
-    methods = ("generalized-ucb", "L25-oracle", "count_bonus", "LG2")
+    methods = ("generalized-ucb", "L25-oracle", "count_bonus", "LG2", "no_transfer")  # no_transfer plans nothing
     config = tiny_config(fig10=TransferConfig(targets=("T1",), n=3, executions=2, methods=methods),
                          experiments=("10",))
     assert needed_knowledge(config) == {3} and needed_groupings(config) == {("LG2", 3)}

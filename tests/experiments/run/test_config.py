@@ -271,3 +271,9 @@ def test_the_knowledge_starts_from_the_planners_defaults():
     assert KnowledgeConfig().planner() == {"epsilon": 0.05, "max_iterations": 200, "tolerance": 1e-9, "patience": 10}
     changed = KnowledgeConfig(max_iterations=30, own_iterations=5, step="line-search")
     assert changed.planner_config(own=True) == AbsProbPIConfig(max_iterations=5, step="line-search")
+
+
+@pytest.mark.parametrize("methods", ['["LG"]', '["LG2", "count_bonus"]', '["generalized-ucb"]'])
+def test_an_experiment_with_none_of_the_papers_methods_is_refused_before_any_cell(methods):
+    with pytest.raises(ConfigError, match=r"a.toml:3: fig10.methods = .* holds none of the paper's methods"):
+        parse_config(f'scale = "quick"\n[fig10]\nmethods = {methods}\n', "a.toml")

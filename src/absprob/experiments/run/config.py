@@ -310,8 +310,12 @@ class ReproductionConfig:
                 if n > n_sources:
                     raise ParameterError(f"{exp.key}: n = {n} exceeds the {n_sources} source tasks")
             grid = exp.grid(self.learning.episodes)
-            for method in grid.methods if grid is not None else ():
-                parse_method(method, self.knowledge.deltas, n_sources, f"{exp.key}.methods")
+            methods = [parse_method(m, self.knowledge.deltas, n_sources, f"{exp.key}.methods")
+                       for m in (grid.methods if grid is not None else ())]
+            if grid is not None and not any(m.paper for m in methods):  # else every cell runs for no verdict
+                raise ParameterError(f"{exp.key}.methods = {shown(list(grid.methods))} holds none of the paper's "
+                                     "methods (generalized, L<100δ>, no_transfer), which the claims judge and the "
+                                     "other methods are compared with: add one")
 
     def names(self) -> tuple[str, ...]:
         """Every experiment this configuration declares: the paper's, then the user's."""
