@@ -192,4 +192,4 @@ def test_count_bonus_option(tmp_path, capsys):
     capsys.readouterr()
     assert main([*args, "--count-bonus", "-1"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["absprob learn: error: count_bonus = -1.0 is out of range: it must lie in [0.0, inf)"]
+    assert err == ["absprob learn: error: count_bonus = -1.0 is out of range: it must lie in [0.0, 1000000.0]"]

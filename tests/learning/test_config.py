@@ -4,6 +4,7 @@ import pytest
 
 from absprob.errors import ParameterError
 from absprob.learning import LearningConfig
+from absprob.support.checks import VALUE_LIMITS
 
 
 def test_paper_defaults():
@@ -100,3 +101,20 @@ def test_experiments_toml_refuses_a_bad_switch_naming_the_key(toml, message):
     with pytest.raises(ConfigError) as info:
         parse_config(toml, "a.toml")
     assert str(info.value) == message
+
+
+@pytest.mark.parametrize("name, value, interval", [
+    ("tau0", -1.0, "[0.0, 1000000.0]"), ("q_init", 1e308, "[-1000000.0, 1000000.0]"),
+    ("count_bonus", 1e308, "[0.0, 1000000.0]"), ("delta_tau", 2e6, "[0.0, 1000000.0]"),
+])
+def test_the_learning_values_that_are_no_probability_have_a_range(name, value, interval):
+    with pytest.raises(ParameterError, match=rf"^{name} = .* is out of range: it must lie in {re.escape(interval)}$"):
+        LearningConfig(**{name: value})
+    LearningConfig(**{name: VALUE_LIMITS[name][1]})  # the bound itself is allowed
+
+
+def test_a_count_bonus_whose_starting_q_passes_the_bound_is_refused_by_name():
+    from absprob.experiments.run.config import BaselinesConfig, ReproductionConfig
+
+    with pytest.raises(ParameterError, match=r"baselines.count_beta = 100000.0 is too large for learning.gamma = 0.95"):
+        ReproductionConfig(baselines=BaselinesConfig(count_beta=1e5))

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import MISSING, asdict, dataclass, field, fields
 from typing import Any
 
-from ..support.checks import LIMITS, check_range, shown
+from ..support.checks import LIMITS, VALUE_LIMITS, check_range, shown
 from ..errors import ParameterError
 
 TIES = ("random", "first")
@@ -91,10 +91,8 @@ class LearningConfig:
         for name in ("mu", "epsilon", "psi0", "v"):
             check_range(name, _number(name, getattr(self, name)), 0.0, 1.0)
         check_range("gamma", _number("gamma", self.gamma), 0.0, 1.0, low_open=True, high_open=True)
-        check_range("tau0", _number("tau0", self.tau0))  # finite, as every checked number
-        check_range("delta_tau", _number("delta_tau", self.delta_tau), 0.0)
-        check_range("q_init", _number("q_init", self.q_init))
-        check_range("count_bonus", _number("count_bonus", self.count_bonus), 0.0)
+        for name in ("tau0", "delta_tau", "q_init", "count_bonus"):
+            check_range(name, _number(name, getattr(self, name)), *VALUE_LIMITS[name])
         _choice("ties", self.ties, TIES)
         _choice("reuse_score", self.reuse_score, REUSE_SCORES)
         _choice("selector", self.selector, SELECTORS)

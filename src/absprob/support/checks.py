@@ -29,6 +29,12 @@ LIMITS: dict[str, tuple[int, int]] = {
 }
 """The range of every integer absprob counts with, by the name it has as an option and as a
 configuration key: what the kernels' 64-bit counters and the machine's memory can hold."""
+VALUE_LIMITS: dict[str, tuple[float, float]] = {
+    "tau0": (0.0, 1e6), "delta_tau": (0.0, 1e6), "q_init": (-1e6, 1e6), "count_bonus": (0.0, 1e6),
+}
+"""The range of the learning parameters that are no probability, by their option's and key's
+name: a temperature is never negative, and values a thousand times past any discounted gain of
+a reward in [0, 1] keep every Q update's sum finite."""
 
 STEP_SECONDS = 6e-8
 """Seconds per learning step on one core: the slowest row of ``benchmarks/bench_learning.py``

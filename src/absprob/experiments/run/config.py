@@ -23,7 +23,7 @@ import tomli_w
 
 from ...support import files
 from ...domains import check_registers, domain_record, import_configured_module
-from ...support.checks import LIMITS, check_range, shown
+from ...support.checks import LIMITS, VALUE_LIMITS, check_range, shown
 from ...errors import AbsprobError, ConfigError, Location, ParameterError, Problem
 from ...tasks.fallback_names import check_fallback
 from ...learning import LearningConfig
@@ -301,8 +301,13 @@ class ReproductionConfig:
             raise ParameterError(f"experiments = {shown(list(self.experiments))} repeats an experiment")
         self.knowledge.check()
         n_sources = len(self.knowledge.sources)
-        check_range("baselines.count_beta", self.baselines.count_beta, 0.0)
-        check_range("baselines.optimistic_q_init", self.baselines.optimistic_q_init)
+        check_range("baselines.count_beta", self.baselines.count_beta, *VALUE_LIMITS["count_bonus"])
+        check_range("baselines.optimistic_q_init", self.baselines.optimistic_q_init, *VALUE_LIMITS["q_init"])
+        q_high = VALUE_LIMITS["q_init"][1]
+        if self.baselines.count_beta / (1.0 - self.learning.gamma) > q_high:  # count_bonus starts Q at β/(1 - γ)
+            raise ParameterError(f"baselines.count_beta = {shown(self.baselines.count_beta)} is too large for "
+                                 f"learning.gamma = {self.learning.gamma}: count_bonus starts every Q entry at "
+                                 f"β/(1 - γ), which must be at most {q_high:g}")
         for exp in self.named(run_only=False):  # a malformed table is refused, run or not
             exp.kind.check(exp.record, exp.key)
         for exp in self.named():  # what an experiment asks of the knowledge: only when it is run

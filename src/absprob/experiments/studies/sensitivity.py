@@ -241,7 +241,13 @@ def study_runs(base: ReproductionConfig, items: Sequence[str] | None, placements
     runs += [Run(f"{prefix}-{k}", "placement", placement_config(base, k, fig11_n, rule), "placement.seed", str(k))
              for k in range(1, placements + 1)]
     for run in runs:
-        run.config.check_goals()
+        try:
+            run.config.check_goals()
+        except ParameterError as e:  # a goal a variant names: the option that named it is said
+            option = {"variant": "--vary", "factorial": "--factorial"}.get(run.kind)
+            if option is None:
+                raise
+            raise ParameterError(f"{option} {cut(run.name)}: {e}") from None
     return runs, skipped
 
 
