@@ -151,11 +151,25 @@ def test_bad_arguments_are_parameter_errors():
     env = MiniGridNavigationEnv(TwoRooms())
     with pytest.raises(ParameterError, match="not a free cell"):
         env.reset(options={"cell": (1, 5)})  # the goal
-    for bad in ("x", (2,), 3, (0, 0)):
-        with pytest.raises(ParameterError, match="is not a free cell"):
+    with pytest.raises(ParameterError, match="is not a free cell"):
+        env.reset(options={"cell": (0, 0)})  # a wall
+    for bad in ("x", (2,), 3, ([1], [1]), (True, 1), (1.5, 2)):  # refused as the other environments refuse them
+        with pytest.raises(ParameterError, match=r"must be a pair of integers \(row, col\)"):
             env.reset(options={"cell": bad})
+    for bad in (5, ["cell"], "cell"):
+        with pytest.raises(ParameterError, match="must be a dict"):
+            env.reset(options=bad)
     with pytest.raises(ParameterError, match="not understood"):
         env.reset(options={"state": 0})
     env.reset(seed=0)
     with pytest.raises(ParameterError, match="action = 4"):
         env.step(4)
+
+
+def test_nothing_is_paid_after_the_goal():
+    env = MiniGridNavigationEnv(TwoRooms())
+    _start(env, (1, 4), 0)  # one cell west of the goal, facing east
+    s, reward, terminated, truncated, _ = env.step(1)  # E
+    assert terminated and reward > 0 and not truncated
+    for move in range(4):  # stepping on, as the navigation environment does: the goal, 0, terminated
+        assert env.step(move)[:4] == (s, 0.0, True, False)

@@ -20,7 +20,7 @@ from ..domains.navigation import ground_model, parse_map
 from ..domains.navigation.minigrid import make_minigrid, map_name, map_text, read_layout, require_minigrid
 from ..errors import ParameterError
 from ..tasks.compiled import compile_model
-from .tabular import ResetNeeded, check_bool, check_whole
+from .tabular import ResetNeeded, cell_option, check_bool, check_reset_options, check_whole
 
 # MiniGrid's agent_dir: 0 east, 1 south, 2 west, 3 north; the compass moves: 0 N, 1 E, 2 S, 3 W
 FACING = (3, 0, 1, 2)
@@ -121,6 +121,7 @@ class MiniGridNavigationEnv(gym.Env):
         self._has_reset = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        check_reset_options(options)
         super().reset(seed=seed)
         unknown = set(options or {}) - {"cell"}
         if unknown:
@@ -140,8 +141,7 @@ class MiniGridNavigationEnv(gym.Env):
         env.carrying = None
         if options and "cell" in options:
             given = options["cell"]
-            cell = tuple(given) if isinstance(given, (tuple, list, np.ndarray)) else None
-            s = self._index.get(cast(Cell, cell)) if cell is not None and len(cell) == 2 else None
+            s = self._index.get(cell_option(given))
             if s is None or self.task.terminal[s]:
                 raise ParameterError(f"reset option cell = {given!r} is not a free cell (row, col) of map "
                                      f"{self.navmap.name} other than the goal")
@@ -161,6 +161,8 @@ class MiniGridNavigationEnv(gym.Env):
         if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             raise ParameterError(f"action = {action!r} is not a move 0-3 (N, E, S, W)")
         move = int(action)
+        if self.task.terminal[self.s]:  # after the goal: nothing moves and nothing is paid, as on the navigation env
+            return self.s, 0.0, True, False, self._info(0)
         env = self.minigrid
         reward, terminated, truncated, steps, seen = 0.0, False, False, 0, None
         row, col = self._cells[self.s]

@@ -58,8 +58,7 @@ class TabularTaskEnv(gym.Env):
         self._has_reset = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        if options is not None and not isinstance(options, Mapping):
-            raise ParameterError(f"reset options = {options!r} must be a dict (or None), e.g. {{'cell': (row, col)}}")
+        check_reset_options(options)
         super().reset(seed=seed)
         self.s = self._start(options or {})
         self._has_reset = True
@@ -132,9 +131,7 @@ class TabularTaskEnv(gym.Env):
                                  "'cell' (row, col) or 'state' (index)")
         if "cell" in options:
             given = options["cell"]
-            if not (isinstance(given, (tuple, list, np.ndarray)) and len(given) == 2 and all(_is_whole(x) for x in given)):
-                raise ParameterError(f"reset option cell = {given!r} must be a pair of integers (row, col)")
-            cell: Hashable = (int(given[0]), int(given[1]))
+            cell: Hashable = cell_option(given)
             if cell not in self.task.labels:
                 raise ParameterError(f"reset option cell = {given!r} is not {self._cells_are()}")
             s = self.task.labels.index(cell)
@@ -174,6 +171,19 @@ def transition_lists(task: CompiledTask) -> dict[int, dict[int, list[Transition]
                 P[s][a] = [(float(p), int(t), float(task.R[t]), bool(task.terminal[t]))
                            for t, p in zip(T.indices[lo:hi], T.data[lo:hi])]
     return P
+
+
+def check_reset_options(options: object) -> None:
+    """``reset``'s options: a dict, or None (every environment of absprob refuses others alike)."""
+    if options is not None and not isinstance(options, Mapping):
+        raise ParameterError(f"reset options = {options!r} must be a dict (or None), e.g. {{'cell': (row, col)}}")
+
+
+def cell_option(given: object) -> tuple[int, int]:
+    """The reset option ``cell`` as (row, col); ParameterError unless it is a pair of integers."""
+    if not (isinstance(given, (tuple, list, np.ndarray)) and len(given) == 2 and all(_is_whole(x) for x in given)):
+        raise ParameterError(f"reset option cell = {given!r} must be a pair of integers (row, col)")
+    return int(given[0]), int(given[1])
 
 
 def _is_whole(value: object) -> bool:
