@@ -399,3 +399,15 @@ def test_process_alive_tells_a_finished_child_from_running_processes():
     assert files.process_alive(child.pid) is False
     assert files.process_alive(os.getpid()) is True
     assert files.process_alive(os.getppid()) is True
+
+
+@pytest.mark.parametrize("name, words", [
+    ("out/", "ends with a slash, so it names a folder: give a file name"),
+    ("-", "absprob writes files, not standard output; give a file name (./- for a file named '-')"),
+])
+def test_a_file_option_that_names_a_folder_or_standard_output_is_refused(tmp_path, monkeypatch, name, words):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ParameterError, match=re.escape(f"--out {name}")) as e:
+        files.check_writable(name, "--out")
+    assert words in str(e.value) and not any(tmp_path.iterdir())
+    files.check_writable("./-", "--out")  # a file named '-', asked for as one

@@ -340,6 +340,11 @@ def check_writable(path: str | os.PathLike, option: str) -> None:
     name = os.fspath(path)
     if not name:
         raise ParameterError(f"{option} is empty; give a file name")
+    if name.endswith(("/", os.sep)):
+        raise ParameterError(f"{option} {cut(name)} ends with a slash, so it names a folder: give a file name")
+    if name == "-":
+        raise ParameterError(f"{option} -: absprob writes files, not standard output; give a file name "
+                             "(./- for a file named '-')")
     folder = os.path.dirname(os.path.abspath(name))
     if (why := _not_ours(name)) is not None:
         raise ParameterError(f"{option} {name} {why}")
