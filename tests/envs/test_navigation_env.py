@@ -328,3 +328,20 @@ def test_trajectory_is_unchanged_by_the_shared_tabular_env():
             obs, _ = env.reset()
             seq.append(-obs)
     assert seq[:12] == [195, 217, 216, 194, 193, 194, 216, 216, 217, 216, 194, 195] and sum(seq) == 42356
+
+
+def test_gym_make_refuses_a_map_past_the_memory_bound_before_parsing_it(tmp_path, monkeypatch):
+    """A 2000 x 2000 map is refused on its estimate, in one line, as `absprob learn` refuses it;
+    the map is never parsed (load_map is not called)."""
+    side = 2000
+    rows = ["#" * side] + ["#" + "." * (side - 2) + "#"] * (side - 2) + ["#" * side]
+    path = tmp_path / "huge.map"
+    path.write_text("\n".join(rows) + "\ntarget T1 1 1\n", encoding="utf-8")
+    import absprob.envs.navigation as navigation
+
+    monkeypatch.setattr(navigation, "load_map", lambda *a: pytest.fail("the map was parsed"))
+    with pytest.raises(ParameterError) as e:
+        gym.make("absprob/Navigation-v0", map=str(path), goal="T1")
+    assert "\n" not in str(e.value) and "of memory" in str(e.value) and "more than the bound of" in str(e.value)
+    with pytest.raises(ParameterError, match="more than the bound of the 1.0 MiB of max_memory"):
+        NavigationEnv("fv2006", max_memory="1M")

@@ -10,6 +10,7 @@ import numpy as np
 from ..domains.navigation import render as drawing
 from ..support.checks import CELL_PIXELS
 from ..domains.navigation import ground_model, load_map
+from ..domains.navigation.budget import check_cost, compile_cost
 from ..domains.base import MOVES
 from ..errors import ParameterError
 from ..tasks.compiled import compile_model
@@ -66,6 +67,9 @@ class NavigationEnv(TabularTaskEnv):
     - `existential`: read abstract states existentially (True or False; docs/decisions.md). Default False.
     - `cell_pixels`: pixels per cell side in "rgb_array" pictures, 3-1000 (the bounds of
       `absprob map show --cell-pixels`; the picture must also fit the machine's memory). Default 8.
+    - `max_memory`: the memory bound of compiling the task, as `--max-memory` ("800M", "16G");
+      a map whose estimate passes it is refused before it is parsed. Default: half of this
+      machine's memory, the command line's.
 
     Bad arguments, reset options and actions raise `absprob.errors.ParameterError`; `step`
     before the first `reset` raises `ResetNeeded` (a `gymnasium.error.ResetNeeded`).
@@ -81,6 +85,7 @@ class NavigationEnv(TabularTaskEnv):
         render_mode: str | None = None,
         existential: bool = False,
         cell_pixels: int = 8,
+        max_memory: str | None = None,
     ):
         check_whole("max_steps", max_steps, 1)
         check_whole("cell_pixels", cell_pixels, CELL_PIXELS[0], CELL_PIXELS[1])
@@ -89,6 +94,8 @@ class NavigationEnv(TabularTaskEnv):
             raise ParameterError(f"map = {map!r} must be a shipped map name or a map file path")
         if not isinstance(goal, str):
             raise ParameterError(f"goal = {goal!r} must be a goal name such as 'T1'")
+        # the command line's memory bound, before the map is parsed (a parse alone can pass it)
+        check_cost(compile_cost(map, 1), max_memory, "max_memory")
         self.navmap = load_map(map)
         self.goal = self.navmap.goal(goal)
         self.cell_pixels = check_cell_pixels(cell_pixels, CELL_PIXELS[0], self.navmap.height, self.navmap.width)
