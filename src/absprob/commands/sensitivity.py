@@ -53,13 +53,16 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..experiments.run.cells import check_run
-    from ..experiments.studies.sensitivity import PLACEMENT_FIG11_N, factorial_runs, run_study, study_runs
+    from ..experiments.studies.sensitivity import (DEFAULT_VARIANTS, PLACEMENT_FIG11_N, check_design, factorial_runs,
+                                                   run_study, study_runs)
 
     check_options(args, {"placements": LIMITS["placements"]})
     files.check_folder(args.out, "--out")
     jobs = jobs_of(args)
     base = base_config(args)
     fig11_n = PLACEMENT_FIG11_N if args.placement_fig11 is None else _fig11_n(args.placement_fig11, base)
+    vary_items = args.vary if args.vary is not None else ([] if args.factorial else list(DEFAULT_VARIANTS))
+    check_design(base, vary_items, args.factorial or [], args.placements, args.allow_long, jobs)  # before any is built
     levels, factorial = factorial_runs(base, args.factorial) if args.factorial else ({}, [])
     items = [] if args.factorial and args.vary is None else args.vary  # a design alone runs no default variants
     runs, skipped = study_runs(base, items, args.placements, fig11_n, factorial, args.placement_rule, levels)

@@ -356,3 +356,30 @@ def test_bad_factorial_is_refused_by_the_command_before_any_work(tmp_path, capsy
     err = capsys.readouterr().err
     assert err.startswith("absprob sensitivity: error: --factorial learning.q_init=0.5,1.0: no level is the "
                           "baseline's own value") and err.count("\n") == 1 and not out.exists()
+
+
+def test_a_studys_design_is_counted_before_any_configuration_is_built(monkeypatch):
+    """Six factors of eleven levels (1.8 million points) are refused at once, from the items; a
+    thousand values of one --vary item pass the count but not the one-hour rule of the whole
+    study; and the count is what the study then builds."""
+    from absprob.experiments.run.config import scale_config
+    from absprob.experiments.studies import sensitivity
+    from absprob.experiments.studies.sensitivity import MAX_RUNS, check_design, study_runs
+
+    base = scale_config("quick")
+    built = []
+    monkeypatch.setattr(sensitivity, "_configured", lambda *a, **k: built.append(1) or pytest.fail("built"))
+    levels = ",".join(str(0.05 * i) for i in range(1, 12))
+    factors = [f"learning.{k}={levels}" for k in ("mu", "epsilon", "v", "psi0", "delta_tau", "gamma")]
+    with pytest.raises(ParameterError, match=f"more than {MAX_RUNS:,} runs are too many"):
+        check_design(base, [], factors, 0)
+    values = ",".join(str(0.0001 * i) for i in range(1, 1001))
+    with pytest.raises(ParameterError, match="the study's 1,001 runs, each about as much work as the baseline's "
+                                             r"implies up to about .* give --allow-long"):
+        check_design(base, [f"learning.mu={values}"], [], 0, workers=2)
+    assert check_design(base, [f"learning.mu={values}"], [], 0, allow_long=True) == 1001
+    assert not built
+    monkeypatch.undo()
+    items = ["learning.ties=first", "learning.mu=0.1,0.2"]
+    runs, _ = study_runs(base, items, 2)
+    assert check_design(base, items, [], 2) == len(runs) == 1 + 3 + 2

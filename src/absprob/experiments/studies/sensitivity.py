@@ -26,9 +26,9 @@ from typing import Any, Mapping, Sequence
 import tomli_w
 
 from ...support import files
-from ...support.checks import cut, shown
+from ...support.checks import ITERATION_SECONDS, STEP_SECONDS, check_work, cut, shown
 from ...errors import AbsprobError, FileFormatError, ParameterError
-from ..run.cells import work_line
+from ..run.cells import check_run, implied_work, work_line
 from ..claims.record import read_claims
 from ..run.config import ConfigReader, PlacementConfig, ReproductionConfig
 from ..run.config import load_config
@@ -143,6 +143,33 @@ def parse_item(item: str, option: str = "--vary") -> tuple[str, list[str]]:
     if any(not text for text in texts):
         raise ParameterError(f"{option} {cut(item)}: an empty value")
     return key, texts
+
+
+MAX_RUNS = 10_000
+"""The most runs a study may hold (each is a configuration built and checked before the first starts)."""
+
+
+def check_design(base: ReproductionConfig, vary_items: Sequence[str], factorial_items: Sequence[str], placements: int,
+                 allow_long: bool = False, workers: int = 1) -> int:
+    """The number of runs a study of these items implies, counted from the items before any
+    configuration is built: refused past :data:`MAX_RUNS`, and when that many runs of the
+    baseline's work pass the one-hour rule without ``allow_long`` (the baseline alone first, so
+    a run too long by itself is named as such). Returns the count."""
+    check_run(base, f"run {BASELINE}", allow_long, workers)
+    points = 1
+    for item in factorial_items:
+        points *= len(parse_item(item, "--factorial")[1])
+        if points > MAX_RUNS:
+            break
+    runs = points + sum(len(parse_item(item)[1]) for item in vary_items) + placements
+    what = (f"the study's {runs:,} runs" if runs <= MAX_RUNS else f"the study's more than {MAX_RUNS:,} runs")
+    if runs > MAX_RUNS:
+        raise ParameterError(f"{what} are too many (at most {MAX_RUNS:,}, each a configuration built and checked "
+                             "first): fewer levels or values")
+    steps, iterations, _ = implied_work(base)
+    check_work(runs * (steps * STEP_SECONDS + iterations * ITERATION_SECONDS),
+               f"{what}, each about as much work as the baseline's", allow_long, workers)
+    return runs
 
 
 def vary(base: ReproductionConfig, item: str) -> list[Run]:
