@@ -232,3 +232,30 @@ def test_the_counts_docs_minigrid_md_prints():
     assert (len(navmap.rooms), len(navmap.corridors), len(navmap.doors)) == (6, 1, 6)
     assert navmap.name == "MiniGrid-LockedRoom-v0-seed0-corridors"
     assert MiniGridNavigationEnv("MiniGrid-MultiRoom-N2-S4-v0", layout_seed=0).task.n_states == 8
+
+
+def test_every_registered_gymnasium_id_imports_or_is_refused_in_one_line():
+    """Over the whole registry (Gymnasium's own ids, MiniGrid's, the WFC ones that need an
+    extra): a MiniGrid layout with a goal becomes a map, anything else is one ParameterError line
+    (another package's id is never made: its import may need anything)."""
+    pytest.importorskip("minigrid")
+    import warnings
+
+    import gymnasium as gym
+
+    from absprob.domains.navigation.minigrid import import_minigrid
+    from absprob.errors import AbsprobError
+
+    made = refused = 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for env_id in sorted(gym.registry):
+            try:
+                text = import_minigrid(env_id, 0)
+            except AbsprobError as e:
+                assert "\n" not in str(e), (env_id, str(e))
+                refused += 1
+            else:
+                assert env_id.startswith(("MiniGrid-", "BabyAI-")) and parse_map(text).grid, env_id  # a valid map
+                made += 1
+    assert made >= 10 and refused >= 10

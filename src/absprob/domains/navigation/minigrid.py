@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from ...support.checks import check_range
+from ...support.checks import check_range, cut
 from ...errors import AbsprobError, MapError, ParameterError
 from ..base import DELTAS
 from .mapfile import NavMap, parse_map
@@ -77,7 +77,14 @@ def make_minigrid(env_id: str, **kwargs: Any) -> Any:
         known = sorted(e for e in gym.registry if e.startswith("MiniGrid-"))
         raise ParameterError(f"ENV_ID {env_id!r} is not a registered Gymnasium id (MiniGrid's are "
                              f"{', '.join(known[:4])}, ...; {len(known)} in all)")
-    env = gym.make(env_id, **kwargs).unwrapped
+    entry = gym.registry[env_id].entry_point
+    module = entry.partition(":")[0] if isinstance(entry, str) else getattr(entry, "__module__", "")
+    if not module.startswith("minigrid"):  # another package's id: not made (its import may need anything)
+        raise ParameterError(f"ENV_ID {env_id!r} is not a MiniGrid environment (its entry point is in {cut(module)})")
+    try:
+        env = gym.make(env_id, **kwargs).unwrapped
+    except Exception as e:  # a MiniGrid id that needs more than MiniGrid (the WFC ids), or refuses the arguments
+        raise ParameterError(f"ENV_ID {env_id!r} could not be made: {type(e).__name__}: {cut(str(e))}") from None
     if not isinstance(env, MiniGridEnv):
         raise ParameterError(f"ENV_ID {env_id!r} is not a MiniGrid environment (it makes {type(env).__name__})")
     return env
