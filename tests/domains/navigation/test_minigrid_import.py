@@ -162,7 +162,7 @@ def test_bad_ids_and_values_are_one_line_errors(tmp_path):
     pytest.importorskip("minigrid")
     for argv, message in (
         (["MiniGrid-Nope-v0"], "ENV_ID 'MiniGrid-Nope-v0' is not a registered Gymnasium id"),
-        (["CartPole-v1"], "ENV_ID 'CartPole-v1' is not a MiniGrid environment (it makes CartPoleEnv)"),
+        (["CartPole-v1"], "ENV_ID 'CartPole-v1' is not a MiniGrid environment (its entry point is in gymnasium.envs.classic_control.cartpole)"),
         (["MiniGrid-FourRooms-v0", "--seed", "-1"], "--seed = -1 is out of range"),
         (["MiniGrid-FourRooms-v0", "--targets", "-2"], "--targets = -2 is out of range"),
     ):
