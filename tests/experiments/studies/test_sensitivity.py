@@ -383,3 +383,30 @@ def test_a_studys_design_is_counted_before_any_configuration_is_built(monkeypatc
     items = ["learning.ties=first", "learning.mu=0.1,0.2"]
     runs, _ = study_runs(base, items, 2)
     assert check_design(base, items, [], 2) == len(runs) == 1 + 3 + 2
+
+
+def test_a_second_study_on_a_folder_in_use_is_refused_before_any_run(tmp_path):
+    """The study's folder is locked from the start: another process holding it stops this
+    study at once, before any run's folder is made."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import absprob
+    from absprob.errors import ResultsError
+    from absprob.experiments.studies.sensitivity import Run, run_study
+
+    out = tmp_path / "study"
+    holder = subprocess.Popen([sys.executable, "-c", (
+        "import sys, time; from absprob.experiments.run.lock import FolderLock; "
+        f"lock = FolderLock({str(out)!r}); print('held', flush=True); time.sleep(60)")],
+        stdout=subprocess.PIPE, text=True,
+        env={"PYTHONPATH": str(Path(absprob.__file__).resolve().parents[1]), "PATH": ""})
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(ResultsError, match="is in use by another absprob run"):
+            run_study([Run("baseline", "baseline", tiny_config())], out, progress=False)
+        assert sorted(p.name for p in out.iterdir()) == [".lock"]
+    finally:
+        holder.kill()
+        holder.wait()

@@ -38,6 +38,7 @@ from .factorial_study import factorial_section, placement_section
 from ..report.figures import sensitivity_figure
 from ..report.document import write_report
 from ..run.runner import reproduce
+from ..run.lock import FolderLock
 from ..run.store import Store
 from ..claims.verdicts import NOT_TESTED, VERDICTS
 from ..kinds import paper_of_kind, stem
@@ -289,8 +290,15 @@ def run_study(runs: Sequence[Run], out: str | Path, backend: str = "loky", jobs:
               progress: bool = True, skipped: Sequence[str] = (), command: str = "",
               levels: Mapping[str, Sequence[str]] | None = None) -> Path:
     """Run (or resume) every run under ``out/runs`` with shared ``out/records``; write SENSITIVITY.md
-    (with the factorial section when ``levels`` names the design of the factorial runs)."""
+    (with the factorial section when ``levels`` names the design of the factorial runs). The
+    study's folder is locked for the whole study: a second study on it is refused at once."""
     out = Path(out)
+    with FolderLock(out):
+        return _run_study(runs, out, backend, jobs, address, progress, skipped, command, levels)
+
+
+def _run_study(runs: Sequence[Run], out: Path, backend: str, jobs: int, address: str | None, progress: bool,
+               skipped: Sequence[str], command: str, levels: Mapping[str, Sequence[str]] | None) -> Path:
     start = time.perf_counter()
     files.check_replaceable(out, ("SENSITIVITY.md", "sensitivity.json", "figures/sensitivity.png", "records/.gitignore"),
                             ("figures", "records", "runs"))
