@@ -44,6 +44,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"absprob {args.command}: interrupted", file=sys.stderr)
         return 130
+    except SystemError as e:  # Ctrl-C seen as a compiled loop returned: numba wraps the KeyboardInterrupt
+        if not isinstance(e.__cause__ or e.__context__, KeyboardInterrupt):
+            raise
+        print(f"absprob {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":
