@@ -46,6 +46,10 @@ class Problem:
         return f"{self.where}: {self.message}"
 
 
+MAX_LISTED = 51
+"""The most problems a file's error lists (a map's reader keeps 50 and a line saying how many more)."""
+
+
 class FileFormatError(AbsprobError, ValueError):
     """A file (map, policy, config, results) is malformed; carries every problem found."""
 
@@ -55,7 +59,10 @@ class FileFormatError(AbsprobError, ValueError):
         elif isinstance(problems, Problem):
             problems = [problems]
         self.problems: list[Problem] = list(problems)
-        super().__init__("\n".join(str(p) for p in self.problems))
+        listed = [str(p) for p in self.problems[:MAX_LISTED]]
+        if len(self.problems) > MAX_LISTED:  # a bounded message, whatever the file holds
+            listed.append(f"... and {len(self.problems) - MAX_LISTED} more problems, not listed")
+        super().__init__("\n".join(listed))
 
 
 class MapError(FileFormatError):

@@ -411,3 +411,12 @@ def test_a_file_option_that_names_a_folder_or_standard_output_is_refused(tmp_pat
         files.check_writable(name, "--out")
     assert words in str(e.value) and not any(tmp_path.iterdir())
     files.check_writable("./-", "--out")  # a file named '-', asked for as one
+
+
+def test_a_files_error_lists_a_bounded_number_of_problems():
+    from absprob.errors import MAX_LISTED, FileFormatError, Location, Problem
+
+    error = FileFormatError([Problem(Location("f.toml", i + 1), f"problem {i}") for i in range(500)], "f.toml")
+    lines = str(error).splitlines()
+    assert len(error.problems) == 500 and len(lines) == MAX_LISTED + 1
+    assert lines[0] == "f.toml:1: problem 0" and lines[-1] == f"... and {500 - MAX_LISTED} more problems, not listed"
