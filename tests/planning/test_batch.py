@@ -138,3 +138,34 @@ def test_the_compiled_loop_is_not_used_for_sparse_tasks_or_the_line_search(tmp_p
     line = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search", max_iterations=12))
     per_task = absprob_pi_multiple(tasks, AbsProbPIConfig(step="line-search", max_iterations=12), iteration="per-task")
     _same_result(line, per_task)
+
+
+def test_ctrl_c_stops_the_compiled_paper_rule_loop_at_its_next_iteration():
+    """A run of ten million iterations (hours) interrupted by a SIGALRM handler that raises
+    KeyboardInterrupt, as Ctrl-C's does: the compiled loop asks CPython for pending signals
+    between iterations, so the run ends with a KeyboardInterrupt (not numba's SystemError)
+    long before the timeout."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import absprob
+
+    script = (
+        "import signal\n"
+        "from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple\n"
+        "from absprob.tasks.compiled import Task, compile_task\n"
+        "tasks = [compile_task(Task('fv2006', g, 0.95)) for g in ('S1', 'S2')]\n"
+        "absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=5))  # compiled (or read from the cache) first\n"
+        "def interrupt(*_):\n"
+        "    raise KeyboardInterrupt\n"
+        "signal.signal(signal.SIGALRM, interrupt)\n"
+        "signal.setitimer(signal.ITIMER_REAL, 1.0)\n"
+        "try:\n"
+        "    absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=10_000_000, gap_tolerance=0.0, patience=10_000_000))\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted')\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
+                          env={"PYTHONPATH": str(Path(absprob.__file__).resolve().parents[1]), "PATH": ""})
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "interrupted"

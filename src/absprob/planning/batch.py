@@ -61,7 +61,7 @@ class TaskBatch:
     @property
     def solver(self) -> Solver:
         """How the compiled loops factorise: LAPACK's routines, ``compiled_lu`` and ``workspace``."""
-        return Solver(lapack.DGBTRF, lapack.DGBTRS, self.compiled_lu, self.workspace)
+        return Solver(lapack.DGBTRF, lapack.DGBTRS, self.compiled_lu, self.workspace, lapack.CHECK_SIGNALS)
 
     def evaluate(self, matrix: np.ndarray, epsilon: float | None = None) -> list[Evaluation]:
         """V, C, W of the policy matrix on every task; with ``epsilon``, Σ_j G_j and the
@@ -98,7 +98,12 @@ class TaskBatch:
         _notice_once(paper_rule_run)
         rule = PaperRule(float(epsilon), mask, soft, np.asarray(acting, dtype=np.int64), bool(reverse),
                          int(max_iterations), float(tolerance), int(patience))
-        return paper_rule_run(pi, self.arrays, self.solver, rule)
+        try:
+            return paper_rule_run(pi, self.arrays, self.solver, rule)
+        except SystemError as e:  # Ctrl-C: the loop stopped at its next iteration with the interrupt pending
+            if isinstance(e.__cause__ or e.__context__, KeyboardInterrupt):
+                raise KeyboardInterrupt from None
+            raise
 
     def gradient(self, matrix: np.ndarray, evaluations: list[Evaluation], epsilon: float) -> tuple[np.ndarray, np.ndarray]:
         """Σ_j G_j [n_sigma, n_alpha] and Σ_j occupancy_j at ``matrix``, whose evaluations
@@ -123,6 +128,8 @@ class TaskBatch:
         return out
 
 
+INTERRUPTED = 2
+"""paper_rule_run's stop code when Ctrl-C stopped it (its KeyboardInterrupt is raised as it returns)."""
 NOTICE = "compiling the planner's kernels (first use, about 30 s; numba caches them on disk for later runs)"
 
 
@@ -270,7 +277,7 @@ def paper_rule_run(pi, batch, solver, rule):
     loop of absprob_pi_multiple (ρ(i) = 1/(1+i), the patience stop; no gap stop) on banded
     tasks, with the same operations in the same order, so the same numbers. ``pi`` (the
     uniform start) is updated in place. Returns (trace, iterations, stop code: 0 iterations, 1
-    patience, or -info of a singular factorisation; W per task, G, α* and visited at the end)."""
+    patience, 2 interrupted, or -info of a singular factorisation; W per task, G, α* and visited at the end)."""
     state_ptr = batch.state_ptr
     n_tasks = state_ptr.shape[0] - 1
     n_sigma, n_alpha = pi.shape
@@ -301,6 +308,9 @@ def paper_rule_run(pi, batch, solver, rule):
             return trace[:i + 1], i, -info, W, G, alpha_star, visited
         i += 1
         trace[i] = _total(batch.b0, V, state_ptr, W)
+        if lapack.signalled(solver.signals):  # Ctrl-C: KeyboardInterrupt is pending, raised as this returns
+            stop = INTERRUPTED
+            break
         _ascent(G, occupancy, rule, alpha_star, target, visited)
         if trace[i] > best + rule.tolerance:
             best, since_best = trace[i], 0

@@ -9,6 +9,8 @@ intrinsic turns the address into a call at run time and the kernels stay cached 
 
 from __future__ import annotations
 
+import ctypes
+
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
@@ -17,6 +19,29 @@ from numba.extending import get_cython_function_address, intrinsic
 DGBTRF = get_cython_function_address("scipy.linalg.cython_lapack", "dgbtrf")
 DGBTRS = get_cython_function_address("scipy.linalg.cython_lapack", "dgbtrs")
 PLAIN, TRANSPOSED = ord("N"), ord("T")  # dgbtrs's TRANS: solve with A or with Aᵀ
+CHECK_SIGNALS = ctypes.cast(ctypes.pythonapi.PyErr_CheckSignals, ctypes.c_void_p).value or 0
+"""The address of CPython's ``PyErr_CheckSignals``, which a compiled loop holding the GIL calls
+between iterations (:func:`signalled`) so that Ctrl-C stops it at once."""
+
+
+@intrinsic
+def _call_int(typingctx, address):
+    """Call the ``int (void)`` function at ``address`` and return its result."""
+
+    def codegen(context, builder, signature, args):
+        function_type = ir.FunctionType(ir.IntType(32), [])
+        function = builder.inttoptr(args[0], function_type.as_pointer())
+        return builder.call(function, [])
+
+    return types.int32(address), codegen
+
+
+@njit(cache=True)
+def signalled(address):
+    """Whether a signal handler raised (Ctrl-C's KeyboardInterrupt, then pending in the
+    interpreter): ``PyErr_CheckSignals`` at ``address`` runs the handlers and says so. Only
+    for loops that hold the GIL (every njit loop here but the learning kernels' prange)."""
+    return _call_int(address) != 0
 
 
 @intrinsic

@@ -200,6 +200,9 @@ class Solver(NamedTuple):
     workspace: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     """Where bandlu.factor records the factors' non-zeros (bandlu.workspace, sized for the
     largest task)."""
+    signals: int
+    """The address of CPython's PyErr_CheckSignals (planning.lapack.CHECK_SIGNALS): the paper
+    rule's loop asks it between iterations whether Ctrl-C was pressed."""
 
 
 class PaperRule(NamedTuple):
