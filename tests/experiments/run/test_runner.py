@@ -393,3 +393,19 @@ def test_libraries_computed_again_keep_their_place_and_entries(first_run, tmp_pa
     again = reproduce(tiny_config(), tmp_path / "run", jobs=1, progress=False, records=tmp_path / "records")
     assert list(again.knowledge.entered.items()) == list(run.knowledge.entered.items())
     assert {p.name: p.read_bytes() for p in (tmp_path / "records" / "planning" / "libraries").glob("o0-*.json")} == before
+
+
+def test_a_local_ray_cluster_leaves_no_temporary_folder(tmp_path, monkeypatch):
+    """Ray's session files (logs, sockets) of a cluster the run starts go to a folder of ours
+    where Ray would put them, removed when the run ends (Ray's shared /tmp/ray gets none)."""
+    pytest.importorskip("ray", reason="the ray back-end is not installed (pip install 'absprob[ray]')")
+    import tempfile
+
+    from absprob.experiments.run.backends import RAY_TEMP_PREFIX
+
+    made = []
+    real = tempfile.mkdtemp
+    monkeypatch.setattr(tempfile, "mkdtemp", lambda *a, **k: made.append(real(*a, **k)) or made[-1])
+    run = reproduce(tiny_config(experiments=("sizes",)), tmp_path / "out", backend="ray", jobs=1, progress=False)
+    assert run.computed == 0 and len(made) == 1 and Path(made[0]).name.startswith(RAY_TEMP_PREFIX)
+    assert not Path(made[0]).exists()

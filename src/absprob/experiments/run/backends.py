@@ -16,8 +16,10 @@ import asyncio
 import contextlib
 import os
 import queue
+import shutil
 import logging
 import socket
+import tempfile
 import threading
 import time
 from typing import Any, Callable, Coroutine, Iterator
@@ -92,9 +94,12 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
     started = not ray.is_initialized()
     # a local cluster is a tree of processes under this one: the reaper ends them if this one is killed
     reaper = Reaper() if started and not address else None
+    # and its session files (logs, sockets, spilled objects) go to a folder of ours, removed at the end
+    temporary = tempfile.mkdtemp(prefix=RAY_TEMP_PREFIX, dir=_ray_base()) if started and not address else None
     try:
         if started:
-            kwargs = {"address": address} if address else {"num_cpus": jobs, "include_dashboard": False}
+            kwargs = ({"address": address} if address else
+                      {"num_cpus": jobs, "include_dashboard": False, "_temp_dir": temporary})
             try:
                 ray.init(log_to_driver=False, configure_logging=False,
                          runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}}, **kwargs)
@@ -112,8 +117,19 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
     finally:
         if reaper is not None:
             reaper.stop()
+        if temporary is not None:
+            shutil.rmtree(temporary, ignore_errors=True)
 
 
+RAY_TEMP_PREFIX = "absprob-ray-"
+"""The prefix of the temporary folder of a local Ray cluster of ours (removed when the run ends)."""
+
+
+def _ray_base() -> str | None:
+    """Where Ray itself would put its files (RAY_TMPDIR, else /tmp): its socket paths must stay
+    under the 107 bytes of AF_UNIX, which a long TMPDIR would pass."""
+    base = os.environ.get("RAY_TMPDIR") or "/tmp"
+    return base if os.path.isdir(base) else None
 RAY_POOL_LOGGER = "ray.util.multiprocessing.pool"
 RAY_CONTEXT_WARNING = "The 'context' argument is not supported"
 
