@@ -67,7 +67,8 @@ def run(args: argparse.Namespace) -> int:
     items = [] if args.factorial and args.vary is None else args.vary  # a design alone runs no default variants
     runs, skipped = study_runs(base, items, args.placements, fig11_n, factorial, args.placement_rule, levels)
     for r in runs:  # every run before the first: a long one would stop the study half-way
-        check_run(r.config, f"run {r.name}", args.allow_long, jobs)
+        named = {"variant": f"--vary {r.name}", "factorial": f"--factorial run {r.name}"}.get(r.kind, f"run {r.name}")
+        check_run(r.config, named, args.allow_long, jobs)
     for item in skipped:
         print(f"left out of the default variants: {item}")
     command = _command_line(args)
