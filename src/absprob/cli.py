@@ -14,7 +14,7 @@ import pkgutil
 import sys
 
 from . import __version__, commands
-from .errors import AbsprobError
+from .errors import AbsprobError, interrupted
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"absprob {args.command}: interrupted", file=sys.stderr)
         return 130
     except SystemError as e:  # Ctrl-C seen as a compiled loop returned: numba wraps the KeyboardInterrupt
-        if not isinstance(e.__cause__ or e.__context__, KeyboardInterrupt):
+        if not interrupted(e):
             raise
         print(f"absprob {args.command}: interrupted", file=sys.stderr)
         return 130

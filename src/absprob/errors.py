@@ -83,3 +83,11 @@ class ResultsError(FileFormatError):
 
 class BackgroundKnowledgeError(AbsprobError):
     """A ground state violates the domain class's background knowledge (a bug in a domain)."""
+
+
+def interrupted(error: BaseException) -> bool:
+    """Whether ``error`` is Ctrl-C: a KeyboardInterrupt, or the SystemError numba raises when a
+    compiled loop returns with one pending."""
+    if isinstance(error, KeyboardInterrupt):
+        return True
+    return isinstance(error, SystemError) and isinstance(error.__cause__ or error.__context__, KeyboardInterrupt)

@@ -47,10 +47,10 @@ def run(args: argparse.Namespace) -> int:
     files.check_folder(args.out, "--out")
     import_domain_module(args)  # before the configuration is read: it may name the module's domain class
     config = base_config(args)
-    if args.domain_module is not None:  # kept in the run's config.toml, so that a resume finds the class
-        config = dataclasses.replace(config, domain_module=args.domain_module)
-    if config.domain_module is not None:  # and its source's hash: a resume against another file is refused
-        config = dataclasses.replace(config, domain_module_sha256=module_digest(config.domain_module))
+    module = args.domain_module if args.domain_module is not None else config.domain_module
+    if module is not None:  # kept in the run's config.toml with its source's hash: a resume finds the class,
+        # and a resume against another file is refused
+        config = dataclasses.replace(config, domain_module=module, domain_module_sha256=module_digest(module))
     if args.experiments is not None:
         chosen = tuple(e.strip() for e in args.experiments.split(",") if e.strip())
         for e in chosen:  # the paper's and those the configuration declares ([experiment.NAME])

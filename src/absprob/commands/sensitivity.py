@@ -61,10 +61,10 @@ def run(args: argparse.Namespace) -> int:
     jobs = jobs_of(args)
     base = base_config(args)
     fig11_n = PLACEMENT_FIG11_N if args.placement_fig11 is None else _fig11_n(args.placement_fig11, base)
-    vary_items = args.vary if args.vary is not None else ([] if args.factorial else list(DEFAULT_VARIANTS))
-    check_design(base, vary_items, args.factorial or [], args.placements, args.allow_long, jobs)  # before any is built
-    levels, factorial = factorial_runs(base, args.factorial) if args.factorial else ({}, [])
     items = [] if args.factorial and args.vary is None else args.vary  # a design alone runs no default variants
+    check_design(base, DEFAULT_VARIANTS if items is None else items, args.factorial or [], args.placements,
+                 args.allow_long, jobs)  # counted before any configuration is built
+    levels, factorial = factorial_runs(base, args.factorial) if args.factorial else ({}, [])
     runs, skipped = study_runs(base, items, args.placements, fig11_n, factorial, args.placement_rule, levels)
     for r in runs:  # every run before the first: a long one would stop the study half-way
         named = {"variant": f"--vary {r.name}", "factorial": f"--factorial run {r.name}"}.get(r.kind, f"run {r.name}")

@@ -23,6 +23,7 @@ from typing import Sequence, TextIO
 import numpy as np
 from numba import njit
 
+from ..errors import interrupted
 from ..tasks.compiled import CompiledTask
 from . import bandlu, kernels, lapack
 from .evaluation import Evaluation, layout, solve_sparse
@@ -101,7 +102,7 @@ class TaskBatch:
         try:
             return paper_rule_run(pi, self.arrays, self.solver, rule)
         except SystemError as e:  # Ctrl-C: the loop stopped at its next iteration with the interrupt pending
-            if isinstance(e.__cause__ or e.__context__, KeyboardInterrupt):
+            if interrupted(e):
                 raise KeyboardInterrupt from None
             raise
 

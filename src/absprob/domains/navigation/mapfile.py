@@ -301,9 +301,11 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
     goals: list[Goal] = []
     columns: dict[int, int] = {}  # line of a goal directive -> column of its ROW field
     first_of_name: dict[str, Goal] = {}
+    known = False  # a directive of the format among them (else no map: see below)
     for number, raw in directives:
         words = [(m.group(), m.start() + 1) for m in re.finditer(r"\S+", raw.split(";", 1)[0])]
         word, col = words[0]
+        known = known or word in DIRECTIVES
         if word == "name":
             if len(words) != 2:
                 report(number, col, f"expected 'name NAME', got {len(words) - 1} words after 'name'")
@@ -329,7 +331,6 @@ def _validate(text: str, path: str, name: str | None) -> _Checked:
 
     if looks_like_terrain(rows):  # one line, not a problem for every '+' and '|'
         raise MapError(Problem(Location(path, first_line, 1), TERRAIN_NOT_NAVIGATION), path)
-    known = any(re.split(r"[\s;]", raw.strip(), maxsplit=1)[0] in DIRECTIVES for _, raw in directives)
     if (rows and not _grid_like(rows[0])) or (not rows and directives and not known):
         # another file named as a map: refused without quoting it
         raise MapError(Problem(Location(path, first_line or directives[0][0], 1), NOT_A_MAP), path)

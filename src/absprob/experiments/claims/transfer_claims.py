@@ -138,8 +138,9 @@ class EveryPairAbove:
 
     def __call__(self, d: Transfer, reading: str) -> Claim:
         early = d.early
-        k = self.episode(d.K, None if early is None else early[1])
-        text, decider = self.text.format(k=k), _of(reading, self.decider.format(k=k))
+        end = None if early is None else early[1]
+        k = self.episode(d.K, end)
+        text, decider = self.title(d.K, end), _of(reading, self.decider.format(k=k))
         if self.at == EARLY_WINDOW and early is None:
             return d.untested(text, self.needs if self.needs_window is None else self.needs_window, decider, reading)
         pairs = self.pairs(d.methods)

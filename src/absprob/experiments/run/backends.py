@@ -92,10 +92,11 @@ def _ray(jobs: int, address: str | None, timeout: float) -> Iterator[int]:
         check_address(address, timeout, default_port=port)
         check_ray_head(address, deadline, default_port=port)
     started = not ray.is_initialized()
-    # a local cluster is a tree of processes under this one: the reaper ends them if this one is killed
-    reaper = Reaper() if started and not address else None
+    local = started and not address
+    # a local cluster is a tree of processes under this one: the reaper ends them if this one is killed,
     # and its session files (logs, sockets, spilled objects) go to a folder of ours, removed at the end
-    temporary = tempfile.mkdtemp(prefix=RAY_TEMP_PREFIX, dir=_ray_base()) if started and not address else None
+    reaper = Reaper() if local else None
+    temporary = tempfile.mkdtemp(prefix=RAY_TEMP_PREFIX, dir=_ray_base()) if local else None
     try:
         if started:
             kwargs = ({"address": address} if address else
