@@ -371,6 +371,7 @@ def test_a_studys_design_is_counted_before_any_configuration_is_built(monkeypatc
     monkeypatch.setattr(sensitivity, "_configured", lambda *a, **k: built.append(1) or pytest.fail("built"))
     levels = ",".join(str(0.05 * i) for i in range(1, 12))
     factors = [f"learning.{k}={levels}" for k in ("mu", "epsilon", "v", "psi0", "delta_tau", "gamma")]
+    assert MAX_RUNS == 10_000  # the bound docs/experiments.md names
     with pytest.raises(ParameterError, match=f"more than {MAX_RUNS:,} runs are too many"):
         check_design(base, [], factors, 0)
     values = ",".join(str(0.0001 * i) for i in range(1, 1001))

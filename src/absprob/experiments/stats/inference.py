@@ -338,7 +338,7 @@ def tost(method: Nested, comparator: Nested, margin: float, alpha: float = 0.05)
     (``ttost_paired``) on the per-target means (targets as the unit, T - 1 degrees of freedom);
     equivalent when its p-value is below ``alpha``, i.e. when the (1 - 2 alpha) t interval of
     the mean difference lies inside (-margin, margin)."""
-    from statsmodels.stats.weightstats import DescrStatsW, ttost_paired  # import cost: statsmodels takes about 0.9 s
+    from statsmodels.stats.weightstats import DescrStatsW, ttost_paired  # import cost: statsmodels is slow to import; only this test needs it
 
     check_range("margin", margin, 0.0, low_open=True)
     check_range("alpha", alpha, 0.0, 0.5, low_open=True, high_open=True)
@@ -362,7 +362,7 @@ def tost(method: Nested, comparator: Nested, margin: float, alpha: float = 0.05)
 
 def bh_adjust(p: Sequence[float]) -> np.ndarray:
     """Benjamini-Hochberg adjusted p-values (statsmodels ``multipletests(method="fdr_bh")``)."""
-    from statsmodels.stats.multitest import multipletests  # import cost: statsmodels takes about 0.9 s
+    from statsmodels.stats.multitest import multipletests  # import cost: statsmodels is slow to import; only this test needs it
 
     values = np.asarray(p, dtype=np.float64)
     if values.ndim != 1:
@@ -455,7 +455,7 @@ def iqm_intervals(scores: Mapping[str, np.ndarray], resampling: Resampling) -> d
     """(IQM, low, high) per method: rliable's interquartile mean over runs and tasks with its
     stratified-bootstrap percentile interval. Each method is resampled from the same seed, so its
     interval does not depend on which other methods are given."""
-    from rliable import library  # import cost: rliable takes about 1.6 s
+    from rliable import library  # import cost: rliable is slow to import; only its figures need it
 
     result = {}
     for name, x in _score_dict(scores).items():
@@ -471,7 +471,7 @@ def performance_profiles(scores: Mapping[str, np.ndarray], thresholds: np.ndarra
                          resampling: Resampling) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """(profile, low, high) per method: rliable's score distribution (the share of runs, over all
     tasks, whose score exceeds each threshold) with its stratified-bootstrap percentile band."""
-    from rliable import library  # import cost: rliable takes about 1.6 s
+    from rliable import library  # import cost: rliable is slow to import; only its figures need it
 
     tau = np.asarray(thresholds, dtype=np.float64)
     if tau.ndim != 1 or tau.size == 0 or not np.isfinite(tau).all():
@@ -501,7 +501,7 @@ def probability_of_improvement(x: np.ndarray, y: np.ndarray, resampling: Resampl
     """(P(X > Y), low, high): rliable's probability that a run of X beats a run of Y on a task,
     averaged over tasks, with rliable's stratified independent bootstrap (the runs of X and of Y
     resampled apart within each task) and its percentile interval."""
-    from rliable import library  # import cost: rliable takes about 1.6 s
+    from rliable import library  # import cost: rliable is slow to import; only its figures need it
 
     a, b = _runs_by_tasks("x", x), _runs_by_tasks("y", y)
     if a.shape[1] != b.shape[1]:
