@@ -379,6 +379,11 @@ def test_a_studys_design_is_counted_before_any_configuration_is_built(monkeypatc
                                              r"implies up to about .* give --allow-long"):
         check_design(base, [f"learning.mu={values}"], [], 0, workers=2)
     assert check_design(base, [f"learning.mu={values}"], [], 0, allow_long=True) == 1001
+    # what docs/experiments.md says: the paper-scale study of the default variants and placements needs --allow-long
+    from absprob.experiments.studies.sensitivity import DEFAULT_VARIANTS
+
+    with pytest.raises(ParameterError, match="give --allow-long"):
+        check_design(scale_config("paper"), DEFAULT_VARIANTS, [], 10, workers=2)
     assert not built
     monkeypatch.undo()
     items = ["learning.ties=first", "learning.mu=0.1,0.2"]
