@@ -136,3 +136,21 @@ def test_a_run_records_its_modules_hash_and_refuses_a_changed_file(folder):
                           "--no-progress", "--trust-config")
     assert changed.returncode == 1 and not (folder / "ran.marker").exists()
     assert "is not the module this run was made with" in changed.stderr and "\n" not in changed.stderr.strip()
+
+
+def test_with_consent_a_configuration_refused_for_a_value_runs_nothing(folder):
+    text = CONFIG.format(module="helper.py").replace("episodes = 20", "episodes = -5")
+    (folder / "exp.toml").write_text(text, encoding="utf-8")
+    done = absprob_cli(folder, "reproduce", "--config", "exp.toml", "--out", "run", "--no-progress", "--trust-config")
+    assert done.returncode == 1 and not (folder / "ran.marker").exists()
+    assert "learning: episodes = -5 is out of range" in done.stderr and "\n" not in done.stderr.strip()
+
+
+def test_a_module_name_is_not_looked_up_in_the_current_folder(folder):
+    (folder / "exp.toml").write_text(CONFIG.format(module="helper"), encoding="utf-8")
+    done = absprob_cli(folder, "reproduce", "--config", "exp.toml", "--out", "run", "--no-progress", "--trust-config")
+    assert done.returncode == 1 and not (folder / "ran.marker").exists()
+    assert "the current folder is not searched: give the file, helper.py" in done.stderr
+    done = absprob_cli(folder, "reproduce", "--domain-module", "helper", "--out", "run", "--no-progress")
+    assert done.returncode == 1 and not (folder / "ran.marker").exists()
+    assert "the current folder is not searched" in done.stderr and "\n" not in done.stderr.strip()

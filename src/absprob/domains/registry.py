@@ -302,15 +302,32 @@ def import_module_of(spec: str, where: str, relative_to: str | os.PathLike | Non
             raise ParameterError(f"{where} = {shown(spec)}: importing {path} failed: {type(e).__name__}: {cut(str(e))}") from None
         return str(path)
     try:
-        importlib.import_module(spec)
+        with _without_current_folder():
+            importlib.import_module(spec)
     except ModuleNotFoundError as e:
         if e.name is not None and (spec == e.name or spec.startswith(e.name + ".")):
-            raise ParameterError(f"{where} = {shown(spec)}: no module of that name is importable (give a module on "
-                                 "the Python path, or the path of its .py file)") from None
+            beside = Path(spec.split(".")[0] + ".py")
+            how = (f"the current folder is not searched: give the file, {beside}" if beside.is_file() else
+                   "give a module on the Python path, or the path of its .py file")
+            raise ParameterError(f"{where} = {shown(spec)}: no module of that name is importable ({how})") from None
         raise ParameterError(f"{where} = {shown(spec)}: importing it failed: {e}") from None
     except Exception as e:
         raise ParameterError(f"{where} = {shown(spec)}: importing it failed: {type(e).__name__}: {cut(str(e))}") from None
     return spec
+
+
+@contextlib.contextmanager
+def _without_current_folder() -> Iterator[None]:
+    """A module named (not a file) is looked up on the Python path without the current folder
+    that ``python -m`` (or ``-c``) puts first: a file there runs only when the user gives its
+    path (a folder the user puts on PYTHONPATH stays)."""
+    saved = sys.path[:]
+    if saved and saved[0] in {"", ".", os.getcwd()}:
+        sys.path[:] = saved[1:]
+    try:
+        yield
+    finally:
+        sys.path[:] = saved
 
 
 def check_registers(spec: str, name: str, where: str) -> None:

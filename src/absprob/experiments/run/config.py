@@ -422,6 +422,11 @@ def load_config(path: str | Path, base: ReproductionConfig | None = None) -> Rep
     return parse_config(text, str(path), base)
 
 
+MODULE_KEYS = frozenset({"domain", "domain_module", "domain_module_sha256", "experiment", "experiments"})
+"""The top-level keys a configuration's ``domain_module`` may give a meaning to (a domain class,
+an experiment's kind); the other tables are checked before it is imported."""
+
+
 def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | None = None) -> ReproductionConfig:
     try:
         data = tomllib.loads(text)
@@ -442,8 +447,9 @@ def parse_config(text: str, path: str = "<config>", base: ReproductionConfig | N
         reader.fail("scale", f"scale = {shown(scale)} here, but the configuration is read over the {base.scale} scale "
                              "(--scale): drop one of the two")
     module = data.get("domain_module")
-    if module is not None:  # before anything is checked: it may register the domain class or experiment kinds
-
+    if module is not None:  # it may register the domain class, experiment or method kinds, so
+        # the keys that do not depend on it are checked first: no code runs for a file refused
+        reader.merge(base, {k: v for k, v in data.items() if k not in MODULE_KEYS}, "")
         if not isinstance(module, str):
             reader.fail("domain_module", f"domain_module must be a string, got {_type_name(module)} {shown(module)}")
         try:
