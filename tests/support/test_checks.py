@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, given, settings
 
+from absprob.cli import main
 from absprob.support import checks
 from absprob.support.checks import check_range, check_work, cut, parse_address, shown
 from absprob.errors import ParameterError
@@ -138,3 +139,20 @@ def test_generated_configurations_that_load_pass_the_work_check_only_within_the_
     path.write_bytes(text.encode("utf-8", errors="surrogatepass"))
     if outcome(lambda: load_config(path), str(path)) == "ok":
         run_checked(load_config(path), str(path))
+
+
+@pytest.mark.parametrize("text", ["١", "٣٠", "１２", "1.5\u0660"])
+def test_an_options_number_is_read_in_ascii_digits_only(text):
+    # int('١') is 1 and float('１２') 12.0 in Python: an option given in another script's digits
+    # is refused rather than read as a number the user did not type
+    with pytest.raises(ValueError):
+        checks.integer(text)
+    with pytest.raises(ValueError):
+        checks.number(text)
+    assert checks.integer("-12") == -12 and checks.number("2.5e-3") == 0.0025
+
+
+def test_the_command_line_refuses_a_seed_in_other_digits(capsys):
+    with pytest.raises(SystemExit):
+        main(["learn", "--goal", "3,3", "--seed", "١"])
+    assert "argument --seed: invalid integer value: '١'" in capsys.readouterr().err

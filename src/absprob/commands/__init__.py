@@ -1,5 +1,7 @@
 """Sub-commands of the absprob command line, one module each (found by absprob.cli)."""
 
+from ..support.checks import integer
+
 
 def plural(n: int, word: str, many: str | None = None) -> str:
     """"1 corridor", "2 corridors" (``many`` for irregular plurals)."""
@@ -9,7 +11,7 @@ def plural(n: int, word: str, many: str | None = None) -> str:
 def add_backend_options(parser, out: str, address_help: str) -> None:
     """--jobs, --backend, --address, --out (default ./``out``), --no-progress and --allow-long:
     the options of every command that runs the experiments' runner."""
-    parser.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel workers (default: all CPUs)")
+    parser.add_argument("--jobs", type=integer, default=None, metavar="N", help="parallel workers (default: all CPUs)")
     parser.add_argument("--backend", choices=("loky", "ray", "dask"), default="loky",
                         help="loky: local processes (default); ray or dask: a cluster at --address or a local one")
     parser.add_argument("--address", default=None, help=address_help)

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 from ..support import files
 from ..support.checks import LIMITS as RANGES
-from ..support.checks import BYTES_PER_EPISODE, STEP_SECONDS, check_memory, check_options, check_work
+from ..support.checks import BYTES_PER_EPISODE, STEP_SECONDS, check_memory, check_options, check_work, integer, number
 from ..errors import ParameterError
 from ..tasks.fallback_names import FALLBACKS
 from ..learning.config import REUSE_SCORES, SELECTORS, TIES, LearningConfig
@@ -72,12 +72,12 @@ def register(subparsers) -> None:
     source.add_argument("--library", metavar="FILE", help="reuse a policy library (PRQ-learning chooses among them)")
     p.add_argument("--fallback", choices=FALLBACKS,
                    help="fallback of the reused policies in abstract states they never saw (default: each file's)")
-    p.add_argument("--executions", type=int, default=10, help="independent learning runs (default 10)")
-    p.add_argument("--seed", type=int, default=0, help="seed of all executions (default 0)")
-    p.add_argument("--threads", type=int, help="worker threads (default: all); results do not depend on it")
+    p.add_argument("--executions", type=integer, default=10, help="independent learning runs (default 10)")
+    p.add_argument("--seed", type=integer, default=0, help="seed of all executions (default 0)")
+    p.add_argument("--threads", type=integer, help="worker threads (default: all); results do not depend on it")
     defaults = LearningConfig()
     for f in fields(LearningConfig):
-        kind = int if f.name in ("episodes", "horizon") else str if f.name in CHOICES else float
+        kind = integer if f.name in ("episodes", "horizon") else str if f.name in CHOICES else number
         p.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name, type=kind, default=getattr(defaults, f.name),
                        choices=CHOICES.get(f.name), help=f"{OPTION_HELP[f.name]} (default {getattr(defaults, f.name)})")
     p.add_argument("--save", metavar="FILE.npz", help="write the per-episode arrays (numpy .npz)")

@@ -13,7 +13,7 @@ from collections import Counter
 
 from ..domains.navigation import NAVIGATION, NavMap, load_map
 from ..support import files
-from ..support.checks import CELL_PIXELS, check_memory, check_options, check_range, picture_bytes
+from ..support.checks import CELL_PIXELS, check_memory, check_options, check_range, integer, picture_bytes
 from ..domains.navigation.mapfile import MapCheck, check_map
 from ..errors import MapError
 from . import add_memory_option, plural
@@ -33,7 +33,7 @@ def register(subparsers) -> None:
                                       "abstract states over all its tasks.")
     show.add_argument("map", metavar="NAME|FILE", help="a shipped map name (fv2006, newdomain) or a map file")
     show.add_argument("--png", metavar="FILE", help="also write the map as a PNG picture to FILE")
-    show.add_argument("--cell-pixels", type=int, default=12, metavar="N",
+    show.add_argument("--cell-pixels", type=integer, default=12, metavar="N",
                       help="pixels per cell side in the PNG picture (default 12)")
     add_memory_option(show)
     show.set_defaults(run=run_show)
@@ -47,10 +47,10 @@ def register(subparsers) -> None:
                                      "docs/minigrid.md (needs the extra: pip install 'absprob[minigrid]').")
     imp.add_argument("source", choices=("minigrid",), help="where the layout comes from")
     imp.add_argument("env_id", metavar="ENV_ID", help="a MiniGrid environment id, e.g. MiniGrid-FourRooms-v0")
-    imp.add_argument("--seed", type=int, default=0, metavar="N",
+    imp.add_argument("--seed", type=integer, default=0, metavar="N",
                      help="the seed MiniGrid's reset draws the layout with; also draws the targets (default 0)")
     imp.add_argument("--out", required=True, metavar="FILE", help="the map file to write")
-    imp.add_argument("--targets", type=int, default=0, metavar="K",
+    imp.add_argument("--targets", type=integer, default=0, metavar="K",
                      help="room cells drawn as targets T1..TK besides MiniGrid's goal G (default 0)")
     imp.add_argument("--corridors", action="store_true",
                      help="make hallways (3 doors or more, 3 times as long as wide) corridors")

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Callable
 
 from ..support import files
 from ..support.checks import LIMITS as RANGES
-from ..support.checks import ITERATION_SECONDS, check_options, check_work, shown
+from ..support.checks import ITERATION_SECONDS, check_options, check_work, integer, number, shown
 from ..errors import ParameterError, PolicyFileError
 from ..tasks.fallback_names import FALLBACKS
 from . import add_domain_options, add_memory_option, check_compile, chosen_domain, import_domain_module, plural
@@ -68,14 +68,14 @@ def register(subparsers) -> None:
     _task_options(library)
     _planner_options(library)
     library.add_argument("--order", metavar="SEED|G1,G2,..", help="an integer seed shuffling the goals, or the goals in order")
-    library.add_argument("--delta", type=float, help="similarity threshold δ in [0, 1] (needed to build a library)")
+    library.add_argument("--delta", type=number, help="similarity threshold δ in [0, 1] (needed to build a library)")
     library.add_argument("--generalized", action="store_true",
                          help="a library of generalized policies instead: group the sources, one AbsProb-PI-multiple "
                               "policy per group")
     library.add_argument("--groups", default="auto", metavar="K|auto",
                          help="with --generalized: K groups, or 'auto' (merge while the merged policy keeps 80%% "
                               "of each member's own W; the default)")
-    library.add_argument("--test-iterations", type=int, default=None, metavar="N",
+    library.add_argument("--test-iterations", type=integer, default=None, metavar="N",
                          help="with --generalized --groups auto: plan the trial merges with at most N updates "
                               "each, then each final group with --max-iterations (default: each trial merge is "
                               "the group's full plan)")
@@ -88,12 +88,12 @@ def register(subparsers) -> None:
     show = actions.add_parser("show", help="draw a policy's most likely move in every cell of a task",
                               description=POLICY_DESCRIPTION)
     show.add_argument("policy", metavar="POLICY.json", help="a policy file, or a library file with --member")
-    show.add_argument("--member", type=int, metavar="K",
+    show.add_argument("--member", type=integer, metavar="K",
                       help="the member K (0, 1, ...) of a library file (absprob library show FILE lists them)")
     show.add_argument("--map", default=None,
                       help="shipped map name or map file (default: the map the policy was planned on, else fv2006)")
     show.add_argument("--goal", required=True, help="goal name on the map")
-    show.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) of the task (default 0.95)")
+    show.add_argument("--gamma", type=number, default=0.95, help="discount γ in (0, 1) of the task (default 0.95)")
     show.add_argument("--png", metavar="FILE", help="also write a PNG picture")
     show.add_argument("--fallback", choices=FALLBACKS,
                       help="fallback in abstract states the policy never saw (default: the file's)")
@@ -110,7 +110,7 @@ def _task_options(p: argparse.ArgumentParser) -> None:
     group = p.add_mutually_exclusive_group()
     group.add_argument("--goals", metavar="G1,G2,..", help="comma-separated goal names")
     group.add_argument("--all-sources", action="store_true", help="every source goal of the map (the default)")
-    p.add_argument("--gamma", type=float, default=0.95, help="discount γ in (0, 1) (default 0.95)")
+    p.add_argument("--gamma", type=number, default=0.95, help="discount γ in (0, 1) (default 0.95)")
     p.add_argument("--existential", action="store_true",
                    help="read abstract states existentially (repeated patterns collapse; docs/decisions.md)")
     add_domain_options(p)
@@ -119,12 +119,12 @@ def _task_options(p: argparse.ArgumentParser) -> None:
 
 def _planner_options(p: argparse.ArgumentParser) -> None:
     defaults = PLANNER_DEFAULTS
-    p.add_argument("--epsilon", type=float, default=defaults["epsilon"], help="ε of the ε-soft policies, in [0, 1)")
-    p.add_argument("--max-iterations", type=int, default=defaults["max_iterations"],
+    p.add_argument("--epsilon", type=number, default=defaults["epsilon"], help="ε of the ε-soft policies, in [0, 1)")
+    p.add_argument("--max-iterations", type=integer, default=defaults["max_iterations"],
                    help=f"at most this many policy updates (default {defaults['max_iterations']})")
     p.add_argument("--step", choices=STEPS, default=defaults["step"],
                    help="step rule: paper (rho = 1/(1+i), the default) or line-search (docs/planning.md)")
-    p.add_argument("--gap-tolerance", type=float, default=None,
+    p.add_argument("--gap-tolerance", type=number, default=None,
                    help="stop when the Frank-Wolfe gap / objective falls below this, >= 0 (0: never; "
                         "default: 1e-6 under line-search, off under the paper rule)")
     p.add_argument("--fallback", choices=FALLBACKS, default=DEFAULT_FALLBACK,
@@ -276,7 +276,7 @@ def _ordered(args, names: list[str]) -> list[str]:
         return names
     text = args.order.strip()
     try:
-        seed = int(text)
+        seed = integer(text)
     except ValueError:
         ordered = [n.strip() for n in text.split(",") if n.strip()]
         if sorted(ordered) != sorted(names):
@@ -340,7 +340,7 @@ def _groups(text: str) -> int | str:
     if text == "auto":
         return "auto"
     try:
-        k = int(text)
+        k = integer(text)
     except ValueError:
         k = 0
     if k < 1:

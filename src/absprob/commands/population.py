@@ -12,6 +12,7 @@ import argparse
 from . import add_backend_options, jobs_of
 import shlex
 from ..support import files
+from ..support.checks import integer
 
 ORDER = 57
 
@@ -24,14 +25,14 @@ def register(subparsers) -> None:
                     "the generalized-minus-best-library gap at c_10 and c_K per building and over the buildings "
                     "with bootstrap intervals, and its rank correlation with the similarity of targets to sources. "
                     "Resumable: start it again with the same options (docs/experiments.md).")
-    parser.add_argument("--buildings", type=int, default=30, metavar="N", help="how many buildings (default 30)")
+    parser.add_argument("--buildings", type=integer, default=30, metavar="N", help="how many buildings (default 30)")
     parser.add_argument("--scale", default="quick", metavar="quick|medium|paper",
                         help="executions per method and target: quick 8, medium 40, paper 100 with LG (default quick)")
-    parser.add_argument("--group-test-iterations", type=int, default=None, metavar="N",
+    parser.add_argument("--group-test-iterations", type=integer, default=None, metavar="N",
                         help="with --scale paper: LG's merge tests on plans of at most N updates, each final group "
                              "then planned in full (an option that changes LG's numbers; default: LG's rule)")
     add_backend_options(parser, "population", "address of a running Ray cluster or Dask scheduler")
-    parser.add_argument("--workers", type=int, dest="jobs", metavar="W", help="the same as --jobs")
+    parser.add_argument("--workers", type=integer, dest="jobs", metavar="W", help="the same as --jobs")
     parser.set_defaults(run=run)
 
 

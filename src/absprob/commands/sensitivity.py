@@ -13,7 +13,7 @@ from . import add_backend_options, add_trust_option, base_config, jobs_of
 import shlex
 from ..errors import ParameterError
 from ..support import files
-from ..support.checks import LIMITS, check_options
+from ..support.checks import LIMITS, check_options, integer
 
 ORDER = 55
 
@@ -36,7 +36,7 @@ def register(subparsers) -> None:
                              "or more each, one of them the baseline's value), e.g. learning.ties=first,last "
                              "learning.q_init=0.0,1.0; SENSITIVITY.md then has the main effects and two-way "
                              "interactions (no default variants unless --vary is given too)")
-    parser.add_argument("--placements", type=int, default=10, metavar="N",
+    parser.add_argument("--placements", type=integer, default=10, metavar="N",
                         help="random goal placements, seeds 1..N (default 10; 0: none)")
     parser.add_argument("--placement-rule", choices=("rooms", "cells"), default="rooms",
                         help="how a placement draws the goals: rooms (default: each room keeps its number of goals) "

@@ -75,6 +75,20 @@ def cut(text: str, limit: int = SHOWN) -> str:
     return head if len(text) <= limit else head + f"... ({len(text)} characters)"
 
 
+def integer(text: str) -> int:
+    """An option's integer, in ASCII digits (``int`` would read ``'١'``, an Arabic-Indic one, as 1)."""
+    if not text.isascii():
+        raise ValueError(text)
+    return int(text)
+
+
+def number(text: str) -> float:
+    """An option's number, in ASCII (``float`` would read other scripts' digits too)."""
+    if not text.isascii():
+        raise ValueError(text)
+    return float(text)
+
+
 def check_range(name: str, value: Any, low: float | None = None, high: float | None = None, *,
                 low_open: bool = False, high_open: bool = False, integer: bool = False) -> None:
     """Raise ParameterError naming ``name`` unless ``value`` is a finite number (an integer if
