@@ -469,3 +469,11 @@ def test_an_unknown_directive_quotes_at_most_a_few_characters():
     text = "#######\n#..#::#\n#..d::#\n#######\nAKIAIOSFODNN7EXAMPLE 1 2\n"
     [line] = problems(text)
     assert "unknown directive 'AKIAIOSF'... (20 characters)" in line and "EXAMPLE" not in line
+
+
+def test_a_line_of_another_file_after_a_grid_line_is_reported_without_its_content():
+    # the first line passes for a grid row; the lines after it are no grid's and are not quoted
+    text = "#######\nAWS_SECRET=abcdefghijklmnop\n#######\n"
+    lines = problems(text)
+    assert lines[0] == "t.map:2:1: not a grid line: mostly characters outside # - . : d; not shown"
+    assert not any(secret in line for line in lines for secret in ("AWS", "abcdef", "SECRET"))

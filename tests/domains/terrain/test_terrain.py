@@ -288,3 +288,22 @@ def test_a_navigation_map_is_named_as_one_in_one_line():
     assert problems(text) == [f"t.map:{first}:1: this is a navigation map (walls #, rooms ., corridors :, doors d; "
                               "docs/map-format.md), not a terrain map (docs/tutorial.md)"]
     assert len(problems("+-+-+\n|d R|\n+-+-+\ngoal G 0 1\n")) == 1  # a goal directive alone tells it
+
+
+@pytest.mark.parametrize("text", [
+    "AWS_SECRET=abcdefghijklmnop\nPASSWORD=hunter2\n",
+    "root:x:0:0:root:/root:/bin/bash\ndaemon:x:1:1:daemon:/usr/sbin:/usr/sbin/nologin\n" * 500,
+])
+def test_a_file_that_is_no_terrain_map_is_refused_in_one_line_without_its_content(text):
+    from absprob.domains.terrain.mapfile import NOT_A_MAP
+
+    [line] = problems(text)
+    assert line == f"t.map:1:1: {NOT_A_MAP}"
+    assert not any(secret in line for secret in ("AWS", "abcdef", "hunter2", "root", "bash"))
+
+
+def test_a_line_of_another_file_inside_a_terrain_grid_is_reported_without_its_content():
+    text = "+-+-+\n|d R|\nQWXYZ\n|s s|\n+-+-+\n"  # a line of the grid's width, of no grid
+    lines = problems(text)
+    assert "t.map:3:1: not a grid line: mostly characters outside + - | and the cells d s g r R; not shown" in lines
+    assert not any(ch in line for line in lines for ch in "QWXYZ")

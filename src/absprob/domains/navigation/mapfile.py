@@ -383,6 +383,10 @@ def _check_characters(rows: list[str], first_line: int, report) -> bool:
             ok = False
             message = f"row has {len(row)} columns, the first row has {width}"
             report(first_line + r, min(len(row), width) + 1, message)
+        if not _grid_like(row):  # another file's text: said without quoting it
+            ok = False
+            report(first_line + r, 1, "not a grid line: mostly characters outside # - . : d; not shown")
+            continue
         for c, ch in enumerate(row):
             if ch not in GRID_CHARS:
                 ok = False  # control and invisible characters too: reported with their line, not again here

@@ -38,6 +38,14 @@ TERRAINS = {"d": "dirt", "s": "sand", "g": "grass", "r": "rocks"}
 GOAL = "R"
 CORNER, ROW_WALL, COLUMN_WALL, OPEN = TERRAIN_CORNER, TERRAIN_ROW_WALL, TERRAIN_COLUMN_WALL, " "
 START: Cell = (0, 0)
+_GRID_SET = frozenset(CORNER + ROW_WALL + COLUMN_WALL + OPEN + GOAL + "".join(TERRAINS) + "DSG")
+NOT_A_MAP = ("not a terrain map: its first grid line is mostly characters outside + - | and the cells d s g r R; "
+             "none of its content is shown")
+
+
+def _grid_like(line: str) -> bool:
+    """At least half of the line's characters are the grid's: a map with typos, not another file."""
+    return 2 * sum(ch in _GRID_SET for ch in line) >= len(line)
 
 
 @dataclass(frozen=True)
@@ -108,6 +116,8 @@ def parse_terrain(text: str, path: str = "<string>", name: str | None = None) ->
     lines = [line for _, line in numbered]
     if looks_like_navigation(lines):
         raise MapError(Problem(Location(path, first, 1), NAVIGATION_NOT_TERRAIN), path)
+    if not _grid_like(lines[0]):  # another file named as a map: refused without quoting it
+        raise MapError(Problem(Location(path, first, 1), NOT_A_MAP), path)
     width = len(lines[0])
     for number, line in numbered[1:]:
         if len(line) != width:
@@ -146,6 +156,9 @@ def _check_characters(numbered: list[tuple[int, str]], report) -> list[tuple[int
     goals = []
     last_row, last_col = len(numbered) - 1, len(numbered[0][1]) - 1
     for i, (number, line) in enumerate(numbered):
+        if not _grid_like(line):  # another file's text: said without quoting it
+            report(number, 1, "not a grid line: mostly characters outside + - | and the cells d s g r R; not shown")
+            continue
         for j, ch in enumerate(line):
             border = i in (0, last_row) or j in (0, last_col)
             if i % 2 and j % 2:
