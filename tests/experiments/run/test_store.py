@@ -297,3 +297,19 @@ def test_a_cell_whose_member_inflates_far_beyond_its_bytes_is_refused_unread(tmp
     [line] = capsys.readouterr().err.splitlines()
     assert f"once inflated, from {stored} bytes stored (at most {16 * stored}): refused unread" in line
     assert store_module.MAX_INFLATION == 16
+
+
+
+def test_a_cell_whose_zip_directory_points_before_the_file_is_computed_again(tmp_path, capsys):
+    # six bytes of the cell overwritten (found by tests/fuzz/run_fuzz.py) make zipfile place a
+    # member before the archive's start: the member reader's struct.error was not caught
+    with Store(tmp_path, {"a": 1}) as store:
+        path = store.save_cell(CELL, KEY, result())
+    data = bytearray(path.read_bytes())
+    assert len(data) == 5764  # the cell the fuzz run broke
+    for at, byte in [(1508, 250), (4570, 54), (100, 32), (913, 7), (5761, 79), (96, 120)]:
+        data[at] = byte
+    path.write_bytes(bytes(data))
+    assert Store(tmp_path, {"a": 1}).load_cell(CELL, KEY) is None
+    [line] = capsys.readouterr().err.splitlines()
+    assert str(path) in line and "unreadable (negative seek value" in line

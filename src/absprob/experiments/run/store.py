@@ -241,8 +241,8 @@ class Store:
                 self._warn(path, "it was stored without the per-window means of [evaluation] windows (an older format)")
                 return None
             header = files.parse_json(str(arrays.pop("header")[()]), str(path), ResultsError)
-        except (AbsprobError, OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as e:
-            self._warn(path, f"unreadable ({str(e).splitlines()[0][:120]})")
+        except (AbsprobError, OSError, ValueError, KeyError, EOFError, *ARCHIVE_ERRORS) as e:
+            self._warn(path, f"unreadable ({(str(e).splitlines() or [type(e).__name__])[0][:120]})")
             return None
         if not isinstance(header, dict) or not isinstance(header.get("checksums"), dict):
             self._warn(path, "its header is broken (not an object with checksums)")
@@ -314,6 +314,10 @@ def read_arrays(data: bytes, names: tuple[str, ...], optional: tuple[str, ...] =
     return out
 
 
+ARCHIVE_ERRORS = (zipfile.BadZipFile, zipfile.LargeZipFile, struct.error, zlib.error, NotImplementedError, RuntimeError)
+"""What zipfile raises on a broken archive besides OSError and ValueError: a damaged header or
+directory (struct.error), a damaged deflated member (zlib.error), a compression it does not
+know (NotImplementedError), an encrypted member (RuntimeError)."""
 MAX_INFLATION = 16
 """The most a stored archive's members may declare, as a multiple of the archive's size."""
 _LOCAL_HEADER = struct.Struct("<4s22xHH")  # a zip member's local header: signature, then name and extra lengths
@@ -327,7 +331,7 @@ def _member(data: bytes, archive: zipfile.ZipFile, members: dict[str, zipfile.Zi
     if info is None:
         raise KeyError(f"There is no item named {name!r} in the archive")
     at = info.header_offset
-    if info.compress_type == zipfile.ZIP_STORED and at + _LOCAL_HEADER.size <= len(data):
+    if info.compress_type == zipfile.ZIP_STORED and 0 <= at and at + _LOCAL_HEADER.size <= len(data):
         signature, name_length, extra_length = _LOCAL_HEADER.unpack_from(data, at)
         start = at + _LOCAL_HEADER.size + name_length + extra_length
         raw = data[start:start + info.compress_size]
