@@ -11,8 +11,8 @@ from hypothesis import HealthCheck, given, settings
 
 from absprob.cli import main
 from tests.fuzz.inputs import (
-    MESSAGE_LINE, addresses, config_texts, counted_seconds, mutated_text, policy_texts, time_bound, valid_maps,
-    vary_items,
+    MARKER_MODULE, MARKER_SOURCE, MESSAGE_LINE, addresses, config_texts, configs_with_a_module, counted_seconds,
+    mutated_text, policy_texts, quoted_secret, secret_files, time_bound, valid_maps, vary_items,
 )
 
 FAST = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
@@ -37,6 +37,27 @@ def test_map_check_names_the_file_on_every_problem(tmp_path, capsys, text):
     assert err == ""
     assert (status, len(lines)) == (0, 1) and lines[0].startswith(f"{path}: ok (") or \
         status == 1 and all(line.startswith(str(path)) for line in lines)
+
+
+@FAST
+@given(text=secret_files())
+def test_a_file_named_as_a_map_is_never_quoted(tmp_path, capsys, text):
+    path = tmp_path / "m.map"
+    path.write_text(text, encoding="utf-8")
+    for argv in (["map", "check", str(path)], ["learn", "--domain", "terrain", "--map", str(path), "--goal", "x",
+                                               "--episodes", "1", "--executions", "1"]):
+        status, out, err = run(argv, capsys)
+        assert not quoted_secret(out + err), (argv, out + err)
+
+
+@FAST
+@given(text=configs_with_a_module())
+def test_a_configurations_module_never_runs_without_consent(tmp_path, capsys, text):
+    (tmp_path / f"{MARKER_MODULE}.py").write_text(MARKER_SOURCE, encoding="utf-8")
+    (tmp_path / "exp.toml").write_text(text, encoding="utf-8")
+    status, out, err = run(["reproduce", "--config", str(tmp_path / "exp.toml"), "--out", str(tmp_path / "run"),
+                            "--no-progress"], capsys)
+    assert status == 1 and err.count("\n") == 1 and not (tmp_path / "ran.marker").exists(), err
 
 
 @FAST

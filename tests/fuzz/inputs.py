@@ -233,6 +233,20 @@ def config_texts(draw) -> str:
     return "\n".join(lines)
 
 
+MARKER_MODULE = "marker_module"
+MARKER_SOURCE = 'from pathlib import Path\nPath(__file__).with_name("ran.marker").write_text("ran")\n'
+"""A module that leaves ``ran.marker`` beside itself when it runs (put beside the configuration)."""
+
+
+@st.composite
+def configs_with_a_module(draw) -> str:
+    """A configuration (valid or mutated) naming a module, by file, by name, or by a path out
+    of the folder, at the top or among other keys."""
+    module = draw(st.sampled_from([f"{MARKER_MODULE}.py", MARKER_MODULE, f"./{MARKER_MODULE}.py", "this",
+                                   f"../{MARKER_MODULE}.py", f"sub/../{MARKER_MODULE}.py"]))
+    return f'domain_module = "{module}"\n' + draw(config_texts())
+
+
 @st.composite
 def vary_items(draw) -> str:
     """``--vary KEY=V1,V2`` items: known keys (sometimes unknown ones), each value plausible,
@@ -246,6 +260,38 @@ def vary_items(draw) -> str:
     odd = st.sampled_from(TOML_VALUES[:-1] + ["1,2", "[1,2]", "", "LG5"]) | st.text(max_size=6)
     values = [draw(plausible if draw(st.integers(0, 2)) else odd) for _ in range(draw(st.integers(1, 3)))]
     return f"{key}={','.join(values)}"
+
+
+# -- files that hold secrets, named as maps --------------------------------------------------
+
+SECRET = "sk9QvXwZ7pLmTb3Hf"
+"""A token no message may quote: not even nine characters of it in a row."""
+
+TERRAIN_MAP = "+-+-+-+\n|d s R|\n+ + + +\n|g g r|\n+-+-+-+\n"
+
+
+@st.composite
+def secret_files(draw) -> str:
+    """A file holding ``SECRET`` named as a map: an environment file, a password file, or a
+    valid navigation or terrain map with a line of secret put in or put over one of its lines."""
+    # not "goal SECRET 1 1" nor "name SECRET": a line of the map's own syntax declares a name,
+    # which its errors rightly quote (cut to 60 characters)
+    secret_lines = [f"API_KEY={SECRET}", f"root:{SECRET}:0:0:root:/root:/bin/bash", f"export TOKEN='{SECRET}'",
+                    SECRET, f"; {SECRET}", f"{SECRET} {SECRET}", f"x{SECRET}#"]
+    line = draw(st.sampled_from(secret_lines))
+    base = draw(st.sampled_from(["", TERRAIN_MAP]) | valid_maps())
+    lines = base.splitlines()
+    at = draw(st.integers(0, len(lines)))
+    if lines and at < len(lines) and draw(st.booleans()):
+        lines[at] = line
+    else:
+        lines.insert(at, line)
+    return "\n".join(lines) + "\n"
+
+
+def quoted_secret(message: str) -> bool:
+    """Does the message quote nine characters of SECRET in a row (or more)?"""
+    return any(SECRET[i:i + 9] in message for i in range(len(SECRET) - 8))
 
 
 # -- cluster addresses ------------------------------------------------------------------------

@@ -18,7 +18,10 @@ Exit status 1 if any input FAILED; the first failures are printed in full.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -30,6 +33,8 @@ from hypothesis import HealthCheck, given, seed, settings
 
 from absprob.support.checks import parse_address
 from absprob.domains.navigation import load_map
+from absprob.domains.terrain.mapfile import load_terrain
+from absprob.errors import AbsprobError
 from absprob.experiments.run.config import load_config, parse_config
 from absprob.experiments.studies.sensitivity import vary
 from absprob.tasks.policies import AbstractPolicy, load_library
@@ -37,8 +42,9 @@ from absprob.tasks.policies import AbstractPolicy, load_library
 from absprob.support.files import name_problem
 
 from .inputs import (
-    VALID_CONFIG, addresses, config_texts, env_actions, env_kwargs, env_outcome, maps_with_long_coordinates,
-    mutated_text, named_maps, outcome, policy_texts, reset_options, run_checked, valid_maps, vary_items,
+    MARKER_MODULE, MARKER_SOURCE, VALID_CONFIG, addresses, config_texts, configs_with_a_module, env_actions, env_kwargs, env_outcome, maps_with_long_coordinates,
+    mutated_text, named_maps, outcome, policy_texts, quoted_secret, reset_options, run_checked, secret_files, time_bound,
+    valid_maps, vary_items,
 )
 
 COMMAND_BOUND = 60  # seconds for one command in a subprocess, the interpreter's start-up included (a loaded machine)
@@ -56,6 +62,31 @@ def _vary(path: str) -> None:
         run_checked(run.config, f"run {run.name[:40]}")
 
 
+def _no_secret(read):
+    """``read``, whose refusal must not quote the file's SECRET (a file named as a map)."""
+    def checked(path: str) -> None:
+        try:
+            read(path)
+        except AbsprobError as e:
+            if quoted_secret(str(e)):
+                raise RuntimeError(f"the message quotes the file's content: {str(e)[:200]}") from None
+            raise
+    return checked
+
+
+def _configured_module(path: str) -> None:
+    """A configuration naming a module: refused (nothing imported) without consent, whatever
+    else the file holds; the module would leave a marker beside itself."""
+    marker = Path(path).with_name("ran.marker")
+    try:
+        load_config(path)
+    finally:
+        if marker.exists():
+            marker.unlink()
+            raise RuntimeError("the configuration's module ran without consent")
+    raise RuntimeError("a configuration naming a module was read without consent")
+
+
 def _address(path: str) -> None:
     host, port = parse_address(Path(path).read_text(encoding="utf-8", errors="surrogatepass"))
     assert host and (port is None or 1 <= port <= 65535), (host, port)
@@ -71,6 +102,9 @@ KINDS = {
     "policy file": (policy_texts(), ".json", lambda p: AbstractPolicy.load(p), None),
     "library file": (policy_texts(), ".json", lambda p: load_library(p), None),
     "configuration": (config_texts(), ".toml", _configuration, None),
+    "module config": (configs_with_a_module(), ".toml", _configured_module, None),
+    "secret as map": (secret_files(), ".map", _no_secret(load_map), None),
+    "secret terrain": (secret_files(), ".map", _no_secret(load_terrain), None),
     "--vary item": (vary_items(), ".txt", _vary, "--vary"),
     "address": (addresses(), ".txt", _address, "--address"),
 }
@@ -85,6 +119,7 @@ def _safely_named(navmap):
 def fuzz_kind(kind: str, examples: int, folder: Path, counts: Counter, failures: list, rng_seed: int) -> None:
     strategy, suffix, read, where = KINDS[kind]
     path = str(folder / f"input{suffix}")
+    (folder / f"{MARKER_MODULE}.py").write_text(MARKER_SOURCE, encoding="utf-8")
 
     @seed(rng_seed)
     @settings(max_examples=examples, deadline=None, database=None,
@@ -124,6 +159,42 @@ def fuzz_env(examples: int, counts: Counter, failures: list, rng_seed: int) -> N
                 failures.append((kind, shown[:300], f"{type(e).__name__}: {e}"[:500]))
 
     run()
+
+
+def fuzz_cells(examples: int, folder: Path, counts: Counter, failures: list, rng_seed: int) -> None:
+    """A stored cell's bytes cut, overwritten, or given a member that declares far more than it
+    holds: the resume computes it again (one warning) or reads it, never fails nor inflates it."""
+    from hypothesis import strategies as st
+
+    from absprob.experiments.run.store import Store
+    from tests.experiments.run.test_store import CELL, KEY, result
+
+    store = Store(folder / "store", {"a": 1})
+    path = store.save_cell(CELL, KEY, result())
+    valid = path.read_bytes()
+
+    @seed(rng_seed)
+    @settings(max_examples=examples, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(cut=st.integers(0, len(valid)), edits=st.lists(st.tuples(st.integers(0, len(valid) - 1),
+                                                                     st.integers(0, 255)), max_size=6))
+    def run(cut: int, edits: list[tuple[int, int]]) -> None:
+        data = bytearray(valid)
+        for at, byte in edits:
+            data[at] = byte
+        path.write_bytes(bytes(data[:cut] if edits == [] else data))
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        try:
+            with time_bound():
+                back = store.load_cell(CELL, KEY)
+            grown = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - peak  # kB
+            assert grown < 200_000, f"reading a {len(data)}-byte cell grew the process by {grown} kB"
+            counts[("stored cell", "ok" if back is not None else "refused")] += 1
+        except Exception as e:  # noqa: BLE001 - counted and shown, not raised (no shrinking)
+            counts[("stored cell", "FAILED")] += 1
+            failures.append(("stored cell", f"cut {cut}, edits {edits}", f"{type(e).__name__}: {e}"[:500]))
+
+    with contextlib.redirect_stderr(io.StringIO()):  # the store's warning for each broken cell
+        run()
 
 
 def special_files(folder: Path, counts: Counter, failures: list) -> None:
@@ -207,10 +278,11 @@ def main(argv: list[str] | None = None) -> int:
         folder = Path(tmp)
         for kind in KINDS:
             fuzz_kind(kind, args.examples, folder, counts, failures, args.seed)
+        fuzz_cells(args.examples, folder, counts, failures, args.seed)
         special_files(folder, counts, failures)
         special_destinations(folder, counts, failures)
     fuzz_env(args.examples, counts, failures, args.seed)
-    kinds = list(KINDS) + ["special file", "special output", "env arguments", "env reset", "env step"]
+    kinds = list(KINDS) + ["stored cell", "special file", "special output", "env arguments", "env reset", "env step"]
     print(f"{'kind':<16} {'tried':>6} {'ok':>6} {'refused':>8} {'FAILED':>7}")
     for kind in kinds:
         row = [counts[(kind, o)] for o in ("ok", "refused", "FAILED")]

@@ -84,21 +84,34 @@ def reference(tmp_path_factory):
     return config, (root / "out" / "summary.json").read_bytes()
 
 
+def planned(out: Path) -> bool:
+    return any((out / "planning").rglob("*.json"))
+
+
+def some_cells(out: Path) -> bool:
+    return any((out / "cells").rglob("*.npz"))
+
+
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="finds the workers through /proc")
 def test_killed_runs_resume_to_the_same_summary_without_temporaries_or_orphans(reference, tmp_path):
-    config, expected = reference
-    out = tmp_path / "out"
-    rng = random.Random(SEED)
-
-    def planned(out: Path) -> bool:
-        return any((out / "planning").rglob("*.json"))
-
-    def some_cells(out: Path) -> bool:
-        return any((out / "cells").rglob("*.npz"))
-
     # moments chosen by what the run has done, so they fall in planning, among the cells and
     # near a cell write whatever the machine's speed; a random delay after each event
-    moments = [(planned, rng.uniform(0.0, 0.5)), (some_cells, rng.uniform(0.0, 0.3))]
+    rng = random.Random(SEED)
+    kill_and_resume(reference, tmp_path, [(planned, rng.uniform(0.0, 0.5)), (some_cells, rng.uniform(0.0, 0.3))])
+
+
+@pytest.mark.long
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="finds the workers through /proc")
+def test_a_run_killed_at_many_moments_resumes_to_the_same_summary(reference, tmp_path):
+    rng = random.Random(SEED + 1)
+    kill_and_resume(reference, tmp_path, [(event, rng.uniform(0.0, 1.0)) for event in (planned, some_cells) * 4])
+
+
+def kill_and_resume(reference, tmp_path: Path, moments) -> None:
+    """Start the run, SIGKILL it ``delay`` s after each ``event`` of ``moments`` (no worker
+    may outlive it by 5 s), then resume it: the uninterrupted run's summary, no temporaries."""
+    config, expected = reference
+    out = tmp_path / "out"
     interrupted = 0
     for event, delay in moments:
         process = subprocess.Popen(command(config, out), env=environment(), stdout=subprocess.DEVNULL,
