@@ -42,6 +42,7 @@ from ..methods import (  # noqa: F401  (the method names, also read from here by
     library_name,
     parse_method,
 )
+from .maps import each_map, map_identity
 from ..stats.inference import Resampling
 from ..kinds import (  # noqa: F401  (the paper's experiment records, also read from here)
     KINDS,
@@ -372,12 +373,14 @@ class ReproductionConfig:
 
     def fingerprint(self) -> dict[str, Any]:
         """What the results depend on: everything except the choice of experiments and how
-        the report judges them."""
+        the report judges them. A map file is there by its label and content hash, not its
+        path (absprob.experiments.run.maps), so a moved run folder or map file is the same
+        configuration."""
         data = self.to_dict()
         del data["experiments"], data["scale"], data["evaluation"]
         data.pop("domain_module", None)
         data.pop("domain_module_sha256", None)
-        return data
+        return each_map(data, lambda ref: map_identity(ref, self.domain))
 
 
 # -- scales ------------------------------------------------------------------------------------

@@ -19,7 +19,7 @@ import joblib
 import numpy as np
 from tqdm import tqdm
 
-from ...domains import domain_record, domain_source, require_domain
+from ...domains import domain_source, require_domain
 from ...learning import LearningConfig, run_learning
 from ...learning.compiled_policies import assemble, policy_rows
 from ...support.memo import memoize
@@ -28,16 +28,17 @@ from ...planning.evaluation import evaluate, ground_values, optimal_values
 from ...planning.fallback import with_fallback
 from ...planning.library import library_entries
 from ...tasks.policies import AbstractPolicy
-from ...tasks.compiled import CompiledTask, Task, compile_task, file_stamp
+from ...tasks.compiled import CompiledTask, Task, compile_task
 from .backends import BackendError, lost_worker, open_backend
 from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
 from .config import ReproductionConfig, group_count, library_name, save_config
 from .groupings import Filler, plan_groupings
+from .maps import map_key
 from ..methods import Method
 from .placement import apply_placement
 from ..stats.inference import window_means
 from ..stats.statistics import cumulative_average
-from .store import CellResult, Store, policy_hash, sha256
+from .store import CellResult, Store, policy_hash
 
 
 # -- work done in the workers -------------------------------------------------------------------
@@ -167,19 +168,6 @@ def _task_name(map_name: str, goal: str, gamma: float, domain: tuple[str, str | 
     return Task(map_name, goal, gamma, domain_class=require_domain(domain).name).name
 
 
-def _map_hash(name: str, domain: str = "navigation") -> str:
-    """Content hash of a map, read once per run unless the file changes (see tasks.file_stamp)."""
-    return _map_hash_of(name, file_stamp(name), domain)
-
-
-@memoize(maxsize=64)
-def _map_hash_of(name: str, stamp: tuple[int, int] | None, domain: str = "navigation") -> str:
-    path = domain_record(domain).source(name)
-    if path is None:  # a problem its loader builds in code: known by its name (docs/domains.md)
-        return sha256(f"{domain}:{name}")
-    return sha256(path.read_text(encoding="utf-8"))
-
-
 _HASHED: dict[int, tuple[dict[str, Any], str]] = {}  # id -> (the policy, kept alive; its hash)
 
 
@@ -194,8 +182,7 @@ def _policy_hash_once(policy: dict[str, Any]) -> str:
 def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, progress: bool) -> Knowledge:
     k = config.knowledge
     gamma, planner, own_planner = config.learning.gamma, k.planner(), k.planner(own=True)
-    base = {"map": k.map, "map_sha256": _map_hash(k.map, config.domain), "gamma": gamma, "existential": k.existential,
-            "planner": planner}
+    base = {**map_key(k.map, config.domain), "gamma": gamma, "existential": k.existential, "planner": planner}
     if k.fallback != "uniform":  # only then: stores of runs at the paper's defaults stay valid
         base["fallback"] = k.fallback
     domain = domain_source(config.domain)
@@ -320,7 +307,7 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
     learning = _learning_dict(config.cell_learning(cell.method))
     seed = cell_seed(config, cell)
     digests = tuple(_policy_hash_once(p) for p in policies)
-    task: dict[str, Any] = {"map": exp.map, "map_sha256": _map_hash(exp.map, config.domain), "goal": cell.target,
+    task: dict[str, Any] = {**map_key(exp.map, config.domain), "goal": cell.target,
                             "existential": config.knowledge.existential}
     key = {"cell": {f.name: getattr(cell, f.name) for f in fields(cell)}, "seed": seed, "learning": {**learning, "episodes": cell.episodes}, "task": task,
            "policies": list(digests)}
