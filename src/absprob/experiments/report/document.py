@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tomli_w
 
 from ...domains import domain_record
 from ...support import files
@@ -23,7 +24,8 @@ from ...errors import ResultsError
 
 from ..claims.record import GAIN, READINGS, SUCCESS, Claim
 from ..claims.claims_table import claims_section, rules_of_claims, tost_section
-from ..run.config import PAPER_LIBRARY_SIZES, config_toml, library_name
+from ..run.config import PAPER_LIBRARY_SIZES, library_name
+from ..run.maps import each_map, map_label, shown_map
 from . import extra_methods
 from ..stats import readings
 from .figures import curves_figure, sizes_figure, source_count_figure
@@ -107,7 +109,7 @@ def transfer_section(context: Context, experiment: Experiment) -> None:
     data["success"].update(extra_success)
     context.claims.extend(rows + more)
     png = curves_figure(figures / f"{stem}.png", data["bands"],
-                        f"{title} analogue: {exp.map}, n = {exp.n}, mean over {len(exp.targets)} targets",
+                        f"{title} analogue: {map_label(exp.map, config.domain)}, n = {exp.n}, mean over {len(exp.targets)} targets",
                         executions=exp.executions, targets=len(exp.targets))
     resampling = evaluation.resampling()
     random = {m: {r: hierarchical_mean(measures.nested(exp_id, m, exp.n, list(exp.targets), r, FINAL), resampling)
@@ -234,8 +236,18 @@ def write_report(run: RunSummary, out: str | Path, rliable: bool = True) -> Path
         + rules_of_claims(claims) + _why(out) + "\n".join(sections) +
         "\n## Maps\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in maps) +
         "\n\nBlue squares: source goals; green squares: target goals (each labelled with its name).\n\n"
-        f"## Configuration\n\n```toml\n{config_toml(config)}```\n"
+        + configuration_section(run, out)
     )
     path = out / "REPORT.md"
     files.atomic_write(path, text)
     return path
+
+
+def configuration_section(run: RunSummary, out: Path) -> str:
+    """The configuration as given (as the run's config.toml holds it), a map file named by its
+    path relative to the run folder: the report names no absolute path."""
+    given = run.config if run.given is None else run.given
+    data = each_map(given.to_dict(), lambda ref: shown_map(ref, out, given.domain))
+    note = ("" if data == given.to_dict() else
+            "\nMap files are named relative to this folder (config.toml names them as given).\n")
+    return f"## Configuration\n\n```toml\n{tomli_w.dumps(data)}```\n{note}"

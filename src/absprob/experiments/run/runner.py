@@ -353,6 +353,10 @@ class RunSummary:
     steps: int
     planning_seconds: float = 0.0
     """Of ``seconds``, the time until every policy was planned or loaded (the rest is learning)."""
+    given: ReproductionConfig | None = None
+    """The configuration as given (what the run's config.toml holds: a ``[placement] seed``
+    beside the shipped map names); ``config`` is the one run, its maps the placed map files.
+    None: ``config`` itself."""
 
 
 def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky", jobs: int = 1,
@@ -389,7 +393,7 @@ def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool
     # once the folder is known to be ours: an interrupted run can be resumed with --config
     save_config(config, store.root / "config.toml")
     store.check()
-    config = apply_placement(config, store.root)  # [placement] seed: placed map files (same goal names)
+    given, config = config, apply_placement(config, store.root)  # [placement] seed: placed map files (same goal names)
     knowledge = plan_knowledge(config, store, run, progress)
     planned = time.perf_counter()
     cells = all_cells(config)
@@ -417,7 +421,7 @@ def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool
         bar.close()
     ordered = {c: results[c] for c in cells}
     return RunSummary(config, knowledge, ordered, len(pending), reused, time.perf_counter() - start,
-                      sum(r.steps for r in ordered.values()), planned - start)
+                      sum(r.steps for r in ordered.values()), planned - start, given)
 
 
 def _dispatcher(n_jobs: int) -> Callable:

@@ -33,6 +33,7 @@ import numpy as np  # noqa: E402
 from ...support import files  # noqa: E402
 from ...errors import AbsprobError, ResultsError  # noqa: E402
 from ..run.config import load_config  # noqa: E402
+from ..run.maps import map_label  # noqa: E402
 from ..run.runner import reproduce  # noqa: E402
 from ..stats.inference import Estimate, Nested, Resampling, hierarchical_mean, paired_difference  # noqa: E402
 from ..methods import GENERALIZED, is_paper, parse_method  # noqa: E402
@@ -67,7 +68,7 @@ def collect(run: Any) -> dict[str, Any]:
                 while len(orderings) <= cell.ordering:
                     orderings.append([])
                 orderings[cell.ordering].extend(float(f"{v:.{DIGITS}g}") for v in array)
-        out[stem(exp_id)] = {"map": exp.map, "n": exp.n, "episodes": run.config.learning.episodes,
+        out[stem(exp_id)] = {"map": map_label(exp.map, run.config.domain), "n": exp.n, "episodes": run.config.learning.episodes,
                                "deltas": list(run.config.knowledge.deltas), "sources": len(run.config.knowledge.sources),
                                "targets": list(exp.targets), "methods": list(exp.methods), "values": values}
     return out
