@@ -33,7 +33,8 @@ MAP_FIELDS = ("knowledge", *(table for table, kind, _ in PAPER.values() if "map"
 
 def apply_placement(config: ReproductionConfig, folder: str | Path) -> ReproductionConfig:
     """``config`` itself without a placement seed; otherwise a copy whose maps are placed map
-    files written under ``folder/maps`` (absolute paths)."""
+    files written under ``folder/maps`` (absolute paths, for the jobs: the keys and the report
+    name them by label and content, see maps.py, so a folder moved elsewhere finds its own)."""
     seed, rule = config.placement.seed, config.placement.rule
     if seed is None:
         return config
