@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from absprob.experiments.run.config import (
@@ -28,3 +30,9 @@ def tiny_config(**changes) -> ReproductionConfig:
 @pytest.fixture
 def tiny() -> ReproductionConfig:
     return tiny_config()
+
+
+def files_holding(folder: Path, text: str) -> list[str]:
+    """The files under ``folder`` whose bytes hold ``text`` (binary ones too: a stored cell's
+    header is JSON inside its .npz), relative to it."""
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file() and text.encode() in p.read_bytes())

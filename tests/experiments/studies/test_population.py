@@ -4,6 +4,7 @@ data, and a tiny run end to end."""
 from __future__ import annotations
 
 import json
+import shutil
 from collections import deque
 
 import numpy as np
@@ -27,6 +28,8 @@ from absprob.experiments.run.config import load_config
 from absprob.experiments.run.runner import compiled, parsed_policy, reproduce
 from absprob.experiments.run.store import CellResult
 from absprob.planning.fallback import coverage
+
+from ..conftest import files_holding
 
 FEW = Resampling(resamples=200, seed=3)
 
@@ -252,6 +255,23 @@ def test_tiny_study_end_to_end(tmp_path):
     # the same folder with another seed is refused before any work
     with pytest.raises(ResultsError, match="holds another building"):
         run_population(PopulationConfig(**{**TINY, "seed": 5}), out, jobs=1, progress=False)
+
+
+def test_a_copied_study_resumes_with_nothing_computed(tmp_path):
+    config = PopulationConfig(**TINY)
+    first, second = tmp_path / "first", tmp_path / "second"
+    run_population(config, first, jobs=1, progress=False)
+    data = json.loads((first / "population.json").read_text())
+    shutil.copytree(first, second)
+    shutil.rmtree(first)
+    run_population(config, second, jobs=1, progress=False)  # the resume: the same command on the copied folder
+    again = json.loads((second / "population.json").read_text())
+    assert [b["computed"] for b in data["buildings"]] == [96, 96] and [b["computed"] for b in again["buildings"]] == [0, 0]
+    assert again["buildings"][0]["means"] == data["buildings"][0]["means"] and again["population"] == data["population"]
+    assert files_holding(second, str(first)) == []
+    # only the runs' config.toml name a path: the buildings' files where the study now is (each invocation writes them)
+    assert files_holding(second, str(second)) == ["runs/b01-c5/config.toml", "runs/b01/config.toml",
+                                                  "runs/b02-c5/config.toml", "runs/b02/config.toml"]
 
 
 def test_lgs_test_budget_reaches_every_buildings_knowledge_only_when_set():

@@ -4,6 +4,7 @@ on hand-made tables, and a tiny study end to end through the command line, resum
 from __future__ import annotations
 
 import json
+import shutil
 from collections import Counter
 
 import numpy as np
@@ -17,7 +18,7 @@ from absprob.experiments.studies.sensitivity import (
     count_verdicts, default_variants, has_field, split_values, study_runs, vary, verdict_moves,
 )
 
-from ..conftest import tiny_config
+from ..conftest import files_holding, tiny_config
 
 
 def test_values_split_on_commas_outside_lists_and_quotes():
@@ -133,6 +134,29 @@ def test_tiny_study_end_to_end_and_resumed(tmp_path, capsys):
     again = json.loads((out / "sensitivity.json").read_text())["runs"]
     assert all(r["computed"] == 0 for r in again)
     assert [r["numbers"]["claims"] for r in again] == [r["numbers"]["claims"] for r in data["runs"]]
+
+
+def test_a_copied_study_resumes_with_nothing_computed(tmp_path, capsys):
+    # a variant that places the goals and a placement run: their maps live in their run folders
+    save_config(tiny_config(experiments=("10",)), tmp_path / "c.toml")
+    first, second = tmp_path / "first", tmp_path / "second"
+
+    def study(out):
+        argv = ["sensitivity", "--config", str(tmp_path / "c.toml"), "--vary", "placement.seed=3", "--placements", "1",
+                "--jobs", "1", "--out", str(out), "--no-progress"]
+        assert main(argv) == 0
+        return json.loads((out / "sensitivity.json").read_text())["runs"]
+
+    done = study(first)
+    assert [r["name"] for r in done] == ["baseline", "placement.seed=3", "placement-1"]
+    assert all(r["computed"] > 0 for r in done[1:])  # the placed runs share no cell with the baseline
+    shutil.copytree(first, second)
+    shutil.rmtree(first)
+    again = study(second)  # the resume: the same command on the copied folder
+    assert [r["computed"] for r in again] == [0, 0, 0]
+    assert [r["numbers"] for r in again] == [r["numbers"] for r in done]
+    assert (second / "runs" / "placement.seed=3" / "maps" / "fv2006-placement3.map").exists()
+    assert files_holding(second, str(first)) == []
 
 
 def test_bad_vary_is_refused_before_any_work(tmp_path, capsys):
