@@ -245,7 +245,7 @@ def write_report(run: RunSummary, out: str | Path, rliable: bool = True) -> Path
 
 def configuration_section(run: RunSummary, out: Path) -> str:
     """The configuration as given (as the run's config.toml holds it), a map file named by its
-    path relative to the run folder: the report names no absolute path."""
+    path relative to the run folder: the report names no map by its absolute path."""
     given = run.config if run.given is None else run.given
     data = each_map(given.to_dict(), lambda ref: shown_map(ref, out, given.domain))
     note = ("" if data == given.to_dict() else
