@@ -40,6 +40,7 @@ from __future__ import annotations
 import contextlib
 import math
 import threading
+import warnings
 from dataclasses import dataclass
 from typing import Iterator, Mapping, Sequence
 
@@ -54,6 +55,10 @@ Nested = Mapping[str, Sequence[np.ndarray]]
 """target name -> one 1-D float array per library ordering (a method without orderings has
 one), each holding one value per execution."""
 
+NESTED, CROSSED = "nested", "crossed"
+DESIGNS = (NESTED, CROSSED)
+"""How orderings relate to targets: drawn anew within each target (nested), or one ordering
+draw shared by every target of a resample (crossed: each ordering's libraries serve every target)."""
 RESAMPLES = (100, 10**7)  # fewer than 100 resamples cannot place a 95 % percentile bound
 DRAW_BUDGET = 1 << 21  # values drawn at once (bounds the memory of a chunk of resamples: ~50 MB)
 
@@ -96,6 +101,10 @@ class Estimate:
     """Fixed-effect interval (executions as the unit, targets and orderings fixed)."""
     rule: str
     """One sentence: what was resampled, how many times, the level."""
+    se: float = math.nan
+    """The crossed bootstrap's standard error (NaN under the nested scheme's percentile interval)."""
+    df: float = math.nan
+    """The degrees of freedom of the crossed scheme's t interval (NaN under the nested scheme)."""
 
 
 @dataclass(frozen=True)
@@ -276,9 +285,13 @@ def _level(level: float) -> str:
 # -- the estimates ----------------------------------------------------------------------------------
 
 
-def hierarchical_mean(values: Nested, resampling: Resampling) -> Estimate:
-    """The mean over targets of ``values`` with its hierarchical-bootstrap interval."""
+def hierarchical_mean(values: Nested, resampling: Resampling, *, design: str = NESTED) -> Estimate:
+    """The mean over targets of ``values`` with its hierarchical-bootstrap interval (``design``
+    ``"crossed"``: the crossed bootstrap's t interval, :func:`crossed_estimate`)."""
+    _check_design(design)
     data = _layout(values, "hierarchical_mean")
+    if design == CROSSED:
+        return crossed_estimate([data], [1.0], resampling, paired_orderings=True, what="hierarchical_mean")
     rng = np.random.default_rng(resampling.seed)
     T = len(data.names)
     draws = []
@@ -296,12 +309,17 @@ def hierarchical_mean(values: Nested, resampling: Resampling) -> Estimate:
 
 
 def paired_difference(method: Nested, comparator: Nested, resampling: Resampling,
-                      *, paired_orderings: bool = False) -> Estimate:
+                      *, paired_orderings: bool = False, design: str = NESTED) -> Estimate:
     """``method`` minus ``comparator``, paired by target (the same resampled targets for both);
-    ``paired_orderings`` also pairs by ordering index (libraries built from the same orderings)."""
+    ``paired_orderings`` also pairs by ordering index (libraries built from the same orderings).
+    ``design="crossed"``: orderings crossed with targets (:func:`crossed_estimate`)."""
+    _check_design(design)
     a = _layout(method, "paired_difference: method")
     b = _layout(comparator, "paired_difference: comparator")
     _same_targets(a, b, "paired_difference")
+    if design == CROSSED:
+        return crossed_estimate([a, b], [1.0, -1.0], resampling, paired_orderings=paired_orderings,
+                                what="paired_difference")
     if paired_orderings:
         differ = [n for n, x, y in zip(a.names, a.orderings, b.orderings) if x != y]
         if differ:
@@ -333,18 +351,154 @@ def paired_difference(method: Nested, comparator: Nested, resampling: Resampling
                     int(np.count_nonzero(per_target > 0)), fixed_low, fixed_high, rule)
 
 
-def tost(method: Nested, comparator: Nested, margin: float, alpha: float = 0.05) -> Equivalence:
+# -- orderings crossed with targets ---------------------------------------------------------------
+
+
+def _check_design(design: str) -> None:
+    if design not in DESIGNS:
+        raise ParameterError(f"design = {shown(design)} is not one of {', '.join(DESIGNS)}")
+
+
+def _cell_means(data: _Layout, what: str) -> np.ndarray:
+    """[T, O] the mean over executions of each (target, ordering) cell; every target must have
+    the same orderings (a crossed design: each ordering's libraries serve every target)."""
+    if not bool((data.orderings == data.orderings[0]).all()):
+        i = int(np.flatnonzero(data.orderings != data.orderings[0])[0])
+        raise ParameterError(f"{what}: orderings crossed with targets need the same orderings on every target; "
+                             f"{shown(data.names[0])} has {data.orderings[0]}, {shown(data.names[i])} "
+                             f"{data.orderings[i]}")
+    return data.values.sum(axis=-1) / data.counts
+
+
+def crossed_moments(cells: np.ndarray, executions: int = 2) -> tuple[float, float]:
+    """(variance of the grand mean, its degrees of freedom) of a targets x orderings table of
+    cell means under the crossed random-effects model y_to = mu + a_t + b_o + e_to (e the
+    interaction and the executions' noise): the method of moments of the balanced two-way
+    layout with T targets and K orderings, Var = (MS_T + MS_O - MS_res) / (T K), unbiased, with
+    Satterthwaite's degrees of freedom for that sum of mean squares. With one ordering (or one
+    target) it is the one-way variance of the mean, T - 1 (K - 1) degrees of freedom; with one
+    cell, ``executions`` - 1. Where MS_T + MS_O - MS_res is at most MS_res (the two main effects
+    together estimated at or below zero) it falls back to MS_res / (T K), (T - 1)(K - 1) degrees
+    of freedom."""
+    c = np.asarray(cells, dtype=np.float64)
+    T, K = c.shape
+    if T == 1 and K == 1:
+        return math.nan, float(max(1, executions - 1))
+    if T == 1 or K == 1:
+        flat = c.ravel()
+        return float(flat.var(ddof=1) / flat.size), float(flat.size - 1)
+    g, mt, mo = c.mean(), c.mean(axis=1), c.mean(axis=0)
+    ms_t = K * float(((mt - g) ** 2).sum()) / (T - 1)
+    ms_o = T * float(((mo - g) ** 2).sum()) / (K - 1)
+    df_r = (T - 1) * (K - 1)
+    ms_r = float(((c - mt[:, None] - mo[None, :] + g) ** 2).sum()) / df_r
+    total = ms_t + ms_o - ms_r
+    if total <= ms_r:
+        return ms_r / (T * K), float(df_r)
+    df = total**2 / (ms_t**2 / (T - 1) + ms_o**2 / (K - 1) + ms_r**2 / df_r)
+    return total / (T * K), float(df)
+
+
+def _crossed_cells(parts: Sequence[_Layout], signs: Sequence[float], paired: bool, what: str) -> list[np.ndarray]:
+    """The tables whose variances add up: one of differences where the sides share orderings
+    (or one side has none), else one per side."""
+    cells = [s * _cell_means(d, what) for d, s in zip(parts, signs)]
+    widths = {c.shape[1] for c in cells}
+    if len(cells) == 1 or (paired and len(widths) == 1) or 1 in widths:
+        return [sum(cells[1:], cells[0])]  # broadcast: a side without orderings is the same for each
+    return cells
+
+
+def crossed_estimate(parts: Sequence[_Layout], signs: Sequence[float], resampling: Resampling,
+                     *, paired_orderings: bool, what: str) -> Estimate:
+    """The signed sum of the parts' means (one part: a mean; two: a paired difference) with the
+    **crossed bootstrap**: one resample draws the targets with replacement and, once for all
+    targets, the orderings with replacement (the same ordering draw for both sides when they
+    share orderings, ``paired_orderings``; a side without orderings has none to draw), and within
+    each drawn (target, ordering) cell its executions with replacement. The interval is
+    estimate ± t · SE, SE the standard deviation of the resampled statistics and t Student's
+    quantile at the Satterthwaite degrees of freedom of :func:`crossed_moments` (a percentile
+    interval of four resampled orderings covers too little: tests/experiments/stats); p is
+    that t test's two-sided p-value."""
+    T = len(parts[0].names)
+    moments = [crossed_moments(c, int(min(d.counts.min() for d in parts)))
+               for c in _crossed_cells(parts, signs, paired_orderings, what)]  # checks the layout first
+    rng = np.random.default_rng(resampling.seed)
+    draws = []
+    for size in _chunks(resampling.resamples, sum(d.values.size for d in parts)):
+        targets = rng.integers(0, T, size=(size, T))
+        shared: dict[int, np.ndarray] = {}
+        total = np.zeros(size)
+        for d, sign in zip(parts, signs):
+            width = d.values.shape[1]
+            orderings = None
+            if width > 1:
+                drawn = shared.get(width) if paired_orderings else None
+                if drawn is None:
+                    drawn = np.broadcast_to(rng.integers(0, width, size=(size, 1, width)), (size, T, width))
+                    shared[width] = drawn
+                orderings = drawn
+            total += sign * _draw_target_values(d, targets, rng, orderings).mean(axis=1)
+        draws.append(total)
+    drawn = np.concatenate(draws)
+    se = float(drawn.std(ddof=1))
+    df = moments[0][1] if len(moments) == 1 else sum(v for v, _ in moments) ** 2 / sum(v * v / f for v, f in moments)
+    per_target = sum((s * d.per_target() for d, s in zip(parts, signs)), np.zeros(T))
+    estimate = float(per_target.mean())
+    half = float(stats.t.ppf((1 + resampling.level) / 2, df)) * se
+    if se > 0:
+        p = float(2 * stats.t.sf(abs(estimate) / se, df))
+    else:  # every resample the same: the data hold no spread
+        p = 1.0 if estimate == 0 else 0.0
+    fixed_low, fixed_high = _fixed_interval([_strata(d) for d in parts], signs, resampling.level)
+    within = "; ".join(_within(d) for d in parts)
+    pairing = "orderings drawn once per resample for all targets" + (
+        ", the same draw for both sides" if paired_orderings and len(parts) > 1 else "")
+    rule = (f"crossed bootstrap over {_targets(parts[0])} and the orderings ({within}; {pairing}; "
+            f"{_resampled(resampling)}): estimate ± t({df:.1f}) x its standard error, {_level(resampling.level)}, "
+            "and the two-sided t p-value")
+    return Estimate(estimate, estimate - half, estimate + half, p if len(parts) > 1 else math.nan, per_target,
+                    int(np.count_nonzero(per_target > 0)), fixed_low, fixed_high, rule, se=se, df=float(df))
+
+
+def crossed_mixed_model(cells: np.ndarray) -> tuple[float, float]:
+    """(intercept, its standard error) of statsmodels' linear mixed model with crossed random
+    effects for target and ordering (variance components, one group; REML) fitted to a targets
+    x orderings table of cell means: the cross-check of :func:`crossed_moments` and of the
+    crossed bootstrap's standard error."""
+    from statsmodels.regression.mixed_linear_model import MixedLM, VCSpec  # import cost: statsmodels is slow to import; only this cross-check
+
+    c = np.asarray(cells, dtype=np.float64)
+    T, K = c.shape
+    target, ordering = np.repeat(np.arange(T), K), np.tile(np.arange(K), T)
+    indicators = [np.eye(T)[target], np.eye(K)[ordering]]  # one column per target, per ordering
+    components = VCSpec(["target", "ordering"], [[f"t{i}" for i in range(T)], [f"o{i}" for i in range(K)]],
+                        [[indicators[0]], [indicators[1]]])
+    model = MixedLM(c.ravel(), np.ones((T * K, 1)), np.zeros(T * K), exog_vc=components)
+    with warnings.catch_warnings():  # a component estimated at 0 warns of the boundary
+        warnings.simplefilter("ignore")
+        fit = model.fit(reml=True)
+    return float(fit.fe_params[0]), float(fit.bse_fe[0])
+
+
+def tost(method: Nested, comparator: Nested, margin: float, alpha: float = 0.05, *, design: str = NESTED,
+         resampling: Resampling | None = None, paired_orderings: bool = True) -> Equivalence:
     """Equivalence of ``method`` and ``comparator`` within ±``margin``: statsmodels' paired TOST
     (``ttost_paired``) on the per-target means (targets as the unit, T - 1 degrees of freedom);
     equivalent when its p-value is below ``alpha``, i.e. when the (1 - 2 alpha) t interval of
-    the mean difference lies inside (-margin, margin)."""
+    the mean difference lies inside (-margin, margin). ``design="crossed"``: the two one-sided t
+    tests on the crossed bootstrap's standard error of the paired difference (``resampling``)
+    at its Satterthwaite degrees of freedom (:func:`crossed_estimate`)."""
     from statsmodels.stats.weightstats import DescrStatsW, ttost_paired  # import cost: statsmodels is slow to import; only this test needs it
 
     check_range("margin", margin, 0.0, low_open=True)
     check_range("alpha", alpha, 0.0, 0.5, low_open=True, high_open=True)
+    _check_design(design)
     a = _layout(method, "tost: method")
     b = _layout(comparator, "tost: comparator")
     _same_targets(a, b, "tost")
+    if design == CROSSED:
+        return _crossed_tost(a, b, margin, alpha, resampling or Resampling(), paired_orderings)
     if len(a.names) < 2:
         raise ParameterError(f"tost needs at least 2 targets to estimate their spread, got {len(a.names)}")
     x, y = a.per_target(), b.per_target()
@@ -358,6 +512,21 @@ def tost(method: Nested, comparator: Nested, margin: float, alpha: float = 0.05)
             f"margin ±{margin:g}: equivalent when p < {alpha:g}, i.e. when the {_level(1 - 2 * alpha)} t interval "
             f"lies inside (-{margin:g}, {margin:g})")
     return Equivalence(float(margin), p, float(low), float(high), bool(p < alpha), rule)
+
+
+def _crossed_tost(a: _Layout, b: _Layout, margin: float, alpha: float, resampling: Resampling,
+                  paired_orderings: bool) -> Equivalence:
+    e = crossed_estimate([a, b], [1.0, -1.0], resampling, paired_orderings=paired_orderings, what="tost")
+    if e.se > 0:
+        p = max(float(stats.t.sf((e.estimate + margin) / e.se, e.df)), float(stats.t.sf((margin - e.estimate) / e.se, e.df)))
+    else:
+        p = 0.0 if abs(e.estimate) < margin else 1.0
+    half = float(stats.t.ppf(1 - alpha, e.df)) * e.se
+    rule = (f"TOST (two one-sided t tests) on the crossed bootstrap's standard error of the paired difference "
+            f"({_resampled(resampling)}), t with {e.df:.1f} degrees of freedom (Satterthwaite, crossed random "
+            f"effects), margin ±{margin:g}: equivalent when p < {alpha:g}, i.e. when the {_level(1 - 2 * alpha)} "
+            f"interval lies inside (-{margin:g}, {margin:g})")
+    return Equivalence(float(margin), p, e.estimate - half, e.estimate + half, bool(p < alpha), rule)
 
 
 def bh_adjust(p: Sequence[float]) -> np.ndarray:
