@@ -78,7 +78,7 @@ def test_beats_no_transfer_holds_on_the_gain_and_does_not_hold_on_the_success_ra
     assert gain.low < gain.estimate < gain.high and gain.p < 0.05
     assert gain.fixed_low < gain.estimate < gain.fixed_high
     assert success.estimate == pytest.approx(-0.05, abs=0.003) and success.positive == 0
-    assert "BH over the 2 comparisons" in gain.rule and "hierarchical bootstrap over 6 targets" in gain.rule
+    assert "BH over the 2 comparisons" in gain.rule and "crossed bootstrap over 6 targets" in gain.rule
     assert len(gain.details) == 2 and gain.details[0].startswith("generalized - no_transfer: +0.05")
 
 

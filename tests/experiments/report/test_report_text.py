@@ -87,7 +87,7 @@ def test_the_report_has_both_readings_the_tost_margins_and_the_rliable_figures(r
     by_reading = {(c.text, c.reading) for c in claims}
     assert all((text_, reading) in by_reading for text_, _ in by_reading for reading in ("discounted gain", "success rate"))
     row = next(c for c in claims if c.text == "Fig. 10: every transfer method beats no transfer on average (c_40)")
-    assert row.low <= row.estimate <= row.high and row.targets == 2 and "hierarchical bootstrap over 2 targets" in row.rule
+    assert row.low <= row.estimate <= row.high and row.targets == 2 and "crossed bootstrap over 2 targets" in row.rule
 
 
 def test_the_rliable_measures_can_be_left_out(tmp_path):

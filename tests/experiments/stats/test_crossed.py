@@ -73,7 +73,7 @@ def test_the_crossed_bootstrap_standard_error_matches_the_mixed_model(orderings)
     # the bootstrap counts the ordering component (K - 1) / K times and the residual more than
     # once: within 25 % of the model's standard error at these components
     data = crossed_data(np.random.default_rng(orderings), 15, orderings, 10)
-    e = hierarchical_mean(data, Resampling(resamples=2000, seed=1), design=CROSSED)
+    e = hierarchical_mean(data, Resampling(resamples=2000, seed=1, design=CROSSED))
     _, se = crossed_mixed_model(cells_of(data))
     assert 0.8 < e.se / se < 1.25
     assert e.low == pytest.approx(e.estimate - (e.estimate - e.low)) and e.low < e.estimate < e.high
@@ -87,8 +87,8 @@ def test_a_paired_difference_draws_one_ordering_draw_for_both_sides():
     effects = 0.05 * rng.standard_normal((15, 4))  # large, and the same for both methods
     a = crossed_data(rng, 15, 4, 10, 0.01, effects)
     b = crossed_data(rng, 15, 4, 10, 0.0, effects)  # its own executions
-    d = paired_difference(a, b, Resampling(resamples=1000, seed=2), paired_orderings=True, design=CROSSED)
-    m = hierarchical_mean(a, Resampling(resamples=1000, seed=2), design=CROSSED)
+    d = paired_difference(a, b, Resampling(resamples=1000, seed=2, design=CROSSED), paired_orderings=True)
+    m = hierarchical_mean(a, Resampling(resamples=1000, seed=2, design=CROSSED))
     assert d.estimate == pytest.approx(0.01, abs=0.005) and d.low > 0  # executions: sd 0.03 sqrt(2 / 600) = 0.0017
     assert (d.high - d.low) < (m.high - m.low) / 3 and d.p < 0.05
 
@@ -97,8 +97,8 @@ def test_a_side_without_orderings_is_the_same_for_every_ordering_drawn():
     rng = np.random.default_rng(9)
     a = crossed_data(rng, 15, 4, 10)
     none = {t: [np.full(10, 0.0)] for t in a}  # no transfer: one "ordering"
-    d = paired_difference(a, none, Resampling(resamples=1000, seed=2), design=CROSSED)
-    m = hierarchical_mean(a, Resampling(resamples=1000, seed=2), design=CROSSED)
+    d = paired_difference(a, none, Resampling(resamples=1000, seed=2, design=CROSSED))
+    m = hierarchical_mean(a, Resampling(resamples=1000, seed=2, design=CROSSED))
     assert d.estimate == pytest.approx(m.estimate) and d.se == pytest.approx(m.se, rel=0.1)
     assert d.df == pytest.approx(m.df)
 
@@ -106,18 +106,18 @@ def test_a_side_without_orderings_is_the_same_for_every_ordering_drawn():
 def test_a_crossed_design_needs_the_same_orderings_on_every_target():
     data = {"T1": [np.ones(3), np.ones(3)], "T2": [np.ones(3)]}
     with pytest.raises(ParameterError, match="orderings crossed with targets need the same orderings"):
-        hierarchical_mean(data, Resampling(), design=CROSSED)
-    with pytest.raises(ParameterError, match="design = 'both' is not one of nested, crossed"):
-        hierarchical_mean(data, Resampling(), design="both")
+        hierarchical_mean(data, Resampling(design=CROSSED))
+    with pytest.raises(ParameterError, match="evaluation.design = 'both' is not one of nested, crossed"):
+        Resampling(design="both")
 
 
 def coverage(targets: int, orderings: int, design: str, data_sets: int = 300) -> float:
     """Share of simulated crossed data sets whose 95 % interval holds the true mean 0."""
     rng = np.random.default_rng(2014 + orderings)
-    resampling = Resampling(resamples=400, seed=5)
+    resampling = Resampling(resamples=400, seed=5, design=design)
     hits = 0
     for _ in range(data_sets):
-        e = hierarchical_mean(crossed_data(rng, targets, orderings, 4), resampling, design=design)
+        e = hierarchical_mean(crossed_data(rng, targets, orderings, 4), resampling)
         hits += e.low <= 0.0 <= e.high
     return hits / data_sets
 
@@ -138,12 +138,12 @@ def test_the_crossed_tost_by_hand_from_its_standard_error():
     rng = np.random.default_rng(12)
     effects = 0.02 * rng.standard_normal((15, 20))
     a, b = crossed_data(rng, 15, 20, 10, 0.001, effects), crossed_data(rng, 15, 20, 10, 0.0, effects)
-    resampling = Resampling(resamples=1000, seed=3)
-    d = paired_difference(a, b, resampling, paired_orderings=True, design=CROSSED)
-    result = tost(a, b, 0.01, 0.05, design=CROSSED, resampling=resampling)
+    resampling = Resampling(resamples=1000, seed=3, design=CROSSED)
+    d = paired_difference(a, b, resampling, paired_orderings=True)
+    result = tost(a, b, 0.01, 0.05, resampling=resampling)
     expected = max(stats.t.sf((d.estimate + 0.01) / d.se, d.df), stats.t.sf((0.01 - d.estimate) / d.se, d.df))
     assert result.p == pytest.approx(expected, rel=1e-12) and result.equivalent == (expected < 0.05)
     half = stats.t.ppf(0.95, d.df) * d.se
     assert (result.low, result.high) == pytest.approx((d.estimate - half, d.estimate + half), rel=1e-12)
     assert f"t with {d.df:.1f} degrees of freedom" in result.rule
-    assert not tost(a, b, 0.0005, 0.05, design=CROSSED, resampling=resampling).equivalent
+    assert not tost(a, b, 0.0005, 0.05, resampling=resampling).equivalent

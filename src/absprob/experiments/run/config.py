@@ -43,7 +43,7 @@ from ..methods import (  # noqa: F401  (the method names, also read from here by
     parse_method,
 )
 from .maps import each_map, map_identity
-from ..stats.inference import Resampling
+from ..stats.inference import CROSSED, DESIGNS, Resampling
 from ..kinds import (  # noqa: F401  (the paper's experiment records, also read from here)
     KINDS,
     PAPER,
@@ -215,8 +215,15 @@ class EvaluationConfig:
     """Equivalence margin on the success rate (a share of episodes)."""
     alpha: float = 0.05
     """Level of every test (after Benjamini-Hochberg where a claim makes several comparisons)."""
+    design: str = CROSSED
+    """How the intervals resample the orderings: ``crossed`` (each ordering's libraries serve
+    every target, so one ordering draw is shared by every target of a resample) or ``nested``
+    (orderings drawn anew within each target: the reports' rule before 2026-12-24, right where
+    each target has orderings of its own)."""
 
     def __post_init__(self) -> None:
+        if self.design not in DESIGNS:
+            raise ParameterError(f"evaluation.design = {shown(self.design)} is not one of {', '.join(DESIGNS)}")
         if not self.windows:
             raise ParameterError("evaluation.windows is empty: declare at least one window [a, b]")
         for w in self.windows:
@@ -232,7 +239,7 @@ class EvaluationConfig:
 
     def resampling(self) -> Resampling:
         """The inference's resampling of these numbers."""
-        return Resampling(self.resamples, self.level, self.seed)
+        return Resampling(self.resamples, self.level, self.seed, self.design)
 
     def windows_for(self, episodes: int) -> tuple[tuple[int, int], ...]:
         """The windows of an experiment of ``episodes`` episodes: clipped, those beyond dropped."""

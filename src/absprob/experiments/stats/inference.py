@@ -74,8 +74,13 @@ class Resampling:
     """Confidence level of every interval."""
     seed: int = 2014
     """Seed of the resampling; the same data and seed give the same numbers."""
+    design: str = NESTED
+    """How orderings relate to targets (:data:`DESIGNS`): ``nested``, the hierarchical bootstrap's
+    percentile interval; ``crossed``, the crossed bootstrap's t interval (:func:`crossed_estimate`)."""
 
     def __post_init__(self) -> None:
+        if self.design not in DESIGNS:
+            raise ParameterError(f"evaluation.design = {shown(self.design)} is not one of {', '.join(DESIGNS)}")
         check_range("evaluation.resamples", self.resamples, *RESAMPLES, integer=True)
         check_range("evaluation.level", self.level, 0.0, 1.0, low_open=True, high_open=True)
         check_range("evaluation.seed", self.seed, *LIMITS["seed"], integer=True)
@@ -285,12 +290,11 @@ def _level(level: float) -> str:
 # -- the estimates ----------------------------------------------------------------------------------
 
 
-def hierarchical_mean(values: Nested, resampling: Resampling, *, design: str = NESTED) -> Estimate:
-    """The mean over targets of ``values`` with its hierarchical-bootstrap interval (``design``
-    ``"crossed"``: the crossed bootstrap's t interval, :func:`crossed_estimate`)."""
-    _check_design(design)
+def hierarchical_mean(values: Nested, resampling: Resampling) -> Estimate:
+    """The mean over targets of ``values`` with its hierarchical-bootstrap interval (crossed
+    ``resampling.design``: the crossed bootstrap's t interval, :func:`crossed_estimate`)."""
     data = _layout(values, "hierarchical_mean")
-    if design == CROSSED:
+    if resampling.design == CROSSED:
         return crossed_estimate([data], [1.0], resampling, paired_orderings=True, what="hierarchical_mean")
     rng = np.random.default_rng(resampling.seed)
     T = len(data.names)
@@ -309,15 +313,14 @@ def hierarchical_mean(values: Nested, resampling: Resampling, *, design: str = N
 
 
 def paired_difference(method: Nested, comparator: Nested, resampling: Resampling,
-                      *, paired_orderings: bool = False, design: str = NESTED) -> Estimate:
+                      *, paired_orderings: bool = False) -> Estimate:
     """``method`` minus ``comparator``, paired by target (the same resampled targets for both);
     ``paired_orderings`` also pairs by ordering index (libraries built from the same orderings).
-    ``design="crossed"``: orderings crossed with targets (:func:`crossed_estimate`)."""
-    _check_design(design)
+    A crossed ``resampling.design``: orderings crossed with targets (:func:`crossed_estimate`)."""
     a = _layout(method, "paired_difference: method")
     b = _layout(comparator, "paired_difference: comparator")
     _same_targets(a, b, "paired_difference")
-    if design == CROSSED:
+    if resampling.design == CROSSED:
         return crossed_estimate([a, b], [1.0, -1.0], resampling, paired_orderings=paired_orderings,
                                 what="paired_difference")
     if paired_orderings:
@@ -352,11 +355,6 @@ def paired_difference(method: Nested, comparator: Nested, resampling: Resampling
 
 
 # -- orderings crossed with targets ---------------------------------------------------------------
-
-
-def _check_design(design: str) -> None:
-    if design not in DESIGNS:
-        raise ParameterError(f"design = {shown(design)} is not one of {', '.join(DESIGNS)}")
 
 
 def _cell_means(data: _Layout, what: str) -> np.ndarray:
@@ -481,24 +479,23 @@ def crossed_mixed_model(cells: np.ndarray) -> tuple[float, float]:
     return float(fit.fe_params[0]), float(fit.bse_fe[0])
 
 
-def tost(method: Nested, comparator: Nested, margin: float, alpha: float = 0.05, *, design: str = NESTED,
+def tost(method: Nested, comparator: Nested, margin: float, alpha: float = 0.05, *,
          resampling: Resampling | None = None, paired_orderings: bool = True) -> Equivalence:
     """Equivalence of ``method`` and ``comparator`` within ±``margin``: statsmodels' paired TOST
     (``ttost_paired``) on the per-target means (targets as the unit, T - 1 degrees of freedom);
     equivalent when its p-value is below ``alpha``, i.e. when the (1 - 2 alpha) t interval of
-    the mean difference lies inside (-margin, margin). ``design="crossed"``: the two one-sided t
-    tests on the crossed bootstrap's standard error of the paired difference (``resampling``)
-    at its Satterthwaite degrees of freedom (:func:`crossed_estimate`)."""
+    the mean difference lies inside (-margin, margin). A ``resampling`` of crossed design: the
+    two one-sided t tests on the crossed bootstrap's standard error of the paired difference at
+    its Satterthwaite degrees of freedom (:func:`crossed_estimate`)."""
     from statsmodels.stats.weightstats import DescrStatsW, ttost_paired  # import cost: statsmodels is slow to import; only this test needs it
 
     check_range("margin", margin, 0.0, low_open=True)
     check_range("alpha", alpha, 0.0, 0.5, low_open=True, high_open=True)
-    _check_design(design)
     a = _layout(method, "tost: method")
     b = _layout(comparator, "tost: comparator")
     _same_targets(a, b, "tost")
-    if design == CROSSED:
-        return _crossed_tost(a, b, margin, alpha, resampling or Resampling(), paired_orderings)
+    if resampling is not None and resampling.design == CROSSED:
+        return _crossed_tost(a, b, margin, alpha, resampling, paired_orderings)
     if len(a.names) < 2:
         raise ParameterError(f"tost needs at least 2 targets to estimate their spread, got {len(a.names)}")
     x, y = a.per_target(), b.per_target()
