@@ -57,10 +57,10 @@ def cells(experiment: str, effects: dict[tuple[str, int], tuple[list[float], lis
     return out
 
 
-def transfer(effects: dict[str, tuple[list[float], list[float]]]) -> Transfer:
+def transfer(effects: dict[str, tuple[list[float], list[float]]], orderings: int = 2, noise: float = 0.002) -> Transfer:
     methods = tuple(effects)
-    results = cells("10", {(m, 3): e for m, e in effects.items()})
-    exp = TransferConfig(targets=TARGETS, n=3, executions=2 * PER_ORDERING, methods=methods)
+    results = cells("10", {(m, 3): e for m, e in effects.items()}, orderings=orderings, noise=noise)
+    exp = TransferConfig(targets=TARGETS, n=3, executions=orderings * PER_ORDERING, methods=methods)
     return Transfer.of(exp, aggregate(SimpleNamespace(results=results))["10"], "Fig. 10", Measures(results), EVALUATION)
 
 
@@ -148,3 +148,31 @@ def test_l100_declines_by_the_split_half_rule():
     assert l100_declines(sources({1: 0.0, 2: 0.1, 3: 0.0}), GAIN).verdict == "holds"
     rising = l100_declines(sources({1: 0.0, 2: 0.05, 3: 0.1}), GAIN)
     assert rising.verdict == "does not hold" and "the first half peaks at the largest n" in rising.details[0]
+
+
+def test_a_fall_from_the_first_n_is_tested_not_assumed():
+    # the first half peaks at n = 1: the next highest n is tested against it on the second half
+    falling = rises_to_maximum(sources({1: 0.1, 2: 0.0, 3: 0.02}), GAIN)
+    assert falling.verdict == "does not hold" and falling.estimate < 0
+    assert "L100: n=3 - n=1 (second half; the first half peaks at the first n)" in falling.details[0]
+
+
+def test_rows_identical_in_every_execution_are_said_to_be_so():
+    # both at the ceiling: every execution of both succeeds, so the success reading cannot differ
+    d = transfer({"generalized": (same(0.05), same(0.5)), "no_transfer": (same(0.0), same(0.5))}, noise=0.0)
+    claim = beats_no_transfer_on_average(d, SUCCESS)
+    assert claim.verdict == "identical in the data"
+    assert claim.details == ("generalized - no_transfer: identical, every execution of both at 1",)
+
+
+def test_a_significant_difference_of_the_wrong_sign_refutes_the_999_claim():
+    from absprob.experiments.claims.transfer_claims import differs_after_early
+
+    # 4 orderings: at 2 the crossed t test has too few degrees of freedom to reach p < 0.001
+    better = transfer({"generalized": (same(0.05), same(0.0)), "L25": (same(0.0), same(0.0))}, orderings=4)
+    assert differs_after_early(better, GAIN).verdict == "holds"
+    # a difference below 0 at 0.001 < p < 0.05: not significant at the claim's level, yet evidence against it
+    worse = transfer({"generalized": (same(-0.0015), same(0.0)), "L25": (same(0.0), same(0.0))}, orderings=4)
+    claim = differs_after_early(worse, GAIN)
+    assert claim.verdict == "does not hold" and claim.estimate < 0 and 0.001 < claim.p < 0.05
+    assert "a difference below 0 with BH p < α = 0.05 also does not hold" in claim.rule

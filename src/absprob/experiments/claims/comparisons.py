@@ -18,7 +18,7 @@ from .record import Claim
 from ..run.config import NO_TRANSFER
 from ..stats.inference import Equivalence, Estimate, Nested, Resampling, bh_adjust, paired_difference
 from ..stats.significance import p_is
-from .verdicts import combine_verdicts, order_verdict
+from .verdicts import IDENTICAL, combine_verdicts, order_verdict
 
 
 @dataclass(frozen=True, eq=False)
@@ -28,13 +28,23 @@ class Comparison:
     label: str
     estimate: Estimate
     p: float
+    identical: float | None = None
+    """The one value every execution of both sides holds, when they do (else None)."""
 
-    def verdict(self, alpha: float) -> str:
-        """The claimed positive difference: holds / does not hold / unclear."""
-        return order_verdict(self.estimate.estimate, self.p, alpha)
+    def verdict(self, alpha: float, refute: float | None = None) -> str:
+        """The claimed positive difference: holds / does not hold / unclear, or identical in the
+        data; ``refute``: the level at which a negative difference does not hold (else ``alpha``)."""
+        if self.identical is not None:
+            return IDENTICAL
+        verdict = order_verdict(self.estimate.estimate, self.p, alpha)
+        if verdict == "unclear" and refute is not None and self.estimate.estimate < 0 and self.p < refute:
+            return "does not hold"
+        return verdict
 
     def text(self) -> str:
         e = self.estimate
+        if self.identical is not None:
+            return f"{self.label}: identical, every execution of both at {self.identical:g}"
         return (f"{self.label}: {e.estimate:+.4f} [{e.low:+.4f}, {e.high:+.4f}], p{p_is(self.p)}, "
                 f"{e.positive} of {len(e.per_target)} targets > 0 (fixed effects [{e.fixed_low:+.4f}, {e.fixed_high:+.4f}])")
 
@@ -47,7 +57,14 @@ def compare(pairs: Sequence[Pair], resampling: Resampling) -> list[Comparison]:
     """Each pair's paired difference, the p-values adjusted together (BH)."""
     estimates = [paired_difference(a, b, resampling, paired_orderings=paired) for _, a, b, paired in pairs]
     adjusted = bh_adjust([e.p for e in estimates]) if estimates else np.zeros(0)
-    return [Comparison(label, e, float(p)) for (label, *_), e, p in zip(pairs, estimates, adjusted)]
+    return [Comparison(label, e, float(p), _identical(a, b))
+            for (label, a, b, _), e, p in zip(pairs, estimates, adjusted)]
+
+
+def _identical(a: Nested, b: Nested) -> float | None:
+    """The value every execution of both sides holds, or None."""
+    values = np.concatenate([np.ravel(x) for side in (a, b) for parts in side.values() for x in parts])
+    return float(values[0]) if values.size and bool((values == values[0]).all()) else None
 
 
 def paired_by_ordering(*methods: str) -> bool:
@@ -70,8 +87,8 @@ def every_pair_rule(what: str, comparisons: Sequence[Comparison], alpha: float) 
             f"below 0 with BH p < {alpha:g}, unclear otherwise")
 
 
-def every_pair_verdict(comparisons: Sequence[Comparison], alpha: float) -> str:
-    return combine_verdicts([c.verdict(alpha) for c in comparisons]) if comparisons else "unclear"
+def every_pair_verdict(comparisons: Sequence[Comparison], alpha: float, refute: float | None = None) -> str:
+    return combine_verdicts([c.verdict(alpha, refute) for c in comparisons]) if comparisons else "unclear"
 
 
 def tost_text(label: str, result: Equivalence, alpha: float) -> str:

@@ -24,7 +24,7 @@ from ..methods import parse_method
 from ..stats.significance import mean_band
 from ..run.store import policy_hash
 from .transfer_claims import final
-from .verdicts import BY_CONSTRUCTION, NOT_TESTED, combine_verdicts
+from .verdicts import BY_CONSTRUCTION, NOT_TESTED
 
 FIGURE = "Fig. 11"
 SELECT, TEST = 0, 1  # the halves of the split-half rule
@@ -130,23 +130,22 @@ def rises_to_maximum(d: Sources, reading: str) -> Claim:
     ns = d.ns
     if len(ns) < 2:
         return untested(f"{d.name}: {text}", d.name, "two n values", decider, reading)
-    chosen = {m: ns[int(np.argmax([d.mean(m, n, reading, SELECT) for n in ns]))] for m in d.methods}
-    tested = [m for m in d.methods if chosen[m] != ns[0]]
+    first = {m: [d.mean(m, n, reading, SELECT) for n in ns] for m in d.methods}
+    # the n of the first half's highest value; where that is the first n, the next highest,
+    # whose rise the second half then tests (a fall from the first n is evidence against the claim)
+    chosen = {m: ns[int(np.argmax(v))] if int(np.argmax(v)) != 0 else ns[1 + int(np.argmax(v[1:]))]
+              for m, v in first.items()}
     comparisons = d.compare([d.pair((m, chosen[m]), (m, ns[0]), reading, TEST,
-                                    f"{m}: n={chosen[m]} - n={ns[0]} (second half)") for m in tested])
+                                    f"{m}: n={chosen[m]} - n={ns[0]} (second half"
+                                    + ("; the first half peaks at the first n)" if np.argmax(first[m]) == 0 else ")"))
+                             for m in d.methods])
     alpha = d.evaluation.alpha
-    by_method = dict(zip(tested, comparisons))
-    verdicts = [by_method[m].verdict(alpha) if m in by_method else "does not hold" for m in d.methods]
-    details = tuple(by_method[m].text() if m in by_method else f"{m}: the first half peaks at the first n = {ns[0]}"
-                    for m in d.methods)
+    details = tuple(c.text() for c in comparisons)
     rule = _split_rule("the n of the highest value", comparisons, alpha, d.evaluation.seed) + \
-        "; a method whose first half peaks at the first n does not hold"
-    values = [by_method[m].estimate.estimate if m in by_method else 0.0 for m in d.methods]
-    claim = lambda **f: d.claim(text, reading, "; ".join(details), combine_verdicts(verdicts), rule, decider,  # noqa: E731
-                                min(values), **f)
-    if not comparisons:
-        return claim(details=details)
-    return headline(claim, comparisons, min(comparisons, key=lambda c: c.estimate.estimate), details=details)
+        "; where the first half peaks at the first n, the next highest n is tested against it the same way"
+    return headline(lambda **f: d.claim(text, reading, "; ".join(details), every_pair_verdict(comparisons, alpha),
+                                        rule, decider, min(c.estimate.estimate for c in comparisons), **f),
+                    comparisons, min(comparisons, key=lambda c: c.estimate.estimate), details=details)
 
 
 def flat_where_no_policy_added(d: Sources, reading: str) -> Claim:

@@ -20,7 +20,7 @@ from .record import GAIN, READINGS, Claim, untested
 from .comparisons import Comparison, Pair, compare, every_pair_rule, every_pair_verdict, headline, paired_by_ordering
 from .comparisons import tost_text
 from ..run.config import GENERALIZED, NO_TRANSFER, EvaluationConfig
-from ..stats.inference import tost
+from ..stats.inference import NESTED, tost
 from .measures import FINAL, Measures, Quantity
 from ..stats.significance import Summary, mean_band, stratified_bootstrap_ci
 from .verdicts import NOT_TESTED
@@ -198,13 +198,16 @@ def differs_after_early(d: Transfer, reading: str) -> Claim:
     comparisons = d.compare(pairs)
     decisive = max(comparisons, key=lambda c: c.p)
     details = tuple(c.text() for c in comparisons)
+    alpha = d.evaluation.alpha
     rule = every_pair_rule("the generalized policy minus each library in each declared window after episode 10",
                            comparisons, DIFFERS_LEVEL) + \
-        (f" (the level the claim names; a bootstrap p is never below 2/(B + 1) = {2 / (d.evaluation.resamples + 1):.2g}, "
-         "and BH raises it further unless every comparison lies beyond all resamples, so at a few thousand resamples "
-         "this level is reached only by differences far outside the noise)")
-    return headline(lambda **f: d.claim(text, reading, "; ".join(details), every_pair_verdict(comparisons, DIFFERS_LEVEL),
-                                        rule, decider, decisive.p, **f), comparisons, decisive, details=details)
+        (f" (the level the claim names); a difference below 0 with BH p < α = {alpha:g} also does not hold"
+         + (f"; a bootstrap p is never below 2/(B + 1) = {2 / (d.evaluation.resamples + 1):.2g}, so under the "
+            "nested rule this level is reached only by differences beyond all resamples"
+            if d.evaluation.design == NESTED else "; the crossed rule's t test reaches any level"))
+    verdict = every_pair_verdict(comparisons, DIFFERS_LEVEL, refute=alpha)
+    return headline(lambda **f: d.claim(text, reading, "; ".join(details), verdict, rule, decider, decisive.p, **f),
+                    comparisons, decisive, details=details)
 
 
 def libraries_alike(d: Transfer, reading: str) -> Claim:

@@ -17,7 +17,10 @@ import numpy as np
 NOT_TESTED = "not tested at this scale"
 BY_CONSTRUCTION = "identical by construction"
 """Not a verdict: the compared cells learn with the very same inputs, so they carry no evidence."""
-VERDICTS = ("holds", "does not hold", "unclear", NOT_TESTED, BY_CONSTRUCTION)
+IDENTICAL = "identical in the data"
+"""A comparison whose two sides hold the very same value in every execution (both at the ceiling
+of the success rate, say): no test can tell them apart, and none is needed to say so."""
+VERDICTS = ("holds", "does not hold", "unclear", NOT_TESTED, BY_CONSTRUCTION, IDENTICAL)
 ALPHA = 0.05
 
 
@@ -31,10 +34,13 @@ def order_verdict(diff: float, p: float, alpha: float = ALPHA) -> str:
 
 def combine_verdicts(verdicts: list[str]) -> str:
     """A claim made of several pairs: holds when every pair holds, does not hold as soon as one
-    does not hold, unclear otherwise."""
+    does not hold; identical in the data when every pair that does not hold is identical; unclear
+    otherwise."""
     if all(v == "holds" for v in verdicts):
         return "holds"
-    return "does not hold" if "does not hold" in verdicts else "unclear"
+    if "does not hold" in verdicts:
+        return "does not hold"
+    return IDENTICAL if all(v in ("holds", IDENTICAL) for v in verdicts) else "unclear"
 
 
 def ordering_verdict(margins: list[float], p: list[float] | np.ndarray, alpha: float = ALPHA) -> str:
