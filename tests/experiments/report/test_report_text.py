@@ -33,10 +33,15 @@ def test_the_report_states_the_verdict_rules_and_defines_bh(report):
     flat = " ".join(rules.split())  # the words, whatever the line breaks
     for words in ("**BH**, the Benjamini-Hochberg false-discovery-rate adjustment",
                   "it *holds* when the paired difference A − B is above 0 and significant",
-                  "it holds only when every pair holds; it does not hold as soon as one pair does not hold; otherwise "
-                  "it is unclear. So one pair without a significant difference makes the claim unclear",
+                  "it holds only when every pair holds; it does not hold as soon as one pair does not hold; it is "
+                  "identical in the data when every pair that does not hold is; otherwise it is unclear. So one pair "
+                  "without a significant difference makes the claim unclear",
                   "α = 0.05 unless the claim names another level",
-                  "hierarchical bootstrap (100 resamples, seed 2014)",  # the run's declared numbers
+                  "**crossed bootstrap** (100 resamples, seed 2014)",  # the run's declared numbers
+                  "the same draw for both methods when both are built from the orderings",
+                  "at the Satterthwaite degrees of freedom of the crossed random-effects variance",
+                  "a difference below 0 with BH p < α also does not hold",
+                  "its next highest n is tested against the first n the same way",
                   "±0.01 on the discounted gain and ±0.02 on the success rate",
                   "**split-half rule**", "**identical by construction**",
                   f"**{NOT_TESTED}**: the configuration lacks what the claim needs"):

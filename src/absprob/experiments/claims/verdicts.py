@@ -66,10 +66,29 @@ def doc_link(page: str, out: Path, docs: Path = DOCS) -> str:
 def rules_section(out: Path, evaluation: Any = None) -> str:
     """The section "How a verdict is decided" of REPORT.md (``evaluation``: the run's
     EvaluationConfig, whose declared numbers the words quote)."""
-    resamples, level, seed, margin, success_margin, alpha = (
-        (2000, 0.95, 2014, 0.01, 0.02, ALPHA) if evaluation is None else
+    resamples, level, seed, margin, success_margin, alpha, design = (
+        (2000, 0.95, 2014, 0.01, 0.02, ALPHA, "crossed") if evaluation is None else
         (evaluation.resamples, evaluation.level, evaluation.seed, evaluation.margin, evaluation.success_margin,
-         evaluation.alpha))
+         evaluation.alpha, evaluation.design))
+    if design == "crossed":
+        interval = f"""with its {100 * level:g} % interval from a **crossed
+bootstrap** ({resamples:,} resamples, seed {seed}): each ordering's libraries serve every target, so
+one resample draws the targets with replacement and, once for all of them, the orderings with
+replacement (the same draw for both methods when both are built from the orderings), then the
+executions within each drawn (target, ordering) cell. The interval is the difference ± Student's t
+times the bootstrap's standard error, at the Satterthwaite degrees of freedom of the crossed
+random-effects variance (targets, orderings and their interaction; stated in each rule as t(df)):
+over four orderings a percentile interval covers the truth too seldom. Its p is that t test's
+two-sided p-value"""
+        tost_words = ("two one-sided t tests on the crossed bootstrap's standard error, at the same "
+                      "degrees of freedom")
+    else:
+        interval = f"""with its {100 * level:g} % interval from a
+hierarchical bootstrap ({resamples:,} resamples, seed {seed}): the targets are resampled, then the
+orderings within a target (paired by index when both methods are built from the same orderings),
+then the executions within an ordering. Its p is the two-sided bootstrap p-value of "difference = 0"
+(never below 2/(B + 1))"""
+        tost_words = "two one-sided paired t-tests on the per-target differences, targets as the unit"
     return f"""## How a verdict is decided
 
 **Two readings.** The paper's "rewards" are read two ways and every claim is judged on both, in two
@@ -80,11 +99,7 @@ whole run (c_K), "after episode 10" every declared window starting after the ear
 
 **Targets and orderings as random effects.** The headline of every comparison is the **paired
 per-target difference** (method minus comparator: per target, the mean over the library orderings of
-the mean over executions, then the mean over targets), with its {100 * level:g} % interval from a
-hierarchical bootstrap ({resamples:,} resamples, seed {seed}): the targets are resampled, then the
-orderings within a target (paired by index when both methods are built from the same orderings),
-then the executions within an ordering. Its p is the two-sided bootstrap p-value of "difference = 0"
-(never below 2/(B + 1)), "k of N targets" counts the targets whose difference is positive, and the
+the mean over executions, then the mean over targets), {interval}, "k of N targets" counts the targets whose difference is positive, and the
 interval labelled **fixed effects** beside it treats the targets and orderings as fixed (executions
 as the unit), as the earlier reports did. The p-values of one claim's comparisons are adjusted
 together by **BH**, the Benjamini-Hochberg false-discovery-rate adjustment: a difference whose
@@ -94,21 +109,24 @@ another level.
 
 **A claimed order of two methods** ("A beats B"): it *holds* when the paired difference A − B is
 above 0 and significant, it *does not hold* when it is below 0 and significant, and it is *unclear*
-when it is not significant.
+when it is not significant. A comparison whose two methods hold the very same value in every
+execution (both at the ceiling of the success rate, say) is **{IDENTICAL}**, with that value.
 
 **A claim made of several such pairs** ("every transfer method beats no transfer", "the generalized
 policy is best", "generalized best for every n", "L0 is the weakest", "L25 slightly better than L50
 and L100", the extra rows of LG): it holds only when every pair holds; it does not hold as soon as
-one pair does not hold; otherwise it is unclear. So one pair without a significant difference makes
-the claim unclear, however small the p-values of the other pairs are.
+one pair does not hold; it is identical in the data when every pair that does not hold is; otherwise
+it is unclear. So one pair without a significant difference makes the claim unclear, however small
+the p-values of the other pairs are.
 
 Claims with a rule of their own:
 
 - *Generalized differs from every library after episode 10 at >99.9% (BH)*: the generalized policy
   minus each library in each declared window after episode 10, as claimed orders at the level the
-  claim names, 0.001 (BH over the libraries and windows).
-- *L25, L50, L100 cannot be told apart after episode 10*: equivalence by **TOST** (two one-sided
-  paired t-tests on the per-target differences, targets as the unit) within the declared margin,
+  claim names, 0.001 (BH over the libraries and windows); a difference below 0 with BH p < α also
+  does not hold.
+- *L25, L50, L100 cannot be told apart after episode 10*: equivalence by **TOST** ({tost_words})
+  within the declared margin,
   ±{margin:g} on the discounted gain and ±{success_margin:g} on the success rate, for each pair in
   each window after episode 10. It holds when every pair is equivalent (TOST p < α, i.e. the
   {100 * (1 - 2 * alpha):g} % interval inside the margin; no adjustment, since the claim needs every pair),
@@ -122,9 +140,10 @@ Claims with a rule of their own:
   so they use the **split-half rule**: each (method, n, ordering)'s executions are split in two halves
   by a permutation seeded from the declared seed and the cell's identity; the n of the highest value
   is chosen on the first half and tested on the second (against the first n for a rise, against the
-  largest n for a decline), so the choice does not bias the test. A method whose first half peaks at
-  the first n does not rise; when L100's first half peaks at the largest n, the decline does not hold
-  if the second half confirms that lead over the next highest n, and is unclear otherwise.
+  largest n for a decline), so the choice does not bias the test. Where a method's first half peaks
+  at the first n, its next highest n is tested against the first n the same way (a significant fall
+  does not hold); when L100's first half peaks at the largest n, the decline does not hold if the
+  second half confirms that lead over the next highest n, and is unclear otherwise.
 - *L25 and L50 flat where they stop adding policies*: at consecutive n where a library holds the
   same policies in every ordering, both n learn with identical inputs, so the row says **{BY_CONSTRUCTION}**
   and gives no verdict: no test of equal inputs is evidence for the claim.
