@@ -10,6 +10,7 @@ from typing import Sequence
 
 from .record import GAIN, READINGS, SUCCESS, Claim
 from ..stats.significance import p_is
+from .verdicts import interval_words
 
 
 def _cell(text: str) -> str:
@@ -35,7 +36,7 @@ def grouped(claims: Sequence[Claim]) -> dict[str, dict[str, Claim]]:
     return out
 
 
-def claims_section(claims: Sequence[Claim]) -> str:
+def claims_section(claims: Sequence[Claim], design: str = "crossed") -> str:
     rows = []
     for text, readings in grouped(claims).items():
         cells = []
@@ -44,8 +45,7 @@ def claims_section(claims: Sequence[Claim]) -> str:
             cells += [_cell(headline(c)), f"**{c.verdict}**"]
         rows.append(f"| {_cell(text)} | " + " | ".join(cells) + " |")
     return ("Each row: the deciding paired difference (method minus comparator, the claim's comparison that "
-            "decides it: interval from the hierarchical bootstrap with targets and orderings as random effects, "
-            "BH-adjusted p, the targets whose difference is positive, and the fixed-effect interval beside it) "
+            f"decides it: interval from {interval_words(design)}, BH-adjusted p, the targets whose difference is positive, and the fixed-effect interval beside it) "
             "and the verdict, for each reading.\n\n"
             "| claim | discounted gain: deciding difference | verdict (gain) | success rate: deciding difference | "
             "verdict (success) |\n| --- | --- | --- | --- | --- |\n" + "\n".join(rows) + "\n")

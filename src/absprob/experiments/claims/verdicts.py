@@ -63,6 +63,14 @@ def doc_link(page: str, out: Path, docs: Path = DOCS) -> str:
     return f"[docs/{page}]({Path(os.path.relpath(path, out.resolve())).as_posix()}{anchor})"
 
 
+def interval_words(design: str) -> str:
+    """What an interval of the report is, in a few words, under the run's ``[evaluation] design``."""
+    if design == "crossed":
+        return ("the crossed bootstrap with targets and orderings as crossed random effects (one ordering draw "
+                "for all targets, executions within each cell; t interval on its standard error)")
+    return "the hierarchical bootstrap with targets and orderings as random effects"
+
+
 def rules_section(out: Path, evaluation: Any = None) -> str:
     """The section "How a verdict is decided" of REPORT.md (``evaluation``: the run's
     EvaluationConfig, whose declared numbers the words quote)."""

@@ -38,7 +38,7 @@ from ..run.runner import RunSummary
 from ..stats.significance import Summary, combine
 from ..claims.source_claims import Sources, source_count_claims
 from ..claims.transfer_claims import EARLY, Transfer, transfer_claims
-from ..claims.verdicts import NOT_TESTED, doc_link, rules_section
+from ..claims.verdicts import NOT_TESTED, doc_link, interval_words, rules_section
 
 
 @dataclass
@@ -130,8 +130,8 @@ def transfer_section(context: Context, experiment: Experiment) -> None:
     context.sections.append(
         f"## {title} analogue\n\n![{title}](figures/{png.name})\n\n"
         f"c_{config.learning.episodes}, the discounted gain, and the success rate (the share of the "
-        "episodes that reached the goal), each the mean over targets, with its 95% interval from the "
-        "hierarchical bootstrap (targets, orderings and executions resampled: random effects) and, "
+        "episodes that reached the goal), each the mean over targets, with its 95% interval from "
+        f"{interval_words(evaluation.design)} and, "
         "labelled fixed effects, the stratified bootstrap of the executions within each target:\n\n"
         "| method | c_K | 95% CI | fixed effects | success | 95% CI | fixed effects |\n"
         f"| --- | --- | --- | --- | --- | --- | --- |\n{table}\n\n" + reading_text)
@@ -232,7 +232,7 @@ def write_report(run: RunSummary, out: str | Path, rliable: bool = True) -> Path
         f"{run.steps:,} environment steps in all stored cells).\n\n"
         f"## Claims of the paper\n\nThe claims of the paper's §VI ({doc_link('experiments.md', out)} lists them); "
         "\"How a verdict is decided\" below gives the rule of each verdict.\n\n"
-        + claims_section(claims) + "\n" + tost_section(claims) + rules_section(out, evaluation) + "\n"
+        + claims_section(claims, evaluation.design) + "\n" + tost_section(claims) + rules_section(out, evaluation) + "\n"
         + rules_of_claims(claims) + _why(out) + "\n".join(sections) +
         "\n## Maps\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in maps) +
         "\n\nBlue squares: source goals; green squares: target goals (each labelled with its name).\n\n"
