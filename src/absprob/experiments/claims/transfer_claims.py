@@ -189,7 +189,8 @@ generalized_best = EveryPairAbove(
 
 def differs_after_early(d: Transfer, reading: str) -> Claim:
     text = "generalized differs from every library after episode 10 at >99.9% (BH)"
-    decider = _of(reading, "largest BH p over the libraries and windows after episode 10")
+    decider = _of(reading, "largest BH p over the libraries and windows after episode 10 (the smallest of a "
+                           "difference below 0 that refutes it)")
     later = d.later()
     if GENERALIZED not in d.methods or not d.libraries or not later:
         return d.untested(text, "the generalized policy, a library and a window after episode 10", decider, reading)
@@ -206,6 +207,9 @@ def differs_after_early(d: Transfer, reading: str) -> Claim:
             "nested rule this level is reached only by differences beyond all resamples"
             if d.evaluation.design == NESTED else "; the crossed rule's t test reaches any level"))
     verdict = every_pair_verdict(comparisons, DIFFERS_LEVEL, refute=alpha)
+    refuting = [c for c in comparisons if c.verdict(DIFFERS_LEVEL, alpha) == "does not hold"]
+    if refuting:  # the row that decides it is the one refuting it
+        decisive = min(refuting, key=lambda c: c.p)
     return headline(lambda **f: d.claim(text, reading, "; ".join(details), verdict, rule, decider, decisive.p, **f),
                     comparisons, decisive, details=details)
 
