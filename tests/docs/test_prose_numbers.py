@@ -131,7 +131,23 @@ TIES_ALONE = effect(AVERAGE_10, "learning.ties=first")
 TIES_QINIT = effect(AVERAGE_10, "learning.ties=first × learning.q_init=1.0")
 DTAU_ALONE = effect(AVERAGE_10, "learning.delta_tau=0.05")
 
+WEAKEST_EARLY = "Fig. 10: L0 is the weakest transfer method (c_10)"
+DIFFERS = "Fig. 10: generalized differs from every library after episode 10 at >99.9% (BH)"
+
+
+def interval(text: str, reading: str = GAIN) -> list[float]:
+    c = claim(SUMMARY, text, reading)
+    return [c.estimate, c.low, c.high]
+
+
 WHY_QUOTES: list[tuple[str, list[float]]] = [
+    ("lead is +0.0074 [-0.0111, +0.0259] on the gain and +0.0227 [-0.0034, +0.0489] on the success\n  rate",
+     [*interval(WEAKEST_EARLY), *interval(WEAKEST_EARLY, SUCCESS)]),
+    ("(c_2000)\" on the success rate is unclear: +0.0240 [-0.0004,\n  +0.0483]", [*interval(WEAKEST, SUCCESS)]),
+    ("on the success rate is unclear: +0.0693 [-0.0193,\n  +0.1578] on Fig. 11's one target",
+     [*interval(FIG11["rises"], SUCCESS)]),
+    ("\"Generalized differs from every library after episode 10 at >99.9%\"", [CONST(10), CONST(99.9)]),
+    ("in episodes 101-1000,\n  -0.0345 [-0.0449, -0.0241]", [CONST(101), CONST(1000), *interval(DIFFERS, SUCCESS)]),
     ("each of 10 unforced choices changed alone, and 30 random goal placements",
      [CONST(len(VARIANTS)), CONST(len(PLACEMENTS))]),
     ("It took 70 minutes on 2 cores (shared with a test run for part of\n  the time), for 41 runs and 37,303 cells",
@@ -177,7 +193,7 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
      [CONST(1), CONST(0), CONST(1)]),
     ("(90-94 % against 82 %)", [min(success(BASE, "fig10", m) for m in TRANSFER),
                                  max(success(BASE, "fig10", m) for m in TRANSFER), success(BASE, "fig10", "no_transfer")]),
-    ("the weakest transfer method (90.1 %)", [success(BASE, "fig10", "L0")]),
+    ("the lowest success rate of the transfer methods (90.1 %)", [success(BASE, "fig10", "L0")]),
     ("(94.3 % against the generalized policy's\n  92.5 %)", [success(BASE, "fig10", "L100"), success(BASE, "fig10", "generalized")]),
     ("holds in none of the\n  11 runs with the shipped goals, on either map", [len(SHIPPED)]),
     ("**4. Over the 11 runs with the shipped goals** (the baseline and the 10 choices)", [len(SHIPPED), CONST(len(VARIANTS))]),
