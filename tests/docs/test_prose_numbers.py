@@ -14,6 +14,7 @@ from __future__ import annotations
 import itertools
 import json
 import re
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -237,7 +238,25 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("(27 do not hold, 3 unclear)", [counts(FIG11["rises"])[2], counts(FIG11["rises"])[3]]),
 ]
 
+SUMMARY_20 = json.loads((ROOT / "docs" / "reproduction-20" / "summary.json").read_text(encoding="utf-8"))
+CONFIG_20 = tomllib.loads((ROOT / "docs" / "reproduction-20" / "config.toml").read_text(encoding="utf-8"))
+CONFIG_4 = tomllib.loads((ROOT / "docs" / "reproduction" / "config.toml").read_text(encoding="utf-8"))
+
 README_QUOTES: list[tuple[str, list[float]]] = [
+    ("The verdicts to cite are those at 20 library orderings: the paper's 4",
+     [CONFIG_20["knowledge"]["orderings"], CONFIG_4["knowledge"]["orderings"]]),
+    ("[docs/reproduction-20/REPORT.md](docs/reproduction-20/REPORT.md) is the paper scale with 20\norderings",
+     [CONST(20), CONST(20), CONFIG_20["knowledge"]["orderings"]]),
+    ("(5 per ordering instead of 25)", [CONFIG_20["fig10"]["executions"] / CONFIG_20["knowledge"]["orderings"],
+                                        CONFIG_4["fig10"]["executions"] / CONFIG_4["knowledge"]["orderings"]]),
+    ("Where the two designs differ, the 20 orderings decide what the paper's 4 leave open",
+     [CONFIG_20["knowledge"]["orderings"], CONFIG_4["knowledge"]["orderings"]]),
+    ("in every one of the 20 orderings", [CONFIG_20["knowledge"]["orderings"]]),
+    ("(|L25| 3.7 and |L50| 9.25 on average, against the\n  paper's 5 and 11)",
+     [SUMMARY_20["sizes"]["L25"], SUMMARY_20["sizes"]["L50"], CONST(5), CONST(11)]),
+    ("At the paper's design, 4 orderings", [CONFIG_4["knowledge"]["orderings"]]),
+    ("its intervals reach below 0 (unclear)", [CONST(0)]),
+    ("<!-- verdicts: generated from docs/reproduction-20/summary.json -->", [CONST(20)]),
     ("fv2006 (c_2000 0.327 against at most 0.303) and on the new map (0.200\nagainst 0.180)",
      [mean(SUMMARY, "fig10", "generalized"), max(mean(SUMMARY, "fig10", m) for m in LIBRARIES),
       mean(SUMMARY, "fig12", "generalized"), max(mean(SUMMARY, "fig12", m) for m in LIBRARIES)]),
@@ -277,18 +296,20 @@ def findings() -> str:
     section = flat(text[start + len("## What the reproduction finds"):text.index("\n## ", start + 1)])
     population = summary_paragraph(json.loads(POPULATION.read_text(encoding="utf-8")))
     assert population in section, "the population paragraph is not the one its data give"
-    return section.replace(population, " ").replace(flat(digest()), " ")
+    return section.replace(population, " ").replace(flat(digest()), " ").replace(flat(digest("reproduction-20")), " ")
 
 
-def digest() -> str:
-    """The README's table of verdicts: generated from summary.json's claims."""
+def digest(folder: str = "reproduction") -> str:
+    """The README's table of verdicts of the run in docs/``folder``: generated from its summary.json's claims."""
     text = README.read_text(encoding="utf-8")
-    start = text.index("<!-- verdicts: generated from docs/reproduction/summary.json -->\n")
+    start = text.index(f"<!-- verdicts: generated from docs/{folder}/summary.json -->\n")
     return text[start:text.index("<!-- end of verdicts -->", start)].split("\n", 1)[1]
 
 
-def test_the_readmes_verdicts_are_those_of_the_committed_summary():
-    assert digest() == verdicts_digest(read_claims(SUMMARY))
+@pytest.mark.parametrize("folder", ["reproduction", "reproduction-20"])
+def test_the_readmes_verdicts_are_those_of_the_committed_summary(folder):
+    summary = json.loads((ROOT / "docs" / folder / "summary.json").read_text(encoding="utf-8"))
+    assert digest(folder) == verdicts_digest(read_claims(summary))
 
 
 def numbers(text: str) -> list[tuple[str, float, int]]:
@@ -357,3 +378,19 @@ def test_a_wrong_or_unchecked_number_fails():
     assert len(found) == 1 and "quotes 0.306, the data give 0.305" in found[0]
     added = text + "\nA new sentence says 0.5.\n"
     assert problems(added, WHY_QUOTES) == ["numbers quoted without a check against the data: ['0.5']"]
+
+
+def test_the_readmes_list_of_what_differs_at_20_orderings_is_what_the_summaries_give():
+    four, twenty = read_claims(SUMMARY), read_claims(SUMMARY_20)
+    v4 = {(c.text, c.reading): c.verdict for c in four}
+    v20 = {(c.text, c.reading): c.verdict for c in twenty}
+    listed = {(WEAKEST_EARLY, GAIN), (WEAKEST_EARLY, SUCCESS), (WEAKEST, SUCCESS), (FIG11["generalized best"], GAIN),
+              (FIG11["rises"], SUCCESS), ("Fig. 11: L100 declines for large n", GAIN)}
+    for key in listed:
+        assert (v4[key], v20[key]) == ("unclear", "holds"), key
+    flat_claim = "Fig. 11: L25 and L50 flat where they stop adding policies"
+    assert {v20[(flat_claim, r)] for r in READINGS} == {"not tested at this scale"}
+    assert {v4[(SIZES, r)] for r in READINGS} == {"holds"} and {v20[(SIZES, r)] for r in READINGS} == {"does not hold"}
+    # nothing else differs: the README lists every difference ("except for two rows": the flat and sizes rows)
+    differing = {k for k in v4 if v4[k] != v20.get(k)}
+    assert differing == listed | {(flat_claim, r) for r in READINGS} | {(SIZES, r) for r in READINGS}
