@@ -409,3 +409,14 @@ def test_a_local_ray_cluster_leaves_no_temporary_folder(tmp_path, monkeypatch):
     run = reproduce(tiny_config(experiments=("sizes",)), tmp_path / "out", backend="ray", jobs=1, progress=False)
     assert run.computed == 0 and len(made) == 1 and Path(made[0]).name.startswith(RAY_TEMP_PREFIX)
     assert not Path(made[0]).exists()
+
+
+def test_a_map_that_cannot_be_read_is_refused_before_the_runs_folder_is_made(tmp_path, capsys):
+    from absprob.cli import main
+
+    (tmp_path / "secret.env").write_text("AWS_SECRET=abcdefghijklmnop\n", encoding="utf-8")
+    (tmp_path / "k.toml").write_text(f'[knowledge]\nmap = "{tmp_path / "secret.env"}"\n', encoding="utf-8")
+    assert main(["reproduce", "--config", str(tmp_path / "k.toml"), "--out", str(tmp_path / "run"), "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert "secret.env:1:1: not a navigation map" in err and "abcdef" not in err
+    assert not (tmp_path / "run").exists()

@@ -18,6 +18,7 @@ from ...support.seeds import derived_seed
 from ...support.checks import BYTES_PER_EPISODE, ITERATION_SECONDS, STEP_SECONDS, check_memory, check_work
 from .config import ReproductionConfig
 from ..kinds import Experiment, Grid, stem
+from ...domains import domain_record
 
 
 @dataclass(frozen=True, order=True)
@@ -84,6 +85,20 @@ def learning_grids(config: ReproductionConfig) -> list[tuple[Experiment, Grid]]:
     return [(e, grid) for e in config.named() if (grid := e.grid(config.learning.episodes)) is not None]
 
 
+def check_maps(config: ReproductionConfig) -> None:
+    """Read every map the run will read (those of the experiments it runs that learn, and the
+    knowledge's when one of their methods reuses knowledge or the sizes are asked for), so that
+    one that is missing or malformed is refused (its error names the file) before the run makes
+    its folder or plans anything."""
+    grids = [g for _, g in learning_grids(config)]
+    refs = [g.map for g in grids]
+    if "sizes" in config.experiments or any(config.method(m).uses_knowledge for g in grids for m in g.methods):
+        refs.append(config.knowledge.map)
+    record = domain_record(config.domain)
+    for ref in dict.fromkeys(refs):
+        record.load(ref)
+
+
 def all_cells(config: ReproductionConfig) -> list[Cell]:
     return [c for e, _ in learning_grids(config) for c in experiment_cells(config, e.name)]
 
@@ -138,7 +153,8 @@ def implied_work(config: ReproductionConfig) -> tuple[int, int, str]:
 def check_run(config: ReproductionConfig, what: str, allow_long: bool = False, workers: int = 1) -> None:
     """Refuse, before any work, a run whose arrays exceed the machine's memory or whose work
     (at checks.STEP_SECONDS and ITERATION_SECONDS) exceeds an hour over ``workers``, unless
-    ``allow_long``."""
+    ``allow_long``; and first a map that cannot be read (:func:`check_maps`)."""
+    check_maps(config)
     steps, iterations, largest = implied_work(config)
     cells, longest = 0, 0
     for _, g in learning_grids(config):
