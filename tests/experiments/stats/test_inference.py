@@ -13,7 +13,7 @@ from scipy import stats
 from absprob.errors import AbsprobError, ParameterError
 from absprob.experiments.stats import inference
 from absprob.experiments.stats.inference import (
-    Resampling, bh_adjust, bootstrap_p, hierarchical_mean, improvement, iqm, iqm_intervals, paired_difference,
+    Resampling, bh_adjust, bootstrap_p, contrast, hierarchical_mean, improvement, iqm, iqm_intervals, paired_difference,
     performance_profiles, probability_of_improvement, tost, window_means,
 )
 from absprob.experiments.stats.significance import Summary, benjamini_hochberg, mean_band
@@ -151,6 +151,51 @@ def test_fixed_interval_of_one_target_is_welch():
     e = paired_difference({"T": [x]}, {"T": [y]}, R)
     ci = stats.ttest_ind(x, y, equal_var=False).confidence_interval(0.95)
     assert (e.fixed_low, e.fixed_high) == pytest.approx((ci.low, ci.high), rel=1e-12)
+
+
+@pytest.mark.parametrize("design", ["nested", "crossed"])
+def test_a_contrast_of_two_parts_is_the_paired_difference_bit_for_bit(design):
+    rng = np.random.default_rng(8)
+    a = {f"T{i}": [rng.normal(0.1 * i, 1, 5) for _ in range(4)] for i in range(5)}
+    b = {f"T{i}": [rng.normal(0.1 * i + 0.3, 1, 5) for _ in range(4)] for i in range(5)}
+    resampling = Resampling(500, 0.95, 3, design)
+    d, c = paired_difference(a, b, resampling, paired_orderings=True), contrast([a, b], [1, -1], resampling)
+    assert (c.estimate, c.low, c.high, c.p, c.fixed_low, c.fixed_high) == \
+        (d.estimate, d.low, d.high, d.p, d.fixed_low, d.fixed_high)
+    assert c.rule.startswith("contrast of 2 parts (weights +1, -1)")
+
+
+def test_a_contrast_by_hand():
+    # per target and ordering the contrast of the cell means: T1 (0.5·(2 + 4) - 0.5·(1 + 1)) = 2 in both
+    # orderings; T2 (0.5·(3 + 3) - 0.5·(2 + 0)) = 2 and (0.5·(5 + 5) - 0.5·(1 + 1)) = 4, so 3: the mean 2.5
+    parts = [{"T1": [np.array([1.0]), np.array([1.0])], "T2": [np.array([2.0]), np.array([1.0])]},
+             {"T1": [np.array([1.0]), np.array([1.0])], "T2": [np.array([0.0]), np.array([1.0])]},
+             {"T1": [np.array([2.0]), np.array([2.0])], "T2": [np.array([3.0]), np.array([5.0])]},
+             {"T1": [np.array([4.0]), np.array([4.0])], "T2": [np.array([3.0]), np.array([5.0])]}]
+    e = contrast(parts, [-0.5, -0.5, 0.5, 0.5], R)
+    np.testing.assert_array_equal(e.per_target, [2.0, 3.0])
+    assert e.estimate == 2.5 and e.positive == 2
+
+
+def test_the_fixed_interval_of_a_contrast_weighs_each_variance_by_its_weight_squared():
+    # one target, one ordering: 0.5·x + 0.5·y - z, each part's variance of the mean times its weight²
+    rng = np.random.default_rng(5)
+    x, y, z = rng.normal(0.3, 0.05, 12), rng.normal(0.35, 0.1, 9), rng.normal(0.2, 0.02, 7)
+    e = contrast([{"T": [x]}, {"T": [y]}, {"T": [z]}], [0.5, 0.5, -1.0], R)
+    v = [w * w * a.var(ddof=1) / a.size for w, a in zip([0.5, 0.5, -1.0], [x, y, z])]
+    df = sum(v) ** 2 / sum(u * u / (a.size - 1) for u, a in zip(v, [x, y, z]))
+    half = stats.t.ppf(0.975, df) * math.sqrt(sum(v))
+    mean = 0.5 * x.mean() + 0.5 * y.mean() - z.mean()
+    assert (e.fixed_low, e.fixed_high) == pytest.approx((mean - half, mean + half), rel=1e-12)
+
+
+def test_a_contrast_refuses_what_it_cannot_weigh():
+    with pytest.raises(ParameterError, match="two or more parts and one weight each"):
+        contrast([GOOD], [1.0], R)
+    with pytest.raises(ParameterError, match="not all 0"):
+        contrast([GOOD, GOOD], [0.0, 0.0], R)
+    with pytest.raises(ParameterError, match="as many orderings in every part"):
+        contrast([GOOD, {"a": [np.array([0.1]), np.array([0.2])], "b": [np.array([0.3])]}], [1, -1], R)
 
 
 def test_bootstrap_p_by_hand():

@@ -41,7 +41,7 @@ import contextlib
 import math
 import threading
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Iterator, Mapping, Sequence
 
 import numpy as np
@@ -243,12 +243,12 @@ def _strata(data: _Layout) -> Stratified:
 
 def _fixed_interval(parts: Sequence[Stratified], sign: Sequence[float], level: float) -> tuple[float, float]:
     mean = float(sum(s * float(p.mean) for s, p in zip(sign, parts)))
-    var = float(sum(float(p.var) for p in parts))
+    var = float(sum(s * s * float(p.var) for s, p in zip(sign, parts)))  # a weight s scales a variance by s²
     if math.isnan(var):  # a stratum with one execution: no spread to estimate
         return math.nan, math.nan
     if var == 0:
         return mean, mean
-    df = var**2 / float(sum(float(p.ws_denominator) for p in parts))
+    df = var**2 / float(sum(s**4 * float(p.ws_denominator) for s, p in zip(sign, parts)))
     half = float(stats.t.ppf((1 + level) / 2, df)) * math.sqrt(var)
     return mean - half, mean + half
 
@@ -349,6 +349,59 @@ def paired_difference(method: Nested, comparator: Nested, resampling: Resampling
                else "orderings drawn apart" if max(a.orderings.max(), b.orderings.max()) > 1 else "")
     rule = (f"paired by target (method minus comparator): hierarchical bootstrap over {_targets(a)} (method: "
             f"{_within(a)}; comparator: {_within(b)}{'; ' + pairing if pairing else ''}; "
+            f"{_resampled(resampling)}): {_level(resampling.level)} percentile interval and two-sided bootstrap p-value")
+    return Estimate(float(per_target.mean()), low, high, bootstrap_p(drawn), per_target,
+                    int(np.count_nonzero(per_target > 0)), fixed_low, fixed_high, rule)
+
+
+def contrast(parts: Sequence[Nested], weights: Sequence[float], resampling: Resampling,
+             *, paired_orderings: bool = True) -> Estimate:
+    """The linear contrast Σ_k weights[k] · parts[k] of several sets of values (one method at
+    several n, say: its mean at n = 4, 5 minus at n = 1, 2, or a least-squares slope over n),
+    paired by target and, with ``paired_orderings``, by ordering index (parts built from the
+    same orderings); each part's executions are drawn apart (independent runs). Per target and
+    ordering it is the contrast of the cell means, so with two parts of weights 1 and -1 it is
+    :func:`paired_difference`'s statistic. A crossed ``resampling.design``: the crossed
+    bootstrap's t interval (:func:`crossed_estimate`); nested: the hierarchical bootstrap's
+    percentile interval and bootstrap p."""
+    if len(parts) < 2 or len(parts) != len(weights):
+        raise ParameterError(f"contrast needs two or more parts and one weight each, got {len(parts)} parts and "
+                             f"{len(weights)} weights")
+    w = [float(x) for x in weights]
+    if not all(math.isfinite(x) for x in w) or not any(w):
+        raise ParameterError(f"contrast: the weights {shown(list(weights))} must be finite numbers, not all 0")
+    layouts = [_layout(p, f"contrast: part {i}") for i, p in enumerate(parts, start=1)]
+    for d in layouts[1:]:
+        _same_targets(layouts[0], d, "contrast")
+    if paired_orderings and any(not np.array_equal(d.orderings, layouts[0].orderings) for d in layouts[1:]):
+        raise ParameterError("contrast: paired_orderings needs as many orderings in every part on every target")
+    within = _within(layouts[0]) if len({_within(d) for d in layouts}) == 1 else \
+        "; ".join(f"part {i}: {_within(d)}" for i, d in enumerate(layouts, start=1))
+    pairing = ("orderings paired by index" if paired_orderings else "orderings drawn apart") \
+        if layouts[0].orderings.max() > 1 else ""
+    if resampling.design == CROSSED:
+        e = crossed_estimate(layouts, w, resampling, paired_orderings=paired_orderings, what="contrast")
+        rule = (f"contrast of {len(parts)} parts (weights {', '.join(f'{x:+.4g}' for x in w)}): crossed bootstrap over "
+                f"{_targets(layouts[0])} and the orderings ({within}; orderings drawn once per resample for all targets"
+                f"{', the same draw for every part' if paired_orderings else ''}; {_resampled(resampling)}): estimate "
+                f"± t({e.df:.1f}) x its standard error, {_level(resampling.level)}, and the two-sided t p-value")
+        return replace(e, rule=rule)
+    rng = np.random.default_rng(resampling.seed)
+    T = len(layouts[0].names)
+    draws = []
+    for size in _chunks(resampling.resamples, sum(d.values.size for d in layouts)):
+        targets = rng.integers(0, T, size=(size, T))
+        orderings = None
+        if paired_orderings:
+            orderings = rng.integers(0, layouts[0].orderings[targets][..., None], size=(size, T, layouts[0].values.shape[1]))
+        total = sum((x * _draw_target_values(d, targets, rng, orderings) for d, x in zip(layouts, w)), np.zeros((size, T)))
+        draws.append(total.mean(axis=1))
+    drawn = np.concatenate(draws)
+    low, high = _percentile(drawn, resampling.level)
+    per_target = sum((x * d.per_target() for d, x in zip(layouts, w)), np.zeros(T))
+    fixed_low, fixed_high = _fixed_interval([_strata(d) for d in layouts], w, resampling.level)
+    rule = (f"contrast of {len(parts)} parts (weights {', '.join(f'{x:+.4g}' for x in w)}), paired by target: "
+            f"hierarchical bootstrap over {_targets(layouts[0])} ({within}{'; ' + pairing if pairing else ''}; "
             f"{_resampled(resampling)}): {_level(resampling.level)} percentile interval and two-sided bootstrap p-value")
     return Estimate(float(per_target.mean()), low, high, bootstrap_p(drawn), per_target,
                     int(np.count_nonzero(per_target > 0)), fixed_low, fixed_high, rule)
