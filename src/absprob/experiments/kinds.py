@@ -5,6 +5,8 @@ named instances with their own tables: ``10`` and ``12`` (kind ``transfer``, tab
 ``[fig10]``, ``[fig12]``), ``11`` (kind ``source-count``, ``[fig11]``) and ``sizes`` (kind
 ``sizes``, ``[sizes]``). A user's experiment is a table ``[experiment.NAME]`` with a ``kind``
 key and the fields of that kind's record; ``experiments = [...]`` lists NAME beside the paper's.
+Beside the paper's kinds, ``source-count-targets`` is Fig. 11 on many targets, judged by
+declared tests with targets and orderings as random effects (claims/pooled_source_claims.py).
 
 A kind knows the record of its table, the checks of that record's form (always: a malformed
 table is refused even when the experiment is not run), what it needs of the knowledge (its n
@@ -69,6 +71,25 @@ class SourceCountConfig:
 
 
 @dataclass(frozen=True)
+class SourceCountTargetsConfig:
+    """Fig. 11 on many targets: c_K on every target named as the number n of source tasks
+    grows, judged with targets and orderings as random effects by the tests declared in
+    ``[evaluation]`` (``trend``, ``rise_n``, ``decline_n``; docs/decisions.md)."""
+
+    map: str = "fv2006"
+    """Map of the target tasks."""
+    targets: tuple[str, ...] = goal_names("T", 15)
+    """Goal names of the target tasks."""
+    n_values: tuple[int, ...] = tuple(range(1, 21))
+    executions: int = 100
+    """Learning runs per method, n and target, spread evenly over the orderings."""
+    episodes: int = 1000
+    """K of this experiment: the score is c_1000, as Fig. 11's."""
+    methods: tuple[str, ...] = (GENERALIZED, "L25", "L50", "L100")
+    """The paper's methods of Fig. 11; another method (LG, say) is drawn beside them, not judged."""
+
+
+@dataclass(frozen=True)
 class SizesConfig:
     """Library sizes after n source tasks, per δ, averaged over the orderings."""
 
@@ -110,18 +131,27 @@ def _check_ns(key: str, ns: tuple[int, ...]) -> None:
 def _check_transfer(exp: TransferConfig, key: str) -> None:
     _check_executions(key, exp.executions)
     _check_ns(key, (exp.n,))
-    if not exp.targets:
-        raise ParameterError(f"{key}.targets is empty")
-    if len(set(exp.targets)) != len(exp.targets):
-        raise ParameterError(f"{key}.targets = {shown(list(exp.targets))} repeats a goal")
+    _check_targets(key, exp.targets)
     _check_methods(key, exp.methods)
 
 
-def _check_source_count(exp: SourceCountConfig, key: str) -> None:
+def _check_targets(key: str, targets: tuple[str, ...]) -> None:
+    if not targets:
+        raise ParameterError(f"{key}.targets is empty")
+    if len(set(targets)) != len(targets):
+        raise ParameterError(f"{key}.targets = {shown(list(targets))} repeats a goal")
+
+
+def _check_source_count(exp: SourceCountConfig | SourceCountTargetsConfig, key: str) -> None:
     _check_executions(key, exp.executions)
     _check_ns(key, exp.n_values)
     check_int(f"{key}.episodes", exp.episodes, *LIMITS["episodes"])
     _check_methods(key, exp.methods)
+
+
+def _check_source_count_targets(exp: SourceCountTargetsConfig, key: str) -> None:
+    _check_source_count(exp, key)
+    _check_targets(key, exp.targets)
 
 
 def _check_sizes(exp: SizesConfig, key: str) -> None:
@@ -164,6 +194,10 @@ KINDS: dict[str, ExperimentKind] = {kind.name: kind for kind in (
                    lambda e: (("target", (e.target,)),),
                    lambda e, episodes: Grid(e.map, e.methods, e.n_values, (e.target,), e.executions, e.episodes),
                    "absprob.experiments.report.document:source_count_section"),
+    ExperimentKind("source-count-targets", SourceCountTargetsConfig, _check_source_count_targets, lambda e: e.n_values,
+                   lambda e: (("targets", e.targets),),
+                   lambda e, episodes: Grid(e.map, e.methods, e.n_values, e.targets, e.executions, e.episodes),
+                   "absprob.experiments.report.document:source_count_targets_section"),
     ExperimentKind("sizes", SizesConfig, _check_sizes, lambda e: (e.n,), lambda e: (), lambda e, episodes: None,
                    "absprob.experiments.report.document:sizes_section"),
 )}

@@ -51,6 +51,7 @@ from ..kinds import (  # noqa: F401  (the paper's experiment records, also read 
     Experiment,
     SizesConfig,
     SourceCountConfig,
+    SourceCountTargetsConfig,
     TransferConfig,
     check_int as _check_int,
     check_user_name,
@@ -192,6 +193,12 @@ class BaselinesConfig:
 
 
 WINDOWS = ((1, 10), (11, 100), (101, 1000), (1001, 2000))
+DIFFERENCE, SLOPE, PEAK = "difference", "slope", "peak"
+TRENDS = (DIFFERENCE, SLOPE, PEAK)
+"""How a source-count experiment over many targets tests a rise and a decline over n
+(claims/pooled_source_claims.py; docs/decisions.md): the mean over the window's largest n minus
+over its smallest, a least-squares slope over the window, or the n of the highest value chosen
+on half of the orderings and tested on the other half."""
 
 
 @dataclass(frozen=True)
@@ -220,8 +227,25 @@ class EvaluationConfig:
     every target, so one ordering draw is shared by every target of a resample) or ``nested``
     (orderings drawn anew within each target: the reports' rule before 2026-12-24, right where
     each target has orderings of its own)."""
+    trend: str = field(default=DIFFERENCE, metadata={DEFAULT_OMITTED: True})
+    """The test of "rises to a maximum" and "declines for large n" in a source-count experiment
+    over many targets (kind ``source-count-targets``; the one-target Fig. 11 keeps its split-half
+    rule): ``difference`` (the mean over the two largest n of the window minus the mean over its
+    two smallest, per target and ordering), ``slope`` (the least-squares slope over the window's
+    n, per target and ordering) or ``peak`` (the n of the highest value chosen on half of the
+    orderings, tested on the other half)."""
+    rise_n: tuple[int, int] = field(default=(1, 5), metadata={DEFAULT_OMITTED: True})
+    """The window [a, b] of n over which a rise is tested (the experiment's n values inside it)."""
+    decline_n: tuple[int, int] = field(default=(12, 20), metadata={DEFAULT_OMITTED: True})
+    """The window [a, b] of n over which L100's decline is tested."""
 
     def __post_init__(self) -> None:
+        if self.trend not in TRENDS:
+            raise ParameterError(f"evaluation.trend = {shown(self.trend)} is not one of {', '.join(TRENDS)}")
+        for name in ("rise_n", "decline_n"):
+            w = getattr(self, name)
+            if len(w) != 2 or any(isinstance(x, bool) or not isinstance(x, int) for x in w) or not 1 <= w[0] <= w[1]:
+                raise ParameterError(f"evaluation.{name} = {shown(list(w))} is not a window [a, b] of n with 1 <= a <= b")
         if self.design not in DESIGNS:
             raise ParameterError(f"evaluation.design = {shown(self.design)} is not one of {', '.join(DESIGNS)}")
         if not self.windows:
