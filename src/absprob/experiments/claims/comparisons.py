@@ -16,7 +16,7 @@ import numpy as np
 
 from .record import Claim
 from ..run.config import NO_TRANSFER
-from ..stats.inference import Equivalence, Estimate, Nested, Resampling, bh_adjust, paired_difference
+from ..stats.inference import Equivalence, Estimate, Nested, Resampling, bh_adjust, contrast, paired_difference
 from ..stats.significance import p_is
 from .verdicts import IDENTICAL, combine_verdicts, order_verdict
 
@@ -61,9 +61,22 @@ def compare(pairs: Sequence[Pair], resampling: Resampling) -> list[Comparison]:
             for (label, a, b, _), e, p in zip(pairs, estimates, adjusted)]
 
 
-def _identical(a: Nested, b: Nested) -> float | None:
-    """The value every execution of both sides holds, or None."""
-    values = np.concatenate([np.ravel(x) for side in (a, b) for parts in side.values() for x in parts])
+Contrast = tuple[str, Sequence[Nested], Sequence[float]]
+"""(label, the values of its parts, their weights): one method's values at several n, its
+orderings paired across the parts (``inference.contrast``)."""
+
+
+def compare_contrasts(contrasts: Sequence[Contrast], resampling: Resampling) -> list[Comparison]:
+    """Each contrast with its interval and p, the p-values adjusted together (BH)."""
+    estimates = [contrast(parts, weights, resampling, paired_orderings=True) for _, parts, weights in contrasts]
+    adjusted = bh_adjust([e.p for e in estimates]) if estimates else np.zeros(0)
+    return [Comparison(label, e, float(p), _identical(*parts))
+            for (label, parts, _), e, p in zip(contrasts, estimates, adjusted)]
+
+
+def _identical(*sides: Nested) -> float | None:
+    """The value every execution of every side holds, or None."""
+    values = np.concatenate([np.ravel(x) for side in sides for parts in side.values() for x in parts])
     return float(values[0]) if values.size and bool((values == values[0]).all()) else None
 
 

@@ -86,4 +86,15 @@ def halves(values: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np
     return values[np.sort(order[:cut])], values[np.sort(order[cut:])]
 
 
-__all__ = ["FINAL", "GAIN", "SUCCESS", "Measures", "halves", "values"]
+def ordering_halves(orderings: int, seed: int, experiment: str) -> tuple[list[int], list[int]]:
+    """The orderings (their positions, 0..orderings-1) split in two halves by a permutation seeded
+    from ``seed`` and the experiment's name (the first half one shorter when their number is
+    odd), each in index order: the selecting and the testing half of a source-count experiment
+    over many targets, the same for every method, n, target, reading and claim, so that a choice
+    made on the first half is tested on orderings, and so on libraries, it never saw."""
+    order = np.random.default_rng(derived_seed(seed, f"{stem(experiment)}/orderings")).permutation(orderings)
+    cut = orderings // 2
+    return sorted(int(o) for o in order[:cut]), sorted(int(o) for o in order[cut:])
+
+
+__all__ = ["FINAL", "GAIN", "SUCCESS", "Measures", "halves", "ordering_halves", "values"]
