@@ -9,6 +9,7 @@ in ``verdicts.py``, which also states them in words for the report.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections import defaultdict
 from dataclasses import dataclass
@@ -28,7 +29,7 @@ from ..run.config import PAPER_LIBRARY_SIZES, library_name
 from ..run.maps import each_map, map_label, shown_map
 from . import extra_methods
 from ..stats import readings
-from .figures import curves_figure, sizes_figure, source_count_figure
+from .figures import curves_figure, sizes_figure, source_count_figure, source_count_targets_figure
 from ..stats.inference import hierarchical_mean
 from ..kinds import KINDS, Experiment
 from ..methods import paper_only
@@ -37,6 +38,7 @@ from .rliable_section import rliable_section
 from ..run.runner import RunSummary
 from ..stats.significance import Summary, combine
 from ..claims.source_claims import Sources, source_count_claims
+from ..claims.pooled_source_claims import Pooled, pooled_source_claims
 from ..claims.transfer_claims import EARLY, Transfer, transfer_claims
 from ..claims.verdicts import NOT_TESTED, doc_link, interval_words, rules_section
 
@@ -159,6 +161,41 @@ def source_count_section(context: Context, experiment: Experiment) -> None:
                               exp.target, executions=exp.executions, same=sources.same_policies(), title=title)
     context.numbers[experiment.stem] = {m: {"n": list(exp.n_values), "mean": v[0].tolist()} for m, v in points.items()}
     context.sections.append(f"## {title} analogue\n\n![{title}](figures/{png.name})\n")
+
+
+def source_count_targets_section(context: Context, experiment: Experiment) -> None:
+    """A source-count experiment over many targets: per method c_K over n on every target and
+    the mean over targets with its interval, and the claims decided by the declared tests."""
+    config, evaluation = context.config, context.config.evaluation
+    exp, title = experiment.record, experiment.title
+    deltas = {library_name(d): d for d in config.knowledge.deltas}
+    pooled = Pooled(paper_only(exp), context.measures, context.run.knowledge, deltas, evaluation, {}, experiment.name,
+                    title)
+    context.claims.extend(pooled_source_claims(pooled))
+    drawn = dataclasses.replace(pooled, exp=exp)  # the methods beyond the paper's are drawn too, not judged
+    curves, numbers = {}, {}
+    for m in exp.methods:
+        per_target, estimates = drawn.curve(m)
+        mean, low, high = (np.array([getattr(e, f) for e in estimates]) for f in ("estimate", "low", "high"))
+        curves[m] = (per_target, mean, low, high)
+        numbers[m] = {"n": list(exp.n_values), "mean": mean.tolist(), "low": low.tolist(), "high": high.tolist(),
+                      "per_target": {t: v.tolist() for t, v in per_target.items()}}
+    same = pooled.same_policies()
+    png = source_count_targets_figure(context.figures / f"{experiment.stem}.png", exp.n_values, curves, exp.episodes,
+                                      f"{title} ({map_label(exp.map, config.domain)})", interval_words(evaluation.design),
+                                      executions=exp.executions, same=same)
+    context.numbers[experiment.stem] = numbers
+    tests = {"difference": "the mean over the window's two largest n minus the mean over its two smallest",
+             "slope": "the least-squares slope over the window's n",
+             "peak": "the n of the highest value chosen on half of the orderings, tested on the other half"}
+    context.sections.append(
+        f"## {title} analogue\n\n![{title}](figures/{png.name})\n\n"
+        f"c_{exp.episodes} over n on each of the {len(exp.targets)} targets and their mean with its 95% interval "
+        f"({interval_words(evaluation.design)}). Its claims are decided by tests declared in `[evaluation]` before "
+        f"the run: a rise over n in [{evaluation.rise_n[0]}, {evaluation.rise_n[1]}] and L100's decline over n in "
+        f"[{evaluation.decline_n[0]}, {evaluation.decline_n[1]}] by `trend = \"{evaluation.trend}\"` "
+        f"({tests[evaluation.trend]}), per target and ordering; the best library at each n of \"generalized best "
+        "for every n\" is chosen on half of the orderings and tested on the other half.\n")
 
 
 def sizes_section(context: Context, experiment: Experiment) -> None:

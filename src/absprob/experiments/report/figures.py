@@ -124,6 +124,44 @@ def source_count_figure(path: Path, ns: Sequence[int], points: Mapping[str, tupl
     return path
 
 
+def source_count_targets_figure(path: Path, ns: Sequence[int],
+                                curves: Mapping[str, tuple[Mapping[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray]],
+                                episodes: int, title: str, band: str, executions: int | None = None,
+                                same: Sequence[int] = ()) -> Path:
+    """Fig. 11 over many targets, one panel per method: c_K against n on every target (thin
+    lines) and the mean over targets (thick, one marker per n) with its 95% interval (``band``
+    says which); ``curves[method] = (per-target values over n, mean, low, high)``."""
+    methods = list(curves)
+    fig, axes = plt.subplots(1, len(methods), figsize=(3.3 * len(methods) + 1.0, 4.6), dpi=110, sharey=True,
+                             squeeze=False)
+    x = np.asarray(ns, dtype=float)
+    targets = max(len(curves[m][0]) for m in methods)
+    for ax, (method, (colour, line)) in zip(axes[0], styles(methods).items()):
+        per_target, mean, lo, hi = curves[method]
+        for values in per_target.values():
+            ax.plot(x, values, color=colour, lw=0.6, alpha=0.35)
+        ax.fill_between(x, np.clip(lo, *GAIN_RANGE), np.clip(hi, *GAIN_RANGE), color=colour, alpha=0.22, lw=0)
+        ax.plot(x, mean, color=colour, linestyle=line, lw=2.0, marker="o", ms=3.5)
+        ax.set_title(label(method), fontsize=9)
+        ax.set_xlabel("number of source tasks n")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel(f"c_{episodes}: cumulative average of discounted gains\nafter {episodes} episodes")
+    fig.suptitle(f"{title} analogue: {targets} target{'s' if targets != 1 else ''}", fontsize=11)
+    over = f", {executions} executions per n and target" if executions is not None else ""
+    note = ""
+    if same:
+        note = (f" At n = {', '.join(map(str, same))} every method reuses the very same policy; the methods differ "
+                "there only by their independent learning runs.")
+    _caption(fig, f"Thin lines: each target's mean c_{episodes} (mean over the orderings of the executions' mean{over}). "
+                  f"Thick line: the mean over the {targets} targets, each weighing 1/{targets}; band: its 95% interval "
+                  f"from {band}, cut to [0, 1]. Lines join the measured n; nothing was measured between them." + note)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    files.save_figure(fig, path)
+    plt.close(fig)
+    return path
+
+
 def sizes_figure(path: Path, measured: Mapping[str, float], paper: Mapping[str, int], n: int,
                  per_ordering: Mapping[str, Sequence[float]] | None = None) -> Path:
     """Library sizes after n sources per δ (mean over orderings, with each ordering's size
