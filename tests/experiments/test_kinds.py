@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from absprob.errors import ConfigError, ParameterError
@@ -28,7 +29,7 @@ def test_the_paper_experiments_are_named_instances_of_the_kinds():
     assert named == {"10": ("transfer", "fig10", "Fig. 10", "fig10"), "11": ("source-count", "fig11", "Fig. 11", "fig11"),
                      "12": ("transfer", "fig12", "Fig. 12", "fig12"), "sizes": ("sizes", "sizes", "sizes", "sizes")}
     assert config.experiment_named("12").record is config.fig12
-    assert list(KINDS) == ["transfer", "source-count", "sizes"]
+    assert list(KINDS) == ["transfer", "source-count", "source-count-targets", "sizes"]
 
 
 def test_a_configuration_without_own_experiments_keeps_its_fingerprint_keys():
@@ -167,3 +168,45 @@ def test_experiments_built_in_python_are_checked_too():
         tiny_config(experiment=(CORRIDOR, CORRIDOR))
     with pytest.raises(ParameterError, match=r"cannot name an experiment"):
         tiny_config(experiment=(Declared("sizes", "sizes", TransferConfig()),))
+
+
+EVERY_TARGET = """experiments = ["every"]
+[evaluation]
+rise_n = [1, 3]
+decline_n = [2, 3]
+[experiment.every]
+kind = "source-count-targets"
+targets = ["T1", "T2", "T3"]
+n_values = [1, 2, 3]
+executions = 4
+episodes = 20
+methods = ["generalized", "L25", "L100"]
+"""
+
+
+def test_a_source_count_experiment_over_three_targets_runs_with_its_figure_numbers_and_claims(tmp_path):
+    config = parse_config(EVERY_TARGET, base=tiny_config())
+    (declared,) = config.experiment
+    assert declared.kind == "source-count-targets" and declared.record.targets == ("T1", "T2", "T3")
+    assert parse_config(config_toml(config), base=tiny_config()) == config
+    assert (config.evaluation.trend, config.evaluation.rise_n) == ("difference", (1, 3))
+    run = reproduce(config, tmp_path, progress=False)
+    assert {(c.experiment, c.target) for c in run.results} == {("every", t) for t in ("T1", "T2", "T3")}
+    assert len(run.results) == 3 * 3 * 3 * 2  # methods x n x targets x (4 executions over 2 orderings, blocks of 3)
+    assert (tmp_path / "cells" / "every").is_dir()
+    write_report(run, tmp_path, rliable=False)
+    summary = json.loads((tmp_path / "summary.json").read_text(encoding="utf-8"))
+    curve = summary["every"]["generalized"]
+    assert curve["n"] == [1, 2, 3] and set(curve["per_target"]) == {"T1", "T2", "T3"}
+    per_target = np.array(list(curve["per_target"].values()))
+    assert np.allclose(per_target.mean(axis=0), curve["mean"])  # the pooled curve is the mean over targets
+    assert all(lo <= m <= hi for lo, m, hi in zip(curve["low"], curve["mean"], curve["high"]))
+    claims = [c for c in summary["claims"] if c["figure"] == "Experiment every"]
+    assert [c["text"] for c in claims[::2]] == [f"Experiment every: {t}" for t in (
+        "generalized best for every n", "every method rises with n to a maximum",
+        "L25 and L50 flat where they stop adding policies", "L100 declines for large n")]
+    assert all(c["verdict"] in ("holds", "does not hold", "unclear", "identical by construction") for c in claims)
+    assert "mean at n in {3} minus mean at n in {1}" in claims[2]["measured"]
+    report = (tmp_path / "REPORT.md").read_text(encoding="utf-8")
+    assert "## Experiment every analogue" in report and "| Experiment every: L100 declines for large n |" in report
+    assert (tmp_path / "figures" / "every.png").is_file()

@@ -240,6 +240,9 @@ def test_the_learning_selector_round_trips_and_is_left_out_at_its_default(tmp_pa
     ("[evaluation]\nmargin = 0\n", ":2: evaluation.margin = 0.0 is out of range"),
     ("[evaluation]\nresamples = 10\n", ":2: evaluation.resamples = 10"),
     ("[evaluation]\nalpha = 0.7\n", ":2: evaluation.alpha = 0.7 is out of range"),
+    ("[evaluation]\ntrend = \"median\"\n", ":2: evaluation.trend = 'median' is not one of difference, slope, peak"),
+    ("[evaluation]\nrise_n = [5, 1]\n", ":2: evaluation.rise_n = [5, 1] is not a window [a, b] of n"),
+    ("[evaluation]\ndecline_n = [12]\n", ":2: evaluation.decline_n = [12] is not a window [a, b] of n"),
 ])
 def test_evaluation_table_refuses_bad_values_naming_the_line(text, message):
     from absprob.experiments.run.config import parse_config
@@ -257,6 +260,16 @@ def test_evaluation_windows_are_clipped_and_left_out_of_the_fingerprint():
     other = ReproductionConfig(evaluation=EvaluationConfig(windows=((1, 2000),), margin=0.5))
     assert other.fingerprint() == ReproductionConfig().fingerprint()
     assert e.resampling().resamples == 2000 and e.resampling().seed == 2014
+
+
+def test_the_declared_tests_of_a_rise_are_left_out_of_a_configuration_at_their_defaults():
+    from absprob.experiments.run.config import EvaluationConfig, ReproductionConfig, config_toml, parse_config
+
+    assert "trend" not in config_toml(ReproductionConfig()) and "rise_n" not in config_toml(ReproductionConfig())
+    other = ReproductionConfig(evaluation=EvaluationConfig(trend="slope", rise_n=(1, 4), decline_n=(10, 20)))
+    text = config_toml(other)
+    assert 'trend = "slope"' in text and parse_config(text) == other.replace(scale="paper")
+    assert other.fingerprint() == ReproductionConfig().fingerprint()  # a test of the claims changes no result
 
 
 def test_the_knowledge_starts_from_the_planners_defaults():
