@@ -210,3 +210,27 @@ def test_a_source_count_experiment_over_three_targets_runs_with_its_figure_numbe
     report = (tmp_path / "REPORT.md").read_text(encoding="utf-8")
     assert "## Experiment every analogue" in report and "| Experiment every: L100 declines for large n |" in report
     assert (tmp_path / "figures" / "every.png").is_file()
+
+
+def test_the_design_on_every_target_is_the_paper_scale_on_all_25_targets_and_is_weighed_before_any_work():
+    from pathlib import Path
+
+    from absprob.experiments.run.cells import implied_work, work_line
+    from absprob.experiments.run.config import load_config
+
+    config = load_config(Path(__file__).parents[2] / "examples" / "fig11-every-target.toml")
+    config.check_goals()
+    assert config.scale == "paper" and config.knowledge.orderings == 20 and config.experiments == (
+        "every-fv2006", "every-newdomain")
+    maps = {e.name: (e.kind.name, e.record.map, e.record.targets, e.record.n_values, e.record.executions,
+                     e.record.episodes) for e in config.named()}
+    assert maps == {
+        "every-fv2006": ("source-count-targets", "fv2006", tuple(f"T{i}" for i in range(1, 16)), tuple(range(1, 21)),
+                         100, 1000),
+        "every-newdomain": ("source-count-targets", "newdomain", tuple(f"T{i}" for i in range(1, 11)),
+                            tuple(range(1, 21)), 100, 1000)}
+    assert (config.evaluation.trend, config.evaluation.rise_n, config.evaluation.decline_n) == \
+        ("difference", (1, 5), (12, 20))
+    # the numbers docs/experiments.md quotes of it
+    assert work_line(config).endswith("40,000 cells, 200,000 learning executions, 200,000,000 episodes in all")
+    assert implied_work(config)[:2] == (20_000_000_000, 844_000)
