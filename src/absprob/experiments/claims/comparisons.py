@@ -4,7 +4,9 @@ A comparison is the paired per-target difference of two methods (method minus co
 one reading and quantity, with its hierarchical-bootstrap interval and p
 (``inference.paired_difference``); the p-values of one claim's comparisons are adjusted
 together by Benjamini-Hochberg. Orderings are paired by index when both sides are built from
-the same orderings (every method but no transfer, which uses none).
+the same orderings (every method but no transfer, which uses none). A contrast of one method's
+values at several n (its rise over a window of n, ``inference.contrast``) is a comparison too,
+its orderings paired across the n (:func:`compare_contrasts`).
 """
 
 from __future__ import annotations

@@ -25,7 +25,7 @@ from ...errors import ResultsError
 
 from ..claims.record import GAIN, READINGS, SUCCESS, Claim
 from ..claims.claims_table import claims_section, rules_of_claims, tost_section
-from ..run.config import PAPER_LIBRARY_SIZES, library_name
+from ..run.config import DIFFERENCE, PAPER_LIBRARY_SIZES, PEAK, SLOPE, library_name
 from ..run.maps import each_map, map_label, shown_map
 from . import extra_methods
 from ..stats import readings
@@ -185,9 +185,9 @@ def source_count_targets_section(context: Context, experiment: Experiment) -> No
                                       f"{title} ({map_label(exp.map, config.domain)})", interval_words(evaluation.design),
                                       executions=exp.executions, same=same)
     context.numbers[experiment.stem] = numbers
-    tests = {"difference": "the mean over the window's two largest n minus the mean over its two smallest",
-             "slope": "the least-squares slope over the window's n",
-             "peak": "the n of the highest value chosen on half of the orderings, tested on the other half"}
+    tests = {DIFFERENCE: "the mean over the window's two largest n minus the mean over its two smallest",
+             SLOPE: "the least-squares slope over the window's n",
+             PEAK: "the n of the highest value chosen on half of the orderings, tested on the other half"}
     context.sections.append(
         f"## {title} analogue\n\n![{title}](figures/{png.name})\n\n"
         f"c_{exp.episodes} over n on each of the {len(exp.targets)} targets and their mean with its 95% interval "
