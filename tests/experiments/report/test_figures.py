@@ -6,7 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from absprob.domains.navigation.map_figure import map_figure
-from absprob.experiments.report.figures import STYLES, curves_figure, sizes_figure, source_count_figure, styles
+from absprob.experiments.report.figures import (
+    STYLES, curves_figure, sizes_figure, source_count_figure, source_count_targets_figure, styles,
+)
 
 
 def test_every_method_has_its_own_colour_and_line_style():
@@ -70,6 +72,25 @@ def test_fig11_draws_markers_only_and_says_why_n_1_differs(monkeypatch, tmp_path
     caption = " ".join(t.get_text() for t in fig.texts)
     assert "At n = 1 every method reuses the very same policy" in caption and "independent learning runs" in caption
     assert "At n = " not in " ".join(t.get_text() for t in plain.texts)
+
+
+def test_fig11_on_many_targets_draws_each_target_thin_and_their_mean_with_its_band(monkeypatch, tmp_path):
+    saved = _captured(monkeypatch)
+    ns = [1, 2, 5, 20]
+    per_target = {t: np.array([0.3, 0.32, 0.35, 0.3]) + 0.01 * i for i, t in enumerate(("T1", "T2", "T3"))}
+    mean = np.mean(list(per_target.values()), axis=0)
+    curves = {m: (per_target, mean, mean - 0.02, mean + 0.02) for m in ("generalized", "L25")}
+    source_count_targets_figure(tmp_path / "e.png", ns, curves, 1000, "Experiment every", "the crossed bootstrap",
+                                executions=100, same=[1])
+    (fig,) = saved
+    assert len(fig.axes) == 2 and [ax.get_title() for ax in fig.axes] == ["Generalized policy", "L25"]
+    thin, thick = fig.axes[0].lines[:3], fig.axes[0].lines[3]
+    assert all(line.get_linewidth() < thick.get_linewidth() for line in thin)
+    np.testing.assert_allclose(thick.get_ydata(), mean)
+    assert list(thick.get_xdata()) == ns and len(fig.axes[0].collections) == 1  # the band
+    caption = " ".join(t.get_text() for t in fig.texts)
+    assert "Thin lines: each target's mean c_1000" in caption and "the mean over the 3 targets" in caption
+    assert "the crossed bootstrap" in caption and "At n = 1 every method reuses the very same policy" in caption
 
 
 def test_library_sizes_have_whole_number_ticks(monkeypatch, tmp_path):
