@@ -209,6 +209,7 @@ def test_a_source_count_experiment_over_three_targets_runs_with_its_figure_numbe
     assert "mean at n in {3} minus mean at n in {1}" in claims[2]["measured"]
     report = (tmp_path / "REPORT.md").read_text(encoding="utf-8")
     assert "## Experiment every analogue" in report and "| Experiment every: L100 declines for large n |" in report
+    assert "**An experiment over many targets** (kind `source-count-targets`)" in report  # its rules, in words
     assert (tmp_path / "figures" / "every.png").is_file()
 
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from .record import GAIN, NAN, READINGS, Claim, untested
 from .comparisons import Comparison, compare_contrasts, every_pair_verdict, headline
-from ..run.config import DIFFERENCE, GENERALIZED, NO_TRANSFER, PEAK
+from ..run.config import DIFFERENCE, GENERALIZED, NO_TRANSFER, PEAK, SLOPE, EvaluationConfig
 from .measures import FINAL, ordering_halves
 from ..stats.inference import Estimate, hierarchical_mean
 from .source_claims import Sources, flat_where_no_policy_added
@@ -258,6 +258,34 @@ def _peak_decline(d: Pooled, reading: str, text: str) -> Claim:
             "not hold if the testing ones confirm that lead over the next highest n with p < α, and is unclear otherwise")
     return headline(lambda **f: d.claim(text, reading, c.text(), verdict, rule, decider, value, **f), [c], c,
                     details=(c.text(),))
+
+
+def rules_words(evaluation: EvaluationConfig) -> str:
+    """How the claims of an experiment over many targets are decided, for the report's "How a
+    verdict is decided" (the words follow the rules above)."""
+    test = {DIFFERENCE: "the mean at the window's two largest n minus the mean at its two smallest (one each "
+                        "when it holds fewer than four n)",
+            SLOPE: "the least-squares slope over the window's n",
+            PEAK: "the n of the highest mean over targets chosen on the selecting orderings, tested against the "
+                  "first n (L100: the largest n) on the testing ones"}[evaluation.trend]
+    return f"""
+**An experiment over many targets** (kind `source-count-targets`) judges Fig. 11's claims on every
+target it names, with the interval above, by tests declared in `[evaluation]` before the run
+(`trend = "{evaluation.trend}"`: {test}):
+
+- *Every method rises with n to a maximum*: each method's rise over n in [{evaluation.rise_n[0]}, \
+{evaluation.rise_n[1]}] (`rise_n`), per target and ordering, the orderings paired across the n; BH over the
+  methods; it holds when every rise is above 0 and significant.
+- *L100 declines for large n*: L100's fall over n in [{evaluation.decline_n[0]}, {evaluation.decline_n[1]}] \
+(`decline_n`) the same way, claimed above 0.
+- *Generalized best for every n*: at each n where the methods reuse different policies, the library of the
+  highest mean on the selecting half of the orderings, and the generalized policy minus it on the testing
+  half; BH over the n; it holds when every n's difference is above 0 and significant.
+- A choice made on the data (the best library; the n of the highest value under `trend = "peak"`) is made on
+  half of the **orderings** (a permutation seeded from the declared seed), never of the executions, which
+  share their ordering's libraries; the declared contrasts choose nothing and are tested on all the data.
+  "Does not hold" needs a significant difference below 0 (an interval that excludes the claim).
+"""
 
 
 Judge = Callable[[Pooled, str], Claim]

@@ -38,7 +38,7 @@ from .rliable_section import rliable_section
 from ..run.runner import RunSummary
 from ..stats.significance import Summary, combine
 from ..claims.source_claims import Sources, source_count_claims
-from ..claims.pooled_source_claims import Pooled, pooled_source_claims
+from ..claims.pooled_source_claims import Pooled, pooled_source_claims, rules_words
 from ..claims.transfer_claims import EARLY, Transfer, transfer_claims
 from ..claims.verdicts import NOT_TESTED, doc_link, interval_words, rules_section
 
@@ -185,6 +185,8 @@ def source_count_targets_section(context: Context, experiment: Experiment) -> No
                                       f"{title} ({map_label(exp.map, config.domain)})", interval_words(evaluation.design),
                                       executions=exp.executions, same=same)
     context.numbers[experiment.stem] = numbers
+    if rules_words(evaluation) not in context.rules:
+        context.rules.append(rules_words(evaluation))
     tests = {DIFFERENCE: "the mean over the window's two largest n minus the mean over its two smallest",
              SLOPE: "the least-squares slope over the window's n",
              PEAK: "the n of the highest value chosen on half of the orderings, tested on the other half"}
@@ -233,6 +235,8 @@ class Context:
     claims: list[Claim]
     sections: list[str]
     numbers: dict[str, Any]
+    rules: list[str] = dataclasses.field(default_factory=list)
+    """Words a kind adds to "How a verdict is decided" for the rules of its own claims."""
 
     @property
     def config(self) -> Any:
@@ -269,7 +273,7 @@ def write_report(run: RunSummary, out: str | Path, rliable: bool = True) -> Path
         f"{run.steps:,} environment steps in all stored cells).\n\n"
         f"## Claims of the paper\n\nThe claims of the paper's §VI ({doc_link('experiments.md', out)} lists them); "
         "\"How a verdict is decided\" below gives the rule of each verdict.\n\n"
-        + claims_section(claims, evaluation.design) + "\n" + tost_section(claims) + rules_section(out, evaluation) + "\n"
+        + claims_section(claims, evaluation.design) + "\n" + tost_section(claims) + rules_section(out, evaluation) + "".join(context.rules) + "\n"
         + rules_of_claims(claims) + _why(out) + "\n".join(sections) +
         "\n## Maps\n\n" + "\n".join(f"![{p.stem}](figures/{p.name})" for p in maps) +
         "\n\nBlue squares: source goals; green squares: target goals (each labelled with its name).\n\n"
