@@ -256,6 +256,8 @@ README_QUOTES: list[tuple[str, list[float]]] = [
      [SUMMARY_20["sizes"]["L25"], SUMMARY_20["sizes"]["L50"], CONST(5), CONST(11)]),
     ("At the paper's design, 4 orderings", [CONFIG_4["knowledge"]["orderings"]]),
     ("its intervals reach below 0 (unclear)", [CONST(0)]),
+    ("Fig. 11 rests on one target in the paper", []),
+    ("<!-- verdicts: generated from docs/fig11-every-target/summary.json -->", []),
     ("<!-- verdicts: generated from docs/reproduction-20/summary.json -->", [CONST(20)]),
     ("fv2006 (c_2000 0.327 against at most 0.303) and on the new map (0.200\nagainst 0.180)",
      [mean(SUMMARY, "fig10", "generalized"), max(mean(SUMMARY, "fig10", m) for m in LIBRARIES),
@@ -296,7 +298,8 @@ def findings() -> str:
     section = flat(text[start + len("## What the reproduction finds"):text.index("\n## ", start + 1)])
     population = summary_paragraph(json.loads(POPULATION.read_text(encoding="utf-8")))
     assert population in section, "the population paragraph is not the one its data give"
-    return section.replace(population, " ").replace(flat(digest()), " ").replace(flat(digest("reproduction-20")), " ")
+    return (section.replace(population, " ").replace(flat(digest()), " ").replace(flat(digest("reproduction-20")), " ")
+            .replace(flat(digest("fig11-every-target")), " "))
 
 
 def digest(folder: str = "reproduction") -> str:
@@ -306,7 +309,7 @@ def digest(folder: str = "reproduction") -> str:
     return text[start:text.index("<!-- end of verdicts -->", start)].split("\n", 1)[1]
 
 
-@pytest.mark.parametrize("folder", ["reproduction", "reproduction-20"])
+@pytest.mark.parametrize("folder", ["reproduction", "reproduction-20", "fig11-every-target"])
 def test_the_readmes_verdicts_are_those_of_the_committed_summary(folder):
     summary = json.loads((ROOT / "docs" / folder / "summary.json").read_text(encoding="utf-8"))
     assert digest(folder) == verdicts_digest(read_claims(summary))
@@ -394,3 +397,16 @@ def test_the_readmes_list_of_what_differs_at_20_orderings_is_what_the_summaries_
     # nothing else differs: the README lists every difference ("except for two rows": the flat and sizes rows)
     differing = {k for k in v4 if v4[k] != v20.get(k)}
     assert differing == listed | {(flat_claim, r) for r in READINGS} | {(SIZES, r) for r in READINGS}
+
+
+def test_the_readmes_sentence_on_fig_11_over_every_target_is_what_its_summary_gives():
+    # "On fv2006 the generalized policy's curve rises with n and every library's falls, on every
+    # target" (c_K at n = 20 against n = 1, per target); "every method rises" does not hold there
+    data = json.loads((ROOT / "docs" / "fig11-every-target" / "summary.json").read_text(encoding="utf-8"))
+    curves = data["every-fv2006"]
+    assert curves["generalized"]["n"][0] == 1 and curves["generalized"]["n"][-1] == 20
+    assert all(c[-1] > c[0] for c in curves["generalized"]["per_target"].values())
+    assert all(c[-1] < c[0] for m in ("L25", "L50", "L100") for c in curves[m]["per_target"].values())
+    rises = next(c for c in read_claims(data) if c.text == "Experiment every-fv2006: every method rises with n to a maximum"
+                 and c.reading == GAIN)
+    assert rises.verdict == "does not hold"
