@@ -25,6 +25,7 @@ from absprob.experiments.claims.claims_table import verdicts_digest
 from absprob.experiments.stats.factorial import factorial_effects
 from absprob.experiments.studies.factorial_study import STUDY_RESAMPLING, design_runs, flip_sets, pooled_placements
 from absprob.experiments.studies.population_report import summary_paragraph
+from absprob.experiments.studies.sensitivity import PLACEMENT_FIG11_N
 
 ROOT = Path(__file__).resolve().parents[2]
 WHY = ROOT / "docs" / "reproduction" / "why.md"
@@ -209,8 +210,6 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("(1000 instead of 200) and\n  its ε (0.01)", [CONST(1000), CONST(200), CONST(0.01)]),
     ("Each moves c_2000 by at most 0.002",
      [max(moved(n) for n in ("knowledge.ties=reverse", "knowledge.own_iterations=1000", "knowledge.epsilon=0.01"))]),
-    ("moves c_2000 by at most 0.0004", [moved("knowledge.step=line-search")]),
-    ("after 200 iterations", [CONST(200)]),
     ("lowers the libraries' c_2000 on Fig. 10 by 0.032, 0.027, 0.016 and 0.010 (L0, L25, L50,\n  L100)",
      [mean(BASE, "fig10", m) - mean(UNDISC, "fig10", m) for m in LIBRARIES]),
     ("and on Fig. 12 by 0.022, 0.015, 0.008 and 0.004", [mean(BASE, "fig12", m) - mean(UNDISC, "fig12", m) for m in LIBRARIES]),
@@ -236,6 +235,9 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ('"generalized best for every n" holds in 13 of\n  30 (16 unclear, 1 does not hold)',
      [*counts(FIG11["generalized best"])[:2], counts(FIG11["generalized best"])[3], counts(FIG11["generalized best"])[2]]),
     ("(27 do not hold, 3 unclear)", [counts(FIG11["rises"])[2], counts(FIG11["rises"])[3]]),
+    ("The placement runs measure Fig. 11 at n = 1, 2, 3, 5, 8, 12, 16\n  and 20 only, and those 27 come from",
+     [*PLACEMENT_FIG11_N, counts(FIG11["rises"])[2]]),
+    ("at most 0.0004. Stopping the paper's rule after 200 iterations", [moved("knowledge.step=line-search"), CONST(200)]),
 ]
 
 SUMMARY_20 = json.loads((ROOT / "docs" / "reproduction-20" / "summary.json").read_text(encoding="utf-8"))
@@ -410,3 +412,12 @@ def test_the_readmes_sentence_on_fig_11_over_every_target_is_what_its_summary_gi
     rises = next(c for c in read_claims(data) if c.text == "Experiment every-fv2006: every method rises with n to a maximum"
                  and c.reading == GAIN)
     assert rises.verdict == "does not hold"
+
+
+def test_every_placement_run_whose_rise_does_not_hold_peaked_at_the_first_n():
+    """why.md: the 27 "do not hold" of "rises with n" in the placement runs come from the earlier
+    rule (a first half peaking at the first n), not from a test."""
+    refuted = [c for run in PLACEMENTS for c in read_claims(run)
+               if c.text == FIG11["rises"] and c.reading == GAIN and c.verdict == "does not hold"]
+    assert len(refuted) == 27
+    assert all(any("the first half peaks at the first n" in d for d in c.details) for c in refuted)
