@@ -23,6 +23,7 @@ from absprob.learning import LearningConfig, compile_policies, kernels, run_lear
 from absprob.learning import reference as ref
 from absprob.learning.packs import Buffers, Parameters
 from absprob.learning.rng import Xoshiro, categorical, next_double, seed_states, uniform_index
+from absprob.learning.stop import stop_flag
 from absprob.planning.absprob_pi import absprob_pi, absprob_pi_multiple
 from absprob.tasks.compiled import Task, compile_task
 
@@ -100,7 +101,7 @@ def main() -> None:
         def go():
             numba.set_num_threads(threads)
             out = Buffers.allocate(N, env, pols.m, config)
-            kernels.run_executions(env, pols, parameters, seed_states(1, N), out)
+            kernels.run_executions(env, pols, parameters, seed_states(1, N), out, stop_flag())
             return int(out.steps.sum())
 
         return go

@@ -9,11 +9,12 @@ The kernels take named packs (named tuples): ``task``
 (:class:`~absprob.learning.compiled_policies.TaskArrays`), ``policies``
 (:class:`~absprob.learning.compiled_policies.CompiledPolicies`), ``parameters``
 (:class:`~absprob.learning.packs.Parameters`) and ``out``
-(:class:`~absprob.learning.packs.Buffers`). The string switches of
-:class:`~absprob.learning.config.LearningConfig` reach them as int codes in ``parameters``,
-their index in ``config.TIES`` / ``config.REUSE_SCORES`` / ``config.SELECTORS`` (named by the
-constants below); each is tested once per greedy move or once per episode, never inside a loop
-over moves.
+(:class:`~absprob.learning.packs.Buffers`); PRQ-learning also takes ``stop``, the flag of
+:mod:`~absprob.learning.stop` it reads before each episode so that Ctrl-C ends a run at once.
+The string switches of :class:`~absprob.learning.config.LearningConfig` reach them as int
+codes in ``parameters``, their index in ``config.TIES`` / ``config.REUSE_SCORES`` /
+``config.SELECTORS`` (named by the constants below); each is tested once per greedy move or
+once per episode, never inside a loop over moves.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from numba import njit, prange
 
 from .config import THOMPSON_NOISE_SD, THOMPSON_PRIOR_MEAN, THOMPSON_PRIOR_SD, UCB_C
 from .rng import categorical, next_double, normal, uniform_index
+from .stop import stopped
 
 RANDOM_TIES, FIRST_TIE = 0, 1
 """``tie_rule`` codes: LearningConfig.ties "random", "first"."""
@@ -195,9 +197,10 @@ def thompson_choice(W, U, rng):
 
 
 @njit(cache=True)
-def prq_learning(task, policies, parameters, rng, out, i):
+def prq_learning(task, policies, parameters, rng, out, i, stop):
     """PRQ-learning (Fig. 7), execution i: row i of every buffer of ``out``; policies 0..m-1
-    of ``policies`` plus π_l = m."""
+    of ``policies`` plus π_l = m. Returns before the next episode once ``stop`` (the flag of
+    :mod:`~absprob.learning.stop`) is raised, leaving the rest of row i as it is."""
     Q, counts, W, U = out.Q[i], out.counts[i], out.W[i], out.U[i]
     m = policies.cumulative.shape[0]
     probabilities = np.empty(m + 1)
@@ -205,6 +208,8 @@ def prq_learning(task, policies, parameters, rng, out, i):
     selector = parameters.selector
     tau = parameters.tau0
     for j in range(parameters.episodes):
+        if stopped(stop):  # Ctrl-C
+            return
         if selector == SOFTMAX:
             softmax_cumulative(tau, W, probabilities, cumulative)
             k = categorical(rng, cumulative, 0, m + 1)
@@ -223,10 +228,12 @@ def prq_learning(task, policies, parameters, rng, out, i):
             out.P_trace[i, j, :] = probabilities
 
 
-@njit(cache=True, parallel=True)
-def run_executions(task, policies, parameters, rng_states, out):
-    """PRQ-learning for every execution i (row i of every buffer of ``out``), in parallel."""
+@njit(cache=True, parallel=True, nogil=True)
+def run_executions(task, policies, parameters, rng_states, out, stop):
+    """PRQ-learning for every execution i (row i of every buffer of ``out``), in parallel, until
+    done or ``stop`` is raised. Without the GIL, so that the caller's main thread can take
+    Ctrl-C while a worker thread runs it (:func:`~absprob.learning.stop.run_interruptibly`)."""
     for i in prange(rng_states.shape[0]):
         # i as int64: the parallel body's index is unsigned, and a second type of i would
         # compile prq_learning a second time (3 s)
-        prq_learning(task, policies, parameters, rng_states[i], out, np.int64(i))
+        prq_learning(task, policies, parameters, rng_states[i], out, np.int64(i), stop)

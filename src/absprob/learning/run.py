@@ -17,6 +17,7 @@ from .config import LearningConfig
 from .kernels import run_executions
 from .packs import Buffers, Parameters
 from .rng import seed_states
+from .stop import run_interruptibly
 
 RECORDABLE = ("W", "probabilities")
 
@@ -89,7 +90,9 @@ def run_learning(
     """PRQ-learning with ``policies`` (π-guidance for reuse), or Q-learning without transfer
     when ``policies`` is None or empty (``policies`` may be given compiled on the task, by
     :func:`~absprob.learning.compiled_policies.compile_policies`). Execution i uses the i-th
-    child of ``SeedSequence(seed)``, so results depend only on the seed, never on ``threads``."""
+    child of ``SeedSequence(seed)``, so results depend only on the seed, never on ``threads``.
+    Ctrl-C stops every execution at its next episode and raises KeyboardInterrupt here
+    (:mod:`~absprob.learning.stop`)."""
     config = LearningConfig() if config is None else config
     _check_int("executions", executions, 1)
     _check_int("seed", seed, 0)
@@ -112,13 +115,9 @@ def run_learning(
         pols = compile_policies(list(policies or []), task)
     record_W, record_P = "W" in record, "probabilities" in record
     out = Buffers.allocate(executions, env, pols.m, config, record_W, record_P)
-    before = numba.get_num_threads()
-    if threads is not None:
-        numba.set_num_threads(threads)
-    try:
-        run_executions(env, pols, Parameters.of(config, record_W, record_P), seed_states(seed, executions), out)
-    finally:
-        numba.set_num_threads(before)
+    parameters, states = Parameters.of(config, record_W, record_P), seed_states(seed, executions)
+    run_interruptibly(lambda stop: run_executions(env, pols, parameters, states, out, stop),
+                      numba.get_num_threads() if threads is None else threads)
     return LearningResult(
         task_name=task.name, config=config, seed=seed, gains=out.gains, steps=out.steps, reached=out.reached,
         chosen=out.chosen, Q=out.Q, W=out.W, U=out.U, avail=task.avail & ~task.terminal[:, None],
