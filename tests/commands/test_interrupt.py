@@ -34,3 +34,40 @@ def test_another_system_error_is_not_taken_for_ctrl_c(monkeypatch):
     monkeypatch.setattr(map_command, "run_check", broken)
     with pytest.raises(SystemError, match="a bug"):
         main(["map", "check", "fv2006"])
+
+
+def test_ctrl_c_stops_a_long_learn_at_its_next_episode():
+    """SIGINT to ``absprob learn`` on a run of billions of steps (2,000,000 random walks to the
+    goal, minutes of work): every execution stops at its next episode, so the command ends soon
+    after with its one line and status 130. The kernels are made ready first, and the signal is
+    sent two seconds after the command starts: by then it is inside the compiled loop."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    import absprob
+
+    script = (
+        "import sys\n"
+        "from absprob.cli import main\n"
+        "from absprob.learning import LearningConfig, run_learning\n"
+        "from absprob.tasks.compiled import Task, compile_task\n"
+        "run_learning(compile_task(Task('fv2006', 'S1')), None, LearningConfig(episodes=1))  # compiled or loaded\n"
+        "print('ready', flush=True)\n"
+        "sys.exit(main(['learn', '--goal', 'S1', '--executions', '1', '--threads', '1', '--episodes', '2000000',\n"
+        "               '--epsilon', '1', '--horizon', '1000000', '--allow-long']))\n")
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env={"PYTHONPATH": str(Path(absprob.__file__).resolve().parents[1]), "PATH": ""})
+    try:
+        assert child.stdout is not None and child.stdout.readline() == "ready\n"
+        time.sleep(2.0)
+        child.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        out, err = child.communicate(timeout=60)
+    finally:
+        child.kill()
+    assert time.monotonic() - sent < 30
+    assert child.returncode == 130, err[-2000:]
+    assert err == "absprob learn: interrupted\n" and out == ""
