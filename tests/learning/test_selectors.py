@@ -11,7 +11,6 @@ from absprob.learning import reference as ref
 from absprob.learning.compiled_policies import CompiledPolicies, TaskArrays
 from absprob.learning.packs import Buffers, Parameters
 from absprob.learning.rng import Xoshiro, normal, seed_states
-from absprob.learning.stop import stop_flag
 from absprob.tasks.compiled import Task, compile_task
 
 from .test_kernels import assert_kernel_equals_reference, random_policies
@@ -56,8 +55,7 @@ BANDIT = LearningConfig(episodes=600, horizon=3, epsilon=1.0, mu=0.0, psi0=1.0, 
 def kernel_run(env: TaskArrays, pols: CompiledPolicies, config: LearningConfig, state: np.ndarray):
     """kernels.prq_learning on hand-built arrays: (chosen, gains, W trace, probabilities, Q)."""
     out = Buffers.allocate(1, env, pols.m, config, record_W=True, record_P=True)
-    kernels.prq_learning(env, pols, Parameters.of(config, record_W=True, record_P=True), state.copy(), out, 0,
-                         stop_flag())
+    kernels.prq_learning(env, pols, Parameters.of(config, record_W=True, record_P=True), state.copy(), out, 0)
     return out.chosen[0], out.gains[0], out.W_trace[0], out.P_trace[0], out.Q[0]
 
 

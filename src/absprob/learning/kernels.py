@@ -9,8 +9,9 @@ The kernels take named packs (named tuples): ``task``
 (:class:`~absprob.learning.compiled_policies.TaskArrays`), ``policies``
 (:class:`~absprob.learning.compiled_policies.CompiledPolicies`), ``parameters``
 (:class:`~absprob.learning.packs.Parameters`) and ``out``
-(:class:`~absprob.learning.packs.Buffers`); PRQ-learning also takes ``stop``, the flag of
-:mod:`~absprob.learning.stop` it reads before each episode so that Ctrl-C ends a run at once.
+(:class:`~absprob.learning.packs.Buffers`); :func:`run_executions` also takes ``stop``, the
+flag of :mod:`~absprob.learning.stop` it reads between blocks of episodes, so that Ctrl-C ends
+a run at once.
 The string switches of :class:`~absprob.learning.config.LearningConfig` reach them as int
 codes in ``parameters``, their index in ``config.TIES`` / ``config.REUSE_SCORES`` /
 ``config.SELECTORS`` (named by the constants below); each is tested once per greedy move or
@@ -197,19 +198,22 @@ def thompson_choice(W, U, rng):
 
 
 @njit(cache=True)
-def prq_learning(task, policies, parameters, rng, out, i, stop):
+def prq_learning(task, policies, parameters, rng, out, i):
     """PRQ-learning (Fig. 7), execution i: row i of every buffer of ``out``; policies 0..m-1
-    of ``policies`` plus π_l = m. Returns before the next episode once ``stop`` (the flag of
-    :mod:`~absprob.learning.stop`) is raised, leaving the rest of row i as it is."""
+    of ``policies`` plus π_l = m."""
+    prq_episodes(task, policies, parameters, rng, out, i, 0, parameters.episodes, parameters.tau0)
+
+
+@njit(cache=True)
+def prq_episodes(task, policies, parameters, rng, out, i, first, last, tau):
+    """Episodes first..last-1 of :func:`prq_learning`, τ being ``tau`` at episode ``first``;
+    returns τ after them. W, U, Q and ``rng`` carry the rest from one block to the next."""
     Q, counts, W, U = out.Q[i], out.counts[i], out.W[i], out.U[i]
     m = policies.cumulative.shape[0]
     probabilities = np.empty(m + 1)
     cumulative = np.empty(m + 1)
     selector = parameters.selector
-    tau = parameters.tau0
-    for j in range(parameters.episodes):
-        if stopped(stop):  # Ctrl-C
-            return
+    for j in range(first, last):
         if selector == SOFTMAX:
             softmax_cumulative(tau, W, probabilities, cumulative)
             k = categorical(rng, cumulative, 0, m + 1)
@@ -226,14 +230,32 @@ def prq_learning(task, policies, parameters, rng, out, i, stop):
             out.W_trace[i, j, :] = W
         if parameters.record_P:
             out.P_trace[i, j, :] = probabilities
+    return tau
+
+
+STOP_STEPS = 1 << 22
+"""The most steps between two reads of the stop flag, unless one episode (H steps) is longer."""
+STOP_EPISODES = 1024
+"""The most episodes between two reads: each block of episodes is a call of prq_episodes, whose
+cost (its views and scratch arrays) a block of this size makes negligible. A read per episode,
+in the episode loop, slowed the loop by its code, not by the read."""
 
 
 @njit(cache=True, parallel=True, nogil=True)
 def run_executions(task, policies, parameters, rng_states, out, stop):
-    """PRQ-learning for every execution i (row i of every buffer of ``out``), in parallel, until
-    done or ``stop`` is raised. Without the GIL, so that the caller's main thread can take
-    Ctrl-C while a worker thread runs it (:func:`~absprob.learning.stop.run_interruptibly`)."""
+    """PRQ-learning for every execution i (row i of every buffer of ``out``), in parallel, in
+    blocks of episodes (:data:`STOP_STEPS`, :data:`STOP_EPISODES`) until done or ``stop`` (the
+    flag of :mod:`~absprob.learning.stop`) is raised. Without the GIL, so that the caller's main
+    thread can take Ctrl-C while a worker thread runs it
+    (:func:`~absprob.learning.stop.run_interruptibly`)."""
+    K = parameters.episodes
+    block = max(1, min(STOP_EPISODES, STOP_STEPS // parameters.horizon))
     for i in prange(rng_states.shape[0]):
         # i as int64: the parallel body's index is unsigned, and a second type of i would
-        # compile prq_learning a second time (3 s)
-        prq_learning(task, policies, parameters, rng_states[i], out, np.int64(i), stop)
+        # compile prq_episodes a second time (3 s)
+        row = np.int64(i)
+        tau = parameters.tau0
+        for first in range(0, K, block):
+            if stopped(stop):  # Ctrl-C: the rest of row i is left as it is
+                break
+            tau = prq_episodes(task, policies, parameters, rng_states[row], out, row, first, min(first + block, K), tau)
