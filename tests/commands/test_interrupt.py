@@ -36,10 +36,10 @@ def test_another_system_error_is_not_taken_for_ctrl_c(monkeypatch):
         main(["map", "check", "fv2006"])
 
 
-def test_ctrl_c_stops_a_long_learn_at_its_next_episode():
+def test_ctrl_c_stops_a_long_learn_within_a_block_of_episodes():
     """SIGINT to ``absprob learn`` on a run of billions of steps (2,000,000 random walks to the
-    goal, minutes of work): every execution stops at its next episode, so the command ends soon
-    after with its one line and status 130. The kernels are made ready first, and the signal is
+    goal, minutes of work): every execution stops within a block of episodes (4 of these walks
+    with H = 10^6), so the command ends soon after with its one line and status 130. The kernels are made ready first, and the signal is
     sent two seconds after the command starts: by then it is inside the compiled loop."""
     import signal
     import subprocess

@@ -1,5 +1,5 @@
 """Ctrl-C during learning (learning/stop.py): the kernel's thread count, its errors, and a
-run_learning interrupted at its next episode whose next call is unchanged."""
+run_learning interrupted within a block of episodes, whose next call is unchanged."""
 
 import numba
 import pytest

@@ -91,7 +91,7 @@ def run_learning(
     when ``policies`` is None or empty (``policies`` may be given compiled on the task, by
     :func:`~absprob.learning.compiled_policies.compile_policies`). Execution i uses the i-th
     child of ``SeedSequence(seed)``, so results depend only on the seed, never on ``threads``.
-    Ctrl-C stops every execution at its next episode and raises KeyboardInterrupt here
+    Ctrl-C stops every execution within a block of episodes and raises KeyboardInterrupt here
     (:mod:`~absprob.learning.stop`)."""
     config = LearningConfig() if config is None else config
     _check_int("executions", executions, 1)

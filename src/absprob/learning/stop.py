@@ -1,12 +1,13 @@
-"""Ctrl-C during learning: the kernels stop at the next episode of every execution.
+"""Ctrl-C during learning: the kernels stop within a block of episodes of every execution.
 
 CPython runs a signal handler only in the main thread, between bytecodes, and a compiled
 ``prange`` cannot ask it (``PyErr_CheckSignals`` wants the GIL, which the parallel threads do
 not hold). So :func:`run_interruptibly` runs the kernel, compiled ``nogil``, on a worker thread
 while the main thread waits in Python, where the handler's KeyboardInterrupt arrives at once.
-The main thread then raises a stop flag, which every execution reads before each episode
-(:func:`stopped`), waits for the kernel to return and raises the KeyboardInterrupt again: the
-buffers the kernel was filling are dropped with the call.
+The main thread then raises a stop flag, which every execution reads between blocks of episodes
+(:func:`stopped`; the blocks: ``kernels.STOP_STEPS``, ``kernels.STOP_EPISODES``), waits for the
+kernel to return and raises the KeyboardInterrupt again: the buffers the kernel was filling are
+dropped with the call.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ def _load_relaxed(typingctx, flag):
 
 @njit(cache=True, inline="always")
 def stopped(flag):
-    """Whether the flag of :func:`stop_flag` was raised; cheap enough to ask once per episode."""
+    """Whether the flag of :func:`stop_flag` was raised."""
     return _load_relaxed(flag) != 0
 
 
