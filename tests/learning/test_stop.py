@@ -1,5 +1,8 @@
-"""Ctrl-C during learning (learning/stop.py): the kernel's thread count, its errors, and a
-run_learning interrupted within a block of episodes, whose next call is unchanged."""
+"""Ctrl-C during learning (learning/stop.py): the kernel's thread count, its errors, a forked
+child's own thread, and a run_learning interrupted within a block of episodes, whose next call
+is unchanged."""
+
+import os
 
 import numba
 import pytest
@@ -51,3 +54,31 @@ def test_ctrl_c_stops_run_learning_and_the_next_call_is_unchanged():
                           env={"PYTHONPATH": str(Path(absprob.__file__).resolve().parents[1]), "PATH": ""})
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip() == "interrupted True"
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork on this system")
+def test_a_forked_child_learns_on_a_thread_of_its_own():
+    """A child forked after a run has no copy of the parent's kernel thread: it starts its own
+    and gives the parent's numbers (numba's workqueue threading layer, which allows the fork)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import absprob
+
+    script = (
+        "import os\n"
+        "from absprob.learning import LearningConfig, run_learning\n"
+        "from absprob.tasks.compiled import Task, compile_task\n"
+        "task = compile_task(Task('fv2006', 'S1'))\n"
+        "short = lambda: run_learning(task, None, LearningConfig(episodes=50), 2, seed=3, threads=1).gains\n"
+        "before = short()\n"
+        "pid = os.fork()\n"
+        "if pid == 0:\n"
+        "    os._exit(0 if (short() == before).all() else 3)\n"
+        "print('child', os.waitpid(pid, 0)[1])\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                          env={"PYTHONPATH": str(Path(absprob.__file__).resolve().parents[1]), "PATH": "",
+                               "NUMBA_THREADING_LAYER": "workqueue"})
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "child 0"

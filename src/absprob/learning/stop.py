@@ -62,7 +62,8 @@ def _forget_the_parents_thread() -> None:
     _KERNEL_THREAD = _kernel_thread()  # a forked child has no copy of the parent's thread
 
 
-os.register_at_fork(after_in_child=_forget_the_parents_thread)
+if hasattr(os, "register_at_fork"):  # POSIX: Windows has no fork
+    os.register_at_fork(after_in_child=_forget_the_parents_thread)
 
 
 def _call(kernel: Callable[[np.ndarray], object], flag: np.ndarray, threads: int) -> None:
