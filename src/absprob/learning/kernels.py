@@ -11,10 +11,9 @@ The kernels take named packs (named tuples): ``task``
 (:class:`~absprob.learning.packs.Parameters`) and ``out``
 (:class:`~absprob.learning.packs.Buffers`); :func:`run_executions` also takes ``stop``, the
 flag of :mod:`~absprob.learning.stop` it reads between blocks of episodes, so that Ctrl-C ends
-a run at once.
-The string switches of :class:`~absprob.learning.config.LearningConfig` reach them as int
-codes in ``parameters``, their index in ``config.TIES`` / ``config.REUSE_SCORES`` /
-``config.SELECTORS`` (named by the constants below); each is tested once per greedy move or
+a run at once. The string switches of :class:`~absprob.learning.config.LearningConfig` reach
+them as int codes in ``parameters``, their index in ``config.TIES`` / ``config.REUSE_SCORES``
+/ ``config.SELECTORS`` (named by the constants below); each is tested once per greedy move or
 once per episode, never inside a loop over moves.
 """
 
@@ -207,7 +206,7 @@ def prq_learning(task, policies, parameters, rng, out, i):
 @njit(cache=True)
 def prq_episodes(task, policies, parameters, rng, out, i, first, last, tau):
     """Episodes first..last-1 of :func:`prq_learning`, τ being ``tau`` at episode ``first``;
-    returns τ after them. W, U, Q and ``rng`` carry the rest from one block to the next."""
+    returns τ after them. The rows of ``out`` and ``rng`` carry the rest from one block to the next."""
     Q, counts, W, U = out.Q[i], out.counts[i], out.W[i], out.U[i]
     m = policies.cumulative.shape[0]
     probabilities = np.empty(m + 1)
@@ -237,8 +236,8 @@ STOP_STEPS = 1 << 22
 """The most steps between two reads of the stop flag, unless one episode (H steps) is longer."""
 STOP_EPISODES = 1024
 """The most episodes between two reads: each block of episodes is a call of prq_episodes, whose
-cost (its views and scratch arrays) a block of this size makes negligible. A read per episode,
-in the episode loop, slowed the loop by its code, not by the read."""
+cost (its views and scratch arrays) a block of this size makes negligible. The flag is not read
+in the episode loop itself: that slows the loop, by the code around the read, not the read."""
 
 
 @njit(cache=True, parallel=True, nogil=True)
