@@ -9,11 +9,12 @@ The kernels take named packs (named tuples): ``task``
 (:class:`~absprob.learning.compiled_policies.TaskArrays`), ``policies``
 (:class:`~absprob.learning.compiled_policies.CompiledPolicies`), ``parameters``
 (:class:`~absprob.learning.packs.Parameters`) and ``out``
-(:class:`~absprob.learning.packs.Buffers`). The string switches of
-:class:`~absprob.learning.config.LearningConfig` reach them as int codes in ``parameters``,
-their index in ``config.TIES`` / ``config.REUSE_SCORES`` / ``config.SELECTORS`` (named by the
-constants below); each is tested once per greedy move or once per episode, never inside a loop
-over moves.
+(:class:`~absprob.learning.packs.Buffers`); :func:`run_executions` also takes ``stop``, the
+flag of :mod:`~absprob.learning.stop` it reads between blocks of episodes, so that Ctrl-C ends
+a run at once. The string switches of :class:`~absprob.learning.config.LearningConfig` reach
+them as int codes in ``parameters``, their index in ``config.TIES`` / ``config.REUSE_SCORES``
+/ ``config.SELECTORS`` (named by the constants below); each is tested once per greedy move or
+once per episode, never inside a loop over moves.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from numba import njit, prange
 
 from .config import THOMPSON_NOISE_SD, THOMPSON_PRIOR_MEAN, THOMPSON_PRIOR_SD, UCB_C
 from .rng import categorical, next_double, normal, uniform_index
+from .stop import stopped
 
 RANDOM_TIES, FIRST_TIE = 0, 1
 """``tie_rule`` codes: LearningConfig.ties "random", "first"."""
@@ -198,13 +200,19 @@ def thompson_choice(W, U, rng):
 def prq_learning(task, policies, parameters, rng, out, i):
     """PRQ-learning (Fig. 7), execution i: row i of every buffer of ``out``; policies 0..m-1
     of ``policies`` plus π_l = m."""
+    prq_episodes(task, policies, parameters, rng, out, i, 0, parameters.episodes, parameters.tau0)
+
+
+@njit(cache=True)
+def prq_episodes(task, policies, parameters, rng, out, i, first, last, tau):
+    """Episodes first..last-1 of :func:`prq_learning`, τ being ``tau`` at episode ``first``;
+    returns τ after them. The rows of ``out`` and ``rng`` carry the rest from one block to the next."""
     Q, counts, W, U = out.Q[i], out.counts[i], out.W[i], out.U[i]
     m = policies.cumulative.shape[0]
     probabilities = np.empty(m + 1)
     cumulative = np.empty(m + 1)
     selector = parameters.selector
-    tau = parameters.tau0
-    for j in range(parameters.episodes):
+    for j in range(first, last):
         if selector == SOFTMAX:
             softmax_cumulative(tau, W, probabilities, cumulative)
             k = categorical(rng, cumulative, 0, m + 1)
@@ -221,12 +229,32 @@ def prq_learning(task, policies, parameters, rng, out, i):
             out.W_trace[i, j, :] = W
         if parameters.record_P:
             out.P_trace[i, j, :] = probabilities
+    return tau
 
 
-@njit(cache=True, parallel=True)
-def run_executions(task, policies, parameters, rng_states, out):
-    """PRQ-learning for every execution i (row i of every buffer of ``out``), in parallel."""
+STOP_STEPS = 1 << 22
+"""The most steps between two reads of the stop flag, unless one episode (H steps) is longer."""
+STOP_EPISODES = 1024
+"""The most episodes between two reads: each block of episodes is a call of prq_episodes, whose
+cost (its views and scratch arrays) a block of this size makes negligible. The flag is not read
+in the episode loop itself: that slows the loop, by the code around the read, not the read."""
+
+
+@njit(cache=True, parallel=True, nogil=True)
+def run_executions(task, policies, parameters, rng_states, out, stop):
+    """PRQ-learning for every execution i (row i of every buffer of ``out``), in parallel, in
+    blocks of episodes (:data:`STOP_STEPS`, :data:`STOP_EPISODES`) until done or ``stop`` (the
+    flag of :mod:`~absprob.learning.stop`) is raised. Without the GIL, so that the caller's main
+    thread can take Ctrl-C while a worker thread runs it
+    (:func:`~absprob.learning.stop.run_interruptibly`)."""
+    K = parameters.episodes
+    block = max(1, min(STOP_EPISODES, STOP_STEPS // parameters.horizon))
     for i in prange(rng_states.shape[0]):
         # i as int64: the parallel body's index is unsigned, and a second type of i would
-        # compile prq_learning a second time (3 s)
-        prq_learning(task, policies, parameters, rng_states[i], out, np.int64(i))
+        # compile prq_episodes a second time (3 s)
+        row = np.int64(i)
+        tau = parameters.tau0
+        for first in range(0, K, block):
+            if stopped(stop):  # Ctrl-C: the rest of row i is left as it is
+                break
+            tau = prq_episodes(task, policies, parameters, rng_states[row], out, row, first, min(first + block, K), tau)
