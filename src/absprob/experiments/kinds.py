@@ -177,6 +177,9 @@ class ExperimentKind:
     function, or ``module:function`` resolved when the report is written."""
     figures: tuple[str, ...] = ("",)
     """The suffixes of the figures its section writes, ``figures/<stem><suffix>.png``."""
+    reads_choice: bool = False
+    """Whether its report section reads the cells' choice probabilities (a cell of a method that
+    reuses policies stored without them is then computed again)."""
 
     def report_section(self) -> Callable[..., None]:
         if callable(self.section):
@@ -189,7 +192,8 @@ KINDS: dict[str, ExperimentKind] = {kind.name: kind for kind in (
     ExperimentKind("transfer", TransferConfig, _check_transfer, lambda e: (e.n,),
                    lambda e: (("targets", e.targets),),
                    lambda e, episodes: Grid(e.map, e.methods, (e.n,), e.targets, e.executions, episodes),
-                   "absprob.experiments.report.document:transfer_section", ("", "_iqm", "_profile", "_improvement")),
+                   "absprob.experiments.report.document:transfer_section", ("", "_iqm", "_profile", "_improvement"),
+                   reads_choice=True),
     ExperimentKind("source-count", SourceCountConfig, _check_source_count, lambda e: e.n_values,
                    lambda e: (("target", (e.target,)),),
                    lambda e, episodes: Grid(e.map, e.methods, e.n_values, (e.target,), e.executions, e.episodes),

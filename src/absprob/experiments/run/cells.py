@@ -162,8 +162,11 @@ def check_run(config: ReproductionConfig, what: str, allow_long: bool = False, w
         blocks = r * -(-(q + 1) // config.block) + (config.knowledge.orderings - r) * -(-q // config.block)
         cells += len(g.methods) * len(g.ns) * len(g.targets) * blocks
         longest = max(longest, g.episodes)
-    # each cell keeps two curves of its episodes; each worker learns a block of executions
-    check_memory(cells * longest * 16 + workers * config.block * longest * BYTES_PER_EPISODE,
+    # each cell keeps two curves of its episodes and its choice probabilities (float32, at most
+    # one column per source and π_l); each worker learns a block of executions and records
+    # their choice probabilities (float64)
+    options = len(config.knowledge.sources) + 1
+    check_memory(cells * longest * (16 + 4 * options) + workers * config.block * longest * (BYTES_PER_EPISODE + 8 * options),
                  f"{what} ({cells} cells of up to {longest} episodes)")
     seconds = steps * STEP_SECONDS + iterations * ITERATION_SECONDS
     check_work(seconds, f"{what} ({largest}; {iterations:.3g} planning iterations x tasks)"

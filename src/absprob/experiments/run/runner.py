@@ -105,13 +105,15 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
               domain: tuple[str, str | None] = NAVIGATION) -> tuple[Cell, CellResult]:
     """One cell: its executions of PRQ-learning (or of Q-learning without transfer).
     ``digests`` are the policies' content hashes (the cell's key has them already); each
-    execution's mean gain and success over each of ``windows`` are kept too."""
+    execution's mean gain and success over each of ``windows`` are kept too and, when it reuses
+    policies, per episode the sum over its executions of the choice probabilities (``choice``)."""
     task = compiled(map_name, cell.target, gamma, existential, domain)
     config = LearningConfig(**{**learning, "episodes": cell.episodes})
     target = (map_name, cell.target, gamma, existential, domain)
     rows = [_policy_rows(target, d, p) for p, d in zip(policies, digests or [policy_hash(p) for p in policies])]
+    # the choice probabilities are only written out by the kernel: the learning numbers stay as they are
     result = run_learning(task, assemble(rows, task) if rows else None, config, executions=cell.executions, seed=seed,
-                          threads=1)
+                          threads=1, record=("probabilities",) if rows else ())
     c = cumulative_average(result.gains, axis=1)
     mean = c.mean(axis=0)
     greedy = ground_values(task, result.greedy_move_probabilities())
@@ -119,7 +121,9 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
                             result.reached.mean(axis=1), result.steps.mean(axis=1),
                             greedy / optimal_value(map_name, cell.target, gamma, existential, domain),
                             c[:, min(EARLY, cell.episodes) - 1].copy(), np.array(windows, dtype=np.int64).reshape(-1, 2),
-                            window_means(result.gains, windows), window_means(result.reached, windows))
+                            window_means(result.gains, windows), window_means(result.reached, windows),
+                            choice=None if result.probabilities is None
+                            else result.probabilities.sum(axis=0).astype(np.float32))
 
 
 @memoize(maxsize=1024, key=lambda target, digest, policy: (target, digest))
@@ -402,7 +406,9 @@ def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool
     for cell in cells:
         key, args = cell_job_args(config, knowledge, cell)
         keys[cell] = key
-        stored = store.load_cell(cell, key, config.evaluation.windows_for(cell.episodes))
+        options = len(key["policies"]) + 1 if key["policies"] else None
+        stored = store.load_cell(cell, key, config.evaluation.windows_for(cell.episodes), options,
+                                 options is not None and config.experiment_named(cell.experiment).kind.reads_choice)
         if stored is None:
             pending.append(args)
         else:

@@ -49,6 +49,10 @@ READING_ARRAYS = ("episode_steps", "greedy_ratio", "early")
 WINDOW_ARRAYS = ("windows", "window_gain", "window_success")
 """Per execution, the mean gain and success over each window of [evaluation] windows (absent
 from cells stored before they were kept: such a cell is computed again)."""
+CHOICE_ARRAY = "choice"
+"""Per episode, the sum over the block's executions of PRQ-learning's choice probabilities over
+the m reused policies and π_l (index m): episodes x (m+1), float32. Kept by the cells of a
+method that reuses policies; absent from the others and from cells stored before it was kept."""
 RUN_FILES = ("run.json", "config.toml", "REPORT.md", "summary.json", "figures/fig8_map.png", "figures/fig9_map.png",
              *(f"figures/{stem(name)}{suffix}.png" for name, (_, kind, _) in PAPER.items() for suffix in KINDS[kind].figures))
 """The files of fixed names a run writes in its folder (this store, the runner, the report)."""
@@ -94,6 +98,9 @@ class CellResult:
     window_gain: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
     """executions x windows."""
     window_success: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
+    choice: np.ndarray | None = None
+    """episodes x (m+1), float32: per episode, the sum over the executions of the probabilities
+    of choosing each of the m reused policies and π_l (index m); None without reuse."""
 
     @property
     def count(self) -> int:
@@ -103,7 +110,7 @@ class CellResult:
         out = {"mean": self.mean, "m2": self.m2, "final": self.final, "steps": np.array([self.steps], dtype=np.int64),
                "success": self.success, "windows": self.windows, "window_gain": self.window_gain,
                "window_success": self.window_success}
-        for name in READING_ARRAYS:
+        for name in (*READING_ARRAYS, CHOICE_ARRAY):
             if getattr(self, name) is not None:
                 out[name] = getattr(self, name)
         return out
@@ -223,10 +230,14 @@ class Store:
         digest = sha256(key) if digest is None else digest
         return files.inside(self.records, self.records / "cells" / stem(cell.experiment) / f"{name}-{digest[:16]}.npz")
 
-    def load_cell(self, cell: Cell, key: dict[str, Any], windows: tuple[tuple[int, int], ...] = ()) -> CellResult | None:
+    def load_cell(self, cell: Cell, key: dict[str, Any], windows: tuple[tuple[int, int], ...] = (),
+                  options: int | None = None, need_choice: bool = False) -> CellResult | None:
         """The stored result of the cell under this key, or None when missing, corrupt, of an
         older format (without the success rates or the per-window means) or kept for other
-        ``windows``: such a cell is computed again (with a warning naming why)."""
+        ``windows``: such a cell is computed again (with a warning naming why). ``options``:
+        m+1 of a cell that reuses m policies, the columns its ``choice`` must have when it
+        keeps one (None: not checked against m); with ``need_choice`` (the report reads it) a
+        cell stored without ``choice`` is computed again too, otherwise it is read without."""
         digest = sha256(key)  # once: the file's name and its header's check
         path = self.cell_path(cell, key, digest)
         if not os.path.lexists(path):
@@ -236,7 +247,7 @@ class Store:
                                str(path))
         try:
             data = files.read_bytes(path, ResultsError, "the stored cell", files.MAX_CELL_BYTES)
-            arrays = read_arrays(data, CELL_ARRAYS, optional=READING_ARRAYS + WINDOW_ARRAYS)
+            arrays = read_arrays(data, CELL_ARRAYS, optional=READING_ARRAYS + WINDOW_ARRAYS + (CHOICE_ARRAY,))
             if any(name not in arrays for name in WINDOW_ARRAYS):
                 self._warn(path, "it was stored without the per-window means of [evaluation] windows (an older format)")
                 return None
@@ -265,11 +276,20 @@ class Store:
         if len(wanted) and any(arrays[n].shape != (cell.executions, len(wanted)) for n in ("window_gain", "window_success")):
             self._warn(path, "its per-window means have the wrong shapes")
             return None
+        choice = arrays.get(CHOICE_ARRAY)
+        if choice is not None and (choice.ndim != 2 or choice.shape[0] != cell.episodes
+                                   or (options is not None and choice.shape[1] != options)):
+            self._warn(path, f"its choice probabilities have the shape {choice.shape}, not "
+                             f"({cell.episodes}, {options if options is not None else 'm+1'})")
+            return None
+        if choice is None and need_choice:
+            self._warn(path, "it was stored without the choice probabilities of PRQ-learning (an older format)")
+            return None
         self.reads += 1
         return CellResult(arrays["mean"], arrays["m2"], arrays["final"], int(arrays["steps"][0]), arrays["success"],
                           episode_steps=arrays.get("episode_steps"), greedy_ratio=arrays.get("greedy_ratio"),
                           early=arrays.get("early"), windows=arrays["windows"], window_gain=arrays["window_gain"],
-                          window_success=arrays["window_success"])
+                          window_success=arrays["window_success"], choice=choice)
 
     def save_cell(self, cell: Cell, key: dict[str, Any], result: CellResult) -> Path:
         arrays = result.arrays()
