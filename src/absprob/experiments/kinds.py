@@ -192,7 +192,7 @@ KINDS: dict[str, ExperimentKind] = {kind.name: kind for kind in (
     ExperimentKind("transfer", TransferConfig, _check_transfer, lambda e: (e.n,),
                    lambda e: (("targets", e.targets),),
                    lambda e, episodes: Grid(e.map, e.methods, (e.n,), e.targets, e.executions, episodes),
-                   "absprob.experiments.report.document:transfer_section", ("", "_iqm", "_profile", "_improvement"),
+                   "absprob.experiments.report.document:transfer_section", ("", "_iqm", "_profile", "_improvement", "_choice"),
                    reads_choice=True),
     ExperimentKind("source-count", SourceCountConfig, _check_source_count, lambda e: e.n_values,
                    lambda e: (("target", (e.target,)),),

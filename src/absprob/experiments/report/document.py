@@ -35,6 +35,7 @@ from ..kinds import KINDS, Experiment
 from ..methods import paper_only
 from ..claims.measures import FINAL, Measures
 from .rliable_section import rliable_section
+from .choice_section import choice_section
 from ..run.runner import RunSummary
 from ..stats.significance import Summary, combine
 from ..claims.source_claims import Sources, source_count_claims
@@ -137,6 +138,11 @@ def transfer_section(context: Context, experiment: Experiment) -> None:
         "labelled fixed effects, the stratified bootstrap of the executions within each target:\n\n"
         "| method | c_K | 95% CI | fixed effects | success | 95% CI | fixed effects |\n"
         f"| --- | --- | --- | --- | --- | --- | --- |\n{table}\n\n" + reading_text)
+    choice_text, choice_numbers = choice_section(context.run, exp_id, exp, title, stem, figures)
+    if choice_text:
+        context.sections.append(choice_text)
+    if choice_numbers:
+        numbers[f"{stem}_choice"] = choice_numbers
     if context.rliable:
         rliable_text, numbers[f"{stem}_rliable"] = rliable_section(
             paper_only(exp), exp_id, title, measures, evaluation, figures, config.learning.gamma,

@@ -224,3 +224,43 @@ def sensitivity_figure(path: Path, panels: Mapping[str, Mapping[str, Mapping[str
     files.save_figure(fig, path)
     plt.close(fig)
     return path
+
+
+def choice_figure(path: Path, curves: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray, float]], title: str,
+                  last: int, executions: int, targets: int, orderings: int) -> Path:
+    """Which policy PRQ-learning chooses, one panel per method: per episode the probability of
+    choosing π_l, the cell's most chosen member and its other members, pooled over the cells
+    (targets, orderings) and their executions, beside the uniform level 1/(m+1);
+    ``curves[method] = (π_l, most chosen, others, uniform)``."""
+    methods = list(curves)
+    columns = min(3, len(methods))
+    rows = -(-len(methods) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(3.4 * columns + 0.6, 3.2 * rows + 0.9), dpi=110, sharey=True,
+                             squeeze=False)
+    for ax, method in zip(axes.flat, methods):
+        own, top, others, uniform = curves[method]
+        k = np.arange(1, len(own) + 1)
+        ax.plot(k, own, color="black", lw=1.4, label="π_l (Q-learning's own)")
+        ax.plot(k, top, color="tab:red", lw=1.4, ls="--", label=f"most chosen member (last {last} episodes)")
+        ax.plot(k, others, color="tab:blue", lw=1.0, ls=":", label="the other members")
+        ax.axhline(uniform, color="grey", lw=0.8, ls="-.", label="uniform 1/(m+1)")
+        log_episode_axis(ax, len(own))
+        ax.set_ylim(0.0, 1.0)
+        ax.set_title(label(method), fontsize=9)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(methods):]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("probability of choosing")
+    axes.flat[0].legend(loc="upper right", fontsize=6.5)
+    fig.suptitle(title, fontsize=10)
+    _caption(fig, f"Per episode k, PRQ-learning's probability of choosing each option, pooled over {targets} "
+                  f"target{'s' if targets != 1 else ''}, {orderings} ordering{'s' if orderings != 1 else ''} and "
+                  f"{executions} executions per target (each execution weighs the same): π_l, the policy being "
+                  "learned; the member (a reused policy) of the largest summed probability over a cell's last "
+                  f"{last} episodes, chosen per cell, not per execution; all other members together. The uniform "
+                  "level is 1/(m+1) for the cell's m reused policies, pooled likewise.")
+    fig.tight_layout(rect=(0, 0.08 if rows == 1 else 0.05, 1, 1))
+    files.save_figure(fig, path)
+    plt.close(fig)
+    return path
