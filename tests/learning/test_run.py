@@ -138,3 +138,18 @@ def test_first_tie_rule_changes_learning_and_the_final_greedy_policy():
     s = int(np.flatnonzero(untouched)[0])
     lowest = int(np.flatnonzero(task.avail[s])[0])
     assert P[s, lowest] == 1.0 and P[s].sum() == 1.0
+
+
+@pytest.mark.parametrize("selector", ["softmax", "ucb", "thompson"])
+def test_recording_the_choice_probabilities_leaves_the_learning_bit_for_bit(selector):
+    # recording only writes the probabilities the kernel computes anyway: no draw more or less
+    task = fv_task("T2")
+    policies = random_policies(3, seed=4)
+    config = LearningConfig(episodes=60, tau0=0.5, delta_tau=0.05, selector=selector)
+    bare = run_learning(task, policies, config, executions=5, seed=9)
+    recorded = run_learning(task, policies, config, executions=5, seed=9, record=("probabilities",))
+    for name, array in bare.arrays().items():
+        np.testing.assert_array_equal(recorded.arrays()[name], array, err_msg=name)
+    np.testing.assert_array_equal(recorded.Q, bare.Q)
+    assert bare.probabilities is None and recorded.probabilities.shape == (5, 60, 4)
+    np.testing.assert_allclose(recorded.probabilities.sum(axis=2), 1.0, rtol=0, atol=1e-12)

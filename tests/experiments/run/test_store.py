@@ -313,3 +313,37 @@ def test_a_cell_whose_zip_directory_points_before_the_file_is_computed_again(tmp
     assert Store(tmp_path, {"a": 1}).load_cell(CELL, KEY) is None
     [line] = capsys.readouterr().err.splitlines()
     assert str(path) in line and "unreadable (negative seek value" in line
+
+
+def chosen() -> CellResult:
+    """result() of a cell reusing m = 2 policies (4 episodes, 3 executions: each row sums to 3)."""
+    rows = np.array([[1.0, 1.0, 1.0], [0.5, 1.5, 1.0], [0.25, 2.0, 0.75], [0.0, 2.5, 0.5]], dtype=np.float32)
+    return dataclasses.replace(result(), choice=rows)
+
+
+def test_choice_probabilities_round_trip_as_float32(tmp_path):
+    store = Store(tmp_path, {"a": 1})
+    store.save_cell(CELL, KEY, chosen())
+    back = store.load_cell(CELL, KEY, options=3, need_choice=True)
+    assert back.choice.dtype == np.float32
+    np.testing.assert_array_equal(back.choice, chosen().choice)
+
+
+def test_a_cell_stored_without_choice_probabilities_is_read_unless_they_are_needed(tmp_path, capsys):
+    store = Store(tmp_path, {"a": 1})
+    store.save_cell(CELL, KEY, result())  # what a cell of the format before 'choice' holds
+    back = store.load_cell(CELL, KEY, options=3)
+    assert back is not None and back.choice is None and back.steps == 99
+    assert capsys.readouterr().err == ""
+    assert store.load_cell(CELL, KEY, options=3, need_choice=True) is None
+    assert "stored without the choice probabilities of PRQ-learning (an older format); the cell is computed again" \
+        in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("options, rows", [(4, 4), (3, 5), (None, 3)])
+def test_choice_probabilities_of_the_wrong_shape_are_recomputed(tmp_path, capsys, options, rows):
+    store = Store(tmp_path, {"a": 1})
+    choice = np.ones((rows, 3), dtype=np.float32)  # the cell has 4 episodes; options None: m is not checked
+    store.save_cell(CELL, KEY, dataclasses.replace(result(), choice=choice))
+    assert store.load_cell(CELL, KEY, options=options) is None
+    assert "its choice probabilities have the shape" in capsys.readouterr().err
