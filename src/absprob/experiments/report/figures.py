@@ -245,6 +245,9 @@ def choice_figure(path: Path, curves: Mapping[str, tuple[np.ndarray, np.ndarray,
         ax.plot(k, others, color="tab:blue", lw=1.0, ls=":", label="the other members")
         ax.axhline(uniform, color="grey", lw=0.8, ls="-.", label="uniform 1/(m+1)")
         log_episode_axis(ax, len(own))
+        decades = [10**i for i in range(len(str(len(own))))]
+        if len(own) < 3 * decades[-1]:  # a narrow panel: K's label would overlap the last decade's
+            ax.xaxis.set_major_locator(FixedLocator(decades))
         ax.set_ylim(0.0, 1.0)
         ax.set_title(label(method), fontsize=9)
         ax.grid(alpha=0.3)
