@@ -29,8 +29,9 @@ def test_cells_that_reuse_policies_keep_their_choice_probabilities_summed_over_e
     _, run = choice_run
     for cell, result in run.results.items():
         key, _ = cell_job_args(run.config, run.knowledge, cell)
-        if not run.config.method(cell.method).uses_knowledge:
-            assert result.choice is None, cell.identity
+        if not run.config.method(cell.method).uses_knowledge \
+                or not run.config.experiment_named(cell.experiment).kind.reads_choice:
+            assert result.choice is None, cell.identity  # no transfer; Fig. 11, whose report reads none
             continue
         assert result.choice.dtype == np.float32
         assert result.choice.shape == (cell.episodes, len(key["policies"]) + 1), cell.identity

@@ -210,7 +210,7 @@ def test_success_rate_is_the_share_of_episodes_that_reached_the_goal(first_run, 
     cell = next(c for c in sorted(run.results) if c.method == "L25")
     key, args = cell_job_args(run.config, run.knowledge, cell)
     _, result = learn_job(*args)
-    *_, learning, policies, seed, _digests, _windows = args
+    *_, learning, policies, seed, _digests, _windows, _domain, _choice = args
     direct = run_learning(compiled(args[1], cell.target, args[2], args[3]), [AbstractPolicy.from_dict(p) for p in policies],
                           LearningConfig(**{**learning, "episodes": cell.episodes}), executions=cell.executions, seed=seed)
     np.testing.assert_array_equal(result.success, direct.reached.sum(axis=1) / cell.episodes)
@@ -317,7 +317,7 @@ def test_cells_keep_each_executions_window_means_of_gain_and_success(first_run):
     _, run = first_run
     cell = next(c for c in sorted(run.results) if c.method == "L50" and c.experiment == "10")
     _, args = cell_job_args(run.config, run.knowledge, cell)
-    *_, learning, policies, seed, _digests, windows = args
+    *_, learning, policies, seed, _digests, windows, _domain, _choice = args
     assert windows == ((1, 10), (11, 40))  # the default windows clipped to the 40 episodes
     direct = run_learning(compiled(args[1], cell.target, args[2], args[3]), [AbstractPolicy.from_dict(p) for p in policies],
                           LearningConfig(**{**learning, "episodes": cell.episodes}), executions=cell.executions, seed=seed)

@@ -102,18 +102,19 @@ EARLY = 10
 def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learning: dict[str, Any],
               policies: list[dict[str, Any]], seed: int, digests: tuple[str, ...] | None = None,
               windows: tuple[tuple[int, int], ...] = (),
-              domain: tuple[str, str | None] = NAVIGATION) -> tuple[Cell, CellResult]:
+              domain: tuple[str, str | None] = NAVIGATION, choice: bool = True) -> tuple[Cell, CellResult]:
     """One cell: its executions of PRQ-learning (or of Q-learning without transfer).
     ``digests`` are the policies' content hashes (the cell's key has them already); each
     execution's mean gain and success over each of ``windows`` are kept too and, when it reuses
-    policies, per episode the sum over its executions of the choice probabilities (``choice``)."""
+    policies and ``choice`` (its experiment's kind reads them), per episode the sum over its
+    executions of the choice probabilities (``choice``)."""
     task = compiled(map_name, cell.target, gamma, existential, domain)
     config = LearningConfig(**{**learning, "episodes": cell.episodes})
     target = (map_name, cell.target, gamma, existential, domain)
     rows = [_policy_rows(target, d, p) for p, d in zip(policies, digests or [policy_hash(p) for p in policies])]
     # the choice probabilities are only written out by the kernel: the learning numbers stay as they are
     result = run_learning(task, assemble(rows, task) if rows else None, config, executions=cell.executions, seed=seed,
-                          threads=1, record=("probabilities",) if rows else ())
+                          threads=1, record=("probabilities",) if rows and choice else ())
     c = cumulative_average(result.gains, axis=1)
     mean = c.mean(axis=0)
     greedy = ground_values(task, result.greedy_move_probabilities())
@@ -318,10 +319,13 @@ def cell_job_args(config: ReproductionConfig, knowledge: Knowledge, cell: Cell) 
     args = (cell, exp.map, config.learning.gamma, config.knowledge.existential, learning, policies, seed, digests,
             config.evaluation.windows_for(cell.episodes))
     domain = domain_source(config.domain)
-    if domain == NAVIGATION:  # the navigation tasks' keys and arguments name no domain (run folders keep their keys)
-        return key, args
+    # only the kinds that read them keep the choice probabilities (Fig. 11's 40,000 cells on every
+    # target would store some 2 GB of them, read by no report)
+    reads = config.experiment_named(cell.experiment).kind.reads_choice
+    if domain == NAVIGATION:  # the navigation tasks' keys name no domain (run folders keep their keys)
+        return key, (*args, NAVIGATION, reads)
     task["domain"] = config.domain
-    return key, (*args, domain)
+    return key, (*args, domain, reads)
 
 
 Target = tuple[str, str, float, bool, tuple[str, str | None]]
