@@ -137,6 +137,11 @@ WEAKEST_EARLY = "Fig. 10: L0 is the weakest transfer method (c_10)"
 DIFFERS = "Fig. 10: generalized differs from every library after episode 10 at >99.9% (BH)"
 
 
+def choice(method: str, what: str, episode: str = "2000") -> float:
+    """Fig. 10's pooled choice probability of ``method`` at ``episode`` (summary.json's fig10_choice)."""
+    return SUMMARY["fig10_choice"]["methods"][method]["at"][episode][what]
+
+
 def interval(text: str, reading: str = GAIN) -> list[float]:
     c = claim(SUMMARY, text, reading)
     return [c.estimate, c.low, c.high]
@@ -184,6 +189,10 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("Δτ = 0.005 per episode. At episode 2000,\nτ = 10, so two policies whose W differ by 0.1 are chosen in the ratio e^1 ≈ 2.7",
      [CONST(0.005), CONST(2000), CONST(10), CONST(0.1), CONST(1), CONST(2.718)]),
     ("(L0 0.303 > L25 0.273 > L50 0.255 > L100 0.249)", [mean(BASE, "fig10", m) for m in LIBRARIES]),
+    ("at episode 2000 L100 still puts 0.762 of its\nchoice probability on members other than its most chosen one, whose probability is 0.059\n"
+     "against the uniform 0.048, and 0.179 on Q-learning's own policy π_l; L25 puts 0.339 on its\nother members",
+     [CONST(2000), choice("L100", "others"), choice("L100", "most_chosen"), SUMMARY["fig10_choice"]["methods"]["L100"]["uniform"],
+      choice("L100", "own"), choice("L25", "others")]),
     ("With Δτ = 0.05 alone, every transfer method beats no transfer (L25 0.345)", [CONST(0.05), mean(DTAU, "fig10", "L25")]),
     ("(L100 0.317 is)", [mean(DTAU, "fig10", "L100")]),
     ("(0.346 against L25 0.345)", [mean(DTAU, "fig10", "generalized"), mean(DTAU, "fig10", "L25")]),
