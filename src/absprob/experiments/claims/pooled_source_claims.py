@@ -28,7 +28,7 @@ from .comparisons import Comparison, compare_contrasts, every_pair_verdict, head
 from ..run.config import DIFFERENCE, GENERALIZED, NO_TRANSFER, PEAK, SLOPE, EvaluationConfig
 from .measures import FINAL, ordering_halves
 from ..stats.inference import Estimate, hierarchical_mean
-from .source_claims import Sources, flat_where_no_policy_added
+from .source_claims import Sources, flat_where_no_policy_added, rise_pairs
 from .verdicts import NOT_TESTED
 
 SELECT, TEST = 0, 1  # the halves of the orderings
@@ -213,13 +213,7 @@ def _peak_rise(d: Pooled, reading: str, text: str) -> Claim:
     if len(ns) < 2 or not d.judged or d.orderings < 2:
         return untested(f"{d.name}: {text}", d.name, "a method reusing knowledge, two n values and two orderings",
                         decider, reading)
-    first = {m: [d.mean(m, n, reading, SELECT) for n in ns] for m in d.judged}
-    chosen = {m: ns[int(np.argmax(v))] if int(np.argmax(v)) != 0 else ns[1 + int(np.argmax(v[1:]))]
-              for m, v in first.items()}
-    comparisons = d.compare([d.pair((m, chosen[m]), (m, ns[0]), reading, TEST,
-                                    f"{m}: n={chosen[m]} - n={ns[0]} (testing orderings"
-                                    + ("; the selecting ones peak at the first n)" if np.argmax(first[m]) == 0 else ")"))
-                             for m in d.judged])
+    comparisons = d.compare(rise_pairs(d, d.judged, reading, "testing orderings", "the selecting ones peak at the first n"))
     alpha = d.evaluation.alpha
     decisive = min(comparisons, key=lambda c: c.estimate.estimate)
     details = tuple(c.text() for c in comparisons)

@@ -125,20 +125,24 @@ def _split_rule(what: str, comparisons: list[Comparison], alpha: float, seed: in
             f"{alpha:g}, does not hold when negative with BH p < {alpha:g}, unclear otherwise")
 
 
+def rise_pairs(d: Sources, methods: list[str], reading: str, tested: str, peaked: str) -> list[Pair]:
+    """Per method, its n of the highest value on the SELECT half (where that is the first n, the
+    next highest: a fall from the first n is evidence against a rise) against the first n, on
+    the TEST half; labels name the ``tested`` half and say when the selecting one ``peaked`` at the first n."""
+    ns = d.ns
+    first = {m: [d.mean(m, n, reading, SELECT) for n in ns] for m in methods}
+    chosen = {m: ns[int(np.argmax(v))] if int(np.argmax(v)) != 0 else ns[1 + int(np.argmax(v[1:]))]
+              for m, v in first.items()}
+    return [d.pair((m, chosen[m]), (m, ns[0]), reading, TEST, f"{m}: n={chosen[m]} - n={ns[0]} ({tested}"
+                   + (f"; {peaked})" if np.argmax(first[m]) == 0 else ")")) for m in methods]
+
+
 def rises_to_maximum(d: Sources, reading: str) -> Claim:
     text, decider = "every method rises with n to a maximum", _of(reading, "smallest rise from the first n to the chosen n")
     ns = d.ns
     if len(ns) < 2:
         return untested(f"{d.name}: {text}", d.name, "two n values", decider, reading)
-    first = {m: [d.mean(m, n, reading, SELECT) for n in ns] for m in d.methods}
-    # the n of the first half's highest value; where that is the first n, the next highest,
-    # whose rise the second half then tests (a fall from the first n is evidence against the claim)
-    chosen = {m: ns[int(np.argmax(v))] if int(np.argmax(v)) != 0 else ns[1 + int(np.argmax(v[1:]))]
-              for m, v in first.items()}
-    comparisons = d.compare([d.pair((m, chosen[m]), (m, ns[0]), reading, TEST,
-                                    f"{m}: n={chosen[m]} - n={ns[0]} (second half"
-                                    + ("; the first half peaks at the first n)" if np.argmax(first[m]) == 0 else ")"))
-                             for m in d.methods])
+    comparisons = d.compare(rise_pairs(d, d.methods, reading, "second half", "the first half peaks at the first n"))
     alpha = d.evaluation.alpha
     details = tuple(c.text() for c in comparisons)
     rule = _split_rule("the n of the highest value", comparisons, alpha, d.evaluation.seed) + \

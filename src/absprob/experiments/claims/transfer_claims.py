@@ -226,8 +226,8 @@ def libraries_alike(d: Transfer, reading: str) -> Claim:
     pairs = [d.pair(a, b, reading, i, f"{a} - {b}, episodes {lo}-{hi}") for x, a in enumerate(similar)
              for b in similar[x + 1:] for i, (lo, hi) in later]
     comparisons = d.compare(pairs)
-    tests = [tost(a, b, margin, alpha, resampling=d.evaluation.resampling(), paired_orderings=paired)
-             for _, a, b, paired in pairs]
+    resampling = d.evaluation.resampling()
+    tests = [tost(a, b, margin, alpha, resampling=resampling, paired_orderings=paired) for _, a, b, paired in pairs]
     equivalent = all(t.equivalent for t in tests)
     apart = any(t.low > margin or t.high < -margin for t in tests)
     verdict = "holds" if equivalent else "does not hold" if apart else "unclear"
