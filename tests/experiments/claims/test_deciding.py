@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from absprob.experiments.claims.record import read_claims
-from absprob.experiments.claims.deciding import deciding_values
+from absprob.experiments.claims.deciding import decisive, deciding_values
 from absprob.experiments.report.document import write_report
 from absprob.experiments.run.runner import reproduce
 
@@ -34,10 +34,15 @@ def test_per_target_values_average_to_the_reports_deciding_quantity(tmp_path):
     }  # Fig. 12 here lacks L50 and L100
     assert set(values) == gain | {f"{claim} [success rate]" for claim in gain}
     for claim, entry in values.items():
-        per_target = entry["per_target"]
-        assert sorted(per_target) == list(config.fig10.targets if claim.startswith("Fig. 10") else config.fig12.targets)
-        assert all(len(v) == config.knowledge.orderings for v in per_target.values())
-        mean = np.mean([np.mean(v) for v in per_target.values()])
+        for pair in entry["pairs"]:
+            per_target = pair["per_target"]
+            assert sorted(per_target) == list(config.fig10.targets if claim.startswith("Fig. 10") else config.fig12.targets)
+            assert all(len(v) == config.knowledge.orderings for v in per_target.values())
+        mean = np.mean([np.mean(v) for v in decisive(entry)["per_target"].values()])
         assert mean == pytest.approx(claims[claim], abs=1e-12), claim
+        means = [np.mean([np.mean(v) for v in p["per_target"].values()]) for p in entry["pairs"]]
+        assert min(means) == pytest.approx(claims[claim], abs=1e-12), claim  # no pair below the decisive one
     gen = values["Fig. 10: the generalized policy is best on average (c_40)"]
-    assert gen["method"] == "generalized" and gen["comparator"] != "generalized"
+    assert {p["method"] for p in gen["pairs"]} == {"generalized"}
+    # every other paper method is a comparator, none chosen (LG is ours, not among the paper's claims)
+    assert [p["comparator"] for p in gen["pairs"]] == ["L0", "L25", "L50", "L100", "no_transfer"]

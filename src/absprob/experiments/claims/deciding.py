@@ -3,12 +3,14 @@ experiment turns on, kept per target and library ordering so a study can pool it
 (factorial design points, goal placements) with targets and orderings as random effects.
 
 The claims are read from their declarations (:class:`.transfer_claims.EveryPairAbove`: the pairs
-each compares and where), so this module names no claim. Of the claim's pairs the one with the
-smallest mean over targets is chosen on this run, as the report decides; the per-target value is
-then that method minus its comparator on each target, per ordering (each ordering's mean over
-its executions; no transfer uses no knowledge, so its mean over all its executions stands for
-every ordering). Its mean over targets and orderings is the claim's deciding quantity of the run
-when the executions are spread evenly over the orderings.
+each compares and where), so this module names no claim. Every pair the claim declares is kept,
+none chosen on the data: a study compares a pair's values between runs, and a pair chosen as the
+smallest on each run would make it compare different quantities from run to run. A pair's
+per-target value is its method minus its comparator on each target, per ordering (each
+ordering's mean over its executions; no transfer uses no knowledge, so its mean over all its
+executions stands for every ordering). The report's deciding quantity of the claim is the
+smallest of the pairs' means over targets and orderings (when the executions are spread evenly
+over the orderings): :func:`decisive` finds that pair, for display only.
 
 Both readings: the gain (c_K, or c_k at the end of the declared window starting at episode 1)
 and the success rate (the share of all episodes that reached the goal, or of those of that
@@ -82,17 +84,32 @@ def _mean(diff: Mapping[str, list[float]]) -> float:
     return float(np.mean([np.mean(v) for v in diff.values()]))
 
 
-def _smallest(means, pairs: list[tuple[str, str]]) -> dict[str, Any]:
-    """The pair (method, comparator) with the smallest mean difference, and its per-target values."""
-    diffs = {pair: _difference(means, *pair) for pair in pairs}
-    pair = min(pairs, key=lambda p: _mean(diffs[p]))
-    return {"method": pair[0], "comparator": pair[1], "per_target": diffs[pair]}
+def _every_pair(means, pairs: list[tuple[str, str]]) -> dict[str, Any]:
+    """Every declared pair (method, comparator) with its per-target values, in the declaration's order."""
+    return {"pairs": [{"method": m, "comparator": c, "per_target": _difference(means, m, c)} for m, c in pairs]}
+
+
+def pairs_of(entry: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The pairs of one claim's entry: ``{"pairs": [...]}``, or the one pair of an entry written
+    before every pair was kept (``{method, comparator, per_target}``: the run's smallest)."""
+    return list(entry["pairs"]) if "pairs" in entry else [dict(entry)]
+
+
+def pair_name(pair: Mapping[str, Any]) -> str:
+    """``method − comparator`` of one pair."""
+    return f"{pair['method']} − {pair['comparator']}"
+
+
+def decisive(entry: Mapping[str, Any]) -> dict[str, Any]:
+    """The pair with the smallest mean over targets (orderings weighted equally): the one the
+    report's verdict of the claim turns on in that run."""
+    return min(pairs_of(entry), key=lambda p: _mean(p["per_target"]))
 
 
 def deciding_values(run: RunSummary) -> dict[str, dict[str, Any]]:
-    """claim → {method, comparator, per_target: target → per-ordering differences} for every claim
-    of Fig. 10 and 12 whose deciding quantity is a per-target difference, on both readings (a
-    claim's key names the success-rate reading as the report's claims do)."""
+    """claim → {pairs: [{method, comparator, per_target: target → per-ordering differences}]} for
+    every claim of Fig. 10 and 12 whose deciding quantity is a per-target difference, on both
+    readings (a claim's key names the success-rate reading as the report's claims do)."""
     out: dict[str, dict[str, Any]] = {}
     for reading in READINGS:
         suffix = "" if reading == GAIN else f" [{reading}]"
@@ -120,5 +137,5 @@ def _reading_values(run: RunSummary, reading: str) -> dict[str, dict[str, Any]]:
             if at not in means:
                 means[at] = ordering_means(run, exp.name, at, reading)
             if means[at] is not None:  # None never: every cell keeps its declared windows
-                out[f"{exp.title}: {claim.title(K, early)}"] = _smallest(means[at], pairs)
+                out[f"{exp.title}: {claim.title(K, early)}"] = _every_pair(means[at], pairs)
     return out

@@ -14,6 +14,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from ..claims.deciding import decisive
 from ..claims.record import read_claims
 from ..stats.factorial import design, factorial_effects
 from ..stats.inference import Nested, Resampling, hierarchical_mean
@@ -95,7 +96,7 @@ def factorial_section(done: Sequence[Mapping[str, Any]], levels: Mapping[str, Se
                   "an extra method's row): "
                   + "; ".join(left) + ".", ""]
     for claim in claims:
-        points = [_nested(r["deciding"][claim]["per_target"]) for r in runs]
+        points = [_nested(decisive(r["deciding"][claim])["per_target"]) for r in runs]
         effects = factorial_effects(levels, points, resampling)
         decider = claim_rows(runs[0])[claim][2]
         flips = flip_sets(runs, levels, claim)
@@ -125,7 +126,7 @@ def pooled_placements(placements: Sequence[Mapping[str, Any]], claim: str, resam
     placement, then orderings. None when a placement lacks the claim."""
     if not placements or not all(claim in r.get("deciding", {}) for r in placements):
         return None
-    data = {r["name"]: [np.asarray(v, dtype=float) for _, v in sorted(r["deciding"][claim]["per_target"].items())]
+    data = {r["name"]: [np.asarray(v, dtype=float) for _, v in sorted(decisive(r["deciding"][claim])["per_target"].items())]
             for r in placements}
     return hierarchical_mean(data, resampling)
 

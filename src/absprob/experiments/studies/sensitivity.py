@@ -380,6 +380,11 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
                       skipped: Sequence[str] = (), command: str = "",
                       levels: Mapping[str, Sequence[str]] | None = None) -> Path:
     """SENSITIVITY.md (and its figure) from the finished runs."""
+    data: dict[str, Any] = {"seconds": seconds, "scale": scale, "episodes": episodes, "command": command,
+                            "skipped": list(skipped), "runs": list(done)}
+    if levels:
+        data["factorial"] = {"levels": {k: list(v) for k, v in levels.items()}}
+    files.atomic_write(out / "sensitivity.json", json.dumps(data, indent=1) + "\n")  # the data first: kept if the report fails
     figures = out / "figures"
     figures.mkdir(parents=True, exist_ok=True)
     baseline = next(r for r in done if r["kind"] == "baseline")
@@ -403,10 +408,6 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
     path = out / "SENSITIVITY.md"
     files.atomic_write(path, "\n".join(lines) + "\n\n## Baseline configuration\n\n```toml\n"
                        + _baseline_toml(out, baseline) + "```\n")
-    data: dict[str, Any] = {"seconds": seconds, "runs": list(done)}
-    if levels:
-        data["factorial"] = {"levels": {k: list(v) for k, v in levels.items()}}
-    files.atomic_write(out / "sensitivity.json", json.dumps(data, indent=1) + "\n")
     return path
 
 
