@@ -15,7 +15,7 @@ from absprob.errors import ParameterError
 from absprob.experiments.claims.record import read_claims
 from absprob.experiments.run.config import save_config
 from absprob.experiments.studies.sensitivity import (
-    count_verdicts, default_variants, has_field, split_values, study_runs, vary, verdict_moves,
+    count_verdicts, default_variants, has_field, split_values, study_runs, vary,
 )
 
 from ..conftest import files_holding, tiny_config
@@ -93,15 +93,6 @@ def test_verdicts_counted_over_placements():
         count_verdicts([{"A": "maybe"}])
 
 
-def test_verdict_moves_name_the_flipping_switch():
-    def run(name, verdict, value):
-        return {"name": name, "numbers": {"claims": [["C", "text", verdict, "margin", value]]}}
-
-    moves = verdict_moves(run("baseline", "holds", 0.2), [run("x=1", "holds", 0.1), run("y=2", "unclear", -0.05)])
-    assert moves["C"] == [{"run": "x=1", "verdict": "holds", "value": 0.1, "flips": False},
-                          {"run": "y=2", "verdict": "unclear", "value": -0.05, "flips": True}]
-
-
 def test_tiny_study_end_to_end_and_resumed(tmp_path, capsys):
     save_config(tiny_config(experiments=("10", "sizes")), tmp_path / "c.toml")
     out = tmp_path / "study"
@@ -124,7 +115,7 @@ def test_tiny_study_end_to_end_and_resumed(tmp_path, capsys):
     assert runs["knowledge.own_iterations=3"]["reused"] == 8 + 4
     assert len(list((out / "records" / "planning" / "own").glob("*.json"))) == 3 * 4  # base, own=3, 2 placements
     assert (out / "figures" / "sensitivity.png").stat().st_size > 1000
-    for heading in ("## Verdicts", "## Fig. 10: c_10 / c_40 per method", "## What moves which verdict",
+    for heading in ("## Verdicts", "## Fig. 10: c_10 / c_40 per method", "## How far each variant moves each claim",
                     "## Over 2 random goal placements", "Total run time"):
         assert heading in text
     assert "| Fig. 10: every transfer method beats no transfer on average (c_40) |" in text
@@ -249,39 +240,23 @@ def test_bad_factorial_is_one_line(items, message):
     assert str(info.value).startswith(message) and "\n" not in str(info.value)
 
 
-def test_sufficient_and_necessary_in_the_exact_sense():
-    from absprob.experiments.studies.factorial_study import flip_sets
-
-    levels = {"A": ("a0", "a1"), "B": ("b0", "b1")}
-
-    def run(a, b, verdict):
-        return {"point": {"A": a, "B": b}, "numbers": {"claims": [["C", "", verdict, "d", 0.0]]}}
-
-    # only A alone flips: A sufficient; the A+B point flips too; every flip has A moved: A necessary
-    runs = [run("a0", "b0", "holds"), run("a0", "b1", "holds"), run("a1", "b0", "unclear"), run("a1", "b1", "unclear")]
-    assert flip_sets(runs, levels, "C") == {"baseline": "holds", "flipped": [{"A": "a1"}, {"A": "a1", "B": "b1"}],
-                                             "sufficient": ["A=a1"], "necessary": ["A"]}
-    # only the combination flips: neither alone is sufficient, both are necessary
-    runs[2] = run("a1", "b0", "holds")
-    assert flip_sets(runs, levels, "C")["sufficient"] == [] and flip_sets(runs, levels, "C")["necessary"] == ["A", "B"]
-    # each alone flips, the combination does not: both sufficient, neither necessary
-    runs = [run("a0", "b0", "holds"), run("a0", "b1", "unclear"), run("a1", "b0", "unclear"), run("a1", "b1", "holds")]
-    assert flip_sets(runs, levels, "C")["sufficient"] == ["B=b1", "A=a1"] and flip_sets(runs, levels, "C")["necessary"] == []
-    none = flip_sets([run("a0", "b0", "holds")] * 4, levels, "C")
-    assert none["flipped"] == [] and none["necessary"] == []  # nothing flips: nothing is necessary
-
-
 def test_pooled_placements_bootstrap_over_placements_then_targets():
     from absprob.experiments.studies.factorial_study import pooled_placements
 
-    def run(name, values):
-        return {"name": name, "deciding": {"C": {"per_target": values}}}
+    def run(name, values, other):
+        return {"name": name, "deciding": {"C": {"pairs": [
+            {"method": "A", "comparator": "B", "per_target": values},
+            {"method": "A", "comparator": "D", "per_target": other}]}}}
 
-    placements = [run("p1", {"T1": [0.1, 0.3], "T2": [0.2, 0.2]}), run("p2", {"T1": [-0.1, -0.1], "T2": [0.0, 0.2]})]
-    est = pooled_placements(placements, "C")
+    placements = [run("p1", {"T1": [0.1, 0.3], "T2": [0.2, 0.2]}, {"T1": [1.0, 1.0], "T2": [1.0, 1.0]}),
+                  run("p2", {"T1": [-0.1, -0.1], "T2": [0.0, 0.2]}, {"T1": [3.0, 3.0], "T2": [3.0, 3.0]})]
+    pooled = pooled_placements(placements, "C")
+    assert list(pooled) == ["A − B", "A − D"]  # every pair, in the claim's order
+    est = pooled["A − B"]
     # per placement the mean over targets of the mean over orderings: 0.2 and 0.0
     assert est.estimate == pytest.approx(0.1) and list(est.per_target) == pytest.approx([0.2, 0.0])
     assert est.low < 0.1 < est.high and est.positive == 1
+    assert pooled["A − D"].estimate == pytest.approx(2.0)
     assert pooled_placements([*placements, {"name": "p3", "deciding": {}}], "C") is None
 
 
@@ -350,19 +325,37 @@ def test_tiny_factorial_end_to_end_plans_once(tmp_path, capsys):
     reproduce(config, tmp_path / "alone", jobs=1, progress=False)
     planned = sorted(p.name for p in (out / "records" / "planning").rglob("*.json"))
     assert planned == sorted(p.name for p in (tmp_path / "alone" / "planning").rglob("*.json")) and planned
-    # an effect is the contrast of the four runs' deciding quantities (summary.json), worked out here
+    # an effect is the contrast of the four runs' values of a pair, worked out here from the runs' records
+    from absprob.experiments.claims.deciding import pair_name
+    from absprob.experiments.studies.effects import EFFECT_RESAMPLING
+
     runs = design_runs(data["runs"], levels)
     claim = "Fig. 10: the generalized policy is best on average (c_40)"
-    value = [next(c.value for c in read_claims(r["numbers"]) if c.key == claim) for r in runs]  # 00, 01, 10, 11
-    points = [{t: [np.array([v]) for v in vs] for t, vs in r["deciding"][claim]["per_target"].items()} for r in runs]
-    effects = {e.name: e.estimate.estimate for e in factorial_effects(levels, points, STUDY_RESAMPLING)}
-    assert effects["learning.ties=first"] == pytest.approx((value[2] + value[3] - value[0] - value[1]) / 2, abs=1e-12)
-    assert effects["learning.ties=first × learning.q_init=1.0"] == pytest.approx(
-        (value[3] - value[2] - value[1] + value[0]) / 2, abs=1e-12)
+    pair = runs[0]["deciding"][claim]["pairs"][0]
+    name = pair_name(pair)
+    assert name == "generalized − L0"
+
+    def value(r):
+        p = next(p for p in r["deciding"][claim]["pairs"] if pair_name(p) == name)
+        return np.mean([np.mean(v) for v in p["per_target"].values()])
+
+    v = [value(r) for r in runs]  # 00, 01, 10, 11
+    points = [{t: [np.array([x]) for x in xs] for t, xs in next(
+        p for p in r["deciding"][claim]["pairs"] if pair_name(p) == name)["per_target"].items()} for r in runs]
+    effects = {e.name: e.estimate for e in factorial_effects(levels, points, EFFECT_RESAMPLING)}
+    ties = effects["learning.ties=first"]
+    assert ties.estimate == pytest.approx((v[2] + v[3] - v[0] - v[1]) / 2, abs=1e-12)
+    assert effects["learning.ties=first × learning.q_init=1.0"].estimate == pytest.approx(
+        (v[3] - v[2] - v[1] + v[0]) / 2, abs=1e-12)
+    assert ties.se > 0 and ties.low < ties.estimate < ties.high  # the crossed t interval
     text = (out / "SENSITIVITY.md").read_text()
     assert "## Factorial design: 4 runs" in text and f"### {claim}" in text
-    assert f"| learning.ties=first | {effects['learning.ties=first']:+.4f} |" in text
-    assert "Sufficient alone:" in text or "no switch is sufficient" in text
+    assert "| effect | generalized − L0 | generalized − L25 |" in text
+    section = text[text.index("## Factorial design"):]
+    section = section[section.index(f"### {claim}\n"):]
+    row = next(line for line in section.splitlines() if line.startswith("| learning.ties=first | "))
+    assert f"{ties.estimate:+.4f} [{ties.low:+.4f}, {ties.high:+.4f}]" in row.split(" | ")[1]
+    assert "sufficient" not in text.lower() and "necessary" not in text.lower()
     assert main(argv) == 0  # resumed: nothing computed again
     assert all(r["computed"] == 0 for r in json.loads((out / "sensitivity.json").read_text())["runs"])
 

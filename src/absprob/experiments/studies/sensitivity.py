@@ -34,6 +34,7 @@ from ..run.config import ConfigReader, PlacementConfig, ReproductionConfig
 from ..run.config import load_config
 from ..claims.deciding import deciding_values
 from ..stats.factorial import design
+from . import effects
 from .factorial_study import factorial_section, placement_section
 from ..report.figures import sensitivity_figure
 from ..report.document import write_report
@@ -197,7 +198,7 @@ def factorial_runs(base: ReproductionConfig, items: Sequence[str]) -> tuple[dict
         reference = [t for t, c in zip(texts, configs) if c == base]
         if not reference:
             raise ParameterError(f"--factorial {cut(item)}: no level is the baseline's own value; include it "
-                                 "(the reference level that sufficient and necessary are judged from)")
+                                 "(the reference level the effects are measured from)")
         levels[key] = (reference[0], *(t for t in texts if t != reference[0]))
     runs = []
     for point in design(levels):
@@ -359,19 +360,6 @@ def count_verdicts(tables: Sequence[Mapping[str, str]]) -> dict[str, Counter]:
     return out
 
 
-def verdict_moves(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, Any]]) -> dict[str, list[dict[str, Any]]]:
-    """Per claim of the baseline, the variants whose verdict differs from the baseline's, with the
-    deciding quantity before and after; also every variant's value (for the range)."""
-    base = {c[0]: c for c in _rows(baseline)}
-    out: dict[str, list[dict[str, Any]]] = {claim: [] for claim in base}
-    for run in variants:
-        for c in _rows(run):
-            if c[0] in base:
-                out[c[0]].append({"run": run["name"], "verdict": c[2], "value": c[4],
-                                  "flips": c[2] != base[c[0]][2]})
-    return out
-
-
 def _num(x: Any) -> str:
     return "n/a" if x is None else f"{x:.4g}"
 
@@ -397,10 +385,10 @@ def write_sensitivity(done: Sequence[Mapping[str, Any]], out: Path, seconds: flo
     lines += _runs_section(done, baseline, short)
     lines += _verdicts_section(done, baseline, short, tables)
     lines += _methods_sections(done, baseline, short, figures, episodes)
-    lines += ["", "## What moves which verdict", ""]
-    lines += _moves_section(baseline, [*variants, *single])
+    evaluation = _baseline_config(out, baseline).evaluation
+    lines += _changes_section(baseline, [*variants, *single], evaluation)
     if levels:
-        lines += factorial_section(done, levels)
+        lines += factorial_section(done, levels, evaluation)
     if placements:
         lines += _placements_section(placements, baseline, tables)
     if not levels:
@@ -527,33 +515,41 @@ def _nested_factorial(out: Path) -> list[str]:
         return []
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-        section = factorial_section(data["runs"], data["factorial"]["levels"])
-    except (ValueError, KeyError, TypeError) as error:
+        inner = next(r for r in data["runs"] if r["kind"] == "baseline")
+        evaluation = _baseline_config(out / NESTED_FACTORIAL, inner).evaluation
+        section = factorial_section(data["runs"], data["factorial"]["levels"], evaluation)
+    except (ValueError, KeyError, TypeError, StopIteration) as error:
         raise FileFormatError(f"{path}: not a factorial study's sensitivity.json ({error!r})") from None
     section[1] += f" (the study in [`{NESTED_FACTORIAL}/`]({NESTED_FACTORIAL}/SENSITIVITY.md))"
     return section
 
 
-def _moves_section(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, Any]]) -> list[str]:
-    base = {c[0]: c for c in _rows(baseline)}
-    lines = []
-    for claim, moves in verdict_moves(baseline, variants).items():
-        _, _, verdict, decider, value = base[claim]
-        head = f"- **{claim}** — baseline: {verdict} ({decider}: {_num(value)})."
-        flips = [m for m in moves if m["flips"]]
-        if flips:
-            parts = [f"`{m['run']}` makes it *{m['verdict']}* ({_num(value)} → {_num(m['value'])}"
-                     + (f", {m['value'] - value:+.4g}" if m["value"] is not None and value is not None else "") + ")"
-                     for m in flips]
-            lines.append(head + " " + "; ".join(parts) + ".")
-        else:
-            values = [m["value"] for m in moves if m["value"] is not None]
-            span = f"; over the variants it stays within [{min(values):.4g}, {max(values):.4g}]" if values else ""
-            biggest = max((m for m in moves if m["value"] is not None and value is not None),
-                          key=lambda m: abs(m["value"] - value), default=None)
-            if biggest is not None and biggest["value"] != value:
-                span += f", moved most by `{biggest['run']}` ({biggest['value'] - value:+.4g})"
-            lines.append(head + f" No variant changes its verdict{span}." if moves else head)
+def _changes_section(baseline: Mapping[str, Any], variants: Sequence[Mapping[str, Any]], evaluation: Any) -> list[str]:
+    """Per claim with per-target pairs, every variant's change of every pair against the
+    baseline with its crossed interval and outcome (:mod:`.effects`); the claims without such
+    pairs are named."""
+    claims = list(baseline.get("deciding", {}))
+    if not variants:
+        return []
+    lines = ["", "## How far each variant moves each claim", "",
+             effects.rule_sentence(effects.margins_text(evaluation), "the variant's value of the pair minus the "
+                                   "baseline's, per target and ordering (the cells share their seeds: common random "
+                                   "numbers)"),
+             "A verdict that differs from the baseline's in the verdicts table is not by itself a change: only these "
+             "intervals say whether a choice moves a claim.", ""]
+    rows = {c[0]: c for c in _rows(baseline)}
+    left = [c for c in rows if c not in claims]
+    if left:
+        lines += ["Without per-target pairs (an episode number, a share of tests, a library size, Fig. 11, an extra "
+                  "method's row), so shown by their verdicts only: " + "; ".join(left) + ".", ""]
+    for claim in claims:
+        changes = effects.variant_changes(baseline, variants, claim, effects.thresholds(claim, evaluation))
+        if not changes:
+            continue
+        _, _, verdict, decider, value = rows.get(claim, (claim, "", "—", "", None))
+        lines += [f"### {claim}", "", f"Baseline: {verdict} ({decider}: {_num(value)}, on "
+                  f"{effects.decisive_pair(baseline, claim)}).", ""]
+        lines += effects.table(changes, "variant") + ["", effects.summary(changes), ""]
     return lines
 
 
