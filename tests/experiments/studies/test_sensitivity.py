@@ -12,7 +12,6 @@ import pytest
 
 from absprob.cli import main
 from absprob.errors import ParameterError
-from absprob.experiments.claims.record import read_claims
 from absprob.experiments.run.config import save_config
 from absprob.experiments.studies.sensitivity import (
     count_verdicts, default_variants, has_field, split_values, study_runs, vary,
@@ -307,7 +306,7 @@ def test_a_factorial_study_in_the_factorial_subfolder_is_shown_in_the_outer_repo
 
 def test_tiny_factorial_end_to_end_plans_once(tmp_path, capsys):
     from absprob.experiments.stats.factorial import factorial_effects
-    from absprob.experiments.studies.factorial_study import STUDY_RESAMPLING, design_runs
+    from absprob.experiments.studies.factorial_study import design_runs
     from absprob.experiments.run.runner import reproduce
 
     config = tiny_config(experiments=("10",))

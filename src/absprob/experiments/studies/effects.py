@@ -137,13 +137,13 @@ def variant_changes(baseline: Mapping[str, Any], runs: Sequence[Mapping[str, Any
 
 def factorial_changes(levels: Mapping[str, Sequence[str]], runs: Sequence[Mapping[str, Any]], claim: str,
                       limits: Thresholds, resampling: Resampling = EFFECT_RESAMPLING) -> list[Change]:
-    """Every main effect and two-way interaction on every pair of ``claim`` (``runs`` the design
-    points in design order), judged as one family."""
-    names = [pair_name(p) for p in pairs_of(runs[0]["deciding"][claim])]
+    """Every main effect and two-way interaction on every pair of ``claim`` that every design
+    point has (``runs`` the design points in design order), judged as one family."""
+    by_run = [{pair_name(p): p for p in pairs_of(r["deciding"][claim])} for r in runs]
+    names = [n for n in by_run[0] if all(n in pairs for pairs in by_run)]  # a pair every design point has
     items = []
     for name in names:
-        points = [_nested(next(p for p in pairs_of(r["deciding"][claim]) if pair_name(p) == name)["per_target"])
-                  for r in runs]
+        points = [_nested(pairs[name]["per_target"]) for pairs in by_run]
         items += [(e.name, name, e.estimate) for e in factorial_effects(levels, points, resampling)]
     return judge(items, limits)
 
