@@ -2,10 +2,17 @@
 number and verdict of the document rendered from that data alone.
 
 :func:`collect` reads a finished run (its cells' per-execution readings) into plain data;
-:func:`render` turns the data into the document. Intervals are the hierarchical bootstrap of
-:mod:`absprob.experiments.stats.inference` (targets, then orderings, then executions resampled), at
-the ``RESAMPLING`` declared here before any run. Differences are paired by target (and by
-ordering between two methods that reuse knowledge, which is built from the same orderings).
+:func:`render` turns the data into the document. Intervals are the crossed bootstrap of
+:mod:`absprob.experiments.stats.inference` (:func:`~absprob.experiments.stats.inference.crossed_estimate`):
+each ordering's libraries serve every target (one permutation of the sources per ordering), so
+orderings are crossed with targets; a resample draws the targets and, once for all of them, the
+orderings, then the executions within each drawn cell, and the interval is the estimate ± t
+times the resamples' standard error at the Satterthwaite degrees of freedom, at the
+``RESAMPLING`` declared here. A method that reuses no knowledge (no_transfer and the
+exploration baselines) has no orderings: its cells' ordering index only spreads its executions
+into blocks, so its executions form one array per target (:func:`nested`). Differences are
+paired by target (and by ordering between two methods that reuse knowledge, which is built from
+the same orderings: the same ordering draw for both).
 
 The section "What explains the generalized policy's lead" follows fixed rules, stated in the
 document: the lead is the generalized policy's c_K minus that of the best of the paper's
@@ -35,11 +42,12 @@ from ...errors import AbsprobError, ResultsError  # noqa: E402
 from ..run.config import load_config  # noqa: E402
 from ..run.maps import map_label  # noqa: E402
 from ..run.runner import reproduce  # noqa: E402
-from ..stats.inference import Estimate, Nested, Resampling, hierarchical_mean, paired_difference  # noqa: E402
+from ..stats.inference import CROSSED, Estimate, Nested, Resampling, hierarchical_mean, paired_difference  # noqa: E402
 from ..methods import GENERALIZED, is_paper, parse_method  # noqa: E402
 from ..kinds import paper_of_kind, stem  # noqa: E402
 
-RESAMPLING = Resampling(resamples=2000, level=0.95, seed=2014)
+RESAMPLING = Resampling(resamples=2000, level=0.95, seed=2014, design=CROSSED)
+"""Every interval of the document: the crossed bootstrap (module docstring), 2,000 resamples, 95 %."""
 READINGS = {"early": "c_10", "final": "c_K", "success": "success", "episode_steps": "steps/episode",
             "greedy_ratio": "greedy W/W*"}
 """The per-execution readings kept, and their column titles."""
@@ -83,8 +91,13 @@ def load_data(path: str | Path) -> dict[str, Any]:
 
 
 def nested(exp: dict[str, Any], method: str, reading: str) -> Nested:
-    return {t: [np.asarray(o, dtype=np.float64) for o in orderings if o]
-            for t, orderings in exp["values"][method][reading].items()}
+    """target -> per ordering the executions' values; a method that reuses no knowledge has no
+    orderings, so its executions form one array per target (the claims' rule for no transfer)."""
+    arrays = {t: [np.asarray(o, dtype=np.float64) for o in orderings if o]
+              for t, orderings in exp["values"][method][reading].items()}
+    if _knowledge(exp, method):
+        return arrays
+    return {t: [np.concatenate(parts)] for t, parts in arrays.items()}
 
 
 def _knowledge(exp: dict[str, Any], method: str) -> bool:
@@ -102,7 +115,7 @@ def _fmt(e: Estimate, digits: int = 4) -> str:
 
 
 def _diff(e: Estimate) -> str:
-    return f"{e.estimate:+.4f} [{e.low:+.4f}, {e.high:+.4f}], p = {e.p:.2g}"
+    return f"{e.estimate:+.4f} [{e.low:+.4f}, {e.high:+.4f}] (t, {e.df:.1f} df), p = {e.p:.2g}"
 
 
 def table(exp: dict[str, Any]) -> tuple[str, dict[str, dict[str, Estimate]]]:
@@ -245,7 +258,7 @@ def _both_sides(numbers: dict[str, Any]) -> str:
 
 
 def _numbers(e: Estimate) -> dict[str, float]:
-    return {"estimate": e.estimate, "low": e.low, "high": e.high, "p": e.p}
+    return {"estimate": e.estimate, "low": e.low, "high": e.high, "p": e.p, "se": e.se, "df": e.df}
 
 
 def figure(path: Path, estimates: dict[str, dict[str, Estimate]], title: str) -> Path:
@@ -258,7 +271,7 @@ def figure(path: Path, estimates: dict[str, dict[str, Estimate]], title: str) ->
         mean = np.array([x.estimate for x in e])
         ax.errorbar(mean, y, xerr=[mean - [x.low for x in e], [x.high for x in e] - mean], fmt="o", ms=4, capsize=2,
                     color="black")
-        ax.set_xlabel(READINGS[reading] + " (95% hierarchical-bootstrap interval)")
+        ax.set_xlabel(READINGS[reading] + " (95% crossed-bootstrap t interval)")
         ax.grid(axis="x", alpha=0.3)
     axes[0].set_yticks(np.arange(len(methods)), methods)
     axes[0].invert_yaxis()
@@ -291,9 +304,13 @@ def render(data: dict[str, Any], config_text: str, command: str,
         "the run's configuration is `config.toml`, its command:\n\n"
         f"```\n{command}\n```\n\n"
         "Each cell: the mean over targets of the per-target mean (the orderings weighing the same), and its 95% "
-        f"hierarchical-bootstrap percentile interval ({RESAMPLING.resamples} resamples of the targets, then the "
-        "orderings within each, then the executions within each; seed "
-        f"{RESAMPLING.seed}). c_10, c_K: cumulative average of the discounted gains after 10 and K episodes; success: "
+        "crossed-bootstrap t interval: each ordering's libraries serve every target, so each of "
+        f"{RESAMPLING.resamples} resamples draws the targets with replacement and, once for all of them, the "
+        "orderings with replacement (a method that reuses no knowledge has none: its executions of a target form "
+        "one sample), then the executions within each drawn (target, ordering) cell; the interval is the estimate "
+        "± t × standard error at Satterthwaite degrees of freedom, the standard error that of the resampled means "
+        "and the degrees of freedom those of the crossed random-effects variance of the targets × orderings table "
+        f"of cell means (seed {RESAMPLING.seed}). c_10, c_K: cumulative average of the discounted gains after 10 and K episodes; success: "
         "share of episodes that reached the goal; steps/episode: mean steps of an episode (one that misses the goal "
         "counts its H = 100); greedy W/W*: the exact W of the greedy policy of the final Q over the task's W*.\n\n"
         "Methods: `generalized` (the generalized policy), `L<100δ>` (the paper's libraries, PRQ's softmax), "
@@ -305,8 +322,9 @@ def render(data: dict[str, Any], config_text: str, command: str,
         + "\n".join(parts) +
         "\n## What explains the generalized policy's lead\n\n"
         "Each experiment's figure shows c_K and the final greedy W/W* of every method with its interval.\n\n"
-        "Differences are paired by target (and by ordering when both methods reuse knowledge), with the same "
-        "hierarchical bootstrap; p is its two-sided bootstrap p-value. The rules, fixed before the run: an "
+        "Differences are paired by target (and by ordering when both methods reuse knowledge: the same ordering "
+        "draw for both), with the same crossed bootstrap and t interval, its degrees of freedom beside it; p is "
+        "the two-sided p-value of that t test (estimate over standard error). The rules, fixed before the run: an "
         "explanation *closes the lead* when generalized minus its best method has an interval reaching 0 or below; "
         "it *narrows the lead* when that residual stays above 0 but its best method beats the best paper library "
         "(interval above 0); otherwise it *does not explain* it. The share closed is 1 - residual / lead. \"Best\" "
