@@ -15,7 +15,7 @@ from absprob.domains.navigation import load_map, parse_map
 from absprob.domains.navigation.generate import building
 from absprob.errors import ParameterError, ResultsError
 from absprob.experiments.run.cells import Cell
-from absprob.experiments.stats.inference import Resampling
+from absprob.experiments.stats.inference import CROSSED, NESTED, Resampling
 from absprob.experiments.studies.population import (
     PopulationConfig, building_specs, building_text, check_twin, execution_values, run_population, write_buildings,
 )
@@ -31,7 +31,7 @@ from absprob.planning.fallback import coverage
 
 from ..conftest import files_holding
 
-FEW = Resampling(resamples=200, seed=3)
+FEW = Resampling(resamples=200, seed=3, design=CROSSED)
 
 
 # -- the buildings ---------------------------------------------------------------------------------
@@ -124,8 +124,25 @@ def test_best_library_is_chosen_on_one_half_and_judged_on_the_other():
     # generalized minus L25 on the judging half: T1 0.6 - 0.5, T2 0.8 - 0.5; no spread within a target
     assert gap["per_unit"] == pytest.approx([0.1, 0.3])
     assert gap["estimate"] == pytest.approx(0.2)
-    assert 0.1 - 1e-12 <= gap["low"] <= gap["high"] <= 0.3 + 1e-12  # only the targets vary
-    assert gap["positive"] == 2
+    # crossed: only the targets vary, so the moments give T - 1 = 1 degree of freedom, and the
+    # resampled means of two targets drawn from {0.1, 0.3} have the standard deviation 0.1 / √2
+    assert gap["df"] == pytest.approx(1.0) and gap["se"] == pytest.approx(0.1 / np.sqrt(2), rel=0.15)
+    half = stats.t.ppf(0.975, 1) * gap["se"]
+    assert (gap["low"], gap["high"]) == pytest.approx((0.2 - half, 0.2 + half))
+    assert gap["positive"] == 2 and gap["rule"].startswith("crossed bootstrap over 2 targets")
+
+
+def test_a_buildings_orderings_are_crossed_with_its_targets():
+    """Each ordering's libraries serve every target of the building: an ordering that lowers the
+    library on every target is drawn once for all of them, so the gap's standard error carries it."""
+    assert PopulationConfig().resampling.design == CROSSED
+    ordering = [0.0, 0.2]  # the library of ordering 2 is 0.2 worse on every target
+    gen = {t: [np.array([0.5] * 4) for _ in ordering] for t in ("T1", "T2", "T3")}
+    lib = {t: [np.array([0.4 - o] * 4) for o in ordering] for t in ("T1", "T2", "T3")}
+    gap = building_gap({"generalized": gen, "L25": lib}, ("L25",), FEW)
+    assert gap["estimate"] == pytest.approx(0.2) and gap["df"] == pytest.approx(1.0)  # K - 1: the orderings vary
+    # the mean of the two drawn orderings' gaps {0.1, 0.3}: standard deviation 0.1 / √2
+    assert gap["se"] == pytest.approx(0.1 / np.sqrt(2), rel=0.15)
 
 
 def test_choose_library_breaks_ties_by_order_and_needs_a_library():
@@ -152,6 +169,10 @@ def test_population_gap_units_are_the_buildings_gaps():
     assert result.per_target == pytest.approx(expected)  # equal orderings: pooling keeps their weights
     assert result.estimate == pytest.approx(np.mean(expected))
     assert result.low <= result.estimate <= result.high
+    # targets are nested in buildings: the hierarchical bootstrap whatever the declared design
+    nested = population_gap(pairs, Resampling(resamples=200, seed=3, design=NESTED))
+    assert (result.low, result.high, result.p) == (nested.low, nested.high, nested.p)
+    assert result.rule.startswith("paired by target (method minus comparator): hierarchical bootstrap over 3 targets")
 
 
 def test_verdict_rule():
@@ -237,6 +258,14 @@ def test_tiny_study_end_to_end(tmp_path):
             assert gap["estimate"] == pytest.approx(gap["judging"]["generalized"] - gap["judging"][gap["chosen"]])
     for q in data["quantities"]:  # the population's units are the buildings' gaps
         assert data["population"][q]["per_unit"] == pytest.approx([b["gaps"][q]["estimate"] for b in data["buildings"]])
+        assert "hierarchical bootstrap" in data["population"][q]["rule"]
+        assert all(b["gaps"][q]["rule"].startswith("crossed bootstrap") for b in data["buildings"])
+    assert data["config"]["resampling"]["design"] == "crossed"
+    assert "per building the crossed bootstrap" in report.read_text()
+    # data without a design (a study made before it was recorded) say the nested rule within buildings
+    del data["config"]["resampling"]["design"]
+    assert "per building over targets, orderings (paired) and executions" in render_population(data)
+    data = json.loads((out / "population.json").read_text())
     assert "| c_20 |" in report.read_text() and "Run time:" in report.read_text()
     assert "group_test_iterations" not in data["config"] and "merge tests" not in report.read_text()
     budget = render_population({**data, "config": {**data["config"], "group_test_iterations": 50}})

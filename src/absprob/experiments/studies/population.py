@@ -39,7 +39,7 @@ from ...domains.navigation.generate import MIN_CELLS, building
 from ...errors import ParameterError, ResultsError
 from ..run.cells import Cell, check_run, derived_seed, implied_work, work_line
 from ..run.config import GENERALIZED, GROUPED, NO_TRANSFER, KnowledgeConfig, ReproductionConfig, TransferConfig, scale_config
-from ..stats.inference import Resampling
+from ..stats.inference import CROSSED, Resampling
 from ..run.runner import Knowledge, compiled, reproduce
 from ..run.store import CellResult, Store
 from .population_stats import (
@@ -100,8 +100,11 @@ class PopulationConfig:
     """c_early, the early score beside c_K (the paper's Figs. 10 and 12 read c_10)."""
     reference: bool = True
     """Also run fv2006 with its shipped goals (outside the population)."""
-    resampling: Resampling = field(default_factory=Resampling)
-    """The bootstrap of every interval (2000 resamples, 95 %, seed 2014: the inference API's defaults)."""
+    resampling: Resampling = field(default_factory=lambda: Resampling(design=CROSSED))
+    """The bootstrap of every interval (2000 resamples, 95 %, seed 2014). Its design is crossed: within
+    a building each ordering's libraries serve every target, so a building's gap has the crossed
+    bootstrap's t interval; the population gap over buildings is nested whatever the design (targets
+    and orderings belong to one building: ``population_stats``'s docstring)."""
     group_test_iterations: int | None = None
     """LG's merge tests on plans of at most this many updates (``[knowledge]
     group_test_iterations``, an option; only the paper scale has LG). Unset: LG's rule."""
@@ -411,7 +414,7 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
                    "methods": list(scale.methods), "orderings": first.knowledge.orderings,
                    "episodes": first.learning.episodes, "libraries": list(LIBRARIES),
                    "resampling": {"resamples": resampling.resamples, "level": resampling.level,
-                                  "seed": resampling.seed},
+                                  "seed": resampling.seed, "design": resampling.design},
                    # only when set: a study at LG's own rule has no such key
                    **({} if config.group_test_iterations is None else
                       {"group_test_iterations": config.group_test_iterations})},

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ...support import files  # noqa: E402
+from ..stats.inference import CROSSED, NESTED  # noqa: E402
 from .population_stats import verdict  # noqa: E402
 
 MEASURES = {"unseen_share": "share of target visits in abstract states no source has",
@@ -70,9 +71,7 @@ def render_population(data: Mapping[str, Any]) -> str:
               "* **Best library without selection bias**: each ordering's executions split by position; the even ones "
               f"choose the best of {', '.join(c['libraries'])} (highest mean over targets), the odd ones measure the "
               "gap (generalized minus the chosen library), so the choice never sees the executions that judge it.",
-              f"* **Intervals**: {level} % hierarchical bootstrap of the inference API, {c['resampling']['resamples']} "
-              f"resamples, seed {c['resampling']['seed']}: per building over targets, orderings (paired) and "
-              "executions; over the population over buildings, targets (paired) and executions.",
+              f"* **Intervals**: {_intervals(c['resampling'], level)}",
               f"* **Verdict**: {VERDICT_RULE}.", ""]
     lines += ["## The answer", "",
               "| quantity | population gap [interval] | p | verdict | buildings with gap > 0 | interval > 0 | "
@@ -126,6 +125,21 @@ def render_population(data: Mapping[str, Any]) -> str:
                      f"{_f(b['cross_evaluation'], 3)} | {b['seconds']:.1f} |")
     lines += ["", _cost_line(data), ""]
     return "\n".join(lines)
+
+
+def _intervals(resampling: Mapping[str, Any], level: int) -> str:
+    """The rule of the intervals, as the data were computed: a study's data without a design
+    (made before the design was recorded) have the nested rule within each building."""
+    head = f"{resampling['resamples']} resamples, seed {resampling['seed']}"
+    population = "over buildings, targets (paired) and executions."
+    if resampling.get("design", NESTED) == CROSSED:
+        return (f"{level} % intervals of the inference API, {head}: per building the crossed bootstrap (each "
+                "ordering's libraries serve every target of the building: targets and, once for all of them, the "
+                "orderings resampled, paired, then the executions), the estimate ± t × standard error at "
+                "Satterthwaite degrees of freedom; over the population, whose buildings each have targets and "
+                f"orderings of their own, the hierarchical bootstrap {population}")
+    return (f"{level} % hierarchical bootstrap of the inference API, {head}: per building over targets, orderings "
+            f"(paired) and executions; over the population {population}")
 
 
 def _verdict_of(g: Mapping[str, Any]) -> str:

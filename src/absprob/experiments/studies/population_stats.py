@@ -8,10 +8,21 @@ highest mean on the choosing half (mean over targets of the mean over orderings;
 the first in that order); the gap is the generalized policy minus that library on the judging
 half only, so the choice never sees the executions that measure it.
 
-Intervals come from the inference API's hierarchical bootstrap: per building, targets then
-orderings then executions; over the population, buildings then targets then executions (the
-building's executions of one target pooled over its orderings, which weighs the orderings
-equally since each has as many).
+Intervals. Within a building the orderings are crossed with the targets: a building's run
+draws one permutation of its sources per ordering and builds each ordering's libraries and
+generalized policy from it for every target (``cells.orderings``, ``Knowledge.library`` takes
+no target), so a building's gap has the crossed bootstrap's t interval
+(:func:`~absprob.experiments.stats.inference.crossed_estimate`, the study's declared
+``PopulationConfig.resampling``), orderings paired (the generalized policy and the library
+come from the same orderings). Over the population the design is nested: each building has
+targets and orderings of its own (the same names T1, S1, ... are other goals on another map,
+and an ordering is a permutation of that building's sources), so a target or an ordering of
+one building shares nothing with those of another; the population gap therefore resamples
+buildings, then targets within each (paired), then executions (:func:`population_gap`, the
+hierarchical bootstrap whatever the declared design). A building's executions of one target
+are pooled over its orderings (which weighs the orderings equally since each has as many):
+the ordering effect a building's targets share is part of that building's mean, which the
+resampling of buildings carries whole.
 
 Similarity, per building: the share of a target's expected discounted visits to non-goal
 states (C_π of the exact evaluation, from b0, under the generalized policy of all the sources,
@@ -23,6 +34,7 @@ sources j of W_j(π_i) / W*_j, π_i the own policy of source i.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -33,7 +45,7 @@ from ...planning.fallback import coverage
 from ...planning.evaluation import evaluate, optimal_values
 from ..run.config import GENERALIZED, ReproductionConfig
 from ..run.runner import compiled, parsed_policy
-from ..stats.inference import Estimate, Resampling, bh_adjust, paired_difference
+from ..stats.inference import NESTED, Estimate, Resampling, bh_adjust, paired_difference
 
 Nested = Mapping[str, Sequence[np.ndarray]]
 
@@ -75,7 +87,8 @@ def choose_library(choosing: Mapping[str, Nested], libraries: Sequence[str]) -> 
 def building_gap(values: Mapping[str, Nested], libraries: Sequence[str], resampling: Resampling) -> dict[str, Any]:
     """The generalized-minus-best-library gap of one building and one quantity (method -> target
     -> orderings' per-execution arrays): the library chosen, the choosing half's means, and the
-    judging half's paired difference (targets, then orderings paired, then executions)."""
+    judging half's paired difference, orderings paired, with the interval of ``resampling``'s
+    design (the study declares the crossed one: orderings crossed with the building's targets)."""
     split = {method: halves(nested) for method, nested in values.items()}
     best, means = choose_library({m: s[0] for m, s in split.items()}, libraries)
     estimate = paired_difference(split[GENERALIZED][1], split[best][1], resampling, paired_orderings=True)
@@ -90,10 +103,12 @@ def pooled(values: Nested) -> list[np.ndarray]:
 
 def population_gap(pairs: Mapping[str, tuple[Nested, Nested]], resampling: Resampling) -> Estimate:
     """Generalized minus chosen library over buildings: ``pairs`` maps each building to the judging
-    halves (method, comparator); buildings are resampled, then targets (paired), then executions."""
+    halves (method, comparator); buildings are resampled, then targets (paired), then executions,
+    by the hierarchical bootstrap whatever ``resampling.design`` (targets are nested in buildings:
+    module docstring)."""
     method = {b: pooled(m) for b, (m, _) in pairs.items()}
     comparator = {b: pooled(c) for b, (_, c) in pairs.items()}
-    return paired_difference(method, comparator, resampling, paired_orderings=True)
+    return paired_difference(method, comparator, replace(resampling, design=NESTED), paired_orderings=True)
 
 
 def judging_pair(values: Mapping[str, Nested], chosen: str) -> tuple[Nested, Nested]:
@@ -104,7 +119,7 @@ def estimate_fields(estimate: Estimate) -> dict[str, Any]:
     return {"estimate": estimate.estimate, "low": estimate.low, "high": estimate.high, "p": estimate.p,
             "per_unit": [float(v) for v in estimate.per_target], "positive": int(estimate.positive),
             "units": len(estimate.per_target), "fixed_low": estimate.fixed_low, "fixed_high": estimate.fixed_high,
-            "rule": estimate.rule}
+            "se": estimate.se, "df": estimate.df, "rule": estimate.rule}
 
 
 def verdict(low: float, high: float) -> str:
