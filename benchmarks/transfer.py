@@ -26,7 +26,7 @@ import numpy as np
 from absprob.domains.navigation import load_map
 from absprob.experiments.stats.significance import stratified_bootstrap_ci
 from absprob.experiments.stats.statistics import cumulative_average
-from absprob.tasks.fallback import FALLBACKS
+from absprob.tasks.fallback_names import FALLBACKS
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import (
     absprob_pi_multiple,
