@@ -170,7 +170,7 @@ def _head(cells) -> list[str]:
 
 
 def exact_tables(data: dict) -> list[str]:
-    lines = _head(["target", "W*", "unseen σ", "unseen visits", *EXACT])
+    lines = ["W/W* per target:", "", *_head(["target", "W*", "unseen σ", "unseen visits", *EXACT])]
     for name, t in data["exact"].items():
         lines.append(_row([name, f"{t['W*']:.4f}", f"{t['unseen']}/{t['abstract states']}",
                            f"{100 * t['unseen visits']:.1f} %", *(f"{t[c]:.4f}" for c in EXACT)]))
