@@ -23,6 +23,8 @@ import pytest
 from absprob.experiments.stats.inference import Resampling, paired_difference
 from absprob.experiments.stats.significance import stratified_bootstrap_ci
 
+from .prose import CONST, agrees, problems
+
 ROOT = Path(__file__).resolve().parents[2]
 DOC = (ROOT / "docs" / "transfer.md").read_text(encoding="utf-8")
 DATA = json.loads((ROOT / "docs" / "transfer-measurements.json").read_text(encoding="utf-8"))
@@ -34,14 +36,6 @@ LEARNING = DATA["learning"]
 MAPS = list(DATA["exact per map"])
 
 CELL_NUMBER = re.compile(r"[-+−]?\d+(?:\.\d+)?")
-NUMBER = re.compile(r"(?<![\w.|=])(?<!Fig\. )(?<!\*\*)[-−]?\d(?:[\d,]*\d)?(?:\.\d+)?(?![\w])")
-"""A number of the prose: not part of a name (L25, c_2000, T1, S20) or of a figure's name (Fig. 12)."""
-
-
-class CONST(float):
-    """A number of the design, not of the data."""
-
-
 def between(text: str, start: str, end: str) -> str:
     i = text.index(start)
     return text[i:text.index(end, i)]
@@ -105,13 +99,10 @@ def expected_tables() -> dict[str, tuple[list[str], list[tuple[str, list[list[fl
     return out
 
 
-def agrees(written: str, expected: float) -> bool:
-    """``written`` is ``expected`` rounded to as many decimals as ``written`` has."""
+def cell_agrees(written: str, expected: float) -> bool:
+    """A table cell's number ``written`` is ``expected`` rounded to as many decimals as it has."""
     written = written.replace("−", "-")
-    decimals = len(written.split(".")[1]) if "." in written else 0
-    if isinstance(expected, CONST):
-        return abs(float(written) - float(expected)) <= 0.5 * 10 ** -decimals
-    return abs(round(float(expected), decimals) - float(written)) < 1e-9
+    return agrees(float(written), len(written.split(".")[1]) if "." in written else 0, expected)
 
 
 def table_problems(text: str) -> list[str]:
@@ -136,7 +127,7 @@ def table_problems(text: str) -> list[str]:
                     out.append(f"{caption} {name}, {column}: {cell!r} has {len(written)} numbers, the data {len(expected)}")
                     continue
                 for w, e in zip(written, expected):
-                    if not agrees(w, e):
+                    if not cell_agrees(w, e):
                         out.append(f"{caption} {name}, {column}: {cell!r} writes {w}, the data give {float(e):.6g}")
     return out
 
@@ -282,45 +273,19 @@ def prose() -> str:
     return "\n".join(re.sub(r"^\|.*\n", "", p, flags=re.M) for p in parts)
 
 
-def flat(text: str) -> str:
-    return " ".join(text.split())
-
-
-def prose_problems(text: str, quotes: list[tuple[str, list[float]]]) -> list[str]:
-    """A listed phrase missing, a quoted number the data do not give, a number outside every phrase."""
-    prose_text, out = flat(text), []
-    covered = prose_text
-    for phrase, values in quotes:
-        phrase = flat(phrase)
-        if phrase not in prose_text:
-            out.append(f"the phrase {phrase!r} is not in the prose")
-            continue
-        quoted = [m.group().replace(",", "") for m in NUMBER.finditer(phrase)]
-        if len(quoted) != len(values):
-            out.append(f"{phrase!r} quotes {len(quoted)} numbers, {len(values)} are checked")
-        for written, expected in zip(quoted, values):
-            if not agrees(written, expected):
-                out.append(f"{phrase!r} quotes {written}, the data give {float(expected):.6g}")
-        covered = covered.replace(phrase, " ")
-    unchecked = [m.group() for m in NUMBER.finditer(covered)]
-    if unchecked:
-        out.append(f"numbers quoted without a check against the data: {unchecked}")
-    return out
-
-
 def test_every_number_of_the_prose_agrees_with_the_data():
-    assert prose_problems(prose(), QUOTES) == []
+    assert problems(prose(), QUOTES) == []
 
 
 def test_a_wrong_or_unchecked_prose_number_fails():
     text = prose()
     edited = text.replace("0.0509 / 0.0485", "0.0509 / 0.0486")
-    found = prose_problems(edited, QUOTES)
+    found = problems(edited, QUOTES)
     assert found[0].startswith("the phrase '(newdomain 0.0509 / 0.0485") and "0.0486" in found[-1]
     quotes = [(q.replace("0.0485", "0.0486"), v) if "0.0485" in q else (q, v) for q, v in QUOTES]
-    found = prose_problems(edited, quotes)
+    found = problems(edited, quotes)
     assert len(found) == 1 and f"quotes 0.0486, the data give {c('nearest', 'newdomain', 'LG', 'c_100'):.6g}" in found[0]
-    assert prose_problems(text + "\nA new sentence says 0.5.\n", QUOTES) == [
+    assert problems(text + "\nA new sentence says 0.5.\n", QUOTES) == [
         "numbers quoted without a check against the data: ['0.5']"]
 
 
