@@ -16,6 +16,7 @@ import json
 import re
 import tomllib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -23,9 +24,13 @@ import pytest
 from absprob.experiments.claims.record import GAIN, READINGS, SUCCESS, read_claims
 from absprob.experiments.claims.claims_table import verdicts_digest
 from absprob.experiments.stats.factorial import factorial_effects
-from absprob.experiments.studies.factorial_study import STUDY_RESAMPLING, design_runs, flip_sets, pooled_placements
+from absprob.experiments.claims.deciding import decisive, pair_name
+from absprob.experiments.studies import effects
+from absprob.experiments.studies.factorial_study import STUDY_RESAMPLING, design_runs, pooled_placements
 from absprob.experiments.studies.population_report import summary_paragraph
 from absprob.experiments.studies.sensitivity import PLACEMENT_FIG11_N
+
+from .prose import CONST, problems
 
 ROOT = Path(__file__).resolve().parents[2]
 WHY = ROOT / "docs" / "reproduction" / "why.md"
@@ -43,12 +48,6 @@ SHIPPED = [r["numbers"] for r in STUDY["runs"] if r["kind"] != "placement"]
 VARIANTS = [r["numbers"] for r in STUDY["runs"] if r["kind"] == "variant"]
 LIBRARIES = ("L0", "L25", "L50", "L100")
 TRANSFER = ("generalized", *LIBRARIES)
-
-NUMBER = re.compile(r"(?<![\w.|=])(?<!Fig\. )(?<!\*\*)[-−]?\d(?:[\d,]*\d)?(?:\.\d+)?(?![\w])")
-"""A number of the prose: not part of a name (L25, c_2000, T1, v10), of a figure's name (Fig. 10),
-of a library size's bars (|L50|), a numbered paragraph (**1.) or a switch's value
-(`learning.q_init=1.0`, whose names tests/experiments/studies/test_sensitivity_prose.py checks)."""
-
 
 def mean(run: dict, fig: str, method: str) -> float:
     return run[fig][method]["mean"]
@@ -86,23 +85,40 @@ AVERAGE_12 = "Fig. 12: every transfer method beats no transfer on average (c_200
 WEAKEST = "Fig. 10: L0 is the weakest transfer method (c_2000)"
 LEVELS = FACTORIAL["factorial"]["levels"]
 DESIGN = design_runs(FACTORIAL["runs"], LEVELS)
+STUDY_BY_NAME = {r["name"]: r for r in STUDY["runs"]}
 
 
-class CONST(float):
-    """A number of the design, not of the data."""
+def _evaluation(folder: Path) -> Any:
+    """The [evaluation] margins and alpha of a study's baseline (the defaults where it declares none)."""
+    from absprob.experiments.run.config import load_config
+
+    return load_config(folder / "runs" / "baseline" / "config.toml").evaluation
 
 
-def effect(text: str, name: str):
-    """The factorial design's effect ``name`` (a main effect or an interaction, as
-    SENSITIVITY.md names it) on the claim's deciding quantity."""
-    points = [{t: [np.array([v]) for v in values] for t, values in r["deciding"][text]["per_target"].items()}
-              for r in DESIGN]
-    return next(e.estimate for e in factorial_effects(LEVELS, points, STUDY_RESAMPLING) if e.name == name)
+STUDY_EVALUATION = _evaluation(ROOT / "docs" / "sensitivity")
+FACTORIAL_EVALUATION = _evaluation(ROOT / "docs" / "sensitivity" / "factorial")
 
 
-def flips(text: str) -> list[float]:
-    """How many design points flip the claim's verdict, and the other 15."""
-    return [len(flip_sets(DESIGN, LEVELS, text)["flipped"]), len(DESIGN) - 1]
+def decisive_pair(run: dict, text: str) -> str:
+    """The pair the run's verdict of ``text`` turns on (its smallest)."""
+    return pair_name(decisive(run["deciding"][text]))
+
+
+def effect(text: str, name: str, pair: str | None = None) -> effects.Change:
+    """The factorial design's effect ``name`` (a main effect or an interaction, as SENSITIVITY.md
+    names it) on ``pair`` of the claim (by default the pair its baseline verdict turns on)."""
+    pair = pair or decisive_pair(DESIGN[0], text)
+    changes = effects.factorial_changes(LEVELS, DESIGN, text, effects.thresholds(text, FACTORIAL_EVALUATION))
+    return next(c for c in changes if c.what == name and c.pair == pair)
+
+
+def change(text: str, variant: str, pair: str | None = None) -> effects.Change:
+    """The one-at-a-time variant's change of ``pair`` of the claim (SENSITIVITY.md's table)."""
+    base = STUDY_BY_NAME["baseline"]
+    pair = pair or decisive_pair(base, text)
+    variants = [r for r in STUDY["runs"] if r["kind"] == "variant"]
+    changes = effects.variant_changes(base, variants, text, effects.thresholds(text, STUDY_EVALUATION))
+    return next(c for c in changes if c.what == variant and c.pair == pair)
 
 
 def factorial_mean(point: dict[str, str], fig: str, method: str) -> float:
@@ -115,10 +131,10 @@ def shipped_holding(text: str, reading: str = GAIN) -> list[float]:
     return [v.count("holds"), len(v)]
 
 
-def pooled(text: str) -> list[float]:
-    """The claim's deciding quantity pooled over the placements: estimate, interval, how many
-    placements are above 0 (SENSITIVITY.md's pooled table)."""
-    est = pooled_placements(PLACEMENT_RUNS, text, STUDY_RESAMPLING)
+def pooled(text: str, pair: str) -> list[float]:
+    """``pair`` of the claim pooled over the placements: estimate, interval, how many placements
+    are above 0 (SENSITIVITY.md's pooled table)."""
+    est = pooled_placements(PLACEMENT_RUNS, text, STUDY_RESAMPLING)[pair]
     return [est.estimate, est.low, est.high, est.positive]
 
 
@@ -324,47 +340,6 @@ def digest(folder: str = "reproduction") -> str:
 def test_the_readmes_verdicts_are_those_of_the_committed_summary(folder):
     summary = json.loads((ROOT / "docs" / folder / "summary.json").read_text(encoding="utf-8"))
     assert digest(folder) == verdicts_digest(read_claims(summary))
-
-
-def numbers(text: str) -> list[tuple[str, float, int]]:
-    """(as written, value, decimals) of each number of ``text``."""
-    out = []
-    for m in NUMBER.finditer(text):
-        written = m.group().replace(",", "").replace("−", "-")
-        decimals = len(written.split(".")[1]) if "." in written else 0
-        out.append((m.group(), float(written), decimals))
-    return out
-
-
-def flat(text: str) -> str:
-    return " ".join(text.split())
-
-
-def problems(text: str, quotes: list[tuple[str, list[float]]]) -> list[str]:
-    """What in ``text`` disagrees with the data: a listed phrase missing, a quoted number the data
-    do not give, a number outside every listed phrase."""
-    prose, out = flat(text), []
-    covered = prose
-    for phrase, values in quotes:
-        phrase = flat(phrase)
-        if phrase not in prose:
-            out.append(f"the phrase {phrase!r} is not in the prose")
-            continue
-        quoted = numbers(phrase)
-        if len(quoted) != len(values):
-            out.append(f"{phrase!r} quotes {len(quoted)} numbers, {len(values)} are checked")
-        for (written, value, decimals), expected in zip(quoted, values):
-            if isinstance(expected, CONST):
-                ok = abs(value - float(expected)) <= 0.5 * 10 ** -decimals
-            else:  # the data's value, rounded as the prose writes it
-                ok = abs(round(float(expected), decimals) - value) < 1e-9
-            if not ok:
-                out.append(f"{phrase!r} quotes {written}, the data give {float(expected):.6g}")
-        covered = covered.replace(phrase, " ")
-    unchecked = [w for w, _, _ in numbers(covered)]
-    if unchecked:
-        out.append(f"numbers quoted without a check against the data: {unchecked}")
-    return out
 
 
 @pytest.mark.parametrize("name, text, quotes", [("why.md", WHY.read_text(encoding="utf-8"), WHY_QUOTES),

@@ -95,5 +95,5 @@ def test_the_table_shows_every_pair_of_every_row():
     assert lines[0] == "| variant | A − B | A − D |"
     assert lines[2] == "| v1 | ↑ +0.0500 [+0.0400, +0.0600] | ? +0.0000 [-0.1000, +0.1000] |"
     assert lines[3] == "| v2 | = +0.0005 [-0.0015, +0.0025] | — |"
-    assert effects.summary(changes) == ("Moved (Holm p < alpha): `v1` raises A − B by +0.0500. "
+    assert effects.summary(changes) == ("Moving a pair (Holm p < alpha; ↑ raised, ↓ lowered): `v1` (1 ↑). "
                                         "Moving nothing on every pair (TOST inside the margin, Holm): 1 of 2.")

@@ -166,15 +166,17 @@ def table(changes: Sequence[Change], label: str) -> list[str]:
 
 
 def summary(changes: Sequence[Change], quote: str = "`") -> str:
-    """One sentence: which rows raise or lower which pair, and how many move nothing."""
-    moved = [c for c in changes if c.outcome in (RAISES, LOWERS)]
+    """One sentence: which rows raise or lower how many pairs, and how many move nothing on every pair."""
     rows = list(dict.fromkeys(c.what for c in changes))
+    moved = []
+    for row in rows:
+        mine = [c for c in changes if c.what == row]
+        counts = [f"{n} {MARKS[o]}" for o in (RAISES, LOWERS) if (n := sum(c.outcome == o for c in mine))]
+        if counts:
+            moved.append(f"{quote}{row}{quote} ({', '.join(counts)})")
     quiet = [r for r in rows if all(c.outcome == NOTHING for c in changes if c.what == r)]
-    if moved:
-        text = "Moved (Holm p < alpha): " + "; ".join(
-            f"{quote}{c.what}{quote} {c.outcome} {c.pair} by {c.estimate.estimate:+.4f}" for c in moved) + "."
-    else:
-        text = "Nothing moves any pair at Holm p < alpha."
+    text = ("Moving a pair (Holm p < alpha; ↑ raised, ↓ lowered): " + "; ".join(moved) + ".") if moved else \
+        "Nothing moves any pair at Holm p < alpha."
     return text + f" Moving nothing on every pair (TOST inside the margin, Holm): {len(quiet)} of {len(rows)}."
 
 
