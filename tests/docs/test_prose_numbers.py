@@ -146,8 +146,23 @@ def counts(text: str) -> list[int]:
 
 SIZES = "library sizes after 20 tasks are 1, 5, 11, 20"
 TIES_ALONE = effect(AVERAGE_10, "learning.ties=first")
+TIES_WEAKEST = effect(WEAKEST, "learning.ties=first")
 TIES_QINIT = effect(AVERAGE_10, "learning.ties=first × learning.q_init=1.0")
 DTAU_ALONE = effect(AVERAGE_10, "learning.delta_tau=0.05")
+DTAU_WEAKEST = effect(WEAKEST, "learning.delta_tau=0.05")
+QINIT_ALONE = effect(AVERAGE_10, "learning.q_init=1.0")
+QINIT_WEAKEST = effect(WEAKEST, "learning.q_init=1.0")
+DTAU_BY_LIBRARY = {m: effect(AVERAGE_10, "learning.delta_tau=0.05", f"{m} − no_transfer") for m in LIBRARIES}
+
+
+def est(change: effects.Change) -> list[float]:
+    """A change's estimate and interval."""
+    return [change.estimate.estimate, change.estimate.low, change.estimate.high]
+
+
+def table_size(text: str) -> int:
+    """How many effects the factorial table of the claim has (every effect on every pair)."""
+    return len(effects.factorial_changes(LEVELS, DESIGN, text, effects.thresholds(text, FACTORIAL_EVALUATION)))
 
 WEAKEST_EARLY = "Fig. 10: L0 is the weakest transfer method (c_10)"
 DIFFERS = "Fig. 10: generalized differs from every library after episode 10 at >99.9% (BH)"
@@ -180,12 +195,18 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("L25, L50 and L100 end 0.03-0.06 below no transfer",
      [min(mean(SUMMARY, "fig10", "no_transfer") - mean(SUMMARY, "fig10", m) for m in ("L25", "L50", "L100")),
       max(mean(SUMMARY, "fig10", "no_transfer") - mean(SUMMARY, "fig10", m) for m in ("L25", "L50", "L100"))]),
-    ("changes its verdict at 13 of the 15 other\n  combinations", flips(AVERAGE_10)),
-    ("The second changes at 13 too", flips(WEAKEST)[:1]),
-    ("the main\n  effect of `ties = \"first\"` is\n  +0.091 [+0.075, +0.107], positive on 15 of 15 targets",
-     [TIES_ALONE.estimate, TIES_ALONE.low, TIES_ALONE.high, TIES_ALONE.positive, len(TIES_ALONE.per_target)]),
-    ("its interaction with `q_init = 1`\n  is -0.091 [-0.107, -0.074], positive on 0 of 15",
-     [CONST(1), TIES_QINIT.estimate, TIES_QINIT.low, TIES_QINIT.high, TIES_QINIT.positive, len(TIES_QINIT.per_target)]),
+    ("Over the 16 combinations, the main effect of `ties = \"first\"` on L100 minus no transfer is +0.108 [+0.090, "
+     "+0.126], positive on 15 of 15 targets, and on L100 minus L0 +0.033 [+0.027, +0.039]",
+     [len(DESIGN), *est(TIES_ALONE), TIES_ALONE.estimate.positive, len(TIES_ALONE.estimate.per_target), *est(TIES_WEAKEST)]),
+    ("Δτ = 0.05 raises them by +0.016 [+0.013, +0.019] and +0.016 [+0.013, +0.020]",
+     [CONST(0.05), *est(DTAU_ALONE), *est(DTAU_WEAKEST)]),
+    ("`q_init = 1` lowers the first by -0.047 [-0.062, -0.032] and leaves the second unclear (+0.0047 [-0.0027, "
+     "+0.0121])", [CONST(1), *est(QINIT_ALONE), *est(QINIT_WEAKEST)]),
+    ("over each claim's table (50 and 40 effects: every effect on every pair)",
+     [table_size(AVERAGE_10), table_size(WEAKEST)]),
+    ("The interaction of `ties = \"first\"` with `q_init = 1` on L100 minus no transfer is -0.108 [-0.125, -0.090], "
+     "positive on 0 of 15 targets",
+     [CONST(1), *est(TIES_QINIT), TIES_QINIT.estimate.positive, len(TIES_QINIT.estimate.per_target)]),
     ("no transfer's c_2000 is 0.084 under either rule",
      [factorial_mean({"learning.q_init": "1.0"}, "fig10", "no_transfer")]),
     ("Q starts at 0, and only the goal gives a reward", [CONST(0)]),
@@ -212,9 +233,10 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("With Δτ = 0.05 alone, every transfer method beats no transfer (L25 0.345)", [CONST(0.05), mean(DTAU, "fig10", "L25")]),
     ("(L100 0.317 is)", [mean(DTAU, "fig10", "L100")]),
     ("(0.346 against L25 0.345)", [mean(DTAU, "fig10", "generalized"), mean(DTAU, "fig10", "L25")]),
-    ("Δτ = 0.05 raises the smallest c_2000 lead over no transfer by\n  +0.009 [+0.008, +0.010]",
-     [CONST(0.05), DTAU_ALONE.estimate, DTAU_ALONE.low, DTAU_ALONE.high]),
-    ("on every one of the 15 targets", [DTAU_ALONE.positive]),
+    ("Δτ = 0.05 raises the c_2000 lead over no transfer of the large libraries (L50 +0.017 [+0.013, +0.020], L100 "
+     "+0.016 [+0.013, +0.019]) more than L25's (+0.011 [+0.008, +0.013]), and leaves L0's inside the margin: -0.0005 "
+     "[-0.0019, +0.0009]", [CONST(0.05), *est(DTAU_BY_LIBRARY["L50"]), *est(DTAU_BY_LIBRARY["L100"]),
+                           *est(DTAU_BY_LIBRARY["L25"]), *est(DTAU_BY_LIBRARY["L0"])]),
     ('"Δτ = 0.005" is what', [CONST(0.005)]),
     ("With the reward 1 at the goal\nand 0 elsewhere, the rewards of an episode add up to 1",
      [CONST(1), CONST(0), CONST(1)]),
@@ -302,6 +324,10 @@ README_QUOTES: list[tuple[str, list[float]]] = [
     ("(positive in 30 of 30 placements)", [min(pooled(BEST_10)[3], pooled(BEST_12)[3]), len(PLACEMENTS)]),
     ("(it reaches the goal in 82 % of its episodes)", [success(SUMMARY, "fig10", "no_transfer")]),
     ("(it\n  reaches the goal in 7 % of its episodes)", [success(TIES, "fig10", "no_transfer")]),
+    ("L100 minus no transfer by +0.108 [+0.090, +0.126] and L100 minus L0 by +0.033 [+0.027, +0.039] (main effects "
+     "over the 16 combinations)", [*est(TIES_ALONE), *est(TIES_WEAKEST), len(DESIGN)]),
+    ("raises both by +0.016 ([+0.013, +0.019] and [+0.013, +0.020])",
+     [DTAU_ALONE.estimate.estimate, DTAU_ALONE.estimate.low, DTAU_ALONE.estimate.high, *est(DTAU_WEAKEST)[1:]]),
 ]
 
 
@@ -346,6 +372,23 @@ def test_the_readmes_verdicts_are_those_of_the_committed_summary(folder):
                                                 ("README findings", findings(), README_QUOTES)])
 def test_every_number_quoted_in_the_prose_agrees_with_the_data(name, text, quotes):
     assert problems(text, quotes) == [], name
+
+
+def test_the_words_on_the_factorial_effects_follow_the_data():
+    """why.md and the README say which pairs the Fig. 10 claims turn on at our defaults, and
+    which effects raise, lower or leave them unclear (Holm over each claim's table)."""
+    assert decisive_pair(DESIGN[0], AVERAGE_10) == "L100 − no_transfer"
+    assert decisive_pair(DESIGN[0], WEAKEST) == "L100 − L0"
+    raised = (TIES_ALONE, TIES_WEAKEST, DTAU_ALONE, DTAU_WEAKEST, DTAU_BY_LIBRARY["L25"], DTAU_BY_LIBRARY["L50"],
+              DTAU_BY_LIBRARY["L100"])
+    assert all(c.outcome == effects.RAISES for c in raised)
+    assert QINIT_ALONE.outcome == effects.LOWERS and TIES_QINIT.outcome == effects.LOWERS
+    assert QINIT_WEAKEST.outcome == effects.UNCLEAR and DTAU_BY_LIBRARY["L0"].outcome == effects.NOTHING
+    assert round(DTAU_WEAKEST.estimate.estimate, 3) == round(DTAU_ALONE.estimate.estimate, 3)  # "raises both by"
+    # "by far the most": the tie rule's main effect is the largest of every main effect on both pairs
+    for text, ties in ((AVERAGE_10, TIES_ALONE), (WEAKEST, TIES_WEAKEST)):
+        mains = [effect(text, f"{f}={v[1]}") for f, v in LEVELS.items()]
+        assert max(abs(c.estimate.estimate) for c in mains) == ties.estimate.estimate
 
 
 def test_optimistic_q_gives_no_transfer_the_same_gain_under_either_tie_rule():

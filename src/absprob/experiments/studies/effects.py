@@ -185,7 +185,7 @@ def rule_sentence(limits_by_reading: str, family: str, resampling: Resampling = 
     return (f"Every pair the claim declares is shown (none chosen on the data). Each cell is {family} with the "
             f"crossed bootstrap's interval ({resampling.resamples:,} resamples, seed {resampling.seed}: targets and "
             "orderings drawn independently, one ordering draw shared by every target; estimate ± t × its standard "
-            f"error, {100 * resampling.level:g} %). The family is every cell of the claim's table: Holm's adjustment over "
+            f"error, {100 * resampling.level:g} %, each interval on its own, not adjusted). The family is every cell of the claim's table: Holm's adjustment over "
             "it for the t test of no change and for the equivalence test. ↑/↓: Holm p of no change below alpha; "
             f"=: moves nothing, Holm p of the TOST inside the declared margin below alpha ({limits_by_reading}); "
             "?: neither.")
