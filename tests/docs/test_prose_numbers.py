@@ -391,6 +391,14 @@ def test_the_words_on_the_factorial_effects_follow_the_data():
         assert max(abs(c.estimate.estimate) for c in mains) == ties.estimate.estimate
 
 
+@pytest.mark.parametrize("summary", [SUMMARY, SUMMARY_20], ids=["4 orderings", "20 orderings"])
+def test_read_as_success_rates_the_larger_libraries_reach_the_goal_more_often(summary):
+    """The README: on the success rate L25, L50 and L100 are above the generalized policy, L0 below."""
+    for fig in ("fig10", "fig12"):
+        gen = success(summary, fig, "generalized")
+        assert all(success(summary, fig, m) > gen for m in ("L25", "L50", "L100")) and success(summary, fig, "L0") < gen
+
+
 def test_optimistic_q_gives_no_transfer_the_same_gain_under_either_tie_rule():
     """why.md quotes one no-transfer c_2000 for q_init = 1 "under either rule"."""
     values = [factorial_mean({"learning.q_init": "1.0", "learning.ties": t}, "fig10", "no_transfer")
