@@ -11,6 +11,7 @@ number of the design (a count of runs, a parameter), checked equal to the value 
 
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import re
@@ -30,7 +31,7 @@ from absprob.experiments.studies.factorial_study import STUDY_RESAMPLING, design
 from absprob.experiments.studies.population_report import summary_paragraph
 from absprob.experiments.studies.sensitivity import PLACEMENT_FIG11_N
 
-from .prose import CONST, problems
+from .prose import CONST, flat, problems
 
 ROOT = Path(__file__).resolve().parents[2]
 WHY = ROOT / "docs" / "reproduction" / "why.md"
@@ -104,21 +105,24 @@ def decisive_pair(run: dict, text: str) -> str:
     return pair_name(decisive(run["deciding"][text]))
 
 
+@functools.cache
+def factorial_table(text: str) -> list[effects.Change]:
+    """The factorial design's table of the claim (every effect on every pair), as SENSITIVITY.md's."""
+    return effects.factorial_changes(LEVELS, DESIGN, text, effects.thresholds(text, FACTORIAL_EVALUATION))
+
+
+@functools.cache
+def variant_table(text: str) -> list[effects.Change]:
+    """The one-at-a-time study's table of the claim (every variant's change of every pair)."""
+    variants = [r for r in STUDY["runs"] if r["kind"] == "variant"]
+    return effects.variant_changes(STUDY_BY_NAME["baseline"], variants, text, effects.thresholds(text, STUDY_EVALUATION))
+
+
 def effect(text: str, name: str, pair: str | None = None) -> effects.Change:
     """The factorial design's effect ``name`` (a main effect or an interaction, as SENSITIVITY.md
     names it) on ``pair`` of the claim (by default the pair its baseline verdict turns on)."""
     pair = pair or decisive_pair(DESIGN[0], text)
-    changes = effects.factorial_changes(LEVELS, DESIGN, text, effects.thresholds(text, FACTORIAL_EVALUATION))
-    return next(c for c in changes if c.what == name and c.pair == pair)
-
-
-def change(text: str, variant: str, pair: str | None = None) -> effects.Change:
-    """The one-at-a-time variant's change of ``pair`` of the claim (SENSITIVITY.md's table)."""
-    base = STUDY_BY_NAME["baseline"]
-    pair = pair or decisive_pair(base, text)
-    variants = [r for r in STUDY["runs"] if r["kind"] == "variant"]
-    changes = effects.variant_changes(base, variants, text, effects.thresholds(text, STUDY_EVALUATION))
-    return next(c for c in changes if c.what == variant and c.pair == pair)
+    return next(c for c in factorial_table(text) if c.what == name and c.pair == pair)
 
 
 def factorial_mean(point: dict[str, str], fig: str, method: str) -> float:
@@ -155,6 +159,21 @@ QINIT_WEAKEST = effect(WEAKEST, "learning.q_init=1.0")
 DTAU_BY_LIBRARY = {m: effect(AVERAGE_10, "learning.delta_tau=0.05", f"{m} − no_transfer") for m in LIBRARIES}
 
 
+PLANNER = ("knowledge.ties=reverse", "knowledge.own_iterations=1000", "knowledge.epsilon=0.01", "knowledge.step=line-search")
+
+
+def quiet_claims(variant: str) -> int:
+    """Of the claims with pairs, on how many the variant moves nothing on every pair (TOST, Holm)."""
+    return sum(all(c.outcome == effects.NOTHING for c in variant_table(text) if c.what == variant)
+               for text in STUDY_BY_NAME["baseline"]["deciding"])
+
+
+def moves_any(variant: str) -> bool:
+    """Whether the variant raises or lowers any pair of any claim (Holm)."""
+    return any(c.what == variant and c.outcome in (effects.RAISES, effects.LOWERS)
+               for text in STUDY_BY_NAME["baseline"]["deciding"] for c in variant_table(text))
+
+
 def est(change: effects.Change) -> list[float]:
     """A change's estimate and interval."""
     return [change.estimate.estimate, change.estimate.low, change.estimate.high]
@@ -162,7 +181,7 @@ def est(change: effects.Change) -> list[float]:
 
 def table_size(text: str) -> int:
     """How many effects the factorial table of the claim has (every effect on every pair)."""
-    return len(effects.factorial_changes(LEVELS, DESIGN, text, effects.thresholds(text, FACTORIAL_EVALUATION)))
+    return len(factorial_table(text))
 
 WEAKEST_EARLY = "Fig. 10: L0 is the weakest transfer method (c_10)"
 DIFFERS = "Fig. 10: generalized differs from every library after episode 10 at >99.9% (BH)"
@@ -188,15 +207,16 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("in episodes 101-1000,\n  -0.0345 [-0.0449, -0.0241]", [CONST(101), CONST(1000), *interval(DIFFERS, SUCCESS)]),
     ("each of 10 unforced choices changed alone, and 30 random goal placements",
      [CONST(len(VARIANTS)), CONST(len(PLACEMENTS))]),
-    ("It took 70 minutes on 2 cores (shared with a test run for part of\n  the time), for 41 runs and 37,303 cells",
+    ("run\nagain from nothing on 2026-12-24", [CONST(2026), CONST(12), CONST(24)]),
+    ("It took 45 minutes on 2 cores, for 41\n  runs and 37,303 cells",
      [STUDY["seconds"] / 60, CONST(2), len(RUNS), sum(r["computed"] for r in STUDY["runs"])]),
-    ("all 16 combinations, with 20 library orderings\n  instead of the paper's 4. It took 62 minutes, for 88,000 cells",
+    ("all 16 combinations, with 20 library orderings\n  instead of the paper's 4. It took 31 minutes, for 88,000 cells",
      [len(DESIGN), CONST(20), CONST(4), FACTORIAL["seconds"] / 60, sum(r["computed"] for r in FACTORIAL["runs"])]),
     ("L25, L50 and L100 end 0.03-0.06 below no transfer",
      [min(mean(SUMMARY, "fig10", "no_transfer") - mean(SUMMARY, "fig10", m) for m in ("L25", "L50", "L100")),
       max(mean(SUMMARY, "fig10", "no_transfer") - mean(SUMMARY, "fig10", m) for m in ("L25", "L50", "L100"))]),
     ("Over the 16 combinations, the main effect of `ties = \"first\"` on L100 minus no transfer is +0.108 [+0.090, "
-     "+0.126], positive on 15 of 15 targets, and on L100 minus L0 +0.033 [+0.027, +0.039]",
+     "+0.125], positive on 15 of 15 targets, and on L100 minus L0 +0.033 [+0.027, +0.039]",
      [len(DESIGN), *est(TIES_ALONE), TIES_ALONE.estimate.positive, len(TIES_ALONE.estimate.per_target), *est(TIES_WEAKEST)]),
     ("Δτ = 0.05 raises them by +0.016 [+0.013, +0.019] and +0.016 [+0.013, +0.020]",
      [CONST(0.05), *est(DTAU_ALONE), *est(DTAU_WEAKEST)]),
@@ -216,6 +236,8 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("It reaches the goal in 6.8 % of its episodes, and its c_2000 is 0.042",
      [success(TIES, "fig10", "no_transfer"), mean(TIES, "fig10", "no_transfer")]),
     ("by at least 0.13 on Fig. 10", [min(mean(TIES, "fig10", m) for m in TRANSFER) - mean(TIES, "fig10", "no_transfer")]),
+    ("though at the paper's 4\n  orderings", [CONST(4)]),
+    ("its smallest lead, L25's, has BH p = 0.051", [claim(TIES, WEAKEST).p]),
     ("(0.172, against 0.211 to 0.229 for the others)",
      [mean(TIES, "fig10", "L0"), min(mean(TIES, "fig10", m) for m in TRANSFER if m != "L0"),
       max(mean(TIES, "fig10", m) for m in TRANSFER if m != "L0")]),
@@ -233,7 +255,7 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("With Δτ = 0.05 alone, every transfer method beats no transfer (L25 0.345)", [CONST(0.05), mean(DTAU, "fig10", "L25")]),
     ("(L100 0.317 is)", [mean(DTAU, "fig10", "L100")]),
     ("(0.346 against L25 0.345)", [mean(DTAU, "fig10", "generalized"), mean(DTAU, "fig10", "L25")]),
-    ("Δτ = 0.05 raises the c_2000 lead over no transfer of the large libraries (L50 +0.017 [+0.013, +0.020], L100 "
+    ("Δτ = 0.05 raises the c_2000 lead over no transfer of the large libraries (L50 +0.016 [+0.013, +0.020], L100 "
      "+0.016 [+0.013, +0.019]) more than L25's (+0.011 [+0.008, +0.013]), and leaves L0's inside the margin: -0.0005 "
      "[-0.0019, +0.0009]", [CONST(0.05), *est(DTAU_BY_LIBRARY["L50"]), *est(DTAU_BY_LIBRARY["L100"]),
                            *est(DTAU_BY_LIBRARY["L25"]), *est(DTAU_BY_LIBRARY["L0"])]),
@@ -248,15 +270,18 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("**4. Over the 11 runs with the shipped goals** (the baseline and the 10 choices)", [len(SHIPPED), CONST(len(VARIANTS))]),
     ("holds in all 11 on both\n  maps and on both readings",
      [min(shipped_holding(t, r)[0] for t in EARLY for r in READINGS)]),
-    ("holds in 8 of the\n  11 on Fig. 10 and 10 of the 11 on Fig. 12", [*shipped_holding(BEST_10), *shipped_holding(BEST_12)]),
+    ("holds in 7 of the\n  11 on Fig. 10 and 9 of the 11 on Fig. 12", [*shipped_holding(BEST_10), *shipped_holding(BEST_12)]),
     ("declared margin of 0.01 on the gain over the declared windows after episode 10",
      [claim(BASE, ALIKE).margin, CONST(10)]),
     ("(the largest TOST p-value is 1.0) and in 9 of the 11 runs",
      [claim(BASE, ALIKE).value, verdicts(ALIKE, SHIPPED).count("does not hold"), len(SHIPPED)]),
     ("the libraries' c_2000 are within\n  0.0057 of each other", [max(gaps(QINIT, "fig10"))]),
-    ("(1000 instead of 200) and\n  its ε (0.01)", [CONST(1000), CONST(200), CONST(0.01)]),
-    ("Each moves c_2000 by at most 0.002",
-     [max(moved(n) for n in ("knowledge.ties=reverse", "knowledge.own_iterations=1000", "knowledge.epsilon=0.01"))]),
+    ("the libraries' own iteration budget (1000 instead of 200), its ε (0.01)", [CONST(1000), CONST(200), CONST(0.01)]),
+    ("Each moves c_2000 by at most 0.002, the line-search step by at most 0.0004",
+     [max(moved(n) for n in PLANNER[:3]), moved(PLANNER[3])]),
+    ("for 9, 13, 4 and 13 of the 18 claims with pairs", [*(quiet_claims(n) for n in PLANNER), len(STUDY_BY_NAME["baseline"]["deciding"])]),
+    ("after 200 iterations is shown not to matter here for 13 of the 18 claims",
+     [CONST(200), quiet_claims("knowledge.step=line-search"), len(STUDY_BY_NAME["baseline"]["deciding"])]),
     ("lowers the libraries' c_2000 on Fig. 10 by 0.032, 0.027, 0.016 and 0.010 (L0, L25, L50,\n  L100)",
      [mean(BASE, "fig10", m) - mean(UNDISC, "fig10", m) for m in LIBRARIES]),
     ("and on Fig. 12 by 0.022, 0.015, 0.008 and 0.004", [mean(BASE, "fig12", m) - mean(UNDISC, "fig12", m) for m in LIBRARIES]),
@@ -265,13 +290,17 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
       max(mean(EXIST, "fig10", m) - mean(BASE, "fig10", m) for m in ("L25", "L50", "L100"))]),
     ("(|L50| = 5.5)", [EXIST["sizes"]["L50"]]),
     ("Over the 30 random placements", [len(PLACEMENTS)]),
-    ("c_2000 lead over a library is +0.0172 [+0.0152, +0.0195] on fv2006 and +0.0218 [+0.0190,\n  +0.0247] on newdomain, "
-     "positive in 30 of 30 placements on both maps",
-     [*pooled(BEST_10)[:3], *pooled(BEST_12)[:3], min(pooled(BEST_10)[3], pooled(BEST_12)[3]), len(PLACEMENTS)]),
-    ("method over no transfer is -0.0524 [-0.0549, -0.0497], and L0's smallest deficit -0.0565\n  [-0.0595, -0.0530]",
-     [*pooled(AVERAGE_10)[:3], *pooled(WEAKEST)[:3]]),
-    ("pooled +0.0073 [+0.0047, +0.0099] (positive in 26 of 30 placements; it holds in 12 of the 30\n  alone",
-     [*pooled(AVERAGE_12), len(PLACEMENTS), verdicts(AVERAGE_12, PLACEMENTS).count("holds"), len(PLACEMENTS)]),
+    ("holds on the gain in 28 of the 30 placements on each map* (unclear in\n  the other 2)",
+     [verdicts(BEST_10, PLACEMENTS).count("holds"), len(PLACEMENTS), verdicts(BEST_10, PLACEMENTS).count("unclear")]),
+    ("defaults, is +0.0185 [+0.0158, +0.0215] on fv2006 and +0.0223 [+0.0193, +0.0255] on\n  newdomain, positive in 30 "
+     "of 30 placements on both maps",
+     [*pooled(BEST_10, "generalized − L0")[:3], *pooled(BEST_12, "generalized − L0")[:3],
+      min(pooled(BEST_10, "generalized − L0")[3], pooled(BEST_12, "generalized − L0")[3]), len(PLACEMENTS)]),
+    ("the first turns on at our defaults) is -0.0524 [-0.0550, -0.0497], and L100 minus\n  L0 -0.0565 [-0.0595, -0.0530]",
+     [*pooled(AVERAGE_10, "L100 − no_transfer")[:3], *pooled(WEAKEST, "L100 − L0")[:3]]),
+    ("pooled, L100 minus no transfer is +0.0073 [+0.0047, +0.0100] (positive in 26 of 30\n  placements; the claim holds "
+     "in 9 of the 30 alone", [*pooled(AVERAGE_12, "L100 − no_transfer"), len(PLACEMENTS),
+                              verdicts(AVERAGE_12, PLACEMENTS).count("holds"), len(PLACEMENTS)]),
     ("|L25| = 2-4.25 and\n  |L50| = 7-11.5, against the paper's 5 and 11; our shipped goals give 4.25 and 10.25",
      [min(n["sizes"]["L25"] for n in PLACEMENTS), max(n["sizes"]["L25"] for n in PLACEMENTS),
       min(n["sizes"]["L50"] for n in PLACEMENTS), max(n["sizes"]["L50"] for n in PLACEMENTS), CONST(5), CONST(11),
@@ -279,12 +308,11 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("the sizes claim holds in 2 of the 30 placements",
      [verdicts(SIZES, PLACEMENTS).count("holds"), len(PLACEMENTS)]),
     ("margins of 0.01 or less", [max(abs(claim(BASE, t).value) for t in FIG11.values())]),
-    ('"generalized best for every n" holds in 13 of\n  30 (16 unclear, 1 does not hold)',
-     [*counts(FIG11["generalized best"])[:2], counts(FIG11["generalized best"])[3], counts(FIG11["generalized best"])[2]]),
-    ("(27 do not hold, 3 unclear)", [counts(FIG11["rises"])[2], counts(FIG11["rises"])[3]]),
-    ("The placement runs measure Fig. 11 at n = 1, 2, 3, 5, 8, 12, 16\n  and 20 only, and those 27 come from",
-     [*PLACEMENT_FIG11_N, counts(FIG11["rises"])[2]]),
-    ("at most 0.0004. Stopping the paper's rule after 200 iterations", [moved("knowledge.step=line-search"), CONST(200)]),
+    ('"generalized best for every n" holds in 1 of\n  30 (29 unclear)',
+     [counts(FIG11["generalized best"])[0], counts(FIG11["generalized best"])[1], counts(FIG11["generalized best"])[3]]),
+    ("does not hold in 1 and is\n  unclear in 29", [counts(FIG11["rises"])[2], counts(FIG11["rises"])[3]]),
+    ("at n = 1, 2, 3, 5, 8,\n  12, 16 and 20 only", [*PLACEMENT_FIG11_N]),
+    ("declared tests on 25\n  targets", [CONST(25)]),
 ]
 
 SUMMARY_20 = json.loads((ROOT / "docs" / "reproduction-20" / "summary.json").read_text(encoding="utf-8"))
@@ -314,17 +342,20 @@ README_QUOTES: list[tuple[str, list[float]]] = [
     ("10 implementation choices\nchanged one at a time, and 30 random goal placements", [CONST(len(VARIANTS)),
                                                                                         CONST(len(PLACEMENTS))]),
     ("(16 runs with 20 library orderings,", [len(DESIGN), CONST(20)]),
-    ("holds in 8 of the 11 runs on\nfv2006 and in 10 of the 11 on the new map",
+    ("holds in 7 of the 11 runs on\nfv2006 and in 9 of the 11 on the new map",
      [*shipped_holding(BEST_10), *shipped_holding(BEST_12)]),
     ("(c_10) in all 11, on both maps and both readings (100\nexecutions per point)",
      [min(shipped_holding(t, r)[0] for t in EARLY for r in READINGS), CONST(100)]),
     ("20 executions per point", [CONST(20)]),
     ("only when Q starts at 0", [CONST(0)]),
     ("Over the 30 placements", [len(PLACEMENTS)]),
-    ("(positive in 30 of 30 placements)", [min(pooled(BEST_10)[3], pooled(BEST_12)[3]), len(PLACEMENTS)]),
+    ("with the paper's 4 orderings", [CONST(4)]),
+    ("(in 30 of 30 placements; the claim holds in 28 of the 30 on each)",
+     [min(pooled(BEST_10, "generalized − L0")[3], pooled(BEST_12, "generalized − L0")[3]), len(PLACEMENTS),
+      min(verdicts(BEST_10, PLACEMENTS).count("holds"), verdicts(BEST_12, PLACEMENTS).count("holds")), len(PLACEMENTS)]),
     ("(it reaches the goal in 82 % of its episodes)", [success(SUMMARY, "fig10", "no_transfer")]),
     ("(it\n  reaches the goal in 7 % of its episodes)", [success(TIES, "fig10", "no_transfer")]),
-    ("L100 minus no transfer by +0.108 [+0.090, +0.126] and L100 minus L0 by +0.033 [+0.027, +0.039] (main effects "
+    ("L100 minus no transfer by +0.108 [+0.090, +0.125] and L100 minus L0 by +0.033 [+0.027, +0.039] (main effects "
      "over the 16 combinations)", [*est(TIES_ALONE), *est(TIES_WEAKEST), len(DESIGN)]),
     ("raises both by +0.016 ([+0.013, +0.019] and [+0.013, +0.020])",
      [DTAU_ALONE.estimate.estimate, DTAU_ALONE.estimate.low, DTAU_ALONE.estimate.high, *est(DTAU_WEAKEST)[1:]]),
@@ -340,7 +371,7 @@ def test_the_readmes_placement_sentence_agrees_with_the_data():
     """"the first two failing claims below fail in every placement"."""
     for text in (AVERAGE_10, WEAKEST):
         assert verdicts(text, PLACEMENTS) == ["does not hold"] * len(PLACEMENTS)
-    assert max(pooled(AVERAGE_10)[2], pooled(WEAKEST)[2]) < 0
+    assert max(pooled(AVERAGE_10, "L100 − no_transfer")[2], pooled(WEAKEST, "L100 − L0")[2]) < 0
 
 
 def findings() -> str:
@@ -399,6 +430,26 @@ def test_read_as_success_rates_the_larger_libraries_reach_the_goal_more_often(su
         assert all(success(summary, fig, m) > gen for m in ("L25", "L50", "L100")) and success(summary, fig, "L0") < gen
 
 
+def test_the_planners_choices_move_no_pair_of_any_claim():
+    """why.md: "The planner's own choices move no pair of any claim (Holm)"."""
+    assert not any(moves_any(v) for v in PLANNER)
+    assert moves_any("learning.ties=first")  # the test can tell
+
+
+def test_the_words_on_the_one_at_a_time_variants_follow_the_data():
+    """why.md: which runs leave the generalized policy's lead unclear, and what the tie rule alone gives."""
+    unclear = {fig: [r["name"] for r in STUDY["runs"] if r["kind"] != "placement"
+                     and claim(r["numbers"], text).verdict == "unclear"] for fig, text in (("10", BEST_10), ("12", BEST_12))}
+    assert unclear == {"10": ["learning.ties=first", "learning.reuse_score=undiscounted", "learning.delta_tau=0.05",
+                              "knowledge.existential=true"], "12": ["learning.ties=first", "learning.delta_tau=0.05"]}
+    assert claim(TIES, AVERAGE_10).verdict == claim(TIES, AVERAGE_12).verdict == "holds"
+    assert claim(TIES, WEAKEST).verdict == "unclear"
+    assert claim(QINIT, AVERAGE_10).verdict == claim(QINIT, WEAKEST).verdict == "unclear"
+    text = "Fig. 12: L25 slightly better than L50 and L100"
+    assert claim(UNDISC, BEST_10).verdict == claim(UNDISC, text).verdict == "unclear"
+    assert verdicts(FIG11["rises"], PLACEMENTS).count("holds") == 0
+
+
 def test_optimistic_q_gives_no_transfer_the_same_gain_under_either_tie_rule():
     """why.md quotes one no-transfer c_2000 for q_init = 1 "under either rule"."""
     values = [factorial_mean({"learning.q_init": "1.0", "learning.ties": t}, "fig10", "no_transfer")
@@ -449,10 +500,11 @@ def test_the_readmes_sentence_on_fig_11_over_every_target_is_what_its_summary_gi
     assert rises.verdict == "does not hold"
 
 
-def test_every_placement_run_whose_rise_does_not_hold_peaked_at_the_first_n():
-    """why.md: the 27 "do not hold" of "rises with n" in the placement runs come from the earlier
-    rule (a first half peaking at the first n), not from a test."""
+def test_the_one_placement_run_whose_rise_does_not_hold_is_refuted_by_a_test():
+    """why.md: "every method rises" does not hold in 1 placement, by the tested rule (a pair of the
+    claim below 0 at BH p < alpha), not by the rule without a test that said so before."""
     refuted = [c for run in PLACEMENTS for c in read_claims(run)
                if c.text == FIG11["rises"] and c.reading == GAIN and c.verdict == "does not hold"]
-    assert len(refuted) == 27
-    assert all(any("the first half peaks at the first n" in d for d in c.details) for c in refuted)
+    assert len(refuted) == 1
+    (c,) = refuted
+    assert c.estimate < 0 and c.p < 0.05 and c.high < 0
