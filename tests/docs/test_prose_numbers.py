@@ -14,17 +14,14 @@ from __future__ import annotations
 import functools
 import itertools
 import json
-import re
 import tomllib
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 
 from absprob.experiments.claims.record import GAIN, READINGS, SUCCESS, read_claims
 from absprob.experiments.claims.claims_table import verdicts_digest
-from absprob.experiments.stats.factorial import factorial_effects
 from absprob.experiments.claims.deciding import decisive, pair_name
 from absprob.experiments.studies import effects
 from absprob.experiments.studies.factorial_study import STUDY_RESAMPLING, design_runs, pooled_placements
