@@ -180,14 +180,15 @@ def summary(changes: Sequence[Change], quote: str = "`") -> str:
     return text + f" Moving nothing on every pair (TOST inside the margin, Holm): {len(quiet)} of {len(rows)}."
 
 
-def rule_sentence(limits_by_reading: str, family: str, resampling: Resampling = EFFECT_RESAMPLING) -> str:
+def rule_sentence(margins: str, family: str, resampling: Resampling = EFFECT_RESAMPLING) -> str:
     """The section's rule in words."""
     return (f"Every pair the claim declares is shown (none chosen on the data). Each cell is {family} with the "
             f"crossed bootstrap's interval ({resampling.resamples:,} resamples, seed {resampling.seed}: targets and "
             "orderings drawn independently, one ordering draw shared by every target; estimate ± t × its standard "
-            f"error, {100 * resampling.level:g} %, each interval on its own, not adjusted). The family is every cell of the claim's table: Holm's adjustment over "
-            "it for the t test of no change and for the equivalence test. ↑/↓: Holm p of no change below alpha; "
-            f"=: moves nothing, Holm p of the TOST inside the declared margin below alpha ({limits_by_reading}); "
+            f"error, {100 * resampling.level:g} %, each interval on its own, not adjusted). The family is every "
+            "cell of the claim's table: Holm's adjustment over it for the t test of no change and for the "
+            "equivalence test. ↑/↓: Holm p of no change below alpha; "
+            f"=: moves nothing, Holm p of the TOST inside the declared margin below alpha ({margins}); "
             "?: neither.")
 
 
