@@ -9,6 +9,8 @@ import pytest
 
 from absprob.learning.stop import run_interruptibly
 
+from ..interrupting import interrupted_call
+
 
 def test_the_kernel_runs_with_the_given_threads_and_leaves_the_callers():
     seen = []
@@ -29,29 +31,14 @@ def test_ctrl_c_stops_run_learning_and_the_next_call_is_unchanged():
     """A run of minutes interrupted by a SIGALRM handler that raises KeyboardInterrupt, as
     Ctrl-C's does: run_learning raises it long before the timeout, and a short run afterwards
     (on the same kept thread, with a new flag) gives the numbers it gave before."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    import absprob
-
-    script = (
-        "import signal\n"
+    done = interrupted_call(
         "from absprob.learning import LearningConfig, run_learning\n"
         "from absprob.tasks.compiled import Task, compile_task\n"
         "task = compile_task(Task('fv2006', 'S1'))\n"
         "short = lambda: run_learning(task, None, LearningConfig(episodes=50), 2, seed=3).gains\n"
-        "before = short()\n"
-        "def interrupt(*_):\n"
-        "    raise KeyboardInterrupt\n"
-        "signal.signal(signal.SIGALRM, interrupt)\n"
-        "signal.setitimer(signal.ITIMER_REAL, 1.0)\n"
-        "try:\n"
-        "    run_learning(task, None, LearningConfig(episodes=2_000_000, epsilon=1.0, horizon=10**6), 1, threads=1)\n"
-        "except KeyboardInterrupt:\n"
-        "    print('interrupted', (short() == before).all())\n")
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
-                          env={"PYTHONPATH": str(Path(absprob.__file__).resolve().parents[1]), "PATH": ""})
+        "before = short()\n",
+        "run_learning(task, None, LearningConfig(episodes=2_000_000, epsilon=1.0, horizon=10**6), 1, threads=1)",
+        "print('interrupted', (short() == before).all())", timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip() == "interrupted True"
 

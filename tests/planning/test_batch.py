@@ -14,6 +14,8 @@ from absprob.planning.batch import TaskBatch
 from absprob.planning.evaluation import evaluate_matrix, layout
 from absprob.tasks.compiled import Task, compile_task
 
+from ..interrupting import interrupted_call
+
 
 def random_policy(mask, seed):
     weights = np.random.default_rng(seed).random(mask.shape) * mask
@@ -145,27 +147,12 @@ def test_ctrl_c_stops_the_compiled_paper_rule_loop_at_its_next_iteration():
     KeyboardInterrupt, as Ctrl-C's does: the compiled loop asks CPython for pending signals
     between iterations, so the run ends with a KeyboardInterrupt (not numba's SystemError)
     long before the timeout."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    import absprob
-
-    script = (
-        "import signal\n"
+    done = interrupted_call(
         "from absprob.planning.absprob_pi import AbsProbPIConfig, absprob_pi_multiple\n"
         "from absprob.tasks.compiled import Task, compile_task\n"
         "tasks = [compile_task(Task('fv2006', g, 0.95)) for g in ('S1', 'S2')]\n"
-        "absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=5))  # compiled (or read from the cache) first\n"
-        "def interrupt(*_):\n"
-        "    raise KeyboardInterrupt\n"
-        "signal.signal(signal.SIGALRM, interrupt)\n"
-        "signal.setitimer(signal.ITIMER_REAL, 1.0)\n"
-        "try:\n"
-        "    absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=10_000_000, gap_tolerance=0.0, patience=10_000_000))\n"
-        "except KeyboardInterrupt:\n"
-        "    print('interrupted')\n")
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
-                          env={"PYTHONPATH": str(Path(absprob.__file__).resolve().parents[1]), "PATH": ""})
+        "absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=5))  # compiled (or read from the cache) first\n",
+        "absprob_pi_multiple(tasks, AbsProbPIConfig(max_iterations=10_000_000, gap_tolerance=0.0, patience=10_000_000))",
+        "print('interrupted')", timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip() == "interrupted"

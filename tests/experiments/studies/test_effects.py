@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from absprob.experiments.stats.inference import Estimate, crossed_moments
+from absprob.experiments.stats.inference import Estimate, crossed_moments, holm_adjust
 from absprob.experiments.studies import effects
 from absprob.experiments.studies.effects import LOWERS, NOTHING, RAISES, UNCLEAR, Thresholds
 
@@ -22,8 +22,8 @@ def estimate(value, se, df=10.0, p=math.nan):
 
 def test_holm_is_the_step_down_adjustment():
     # sorted 0.01, 0.03, 0.04: 3 x 0.01, then max(0.03, 2 x 0.03), then max(0.06, 1 x 0.04)
-    assert list(effects.holm([0.01, 0.04, 0.03])) == pytest.approx([0.03, 0.06, 0.06])
-    assert list(effects.holm([0.5, 0.9])) == pytest.approx([1.0, 1.0])  # capped at 1
+    assert list(holm_adjust([0.01, 0.04, 0.03])) == pytest.approx([0.03, 0.06, 0.06])
+    assert list(holm_adjust([0.5, 0.9])) == pytest.approx([1.0, 1.0])  # capped at 1
 
 
 def test_equivalence_p_is_the_larger_one_sided_t_test():
@@ -43,7 +43,7 @@ def test_outcomes_follow_the_holm_adjusted_tests():
     out = {c.what: c for c in effects.judge(items, limits)}
     assert [out[k].outcome for k in ("big up", "big down", "tiny", "noisy")] == [RAISES, LOWERS, NOTHING, UNCLEAR]
     raw = [2 * stats.t.sf(abs(e.estimate) / e.se, e.df) for _, _, e in items]
-    assert [out[w].p_change for w, _, _ in items] == pytest.approx(list(effects.holm(raw)))
+    assert [out[w].p_change for w, _, _ in items] == pytest.approx(list(holm_adjust(raw)))
     # alone, a change at raw p 0.03 is significant; in a family of four with three null ones it is not
     marginal = estimate(0.0, 0.001)
     t = stats.t.isf(0.015, 10.0)

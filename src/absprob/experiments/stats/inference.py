@@ -497,10 +497,7 @@ def crossed_estimate(parts: Sequence[_Layout], signs: Sequence[float], resamplin
     per_target = sum((s * d.per_target() for d, s in zip(parts, signs)), np.zeros(T))
     estimate = float(per_target.mean())
     half = float(stats.t.ppf((1 + resampling.level) / 2, df)) * se
-    if se > 0:
-        p = float(2 * stats.t.sf(abs(estimate) / se, df))
-    else:  # every resample the same: the data hold no spread
-        p = 1.0 if estimate == 0 else 0.0
+    p = t_test_p(estimate, se, df)
     fixed_low, fixed_high = _fixed_interval([_strata(d) for d in parts], signs, resampling.level)
     within = "; ".join(_within(d) for d in parts)
     pairing = "orderings drawn once per resample for all targets" + (
@@ -567,10 +564,7 @@ def tost(method: Nested, comparator: Nested, margin: float, alpha: float = 0.05,
 def _crossed_tost(a: _Layout, b: _Layout, margin: float, alpha: float, resampling: Resampling,
                   paired_orderings: bool) -> Equivalence:
     e = crossed_estimate([a, b], [1.0, -1.0], resampling, paired_orderings=paired_orderings, what="tost")
-    if e.se > 0:
-        p = max(float(stats.t.sf((e.estimate + margin) / e.se, e.df)), float(stats.t.sf((margin - e.estimate) / e.se, e.df)))
-    else:
-        p = 0.0 if abs(e.estimate) < margin else 1.0
+    p = tost_p(e.estimate, e.se, e.df, margin)
     half = float(stats.t.ppf(1 - alpha, e.df)) * e.se
     rule = (f"TOST (two one-sided t tests) on the crossed bootstrap's standard error of the paired difference "
             f"({_resampled(resampling)}), t with {e.df:.1f} degrees of freedom (Satterthwaite, crossed random "
@@ -579,19 +573,45 @@ def _crossed_tost(a: _Layout, b: _Layout, margin: float, alpha: float, resamplin
     return Equivalence(float(margin), p, e.estimate - half, e.estimate + half, bool(p < alpha), rule)
 
 
-def bh_adjust(p: Sequence[float]) -> np.ndarray:
-    """Benjamini-Hochberg adjusted p-values (statsmodels ``multipletests(method="fdr_bh")``)."""
-    from statsmodels.stats.multitest import multipletests  # import cost: statsmodels is slow to import; only this test needs it
+def t_test_p(estimate: float, se: float, df: float) -> float:
+    """The two-sided p of "estimate = 0" by Student's t on its standard error at ``df`` degrees
+    of freedom; with no spread (``se`` 0), 1 when the estimate is 0, else 0."""
+    if se > 0:
+        return float(2 * stats.t.sf(abs(estimate) / se, df))
+    return 1.0 if estimate == 0 else 0.0  # every resample the same: the data hold no spread
+
+
+def tost_p(estimate: float, se: float, df: float, margin: float) -> float:
+    """The TOST p of ``|effect| < margin``: the larger of the two one-sided t tests on ``se`` at
+    ``df`` degrees of freedom; with no spread, 0 inside the margin, else 1."""
+    if se > 0:
+        return max(float(stats.t.sf((estimate + margin) / se, df)), float(stats.t.sf((margin - estimate) / se, df)))
+    return 0.0 if abs(estimate) < margin else 1.0
+
+
+def _adjusted(p: Sequence[float], method: str, name: str) -> np.ndarray:
+    """statsmodels' ``multipletests(p, method=method)`` adjusted p-values, the p-values checked."""
+    from statsmodels.stats.multitest import multipletests  # import cost: statsmodels is slow to import; only these tests need it
 
     values = np.asarray(p, dtype=np.float64)
     if values.ndim != 1:
-        raise ParameterError(f"bh_adjust needs a flat sequence of p-values, got shape {values.shape}")
+        raise ParameterError(f"{name} needs a flat sequence of p-values, got shape {values.shape}")
     bad = np.flatnonzero(~((values >= 0) & (values <= 1)))
     if bad.size:
-        raise ParameterError(f"bh_adjust: p-value {bad[0] + 1} = {values[bad[0]]!r} is not in [0, 1]")
+        raise ParameterError(f"{name}: p-value {bad[0] + 1} = {values[bad[0]]!r} is not in [0, 1]")
     if values.size == 0:
         return values
-    return np.asarray(multipletests(values, method="fdr_bh")[1])
+    return np.asarray(multipletests(values, method=method)[1])
+
+
+def bh_adjust(p: Sequence[float]) -> np.ndarray:
+    """Benjamini-Hochberg adjusted p-values (statsmodels ``multipletests(method="fdr_bh")``)."""
+    return _adjusted(p, "fdr_bh", "bh_adjust")
+
+
+def holm_adjust(p: Sequence[float]) -> np.ndarray:
+    """Holm's step-down adjusted p-values (statsmodels ``multipletests(method="holm")``)."""
+    return _adjusted(p, "holm", "holm_adjust")
 
 
 def window_means(curves: np.ndarray, windows: Sequence[tuple[int, int]]) -> np.ndarray:

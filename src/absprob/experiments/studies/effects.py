@@ -28,12 +28,12 @@ from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 import numpy as np
-from scipy import stats
 
 from ..claims.deciding import decisive, pair_name, pairs_of
 from ..claims.record import SUCCESS
 from ..stats.factorial import factorial_effects
-from ..stats.inference import CROSSED, Estimate, Nested, Resampling, paired_difference
+from ..stats.inference import (CROSSED, Estimate, Nested, Resampling, holm_adjust, paired_difference, t_test_p,
+                               tost_p)
 
 RAISES, LOWERS, NOTHING, UNCLEAR = "raises", "lowers", "moves nothing", "unclear"
 MARKS = {RAISES: "↑", LOWERS: "↓", NOTHING: "=", UNCLEAR: "?"}
@@ -78,37 +78,21 @@ def _nested(per_target: Mapping[str, Sequence[float]]) -> Nested:
 
 
 def equivalence_p(estimate: Estimate, margin: float) -> float:
-    """The TOST p-value of ``|effect| < margin``: the larger of the two one-sided t tests on the
-    crossed standard error at its degrees of freedom (1 or 0 when the data hold no spread)."""
-    if not estimate.se > 0:
-        return 0.0 if abs(estimate.estimate) < margin else 1.0
-    lower = float(stats.t.sf((estimate.estimate + margin) / estimate.se, estimate.df))
-    upper = float(stats.t.sf((margin - estimate.estimate) / estimate.se, estimate.df))
-    return max(lower, upper)
+    """The TOST p-value of ``|effect| < margin`` on the crossed standard error at its degrees of
+    freedom (:func:`.inference.tost_p`)."""
+    return tost_p(estimate.estimate, estimate.se, estimate.df, margin)
 
 
 def t_p(estimate: Estimate) -> float:
     """The two-sided p of "effect = 0": the estimate's own (a paired difference), else the t test
     on its crossed standard error at its degrees of freedom (a contrast over design points)."""
-    if math.isfinite(estimate.p):
-        return float(estimate.p)
-    if not estimate.se > 0:
-        return 1.0 if estimate.estimate == 0 else 0.0
-    return float(2 * stats.t.sf(abs(estimate.estimate) / estimate.se, estimate.df))
-
-
-def holm(p: Sequence[float]) -> np.ndarray:
-    """Holm's step-down adjusted p-values (statsmodels ``multipletests(method="holm")``)."""
-    from statsmodels.stats.multitest import multipletests  # import cost: statsmodels is slow to import
-
-    values = np.asarray(p, dtype=np.float64)
-    return values if values.size == 0 else np.asarray(multipletests(values, method="holm")[1])
+    return float(estimate.p) if math.isfinite(estimate.p) else t_test_p(estimate.estimate, estimate.se, estimate.df)
 
 
 def judge(items: Sequence[tuple[str, str, Estimate]], limits: Thresholds) -> list[Change]:
     """Each (what, pair, estimate) of one claim's family with its Holm-adjusted p-values and outcome."""
-    p_change = holm([t_p(e) for _, _, e in items])
-    p_same = holm([equivalence_p(e, limits.margin) for _, _, e in items])
+    p_change = holm_adjust([t_p(e) for _, _, e in items])
+    p_same = holm_adjust([equivalence_p(e, limits.margin) for _, _, e in items])
     out = []
     for (what, pair, e), pc, ps in zip(items, p_change, p_same):
         same = bool(ps < limits.alpha)
