@@ -141,19 +141,50 @@ def test_normal_draws_equal_in_kernel_and_reference_and_are_standard():
 
 @pytest.mark.parametrize("W, U, t", [([0.2, 0.7, 0.1], [3, 9, 1], 13), ([0.0, 0.0], [0, 4], 4),
                                      ([0.35, 0.35, 0.6], [10, 10, 40], 60)])
-def test_kernel_choices_equal_the_reference(W, U, t):
-    assert kernels.ucb_choice(np.array(W), np.array(U), t) == ref.ucb_choice(W, U, t)
+@pytest.mark.parametrize("c, sd", [(1.0, 0.5), (0.1, 0.05), (3.0, 2.0)])
+def test_kernel_choices_equal_the_reference(W, U, t, c, sd):
+    assert kernels.ucb_choice(np.array(W), np.array(U), t, c) == ref.ucb_choice(W, U, t, c)
     for state in seed_states(2, 20):
         nb = state.copy()
-        assert kernels.thompson_choice(np.array(W), np.array(U), nb) == ref.thompson_choice(W, U, Xoshiro(state))
+        assert (kernels.thompson_choice(np.array(W), np.array(U), nb, sd)
+                == ref.thompson_choice(W, U, Xoshiro(state), sd))
         py = Xoshiro(state)
-        ref.thompson_choice(W, U, py)
+        ref.thompson_choice(W, U, py, sd)
         assert [int(w) for w in nb] == py.s
+
+
+def test_ucb_c_scales_the_bonus():
+    # c = 0 after each option once: the greedy choice on W
+    assert ref.ucb_choice([0.6, 0.5], [90, 10], 100, 0.0) == 0
+    # c = 0.2: 0.6 + 0.2·sqrt(2 ln 100 / 90) = 0.664 against 0.5 + 0.2·sqrt(2 ln 100 / 10) = 0.692
+    assert ref.ucb_choice([0.6, 0.5], [90, 10], 100, 0.2) == 1
+    # c = 0.1: 0.632 against 0.596
+    assert ref.ucb_choice([0.6, 0.5], [90, 10], 100, 0.1) == 0
+
+
+def test_thompson_sd_sets_both_the_prior_and_the_noise():
+    # σ = 0.1, U = 3 scores of mean 0.8: precision (1 + 3)/0.01 = 400, mean (0.5 + 2.4)/4 = 0.725,
+    # sd 1/20; with U = 0: N(0.5, 0.1²)
+    assert ref.thompson_choice([0.0, 0.8], [0, 3], ScriptedNormals([2.0, 0.0]), 0.1) == 1  # 0.7 < 0.725
+    assert ref.thompson_choice([0.0, 0.8], [0, 3], ScriptedNormals([2.0, -0.6]), 0.1) == 0  # 0.7 > 0.695
+    # the default σ is the paper-less constant 0.5 of the model before the parameter existed
+    assert ref.thompson_choice([0.0, 0.8], [0, 3], ScriptedNormals([0.9, 1.0])) == 1
+
+
+def test_selector_constants_are_checked_and_left_out_of_the_record_at_their_defaults():
+    assert {"ucb_c", "thompson_sd"}.isdisjoint(LearningConfig(selector="ucb").to_dict())
+    d = LearningConfig(selector="ucb", ucb_c=0.3, thompson_sd=0.2).to_dict()
+    assert d["ucb_c"] == 0.3 and d["thompson_sd"] == 0.2
+    with pytest.raises(ParameterError, match="ucb_c = -1"):
+        LearningConfig(ucb_c=-1.0)
+    with pytest.raises(ParameterError, match=r"thompson_sd = 0(\.0)? must be > 0"):
+        LearningConfig(thompson_sd=0.0)
 
 
 @pytest.mark.parametrize("selector", ["ucb", "thompson"])
 @pytest.mark.parametrize("m, changes", [(0, {}), (1, {}), (3, {"ties": "first", "reuse_score": "average"}),
-                                        (2, {"q_init": 0.5, "epsilon": 0.3, "reuse_score": "undiscounted"})])
+                                        (2, {"q_init": 0.5, "epsilon": 0.3, "reuse_score": "undiscounted"}),
+                                        (3, {"ucb_c": 0.05, "thompson_sd": 0.03})])
 def test_kernel_trajectories_equal_the_reference_for_every_selector(selector, m, changes):
     config = LearningConfig(episodes=40, selector=selector, **changes)
     result = assert_kernel_equals_reference(compile_task(Task("fv2006", "T1")), random_policies(m), config)

@@ -115,9 +115,9 @@ class PolicyGuidedQAgent:
     def _choose(self) -> int:
         """The episode's policy, by ``config.selector`` (docs/learning.md, Selectors)."""
         if self.config.selector == "ucb":
-            return ucb_choice(self.W.tolist(), self.U.tolist(), int(self.U.sum()))
+            return ucb_choice(self.W.tolist(), self.U.tolist(), int(self.U.sum()), self.config.ucb_c)
         if self.config.selector == "thompson":
-            return thompson_choice(self.W.tolist(), self.U.tolist(), self.rng)
+            return thompson_choice(self.W.tolist(), self.U.tolist(), self.rng, self.config.thompson_sd)
         return int(self.rng.choice(self.m + 1, p=self.choice_probabilities()))
 
     def _moves(self, s: int) -> np.ndarray:

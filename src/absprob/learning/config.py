@@ -24,10 +24,10 @@ UCB_C = 1.0
 for rewards in [0, 1]."""
 THOMPSON_PRIOR_MEAN = 0.5
 """Prior mean of each option's mean reuse score: the middle of [0, 1]."""
-THOMPSON_PRIOR_SD = 0.5
-"""Prior standard deviation: half the range, so the prior weighs as one observation."""
-THOMPSON_NOISE_SD = 0.5
-"""Known standard deviation of one episode's score: the largest any score in [0, 1] can have."""
+THOMPSON_SD = 0.5
+"""The Thompson model's standard deviation, of the prior and of one episode's known noise alike
+(so the prior weighs as one observation): half the range [0, 1], the largest standard deviation
+any score in [0, 1] can have. ``LearningConfig.thompson_sd`` may set another."""
 DEFAULT_OMITTED = "omit_at_default"
 """Field metadata: the field is left out of ``to_dict`` (and of experiment keys) while at its
 default, so records written before it existed keep their keys."""
@@ -77,6 +77,13 @@ class LearningConfig:
     once, then argmax W_k + c·sqrt(2 ln t / U_k), no draw), ``"thompson"`` the argmax of one
     draw from each option's Gaussian posterior on its mean score (docs/learning.md)."""
 
+    ucb_c: float = field(default=UCB_C, metadata={DEFAULT_OMITTED: True})
+    """c of UCB1's bonus c·sqrt(2 ln t / U_k) (``selector = "ucb"``); the default 1 is UCB1's own
+    for scores in [0, 1]. Larger explores the options longer."""
+    thompson_sd: float = field(default=THOMPSON_SD, metadata={DEFAULT_OMITTED: True})
+    """σ of Thompson sampling's Gaussian model (``selector = "thompson"``): the prior N(0.5, σ²)
+    and the known noise σ of one episode's score, so an option's draw has standard deviation
+    σ/sqrt(1 + U_k). Larger explores the options longer."""
     count_bonus: float = field(default=0.0, metadata={DEFAULT_OMITTED: True})
     """β of a count-based exploration bonus (MBIE-EB's form): each Q update's target gets
     β/√n(s, a) added to the reward, n(s, a) the updates of (s, a) so far, this one included;
@@ -91,7 +98,9 @@ class LearningConfig:
         for name in ("mu", "epsilon", "psi0", "v"):
             check_range(name, _number(name, getattr(self, name)), 0.0, 1.0)
         check_range("gamma", _number("gamma", self.gamma), 0.0, 1.0, low_open=True, high_open=True)
-        for name in ("tau0", "delta_tau", "q_init", "count_bonus"):
+        if _number("thompson_sd", self.thompson_sd) <= 0:
+            raise ParameterError(f"thompson_sd = {shown(self.thompson_sd)} must be > 0 (a standard deviation)")
+        for name in ("tau0", "delta_tau", "q_init", "count_bonus", "ucb_c", "thompson_sd"):
             check_range(name, _number(name, getattr(self, name)), *VALUE_LIMITS[name])
         _choice("ties", self.ties, TIES)
         _choice("reuse_score", self.reuse_score, REUSE_SCORES)

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .config import THOMPSON_NOISE_SD, THOMPSON_PRIOR_MEAN, THOMPSON_PRIOR_SD, UCB_C
+from .config import THOMPSON_PRIOR_MEAN
 from .rng import categorical, next_double, normal, uniform_index
 from .stop import stopped
 
@@ -157,7 +157,7 @@ def softmax_cumulative(tau, W, probabilities, cumulative):
 
 
 @njit(cache=True)
-def ucb_choice(W, U, t):
+def ucb_choice(W, U, t, c):
     """UCB1 (reference.ucb_choice): the first option never tried, else the first argmax of
     W_k + c·sqrt(2 ln t / U_k), t the episodes so far. No draw."""
     n = W.shape[0]
@@ -168,7 +168,7 @@ def ucb_choice(W, U, t):
     best = -np.inf
     choice = 0
     for k in range(n):
-        bound = W[k] + UCB_C * math.sqrt(2.0 * log_t / U[k])
+        bound = W[k] + c * math.sqrt(2.0 * log_t / U[k])
         if bound > best:
             best = bound
             choice = k
@@ -176,7 +176,7 @@ def ucb_choice(W, U, t):
 
 
 @njit(cache=True)
-def thompson_choice(W, U, rng):
+def thompson_choice(W, U, rng, sd):
     """Thompson sampling (reference.thompson_choice): the first argmax of one draw from each
     option's Gaussian posterior on its mean score; no draw with one option."""
     n = W.shape[0]
@@ -186,9 +186,8 @@ def thompson_choice(W, U, rng):
     choice = 0
     for k in range(n):
         z = normal(rng)
-        precision = 1.0 / (THOMPSON_PRIOR_SD * THOMPSON_PRIOR_SD) + U[k] / (THOMPSON_NOISE_SD * THOMPSON_NOISE_SD)
-        mean = (THOMPSON_PRIOR_MEAN / (THOMPSON_PRIOR_SD * THOMPSON_PRIOR_SD)
-                + U[k] * W[k] / (THOMPSON_NOISE_SD * THOMPSON_NOISE_SD)) / precision
+        precision = 1.0 / (sd * sd) + U[k] / (sd * sd)
+        mean = (THOMPSON_PRIOR_MEAN / (sd * sd) + U[k] * W[k] / (sd * sd)) / precision
         theta = mean + z / math.sqrt(precision)
         if theta > best:
             best = theta
@@ -217,7 +216,8 @@ def prq_episodes(task, policies, parameters, rng, out, i, first, last, tau):
             softmax_cumulative(tau, W, probabilities, cumulative)
             k = categorical(rng, cumulative, 0, m + 1)
         else:  # a deterministic argmax given the draws: probability 1 on the choice
-            k = ucb_choice(W, U, j) if selector == UCB else thompson_choice(W, U, rng)
+            k = (ucb_choice(W, U, j, parameters.ucb_c) if selector == UCB
+                 else thompson_choice(W, U, rng, parameters.thompson_sd))
             probabilities[:] = 0.0
             probabilities[k] = 1.0
         g, total, h, done = episode(task, policies, k if k < m else -1, Q, parameters, rng, counts)

@@ -50,6 +50,10 @@ class Parameters(NamedTuple):
     """Code of the policy choice (kernels.SOFTMAX, UCB, THOMPSON)."""
     count_bonus: float
     """β of the count-based bonus (0: none)."""
+    ucb_c: float
+    """c of UCB1's bonus."""
+    thompson_sd: float
+    """σ of Thompson sampling's prior and noise."""
     record_W: bool
     """Whether to write W after each episode into ``Buffers.W_trace``."""
     record_P: bool
@@ -62,7 +66,8 @@ class Parameters(NamedTuple):
             gamma=float(config.gamma), epsilon=float(config.epsilon), psi0=float(config.psi0), v=float(config.v),
             tau0=float(config.tau0), delta_tau=float(config.delta_tau), ties=TIES.index(config.ties),
             reuse_score=REUSE_SCORES.index(config.reuse_score), selector=SELECTORS.index(config.selector),
-            count_bonus=float(config.count_bonus), record_W=bool(record_W), record_P=bool(record_P),
+            count_bonus=float(config.count_bonus), ucb_c=float(config.ucb_c),
+            thompson_sd=float(config.thompson_sd), record_W=bool(record_W), record_P=bool(record_P),
         )
 
 

@@ -21,7 +21,7 @@ from typing import Protocol, Sequence
 import numpy as np
 
 from .compiled_policies import CompiledPolicies, TaskArrays
-from .config import THOMPSON_NOISE_SD, THOMPSON_PRIOR_MEAN, THOMPSON_PRIOR_SD, UCB_C, LearningConfig
+from .config import THOMPSON_PRIOR_MEAN, THOMPSON_SD, UCB_C, LearningConfig
 from .rng import Xoshiro
 
 
@@ -180,7 +180,7 @@ class NormalSource(Protocol):
     def normal(self) -> float: ...
 
 
-def ucb_choice(W: Sequence[float], U: Sequence[int], t: int) -> int:
+def ucb_choice(W: Sequence[float], U: Sequence[int], t: int, c: float = UCB_C) -> int:
     """UCB1: the first option never tried, else argmax_k W_k + c·sqrt(2 ln t / U_k) with t the
     episodes so far (ties: the lowest index). No draw."""
     for k, n in enumerate(U):
@@ -189,24 +189,23 @@ def ucb_choice(W: Sequence[float], U: Sequence[int], t: int) -> int:
     log_t = math.log(t)
     best, choice = -math.inf, 0
     for k in range(len(W)):
-        bound = W[k] + UCB_C * math.sqrt(2.0 * log_t / U[k])
+        bound = W[k] + c * math.sqrt(2.0 * log_t / U[k])
         if bound > best:
             best, choice = bound, k
     return choice
 
 
-def thompson_choice(W: Sequence[float], U: Sequence[int], rng: NormalSource) -> int:
+def thompson_choice(W: Sequence[float], U: Sequence[int], rng: NormalSource, sd: float = THOMPSON_SD) -> int:
     """Thompson sampling: one draw θ_k from each option's Gaussian posterior on its mean score
-    (prior N(μ0, σ0²), U_k scores of mean W_k with known noise σ), then argmax_k θ_k (ties: the
+    (prior N(μ0, σ²), U_k scores of mean W_k with known noise σ, σ = ``sd``), then argmax_k θ_k (ties: the
     lowest index). Draws nothing when there is one option."""
     if len(W) == 1:
         return 0
     best, choice = -math.inf, 0
     for k in range(len(W)):
         z = rng.normal()
-        precision = 1.0 / (THOMPSON_PRIOR_SD * THOMPSON_PRIOR_SD) + U[k] / (THOMPSON_NOISE_SD * THOMPSON_NOISE_SD)
-        mean = (THOMPSON_PRIOR_MEAN / (THOMPSON_PRIOR_SD * THOMPSON_PRIOR_SD)
-                + U[k] * W[k] / (THOMPSON_NOISE_SD * THOMPSON_NOISE_SD)) / precision
+        precision = 1.0 / (sd * sd) + U[k] / (sd * sd)
+        mean = (THOMPSON_PRIOR_MEAN / (sd * sd) + U[k] * W[k] / (sd * sd)) / precision
         theta = mean + z / math.sqrt(precision)
         if theta > best:
             best, choice = theta, k
@@ -231,7 +230,8 @@ def prq_learning(env: TaskArrays, policies: CompiledPolicies, config: LearningCo
             probabilities, cumulative = softmax_cumulative(tau, W)
             k = rng.categorical(cumulative, 0, m + 1)
         else:  # a deterministic argmax given the draws: probability 1 on the choice
-            k = ucb_choice(W, U, j) if config.selector == "ucb" else thompson_choice(W, U, rng)
+            k = (ucb_choice(W, U, j, config.ucb_c) if config.selector == "ucb"
+                 else thompson_choice(W, U, rng, config.thompson_sd))
             probabilities = [float(i == k) for i in range(m + 1)]
         if k == m:
             episode = q_learning_episode(env, Q, config, rng, counts)

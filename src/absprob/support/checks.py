@@ -31,6 +31,7 @@ LIMITS: dict[str, tuple[int, int]] = {
 configuration key: what the kernels' 64-bit counters and the machine's memory can hold."""
 VALUE_LIMITS: dict[str, tuple[float, float]] = {
     "tau0": (0.0, 1e6), "delta_tau": (0.0, 1e6), "q_init": (-1e6, 1e6), "count_bonus": (0.0, 1e6),
+    "ucb_c": (0.0, 1e6), "thompson_sd": (0.0, 1e6),
 }
 """The range of the learning parameters that are no probability, by their option's and key's
 name: a temperature is never negative, and values a thousand times past any discounted gain of
