@@ -56,6 +56,8 @@ OPTION_HELP = {
     "q_init": "initial value of every Q entry",
     "count_bonus": "β >= 0 of the count-based exploration bonus β/√n(s, a) in the Q update (0: none)",
     "selector": "policy choice of PRQ-learning: softmax (the paper's τ schedule), ucb (UCB1) or thompson",
+    "ucb_c": "c >= 0 of UCB1's bonus c·sqrt(2 ln t / U_k) (--selector ucb)",
+    "thompson_sd": "σ > 0 of Thompson sampling's prior N(0.5, σ²) and noise (--selector thompson)",
 }
 CHOICES = {"ties": TIES, "reuse_score": REUSE_SCORES, "selector": SELECTORS}
 
