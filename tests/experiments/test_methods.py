@@ -28,6 +28,7 @@ DELTAS = (0.0, 0.25, 0.5, 1.0)
     ("L25", Method("L25", "library", delta=0.25)),
     ("L100-ucb", Method("L100-ucb", "library", delta=1.0, selector="ucb")),
     ("generalized-thompson", Method("generalized-thompson", "generalized", selector="thompson")),
+    ("L25-softmax", Method("L25-softmax", "library", delta=0.25, selector="softmax")),
     ("L0-oracle", Method("L0-oracle", "oracle", delta=0.0)),
     ("LG", Method("LG", "grouped", groups="auto")),
     ("LG3", Method("LG3", "grouped", groups=3)),
@@ -42,7 +43,7 @@ def test_names_parse_into_their_records(name, record):
 
 
 @pytest.mark.parametrize("name, words", [
-    ("L30", "unknown method 'L30'"), ("L25-softmax", "suffix -softmax"), ("generalized-oracle", "suffix -oracle"),
+    ("L30", "unknown method 'L30'"), ("L25-greedy", "suffix -greedy"), ("generalized-oracle", "suffix -oracle"),
     ("L25-fast", "suffix -fast"), ("Q", "unknown method 'Q'"), ("LG30", "more groups than the 20"), (3, "must be a string"),
 ])
 def test_bad_names_are_refused_in_one_line(name, words):
@@ -64,6 +65,33 @@ def test_each_method_changes_only_its_own_learning_parameters():
     assert parse_method("count_bonus", DELTAS, 20).learning(base, BaselinesConfig(0.1, 1.0)) == \
         base.replace(count_bonus=0.1, q_init=0.1 / (1 - 0.95))
     assert parse_method("optimistic", DELTAS, 20).learning(base, BaselinesConfig(0.1, 0.75)) == base.replace(q_init=0.75)
+
+
+def test_a_selector_suffix_takes_its_sides_constant_from_the_baselines():
+    base = LearningConfig()
+    tuned = BaselinesConfig(generalized_delta_tau=0.05, generalized_ucb_c=0.3, generalized_thompson_sd=0.2,
+                            library_delta_tau=0.002, library_ucb_c=3.0, library_thompson_sd=0.1)
+    learning = {m: parse_method(m, DELTAS, 20).learning(base, tuned)
+                for m in ("generalized", "generalized-softmax", "generalized-ucb", "generalized-thompson",
+                          "L25", "L0-softmax", "L100-ucb", "L50-thompson")}
+    assert learning["generalized"] is base and learning["L25"] is base  # the paper's names: the paper's schedule
+    assert learning["generalized-softmax"] == base.replace(selector="softmax", delta_tau=0.05)
+    assert learning["generalized-ucb"] == base.replace(selector="ucb", ucb_c=0.3)
+    assert learning["generalized-thompson"] == base.replace(selector="thompson", thompson_sd=0.2)
+    assert learning["L0-softmax"] == base.replace(delta_tau=0.002)
+    assert learning["L100-ucb"] == base.replace(selector="ucb", ucb_c=3.0)
+    assert learning["L50-thompson"] == base.replace(selector="thompson", thompson_sd=0.1)
+    # at the defaults a suffix only sets its selector: the records (and keys) of before
+    assert parse_method("L25-ucb", DELTAS, 20).learning(base, BaselinesConfig()).to_dict() == \
+        base.replace(selector="ucb").to_dict()
+    assert parse_method("L25-softmax", DELTAS, 20).learning(base, BaselinesConfig()) == base
+
+
+def test_the_selector_constants_are_range_checked_where_they_are_written():
+    with pytest.raises(ConfigError, match=r"c.toml:2.*baselines.library_thompson_sd = 0"):
+        parse_config('[baselines]\nlibrary_thompson_sd = 0.0\n', "c.toml")
+    with pytest.raises(ConfigError, match=r"c.toml:2.*baselines.generalized_ucb_c = -1"):
+        parse_config('[baselines]\ngeneralized_ucb_c = -1.0\n', "c.toml")
 
 
 def test_planning_needs_follow_the_records():

@@ -11,8 +11,10 @@ A method name is read here and nowhere else. The shipped kinds and their names
 * ``count_bonus``, ``optimistic``: Q-learning without transfer with an exploration rule
   (a count-based bonus β/√n(s, a) in the update, every Q entry started at β/(1 - γ); or every Q
   entry started at an optimistic value; β and that value from ``[baselines]``);
-* a suffix on ``generalized`` or ``L<100δ>``: ``-ucb`` or ``-thompson`` (PRQ-learning's policy
-  selector instead of the configuration's), or, on a library only (kind ``oracle``),
+* a suffix on ``generalized`` or ``L<100δ>``: ``-softmax``, ``-ucb`` or ``-thompson``
+  (PRQ-learning's policy selector instead of the configuration's, with its constant from
+  ``[baselines]``: Δτ, UCB1's c, Thompson's σ, one value for the generalized policy and one for
+  every library), or, on a library only (kind ``oracle``),
   ``-oracle``: the library reduced to its one member of the highest exact W on the target task.
 
 A :class:`MethodKind` says how its names read, what its methods need of the planning (the
@@ -40,8 +42,10 @@ GROUPED = "LG"
 COUNT_BONUS = "count_bonus"
 OPTIMISTIC = "optimistic"
 ORACLE = "oracle"
-SUFFIX_SELECTORS = ("ucb", "thompson")
-"""Selectors a method name may carry as a suffix (the paper's softmax is the name without one)."""
+SUFFIX_SELECTORS = ("softmax", "ucb", "thompson")
+"""Selectors a method name may carry as a suffix, each with its constant from ``[baselines]``
+(``-softmax``: the softmax with ``[baselines] <side>_delta_tau``); the paper's softmax, with the
+configuration's τ schedule, is the name without one."""
 
 NONE, SOURCES, GENERALIZED_POLICY, GROUPING = "none", "sources", "generalized", "grouping"
 PLANS = (NONE, SOURCES, GENERALIZED_POLICY, GROUPING)
@@ -92,6 +96,8 @@ class Baselines(Protocol):
 
     @property
     def count_beta(self) -> float: ...
+
+    def selector_changes(self, side: str, selector: str) -> dict[str, float]: ...
 
     @property
     def optimistic_q_init(self) -> float: ...
@@ -152,7 +158,8 @@ class Method:
     def learning(self, base: LearningConfig, baselines: Baselines) -> LearningConfig:
         """The learning parameters of this method's cells (``base`` unchanged for the paper's)."""
         if self.selector is not None:
-            return base.replace(selector=self.selector)
+            side = "library" if self.delta is not None else "generalized"
+            return base.replace(selector=self.selector, **baselines.selector_changes(side, self.selector))
         return self.record.learning(self, base, baselines)
 
     def policies(self, knowledge: Planned, ordering: int, n: int, best: Best | None = None) -> list[dict[str, Any]]:
@@ -235,7 +242,8 @@ def _read_suffixed(name: str, context: NameContext, library: bool) -> Method | N
     if suffix == ORACLE and library:
         return None  # the oracle kind's
     raise ParameterError(f"{context.where}: unknown method {shown(name)}: the suffix -{suffix} is not one of "
-                         f"-ucb, -thompson{', -oracle' if library else ''} (softmax is the name without a suffix)")
+                         f"-softmax, -ucb, -thompson{', -oracle' if library else ''} (the paper's softmax is the name without "
+                         "a suffix)")
 
 
 def _read_oracle(name: str, context: NameContext) -> Method | None:

@@ -190,6 +190,22 @@ class BaselinesConfig:
     """β of count_bonus: the bonus β/√n(s, a) added to the reward in each Q update."""
     optimistic_q_init: float = 0.25
     """The value every Q entry of optimistic starts at."""
+    generalized_delta_tau: float = field(default=0.005, metadata={DEFAULT_OMITTED: True})
+    generalized_ucb_c: float = field(default=1.0, metadata={DEFAULT_OMITTED: True})
+    generalized_thompson_sd: float = field(default=0.5, metadata={DEFAULT_OMITTED: True})
+    """The selectors' constants of ``generalized-softmax`` (Δτ; τ0 stays the configuration's),
+    ``generalized-ucb`` (c) and ``generalized-thompson`` (σ); the defaults are LearningConfig's,
+    so a configuration that leaves them out runs what it ran before."""
+    library_delta_tau: float = field(default=0.005, metadata={DEFAULT_OMITTED: True})
+    library_ucb_c: float = field(default=1.0, metadata={DEFAULT_OMITTED: True})
+    library_thompson_sd: float = field(default=0.5, metadata={DEFAULT_OMITTED: True})
+    """The same for every library ``L<100δ>-softmax``, ``-ucb``, ``-thompson`` (one value for all δ)."""
+
+    def selector_changes(self, side: str, selector: str) -> dict[str, float]:
+        """The learning fields a ``side`` ("generalized" or "library") method with the suffix
+        ``selector`` takes from here."""
+        field_of = {"softmax": "delta_tau", "ucb": "ucb_c", "thompson": "thompson_sd"}[selector]
+        return {field_of: float(getattr(self, f"{side}_{field_of}"))}
 
 
 WINDOWS = ((1, 10), (11, 100), (101, 1000), (1001, 2000))
@@ -335,6 +351,10 @@ class ReproductionConfig:
         n_sources = len(self.knowledge.sources)
         check_range("baselines.count_beta", self.baselines.count_beta, *VALUE_LIMITS["count_bonus"])
         check_range("baselines.optimistic_q_init", self.baselines.optimistic_q_init, *VALUE_LIMITS["q_init"])
+        for side in ("generalized", "library"):
+            for name in ("delta_tau", "ucb_c", "thompson_sd"):
+                check_range(f"baselines.{side}_{name}", getattr(self.baselines, f"{side}_{name}"), *VALUE_LIMITS[name],
+                            low_open=name == "thompson_sd")
         q_high = VALUE_LIMITS["q_init"][1]
         if self.baselines.count_beta / (1.0 - self.learning.gamma) > q_high:  # count_bonus starts Q at β/(1 - γ)
             raise ParameterError(f"baselines.count_beta = {shown(self.baselines.count_beta)} is too large for "
