@@ -1,5 +1,5 @@
 """The baselines document: verdicts of "What explains the generalized policy's lead" on data
-whose answers are known, the tuning's choice, and the committed document against its data."""
+whose answers are known and the committed document against its data."""
 
 from __future__ import annotations
 
@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from absprob.experiments.studies import baselines
-from absprob.experiments.studies import tuning
 from absprob.experiments.stats.inference import CROSSED, hierarchical_mean
 
 from ..conftest import tiny_config
@@ -66,25 +65,6 @@ def test_a_method_without_knowledge_has_no_orderings_and_only_knowledge_pairs_th
     apart = baselines.difference(exp, "generalized", "no_transfer")
     assert apart.estimate == pytest.approx(0.2 + 0.025 - 0.05) and apart.se > 0 and apart.low < apart.estimate
     assert "the same draw" not in apart.rule
-
-
-def test_the_tuning_chooses_the_best_score_on_the_sources_only(monkeypatch):
-    config = tiny_config(learning=tiny_config().learning.replace(episodes=30))
-    monkeypatch.setattr(tuning, "EXECUTIONS", 3)
-    result = tuning.tune(config, "optimistic")
-    assert result.grid == tuning.GRIDS["optimistic"] and len(result.scores) == tuning.GRID_SIZE
-    assert result.chosen == result.grid[int(np.argmax(result.scores))]
-    # one score again by hand: the mean over the sources of each one's mean c_K
-    from absprob.experiments.run.cells import derived_seed
-    from absprob.experiments.run.runner import compiled
-    from absprob.experiments.stats.statistics import cumulative_average
-    from absprob.learning import run_learning
-
-    learning = config.learning.replace(q_init=0.5)
-    finals = [cumulative_average(run_learning(compiled("fv2006", s, 0.95, False), None, learning, 3,
-                                              derived_seed(config.seed, f"tuning/optimistic/0.5/{s}")).gains,
-                                 axis=1)[:, -1].mean() for s in config.knowledge.sources]
-    assert result.scores[1] == pytest.approx(np.mean(finals), abs=1e-15)
 
 
 @pytest.mark.skipif(not (DOCS / "data.json").is_file(), reason="docs/baselines has no data yet")

@@ -1,55 +1,143 @@
-"""Tuning of the exploration baselines on the SOURCE tasks only, with one budget for each.
+"""Tuning on the SOURCE tasks only, by one protocol for every constant the baselines comparison
+sets: the two exploration baselines without transfer, and the three selectors of PRQ-learning on
+both sides (the generalized policy, the libraries).
 
-Each baseline without transfer has one parameter and the same budget: ``GRID_SIZE`` values,
-each run for ``EXECUTIONS`` executions of K episodes on every source task of
-``[knowledge] sources`` (never a target task), and the value of the highest mean c_K over the
-sources is chosen (the score the experiments report; a tie goes to the first value of the
-grid). The grids, the budget and the rule were fixed before any run (docs/decisions.md):
+Everything below was fixed before any run (docs/decisions.md, "Tuning that brackets its optimum"):
 
-* ``count_bonus``: β of the bonus β/√n(s, a) (Q starting at β/(1 - γ)), on a decade grid
-  0.001, 0.01, 0.1, 1;
-* ``optimistic``: the initial value of every Q entry, 0.25, 0.5, 0.75, 1 (1 is the largest any
-  Q can hold here: the only reward is 1 on arriving at the goal, which ends the episode).
+* **Grids.** Each constant starts on a geometric grid of ratio √10 around its default
+  (:data:`GRIDS`: value × √10^k), with 0 in front where 0 is in the constant's domain (0 turns
+  the rule off: no bonus, no optimism, a uniform choice for ever, a greedy choice). Whenever
+  the best value is the grid's last, the grid is widened by one more value (× √10) and scored,
+  up to :data:`MAX_WIDENINGS` times; whenever it is the first and the first is not the domain's
+  boundary 0, likewise downwards (÷ √10). The chosen value is then inside its grid, or at the
+  domain's boundary 0, which the report says.
+* **Scores.** The highest mean c_K wins (ties: the smaller value).
+  - ``count_bonus`` (β) and ``optimistic`` (Q0): Q-learning without transfer on every source of
+    ``[knowledge] sources``, :data:`EXECUTIONS` executions each.
+  - The selectors (``softmax``: Δτ with τ0 the configuration's; ``ucb``: c; ``thompson``: σ):
+    two folds of the sources, the first half's knowledge learning the second half's tasks and
+    the other way round (:func:`folds`), each fold a Fig. 10 run of the configuration's
+    learning with :data:`FOLD_ORDERINGS` orderings and :data:`EXECUTIONS` executions per
+    method and task. A value's score for the generalized side is the mean c_K of
+    ``generalized-<selector>``, for the library side the mean over every library of
+    ``L<100δ>-<selector>`` (one value serves all δ, as ``[baselines] library_*`` holds one).
+* **Maps.** The sources are those of ``[knowledge] map``; a map with no source tasks of its own
+  (newdomain, Fig. 12's) takes the values tuned on the knowledge's map: its transfer methods
+  plan nothing on it either.
 
-Run: ``python -m absprob.experiments.studies.tuning --out FILE.json`` (``--scale``, ``--config`` as
-``absprob reproduce``). Every execution's seed derives from the root seed and its identity.
+Run: ``python -m absprob.experiments.studies.tuning --out FILE.json --work DIR`` (``--scale``,
+``--config`` as ``absprob reproduce``). Every execution's seed derives from the root seed and
+its identity, never from the value being scored, so the values of a grid are compared on common
+random numbers.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import math
 import sys
+import time
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from ...support import files
-from ...errors import AbsprobError
+from ...errors import AbsprobError, ParameterError
 from ...learning import LearningConfig, run_learning
+from ..methods import GENERALIZED, Method, library_name
 from ..run.cells import derived_seed
-from ..run.config import COUNT_BONUS, OPTIMISTIC, BaselinesConfig, ReproductionConfig, load_config, scale_config
-from ..methods import Method
-from ..run.runner import compiled
+from ..run.config import (
+    COUNT_BONUS, OPTIMISTIC, BaselinesConfig, ReproductionConfig, TransferConfig, load_config, scale_config,
+)
+from ..run.runner import compiled, reproduce
 from ..stats.statistics import cumulative_average
 
-GRIDS = {COUNT_BONUS: (0.001, 0.01, 0.1, 1.0), OPTIMISTIC: (0.25, 0.5, 0.75, 1.0)}
-GRID_SIZE = 4
+RATIO = math.sqrt(10.0)
+"""The grids' step: half a decade."""
+MAX_WIDENINGS = 6
+"""How many values a grid may gain at either end after its first scoring."""
 EXECUTIONS = 10
-"""Executions per grid value and source task: the budget, equal for every baseline."""
+"""Executions per grid value and task: the budget, the same for every constant."""
+FOLD_ORDERINGS = 2
+"""Orderings of a fold's sources (each ordering's libraries and generalized policy serve every task)."""
+SELECTORS = ("softmax", "ucb", "thompson")
+SIDES = ("generalized", "library")
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A constant's first grid: ``anchor`` × RATIO^k for k in ``powers``, with 0 in front when
+    ``zero`` (0 is in the domain: the rule switched off)."""
+
+    anchor: float
+    powers: range
+    zero: bool
+
+    def values(self) -> list[float]:
+        return ([0.0] if self.zero else []) + [_round(self.anchor * 10.0 ** (k / 2)) for k in self.powers]
+
+
+def _round(value: float) -> float:
+    """Six significant digits: the grid's values as written (0.01, not 0.010000000000000002)."""
+    return float(f"{value:.6g}")
+
+
+GRIDS = {
+    COUNT_BONUS: Grid(0.001, range(-4, 5), zero=True),      # β: 1e-5 .. 0.1
+    OPTIMISTIC: Grid(0.25, range(-6, 3), zero=True),        # Q0: 0.00025 .. 2.5
+    "softmax": Grid(0.005, range(-4, 5), zero=True),        # Δτ: 0.00005 .. 0.5 (the paper's 0.005)
+    "ucb": Grid(1.0, range(-6, 3), zero=True),              # c: 0.001 .. 10 (UCB1's 1)
+    "thompson": Grid(0.5, range(-6, 3), zero=False),        # σ: 0.0005 .. 5 (0.5: the model's default)
+}
+"""The first grid of every constant, anchored at its default (docs/decisions.md)."""
 FIELDS = {COUNT_BONUS: "count_beta", OPTIMISTIC: "optimistic_q_init"}
-"""The [baselines] key each tuning sets."""
-assert all(len(g) == GRID_SIZE for g in GRIDS.values())
+"""The [baselines] key each exploration tuning sets; a selector's is ``<side>_<field>``."""
+SELECTOR_FIELDS = {"softmax": "delta_tau", "ucb": "ucb_c", "thompson": "thompson_sd"}
 
 
 @dataclass(frozen=True)
 class Tuning:
-    """One baseline's grid, the mean c_K over the sources per value, and the value chosen."""
+    """One constant's scored grid (in increasing order), the value chosen and where it lies."""
 
-    method: str
+    name: str
+    key: str
     grid: tuple[float, ...]
     scores: tuple[float, ...]
     chosen: float
+    place: str
+    """"inside" (a larger and a smaller value scored lower) or "boundary" (0, the domain's end)."""
+
+
+def bracket(grid: Grid, score: Callable[[float], float], name: str = "", key: str = "") -> Tuning:
+    """Score the first grid, widen it while its best value is at an end that can move, and choose."""
+    scored = {v: score(v) for v in grid.values()}
+    for _ in range(MAX_WIDENINGS):
+        values = sorted(scored)
+        best = _best(scored)
+        if best == values[-1]:
+            wider = _round(values[-1] * RATIO)
+            scored[wider] = score(wider)
+        elif best == values[0] and values[0] > 0:
+            wider = _round(values[0] / RATIO)
+            scored[wider] = score(wider)
+        else:
+            break
+    values = sorted(scored)
+    best = _best(scored)
+    if best in (values[0], values[-1]) and not (best == 0.0 == values[0]):
+        raise ParameterError(f"{name}: the best value {best:g} is still at the end of its grid after {MAX_WIDENINGS} "
+                             f"widenings (scores {', '.join(f'{v:g}: {scored[v]:.4f}' for v in values)})")
+    return Tuning(name, key, tuple(values), tuple(scored[v] for v in values), best,
+                  "boundary" if best == values[0] else "inside")
+
+
+def _best(scored: dict[float, float]) -> float:
+    """The value of the highest score; of equal scores, the smallest value."""
+    return min(scored, key=lambda v: (-scored[v], v))
 
 
 def source_score(config: ReproductionConfig, learning: LearningConfig, label: str, threads: int | None = None) -> float:
@@ -63,40 +151,131 @@ def source_score(config: ReproductionConfig, learning: LearningConfig, label: st
     return float(np.mean(finals))
 
 
-def tune(config: ReproductionConfig, method: str, threads: int | None = None) -> Tuning:
-    """Score every value of ``method``'s grid on the source tasks; choose the best."""
-    scores = []
-    for value in GRIDS[method]:
-        learning = Method(method, method).learning(config.learning, BaselinesConfig(count_beta=value, optimistic_q_init=value))
-        scores.append(source_score(config, learning, f"{method}/{value!r}", threads))
-    best = max(range(GRID_SIZE), key=lambda i: (scores[i], -i))
-    return Tuning(method, GRIDS[method], tuple(scores), GRIDS[method][best])
+def exploration_score(config: ReproductionConfig, method: str, value: float, threads: int | None = None) -> float:
+    baselines = dataclasses.replace(config.baselines, **{FIELDS[method]: value})
+    learning = Method(method, method).learning(config.learning, baselines)
+    return source_score(config, learning, f"{method}/{value!r}", threads)
+
+
+def folds(sources: tuple[str, ...]) -> list[tuple[tuple[str, ...], tuple[str, ...]]]:
+    """(knowledge, tasks): the first half of the sources learning the second, then the reverse."""
+    if len(sources) < 4:
+        raise ParameterError(f"tuning the selectors needs at least 4 source tasks (two folds of 2), got {len(sources)}")
+    half = len(sources) // 2
+    first, second = sources[:half], sources[half:]
+    return [(first, second), (second, first)]
+
+
+def fold_config(config: ReproductionConfig, knowledge: tuple[str, ...], tasks: tuple[str, ...],
+                methods: tuple[str, ...], baselines: BaselinesConfig) -> ReproductionConfig:
+    """The Fig. 10 run of one fold: ``knowledge``'s sources, ``tasks`` as targets on the same map."""
+    k = config.knowledge
+    return config.replace(
+        experiments=("10",), baselines=baselines,
+        knowledge=dataclasses.replace(k, sources=knowledge, orderings=FOLD_ORDERINGS),
+        fig10=TransferConfig(map=k.map, targets=tasks, n=len(knowledge), executions=EXECUTIONS,
+                             methods=methods),
+        fig11=dataclasses.replace(config.fig11, map=k.map, target=tasks[0], n_values=(len(knowledge),)),
+        fig12=dataclasses.replace(config.fig12, map=k.map, targets=tasks, n=len(knowledge)),
+        sizes=dataclasses.replace(config.sizes, n=len(knowledge)), block=EXECUTIONS // FOLD_ORDERINGS)
+
+
+class SelectorScores:
+    """The two folds' runs of one selector at one value, both sides at once, cached by value."""
+
+    def __init__(self, config: ReproductionConfig, work: Path, jobs: int, backend: str) -> None:
+        self.config, self.work, self.jobs, self.backend = config, work, jobs, backend
+        self.cache: dict[tuple[str, float], dict[str, float]] = {}
+
+    def methods(self, selector: str) -> dict[str, tuple[str, ...]]:
+        libraries = tuple(f"{library_name(d)}-{selector}" for d in self.config.knowledge.deltas)
+        return {"generalized": (f"generalized-{selector}",), "library": libraries}
+
+    def scores(self, selector: str, value: float) -> dict[str, float]:
+        if (selector, value) not in self.cache:
+            sides = self.methods(selector)
+            field = SELECTOR_FIELDS[selector]
+            baselines = dataclasses.replace(self.config.baselines,
+                                            **{f"{side}_{field}": value for side in SIDES})
+            per_method: dict[str, list[float]] = {}
+            for i, (knowledge, tasks) in enumerate(folds(self.config.knowledge.sources)):
+                # the paper's generalized policy beside (a run holds one of the paper's methods): the same
+                # cells at every value, so its records are computed once
+                run_config = fold_config(self.config, knowledge, tasks,
+                                         (GENERALIZED,) + sides["generalized"] + sides["library"], baselines)
+                run = reproduce(run_config, self.work / "runs" / f"{selector}-{value!r}-fold{i + 1}",
+                                backend=self.backend, jobs=self.jobs, progress=False, records=self.work / "records")
+                for cell, result in run.results.items():
+                    per_method.setdefault(cell.method, []).extend(result.final.tolist())
+            means = {m: float(np.mean(v)) for m, v in per_method.items()}
+            self.cache[selector, value] = {side: float(np.mean([means[m] for m in names]))
+                                           for side, names in sides.items()}
+        return self.cache[selector, value]
+
+
+def tune_all(config: ReproductionConfig, work: Path, jobs: int = 1, backend: str = "loky",
+             threads: int | None = None, log: Callable[[str], None] = print) -> list[Tuning]:
+    """Every constant's tuning: the exploration baselines, then each selector on each side."""
+    out = []
+    for method in (COUNT_BONUS, OPTIMISTIC):
+        t = bracket(GRIDS[method], lambda v, m=method: exploration_score(config, m, v, threads), method,
+                    f"baselines.{FIELDS[method]}")
+        log(_line(t))
+        out.append(t)
+    selector_runs = SelectorScores(config, work, jobs, backend)
+    for selector in SELECTORS:
+        for side in SIDES:
+            t = bracket(GRIDS[selector], lambda v, s=selector, d=side: selector_runs.scores(s, v)[d],
+                        f"{side}-{selector}", f"baselines.{side}_{SELECTOR_FIELDS[selector]}")
+            log(_line(t))
+            out.append(t)
+    return out
+
+
+def _line(t: Tuning) -> str:
+    return (f"{t.name}: " + ", ".join(f"{v:g} -> {s:.4f}" for v, s in zip(t.grid, t.scores))
+            + f"; chosen {t.chosen:g} ({t.place})")
+
+
+def baselines_table(tunings: list[Tuning]) -> str:
+    """The ``[baselines]`` table of the chosen values (TOML), for a configuration."""
+    return "[baselines]\n" + "".join(f"{t.key.split('.', 1)[1]} = {t.chosen!r}\n" for t in tunings)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m absprob.experiments.studies.tuning", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m absprob.experiments.studies.tuning", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True, help="the JSON file of the grids, scores and chosen values")
+    parser.add_argument("--work", required=True, help="a folder for the selectors' fold runs and their records")
     parser.add_argument("--scale", choices=("quick", "paper"), default="paper")
     parser.add_argument("--config", help="a reproduction configuration (TOML); its sources and learning apply")
+    parser.add_argument("--jobs", type=int, default=1, help="worker processes of the fold runs")
     parser.add_argument("--threads", type=int, help="numba threads (results do not depend on it)")
     args = parser.parse_args(argv)
+    start = time.perf_counter()
     try:
         files.check_writable(args.out, "--out")
         config = load_config(args.config, scale_config(args.scale)) if args.config else scale_config(args.scale)
-        results = [tune(config, m, args.threads) for m in GRIDS]
+        work = Path(args.work)
+        files.make_folder(work, ParameterError, "--work")
+        tunings = tune_all(config, work, args.jobs, threads=args.threads)
         reference = source_score(config, config.learning, "no_transfer", args.threads)
     except AbsprobError as e:
         print(f"absprob: error: {e}", file=sys.stderr)
         return 2
-    data = {"sources": list(config.knowledge.sources), "map": config.knowledge.map, "executions": EXECUTIONS,
-            "episodes": config.learning.episodes, "rule": "highest mean c_K over the sources; ties: the first value",
-            "no_transfer_score": reference,
-            "tunings": [{"method": t.method, "key": f"baselines.{FIELDS[t.method]}", "grid": list(t.grid),
-                         "scores": list(t.scores), "chosen": t.chosen} for t in results]}
+    data = {"map": config.knowledge.map, "sources": list(config.knowledge.sources), "executions": EXECUTIONS,
+            "episodes": config.learning.episodes, "fold_orderings": FOLD_ORDERINGS,
+            "folds": [{"knowledge": list(k), "tasks": list(t)} for k, t in folds(config.knowledge.sources)],
+            "ratio": RATIO, "max_widenings": MAX_WIDENINGS,
+            "rule": "highest mean c_K over the tuning tasks; ties: the smaller value; a grid is widened by one value "
+                    "(x or / sqrt(10)) while its best value is at an end other than 0",
+            "other_maps": "a map without source tasks of its own (newdomain) takes these values",
+            "no_transfer_score": reference, "seconds": round(time.perf_counter() - start, 1),
+            "tunings": [{"name": t.name, "key": t.key, "grid": list(t.grid), "scores": list(t.scores),
+                         "chosen": t.chosen, "place": t.place} for t in tunings]}
     files.atomic_write(args.out, json.dumps(data, indent=1) + "\n")
     print(f"no_transfer (for reference, not tuned): {reference:.4f}")
-    for t in results:
-        print(f"{t.method}: " + ", ".join(f"{v:g} -> {s:.4f}" for v, s in zip(t.grid, t.scores)) + f"; chosen {t.chosen:g}")
+    print(baselines_table(tunings), end="")
     return 0
 
 
