@@ -6,13 +6,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from absprob.experiments.studies import baselines
 from absprob.experiments.stats.inference import CROSSED, hierarchical_mean
 
-from ..conftest import tiny_config
 
 DOCS = Path(__file__).resolve().parents[3] / "docs" / "baselines"
 FINAL = {"generalized": 0.5, "L25": 0.3, "L50": 0.2, "L25-ucb": 0.5, "L25-oracle": 0.4, "count_bonus": 0.2,
