@@ -116,3 +116,19 @@ def test_the_chosen_values_read_back_as_a_baselines_table():
               tuning.Tuning("library-ucb", "baselines.library_ucb_c", (0.1, 0.3, 1.0), (0, 1, 0), 0.316228, "inside")]
     config = parse_config(tuning.baselines_table(chosen), "t.toml")
     assert config.baselines.count_beta == 0.0 and config.baselines.library_ucb_c == 0.316228
+
+
+def test_the_section_quotes_the_chosen_value_its_neighbours_and_the_boundary():
+    data = {"map": "fv2006", "sources": ["S1", "S2", "S3", "S4"], "executions": 10, "episodes": 2000,
+            "fold_orderings": 2, "folds": [{}, {}], "rule": "the rule", "other_maps": "another map takes these",
+            "no_transfer_score": 0.31234,
+            "tunings": [{"name": "count_bonus", "key": "baselines.count_beta", "grid": [0.0, 0.001, 0.01],
+                         "scores": [0.3, 0.2, 0.1], "chosen": 0.0, "place": "boundary"},
+                        {"name": "library-ucb", "key": "baselines.library_ucb_c", "grid": [0.1, 0.316228, 1.0],
+                         "scores": [0.25, 0.33, 0.32], "chosen": 0.316228, "place": "inside"}]}
+    text = tuning.section(data)
+    assert "| count_bonus | `baselines.count_beta` | 3 values, 0 to 0.01 | **0**: 0.3000 | (none: 0 is the domain's end) " \
+           "| 0.001: 0.2000 | boundary |" in text
+    assert "| **0.316228**: 0.3300 | 0.1: 0.2500 | 1: 0.3200 | inside |" in text
+    assert "For count_bonus the best value is 0" in text and "scored 0.3123 on the same sources" in text
+    assert "Another map takes these." in text

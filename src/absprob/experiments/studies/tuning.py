@@ -242,6 +242,34 @@ def baselines_table(tunings: list[Tuning]) -> str:
     return "[baselines]\n" + "".join(f"{t.key.split('.', 1)[1]} = {t.chosen!r}\n" for t in tunings)
 
 
+def section(data: dict) -> str:
+    """The tuning's section of BASELINES.md, from a tuning.json alone: per constant its grid, the
+    chosen value with its score and those of its two neighbours, and where the value lies."""
+    rows = []
+    for t in data["tunings"]:
+        grid, scores = t["grid"], t["scores"]
+        i = grid.index(t["chosen"])
+        below = f"{grid[i - 1]:g}: {scores[i - 1]:.4f}" if i > 0 else "(none: 0 is the domain's end)"
+        above = f"{grid[i + 1]:g}: {scores[i + 1]:.4f}"
+        rows.append(f"| {t['name']} | `{t['key']}` | {len(grid)} values, {grid[0]:g} to {grid[-1]:g} | "
+                    f"**{t['chosen']:g}**: {scores[i]:.4f} | {below} | {above} | {t['place']} |")
+    off = [t["name"] for t in data["tunings"] if t["place"] == "boundary"]
+    named = " and ".join(", ".join(off).rsplit(", ", 1))
+    note = (f" For {named} the best value is 0, the rule switched off: no value above 0 scored higher, "
+            "so the tuned method is Q-learning without it (no_transfer's learning, under its own seeds)."
+            if off else "")
+    return ("## Tuning\n\n"
+            f"Every constant was tuned on {data['map']}'s {len(data['sources'])} source tasks only, by the rule declared "
+            f"before the run (docs/decisions.md, \"Tuning that brackets its optimum\"): {data['rule']}. The exploration "
+            f"baselines learned each source without transfer, {data['executions']} executions of K = {data['episodes']}; "
+            f"the selectors learned on {len(data['folds'])} folds of the sources (half the knowledge, the other half the "
+            f"tasks), {data['fold_orderings']} orderings, {data['executions']} executions per method and task. "
+            f"{data['other_maps'][0].upper()}{data['other_maps'][1:]}. Q-learning without transfer scored "
+            f"{data['no_transfer_score']:.4f} on the same sources.{note}\n\n"
+            "| constant | key | grid scored | chosen: mean c_K | next below | next above | place |\n"
+            "| --- | --- | --- | --- | --- | --- | --- |\n" + "\n".join(rows) + "\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m absprob.experiments.studies.tuning", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
