@@ -1,7 +1,8 @@
 """The baselines comparison (docs/baselines/BASELINES.md): data from a run, then every table,
 number and verdict of the document rendered from that data alone.
 
-:func:`collect` reads a finished run (its cells' per-execution readings) into plain data;
+:func:`collect` reads a finished run (its cells' per-execution readings, and the pooled curves
+of PRQ-learning's choice among the reused policies, :mod:`.baselines_choice`) into plain data;
 :func:`render` turns the data into the document. Intervals are the crossed bootstrap of
 :mod:`absprob.experiments.stats.inference` (:func:`~absprob.experiments.stats.inference.crossed_estimate`):
 each ordering's libraries serve every target (one permutation of the sources per ordering), so
@@ -14,13 +15,11 @@ into blocks, so its executions form one array per target (:func:`nested`). Diffe
 paired by target (and by ordering between two methods that reuse knowledge, which is built from
 the same orderings: the same ordering draw for both).
 
-The section "What explains the generalized policy's lead" follows fixed rules, stated in the
-document: the lead is the generalized policy's c_K minus that of the best of the paper's
-libraries; an explanation X (a better selector, the oracle library, exploration without
-transfer) *closes* the lead when the generalized policy's c_K minus X's best has a 95 % interval
-reaching 0 or below, *narrows* it when that residual stays above 0 but X's best beats the best
-paper library (its interval above 0), and otherwise *does not explain* it. "Best" is the
-highest mean, chosen on the same data (a winner's pick: it favours the explanations).
+The per-method tables describe all executions. Every comparison is held out
+(:mod:`.baselines_split`): the methods form families read from their kinds, each family's
+variant is chosen on the cells of even ordering index and judged on those of odd index, and the
+section "What explains the generalized policy's lead" applies the rules of :data:`RULES_TEXT`,
+stated in the document, to those held-out differences only.
 """
 
 from __future__ import annotations
@@ -43,8 +42,10 @@ from ..run.config import load_config  # noqa: E402
 from ..run.maps import map_label  # noqa: E402
 from ..run.runner import reproduce  # noqa: E402
 from ..stats.inference import CROSSED, Estimate, Nested, Resampling, hierarchical_mean, paired_difference  # noqa: E402
-from ..methods import GENERALIZED, is_paper, parse_method  # noqa: E402
+from ..methods import GENERALIZED, parse_method  # noqa: E402
 from ..kinds import paper_of_kind, stem  # noqa: E402
+from . import baselines_choice  # noqa: E402
+from .baselines_split import choose, families, family_title, split  # noqa: E402
 
 RESAMPLING = Resampling(resamples=2000, level=0.95, seed=2014, design=CROSSED)
 """Every interval of the document: the crossed bootstrap (module docstring), 2,000 resamples, 95 %."""
@@ -57,13 +58,15 @@ DIGITS = 6
 
 def collect(run: Any) -> dict[str, Any]:
     """{experiment: {"map", "n", "episodes", "targets", "methods", "values": {method: {reading:
-    {target: [per-ordering lists of per-execution values]}}}}} of a finished run."""
+    {target: [per-ordering lists of per-execution values]}}}, "choice": the pooled choice curves
+    of the methods that reuse policies (None when a cell lacks them)}} of a finished run."""
     out: dict[str, Any] = {}
     for exp_id, _, _ in paper_of_kind("transfer"):
         if exp_id not in run.config.experiments:
             continue
         exp = run.config.experiment_named(exp_id).record
         values: dict[str, Any] = {m: {r: {t: [] for t in exp.targets} for r in READINGS} for m in exp.methods}
+        choices = []
         for cell, result in sorted(run.results.items()):
             if cell.experiment != exp_id:
                 continue
@@ -76,9 +79,12 @@ def collect(run: Any) -> dict[str, Any]:
                 while len(orderings) <= cell.ordering:
                     orderings.append([])
                 orderings[cell.ordering].extend(float(f"{v:.{DIGITS}g}") for v in array)
+            choices.append((cell.method, result.count, result.choice))
+        reusing = [m for m in exp.methods if run.config.method(m).uses_knowledge]
         out[stem(exp_id)] = {"map": map_label(exp.map, run.config.domain), "n": exp.n, "episodes": run.config.learning.episodes,
                                "deltas": list(run.config.knowledge.deltas), "sources": len(run.config.knowledge.sources),
-                               "targets": list(exp.targets), "methods": list(exp.methods), "values": values}
+                               "targets": list(exp.targets), "methods": list(exp.methods), "values": values,
+                               "choice": baselines_choice.collect_choice(choices, reusing, run.config.learning.episodes)}
     return out
 
 
@@ -133,128 +139,160 @@ def table(exp: dict[str, Any]) -> tuple[str, dict[str, dict[str, Estimate]]]:
     return head + "\n" + "\n".join(rows) + "\n", estimates
 
 
-def _best(estimates: dict[str, dict[str, Estimate]], methods: Sequence[str], reading: str = "final") -> str:
-    return max(methods, key=lambda m: estimates[m][reading].estimate)
+LEAD_READING = "final"
+"""The reading that chooses each family's variant and judges the lead: c_K."""
+RULES = {
+    0: "rule 0: the lead's interval reaches 0 or below, so there is no lead to explain",
+    1: "rule 1: {g} minus {x} has an interval reaching 0 or below",
+    2: "rule 2: {g} minus {x} stays above 0 and {x} minus {p} is above 0",
+    3: "rule 3: {g} minus {x} stays above 0 and {x} minus {p} reaches 0 or below",
+}
+"""Which rule decided a verdict, in the words of the document (the rules: :data:`RULES_TEXT`)."""
+VERDICTS = {0: "no lead to explain", 1: "closes the lead", 2: "narrows the lead", 3: "does not explain it"}
+RULES_TEXT = (
+    "The rules, fixed before the run (every difference on the judging half only): "
+    "**rule 0**: the lead is the paper's generalized policy minus the paper's best library (of the library "
+    "family's variants with the configuration's selector, the one chosen on the choosing half) on c_K; when its "
+    "interval reaches 0 or below there is no lead to explain and no family is judged against it. "
+    "**Rule 1**: a family *closes the lead* when the generalized family's chosen variant minus that family's "
+    "chosen variant has an interval reaching 0 or below. **Rule 2**: otherwise it *narrows the lead* when its "
+    "chosen variant minus the paper's best library has an interval above 0. **Rule 3**: otherwise it *does not "
+    "explain* it."
+)
 
 
-SELECTOR = "a better selector (UCB1, Thompson)"
-"""The explanation by PRQ-learning's choice among the policies."""
+def _judged(halves: dict[str, dict[str, tuple[Nested, Nested]]], exp: dict[str, Any], a: str, b: str,
+            reading: str = LEAD_READING) -> Estimate:
+    """``a`` minus ``b`` on the judging half, paired by target (and by ordering when both reuse knowledge)."""
+    both = _knowledge(exp, a) and _knowledge(exp, b)
+    return paired_difference(halves[reading][a][1], halves[reading][b][1], RESAMPLING, paired_orderings=both)
 
 
-def _explanations(methods: Sequence[str]) -> dict[str, list[str]]:
-    """The methods of each explanation of the lead (a better selector, the oracle library,
-    exploration without transfer)."""
-    return {
-        SELECTOR: [m for m in methods if m.startswith("L") and m.split("-")[-1] in ("ucb", "thompson")],
-        "the oracle library": [m for m in methods if m.endswith("-oracle")],
-        "exploration without transfer": [m for m in methods if m in ("count_bonus", "optimistic", "no_transfer")],
-    }
+def selection(exp: dict[str, Any]) -> dict[str, Any]:
+    """Each family's variant chosen on the choosing half of c_K, its held-out c_K and greedy
+    W/W*, and the generalized family's chosen variant minus it on the judging half; the paper's
+    generalized policy and best library chosen the same way (None where the data lack them)."""
+    groups = families(exp["methods"], exp["deltas"], exp["sources"])
+    halves = {r: split(exp, r) for r in (LEAD_READING, "greedy_ratio")}
+    choosing = {m: h[0] for m, h in halves[LEAD_READING].items()}
+    chosen: dict[str, dict[str, Any]] = {}
+    for f, members in groups.items():
+        best, means = choose(choosing, members)
+        chosen[f] = {"variants": members, "chosen": best, "choosing_means": means,
+                     "judged": {r: hierarchical_mean(halves[r][best][1], RESAMPLING) for r in halves}}
+    paper = {f: [m for m in groups.get(f, []) if parse_method(m, exp["deltas"], exp["sources"]).paper]
+             for f in (GENERALIZED, "library")}
+    out: dict[str, Any] = {"halves": halves, "families": chosen, "paper": {f: choose(choosing, ms)[0] if ms else None
+                                                                           for f, ms in paper.items()}}
+    if GENERALIZED in chosen:
+        g = chosen[GENERALIZED]["chosen"]
+        for f, c in chosen.items():
+            if f != GENERALIZED:
+                c["difference"] = {r: _judged(halves, exp, g, c["chosen"], r) for r in halves}
+    return out
 
 
-def explanation(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], title: str) -> tuple[str, dict[str, Any]]:
-    """The section's paragraph for one experiment and its numbers: the lead, each explanation's
-    verdict by the module docstring's rules, the best selector on both sides, the final greedy
-    policies, and the conclusion."""
-    methods = exp["methods"]
-    paper_libraries = [m for m in methods if is_paper(m) and m.startswith("L")]
-    groups = _explanations(methods)
-    if GENERALIZED not in methods or not paper_libraries:
-        return f"{title}: the generalized policy or the paper's libraries are missing; nothing to explain.\n", {}
-    library = _best(estimates, paper_libraries)
-    lead = difference(exp, GENERALIZED, library)
-    lines = [f"**{title}.** The lead: generalized minus the best of the paper's libraries ({library}) on c_K: "
-             f"{_diff(lead)}."]
-    numbers: dict[str, Any] = {"best_library": library, "lead": _numbers(lead), "explanations": {}}
-    for name, candidates in groups.items():
-        if candidates:
-            line, numbers["explanations"][name] = _explain(exp, estimates, name, candidates, library, lead)
-            lines.append(line)
-    both = _best_selectors(exp, estimates, methods)
-    if both is not None:
-        line, numbers["best_selectors"] = both
-        lines.append(line)
-    greedy_lines, numbers["greedy"], numbers["greedy_top"] = _greedy(exp, estimates, methods, library)
-    lines += greedy_lines
-    lines.append(_conclusion(title, library, lead, numbers))
+def selection_table(sel: dict[str, Any]) -> str:
+    """The comparison table: per family its chosen variant and held-out values, and the
+    generalized family's chosen variant minus it."""
+    g = sel["families"].get(GENERALIZED, {}).get("chosen", "generalized")
+    head = (f"| family | variants | chosen (choosing-half c_K) | held-out c_K | held-out greedy W/W* | {g} minus it, "
+            f"c_K | {g} minus it, greedy W/W* |\n|" + " --- |" * 7)
+    rows = []
+    for f, c in sel["families"].items():
+        judged = c["judged"]
+        diff = c.get("difference")
+        rows.append(f"| {family_title(f)} | {len(c['variants'])} | {c['chosen']} ({c['choosing_means'][c['chosen']]:.4f}) "
+                    f"| {_fmt(judged[LEAD_READING])} | {_fmt(judged['greedy_ratio'])} | "
+                    + (f"{_diff(diff[LEAD_READING])} | {_diff(diff['greedy_ratio'])} |" if diff else "— | — |"))
+    return head + "\n" + "\n".join(rows) + "\n"
+
+
+def explanation(exp: dict[str, Any], sel: dict[str, Any], title: str) -> tuple[str, dict[str, Any]]:
+    """The section's paragraph for one experiment and its numbers: the paper's lead, each other
+    family's verdict by :data:`RULES_TEXT` with the rule that decided it."""
+    g_paper, library = sel["paper"][GENERALIZED], sel["paper"]["library"]
+    if g_paper is None or library is None:
+        return f"**{title}.** The paper's generalized policy or its libraries are missing: nothing to explain.\n", {}
+    g = sel["families"][GENERALIZED]["chosen"]
+    lead = _judged(sel["halves"], exp, g_paper, library)
+    significant = lead.low > 0
+    lines = [f"**{title}.** The lead, held out: {g_paper} minus the paper's best library ({library}, chosen on the "
+             f"choosing half) on c_K: {_diff(lead)}: " + ("significant." if significant else f"**{VERDICTS[0]}** ({RULES[0]}).")]
+    numbers: dict[str, Any] = {"paper_generalized": g_paper, "paper_library": library, "generalized": g,
+                               "lead": _numbers(lead), "significant": significant, "families": {}}
+    for f, c in sel["families"].items():
+        if f == GENERALIZED:
+            continue
+        x = c["chosen"]
+        residual = c["difference"][LEAD_READING]
+        gain = _judged(sel["halves"], exp, x, library)
+        rule = 0 if not significant else 1 if residual.low <= 0 else 2 if gain.low > 0 else 3
+        said = "it is the paper's best library itself" if x == library else f"{x} minus {library} {_diff(gain)}"
+        why = "rule 0" if rule == 0 else RULES[rule].format(g=g, x=x, p=library)
+        lines.append(f"- {family_title(f)}: chosen {x} (of {len(c['variants'])}); {g} minus {x} {_diff(residual)}; "
+                     f"{said}: **{VERDICTS[rule]}** ({why}).")
+        numbers["families"][f] = {"chosen": x, "residual": _numbers(residual), "gain": _numbers(gain),
+                                  "rule": rule, "verdict": VERDICTS[rule]}
     return "\n".join(lines) + "\n", numbers
 
 
-def _explain(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], name: str, candidates: Sequence[str],
-             library: str, lead: Estimate) -> tuple[str, dict[str, Any]]:
-    """One explanation's line and numbers: its best method, the residual lead over it, its gain
-    over the best paper library, the share of the lead it closes and its verdict."""
-    best = _best(estimates, candidates)
-    residual = difference(exp, GENERALIZED, best)
-    gain = difference(exp, best, library)
-    if residual.low <= 0:
-        verdict = "closes the lead"
-    elif gain.low > 0:
-        verdict = "narrows the lead"
-    else:
-        verdict = "does not explain it"
-    share = 1.0 - residual.estimate / lead.estimate if lead.estimate > 0 else float("nan")
-    line = (f"- {name}: best {best}; generalized minus {best} {_diff(residual)}; {best} minus {library} "
-            f"{_diff(gain)}; share of the lead it closes {share:.0%}: **{verdict}**.")
-    return line, {"best": best, "residual": _numbers(residual), "gain": _numbers(gain), "share": share,
-                  "verdict": verdict}
+def _side(e: Estimate, above: str, below: str, neither: str) -> str:
+    return above if e.low > 0 else below if e.high < 0 else neither
 
 
-def _best_selectors(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]],
-                    methods: Sequence[str]) -> tuple[str, dict[str, Any]] | None:
-    """The best variant of the generalized policy minus the best library (selector variants
-    included, the oracle and LG not); None without a selector variant of the generalized policy."""
-    variants = [m for m in methods if m == GENERALIZED or m.startswith(GENERALIZED + "-")]
-    libraries = [m for m in methods if m.startswith("L") and not m.endswith("-oracle") and not m.startswith("LG")]
-    if len(variants) <= 1:
-        return None
-    g, lib = _best(estimates, variants), _best(estimates, libraries)
-    both = difference(exp, g, lib)
-    return (f"- the best selector on both sides: {g} minus {lib} {_diff(both)}.",
-            {"generalized": g, "library": lib, "difference": _numbers(both)})
-
-
-def _greedy(exp: dict[str, Any], estimates: dict[str, dict[str, Estimate]], methods: Sequence[str],
-            library: str) -> tuple[list[str], dict[str, float], dict[str, Any]]:
-    """The final greedy policies' W/W*: generalized against the best paper library, then against
-    the highest of the other methods (lines, and the numbers of both differences)."""
-    final = {m: estimates[m]["greedy_ratio"] for m in (GENERALIZED, library)}
-    greedy = difference(exp, GENERALIZED, library, "greedy_ratio")
-    top = _best(estimates, [m for m in methods if m != GENERALIZED], "greedy_ratio")
-    versus = difference(exp, GENERALIZED, top, "greedy_ratio")
-    lines = [f"- final greedy policy: W/W* generalized {_fmt(final[GENERALIZED])}, {library} {_fmt(final[library])}; "
-             f"difference {_diff(greedy)}.",
-             f"- the highest final greedy W/W* of the other methods: {top} {_fmt(estimates[top]['greedy_ratio'])}; "
-             f"generalized minus {top} {_diff(versus)}."]
-    return lines, _numbers(greedy), {"method": top, "difference": _numbers(versus)}
-
-
-def _conclusion(title: str, library: str, lead: Estimate, numbers: dict[str, Any]) -> str:
-    """The conclusion line, read off the numbers found above."""
-    verdicts: dict[str, list[str]] = {v["verdict"]: [] for v in numbers["explanations"].values()}
-    for name, v in numbers["explanations"].items():
-        verdicts[v["verdict"]].append(name)
-    said = "; ".join(f"{verdict}: {', '.join(names)}" for verdict, names in verdicts.items())
-    ahead = "the lead is significant" if lead.low > 0 else "the lead itself is not significant (its interval reaches 0)"
-    greedy = numbers["greedy"]
-    end = ("ends better" if greedy["low"] > 0 else "ends worse" if greedy["high"] < 0 else "ends neither better nor worse")
-    side = "above" if greedy["low"] > 0 else "below" if greedy["high"] < 0 else "around"
-    return (f"- conclusion for {title}: {ahead}; {said}.{_both_sides(numbers)} The generalized policy's final greedy "
-            f"policy {end} than {library}'s (interval of the difference {side} 0).")
-
-
-def _both_sides(numbers: dict[str, Any]) -> str:
-    """The conclusion's sentence on the best selector on both sides ("" without one)."""
-    if "best_selectors" not in numbers:
+def conclusion(title: str, sel: dict[str, Any], found: dict[str, Any], choice: dict[str, Any] | None) -> str:
+    """The conclusion line: only the held-out intervals and the choice curves, every number read
+    off them."""
+    if not found:
         return ""
-    d = numbers["best_selectors"]["difference"]
-    text = (" With the best selector on both sides the generalized policy "
-            + ("still leads" if d["low"] > 0 else "trails" if d["high"] < 0 else "can no longer be told apart")
-            + f" ({numbers['best_selectors']['generalized']} against {numbers['best_selectors']['library']})")
-    selector = numbers["explanations"].get(SELECTOR, {}).get("verdict")
-    if selector == "closes the lead" and d["low"] > 0:
-        text += (": the softmax's slow selection explains the lead over the paper's libraries, but a lead "
-                 "of generalization remains when both sides select well")
-    return text + "."
+    g = found["generalized"]
+    lead = found["lead"]
+    parts = [f"- conclusion for {title}: the lead of {found['paper_generalized']} over {found['paper_library']}, "
+             f"held out, is {_short(lead)}, "
+             + ("above 0." if found["significant"] else "not above 0, so no family is judged against it.")]
+    versus = []
+    for f, c in sel["families"].items():
+        if f == GENERALIZED:
+            continue
+        d = c["difference"][LEAD_READING]
+        versus.append(f"minus {c['chosen']} ({family_title(f)}) {_short(_numbers(d))}, "
+                      + _side(d, "above 0", "below 0", "its interval holding 0"))
+    if versus:
+        parts.append(f"Held out, the generalized policy's chosen variant {g} " + "; ".join(versus) + ".")
+    if found["significant"]:
+        verdicts: dict[str, list[str]] = {}
+        for f, v in found["families"].items():
+            verdicts.setdefault(v["verdict"], []).append(family_title(f))
+        parts.append("; ".join(f"{v.capitalize() if i == 0 else v}: {', '.join(names)}"
+                               for i, (v, names) in enumerate(verdicts.items())) + ".")
+    library = sel["families"].get("library")
+    if library is not None:
+        d = library["difference"]["greedy_ratio"]
+        parts.append(f"The final greedy W/W* of {g} minus that of {library['chosen']}, held out: {_short(_numbers(d))}"
+                     + _side(d, " (above 0).", " (below 0).", " (its interval holds 0)."))
+    parts.append(_choice_sentence(choice, [found["paper_generalized"], g, found["paper_library"],
+                                           library["chosen"] if library else None]))
+    return " ".join(p for p in parts if p)
+
+
+def _short(n: dict[str, float]) -> str:
+    return f"{n['estimate']:+.4f} [{n['low']:+.4f}, {n['high']:+.4f}]"
+
+
+def _choice_sentence(choice: dict[str, Any] | None, methods: Sequence[str | None]) -> str:
+    """The probabilities of π_l and of the most chosen member at the quoted episodes, for the
+    paper's and the chosen variants (all executions)."""
+    if choice is None:
+        return f"The choice probabilities are {baselines_choice.NOT_RECORDED}."
+    shown = [m for m in dict.fromkeys(methods) if m is not None and m in choice["methods"]]
+    if not shown:
+        return ""
+    quoted = choice["quoted"]
+    each = "; ".join(f"{m} " + ", ".join("{own:.3f} / {most_chosen:.3f}".format(**baselines_choice.at(choice, m, k))
+                                         for k in quoted) for m in shown)
+    return (f"Probability of choosing π_l / the most chosen member at episodes {', '.join(map(str, quoted))} "
+            f"(all executions): {each}.")
 
 
 def _numbers(e: Estimate) -> dict[str, float]:
@@ -285,25 +323,33 @@ def figure(path: Path, estimates: dict[str, dict[str, Estimate]], title: str) ->
 def render(data: dict[str, Any], config_text: str, command: str,
            figures: Path | None = None) -> tuple[str, dict[str, Any]]:
     """BASELINES.md and its numbers, from the data alone (and its figures into ``figures``)."""
-    parts, numbers = [], {}
-    explained = []
+    described, held, chosen, explained = [], [], [], []
+    numbers: dict[str, Any] = {}
+    titles = {stem(name): title for name, _, title in paper_of_kind("transfer")}
     for key, exp in data.items():
-        title = {stem(name): title for name, _, title in paper_of_kind("transfer")}[key]
+        title = titles[key]
+        heading = f"{title}: {exp['map']}, n = {exp['n']}, {len(exp['targets'])} targets, K = {exp['episodes']}"
         text, estimates = table(exp)
         if figures is not None:
             figure(figures / f"{key}.png", estimates, f"{title}: {exp['map']}, {len(exp['targets'])} targets")
-        parts.append(f"## {title}: {exp['map']}, n = {exp['n']}, {len(exp['targets'])} targets, K = {exp['episodes']}\n\n"
-                     f"![{title}](figures/{key}.png)\n\n{text}")
-        paragraph, found = explanation(exp, estimates, title)
-        explained.append(paragraph)
+        described.append(f"### {heading}\n\n![{title}](figures/{key}.png)\n\n{text}")
+        sel = selection(exp)
+        held.append(f"### {heading}\n\n{selection_table(sel)}")
+        choice = exp.get("choice")
+        chosen.append(_choice_part(key, title, exp, choice, figures))
+        paragraph, found = explanation(exp, sel, title)
+        explained.append(paragraph + (conclusion(title, sel, found, choice) + "\n" if found else ""))
         numbers[key] = {"methods": {m: {r: _numbers(e) for r, e in v.items()} for m, v in estimates.items()},
-                        "explanation": found}
+                        "selection": _selection_numbers(sel), "explanation": found,
+                        "choice": None if choice is None else {m: {str(k): baselines_choice.at(choice, m, k)
+                                                                   for k in choice["quoted"]}
+                                                               for m in choice["methods"]}}
     text = (
         "# Baselines: is it generalization, selection or exploration?\n\n"
         "Generated by `python -m absprob.experiments.studies.baselines` from `data.json` (every number below); "
         "the run's configuration is `config.toml`, its command:\n\n"
         f"```\n{command}\n```\n\n"
-        "Each cell: the mean over targets of the per-target mean (the orderings weighing the same), and its 95% "
+        "Each interval: the mean over targets of the per-target mean (the orderings weighing the same), and its 95% "
         "crossed-bootstrap t interval: each ordering's libraries serve every target, so each of "
         f"{RESAMPLING.resamples} resamples draws the targets with replacement and, once for all of them, the "
         "orderings with replacement (a method that reuses no knowledge has none: its executions of a target form "
@@ -312,27 +358,70 @@ def render(data: dict[str, Any], config_text: str, command: str,
         "and the degrees of freedom those of the crossed random-effects variance of the targets × orderings table "
         f"of cell means (seed {RESAMPLING.seed}). c_10, c_K: cumulative average of the discounted gains after 10 and K episodes; success: "
         "share of episodes that reached the goal; steps/episode: mean steps of an episode (one that misses the goal "
-        "counts its H = 100); greedy W/W*: the exact W of the greedy policy of the final Q over the task's W*.\n\n"
+        "counts its H = 100); greedy W/W*: the exact W of the greedy policy of the final Q over the task's W*. "
+        "Differences are paired by target (and by ordering when both methods reuse knowledge: the same ordering "
+        "draw for both), with the same crossed bootstrap and t interval, its degrees of freedom beside it; p is "
+        "the two-sided p-value of that t test (estimate over standard error).\n\n"
         "Methods: `generalized` (the generalized policy), `L<100δ>` (the paper's libraries, PRQ's softmax), "
         "`-ucb`/`-thompson` (the same policies, another selector), `L<100δ>-oracle` (the library's one member of "
         "the highest exact W on the target; it still chooses between that member and the policy being learned by "
-        "the paper's softmax, so it bounds the choice among members, not the choice between reuse and learning), `count_bonus` (Q-learning with the bonus β/√n(s, a), Q starting at "
-        "β/(1-γ)), `optimistic` (Q-learning with every Q entry starting at a tuned value), `no_transfer`. β and "
-        "the optimistic value were tuned on the source tasks only (docs/decisions.md; `tuning.json`).\n\n"
-        + "\n".join(parts) +
+        "the paper's softmax, so it bounds the choice among members, not the choice between reuse and learning), "
+        "`count_bonus` (Q-learning with the bonus β/√n(s, a), Q starting at β/(1-γ)), `optimistic` (Q-learning "
+        "with every Q entry starting at a tuned value), `no_transfer`. β and the optimistic value were tuned on "
+        "the source tasks only (docs/decisions.md; `tuning.json`).\n\n"
+        "## Every method on all executions\n\n"
+        "A description, not a comparison: picking the best row of these tables would judge a method on the "
+        "executions that chose it. Each figure shows c_K and the final greedy W/W* of every method with its "
+        "interval.\n\n"
+        + "\n".join(described) +
+        "\n## Each family's best variant, chosen on one half and judged on the other\n\n"
+        "The methods form families, read from their kinds: the generalized policy with any selector; the libraries, "
+        "every L<100δ> with any selector (all δ and selectors are variants of one family); the oracle library; "
+        "exploration without transfer (`count_bonus`, `optimistic`); no transfer alone; any other kind a family of "
+        "its own. The orderings choose and judge apart: each family's variant is the one of the highest mean c_K "
+        "over targets on the cells of even ordering index (the 1st, 3rd, ... ordering; the first variant on a tie), "
+        "and every number of this table and of the next sections' differences is measured on the cells of odd "
+        "ordering index only. A method that reuses no knowledge has no orderings, but its cells carry the runner's "
+        "ordering index, which only spreads its executions into blocks: its choosing half is the executions of its "
+        "even-index cells and its judging half those of its odd-index cells, each one sample per target.\n\n"
+        + "\n".join(held) +
+        "\n## Which policy PRQ-learning chooses\n\n"
+        "Per episode k, the probability of choosing π_l (the policy being learned, Q-learning's own) / the cell's "
+        "most chosen member (the reused policy of the largest summed probability over the cell's last episodes, one "
+        "per cell, not per execution) / all its other members together, pooled over the targets, the orderings and "
+        "all executions (each weighing the same); m+1 is the number of options (the m reused policies and π_l) and "
+        "1/(m+1) the uniform level, both pooled likewise. These are the probabilities of the choice (the softmax of "
+        "W_k; 0 or 1 under the ucb and thompson selectors), not the gains they lead to.\n\n"
+        + "\n".join(chosen) +
         "\n## What explains the generalized policy's lead\n\n"
-        "Each experiment's figure shows c_K and the final greedy W/W* of every method with its interval.\n\n"
-        "Differences are paired by target (and by ordering when both methods reuse knowledge: the same ordering "
-        "draw for both), with the same crossed bootstrap and t interval, its degrees of freedom beside it; p is "
-        "the two-sided p-value of that t test (estimate over standard error). The rules, fixed before the run: an "
-        "explanation *closes the lead* when generalized minus its best method has an interval reaching 0 or below; "
-        "it *narrows the lead* when that residual stays above 0 but its best method beats the best paper library "
-        "(interval above 0); otherwise it *does not explain* it. The share closed is 1 - residual / lead. \"Best\" "
-        "is the highest mean on these data, a pick that favours the explanations.\n\n"
+        f"{RULES_TEXT} Each verdict names the rule that decided it.\n\n"
         + "\n".join(explained) + "\n"
         f"## Configuration\n\n```toml\n{config_text}```\n"
     )
     return text, numbers
+
+
+def _choice_part(key: str, title: str, exp: dict[str, Any], choice: dict[str, Any] | None,
+                 figures: Path | None) -> str:
+    """One map's choice figure and table ("not recorded" without curves)."""
+    if choice is None:
+        return f"**{title}**: {baselines_choice.NOT_RECORDED}.\n"
+    if not choice["methods"]:
+        return f"**{title}**: no method reuses policies.\n"
+    name = f"choice_{key}.png"
+    if figures is not None:
+        baselines_choice.figure(figures / name, choice, exp["deltas"], exp["sources"],
+                                f"{title}: {exp['map']}: which policy PRQ-learning chooses")
+    return (f"**{title}** (the most chosen member decided over the cell's last {choice['last']} episodes):\n\n"
+            f"![{title} choice](figures/{name})\n\n{baselines_choice.table(choice)}")
+
+
+def _selection_numbers(sel: dict[str, Any]) -> dict[str, Any]:
+    return {"paper": sel["paper"], "families": {
+        f: {"variants": c["variants"], "chosen": c["chosen"], "choosing_means": c["choosing_means"],
+            "judged": {r: _numbers(e) for r, e in c["judged"].items()},
+            **({"difference": {r: _numbers(e) for r, e in c["difference"].items()}} if "difference" in c else {})}
+        for f, c in sel["families"].items()}}
 
 
 def main(argv: list[str] | None = None) -> int:
