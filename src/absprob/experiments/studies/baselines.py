@@ -334,7 +334,7 @@ def render(data: dict[str, Any], config_text: str, command: str,
             figure(figures / f"{key}.png", estimates, f"{title}: {exp['map']}, {len(exp['targets'])} targets")
         described.append(f"### {heading}\n\n![{title}](figures/{key}.png)\n\n{text}")
         sel = selection(exp)
-        held.append(f"### {heading}\n\n{selection_table(sel)}")
+        held.append(f"### {heading}\n\n{selection_table(sel)}\n{_halves_sentence(exp)}\n")
         choice = exp.get("choice")
         chosen.append(_choice_part(key, title, exp, choice, figures))
         paragraph, found = explanation(exp, sel, title)
@@ -399,6 +399,18 @@ def render(data: dict[str, Any], config_text: str, command: str,
         f"## Configuration\n\n```toml\n{config_text}```\n"
     )
     return text, numbers
+
+
+def _halves_sentence(exp: dict[str, Any]) -> str:
+    """How many orderings each half holds, and what that leaves the held-out intervals."""
+    reusing = [m for m in exp["methods"] if _knowledge(exp, m)]
+    if not reusing:
+        return "No method reuses knowledge: the halves are blocks of executions only."
+    counts = [sum(1 for lists in exp["values"][reusing[0]][LEAD_READING].values() for i, o in enumerate(lists)
+                  if i % 2 == parity and o) // len(exp["targets"]) for parity in (0, 1)]
+    df = counts[1] - 1
+    return (f"The choosing half holds {counts[0]} orderings, the judging half {counts[1]}: the ordering component of "
+            f"each held-out interval rests on {df} degree{'s' if df != 1 else ''} of freedom.")
 
 
 def _choice_part(key: str, title: str, exp: dict[str, Any], choice: dict[str, Any] | None,
