@@ -63,6 +63,24 @@ def test_each_family_is_chosen_on_the_even_orderings_and_judged_on_the_odd_ones(
     assert "The choice probabilities are not recorded" in text and "**Fig. 10**: not recorded" in text
 
 
+def test_a_new_selector_suffix_joins_its_family_in_the_document(monkeypatch):
+    """A suffix the library does not ship yet (-softmax: a tuned schedule) is one more variant of
+    its base's family; being no paper variant, it is never the paper's best library."""
+    from absprob.experiments import methods
+
+    monkeypatch.setattr(methods, "SUFFIX_SELECTORS", (*methods.SUFFIX_SELECTORS, "softmax"))
+    data = by_hand()
+    exp = data["fig10"]
+    exp["methods"] = [m if m != "L25-ucb" else "L50-softmax" for m in exp["methods"]]
+    exp["values"]["L50-softmax"] = exp["values"].pop("L25-ucb")
+    exp["values"]["L50-softmax"]["final"] = {t: [[v] * 2 for v in (0.45, 0.1, 0.45, 0.1)] for t in ("T1", "T2")}
+    _, numbers = baselines.render(data, "", "cmd")
+    library = numbers["fig10"]["selection"]["families"]["library"]
+    assert library["variants"] == ["L25", "L50", "L50-softmax"] and library["chosen"] == "L50-softmax"
+    assert numbers["fig10"]["selection"]["paper"]["library"] == "L25"
+    assert numbers["fig10"]["explanation"]["families"]["library"]["residual"]["estimate"] == pytest.approx(0.4)
+
+
 def test_without_a_lead_no_family_is_judged():
     data = by_hand()
     data["fig10"]["values"]["L25"] = data["fig10"]["values"]["generalized"]
