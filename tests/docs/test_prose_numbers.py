@@ -315,8 +315,25 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
 SUMMARY_20 = json.loads((ROOT / "docs" / "reproduction-20" / "summary.json").read_text(encoding="utf-8"))
 CONFIG_20 = tomllib.loads((ROOT / "docs" / "reproduction-20" / "config.toml").read_text(encoding="utf-8"))
 CONFIG_4 = tomllib.loads((ROOT / "docs" / "reproduction" / "config.toml").read_text(encoding="utf-8"))
+BASELINES_CONFIG = tomllib.loads((ROOT / "docs" / "baselines" / "config.toml").read_text(encoding="utf-8"))
+BASELINES = {k: v["explanation"] for k, v in
+             json.loads((ROOT / "docs" / "baselines" / "numbers.json").read_text(encoding="utf-8")).items()}
+TUNED = {t["name"]: t["chosen"] for t in
+         json.loads((ROOT / "docs" / "baselines" / "tuning.json").read_text(encoding="utf-8"))["tunings"]}
+
+
+def interval(e: dict) -> list[float]:
+    return [e["estimate"], e["low"], e["high"]]
 
 README_QUOTES: list[tuple[str, list[float]]] = [
+    ("20 orderings × 5 executions", [BASELINES_CONFIG["knowledge"]["orderings"],
+                                     BASELINES_CONFIG["fig10"]["executions"] / BASELINES_CONFIG["knowledge"]["orderings"]]),
+    ("by +0.0215\n[+0.0127, +0.0303] on fv2006 and +0.0202 [+0.0129, +0.0275] on the new map",
+     [*interval(BASELINES["fig10"]["lead"]), *interval(BASELINES["fig12"]["lead"])]),
+    ("libraries' (L50-ucb) is +0.0003 [-0.0025, +0.0030] on fv2006 and +0.0031 [-0.0026, +0.0088] on",
+     [*interval(BASELINES["fig10"]["families"]["library"]["residual"]),
+      *interval(BASELINES["fig12"]["families"]["library"]["residual"])]),
+    ("(β = 0, Q0 = 0)", [TUNED["count_bonus"], TUNED["optimistic"]]),
     ("The verdicts to cite are those at 20 library orderings: the paper's 4",
      [CONFIG_20["knowledge"]["orderings"], CONFIG_4["knowledge"]["orderings"]]),
     ("[docs/reproduction-20/REPORT.md](docs/reproduction-20/REPORT.md) is the paper scale with 20\norderings",

@@ -116,7 +116,8 @@ def test_the_committed_document_is_what_render_gives_from_its_data():
     command.txt; a few numbers recomputed from the data apart from render."""
     data = baselines.load_data(DOCS / "data.json")
     command = (DOCS / "command.txt").read_text(encoding="utf-8").strip()
-    text, numbers = baselines.render(data, (DOCS / "config.toml").read_text(encoding="utf-8"), command)
+    tuned = json.loads((DOCS / "tuning.json").read_text(encoding="utf-8"))
+    text, numbers = baselines.render(data, (DOCS / "config.toml").read_text(encoding="utf-8"), command, None, tuned)
     assert text == (DOCS / "BASELINES.md").read_text(encoding="utf-8")
     assert json.dumps(numbers, indent=1) + "\n" == (DOCS / "numbers.json").read_text(encoding="utf-8")
     exp = data["fig10"]
@@ -137,17 +138,28 @@ def test_the_committed_document_is_what_render_gives_from_its_data():
 
 
 @pytest.mark.skipif(not (DOCS / "numbers.json").is_file(), reason="docs/baselines has no data yet")
-@pytest.mark.xfail(strict=True, reason="the README's paragraph states the verdicts of the winner's pick (a better "
-                   "selector closes the lead); held out, the libraries with any selector narrow it: the README's "
-                   "paragraph is to be written again from numbers.json")
 def test_the_readme_says_what_the_baselines_find():
-    """The README's paragraph on the baselines: its verdicts are those of numbers.json."""
+    """The README's paragraph on the baselines: its numbers and verdicts are those of numbers.json
+    and tuning.json."""
     numbers = json.loads((DOCS / "numbers.json").read_text(encoding="utf-8"))
+    tuned = {t["name"]: t["chosen"] for t in json.loads((DOCS / "tuning.json").read_text(encoding="utf-8"))["tunings"]}
     readme = " ".join((DOCS.parents[1] / "README.md").read_text(encoding="utf-8").split())
-    verdict = {(k, f): v["verdict"] for k in ("fig10", "fig12") for f, v in numbers[k]["explanation"]["families"].items()}
-    assert "closes the lead over the paper's libraries" in readme
-    assert {verdict[(k, "library")] for k in ("fig10", "fig12")} == {"closes the lead"}
-    assert "The oracle library narrows the lead on fv2006 and does not explain it on the new map" in readme
-    assert (verdict[("fig10", "oracle")], verdict[("fig12", "oracle")]) == ("narrows the lead", "does not explain it")
-    assert "exploration without transfer explains it on neither" in readme
-    assert {verdict[(k, "exploration")] for k in ("fig10", "fig12")} == {"does not explain it"}
+    found = {k: numbers[k]["explanation"] for k in ("fig10", "fig12")}
+
+    def quoted(e):
+        return f"{e['estimate']:+.4f} [{e['low']:+.4f}, {e['high']:+.4f}]"
+    assert {f["paper_library"] for f in found.values()} == {"L0"} and "the paper's best library (L0)" in readme
+    assert (f"by {quoted(found['fig10']['lead'])} on fv2006 and {quoted(found['fig12']['lead'])} on the new map"
+            in readme)
+    assert all(f["significant"] for f in found.values())
+    library = {k: f["families"]["library"] for k, f in found.items()}
+    assert {f["generalized"] for f in found.values()} == {"generalized-ucb"}
+    assert {v["chosen"] for v in library.values()} == {"L50-ucb"}
+    assert {v["verdict"] for v in library.values()} == {"closes the lead"} and "both sides closes it" in readme
+    assert (f"(L50-ucb) is {quoted(library['fig10']['residual'])} on fv2006 and {quoted(library['fig12']['residual'])} "
+            "on the new map" in readme)
+    assert {f["families"]["oracle"]["verdict"] for f in found.values()} == {"narrows the lead"}
+    assert "The oracle library narrows the lead on both maps" in readme
+    assert {f["families"]["exploration"]["verdict"] for f in found.values()} == {"does not explain it"}
+    assert "Exploration without transfer explains it on neither" in readme
+    assert (tuned["count_bonus"], tuned["optimistic"]) == (0.0, 0.0) and "(β = 0, Q0 = 0)" in readme

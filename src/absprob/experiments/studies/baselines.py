@@ -44,6 +44,7 @@ from ..run.runner import reproduce  # noqa: E402
 from ..stats.inference import CROSSED, Estimate, Nested, Resampling, hierarchical_mean, paired_difference  # noqa: E402
 from ..methods import GENERALIZED, parse_method  # noqa: E402
 from ..kinds import paper_of_kind, stem  # noqa: E402
+from . import tuning  # noqa: E402
 from . import baselines_choice  # noqa: E402
 from .baselines_split import choose, families, family_title, split  # noqa: E402
 
@@ -321,8 +322,9 @@ def figure(path: Path, estimates: dict[str, dict[str, Estimate]], title: str) ->
 
 
 def render(data: dict[str, Any], config_text: str, command: str,
-           figures: Path | None = None) -> tuple[str, dict[str, Any]]:
-    """BASELINES.md and its numbers, from the data alone (and its figures into ``figures``)."""
+           figures: Path | None = None, tuned: dict[str, Any] | None = None) -> tuple[str, dict[str, Any]]:
+    """BASELINES.md and its numbers, from the data alone (and its figures into ``figures``);
+    ``tuned``, a tuning.json, adds the tuning's section."""
     described, held, chosen, explained = [], [], [], []
     numbers: dict[str, Any] = {}
     titles = {stem(name): title for name, _, title in paper_of_kind("transfer")}
@@ -362,13 +364,16 @@ def render(data: dict[str, Any], config_text: str, command: str,
         "Differences are paired by target (and by ordering when both methods reuse knowledge: the same ordering "
         "draw for both), with the same crossed bootstrap and t interval, its degrees of freedom beside it; p is "
         "the two-sided p-value of that t test (estimate over standard error).\n\n"
-        "Methods: `generalized` (the generalized policy), `L<100δ>` (the paper's libraries, PRQ's softmax), "
-        "`-ucb`/`-thompson` (the same policies, another selector), `L<100δ>-oracle` (the library's one member of "
+        "Methods: `generalized` (the generalized policy), `L<100δ>` (the paper's libraries, PRQ's softmax with the "
+        "paper's τ schedule), `-softmax`/`-ucb`/`-thompson` (the same policies with the softmax, UCB1 or Thompson "
+        "sampling, each with its constant tuned for its side: Δτ, c or σ), `L<100δ>-oracle` (the library's one member of "
         "the highest exact W on the target; it still chooses between that member and the policy being learned by "
         "the paper's softmax, so it bounds the choice among members, not the choice between reuse and learning), "
         "`count_bonus` (Q-learning with the bonus β/√n(s, a), Q starting at β/(1-γ)), `optimistic` (Q-learning "
-        "with every Q entry starting at a tuned value), `no_transfer`. β and the optimistic value were tuned on "
-        "the source tasks only (docs/decisions.md; `tuning.json`).\n\n"
+        "with every Q entry starting at a tuned value), `no_transfer`. Every tuned constant was tuned on "
+        "the source tasks only (docs/decisions.md; `tuning.json`"
+        + ("; the section Tuning below" if tuned else "") + ").\n\n"
+        + (tuning.section(tuned) + "\n" if tuned else "") +
         "## Every method on all executions\n\n"
         "A description, not a comparison: picking the best row of these tables would judge a method on the "
         "executions that chose it. Each figure shows c_K and the final greedy W/W* of every method with its "
@@ -453,7 +458,8 @@ def main(argv: list[str] | None = None) -> int:
         config_text = (folder / "config.toml").read_text(encoding="utf-8")
         command = args.command or (folder / "command.txt").read_text(encoding="utf-8").strip()
         files.make_folder(folder / "figures", ResultsError, "the figures folder")
-        text, numbers = render(data, config_text, command, folder / "figures")
+        tuned = json.loads((folder / "tuning.json").read_text(encoding="utf-8")) if (folder / "tuning.json").is_file() else None
+        text, numbers = render(data, config_text, command, folder / "figures", tuned)
         files.atomic_write(folder / "BASELINES.md", text)
         files.atomic_write(folder / "numbers.json", json.dumps(numbers, indent=1) + "\n")
     except (AbsprobError, OSError) as e:
