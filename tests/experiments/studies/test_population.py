@@ -99,17 +99,22 @@ def test_bad_configurations_are_refused(changes, message):
 # -- the gap on hand-built data --------------------------------------------------------------------
 
 
-def test_halves_by_position():
-    choose, judge = split_halves([np.array([1.0, 2.0, 3.0, 4.0, 5.0]), np.array([6.0, 7.0])])
-    assert [a.tolist() for a in choose] == [[1.0, 3.0, 5.0], [6.0]]
-    assert [a.tolist() for a in judge] == [[2.0, 4.0], [7.0]]
-    with pytest.raises(ParameterError, match="ordering 1 has 1 execution"):
-        split_halves([np.array([1.0, 2.0]), np.array([1.0])])
+def test_halves_by_ordering():
+    """The even-indexed orderings choose, the odd-indexed ones judge, each ordering's executions whole."""
+    arrays = [np.array([1.0, 2.0]), np.array([3.0, 4.0]), np.array([5.0, 6.0]), np.array([7.0, 8.0])]
+    choose, judge = split_halves(arrays)
+    assert [a.tolist() for a in choose] == [[1.0, 2.0], [5.0, 6.0]]
+    assert [a.tolist() for a in judge] == [[3.0, 4.0], [7.0, 8.0]]
+    with pytest.raises(ParameterError, match="3 ordering"):
+        split_halves(arrays[:3])
+    with pytest.raises(ParameterError, match="1 ordering"):
+        split_halves(arrays[:1])
 
 
 def _nested(choosing: dict[str, float], judging: dict[str, float]) -> dict[str, list[np.ndarray]]:
-    """Per target two orderings of four executions: choosing value at even positions, judging at odd."""
-    return {t: [np.array([choosing[t], judging[t]] * 2) for _ in range(2)] for t in choosing}
+    """Per target four orderings of two executions: the choosing value on orderings 0 and 2, the
+    judging value on orderings 1 and 3."""
+    return {t: [np.array([choosing[t], choosing[t]]), np.array([judging[t]] * 2)] * 2 for t in choosing}
 
 
 def test_best_library_is_chosen_on_one_half_and_judged_on_the_other():
@@ -136,7 +141,8 @@ def test_a_buildings_orderings_are_crossed_with_its_targets():
     """Each ordering's libraries serve every target of the building: an ordering that lowers the
     library on every target is drawn once for all of them, so the gap's standard error carries it."""
     assert PopulationConfig().resampling.design == CROSSED
-    ordering = [0.0, 0.2]  # the library of ordering 2 is 0.2 worse on every target
+    # orderings 0 and 2 choose; of the judging orderings 1 and 3, the library of 3 is 0.2 worse on every target
+    ordering = [0.0, 0.0, 0.0, 0.2]
     gen = {t: [np.array([0.5] * 4) for _ in ordering] for t in ("T1", "T2", "T3")}
     lib = {t: [np.array([0.4 - o] * 4) for o in ordering] for t in ("T1", "T2", "T3")}
     gap = building_gap({"generalized": gen, "L25": lib}, ("L25",), FEW)

@@ -1,12 +1,15 @@
 """The population study's numbers: per building the generalized-minus-best-library gap, the
 gap's distribution over buildings, and the similarity of each building's targets to its sources.
 
-The best library without selection bias. Each ordering's executions of every method and
-target split in two halves by position: the even ones (1st, 3rd, ...) choose, the odd ones
-judge. The comparator of a building is the paper's library (L0, L25, L50, L100) with the
-highest mean on the choosing half (mean over targets of the mean over orderings; a tie goes to
-the first in that order); the gap is the generalized policy minus that library on the judging
-half only, so the choice never sees the executions that measure it.
+The best library without selection bias. A building's orderings split in two halves by index:
+the even-indexed ones (0, 2, ...) choose, the odd-indexed ones judge. The comparator of a
+building is the paper's library (L0, L25, L50, L100) with the highest mean on the choosing
+orderings (mean over targets of the mean over those orderings; a tie goes to the first in that
+order); the gap is the generalized policy minus that library on the judging orderings only, so
+the choice never sees the executions that measure it. The split is by ordering, not within
+one: both halves of an ordering would share its libraries (one permutation of the sources
+builds them for every execution), so a library that is lucky in one ordering would be lucky on
+both sides and the choice would still be judged on what chose it.
 
 Intervals. Within a building the orderings are crossed with the targets: a building's run
 draws one permutation of its sources per ordering and builds each ordering's libraries and
@@ -54,11 +57,11 @@ Nested = Mapping[str, Sequence[np.ndarray]]
 
 
 def split_halves(arrays: Sequence[np.ndarray]) -> tuple[list[np.ndarray], list[np.ndarray]]:
-    """(choosing, judging): each ordering's executions at even positions (0, 2, ...) and at odd ones."""
-    for o, a in enumerate(arrays):
-        if len(a) < 2:
-            raise ParameterError(f"ordering {o} has {len(a)} execution(s): halves need at least 2")
-    return [np.asarray(a)[0::2] for a in arrays], [np.asarray(a)[1::2] for a in arrays]
+    """(choosing, judging): the executions of the even-indexed orderings (0, 2, ...) and those of
+    the odd-indexed ones, each ordering's array whole."""
+    if len(arrays) < 2 or len(arrays) % 2:
+        raise ParameterError(f"{len(arrays)} ordering(s): halves by ordering need an even number, at least 2")
+    return [np.asarray(a) for a in arrays[0::2]], [np.asarray(a) for a in arrays[1::2]]
 
 
 def halves(values: Nested) -> tuple[dict[str, list[np.ndarray]], dict[str, list[np.ndarray]]]:
@@ -86,9 +89,10 @@ def choose_library(choosing: Mapping[str, Nested], libraries: Sequence[str]) -> 
 
 def building_gap(values: Mapping[str, Nested], libraries: Sequence[str], resampling: Resampling) -> dict[str, Any]:
     """The generalized-minus-best-library gap of one building and one quantity (method -> target
-    -> orderings' per-execution arrays): the library chosen, the choosing half's means, and the
-    judging half's paired difference, orderings paired, with the interval of ``resampling``'s
-    design (the study declares the crossed one: orderings crossed with the building's targets)."""
+    -> orderings' per-execution arrays): the library chosen on the even-indexed orderings, their
+    means, and the odd-indexed orderings' paired difference, orderings paired, with the interval
+    of ``resampling``'s design (the study declares the crossed one: the judging orderings crossed
+    with the building's targets)."""
     split = {method: halves(nested) for method, nested in values.items()}
     best, means = choose_library({m: s[0] for m, s in split.items()}, libraries)
     estimate = paired_difference(split[GENERALIZED][1], split[best][1], resampling, paired_orderings=True)
