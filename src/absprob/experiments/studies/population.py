@@ -1,5 +1,8 @@
-"""The population-of-buildings study (``absprob population``): does the generalized policy beat
-the best library on buildings in general, or only on fv2006?
+"""The population study (``absprob population``): does the generalized policy beat the best
+library on buildings in general, or only on fv2006?
+
+Two families of maps, each reported apart and pooled: generated buildings (below) and layouts
+of MiniGrid's public generators (``population_layouts``). ``family`` chooses which are run.
 
 The buildings. Building k of N (k = 1..N) is ``generate.building`` with its size (``cells``)
 drawn uniformly from ``[cells_low, cells_high]`` and its layout seed drawn beside it, both
@@ -18,6 +21,10 @@ episodes of the long run's (checked on every cell: the twin's mean c_10 must be 
 run's), which gives each execution's own c_10. All runs share ``records/``; starting the
 command again reuses every finished cell. fv2006 with its shipped goals runs the same way as a
 reference, outside the population.
+
+The scale's orderings are crossed with the targets (each ordering's libraries serve every
+target); half of them choose the best library and the other half judge it
+(``population_stats``).
 """
 
 from __future__ import annotations
@@ -46,9 +53,15 @@ from .population_stats import (
     Nested, building_gap, estimate_fields, judging_pair, nested_mean, population_gap, rank_relations, similarity,
     verdict,
 )
+from .population_layouts import MINIGRID_GENERATORS, layout_specs, layout_text
+from .population_power import PILOT, executions_needed
 from .population_report import write_population
 
 SCALES = ("quick", "medium", "paper")
+BUILDINGS, MINIGRID, BOTH = "buildings", "minigrid", "both"
+FAMILIES = (BUILDINGS, MINIGRID, BOTH)
+"""``--family``: the generated buildings (the default, the study's first family), the MiniGrid
+layouts, or both (each reported apart and pooled)."""
 PAPER_METHODS = (GENERALIZED, "L0", "L25", "L50", "L100", NO_TRANSFER)
 LIBRARIES = ("L0", "L25", "L50", "L100")
 """The paper's libraries: the best of these on the selection half is the comparator."""
@@ -60,22 +73,58 @@ STUDY_FOLDERS = ("figures", "records", "runs", "maps")
 
 @dataclass(frozen=True)
 class PopulationScale:
-    """How much learning each building gets (the knowledge is always the paper's: 20 sources, 4
-    orderings, every library)."""
+    """How much learning each building gets (the knowledge is always the paper's: 20 sources and
+    every library), in the crossed design: ``orderings`` orderings of the sources, each serving
+    every target with ``per_ordering`` executions."""
 
-    executions: int
-    """Learning runs per method and target, spread evenly over the 4 orderings; a multiple of 8,
-    so that each ordering's executions split into two halves of equal size."""
+    orderings: int
+    """Random orderings of the sources: an even number, so that half of them choose the best
+    library and the other half judge it (``population_stats``)."""
+    per_ordering: int
+    """Learning runs per method, target and ordering."""
     methods: tuple[str, ...]
     block: int = 25
+    """Executions learned in one cell; it divides ``per_ordering``."""
+    early_per_ordering: int | None = None
+    """Executions per method, target and ordering of the c_early twin; unset: ``per_ordering``.
+    At least ``per_ordering`` and a multiple of ``block``, so that the twin's first blocks are
+    the long run's (``early_executions``)."""
+
+    def __post_init__(self) -> None:
+        if self.orderings < 2 or self.orderings % 2:
+            raise ParameterError(f"a population scale needs an even number of orderings (>= 2), got {self.orderings}")
+        if self.per_ordering < 1 or self.per_ordering % self.block:
+            raise ParameterError(f"the block ({self.block}) must divide the executions per ordering "
+                                 f"({self.per_ordering})")
+        early = self.early_per_ordering
+        if early is not None and (early < self.per_ordering or early % self.block):
+            raise ParameterError(f"the c_early twin's executions per ordering ({early}) must be at least the long "
+                                 f"run's ({self.per_ordering}) and a multiple of the block ({self.block})")
+
+    @property
+    def executions(self) -> int:
+        """Learning runs per method and target."""
+        return self.orderings * self.per_ordering
+
+    @property
+    def early_executions(self) -> int:
+        """Learning runs per method and target of the c_early twin. Cells are cut in blocks of
+        ``block`` per ordering and a cell's seed is its identity (ordering, target, block index),
+        so the twin's blocks 0..per_ordering/block - 1 of each ordering are the long run's own
+        blocks, and the further ones are further executions."""
+        return self.orderings * (self.early_per_ordering or self.per_ordering)
 
 
 POPULATION_SCALES = {
-    "quick": PopulationScale(8, PAPER_METHODS, block=2),
-    "medium": PopulationScale(40, PAPER_METHODS, block=10),
-    "paper": PopulationScale(100, (*PAPER_METHODS[:-1], GROUPED, NO_TRANSFER), block=25),
+    "quick": PopulationScale(4, 2, PAPER_METHODS, block=2),
+    "medium": PopulationScale(4, 10, PAPER_METHODS, block=10),
+    "paper": PopulationScale(20, 5, (*PAPER_METHODS[:-1], GROUPED, NO_TRANSFER), block=5, early_per_ordering=5),
 }
-"""quick and medium: the paper's methods; paper: the paper's Fig. 10 size (100 executions) with LG."""
+"""quick and medium: the paper's methods on 4 orderings; paper: the paper's Fig. 10 size (100
+executions per method and target) as 20 orderings of 5 executions, with LG. The paper scale's
+c_10 twin: ``population_power.executions_needed`` of the quick study's components asks 9
+judging executions per target for a half-width of 0.005 at 30 maps of a family, 1 per judging
+ordering, so the long run's 5 are kept (tested)."""
 
 
 @dataclass(frozen=True)
@@ -84,6 +133,11 @@ class PopulationConfig:
 
     buildings: int = 30
     """How many buildings, k = 1..N."""
+    family: str = BUILDINGS
+    """Which maps: the buildings, the MiniGrid layouts or both (:data:`FAMILIES`)."""
+    generators: tuple[tuple[str, int], ...] = MINIGRID_GENERATORS
+    """The MiniGrid family: (generator, layouts) in the order of the labels m01..
+    (``population_layouts``)."""
     scale: str = "quick"
     """quick, medium or paper (:data:`POPULATION_SCALES`)."""
     seed: int = 2014
@@ -111,6 +165,8 @@ class PopulationConfig:
 
     def __post_init__(self) -> None:
         check_range("--buildings", self.buildings, *LIMITS["buildings"], integer=True)
+        if self.family not in FAMILIES:
+            raise ParameterError(f"--family {self.family!r} is not a population family (choose from {', '.join(FAMILIES)})")
         if self.scale not in SCALES:
             raise ParameterError(f"--scale {self.scale!r} is not a population scale (choose from {', '.join(SCALES)})")
         check_range("population seed", self.seed, *LIMITS["seed"], integer=True)
@@ -129,6 +185,11 @@ class PopulationConfig:
     @property
     def learning_scale(self) -> PopulationScale:
         return POPULATION_SCALES[self.scale]
+
+    @property
+    def families(self) -> tuple[str, ...]:
+        """The families run, in the order they are reported."""
+        return (BUILDINGS, MINIGRID) if self.family == BOTH else (self.family,)
 
 
 # -- the buildings ---------------------------------------------------------------------------------
@@ -168,19 +229,39 @@ def building_text(spec: BuildingSpec, config: PopulationConfig) -> str:
 def write_buildings(config: PopulationConfig, out: Path) -> dict[str, Path]:
     """label -> the map file of each building under ``out/maps`` (written once; a file there that
     holds another text is refused, not replaced)."""
+    texts = {spec.label: building_text(spec, config) for spec in building_specs(config)}
+    return _write_maps(texts, out, "building", "another seed, size range or goal count")
+
+
+def write_layouts(config: PopulationConfig, out: Path) -> dict[str, Path]:
+    """label -> the map file of each MiniGrid layout under ``out/maps``, as :func:`write_buildings`."""
+    specs = layout_specs(config.seed, config.generators, config.sources + config.targets)
+    texts = {spec.label: layout_text(spec, config.seed, config.sources, config.targets) for spec in specs}
+    return _write_maps(texts, out, "layout", "another seed, generator list or goal count")
+
+
+def write_maps(config: PopulationConfig, out: Path) -> dict[str, tuple[str, Path]]:
+    """label -> (family, map file) of every map of the families run."""
+    maps: dict[str, tuple[str, Path]] = {}
+    for family in config.families:
+        written = write_buildings(config, out) if family == BUILDINGS else write_layouts(config, out)
+        maps.update({label: (family, path) for label, path in written.items()})
+    return maps
+
+
+def _write_maps(texts: Mapping[str, str], out: Path, what: str, why: str) -> dict[str, Path]:
     folder = out / "maps"
     files.make_folder(folder, ResultsError, "the population's maps folder")
     paths = {}
-    for spec in building_specs(config):
-        path = files.inside(out, folder / f"{spec.label}.map")
-        text = building_text(spec, config)
+    for label, text in texts.items():
+        path = files.inside(out, folder / f"{label}.map")
         if path.exists():
             if files.read_text(path, ResultsError, "a population map") != text:
-                raise ResultsError(f"{path} holds another building than {spec.label} of this study (another seed, "
-                                   "size range or goal count): choose another --out", str(path))
+                raise ResultsError(f"{path} holds another {what} than {label} of this study ({why}): choose another "
+                                   "--out", str(path))
         else:
             files.atomic_write(path, text)
-        paths[spec.label] = path.resolve()
+        paths[label] = path.resolve()
     return paths
 
 
@@ -195,6 +276,7 @@ class BuildingRun:
     config: ReproductionConfig
     early: ReproductionConfig
     reference: bool = False
+    family: str = BUILDINGS
 
 
 def run_config(config: PopulationConfig, knowledge_map: str, targets: tuple[str, ...],
@@ -206,6 +288,7 @@ def run_config(config: PopulationConfig, knowledge_map: str, targets: tuple[str,
         scale="paper" if config.scale == "paper" else "quick", seed=config.seed, experiments=("10",),
         learning=dataclasses.replace(base.learning, episodes=config.episodes),
         block=scale.block, knowledge=dataclasses.replace(base.knowledge, map=knowledge_map, sources=sources,
+                                                         orderings=scale.orderings,
                                                          group_test_iterations=config.group_test_iterations),
         fig10=TransferConfig(map=knowledge_map, targets=targets, n=len(sources), executions=scale.executions,
                              methods=scale.methods),
@@ -215,22 +298,28 @@ def run_config(config: PopulationConfig, knowledge_map: str, targets: tuple[str,
         sizes=dataclasses.replace(base.sizes, n=len(sources)))
 
 
-def early_twin(config: ReproductionConfig, early: int) -> ReproductionConfig:
-    return config.replace(learning=dataclasses.replace(config.learning, episodes=early))
+def early_twin(config: ReproductionConfig, early: int, executions: int | None = None) -> ReproductionConfig:
+    """The long run's cells for the first ``early`` episodes, with ``executions`` per method and
+    target (unset: the long run's); the block and the orderings stay, so the twin's first blocks
+    of every ordering are the long run's cells (:attr:`PopulationScale.early_executions`)."""
+    fig10 = config.fig10 if executions is None else dataclasses.replace(config.fig10, executions=executions)
+    return config.replace(learning=dataclasses.replace(config.learning, episodes=early), fig10=fig10)
 
 
-def study_runs(config: PopulationConfig, maps: Mapping[str, Path]) -> list[BuildingRun]:
-    """The buildings' runs (and the reference's), each configuration built, so checked."""
+def study_runs(config: PopulationConfig, maps: Mapping[str, tuple[str, Path]]) -> list[BuildingRun]:
+    """The maps' runs (and the reference's), each configuration built, so checked."""
     sources = tuple(f"S{i}" for i in range(1, config.sources + 1))
     targets = tuple(f"T{i}" for i in range(1, config.targets + 1))
+    scale = config.learning_scale
     runs = []
-    for label, path in maps.items():
+    for label, (family, path) in maps.items():
         long = run_config(config, str(path), targets, sources)
-        runs.append(BuildingRun(label, long, early_twin(long, config.early)))
+        runs.append(BuildingRun(label, long, early_twin(long, config.early, scale.early_executions), family=family))
     if config.reference:
         shipped = KnowledgeConfig()
         long = run_config(config, REFERENCE, TransferConfig().targets, shipped.sources)
-        runs.append(BuildingRun(REFERENCE, long, early_twin(long, config.early), reference=True))
+        runs.append(BuildingRun(REFERENCE, long, early_twin(long, config.early, scale.early_executions),
+                                reference=True))
     for run in runs:
         run.config.check_goals()
     return runs
@@ -252,16 +341,30 @@ def execution_values(results: Mapping[Cell, CellResult], what: str = "final") ->
 
 
 def check_twin(long: Mapping[Cell, CellResult], early: Mapping[Cell, CellResult], episodes: int, where: str) -> None:
-    """Every twin cell's mean c_early equals the long cell's mean at that episode."""
-    for cell, result in early.items():
-        twin = dataclasses.replace(cell, episodes=long_episodes(long))
+    """Every long cell has its twin, whose mean c_early equals the long cell's mean at that
+    episode; the twin's further blocks (more executions than the long run's) have no long cell."""
+    K = long_episodes(long)
+    twins = {dataclasses.replace(cell, episodes=K): result for cell, result in early.items()}
+    last: dict[tuple, int] = {}
+    for cell in long:
+        if cell not in twins:
+            raise ResultsError(f"{where}: the c_{episodes} run lacks the long run's cell {cell.identity}")
+        last[_place(cell)] = max(last.get(_place(cell), -1), cell.block)
+    for twin, result in twins.items():
         if twin not in long:
-            raise ResultsError(f"{where}: the c_{episodes} run has a cell the long run lacks ({cell.identity})")
+            if twin.block <= last.get(_place(twin), -1) or _place(twin) not in last:
+                raise ResultsError(f"{where}: the c_{episodes} run has a cell the long run lacks ({twin.identity})")
+            continue  # a further block of the twin: executions the long run does not have
         expected = long[twin].mean[episodes - 1]
         if not np.isclose(result.final.mean(), expected, rtol=1e-12, atol=1e-15):
-            raise ResultsError(f"{where}: cell {cell.identity} of the c_{episodes} run does not repeat the first "
+            raise ResultsError(f"{where}: cell {twin.identity} of the c_{episodes} run does not repeat the first "
                                f"{episodes} episodes of the long run (c_{episodes} {result.final.mean()!r} against "
                                f"{expected!r})")
+
+
+def _place(cell: Cell) -> tuple:
+    """A cell without its block: the executions of one method, target and ordering."""
+    return cell.experiment, cell.method, cell.n, cell.ordering, cell.target
 
 
 def long_episodes(results: Mapping[Cell, CellResult]) -> int:
@@ -285,6 +388,7 @@ class BuildingData:
     """Of ``seconds``, the long run's time until its policies were planned or loaded."""
     steps: int = 0
     """Environment steps of the long run's cells (computed or read back)."""
+    family: str = BUILDINGS
 
 
 def run_building(run: BuildingRun, out: Path, early: int, backend: str, jobs: int, address: str | None,
@@ -300,30 +404,30 @@ def run_building(run: BuildingRun, out: Path, early: int, backend: str, jobs: in
               "success": execution_values(long.results, "success")}
     return BuildingData(run.label, long.config, values, long.knowledge, long.seconds + short.seconds,
                         long.computed + short.computed, long.reused + short.reused, run.reference,
-                        long.planning_seconds, long.steps)
+                        long.planning_seconds, long.steps, run.family)
 
 
 def run_population(config: PopulationConfig, out: str | Path, backend: str = "loky", jobs: int = 1,
                    address: str | None = None, progress: bool = True, allow_long: bool = False,
                    command: str = "") -> Path:
-    """Write the buildings, run (or resume) every building, analyse and write POPULATION.md."""
+    """Write the maps, run (or resume) every map's runs, analyse and write POPULATION.md."""
     out = Path(out)
     start, load = time.perf_counter(), _load()
     files.check_replaceable(out, STUDY_FILES, STUDY_FOLDERS)
     files.make_folder(out, ResultsError, "the population study's folder")
-    maps = write_buildings(config, out)
+    maps = write_maps(config, out)
     runs = study_runs(config, maps)
     for run in runs:  # every run before the first: a long one would stop the study half-way
         check_run(run.config, f"building {run.label}", allow_long, jobs)
     check_work(sum(_work_seconds(r.config) + _work_seconds(r.early) for r in runs),
-               f"the population study ({config.buildings} buildings{' and fv2006' if config.reference else ''} at the "
+               f"the population study ({_maps_text(config)}{' and fv2006' if config.reference else ''} at the "
                f"{config.scale} scale)", allow_long, jobs)
     for run in runs:  # claim every folder first: one holding another configuration stops the study now
         Store(files.inside(out, out / "runs" / run.label), run.config.fingerprint()).close()
         Store(files.inside(out, out / "runs" / f"{run.label}-c{config.early}"), run.early.fingerprint()).close()
     files.make_folder(out / "records", ResultsError, "the records folder")
     files.atomic_write(out / "records" / ".gitignore", "# the study's raw records: rebuilt by the study itself\n*\n")
-    print(f"{len(runs)} buildings, each with a c_{config.early} twin; the first: {work_line(runs[0].config)}", flush=True)
+    print(f"{len(runs)} maps, each with a c_{config.early} twin; the first: {work_line(runs[0].config)}", flush=True)
     done = []
     for i, run in enumerate(runs, 1):
         print(f"[{i}/{len(runs)}] {run.label}", flush=True)
@@ -331,6 +435,12 @@ def run_population(config: PopulationConfig, out: str | Path, backend: str = "lo
     data = analyse(config, done, time.perf_counter() - start, command, [load, _load()])
     files.atomic_write(out / "population.json", json.dumps(data, indent=1, allow_nan=False) + "\n")
     return write_population(data, out)
+
+
+def _maps_text(config: PopulationConfig) -> str:
+    parts = {BUILDINGS: f"{config.buildings} buildings",
+             MINIGRID: f"{sum(n for _, n in config.generators)} MiniGrid layouts"}
+    return " and ".join(parts[f] for f in config.families)
 
 
 def _work_seconds(config: ReproductionConfig) -> float:
@@ -369,7 +479,8 @@ GAP_QUANTITIES = 2
 
 def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
             load: Sequence[float | None] = (None, None)) -> dict[str, Any]:
-    """Every number POPULATION.md shows, from the finished buildings (BuildingData)."""
+    """Every number POPULATION.md shows, from the finished maps' runs (BuildingData): each
+    family's population gap and, with two families, the pooled one over all their maps."""
     resampling = config.resampling
     quantities = list(done[0].values)
     buildings, reference = [], None
@@ -378,9 +489,9 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
         k = b.config.knowledge
         navmap = load_map(k.map)
         row: dict[str, Any] = {
-            "label": b.label, "map": navmap.name, "rows": len(navmap.grid), "columns": len(navmap.grid[0]),
-            "rooms": len(navmap.rooms), "states": compiled(k.map, k.sources[0], b.config.learning.gamma,
-                                                           k.existential).n_states,
+            "label": b.label, "family": b.family, "map": navmap.name, "rows": len(navmap.grid),
+            "columns": len(navmap.grid[0]), "rooms": len(navmap.rooms),
+            "states": compiled(k.map, k.sources[0], b.config.learning.gamma, k.existential).n_states,
             "targets": len(b.config.fig10.targets), "seconds": b.seconds, "computed": b.computed, "reused": b.reused,
             "planning_seconds": b.planning_seconds, "steps": b.steps,
             "means": {q: {m: nested_mean(v) for m, v in b.values[q].items()} for q in quantities},
@@ -392,13 +503,10 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
         buildings.append(row)
         for q in quantities:
             pairs[q][b.label] = judging_pair(b.values[q], row["gaps"][q]["chosen"])
-    population = {}
-    for q in quantities:
-        est = estimate_fields(population_gap(pairs[q], resampling))
-        est["verdict"] = verdict(est["low"], est["high"])
-        est["above"] = sum(1 for r in buildings if r["gaps"][q]["low"] > 0)
-        est["below"] = sum(1 for r in buildings if r["gaps"][q]["high"] < 0)
-        population[q] = est
+    families = {f: population_rows([r for r in buildings if r["family"] == f], pairs, quantities, resampling)
+                for f in config.families}
+    population = (population_rows(buildings, pairs, quantities, resampling) if len(families) > 1
+                  else families[config.families[0]])
     gap_names = quantities[:GAP_QUANTITIES]
     relations = rank_relations(
         {q: [r["gaps"][q]["estimate"] for r in buildings] for q in gap_names},
@@ -406,18 +514,40 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
          "cross_evaluation": [r["cross_evaluation"] for r in buildings]}) if len(buildings) >= 3 else []
     scale = POPULATION_SCALES[config.scale]
     first = done[0].config
+    fewest = min(sum(1 for r in buildings if r["family"] == f) for f in config.families)
+    power = executions_needed(PILOT, fewest, config.targets, scale.orderings // 2, scale.block, scale.per_ordering)
     return plain({
         "command": command, "seconds": seconds, "load": list(load), "cpus": os.cpu_count(), "quantities": quantities,
-        "config": {"buildings": config.buildings, "scale": config.scale, "seed": config.seed,
+        "config": {"buildings": config.buildings, "family": config.family, "families": list(config.families),
+                   "scale": config.scale, "seed": config.seed,
                    "cells": [config.cells_low, config.cells_high], "sources": config.sources,
                    "targets": config.targets, "early": config.early, "executions": scale.executions,
+                   "per_ordering": scale.per_ordering, "early_executions": scale.early_executions,
+                   "split": "ordering", "block": scale.block,
                    "methods": list(scale.methods), "orderings": first.knowledge.orderings,
                    "episodes": first.learning.episodes, "libraries": list(LIBRARIES),
                    "resampling": {"resamples": resampling.resamples, "level": resampling.level,
                                   "seed": resampling.seed, "design": resampling.design},
+                   # only with the MiniGrid family: a study of buildings alone has no such key
+                   **({"generators": [list(g) for g in config.generators]} if MINIGRID in config.families else {}),
                    # only when set: a study at LG's own rule has no such key
                    **({} if config.group_test_iterations is None else
                       {"group_test_iterations": config.group_test_iterations})},
-        "buildings": buildings, "reference": reference, "population": population, "relations": relations})
+        "buildings": buildings, "reference": reference, "population": population, "families": families,
+        "power": power, "relations": relations})
+
+
+def population_rows(rows: Sequence[Mapping[str, Any]], pairs: Mapping[str, Mapping[str, tuple[Nested, Nested]]],
+                    quantities: Sequence[str], resampling: Resampling) -> dict[str, Any]:
+    """Per quantity the population gap over ``rows``' maps (units resampled, then targets, then
+    executions), its verdict, and how many of the maps' own intervals lie above and below 0."""
+    out = {}
+    for q in quantities:
+        est = estimate_fields(population_gap({r["label"]: pairs[q][r["label"]] for r in rows}, resampling))
+        est["verdict"] = verdict(est["low"], est["high"])
+        est["above"] = sum(1 for r in rows if r["gaps"][q]["low"] > 0)
+        est["below"] = sum(1 for r in rows if r["gaps"][q]["high"] < 0)
+        out[q] = est
+    return out
 
 __all__ = ["PopulationConfig", "building_specs", "run_population", "study_runs"]

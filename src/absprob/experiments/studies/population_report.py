@@ -14,6 +14,7 @@ import numpy as np  # noqa: E402
 
 from ...support import files  # noqa: E402
 from ..stats.inference import CROSSED, NESTED  # noqa: E402
+from .population_power import half_width  # noqa: E402
 from .population_stats import verdict  # noqa: E402
 
 MEASURES = {"unseen_share": "share of target visits in abstract states no source has",
@@ -21,6 +22,8 @@ MEASURES = {"unseen_share": "share of target visits in abstract states no source
 PAPER_EXECUTIONS = 100
 VERDICT_RULE = ("the claim holds over buildings when the population interval lies above 0, does not hold when it "
                 "lies below 0, and is unclear otherwise")
+FAMILY_NAMES = {"buildings": "buildings", "minigrid": "MiniGrid layouts", "pooled": "pooled"}
+FAMILY_COLOURS = {"buildings": "tab:red", "minigrid": "tab:purple"}
 
 
 def _f(x: Any, digits: int = 4) -> str:
@@ -42,58 +45,86 @@ def render_population(data: Mapping[str, Any]) -> str:
     q_early, q_long, q_success = data["quantities"]
     level = round(100 * c["resampling"]["level"])
     n = len(buildings)
-    cells = [b["states"] for b in buildings]
-    lines = ["# A population of buildings: does the generalized policy beat the best library beyond fv2006?", ""]
+    several = len(data.get("families") or {}) > 1
+    lines = [f"# A population of {'maps' if several else 'buildings'}: does the generalized policy beat the best "
+             "library beyond fv2006?", ""]
     if data["command"]:
         lines += [f"Command: `{data['command']}`", ""]
     smaller = ("" if c["executions"] >= PAPER_EXECUTIONS else
                f" This is a smaller run than the paper's {PAPER_EXECUTIONS} executions per method and target: its "
                "intervals are wider, and the last line of this page says what the paper's size would take.")
-    lines += [f"Scale `{c['scale']}`: {c['executions']} executions per method and target ({c['orderings']} orderings "
-              f"of the {c['sources']} sources), K = {c['episodes']} episodes, methods {', '.join(c['methods'])}."
+    design = (f"{c['orderings']} orderings of the {c['sources']} sources × {c['per_ordering']} executions, crossed with "
+              "the targets" if "per_ordering" in c else f"{c['orderings']} orderings of the {c['sources']} sources")
+    lines += [f"Scale `{c['scale']}`: {c['executions']} executions per method and target ({design}), "
+              f"K = {c['episodes']} episodes, methods {', '.join(c['methods'])}."
               + (f" LG's merge tests were planned on {c['group_test_iterations']} iterations (an option: not LG's "
                  "rule, docs/experiments.md)." if c.get("group_test_iterations") else "")
               + smaller, "",
-              f"Run time: {data['seconds']:.1f} s for {n} buildings"
+              f"Run time: {data['seconds']:.1f} s for {n} {'maps' if several else 'buildings'}"
               + (" and the fv2006 reference" if ref else "")
               + f" ({sum(b['computed'] for b in buildings + ([ref] if ref else []))} cells computed, "
               f"{sum(b['reused'] for b in buildings + ([ref] if ref else []))} read back)"
               + _load_text(data.get("load"), data.get("cpus")) + ".", ""]
-    lines += ["## The rule", "",
-              f"* **Buildings**: {n} maps from `generate.building`, building k with its size drawn uniformly from "
-              f"{c['cells'][0]}-{c['cells'][1]} cells and its layout seed beside it, both from the study seed "
-              f"{c['seed']} and k; here {min(cells)}-{max(cells)} ground states "
-              f"(fv2006: {ref['states'] if ref else 'not run'}). Each has {c['sources']} sources and {c['targets']} "
-              "targets on distinct room cells drawn uniformly, the targets disjoint from the sources.",
-              "* **Runs**: the Fig. 10 experiment on each building's own map through the experiment runner (one run "
-              f"folder per building, and a twin that repeats its cells' first {c['early']} episodes for each "
-              f"execution's {q_early}).",
-              "* **Best library without selection bias**: each ordering's executions split by position; the even ones "
-              f"choose the best of {', '.join(c['libraries'])} (highest mean over targets), the odd ones measure the "
-              "gap (generalized minus the chosen library), so the choice never sees the executions that judge it.",
-              f"* **Intervals**: {_intervals(c['resampling'], level)}",
-              f"* **Verdict**: {VERDICT_RULE}.", ""]
+    families = c.get("families", ["buildings"])
+    lines += ["## The rule", ""]
+    if "buildings" in families:
+        built = [b for b in buildings if b.get("family", "buildings") == "buildings"]
+        states = [b["states"] for b in built]
+        lines.append(f"* **Buildings**: {len(built)} maps from `generate.building`, building k with its size drawn "
+                     f"uniformly from {c['cells'][0]}-{c['cells'][1]} cells and its layout seed beside it, both from "
+                     f"the study seed {c['seed']} and k; here {min(states)}-{max(states)} ground states "
+                     f"(fv2006: {ref['states'] if ref else 'not run'}). Each has {c['sources']} sources and "
+                     f"{c['targets']} targets on distinct room cells drawn uniformly, the targets disjoint from the "
+                     "sources.")
+    if "minigrid" in families:
+        lines.append(_minigrid_rule(data))
+    unit, folder = ("map", "map") if "families" in data else ("building's own map", "building")
+    lines += [f"* **Runs**: the Fig. 10 experiment on each {unit} through the experiment runner (one run "
+              f"folder per {folder}, and a twin that repeats its cells' first {c['early']} episodes for each execution's "
+              f"{q_early}" + (f", with {c['early_executions']} executions per method and target" if "early_executions" in c
+                              else "") + ").",
+              _split_rule(c)]
+    if "power" in data:
+        lines.append(_power_rule(data["power"], c))
+    lines += [f"* **Intervals**: {_intervals(c['resampling'], level)}",
+              f"* **Verdict**: {VERDICT_RULE}" + (f" (each family apart, and pooled over all the maps of both: the "
+                                                  f"units resampled are then the {n} maps, each weighing the same)"
+                                                  if len(families) > 1 else "") + ".", ""]
+    groups = _groups(data)
     lines += ["## The answer", "",
-              "| quantity | population gap [interval] | p | verdict | buildings with gap > 0 | interval > 0 | "
-              "interval < 0 | fv2006 gap [interval] |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for q in data["quantities"]:
-        g = pop[q]
-        fv = _interval(ref["gaps"][q]) if ref else "not run"
-        lines.append(f"| {q} | {_interval(g)} | {_p(g['p'])} | {g['verdict']} | {g['positive']} of {g['units']} | "
-                     f"{g['above']} | {g['below']} | {fv} |")
+              ("| maps |" if several else "|") + " quantity | population gap [interval] | p | verdict | "
+              f"{'maps' if several else 'buildings'} with gap > 0 | interval > 0 | interval < 0 | fv2006 gap [interval] |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if several else "")]
+    for name, group in groups:
+        for q in data["quantities"]:
+            g = group[q]
+            fv = _interval(ref["gaps"][q]) if ref else "not run"
+            lines.append(("| " + FAMILY_NAMES[name] + " " if several else "") +
+                         f"| {q} | {_interval(g)} | {_p(g['p'])} | {g['verdict']} | {g['positive']} of {g['units']} | "
+                         f"{g['above']} | {g['below']} | {fv} |")
     lines += [""]
-    for q in (q_early, q_long):
-        g = pop[q]
-        lines.append(f"* At {q} the generalized policy minus the best library is {_interval(g)} over the {n} "
-                     f"buildings; verdict: **{g['verdict']}** by the rule above. It is positive on "
-                     f"{g['positive']} of {g['units']} buildings"
-                     + (f"; on fv2006 it is {_interval(ref['gaps'][q])}." if ref else "."))
-    if ref:
+    for name, group in groups:
+        what = f"{group[q_long]['units']} {FAMILY_NAMES[name]}" if name != "pooled" else (
+            f"{group[q_long]['units']} maps of both families pooled")
+        for q in (q_early, q_long):
+            g = group[q]
+            lines.append(f"* At {q} the generalized policy minus the best library is {_interval(g)} over the {what}"
+                         f"; verdict: **{g['verdict']}** by the rule above. It is positive on "
+                         f"{g['positive']} of {g['units']} {'maps' if several else 'buildings'}"
+                         + (f"; on fv2006 it is {_interval(ref['gaps'][q])}." if ref and not several else "."))
+        if several:
+            lines.append(f"* On the success rate ({q_success}) over the {what}: {_interval(group[q_success])}, "
+                         f"**{group[q_success]['verdict']}**.")
+    if several and ref:
+        lines.append(f"* fv2006 (reference, outside the population): at {q_early} {_interval(ref['gaps'][q_early])}, "
+                     f"at {q_long} {_interval(ref['gaps'][q_long])}.")
+    if ref and not several:
         lines.append(f"* fv2006 alone, by the same rule on its own interval: at {q_early} **{_verdict_of(ref['gaps'][q_early])}**, "
                      f"at {q_long} **{_verdict_of(ref['gaps'][q_long])}**; over the buildings: at {q_early} "
                      f"**{pop[q_early]['verdict']}**, at {q_long} **{pop[q_long]['verdict']}**.")
-    lines.append(f"* Read as success rates ({q_success}, the share of episodes that reached the goal), the gap is "
-                 f"{_interval(pop[q_success])}: **{pop[q_success]['verdict']}**.")
+    if not several:
+        lines.append(f"* Read as success rates ({q_success}, the share of episodes that reached the goal), the gap is "
+                     f"{_interval(pop[q_success])}: **{pop[q_success]['verdict']}**.")
     chosen = {q: _counts([b["gaps"][q]["chosen"] for b in buildings]) for q in (q_early, q_long)}
     lines += ["", f"Libraries chosen as the best: at {q_early} {chosen[q_early]}; at {q_long} {chosen[q_long]}.", ""]
     lines += ["![the gap per building](figures/population_gaps.png)", "",
@@ -127,6 +158,64 @@ def render_population(data: Mapping[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _groups(data: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
+    """(name, population gaps) of each family and, with two, the pooled ones; data of one family
+    (or made before families were recorded) have the one population."""
+    families = data.get("families") or {}
+    if len(families) <= 1:
+        return [(next(iter(families), "buildings"), data["population"])]
+    return [*families.items(), ("pooled", data["population"])]
+
+
+def _split_rule(c: Mapping[str, Any]) -> str:
+    """The selection rule the data were computed by (data without a ``split`` split by position)."""
+    libraries = ", ".join(c["libraries"])
+    if c.get("split") == "ordering":
+        return ("* **Best library without selection bias**: each map's orderings split by index; the "
+                f"{c['orderings'] // 2} even-indexed ones choose the best of {libraries} (highest mean over targets), "
+                f"the {c['orderings'] // 2} odd-indexed ones measure the gap (generalized minus the chosen library), "
+                "so the choice never sees the executions that judge it, nor the libraries (both halves of one "
+                "ordering would share its libraries).")
+    return ("* **Best library without selection bias**: each ordering's executions split by position; the even ones "
+            f"choose the best of {libraries} (highest mean over targets), the odd ones measure the "
+            "gap (generalized minus the chosen library), so the choice never sees the executions that judge it.")
+
+
+def _minigrid_rule(data: Mapping[str, Any]) -> str:
+    c = data["config"]
+    layouts = [b for b in data["buildings"] if b.get("family") == "minigrid"]
+    states = [b["states"] for b in layouts]
+    generators = ", ".join(f"{g.removeprefix('MiniGrid-')} {k}" for g, k in c["generators"])
+    return (f"* **MiniGrid layouts**: {len(layouts)} maps imported by `absprob map import minigrid`'s rule (hallways "
+            f"as corridors) from MiniGrid's generators {generators}; each generator's reset seeds taken in the order "
+            f"of a permutation of 0-99 drawn from the study seed {c['seed']} and the generator (seeds from 100 on "
+            f"never used), a seed whose map has fewer than {c['sources'] + c['targets']} room cells passed over; "
+            f"here {min(states)}-{max(states)} ground states. Each has {c['sources']} sources and {c['targets']} "
+            "targets on distinct room cells drawn uniformly (MiniGrid's own goal left out).")
+
+
+def _power_rule(power: Mapping[str, Any], c: Mapping[str, Any]) -> str:
+    """The c_10 power computation (``population_power``), with the numbers it used."""
+    k = power["components"]
+    head = (f"* **Power at c_10**: the population interval's half-width is about z·√(σ²_B/U + 2σ²_T/(U·T) + "
+            f"3σ²_e/(U·T·m)) (the hierarchical bootstrap resamples maps, targets and executions; m judging executions "
+            f"per target). From {k['source']}: σ²_e = {k['execution']:.6f} (one execution's gap), σ²_T = "
+            f"{k['target']:.6f}, σ²_B = {k['between']:.6f} (raw {k['between_raw']:.6f}, truncated at 0); at its "
+            f"m = {k['executions']} the formula gives ±{half_width(k, k['units'], k['targets'], k['executions']):.4f} against the ±{k['observed_half_width']:.4f} "
+            f"observed. ")
+    twin = power["judging_orderings"] * c["early_executions"] // c["orderings"]
+    predicted = half_width(k, power["units"], power["targets"], twin, power["level"])
+    if not power["reachable"]:
+        return head + (f"A half-width of {power['half_width']} at U = {power['units']} maps is out of reach at any m: "
+                       f"the maps' and targets' parts alone exceed it; it would take U ≥ {power['units_needed']} maps. "
+                       f"The twin has m = {twin} (±{predicted:.4f}).")
+    return head + (f"A half-width of {power['half_width']} at U = {power['units']} maps of a family and T = "
+                   f"{power['targets']} needs m ≥ {power['executions_per_target']:.1f}, so "
+                   f"{power['per_ordering_needed']} per judging ordering ({power['judging_orderings']} judge); the c_10 "
+                   f"twin has {c['early_executions'] // c['orderings']} per ordering (m = {twin}, predicted "
+                   f"±{predicted:.4f}).")
+
+
 def _intervals(resampling: Mapping[str, Any], level: int) -> str:
     """The rule of the intervals, as the data were computed: a study's data without a design
     (made before the design was recorded) have the nested rule within each building."""
@@ -157,16 +246,26 @@ def summary_paragraph(data: Mapping[str, Any]) -> str:
     c, pop = data["config"], data["population"]
     q_early, q_long, q_success = data["quantities"]
     n = len(data["buildings"])
+    groups = _groups(data)
 
-    def part(q: str) -> str:
-        g = pop[q]
+    def part(g: Mapping[str, Any]) -> str:
         return f"{_interval(g)}, {g['verdict']}, positive on {g['positive']} of {g['units']}"
 
-    return (f"Beyond fv2006, on {n} generated buildings ([docs/population/POPULATION.md]"
-            f"(docs/population/POPULATION.md), the `{c['scale']}` scale: {c['executions']} executions per method and "
-            f"target), the generalized policy minus the best library (chosen on half of the executions, measured on "
-            f"the other) is at {q_long} {part(q_long)}; at {q_early} {part(q_early)}; on the success rate "
-            f"{part(q_success)}.")
+    if len(groups) == 1:
+        return (f"Beyond fv2006, on {n} generated buildings ([docs/population/POPULATION.md]"
+                f"(docs/population/POPULATION.md), the `{c['scale']}` scale: {c['executions']} executions per method "
+                f"and target), the generalized policy minus the best library (chosen on half of the executions, "
+                f"measured on the other) is at {q_long} {part(pop[q_long])}; at {q_early} {part(pop[q_early])}; on the "
+                f"success rate {part(pop[q_success])}.")
+    counts = " and ".join(f"{group[q_long]['units']} {FAMILY_NAMES[name]}" for name, group in groups[:-1])
+
+    def parts(q: str) -> str:
+        return "; ".join(f"{FAMILY_NAMES[name]} {part(group[q])}" for name, group in groups)
+
+    return (f"Beyond fv2006, on {counts} ([docs/population/POPULATION.md](docs/population/POPULATION.md), the "
+            f"`{c['scale']}` scale: {c['executions']} executions per method and target, {c['orderings']} orderings), "
+            f"the generalized policy minus the best library (chosen on half of the orderings, measured on the other) "
+            f"is at {q_long}: {parts(q_long)}. At {q_early}: {parts(q_early)}. On the success rate: {parts(q_success)}.")
 
 
 def _counts(names: list[str]) -> str:
@@ -205,18 +304,27 @@ def write_population(data: Mapping[str, Any], out: Path) -> Path:
 
 def gap_figure(data: Mapping[str, Any], path: Path) -> None:
     quantities = data["quantities"][:2]
-    fig, axes = plt.subplots(1, len(quantities), figsize=(5.5 * len(quantities), 4.2), squeeze=False)
+    several = len(data.get("families") or {}) > 1
+    fig, axes = plt.subplots(1, len(quantities), figsize=(5.5 * len(quantities) * (1.6 if several else 1), 4.2),
+                             squeeze=False)
     for ax, q in zip(axes[0], quantities):
         rows = sorted(data["buildings"], key=lambda b: b["gaps"][q]["estimate"])
         x = np.arange(len(rows))
         est = np.array([b["gaps"][q]["estimate"] for b in rows])
         low = np.array([b["gaps"][q]["low"] for b in rows])
         high = np.array([b["gaps"][q]["high"] for b in rows])
-        ax.errorbar(x, est, yerr=[est - low, high - est], fmt="o", color="tab:red", ms=4, capsize=2,
-                    label="building (gap, interval)")
+        for family, colour in FAMILY_COLOURS.items():
+            at = np.array([b.get("family", "buildings") == family for b in rows], dtype=bool)
+            if at.any():
+                ax.errorbar(x[at], est[at], yerr=[(est - low)[at], (high - est)[at]], fmt="o", color=colour, ms=4,
+                            capsize=2, label=f"{FAMILY_NAMES[family].rstrip('s')} (gap, interval)")
         g = data["population"][q]
         ax.axhspan(g["low"], g["high"], color="tab:blue", alpha=0.2, label="population interval")
-        ax.axhline(g["estimate"], color="tab:blue", label="population estimate")
+        ax.axhline(g["estimate"], color="tab:blue", label="population estimate" + (" (pooled)" if several else ""))
+        if several:
+            for family, gaps in data["families"].items():
+                ax.axhline(gaps[q]["estimate"], color=FAMILY_COLOURS[family], ls=":",
+                           label=f"{FAMILY_NAMES[family]}' estimate")
         ax.axhline(0.0, color="black", lw=0.8)
         if data["reference"]:
             ax.axhline(data["reference"]["gaps"][q]["estimate"], color="tab:green", ls="--", label="fv2006")
@@ -237,8 +345,11 @@ def similarity_figure(data: Mapping[str, Any], path: Path) -> None:
         for j, measure in enumerate(MEASURES):
             ax = axes[i][j]
             key = "unseen_share_mean" if measure == "unseen_share" else measure
-            ax.scatter([b[key] for b in data["buildings"]], [b["gaps"][q]["estimate"] for b in data["buildings"]],
-                       color="tab:red", s=16, label="building")
+            for family, colour in FAMILY_COLOURS.items():
+                rows = [b for b in data["buildings"] if b.get("family", "buildings") == family]
+                if rows:
+                    ax.scatter([b[key] for b in rows], [b["gaps"][q]["estimate"] for b in rows], color=colour, s=16,
+                               label=FAMILY_NAMES[family].rstrip("s"))
             if data["reference"]:
                 ax.scatter([data["reference"][key]], [data["reference"]["gaps"][q]["estimate"]], color="tab:green",
                            marker="*", s=90, label="fv2006")
