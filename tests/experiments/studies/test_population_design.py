@@ -28,7 +28,9 @@ from absprob.experiments.studies.population_report import render_population, sum
 from absprob.experiments.studies.population_stats import building_gap, judging_pair
 
 FEW = Resampling(resamples=200, seed=3, design=CROSSED)
-COMMITTED = Path(__file__).resolve().parents[3] / "docs" / "population" / "population.json"
+DOCS = Path(__file__).resolve().parents[3] / "docs" / "population"
+PILOT_FILE = DOCS / "pilot-2026-12-24.json"
+"""The quick study of 2026-12-24 (halves by position), kept as the power computation's pilot."""
 
 
 # -- the scales ------------------------------------------------------------------------------------
@@ -182,12 +184,11 @@ def test_executions_needed_by_hand():
 
 
 def test_the_declared_components_and_the_paper_twin_come_from_the_quick_study():
-    data = json.loads(COMMITTED.read_text(encoding="utf-8"))
-    if data["config"]["scale"] == "quick":  # the committed study is the pilot itself
-        k = variance_components(data)
-        assert {key: k[key] for key in k} == pytest.approx({key: PILOT[key] for key in k})
-    else:  # a later study: it records the pilot's components it was declared by
-        assert {key: data["power"]["components"][key] for key in PILOT} == PILOT
+    k = variance_components(json.loads(PILOT_FILE.read_text(encoding="utf-8")))
+    assert k == pytest.approx({key: PILOT[key] for key in k})
+    committed = json.loads((DOCS / "population.json").read_text(encoding="utf-8"))
+    if "power" in committed:  # a study made since: it records the components it was declared by
+        assert committed["power"]["components"] == PILOT
     # the formula reproduces the pilot's own interval within 5 %
     assert half_width(PILOT, 30, 10, PILOT["executions"]) == pytest.approx(PILOT["observed_half_width"], rel=0.05)
     needed = executions_needed(PILOT, 30, 10, 10, 5, 5)

@@ -21,8 +21,8 @@ no number of executions does it: then the units needed (m without bound) are
 U >= z² (σ²_B + 2 σ²_T / T) / h², and that is reported instead.
 
 The components, from a study whose halves split each ordering's executions by position (the
-quick study of 2026-12-24, docs/population/population.json): both halves of a method hold the
-same (target, ordering) cells, so a method's judging mean minus its choosing mean (the choosing
+quick study of 2026-12-24, kept as docs/population/pilot-2026-12-24.json): both halves of a
+method hold the same (target, ordering) cells, so a method's judging mean minus its choosing mean (the choosing
 mean is 2 × the mean over all executions − the judging one, the halves being equal) carries
 only the executions' spread: σ²_M = N/2 · mean over units of that difference squared, N the
 executions of one half of a unit (T × orderings × executions per ordering / 2). σ²_e is the
@@ -47,7 +47,7 @@ from ...errors import ParameterError
 HALF_WIDTH = 0.005
 """The c_10 population gap's 95 % half-width asked for (issue 29)."""
 PILOT: dict[str, Any] = {
-    "source": "docs/population/population.json of the quick study of 2026-12-24 (halves by position)",
+    "source": "the quick study of 2026-12-24 (halves by position; docs/population/pilot-2026-12-24.json)",
     "quantity": "c_10", "units": 30, "targets": 10, "executions": 4,
     "execution": 0.0042604242236706285, "target": 0.0002626585342683054, "between": 0.0,
     "target_raw": 0.0002626585342683054, "between_raw": -1.4090106111791875e-05,
