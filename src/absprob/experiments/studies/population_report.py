@@ -20,6 +20,7 @@ from .population_stats import verdict  # noqa: E402
 MEASURES = {"unseen_share": "share of target visits in abstract states no source has",
             "cross_evaluation": "cross-evaluation of the sources (mean W_j(π_i) / W*_j, j ≠ i)"}
 PAPER_EXECUTIONS = 100
+PAPER_ORDERINGS = 20
 VERDICT_RULE = ("the claim holds over buildings when the population interval lies above 0, does not hold when it "
                 "lies below 0, and is unclear otherwise")
 FAMILY_NAMES = {"buildings": "buildings", "minigrid": "MiniGrid layouts", "pooled": "pooled"}
@@ -276,17 +277,28 @@ def _counts(names: list[str]) -> str:
 def _cost_line(data: Mapping[str, Any]) -> str:
     """What the paper's 100 executions per method and target would take, from this run's costs:
     planning as measured, learning scaled by the executions (LG's grouping, if the paper's
-    methods gain it, not included)."""
+    methods gain it, not included). Data of the crossed scales (with ``per_ordering``) also scale
+    the planning by the paper's 20 orderings and the learning by LG's cells."""
     c = data["config"]
     runs = data["buildings"] + ([data["reference"]] if data["reference"] else [])
     if any(r["reused"] for r in runs):
         return "Per-cell costs: not measured (this run read cells back from an earlier one)."
     planning = sum(r["planning_seconds"] for r in runs)
     learning = sum(r["seconds"] - r["planning_seconds"] for r in runs)
-    paper = planning + learning * PAPER_EXECUTIONS / c["executions"]
+    if "per_ordering" not in c:
+        paper = planning + learning * PAPER_EXECUTIONS / c["executions"]
+        return (f"Measured costs: planning {planning:.1f} s and learning {learning:.1f} s for {len(runs)} runs of "
+                f"{c['executions']} executions; at the paper's {PAPER_EXECUTIONS} executions per method and target the "
+                f"same runs would take about {paper:.0f} s ({paper / 60:.0f} min) on the same machine, LG's grouping "
+                "not included.")
+    methods = len(c["methods"]) + (0 if "LG" in c["methods"] else 1)
+    scale = PAPER_ORDERINGS / c["orderings"]
+    paper = planning * scale + learning * PAPER_EXECUTIONS / c["executions"] * methods / len(c["methods"])
     return (f"Measured costs: planning {planning:.1f} s and learning {learning:.1f} s for {len(runs)} runs of "
-            f"{c['executions']} executions; at the paper's {PAPER_EXECUTIONS} executions per method and target the same runs would "
-            f"take about {paper:.0f} s ({paper / 60:.0f} min) on the same machine, LG's grouping not included.")
+            f"{c['executions']} executions ({c['orderings']} orderings); at the paper scale ({PAPER_EXECUTIONS} "
+            f"executions per method and target, {PAPER_ORDERINGS} orderings, LG's cells added) the same runs would "
+            f"take about {paper:.0f} s ({paper / 60:.0f} min) on the same machine: planning × {scale:g}, learning × "
+            f"{PAPER_EXECUTIONS / c['executions']:g} × {methods}/{len(c['methods'])}, LG's grouping not included.")
 
 
 # -- figures ------------------------------------------------------------------------------------------
