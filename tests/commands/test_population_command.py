@@ -22,6 +22,8 @@ def _error(capsys, argv) -> str:
     (["--scale", "huge"], "absprob population: error: --scale 'huge' is not a population scale (choose from quick, "
                           "medium, paper)"),
     (["--workers", "0"], "--jobs = 0 is out of range"),
+    (["--family", "mazes"], "absprob population: error: --family 'mazes' is not a population family (choose from "
+                            "buildings, minigrid, both)"),
     (["--group-test-iterations", "50"], "absprob population: error: --group-test-iterations sets LG's merge tests, "
                                         "and the quick scale has no LG: give --scale paper, or leave it out"),
     (["--scale", "paper", "--group-test-iterations", "0"], "--group-test-iterations = 0 is out of range"),
@@ -64,3 +66,13 @@ def test_a_study_beyond_an_hour_needs_allow_long(tmp_path, capsys):
                           "--no-progress"])
     assert "the population study (200 buildings and fv2006 at the paper scale) implies up to about" in err
     assert "give --allow-long to run it anyway" in err
+
+
+def test_the_minigrid_family_without_minigrid_says_how_to_install_it(tmp_path, capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "minigrid", None)  # import minigrid now raises ImportError
+    out = tmp_path / "out"
+    err = _error(capsys, ["population", "--family", "minigrid", "--out", str(out), "--no-progress"])
+    assert "MiniGrid is not installed: install it with pip install 'absprob[minigrid]'" in err
+    assert not out.exists()

@@ -54,3 +54,48 @@ def test_experiments_page_quotes_the_studys_run_time(data):
 def test_readme_paragraph_is_generated_from_the_data(data):
     readme = " ".join((DOCS.parent / "README.md").read_text(encoding="utf-8").split())
     assert summary_paragraph(data) in readme
+
+
+def test_the_families_units_are_their_maps_gaps(data):
+    for family, gaps in data.get("families", {}).items():
+        rows = [b for b in data["buildings"] if b["family"] == family]
+        for q in data["quantities"]:
+            assert gaps[q]["per_unit"] == pytest.approx([b["gaps"][q]["estimate"] for b in rows])
+            assert gaps[q]["positive"] == sum(v > 0 for v in gaps[q]["per_unit"])
+
+
+def test_the_minigrid_maps_are_the_rules(data):
+    if "minigrid" not in data["config"].get("families", []):
+        pytest.skip("the committed study has no MiniGrid family")
+    pytest.importorskip("minigrid")
+    from absprob.experiments.studies.population_layouts import layout_specs, layout_text
+
+    c = data["config"]
+    specs = layout_specs(c["seed"], [tuple(g) for g in c["generators"]], c["sources"] + c["targets"])
+    rows = [b for b in data["buildings"] if b["family"] == "minigrid"]
+    assert [s.label for s in specs] == [r["label"] for r in rows] and all(s.seed < 100 for s in specs)
+    for spec, row in zip(specs, rows):
+        text = (FOLDER / "maps" / f"{spec.label}.map").read_text(encoding="utf-8")
+        assert text == layout_text(spec, c["seed"], c["sources"], c["targets"])
+        navmap = parse_map(text, spec.label)
+        assert (row["rows"], row["columns"], row["rooms"]) == (len(navmap.grid), len(navmap.grid[0]), len(navmap.rooms))
+
+
+def test_the_power_numbers_the_pages_quote_are_the_computations():
+    from absprob.experiments.studies.population import POPULATION_SCALES
+    from absprob.experiments.studies.population_power import PILOT, executions_needed, half_width
+
+    paper = POPULATION_SCALES["paper"]
+    needed = executions_needed(PILOT, 30, 10, paper.orderings // 2, paper.block, paper.per_ordering)
+    quoted = [f"σ²_e = {PILOT['execution']:.5f}", f"σ²_T = {PILOT['target']:.5f}",
+              f"−{-PILOT['between_raw']:.6f}", f"±{half_width(PILOT, 30, 10, PILOT['executions']):.4f} at",
+              f"±{PILOT['observed_half_width']:.4f}", f"m ≥ {needed['executions_per_target']:.1f}",
+              f"m = {paper.orderings // 2 * paper.early_per_ordering}, predicted",
+              f"±{half_width(PILOT, 30, 10, paper.orderings // 2 * paper.early_per_ordering):.4f})"]
+    experiments = (DOCS / "experiments.md").read_text(encoding="utf-8").split("## The population study")[1]
+    for text in quoted:
+        assert text in " ".join(experiments.split()), text
+    decisions = " ".join((DOCS / "decisions.md").read_text(encoding="utf-8").split())
+    for text in (f"σ²_e = {PILOT['execution']:.5f}", f"m ≥ {needed['executions_per_target']:.1f}",
+                 f"(±{half_width(PILOT, 30, 10, 50):.4f} predicted)"):
+        assert text in decisions, text

@@ -43,6 +43,7 @@ from ...support import files
 from ...support.checks import ITERATION_SECONDS, LIMITS, STEP_SECONDS, check_range, check_work
 from ...domains.navigation import load_map
 from ...domains.navigation.generate import MIN_CELLS, building
+from ...domains.navigation.minigrid import require_minigrid
 from ...errors import ParameterError, ResultsError
 from ..run.cells import Cell, check_run, derived_seed, implied_work, work_line
 from ..run.config import GENERALIZED, GROUPED, NO_TRANSFER, KnowledgeConfig, ReproductionConfig, TransferConfig, scale_config
@@ -413,6 +414,8 @@ def run_population(config: PopulationConfig, out: str | Path, backend: str = "lo
     """Write the maps, run (or resume) every map's runs, analyse and write POPULATION.md."""
     out = Path(out)
     start, load = time.perf_counter(), _load()
+    if MINIGRID in config.families:
+        require_minigrid()  # before any folder is made: the one-line install hint
     files.check_replaceable(out, STUDY_FILES, STUDY_FOLDERS)
     files.make_folder(out, ResultsError, "the population study's folder")
     maps = write_maps(config, out)
