@@ -12,13 +12,14 @@ distinct room cells chosen uniformly without replacement, so no two goals share 
 the targets are disjoint from the sources. Each building is a map file ``maps/bNN.map`` in
 the study folder (name ``population-bNN``).
 
-The runs. Every building is the Fig. 10 experiment on its own map (the knowledge of all its
-sources, the libraries L0..L100, LG at the paper scale, no transfer) through
-:func:`~.runner.reproduce`, in its folder ``runs/bNN``; its twin ``runs/bNN-c10`` repeats the
-same cells for the first ``early`` episodes only. A cell's seed does not depend on its number
-of episodes and learning goes episode by episode, so the twin's executions are the first
-episodes of the long run's (checked on every cell: the twin's mean c_10 must be the long
-run's), which gives each execution's own c_10. All runs share ``records/``; starting the
+The runs. Every map is the Fig. 10 experiment on itself (the knowledge of all its sources, the
+libraries L0..L100, LG at the paper scale, no transfer) through :func:`~.runner.reproduce`, in
+its folder ``runs/bNN`` (``mNN``); its twin ``runs/bNN-c10`` repeats the same cells for the
+first ``early`` episodes only, and may add further blocks of executions (the scale's
+``early_per_ordering``). A cell's seed does not depend on its number of episodes and learning
+goes episode by episode, so the twin's executions are the first episodes of the long run's
+(checked on every cell both runs have: the twin's mean c_10 must be the long run's), which
+gives each execution's own c_10. All runs share ``records/``; starting the
 command again reuses every finished cell. fv2006 with its shipped goals runs the same way as a
 reference, outside the population.
 
