@@ -47,7 +47,8 @@ def render_population(data: Mapping[str, Any]) -> str:
     level = round(100 * c["resampling"]["level"])
     n = len(buildings)
     several = len(data.get("families") or {}) > 1
-    lines = [f"# A population of {'maps' if several else 'buildings'}: does the generalized policy beat the best "
+    built = list(data.get("families") or ["buildings"]) == ["buildings"]
+    lines = [f"# A population of {'buildings' if built else 'maps'}: does the generalized policy beat the best "
              "library beyond fv2006?", ""]
     if data["command"]:
         lines += [f"Command: `{data['command']}`", ""]
@@ -61,7 +62,7 @@ def render_population(data: Mapping[str, Any]) -> str:
               + (f" LG's merge tests were planned on {c['group_test_iterations']} iterations (an option: not LG's "
                  "rule, docs/experiments.md)." if c.get("group_test_iterations") else "")
               + smaller, "",
-              f"Run time: {data['seconds']:.1f} s for {n} {'maps' if several else 'buildings'}"
+              f"Run time: {data['seconds']:.1f} s for {n} {'buildings' if built else 'maps'}"
               + (" and the fv2006 reference" if ref else "")
               + f" ({sum(b['computed'] for b in buildings + ([ref] if ref else []))} cells computed, "
               f"{sum(b['reused'] for b in buildings + ([ref] if ref else []))} read back)"
@@ -94,7 +95,7 @@ def render_population(data: Mapping[str, Any]) -> str:
     groups = _groups(data)
     lines += ["## The answer", "",
               ("| maps |" if several else "|") + " quantity | population gap [interval] | p | verdict | "
-              f"{'maps' if several else 'buildings'} with gap > 0 | interval > 0 | interval < 0 | fv2006 gap [interval] |",
+              f"{'buildings' if built else 'maps'} with gap > 0 | interval > 0 | interval < 0 | fv2006 gap [interval] |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if several else "")]
     for name, group in groups:
         for q in data["quantities"]:
@@ -111,7 +112,7 @@ def render_population(data: Mapping[str, Any]) -> str:
             g = group[q]
             lines.append(f"* At {q} the generalized policy minus the best library is {_interval(g)} over the {what}"
                          f"; verdict: **{g['verdict']}** by the rule above. It is positive on "
-                         f"{g['positive']} of {g['units']} {'maps' if several else 'buildings'}"
+                         f"{g['positive']} of {g['units']} {'buildings' if built else 'maps'}"
                          + (f"; on fv2006 it is {_interval(ref['gaps'][q])}." if ref and not several else "."))
         if several:
             lines.append(f"* On the success rate ({q_success}) over the {what}: {_interval(group[q_success])}, "
