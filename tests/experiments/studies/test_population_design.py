@@ -22,7 +22,7 @@ from absprob.experiments.studies.population import (
     run_population,
 )
 from absprob.experiments.studies.population_power import (
-    PILOT, executions_needed, half_width, variance_components,
+    PILOTS, executions_needed, half_width, variance_components,
 )
 from absprob.experiments.studies.population_report import render_population, summary_paragraph
 from absprob.experiments.studies.population_stats import building_gap, judging_pair
@@ -160,8 +160,13 @@ def test_variance_components_by_hand():
     assert k["between_raw"] == pytest.approx(np.var([0.2, 0.2], ddof=1) - spread / 2)
     assert k["between"] == 0.0 and k["target"] == pytest.approx(k["target_raw"])  # a negative part truncated
     assert k["observed_half_width"] == pytest.approx(0.2)
-    with pytest.raises(ParameterError, match="by position"):
-        variance_components({**data, "config": {**data["config"], "split": "ordering"}})
+    assert k["split"] == "position"
+    assert variance_components({**data, "config": {**data["config"], "split": "ordering"}})["split"] == "ordering"
+    # one family's maps only
+    families = {**data, "buildings": [{**data["buildings"][0], "family": "minigrid"}, *data["buildings"]]}
+    assert variance_components(families, family="buildings") == k
+    with pytest.raises(ParameterError, match="at least 2 maps of minigrid"):
+        variance_components(families, family="minigrid")
 
 
 def test_executions_needed_by_hand():
@@ -184,17 +189,31 @@ def test_executions_needed_by_hand():
 
 
 def test_the_declared_components_and_the_paper_twin_come_from_the_quick_study():
-    k = variance_components(json.loads(PILOT_FILE.read_text(encoding="utf-8")))
-    assert k == pytest.approx({key: PILOT[key] for key in k})
     committed = json.loads((DOCS / "population.json").read_text(encoding="utf-8"))
-    if "power" in committed:  # a study made since: it records the components it was declared by
-        assert committed["power"]["components"] == PILOT
-    # the formula reproduces the pilot's own interval within 5 %
-    assert half_width(PILOT, 30, 10, PILOT["executions"]) == pytest.approx(PILOT["observed_half_width"], rel=0.05)
-    needed = executions_needed(PILOT, 30, 10, 10, 5, 5)
-    assert needed["reachable"] and math.ceil(needed["executions_per_target"]) == 9
+    for family, pilot in PILOTS.items():
+        if committed["config"]["scale"] == "quick":  # the committed study is the pilot itself
+            k = variance_components(committed, family=family)
+            assert k == pytest.approx({key: pilot[key] for key in k})
+        else:  # a study made since: it records the components it was declared by
+            assert committed["power"][family]["components"] == pilot
+        # the formula reproduces the pilot's own interval within 10 %
+        assert half_width(pilot, 30, 10, pilot["executions"]) == pytest.approx(pilot["observed_half_width"], rel=0.1)
+    buildings = executions_needed(PILOTS["buildings"], 30, 10, 10, 5, 5)
+    assert buildings["reachable"] and math.ceil(buildings["executions_per_target"]) == 13
+    assert buildings["per_ordering_needed"] == 2
+    minigrid = executions_needed(PILOTS["minigrid"], 30, 10, 10, 5, 5)
+    assert not minigrid["reachable"] and minigrid["units_needed"] == 164  # no number of executions does it
     paper = POPULATION_SCALES["paper"]
-    assert paper.early_per_ordering == max(paper.per_ordering, needed["per_ordering"]) == 5
+    assert paper.early_per_ordering == max(paper.per_ordering, buildings["per_ordering"]) == 5
+
+
+def test_the_earlier_position_split_study_gives_the_buildings_executions_spread():
+    """Its halves share every (target, ordering) cell, so its σ²_e has no ordering effects: the
+    committed study's (halves by ordering) is within 10 % of it, so the ordering effects add little."""
+    k = variance_components(json.loads(PILOT_FILE.read_text(encoding="utf-8")))
+    assert k["split"] == "position" and k["execution"] == pytest.approx(0.0042604242236706285)
+    assert PILOTS["buildings"]["execution"] == pytest.approx(k["execution"], rel=0.1)
+    assert half_width(k, 30, 10, 4) == pytest.approx(k["observed_half_width"], rel=0.05)
 
 
 # -- families -----------------------------------------------------------------------------------------

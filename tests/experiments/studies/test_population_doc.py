@@ -81,21 +81,75 @@ def test_the_minigrid_maps_are_the_rules(data):
         assert (row["rows"], row["columns"], row["rooms"]) == (len(navmap.grid), len(navmap.grid[0]), len(navmap.rooms))
 
 
-def test_the_power_numbers_the_pages_quote_are_the_computations():
+def test_the_power_numbers_the_pages_quote_are_the_computations(data):
     from absprob.experiments.studies.population import POPULATION_SCALES
-    from absprob.experiments.studies.population_power import PILOT, executions_needed, half_width
+    from absprob.experiments.studies.population_power import PILOTS, executions_needed, half_width
 
     paper = POPULATION_SCALES["paper"]
-    needed = executions_needed(PILOT, 30, 10, paper.orderings // 2, paper.block, paper.per_ordering)
-    quoted = [f"σ²_e = {PILOT['execution']:.5f}", f"σ²_T = {PILOT['target']:.5f}",
-              f"−{-PILOT['between_raw']:.6f}", f"±{half_width(PILOT, 30, 10, PILOT['executions']):.4f} at",
-              f"±{PILOT['observed_half_width']:.4f}", f"m ≥ {needed['executions_per_target']:.1f}",
-              f"m = {paper.orderings // 2 * paper.early_per_ordering}, predicted",
-              f"±{half_width(PILOT, 30, 10, paper.orderings // 2 * paper.early_per_ordering):.4f})"]
-    experiments = (DOCS / "experiments.md").read_text(encoding="utf-8").split("## The population study")[1]
-    for text in quoted:
-        assert text in " ".join(experiments.split()), text
-    decisions = " ".join((DOCS / "decisions.md").read_text(encoding="utf-8").split())
-    for text in (f"σ²_e = {PILOT['execution']:.5f}", f"m ≥ {needed['executions_per_target']:.1f}",
-                 f"(±{half_width(PILOT, 30, 10, 50):.4f} predicted)"):
-        assert text in decisions, text
+    m = paper.orderings // 2 * paper.early_per_ordering
+    experiments = _flat((DOCS / "experiments.md").read_text(encoding="utf-8").split("## The population study")[1])
+    decisions = _flat((DOCS / "decisions.md").read_text(encoding="utf-8"))
+    pilot = json.loads((FOLDER / "pilot-2026-12-24.json").read_text(encoding="utf-8"))
+    from absprob.experiments.studies.population_power import variance_components
+
+    assert f"σ²_e = {variance_components(pilot)['execution']:.5f} against" in experiments
+    for k in PILOTS.values():
+        needed = executions_needed(k, 30, 10, paper.orderings // 2, paper.block, paper.per_ordering)
+        both = [f"σ²_e = {k['execution']:.5f}", f"±{half_width(k, 30, 10, m):.4f}"]
+        if needed["reachable"]:
+            both += [f"m ≥ {needed['executions_per_target']:.1f}, {needed['per_ordering_needed']} "]
+        else:
+            both += [f"U ≥ {needed['units_needed']} layouts", f"±{1.959963984540054 * (k['between'] / 30) ** 0.5:.4f}"]
+        for text in both + [f"σ²_T = {k['target']:.5f}"]:
+            assert text in experiments, text
+        for text in both:
+            assert text in decisions, text
+        predicted = f"±{half_width(k, 30, 10, k['executions']):.4f}"
+        assert predicted in experiments and predicted in decisions
+        assert f"±{k['observed_half_width']:.4f}" in experiments and f"±{k['observed_half_width']:.4f}" in decisions
+    if "power" in data:  # the study's own record of the computation
+        assert {f: p["components"] for f, p in data["power"].items()} == {f: PILOTS[f] for f in data["power"]}
+
+
+def _flat(text: str) -> str:
+    return " ".join(text.split())
+
+
+def _gap(g: dict) -> str:
+    return f"{g['estimate']:+.4f} [{g['low']:+.4f}, {g['high']:+.4f}]"
+
+
+def test_experiments_page_quotes_the_committed_studys_conclusions(data):
+    """Every number of the paragraph on the committed study is a value of its data (or of the
+    earlier study's, kept as the pilot)."""
+    text = _flat((DOCS / "experiments.md").read_text(encoding="utf-8").split("## The population study")[1])
+    if "families" not in data:
+        pytest.skip("the committed study has one family")
+    pilot = json.loads((FOLDER / "pilot-2026-12-24.json").read_text(encoding="utf-8"))
+    fam, pop, cfg = data["families"], data["population"], data["config"]
+    rows = data["buildings"] + [data["reference"]]
+    assert f"{data['seconds']:.0f} s for the 30 buildings, the 30 MiniGrid layouts and fv2006" in text
+    assert f"load average {data['load'][0]:.1f} at the start and {data['load'][1]:.1f} at the end" in text
+    assert f"--family both --scale {cfg['scale']}" in text
+    b, m = fam["buildings"], fam["minigrid"]
+    for quoted in (f"c_2000 gap {_gap(b['c_2000'])} (was {_gap(pilot['population']['c_2000'])})",
+                   f"c_10 gap {_gap(b['c_10'])} (was {pilot['population']['c_10']['estimate']:+.4f})",
+                   f"success rate gap {b['success']['estimate']:+.4f} (was {pilot['population']['success']['estimate']:+.4f})",
+                   f"c_2000 ({_gap(m['c_2000'])}, {m['c_2000']['positive']} of 30)",
+                   f"rate ({m['success']['estimate']:+.4f}, {m['success']['verdict']})",
+                   f"c_10: {_gap(m['c_10'])}, {m['c_10']['verdict']} (positive on {m['c_10']['positive']} of 30)"):
+        assert quoted in text, quoted
+    assert b["c_2000"]["positive"] == 30 and b["c_2000"]["verdict"] == "holds" and b["c_10"]["verdict"] == "unclear"
+    assert b["success"]["verdict"] == "does not hold" and m["c_2000"]["verdict"] == "holds"
+    assert [pop[q]["verdict"] for q in data["quantities"]] == ["does not hold", "holds", "does not hold"]
+    chosen = [r["gaps"]["c_10"]["chosen"] for r in data["buildings"] if r["family"] == "minigrid"]
+    assert f"(L100 on {chosen.count('L100')} of the 30)" in text
+    rho = next(r for r in data["relations"] if (r["family"], r["gap"], r["measure"]) == ("minigrid", "c_10",
+                                                                                      "cross_evaluation"))
+    assert f"ρ of the c_10 gap against the cross-evaluation is {rho['rho']:.3f}, BH-adjusted p {rho['p_bh']:.4f}" in text
+    steps = sum(r["steps"] for r in rows)
+    assert f"{steps / 1e9:.2f} billion" in text and f"10 times its {data['seconds']:.0f} s" in text
+    assert f"about {round(10 * data['seconds'], -2):,.0f} s" in text
+    planning = sum(r["planning_seconds"] for r in rows)
+    assert f"5 times its planning ({5 * planning / 60:.0f} minutes)" in text
+    assert f"{steps * 12.5 * 7 / 6 / 9.1e6 / 60:.0f} minutes" in text

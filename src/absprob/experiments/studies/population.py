@@ -56,7 +56,7 @@ from .population_stats import (
     verdict,
 )
 from .population_layouts import MINIGRID_GENERATORS, layout_specs, layout_text
-from .population_power import PILOT, executions_needed
+from .population_power import PILOTS, executions_needed
 from .population_report import write_population
 
 SCALES = ("quick", "medium", "paper")
@@ -124,9 +124,10 @@ POPULATION_SCALES = {
 }
 """quick and medium: the paper's methods on 4 orderings; paper: the paper's Fig. 10 size (100
 executions per method and target) as 20 orderings of 5 executions, with LG. The paper scale's
-c_10 twin: ``population_power.executions_needed`` of the quick study's components asks 9
-judging executions per target for a half-width of 0.005 at 30 maps of a family, 1 per judging
-ordering, so the long run's 5 are kept (tested)."""
+c_10 twin: ``population_power.executions_needed`` of the quick study's components asks 13
+judging executions per target of the buildings for a half-width of 0.005 at 30 maps, 2 per
+judging ordering, and of the MiniGrid layouts none (their between-layout part alone is wider),
+so the long run's 5 are kept (tested)."""
 
 
 @dataclass(frozen=True)
@@ -511,15 +512,11 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
                 for f in config.families}
     population = (population_rows(buildings, pairs, quantities, resampling) if len(families) > 1
                   else families[config.families[0]])
-    gap_names = quantities[:GAP_QUANTITIES]
-    relations = rank_relations(
-        {q: [r["gaps"][q]["estimate"] for r in buildings] for q in gap_names},
-        {"unseen_share": [r["unseen_share_mean"] for r in buildings],
-         "cross_evaluation": [r["cross_evaluation"] for r in buildings]}) if len(buildings) >= 3 else []
+    relations = relations_of(buildings, config.families, quantities[:GAP_QUANTITIES])
     scale = POPULATION_SCALES[config.scale]
     first = done[0].config
-    fewest = min(sum(1 for r in buildings if r["family"] == f) for f in config.families)
-    power = executions_needed(PILOT, fewest, config.targets, scale.orderings // 2, scale.block, scale.per_ordering)
+    power = {f: executions_needed(PILOTS[f], sum(1 for r in buildings if r["family"] == f), config.targets,
+                                  scale.orderings // 2, scale.block, scale.per_ordering) for f in config.families}
     return plain({
         "command": command, "seconds": seconds, "load": list(load), "cpus": os.cpu_count(), "quantities": quantities,
         "config": {"buildings": config.buildings, "family": config.family, "families": list(config.families),
@@ -539,6 +536,24 @@ def analyse(config: Any, done: Sequence[Any], seconds: float, command: str = "",
                       {"group_test_iterations": config.group_test_iterations})},
         "buildings": buildings, "reference": reference, "population": population, "families": families,
         "power": power, "relations": relations})
+
+
+def relations_of(rows: Sequence[Mapping[str, Any]], families: Sequence[str], gaps: Sequence[str]) -> list[dict[str, Any]]:
+    """Spearman's ρ of each gap against each similarity measure over the maps (at least 3); with
+    two families, over each family's maps and over all of them, each row naming its group (a
+    pooled ρ alone would mix the families' difference in both, BH within each group's tests)."""
+    groups = [(f, [r for r in rows if r["family"] == f]) for f in families]
+    if len(groups) > 1:
+        groups.append(("pooled", list(rows)))
+    out = []
+    for name, group in groups:
+        if len(group) < 3:
+            continue
+        found = rank_relations({q: [r["gaps"][q]["estimate"] for r in group] for q in gaps},
+                               {"unseen_share": [r["unseen_share_mean"] for r in group],
+                                "cross_evaluation": [r["cross_evaluation"] for r in group]})
+        out += [{**r, "family": name} if len(groups) > 1 else r for r in found]
+    return out
 
 
 def population_rows(rows: Sequence[Mapping[str, Any]], pairs: Mapping[str, Mapping[str, tuple[Nested, Nested]]],

@@ -20,18 +20,21 @@ When the bracket is not positive, the units' and targets' parts alone reach h at
 no number of executions does it: then the units needed (m without bound) are
 U >= z² (σ²_B + 2 σ²_T / T) / h², and that is reported instead.
 
-The components, from a study whose halves split each ordering's executions by position (the
-quick study of 2026-12-24, kept as docs/population/pilot-2026-12-24.json): both halves of a
-method hold the same (target, ordering) cells, so a method's judging mean minus its choosing mean (the choosing
-mean is 2 × the mean over all executions − the judging one, the halves being equal) carries
-only the executions' spread: σ²_M = N/2 · mean over units of that difference squared, N the
-executions of one half of a unit (T × orderings × executions per ordering / 2). σ²_e is the
-generalized policy's σ²_M plus the libraries' (averaged over the libraries not chosen, whose
-choosing mean no choice has pushed up). Then σ²_T = (mean over units of the variance of its
-per-target gaps) − σ²_e / m, and σ²_B = (variance of the units' gaps) − (that mean) / T, each
-truncated at 0 (the raw value kept). The ordering effects shared by a unit's targets are in
-σ²_B there (both halves had the same orderings); with halves by ordering and 10 judging
-orderings they shrink, so the computation overstates, not understates, what is needed.
+The components, per family, from a study's data. A method's judging mean minus its choosing
+mean (the choosing mean is 2 × the mean over all executions − the judging one, the halves being
+equal) is taken as the executions' spread: σ²_M = N/2 · mean over units of that difference
+squared, N the executions of one half of a unit (T × orderings × executions per ordering / 2).
+σ²_e is the generalized policy's σ²_M plus the libraries' (averaged over the libraries not
+chosen, whose choosing mean no choice has pushed up). Then σ²_T = (mean over units of the
+variance of its per-target gaps) − σ²_e / m, and σ²_B = (variance of the units' gaps) − (that
+mean) / T, each truncated at 0 (the raw value kept). With halves by position (the quick study of
+2026-12-24, kept as docs/population/pilot-2026-12-24.json) both halves hold the same (target,
+ordering) cells, so that difference carries the executions' spread only. With halves by
+ordering (every study since) the two halves are other orderings, so σ²_e also carries the
+ordering effects (20 times the ordering variance at the quick scale's 2 × 2 × 10 executions a
+half), and σ²_B the judging orderings' effect shared by a unit's targets (over 2 orderings at
+the quick scale, over 10 at the paper's): both overstate what the paper scale leaves, so the
+executions and units they ask are upper bounds.
 """
 
 from __future__ import annotations
@@ -46,23 +49,34 @@ from ...errors import ParameterError
 
 HALF_WIDTH = 0.005
 """The c_10 population gap's 95 % half-width asked for (issue 29)."""
-PILOT: dict[str, Any] = {
-    "source": "the quick study of 2026-12-24 (halves by position; docs/population/pilot-2026-12-24.json)",
-    "quantity": "c_10", "units": 30, "targets": 10, "executions": 4,
-    "execution": 0.0042604242236706285, "target": 0.0002626585342683054, "between": 0.0,
-    "target_raw": 0.0002626585342683054, "between_raw": -1.4090106111791875e-05,
-    "observed_half_width": 0.0067276443634970585}
-"""The components the study's configuration was declared by: :func:`variance_components` of the
-quick study's data (a test recomputes them from that file while it is the committed one)."""
+PILOTS: dict[str, dict[str, Any]] = {
+    "buildings": {
+        "source": "the quick study of 2026-12-24, halves by ordering (docs/population/population.json)",
+        "split": "ordering", "quantity": "c_10", "units": 30, "targets": 10, "executions": 4,
+        "execution": 0.004486842046196468, "target": 0.00030988244737441815, "between": 2.9049016434548586e-05,
+        "target_raw": 0.00030988244737441815, "between_raw": 2.9049016434548586e-05,
+        "observed_half_width": 0.007035554474284116},
+    "minigrid": {
+        "source": "the quick study of 2026-12-24, halves by ordering (docs/population/population.json)",
+        "split": "ordering", "quantity": "c_10", "units": 30, "targets": 10, "executions": 4,
+        "execution": 0.021263561380540606, "target": 0.0005518616800286114, "between": 0.0009524051817936552,
+        "target_raw": 0.0005518616800286114, "between_raw": 0.0009524051817936552,
+        "observed_half_width": 0.017721343455951832},
+}
+"""Per family, the components the paper scale's twin was declared by: :func:`variance_components`
+of the committed quick study (a test recomputes them from that file while it is the committed
+one; a later study records those it was declared by)."""
 
 
-def variance_components(data: Mapping[str, Any], quantity: str = "c_10") -> dict[str, Any]:
-    """σ²_e, σ²_T and σ²_B (module docstring) of a position-split study's data."""
+def variance_components(data: Mapping[str, Any], quantity: str = "c_10", family: str | None = None) -> dict[str, Any]:
+    """σ²_e, σ²_T and σ²_B (module docstring) of a study's data, over one family's maps (all of
+    them when ``family`` is None)."""
     c = data["config"]
-    if c.get("split", "position") != "position":
-        raise ParameterError("the variance components need a study whose halves split each ordering's executions by "
-                             "position (both halves on the same cells): this one splits by ordering")
-    units = data["buildings"]
+    units = [u for u in data["buildings"] if family is None or u.get("family", "buildings") == family]
+    if len(units) < 2:
+        raise ParameterError(f"the variance components need at least 2 maps{f' of {family}' if family else ''}, "
+                             f"got {len(units)}")
+    population = data["families"][family] if family and "families" in data else data["population"]
     T, libraries = c["targets"], c["libraries"]
     half = T * c["orderings"] * (c["executions"] // c["orderings"]) // 2  # N: executions of one half of a unit
     m = half // T  # judging executions per target
@@ -78,10 +92,10 @@ def variance_components(data: Mapping[str, Any], quantity: str = "c_10") -> dict
     gaps = [u["gaps"][quantity]["estimate"] for u in units]
     target_raw = spread - execution / m
     between_raw = float(np.var(gaps, ddof=1)) - spread / T
-    return {"quantity": quantity, "units": len(units), "targets": T, "executions": m, "execution": execution,
-            "target": max(target_raw, 0.0), "between": max(between_raw, 0.0), "target_raw": target_raw,
-            "between_raw": between_raw, "observed_half_width": (data["population"][quantity]["high"]
-                                                                - data["population"][quantity]["low"]) / 2}
+    return {"split": c.get("split", "position"), "quantity": quantity, "units": len(units), "targets": T,
+            "executions": m, "execution": execution, "target": max(target_raw, 0.0),
+            "between": max(between_raw, 0.0), "target_raw": target_raw, "between_raw": between_raw,
+            "observed_half_width": (population[quantity]["high"] - population[quantity]["low"]) / 2}
 
 
 def half_width(components: Mapping[str, float], units: int, targets: int, executions: float,
@@ -116,4 +130,4 @@ def executions_needed(components: Mapping[str, Any], units: int, targets: int, j
             "half_width_at": half_width(components, units, targets, judging_orderings * per_ordering, level)}
 
 
-__all__ = ["HALF_WIDTH", "executions_needed", "half_width", "variance_components"]
+__all__ = ["HALF_WIDTH", "PILOTS", "executions_needed", "half_width", "variance_components"]

@@ -47,8 +47,8 @@ def render_population(data: Mapping[str, Any]) -> str:
     level = round(100 * c["resampling"]["level"])
     n = len(buildings)
     several = len(data.get("families") or {}) > 1
-    built = list(data.get("families") or ["buildings"]) == ["buildings"]
-    lines = [f"# A population of {'buildings' if built else 'maps'}: does the generalized policy beat the best "
+    only_buildings = list(data.get("families") or ["buildings"]) == ["buildings"]
+    lines = [f"# A population of {'buildings' if only_buildings else 'maps'}: does the generalized policy beat the best "
              "library beyond fv2006?", ""]
     if data["command"]:
         lines += [f"Command: `{data['command']}`", ""]
@@ -62,7 +62,7 @@ def render_population(data: Mapping[str, Any]) -> str:
               + (f" LG's merge tests were planned on {c['group_test_iterations']} iterations (an option: not LG's "
                  "rule, docs/experiments.md)." if c.get("group_test_iterations") else "")
               + smaller, "",
-              f"Run time: {data['seconds']:.1f} s for {n} {'buildings' if built else 'maps'}"
+              f"Run time: {data['seconds']:.1f} s for {n} {'buildings' if only_buildings else 'maps'}"
               + (" and the fv2006 reference" if ref else "")
               + f" ({sum(b['computed'] for b in buildings + ([ref] if ref else []))} cells computed, "
               f"{sum(b['reused'] for b in buildings + ([ref] if ref else []))} read back)"
@@ -95,7 +95,7 @@ def render_population(data: Mapping[str, Any]) -> str:
     groups = _groups(data)
     lines += ["## The answer", "",
               ("| maps |" if several else "|") + " quantity | population gap [interval] | p | verdict | "
-              f"{'buildings' if built else 'maps'} with gap > 0 | interval > 0 | interval < 0 | fv2006 gap [interval] |",
+              f"{'buildings' if only_buildings else 'maps'} with gap > 0 | interval > 0 | interval < 0 | fv2006 gap [interval] |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if several else "")]
     for name, group in groups:
         for q in data["quantities"]:
@@ -112,7 +112,7 @@ def render_population(data: Mapping[str, Any]) -> str:
             g = group[q]
             lines.append(f"* At {q} the generalized policy minus the best library is {_interval(g)} over the {what}"
                          f"; verdict: **{g['verdict']}** by the rule above. It is positive on "
-                         f"{g['positive']} of {g['units']} {'buildings' if built else 'maps'}"
+                         f"{g['positive']} of {g['units']} {'buildings' if only_buildings else 'maps'}"
                          + (f"; on fv2006 it is {_interval(ref['gaps'][q])}." if ref and not several else "."))
         if several:
             lines.append(f"* On the success rate ({q_success}) over the {what}: {_interval(group[q_success])}, "
@@ -130,22 +130,28 @@ def render_population(data: Mapping[str, Any]) -> str:
     chosen = {q: _counts([b["gaps"][q]["chosen"] for b in buildings]) for q in (q_early, q_long)}
     lines += ["", f"Libraries chosen as the best: at {q_early} {chosen[q_early]}; at {q_long} {chosen[q_long]}.", ""]
     lines += ["![the gap per building](figures/population_gaps.png)", "",
-              f"Each building's gap with its {level} % interval (sorted), the population's estimate and interval "
-              "(band), and fv2006 (reference, not in the population).", ""]
+              f"Each {'building' if only_buildings else 'map'}'s gap with its {level} % interval (sorted; the widest "
+              "cut at the plot's edges), the population's estimate and interval (band), and fv2006 (reference, not in "
+              "the population).", ""]
     lines += ["## Similarity of targets to sources", "",
               "Visits are the exact expected discounted visits (C_π from b0) of the generalized policy of all the "
               "sources on each target, averaged over the orderings' policies, goal states left out; a building's "
               "share is the mean over its targets. Cross-evaluation: the own policy of each source evaluated "
               "exactly on every other source, as a share of that source's optimum W*.", "",
-              "| gap | measure | Spearman ρ | p | p (BH over these tests) |", "| --- | --- | --- | --- | --- |"]
+              ("| maps " if several else "") + "| gap | measure | Spearman ρ | p | p (BH over "
+              + ("the group's tests) |" if several else "these tests) |"),
+              ("| --- " if several else "") + "| --- | --- | --- | --- | --- |"]
     for r in data["relations"]:
-        lines.append(f"| {r['gap']} | {MEASURES[r['measure']]} | {_f(r['rho'], 3)} | {_p(r['p'])} | "
-                     f"{_p(r['p_bh'])} |")
+        lines.append((f"| {FAMILY_NAMES[r['family']]} " if several else "") +
+                     f"| {r['gap']} | {MEASURES[r['measure']]} | {_f(r['rho'], 3)} | {_p(r['p'])} | {_p(r['p_bh'])} |")
     if not data["relations"]:
         lines.append("| — | fewer than 3 buildings: no rank correlation | | | |")
     lines += ["", "![gap against similarity](figures/population_similarity.png)", "",
-              f"ρ and its p-value are scipy.stats.spearmanr over the {n} buildings (fv2006 drawn for reference only).", ""]
-    lines += ["## Per building", "",
+              f"ρ and its p-value are scipy.stats.spearmanr over the {n} {'buildings' if only_buildings else 'maps'}"
+              + (", each family apart and pooled; a pooled ρ also carries the difference between the families in "
+                 "both the gap and the measure" if several else "")
+              + " (fv2006 drawn for reference only).", ""]
+    lines += [f"## Per {'building' if only_buildings else 'map'}", "",
               f"| building | grid | rooms | states | best at {q_early} | gap {q_early} | best at {q_long} | "
               f"gap {q_long} | gap {q_success} | unseen share | cross-evaluation | time (s) |",
               "| --- |" + " --- |" * 11]
@@ -177,7 +183,10 @@ def _split_rule(c: Mapping[str, Any]) -> str:
                 f"{c['orderings'] // 2} even-indexed ones choose the best of {libraries} (highest mean over targets), "
                 f"the {c['orderings'] // 2} odd-indexed ones measure the gap (generalized minus the chosen library), "
                 "so the choice never sees the executions that judge it, nor the libraries (both halves of one "
-                "ordering would share its libraries).")
+                "ordering would share its libraries)."
+                + (f" With {c['orderings'] // 2} judging orderings a map's own crossed interval rests on that few "
+                   "ordering levels (a t with few degrees of freedom), so the per-map intervals, fv2006's among them, "
+                   "are wide; the population intervals resample the maps." if c["orderings"] // 2 < 5 else ""))
     return ("* **Best library without selection bias**: each ordering's executions split by position; the even ones "
             f"choose the best of {libraries} (highest mean over targets), the odd ones measure the "
             "gap (generalized minus the chosen library), so the choice never sees the executions that judge it.")
@@ -197,25 +206,30 @@ def _minigrid_rule(data: Mapping[str, Any]) -> str:
 
 
 def _power_rule(power: Mapping[str, Any], c: Mapping[str, Any]) -> str:
-    """The c_10 power computation (``population_power``), with the numbers it used."""
-    k = power["components"]
-    head = (f"* **Power at c_10**: the population interval's half-width is about z·√(σ²_B/U + 2σ²_T/(U·T) + "
-            f"3σ²_e/(U·T·m)) (the hierarchical bootstrap resamples maps, targets and executions; m judging executions "
-            f"per target). From {k['source']}: σ²_e = {k['execution']:.6f} (one execution's gap), σ²_T = "
-            f"{k['target']:.6f}, σ²_B = {k['between']:.6f} (raw {k['between_raw']:.6f}, truncated at 0); at its "
-            f"m = {k['executions']} the formula gives ±{half_width(k, k['units'], k['targets'], k['executions']):.4f} against the ±{k['observed_half_width']:.4f} "
-            f"observed. ")
-    twin = power["judging_orderings"] * c["early_executions"] // c["orderings"]
-    predicted = half_width(k, power["units"], power["targets"], twin, power["level"])
-    if not power["reachable"]:
-        return head + (f"A half-width of {power['half_width']} at U = {power['units']} maps is out of reach at any m: "
-                       f"the maps' and targets' parts alone exceed it; it would take U ≥ {power['units_needed']} maps. "
-                       f"The twin has m = {twin} (±{predicted:.4f}).")
-    return head + (f"A half-width of {power['half_width']} at U = {power['units']} maps of a family and T = "
-                   f"{power['targets']} needs m ≥ {power['executions_per_target']:.1f}, so "
-                   f"{power['per_ordering_needed']} per judging ordering ({power['judging_orderings']} judge); the c_10 "
-                   f"twin has {c['early_executions'] // c['orderings']} per ordering (m = {twin}, predicted "
-                   f"±{predicted:.4f}).")
+    """The c_10 power computation (``population_power``), per family, with the numbers it used."""
+    twin = c["early_executions"] // c["orderings"]
+    text = ("* **Power at c_10**: the population interval's half-width is about z·√(σ²_B/U + 2σ²_T/(U·T) + "
+            "3σ²_e/(U·T·m)) (the hierarchical bootstrap resamples maps, targets and executions; m judging executions "
+            f"per target); the c_10 twin has {twin} executions per ordering."
+            + (" Components from halves by ordering carry the ordering effects in σ²_e and σ²_B, so what they ask is "
+               "an upper bound." if any(p["components"].get("split") == "ordering" for p in power.values()) else ""))
+    for family, p in power.items():
+        k = p["components"]
+        m = p["judging_orderings"] * twin
+        name = FAMILY_NAMES[family]
+        text += (f" {name[0].upper()}{name[1:]}, from {k['source']}: σ²_e = {k['execution']:.5f}, σ²_T = "
+                 f"{k['target']:.5f}, σ²_B = {k['between']:.6f} (raw {k['between_raw']:.6f}); at its m = "
+                 f"{k['executions']} the formula gives ±{half_width(k, k['units'], k['targets'], k['executions']):.4f} "
+                 f"against the ±{k['observed_half_width']:.4f} observed. ")
+        if p["reachable"]:
+            text += (f"A half-width of {p['half_width']} at U = {p['units']} needs m ≥ {p['executions_per_target']:.1f}, "
+                     f"{p['per_ordering_needed']} per judging ordering ({p['judging_orderings']} judge); the twin's "
+                     f"m = {m} gives ±{half_width(k, p['units'], p['targets'], m, p['level']):.4f}.")
+        else:
+            text += (f"A half-width of {p['half_width']} at U = {p['units']} is out of reach at any m: the maps' and "
+                     f"targets' parts alone exceed it, and it would take U ≥ {p['units_needed']}; the twin's m = {m} "
+                     f"gives ±{half_width(k, p['units'], p['targets'], m, p['level']):.4f}.")
+    return text
 
 
 def _intervals(resampling: Mapping[str, Any], level: int) -> str:
@@ -341,6 +355,12 @@ def gap_figure(data: Mapping[str, Any], path: Path) -> None:
         ax.axhline(0.0, color="black", lw=0.8)
         if data["reference"]:
             ax.axhline(data["reference"]["gaps"][q]["estimate"], color="tab:green", ls="--", label="fv2006")
+        # a map's interval on few judging orderings can be very wide: the axis keeps the estimates and
+        # most intervals in view, and cuts the widest at its edges
+        bottom = min(float(np.percentile(low, 10)), float(est.min()), g["low"])
+        top = max(float(np.percentile(high, 90)), float(est.max()), g["high"])
+        pad = 0.1 * (top - bottom)
+        ax.set_ylim(bottom - pad, top + pad)
         ax.set_xticks(x, [b["label"] for b in rows], rotation=90, fontsize=6)
         ax.set_title(f"generalized minus best library at {q}")
         ax.set_ylabel("gap (judging half)")
@@ -353,7 +373,10 @@ def gap_figure(data: Mapping[str, Any], path: Path) -> None:
 def similarity_figure(data: Mapping[str, Any], path: Path) -> None:
     quantities = data["quantities"][:2]
     fig, axes = plt.subplots(len(quantities), len(MEASURES), figsize=(10, 4 * len(quantities)), squeeze=False)
-    relations = {(r["gap"], r["measure"]): r for r in data["relations"]}
+    relations: dict[tuple[str, str], list[str]] = {}
+    for r in data["relations"]:
+        group = FAMILY_NAMES[r["family"]].split()[0] + " " if "family" in r else ""
+        relations.setdefault((r["gap"], r["measure"]), []).append(f"{group}ρ = {r['rho']:.2f} (p = {r['p']:.2g})")
     for i, q in enumerate(quantities):
         for j, measure in enumerate(MEASURES):
             ax = axes[i][j]
@@ -367,8 +390,8 @@ def similarity_figure(data: Mapping[str, Any], path: Path) -> None:
                 ax.scatter([data["reference"][key]], [data["reference"]["gaps"][q]["estimate"]], color="tab:green",
                            marker="*", s=90, label="fv2006")
             ax.axhline(0.0, color="black", lw=0.8)
-            r = relations.get((q, measure))
-            ax.set_title(f"{q}: ρ = {r['rho']:.2f}, p = {r['p']:.2g}" if r else q, fontsize=9)
+            found = relations.get((q, measure))
+            ax.set_title(f"{q}: " + "; ".join(found) if found else q, fontsize=8 if found and len(found) > 1 else 9)
             ax.set_xlabel(MEASURES[measure], fontsize=8)
             ax.set_ylabel(f"gap at {q}")
             ax.legend(fontsize=7)
