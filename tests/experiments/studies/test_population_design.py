@@ -190,12 +190,13 @@ def test_executions_needed_by_hand():
 
 def test_the_declared_components_and_the_paper_twin_come_from_the_quick_study():
     committed = json.loads((DOCS / "population.json").read_text(encoding="utf-8"))
+    kept = DOCS / "quick" / "population.json"  # the quick study, once a later one is the committed study
+    quick = json.loads(kept.read_text(encoding="utf-8")) if kept.exists() else committed
+    assert quick["config"]["scale"] == "quick"
     for family, pilot in PILOTS.items():
-        if committed["config"]["scale"] == "quick":  # the committed study is the pilot itself
-            k = variance_components(committed, family=family)
-            assert k == pytest.approx({key: pilot[key] for key in k})
-        else:  # a study made since: it records the components it was declared by
-            assert committed["power"][family]["components"] == pilot
+        k = variance_components(quick, family=family)
+        assert k == pytest.approx({key: pilot[key] for key in k})
+        assert committed["power"][family]["components"] == pilot  # the study records what it was declared by
         # the formula reproduces the pilot's own interval within 10 %
         assert half_width(pilot, 30, 10, pilot["executions"]) == pytest.approx(pilot["observed_half_width"], rel=0.1)
     buildings = executions_needed(PILOTS["buildings"], 30, 10, 10, 5, 5)

@@ -119,12 +119,14 @@ def _gap(g: dict) -> str:
     return f"{g['estimate']:+.4f} [{g['low']:+.4f}, {g['high']:+.4f}]"
 
 
-def test_experiments_page_quotes_the_committed_studys_conclusions(data):
-    """Every number of the paragraph on the committed study is a value of its data (or of the
-    earlier study's, kept as the pilot)."""
+def test_experiments_page_quotes_the_quick_studys_conclusions(data):
+    """Every number of the paragraphs on the quick study of both families (the committed one, or
+    kept beside it) is a value of its data, or of the earlier study's kept as the pilot."""
     text = _flat((DOCS / "experiments.md").read_text(encoding="utf-8").split("## The population study")[1])
-    if "families" not in data:
-        pytest.skip("the committed study has one family")
+    kept = FOLDER / "quick" / "population.json"
+    data = json.loads(kept.read_text(encoding="utf-8")) if kept.exists() else data
+    if "families" not in data or data["config"]["scale"] != "quick":
+        pytest.skip("no quick study of both families")
     pilot = json.loads((FOLDER / "pilot-2026-12-24.json").read_text(encoding="utf-8"))
     fam, pop, cfg = data["families"], data["population"], data["config"]
     rows = data["buildings"] + [data["reference"]]
@@ -153,3 +155,69 @@ def test_experiments_page_quotes_the_committed_studys_conclusions(data):
     planning = sum(r["planning_seconds"] for r in rows)
     assert f"5 times its planning ({5 * planning / 60:.0f} minutes)" in text
     assert f"{steps * 12.5 * 7 / 6 / 9.1e6 / 60:.0f} minutes" in text
+
+
+QUICK = FOLDER / "quick"
+"""The quick study of both families, kept beside the paper-scale one."""
+NAMES = {"buildings": "buildings", "minigrid": "MiniGrid layouts", "pooled": "pooled"}
+
+
+def test_the_quick_study_kept_beside_is_rendered_from_its_data():
+    if not QUICK.exists():
+        pytest.skip("no quick study kept beside the committed one")
+    quick = json.loads((QUICK / "population.json").read_text(encoding="utf-8"))
+    assert (QUICK / "POPULATION.md").read_text(encoding="utf-8") == render_population(quick)
+    assert quick["config"]["scale"] == "quick" and list(quick["families"]) == ["buildings", "minigrid"]
+
+
+def test_experiments_page_quotes_the_paper_studys_conclusions_against_the_quick_ones(data):
+    """The paragraph on the committed paper-scale study: its command, run time and load, and each
+    family's and the pooled gap with its verdict beside the quick study's."""
+    if data["config"]["scale"] != "paper":
+        pytest.skip("the committed study is not the paper scale")
+    quick = json.loads((QUICK / "population.json").read_text(encoding="utf-8"))
+    text = _flat((DOCS / "experiments.md").read_text(encoding="utf-8").split("## The population study")[1])
+    assert f"{data['seconds']:.0f} s ({data['seconds'] / 60:.0f} minutes)" in text
+    assert f"load average {data['load'][0]:.1f} at the start and {data['load'][1]:.1f} at the end" in text
+    assert "--buildings 30 --family both --scale paper --jobs 2" in text and data["config"]["executions"] == 100
+
+    def groups(d):
+        return [*d["families"].items(), ("pooled", d["population"])]
+
+    for (name, g), (_, q) in zip(groups(data), groups(quick)):
+        parts = [f"{key} {_gap(g[key])}, {g[key]['verdict']} (quick: {_gap(q[key])}, {q[key]['verdict']})"
+                 for key in data["quantities"]]
+        assert f"* {NAMES[name]}: " + "; ".join(parts) + "." in text, name
+    for family, p in data["power"].items():
+        observed = (data["families"][family]["c_10"]["high"] - data["families"][family]["c_10"]["low"]) / 2
+        assert f"{NAMES[family]} ±{observed:.4f} (predicted ±{p['half_width_at']:.4f})" in text
+        assert observed < p["half_width_at"]  # "below the prediction"
+    changed = [(name, key) for (name, g), (_, q) in zip(groups(data), groups(quick)) for key in data["quantities"]
+               if g[key]["verdict"] != q[key]["verdict"]]
+    assert changed == [("buildings", "c_10")]  # "one verdict ... every other verdict stays"
+    c10 = data["families"]["buildings"]["c_10"]
+    assert (quick["families"]["buildings"]["c_10"]["verdict"], c10["verdict"]) == ("unclear", "holds")
+    assert f"from unclear to holds ({c10['estimate']:+.4f}, positive on {c10['positive']} of 30 buildings)" in text
+    assert not data["power"]["minigrid"]["reachable"] and (
+        data["families"]["minigrid"]["c_10"]["high"] - data["families"]["minigrid"]["c_10"]["low"]) / 2 > 0.005
+
+
+def test_experiments_page_quotes_the_measured_paper_costs():
+    costs = {r["map"]: r for r in json.loads((FOLDER / "costs.json").read_text(encoding="utf-8"))["runs"]}
+    kept = FOLDER / "quick" / "population.json"
+    quick = json.loads((kept if kept.exists() else FOLDER / "population.json").read_text(encoding="utf-8"))
+    quick_rows = {r["label"]: r for r in quick["buildings"]}
+    text = _flat((DOCS / "experiments.md").read_text(encoding="utf-8").split("## The population study")[1])
+    b01, b02, m01, m07 = (costs[k] for k in ("b01", "b02", "m01", "m07"))
+    for quoted in (f"b01 ({b01['states']} states, among the largest) {b01['seconds']:.0f} s",
+                   f"LG's grouping {b01['planning_seconds']:.0f} s", f"m01 (FourRooms, {m01['states']} states) "
+                   f"{m01['seconds']:.0f} s", f"MultiRoom-N6, {m07['states']} states) {m07['seconds']:.0f} s",
+                   f"took {m01['seconds'] / quick_rows['m01']['seconds']:.1f} and "
+                   f"{m07['seconds'] / quick_rows['m07']['seconds']:.1f} times",
+                   f"b01's {b01['steps'] / (b01['seconds'] - b01['planning_seconds']) / 1e6:.1f} million steps",
+                   f"b02 ({b02['states']} states) took {b02['seconds']:.0f} s (planning with LG "
+                   f"{b02['planning_seconds']:.0f} s; learning {b02['steps'] / 1e6:.0f} million steps at "
+                   f"{b02['steps'] / (b02['seconds'] - b02['planning_seconds']) / 1e6:.1f} million per second)",
+                   f"load average {b02['load'][0]:.1f} at the start"):
+        assert quoted in text, quoted
+    assert b01["planning_seconds"] < 60 + 1  # LG at 20 orderings within about a minute: no test budget needed

@@ -51,21 +51,21 @@ HALF_WIDTH = 0.005
 """The c_10 population gap's 95 % half-width asked for (issue 29)."""
 PILOTS: dict[str, dict[str, Any]] = {
     "buildings": {
-        "source": "the quick study of 2026-12-24, halves by ordering (docs/population/population.json)",
+        "source": "the quick study of 2026-12-24, halves by ordering (docs/population/quick/population.json)",
         "split": "ordering", "quantity": "c_10", "units": 30, "targets": 10, "executions": 4,
         "execution": 0.004486842046196468, "target": 0.00030988244737441815, "between": 2.9049016434548586e-05,
         "target_raw": 0.00030988244737441815, "between_raw": 2.9049016434548586e-05,
         "observed_half_width": 0.007035554474284116},
     "minigrid": {
-        "source": "the quick study of 2026-12-24, halves by ordering (docs/population/population.json)",
+        "source": "the quick study of 2026-12-24, halves by ordering (docs/population/quick/population.json)",
         "split": "ordering", "quantity": "c_10", "units": 30, "targets": 10, "executions": 4,
         "execution": 0.021263561380540606, "target": 0.0005518616800286114, "between": 0.0009524051817936552,
         "target_raw": 0.0005518616800286114, "between_raw": 0.0009524051817936552,
         "observed_half_width": 0.017721343455951832},
 }
 """Per family, the components the paper scale's twin was declared by: :func:`variance_components`
-of the committed quick study (a test recomputes them from that file while it is the committed
-one; a later study records those it was declared by)."""
+of the quick study of 2026-12-24 (a test recomputes them from its data; a study records those it
+was declared by)."""
 
 
 def variance_components(data: Mapping[str, Any], quantity: str = "c_10", family: str | None = None) -> dict[str, Any]:
