@@ -355,10 +355,10 @@ def gap_figure(data: Mapping[str, Any], path: Path) -> None:
         ax.axhline(0.0, color="black", lw=0.8)
         if data["reference"]:
             ax.axhline(data["reference"]["gaps"][q]["estimate"], color="tab:green", ls="--", label="fv2006")
-        # a map's interval on few judging orderings can be very wide: the axis keeps the estimates and
-        # most intervals in view, and cuts the widest at its edges
-        bottom = min(float(np.percentile(low, 10)), float(est.min()), g["low"])
-        top = max(float(np.percentile(high, 90)), float(est.max()), g["high"])
+        # a map's interval on few judging orderings can be very wide: the axis keeps 0, the estimates
+        # and most intervals in view, and cuts the widest at its edges
+        bottom = min(float(np.percentile(low, 10)), float(est.min()), g["low"], 0.0)
+        top = max(float(np.percentile(high, 90)), float(est.max()), g["high"], 0.0)
         pad = 0.1 * (top - bottom)
         ax.set_ylim(bottom - pad, top + pad)
         ax.set_xticks(x, [b["label"] for b in rows], rotation=90, fontsize=6)
