@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import json
 import math
 import sys
@@ -46,7 +47,7 @@ from typing import Callable
 import numpy as np
 
 from ...support import files
-from ...errors import AbsprobError, ParameterError
+from ...errors import AbsprobError, ParameterError, ResultsError
 from ...learning import LearningConfig, run_learning
 from ..methods import GENERALIZED, Method, library_name
 from ..run.cells import derived_seed
@@ -218,18 +219,26 @@ def tune_all(config: ReproductionConfig, work: Path, jobs: int = 1, backend: str
     """Every constant's tuning: the exploration baselines, then each selector on each side."""
     out = []
     for method in (COUNT_BONUS, OPTIMISTIC):
-        t = bracket(GRIDS[method], lambda v, m=method: exploration_score(config, m, v, threads), method,
+        t = bracket(GRIDS[method], functools.partial(_exploration, config, method, threads), method,
                     f"baselines.{FIELDS[method]}")
         log(_line(t))
         out.append(t)
     selector_runs = SelectorScores(config, work, jobs, backend)
     for selector in SELECTORS:
         for side in SIDES:
-            t = bracket(GRIDS[selector], lambda v, s=selector, d=side: selector_runs.scores(s, v)[d],
+            t = bracket(GRIDS[selector], functools.partial(_side_score, selector_runs, selector, side),
                         f"{side}-{selector}", f"baselines.{side}_{SELECTOR_FIELDS[selector]}")
             log(_line(t))
             out.append(t)
     return out
+
+
+def _exploration(config: ReproductionConfig, method: str, threads: int | None, value: float) -> float:
+    return exploration_score(config, method, value, threads)
+
+
+def _side_score(runs: SelectorScores, selector: str, side: str, value: float) -> float:
+    return runs.scores(selector, value)[side]
 
 
 def _line(t: Tuning) -> str:
@@ -285,7 +294,7 @@ def main(argv: list[str] | None = None) -> int:
         files.check_writable(args.out, "--out")
         config = load_config(args.config, scale_config(args.scale)) if args.config else scale_config(args.scale)
         work = Path(args.work)
-        files.make_folder(work, ParameterError, "--work")
+        files.make_folder(work, ResultsError, "--work")
         tunings = tune_all(config, work, args.jobs, threads=args.threads)
         reference = source_score(config, config.learning, "no_transfer", args.threads)
     except AbsprobError as e:
