@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections import deque
 from pathlib import Path
 
 import pytest
@@ -36,3 +37,14 @@ def files_holding(folder: Path, text: str) -> list[str]:
     """The files under ``folder`` whose bytes hold ``text`` (binary ones too: a stored cell's
     header is JSON inside its .npz), relative to it."""
     return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file() and text.encode() in p.read_bytes())
+
+
+def reachable(navmap, start) -> set:
+    """The cells of ``navmap`` reachable from ``start`` (breadth first over its neighbours)."""
+    seen, todo = {start}, deque([start])
+    while todo:
+        for _, cell in navmap.neighbours(todo.popleft()):
+            if cell not in seen:
+                seen.add(cell)
+                todo.append(cell)
+    return seen

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections import deque
 
 import numpy as np
 import pytest
@@ -29,7 +28,7 @@ from absprob.experiments.run.runner import compiled, parsed_policy, reproduce
 from absprob.experiments.run.store import CellResult
 from absprob.planning.fallback import coverage
 
-from ..conftest import files_holding
+from ..conftest import files_holding, reachable
 
 FEW = Resampling(resamples=200, seed=3, design=CROSSED)
 
@@ -37,17 +36,7 @@ FEW = Resampling(resamples=200, seed=3, design=CROSSED)
 # -- the buildings ---------------------------------------------------------------------------------
 
 
-def _reachable(navmap, start) -> set:
-    seen, todo = {start}, deque([start])
-    while todo:
-        for _, cell in navmap.neighbours(todo.popleft()):
-            if cell not in seen:
-                seen.add(cell)
-                todo.append(cell)
-    return seen
-
-
-def test_thirty_buildings_seeded_varied_distinct_disjoint_and_reachable():
+def test_thirty_buildings_seeded_varied_distinct_disjoint_andreachable():
     config = PopulationConfig()
     specs = building_specs(config)
     assert len(specs) == 30 and specs == building_specs(PopulationConfig())  # seeded: the same draw again
@@ -64,7 +53,7 @@ def test_thirty_buildings_seeded_varied_distinct_disjoint_and_reachable():
         cells = [g.cell for g in navmap.goals]
         assert len(set(cells)) == 30  # distinct cells, so the targets are disjoint from the sources
         assert all(navmap.is_room(c) for c in cells)
-        assert set(cells) <= _reachable(navmap, cells[0])  # every goal reachable from every other
+        assert set(cells) <= reachable(navmap, cells[0])  # every goal reachable from every other
     assert len(grids) == 30  # 30 different layouts
 
 

@@ -3,8 +3,6 @@ when its map cannot hold the goals) and the 30 layouts' maps."""
 
 from __future__ import annotations
 
-from collections import deque
-
 import pytest
 
 from absprob.domains.navigation import parse_map
@@ -13,6 +11,8 @@ from absprob.experiments.studies.population import PopulationConfig, write_layou
 from absprob.experiments.studies.population_layouts import (
     MINIGRID_GENERATORS, SEEDS, layout_specs, layout_text, room_cells, room_grid, seed_order,
 )
+
+from ..conftest import reachable
 
 pytest.importorskip("minigrid")
 
@@ -52,16 +52,6 @@ def test_a_seed_that_cannot_hold_the_goals_is_passed_over():
         layout_specs(2014, ((generator, 1),), 500)
 
 
-def _reachable(navmap, start) -> set:
-    seen, todo = {start}, deque([start])
-    while todo:
-        for _, cell in navmap.neighbours(todo.popleft()):
-            if cell not in seen:
-                seen.add(cell)
-                todo.append(cell)
-    return seen
-
-
 def test_every_layouts_map_holds_20_sources_and_10_targets_on_distinct_room_cells():
     for spec in layout_specs(2014, MINIGRID_GENERATORS, 30):
         text = layout_text(spec, 2014, 20, 10)
@@ -71,7 +61,7 @@ def test_every_layouts_map_holds_20_sources_and_10_targets_on_distinct_room_cell
         assert [g.name for g in navmap.goals_by_role("target")] == [f"T{i}" for i in range(1, 11)]
         cells = [g.cell for g in navmap.goals]
         assert len(set(cells)) == 30 and all(navmap.is_room(c) for c in cells)
-        assert set(cells) <= _reachable(navmap, cells[0])
+        assert set(cells) <= reachable(navmap, cells[0])
         assert [row for row in navmap.grid] == room_grid(spec.generator, spec.seed)  # the import's walls
         assert text == layout_text(spec, 2014, 20, 10)
 

@@ -180,6 +180,12 @@ class PlacementConfig:
     (every goal on a distinct cell drawn among all room cells, so which rooms hold goals varies)."""
 
 
+SELECTOR_FIELDS = {"softmax": "delta_tau", "ucb": "ucb_c", "thompson": "thompson_sd"}
+"""The learning field of each selector suffix's constant (``[baselines] <side>_<field>``)."""
+SELECTOR_SIDES = ("generalized", "library")
+"""The sides whose selectors ``[baselines]`` sets apart: the generalized policy, every library."""
+
+
 @dataclass(frozen=True)
 class BaselinesConfig:
     """The parameters of the exploration baselines without transfer (``count_bonus``,
@@ -204,7 +210,7 @@ class BaselinesConfig:
     def selector_changes(self, side: str, selector: str) -> dict[str, float]:
         """The learning fields a ``side`` ("generalized" or "library") method with the suffix
         ``selector`` takes from here."""
-        field_of = {"softmax": "delta_tau", "ucb": "ucb_c", "thompson": "thompson_sd"}[selector]
+        field_of = SELECTOR_FIELDS[selector]
         return {field_of: float(getattr(self, f"{side}_{field_of}"))}
 
 
@@ -351,8 +357,8 @@ class ReproductionConfig:
         n_sources = len(self.knowledge.sources)
         check_range("baselines.count_beta", self.baselines.count_beta, *VALUE_LIMITS["count_bonus"])
         check_range("baselines.optimistic_q_init", self.baselines.optimistic_q_init, *VALUE_LIMITS["q_init"])
-        for side in ("generalized", "library"):
-            for name in ("delta_tau", "ucb_c", "thompson_sd"):
+        for side in SELECTOR_SIDES:
+            for name in SELECTOR_FIELDS.values():
                 check_range(f"baselines.{side}_{name}", getattr(self.baselines, f"{side}_{name}"), *VALUE_LIMITS[name],
                             low_open=name == "thompson_sd")
         q_high = VALUE_LIMITS["q_init"][1]

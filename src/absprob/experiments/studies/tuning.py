@@ -52,7 +52,8 @@ from ...learning import LearningConfig, run_learning
 from ..methods import GENERALIZED, Method, library_name
 from ..run.cells import derived_seed
 from ..run.config import (
-    COUNT_BONUS, OPTIMISTIC, BaselinesConfig, ReproductionConfig, TransferConfig, load_config, scale_config,
+    COUNT_BONUS, OPTIMISTIC, SELECTOR_FIELDS, SELECTOR_SIDES, BaselinesConfig, ReproductionConfig, TransferConfig,
+    load_config, scale_config,
 )
 from ..run.runner import compiled, reproduce
 from ..stats.statistics import cumulative_average
@@ -66,7 +67,6 @@ EXECUTIONS = 10
 FOLD_ORDERINGS = 2
 """Orderings of a fold's sources (each ordering's libraries and generalized policy serve every task)."""
 SELECTORS = ("softmax", "ucb", "thompson")
-SIDES = ("generalized", "library")
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,6 @@ GRIDS = {
 """The first grid of every constant, anchored at its default (docs/decisions.md)."""
 FIELDS = {COUNT_BONUS: "count_beta", OPTIMISTIC: "optimistic_q_init"}
 """The [baselines] key each exploration tuning sets; a selector's is ``<side>_<field>``."""
-SELECTOR_FIELDS = {"softmax": "delta_tau", "ucb": "ucb_c", "thompson": "thompson_sd"}
 
 
 @dataclass(frozen=True)
@@ -120,13 +119,12 @@ def bracket(grid: Grid, score: Callable[[float], float], name: str = "", key: st
         values = sorted(scored)
         best = _best(scored)
         if best == values[-1]:
-            wider = _round(values[-1] * RATIO)
-            scored[wider] = score(wider)
-        elif best == values[0] and values[0] > 0:
-            wider = _round(values[0] / RATIO)
-            scored[wider] = score(wider)
+            wider = _round(best * RATIO)
+        elif best == values[0] > 0:
+            wider = _round(best / RATIO)
         else:
             break
+        scored[wider] = score(wider)
     values = sorted(scored)
     best = _best(scored)
     if best in (values[0], values[-1]) and not (best == 0.0 == values[0]):
@@ -197,7 +195,7 @@ class SelectorScores:
             sides = self.methods(selector)
             field = SELECTOR_FIELDS[selector]
             baselines = dataclasses.replace(self.config.baselines,
-                                            **{f"{side}_{field}": value for side in SIDES})
+                                            **{f"{side}_{field}": value for side in SELECTOR_SIDES})
             per_method: dict[str, list[float]] = {}
             for i, (knowledge, tasks) in enumerate(folds(self.config.knowledge.sources)):
                 # the paper's generalized policy beside (a run holds one of the paper's methods): the same
@@ -225,7 +223,7 @@ def tune_all(config: ReproductionConfig, work: Path, jobs: int = 1, backend: str
         out.append(t)
     selector_runs = SelectorScores(config, work, jobs, backend)
     for selector in SELECTORS:
-        for side in SIDES:
+        for side in SELECTOR_SIDES:
             t = bracket(GRIDS[selector], functools.partial(_side_score, selector_runs, selector, side),
                         f"{side}-{selector}", f"baselines.{side}_{SELECTOR_FIELDS[selector]}")
             log(_line(t))
