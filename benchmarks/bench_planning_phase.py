@@ -21,6 +21,7 @@ from pathlib import Path
 
 from absprob.experiments.run.backends import open_backend
 from absprob.experiments.run.config import GROUPED, scale_config
+from absprob.experiments.run.rounds import Rounds
 from absprob.experiments.run.runner import _dispatcher, plan_knowledge
 from absprob.experiments.run.store import Store
 
@@ -40,11 +41,14 @@ def once(scale: str, jobs: int, out: Path) -> tuple[float, collections.Counter]:
         dispatch = _dispatcher(n_jobs)
 
         def run(calls, **kwargs):
-            counts.update(call[0].__name__ for call in calls)
+            # the rounds tag each call: (_tagged, (tag, function, args, kwargs), {})
+            counts.update(call[1][1].__name__ for call in calls)
             return dispatch(calls, **kwargs)
         run.n_jobs = getattr(dispatch, "n_jobs", n_jobs)  # type: ignore[attr-defined]
         start = time.perf_counter()
-        plan_knowledge(config, store, run, False)
+        rounds = Rounds(run, run.n_jobs)  # type: ignore[attr-defined]
+        plan_knowledge(config, store, rounds, False)
+        rounds.drain()  # the generalized policies not planned in LG's rounds
         return time.perf_counter() - start, counts
 
 

@@ -6,7 +6,8 @@ import collections
 
 import pytest
 
-from absprob.experiments.run.groupings import Filler, plan_groupings, take_fillers
+from absprob.experiments.run.groupings import plan_groupings
+from absprob.experiments.run.rounds import Filler, Rounds
 from absprob.planning import AbsProbPIConfig, absprob_pi_multiple, evaluate, plan_own_policies
 from absprob.planning.grouping import group_sources
 from absprob.tasks.compiled import Task, compile_task
@@ -32,17 +33,6 @@ def serial(calls, desc=None, total=None, progress=False):
     return (function(*args, **kwargs) for function, args, kwargs in calls)
 
 
-def test_fillers_top_a_round_up_to_workers_times_its_longest_job():
-    pending = [Filler(c, f"f{c}") for c in (9, 5, 3, 2, 1)]
-    calls = [(6, "u6"), (2, "u2")]
-    take_fillers(calls, pending, n_jobs=2, last=False)
-    # room = 2 x 6 - 8 = 4: 9 and 5 do not fit, 3 does (room 1), then 1
-    assert calls == [(6, "u6"), (2, "u2"), (3, "f3"), (1, "f1")]
-    assert [f.cost for f in pending] == [9, 5, 2]
-    take_fillers(calls, pending, n_jobs=2, last=True)
-    assert not pending and [c for c, _ in calls[-3:]] == [9, 5, 2]
-
-
 def test_every_union_is_planned_once_and_each_grouping_is_as_planned_alone(sources):
     tasks, own = sources
     asked: collections.Counter = collections.Counter()
@@ -52,12 +42,14 @@ def test_every_union_is_planned_once_and_each_grouping_is_as_planned_alone(sourc
         result = absprob_pi_multiple([tasks[g] for g in goals], CONFIG)
         return (lambda: (("union", goals), result.W, result.policy.to_dict()), (), {})
 
-    filled = []
-    filler = Filler(1, (lambda: (("gen", 0, 1), "payload"), (), {}))
+    filled: list = []
+    rounds = Rounds(serial, n_jobs=2)
+    rounds.add([Filler(1, (lambda: (("gen", 0, 1), "payload"), (), {}), filled.append)])
     orders = [("S3", "S1", "S4", "S2"), ("S2", "S4", "S1", "S3")]
     wanted = {("LG", o, n): (order[:n], "auto") for o, order in enumerate(orders) for n in (3, 4)}
     wanted[("LG2", 0, 4)] = (orders[0], 2)
-    out = plan_groupings(SOURCES, wanted, 0.9, union, rows(sources), serial, [filler], filled.append, n_jobs=2)
+    out = plan_groupings(SOURCES, wanted, 0.9, union, rows(sources), rounds)
+    rounds.drain()  # whether a round had room for it or not
     assert filled == [(("gen", 0, 1), "payload")]
     assert asked and max(asked.values()) == 1  # no union planned twice, whatever ordering asked
     planned_alone = 0
@@ -79,11 +71,20 @@ def test_every_union_is_planned_once_and_each_grouping_is_as_planned_alone(sourc
     assert len(asked) < planned_alone
 
 
-def test_no_grouping_runs_the_fillers_alone():
-    filled = []
-    fillers = [Filler(2, (lambda: (("gen", 0, 2), "a"), (), {})), Filler(1, (lambda: (("gen", 0, 1), "b"), (), {}))]
-    assert plan_groupings(SOURCES, {}, 0.8, None, {}, serial, fillers, filled.append) == {}
-    assert sorted(filled) == [(("gen", 0, 1), "b"), (("gen", 0, 2), "a")]
+def test_no_grouping_leaves_the_fillers_to_the_drain_which_runs_those_they_add():
+    filled: list = []
+    rounds = Rounds(serial, n_jobs=2)
+
+    def more(result):  # a planned policy makes a cell ready: the drain runs it too
+        filled.append(result)
+        rounds.add([Filler(5, (lambda: "cell", (), {}), filled.append)])
+
+    rounds.add([Filler(2, (lambda: (("gen", 0, 2), "a"), (), {}), filled.append),
+                Filler(1, (lambda: (("gen", 0, 1), "b"), (), {}), more)])
+    assert plan_groupings(SOURCES, {}, 0.8, None, {}, rounds) == {}
+    assert filled == [] and len(rounds.pending) == 2
+    rounds.drain()
+    assert filled == [(("gen", 0, 2), "a"), (("gen", 0, 1), "b"), "cell"] and not rounds.pending
 
 
 def test_tests_on_their_own_budget_then_one_round_of_final_groups(sources):
@@ -100,7 +101,7 @@ def test_tests_on_their_own_budget_then_one_round_of_final_groups(sources):
 
     orders = [("S3", "S1", "S4", "S2"), ("S2", "S4", "S1", "S3")]
     wanted = {("LG", o, n): (order[:n], "auto") for o, order in enumerate(orders) for n in (3, 4)}
-    out = plan_groupings(SOURCES, wanted, 0.9, job("union", short), rows(sources), serial, n_jobs=2,
+    out = plan_groupings(SOURCES, wanted, 0.9, job("union", short), rows(sources), Rounds(serial, n_jobs=2),
                          final_call=job("final", CONFIG))
     assert max(asked.values()) == 1  # each test and each final group planned once
     finals = {goals for kind, goals in asked if kind == "final"}

@@ -7,9 +7,10 @@ no grouping has had planned yet, so a union is planned once per run whatever ord
 experiment asks for it (unions are planned in the run's order of the sources, so that the
 same set of sources is the same plan; docs/decisions.md). The cross-evaluation W_i(π_j) is
 given once over all sources (the runner's, which also builds the libraries from it), each
-grouping taking its prefix's rows and columns. Other
-planning jobs (the generalized policies) fill the rounds, so that both workers stay busy
-while a round's last union is still being planned. With a budget of LG's merge tests of
+grouping taking its prefix's rows and columns. The
+rounds run on the runner's :class:`~.rounds.Rounds`, which tops each up with jobs that wait
+for nothing (the generalized policies, the learning cells whose policies exist), so that
+every worker stays busy while a round's last union is still being planned. With a budget of LG's merge tests of
 their own (``[knowledge] group_test_iterations``), the unions are planned for the tests only,
 and one last round plans every final group of several sources for its policy.
 """
@@ -23,6 +24,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ...planning.grouping import merge_steps
+from .rounds import Rounds
 
 Names = tuple[str, ...]
 Steps = Generator[tuple[int, ...], tuple[float, ...], list[tuple[int, ...]]]
@@ -36,44 +38,30 @@ class _Grouping:
     groups: list[Names] | None = None
 
 
-@dataclass(frozen=True)
-class Filler:
-    """A planning job of its own (not a grouping's) and its cost, in planned tasks."""
-
-    cost: int
-    call: Any
-
-
 def plan_groupings(sources: Sequence[str], wanted: dict[tuple[str, int, int], tuple[Names, int | str]], share: float,
-                   union_call: Callable[[Names], Any], rows: Mapping[str, Sequence[float]], run: Callable,
-                   fillers: Sequence[Filler] = (), on_filler: Callable[[Any], None] = lambda result: None,
-                   n_jobs: int = 1, progress: bool = False, final_call: Callable[[Names], Any] | None = None,
+                   union_call: Callable[[Names], Any], rows: Mapping[str, Sequence[float]], rounds: Rounds,
+                   progress: bool = False, final_call: Callable[[Names], Any] | None = None,
                    ) -> dict[tuple[str, int, int], tuple[list[Names], list[Any]]]:
     """The groups and group policies of every grouping in ``wanted`` (key -> (its sources in
     its ordering's order, its group count or "auto")), planned by the jobs of ``union_call``
     (a union's sources -> a job returning (label, W per task, policy)); ``rows[i][j]`` is
-    W_i(π_j) of source i under source j's own policy, j over ``sources``. ``fillers`` run
-    in the same rounds (their results go to ``on_filler``). Returns per key (the groups, each
+    W_i(π_j) of source i under source j's own policy, j over ``sources``; each round of unions
+    runs on ``rounds`` with its fillers. Returns per key (the groups, each
     a tuple of names in the ordering's order; the policies of the groups of several sources,
     None for a group of one). ``final_call`` (jobs like ``union_call``'s, labelled "final"):
     the unions' plans serve the merge tests only, and each final group's policy is its plan."""
     place = {s: i for i, s in enumerate(sources)}
-    pending = sorted(fillers, key=lambda f: -f.cost)
     plans: dict[Names, tuple[tuple[float, ...], Any]] = {}
     finals: dict[Names, Any] = {}
     bar = tqdm(desc="LG unions", unit="plan", disable=not (progress and wanted), dynamic_ncols=True)
 
-    def round_of(calls: list[tuple[int, Any]], last: bool = False) -> None:
-        take_fillers(calls, pending, n_jobs, last=last or not calls)
-        calls.sort(key=lambda c: -c[0])  # the longest first: a round ends when its last job does
-        for result in run([call for _, call in calls], desc=None, total=None, progress=False):
+    def round_of(calls: list[tuple[float, Any]]) -> None:
+        for result in rounds(calls):
             if result[0][0] == "union":
                 plans[result[0][1]] = (tuple(result[1]), result[2])
                 bar.update()
-            elif result[0][0] == "final":
-                finals[result[0][1]] = result[2]
             else:
-                on_filler(result)
+                finals[result[0][1]] = result[2]
 
     groupings: dict[tuple[str, int, int], _Grouping] = {}
     for key, (names, groups) in wanted.items():
@@ -95,10 +83,7 @@ def plan_groupings(sources: Sequence[str], wanted: dict[tuple[str, int, int], tu
     if final_call is not None:
         last = {planned_as(group) for g in groupings.values() for group in g.groups or () if len(group) > 1}
         if last:
-            round_of([(len(names), final_call(names)) for names in sorted(last, key=lambda ns: [place[s] for s in ns])],
-                     last=True)
-    if pending:
-        round_of([])
+            round_of([(len(names), final_call(names)) for names in sorted(last, key=lambda ns: [place[s] for s in ns])])
     bar.close()
     policy_of = (lambda names: plans[names][1]) if final_call is None else finals.__getitem__
     out = {}
@@ -123,21 +108,3 @@ def _advance(g: _Grouping, plans: dict[Names, tuple[tuple[float, ...], Any]], fi
 
 def _names(g: _Grouping, group: tuple[int, ...]) -> Names:
     return tuple(g.names[i] for i in group)
-
-
-def take_fillers(calls: list[tuple[int, Any]], pending: list[Filler], n_jobs: int, last: bool) -> None:
-    """Move fillers from ``pending`` (longest first) into a round until its work reaches
-    ``n_jobs`` × its longest job (every worker then has about as much as the longest one), or
-    all of them when ``last``."""
-    if last:
-        calls.extend((f.cost, f.call) for f in pending)
-        pending.clear()
-        return
-    room = n_jobs * max(cost for cost, _ in calls) - sum(cost for cost, _ in calls)
-    k = 0
-    while k < len(pending) and room > 0:
-        if pending[k].cost <= room:
-            room -= pending[k].cost
-            calls.append((pending[k].cost, pending.pop(k).call))
-        else:
-            k += 1

@@ -1,10 +1,15 @@
 """Run the reproduction: plan once, dispatch the missing cells, write each as it finishes.
 
 Planning (each source's own policy, the generalized policy of every (ordering, n) a cell
-needs) runs as jobs on the chosen back-end; the libraries are then built in this process from
-the own policies, once per (ordering, δ) over all sources, and the library after n tasks is
-the prefix state of that sequential build. Everything is cached in the store. Learning cells
-run as independent jobs; a Ctrl-C or a killed process loses only the cells still running.
+needs, LG's groupings) runs as jobs on the chosen back-end; the libraries are built in this
+process from the own policies, once per (ordering, δ) over all sources, and the library after
+n tasks is the prefix state of that sequential build. Everything is cached in the store.
+Learning cells run as independent jobs, each as soon as the policies it reuses exist: the
+cells without transfer from the start, a library's once the libraries are built, a
+generalized policy's once it is planned, LG's once the groupings end. They fill the planning's
+rounds (:mod:`.rounds`), so the workers learn while the planning waits on its slowest job; a
+cell's numbers do not depend on when it runs. A Ctrl-C or a killed process loses only the
+cells still running.
 """
 
 from __future__ import annotations
@@ -32,10 +37,11 @@ from ...tasks.compiled import CompiledTask, Task, compile_task
 from .backends import BackendError, lost_worker, open_backend
 from .cells import Cell, all_cells, cell_seed, needed_groupings, needed_knowledge, orderings
 from .config import ReproductionConfig, group_count, library_name, save_config
-from .groupings import Filler, plan_groupings
+from .groupings import plan_groupings
 from .maps import map_key
-from ..methods import Method
+from ..methods import GENERALIZED_POLICY, GROUPING, NONE, SOURCES, Method
 from .placement import apply_placement
+from .rounds import Filler, Rounds
 from ..stats.inference import window_means
 from ..stats.statistics import cumulative_average
 from .store import CellResult, Store, policy_hash
@@ -108,6 +114,7 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
     execution's mean gain and success over each of ``windows`` are kept too and, when it reuses
     policies and ``choice`` (its experiment's kind reads them), per episode the sum over its
     executions of the choice probabilities (``choice``)."""
+    start = time.perf_counter()
     task = compiled(map_name, cell.target, gamma, existential, domain)
     config = LearningConfig(**{**learning, "episodes": cell.episodes})
     target = (map_name, cell.target, gamma, existential, domain)
@@ -124,7 +131,8 @@ def learn_job(cell: Cell, map_name: str, gamma: float, existential: bool, learni
                             c[:, min(EARLY, cell.episodes) - 1].copy(), np.array(windows, dtype=np.int64).reshape(-1, 2),
                             window_means(result.gains, windows), window_means(result.reached, windows),
                             choice=None if result.probabilities is None
-                            else result.probabilities.sum(axis=0).astype(np.float32))
+                            else result.probabilities.sum(axis=0).astype(np.float32),
+                            seconds=time.perf_counter() - start)
 
 
 @memoize(maxsize=1024, key=lambda target, digest, policy: (target, digest))
@@ -184,7 +192,21 @@ def _policy_hash_once(policy: dict[str, Any]) -> str:
     return held[1]
 
 
-def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, progress: bool) -> Knowledge:
+Ready = Callable[[Knowledge, tuple], None]
+"""Told, with the knowledge so far, what the planning has just made: ("none",) at the start,
+("sources",) once the libraries exist, ("generalized", o, n) once that policy exists,
+("grouping", method, o, n) once that grouping exists."""
+
+
+def _nothing_ready(knowledge: Knowledge, what: tuple) -> None:
+    pass
+
+
+def plan_knowledge(config: ReproductionConfig, store: Store, rounds: Rounds, progress: bool,
+                   ready: Ready = _nothing_ready) -> Knowledge:
+    """Plan (or load) every policy the cells of ``config`` reuse, in rounds of jobs on
+    ``rounds``; ``ready`` hears of each piece as it exists (its cells may then be added to
+    ``rounds`` as fillers). Fillers still pending when this returns are the caller's to drain."""
     k = config.knowledge
     gamma, planner, own_planner = config.learning.gamma, k.planner(), k.planner(own=True)
     base = {**map_key(k.map, config.domain), "gamma": gamma, "existential": k.existential, "planner": planner}
@@ -194,6 +216,7 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     if domain != NAVIGATION:  # likewise
         base["domain"] = config.domain
     knowledge = Knowledge(orderings(config))
+    ready(knowledge, ("none",))
     jobs: list[tuple[tuple, tuple[str, ...]]] = []
     keys: dict[tuple, dict[str, object]] = {}
     for s in k.sources:
@@ -211,23 +234,28 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
                 jobs.append((("gen", o, n), order[:n]))
             else:
                 knowledge.generalized[(o, n)] = payload
+                ready(knowledge, ("generalized", o, n))
     own_jobs = [(label, goals) for label, goals in jobs if label[0] == "own"]
-    gen_jobs = sorted((j for j in jobs if j[0][0] != "own"), key=lambda j: -len(j[1]))  # longest first: load balance
-    for label, policy in run([joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, own_planner, k.fallback,
-                                                       domain)
-                              for label, goals in own_jobs], desc="own policies", total=len(own_jobs), progress=progress):
-        knowledge.own[label[1]] = policy
-        store.save_json("own", label[1], keys[label], policy)
-    # the groupings need the own policies; the generalized policies fill their rounds
-    fillers = [Filler(len(goals), joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner,
-                                                          k.fallback, domain)) for label, goals in gen_jobs]
 
     def generalized(result: tuple) -> None:
         label, payload = result
         knowledge.generalized[label[1:]] = payload
         store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], payload)
+        ready(knowledge, ("generalized", *label[1:]))
 
+    # the generalized policies need nothing planned first: they fill the rounds from the first
+    rounds.add(Filler(len(goals), joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner,
+                                                         k.fallback, domain), generalized)
+               for label, goals in jobs if label[0] != "own")
+    own_calls = [(1, joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, own_planner, k.fallback, domain))
+                 for label, goals in own_jobs]
+    for label, policy in tqdm(rounds(own_calls), desc="own policies", total=len(own_jobs),
+                              disable=not (progress and own_jobs), dynamic_ncols=True):
+        knowledge.own[label[1]] = policy
+        store.save_json("own", label[1], keys[label], policy)
     wanted, grouped_keys = _missing_groupings(config, store, knowledge, base)
+    for key in knowledge.grouped:
+        ready(knowledge, ("grouping", *key))
     own_hash = {s: _policy_hash_once(knowledge.own[s]) for s in k.sources}
     libraries = {}
     for o, order in enumerate(knowledge.orderings):
@@ -245,26 +273,8 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     needed = k.sources if libraries else sorted({s for names, _ in wanted.values() for s in names},
                                                  key=k.sources.index)
     own_list = [knowledge.own[s] for s in k.sources]
-    rows = dict(run([joblib.delayed(cross_job)(s, k.map, s, gamma, k.existential, own_list, domain) for s in needed],
-                    desc=None, total=None, progress=False))
-    tests = k.group_test_iterations is not None  # LG's merge tests planned on a budget of their own
-    test_planner = k.planner(test=True)
-
-    def union_call(kind: str, goals: tuple[str, ...], settings: dict[str, Any]) -> Any:
-        return joblib.delayed(union_job)((kind, goals), k.map, goals, gamma, k.existential, settings, domain)
-
-    grouped = plan_groupings(
-        k.sources, wanted, k.group_share, lambda goals: union_call("union", goals, test_planner), rows,
-        run, fillers, generalized, n_jobs=_workers(run), progress=progress,
-        final_call=(lambda goals: union_call("final", goals, planner)) if tests else None)
-    for (method, o, n), (groups, policies) in grouped.items():
-        policies = [knowledge.own[g[0]] if p is None else p for g, p in zip(groups, policies)]
-        if k.fallback != "uniform":
-            policies = [with_fallback(parsed_policy(p), [compiled(k.map, s, gamma, k.existential, domain) for s in g],
-                                     k.fallback).to_dict() for g, p in zip(groups, policies)]
-        payload = {"groups": [[_task_name(k.map, s, gamma, domain) for s in g] for g in groups], "policies": policies}
-        knowledge.grouped[(method, o, n)] = payload
-        store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], payload)
+    rows = dict(rounds([(1, joblib.delayed(cross_job)(s, k.map, s, gamma, k.existential, own_list, domain))
+                        for s in needed]))
     place = {s: i for i, s in enumerate(k.sources)}
     for (o, delta), (name, key) in libraries.items():
         order = knowledge.orderings[o]
@@ -273,6 +283,25 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
         store.save_json("libraries", name, key, {"entries": [asdict(e) for e in entries]})
         knowledge.entered[(o, delta)] = [e.entered for e in entries]
     knowledge.entered = {(o, d): knowledge.entered[(o, d)] for o in range(len(knowledge.orderings)) for d in k.deltas}
+    ready(knowledge, ("sources",))
+    tests = k.group_test_iterations is not None  # LG's merge tests planned on a budget of their own
+    test_planner = k.planner(test=True)
+
+    def union_call(kind: str, goals: tuple[str, ...], settings: dict[str, Any]) -> Any:
+        return joblib.delayed(union_job)((kind, goals), k.map, goals, gamma, k.existential, settings, domain)
+
+    grouped = plan_groupings(
+        k.sources, wanted, k.group_share, lambda goals: union_call("union", goals, test_planner), rows,
+        rounds, progress=progress, final_call=(lambda goals: union_call("final", goals, planner)) if tests else None)
+    for (method, o, n), (groups, policies) in grouped.items():
+        policies = [knowledge.own[g[0]] if p is None else p for g, p in zip(groups, policies)]
+        if k.fallback != "uniform":
+            policies = [with_fallback(parsed_policy(p), [compiled(k.map, s, gamma, k.existential, domain) for s in g],
+                                     k.fallback).to_dict() for g, p in zip(groups, policies)]
+        payload = {"groups": [[_task_name(k.map, s, gamma, domain) for s in g] for g in groups], "policies": policies}
+        knowledge.grouped[(method, o, n)] = payload
+        store.save_json("grouped", f"o{o}-n{n}-{method}", grouped_keys[(method, o, n)], payload)
+        ready(knowledge, ("grouping", method, o, n))
     return knowledge
 
 
@@ -360,11 +389,15 @@ class RunSummary:
     seconds: float
     steps: int
     planning_seconds: float = 0.0
-    """Of ``seconds``, the time until every policy was planned or loaded (the rest is learning)."""
+    """Of ``seconds``, the time until every policy was planned or loaded; cells are learned
+    from the start, beside the planning."""
     given: ReproductionConfig | None = None
     """The configuration as given (what the run's config.toml holds: a ``[placement] seed``
     beside the shipped map names); ``config`` is the one run, its maps the placed map files.
     None: ``config`` itself."""
+    learning_seconds: float = 0.0
+    """The workers' wall time in the cells computed, summed over the cells (they overlap the
+    planning and each other)."""
 
 
 def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky", jobs: int = 1,
@@ -402,36 +435,81 @@ def _run(config: ReproductionConfig, store: Store, run: Callable, progress: bool
     save_config(config, store.root / "config.toml")
     store.check()
     given, config = config, apply_placement(config, store.root)  # [placement] seed: placed map files (same goal names)
-    knowledge = plan_knowledge(config, store, run, progress)
-    planned = time.perf_counter()
     cells = all_cells(config)
-    results: dict[Cell, CellResult] = {}
-    pending, keys = [], {}
-    for cell in cells:
-        key, args = cell_job_args(config, knowledge, cell)
-        keys[cell] = key
-        options = len(key["policies"]) + 1 if key["policies"] else None
-        stored = store.load_cell(cell, key, config.evaluation.windows_for(cell.episodes), options,
-                                 options is not None and config.experiment_named(cell.experiment).kind.reads_choice)
-        if stored is None:
-            pending.append(args)
-        else:
-            results[cell] = stored
-    reused = len(results)
-    steps = 0
-    bar = tqdm(total=len(pending), desc="cells", unit="cell", disable=not progress, dynamic_ncols=True)
+    rounds = Rounds(run, _workers(run))
+    learning = _Learning(config, store, cells, rounds, progress)
     try:
-        for cell, result in run([joblib.delayed(learn_job)(*a) for a in pending], desc=None, total=None, progress=False):
-            store.save_cell(cell, keys[cell], result)
-            results[cell] = result
-            steps += result.steps
-            bar.set_postfix_str(f"{steps / 1e6:.1f}M env steps", refresh=False)
-            bar.update()
+        knowledge = plan_knowledge(config, store, rounds, progress, learning.ready)
+        planned = time.perf_counter()
+        rounds.drain()
     finally:
-        bar.close()
-    ordered = {c: results[c] for c in cells}
-    return RunSummary(config, knowledge, ordered, len(pending), reused, time.perf_counter() - start,
-                      sum(r.steps for r in ordered.values()), planned - start, given)
+        learning.bar.close()
+    ordered = {c: learning.results[c] for c in cells}
+    return RunSummary(config, knowledge, ordered, learning.computed, learning.reused, time.perf_counter() - start,
+                      sum(r.steps for r in ordered.values()), planned - start, given, learning.seconds)
+
+
+def waits_for(method: Method, cell: Cell) -> tuple:
+    """What of the planning a cell of ``method`` waits for (a :data:`Ready` message)."""
+    plans = method.record.plans
+    if plans == NONE:
+        return ("none",)
+    if plans == SOURCES:
+        return ("sources",)
+    if plans == GENERALIZED_POLICY:
+        return ("generalized", cell.ordering, cell.n)
+    assert plans == GROUPING, plans
+    return ("grouping", cell.method, cell.ordering, cell.n)
+
+
+class _Learning:
+    """The run's cells, each read from the store or handed to the rounds as a filler once the
+    planning has made what it reuses; each result is written as it arrives."""
+
+    def __init__(self, config: ReproductionConfig, store: Store, cells: Sequence[Cell], rounds: Rounds,
+                 progress: bool) -> None:
+        self.config, self.store, self.rounds = config, store, rounds
+        self.waiting: dict[tuple, list[Cell]] = {}
+        for cell in cells:
+            self.waiting.setdefault(waits_for(config.method(cell.method), cell), []).append(cell)
+        self.results: dict[Cell, CellResult] = {}
+        self.keys: dict[Cell, dict[str, Any]] = {}
+        self.computed = self.reused = self.steps = 0
+        self.seconds = 0.0
+        self.bar = tqdm(total=len(cells), desc="cells", unit="cell", disable=not progress, dynamic_ncols=True)
+
+    def ready(self, knowledge: Knowledge, what: tuple) -> None:
+        fillers = []
+        for cell in self.waiting.pop(what, ()):
+            key, args = cell_job_args(self.config, knowledge, cell)
+            self.keys[cell] = key
+            options = len(key["policies"]) + 1 if key["policies"] else None
+            stored = self.store.load_cell(cell, key, self.config.evaluation.windows_for(cell.episodes), options,
+                                          options is not None and self.config.experiment_named(cell.experiment).kind.reads_choice)
+            if stored is None:
+                fillers.append(Filler(cell.executions * cell.episodes * EPISODE_COST, joblib.delayed(learn_job)(*args),
+                                      self.done))
+            else:
+                self.results[cell] = stored
+                self.reused += 1
+                self.bar.update()
+        self.rounds.add(fillers)
+
+    def done(self, result: tuple[Cell, CellResult]) -> None:
+        cell, outcome = result
+        self.store.save_cell(cell, self.keys[cell], outcome)
+        self.results[cell] = outcome
+        self.computed += 1
+        self.steps += outcome.steps
+        self.seconds += outcome.seconds
+        self.bar.set_postfix_str(f"{self.steps / 1e6:.1f}M env steps", refresh=False)
+        self.bar.update()
+
+
+EPISODE_COST = 1.5e-4
+"""A learning episode's cost in the rounds' unit, a task's plan (AbsProb-PI's 200 iterations):
+at the paper scale a cell of 25 × 2,000 episodes took 67 ms on fv2006 and 206 ms on newdomain,
+a plan 13 ms per task (2026-12-25, one core). It only orders the jobs and tops up the rounds."""
 
 
 def _dispatcher(n_jobs: int) -> Callable:

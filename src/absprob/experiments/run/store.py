@@ -101,6 +101,8 @@ class CellResult:
     choice: np.ndarray | None = None
     """episodes x (m+1), float32: per episode, the sum over the executions of the probabilities
     of choosing each of the m reused policies and π_l (index m); None without reuse."""
+    seconds: float = 0.0
+    """The worker's wall time computing the cell (0 for a stored one): not stored, not compared."""
 
     @property
     def count(self) -> int:
