@@ -254,8 +254,8 @@ def plan_knowledge(config: ReproductionConfig, store: Store, rounds: Rounds, pro
         knowledge.own[label[1]] = policy
         store.save_json("own", label[1], keys[label], policy)
     wanted, grouped_keys = _missing_groupings(config, store, knowledge, base)
-    for key in knowledge.grouped:
-        ready(knowledge, ("grouping", *key))
+    for stored in knowledge.grouped:
+        ready(knowledge, ("grouping", *stored))
     own_hash = {s: _policy_hash_once(knowledge.own[s]) for s in k.sources}
     libraries = {}
     for o, order in enumerate(knowledge.orderings):
