@@ -9,14 +9,21 @@
    in the workers first): target <= 15 s.
 3. A full resume of that folder (every cell reused): target <= 2 s.
 4. With --paper, the paper scale from scratch: its steps/s against jobs × the bare loop
-   (target >= 70 %; about 40 s on 2 idle cores), split into planning (own and generalized
-   policies, LG's groupings, libraries) and learning (the cells), with the learning phase's
-   own steps/s against the limit; then a full resume of it (target <= 1 s). The load average
-   is printed at the start and after each paper-scale run.
+   (target >= 70 %; about 40 s on 2 idle cores); the time until every policy was planned (the
+   cells are learned beside the planning from the first second, so the rest of the run is
+   not "the learning phase"); the learning's own rate, its steps over the workers' summed wall
+   time in the cells, against one core's bare loop (target >= 85 %), and against the bare loop
+   run on the cells' own targets, each weighted by the steps learned on it (newdomain's
+   larger tasks run the bare loop slower than fv2006's T1: the limit of the same work); then a
+   full resume of it (target <= 1 s). The load average is printed at the start and after each
+   paper-scale run.
 5. With --paper-methods, the paper scale again with the paper's methods only (LG, our
    extension, left out of Figs. 10-12), the same way: the ratio no rule of LG's can beat.
 6. With --lg-tests N, the paper scale again with LG's merge tests planned on N iterations
    (``[knowledge] group_test_iterations``, an option; LG's numbers change with it), the same way.
+7. With --orderings N, the paper scale again with N orderings of the sources (the same
+   executions spread over them: docs/reproduction-20 has 20), beside the first paper run:
+   target <= 2.5 x its time.
 """
 
 from __future__ import annotations
@@ -42,9 +49,9 @@ from absprob.learning.rng import seed_states  # noqa: E402
 from absprob.tasks.compiled import Task, compile_task  # noqa: E402
 
 
-def bare_rate(repeats: int = 5, episodes: int = 2000) -> float:
-    """Steps per second of the bare loop on one core (median over repeats)."""
-    task = compile_task(Task("fv2006", "T1"))
+def bare_rate(repeats: int = 5, episodes: int = 2000, map_name: str = "fv2006", goal: str = "T1") -> float:
+    """Steps per second of the bare loop on one core (median over repeats) on one task."""
+    task = compile_task(Task(map_name, goal))
     env, c = task_arrays(task), LearningConfig()
 
     def once() -> tuple[int, float]:
@@ -74,8 +81,11 @@ def together_rate(jobs: int) -> float:
         return sum(pool.map(_bare_rate_of_one, range(jobs)))
 
 
-def timed(scale: str, out: Path, jobs: int, paper_methods: bool = False, lg_tests: int | None = None):
+def timed(scale: str, out: Path, jobs: int, paper_methods: bool = False, lg_tests: int | None = None,
+          orderings: int | None = None):
     config = scale_config(scale)
+    if orderings is not None:
+        config = replace(config, knowledge=replace(config.knowledge, orderings=orderings))
     if paper_methods:
         config = without_lg(config)
     if lg_tests is not None:
@@ -92,18 +102,37 @@ def without_lg(config):
                               for f, e in figures.items()})
 
 
-def paper_run(label: str, out: Path, jobs: int, limit: float, paper_methods: bool, lg_tests: int | None = None) -> None:
-    seconds, summary = timed("paper", out, jobs, paper_methods, lg_tests)
+def same_targets_rate(summary) -> float:
+    """One core's bare-loop rate on the run's own work: the steps of its computed cells over
+    the time the bare loop takes for as many steps on each cell's target (median of 3 runs each)."""
+    steps: dict[tuple[str, str], int] = {}
+    for cell, result in summary.results.items():
+        target = (summary.config.experiment_named(cell.experiment).record.map, cell.target)
+        steps[target] = steps.get(target, 0) + result.steps
+    seconds = sum(n / bare_rate(repeats=3, map_name=m, goal=g) for (m, g), n in steps.items())
+    return sum(steps.values()) / seconds
+
+
+def paper_run(label: str, out: Path, jobs: int, bare: float, paper_methods: bool, lg_tests: int | None = None,
+              orderings: int | None = None) -> float:
+    """One paper-scale run from scratch and its full resume, printed; returns the run's time."""
+    limit = jobs * bare
+    seconds, summary = timed("paper", out, jobs, paper_methods, lg_tests, orderings)
+    took = seconds
     rate = summary.steps / seconds
-    learning = seconds - summary.planning_seconds
     print(f"{label}: {seconds:.1f} s, {summary.steps / 1e9:.2f} G steps, {rate / 1e6:.1f} M steps/s = "
           f"{rate / limit:.0%} of {jobs} x the bare loop (target >= 70 %)")
-    print(f"  planning {summary.planning_seconds:.1f} s ({summary.planning_seconds / seconds:.0%} of the run); "
-          f"learning {learning:.1f} s at {summary.steps / learning / 1e6:.1f} M "
-          f"steps/s = {summary.steps / learning / limit:.0%} of the limit")
-    seconds, summary = timed("paper", out, jobs, paper_methods, lg_tests)
+    per_core = summary.steps / summary.learning_seconds
+    same = same_targets_rate(summary)
+    print(f"  every policy planned after {summary.planning_seconds:.1f} s ({summary.planning_seconds / seconds:.0%} of "
+          f"the run, cells learned beside it); the learning {summary.learning_seconds:.1f} worker-seconds at "
+          f"{per_core / 1e6:.1f} M steps/s per worker = {per_core / bare:.0%} of the bare loop on fv2006 T1 "
+          f"(target >= 85 %), {per_core / same:.0%} of the bare loop on the cells' own targets "
+          f"({same / 1e6:.1f} M steps/s); the run {rate / (jobs * same):.0%} of {jobs} x the latter")
+    seconds, summary = timed("paper", out, jobs, paper_methods, lg_tests, orderings)
     print(f"{label}, full resume: {seconds:.2f} s (target <= 1 s); {summary.reused} cells reused")
     print(f"  load average now: {load()} (2 cores)")
+    return took
 
 
 def load() -> str:
@@ -116,6 +145,8 @@ def main() -> None:
     parser.add_argument("--paper", action="store_true", help="also run the paper scale from scratch (minutes)")
     parser.add_argument("--paper-methods", action="store_true",
                         help="also run the paper scale with the paper's methods only (no LG), from scratch")
+    parser.add_argument("--orderings", type=int, metavar="N",
+                        help="also run the paper scale with N orderings, from scratch, beside the first paper run")
     parser.add_argument("--lg-tests", type=int, metavar="N",
                         help="also run the paper scale with LG's merge tests on N iterations, from scratch")
     args = parser.parse_args()
@@ -136,14 +167,20 @@ def main() -> None:
         seconds, summary = timed("quick", Path(folder) / "quick", args.jobs)
         print(f"quick scale, full resume: {seconds:.2f} s (target <= 2 s); {summary.reused} cells reused, "
               f"{summary.computed} computed")
+        first = None
         if args.paper:
-            paper_run("paper scale", Path(folder) / "paper", args.jobs, limit, paper_methods=False)
+            first = paper_run("paper scale", Path(folder) / "paper", args.jobs, bare, paper_methods=False)
         if args.paper_methods:
-            paper_run("paper scale, the paper's methods (no LG)", Path(folder) / "paper-methods", args.jobs, limit,
+            paper_run("paper scale, the paper's methods (no LG)", Path(folder) / "paper-methods", args.jobs, bare,
                       paper_methods=True)
         if args.lg_tests is not None:
             paper_run(f"paper scale, LG's merge tests on {args.lg_tests} iterations", Path(folder) / "lg-tests",
-                      args.jobs, limit, paper_methods=False, lg_tests=args.lg_tests)
+                      args.jobs, bare, paper_methods=False, lg_tests=args.lg_tests)
+        if args.orderings is not None:
+            more = paper_run(f"paper scale with {args.orderings} orderings", Path(folder) / "orderings", args.jobs, bare,
+                             paper_methods=False, orderings=args.orderings)
+            if first is not None:
+                print(f"  {args.orderings} orderings: {more / first:.2f} x the paper scale's run (target <= 2.5)")
 
 
 if __name__ == "__main__":
