@@ -73,6 +73,8 @@ def test_missing_keys_keep_the_base():
     ('[knowledge]\nfallback = "closest"\n', "knowledge.fallback = 'closest' is not a fallback"),
     ("[knowledge]\ngroup_share = 2\n", "knowledge.group_share"),
     ('[knowledge]\nties = "sideways"\n', "a.toml:2: knowledge.ties = 'sideways' is not a tie rule"),
+    ('[knowledge]\ngeneralized_order = "sorted"\n',
+     "a.toml:2: knowledge.generalized_order = 'sorted' is not an order of the generalized policies' tasks"),
     ("[knowledge]\nown_iterations = 0\n", "a.toml:2: knowledge.own_iterations = 0 must be an integer >= 1"),
     ("[knowledge]\nown_iterations = 2.5\n", "a.toml:2: knowledge.own_iterations must be an integer"),
     ("[knowledge]\ngroup_test_iterations = 0\n", "a.toml:2: knowledge.group_test_iterations = 0 must be an integer >= 1"),

@@ -84,3 +84,34 @@ def test_cells_learned_beside_the_planning_equal_cells_learned_after_it(tmp_path
         _, after = runner.learn_job(*args)
         for name, array in after.arrays().items():
             np.testing.assert_array_equal(result.arrays()[name], array, err_msg=f"{cell.identity}: {name}")
+
+
+def test_generalized_policies_in_the_sources_order_plan_each_set_once(tmp_path, monkeypatch):
+    from absprob.planning import AbsProbPIConfig, absprob_pi_multiple
+    from absprob.tasks.compiled import Task, compile_task
+
+    planned: list[tuple[str, ...]] = []
+    plan_job = runner.plan_job
+
+    def counted(label, map_name, goals, *args, **kwargs):
+        planned.append(tuple(goals))
+        return plan_job(label, map_name, goals, *args, **kwargs)
+
+    monkeypatch.setattr(runner, "plan_job", counted)
+    base = tiny_config()
+    config = base.replace(knowledge=dataclasses.replace(base.knowledge, generalized_order="sources"),
+                          experiments=("10",), fig10=dataclasses.replace(base.fig10, methods=("generalized",)))
+    run = runner.reproduce(config, tmp_path / "run", jobs=1, progress=False)
+    sources = config.knowledge.sources
+    # n = 3 of both orderings is one set: planned once, in the sources' order (the own policies
+    # are one task each)
+    assert [goals for goals in planned if len(goals) > 1] == [sources]
+    expected = absprob_pi_multiple([compile_task(Task("fv2006", s)) for s in sources],
+                                   AbsProbPIConfig(**config.knowledge.planner())).policy.to_dict()
+    assert run.knowledge.generalized[(0, 3)] == run.knowledge.generalized[(1, 3)] == expected
+    # the default plans each ordering's in its own order
+    planned.clear()
+    default = runner.reproduce(base.replace(experiments=("10",), fig10=config.fig10), tmp_path / "default", jobs=1,
+                               progress=False)
+    orders = default.knowledge.orderings
+    assert orders[0] != orders[1] and sorted(g for g in planned if len(g) > 1) == sorted(orders)

@@ -75,6 +75,10 @@ PLANNER = AbsProbPIConfig()
 """The planner's defaults: the AbsProb-PI settings of ``[knowledge]`` start from them."""
 
 
+GENERALIZED_ORDERS = ("ordering", "sources")
+"""KnowledgeConfig.generalized_order's values."""
+
+
 @dataclass(frozen=True)
 class KnowledgeConfig:
     """Knowledge building on the source tasks (paper §VI-B)."""
@@ -106,6 +110,11 @@ class KnowledgeConfig:
     """Iteration cap of the plans of LG's merge tests (an option, docs/decisions.md); the final
     groups are then planned again with ``max_iterations``. Unset: each test is the union's full
     plan, which is also the group's policy (LG's rule)."""
+    generalized_order: str = field(default="ordering", metadata={DEFAULT_OMITTED: True})
+    """The order of a generalized policy's tasks in AbsProb-PI-multiple, whose sums over the
+    tasks run in it: "ordering" (the ordering's own, the reproduction's) or "sources" (the
+    run's order of ``sources``, as LG's unions: a set of sources that several orderings or n
+    ask for is planned once; its policy differs from "ordering"'s in the last bits)."""
     ties: str = PLANNER.ties
     """AbsProb-PI's argmax tie rule: "class-order" (lowest abstract-action index) or "reverse"."""
     own_iterations: int | None = None
@@ -137,6 +146,9 @@ class KnowledgeConfig:
         check_range("knowledge.group_share", self.group_share, 0.0, 1.0)
         if self.step not in STEPS:
             raise ParameterError(f"knowledge.step = {shown(self.step)} is not a planner step rule (known: {', '.join(STEPS)})")
+        if self.generalized_order not in GENERALIZED_ORDERS:
+            raise ParameterError(f"knowledge.generalized_order = {shown(self.generalized_order)} is not an order of the "
+                                 f"generalized policies' tasks (choose from {', '.join(GENERALIZED_ORDERS)})")
         if self.ties not in TIES:
             raise ParameterError(f"knowledge.ties = {shown(self.ties)} is not a tie rule (choose from {', '.join(TIES)})")
         if self.own_iterations is not None:

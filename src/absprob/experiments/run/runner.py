@@ -226,22 +226,29 @@ def plan_knowledge(config: ReproductionConfig, store: Store, rounds: Rounds, pro
             jobs.append((("own", s), (s,)))
         else:
             knowledge.own[s] = payload
+    shared = k.generalized_order == "sources"  # a set of sources planned once, in the run's order
+    asked: dict[tuple[str, ...], list[tuple[int, int]]] = {}  # the tasks of a plan -> the (o, n) it serves
     for o, order in enumerate(knowledge.orderings):
         for n in sorted(needed_knowledge(config)):
-            keys[("gen", o, n)] = key = {**base, "kind": "generalized", "sources": list(order[:n])}
+            goals = tuple(sorted(order[:n], key=k.sources.index)) if shared else order[:n]
+            keys[("gen", o, n)] = key = {**base, "kind": "generalized", "sources": list(goals)}
+            if shared:  # only then: records of the ordering's order keep their keys
+                key["order"] = "sources"
             payload = store.load_json("generalized", f"o{o}-n{n}", key)
             if payload is None:
-                jobs.append((("gen", o, n), order[:n]))
+                asked.setdefault(goals, []).append((o, n))
             else:
                 knowledge.generalized[(o, n)] = payload
                 ready(knowledge, ("generalized", o, n))
+    jobs += [(("gen", *served[0]), goals) for goals, served in asked.items()]
     own_jobs = [(label, goals) for label, goals in jobs if label[0] == "own"]
 
     def generalized(result: tuple) -> None:
         label, payload = result
-        knowledge.generalized[label[1:]] = payload
-        store.save_json("generalized", f"o{label[1]}-n{label[2]}", keys[label], payload)
-        ready(knowledge, ("generalized", *label[1:]))
+        for o, n in asked[tuple(keys[label]["sources"])]:  # type: ignore[arg-type]
+            knowledge.generalized[(o, n)] = payload
+            store.save_json("generalized", f"o{o}-n{n}", keys[("gen", o, n)], payload)
+            ready(knowledge, ("generalized", o, n))
 
     # the generalized policies need nothing planned first: they fill the rounds from the first
     rounds.add(Filler(len(goals), joblib.delayed(plan_job)(label, k.map, goals, gamma, k.existential, planner,
