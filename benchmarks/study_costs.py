@@ -127,7 +127,7 @@ def studies() -> list[Study]:
         runs = sensitivity_runs(path, kinds)
         costs = tuple(RunCost(r["computed"], r["seconds"], r["planning_seconds"]) for r in runs)
         out.append(Study(name, sum(r["computed"] for r in runs), None, sum(r["seconds"] for r in runs),
-                         sum(r["planning_seconds"] for r in runs), costs, chain))
+                         sum(r["planning_seconds"] for r in runs), costs, chain, "e"))
     population = load(DOCS / "population" / "population.json")
     maps = [population["reference"], *population["buildings"]]
     for family, name in (("buildings", "population: buildings (30, fv2006)"), ("minigrid", "population: MiniGrid (30)")):
@@ -135,7 +135,7 @@ def studies() -> list[Study]:
         costs = tuple(RunCost(m["computed"], m["seconds"], m["planning_seconds"], calls=2) for m in runs)
         out.append(Study(name, sum(m["computed"] for m in runs), sum(m["steps"] for m in runs),
                          sum(m["seconds"] for m in runs), sum(m["planning_seconds"] for m in runs), costs,
-                         "population-reference", "b"))
+                         "population-reference", "b, e"))
     out.append(Study("baselines", baselines_cells(), baselines_steps(), None, None, (), "baselines", "c"))
     tuning = load(DOCS / "baselines" / "tuning.json")
     out.append(Study("baselines: tuning", 0, None, tuning["seconds"], None, (), "baselines", "d"))
@@ -243,7 +243,16 @@ NOTES = {
     "c": "the run's time is not recorded (docs/baselines has no run time); cells counted from its config.toml, steps "
          "from data.json; the estimate takes the 20-ordering reproduction's learning CPU seconds per step",
     "d": "tuning.json's seconds; its cells and steps are not recorded",
+    "e": "the sum of the runs' seconds; the study's own total adds its reports",
 }
+
+
+def totals() -> str:
+    """The studies' own totals beside note (e)."""
+    named = (("docs/sensitivity/sensitivity.json", DOCS / "sensitivity" / "sensitivity.json"),
+             ("docs/sensitivity/factorial/sensitivity.json", DOCS / "sensitivity" / "factorial" / "sensitivity.json"),
+             ("docs/population/population.json", DOCS / "population" / "population.json"))
+    return ", ".join(f"{name} {duration(load(path)['seconds'])}" for name, path in named)
 
 
 def borrowed_rate(found: list[Study], chain_of: dict[str, dict], over: dict) -> float:
@@ -271,6 +280,7 @@ def table() -> str:
         lines.append("| " + " | ".join(row) + " |")
     lines.append("")
     lines += [f"({k}) {v}." for k, v in NOTES.items()]
+    lines[-1] = lines[-1][:-1] + f" ({totals()})."
     lines += ["", planning_table(chain_of)]
     return "\n".join(lines)
 
