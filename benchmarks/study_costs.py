@@ -6,20 +6,22 @@ read from the studies' own files, with the time a cluster of N single-core worke
 Every number comes from a committed file: the studies' REPORT.md "Run time" lines,
 sensitivity.json, population.json, the baselines' data.json and config.toml, and the
 measurements of docs/runtime/ (planning_chain.py's serial planning records, ray_check.py's
-Ray overheads). The model (its assumptions, in the same words, are in docs/experiments.md):
+Ray overheads). The model (docs/experiments.md states it in words):
 
 * the runs of a study run one after the other (the sensitivity, factorial and population
   studies call the runner once per run, twice per map for the population's c_10 twin), and
   within a run planning ends before learning starts;
-* learning: its work is 2 cores × the run's wall after planning (both cores busy), and N
-  workers share it evenly, but no faster than the driver hands out jobs (the cells × the
-  driver's measured time per job);
+* learning: its work is 2 cores × the run's wall after planning (both cores busy), shared
+  evenly by N workers, plus the dispatcher's overheads; never less than the driver's own
+  time per cell (a full resume's) × the cells;
 * planning: the serial record of the same configuration gives its work and its chain. Each
   batch of jobs waits for the one before (the own policies, the cross-evaluation, LG's rounds),
   so a batch takes at least its longest job and at least its work / N; the generalized
   policies fill LG's rounds; the main process's own part does not shrink. That shape is scaled
   to the run's recorded planning time (where none is recorded, the record's own time is used);
-* each runner call pays the measured Ray start-up once, each planning batch one round trip.
+* Ray's overheads, measured at 2 workers and taken as constant in N: a start-up per runner
+  call, a new pool of workers per dispatcher call (each planning batch, the learning), a wait
+  per chunk of 2 jobs per worker.
 """
 
 from __future__ import annotations
