@@ -421,7 +421,7 @@ def reproduce(config: ReproductionConfig, out: str | Path, backend: str = "loky"
                                           run_files(config)))
         try:
             n_jobs = stack.enter_context(open_backend(backend, jobs, address))
-            return _run(config, store, _dispatcher(n_jobs), progress, start)
+            return _run(config, store, _dispatcher(n_jobs, stack), progress, start)
         except Exception as e:
             why = lost_worker(e)
             if why is None:
@@ -519,12 +519,15 @@ at the paper scale a cell of 25 × 2,000 episodes took 67 ms on fv2006 and 206 m
 a plan 13 ms per task (2026-12-25, one core). It only orders the jobs and tops up the rounds."""
 
 
-def _dispatcher(n_jobs: int) -> Callable:
+def _dispatcher(n_jobs: int, stack: contextlib.ExitStack | None = None) -> Callable:
     """``run(calls)`` yields results as they finish. Back-ends without joblib's generators
     (Ray's) get the calls in chunks of a few per worker, so results still reach the store
-    chunk by chunk rather than at the very end."""
+    chunk by chunk rather than at the very end; with ``stack`` they keep one pool of workers
+    open in it for every call (Ray starts a pool in seconds, and a run makes a call per round
+    of its planning), else one per call."""
     backend = joblib.parallel.get_active_backend()[0]
     streams = getattr(backend, "supports_return_generator", False)
+    kept = None if streams or stack is None else stack.enter_context(joblib.Parallel(n_jobs=n_jobs, batch_size=1))
 
     def results(calls: list):
         if streams:
@@ -533,7 +536,7 @@ def _dispatcher(n_jobs: int) -> Callable:
             yield from parallel(calls)
             return
         chunk = 2 * n_jobs
-        with joblib.Parallel(n_jobs=n_jobs, batch_size=1) as parallel:
+        with contextlib.nullcontext(kept) if kept is not None else joblib.Parallel(n_jobs=n_jobs, batch_size=1) as parallel:
             for start in range(0, len(calls), chunk):
                 yield from parallel(calls[start:start + chunk])
 
