@@ -70,8 +70,10 @@ POOLED = 0.95
 """The share of the development groupings, pooled over the maps, that must agree."""
 PER_MAP = 0.90
 """The share of each development map's groupings that must agree."""
-BUILDINGS = 6
-"""Generated buildings among the development maps."""
+BUILDINGS = 4
+"""Generated buildings among the development maps: 4, not 6, from the cost probe (``--cost``: the full
+rule alone took 127 s on building 1, 636 states, and the buildings are 270-640 states), so that
+the measurement fits about half an hour of one core."""
 LAYOUTS: tuple[tuple[str, int], ...] = (
     ("MiniGrid-FourRooms-v0", 2),
     ("MiniGrid-MultiRoom-N6-v0", 1),
@@ -281,7 +283,12 @@ def main() -> None:
         maps = development_maps(Path(folder))
         print(f"development maps: {', '.join(maps)}; grid {GRID}; criterion: the smallest N whose groupings agree on "
               f">= {POOLED:.0%} pooled and >= {PER_MAP:.0%} of each map", flush=True)
-        records = [measure_map(label, family, path, base, GRID) for label, (family, path) in maps.items()]
+        records = []
+        for label, (family, path) in maps.items():
+            records.append(measure_map(label, family, path, base, GRID))
+            if args.json:  # what is measured so far, in case the run is cut short
+                Path(args.json).write_text(json.dumps({"partial": True, "maps": records}, indent=1) + "\n",
+                                           encoding="utf-8")
     result = verdicts(records, GRID)
     for b, v in result["budgets"].items():
         print(f"pooled, N = {b}: {v['moved']} of {v['groupings']} groupings moved ({v['agree']:.1%} agree; worst map "
