@@ -16,7 +16,8 @@
 5. With --paper-methods, the paper scale again with the paper's methods only (LG, our
    extension, left out of Figs. 10-12), the same way: the ratio no rule of LG's can beat.
 6. With --lg-tests N, the paper scale again with LG's merge tests planned on N iterations
-   (``[knowledge] group_test_iterations``, an option; LG's numbers change with it), the same way.
+   (``[knowledge] group_test_iterations``; 0: each test the union's full plan, the rule before
+   LG's budget; LG's numbers change with it), the same way.
 """
 
 from __future__ import annotations
@@ -117,7 +118,7 @@ def main() -> None:
     parser.add_argument("--paper-methods", action="store_true",
                         help="also run the paper scale with the paper's methods only (no LG), from scratch")
     parser.add_argument("--lg-tests", type=int, metavar="N",
-                        help="also run the paper scale with LG's merge tests on N iterations, from scratch")
+                        help="also run the paper scale with LG's merge tests on N iterations (0: full plans), from scratch")
     args = parser.parse_args()
     print(f"load average at the start: {load()} (2 cores)")
     bare = bare_rate()

@@ -161,11 +161,29 @@ def test_generalized_library_tests_merges_on_their_own_budget(tmp_path, capsys):
     data = json.loads(out_file.read_text())
     assert data["metadata"]["groups"] == [list(g) for g in expected.groups]
     assert [p.to_dict() for p in load_library(out_file)] == [p.to_dict() for p in expected.policies]
-    for bad, why in ((["--groups", "2"], "--groups 2 makes none"), (["--test-iterations", "0"], "--test-iterations = 0")):
+    for bad, why in ((["--groups", "2"], "--groups 2 makes none"), (["--test-iterations", "-1"], "--test-iterations = -1")):
         status, out, err = run(capsys, "library", "--generalized", "--goals", "S1,S5", "--test-iterations", "3", *bad)
         assert status == 1 and why in err, err
     status, out, err = run(capsys, "library", "--delta", "0.5", "--goals", "S1,S5", "--test-iterations", "3")
     assert status == 1 and "--test-iterations sets the trial merges of --generalized --groups auto" in err
+
+
+def test_generalized_library_tests_on_lgs_budget_by_default_and_in_full_with_0(tmp_path, capsys):
+    from absprob.planning import AbsProbPIConfig, plan_own_policies
+    from absprob.planning.grouping import TEST_ITERATIONS, group_sources
+    from absprob.tasks.compiled import Task, compile_task
+
+    tasks = [compile_task(Task("fv2006", g)) for g in ("S1", "S2", "S5")]
+    cap = TEST_ITERATIONS + 10  # above LG's budget, so that the budget applies
+    config = AbsProbPIConfig(max_iterations=cap)
+    own = plan_own_policies(tasks, config=config)
+    for option, tests in (([], AbsProbPIConfig(max_iterations=TEST_ITERATIONS)), (["--test-iterations", "0"], None)):
+        out_file = tmp_path / "LG.json"
+        status, out, err = run(capsys, "library", "--generalized", "--goals", "S1,S2,S5", "--max-iterations", str(cap),
+                               *option, "--fallback", "uniform", "--out", str(out_file))
+        assert status == 0, err
+        expected = group_sources(tasks, "auto", config, own_policies=own, test_config=tests)
+        assert [p.to_dict() for p in load_library(out_file)] == [p.to_dict() for p in expected.policies]
 
 
 def test_plan_with_the_papers_fallback_writes_a_file_without_fallback_fields(tmp_path, capsys):
@@ -193,6 +211,9 @@ def test_parser_defaults_agree_with_the_planner_config():
     from absprob.planning.absprob_pi import LINE_SEARCH_GAP_TOLERANCE
 
     assert plan.LINE_SEARCH_GAP_TOLERANCE == LINE_SEARCH_GAP_TOLERANCE
+    from absprob.planning.grouping import TEST_ITERATIONS
+
+    assert plan.LG_TEST_ITERATIONS == TEST_ITERATIONS
 
 
 def test_the_plan_summary_says_why_the_planner_stopped():

@@ -26,7 +26,7 @@ def _error(capsys, argv) -> str:
                             "buildings, minigrid, both)"),
     (["--group-test-iterations", "50"], "absprob population: error: --group-test-iterations sets LG's merge tests, "
                                         "and the quick scale has no LG: give --scale paper, or leave it out"),
-    (["--scale", "paper", "--group-test-iterations", "0"], "--group-test-iterations = 0 is out of range"),
+    (["--scale", "paper", "--group-test-iterations", "-1"], "--group-test-iterations = -1 is out of range"),
 ])
 def test_bad_options(tmp_path, capsys, argv, message):
     out = tmp_path / "out"

@@ -10,7 +10,6 @@ policy show   a policy (or one member of a library) on a task: the most likely m
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import time
 from typing import TYPE_CHECKING, Callable
 
@@ -34,6 +33,7 @@ if TYPE_CHECKING:  # the heavy modules are imported when a command runs: a fast 
 PLANNER_DEFAULTS = {"epsilon": 0.05, "max_iterations": 200, "step": "paper"}
 LINE_SEARCH_GAP_TOLERANCE = 1e-6  # absprob.planning.absprob_pi's, written out for the same reason
 STEPS = ("paper", "line-search")
+LG_TEST_ITERATIONS = 150  # absprob.planning.grouping.TEST_ITERATIONS (LG's rule), written out for the same reason
 DEFAULT_FALLBACK = "nearest"  # chosen by measurement, docs/transfer.md (the reproduction keeps "uniform")
 
 ORDER = 30
@@ -77,8 +77,8 @@ def register(subparsers) -> None:
                               "of each member's own W; the default)")
     library.add_argument("--test-iterations", type=integer, default=None, metavar="N",
                          help="with --generalized --groups auto: plan the trial merges with at most N updates "
-                              "each, then each final group with --max-iterations (default: each trial merge is "
-                              "the group's full plan)")
+                              f"each, then each final group with --max-iterations (default {LG_TEST_ITERATIONS}, "
+                              "LG's rule; 0: each trial merge is the group's full plan)")
     library.add_argument("--out", metavar="FILE", help="write the library JSON here")
     library.set_defaults(run=run_library)
 
@@ -150,7 +150,7 @@ def _check_out(path: str | None) -> None:
 
 
 LIMITS = {"gamma": (0.0, 1.0), "epsilon": (0.0, 1.0), "max_iterations": RANGES["max_iterations"], "delta": (0.0, 1.0),
-          "gap_tolerance": (0.0, 1.0), "test_iterations": RANGES["max_iterations"]}
+          "gap_tolerance": (0.0, 1.0), "test_iterations": (0, RANGES["max_iterations"][1])}
 
 
 def _check_work(args, tasks: int, plans: int = 1) -> None:
@@ -354,7 +354,7 @@ def run_generalized_library(args) -> int:
     from ..planning.absprob_pi import absprob_pi
     from ..planning.fallback import with_fallback
     from ..planning.evaluation import evaluate
-    from ..planning.grouping import group_sources
+    from ..planning.grouping import group_sources, merge_test_config
     from ..planning.library import plan_own_policies
     from ..tasks.policies import save_library
 
@@ -371,7 +371,7 @@ def run_generalized_library(args) -> int:
     _check_work(args, len(names), plans=2)  # the own policies, then one policy per group (trial merges aside)
     tasks = _compile(args, names)
     own = plan_own_policies(tasks, absprob_pi, config)
-    tests = None if args.test_iterations is None else dataclasses.replace(config, max_iterations=args.test_iterations)
+    tests = merge_test_config(config, LG_TEST_ITERATIONS if args.test_iterations is None else args.test_iterations)
     result = group_sources(tasks, groups, config, own_policies=own, test_config=tests)
     by_name = {t.name: t for t in tasks}
     policies = [with_fallback(p, [by_name[n] for n in group], args.fallback)

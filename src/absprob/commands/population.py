@@ -13,6 +13,7 @@ from . import add_backend_options, jobs_of
 import shlex
 from ..support import files
 from ..support.checks import integer
+from .plan import LG_TEST_ITERATIONS
 
 ORDER = 57
 
@@ -34,7 +35,8 @@ def register(subparsers) -> None:
                              "100 with LG (20 orderings × 5) (default quick)")
     parser.add_argument("--group-test-iterations", type=integer, default=None, metavar="N",
                         help="with --scale paper: LG's merge tests on plans of at most N updates, each final group "
-                             "then planned in full (an option that changes LG's numbers; default: LG's rule)")
+                             f"then planned in full (default {LG_TEST_ITERATIONS}, LG's rule; 0: each test the "
+                             "union's full plan; another N changes LG's numbers)")
     add_backend_options(parser, "population", "address of a running Ray cluster or Dask scheduler")
     parser.add_argument("--workers", type=integer, dest="jobs", metavar="W", help="the same as --jobs")
     parser.set_defaults(run=run)

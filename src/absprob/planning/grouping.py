@@ -14,10 +14,13 @@ use a measure to decide which solutions should be combined and which should not.
   per task), or ``"auto"``: a merge is made only if the policy planned for the merged group
   keeps at least ``share`` (default 0.8) of every member's own value W_i(π_i); candidate
   pairs are tried closest first and the grouping stops when no pair can merge;
-* the merge test's plan: by default the candidate union's full plan, which is then also the
-  group's policy. With ``test_config`` (an option; without it, LG's own rule) the
-  candidates are tested on plans of that configuration (fewer iterations, say), and each
-  final group of several tasks is planned again with ``config`` for its policy.
+* the merge test's plan: LG's rule (the runs' and ``absprob library --generalized``'s) plans
+  each candidate union on a budget of its own, at most :data:`TEST_ITERATIONS` updates
+  (:func:`merge_test_config`), and then each final group of several tasks again with
+  ``config`` for its policy, so a grouping's policies are full plans whatever the budget.
+  :func:`group_sources` takes the tests' configuration as ``test_config``; without it each
+  test is the candidate union's full plan, which is then also the group's policy (the rule
+  before the budget, an option: ``group_test_iterations = 0``).
 
 Everything is deterministic (the planner is, and every tie is broken by index).
 """
@@ -41,6 +44,12 @@ from .library import plan_own_policies
 AUTO = "auto"
 SHARE = 0.8
 """The auto rule: a merged group's policy keeps at least this share of each member's own value."""
+TEST_ITERATIONS = 150
+"""LG's rule: a merge test plans its union with at most this many updates (then each final
+group is planned in full). Chosen by a criterion declared before the measurement, on
+development maps only (benchmarks/lg_test_budget.py, docs/decisions.md)."""
+FULL_TESTS = 0
+"""The budget that means none: each merge test is the union's full plan (the rule before the budget)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,6 +81,20 @@ def check_groups(groups: object) -> int | str:
     return int(groups)
 
 
+def test_budget(test_iterations: int, max_iterations: int) -> int | None:
+    """The iteration cap of LG's merge tests, or None when each test is the union's full plan:
+    ``test_iterations`` is :data:`FULL_TESTS`, or at least ``max_iterations`` (the test's plan
+    would then be the full one, and planning the final groups again would change nothing)."""
+    return None if test_iterations == FULL_TESTS or test_iterations >= max_iterations else test_iterations
+
+
+def merge_test_config(config: AbsProbPIConfig, test_iterations: int = TEST_ITERATIONS) -> AbsProbPIConfig | None:
+    """The ``test_config`` of :func:`group_sources` for a budget of ``test_iterations`` updates
+    (default LG's rule), None when each test is the full plan (:func:`test_budget`)."""
+    budget = test_budget(test_iterations, config.max_iterations)
+    return None if budget is None else dataclasses.replace(config, max_iterations=budget)
+
+
 def group_sources(
     tasks: Sequence[CompiledTask],
     groups: int | str = AUTO,
@@ -88,8 +111,9 @@ def group_sources(
     is planned with its tasks in the order of ``rank`` (one number per task; default: the
     given order), so callers that group several orderings of one set of sources can pass each
     source's place in one run-wide order and plan every union once, whatever ordering asks.
-    ``test_config``: the configuration of the merge tests' plans (default ``config``: a test's
-    plan is the group's policy); the final groups are then planned with ``config``."""
+    ``test_config``: the configuration of the merge tests' plans (LG's rule:
+    :func:`merge_test_config`; default ``config``: a test's plan is the group's policy); the
+    final groups are then planned with ``config``."""
     groups = check_groups(groups)
     check_range("share", share, 0.0, 1.0)
     tasks = list(tasks)

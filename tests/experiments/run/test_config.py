@@ -10,6 +10,7 @@ from absprob.errors import ConfigError, ParameterError
 from absprob.experiments.run.config import (
     PAPER_DELTAS, ReproductionConfig, config_toml, load_config, parse_config, save_config, scale_config,
 )
+from absprob.planning.grouping import TEST_ITERATIONS
 
 
 def test_paper_defaults():
@@ -75,7 +76,8 @@ def test_missing_keys_keep_the_base():
     ('[knowledge]\nties = "sideways"\n', "a.toml:2: knowledge.ties = 'sideways' is not a tie rule"),
     ("[knowledge]\nown_iterations = 0\n", "a.toml:2: knowledge.own_iterations = 0 must be an integer >= 1"),
     ("[knowledge]\nown_iterations = 2.5\n", "a.toml:2: knowledge.own_iterations must be an integer"),
-    ("[knowledge]\ngroup_test_iterations = 0\n", "a.toml:2: knowledge.group_test_iterations = 0 must be an integer >= 1"),
+    ("[knowledge]\ngroup_test_iterations = -1\n", "a.toml:2: knowledge.group_test_iterations = -1 must be 0 (each "
+     "merge test the union's full plan) or an iteration cap from 1 to 10000000"),
     ('[knowledge]\ngroup_test_iterations = "50"\n', "a.toml:2: knowledge.group_test_iterations must be an integer"),
     ("[placement]\nseed = -3\n", "placement.seed = -3 must be an integer >= 0"),
     ('[learning]\nselector = "greedy"\n',
@@ -129,14 +131,24 @@ def test_knowledge_switches_and_placement_round_trip(tmp_path):
     assert c.knowledge.planner()["max_iterations"] == 200
 
 
-def test_group_test_iterations_set_only_the_tests_planner(tmp_path):
-    c = parse_config('scale = "quick"\n[knowledge]\ngroup_test_iterations = 50\n')
-    save_config(c, tmp_path / "c.toml")
-    assert load_config(tmp_path / "c.toml") == c
-    assert c.knowledge.planner(test=True) == {"epsilon": 0.05, "max_iterations": 50, "tolerance": 1e-9, "patience": 10}
-    assert c.knowledge.planner() == c.knowledge.planner(own=True) == scale_config("quick").knowledge.planner()
-    assert c.fingerprint() != scale_config("quick").fingerprint()
-    assert "group_test_iterations" not in config_toml(scale_config("quick"))
+def test_lgs_merge_tests_have_a_budget_and_0_makes_each_the_full_plan(tmp_path):
+    quick = scale_config("quick")
+    k = quick.knowledge
+    assert k.group_test_iterations == TEST_ITERATIONS < k.max_iterations and k.test_budget() == TEST_ITERATIONS
+    assert k.planner(test=True) == {**k.planner(), "max_iterations": TEST_ITERATIONS}
+    assert "group_test_iterations" not in config_toml(quick)  # left out at its default: the fingerprints stay
+    other = 30 if TEST_ITERATIONS != 30 else 20
+    # 0, or a cap at or above max_iterations: each test is the full plan (no budget)
+    for text, budget in (("0", None), (str(other), other), ("200", None), ("5000", None)):
+        c = parse_config(f'scale = "quick"\n[knowledge]\ngroup_test_iterations = {text}\n')
+        save_config(c, tmp_path / "c.toml")
+        assert load_config(tmp_path / "c.toml") == c
+        assert c.knowledge.test_budget() == budget
+        assert c.knowledge.planner(test=True) == {**k.planner(), "max_iterations": 200 if budget is None else budget}
+        assert c.knowledge.planner() == c.knowledge.planner(own=True) == k.planner()
+        assert c.fingerprint() != quick.fingerprint()
+    short = parse_config(f'scale = "quick"\n[knowledge]\nmax_iterations = {TEST_ITERATIONS}\n').knowledge
+    assert short.test_budget() is None and short.planner(test=True) == short.planner()
 
 
 def test_switches_at_their_defaults_add_nothing_to_the_planning_keys():

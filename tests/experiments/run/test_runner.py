@@ -343,6 +343,27 @@ def test_other_windows_leave_the_learning_results_and_the_fingerprint_unchanged(
         np.testing.assert_allclose(result.window_gain[:, 0], result.final, rtol=1e-12)
 
 
+def test_lgs_full_plan_tests_keep_the_records_keys_and_a_budget_keys_its_own(first_run, tmp_path):
+    """The tiny configuration's cap (10) is below LG's budget, so its merge tests are full plans:
+    its records carry no "test_iterations", and ``group_test_iterations = 0`` (the full-plan
+    rule asked for) reads every record and cell back. LG's budget where it applies keys them by N."""
+    import shutil
+
+    from absprob.planning.grouping import TEST_ITERATIONS
+
+    out, run = first_run
+    assert tiny_config().knowledge.max_iterations <= TEST_ITERATIONS and tiny_config().knowledge.test_budget() is None
+    stored = [json.loads(p.read_text()) for p in (out / "planning" / "grouped").glob("*.json")]
+    assert stored and all("test_iterations" not in r["key"] for r in stored)
+    for part in ("planning", "cells"):
+        shutil.copytree(out / part, tmp_path / "records" / part)
+    config = tiny_config(knowledge=dataclasses.replace(tiny_config().knowledge, group_test_iterations=0))
+    again = reproduce(config, tmp_path / "run", jobs=1, progress=False, records=tmp_path / "records")
+    assert again.knowledge.grouped == run.knowledge.grouped and again.reused == len(again.results)
+    wide = dataclasses.replace(tiny_config().knowledge, max_iterations=TEST_ITERATIONS + 1)
+    assert wide.test_budget() == TEST_ITERATIONS and wide.planner(test=True)["max_iterations"] == TEST_ITERATIONS
+
+
 def test_group_test_iterations_replans_only_lgs_groupings(first_run, tmp_path):
     import shutil
 

@@ -27,6 +27,7 @@ from absprob.experiments.run.config import load_config
 from absprob.experiments.run.runner import compiled, parsed_policy, reproduce
 from absprob.experiments.run.store import CellResult
 from absprob.planning.fallback import coverage
+from absprob.planning.grouping import TEST_ITERATIONS
 
 from ..conftest import files_holding, reachable
 
@@ -78,7 +79,7 @@ def test_building_maps_are_generate_building_with_a_comment(tmp_path):
     ({"cells_low": 500, "cells_high": 400}, "population cells_high = 400 is out of range"),
     ({"early": 2000}, "population early = 2000 is out of range"),
     ({"group_test_iterations": 50}, "--group-test-iterations sets LG's merge tests, and the quick scale has no LG"),
-    ({"scale": "paper", "group_test_iterations": 0}, r"--group-test-iterations = 0 is out of range"),
+    ({"scale": "paper", "group_test_iterations": -1}, r"--group-test-iterations = -1 is out of range"),
 ])
 def test_bad_configurations_are_refused(changes, message):
     with pytest.raises(ParameterError, match=message):
@@ -263,8 +264,11 @@ def test_tiny_study_end_to_end(tmp_path):
     data = json.loads((out / "population.json").read_text())
     assert "| c_20 |" in report.read_text() and "Run time:" in report.read_text()
     assert "group_test_iterations" not in data["config"] and "merge tests" not in report.read_text()
-    budget = render_population({**data, "config": {**data["config"], "group_test_iterations": 50}})
-    assert "LG's merge tests were planned on 50 iterations (an option: not LG's rule" in budget
+    other = 30 if TEST_ITERATIONS != 30 else 20
+    budget = render_population({**data, "config": {**data["config"], "group_test_iterations": other}})
+    assert f"LG's merge tests were planned on {other} iterations (an option: LG's rule tests on {TEST_ITERATIONS}" in budget
+    full = render_population({**data, "config": {**data["config"], "group_test_iterations": 0}})
+    assert "Each of LG's merge tests was the union's full plan (an option" in full
     # "abstract states no source has" are those outside the generalized policy's table: it covers every source
     run = reproduce(load_config(out / "runs" / "b01" / "config.toml"), out / "runs" / "b01", jobs=1, progress=False,
                     records=out / "records")
@@ -301,11 +305,12 @@ def test_a_copied_study_resumes_with_nothing_computed(tmp_path):
 def test_lgs_test_budget_reaches_every_buildings_knowledge_only_when_set():
     from absprob.experiments.studies.population import run_config
 
-    budget = PopulationConfig(scale="paper", group_test_iterations=50)
-    plain = PopulationConfig(scale="paper")
     sources, targets = ("S1", "S2"), ("T1",)
-    assert run_config(budget, "fv2006", targets, sources).knowledge.group_test_iterations == 50
-    assert run_config(plain, "fv2006", targets, sources).knowledge.group_test_iterations is None
-    # unset, it is not in the runs' fingerprint: the population's stores of LG's own rule stay valid
-    assert "group_test_iterations" not in json.dumps(run_config(plain, "fv2006", targets, sources).fingerprint())
-    assert '"group_test_iterations": 50' in json.dumps(run_config(budget, "fv2006", targets, sources).fingerprint())
+    plain = run_config(PopulationConfig(scale="paper"), "fv2006", targets, sources)
+    assert plain.knowledge.group_test_iterations == TEST_ITERATIONS  # unset: LG's rule
+    # unset, it is not in the runs' fingerprint: the population's stores keep theirs
+    assert "group_test_iterations" not in json.dumps(plain.fingerprint())
+    for option in (0, 50):
+        budget = run_config(PopulationConfig(scale="paper", group_test_iterations=option), "fv2006", targets, sources)
+        assert budget.knowledge.group_test_iterations == option
+        assert (f'"group_test_iterations": {option}' in json.dumps(budget.fingerprint())) == (option != TEST_ITERATIONS)

@@ -30,6 +30,7 @@ from ...learning import LearningConfig
 from ...learning.config import DEFAULT_OMITTED, omitted_at_default
 from ...support.memo import memoize
 from ...planning.absprob_pi import STEPS, TIES, AbsProbPIConfig
+from ...planning.grouping import FULL_TESTS, TEST_ITERATIONS, test_budget
 from ..methods import (  # noqa: F401  (the method names, also read from here by the studies and tests)
     COUNT_BONUS,
     GENERALIZED,
@@ -102,10 +103,11 @@ class KnowledgeConfig:
     "existential" or "nearest" (docs/transfer.md)."""
     group_share: float = 0.8
     """LG's auto rule: merge while the merged policy keeps this share of each member's own W."""
-    group_test_iterations: int | None = None
-    """Iteration cap of the plans of LG's merge tests (an option, docs/decisions.md); the final
-    groups are then planned again with ``max_iterations``. Unset: each test is the union's full
-    plan, which is also the group's policy (LG's rule)."""
+    group_test_iterations: int = field(default=TEST_ITERATIONS, metadata={DEFAULT_OMITTED: True})
+    """Iteration cap of the plans of LG's merge tests; the final groups are then planned again
+    with ``max_iterations`` (LG's rule, docs/decisions.md). 0, or a cap at or above
+    ``max_iterations``: each test is the union's full plan, which is also the group's policy
+    (an option). Left out of the fingerprint at its default, so that runs without LG keep theirs."""
     ties: str = PLANNER.ties
     """AbsProb-PI's argmax tie rule: "class-order" (lowest abstract-action index) or "reverse"."""
     own_iterations: int | None = None
@@ -141,8 +143,11 @@ class KnowledgeConfig:
             raise ParameterError(f"knowledge.ties = {shown(self.ties)} is not a tie rule (choose from {', '.join(TIES)})")
         if self.own_iterations is not None:
             _check_int("knowledge.own_iterations", self.own_iterations, *LIMITS["max_iterations"])
-        if self.group_test_iterations is not None:
-            _check_int("knowledge.group_test_iterations", self.group_test_iterations, *LIMITS["max_iterations"])
+        if isinstance(self.group_test_iterations, bool) or not isinstance(self.group_test_iterations, int) \
+                or not (FULL_TESTS <= self.group_test_iterations <= LIMITS["max_iterations"][1]):
+            raise ParameterError(f"knowledge.group_test_iterations = {shown(self.group_test_iterations)} must be "
+                                 f"{FULL_TESTS} (each merge test the union's full plan) or an iteration cap from 1 to "
+                                 f"{LIMITS['max_iterations'][1]}")
         if self.gap_tolerance is not None:  # a share of the objective, as --gap-tolerance
             check_range("knowledge.gap_tolerance", self.gap_tolerance, 0.0, 1.0)
 
@@ -153,8 +158,8 @@ class KnowledgeConfig:
         planner = {f: getattr(self, f) for f in ("epsilon", "max_iterations", "tolerance", "patience")}
         if own and self.own_iterations is not None:
             planner["max_iterations"] = self.own_iterations
-        if test and self.group_test_iterations is not None:
-            planner["max_iterations"] = self.group_test_iterations
+        if test and (budget := self.test_budget()) is not None:
+            planner["max_iterations"] = budget
         if self.ties != PLANNER.ties:
             planner["ties"] = self.ties
         if self.step != PLANNER.step:
@@ -162,6 +167,11 @@ class KnowledgeConfig:
         if self.gap_tolerance is not None:
             planner["gap_tolerance"] = self.gap_tolerance
         return planner
+
+    def test_budget(self) -> int | None:
+        """The iteration cap of LG's merge tests, None when each test is the union's full plan
+        (``group_test_iterations`` 0 or at least ``max_iterations``)."""
+        return test_budget(self.group_test_iterations, self.max_iterations)
 
     def planner_config(self, own: bool = False, test: bool = False) -> AbsProbPIConfig:
         """The :class:`AbsProbPIConfig` of :meth:`planner`'s settings."""

@@ -9,9 +9,11 @@ same set of sources is the same plan; docs/decisions.md). The cross-evaluation W
 given once over all sources (the runner's, which also builds the libraries from it), each
 grouping taking its prefix's rows and columns. Other
 planning jobs (the generalized policies) fill the rounds, so that both workers stay busy
-while a round's last union is still being planned. With a budget of LG's merge tests of
-their own (``[knowledge] group_test_iterations``), the unions are planned for the tests only,
-and one last round plans every final group of several sources for its policy.
+while a round's last union is still being planned. Under LG's rule the merge tests have a
+budget of their own (``[knowledge] group_test_iterations``): the unions are planned for the
+tests only, and one last round plans every final group of several sources for its policy.
+With ``group_test_iterations = 0`` each test is the union's full plan, which is then the
+group's policy, and there is no last round.
 """
 
 from __future__ import annotations

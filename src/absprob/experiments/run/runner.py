@@ -247,7 +247,7 @@ def plan_knowledge(config: ReproductionConfig, store: Store, run: Callable, prog
     own_list = [knowledge.own[s] for s in k.sources]
     rows = dict(run([joblib.delayed(cross_job)(s, k.map, s, gamma, k.existential, own_list, domain) for s in needed],
                     desc=None, total=None, progress=False))
-    tests = k.group_test_iterations is not None  # LG's merge tests planned on a budget of their own
+    tests = k.test_budget() is not None  # LG's merge tests planned on a budget of their own
     test_planner = k.planner(test=True)
 
     def union_call(kind: str, goals: tuple[str, ...], settings: dict[str, Any]) -> Any:
@@ -289,8 +289,8 @@ def _missing_groupings(config: ReproductionConfig, store: Store, knowledge: Know
             goals = order[:n]
             key = {**base, "kind": "grouped", "groups": group_count(method), "share": k.group_share,
                    "union_order": "sources", "sources": list(goals), "own": [_policy_hash_once(knowledge.own[s]) for s in goals]}
-            if k.group_test_iterations is not None:  # only then: records of LG's own rule keep their keys
-                key["test_iterations"] = k.group_test_iterations
+            if (budget := k.test_budget()) is not None:  # the full-plan tests' records keep their keys
+                key["test_iterations"] = budget
             keys[(method, o, n)] = key
             payload = store.load_json("grouped", f"o{o}-n{n}-{method}", key)
             if payload is None:

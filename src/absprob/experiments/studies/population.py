@@ -163,8 +163,9 @@ class PopulationConfig:
     bootstrap's t interval; the population gap over buildings is nested whatever the design (targets
     and orderings belong to one building: ``population_stats``'s docstring)."""
     group_test_iterations: int | None = None
-    """LG's merge tests on plans of at most this many updates (``[knowledge]
-    group_test_iterations``, an option; only the paper scale has LG). Unset: LG's rule."""
+    """LG's merge tests on plans of at most this many updates, 0 for each test the union's full
+    plan (``[knowledge] group_test_iterations``; only the paper scale has LG). Unset: LG's rule
+    (``KnowledgeConfig``'s default)."""
 
     def __post_init__(self) -> None:
         check_range("--buildings", self.buildings, *LIMITS["buildings"], integer=True)
@@ -180,7 +181,8 @@ class PopulationConfig:
         check_range("population episodes", self.episodes, 2, LIMITS["episodes"][1], integer=True)
         check_range("population early", self.early, 1, self.episodes - 1, integer=True)
         if self.group_test_iterations is not None:
-            check_range("--group-test-iterations", self.group_test_iterations, *LIMITS["max_iterations"], integer=True)
+            check_range("--group-test-iterations", self.group_test_iterations, 0, LIMITS["max_iterations"][1],
+                        integer=True)
             if GROUPED not in POPULATION_SCALES[self.scale].methods:
                 raise ParameterError(f"--group-test-iterations sets LG's merge tests, and the {self.scale} scale has no "
                                      "LG: give --scale paper, or leave it out")
@@ -287,12 +289,13 @@ def run_config(config: PopulationConfig, knowledge_map: str, targets: tuple[str,
     """The Fig. 10 experiment on one map at the study's scale; every other value the paper's."""
     scale = config.learning_scale
     base = scale_config("paper")
+    tests = base.knowledge.group_test_iterations if config.group_test_iterations is None else config.group_test_iterations
     return base.replace(
         scale="paper" if config.scale == "paper" else "quick", seed=config.seed, experiments=("10",),
         learning=dataclasses.replace(base.learning, episodes=config.episodes),
         block=scale.block, knowledge=dataclasses.replace(base.knowledge, map=knowledge_map, sources=sources,
                                                          orderings=scale.orderings,
-                                                         group_test_iterations=config.group_test_iterations),
+                                                         group_test_iterations=tests),
         fig10=TransferConfig(map=knowledge_map, targets=targets, n=len(sources), executions=scale.executions,
                              methods=scale.methods),
         # not run (experiments = 10 only), but part of the runs' fingerprint: other values here make existing study folders another configuration's

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ...support import files  # noqa: E402
+from ...planning.grouping import FULL_TESTS, TEST_ITERATIONS  # noqa: E402
 from ..stats.inference import CROSSED, NESTED  # noqa: E402
 from .population_power import half_width  # noqa: E402
 from .population_stats import verdict  # noqa: E402
@@ -59,8 +60,7 @@ def render_population(data: Mapping[str, Any]) -> str:
               "the targets" if "per_ordering" in c else f"{c['orderings']} orderings of the {c['sources']} sources")
     lines += [f"Scale `{c['scale']}`: {c['executions']} executions per method and target ({design}), "
               f"K = {c['episodes']} episodes, methods {', '.join(c['methods'])}."
-              + (f" LG's merge tests were planned on {c['group_test_iterations']} iterations (an option: not LG's "
-                 "rule, docs/experiments.md)." if c.get("group_test_iterations") else "")
+              + _tests_text(c.get("group_test_iterations"))
               + smaller, "",
               f"Run time: {data['seconds']:.1f} s for {n} {'buildings' if only_buildings else 'maps'}"
               + (" and the fv2006 reference" if ref else "")
@@ -398,3 +398,14 @@ def similarity_figure(data: Mapping[str, Any], path: Path) -> None:
     fig.tight_layout()
     files.save_figure(fig, path, dpi=110)
     plt.close(fig)
+
+
+def _tests_text(iterations: int | None) -> str:
+    """What the study's option ``group_test_iterations`` (None: unset, LG's rule) made of LG's merge tests."""
+    if iterations is None or iterations == TEST_ITERATIONS:
+        return ""
+    if iterations == FULL_TESTS:
+        return (" Each of LG's merge tests was the union's full plan (an option: LG's rule tests on "
+                f"{TEST_ITERATIONS} iterations, docs/experiments.md).")
+    return (f" LG's merge tests were planned on {iterations} iterations (an option: LG's rule tests on "
+            f"{TEST_ITERATIONS}, docs/experiments.md).")
