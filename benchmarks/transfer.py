@@ -45,6 +45,7 @@ from absprob.experiments.stats.statistics import cumulative_average
 from absprob.tasks.fallback_names import FALLBACKS
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import (
+    AbsProbPIConfig,
     absprob_pi_multiple,
     build_library,
     evaluate,
@@ -52,7 +53,7 @@ from absprob.planning import (
     plan_own_policies,
 )
 from absprob.planning.fallback import coverage, with_fallback
-from absprob.planning.grouping import group_sources
+from absprob.planning.grouping import group_sources, merge_test_config
 from absprob.tasks.compiled import Task, compile_task
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -94,7 +95,7 @@ def knowledge():
     own = plan_own_policies(sources)
     generalized = absprob_pi_multiple(sources).policy
     l25 = build_library(sources, 0.25, own_policies=own)
-    lg = group_sources(sources, "auto", own_policies=own)
+    lg = group_sources(sources, "auto", own_policies=own, test_config=merge_test_config(AbsProbPIConfig()))  # LG's rule
     by_name = {t.name: t for t in sources}
     entered = [e.name for e in l25.entries if e.entered]
     sets = {
