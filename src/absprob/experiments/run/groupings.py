@@ -10,9 +10,11 @@ given once over all sources (the runner's, which also builds the libraries from 
 grouping taking its prefix's rows and columns. The
 rounds run on the runner's :class:`~.rounds.Rounds`, which tops each up with jobs that wait
 for nothing (the generalized policies, the learning cells whose policies exist), so that
-every worker stays busy while a round's last union is still being planned. With a budget of LG's merge tests of
-their own (``[knowledge] group_test_iterations``), the unions are planned for the tests only,
-and one last round plans every final group of several sources for its policy.
+every worker stays busy while a round's last union is still being planned. Under LG's rule the
+merge tests have a budget of their own (``[knowledge] group_test_iterations``): the unions are
+planned for the tests only, and one last round plans every final group of several sources for
+its policy. With ``group_test_iterations = 0`` each test is the union's full plan, which is then
+the group's policy, and there is no last round.
 """
 
 from __future__ import annotations

@@ -291,7 +291,7 @@ def plan_knowledge(config: ReproductionConfig, store: Store, rounds: Rounds, pro
         knowledge.entered[(o, delta)] = [e.entered for e in entries]
     knowledge.entered = {(o, d): knowledge.entered[(o, d)] for o in range(len(knowledge.orderings)) for d in k.deltas}
     ready(knowledge, ("sources",))
-    tests = k.group_test_iterations is not None  # LG's merge tests planned on a budget of their own
+    tests = k.test_budget() is not None  # LG's merge tests planned on a budget of their own
     test_planner = k.planner(test=True)
 
     def union_call(kind: str, goals: tuple[str, ...], settings: dict[str, Any]) -> Any:
@@ -325,8 +325,8 @@ def _missing_groupings(config: ReproductionConfig, store: Store, knowledge: Know
             goals = order[:n]
             key = {**base, "kind": "grouped", "groups": group_count(method), "share": k.group_share,
                    "union_order": "sources", "sources": list(goals), "own": [_policy_hash_once(knowledge.own[s]) for s in goals]}
-            if k.group_test_iterations is not None:  # only then: records of LG's own rule keep their keys
-                key["test_iterations"] = k.group_test_iterations
+            if (budget := k.test_budget()) is not None:  # the full-plan tests' records keep their keys
+                key["test_iterations"] = budget
             keys[(method, o, n)] = key
             payload = store.load_json("grouped", f"o{o}-n{n}-{method}", key)
             if payload is None:
