@@ -34,6 +34,7 @@ distinct plans' planning times on one core, what a run of that rule alone would 
 
     PYTHONPATH=src python benchmarks/lg_test_budget.py [--json docs/lg-budget.json]
     PYTHONPATH=src python benchmarks/lg_test_budget.py --cost   # the full rule's time on building 1
+    PYTHONPATH=src python benchmarks/lg_test_budget.py --check-orderings 20 [--json FILE]  # fv2006, 20 orderings
 
 A grouping ending in other groups changes LG's cells at its (ordering, n): Fig. 11's at
 that n, and Figs. 10 and 12's when n is 20.
@@ -56,6 +57,7 @@ from absprob.domains.navigation.generate import building
 from absprob.experiments.run.cells import derived_seed, needed_groupings, orderings
 from absprob.experiments.run.config import ReproductionConfig, scale_config
 from absprob.experiments.run.groupings import plan_groupings
+from absprob.experiments.run.rounds import Rounds
 from absprob.experiments.methods import group_count
 from absprob.experiments.studies.population_layouts import (
     MINIGRID_GENERATORS, SEEDS, layout_specs, room_cells, room_grid,
@@ -178,12 +180,12 @@ def run_rule(sources, wanted, share, rows, plans: Plans, full: AbsProbPIConfig, 
             result, its, secs = plans(names, config)
             charged[(names, config)] = (its, secs)
             return (kind, names), result.W, result.policy
-        return call
+        return call, (), {}  # as joblib.delayed gives a call
 
     def run(calls, **_):
-        return [call() for call in calls]
+        return [function(*a, **k) for function, a, k in calls]
 
-    out = plan_groupings(sources, wanted, share, lambda names: job("union", names, test or full), rows, run,
+    out = plan_groupings(sources, wanted, share, lambda names: job("union", names, test or full), rows, Rounds(run),
                          final_call=None if test is None else (lambda names: job("final", names, full)))
     return out, charged
 
@@ -268,8 +270,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default=None, help="write every number here (docs/lg-budget.json)")
     parser.add_argument("--cost", action="store_true", help="time the full rule on building 1 only, compare nothing")
+    parser.add_argument("--check-orderings", type=int, metavar="K",
+                        help="only fv2006 with K orderings and N = the rule's budget: whether a committed study's "
+                             "groupings (docs/reproduction-20 has 20 orderings) stay those of the full-plan tests")
     args = parser.parse_args()
     base = scale_config("paper")
+    if args.check_orderings is not None:
+        from absprob.planning.grouping import TEST_ITERATIONS
+
+        base = base.replace(knowledge=dataclasses.replace(base.knowledge, orderings=args.check_orderings))
+        absprob_pi_multiple([compile_task(Task("fv2006", s)) for s in ("S1", "S2")], AbsProbPIConfig())
+        record = measure_map("fv2006", "shipped", "fv2006", base, (TEST_ITERATIONS,))
+        if args.json:
+            Path(args.json).write_text(json.dumps({"orderings": args.check_orderings, "date": time.strftime(
+                "%Y-%m-%d %H:%M UTC", time.gmtime()), "check": record}, indent=1) + "\n", encoding="utf-8")
+        return
     assert base.knowledge.max_iterations == 200 and max(GRID) < base.knowledge.max_iterations
     started = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "load": os.getloadavg()[0]}
     warm = {s: compile_task(Task("fv2006", s)) for s in ("S1", "S2")}
