@@ -188,3 +188,14 @@ def row_quotes() -> list[tuple[str, list[float]]]:
 
 def test_the_decisions_row_quotes_the_data():
     assert problems(decisions_row(), row_quotes()) == []
+
+
+def test_the_committed_studies_check_is_its_file():
+    data = json.loads((ROOT / "docs" / "runtime" / "lg-check-20-orderings.json").read_text(encoding="utf-8"))
+    check, full = data["check"]["budgets"][str(TEST_ITERATIONS)], data["check"]["full"]
+    text = " ".join(EXPERIMENTS.split())
+    assert check["same_policies"] and check["moved"] == 0
+    assert (f"--check-orderings {data['orderings']} --json docs/runtime/lg-check-20-orderings.json` (2026-12-25) finds "
+            f"{check['moved']} of {data['check']['groupings']} groupings in other groups and the same policies, at "
+            f"{check['task_iterations'] / full['task_iterations']:.0%} % of the full-plan tests' task-iterations and "
+            f"{check['seconds'] / full['seconds']:.0%} % of their planning time").replace("% %", " %") in text
