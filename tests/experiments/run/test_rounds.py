@@ -115,3 +115,12 @@ def test_generalized_policies_in_the_sources_order_plan_each_set_once(tmp_path, 
                                progress=False)
     orders = default.knowledge.orderings
     assert orders[0] != orders[1] and sorted(g for g in planned if len(g) > 1) == sorted(orders)
+
+
+def test_a_round_of_no_calls_waits_for_the_drain():
+    got: list = []
+    rounds = Rounds(serial, n_jobs=2)
+    rounds.add([Filler(1, (lambda: "f", (), {}), got.append)])
+    assert list(rounds([])) == [] and got == [] and len(rounds.pending) == 1
+    rounds.drain()
+    assert got == ["f"]

@@ -51,8 +51,11 @@ class Rounds:
     def __call__(self, calls: Sequence[tuple[float, Any]], last: bool = False) -> Iterator[Any]:
         """Run ``calls`` ((cost, delayed call)) with fillers (all of them when ``last``) and
         yield the calls' results as they finish; every filler's result goes to its callback
-        before this returns. The caller must exhaust the iterator."""
-        fillers = take_fillers(calls, self.pending, self.n_jobs, last=last or not calls)
+        before this returns. The caller must exhaust the iterator. A round of no calls runs
+        nothing unless ``last``."""
+        if not calls and not last:
+            return
+        fillers = take_fillers(calls, self.pending, self.n_jobs, last=last)
         jobs = [(cost, joblib.delayed(_tagged)(i, *call)) for i, (cost, call) in enumerate(calls)]
         jobs += [(f.cost, joblib.delayed(_tagged)(-1 - i, *f.call)) for i, f in enumerate(fillers)]
         jobs.sort(key=lambda job: -job[0])  # the longest first: a round ends when its last job does
