@@ -240,12 +240,13 @@ def plan_knowledge(config: ReproductionConfig, store: Store, rounds: Rounds, pro
             else:
                 knowledge.generalized[(o, n)] = payload
                 ready(knowledge, ("generalized", o, n))
+    serves = {("gen", *served[0]): served for served in asked.values()}  # a plan's label -> the (o, n) it serves
     jobs += [(("gen", *served[0]), goals) for goals, served in asked.items()]
     own_jobs = [(label, goals) for label, goals in jobs if label[0] == "own"]
 
     def generalized(result: tuple) -> None:
         label, payload = result
-        for o, n in asked[tuple(keys[label]["sources"])]:  # type: ignore[arg-type]
+        for o, n in serves[label]:
             knowledge.generalized[(o, n)] = payload
             store.save_json("generalized", f"o{o}-n{n}", keys[("gen", o, n)], payload)
             ready(knowledge, ("generalized", o, n))
