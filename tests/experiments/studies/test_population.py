@@ -314,3 +314,17 @@ def test_lgs_test_budget_reaches_every_buildings_knowledge_only_when_set():
         budget = run_config(PopulationConfig(scale="paper", group_test_iterations=option), "fv2006", targets, sources)
         assert budget.knowledge.group_test_iterations == option
         assert (f'"group_test_iterations": {option}' in json.dumps(budget.fingerprint())) == (option != TEST_ITERATIONS)
+
+
+def test_a_budget_equal_to_lgs_rule_or_beyond_every_plan_is_that_rule_s_key():
+    # LG's own budget given explicitly is the unset option (one study folder, no "merge tests" words),
+    # and a cap at or past max_iterations is the full-plan tests (planning.grouping.test_budget)
+    from absprob.experiments.run.config import scale_config
+    from absprob.planning.grouping import FULL_TESTS
+
+    cap = scale_config("paper").knowledge.max_iterations
+    assert PopulationConfig(scale="paper", group_test_iterations=TEST_ITERATIONS).group_test_iterations is None
+    assert PopulationConfig(scale="paper", group_test_iterations=TEST_ITERATIONS) == PopulationConfig(scale="paper")
+    for beyond in (cap, cap + 1):
+        assert PopulationConfig(scale="paper", group_test_iterations=beyond).group_test_iterations == FULL_TESTS
+    assert PopulationConfig(scale="paper", group_test_iterations=cap - 1).group_test_iterations == cap - 1

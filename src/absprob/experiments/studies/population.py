@@ -43,6 +43,7 @@ import numpy as np
 from ...support import files
 from ...support.checks import ITERATION_SECONDS, LIMITS, STEP_SECONDS, check_range, check_work
 from ...domains.navigation import load_map
+from ...planning.grouping import FULL_TESTS, TEST_ITERATIONS, test_budget
 from ...domains.navigation.generate import MIN_CELLS, building
 from ...domains.navigation.minigrid import require_minigrid
 from ...errors import ParameterError, ResultsError
@@ -186,6 +187,13 @@ class PopulationConfig:
             if GROUPED not in POPULATION_SCALES[self.scale].methods:
                 raise ParameterError(f"--group-test-iterations sets LG's merge tests, and the {self.scale} scale has no "
                                      "LG: give --scale paper, or leave it out")
+            # one key per rule: LG's own budget is the unset option, and a cap no test can reach
+            # is the full-plan tests (planning.grouping.test_budget), so equal studies share a folder
+            max_iterations = scale_config("paper").knowledge.max_iterations
+            if self.group_test_iterations == TEST_ITERATIONS:
+                object.__setattr__(self, "group_test_iterations", None)
+            elif test_budget(self.group_test_iterations, max_iterations) is None:
+                object.__setattr__(self, "group_test_iterations", FULL_TESTS)
 
     @property
     def learning_scale(self) -> PopulationScale:
