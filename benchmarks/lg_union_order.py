@@ -2,8 +2,11 @@
 per-process memo planning.grouping.GroupPlans) and under the sources' order (LG's rule now):
 the quick scale's groupings (4 orderings, n = 5 and 20, auto rule), in one process; groups
 compared, the policies' largest difference of a probability, and the plans each rule made.
+Its merge tests are the unions' full plans by default (``--test-iterations 0``, the rule when the
+union order was decided, 2026-12-18: docs/experiments.md); ``--test-iterations 150`` tests on LG's
+budget as LG's rule does now.
 
-    PYTHONPATH=src python benchmarks/lg_union_order.py [--ns 5,20]
+    PYTHONPATH=src python benchmarks/lg_union_order.py [--ns 5,20] [--test-iterations N]
 """
 
 from __future__ import annotations
@@ -15,17 +18,21 @@ import numpy as np
 from absprob.experiments.run.cells import orderings
 from absprob.experiments.run.config import scale_config
 from absprob.planning import AbsProbPIConfig, plan_own_policies
-from absprob.planning.grouping import GroupPlans, group_sources
+from absprob.planning.grouping import FULL_TESTS, GroupPlans, group_sources, merge_test_config
 from absprob.tasks.compiled import Task, compile_task
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ns", default="5,20")
-    ns = [int(x) for x in parser.parse_args().ns.split(",")]
+    parser.add_argument("--test-iterations", type=int, default=FULL_TESTS,
+                        help="the merge tests' budget (default 0: each test the union's full plan)")
+    args = parser.parse_args()
+    ns = [int(x) for x in args.ns.split(",")]
     config = scale_config("paper")
     k = config.knowledge
     planner = AbsProbPIConfig(**k.planner())
+    tests = merge_test_config(planner, args.test_iterations)
     tasks = {s: compile_task(Task(k.map, s)) for s in k.sources}
     own = dict(zip(k.sources, plan_own_policies([tasks[s] for s in k.sources],
                                                 config=AbsProbPIConfig(**k.planner(own=True)))))
@@ -35,8 +42,9 @@ def main() -> None:
         for n in ns:
             names = order[:n]
             ts, ps = [tasks[s] for s in names], [own[s] for s in names]
-            a = group_sources(ts, "auto", planner, own_policies=ps, share=k.group_share, planner=before)
-            b = group_sources(ts, "auto", planner, own_policies=ps, share=k.group_share, planner=now,
+            a = group_sources(ts, "auto", planner, own_policies=ps, share=k.group_share, planner=before,
+                              test_config=tests)
+            b = group_sources(ts, "auto", planner, own_policies=ps, share=k.group_share, planner=now, test_config=tests,
                               rank=[k.sources.index(s) for s in names])
             total += 1
             if a.groups == b.groups:
