@@ -94,18 +94,27 @@ def per_target_contrast(weights: np.ndarray, points: Sequence[Nested]) -> Nested
     the same targets."""
     if len(points) != len(weights):
         raise ParameterError(f"{len(points)} design points for {len(weights)} weights")
+    return _contrast(weights, _ordering_means(points))
+
+
+def _ordering_means(points: Sequence[Nested]) -> dict[str, list[np.ndarray]]:
+    """Per target, each point's means over the executions of each ordering (what every contrast
+    weighs, so a design's effects compute them once). Every point must have the same targets."""
     targets = sorted(points[0])
     for k, p in enumerate(points):
         if sorted(p) != targets:
             raise ParameterError(f"design point {k + 1} has targets {sorted(p)}, the first has {targets}")
+    return {t: [np.array([float(np.mean(a)) for a in p[t]]) for p in points] for t in targets}
+
+
+def _contrast(weights: np.ndarray, means: Mapping[str, Sequence[np.ndarray]]) -> Nested:
     out: dict[str, list[np.ndarray]] = {}
-    for t in targets:
-        means = [np.array([float(np.mean(a)) for a in p[t]]) for p in points]
-        if len({len(m) for m in means}) == 1:
-            total = sum(w * m for w, m in zip(weights, means))
+    for t, per_point in means.items():
+        if len({len(m) for m in per_point}) == 1:
+            total = sum(w * m for w, m in zip(weights, per_point))
             out[t] = [np.array([v]) for v in np.atleast_1d(total)]
         else:
-            out[t] = [np.array([sum(w * float(m.mean()) for w, m in zip(weights, means))])]
+            out[t] = [np.array([sum(w * float(m.mean()) for w, m in zip(weights, per_point))])]
     return out
 
 
@@ -114,5 +123,9 @@ def factorial_effects(levels: Mapping[str, Sequence[str]], points: Sequence[Nest
     """Main effects and two-way interactions of a per-target quantity, ``points`` in the order
     of :func:`design`, each with its hierarchical-bootstrap interval over targets (and
     orderings)."""
-    return [Effect(factors, values, w, hierarchical_mean(per_target_contrast(w, points), resampling))
-            for factors, values, w in contrast_weights(levels)]
+    contrasts = contrast_weights(levels)
+    if contrasts and len(points) != len(contrasts[0][2]):
+        raise ParameterError(f"{len(points)} design points for {len(contrasts[0][2])} weights")
+    means = _ordering_means(points)
+    return [Effect(factors, values, w, hierarchical_mean(_contrast(w, means), resampling))
+            for factors, values, w in contrasts]
