@@ -335,6 +335,25 @@ def test_bh_adjust_by_hand_and_against_scipy():
     assert bh_adjust([]).size == 0
 
 
+def test_holm_adjust_leaves_the_collectors_freeze_as_it_found_it():
+    # statsmodels' Holm branch runs gc.collect(); holm_adjust freezes the heap around it and
+    # thaws it after, but never thaws what the program froze itself
+    import gc
+
+    from absprob.experiments.stats.inference import holm_adjust
+
+    assert gc.get_freeze_count() == 0
+    np.testing.assert_allclose(holm_adjust([0.01, 0.04, 0.03]), [0.03, 0.06, 0.06])
+    assert gc.get_freeze_count() == 0
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        np.testing.assert_allclose(holm_adjust([0.5, 0.9]), [1.0, 1.0])
+        assert gc.get_freeze_count() > frozen - 100  # still frozen (a few may have been freed since)
+    finally:
+        gc.unfreeze()
+
+
 @pytest.mark.parametrize("bad", [[0.1, float("nan")], [0.2, 1.5], [-0.1]])
 def test_bh_adjust_refuses_what_is_no_p_value(bad):
     with pytest.raises(ParameterError, match="bh_adjust: p-value"):

@@ -38,6 +38,7 @@ within each target, the targets kept).
 from __future__ import annotations
 
 import contextlib
+import gc
 import math
 import threading
 import warnings
@@ -601,7 +602,19 @@ def _adjusted(p: Sequence[float], method: str, name: str) -> np.ndarray:
         raise ParameterError(f"{name}: p-value {bad[0] + 1} = {values[bad[0]]!r} is not in [0, 1]")
     if values.size == 0:
         return values
-    return np.asarray(multipletests(values, method=method)[1])
+    # statsmodels' Holm branch calls gc.collect(), which scans every live object: with a study's
+    # data loaded (hundreds of thousands of objects) that was 0.17 s a call and 12 of the 67 s
+    # rendering the factorial study. Frozen objects are left out of the collection, so the call
+    # only scans what it made itself; unfreezing puts them back in the oldest generation. A
+    # program that froze objects of its own keeps its freeze: then nothing is frozen here.
+    ours = gc.get_freeze_count() == 0
+    if ours:
+        gc.freeze()
+    try:
+        return np.asarray(multipletests(values, method=method)[1])
+    finally:
+        if ours:
+            gc.unfreeze()
 
 
 def bh_adjust(p: Sequence[float]) -> np.ndarray:
