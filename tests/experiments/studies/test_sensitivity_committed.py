@@ -39,15 +39,21 @@ def test_a_factorial_study_in_the_factorial_subfolder_is_shown_in_the_outer_repo
     committed = Path(__file__).resolve().parents[3] / "docs" / "sensitivity" / "factorial"
     out = tmp_path / "study"
     shutil.copytree(committed, out)
+    # the claim compared below alone: each claim's effects are judged on their own (Holm within
+    # the claim), so its table is the committed one, and the renders take seconds, not minutes
+    claim = "Fig. 10: every transfer method beats no transfer on average (c_2000)"
     data = json.loads((out / "sensitivity.json").read_text())
+    for run in data["runs"]:
+        run["deciding"] = {claim: run["deciding"][claim]}
     write_sensitivity(data["runs"], out, data["seconds"], "paper", 2000)
     assert "## Factorial design" not in (out / "SENSITIVITY.md").read_text()  # no sub-folder, no levels given
     shutil.copytree(committed, out / "factorial")
+    (out / "factorial" / "sensitivity.json").write_text(json.dumps(data))
     write_sensitivity(data["runs"], out, data["seconds"], "paper", 2000)
     text = (out / "SENSITIVITY.md").read_text()
     assert "## Factorial design: 16 runs (the study in [`factorial/`](factorial/SENSITIVITY.md))" in text
     inner = (committed / "SENSITIVITY.md").read_text()
-    table = inner[inner.index("### Fig. 10: every transfer method beats no transfer on average (c_2000)"):]
+    table = inner[inner.index(f"### {claim}"):]
     assert table[:table.index("\n### ", 5)] in text  # the same effects as the sub-study's own report
     (out / "factorial" / "sensitivity.json").write_text("{}")
     with pytest.raises(FileFormatError, match=r"factorial/sensitivity.json: not a factorial study"):
