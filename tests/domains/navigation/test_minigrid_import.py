@@ -12,7 +12,9 @@ import pytest
 
 from absprob.cli import main
 from absprob.domains.navigation import parse_map
-from absprob.domains.navigation.minigrid import INSTALL, Layout, MissingExtra, convert, map_text
+from absprob.domains.navigation.minigrid import (
+    INSTALL, Changes, Layout, MissingExtra, convert, import_rule, map_file, map_text,
+)
 from absprob.errors import MapError, ParameterError
 
 # 3.1 is a door at a dead end (not a door), 4.2 a gap, 5.6-5.7 a pocket behind a door that
@@ -70,6 +72,53 @@ def test_hallway_rule_makes_only_the_hallway_a_corridor():
     assert [(r, c) for r, row in enumerate(grid) for c, ch in enumerate(row) if ch == ":"] == [(1, 3), (2, 3), (3, 3)]
     navmap = parse_map(map_text(HALLWAY, targets=2, corridors=True))
     assert len(navmap.corridors) == 1 and len(navmap.rooms) == 3
+
+
+def test_the_rule_counts_what_it_changed_on_the_hand_made_grid():
+    # HAND: 3.1 a door at a dead end (rule 3), 4.2 a gap (rule 4), 5.6 and 5.7 out of reach (rule 2)
+    assert import_rule(HAND).changes == Changes(doors_freed=1, gaps=1, unreachable=2)
+    text, changes = map_file(HAND)
+    said = "1 door became a free cell; 1 gap became a door; 2 unreachable cells became walls"
+    assert str(changes) == said
+    assert text.splitlines()[:3] == ["; hand, reset seed 0, imported by absprob map import minigrid (docs/minigrid.md)",
+                                     "; targets 0, corridors off", f"; changed by the import: {said}"]
+    # the objects read_layout counted are carried through and said first, in the rule's order
+    objects = Layout(HAND.rows, HAND.start, HAND.goal, "hand", 0, Changes(keys=2, balls=1, boxes=1, others=3,
+                                                                          locked_doors=1, lava=12))
+    assert str(map_file(objects)[1]) == ("dropped 2 keys, 1 ball, 1 box, 3 other objects; unlocked 1 locked door; "
+                                         "12 lava cells became walls; " + said)
+    assert map_file(objects)[0].replace("dropped 2 keys, 1 ball, 1 box, 3 other objects; unlocked 1 locked door; "
+                                        "12 lava cells became walls; ", "") == text
+    assert convert(objects) == convert(HAND)  # the counts change nothing of the map
+
+
+def test_a_door_of_the_border_is_counted_and_nothing_changed_says_nothing():
+    door_out = Layout(rows=("##d##", "#...#", "#####"), start=(1, 1), goal=(1, 3), source="out", seed=0)
+    assert convert(door_out)[0] == ["#####", "#...#", "#####"]
+    assert str(import_rule(door_out).changes) == "1 border cell became a wall"
+    plain = Layout(rows=("#####", "#...#", "#...#", "#####"), start=(1, 1), goal=(2, 3), source="plain", seed=0)
+    text, changes = map_file(plain)
+    assert changes == Changes() and str(changes) == ""
+    assert [line for line in text.splitlines() if line.startswith(";")] == [
+        "; plain, reset seed 0, imported by absprob map import minigrid (docs/minigrid.md)",
+        "; targets 0, corridors off"]
+
+
+def test_a_map_without_any_goal_is_refused_naming_the_mission():
+    goalless = Layout(HAND.rows, HAND.start, None, "hand", 4, mission="pick up the ball")
+    with pytest.raises(ParameterError) as refused:
+        map_text(goalless)
+    assert str(refused.value) == ("hand (seed 4) has no goal tile: its mission is 'pick up the ball'; the navigation "
+                                  "domain class needs a goal tile to reach, or targets drawn on the rooms with "
+                                  "--targets K (docs/minigrid.md)")
+    # drawn targets make it a task; the grid alone (the population study's use) is never refused
+    assert [g.name for g in parse_map(map_text(goalless, targets=2)).goals] == ["T1", "T2"]
+    assert convert(goalless) == (HAND_GRID, [])
+    # a goal tile the start cannot reach (5.6, in the pocket) is no goal either
+    pocket = Layout(HAND.rows, HAND.start, (5, 6), "hand", 0)
+    with pytest.raises(ParameterError, match=r"^hand \(seed 0\) has no goal tile the agent's start can reach; the "
+                                             r"navigation domain class needs a goal tile"):
+        map_text(pocket)
 
 
 def test_a_layout_the_rule_cannot_make_valid_is_refused_with_the_checkers_problem():
