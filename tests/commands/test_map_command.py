@@ -241,3 +241,36 @@ def test_show_with_a_thousand_goals_takes_seconds(tmp_path, capsys):
     assert main(["map", "show", str(path)]) == 0
     assert time.perf_counter() - start < 20  # counted without a ground model per goal (those take about 80 s)
     assert "goals:           1000 (500 source, 500 target)" in capsys.readouterr().out
+
+
+def _import(tmp_path, *argv: str) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["map", "import", "minigrid", *argv, "--out", str(tmp_path / "x.map")])
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_the_import_line_names_what_the_import_dropped_or_changed(tmp_path):
+    pytest.importorskip("minigrid")
+    path = tmp_path / "x.map"
+    assert _import(tmp_path, "MiniGrid-DoorKey-8x8-v0") == (
+        0, f"{path}: MiniGrid-DoorKey-8x8-v0 seed 0 (30 states, 2 rooms, 0 corridors, 1 door, 1 goal); "
+           "dropped 1 key; unlocked 1 locked door\n", "")
+    assert "; changed by the import: dropped 1 key; unlocked 1 locked door\n" in path.read_text()
+    assert _import(tmp_path, "MiniGrid-LavaCrossingS9N1-v0")[1].endswith(
+        "(42 states, 2 rooms, 0 corridors, 1 door, 1 goal); 6 lava cells became walls; 1 gap became a door\n")
+    # nothing changed, nothing said: the line and the comments are as without the report
+    assert _import(tmp_path, "MiniGrid-Empty-8x8-v0") == (
+        0, f"{path}: MiniGrid-Empty-8x8-v0 seed 0 (36 states, 1 room, 0 corridors, 0 doors, 1 goal)\n", "")
+    assert "changed by the import" not in path.read_text()
+
+
+def test_a_layout_without_a_goal_is_refused_in_one_line_unless_targets_are_drawn(tmp_path):
+    pytest.importorskip("minigrid")
+    assert _import(tmp_path, "MiniGrid-KeyCorridorS3R1-v0") == (
+        1, "", "absprob map: error: MiniGrid-KeyCorridorS3R1-v0 (seed 0) has no goal tile: its mission is "
+               "'pick up the purple ball'; the navigation domain class needs a goal tile to reach, or targets "
+               "drawn on the rooms with --targets K (docs/minigrid.md)\n")
+    assert not (tmp_path / "x.map").exists()
+    code, out, err = _import(tmp_path, "MiniGrid-KeyCorridorS3R1-v0", "--targets", "2")
+    assert (code, err) == (0, "") and out.endswith("2 goals); dropped 1 key, 1 ball; unlocked 1 locked door\n")

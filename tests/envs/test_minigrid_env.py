@@ -144,8 +144,11 @@ def test_the_agent_learns_in_minigrid_and_the_abstract_wrapper_fits():
 
 
 def test_bad_arguments_are_parameter_errors():
-    with pytest.raises(ParameterError, match="has no goal tile"):
+    with pytest.raises(ParameterError) as refused:  # the importer's words, with the wrapper's reason
         MiniGridNavigationEnv("MiniGrid-KeyCorridorS3R1-v0")
+    assert str(refused.value) == ("MiniGrid-KeyCorridorS3R1-v0 (seed 0) has no goal tile: its mission is 'pick up "
+                                  "the purple ball'; MiniGridNavigationEnv needs one to reach, as its episodes end "
+                                  "where MiniGrid's do (docs/minigrid.md)")
     with pytest.raises(ParameterError, match="layout_seed = -1"):
         MiniGridNavigationEnv(TwoRooms(), layout_seed=-1)
     env = MiniGridNavigationEnv(TwoRooms())
@@ -164,6 +167,20 @@ def test_bad_arguments_are_parameter_errors():
     env.reset(seed=0)
     with pytest.raises(ParameterError, match="action = 4"):
         env.step(4)
+
+
+def test_a_goal_tile_the_start_cannot_reach_is_refused_as_no_goal():
+    class WalledOff(TwoRooms):
+        def _gen_grid(self, width, height):
+            super()._gen_grid(width, height)
+            self.grid.set(3, 2, None)
+            self.grid.vert_wall(3, 0)  # the door is a wall: the goal's room is out of reach
+
+    with pytest.raises(ParameterError) as refused:
+        MiniGridNavigationEnv(WalledOff())
+    assert str(refused.value) == ("WalledOff (seed 0) has no goal tile the agent's start can reach: its mission is "
+                                  "'get to the goal'; MiniGridNavigationEnv needs one to reach, as its episodes end "
+                                  "where MiniGrid's do (docs/minigrid.md)")
 
 
 def test_nothing_is_paid_after_the_goal():

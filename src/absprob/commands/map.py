@@ -107,16 +107,17 @@ def run_check(args: argparse.Namespace) -> int:
 
 def run_import(args: argparse.Namespace) -> int:
     # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
-    from ..domains.navigation.minigrid import import_minigrid, require_minigrid
+    from ..domains.navigation.minigrid import make_minigrid, map_file, read_layout, require_minigrid
 
     check_range("--seed", args.seed, 0, 2**32 - 1, integer=True)
     check_range("--targets", args.targets, 0, None, integer=True)
     files.check_writable(args.out, "--out")
     require_minigrid()
-    text = import_minigrid(args.env_id, args.seed, args.targets, args.corridors)
+    text, changes = map_file(read_layout(make_minigrid(args.env_id), args.seed), args.targets, args.corridors)
     files.atomic_write(args.out, text)
     checked = check_map(args.out)
-    print(f"{args.out}: {args.env_id} seed {args.seed} ({_summary(checked)})")
+    said = str(changes)  # what the import dropped or changed, as the map's comment says it
+    print(f"{args.out}: {args.env_id} seed {args.seed} ({_summary(checked)})" + (f"; {said}" if said else ""))
     return 0
 
 

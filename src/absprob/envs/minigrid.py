@@ -17,7 +17,8 @@ from gymnasium import spaces
 
 from ..domains.base import DELTAS, MOVES
 from ..domains.navigation import ground_model, parse_map
-from ..domains.navigation.minigrid import make_minigrid, map_name, map_text, read_layout, require_minigrid
+from ..domains.navigation.minigrid import (convert, make_minigrid, map_name, map_text, no_goal, read_layout,
+                                          require_minigrid)
 from ..errors import ParameterError
 from ..tasks.compiled import compile_model
 from .tabular import ResetNeeded, cell_option, check_bool, check_reset_options, check_whole
@@ -106,9 +107,9 @@ class MiniGridNavigationEnv(gym.Env):
         self.minigrid_obs = bool(minigrid_obs)
         self.render_mode = render_mode
         layout = read_layout(env, self.layout_seed)
-        if layout.goal is None:
-            raise ParameterError(f"{layout.source} (seed {layout_seed}) has no goal tile reachable from the "
-                                 "agent's start: the wrapper ends episodes where MiniGrid does")
+        if not convert(layout, 0, bool(corridors))[1]:  # no goal tile, or none the start reaches
+            raise ParameterError(no_goal(layout, "MiniGridNavigationEnv needs one to reach, as its episodes end "
+                                                 "where MiniGrid's do"))
         self.navmap = parse_map(map_text(layout, 0, bool(corridors)), f"<{map_name(layout, bool(corridors))}>")
         self.task = compile_model(ground_model(self.navmap, "G"), existential=bool(existential))
         self.observation_space = spaces.Discrete(self.task.n_states)

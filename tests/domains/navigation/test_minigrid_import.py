@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import io
 import sys
+from collections import Counter
 
 import numpy as np
 import pytest
@@ -200,7 +201,8 @@ def test_the_command_writes_a_map_that_map_check_accepts(tmp_path):
         assert main(["map", "import", "minigrid", "MiniGrid-FourRooms-v0", "--seed", "0", "--targets", "4",
                      "--out", str(path)]) == 0
         assert main(["map", "check", str(path)]) == 0
-    assert out.getvalue().splitlines() == [f"{path}: MiniGrid-FourRooms-v0 seed 0 (256 states, 4 rooms, 0 corridors, 4 doors, 5 goals)",
+    assert out.getvalue().splitlines() == [f"{path}: MiniGrid-FourRooms-v0 seed 0 (256 states, 4 rooms, 0 corridors, 4 doors, 5 goals); "
+                                           "4 gaps became doors",
                                            f"{path}: ok (256 states, 4 rooms, 0 corridors, 4 doors, 5 goals)"]
     navmap = parse_map(path.read_text())
     assert navmap.name == "MiniGrid-FourRooms-v0-seed0"
@@ -283,19 +285,94 @@ def test_the_counts_docs_minigrid_md_prints():
     assert MiniGridNavigationEnv("MiniGrid-MultiRoom-N2-S4-v0", layout_seed=0).task.n_states == 8
 
 
+def _grid_objects(env) -> Counter:
+    """The objects of MiniGrid's grid as it stands, by type, and its locked doors, counted over
+    MiniGrid's own list of cells (not read_layout's walk of them)."""
+    kinds = Counter(obj.type for obj in env.grid.grid if obj is not None)
+    kinds["locked door"] = sum(obj.type == "door" and obj.is_locked for obj in env.grid.grid if obj is not None)
+    return kinds
+
+
+def _expected_changes(env, layout: Layout, grid: tuple[str, ...]) -> Changes:
+    """What the import of ``layout`` (read from ``env``) into ``grid`` (corridors off) changed,
+    worked out apart from the importer: objects from MiniGrid's grid, cells from comparing the
+    layout with the map cell by cell and a walk of its own from the start."""
+    kinds = _grid_objects(env)
+    others = sum(n for kind, n in kinds.items() if kind not in ("wall", "floor", "door", "goal", "lava", "key", "ball",
+                                                                "box", "locked door"))
+    reach = _reachable(layout.rows, layout.start)
+    h, w = len(grid), len(grid[0])
+    cells = [(r, c) for r in range(h) for c in range(w)]
+    border = {(r, c) for r, c in cells if r in (0, h - 1) or c in (0, w - 1)}
+    was, now = (lambda cell: layout.rows[cell[0]][cell[1]]), (lambda cell: grid[cell[0]][cell[1]])
+    return Changes(keys=kinds["key"], balls=kinds["ball"], boxes=kinds["box"], others=others + max(kinds["goal"] - 1, 0),
+                   locked_doors=kinds["locked door"], lava=kinds["lava"],
+                   doors_freed=sum(was(x) == "d" and now(x) == "." for x in cells),
+                   gaps=sum(was(x) == "." and now(x) == "d" for x in cells),
+                   unreachable=sum(was(x) != "#" and x not in reach for x in cells),
+                   border=sum(was(x) != "#" and x in reach for x in border))
+
+
+def test_door_key_and_lava_crossing_report_what_minigrid_drew():
+    pytest.importorskip("minigrid")
+    from absprob.domains.navigation.minigrid import make_minigrid, read_layout
+
+    env = make_minigrid("MiniGrid-DoorKey-8x8-v0")
+    layout = read_layout(env, 0)
+    assert (_grid_objects(env)["key"], _grid_objects(env)["locked door"]) == (1, 1)
+    text, changes = map_file(layout)
+    assert changes == Changes(keys=1, locked_doors=1)  # the door sits in its wall: a door, no gap, nothing cut off
+    assert "; changed by the import: dropped 1 key; unlocked 1 locked door" in text.splitlines()
+    assert parse_map(text).doors[0].cell == next((y, x) for x in range(8) for y in range(8)
+                                                 if getattr(env.grid.get(x, y), "is_locked", False))
+
+    env = make_minigrid("MiniGrid-LavaCrossingS9N1-v0")
+    layout = read_layout(env, 0)
+    lava = [(y, x) for x in range(9) for y in range(9) if getattr(env.grid.get(x, y), "type", None) == "lava"]
+    assert lava == [(2, c) for c in range(2, 8)]  # one river across row 2, its crossing at (2, 1)
+    text, changes = map_file(layout)
+    assert changes == Changes(lava=6, gaps=1)
+    assert str(changes) == "6 lava cells became walls; 1 gap became a door"
+    assert [d.cell for d in parse_map(text).doors] == [(2, 1)]
+
+
+def test_a_reset_that_fails_is_refused_in_one_line():
+    pytest.importorskip("minigrid")
+    from minigrid.core.mission import MissionSpace
+    from minigrid.minigrid_env import MiniGridEnv
+
+    from absprob.domains.navigation.minigrid import import_minigrid, read_layout
+
+    class Broken(MiniGridEnv):  # as MiniGrid 3.2.0's WFC ids are with their extra installed: no pattern file
+        def __init__(self):
+            super().__init__(mission_space=MissionSpace(mission_func=lambda: "go"), width=5, height=5, max_steps=5)
+
+        def _gen_grid(self, width, height):
+            raise FileNotFoundError("No such file or directory: 'patterns/SimpleMaze.png'\n(a second line)")
+
+    with pytest.raises(ParameterError) as refused:
+        read_layout(Broken(), 3)
+    assert str(refused.value) == ("Broken could not be reset with seed 3: FileNotFoundError: No such file or "
+                                  "directory: 'patterns/SimpleMaze.png'\\n(a second line)")
+    with pytest.raises(ParameterError, match="^Broken could not be reset with seed 0"):
+        import_minigrid(Broken(), 0)
+
+
 def test_every_registered_gymnasium_id_imports_or_is_refused_in_one_line():
     """Over the whole registry (Gymnasium's own ids, MiniGrid's, the WFC ones that need an
-    extra): a MiniGrid layout with a goal becomes a map, anything else is one ParameterError line
-    (another package's id is never made: its import may need anything)."""
+    extra): a MiniGrid layout with a goal becomes a map whose reported changes are those counted
+    here apart from the importer; a layout without a goal tile is refused naming its mission;
+    anything else is one ParameterError line (another package's id is never made: its import
+    may need anything)."""
     pytest.importorskip("minigrid")
     import warnings
 
     import gymnasium as gym
 
-    from absprob.domains.navigation.minigrid import import_minigrid
+    from absprob.domains.navigation.minigrid import import_minigrid, make_minigrid, read_layout
     from absprob.errors import AbsprobError
 
-    made = refused = 0
+    made = refused = goalless = 0
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for env_id in sorted(gym.registry):
@@ -304,7 +381,23 @@ def test_every_registered_gymnasium_id_imports_or_is_refused_in_one_line():
             except AbsprobError as e:
                 assert "\n" not in str(e), (env_id, str(e))
                 refused += 1
-            else:
-                assert env_id.startswith(("MiniGrid-", "BabyAI-")) and parse_map(text).grid, env_id  # a valid map
-                made += 1
+                if "has no goal tile" in str(e):
+                    env = make_minigrid(env_id)
+                    env.reset(seed=0)
+                    assert _grid_objects(env)["goal"] == 0, env_id
+                    assert str(e) == (f"{env_id} (seed 0) has no goal tile: its mission is {env.mission!r}; the "
+                                      "navigation domain class needs a goal tile to reach, or targets drawn on the "
+                                      "rooms with --targets K (docs/minigrid.md)"), env_id
+                    goalless += 1
+                continue
+            assert env_id.startswith(("MiniGrid-", "BabyAI-")) and parse_map(text).grid, env_id  # a valid map
+            env = make_minigrid(env_id)
+            layout = read_layout(env, 0)
+            assert _grid_objects(env)["goal"] >= 1, env_id
+            expected = _expected_changes(env, layout, parse_map(text).grid)
+            assert map_file(layout)[1] == expected, env_id
+            said = [line for line in text.splitlines() if line.startswith("; changed by the import: ")]
+            assert said == ([f"; changed by the import: {expected}"] if expected != Changes() else []), env_id
+            made += 1
     assert made >= 10 and refused >= 10
+    assert goalless >= 41  # KeyCorridor, ObstructedMaze, Playground, Unlock, ... and BabyAI's fetching tasks

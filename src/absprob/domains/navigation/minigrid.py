@@ -151,7 +151,7 @@ def read_layout(env: Any, seed: int) -> Layout:
     try:
         env.reset(seed=int(seed))
     except Exception as e:  # a generator that cannot draw its layout (MiniGrid 3.2.0's WFC ids miss their pattern files)
-        raise ParameterError(f"{source} could not be reset with seed {seed}: {type(e).__name__}: {cut(str(e))}") from e
+        raise ParameterError(f"{source} could not be reset with seed {seed}: {type(e).__name__}: {cut(str(e), 200)}") from e
     grid, goal = env.grid, None
     counts = dict.fromkeys(("key", "ball", "box", "others", "locked", "lava"), 0)
     rows = []
