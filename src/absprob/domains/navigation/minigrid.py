@@ -21,7 +21,7 @@ and they import ``minigrid`` (the optional extra ``absprob[minigrid]``) when cal
    replace=False)`` of the room cells in row-major order, named in row-major order.
 
 What the import changed is counted (:class:`Changes`: the objects by :func:`read_layout`, the
-cells by :func:`import_rule`) and said in the map file's comments. A map file without any
+cells by :func:`import_rule`) and said in the map file's comments (and by ``absprob map import``). A map file without any
 goal is refused (:func:`map_file`): it holds no navigation task. :func:`convert` alone does
 not refuse it, as a caller that draws its own goals on the rooms (the population study) needs
 the grid of a layout without a goal tile.
@@ -54,7 +54,7 @@ class MissingExtra(AbsprobError, ImportError):
 
 @dataclass(frozen=True)
 class Changes:
-    """What the import changed of MiniGrid's grid, in cells or objects: the first five are counted
+    """What the import changed of MiniGrid's grid, in cells or objects: the first six are counted
     by :func:`read_layout` on the whole grid (rule 1), the last four by :func:`import_rule`."""
 
     keys: int = 0  # dropped: free cells (the navigation task carries nothing)
@@ -89,7 +89,7 @@ class Changes:
 class Layout:
     """A MiniGrid grid read as characters: ``#`` wall or lava, ``d`` door, ``.`` any other
     cell; the agent's start cell and MiniGrid's goal tile as (row, col); what reading the
-    objects as characters changed; MiniGrid's mission string (None: not a MiniGrid env's)."""
+    objects as characters changed; MiniGrid's mission string (None for a layout made by hand)."""
 
     rows: tuple[str, ...]
     start: Cell
