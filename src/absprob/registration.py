@@ -30,7 +30,7 @@ ENV_IDS: dict[str, tuple[str, dict[str, Any]]] = {
 }
 MINIGRID = "absprob.envs.minigrid:MiniGridNavigationEnv"  # docs/minigrid.md
 OPTIONAL_IDS: dict[str, tuple[str, dict[str, Any], str]] = {
-    "absprob/MiniGridNavigation-v0": (MINIGRID, {"env": "MiniGrid-FourRooms-v0", "layout_seed": 0}, "minigrid"),
+    "absprob/MiniGridNavigation-v0": (MINIGRID, {"env": "MiniGrid-FourRooms-v0"}, "minigrid"),
 }
 """id -> (entry point, default kwargs, the package it needs): registered only where that
 package can be imported (looked up, not imported: MiniGrid is imported when the env is made)."""

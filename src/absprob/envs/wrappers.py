@@ -1,14 +1,17 @@
-"""An observation wrapper that shows an agent the abstract state instead of the ground state,
-so any Gymnasium agent over a ``Discrete`` observation can learn or act on abstract states."""
+"""Observation wrappers that show an agent the abstract state instead of the ground state: its
+id in the process's registry (``Discrete``, for tabular agents on the tasks of one process),
+or its abstract atoms (``MultiBinary``, the same on every task and in every process)."""
 
 from __future__ import annotations
 
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 from gymnasium import spaces
 
 from ..errors import ParameterError
+from ..relational.vocabulary import AbstractAtoms, abstract_atoms
 
 
 class AbstractStateObservation(gym.Wrapper):
@@ -39,3 +42,45 @@ class AbstractStateObservation(gym.Wrapper):
         obs, reward, terminated, truncated, info = self.env.step(action)
         sid, info = self._abstract(obs, info)
         return sid, reward, terminated, truncated, info
+
+
+class AbstractAtomsObservation(gym.ObservationWrapper):
+    """Observation: the abstract atoms of the state (``MultiBinary(n)``, 1 where an atom holds),
+    the list of the domain class's definition (:func:`absprob.relational.vocabulary.abstract_atoms`),
+    so the vector has the same length and order on every task of the class and in every
+    process: one network reads the states of every map. ``atom_names`` names its entries. It
+    follows the wrapped env's task when that changes (a MiniGrid layout per reset)."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        task = getattr(env.unwrapped, "task", None)
+        if task is None or not hasattr(task, "sigma"):
+            raise ParameterError(f"AbstractAtomsObservation needs an absprob environment (with a compiled "
+                                 f"task), got {env.unwrapped!r}")
+        if not isinstance(env.observation_space, spaces.Discrete):
+            raise ParameterError(f"AbstractAtomsObservation needs the ground state as observation (Discrete), got "
+                                 f"{env.observation_space}; MiniGridNavigationEnv(observation='atoms') shows the atoms itself")
+        self.vocabulary = abstract_atoms(task.domain_class)
+        self.atom_names = self.vocabulary.names
+        self.observation_space = spaces.MultiBinary(len(self.vocabulary))
+        self._tables = AtomTables(self.vocabulary)
+
+    def observation(self, observation: int) -> np.ndarray:
+        return self._tables.of(self.env.unwrapped.task)[int(observation)].copy()
+
+
+class AtomTables:
+    """The abstract atoms of every ground state of a task, as an int8 array [n_states, n_atoms],
+    kept for the last task asked (an env's task changes only at a reset)."""
+
+    def __init__(self, vocabulary: AbstractAtoms):
+        self.vocabulary = vocabulary
+        self._task: Any = None
+        self._table = np.zeros((0, len(vocabulary)), dtype=np.int8)
+
+    def of(self, task: Any) -> np.ndarray:
+        if task is not self._task:
+            self._table = np.array([self.vocabulary.vector(task.atoms(s)) for s in range(task.n_states)],
+                                   dtype=np.int8).reshape(task.n_states, len(self.vocabulary))
+            self._task = task
+        return self._table
