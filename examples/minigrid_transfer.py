@@ -5,8 +5,9 @@ episodes and scored by MiniGrid's own reward.
     PYTHONPATH=src python examples/minigrid_transfer.py --out docs/minigrid
 
 Knowledge: AbsProb-PI-multiple on the 20 sources of fv2006 (defaults, uniform fallback).
-Per environment, method and seed: the layout of that seed, the agent seeded with it, episode k
-reset with seed k. Writes ``curves.csv`` (one row per episode), ``summary.csv`` and
+Per environment, method and seed: the layout of that seed (fixed for the run), the agent
+seeded with it, episode k reset with seed k from a start cell uniform over the free cells
+(``start="uniform"``), not MiniGrid's start. Writes ``curves.csv`` (one row per episode), ``summary.csv`` and
 ``curves.png`` into ``--out``. Needs the extra ``absprob[minigrid]``; about 2 minutes on a
 loaded 2-core machine (planning the policy is half of it).
 """
@@ -50,7 +51,7 @@ class Config:
 
 def run(env_id: str, seed: int, policies: list, config: Config) -> list[tuple[float, int]]:
     """(MiniGrid return, MiniGrid steps) of every episode of one learning run."""
-    env = MiniGridNavigationEnv(env_id, layout_seed=seed)
+    env = MiniGridNavigationEnv(env_id, layout_seed=seed, start="uniform")  # the setting of the committed curves
     agent = PolicyGuidedQAgent(env.task, policies, seed=seed)
     out = []
     for k in range(config.episodes):

@@ -50,7 +50,7 @@ def _start(env: MiniGridNavigationEnv, cell, facing: int):
 
 
 def test_a_move_through_a_closed_door_toggles_it_and_lands_beyond():
-    env = MiniGridNavigationEnv(TwoRooms())
+    env = MiniGridNavigationEnv(TwoRooms(), layout_seed=0)  # observes the ground state
     assert env.navmap.grid[2] == "#..d..#" and [g.cell for g in env.navmap.goals] == [(1, 5)]
     _start(env, (2, 2), facing=0)  # facing east, the door ahead
     door = env.minigrid.grid.get(3, 2)
@@ -113,8 +113,11 @@ def test_the_gymnasium_id_makes_the_wrapper_and_it_passes_check_env():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env.unwrapped, skip_render_check=True)
-    default = gym.make("absprob/MiniGridNavigation-v0").unwrapped
-    assert default.navmap.name == "MiniGrid-FourRooms-v0-seed0"  # the id's defaults
+    default = gym.make("absprob/MiniGridNavigation-v0")  # the id's defaults: the class's, on FourRooms
+    assert default.unwrapped.layout_seed is None and default.unwrapped.start == "minigrid"
+    assert default.observation_space == gym.spaces.MultiBinary(11)
+    default.reset(seed=4)
+    assert default.unwrapped.navmap.name == "MiniGrid-FourRooms-v0-seed4"
 
 
 def test_minigrids_observation_on_request_changes_nothing_else():
@@ -184,7 +187,7 @@ def test_a_goal_tile_the_start_cannot_reach_is_refused_as_no_goal():
 
 
 def test_nothing_is_paid_after_the_goal():
-    env = MiniGridNavigationEnv(TwoRooms())
+    env = MiniGridNavigationEnv(TwoRooms(), layout_seed=0)
     _start(env, (1, 4), 0)  # one cell west of the goal, facing east
     s, reward, terminated, truncated, _ = env.step(1)  # E
     assert terminated and reward > 0 and not truncated

@@ -4,10 +4,12 @@ the numbers docs/minigrid.md quotes."""
 from __future__ import annotations
 
 import csv
+import sys
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "docs" / "minigrid"
@@ -42,3 +44,20 @@ def test_summary_and_docs_are_recomputed_from_the_curves():
         expected = [f"{early:.3f}", f"{np.mean(late):.3f}", f"{min(late):.3f}", f"{max(late):.3f}"]
         assert list(row.values())[3:] == expected
         assert f"| {row['env']} | {row['method']} | {SEEDS} | " + " | ".join(expected) + " |" in doc
+
+
+def test_the_curves_setting_is_still_reproduced():
+    """The example's first Q-learning episodes on FourRooms seed 0 come out as committed: the
+    uniform start on the fixed layout (``start="uniform"``) is the setting of the curves."""
+    pytest.importorskip("minigrid")
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("minigrid_transfer", ROOT / "examples" / "minigrid_transfer.py")
+    example = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = example  # its dataclass looks the module up
+    spec.loader.exec_module(example)
+    episodes = 30
+    got = example.run("MiniGrid-FourRooms-v0", 0, [], example.Config(episodes=episodes))
+    committed = [(float(r["return"]), int(r["minigrid_steps"])) for r in _rows("curves.csv")
+                 if r["env"] == "MiniGrid-FourRooms-v0" and r["method"] == "Q-learning" and r["seed"] == "0"]
+    assert [(f"{ret:.6f}", steps) for ret, steps in got] == [(f"{ret:.6f}", steps) for ret, steps in committed[:episodes]]
