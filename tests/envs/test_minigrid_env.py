@@ -193,3 +193,169 @@ def test_nothing_is_paid_after_the_goal():
     assert terminated and reward > 0 and not truncated
     for move in range(4):  # stepping on, as the navigation environment does: the goal, 0, terminated
         assert env.step(move)[:4] == (s, 0.0, True, False)
+
+
+# -- MiniGrid's task: a layout per reset, MiniGrid's start, the atoms observation ----------------
+
+@pytest.mark.parametrize("kwargs", [{}, {"observation": "dict"}, {"start": "uniform"},
+                                    {"layout_seed": 0}, {"layout_seed": 0, "start": "uniform"}])
+def test_check_env_on_the_default_and_the_fixed_layout_options(kwargs):
+    env = MiniGridNavigationEnv("MiniGrid-MultiRoom-N2-S4-v0", **kwargs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+
+
+def test_each_reset_seed_is_minigrids_layout_and_start():
+    env = MiniGridNavigationEnv("MiniGrid-MultiRoom-N6-v0")
+    raw = gym.make("MiniGrid-MultiRoom-N6-v0").unwrapped
+    grids = set()
+    for seed in range(4):
+        obs, info = env.reset(seed=seed)
+        raw.reset(seed=seed)
+        x, y = (int(v) for v in raw.agent_pos)
+        assert info["cell"] == (y, x) and env.minigrid.agent_dir == raw.agent_dir  # MiniGrid's own start
+        assert info["layout_seed"] == seed and env.navmap.name == f"MiniGrid-MultiRoom-N6-v0-seed{seed}"
+        again, info_again = env.reset(seed=seed)
+        assert np.array_equal(obs, again) and info_again["cell"] == info["cell"]
+        assert env.minigrid.agent_dir == raw.agent_dir
+        grids.add(env.navmap.grid)
+    assert len(grids) == 4  # four seeds, four layouts
+
+
+def test_unseeded_resets_draw_reproducible_layouts():
+    def layouts():
+        env = MiniGridNavigationEnv("MiniGrid-MultiRoom-N6-v0")
+        env.reset(seed=11)
+        return [env.reset()[1]["layout_seed"] for _ in range(3)]
+
+    first = layouts()
+    assert first == layouts() and len(set(first)) == 3
+
+
+def test_a_fixed_layout_keeps_its_layout_and_minigrids_start():
+    env = MiniGridNavigationEnv("MiniGrid-MultiRoom-N6-v0", layout_seed=2)
+    starts = {env.reset(seed=seed)[1]["cell"] for seed in range(5)}
+    assert len(starts) == 1 and env.navmap.name == "MiniGrid-MultiRoom-N6-v0-seed2"
+    uniform = MiniGridNavigationEnv("MiniGrid-MultiRoom-N6-v0", layout_seed=2, start="uniform")
+    assert len({uniform.reset(seed=seed)[1]["cell"] for seed in range(20)}) > 5
+
+
+def test_the_compiled_moves_are_deterministic():
+    env = MiniGridNavigationEnv("MiniGrid-LockedRoom-v0")
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        T = env.task.T
+        rows = np.diff(T.indptr)
+        assert set(rows.tolist()) == {0, 1} and np.all(T.data == 1.0)
+
+
+def test_the_observation_is_the_same_on_every_layout_and_in_a_fresh_process():
+    import json
+    import subprocess
+    import sys
+
+    env = MiniGridNavigationEnv("MiniGrid-FourRooms-v0")
+    shapes = set()
+    for env_id in ("MiniGrid-MultiRoom-N6-v0", "MiniGrid-LockedRoom-v0", "MiniGrid-FourRooms-v0"):
+        other = MiniGridNavigationEnv(env_id)  # compiles other layouts first: the registry's ids grow
+        for seed in range(3):
+            shapes.add(other.reset(seed=seed)[0].shape)
+    obs, info = env.reset(seed=7)
+    assert shapes == {(11,)} and env.observation_space == gym.spaces.MultiBinary(11)
+    assert env.atom_names[0] == "inRoom(X)" and obs[0] == 1  # FourRooms has rooms only
+    code = ("import json; from absprob.envs.minigrid import MiniGridNavigationEnv as E; "
+            "e = E('MiniGrid-FourRooms-v0'); o, i = e.reset(seed=7); "
+            "print(json.dumps([list(e.atom_names), o.tolist(), list(i['cell'])]))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert json.loads(out) == [list(env.atom_names), obs.tolist(), list(info["cell"])]
+
+
+def test_the_dict_observation_holds_minigrids_image():
+    env = MiniGridNavigationEnv("MiniGrid-MultiRoom-N2-S4-v0", observation="dict")
+    obs, _ = env.reset(seed=1)
+    assert np.array_equal(obs["image"], env.minigrid.gen_obs()["image"]) and obs["atoms"].shape == (11,)
+    obs, *_ = env.step(int(np.flatnonzero(env.action_masks())[0]))
+    assert np.array_equal(obs["image"], env.minigrid.gen_obs()["image"])
+
+
+def test_lava_is_masked_and_walking_into_it_ends_the_episode_as_in_minigrid():
+    env = MiniGridNavigationEnv("MiniGrid-LavaCrossingS9N1-v0")
+    obs, info = env.reset(seed=0)
+    assert info["cell"] == (1, 1) and env.navmap.grid[2] == "#d#######"  # a lava row with one gap
+    _, _, _, _, info = env.step(1)  # E along the top row
+    assert info["cell"] == (1, 2) and env.minigrid.grid.get(2, 2).type == "lava"
+    assert not env.action_masks()[2] and info["action_mask"][2] == 0  # S is lava: masked as a wall
+    obs, reward, terminated, truncated, info = env.step(2)  # taken anyway: MiniGrid's lava
+    assert (reward, terminated, truncated, info["lava"], info["cell"]) == (0.0, True, False, True, (1, 2))
+    assert tuple(int(v) for v in env.minigrid.agent_pos) == (2, 2)  # the agent stands in the lava
+    after = env.step(1)
+    assert after[1:4] == (0.0, True, False) and after[4]["lava"] and after[4]["minigrid_steps"] == 0
+    assert not env.reset(seed=0)[1]["lava"]
+
+
+def test_action_masks_through_gym_make_and_a_wrapper_stack():
+    from gymnasium.wrappers import RecordEpisodeStatistics, TimeLimit
+
+    from absprob.envs import AbstractAtomsObservation
+
+    env = RecordEpisodeStatistics(TimeLimit(gym.make("absprob/MiniGridNavigation-v0",
+                                                     env="MiniGrid-MultiRoom-N6-v0"), max_episode_steps=40))
+    obs, info = env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        mask = env.get_wrapper_attr("action_masks")()  # as sb3-contrib's MaskablePPO asks
+        assert mask.dtype == bool and np.array_equal(mask, env.unwrapped.action_masks())
+        assert np.array_equal(mask, info["action_mask"].astype(bool))
+        assert np.array_equal(mask, env.unwrapped.task.avail[env.unwrapped.s])
+        obs, _, terminated, truncated, info = env.step(int(rng.choice(np.flatnonzero(mask))))
+        if terminated or truncated:
+            break
+    fixed = AbstractAtomsObservation(TimeLimit(MiniGridNavigationEnv("MiniGrid-MultiRoom-N6-v0", layout_seed=1),
+                                               max_episode_steps=20))
+    obs, info = fixed.reset(seed=0)
+    assert fixed.observation_space == gym.spaces.MultiBinary(11) and fixed.atom_names == fixed.unwrapped.atom_names
+    assert np.array_equal(obs, fixed.unwrapped.vocabulary.vector(fixed.unwrapped.task.atoms(fixed.unwrapped.s)))
+    assert np.array_equal(fixed.get_wrapper_attr("action_masks")(), info["action_mask"].astype(bool))
+
+
+def test_the_atoms_wrapper_on_the_navigation_env_and_its_refusals():
+    from absprob.envs import AbstractAtomsObservation
+
+    env = AbstractAtomsObservation(gym.make("absprob/FV2006-v0"))
+    obs, info = env.reset(seed=0)
+    task = env.unwrapped.task
+    assert obs.tolist() == env.vocabulary.vector(task.atoms(env.unwrapped.s)) and obs.dtype == np.int8
+    assert sorted(info["atoms"]) == sorted(str(a) for a in task.atoms(env.unwrapped.s))
+    with pytest.raises(ParameterError, match="needs the ground state as observation"):
+        AbstractAtomsObservation(MiniGridNavigationEnv("MiniGrid-MultiRoom-N2-S4-v0"))
+    with pytest.raises(ParameterError, match="needs an absprob environment"):
+        AbstractAtomsObservation(gym.make("CartPole-v1"))
+
+
+class GapStart(TwoRooms):
+    """TwoRooms with an opening for a door (a gap, a door of the map) and the agent on it."""
+
+    def _gen_grid(self, width, height):
+        super()._gen_grid(width, height)
+        self.grid.set(3, 2, None)
+        self.agent_pos, self.agent_dir = (3, 2), 2  # on the gap, facing west
+
+
+def test_a_start_on_a_gap_is_the_approach_cell_the_agent_faces():
+    env = MiniGridNavigationEnv(GapStart(), layout_seed=0)
+    assert env.navmap.door_at((2, 3)) is not None
+    _, info = env.reset(seed=0)
+    assert info["cell"] == (2, 2) and tuple(env.minigrid.agent_pos) == (2, 2)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"start": "random"}, "start = 'random' must be 'minigrid'"),
+    ({"observation": "image"}, "observation = 'image' must be 'atoms', 'state' or 'dict'"),
+    ({"observation": "state"}, "observation = 'state' needs a fixed layout_seed"),
+    ({"layout_seed": 1.5}, "layout_seed = 1.5 must be a whole number"),
+])
+def test_bad_options_are_one_line_parameter_errors(kwargs, words):
+    with pytest.raises(ParameterError) as refused:
+        MiniGridNavigationEnv(TwoRooms(), **kwargs)
+    assert words in str(refused.value) and "\n" not in str(refused.value)

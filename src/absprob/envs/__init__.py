@@ -16,11 +16,11 @@ from .domain import DomainEnv, make_env
 from .navigation import NavigationEnv
 from .tabular import TabularTaskEnv
 from .terrain import TerrainEnv
-from .wrappers import AbstractStateObservation
+from .wrappers import AbstractAtomsObservation, AbstractStateObservation
 
 register_envs()
 
-__all__ = ["ENV_IDS", "AbstractStateObservation", "DomainEnv", "MiniGridNavigationEnv", "NavigationEnv",
+__all__ = ["ENV_IDS", "AbstractAtomsObservation", "AbstractStateObservation", "DomainEnv", "MiniGridNavigationEnv", "NavigationEnv",
            "PolicyGuidedQAgent", "TabularTaskEnv", "TerrainEnv", "make_env", "run_episode"]
 
 
