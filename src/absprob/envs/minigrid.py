@@ -158,14 +158,15 @@ class MiniGridNavigationEnv(gym.Env):
         self.vocabulary = abstract_atoms(NAVIGATION)
         self.atom_names = self.vocabulary.names
         self._atoms = AtomTables(self.vocabulary)
-        self._use(self._compiled(0 if layout_seed is None else self.layout_seed))  # refuses a goal-less generator
+        self._use(self._compiled(0 if self.layout_seed is None else self.layout_seed))  # refuses a goal-less generator
         atoms = spaces.MultiBinary(len(self.vocabulary))
         if observation == "state":
             self.observation_space: spaces.Space = spaces.Discrete(self.task.n_states)
         elif observation == "atoms":
             self.observation_space = atoms
         else:
-            self.observation_space = spaces.Dict({"atoms": atoms, "image": env.observation_space["image"]})
+            image = cast(spaces.Dict, env.observation_space)["image"]
+            self.observation_space = spaces.Dict({"atoms": atoms, "image": image})
         self.action_space = spaces.Discrete(len(MOVES))
         self.s = int(np.flatnonzero(self.task.b0)[0])
         self._has_reset = False

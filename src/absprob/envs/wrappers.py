@@ -66,7 +66,8 @@ class AbstractAtomsObservation(gym.ObservationWrapper):
         self._tables = AtomTables(self.vocabulary)
 
     def observation(self, observation: int) -> np.ndarray:
-        return self._tables.of(self.env.unwrapped.task)[int(observation)].copy()
+        unwrapped: Any = self.env.unwrapped  # an absprob env: it has a task (checked in __init__)
+        return self._tables.of(unwrapped.task)[int(observation)].copy()
 
 
 class AtomTables:
