@@ -359,3 +359,15 @@ def test_bad_options_are_one_line_parameter_errors(kwargs, words):
     with pytest.raises(ParameterError) as refused:
         MiniGridNavigationEnv(TwoRooms(), **kwargs)
     assert words in str(refused.value) and "\n" not in str(refused.value)
+
+
+def test_the_abstract_state_id_wrapper_refuses_a_layout_per_reset():
+    # its ids come from the task of the layout it was wrapped on; a new layout per reset has a
+    # new task, so the ground-state wrapper is refused and the atoms observation named instead
+    with pytest.raises(ParameterError, match=r"AbstractStateObservation needs the ground state as the observation "
+                                             r"\(Discrete\), got MultiBinary\(11\): on a layout per reset use "
+                                             r"AbstractAtomsObservation"):
+        AbstractStateObservation(MiniGridNavigationEnv("MiniGrid-FourRooms-v0"))
+    fixed = AbstractStateObservation(MiniGridNavigationEnv("MiniGrid-FourRooms-v0", layout_seed=0))
+    obs, info = fixed.reset(seed=0)
+    assert obs == info["abstract_state_id"] and fixed.observation_space.contains(obs)

@@ -27,6 +27,10 @@ class AbstractStateObservation(gym.Wrapper):
         if task is None or not hasattr(task, "sigma"):
             raise ParameterError(f"AbstractStateObservation needs an absprob environment (with a compiled "
                                  f"task), got {env.unwrapped!r}")
+        if not isinstance(env.observation_space, spaces.Discrete):  # a layout per reset: a task per reset
+            raise ParameterError(f"AbstractStateObservation needs the ground state as the observation (Discrete), "
+                                 f"got {env.observation_space}: on a layout per reset use AbstractAtomsObservation "
+                                 "(or MiniGridNavigationEnv's observation='atoms'), one size on every layout")
         self.task = task
         self.observation_space = spaces.Discrete(len(task.registry))
 
