@@ -108,9 +108,10 @@ def baselines_steps() -> int:
 def studies() -> list[Study]:
     out = []
     # the 4-ordering reproduction: its REPORT.md was written on a resume, so the costs are those
-    # of the sensitivity study's baseline, the same config.toml computed from nothing
+    # of the sensitivity study's baseline of 2026-12-24, the same config.toml computed from
+    # nothing (kept in docs/runtime: the study's regeneration of 2026-12-25 ran beside other work)
     _, cells, reused, steps = run_time("reproduction")
-    base = sensitivity_runs(DOCS / "sensitivity" / "sensitivity.json", ("baseline",))[0]
+    base = load(DOCS / "runtime" / "reproduction-from-nothing.json")
     assert (DOCS / "reproduction" / "config.toml").read_bytes() == \
         (DOCS / "sensitivity" / "runs" / "baseline" / "config.toml").read_bytes()
     out.append(Study("reproduction, 4 orderings", cells + reused, steps, base["seconds"], base["planning_seconds"],
@@ -238,14 +239,16 @@ def estimate(today: float | None, pooled: float | None) -> str:
 
 
 NOTES = {
-    "a": "wall and planning: docs/sensitivity/sensitivity.json's baseline run, the same config.toml computed from "
-         "nothing (the folder's REPORT.md was written on a resume)",
+    "a": "wall and planning: the sensitivity study's baseline run of 2026-12-24, the same config.toml computed from "
+         "nothing (docs/runtime/reproduction-from-nothing.json; the folder's REPORT.md was written on a resume)",
     "b": "a map's cells and wall include its c_10 twin, its steps are the long run's; the planning records' shape is "
          "fv2006's at the population's configuration (docs/runtime/population-reference.toml)",
     "c": "the run's time is not recorded (docs/baselines has no run time); cells counted from its config.toml, steps "
          "from data.json; the estimate takes the 20-ordering reproduction's learning CPU seconds per step",
     "d": "tuning.json's seconds; its cells and steps are not recorded",
-    "e": "the sum of the runs' seconds; the study's own total adds its reports",
+    "e": "the sum of the runs' seconds; the study's own total adds its reports; docs/sensitivity's runs (baseline, "
+         "variants, placements) were computed again on 2026-12-25 under LG's rule beside other work (load 2-6), "
+         "so their times are a loaded machine's",
 }
 
 

@@ -205,7 +205,7 @@ WHY_QUOTES: list[tuple[str, list[float]]] = [
     ("each of 10 unforced choices changed alone, and 30 random goal placements",
      [CONST(len(VARIANTS)), CONST(len(PLACEMENTS))]),
     ("run\nagain from nothing on 2026-12-24", [CONST(2026), CONST(12), CONST(24)]),
-    ("It took 45 minutes on 2 cores, for 41\n  runs and 37,303 cells",
+    ("It took 52 minutes on 2 cores, for 41\n  runs and 37,303 cells",
      [STUDY["seconds"] / 60, CONST(2), len(RUNS), sum(r["computed"] for r in STUDY["runs"])]),
     ("all 16 combinations, with 20 library orderings\n  instead of the paper's 4. It took 31 minutes, for 88,000 cells",
      [len(DESIGN), CONST(20), CONST(4), FACTORIAL["seconds"] / 60, sum(r["computed"] for r in FACTORIAL["runs"])]),
