@@ -10,7 +10,9 @@ policy show   a policy (or one member of a library) on a task: the most likely m
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
+from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
 from ..support import files
@@ -18,6 +20,7 @@ from ..support.checks import LIMITS as RANGES
 from ..support.checks import ITERATION_SECONDS, check_options, check_work, integer, number, shown
 from ..errors import ParameterError, PolicyFileError
 from ..tasks.fallback_names import FALLBACKS
+from . import _sources as sources
 from . import add_domain_options, add_memory_option, check_compile, chosen_domain, import_domain_module, plural
 from ..domains import domain_record
 from ..domains.navigation.mapfile import map_size
@@ -37,6 +40,7 @@ LG_TEST_ITERATIONS = 150  # absprob.planning.grouping.TEST_ITERATIONS (LG's rule
 DEFAULT_FALLBACK = "nearest"  # chosen by measurement, docs/transfer.md (the reproduction keeps "uniform")
 
 ORDER = 30
+BUILDING_SEED = 2014  # PopulationConfig.seed, written out so that building the parser imports no SciPy
 PLAN_DESCRIPTION = """AbsProb-PI-multiple (paper Fig. 1): plan one generalized stochastic abstract policy that
 maximises the sum of W over the source tasks, print W of that policy, of each task's own policy
 (AbsProb-PI) and the optimum W* per task (W = b0·V, the paper's eq. 3), and write the policy as JSON."""
@@ -105,11 +109,20 @@ def register(subparsers) -> None:
 
 
 def _task_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--map", default=None,
-                   help="shipped map name or map file (default fv2006); of another --domain, its problem")
+    p.add_argument("--map", action="append", default=None,
+                   help="shipped map name or map file (default fv2006); of another --domain, its problem. Give it "
+                        "again for more maps: each map's source goals are planned (docs/many-maps.md)")
     group = p.add_mutually_exclusive_group()
-    group.add_argument("--goals", metavar="G1,G2,..", help="comma-separated goal names")
+    group.add_argument("--goals", metavar="G1,G2,..", help="comma-separated goal names (of one map)")
     group.add_argument("--all-sources", action="store_true", help="every source goal of the map (the default)")
+    p.add_argument("--sources", metavar="FILE",
+                   help="also the maps (and goals) listed in this TOML file (docs/many-maps.md)")
+    p.add_argument("--buildings", type=integer, metavar="N",
+                   help="also the source goals of N generated buildings, drawn by the population study's rule "
+                        f"(1..{RANGES['buildings'][1]})")
+    p.add_argument("--building-seed", type=integer, default=None, metavar="S",
+                   help=f"with --buildings: the root seed of their draws (default {BUILDING_SEED}, the population "
+                        "study's)")
     p.add_argument("--gamma", type=number, default=0.95, help="discount γ in (0, 1) (default 0.95)")
     p.add_argument("--existential", action="store_true",
                    help="read abstract states existentially (repeated patterns collapse; docs/decisions.md)")
@@ -163,16 +176,85 @@ def _check_budget(args) -> None:
     """The domain class first (--domain-module imported); then refuse the tasks of --goals
     (default: every source goal) past the memory bound, before the planner's imports and before
     the map is parsed (a parse alone can pass it). The bound is the navigation maps' estimate:
-    another class's problems are not weighed."""
+    another class's problems are not weighed. With several maps (docs/many-maps.md) ``args.map``
+    stays the list of --map; else it becomes the one map."""
     args.domain = chosen_domain(args)
+    args.several = sources.several(args)  # decided once: args.map becomes the one map below
+    if args.several:
+        _check_several(args)
+        return
+    args.map = args.map[0] if args.map else domain_record(args.domain).default_problem
     if args.map is None:
-        args.map = domain_record(args.domain).default_problem
-        if args.map is None:
-            raise ParameterError(f"--map is needed: name a problem of the domain class {args.domain!r}")
+        raise ParameterError(f"--map is needed: name a problem of the domain class {args.domain!r}")
     if args.domain != "navigation":  # the memory bound weighs navigation maps only
         return
     tasks = len([n for n in args.goals.split(",") if n.strip()]) if args.goals else map_size(args.map).goals["source"]
     check_compile(args, max(tasks, 1))
+
+
+def _check_several(args) -> None:
+    if args.domain != "navigation":
+        raise ParameterError(f"several maps, --sources and --buildings plan navigation maps; the domain class "
+                             f"{args.domain!r} plans one --map with --goals")
+    if args.goals is not None:
+        raise ParameterError("--goals names goals of one map: with several maps (or --sources, --buildings) each "
+                             "map's source goals are planned; list other goals in a --sources file")
+    if args.building_seed is not None and args.buildings is None:
+        raise ParameterError("--building-seed seeds the draws of --buildings: give --buildings N, or leave it out")
+    if args.buildings is not None:
+        check_options(args, {"buildings": RANGES["buildings"]})
+    if args.building_seed is not None:
+        check_options(args, {"building_seed": RANGES["seed"]})
+
+
+def _check_memory(args, pairs: list[tuple[str, str]]) -> None:
+    """The memory bound over every map of several (the buildings written, no map parsed yet)."""
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
+    from ..domains.navigation.budget import Cost, check_cost, compile_cost
+
+    per_map: dict[str, int] = {}
+    for ref, _ in pairs:
+        per_map[ref] = per_map.get(ref, 0) + 1
+    costs = [compile_cost(ref, n) for ref, n in per_map.items()]
+    check_cost(Cost(f"compiling {plural(len(pairs), 'task')} of {plural(len(per_map), 'map')}",
+                    sum(c.bytes for c in costs), sum(c.seconds for c in costs)), args.max_memory)
+
+
+def _sources(args, folder: str) -> tuple[list[str], list[tuple[str, str]]]:
+    """The names the command shows and orders (one map: its goals; several: the tasks' names
+    MAP:GOAL) and the (map, goal) of every source task. The buildings are written to ``folder``."""
+    if not args.several:
+        names = _goal_names(args)
+        return names, [(args.map, n) for n in names]
+    # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
+    from ..tasks.compiled import Task
+
+    maps = sources.source_maps(args)
+    if args.buildings is not None:
+        seed = BUILDING_SEED if args.building_seed is None else args.building_seed
+        maps += sources.building_maps(args.buildings, seed, Path(folder))
+    pairs = sources.source_pairs(maps)
+    names = [Task(ref, goal).name for ref, goal in pairs]
+    seen: set[str] = set()
+    for name in names:
+        if name in seen:
+            raise ParameterError(f"source task {name} is given twice (a map named twice, or two maps of one name)")
+        seen.add(name)
+    _check_memory(args, pairs)
+    return names, pairs
+
+
+def _source_metadata(args, pairs: list[tuple[str, str]]) -> dict:
+    """What a policy or library file records of its sources: one map, its ``map`` as given;
+    several, the first --map (the default map of policy show) and every map by name and hash."""
+    if not args.several:
+        return {"map": str(args.map)}
+    meta: dict = {"map": str(args.map[0])} if args.map else {}
+    meta["maps"] = sources.map_records(pairs, args.domain)
+    if args.buildings is not None:
+        meta.update(buildings=args.buildings,
+                    building_seed=BUILDING_SEED if args.building_seed is None else args.building_seed)
+    return meta
 
 
 def _goal_names(args) -> list[str]:
@@ -215,16 +297,21 @@ def _class_goal_names(args) -> list[str]:
     return _listed_goals(args.goals, lambda n: record.check_goal(problem, n, "--goals"))
 
 
-def _compile(args, names: list[str]) -> list[CompiledTask]:
+def _compile(args, pairs: list[tuple[str, str]]) -> list[CompiledTask]:
     # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..tasks.compiled import Task, compile_task
 
-    return [compile_task(Task(args.map, n, gamma=args.gamma, domain_class=args.domain), existential=args.existential)
-            for n in names]
+    return [compile_task(Task(ref, n, gamma=args.gamma, domain_class=args.domain), existential=args.existential)
+            for ref, n in pairs]
 
 
 def run_plan(args) -> int:
     _check_budget(args)
+    with tempfile.TemporaryDirectory(prefix="absprob-buildings-") as folder:  # --buildings' maps, while they are read
+        return _run_plan(args, folder)
+
+
+def _run_plan(args, folder: str) -> int:
     # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..planning.absprob_pi import absprob_pi, absprob_pi_multiple
     from ..planning.fallback import with_fallback
@@ -232,16 +319,18 @@ def run_plan(args) -> int:
 
     config = _config(args)
     _check_out(args.out)
-    names = _goal_names(args)
+    names, pairs = _sources(args, folder)
     _check_work(args, len(names), plans=2)  # the generalized policy, then each task's own
-    tasks = _compile(args, names)
+    tasks = _compile(args, pairs)
     start = time.perf_counter()
     result = absprob_pi_multiple(tasks, config)
     seconds = time.perf_counter() - start
     gap = (f"; Frank-Wolfe gap {result.gap:.3g} = {100 * result.gap / abs(result.objective):.2g} % of the sum of W"
            if result.objective else "")
     if args.out:  # written first: what is computed is kept even if printing fails
-        result.policy.metadata.update(map=str(args.map), gamma=args.gamma, converged=result.converged)
+        meta = _source_metadata(args, pairs)
+        first = {"map": meta.pop("map")} if "map" in meta else {}
+        result.policy.metadata.update(**first, gamma=args.gamma, converged=result.converged, **meta)
         with_fallback(result.policy, tasks, args.fallback).save(args.out)
     print(f"AbsProb-PI-multiple on {plural(len(tasks), 'source task')}: {why_stopped(result, config)}; "
           f"{seconds:.2f} s, sum of W = {result.objective:.6f}{gap}")
@@ -305,6 +394,11 @@ def run_library(args) -> int:
         raise ParameterError("--delta is needed to build a library (or --generalized for a library of generalized "
                              "policies, or 'show FILE' to list one)")
     _check_budget(args)
+    with tempfile.TemporaryDirectory(prefix="absprob-buildings-") as folder:  # --buildings' maps, while they are read
+        return _run_library(args, folder)
+
+
+def _run_library(args, folder: str) -> int:
     # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..planning.absprob_pi import absprob_pi
     from ..planning.fallback import with_fallback
@@ -315,17 +409,20 @@ def run_library(args) -> int:
     if not 0.0 <= args.delta <= 1.0:
         raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
     _check_out(args.out)
-    names = _ordered(args, _goal_names(args))
+    shown_names, pairs = _sources(args, folder)
+    names = _ordered(args, shown_names)
+    pairs = [pairs[shown_names.index(n)] for n in names]
     _check_work(args, len(names))
-    tasks = _compile(args, names)
+    tasks = _compile(args, pairs)
     own = plan_own_policies(tasks, absprob_pi, config)
     result = build_library(tasks, args.delta, own_policies=own)
     if args.out:  # written first: what is computed is kept even if printing fails
         by_name = {t.name: t for t in tasks}
         kept = [with_fallback(p, [by_name[e.name]], args.fallback)
                 for p, e in zip(result.policies, [e for e in result.entries if e.entered])]
-        save_library(kept, args.out, delta=args.delta, map=str(args.map), order=names,
-                     entered=[e.name for e in result.entries if e.entered])
+        meta = _source_metadata(args, pairs)
+        save_library(kept, args.out, delta=args.delta, **({"map": meta.pop("map")} if "map" in meta else {}),
+                     order=names, entered=[e.name for e in result.entries if e.entered], **meta)
     print(f"library for delta = {args.delta:g}: {len(result)} of {plural(len(tasks), 'policy', 'policies')}")
     print(f"{'task':<16} {'W_i(pi_i)':>10} {'W_max':>10}  entered")
     for e in result.entries:
@@ -350,6 +447,11 @@ def _groups(text: str) -> int | str:
 
 def run_generalized_library(args) -> int:
     _check_budget(args)
+    with tempfile.TemporaryDirectory(prefix="absprob-buildings-") as folder:  # --buildings' maps, while they are read
+        return _run_generalized_library(args, folder)
+
+
+def _run_generalized_library(args, folder: str) -> int:
     # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..planning.absprob_pi import absprob_pi
     from ..planning.fallback import with_fallback
@@ -364,12 +466,14 @@ def run_generalized_library(args) -> int:
         raise ParameterError(f"--test-iterations sets the trial merges of --groups auto; --groups {shown(groups)} "
                              "makes none: leave it out")
     _check_out(args.out)
-    names = _ordered(args, _goal_names(args))
+    shown_names, pairs = _sources(args, folder)
+    names = _ordered(args, shown_names)
+    pairs = [pairs[shown_names.index(n)] for n in names]
     if isinstance(groups, int) and groups > len(names):  # group_sources would make one group per task
         raise ParameterError(f"--groups {shown(groups)} is more than the {plural(len(names), 'source task')}: "
                              f"give at most {len(names)} groups, or 'auto'")
     _check_work(args, len(names), plans=2)  # the own policies, then one policy per group (trial merges aside)
-    tasks = _compile(args, names)
+    tasks = _compile(args, pairs)
     own = plan_own_policies(tasks, absprob_pi, config)
     tests = merge_test_config(config, LG_TEST_ITERATIONS if args.test_iterations is None else args.test_iterations)
     result = group_sources(tasks, groups, config, own_policies=own, test_config=tests)
@@ -377,8 +481,10 @@ def run_generalized_library(args) -> int:
     policies = [with_fallback(p, [by_name[n] for n in group], args.fallback)
                 for p, group in zip(result.policies, result.groups)]
     if args.out:  # written first: what is computed is kept even if printing fails
-        save_library(policies, args.out, kind="generalized", rule=result.rule, map=str(args.map), order=names,
-                     groups=[list(g) for g in result.groups])
+        meta = _source_metadata(args, pairs)
+        save_library(policies, args.out, kind="generalized", rule=result.rule,
+                     **({"map": meta.pop("map")} if "map" in meta else {}), order=names,
+                     groups=[list(g) for g in result.groups], **meta)
     print(f"library of generalized policies ({result.rule}): {plural(len(result), 'group')} of "
           f"{plural(len(tasks), 'source task')}")
     own_of = {t.name: p for t, p in zip(tasks, own)}

@@ -358,11 +358,13 @@ class _PolicyReader:
 
 
 NAMES = "an array of strings"
+MAP_RECORDS = "an array of objects {name: string, sha256: string, goals: array of strings}"
 METADATA = {
     "planner": "a string", "source_tasks": NAMES, "epsilon": "a number", "iterations": "an integer",
     "objective": "a number", "step": "a string", "gap": "a number", "map": "a string", "gamma": "a number",
     "converged": "a boolean", "delta": "a number", "order": NAMES, "entered": NAMES, "kind": "a string",
-    "rule": "a string", "groups": "an array of arrays of strings",
+    "rule": "a string", "groups": "an array of arrays of strings", "maps": MAP_RECORDS, "buildings": "an integer",
+    "building_seed": "an integer",
 }
 """The metadata keys absprob's planners and library builders write (``library show`` prints
 them), by the JSON type each must have."""
@@ -379,6 +381,10 @@ def _is_kind(value: Any, kind: str) -> bool:
         return isinstance(value, (int, float)) and not isinstance(value, bool)
     if kind == NAMES:
         return isinstance(value, list) and all(isinstance(v, str) for v in value)
+    if kind == MAP_RECORDS:
+        return isinstance(value, list) and all(
+            isinstance(v, dict) and set(v) == {"name", "sha256", "goals"} and isinstance(v["name"], str)
+            and isinstance(v["sha256"], str) and _is_kind(v["goals"], NAMES) for v in value)
     return isinstance(value, list) and all(_is_kind(v, NAMES) for v in value)
 
 
