@@ -179,6 +179,8 @@ def _check_budget(args) -> None:
     another class's problems are not weighed. With several maps (docs/many-maps.md) ``args.map``
     stays the list of --map; else it becomes the one map."""
     args.domain = chosen_domain(args)
+    if args.building_seed is not None and args.buildings is None:
+        raise ParameterError("--building-seed seeds the draws of --buildings: give --buildings N, or leave it out")
     args.several = sources.several(args)  # decided once: args.map becomes the one map below
     if args.several:
         _check_several(args)
@@ -199,8 +201,6 @@ def _check_several(args) -> None:
     if args.goals is not None:
         raise ParameterError("--goals names goals of one map: with several maps (or --sources, --buildings) each "
                              "map's source goals are planned; list other goals in a --sources file")
-    if args.building_seed is not None and args.buildings is None:
-        raise ParameterError("--building-seed seeds the draws of --buildings: give --buildings N, or leave it out")
     if args.buildings is not None:
         check_options(args, {"buildings": RANGES["buildings"]})
     if args.building_seed is not None:
