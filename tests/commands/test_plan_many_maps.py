@@ -93,6 +93,7 @@ def test_buildings_are_the_population_studys(tmp_path, capsys):
     (["--building-seed", "3"], "--building-seed seeds the draws of --buildings"),
     (["--buildings", "1", "--building-seed", "-1"], "--building-seed"),
     (["--domain", "terrain", "--map", "a", "--map", "b"], "several maps, --sources and --buildings plan navigation maps"),
+    (["--sources", "no-such-sources.toml"], "no-such-sources.toml: cannot read sources file"),
 ])
 def test_bad_sources_are_refused_in_one_line(capsys, argv, message):
     status, _, err = run(capsys, "plan", *argv)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import MapError, ParameterError
+from ..errors import ConfigError, MapError, ParameterError
 from ..support import files
 from ..support.checks import shown
 
@@ -58,7 +58,7 @@ def source_maps(args) -> list[SourceMap]:
 
 def sources_file(path: str) -> list[SourceMap]:
     """The entries of a sources file, each checked for its keys and their types."""
-    text = files.read_text(path, ParameterError, "sources file")
+    text = files.read_text(path, ConfigError, "sources file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
