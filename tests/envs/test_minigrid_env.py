@@ -327,7 +327,7 @@ def test_the_atoms_wrapper_on_the_navigation_env_and_its_refusals():
     task = env.unwrapped.task
     assert obs.tolist() == env.vocabulary.vector(task.atoms(env.unwrapped.s)) and obs.dtype == np.int8
     assert sorted(info["atoms"]) == sorted(str(a) for a in task.atoms(env.unwrapped.s))
-    with pytest.raises(ParameterError, match="needs the ground state as observation"):
+    with pytest.raises(ParameterError, match="AbstractAtomsObservation needs the ground state as the observation"):
         AbstractAtomsObservation(MiniGridNavigationEnv("MiniGrid-MultiRoom-N2-S4-v0"))
     with pytest.raises(ParameterError, match="needs an absprob environment"):
         AbstractAtomsObservation(gym.make("CartPole-v1"))

@@ -23,14 +23,10 @@ class AbstractStateObservation(gym.Wrapper):
 
     def __init__(self, env: gym.Env):
         super().__init__(env)
-        task = getattr(env.unwrapped, "task", None)
-        if task is None or not hasattr(task, "sigma"):
-            raise ParameterError(f"AbstractStateObservation needs an absprob environment (with a compiled "
-                                 f"task), got {env.unwrapped!r}")
-        if not isinstance(env.observation_space, spaces.Discrete):  # a layout per reset: a task per reset
-            raise ParameterError(f"AbstractStateObservation needs the ground state as the observation (Discrete), "
-                                 f"got {env.observation_space}: on a layout per reset use AbstractAtomsObservation "
-                                 "(or MiniGridNavigationEnv's observation='atoms'), one size on every layout")
+        # a layout per reset is a task per reset: these ids are one task's
+        task = _ground_state_task(env, "AbstractStateObservation",
+                                  "on a layout per reset use AbstractAtomsObservation (or MiniGridNavigationEnv's "
+                                  "observation='atoms'), one size on every layout")
         self.task = task
         self.observation_space = spaces.Discrete(len(task.registry))
 
@@ -57,13 +53,8 @@ class AbstractAtomsObservation(gym.ObservationWrapper):
 
     def __init__(self, env: gym.Env):
         super().__init__(env)
-        task = getattr(env.unwrapped, "task", None)
-        if task is None or not hasattr(task, "sigma"):
-            raise ParameterError(f"AbstractAtomsObservation needs an absprob environment (with a compiled "
-                                 f"task), got {env.unwrapped!r}")
-        if not isinstance(env.observation_space, spaces.Discrete):
-            raise ParameterError(f"AbstractAtomsObservation needs the ground state as observation (Discrete), got "
-                                 f"{env.observation_space}; MiniGridNavigationEnv(observation='atoms') shows the atoms itself")
+        task = _ground_state_task(env, "AbstractAtomsObservation",
+                                  "MiniGridNavigationEnv(observation='atoms') shows the atoms itself")
         self.vocabulary = abstract_atoms(task.domain_class)
         self.atom_names = self.vocabulary.names
         self.observation_space = spaces.MultiBinary(len(self.vocabulary))
@@ -89,3 +80,15 @@ class AtomTables:
                                    dtype=np.int8).reshape(task.n_states, len(self.vocabulary))
             self._task = task
         return self._table
+
+
+def _ground_state_task(env: gym.Env, wrapper: str, otherwise: str) -> Any:
+    """The compiled task of an absprob env that observes its ground state; ParameterError
+    naming ``wrapper`` (and what to use ``otherwise``) for any other env."""
+    task = getattr(env.unwrapped, "task", None)
+    if task is None or not hasattr(task, "sigma"):
+        raise ParameterError(f"{wrapper} needs an absprob environment (with a compiled task), got {env.unwrapped!r}")
+    if not isinstance(env.observation_space, spaces.Discrete):
+        raise ParameterError(f"{wrapper} needs the ground state as the observation (Discrete), got "
+                             f"{env.observation_space}: {otherwise}")
+    return task
