@@ -247,8 +247,8 @@ NOTES = {
          "from data.json; the estimate takes the 20-ordering reproduction's learning CPU seconds per step",
     "d": "tuning.json's seconds; its cells and steps are not recorded",
     "e": "the sum of the runs' seconds; the study's own total adds its reports; docs/sensitivity's runs (baseline, "
-         "variants, placements) were computed again on 2026-12-25 under LG's rule beside other work (load 2-6), "
-         "so their times are a loaded machine's",
+         "variants, placements) and docs/population were computed again on 2026-12-25 under LG's rule beside other "
+         "work (load 2-6), so their times are a loaded machine's",
 }
 
 

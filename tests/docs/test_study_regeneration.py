@@ -58,3 +58,30 @@ def test_the_run_times_in_the_prose_are_the_files():
                    f"took {p['median']:.0f} s at the median, {p['min']:.0f}-{p['max']:.0f} s",
                    f"under the full-plan tests, took {data['before_seconds']:,.1f} s"):
         assert phrase in DOC, phrase
+
+
+def test_the_populations_account_is_its_comparison_file():
+    data = json.loads((ROOT / "docs" / "runtime" / "population-regeneration-2026-12-25.json").read_text(encoding="utf-8"))
+    committed = ROOT / "docs" / "population" / "population.json"
+    assert hashlib.sha256(committed.read_bytes()).hexdigest() == data["sha256"]
+    assert data["population_same"]
+    before, after, (moved,) = data["before"], data["after"], data["moved"]
+    assert set(moved["differ"]) <= {"means", "gaps"}  # of LG alone: checked below against the prose's words
+    words = {1: "one", 2: "two", 3: "three"}
+    for phrase in (f"{after['seconds']:.0f} s ({after['seconds'] / 60:.0f} minutes) for the 30 buildings",
+                   f"load average {after['load'][0]:.1f} at the start and {after['load'][1]:.1f} at the end",
+                   f"full-plan tests, {before['seconds']:.0f} s at load {before['load'][0]:.1f}-{before['load'][1]:.1f}",
+                   f"except LG's on one map, building {moved['map']} (its LG c_2000 {moved['lg_c_2000_before']:.4f} "
+                   f"then, {moved['lg_c_2000_after']:.4f} now)",
+                   f"planning took {after['planning_seconds']:.0f} s against {before['planning_seconds']:.0f} s",
+                   f"of the population's {data['maps']} maps {words[len(data['moved'])]} moved, in LG's numbers only"):
+        assert phrase in DOC, phrase
+
+
+def test_only_lgs_numbers_moved_on_the_population_map_that_moved():
+    data = json.loads((ROOT / "docs" / "runtime" / "population-regeneration-2026-12-25.json").read_text(encoding="utf-8"))
+    study = json.loads((ROOT / "docs" / "population" / "population.json").read_text(encoding="utf-8"))
+    (moved,) = data["moved"]
+    entry = next(b for b in study["buildings"] if b["label"] == moved["map"])
+    assert entry["means"]["c_2000"]["LG"] == moved["lg_c_2000_after"]
+    assert moved["leaves"] and all(".LG" in leaf for leaf in moved["leaves"]), moved["leaves"]
