@@ -1,5 +1,5 @@
 """docs/experiments.md's account of docs/sensitivity computed again under LG's rule is what the
-comparison file gives (benchmarks/compare_studies.py), and that file describes the committed
+comparison files give (benchmarks/compare_studies.py), and those files describe the committed
 summaries (their sha256)."""
 
 from __future__ import annotations
