@@ -1,4 +1,4 @@
-"""docs/experiments.md's account of docs/sensitivity computed again under LG's rule is what the
+"""docs/experiments.md's account of docs/sensitivity and docs/population computed again under LG's rule is what the
 comparison files give (benchmarks/compare_studies.py), and those files describe the committed
 summaries (their sha256)."""
 
