@@ -244,17 +244,26 @@ def _sources(args, folder: str) -> tuple[list[str], list[tuple[str, str]]]:
     return names, pairs
 
 
-def _source_metadata(args, pairs: list[tuple[str, str]]) -> dict:
-    """What a policy or library file records of its sources: one map, its ``map`` as given;
-    several, the first --map (the default map of policy show) and every map by name and hash."""
+def _source_metadata(args, pairs: list[tuple[str, str]]) -> tuple[dict, dict]:
+    """What a policy or library file records of its sources, as (``map``, the rest): one map,
+    its ``map`` as given; several, the first --map (the default map of policy show) and every
+    map by name and hash. Apart, so that ``map`` keeps its place among the file's keys."""
     if not args.several:
-        return {"map": str(args.map)}
-    meta: dict = {"map": str(args.map[0])} if args.map else {}
-    meta["maps"] = sources.map_records(pairs, args.domain)
+        return {"map": str(args.map)}, {}
+    first = {"map": str(args.map[0])} if args.map else {}
+    rest: dict = {"maps": sources.map_records(pairs, args.domain)}
     if args.buildings is not None:
-        meta.update(buildings=args.buildings,
+        rest.update(buildings=args.buildings,
                     building_seed=BUILDING_SEED if args.building_seed is None else args.building_seed)
-    return meta
+    return first, rest
+
+
+def _ordered_sources(args, folder: str) -> tuple[list[str], list[tuple[str, str]]]:
+    """:func:`_sources` in the order of ``--order`` (:func:`_ordered`)."""
+    shown_names, pairs = _sources(args, folder)
+    names = _ordered(args, shown_names)
+    pair_of = dict(zip(shown_names, pairs))
+    return names, [pair_of[n] for n in names]
 
 
 def _goal_names(args) -> list[str]:
@@ -307,8 +316,13 @@ def _compile(args, pairs: list[tuple[str, str]]) -> list[CompiledTask]:
 
 def run_plan(args) -> int:
     _check_budget(args)
-    with tempfile.TemporaryDirectory(prefix="absprob-buildings-") as folder:  # --buildings' maps, while they are read
-        return _run_plan(args, folder)
+    return _with_building_folder(_run_plan, args)
+
+
+def _with_building_folder(run: Callable[..., int], args) -> int:
+    """``run(args, folder)`` with a temporary folder for --buildings' maps, kept while they are read."""
+    with tempfile.TemporaryDirectory(prefix="absprob-buildings-") as folder:
+        return run(args, folder)
 
 
 def _run_plan(args, folder: str) -> int:
@@ -328,9 +342,8 @@ def _run_plan(args, folder: str) -> int:
     gap = (f"; Frank-Wolfe gap {result.gap:.3g} = {100 * result.gap / abs(result.objective):.2g} % of the sum of W"
            if result.objective else "")
     if args.out:  # written first: what is computed is kept even if printing fails
-        meta = _source_metadata(args, pairs)
-        first = {"map": meta.pop("map")} if "map" in meta else {}
-        result.policy.metadata.update(**first, gamma=args.gamma, converged=result.converged, **meta)
+        first, rest = _source_metadata(args, pairs)
+        result.policy.metadata.update(**first, gamma=args.gamma, converged=result.converged, **rest)
         with_fallback(result.policy, tasks, args.fallback).save(args.out)
     print(f"AbsProb-PI-multiple on {plural(len(tasks), 'source task')}: {why_stopped(result, config)}; "
           f"{seconds:.2f} s, sum of W = {result.objective:.6f}{gap}")
@@ -394,8 +407,7 @@ def run_library(args) -> int:
         raise ParameterError("--delta is needed to build a library (or --generalized for a library of generalized "
                              "policies, or 'show FILE' to list one)")
     _check_budget(args)
-    with tempfile.TemporaryDirectory(prefix="absprob-buildings-") as folder:  # --buildings' maps, while they are read
-        return _run_library(args, folder)
+    return _with_building_folder(_run_library, args)
 
 
 def _run_library(args, folder: str) -> int:
@@ -409,9 +421,7 @@ def _run_library(args, folder: str) -> int:
     if not 0.0 <= args.delta <= 1.0:
         raise ParameterError(f"--delta = {args.delta!r} is out of range: it must lie in [0, 1]")
     _check_out(args.out)
-    shown_names, pairs = _sources(args, folder)
-    names = _ordered(args, shown_names)
-    pairs = [pairs[shown_names.index(n)] for n in names]
+    names, pairs = _ordered_sources(args, folder)
     _check_work(args, len(names))
     tasks = _compile(args, pairs)
     own = plan_own_policies(tasks, absprob_pi, config)
@@ -420,9 +430,9 @@ def _run_library(args, folder: str) -> int:
         by_name = {t.name: t for t in tasks}
         kept = [with_fallback(p, [by_name[e.name]], args.fallback)
                 for p, e in zip(result.policies, [e for e in result.entries if e.entered])]
-        meta = _source_metadata(args, pairs)
-        save_library(kept, args.out, delta=args.delta, **({"map": meta.pop("map")} if "map" in meta else {}),
-                     order=names, entered=[e.name for e in result.entries if e.entered], **meta)
+        first, rest = _source_metadata(args, pairs)
+        save_library(kept, args.out, delta=args.delta, **first, order=names,
+                     entered=[e.name for e in result.entries if e.entered], **rest)
     print(f"library for delta = {args.delta:g}: {len(result)} of {plural(len(tasks), 'policy', 'policies')}")
     print(f"{'task':<16} {'W_i(pi_i)':>10} {'W_max':>10}  entered")
     for e in result.entries:
@@ -447,8 +457,7 @@ def _groups(text: str) -> int | str:
 
 def run_generalized_library(args) -> int:
     _check_budget(args)
-    with tempfile.TemporaryDirectory(prefix="absprob-buildings-") as folder:  # --buildings' maps, while they are read
-        return _run_generalized_library(args, folder)
+    return _with_building_folder(_run_generalized_library, args)
 
 
 def _run_generalized_library(args, folder: str) -> int:
@@ -466,9 +475,7 @@ def _run_generalized_library(args, folder: str) -> int:
         raise ParameterError(f"--test-iterations sets the trial merges of --groups auto; --groups {shown(groups)} "
                              "makes none: leave it out")
     _check_out(args.out)
-    shown_names, pairs = _sources(args, folder)
-    names = _ordered(args, shown_names)
-    pairs = [pairs[shown_names.index(n)] for n in names]
+    names, pairs = _ordered_sources(args, folder)
     if isinstance(groups, int) and groups > len(names):  # group_sources would make one group per task
         raise ParameterError(f"--groups {shown(groups)} is more than the {plural(len(names), 'source task')}: "
                              f"give at most {len(names)} groups, or 'auto'")
@@ -481,10 +488,9 @@ def _run_generalized_library(args, folder: str) -> int:
     policies = [with_fallback(p, [by_name[n] for n in group], args.fallback)
                 for p, group in zip(result.policies, result.groups)]
     if args.out:  # written first: what is computed is kept even if printing fails
-        meta = _source_metadata(args, pairs)
-        save_library(policies, args.out, kind="generalized", rule=result.rule,
-                     **({"map": meta.pop("map")} if "map" in meta else {}), order=names,
-                     groups=[list(g) for g in result.groups], **meta)
+        first, rest = _source_metadata(args, pairs)
+        save_library(policies, args.out, kind="generalized", rule=result.rule, **first, order=names,
+                     groups=[list(g) for g in result.groups], **rest)
     print(f"library of generalized policies ({result.rule}): {plural(len(result), 'group')} of "
           f"{plural(len(tasks), 'source task')}")
     own_of = {t.name: p for t, p in zip(tasks, own)}

@@ -23,13 +23,12 @@ from gymnasium import spaces
 
 from ..domains.base import DELTAS, MOVES
 from ..domains.navigation import NAVIGATION, NavMap, ground_model, parse_map
-from ..domains.navigation.minigrid import (Layout, convert, make_minigrid, map_name, map_text, no_goal, read_layout,
-                                          require_minigrid)
+from ..domains.navigation.minigrid import Layout, make_minigrid, map_file, map_name, read_layout, require_minigrid
 from ..errors import AbsprobError, ParameterError
 from ..relational.vocabulary import abstract_atoms
 from ..tasks.compiled import CompiledTask, compile_model
 from .tabular import ResetNeeded, cell_option, check_bool, check_reset_options, check_whole
-from .wrappers import AtomTables
+from .wrappers import atom_table
 
 # MiniGrid's agent_dir: 0 east, 1 south, 2 west, 3 north; the compass moves: 0 N, 1 E, 2 S, 3 W
 FACING = (3, 0, 1, 2)
@@ -55,6 +54,7 @@ class _Compiled:
     task: CompiledTask
     cells: list[Cell]
     index: dict[Cell, int]
+    atoms: np.ndarray | None  # int8 [n_states, n_atoms]: each state's abstract atoms (None: observed as states)
 
 
 class MiniGridNavigationEnv(gym.Env):
@@ -157,7 +157,6 @@ class MiniGridNavigationEnv(gym.Env):
         self._cache: OrderedDict[int, _Compiled] = OrderedDict()
         self.vocabulary = abstract_atoms(NAVIGATION)
         self.atom_names = self.vocabulary.names
-        self._atoms = AtomTables(self.vocabulary)
         self._use(self._compiled(0 if self.layout_seed is None else self.layout_seed))  # refuses a goal-less generator
         atoms = spaces.MultiBinary(len(self.vocabulary))
         if observation == "state":
@@ -261,13 +260,14 @@ class MiniGridNavigationEnv(gym.Env):
         hit = self._cache.pop(seed, None)
         if hit is None:
             layout = read_layout(self.minigrid, seed)  # resets MiniGrid with the seed
-            if not convert(layout, 0, self.corridors)[1]:  # no goal tile, or none the start reaches
-                raise ParameterError(no_goal(layout, "MiniGridNavigationEnv needs one to reach, as its episodes end "
-                                                     "where MiniGrid's do"))
-            navmap = parse_map(map_text(layout, 0, self.corridors), f"<{map_name(layout, self.corridors)}>")
+            # refused without a goal tile the start reaches
+            text, _ = map_file(layout, 0, self.corridors,
+                               needs="MiniGridNavigationEnv needs one to reach, as its episodes end where MiniGrid's do")
+            navmap = parse_map(text, f"<{map_name(layout, self.corridors)}>")
             task = compile_model(ground_model(navmap, "G", success=1.0), existential=self.existential)
             cells = [cast(Cell, cell) for cell in task.labels]
-            hit = _Compiled(layout, navmap, task, cells, {cell: s for s, cell in enumerate(cells)})
+            atoms = atom_table(self.vocabulary, task) if self.observation != "state" else None
+            hit = _Compiled(layout, navmap, task, cells, {cell: s for s, cell in enumerate(cells)}, atoms)
         else:
             self.minigrid.reset(seed=seed)
         self._cache[seed] = hit
@@ -281,6 +281,7 @@ class MiniGridNavigationEnv(gym.Env):
         self.task = compiled.task
         self._cells = compiled.cells
         self._index = compiled.index
+        self._atoms = compiled.atoms
         self._mask = self.task.avail.astype(np.int8)
 
     def _clear(self) -> None:
@@ -314,7 +315,8 @@ class MiniGridNavigationEnv(gym.Env):
     def _observe(self) -> Any:
         if self.observation == "state":
             return self.s
-        atoms = self._atoms.of(self.task)[self.s].copy()
+        assert self._atoms is not None  # computed with each layout unless observed as states
+        atoms = self._atoms[self.s].copy()
         if self.observation == "atoms":
             return atoms
         return {"atoms": atoms, "image": self.minigrid.gen_obs()["image"]}

@@ -76,10 +76,15 @@ class AtomTables:
 
     def of(self, task: Any) -> np.ndarray:
         if task is not self._task:
-            self._table = np.array([self.vocabulary.vector(task.atoms(s)) for s in range(task.n_states)],
-                                   dtype=np.int8).reshape(task.n_states, len(self.vocabulary))
+            self._table = atom_table(self.vocabulary, task)
             self._task = task
         return self._table
+
+
+def atom_table(vocabulary: AbstractAtoms, task: Any) -> np.ndarray:
+    """int8 [n_states, n_atoms]: the abstract atoms of every ground state of ``task``."""
+    return np.array([vocabulary.vector(task.atoms(s)) for s in range(task.n_states)],
+                    dtype=np.int8).reshape(task.n_states, len(vocabulary))
 
 
 def _ground_state_task(env: gym.Env, wrapper: str, otherwise: str) -> Any:

@@ -243,14 +243,18 @@ def no_goal(layout: Layout, needs: str) -> str:
     return f"{layout.source} (seed {layout.seed}) has {what}{mission}; {needs} (docs/minigrid.md)"
 
 
-def map_file(layout: Layout, targets: int = 0, corridors: bool = False) -> tuple[str, Changes]:
+NEEDS_A_GOAL = "the navigation domain class needs a goal tile to reach, or targets drawn on the rooms with --targets K"
+
+
+def map_file(layout: Layout, targets: int = 0, corridors: bool = False,
+             needs: str = NEEDS_A_GOAL) -> tuple[str, Changes]:
     """The map file of ``layout`` (docs/map-format.md), checked, and what the import changed. A
-    map without goals (no goal tile, no ``targets``) is refused: it holds no navigation task; a
-    rule that produced an invalid map raises MapError with the problems found."""
+    map without goals (no goal tile, no ``targets``) is refused (:func:`no_goal`, saying what
+    ``needs`` one): it holds no navigation task; a rule that produced an invalid map raises
+    MapError with the problems found."""
     imported = import_rule(layout, targets, corridors)
     if not imported.goals:
-        raise ParameterError(no_goal(layout, "the navigation domain class needs a goal tile to reach, or targets "
-                                             "drawn on the rooms with --targets K"))
+        raise ParameterError(no_goal(layout, needs))
     name = map_name(layout, corridors)
     said = str(imported.changes)
     lines = [f"; {layout.source}, reset seed {layout.seed}, imported by absprob map import minigrid (docs/minigrid.md)",
