@@ -28,7 +28,6 @@ import time
 from pathlib import Path
 
 from absprob.domains.navigation.generate import building
-from absprob.tasks.fallback_names import FALLBACKS
 from absprob.domains.navigation import load_map
 from absprob.planning import absprob_pi_multiple, evaluate, optimal_values
 from absprob.planning.fallback import with_fallback
@@ -38,6 +37,7 @@ DEVELOPMENT = [(80, 0), (120, 1), (200, 2), (300, 3), (150, 4), (100, 5), (400, 
 HELD_OUT = [(90, 11), (140, 12), (220, 13), (320, 14), (180, 15), (110, 16)]
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ["newdomain"] + [str(p) for p in sorted((ROOT / "examples" / "maps").glob("*.map"))]
+FALLBACKS = ("uniform", "existential", "nearest")  # the tables of docs/transfer.md
 TOLERANCE = 0.01  # a drop below uniform that counts as lowering W
 # (environment id, layout seed, hallway rule): the multi-room generators, seeds 0 and 1 of the two
 # the MiniGrid example learns on, and the hallway rule where a generator has hallways

@@ -17,7 +17,14 @@ options of a policy, ``fallback``:
   winner stands in only when every abstract action it prefers gives σ as many ground actions
   as it gave the winner (:func:`same_choices`); otherwise σ gets the uniform distribution.
 
-Either falls back to the uniform distribution over A_ab(σ) when nothing fits, and
+* ``"nearest-strict"``: ``"nearest"`` whose winner stands in only if it is the same kind of
+  state as σ (:func:`same_objects`): every object of either has a counterpart in the other
+  (one to one) and both have as many atoms of each predicate. The floor of docs/transfer.md:
+  on imported MiniGrid layouts ``"nearest"`` lowered W below uniform's by up to 0.12, where a
+  match differed from σ in one object's kind (a door where σ's match sees a free cell, a free
+  cell more) and its planned commitment led σ into a dead end.
+
+Each falls back to the uniform distribution over A_ab(σ) when nothing fits, and
 ``"uniform"`` (the paper's) always uses it. This module is pure lookup: it knows nothing of
 tasks, maps or planning.
 """
@@ -113,6 +120,14 @@ def same_choices(domain_class: DomainClass, key: tuple[Atom, ...], match: tuple[
     return all(mine.get(a) == n for a, n in theirs.items() if p[names.index(a)] > share)
 
 
+def same_objects(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> bool:
+    """Every object of a has a counterpart in b and every object of b one in a, and the two
+    states have as many atoms of each predicate: they differ only in which object an atom
+    is about (navigation: which of two free cells is the closer to the goal)."""
+    return (counterparts(a, b) and counterparts(b, a)
+            and sorted(x.predicate for x in a) == sorted(x.predicate for x in b))
+
+
 # -- the lookup ---------------------------------------------------------------------------------
 
 
@@ -164,8 +179,10 @@ class FallbackLookup:
             q = None if p is None else _carried(p, base > 0)
             if q is not None:
                 return q, "existential"
-        elif self.fallback == "nearest":
+        elif self.fallback in ("nearest", "nearest-strict"):
             match = self.nearest(key)
+            if self.fallback == "nearest-strict" and match is not None and not same_objects(key, match):
+                match = None
             if match is not None and same_choices(self.domain_class, key, match, self.table[match]):
                 return np.array(self.table[match], dtype=np.float64), "nearest"
         return base, "uniform"
