@@ -19,10 +19,12 @@ options of a policy, ``fallback``:
 
 * ``"nearest-strict"``: ``"nearest"`` whose winner stands in only if it is the same kind of
   state as σ (:func:`same_objects`): every object of either has a counterpart in the other
-  (one to one) and both have as many atoms of each predicate. The floor of docs/transfer.md:
-  on imported MiniGrid layouts ``"nearest"`` lowered W below uniform's by up to 0.12, where a
-  match differed from σ in one object's kind (a door where σ's match sees a free cell, a free
-  cell more) and its planned commitment led σ into a dead end.
+  (one to one) and both have as many atoms of each predicate. On imported MiniGrid layouts
+  ``"nearest"`` lowered W below uniform's by up to 0.15 (benchmarks/backoff_floor.py), where a
+  match differed from σ in one object's kind (a door where the match sees a free cell, a free
+  cell more) and its planned commitment led σ into a dead end. Measured there, this rule
+  lowers no target, but it raises none either: it stands in almost never, so it is an
+  option, not the default.
 
 Each falls back to the uniform distribution over A_ab(σ) when nothing fits, and
 ``"uniform"`` (the paper's) always uses it. This module is pure lookup: it knows nothing of
