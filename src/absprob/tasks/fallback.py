@@ -26,6 +26,15 @@ options of a policy, ``fallback``:
   lowers no target, but it raises none either: it stands in almost never, so it is an
   option, not the default.
 
+* ``"nearest-blend"``: ``"nearest"`` whose winner stands in only if σ is embedded in it
+  (:func:`embedded`: the winner is σ with more objects, every object of σ seen there as in σ),
+  and then only mixed with the uniform distribution: ``BLEND`` of the winner's distribution,
+  ``1 - BLEND`` uniform over A_ab(σ). The one rule of these that meets the floor of
+  benchmarks/backoff_floor.py (no target more than 0.01 below uniform) while raising targets:
+  where ``"nearest"`` lowered W, the winner's near-certain move led σ into a dead end (the
+  goal behind a wall, the Manhattan-closer cell a cul-de-sac), which σ's atoms cannot show; a
+  mixed move keeps the uniform's way out. The figures are in docs/transfer.md.
+
 Each falls back to the uniform distribution over A_ab(σ) when nothing fits, and
 ``"uniform"`` (the paper's) always uses it. This module is pure lookup: it knows nothing of
 tasks, maps or planning.
@@ -42,6 +51,11 @@ from scipy.optimize import linear_sum_assignment
 from .fallback_names import check_fallback
 from ..relational import Atom, DomainClass
 from ..relational.domain_class import abstract_actions_of, ground_choices_of
+
+BLEND = 0.1
+"""``"nearest-blend"``: the winner's share of the mixture. The largest of 0.1, 0.15, 0.2, 0.3,
+0.5, 0.75, 0.9 whose largest drop below uniform on the development set of
+benchmarks/backoff_floor.py is at most half the tolerance (0.005): 0.1 (0.0045; 0.15: 0.0067)."""
 
 
 def existential_key(domain_class: DomainClass, key: tuple[Atom, ...]) -> tuple[Atom, ...]:
@@ -91,13 +105,18 @@ def counterparts(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> bool:
     return all(x in rho and pa[x] & pb[rho[x]] for x in pa)
 
 
-def similarity(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> float:
-    """|a ∩ ρ(b)| / |a ∪ ρ(b)| for the renaming ρ of :func:`best_renaming` (1 for the same
-    abstract state, 0 when nothing is shared). Symmetric for unary atoms."""
+def _image(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> set[Atom]:
+    """b's atoms under the renaming of :func:`best_renaming` onto a's variables."""
     rho = best_renaming(a, b)
     fresh = iter(f"_Y{i}" for i in range(10**6))  # b's variables left unmatched stay apart from a's
     renamed = {v: rho.get(v) or next(fresh) for v in sorted({t for x in b for t in x.args})}
-    image = {Atom(x.predicate, tuple(renamed[t] for t in x.args)) for x in b}
+    return {Atom(x.predicate, tuple(renamed[t] for t in x.args)) for x in b}
+
+
+def similarity(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> float:
+    """|a ∩ ρ(b)| / |a ∪ ρ(b)| for the renaming ρ of :func:`best_renaming` (1 for the same
+    abstract state, 0 when nothing is shared). Symmetric for unary atoms."""
+    image = _image(a, b)
     shared = len(set(a) & image)
     union = len(set(a) | image)
     return shared / union if union else 1.0
@@ -128,6 +147,13 @@ def same_objects(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> bool:
     is about (navigation: which of two free cells is the closer to the goal)."""
     return (counterparts(a, b) and counterparts(b, a)
             and sorted(x.predicate for x in a) == sorted(x.predicate for x in b))
+
+
+def embedded(a: tuple[Atom, ...], b: tuple[Atom, ...]) -> bool:
+    """Every atom of a is an atom of b after the best renaming: b is a with more objects, and
+    every object of a is seen in b exactly as in a (navigation: a is b with a wall where b has a
+    free cell; a door of a is never matched to a free cell of b)."""
+    return set(a) <= _image(a, b)
 
 
 # -- the lookup ---------------------------------------------------------------------------------
@@ -181,12 +207,17 @@ class FallbackLookup:
             q = None if p is None else _carried(p, base > 0)
             if q is not None:
                 return q, "existential"
-        elif self.fallback in ("nearest", "nearest-strict"):
+        elif self.fallback in ("nearest", "nearest-strict", "nearest-blend"):
             match = self.nearest(key)
             if self.fallback == "nearest-strict" and match is not None and not same_objects(key, match):
                 match = None
+            if self.fallback == "nearest-blend" and match is not None and not embedded(key, match):
+                match = None
             if match is not None and same_choices(self.domain_class, key, match, self.table[match]):
-                return np.array(self.table[match], dtype=np.float64), "nearest"
+                p = np.array(self.table[match], dtype=np.float64)
+                if self.fallback == "nearest-blend":
+                    p = BLEND * p + (1.0 - BLEND) * base
+                return p, "nearest"
         return base, "uniform"
 
     def nearest(self, key: tuple[Atom, ...]) -> tuple[Atom, ...] | None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 from ..support.checks import shown
 from ..errors import ParameterError
 
-FALLBACKS = ("uniform", "existential", "nearest", "nearest-strict")
+FALLBACKS = ("uniform", "existential", "nearest", "nearest-strict", "nearest-blend")
 
 
 def check_fallback(name: object, where: str = "fallback") -> str:

@@ -62,7 +62,7 @@ class AbstractPolicy:
     existential: bool = False
     metadata: dict[str, Any] = field(default_factory=dict)
     fallback: str = "uniform"
-    """What an unseen abstract state gets: "uniform" (the paper's), "existential", "nearest" or "nearest-strict"."""
+    """What an unseen abstract state gets: "uniform" (the paper's), "existential", "nearest", "nearest-strict" or "nearest-blend"."""
     existential_table: dict[tuple, np.ndarray] = field(default_factory=dict)
     """π per existential reading of the seen abstract states (what "existential" looks up)."""
 

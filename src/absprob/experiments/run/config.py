@@ -104,7 +104,7 @@ class KnowledgeConfig:
     """AbsProb-PI stopping rule: iterations without improvement before stopping."""
     fallback: str = "uniform"
     """What a reused policy does in an abstract state it never saw: "uniform" (the paper's),
-    "existential", "nearest" or "nearest-strict" (docs/transfer.md)."""
+    "existential", "nearest", "nearest-strict" or "nearest-blend" (docs/transfer.md)."""
     group_share: float = 0.8
     """LG's auto rule: merge while the merged policy keeps this share of each member's own W."""
     group_test_iterations: int = field(default=TEST_ITERATIONS, metadata={DEFAULT_OMITTED: True})
