@@ -1,8 +1,8 @@
-"""The back-off floor: does the default back-off (``nearest``) ever lower a target's exact W
-below the paper's ``uniform`` back-off, on layouts no rule here was worked out on?
+"""The back-off floor: does a back-off (``nearest`` and its variants) ever lower a target's exact
+W below the paper's ``uniform`` back-off, on layouts no rule here was worked out on?
 
-    PYTHONPATH=src python benchmarks/backoff_floor.py --set development
-    PYTHONPATH=src python benchmarks/backoff_floor.py --set held-out
+    PYTHONPATH=src python benchmarks/backoff_floor.py --set development > benchmarks/backoff_floor-development.txt
+    PYTHONPATH=src python benchmarks/backoff_floor.py --set held-out > benchmarks/backoff_floor-held-out.txt
 
 Knowledge: the generalized policy of fv2006's 20 sources (AbsProb-PI-multiple, defaults), as
 benchmarks/bench_fallback.py plans it. Targets, per layout: MiniGrid's goal ``G`` and up to
@@ -19,14 +19,15 @@ The sets, fixed before the first measurement (no seed of 100 or above is ever us
 
 Building sizes: ``80 + 20 * (seed % 17)`` cells (80 to 400, as bench_fallback's).
 
-The rule judged by: **no target's W under the default back-off (``nearest``) falls more than
-0.01 below its W under ``uniform``** (0 targets lowered by more than TOLERANCE), per set. The
-rule of ``nearest`` is changed looking at the development set only; the held-out set is
-measured once, after, and reported as it comes out.
+The rule judged by: **no target's W under the back-off falls more than 0.01 below its W under
+``uniform``** (0 targets lowered by more than TOLERANCE), per set; a back-off that meets it
+should also raise some targets (by more than TOLERANCE). Rules are worked out looking at the
+development set only; the held-out set is measured once, after, and reported as it comes out.
 
 Prints, per generator (MiniGrid id; "building" for the generated ones): layouts, targets, and per
-back-off the targets lowered by more than 0.01, the largest drop and where it is. ``--json FILE``
-writes every target's W.
+back-off the targets lowered by more than 0.01, the largest drop and where it is, the targets
+raised by more than 0.01 and the mean change W(back-off) − W(uniform); last, the same over every
+target. ``--json FILE`` writes every target's W.
 """
 
 from __future__ import annotations
@@ -114,15 +115,19 @@ def report(generator: str, rows: list[dict], fallbacks: list[str]) -> list[str]:
         drops = [(r["uniform"] - r[fb], r) for r in rows]
         worst, where = max(drops, key=lambda d: d[0]) if drops else (0.0, None)
         lowered = sum(d > TOLERANCE for d, _ in drops)
+        raised = sum(d < -TOLERANCE for d, _ in drops)
+        mean = -sum(d for d, _ in drops) / len(drops) if drops else 0.0
         cells += [f"{lowered}/{len(rows)}", f"{worst:+.4f}",
-                  f"{where['layout']} {where['target']}" if where is not None and worst > TOLERANCE else ""]
+                  f"{where['layout']} {where['target']}" if where is not None and worst > TOLERANCE else "",
+                  f"{raised}/{len(rows)}", f"{mean:+.4f}"]
     return cells
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--set", choices=sorted(SETS), required=True)
-    parser.add_argument("--fallbacks", default="uniform,nearest", help="comma-separated; uniform first")
+    parser.add_argument("--fallbacks", default="uniform,nearest,nearest-strict,nearest-blend",
+                        help="comma-separated; uniform first")
     parser.add_argument("--ids", default="", help="only these MiniGrid ids (comma-separated; default all)")
     parser.add_argument("--no-buildings", action="store_true")
     parser.add_argument("--json", type=Path, help="write every target's W here")
@@ -138,7 +143,7 @@ def main() -> None:
     ids = args.ids.split(",") if args.ids else minigrid_ids()
     header = ["generator", "layouts", "targets"]
     for fb in fallbacks[1:]:
-        header += [f"lowered {fb}", f"largest drop {fb}", "where"]
+        header += [f"lowered {fb}", f"largest drop {fb}", "where", f"raised {fb}", f"mean change {fb}"]
     print(f"\n{args.set}: layout seeds {layout_seeds.start}-{layout_seeds.stop - 1}, "
           f"building seeds {building_seeds.start}-{building_seeds.stop - 1}\n")
     print("| " + " | ".join(header) + " |\n" + "| --- " * len(header) + "|", flush=True)
@@ -155,8 +160,10 @@ def main() -> None:
     for fb in fallbacks[1:]:
         drops = [r["uniform"] - r[fb] for r in every]
         lowered = sum(d > TOLERANCE for d in drops)
+        raised = sum(d < -TOLERANCE for d in drops)
         print(f"{args.set}, {fb}: lowers {lowered}/{len(drops)} targets by more than {TOLERANCE}, "
-              f"largest drop {max(drops):+.4f}")
+              f"largest drop {max(drops):+.4f}; raises {raised}/{len(drops)} by more than {TOLERANCE}, "
+              f"largest gain {-min(drops):+.4f}, mean change {-sum(drops) / len(drops):+.5f}")
     if args.json:
         args.json.write_text(json.dumps(everything, indent=1))
     print(f"\n{time.perf_counter() - start:.0f} s")
