@@ -42,7 +42,6 @@ from absprob.domains.navigation import load_map
 from absprob.experiments.stats.inference import Resampling, paired_difference
 from absprob.experiments.stats.significance import stratified_bootstrap_ci
 from absprob.experiments.stats.statistics import cumulative_average
-from absprob.tasks.fallback_names import FALLBACKS
 from absprob.learning import LearningConfig, run_learning
 from absprob.planning import (
     AbsProbPIConfig,
@@ -61,6 +60,7 @@ MAPS = ["newdomain"] + [str(p) for p in sorted((ROOT / "examples" / "maps").glob
 METHODS = ("generalized", "LG", "L25")
 DIFFERENCES = (("generalized", "LG"), ("generalized", "L25"))
 """The paired comparisons of c_K, method minus comparator."""
+FALLBACKS = ("uniform", "existential", "nearest")  # the columns of docs/transfer.md
 EXACT = ["random", "best member"] + [f"gen {fb}" for fb in FALLBACKS]
 """The W/W* columns of the exact table."""
 PER_MAP = ("per map: the mean over the map's targets of the per-target means, with the stratified bootstrap 95 % "
