@@ -53,8 +53,8 @@ from ..relational import Atom, DomainClass
 from ..relational.domain_class import abstract_actions_of, ground_choices_of
 
 BLEND = 0.1
-"""``"nearest-blend"``: the winner's share of the mixture. The largest of 0.1, 0.15, 0.2, 0.3,
-0.5, 0.75, 0.9 whose largest drop below uniform on the development set of
+"""``"nearest-blend"``: the winner's share of the mixture. The largest of 0.1, 0.15, 0.2, 0.25,
+0.3, 0.5, 0.75, 0.9 whose largest drop below uniform on the development set of
 benchmarks/backoff_floor.py is at most half the tolerance (0.005): 0.1 (0.0045; 0.15: 0.0067)."""
 
 
