@@ -125,3 +125,31 @@ def test_bad_arguments_are_named(planned):
             PiGuidedDQN("MlpPolicy", venv, device="cpu", **kwargs)
     with pytest.raises(ParameterError, match="move_distribution"):
         PiGuidedDQN("MlpPolicy", DummyVecEnv([lambda: NavigationEnv("fv2006", "T1")]), device="cpu")
+
+
+def _example():
+    import importlib.util
+    import sys
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "sb3_minigrid.py"
+    spec = importlib.util.spec_from_file_location("sb3_minigrid", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("method", ["DQN π-guided", "MaskablePPO abstract mask"])
+def test_the_example_s_run_evaluates_on_schedule_and_trains_on_its_layouts(planned, method):
+    pytest.importorskip("minigrid")
+    example = _example()
+    config = example.Config(steps=256, eval_every=128, seeds=(0,), eval_layouts=(80, 81), train_layouts=(3, 7),
+                            ppo_envs=1, ppo={"n_steps": 64, "batch_size": 32, "n_epochs": 1},
+                            dqn={"learning_starts": 64, "buffer_size": 256})
+    made = example.make_envs("MiniGrid-MultiRoom-N2-S4-v0", 1)
+    points = example.run("MiniGrid-MultiRoom-N2-S4-v0", method, 0, planned, config, made)
+    assert [p["step"] for p in points] == [0, 128, 256]
+    assert all(p["success"] in (0.0, 0.5, 1.0) for p in points)  # one episode on each of the 2 layouts
+    assert points[0]["training_episodes"] == 0 and sum(p["training_episodes"] for p in points) > 0
+    trained, evaluated = made
+    assert trained[0].layout.seed in (3, 7) and evaluated.layout.seed in (80, 81)
