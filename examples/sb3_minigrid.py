@@ -376,8 +376,10 @@ def plot(data: dict[str, Any], path: Path) -> None:
 def table(data: dict[str, Any]) -> str:
     """The markdown tables docs/minigrid.md quotes."""
     def cell(x: dict[str, float], signed: bool = False) -> str:
+        """Mean [low, high]; a success rate's interval clipped to [0, 1], as the figure draws it."""
         f = "{:+.2f}" if signed else "{:.2f}"
-        return f"{f.format(x['mean'])} [{f.format(x['low'])}, {f.format(x['high'])}]"
+        low, high = (x["low"], x["high"]) if signed else (max(x["low"], 0.0), min(x["high"], 1.0))
+        return f"{f.format(x['mean'])} [{f.format(low)}, {f.format(high)}]"
 
     def columns(r: dict[str, Any], signed: bool = False) -> str:
         return " | ".join(cell(r[k], signed) for k in ("start", "mean", "end", "training_mean"))
