@@ -130,7 +130,8 @@ class DomainRecord:
                                  f"its goals are {listed}")
 
 
-_BUILTIN = {"navigation": "absprob.domains.navigation.record", "terrain": "absprob.domains.terrain.record"}
+_BUILTIN = {"navigation": "absprob.domains.navigation.record", "terrain": "absprob.domains.terrain.record",
+            "objects": "absprob.domains.objects.record"}
 """The shipped classes: the module that defines each one's RECORD (imported on first lookup)."""
 _RECORDS: dict[str, DomainRecord] = {}
 _LOCK = threading.RLock()
