@@ -70,7 +70,9 @@ def from_minigrid(env_id: str, seed: int) -> ObjectsMap:
         raise ParameterError(f"seed = {seed!r} must be an integer in 0..{MAX_SEED}")
     env = make_minigrid(env_id)
     env.reset(seed=seed)
-    grid, things_of, cells = env.grid, [], []
+    grid = env.grid
+    things_of: list[Any] = []
+    cells: list[tuple[int, int] | None] = []
     rows = []
     for y in range(grid.height):
         row = []

@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections import deque
 from typing import Hashable
 
-from ...errors import MapError
+from ...errors import AbsprobError, MapError
 from ...relational import ActionsDeclared, Atom, DomainClass, Precondition
 from ...support.memo import per_object
 from ..base import GroundModel
@@ -67,7 +67,7 @@ def ground_model(problem: ObjectsMap, goal: str | Goal) -> GroundModel:
     layout = _layout(problem)
     worlds, outcomes = reachable_worlds(layout, g)
     labels: list[Hashable] = list(worlds)
-    index = {w: i for i, w in enumerate(worlds)}
+    index: dict[Hashable, int] = {w: i for i, w in enumerate(worlds)}
     for sink in (GOAL, LAVA):
         if any(sink in row for row in outcomes):
             index[sink] = len(labels)
@@ -109,11 +109,11 @@ def _layout(problem: ObjectsMap) -> Layout:
 
 def mission_done(layout: Layout, goal: Goal, world: World) -> bool:
     """The mission's condition on a world (a goal tile is reached by a step's event instead)."""
+    if goal.target is None:
+        return False
     if goal.condition == "carry":
         return world.places[goal.target] == CARRIED
-    if goal.condition == "open":
-        return world.doors[layout.door_slot[goal.target]] == OPEN
-    return False
+    return world.doors[layout.door_slot[goal.target]] == OPEN
 
 
 def reachable_worlds(layout: Layout, goal: Goal) -> tuple[list[World], list[list[object]]]:
@@ -236,7 +236,7 @@ class _WorldView:
         elif not lay.wall[front]:
             atoms.append(atom("aheadFree"))
         pose = w.cell * 4 + w.direction
-        for (name, cell, stand), dist in zip(self.cells, self.distance):
+        for (name, _, stand), dist in zip(self.cells, self.distance):
             here = dist[pose]
             if here >= UNREACHED or (here == 0 and not stand):
                 continue
@@ -247,10 +247,12 @@ class _WorldView:
                 continue
             if m in (LEFT, RIGHT, FORWARD):
                 acts.append((atom(ACTIONS[m]), m))
-            elif m == DROP:
+            elif m == DROP and self.carried is not None:
                 acts.append((atom("drop", lay.things[self.carried].name), m))
-            else:  # pickup, toggle: the thing ahead
+            elif ahead_name is not None:  # pickup, toggle: the thing ahead
                 acts.append((atom(ACTIONS[m], ahead_name), m))
+            else:
+                raise AbsprobError(f"move {ACTIONS[m]} has an effect in {w} but names no thing")
         return frozenset(atoms), tuple(acts)
 
     def _first_move(self, w: World, dist: list[int], here: int) -> int:

@@ -23,12 +23,11 @@ choose: ``reach`` (stand on a goal tile), ``carry LETTER``, ``open LETTER`` (a d
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 from ...errors import Location, MapError, Problem as FileProblem
-from ..base import read_map_text, shipped_files
+from ..base import shipped_files
 
 Cell = tuple[int, int]
 """(row, column); MiniGrid's (x, y) is (column, row)."""
@@ -94,24 +93,17 @@ def shipped_maps() -> dict[str, Path]:
     return shipped_files("absprob.domains.objects")
 
 
-def load_map(ref: str | os.PathLike) -> ObjectsMap:
-    """A shipped map by name, a map file by path, or ``minigrid:ENV_ID:SEED`` (MiniGrid's
-    layout after ``reset(seed=SEED)``, :func:`absprob.domains.objects.minigrid.from_minigrid`)."""
-    if isinstance(ref, str) and ref.startswith("minigrid:"):
-        from .minigrid import from_reference  # MiniGrid: optional, imported when named
-
-        return from_reference(ref)
-    text, path = read_map_text(ref, shipped_maps(), kind="objects map")
-    return parse_map(text, str(path))
-
-
 def _error(path: str, line: int, message: str) -> MapError:
     return MapError(FileProblem(Location(path, line), message), path)
 
 
 def parse_map(text: str, path: str = "<input>") -> ObjectsMap:
     """Read the text format of the module docstring; every error names the file and line."""
-    name, grid, grid_lines, objects, goal_lines = Path(path).stem, [], [], {}, []
+    name = Path(path).stem
+    grid: list[str] = []
+    grid_lines: list[int] = []
+    objects: dict[str, tuple[int, list[str]]] = {}
+    goal_lines: list[tuple[int, list[str]]] = []
     in_grid = False
     for number, raw in enumerate(text.splitlines(), 1):
         line = raw.split(";")[0].rstrip()
@@ -147,7 +139,9 @@ def parse_map(text: str, path: str = "<input>") -> ObjectsMap:
 
 def _build(path: str, name: str, grid: list[str], grid_lines: list[int], objects: dict, goal_lines: list) -> ObjectsMap:
     width = len(grid[0])
-    start, direction, placed = None, 0, {}
+    start: Cell | None = None
+    direction = 0
+    placed: dict[str, Cell] = {}
     for r, (row, number) in enumerate(zip(grid, grid_lines)):
         if len(row) != width:
             raise _error(path, number, f"row {r} has {len(row)} cells, the first row {width}: rows must be equally long")

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from ..registry import DomainRecord
 from .model import OBJECTS, ground_model
-from .problem import ObjectsMap, load_map, shipped_maps, to_text
+from .loader import load_map
+from .problem import ObjectsMap, shipped_maps, to_text
 
 
 def goals(problem: ObjectsMap) -> tuple[str, ...]:
