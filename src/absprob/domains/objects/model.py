@@ -45,6 +45,8 @@ OBJECTS = DomainClass(
 )
 
 UNREACHED = 1 << 30
+MAX_STATES = 2_000_000
+"""The most world states a task may have (a MapError past it: the compiled arrays would not fit a laptop)."""
 
 
 class _Atoms:
@@ -116,7 +118,7 @@ def mission_done(layout: Layout, goal: Goal, world: World) -> bool:
     return world.doors[layout.door_slot[goal.target]] == OPEN
 
 
-def reachable_worlds(layout: Layout, goal: Goal) -> tuple[list[World], list[list[object]]]:
+def reachable_worlds(layout: Layout, goal: Goal, limit: int = MAX_STATES) -> tuple[list[World], list[list[object]]]:
     """The worlds reachable from the start (breadth-first, in order of discovery) and, per
     world and action, where the action leads: a world, GOAL, LAVA, or None (no effect)."""
     start = layout.start()
@@ -136,6 +138,9 @@ def reachable_worlds(layout: Layout, goal: Goal) -> tuple[list[World], list[list
                 row.append(None)
             else:
                 if nxt not in seen:
+                    if len(seen) >= limit:
+                        raise MapError(f"objects map {layout.problem.name}: more than {limit:,} world states are reachable "
+                                       "from the start (MAX_STATES)", layout.problem.name)
                     seen.add(nxt)
                     worlds.append(nxt)
                     queue.append(nxt)
