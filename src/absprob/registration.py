@@ -29,8 +29,10 @@ ENV_IDS: dict[str, tuple[str, dict[str, Any]]] = {
     "absprob/Domain-v0": (DOMAIN, {"domain": "navigation", "map": "fv2006", "goal": "T1"}),
 }
 MINIGRID = "absprob.envs.minigrid:MiniGridNavigationEnv"  # docs/minigrid.md
+MINIGRID_OBJECTS = "absprob.envs.minigrid_objects:MiniGridObjectsEnv"  # docs/domains.md, the objects class
 OPTIONAL_IDS: dict[str, tuple[str, dict[str, Any], str]] = {
     "absprob/MiniGridNavigation-v0": (MINIGRID, {"env": "MiniGrid-FourRooms-v0"}, "minigrid"),
+    "absprob/MiniGridObjects-v0": (MINIGRID_OBJECTS, {"env": "MiniGrid-DoorKey-8x8-v0"}, "minigrid"),
 }
 """id -> (entry point, default kwargs, the package it needs): registered only where that
 package can be imported (looked up, not imported: MiniGrid is imported when the env is made)."""

@@ -1,7 +1,7 @@
 """Gymnasium environments of absprob's tasks, an abstract-state observation wrapper and an
-agent for a plain ``env.step`` loop, MiniGrid environments driven by compass moves, and a
-wrapper that gives other agents an abstract policy's moves (``AbstractPolicyGuide``; with
-Stable-Baselines3 in :mod:`absprob.envs.sb3`, the extra absprob[sb3]).
+agent for a plain ``env.step`` loop, MiniGrid environments driven by compass moves, MiniGrid as
+the objects class's task, and a wrapper that gives other agents an abstract policy's moves
+(``AbstractPolicyGuide``; with Stable-Baselines3 in :mod:`absprob.envs.sb3`, the extra absprob[sb3]).
 
 ``import absprob`` already registers the ids (:mod:`absprob.registration`); importing this
 package registers any of them not registered yet (an optional one whose package is installed
@@ -23,7 +23,7 @@ from .wrappers import AbstractAtomsObservation, AbstractStateObservation
 register_envs()
 
 __all__ = ["ENV_IDS", "AbstractAtomsObservation", "AbstractPolicyGuide", "AbstractStateObservation", "DomainEnv",
-           "MiniGridNavigationEnv", "NavigationEnv",
+           "MiniGridNavigationEnv", "MiniGridObjectsEnv", "NavigationEnv",
            "PolicyGuidedQAgent", "TabularTaskEnv", "TerrainEnv", "make_env", "run_episode"]
 
 
@@ -40,4 +40,8 @@ def __getattr__(name: str) -> Any:
         from .minigrid import MiniGridNavigationEnv  # optional: absprob[minigrid]
 
         return MiniGridNavigationEnv
+    if name == "MiniGridObjectsEnv":  # the objects class in MiniGrid: the extra absprob[minigrid] when made
+        from .minigrid_objects import MiniGridObjectsEnv  # optional: absprob[minigrid]
+
+        return MiniGridObjectsEnv
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

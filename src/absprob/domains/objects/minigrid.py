@@ -70,6 +70,13 @@ def from_minigrid(env_id: str, seed: int) -> ObjectsMap:
         raise ParameterError(f"seed = {seed!r} must be an integer in 0..{MAX_SEED}")
     env = make_minigrid(env_id)
     env.reset(seed=seed)
+    return read_minigrid(env, f"{env_id}-seed{seed}")
+
+
+def read_minigrid(env: Any, name: str) -> ObjectsMap:
+    """The objects map of a MiniGrid environment as it is now (just reset), named ``name``; its
+    mission the goal ``mission``. What :func:`from_minigrid` and the MiniGrid environment of the
+    class (:mod:`absprob.envs.minigrid_objects`) read a layout with."""
     grid = env.grid
     things_of: list[Any] = []
     cells: list[tuple[int, int] | None] = []
@@ -88,8 +95,8 @@ def from_minigrid(env_id: str, seed: int) -> ObjectsMap:
                 things_of.append(obj)
                 cells.append((y, x))
             else:
-                raise MapError(f"{env_id} seed {seed}: cell ({y}, {x}) holds a {kind}, which the objects class does not "
-                               "model (it models walls, lava, goal tiles, doors, keys, balls and boxes)", env_id)
+                raise MapError(f"{name}: cell ({y}, {x}) holds a {kind}, which the objects class does not "
+                               "model (it models walls, lava, goal tiles, doors, keys, balls and boxes)", name)
         rows.append("".join(row))
     rows = _unreached_as_walls(rows, (int(env.agent_pos[1]), int(env.agent_pos[0])))
     for i in range(len(things_of)):  # a box's contents: objects on no cell, after the ones on the grid
@@ -98,8 +105,8 @@ def from_minigrid(env_id: str, seed: int) -> ObjectsMap:
             things_of.append(inner)
             cells.append(None)
     if env.carrying is not None:
-        raise MapError(f"{env_id} seed {seed}: the agent starts carrying a {env.carrying.type}", env_id)
-    goal = mission_goal(env, env_id, things_of)
+        raise MapError(f"{name}: the agent starts carrying a {env.carrying.type}", name)
+    goal = mission_goal(env, name, things_of)
     counts: dict[str, int] = {}
     things = []
     for obj, cell in zip(things_of, cells):
@@ -109,7 +116,7 @@ def from_minigrid(env_id: str, seed: int) -> ObjectsMap:
         contains = next(i for i, o in enumerate(things_of) if o is inner) if inner is not None else None
         things.append(Thing(f"{obj.type}{counts[obj.type]}", obj.type, obj.color, cell, state, contains))
     x, y = (int(v) for v in env.agent_pos)
-    problem = ObjectsMap(f"{env_id}-seed{seed}", tuple(rows), tuple(things), (y, x), int(env.agent_dir), (goal,))
+    problem = ObjectsMap(name, tuple(rows), tuple(things), (y, x), int(env.agent_dir), (goal,))
     return parse_map(to_text(problem), problem.name)  # the text format's checks, on MiniGrid's grid
 
 
