@@ -15,11 +15,13 @@ from ..domains.navigation import NAVIGATION, NavMap, load_map
 from ..support import files
 from ..support.checks import CELL_PIXELS, check_memory, check_options, check_range, integer, picture_bytes
 from ..domains.navigation.mapfile import MapCheck, check_map
-from ..errors import MapError
+from ..errors import MapError, ParameterError
 from . import add_memory_option, plural
 from ..domains.navigation.budget import check_cost, show_cost
 
 ORDER = 10
+IMPORT_DOMAINS = ("navigation", "objects")
+OBJECTS_SEEDS = 99  # the objects import reads the team's MiniGrid seeds 0-99 only
 
 
 def register(subparsers) -> None:
@@ -44,7 +46,9 @@ def register(subparsers) -> None:
     check.set_defaults(run=run_check)
     imp = sub.add_parser("import", help="write the map of a MiniGrid layout",
                          description="Write the navigation map of a MiniGrid layout by the rule of "
-                                     "docs/minigrid.md (needs the extra: pip install 'absprob[minigrid]').")
+                                     "docs/minigrid.md, or with --domain objects the objects map of the layout "
+                                     "and its mission (docs/domains.md) (needs the extra: pip install "
+                                     "'absprob[minigrid]').")
     imp.add_argument("source", choices=("minigrid",), help="where the layout comes from")
     imp.add_argument("env_id", metavar="ENV_ID", help="a MiniGrid environment id, e.g. MiniGrid-FourRooms-v0")
     imp.add_argument("--seed", type=integer, default=0, metavar="N",
@@ -54,6 +58,9 @@ def register(subparsers) -> None:
                      help="room cells drawn as targets T1..TK besides MiniGrid's goal G (default 0)")
     imp.add_argument("--corridors", action="store_true",
                      help="make hallways (3 doors or more, 3 times as long as wide) corridors")
+    imp.add_argument("--domain", choices=IMPORT_DOMAINS, default="navigation",
+                     help="the domain class of the map: navigation (the default; rooms, corridors, doors) or "
+                          "objects (keys, balls, boxes, doors and MiniGrid's mission; seeds 0-99)")
     imp.set_defaults(run=run_import)
 
 
@@ -106,6 +113,8 @@ def run_check(args: argparse.Namespace) -> int:
 
 
 def run_import(args: argparse.Namespace) -> int:
+    if args.domain == "objects":
+        return run_import_objects(args)
     # start-up: loaded when the command runs, not when the parser is built (--help imports no numpy)
     from ..domains.navigation.minigrid import make_minigrid, map_file, read_layout, require_minigrid
 
@@ -118,6 +127,22 @@ def run_import(args: argparse.Namespace) -> int:
     checked = check_map(args.out)
     said = str(changes)  # what the import dropped or changed, as the map's comment says it
     print(f"{args.out}: {args.env_id} seed {args.seed} ({_summary(checked)})" + (f"; {said}" if said else ""))
+    return 0
+
+
+def run_import_objects(args: argparse.Namespace) -> int:
+    """``--domain objects``: the objects map of the layout, its mission the goal ``mission``."""
+    # start-up: loaded when the command runs, not when the parser is built
+    from ..domains.objects.minigrid import import_map
+
+    if args.targets or args.corridors:
+        raise ParameterError("--targets and --corridors are navigation's: the objects map's goal is MiniGrid's "
+                             "mission, and it has no rooms or corridors")
+    check_range("--seed", args.seed, 0, OBJECTS_SEEDS, integer=True)
+    files.check_writable(args.out, "--out")
+    text, said = import_map(args.env_id, args.seed)
+    files.atomic_write(args.out, text)
+    print(f"{args.out}: {args.env_id} seed {args.seed} ({said})")
     return 0
 
 

@@ -133,6 +133,30 @@ def _unreached_as_walls(rows: list[str], start: tuple[int, int]) -> list[str]:
     return ["".join(ch if (r, c) in seen else "#" for c, ch in enumerate(row)) for r, row in enumerate(rows)]
 
 
+def import_map(env_id: str, seed: int) -> tuple[str, str]:
+    """(map file text, one line of what the import read and changed) of ``env_id``'s layout
+    after ``reset(seed=seed)``: what ``absprob map import minigrid ID --domain objects`` writes.
+    The file's comment names the id, the seed and MiniGrid's mission."""
+    problem = from_minigrid(env_id, seed)
+    env = make_minigrid(env_id)
+    env.reset(seed=seed)
+    open_cells = sum(1 for obj in env.grid.grid if obj is None or obj.type != "wall")
+    walled = open_cells - sum(row.count(".") + row.count("G") + row.count("V") for row in problem.grid)
+    counts: dict[str, int] = {}
+    for thing in problem.things:
+        counts[thing.type] = counts.get(thing.type, 0) + 1
+    plural = {"key": "keys", "ball": "balls", "box": "boxes", "door": "doors"}
+    things = ", ".join(f"{n} {kind if n == 1 else plural[kind]}" for kind, n in counts.items()) or "no objects"
+    goal = problem.goal("mission")
+    wanted = "a goal tile" if goal.target is None else problem.things[goal.target].name
+    said = (f"{problem.height} x {problem.width} grid, {things}, goal mission: {goal.condition} {wanted} "
+            f"(MiniGrid's mission {str(env.mission)!r})")
+    if walled:
+        said += f"; {walled} unreachable cell{'s' if walled != 1 else ''} became walls"
+    comment = f"MiniGrid {env_id} seed {seed}, objects class: {said}"
+    return to_text(problem, comment), said
+
+
 def from_reference(ref: str) -> ObjectsMap:
     """``minigrid:ENV_ID:SEED`` as a map."""
     _, _, rest = ref.partition(":")
