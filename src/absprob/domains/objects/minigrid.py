@@ -36,7 +36,8 @@ class MissingExtra(AbsprobError, ImportError):
 
 def make_minigrid(env_id: str) -> Any:
     """The raw MiniGrid environment of ``env_id`` (its wrappers removed)."""
-    try:
+    try:  # the optional extra minigrid, imported only when a MiniGrid layout is asked for
+        # gymnasium with it: its registry is MiniGrid's ids once minigrid is imported
         import gymnasium as gym
         import minigrid  # noqa: F401  (registers MiniGrid's ids)
         from minigrid.minigrid_env import MiniGridEnv
