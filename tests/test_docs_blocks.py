@@ -1,4 +1,4 @@
-"""Every ``python`` and ``sh`` block of README.md and docs/*.md runs as written in a fresh folder.
+"""Every ``python`` and ``sh`` block of README.md and docs/ (its folders too) runs as written in a fresh folder.
 
 The blocks of one file run in document order in one new empty folder, Python blocks in one
 shared namespace (a later block may use what an earlier one defined, as a reader would
@@ -25,7 +25,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
+        *sorted(p for p in (ROOT / "docs").glob("*/**/*.md") if "```" in p.read_text(encoding="utf-8"))]
+"""README.md, every page of docs/, and the pages of docs/'s folders that hold a fenced block."""
 LANGUAGES = {"python": "python", "py": "python", "sh": "sh", "bash": "sh", "shell": "sh"}
 MARKER = re.compile(r"^<!--\s*docs-test:\s*(skip|repository)\b(.*?)-->\s*$")
 FENCE = re.compile(r"^(```+)\s*([\w+-]*)\s*$")
