@@ -87,7 +87,13 @@ class BackgroundKnowledgeError(AbsprobError):
 
 def interrupted(error: BaseException) -> bool:
     """Whether ``error`` is Ctrl-C: a KeyboardInterrupt, or the SystemError numba raises when a
-    compiled loop returns with one pending."""
-    if isinstance(error, KeyboardInterrupt):
-        return True
-    return isinstance(error, SystemError) and isinstance(error.__cause__ or error.__context__, KeyboardInterrupt)
+    compiled loop returns with one pending. numba may chain several SystemErrors before it (0.68
+    wraps the interrupt in five of its ``_numba_unpickle``'s and one of the dispatcher's), so
+    the chain of causes is followed through SystemErrors down to the KeyboardInterrupt."""
+    for _ in range(100):  # a chain this long is not numba's; a cycle cannot hold us
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        if not isinstance(error, SystemError):
+            return False
+        error = error.__cause__ or error.__context__
+    return False
