@@ -486,6 +486,7 @@ def main() -> None:
     parser.add_argument("--render", action="store_true", help="write OBJECTS.md from the folder's study.json, run nothing")
     args = parser.parse_args()
     path = args.out / "study.json"
+    args.out.mkdir(parents=True, exist_ok=True)  # before the run: a run is never lost to a missing folder
     if not args.render:
         data = run(args.quick, args.workers)
         files.atomic_write(path, json.dumps(data, indent=1) + "\n")
