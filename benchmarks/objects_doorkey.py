@@ -62,13 +62,20 @@ def wilson(k: int, n: int) -> tuple[float, float]:
     return float(low), float(high)
 
 
-def plan() -> tuple[object, list[str]]:
+def source_tasks(sources) -> tuple[list, list[str]]:
+    """The compiled tasks of ``sources`` ((MiniGrid id, seeds) pairs, MiniGrid's mission of
+    each) over one registry, with their names ``id:seed``."""
     registry = AbstractRegistry(OBJECTS)
     tasks, names = [], []
-    for env_id, seeds in SOURCES:
+    for env_id, seeds in sources:
         for seed in seeds:
             tasks.append(compile_model(ground_model(from_minigrid(env_id, seed), "mission"), registry=registry))
             names.append(f"{env_id}:{seed}")
+    return tasks, names
+
+
+def plan() -> tuple[object, list[str]]:
+    tasks, names = source_tasks(SOURCES)
     return absprob_pi_multiple(tasks).policy, names
 
 

@@ -15,6 +15,8 @@ from absprob.tasks import Task, compile_task
 from absprob.tasks.compiled import AbstractRegistry
 from absprob.tasks.policies import AbstractPolicy
 
+from tests.learning.test_kernels import assert_kernel_equals_reference
+
 from .test_model import PATH, pose
 
 
@@ -41,21 +43,11 @@ def policies(task) -> list[AbstractPolicy]:
 @pytest.mark.parametrize("m, episodes", [(0, 1), (1, 1), (2, 1), (2, 5)])
 def test_prq_learning_episodes_equal_the_reference(doorkey, m, episodes):
     """K episodes (one, or five), with no policy (Q-learning), the path policy, and both: the
-    kernel's gains, steps, goal reached, chosen policy, W_k and Q equal the reference's exactly."""
-    pols = policies(doorkey)[:m]
+    kernel's gains, steps, goal reached, chosen policy, W_k, probabilities and Q equal the
+    reference's exactly, execution by execution."""
     config = LearningConfig(episodes=episodes, horizon=50, tau0=1.0, delta_tau=0.5)
-    seed, executions = 7, 3
-    result = run_learning(doorkey, pols, config, executions=executions, seed=seed, threads=1, record=("W",))
-    env, compiled = task_arrays(doorkey), compile_policies(pols, doorkey)
-    for i, state in enumerate(seed_states(seed, executions)):
-        trace = ref.prq_learning(env, compiled, config, Xoshiro(state))
-        assert len(trace.episodes) == episodes
-        np.testing.assert_array_equal(result.gains[i], [e.gain for e in trace.episodes])
-        np.testing.assert_array_equal(result.steps[i], [e.steps for e in trace.episodes])
-        np.testing.assert_array_equal(result.reached[i], [e.reached for e in trace.episodes])
-        np.testing.assert_array_equal(result.chosen[i], trace.chosen)
-        np.testing.assert_array_equal(result.W_trace[i], trace.W)
-        np.testing.assert_array_equal(result.Q[i], trace.Q)
+    result = assert_kernel_equals_reference(doorkey, policies(doorkey)[:m], config, seed=7, executions=3)
+    assert result.gains.shape == (3, episodes)
 
 
 def test_one_guided_episode_follows_the_path(doorkey):
