@@ -17,9 +17,9 @@ that env drops keys and unlocks doors). Each layout is one job whose random numb
 its seed only, so the results do not depend on ``--workers``. MiniGrid seeds are 0-99 only.
 
 What was cut, and why (BUDGET_RULE, decided from probed costs before the run): DoorKey-16x16
-and BlockedUnlockPickup (300,000-510,000 ground states a layout, about 3-4 minutes each on a
-shared core) are run on 3 layouts, KeyCorridorS3R3 (104,961 states, 87 s) on 5, the others on
-10; LockedRoom is past the class's MAX_STATES and only counted.
+(about 340,000 ground states a layout, 169 s on a shared core) is run on 3 layouts,
+KeyCorridorS3R3 (104,961 states, 87 s) on 5, the others on 10; BlockedUnlockPickup and
+LockedRoom are only counted (COUNTED_ONLY says why).
 """
 
 from __future__ import annotations
@@ -58,21 +58,27 @@ SOURCES = (("MiniGrid-DoorKey-5x5-v0", range(10)), ("MiniGrid-DoorKey-6x6-v0", r
            ("MiniGrid-Unlock-v0", range(10)), ("MiniGrid-FourRooms-v0", range(10)))
 """Source tasks, in this order (the library builder's order too): MiniGrid seeds 0-9 of each."""
 TARGETS = {"MiniGrid-DoorKey-8x8-v0": 10, "MiniGrid-DoorKey-16x16-v0": 3, "MiniGrid-UnlockPickup-v0": 10,
-           "MiniGrid-BlockedUnlockPickup-v0": 3, "MiniGrid-KeyCorridorS3R1-v0": 10, "MiniGrid-KeyCorridorS3R2-v0": 10,
+           "MiniGrid-KeyCorridorS3R1-v0": 10, "MiniGrid-KeyCorridorS3R2-v0": 10,
            "MiniGrid-KeyCorridorS3R3-v0": 5}
 """Target families and how many layouts of each: the first n seeds of TARGET_SEEDS (n by BUDGET_RULE)."""
-COUNTED_ONLY = ("MiniGrid-LockedRoom-v0",)
-"""Target families of issue 33's list not run: only the ground states of their first layout are
-counted (up to MAX_STATES, past which the class refuses the task)."""
+COUNTED_ONLY = {
+    "MiniGrid-BlockedUnlockPickup-v0": "W* not computed in 21 min (SuperLU's sparse LU in policy iteration; "
+                                       "a first attempt of this run, stopped before any result)",
+    "MiniGrid-LockedRoom-v0": "past MAX_STATES (the class refuses it)",
+}
+"""Target families of issue 33's list not run, and why: only the ground states of their first
+layout are counted (up to MAX_STATES, past which the class refuses the task)."""
 BUDGET_RULE = ("the whole run within about 30 minutes on 2 shared cores, from the cost of single layouts probed at "
                "the full K and executions before the run: DoorKey-16x16 seed 67 (341,217 ground states) 169 s, "
-               "KeyCorridorS3R3 seed 67 (104,961) 87 s; BlockedUnlockPickup's first three layouts counted 508,129, "
-               "305,337 and 508,129 states (about 1.5 times DoorKey-16x16's cost); the --quick run's other families "
-               "took 0.1-41 s a layout. So: 10 layouts of each family under 20,000 ground states, 5 of "
-               "KeyCorridorS3R3, 3 of DoorKey-16x16 and of BlockedUnlockPickup (estimated 18 minutes in all); "
-               "LockedRoom's first layout is past MAX_STATES (2,000,000; 34 s to count), so it is counted only")
+               "KeyCorridorS3R3 seed 67 (104,961) 87 s; the --quick run's other families took 0.1-41 s a layout. So: "
+               "10 layouts of each family under 20,000 ground states, 5 of KeyCorridorS3R3, 3 of DoorKey-16x16; "
+               "LockedRoom's first layout is past MAX_STATES (2,000,000; 34 s to count), so it is counted only. "
+               "BlockedUnlockPickup (305,337-508,129 states at its first three layouts) was first given 3 layouts "
+               "at an estimated 1.5 times DoorKey-16x16's cost, but that run was stopped after 21 minutes with both "
+               "workers still in the ground policy iteration of W* on its first two layouts (seeds 67 and 38), "
+               "before any result of any family: it is counted only")
 """How the layouts per family were cut (decided from the probes' costs, not from any result)."""
-SCHEDULE = ("MiniGrid-BlockedUnlockPickup-v0", "MiniGrid-DoorKey-16x16-v0", "MiniGrid-KeyCorridorS3R3-v0",
+SCHEDULE = ("MiniGrid-DoorKey-16x16-v0", "MiniGrid-KeyCorridorS3R3-v0", "MiniGrid-BlockedUnlockPickup-v0",
             "MiniGrid-LockedRoom-v0", "MiniGrid-DoorKey-8x8-v0", "MiniGrid-UnlockPickup-v0",
             "MiniGrid-KeyCorridorS3R2-v0", "MiniGrid-KeyCorridorS3R1-v0")
 """The order the jobs are handed to the workers (the longest first); the results do not depend on it."""
@@ -121,12 +127,7 @@ def _benchmark(name: str):
 
 def knowledge() -> dict:
     """The generalized policy, the library (δ = DELTA over the same sources) and fv2006's policy."""
-    registry = AbstractRegistry(OBJECTS)
-    tasks, names = [], []
-    for env_id, seeds in SOURCES:
-        for seed in seeds:
-            tasks.append(compile_model(ground_model(from_minigrid(env_id, seed), "mission"), registry=registry))
-            names.append(f"{env_id}:{seed}")
+    tasks, names = _benchmark("objects_doorkey").source_tasks(SOURCES)
     began = time.perf_counter()
     generalized = with_fallback(absprob_pi_multiple(tasks).policy, tasks, FALLBACK)
     planned = time.perf_counter() - began
@@ -234,8 +235,7 @@ def refused_job(env_id: str, seed: int) -> dict:
         count, past = len(worlds) + 1 + any(LAVA in row for row in outcomes), False  # + the goal (and lava) sinks
     except MapError:
         count, past = MAX_STATES, True
-    reason = "past MAX_STATES (the class refuses it)" if past else "counted only"
-    return {"family": env_id, "seed": seed, "reason": reason, "ground_states": count, "more_than": past,
+    return {"family": env_id, "seed": seed, "reason": COUNTED_ONLY[env_id], "ground_states": count, "more_than": past,
             "seconds": round(time.perf_counter() - began, 1)}
 
 
@@ -340,7 +340,7 @@ def run(quick: bool, workers: int) -> dict:
                          "target_seed_rule": TARGET_SEED_RULE, "target_seeds": plan, "episodes": episodes,
                          "executions": executions, "learning": LEARNING.replace(episodes=episodes).to_dict(),
                          "horizon": "MiniGrid's max_steps of each id", "delta": DELTA, "fallback": FALLBACK,
-                         "navigation_episodes": NAVIGATION_EPISODES, "counted_only": list(COUNTED_ONLY),
+                         "navigation_episodes": NAVIGATION_EPISODES, "counted_only": COUNTED_ONLY,
                          "budget_rule": BUDGET_RULE,
                          "max_states": MAX_STATES, "resampling": {"resamples": RESAMPLING.resamples,
                                                                   "level": RESAMPLING.level, "seed": RESAMPLING.seed},
