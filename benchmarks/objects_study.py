@@ -85,6 +85,10 @@ SCHEDULE = ("MiniGrid-DoorKey-16x16-v0", "MiniGrid-KeyCorridorS3R3-v0", "MiniGri
 TARGET_SEED_RULE = "the first n of numpy.random.default_rng(2014).permutation(range(10, 100))"
 TARGET_SEEDS = [int(s) for s in np.random.default_rng(2014).permutation(np.arange(10, 100))]
 """The layout seeds of every target family, in this order (0-9 are the sources'; 100 on held out)."""
+WARM_START = 10_000
+"""Sweeps of value iteration (at most; they stop once V settles) before W*'s policy iteration
+(``optimal_values(warm_start=)``): from the first available move, the policy iteration took a
+linear solve per step of the longest shortest path, over 10 minutes a DoorKey-16x16 layout."""
 EPISODES = 1000
 """K of PRQ-learning."""
 EXECUTIONS = 10
@@ -190,7 +194,7 @@ def layout_job(env_id: str, seed: int, know: dict, episodes: int, executions: in
     task = compile_model(ground_model(problem, "mission"), registry=AbstractRegistry(OBJECTS))
     horizon = int(make_minigrid(env_id).max_steps)
     lap("model")
-    W_star = optimal_values(task)[1]
+    W_star = optimal_values(task, warm_start=WARM_START)[1]
     lap("W*")
     gen, members = know["generalized"], know["library"]
     library_W = [evaluate(task, p).W for p in members]
@@ -339,7 +343,7 @@ def run(quick: bool, workers: int) -> dict:
             "settings": {"sources": [[e, list(s)] for e, s in SOURCES], "targets": TARGETS,
                          "target_seed_rule": TARGET_SEED_RULE, "target_seeds": plan, "episodes": episodes,
                          "executions": executions, "learning": LEARNING.replace(episodes=episodes).to_dict(),
-                         "horizon": "MiniGrid's max_steps of each id", "delta": DELTA, "fallback": FALLBACK,
+                         "horizon": "MiniGrid's max_steps of each id", "delta": DELTA, "fallback": FALLBACK, "warm_start": WARM_START,
                          "navigation_episodes": NAVIGATION_EPISODES, "counted_only": COUNTED_ONLY,
                          "budget_rule": BUDGET_RULE,
                          "max_states": MAX_STATES, "resampling": {"resamples": RESAMPLING.resamples,

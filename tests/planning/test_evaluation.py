@@ -99,6 +99,36 @@ def test_optimal_values_against_value_iteration(s1):
     assert evaluate(s1, AbstractPolicy(s1.domain_class)).W < W_star
 
 
+@pytest.mark.parametrize("sweeps", [1, 5, 1500])
+def test_a_warm_start_gives_the_same_optimum(s1, sweeps):
+    """Policy iteration from value iteration's greedy policy (after 1, 5 or up to 1500 sweeps)
+    settles on the optimum that the cold start finds; the default is the cold start."""
+    V_cold, W_cold = optimal_values(s1)
+    V_warm, W_warm = optimal_values(s1, warm_start=sweeps)
+    assert np.abs(V_warm - V_cold).max() < 1e-12 and W_warm == pytest.approx(W_cold, abs=1e-12)
+    assert np.array_equal(optimal_values(s1, warm_start=0)[0], V_cold)
+
+
+def test_a_warm_start_cuts_the_solves(s1, monkeypatch):
+    """fv2006 S1's cold start needs one linear solve per improvement step; from value
+    iteration's greedy policy one solve (the optimum already) suffices."""
+    import absprob.planning.evaluation as evaluation
+
+    calls = []
+    solve = evaluation._evaluate
+    monkeypatch.setattr(evaluation, "_evaluate", lambda *a, **k: calls.append(1) or solve(*a, **k))
+    optimal_values(s1)
+    cold, calls[:] = len(calls), []
+    optimal_values(s1, warm_start=1500)
+    assert len(calls) == 1 < cold
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5, True, "10"])
+def test_warm_start_must_be_a_count_of_sweeps(s1, bad):
+    with pytest.raises(ParameterError, match="warm_start"):
+        optimal_values(s1, warm_start=bad)
+
+
 def test_monte_carlo_rollouts_of_the_grounding(s1):
     rng = np.random.default_rng(7)
     entry = rng.random(len(s1.alpha_id)) + 0.05  # a random stochastic policy per (s, α) entry
