@@ -86,9 +86,10 @@ TARGET_SEED_RULE = "the first n of numpy.random.default_rng(2014).permutation(ra
 TARGET_SEEDS = [int(s) for s in np.random.default_rng(2014).permutation(np.arange(10, 100))]
 """The layout seeds of every target family, in this order (0-9 are the sources'; 100 on held out)."""
 WARM_START = 10_000
-"""Sweeps of value iteration (at most; they stop once V settles) before W*'s policy iteration
-(``optimal_values(warm_start=)``): from the first available move, the policy iteration took a
-linear solve per step of the longest shortest path, over 10 minutes a DoorKey-16x16 layout."""
+"""Sweeps of value iteration (at most) for W* (``optimal_values(warm_start=)``: V* once a sweep
+leaves V unchanged, as a deterministic task's does after its longest shortest path): from the
+first available move, the policy iteration took a linear solve per step of that path, over 10
+minutes a DoorKey-16x16 layout."""
 EPISODES = 1000
 """K of PRQ-learning."""
 EXECUTIONS = 10

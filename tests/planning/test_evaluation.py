@@ -110,8 +110,9 @@ def test_a_warm_start_gives_the_same_optimum(s1, sweeps):
 
 
 def test_a_warm_start_cuts_the_solves(s1, monkeypatch):
-    """fv2006 S1's cold start needs one linear solve per improvement step; from value
-    iteration's greedy policy one solve (the optimum already) suffices."""
+    """fv2006 S1's cold start needs one linear solve per improvement step; value iteration that
+    settles needs none (its fixed point is V*), and a few sweeps that do not settle leave the
+    policy iteration fewer steps."""
     import absprob.planning.evaluation as evaluation
 
     calls = []
@@ -120,7 +121,9 @@ def test_a_warm_start_cuts_the_solves(s1, monkeypatch):
     optimal_values(s1)
     cold, calls[:] = len(calls), []
     optimal_values(s1, warm_start=1500)
-    assert len(calls) == 1 < cold
+    assert calls == []
+    optimal_values(s1, warm_start=5)
+    assert 1 <= len(calls) < cold
 
 
 @pytest.mark.parametrize("bad", [-1, 1.5, True, "10"])

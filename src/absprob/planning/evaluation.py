@@ -381,18 +381,19 @@ def greedy_moves(task: CompiledTask, V: np.ndarray) -> np.ndarray:
     return best
 
 
-def _value_iteration_moves(task: CompiledTask, sweeps: int) -> np.ndarray:
-    """The greedy move per state on V after up to ``sweeps`` sweeps of V <- R + γ max_m T_m V
-    (goal rows R = 1, kept; a state without moves keeps 0), stopping early once V is unchanged."""
+def _value_iteration(task: CompiledTask, sweeps: int) -> tuple[np.ndarray, bool]:
+    """V after up to ``sweeps`` sweeps of V <- R + γ max_m T_m V from V = R (goal rows R = 1,
+    kept; a state without moves keeps 0), and whether it settled (a sweep left V unchanged to
+    the last bit: a fixed point of the Bellman optimality operator, which for γ < 1 is V*)."""
     V = task.R.astype(np.float64)
     acting = ~task.terminal & task.avail.any(axis=1)
     for _ in range(sweeps):
         best = move_values(task, V).max(axis=1)
         new = np.where(acting, task.gamma * np.where(np.isfinite(best), best, 0.0), V)
         if np.array_equal(new, V):
-            break
+            return V, True
         V = new
-    return np.argmax(move_values(task, V), axis=1)
+    return V, False
 
 
 def optimal_values(task: CompiledTask, tol: float = 1e-12, max_iterations: int = 1000,
@@ -401,13 +402,14 @@ def optimal_values(task: CompiledTask, tol: float = 1e-12, max_iterations: int =
     has W <= W*. A move replaces the current one only if it is better by more than ``tol``,
     so the iteration cannot cycle on ties.
 
-    The first policy takes each state's first available move; with ``warm_start`` = n > 0 it is
-    instead greedy on the values of up to n sweeps of value iteration (fewer if they settle).
-    From the first available move, states the policy never brings to the goal improve only once
-    a neighbour's value is above 0, so the iteration takes about one linear solve per step of
-    the longest shortest path (hundreds on a DoorKey-16x16 layout, of 1-3 s each); from value
-    iteration's greedy policy it takes a few. The result is the optimum either way (V* to the
-    solver's precision; ties between optimal moves may be broken otherwise)."""
+    The first policy takes each state's first available move. From there, states the policy
+    never brings to the goal improve only once a neighbour's value is above 0, so the iteration
+    takes about one linear solve per step of the longest shortest path (hundreds on a
+    DoorKey-16x16 layout, of 2-4 s each). With ``warm_start`` = n > 0, up to n sweeps of value
+    iteration come first: if a sweep leaves V unchanged to the last bit, V is the Bellman
+    optimality operator's fixed point, V*, and is returned without a solve (a deterministic
+    task settles in as many sweeps as its longest shortest path); else the policy iteration
+    starts from their greedy policy. The default is the cold start."""
     if isinstance(warm_start, bool) or not isinstance(warm_start, (int, np.integer)) or warm_start < 0:
         raise ParameterError(f"warm_start must be a whole number of sweeps >= 0, got {warm_start!r}")
     S, M = task.n_states, task.n_moves
@@ -415,7 +417,10 @@ def optimal_values(task: CompiledTask, tol: float = 1e-12, max_iterations: int =
     acting = ~task.terminal & task.avail.any(axis=1)
     rows = np.flatnonzero(acting)
     if warm_start:
-        current = np.where(acting, _value_iteration_moves(task, int(warm_start)), current)
+        V, settled = _value_iteration(task, int(warm_start))
+        if settled:
+            return V, float(task.b0 @ V)
+        current = np.where(acting, np.argmax(move_values(task, V), axis=1), current)
     for _ in range(max_iterations):
         P = np.zeros((S, M))
         P[rows, current[rows]] = 1.0
