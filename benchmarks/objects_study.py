@@ -453,6 +453,10 @@ other generators and sizes, from MiniGrid's start. Generated with its data
   μ = {cfg['mu']}, γ = {cfg['gamma']}, ε = {cfg['epsilon']}, ψ0 = {cfg['psi0']}, v = {cfg['v']}, τ0 = {cfg['tau0']},
   Δτ = {cfg['delta_tau']} (absprob's defaults). c_10 and c_K are the mean gain Σ γ^h r_h over the first 10 and K
   episodes of an execution, averaged over its executions.
+- **The optimum** W* of each layout's ground task: `optimal_values(task, warm_start={s['warm_start']})`: value
+  iteration until a sweep leaves V unchanged (then V is V*, as in these deterministic tasks), else policy
+  iteration from its greedy policy. From its default cold start the policy iteration had not ended
+  after 10 minutes on a DoorKey-16x16 layout.
 - **Uniform random**: W/W* of the uniform abstract policy; success of MiniGrid's 7 actions
   drawn uniformly (`done` a step without effect).
 - **Navigation fv2006**: the navigation class's generalized policy (AbsProb-PI-multiple on
