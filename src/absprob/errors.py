@@ -90,10 +90,11 @@ def interrupted(error: BaseException) -> bool:
     compiled loop returns with one pending. numba may chain several SystemErrors before it (0.68
     wraps the interrupt in five of its ``_numba_unpickle``'s and one of the dispatcher's), so
     the chain of causes is followed through SystemErrors down to the KeyboardInterrupt."""
+    link: BaseException | None = error
     for _ in range(100):  # a chain this long is not numba's; a cycle cannot hold us
-        if isinstance(error, KeyboardInterrupt):
+        if isinstance(link, KeyboardInterrupt):
             return True
-        if not isinstance(error, SystemError):
+        if not isinstance(link, SystemError):
             return False
-        error = error.__cause__ or error.__context__
+        link = link.__cause__ or link.__context__
     return False
