@@ -113,6 +113,8 @@ def test_the_reading_quotes_the_data():
         ("(UnlockPickup +0.122 [+0.101, +0.146])", difference("UnlockPickup", "uniform (7 MiniGrid actions)", "success")),
         ("KeyCorridorS3R1 (−0.084 [−0.090, −0.077]) and KeyCorridorS3R2 (−0.037 [−0.060, −0.012])",
          difference("KeyCorridorS3R1", "no transfer", "c_K") + difference("KeyCorridorS3R2", "no transfer", "c_K")),
+        ("(c_K 0.280, against 0.363 with the generalized policy and 0.447 without transfer)",
+         [family("KeyCorridorS3R1")["learning"][m]["c_K"][0] for m in ("library", "generalized", "no transfer")]),
         ("(10 episodes per layout, an easier task)", [CONST(DATA["settings"]["navigation_episodes"])]),
         ("(+0.215 [−0.003, +0.495]) with 10 layouts. On 50",
          difference("DoorKey-8x8", "navigation fv2006", "success") + [CONST(dk8["layouts"]), CONST(50)]),
@@ -127,6 +129,7 @@ def test_the_reading_quotes_the_data():
     for n in carry:
         assert all(r["coverage"]["generalized"] == r["coverage"]["library"] == 0.0 for r in layouts(n)), n
         assert all(r["W/W*"]["generalized"] == r["W/W*"]["library"] == r["W/W*"]["uniform"] for r in layouts(n)), n
+    assert len(DATA["knowledge"]["library_members"]) == 4  # "whose four members"
     for n in ("UnlockPickup", "KeyCorridorS3R3"):
         assert difference(n, "no transfer", "c_K")[1] < 0 < difference(n, "no transfer", "c_K")[2], n
     assert all(v < 1e-3 for m in ("generalized", "library", "no transfer") for k in ("c_10", "c_K")
