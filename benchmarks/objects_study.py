@@ -88,8 +88,8 @@ TARGET_SEEDS = [int(s) for s in np.random.default_rng(2014).permutation(np.arang
 WARM_START = 10_000
 """Sweeps of value iteration (at most) for W* (``optimal_values(warm_start=)``: V* once a sweep
 leaves V unchanged, as a deterministic task's does after its longest shortest path): from the
-first available move, the policy iteration took a linear solve per step of that path, over 10
-minutes a DoorKey-16x16 layout."""
+first available move, the policy iteration may take a linear solve per step of that path: it
+had not ended after 9 minutes on a DoorKey-16x16 layout."""
 EPISODES = 1000
 """K of PRQ-learning."""
 EXECUTIONS = 10
@@ -456,7 +456,7 @@ other generators and sizes, from MiniGrid's start. Generated with its data
 - **The optimum** W* of each layout's ground task: `optimal_values(task, warm_start={s['warm_start']})`: value
   iteration until a sweep leaves V unchanged (then V is V*, as in these deterministic tasks), else policy
   iteration from its greedy policy. From its default cold start the policy iteration had not ended
-  after 10 minutes on a DoorKey-16x16 layout.
+  after 9 minutes on a DoorKey-16x16 layout.
 - **Uniform random**: W/W* of the uniform abstract policy; success of MiniGrid's 7 actions
   drawn uniformly (`done` a step without effect).
 - **Navigation fv2006**: the navigation class's generalized policy (AbsProb-PI-multiple on
