@@ -25,6 +25,7 @@ LockedRoom are only counted (COUNTED_ONLY says why).
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib.util
 import json
 import platform
@@ -118,7 +119,9 @@ MINIGRID_ACTIONS = 7
 LEARNERS = ("generalized", "library", "no transfer")
 
 
+@functools.cache
 def _benchmark(name: str):
+    """The sibling benchmark ``name``.py as a module, executed once per process."""
     spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)

@@ -381,12 +381,12 @@ def greedy_moves(task: CompiledTask, V: np.ndarray) -> np.ndarray:
     return best
 
 
-def _value_iteration(task: CompiledTask, sweeps: int) -> tuple[np.ndarray, bool]:
+def _value_iteration(task: CompiledTask, acting: np.ndarray, sweeps: int) -> tuple[np.ndarray, bool]:
     """V after up to ``sweeps`` sweeps of V <- R + γ max_m T_m V from V = R (goal rows R = 1,
     kept; a state without moves keeps 0), and whether it settled (a sweep left V unchanged to
-    the last bit: a fixed point of the Bellman optimality operator, which for γ < 1 is V*)."""
+    the last bit: a fixed point of the Bellman optimality operator, which for γ < 1 is V*);
+    ``acting``: the non-terminal states with a move."""
     V = task.R.astype(np.float64)
-    acting = ~task.terminal & task.avail.any(axis=1)
     for _ in range(sweeps):
         best = move_values(task, V).max(axis=1)
         new = np.where(acting, task.gamma * np.where(np.isfinite(best), best, 0.0), V)
@@ -418,7 +418,7 @@ def optimal_values(task: CompiledTask, tol: float = 1e-12, max_iterations: int =
     acting = ~task.terminal & task.avail.any(axis=1)
     rows = np.flatnonzero(acting)
     if warm_start:
-        V, settled = _value_iteration(task, int(warm_start))
+        V, settled = _value_iteration(task, acting, int(warm_start))
         if settled:
             return V, float(task.b0 @ V)
         current = np.where(acting, np.argmax(move_values(task, V), axis=1), current)
