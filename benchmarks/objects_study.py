@@ -90,7 +90,7 @@ WARM_START = 10_000
 """Sweeps of value iteration (at most) for W* (``optimal_values(warm_start=)``: V* once a sweep
 leaves V unchanged, as a deterministic task's does after its longest shortest path): from the
 first available move, the policy iteration may take a linear solve per step of that path: it
-had not ended after 9 minutes on a DoorKey-16x16 layout."""
+was still running on DoorKey-16x16 layouts when an earlier attempt of this run was stopped."""
 EPISODES = 1000
 """K of PRQ-learning."""
 EXECUTIONS = 10
@@ -458,8 +458,8 @@ other generators and sizes, from MiniGrid's start. Generated with its data
   episodes of an execution, averaged over its executions.
 - **The optimum** W* of each layout's ground task: `optimal_values(task, warm_start={s['warm_start']})`: value
   iteration until a sweep leaves V unchanged (then V is V*, as in these deterministic tasks), else policy
-  iteration from its greedy policy. From its default cold start the policy iteration had not ended
-  after 9 minutes on a DoorKey-16x16 layout.
+  iteration from its greedy policy. From its default cold start the policy iteration was still
+  running on DoorKey-16x16 layouts when an earlier attempt of this run was stopped.
 - **Uniform random**: W/W* of the uniform abstract policy; success of MiniGrid's 7 actions
   drawn uniformly (`done` a step without effect).
 - **Navigation fv2006**: the navigation class's generalized policy (AbsProb-PI-multiple on

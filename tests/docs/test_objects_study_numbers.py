@@ -137,3 +137,21 @@ def test_the_reading_quotes_the_data():
     assert difference("DoorKey-8x8", "no transfer", "c_10")[1] > 0
     assert all(max(r["seconds"] for r in rows) <= min(r["seconds"] for r in longest)
                for n, rows in DATA["per_layout"].items() if n != "MiniGrid-KeyCorridorS3R3-v0")
+
+
+def test_the_cost_paragraph_of_domains_md_quotes_the_data(study):
+    """docs/domains.md's paragraph on what exact evaluation costs: its numbers are the study's."""
+    text = (ROOT / "docs" / "domains.md").read_text(encoding="utf-8")
+    paragraph = text[text.index("Building is not the only cost"):text.index("counts BlockedUnlockPickup only.")]
+    kc3 = DATA["per_layout"]["MiniGrid-KeyCorridorS3R3-v0"]
+    longest = sorted(kc3, key=lambda r: r["seconds"])[-2:]
+    quotes = [
+        ("(up to 218,369 states)", [max(r["ground_states"] for r in kc3)]),
+        ("spent 503 s and 672 s", [r["timing"]["W"] for r in longest]),
+        ("at most 66 s", [max(r["seconds"] for r in DATA["per_layout"]["MiniGrid-DoorKey-16x16-v0"])]),
+        ("after 21 minutes on BlockedUnlockPickup (305,337-508,129 states at MiniGrid seeds 67, 38 and 95)",
+         [CONST(21), CONST(305_337), CONST(508_129)] + [CONST(s) for s in study.TARGET_SEEDS[:3]]),
+    ]
+    assert problems(paragraph, quotes) == []
+    assert "stopped after 21 minutes" in DATA["settings"]["budget_rule"]
+    assert "305,337-508,129 states at its first three layouts" in DATA["settings"]["budget_rule"]

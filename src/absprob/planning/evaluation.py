@@ -404,8 +404,8 @@ def optimal_values(task: CompiledTask, tol: float = 1e-12, max_iterations: int =
 
     The first policy takes each state's first available move. From there, states the policy
     never brings to the goal improve only once a neighbour's value is above 0, so the iteration
-    may take a linear solve per step of the longest shortest path (on a DoorKey-16x16 layout,
-    about 60 steps and SuperLU solves of seconds each: it had not ended after 9 minutes).
+    may take a linear solve per step of the longest shortest path (on DoorKey-16x16 layouts a
+    study's run was stopped with it unfinished).
     With ``warm_start`` = n > 0, up to n sweeps of value
     iteration come first: if a sweep leaves V unchanged to the last bit, V is the Bellman
     optimality operator's fixed point, V*, and is returned without a solve (a deterministic
